@@ -1,0 +1,93 @@
+"""Command-line interface: ``ematk <command> ...``.
+
+Each subcommand lives in its own module ``ematk.commands.<name>`` that
+defines ``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``.
+Modules are imported only when their command runs, so ``ematk --help`` is fast
+and a broken optional dependency of one command cannot break the others.
+
+Errors that ematk raises deliberately (:class:`ematk.errors.EmatkError`) are
+printed as one line on stderr without a traceback, and the exit code is 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import sys
+from collections.abc import Sequence
+
+from . import __version__
+from .errors import EmatkError
+
+__all__ = ["main", "build_parser", "COMMANDS"]
+
+#: Subcommand name -> (module, one-line help used before the module is imported).
+COMMANDS: dict[str, str] = {
+    "info": "list the datasets of a lab file (UFF, CSV, MAT, HDF5)",
+    "modes": "complex modes of the coupled beam model (Table 2 style)",
+    "fit": "estimate modal parameters from measured FRFs",
+    "frf": "averaged FRFs and coherence from raw hammer/accelerometer records",
+    "simulate": "virtual hammer test of the paper's Fig. 4 set-up",
+    "update": "identify support stiffness, stiffness ratio and loss factor",
+    "report": "test-versus-model comparison report (HTML, optional PDF)",
+}
+
+
+def _available() -> dict[str, str]:
+    out = {}
+    for name, help_text in COMMANDS.items():
+        spec = importlib.util.find_spec(f"ematk.commands.{name}")
+        if spec is not None:
+            out[name] = help_text
+    return out
+
+
+def build_parser(load: str | None = None) -> argparse.ArgumentParser:
+    """Build the argument parser.
+
+    Parameters
+    ----------
+    load : str, optional
+        Name of the one subcommand whose module is imported to add its
+        arguments (all others get a placeholder parser).
+    """
+    parser = argparse.ArgumentParser(
+        prog="ematk",
+        description="Experimental modal analysis and model updating toolkit.",
+    )
+    parser.add_argument("--version", action="version", version=f"ematk {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, help_text in _available().items():
+        if name == load:
+            module = importlib.import_module(f"ematk.commands.{name}")
+            p = sub.add_parser(name, help=getattr(module, "HELP", help_text),
+                               description=getattr(module, "HELP", help_text))
+            module.add_arguments(p)
+            p.set_defaults(_run=module.run)
+        else:
+            sub.add_parser(name, help=help_text, add_help=False)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (0 success, 2 input error)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    name = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(load=name if name in _available() else None)
+    try:
+        args = parser.parse_args(argv)
+        if getattr(args, "_run", None) is None:
+            parser.print_help()
+            return 0 if not argv or argv in (["-h"], ["--help"]) else 2
+        return int(args._run(args) or 0)
+    except EmatkError as exc:
+        print(f"ematk {name}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("ematk: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Subcommands of the ``ematk`` CLI, one module each (see :mod:`ematk.cli`)."""
