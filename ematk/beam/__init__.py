@@ -1,0 +1,115 @@
+"""Coupled flexural-longitudinal beam on (inclined) viscoelastic point supports.
+
+The model of Noll, Dreyer & Singh, "Complex eigensolutions of coupled flexural
+and longitudinal modes in a beam with inclined elastic supports with
+non-proportional damping" (``../shared/paper/seed-paper.txt``).
+
+Modules
+-------
+``system``  model definition: :class:`Beam`, :class:`Support`, :class:`BeamSystem`,
+            :func:`paper_setup`, :func:`ideal_setup` (sign conventions of Eqs. 5-6).
+``exact``   exact solution: :func:`exact_modes`, :func:`exact_frf`, :func:`modal_frf`.
+``energy``  strain energies (Eqs. 47-48), ``eta / gamma``, ``delta_r`` (Eqs. 49-51),
+            self-adjointness (Section 3.2), bilinear orthogonality.
+``fe``      finite-element model (Eqs. 38-41); ``rigid`` Section 5; ``sweep`` mode tracking.
+
+Conventions
+-----------
+* SI units; time dependence ``e^{+i omega t}``; support damping ``K (1 + i gamma)``.
+* ``q = [u, w, dw/dx]``; every support matrix is stored in one global frame
+  in which the support applies ``-K q`` to the beam (FE convention).  At
+  ``x = 0`` this is the paper's ``k_I`` (Eq. 5); at ``x = L`` the paper's
+  ``k_II`` acts on ``[u, w, -dw/dx]`` (Eq. 6), so ``K = D k_II D`` with
+  ``D = diag(1, 1, -1)`` (:meth:`Support.from_paper`).
+* ``k_t = kbar EI / L^3``, ``k_l = R k_t``; :func:`paper_setup` is the opposing
+  pair of Eq. 34 (coupling ``+(R-1) k_t/2`` at the first support, ``-(R-1) k_t/2``
+  at the second, general angle by Eqs. 31-33).
+* Eigenvalues ``lambda_r^2 = omega_r^2 (1 + i eta_r)``; ``f_hz = omega_r / 2 pi``.
+* Eigenfunctions normalised by Eq. 23 with the plain transpose
+  (``int mu (W^2 + U^2) dx = 1``), sign fixed by the largest sample having a
+  positive real part.
+* FRF labels: node ids 1..n over the distinct positions (responses first),
+  ``"Z"`` for ``w``, ``"X"`` for ``u``, ``"RY-"`` for the slope ``dw/dx``
+  (``= -theta_y`` with w along Z in a right-handed frame); ``metadata["nodes"]``.
+
+Misprints confirmed by this implementation
+------------------------------------------
+* Table 1 rows 3 and 6: ``EI beta_w^3`` must be ``EI beta_w^2`` (moment
+  conditions).  The corrected 6x6 (:func:`paper_frequency_matrix`) has
+  ``sigma_min / sigma_max ~ 1e-17`` at the computed eigenvalues; as printed it
+  is not singular there (tests/beam/test_exact.py).
+* Eq. 30's ``EI / (2 L^3)``: Table 2 needs ``k_t = kbar EI / L^3``.
+* Eq. 44 / Table A1: the force ratio of the angled roller must be
+  ``tan(theta)``; with it the roller eigenvalues depend on theta (30 deg:
+  0, 70.6, 338.0, 624.9 Hz...; 90 deg tends to pinned-pinned flexure plus a free axial rod).
+* The imperial constants (E = 30e6 psi, L = 36 in) reproduce the printed
+  digits; the printed E = 207 GPa, L = 0.914 m are 0.08-0.15 % high.
+
+Numbers measured (``Beam.paper()``)
+-----------------------------------
+Table 2 (R = 7.2, gamma = 0.1, 45 deg, kbar = 34), exact: 62.09, 70.70, 194.03,
+294.07, 512.48, 900.84, 1452.53, 2152.51, 2812.01, 2997.16 Hz with eta =
+0.0237, 0.0991, 0.0679, 0.0658, 0.0286, 0.0080, 0.0029, 0.0013, 0.0004,
+0.0007 (printed mode 5: 513).  Table 3: free-free flexure 160.3, 441.8,
+866.2 (867 printed), 1431.9, 2139.0, 2987.5 (2988); pinned-pinned 70.7, 282.8,
+636.4, 1131.3, 1767.7, 2545.5, 3464.8; angled roller 0, 70.7, 306.8, 632.6,
+1154.2, 1723.8, 2551.4, 2644.4, 3568.4; free-free rod 2806.8, 5613.7.
+Table 4 (abs squares): 0.999, 0.999, 0.987, 0.994, 0.921, 0.980 (0.97
+printed), 0.175, 0.907 (0.90 printed).  ``delta_r`` with the Eq. 23 phase at
+kbar = 34 is 0.001-0.044; fixing ``W_r(0)`` real gives up to 0.10.
+"""
+
+from __future__ import annotations
+
+from .energy import (
+    nonproportionality,
+    normalized_loss_factor,
+    orthogonality,
+    self_adjointness,
+    strain_energies,
+    strain_energy_ratios,
+)
+from .exact import (
+    BeamModes,
+    exact_frf,
+    exact_frf_array,
+    exact_modes,
+    frequency_matrix,
+    modal_frf,
+    modal_frf_array,
+    paper_frequency_matrix,
+    wittrick_williams_count,
+)
+from .fe import FEModel, fe_frf, fe_modes
+from .rigid import rigid_body_modes, rigid_transition_kbar
+from .sweep import sweep_modes
+from .system import Beam, BeamSystem, Support, ideal_setup, paper_setup
+
+__all__ = [
+    "Beam",
+    "BeamSystem",
+    "Support",
+    "ideal_setup",
+    "paper_setup",
+    "BeamModes",
+    "exact_modes",
+    "exact_frf",
+    "exact_frf_array",
+    "modal_frf",
+    "modal_frf_array",
+    "frequency_matrix",
+    "paper_frequency_matrix",
+    "wittrick_williams_count",
+    "strain_energies",
+    "strain_energy_ratios",
+    "normalized_loss_factor",
+    "nonproportionality",
+    "self_adjointness",
+    "orthogonality",
+    "FEModel",
+    "fe_frf",
+    "fe_modes",
+    "rigid_body_modes",
+    "rigid_transition_kbar",
+    "sweep_modes",
+]

@@ -1,0 +1,1608 @@
+"""Exact (analytical) solution of the supported coupled beam (paper Section 3).
+
+The beam is split into segments at the supports (and, for a harmonic
+response, at the force points).  On each segment the axial and flexural
+motions obey the rod and Euler-Bernoulli equations exactly; the six unknown
+coefficients per segment (2 axial + 4 flexural) are tied together by the
+continuity and jump conditions at the nodes (see :mod:`ematk.beam.system` for
+the sign conventions).  With supports only at the two ends there is one
+segment and the global matrix is the paper's 6x6 frequency matrix
+``Theta(lambda)`` (Table 1, with its rows 3 and 6 corrected), written in a
+better-conditioned basis.
+
+Non-dimensional variables
+-------------------------
+Lengths are scaled by ``L`` (``xh = x / L``, ``uh = u / L``, ``wh = w / L``),
+forces by ``EI / L^2`` and moments by ``EI / L``, so that force and
+displacement remain work-conjugate and the scaled support matrices stay
+symmetric when the physical ones are.  The eigenvalue variable is
+``sh = mu lambda^2 L^4 / (EI) = (beta_w L)^4``; ``(beta_u L)^2 = sh / alpha``
+with ``alpha = A L^2 / I``.
+
+Bases
+-----
+``"exp"`` (default, ``|beta_w L| > 2``): on a segment of scaled length ``l``
+with local coordinate ``xi``::
+
+    uh = d1 sin(bu xi) + d2 cos(bu xi)
+    wh = c1 sin(b xi) + c2 cos(b xi) + c3 exp(-b xi) + c4 exp(-b (l - xi))
+
+(decaying exponentials instead of the sinh/cosh of Eq. 9, which lose about 8
+digits by mode 10).  ``"series"`` (``|beta_w L| <= 2`` and ``lambda = 0``): the
+Krylov-type power series ``phi_j = sum_k sh^k xi^(4k+j) / (4k+j)!`` and the
+rod series, entire functions of ``sh``; at ``sh = 0`` they are the polynomial
+rigid-body / static solutions.
+
+Root finding and completeness
+-----------------------------
+1. The undamped, symmetric part of the problem (``K0 = Re (K + K^T) / 2`` for
+   each support, ideal constraints unchanged) is real and self-adjoint: its
+   eigenvalues below any frequency are counted exactly by the
+   Wittrick-Williams algorithm (clamped-segment counts plus the number of
+   negative eigenvalues of the assembled nodal dynamic stiffness).  Roots are
+   isolated by vectorised bisection on this count and polished by a
+   bracketing (Illinois) iteration on the real determinant; multiple roots
+   are kept with their multiplicity.  Rigid-body zeros are the null space of
+   the static problem (series basis at ``sh = 0``).
+2. Each root is continued in ``t`` from ``K(0) = K0`` to ``K(1) = K`` by Newton's
+   method on ``det Theta`` (``d log det / d sh = tr(Theta^-1 Theta')``), with
+   step refinement when two tracks merge.
+3. The damped roots are then counted independently by the argument principle
+   on ``det Theta(sh)``: a disk ``|sh| < s_a`` (series basis, contains the
+   rigid zeros) plus an annular sector ``s_a < |sh| < s_hi`` in the passive
+   wedge ``-0.25 < arg sh < atan(eta_bound) + 0.25`` (exponential basis).
+   ``complete`` is True when the Wittrick-Williams count, the argument count
+   and the number of roots found all agree.
+
+Eigenvalues are ``lambda_r^2 = omega_r^2 (1 + i eta_r)``, ``f_r = omega_r / 2 pi``.
+Eigenfunctions are normalised by Eq. 23 with the plain transpose,
+``int mu (W_r^2 + U_r^2) dx = 1``; the remaining sign is fixed on 65
+equispaced points: scanning from ``x = 0`` (``W`` before ``U`` at each point),
+the first sample that reaches half the largest modulus has a positive real
+part (independent of how the beam is split into segments).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import DataError, ModelError
+from .system import DIRECTIONS, Beam, BeamSystem
+
+__all__ = [
+    "BeamModes",
+    "exact_modes",
+    "exact_frf",
+    "exact_frf_array",
+    "modal_frf",
+    "modal_frf_array",
+    "frequency_matrix",
+    "paper_frequency_matrix",
+    "wittrick_williams_count",
+]
+
+_SERIES_TERMS = 22
+_B_SWITCH = 2.0  # |beta_w L| below which the series basis is used
+_FACT = np.array([math.factorial(k) for k in range(4 * _SERIES_TERMS + 8)], dtype=float)
+
+
+# ---------------------------------------------------------------------------
+# Layout: nodes, segments, scaled support data
+# ---------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class _Layout:
+    beam: Beam
+    xh: np.ndarray  # scaled node positions, sorted, 0 ... 1
+    ell: np.ndarray  # scaled segment lengths
+    K: tuple  # scaled 3x3 complex support matrices per node
+    K0: tuple  # scaled undamped symmetric part per node
+    C: tuple  # scaled constraint rows per node (m, 3), orthonormal
+    alpha: float
+    mult_off: np.ndarray  # column offset of each node's multipliers
+    n_unknowns: int
+    jump_row: np.ndarray  # first row of each node's jump equations
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.xh.size)
+
+    @property
+    def n_seg(self) -> int:
+        return int(self.ell.size)
+
+
+def _scale_q(beam: Beam) -> np.ndarray:
+    return np.array([beam.L, beam.L, 1.0])
+
+
+def _orth_rows(C: np.ndarray) -> np.ndarray:
+    if C.shape[0] == 0:
+        return np.zeros((0, 3))
+    _, sv, vt = np.linalg.svd(C, full_matrices=False)
+    rank = int(np.sum(sv > 1e-12 * sv.max()))
+    return vt[:rank].copy()
+
+
+def _layout(system: BeamSystem, extra_x: Sequence[float] = ()) -> _Layout:
+    beam = system.beam
+    L = beam.L
+    xs = [0.0, 1.0] + [s.x / L for s in system.supports] + [float(x) / L for x in extra_x]
+    xs_sorted: list[float] = []
+    for x in sorted(xs):
+        if x < -1e-12 or x > 1 + 1e-12:
+            raise DataError(f"position {x * L} m lies outside the beam [0, {L}] m")
+        x = min(max(x, 0.0), 1.0)
+        if not xs_sorted or x - xs_sorted[-1] > 1e-12:
+            xs_sorted.append(x)
+    xh = np.array(xs_sorted)
+    Sq = _scale_q(beam)
+    fac = L / beam.EI
+    Ks, K0s, Cs = [], [], []
+    for x in xh:
+        K = np.zeros((3, 3), complex)
+        rows = []
+        for s in system.supports:
+            if abs(s.x / L - x) <= 1e-12:
+                K = K + s.K
+                rows.append(np.asarray(s.C))
+        Kh = fac * (Sq[:, None] * K * Sq[None, :])
+        Ks.append(Kh)
+        K0s.append(0.5 * (Kh + Kh.T).real)
+        C = np.vstack(rows) if rows else np.zeros((0, 3))
+        Cs.append(_orth_rows(C * Sq[None, :]) if C.shape[0] else np.zeros((0, 3)))
+    n_seg = xh.size - 1
+    m = np.array([c.shape[0] for c in Cs])
+    mult_off = 6 * n_seg + np.concatenate([[0], np.cumsum(m)[:-1]])
+    jump_row = np.zeros(xh.size, int)
+    row = 0
+    for j in range(xh.size):
+        if 0 < j < n_seg:
+            row += 3
+        jump_row[j] = row
+        row += 3 + m[j]
+    return _Layout(
+        beam=beam,
+        xh=xh,
+        ell=np.diff(xh),
+        K=tuple(Ks),
+        K0=tuple(K0s),
+        C=tuple(Cs),
+        alpha=beam.A * L * L / beam.I,
+        mult_off=mult_off,
+        n_unknowns=int(6 * n_seg + m.sum()),
+        jump_row=jump_row,
+    )
+
+
+def _support_mats(lay: _Layout, t: float) -> tuple:
+    if t == 1.0:
+        return lay.K
+    return tuple(k0 + t * (k - k0) for k, k0 in zip(lay.K, lay.K0))
+
+
+# ---------------------------------------------------------------------------
+# Bases: rows [uh, uh', wh, wh', wh'', wh'''] x columns [d1, d2, c1, c2, c3, c4]
+# ---------------------------------------------------------------------------
+def _basis_exp(sh: np.ndarray, xi: np.ndarray, ell: float, alpha: float) -> np.ndarray:
+    """Exponential basis at local positions ``xi`` (m,) for ``sh`` (n,) -> (n, m, 6, 6).
+
+    Real arithmetic when ``sh`` is a real array (real frequencies), complex otherwise.
+    """
+    sh = np.asarray(sh)
+    real = not np.iscomplexobj(sh) or not np.any(sh.imag)
+    if real:
+        shr = np.asarray(sh.real, float)
+        if np.any(shr < 0):
+            real = False
+    if real:
+        b = np.power(shr, 0.25)[:, None]
+        bu = np.sqrt(shr / alpha)[:, None]
+        dt = float
+    else:
+        b = np.power(sh.astype(complex), 0.25)[:, None]
+        bu = np.sqrt(sh.astype(complex) / alpha)[:, None]
+        dt = complex
+    xi = np.asarray(xi, float)[None, :]
+    out = np.zeros(b.shape[:1] + xi.shape[1:] + (6, 6), dt)
+    su, cu = np.sin(bu * xi), np.cos(bu * xi)
+    out[..., 0, 0] = su
+    out[..., 0, 1] = cu
+    out[..., 1, 0] = bu * cu
+    out[..., 1, 1] = -bu * su
+    bx = b * xi
+    s, c = np.sin(bx), np.cos(bx)
+    e1 = np.exp(-bx)
+    e2 = np.exp(bx - b * ell)
+    b2 = b * b
+    b3 = b2 * b
+    bs, bc, b2s, b2c, b3s, b3c = b * s, b * c, b2 * s, b2 * c, b3 * s, b3 * c
+    be1, b2e1, b3e1 = b * e1, b2 * e1, b3 * e1
+    be2, b2e2, b3e2 = b * e2, b2 * e2, b3 * e2
+    out[..., 2, 2], out[..., 3, 2], out[..., 4, 2], out[..., 5, 2] = s, bc, -b2s, -b3c
+    out[..., 2, 3], out[..., 3, 3], out[..., 4, 3], out[..., 5, 3] = c, -bs, -b2c, b3s
+    out[..., 2, 4], out[..., 3, 4], out[..., 4, 4], out[..., 5, 4] = e1, -be1, b2e1, -b3e1
+    out[..., 2, 5], out[..., 3, 5], out[..., 4, 5], out[..., 5, 5] = e2, be2, b2e2, b3e2
+    return out
+
+
+def _basis_series(sh: np.ndarray, xi: np.ndarray, ell: float, alpha: float) -> np.ndarray:
+    """Entire power-series basis (polynomials at ``sh = 0``) -> (n, m, 6, 6)."""
+    sh = np.asarray(sh)
+    dt = complex if (np.iscomplexobj(sh) and np.any(sh.imag)) else float
+    kap = sh.real.astype(float)[:, None] if dt is float else sh.astype(complex)[:, None]
+    kau = -kap / alpha
+    xi = np.asarray(xi, float)[None, :]
+    n, m = kap.shape[0], xi.shape[1]
+    phi = np.zeros((4, n, m), dt)  # phi_j, j = 0..3
+    psi = np.zeros((2, n, m), dt)
+    x4 = xi**4
+    x2 = xi**2
+    powk = np.ones((n, m), dt)
+    powu = np.ones((n, m), dt)
+    for k in range(_SERIES_TERMS):
+        for j in range(4):
+            phi[j] += powk * xi**j / _FACT[4 * k + j]
+        for j in range(2):
+            psi[j] += powu * xi**j / _FACT[2 * k + j]
+        powk = powk * kap * x4
+        powu = powu * kau * x2
+    out = np.zeros((n, m, 6, 6), dt)
+    # rod: columns d1 <-> psi_1 (sin-like), d2 <-> psi_0 (cos-like)
+    out[..., 0, 0] = psi[1]
+    out[..., 1, 0] = psi[0]
+    out[..., 0, 1] = psi[0]
+    out[..., 1, 1] = kau * psi[1]
+    # beam: columns c1..c4 <-> phi_1, phi_0, phi_3, phi_2 (sin, cos, ... like)
+
+    def ph(j: int) -> np.ndarray:
+        return phi[j] if j >= 0 else kap * phi[j + 4]
+
+    for col, j in zip((2, 3, 4, 5), (1, 0, 3, 2)):
+        for p in range(4):
+            out[..., 2 + p, col] = ph(j - p)
+    return out
+
+
+def _basis(sh: np.ndarray, xi, ell: float, alpha: float, kind: str) -> np.ndarray:
+    if kind == "exp":
+        return _basis_exp(sh, xi, ell, alpha)
+    return _basis_series(sh, xi, ell, alpha)
+
+
+def _q_rows(B: np.ndarray) -> np.ndarray:
+    return B[..., [0, 2, 3], :]
+
+
+def _f_rows(B: np.ndarray, alpha: float) -> np.ndarray:
+    out = np.empty(B.shape[:-2] + (3, B.shape[-1]), B.dtype)
+    out[..., 0, :] = alpha * B[..., 1, :]
+    out[..., 1, :] = -B[..., 5, :]
+    out[..., 2, :] = B[..., 4, :]
+    return out
+
+
+def _kq(K: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """``K @ Q`` for one 3x3 ``K`` and a stack ``Q`` (n, 3, 6) (skips zero entries)."""
+    if not np.iscomplexobj(Q) and not np.any(K.imag):
+        K = K.real
+    out = np.zeros(Q.shape, np.result_type(K.dtype, Q.dtype))
+    for i in range(3):
+        for j in range(3):
+            if K[i, j] != 0:
+                out[:, i, :] += K[i, j] * Q[:, j, :]
+    return out
+
+
+# ---------------------------------------------------------------------------
+# Global frequency matrix
+# ---------------------------------------------------------------------------
+def _assemble(lay: _Layout, sh: np.ndarray, Ks: tuple, kind: str) -> np.ndarray:
+    """Global matrix Theta(sh) (n, N, N) for the scaled support matrices ``Ks``."""
+    sh = np.atleast_1d(np.asarray(sh))
+    n = sh.shape[0]
+    N = lay.n_unknowns
+    ends = []
+    for ell in lay.ell:
+        B = _basis(sh, np.array([0.0, ell]), float(ell), lay.alpha, kind)
+        ends.append((B[:, 0], B[:, 1]))
+    cplx = any(np.iscomplexobj(e[0]) for e in ends) or any(np.any(K.imag) for K in Ks)
+    D = np.zeros((n, N, N), complex if cplx else float)
+    n_seg = lay.n_seg
+    row = 0
+    for j in range(lay.n_nodes):
+        K = Ks[j] if cplx else Ks[j].real
+        C = lay.C[j]
+        m = C.shape[0]
+        left = j - 1 if j > 0 else None
+        right = j if j < n_seg else None
+        if left is not None and right is not None:
+            D[:, row : row + 3, 6 * right : 6 * right + 6] = _q_rows(ends[right][0])
+            D[:, row : row + 3, 6 * left : 6 * left + 6] = -_q_rows(ends[left][1])
+            row += 3
+        if right is not None:
+            B0 = ends[right][0]
+            D[:, row : row + 3, 6 * right : 6 * right + 6] += _f_rows(B0, lay.alpha) - _kq(K, _q_rows(B0))
+            side, cs = B0, 6 * right
+        if left is not None:
+            B1 = ends[left][1]
+            D[:, row : row + 3, 6 * left : 6 * left + 6] -= _f_rows(B1, lay.alpha)
+            if right is None:
+                D[:, row : row + 3, 6 * left : 6 * left + 6] -= _kq(K, _q_rows(B1))
+                side, cs = B1, 6 * left
+        if m:
+            mo = lay.mult_off[j]
+            D[:, row : row + 3, mo : mo + m] = C.T
+            D[:, row + 3 : row + 3 + m, cs : cs + 6] = np.einsum("ij,njk->nik", C, _q_rows(side))
+        row += 3 + m
+    return D
+
+
+def _equilibrate(D: np.ndarray) -> np.ndarray:
+    """Positive row scaling factors (n, N, 1) (they leave arg det unchanged)."""
+    s = np.abs(D).max(axis=-1, keepdims=True)
+    s[s == 0] = 1.0
+    return 1.0 / s
+
+
+def _kind_for(sh: np.ndarray) -> np.ndarray:
+    return np.abs(sh) <= _B_SWITCH**4
+
+
+def _assemble_auto(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
+    sh = np.atleast_1d(np.asarray(sh))
+    return _assemble_masked(lay, sh, Ks, _kind_for(sh))
+
+
+def _assemble_masked(lay: _Layout, sh: np.ndarray, Ks: tuple, ser: np.ndarray) -> np.ndarray:
+    if ser.all():
+        return _assemble(lay, sh, Ks, "series")
+    if not ser.any():
+        return _assemble(lay, sh, Ks, "exp")
+    D1 = _assemble(lay, sh[ser], Ks, "series")
+    D2 = _assemble(lay, sh[~ser], Ks, "exp")
+    D = np.empty((sh.size, lay.n_unknowns, lay.n_unknowns), np.result_type(D1, D2))
+    D[ser] = D1
+    D[~ser] = D2
+    return D
+
+
+def _sh_from_lambda2(beam: Beam, lam2) -> np.ndarray:
+    return np.asarray(lam2) * beam.mu * beam.L**4 / beam.EI
+
+
+def _lambda2_from_sh(beam: Beam, sh) -> np.ndarray:
+    return np.asarray(sh) * beam.EI / (beam.mu * beam.L**4)
+
+
+def frequency_matrix(system: BeamSystem, lambda2, basis: str = "exp") -> np.ndarray:
+    """Global frequency matrix ``Theta(lambda)`` in the scaled segment basis.
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Beam and supports.
+    lambda2 : complex or array_like
+        Eigenvalue variable ``lambda^2`` [rad^2/s^2].
+    basis : {"exp", "series"}
+        Segment basis (see the module docstring).
+
+    Returns
+    -------
+    ndarray, shape (n, N, N)
+        ``N = 6 n_segments + n_constraints``; ``det = 0`` at the eigenvalues.
+    """
+    lay = _layout(system)
+    sh = _sh_from_lambda2(system.beam, np.atleast_1d(np.asarray(lambda2, complex)))
+    return _assemble(lay, sh, lay.K, basis)
+
+
+def paper_frequency_matrix(system: BeamSystem, lambda2: complex) -> np.ndarray:
+    """The paper's 6x6 ``Theta`` of Table 1 (corrected rows 3 and 6), SI, sinh/cosh basis.
+
+    Only for systems with supports at the two ends (one segment) and without
+    ideal constraints.  Unknowns ``[a1 .. a6]`` of Eqs. 8-9; rows: the three
+    conditions of Eq. 5 then of Eq. 6, written as ``lhs - k q = 0``.
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Beam with elastic supports at ``x = 0`` and ``x = L`` only.
+    lambda2 : complex
+        ``lambda^2`` [rad^2/s^2].
+    """
+    beam = system.beam
+    for s in system.supports:
+        if s.n_constraints or (0.0 < s.x < beam.L):
+            raise ModelError("paper_frequency_matrix needs elastic supports at the two ends only")
+    kI = np.zeros((3, 3), complex)
+    kII = np.zeros((3, 3), complex)
+    for s in system.supports:
+        if s.x == 0.0:
+            kI = kI + s.K
+        else:
+            kII = kII + s.K
+    Dm = np.diag([1.0, 1.0, -1.0])
+    kII = Dm @ kII @ Dm  # back to the paper's Eq. 6 frame
+    L, EI, EA = beam.L, beam.EI, beam.EA
+    lam = np.sqrt(complex(lambda2))
+    bu = lam * np.sqrt(beam.mu / EA)
+    bw = np.power(beam.mu * complex(lambda2) / EI, 0.25)
+
+    def fun(x: float) -> np.ndarray:
+        # rows u, u', w, w', w'', w''' ; cols a1..a6
+        su, cu = np.sin(bu * x), np.cos(bu * x)
+        s, c, sh_, ch = np.sin(bw * x), np.cos(bw * x), np.sinh(bw * x), np.cosh(bw * x)
+        b, b2, b3 = bw, bw**2, bw**3
+        return np.array(
+            [
+                [su, cu, 0, 0, 0, 0],
+                [bu * cu, -bu * su, 0, 0, 0, 0],
+                [0, 0, s, c, sh_, ch],
+                [0, 0, b * c, -b * s, b * ch, b * sh_],
+                [0, 0, -b2 * s, -b2 * c, b2 * sh_, b2 * ch],
+                [0, 0, -b3 * c, b3 * s, b3 * ch, b3 * sh_],
+            ],
+            complex,
+        )
+
+    F0, F1 = fun(0.0), fun(L)
+    q0 = F0[[0, 2, 3]]
+    lhs0 = np.array([EA * F0[1], -EI * F0[5], EI * F0[4]])
+    q1 = np.array([F1[0], F1[2], -F1[3]])
+    lhs1 = np.array([-EA * F1[1], EI * F1[5], EI * F1[4]])
+    return np.vstack([lhs0 - kI @ q0, lhs1 - kII @ q1])
+
+
+# ---------------------------------------------------------------------------
+# Wittrick-Williams count on the undamped symmetric problem
+# ---------------------------------------------------------------------------
+def _null_basis(C: np.ndarray) -> np.ndarray:
+    if C.shape[0] == 0:
+        return np.eye(3)
+    _, _, vt = np.linalg.svd(C)
+    return vt[C.shape[0] :].T
+
+
+def _j0(sh: np.ndarray, lay: _Layout) -> np.ndarray:
+    """Clamped-clamped segment eigenvalues below ``sh`` (real >= 0), summed over segments."""
+    b = np.power(np.maximum(sh, 0.0), 0.25)
+    bu = np.sqrt(np.maximum(sh, 0.0) / lay.alpha)
+    total = np.zeros(sh.shape, int)
+    for ell in lay.ell:
+        total += np.floor(bu * ell / np.pi).astype(int)
+        x = b * ell
+        i = np.floor(x / np.pi).astype(int)
+        sg = np.sign(2.0 * np.exp(-x) - np.cos(x) * (1.0 + np.exp(-2.0 * x)))
+        total += i - ((1 - (-1.0) ** i * sg) // 2).astype(int)
+    return total
+
+
+def _nodal_stiffness(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
+    """Reduced (constraints eliminated) real symmetric nodal dynamic stiffness (n, nr, nr)."""
+    sh = np.asarray(sh, float)
+    n = sh.size
+    nn = lay.n_nodes
+    Kg = np.zeros((n, 3 * nn, 3 * nn))
+    ser = _kind_for(sh)
+    for k, ell in enumerate(lay.ell):
+        Bk = np.empty((n, 2, 6, 6), float)
+        for kind, mask in (("series", ser), ("exp", ~ser)):
+            if mask.any():
+                Bk[mask] = _basis(sh[mask], np.array([0.0, ell]), float(ell), lay.alpha, kind)
+        Q6 = np.concatenate([_q_rows(Bk[:, 0]), _q_rows(Bk[:, 1])], axis=-2)
+        P6 = np.concatenate([-_f_rows(Bk[:, 0], lay.alpha), _f_rows(Bk[:, 1], lay.alpha)], axis=-2)
+        Kseg = np.swapaxes(np.linalg.solve(np.swapaxes(Q6, -1, -2), np.swapaxes(P6, -1, -2)), -1, -2)
+        Kg[:, 3 * k : 3 * k + 6, 3 * k : 3 * k + 6] += 0.5 * (Kseg + np.swapaxes(Kseg, -1, -2))
+    blocks = []
+    for j in range(nn):
+        Kg[:, 3 * j : 3 * j + 3, 3 * j : 3 * j + 3] += np.asarray(Ks[j]).real
+        blocks.append(_null_basis(lay.C[j]))
+    ncols = sum(bl.shape[1] for bl in blocks)
+    T = np.zeros((3 * nn, ncols))
+    c = 0
+    for j, bl in enumerate(blocks):
+        T[3 * j : 3 * j + 3, c : c + bl.shape[1]] = bl
+        c += bl.shape[1]
+    return T.T @ Kg @ T
+
+
+def _ww_count(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
+    """Number of undamped eigenvalues strictly below each real ``sh`` (n,)."""
+    sh = np.asarray(sh, float)
+    Kr = _nodal_stiffness(lay, sh, Ks)
+    ev = np.linalg.eigvalsh(Kr) if Kr.shape[-1] else np.zeros((sh.size, 0))
+    return _j0(sh, lay) + np.sum(ev < 0.0, axis=-1)
+
+
+def wittrick_williams_count(system: BeamSystem, f_hz) -> np.ndarray:
+    """Number of eigenvalues below ``f_hz`` of the undamped symmetric part of ``system``.
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Beam and supports; the count applies to ``Re (K + K^T) / 2``.
+    f_hz : float or array_like
+        Frequencies [Hz] (> 0).
+
+    Returns
+    -------
+    ndarray of int
+        Count of eigenvalues ``omega_r / 2 pi < f_hz``, rigid-body zeros included.
+    """
+    lay = _layout(system)
+    f_hz = np.atleast_1d(np.asarray(f_hz, float))
+    sh = _sh_from_lambda2(system.beam, (2 * np.pi * f_hz) ** 2)
+    return _ww_count(lay, sh, lay.K0)
+
+
+# ---------------------------------------------------------------------------
+# Root finding
+# ---------------------------------------------------------------------------
+def _real_det(lay: _Layout, sh: np.ndarray, Ks: tuple, kind: str, ref: np.ndarray | None = None):
+    """``det Theta`` (real, undamped) divided by ``exp(ref)``; returns (value, log|det|)."""
+    D = _assemble(lay, np.asarray(sh, float), Ks, kind).real
+    sign, logdet = np.linalg.slogdet(D)
+    if ref is None:
+        ref = logdet
+    return sign * np.exp(np.clip(logdet - ref, -700, 700)), logdet
+
+
+def _static_nullity(lay: _Layout, Ks: tuple) -> tuple[int, None]:
+    """Number of rigid-body zeros: null space of the static nodal stiffness.
+
+    Eigenvalues of the (symmetric, real part) reduced static stiffness below
+    ``200 eps`` times the largest one count as zero.
+    """
+    Kr = _nodal_stiffness(lay, np.zeros(1), tuple(0.5 * (k + k.T).real for k in Ks))[0]
+    if Kr.shape[0] == 0:
+        return 0, None
+    ev = np.linalg.eigvalsh(Kr)
+    tol = 200 * np.finfo(float).eps * max(np.abs(ev).max(), 1e-300)
+    return int(np.sum(np.abs(ev) <= tol)), None
+
+
+def _undamped_roots(lay: _Layout, n_want: int | None, sh_max: float | None) -> tuple[np.ndarray, np.ndarray, int]:
+    """Roots of the undamped symmetric problem (nonzero), with multiplicity.
+
+    Returns (sh_roots sorted, ww_total_at_sh_hi, n0) such that every root below
+    ``sh_hi`` is listed; extends beyond the request by at least one root.
+    """
+    Ks = lay.K0
+    n0, _ = _static_nullity(lay, Ks)
+    # upper bound
+    if sh_max is not None:
+        b_hi = max(sh_max, 1e-300) ** 0.25 * 1.02 + 0.6
+    else:
+        b_hi = 8.0
+    while True:
+        cnt = int(_ww_count(lay, np.array([b_hi**4]), Ks)[0])
+        if n_want is None or cnt >= n_want + 2:
+            break
+        b_hi *= 1.5
+    # next root beyond the request: make sure there is at least one more root
+    need = cnt + 1
+    b_top = b_hi
+    while int(_ww_count(lay, np.array([b_top**4]), Ks)[0]) < need:
+        b_top = b_top * 1.15 + 0.5
+    # grid in b (uniform) plus a logarithmic part down to small values.  Below
+    # (beta L) ~ 1e-2 the inertia count of the nodal dynamic stiffness cannot
+    # resolve sh ~ 1e-8 against O(1) entries, so the rigid-body zeros (n0, from
+    # the static null space) are the baseline count there.
+    bl = np.geomspace(1e-2, 0.5, 16)
+    bg = np.linspace(0.5, b_top, max(16, int((b_top - 0.5) / 0.25) + 1))
+    b = np.unique(np.concatenate([bl, bg]))
+    c = _ww_count(lay, b**4, Ks)
+    c_low = int(c[0])
+    if c_low < n0:
+        raise ModelError("inertia count below the number of rigid-body modes: supports ill-conditioned")
+    if c_low > n0:
+        # elastic roots below beta L = 1e-2 (very soft supports): extend downwards
+        bl2 = np.geomspace(1e-3, 1e-2, 12)
+        c2 = _ww_count(lay, bl2**4, Ks)
+        if c2[0] > n0:
+            raise ModelError(
+                "the undamped symmetric part of the supports has eigenvalues below (beta L) = 1e-3 "
+                "or negative ones (statically unstable / non-positive support stiffness); "
+                "such systems are not supported by the exact solver"
+            )
+        b = np.concatenate([bl2[:-1], b])
+        c = np.concatenate([c2[:-1], c])
+    lo, hi, clo, chi = b[:-1], b[1:], c[:-1], c[1:]
+    sel = chi > clo
+    lo, hi, clo, chi = lo[sel], hi[sel], clo[sel], chi[sel]
+    # bisect intervals with more than one root
+    final_lo, final_hi, final_mult = [], [], []
+    for _ in range(80):
+        single = (chi - clo) == 1
+        tiny = (hi - lo) <= 1e-13 * hi
+        done = single | tiny
+        final_lo.append(lo[done])
+        final_hi.append(hi[done])
+        final_mult.append(chi[done] - clo[done])
+        lo, hi, clo, chi = lo[~done], hi[~done], clo[~done], chi[~done]
+        if lo.size == 0:
+            break
+        mid = 0.5 * (lo + hi)
+        cm = _ww_count(lay, mid**4, Ks)
+        # split each interval in two, keep the parts that contain roots
+        nlo = np.concatenate([lo, mid])
+        nhi = np.concatenate([mid, hi])
+        nclo = np.concatenate([clo, cm])
+        nchi = np.concatenate([cm, chi])
+        keep = nchi > nclo
+        lo, hi, clo, chi = nlo[keep], nhi[keep], nclo[keep], nchi[keep]
+    lo = np.concatenate(final_lo)
+    hi = np.concatenate(final_hi)
+    mult = np.concatenate(final_mult)
+    order = np.argsort(lo)
+    lo, hi, mult = lo[order], hi[order], mult[order]
+    roots = np.empty(lo.size)
+    simple = mult == 1
+    if simple.any():
+        roots[simple] = _illinois(lay, lo[simple] ** 4, hi[simple] ** 4, Ks)
+    roots[~simple] = (0.5 * (lo[~simple] + hi[~simple])) ** 4
+    sh_roots = np.repeat(roots, mult)
+    total = int(c[-1])
+    return sh_roots, np.array([total, b_top**4]), n0
+
+
+def _illinois(lay: _Layout, a: np.ndarray, b: np.ndarray, Ks: tuple, rtol: float = 1e-11) -> np.ndarray:
+    """Vectorised Illinois regula falsi for the simple roots bracketed by [a, b].
+
+    The determinant is divided by a fixed positive factor per bracket (its value
+    at the left end), which keeps it smooth and avoids overflow.
+    """
+    out = np.empty(a.size)
+    kinds = np.where(_kind_for(b), "series", "exp")
+    for kind in ("series", "exp"):
+        m = kinds == kind
+        if not m.any():
+            continue
+        x0, x1 = a[m].copy(), b[m].copy()
+        f0, ref = _real_det(lay, x0, Ks, kind)
+        f1, _ = _real_det(lay, x1, Ks, kind, ref)
+        side = np.zeros(x0.size, int)
+        x_old = x0.copy()
+        active = np.ones(x0.size, bool)
+        for _ in range(100):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                x = (x0 * f1 - x1 * f0) / (f1 - f0)
+            bad = ~np.isfinite(x) | (x <= np.minimum(x0, x1)) | (x >= np.maximum(x0, x1))
+            x[bad] = 0.5 * (x0[bad] + x1[bad])
+            idx = np.nonzero(active)[0]
+            fx = np.zeros(x.size)
+            fx[idx], _ = _real_det(lay, x[idx], Ks, kind, ref[idx])
+            fx[~active] = 0.0
+            left = np.sign(fx) == np.sign(f0)
+            x0n = np.where(left, x, x0)
+            f0n = np.where(left, fx, f0)
+            x1n = np.where(left, x1, x)
+            f1n = np.where(left, f1, fx)
+            # Illinois: halve the value of an end that is retained twice in a row
+            f1n = np.where(left & (side == 1), 0.5 * f1n, f1n)
+            f0n = np.where(~left & (side == -1), 0.5 * f0n, f0n)
+            side = np.where(left, 1, -1)
+            conv = (np.abs(x - x_old) <= rtol * np.abs(x)) | (fx == 0) | (np.abs(x1n - x0n) <= rtol * np.abs(x1n))
+            x0 = np.where(active, x0n, x0)
+            x1 = np.where(active, x1n, x1)
+            f0 = np.where(active, f0n, f0)
+            f1 = np.where(active, f1n, f1)
+            x_old = np.where(active, x, x_old)
+            active &= ~conv
+            if not active.any():
+                break
+        out[m] = x_old
+    return out
+
+
+def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorised Newton on det Theta in ``sh``; returns (roots, converged)."""
+    sh = np.asarray(sh, complex).copy()
+    conv = np.zeros(sh.size, bool)
+    active = np.ones(sh.size, bool)
+    last = np.full(sh.size, np.inf)
+    for _ in range(max_iter):
+        idx = np.nonzero(active)[0]
+        if idx.size == 0:
+            break
+        s = sh[idx]
+        h = 1e-6 * np.abs(s) + 1e-300
+        n = s.size
+        ser = np.tile(_kind_for(s), 3)  # the derivative uses the basis of the value
+        D = _assemble_masked(lay, np.concatenate([s, s + h, s - h]), Ks, ser)
+        D0 = D[:n]
+        dD = (D[n : 2 * n] - D[2 * n :]) / (2 * h)[:, None, None]
+        r = _equilibrate(D0)
+        try:
+            X = np.linalg.solve(D0 * r, dD * r)
+        except np.linalg.LinAlgError:
+            X = np.stack([np.linalg.lstsq(a, bb, rcond=None)[0] for a, bb in zip(D0 * r, dD * r)])
+        tr = np.trace(X, axis1=-2, axis2=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = -1.0 / tr
+        step[~np.isfinite(step)] = 0.0
+        lim = 0.2 * np.abs(s)
+        big = np.abs(step) > lim
+        step[big] = step[big] / np.abs(step[big]) * lim[big]
+        sh[idx] = s + step
+        a = np.abs(step)
+        # converged: step at rounding level, or stagnating at the noise floor of det
+        small = (a <= 1e-13 * np.abs(s)) | ((a <= 1e-9 * np.abs(s)) & (a >= 0.5 * last[idx]))
+        last[idx] = a
+        conv[idx[small]] = True
+        active[idx[small]] = False
+    return sh, conv
+
+
+def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: float, ang_hi: float) -> tuple[float, float]:
+    """Winding numbers of det Theta: disk |sh| < s_a (series) and the sector (exp)."""
+
+    def winding(path_fun, t0: np.ndarray, kind: str) -> float:
+        t = t0
+        for _ in range(14):
+            z = path_fun(t)
+            D = _assemble(lay, z, Ks, kind)
+            D = D * _equilibrate(D)
+            sign, logabs = np.linalg.slogdet(D)
+            dphi = np.angle(sign[1:] / sign[:-1])
+            dlog = np.abs(np.diff(logabs))
+            bad = (np.abs(dphi) > 0.6) | (dlog > 1.0)
+            if not bad.any():
+                return float(dphi.sum() / (2 * np.pi))
+            tm = 0.5 * (t[:-1] + t[1:])[bad]
+            t = np.sort(np.concatenate([t, tm]))
+        return float("nan")
+
+    # disk, counter-clockwise
+    disk = winding(lambda t: s_a * np.exp(1j * t), np.linspace(0, 2 * np.pi, 129), "series")
+
+    # annular sector, counter-clockwise: ray at ang_lo outwards, arc, ray inwards, arc back
+    la, lb = np.log(s_a), np.log(s_hi)
+
+    def sector(t: np.ndarray) -> np.ndarray:
+        # t in [0, 4): piecewise
+        z = np.empty(t.shape, complex)
+        p = np.floor(t).astype(int).clip(0, 3)
+        u = t - p
+        u[t >= 4] = 1.0
+        r1 = np.exp(la + (lb - la) * u)
+        r2 = np.exp(lb + (la - lb) * u)
+        z[p == 0] = (r1 * np.exp(1j * ang_lo))[p == 0]
+        z[p == 1] = (s_hi * np.exp(1j * (ang_lo + (ang_hi - ang_lo) * u)))[p == 1]
+        z[p == 2] = (r2 * np.exp(1j * ang_hi))[p == 2]
+        z[p == 3] = (s_a * np.exp(1j * (ang_hi + (ang_lo - ang_hi) * u)))[p == 3]
+        return z
+
+    n_ray = max(64, int(40 * (lb - la)))
+    t0 = np.concatenate(
+        [
+            np.linspace(0, 1, n_ray, endpoint=False),
+            np.linspace(1, 2, 48, endpoint=False),
+            np.linspace(2, 3, n_ray, endpoint=False),
+            np.linspace(3, 4, 24),
+        ]
+    )
+    sect = winding(sector, t0, "exp")
+    return disk, sect
+
+
+def _gap_point(values: np.ndarray, lo: float, hi: float, default: float) -> float:
+    """A point in [lo, hi] (log scale) as far as possible from the given values."""
+    v = np.sort(np.abs(values[(np.abs(values) > lo / 50) & (np.abs(values) < hi * 50)]))
+    cand = np.geomspace(lo, hi, 200)
+    if v.size == 0:
+        return default
+    d = np.min(np.abs(np.log(cand[:, None]) - np.log(v[None, :])), axis=1)
+    return float(cand[int(np.argmax(d))])
+
+
+# ---------------------------------------------------------------------------
+# Modes
+# ---------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class BeamModes:
+    """Complex modes of a supported beam from the exact model.
+
+    Attributes
+    ----------
+    system : BeamSystem
+        The solved system.
+    lambda2 : ndarray, complex, shape (n,)
+        ``lambda_r^2 = omega_r^2 (1 + i eta_r)`` [rad^2/s^2]; rigid-body zeros first.
+    f_hz : ndarray, shape (n,)
+        ``omega_r / 2 pi`` [Hz] (0 for rigid-body zeros).
+    eta : ndarray, shape (n,)
+        Modal loss factor ``Im / Re`` of ``lambda_r^2`` [-] (0 for zeros).
+    n_rigid : int
+        Number of rigid-body zeros (multiplicity of ``lambda = 0``).
+    complete : bool
+        Whether the independent counts agree with the roots found.
+    counts : dict
+        ``{"found", "wittrick_williams", "argument", "n_rigid", "f_count_hz", ...}``.
+    """
+
+    system: BeamSystem
+    lambda2: np.ndarray
+    n_rigid: int
+    complete: bool
+    counts: dict
+    _lay: _Layout = field(repr=False)
+    _coef: np.ndarray = field(repr=False)  # (n, N) scaled coefficients (normalised)
+    _sh: np.ndarray = field(repr=False)
+    _coef_left: np.ndarray | None = field(default=None, repr=False)  # adjoint (non-self-adjoint only)
+
+    @property
+    def omega(self) -> np.ndarray:
+        """``omega_r = sqrt(Re lambda_r^2)`` [rad/s]."""
+        return np.sqrt(np.maximum(self.lambda2.real, 0.0))
+
+    @property
+    def f_hz(self) -> np.ndarray:
+        """``omega_r / 2 pi`` [Hz]."""
+        return self.omega / (2 * np.pi)
+
+    @property
+    def eta(self) -> np.ndarray:
+        """Modal loss factor ``eta_r = Im(lambda_r^2) / Re(lambda_r^2)`` [-] (0 for zeros)."""
+        re = self.lambda2.real
+        with np.errstate(divide="ignore", invalid="ignore"):
+            e = np.where(np.abs(self.lambda2) > 0, self.lambda2.imag / re, 0.0)
+        return e
+
+    @property
+    def n_modes(self) -> int:
+        """Number of modes held [-]."""
+        return int(self.lambda2.size)
+
+    def __len__(self) -> int:
+        return self.n_modes
+
+    def _rows(self, x, side: str = "right") -> np.ndarray:
+        """All six scaled quantities at x (SI positions) -> (n_modes, n_x, 6)."""
+        if side == "right":
+            coef = self._coef
+        elif side == "left":
+            coef = self._coef if self._coef_left is None else self._coef_left
+        else:
+            raise DataError(f"side must be 'right' or 'left', got {side!r}")
+        return _eval_rows(self._lay, self._sh, coef, np.atleast_1d(np.asarray(x, float)))
+
+    @property
+    def self_adjoint(self) -> bool:
+        """Whether left and right eigenfunctions coincide (symmetric supports)."""
+        return self._coef_left is None
+
+    def shapes(self, x, side: str = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Eigenfunctions at positions ``x``.
+
+        Parameters
+        ----------
+        x : float or array_like
+            Positions along the beam [m].
+        side : {"right", "left"}
+            ``"left"``: the adjoint eigenfunctions (supports ``K^T``), scaled so
+            that ``int mu Psi~_r^T Psi_s dx = delta_rs``; identical to the right
+            ones for a self-adjoint system.
+
+        Returns
+        -------
+        U, W, slope : ndarray, complex, shape (n_modes, n_x)
+            ``U_r(x)`` [m], ``W_r(x)`` [m] and ``dW_r/dx`` [rad], scaled so that
+            ``int mu (W_r^2 + U_r^2) dx = 1`` (plain transpose, Eq. 23), i.e. in
+            units of m per sqrt(kg)... times sqrt(kg): ``U, W`` [kg^-1/2].
+        """
+        R = self._rows(x, side)
+        L = self.system.beam.L
+        return L * R[..., 0], L * R[..., 2], R[..., 3]
+
+    def derivatives(self, x, side: str = "right") -> dict:
+        """``U, U', W, W', W'', W'''`` at ``x`` [m] as a dict of (n_modes, n_x) arrays (SI)."""
+        R = self._rows(x, side)
+        L = self.system.beam.L
+        return {
+            "U": L * R[..., 0],
+            "dU": R[..., 1],
+            "W": L * R[..., 2],
+            "dW": R[..., 3],
+            "d2W": R[..., 4] / L,
+            "d3W": R[..., 5] / L**2,
+        }
+
+    def paper_coefficients(self) -> np.ndarray:
+        """Coefficients ``a_1r .. a_6r`` of Eqs. 8-9 (one-segment systems only).
+
+        ``U = a1 sin(beta_u x) + a2 cos(beta_u x)``,
+        ``W = a3 sin(beta_w x) + a4 cos(beta_w x) + a5 sinh(beta_w x) + a6 cosh(beta_w x)``
+        with ``x`` [m] and the normalised eigenfunctions [m]-scaled as in
+        :meth:`shapes`.  Rigid-body zeros get NaN (the basis degenerates).
+
+        Returns
+        -------
+        ndarray, complex, shape (n_modes, 6)
+        """
+        if self._lay.n_seg != 1:
+            raise ModelError("paper coefficients exist only for supports at the two ends (one segment)")
+        L = self.system.beam.L
+        out = np.full((self.n_modes, 6), np.nan + 0j)
+        # evaluate in SI from the scaled basis: x = L xi, U = L uh
+        for r in range(self.n_modes):
+            if self._sh[r] == 0:
+                continue
+            c = self._coef[r, :6] * L
+            if _kind_for(np.array([self._sh[r]]))[0]:
+                # re-express the series solution in the exp basis by sampling
+                xs = np.linspace(0, 1, 9)
+                Bs = _basis(np.array([self._sh[r]]), xs, 1.0, self._lay.alpha, "series")[0]
+                Be = _basis(np.array([self._sh[r]]), xs, 1.0, self._lay.alpha, "exp")[0]
+                vals = Bs[:, [0, 2], :] @ self._coef[r, :6]
+                A = np.concatenate([Be[:, 0, :], Be[:, 2, :]])
+                c = np.linalg.lstsq(A, np.concatenate([vals[:, 0], vals[:, 1]]), rcond=None)[0] * L
+            b = np.power(complex(self._sh[r]), 0.25)
+            e = np.exp(-b)
+            # c3 exp(-b xi) + c4 exp(-b (1 - xi)) = a5 sinh + a6 cosh with
+            # exp(-b xi) = cosh - sinh, exp(-b(1 - xi)) = e (cosh + sinh)
+            out[r] = [c[0], c[1], c[2], c[3], -c[4] + c[5] * e, c[4] + c[5] * e]
+        return out
+
+    def to_dict(self) -> dict:
+        """Eigenvalues and counts as a plain dict (shapes are not serialised)."""
+        return {
+            "lambda2": np.array(self.lambda2),
+            "f_hz": self.f_hz,
+            "eta": self.eta,
+            "n_rigid": self.n_rigid,
+            "complete": bool(self.complete),
+            "counts": dict(self.counts),
+            "system": self.system.to_dict(),
+        }
+
+
+def _eval_rows(lay: _Layout, sh: np.ndarray, coef: np.ndarray, x: np.ndarray) -> np.ndarray:
+    L = lay.beam.L
+    xh = x / L
+    if np.any(xh < -1e-12) or np.any(xh > 1 + 1e-12):
+        raise DataError(f"positions must lie on the beam [0, {L}] m")
+    xh = np.clip(xh, 0.0, 1.0)
+    seg = np.clip(np.searchsorted(lay.xh, xh, side="right") - 1, 0, lay.n_seg - 1)
+    out = np.zeros((sh.size, xh.size, 6), complex)
+    ser = _kind_for(sh) | (sh == 0)
+    for k in range(lay.n_seg):
+        mk = seg == k
+        if not mk.any():
+            continue
+        xi = xh[mk] - lay.xh[k]
+        for kind, mm in (("series", ser), ("exp", ~ser)):
+            if not mm.any():
+                continue
+            B = _basis(sh[mm], xi, float(lay.ell[k]), lay.alpha, kind)  # (n, m, 6, 6)
+            vals = np.einsum("nmij,nj->nmi", B, coef[mm, 6 * k : 6 * k + 6])
+            tmp = out[mm]
+            tmp[:, mk, :] = vals
+            out[mm] = tmp
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def _leggauss(nq: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.polynomial.legendre.leggauss(nq)
+
+
+def _gauss(lay: _Layout, sh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Composite Gauss-Legendre nodes (scaled x) and weights fine enough for the modes."""
+    bmax = float(np.max(np.abs(np.power(np.asarray(sh, complex), 0.25)), initial=0.0))
+    bumax = float(np.max(np.abs(np.sqrt(np.asarray(sh, complex) / lay.alpha)), initial=0.0))
+    xs, ws = [], []
+    for k, ell in enumerate(lay.ell):
+        nq = int(20 + 1.5 * (bmax + bumax) * ell)
+        nq = 8 * ((nq + 7) // 8)
+        g, w = _leggauss(nq)
+        xs.append(lay.xh[k] + 0.5 * ell * (g + 1))
+        ws.append(0.5 * ell * w)
+    return np.concatenate(xs), np.concatenate(ws)
+
+
+def _normalise(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """Scale coefficient vectors so that int mu (W^2 + U^2) dx = 1 (plain square); fix the sign."""
+    beam = lay.beam
+    xq, wq = _gauss(lay, sh)
+    R = _eval_rows(lay, sh, coef, xq * beam.L)
+    nrm = beam.mu * beam.L**3 * np.einsum("nx,x->n", R[..., 0] ** 2 + R[..., 2] ** 2, wq)
+    coef = coef / np.sqrt(nrm)[:, None]
+    return coef * _sign_convention(lay, sh, coef)[:, None]
+
+
+def _sign_convention(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """+-1 per mode: on 65 equispaced points, scanning x from 0 with W before U at each
+    point, the first sample reaching half the largest modulus has a positive real part."""
+    R = _eval_rows(lay, sh, coef, np.linspace(0.0, lay.beam.L, 65))
+    V = np.stack([R[..., 2], R[..., 0]], axis=2).reshape(R.shape[0], -1)
+    a = np.abs(V)
+    first = np.argmax(a >= 0.5 * a.max(axis=1, keepdims=True), axis=1)
+    ref = V[np.arange(V.shape[0]), first]
+    return np.where(ref.real < 0, -1.0, 1.0)
+
+
+def _orthonormalise_cluster(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """Gram-Schmidt w.r.t. the (plain, bilinear) mass form for a repeated root."""
+    beam = lay.beam
+    xq, wq = _gauss(lay, sh)
+    out = []
+    for v in coef:
+        w = v.copy()
+        for u in out:
+            Ru = _eval_rows(lay, sh[:1], u[None], xq * beam.L)[0]
+            Rw = _eval_rows(lay, sh[:1], w[None], xq * beam.L)[0]
+            g = beam.mu * beam.L**3 * np.sum((Ru[:, 0] * Rw[:, 0] + Ru[:, 2] * Rw[:, 2]) * wq)
+            w = w - g * u
+        w = _normalise(lay, sh[:1], w[None])[0]
+        out.append(w)
+    return np.array(out)
+
+
+def _null_vectors(lay: _Layout, sh: float | complex, Ks: tuple, k: int) -> np.ndarray:
+    shv = np.array([sh], complex)
+    kind = "series" if (_kind_for(shv)[0] or sh == 0) else "exp"
+    D = _assemble(lay, shv, Ks, kind)[0]
+    D = D * _equilibrate(D[None])[0]
+    _, _, vh = np.linalg.svd(D)
+    return vh[D.shape[0] - k :].conj()
+
+
+def _eta_bound(lay: _Layout) -> float:
+    """Upper bound of the modal loss factors (passive symmetric supports)."""
+    bound = 0.0
+    for K in lay.K:
+        Kr, Ki = K.real, K.imag
+        if not np.any(Ki):
+            continue
+        w, V = np.linalg.eigh(0.5 * (Kr + Kr.T))
+        pos = w > 1e-14 * max(abs(w).max(), 1e-300)
+        if not pos.any():
+            return np.inf
+        # Ki must vanish on the null space of Kr for a finite bound
+        Vp, Vn = V[:, pos], V[:, ~pos]
+        if Vn.size and np.abs(Vn.T @ Ki @ Vn).max() > 1e-12 * np.abs(Ki).max():
+            return np.inf
+        A = Vp.T @ (0.5 * (Ki + Ki.T)) @ Vp / np.sqrt(w[pos])[:, None] / np.sqrt(w[pos])[None, :]
+        bound = max(bound, float(np.abs(np.linalg.eigvalsh(A)).max()))
+    return bound
+
+
+def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = None) -> BeamModes:
+    """All complex modes of the exact model below ``f_max`` or the first ``n``.
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Beam and supports (any positions; symmetric or not).
+    n : int, optional
+        Number of modes wanted, rigid-body zeros included (paper counting).
+    f_max : float, optional
+        Upper frequency [Hz]: every mode with ``omega_r / 2 pi <= f_max``.
+        Default (neither given): ``n = 10``.
+
+    Returns
+    -------
+    BeamModes
+        Sorted by ``omega_r`` (zeros first), with the completeness counts.
+    """
+    if n is None and f_max is None:
+        n = 10
+    if n is not None and (int(n) != n or n < 1):
+        raise ModelError(f"n must be a positive integer, got {n!r}")
+    if f_max is not None and not (np.isfinite(f_max) and f_max > 0):
+        raise ModelError(f"f_max must be a positive frequency [Hz], got {f_max!r}")
+    beam = system.beam
+    lay = _layout(system)
+    eta_b = _eta_bound(lay)
+    sym = system.is_self_adjoint
+    sh_fmax = None if f_max is None else float(_sh_from_lambda2(beam, (2 * np.pi * f_max) ** 2))
+    sh_req = None if sh_fmax is None else sh_fmax * (1.0 + min(eta_b, 1.0)) * 1.05 + 1.0
+    roots0, _ww_info, n0 = _undamped_roots(lay, None if n is None else int(n), sh_req)
+
+    # --- continuation from the undamped symmetric problem to the full one
+    same = all(np.array_equal(k, k0) for k, k0 in zip(lay.K, lay.K0))
+    roots, conv, n_steps_used = _continue(lay, roots0, same)
+    order = np.argsort(roots.real)
+    roots, conv = roots[order], conv[order]
+
+    # --- the region that is counted independently: |sh| < s_hi (all tracked)
+    if f_max is not None:
+        want = int(np.sum(roots.real <= sh_fmax))
+    else:
+        want = max(int(n) - n0, 0)
+    if want >= roots.size:
+        raise ModelError("internal: not enough roots were isolated beyond the request")
+    absr = np.sort(np.abs(roots))
+    lower = absr[want - 1] if want > 0 else 0.0
+    if f_max is not None:
+        lower = max(lower, sh_fmax * np.sqrt(1.0 + min(eta_b, 1.0) ** 2))
+    upper = absr[np.searchsorted(absr, lower, side="right")] if np.any(absr > lower) else lower * 2
+    s_hi = float(np.sqrt(lower * upper)) if lower > 0 else float(upper / 2)
+    s_a = _gap_point(roots, 0.5, 40.0, 5.0)
+    if s_a >= 0.7 * s_hi:
+        s_a = _gap_point(roots, s_hi / 1e4, s_hi / 2, s_hi / 10)
+    ang_hi = np.arctan(eta_b) + 0.25 if (np.isfinite(eta_b) and sym) else np.pi / 2 + 0.25
+    ang_lo = -0.25 if sym else -np.pi / 2 + 0.25
+    disk, sect = _argument_count(lay, lay.K, s_a, s_hi, ang_lo, ang_hi)
+    arg_total = disk + sect
+    found = n0 + int(np.sum(np.abs(roots) < s_hi))
+    arg_ok = bool(
+        np.isfinite(arg_total) and abs(arg_total - round(arg_total)) < 0.05 and int(round(arg_total)) == found
+    )
+    # Wittrick-Williams count of the undamped symmetric problem below s_hi
+    ww_at = int(_ww_count(lay, np.array([s_hi]), lay.K0)[0])
+    n_undamped_below = n0 + int(np.sum(roots0 < s_hi))
+    complete = bool(arg_ok and conv.all() and ww_at == n_undamped_below)
+
+    # --- selection
+    if f_max is not None:
+        keep = roots.real <= sh_fmax
+        sel = roots[keep]
+        if n is not None:
+            sel = sel[: max(int(n) - n0, 0)]
+    else:
+        sel = roots[: max(int(n) - n0, 0)]
+    n_rig = n0 if n is None else min(n0, int(n))
+
+    # --- eigenfunctions (right; and left = adjoint system K^T if not self-adjoint)
+    sh_arr = np.concatenate([np.zeros(n_rig, complex), sel.astype(complex)])
+    coef = _eigenvectors(lay, sh_arr, lay.K, n0)
+    coef_left = None
+    if not sym:
+        lay_adj = dataclasses.replace(lay, K=tuple(k.T for k in lay.K))
+        raw = _eigenvectors(lay_adj, sh_arr, lay_adj.K, n0, normalise=False)
+        coef_left = _biorthonormalise(lay, sh_arr, raw, coef)
+    counts = {
+        "found": found,
+        "argument": float(arg_total),
+        "argument_disk": float(disk),
+        "argument_sector": float(sect),
+        "wittrick_williams": ww_at,
+        "undamped_found": n_undamped_below,
+        "n_rigid": n0,
+        "f_count_hz": float(np.sqrt(_lambda2_from_sh(beam, s_hi)) / (2 * np.pi)),
+        "newton_converged": bool(conv.all()),
+        "continuation_steps": n_steps_used,
+        "self_adjoint": bool(sym),
+        "wedge_rad": [float(ang_lo), float(ang_hi)],
+    }
+    return BeamModes(
+        system=system,
+        lambda2=_lambda2_from_sh(beam, sh_arr),
+        n_rigid=n_rig,
+        complete=complete,
+        counts=counts,
+        _lay=lay,
+        _coef=coef,
+        _sh=sh_arr,
+        _coef_left=coef_left,
+    )
+
+
+def _groups(sh: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges of (numerically) repeated roots in a sorted root array."""
+    out = []
+    i = 0
+    while i < sh.size:
+        j = i + 1
+        while j < sh.size and abs(sh[j] - sh[i]) <= 1e-8 * max(abs(sh[i]), 1e-300):
+            j += 1
+        if sh[i] == 0:
+            j = i + int(np.sum(sh[i:] == 0))
+        out.append((i, j))
+        i = j
+    return out
+
+
+def _eigenvectors(lay: _Layout, sh: np.ndarray, Ks: tuple, n0: int, normalise: bool = True) -> np.ndarray:
+    """Null vectors of Theta at the roots ``sh`` (sorted, zeros first); Eq. 23-normalised."""
+    vec = np.zeros((sh.size, lay.n_unknowns), complex)
+    groups = _groups(sh)
+    single = [g[0] for g in groups if g[1] - g[0] == 1 and sh[g[0]] != 0]
+    if single:
+        s1 = sh[single]
+        D = _assemble_auto(lay, s1, Ks)
+        D = D * _equilibrate(D)
+        _, _, vh = np.linalg.svd(D)
+        v = vh[:, -1, :].conj()
+        vec[single] = _normalise(lay, s1, v) if normalise else v
+    for i, j in groups:
+        if j - i > 1 or sh[i] == 0:
+            k = n0 if sh[i] == 0 else j - i
+            s0 = complex(np.mean(sh[i:j]))
+            V = _null_vectors(lay, s0, Ks, k)
+            if normalise:
+                V = _orthonormalise_cluster(lay, np.full(k, s0), V)
+            vec[i:j] = V[: j - i]
+    return vec
+
+
+def _biorthonormalise(lay: _Layout, sh: np.ndarray, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """Scale/mix the adjoint vectors so that int mu Psi~_r^T Psi_s dx = delta_rs within clusters."""
+    beam = lay.beam
+    xq, wq = _gauss(lay, sh)
+    out = left.copy()
+    for i, j in _groups(sh):
+        sl = slice(i, j)
+        Rl = _eval_rows(lay, sh[sl], left[sl], xq * beam.L)
+        Rr = _eval_rows(lay, sh[sl], right[sl], xq * beam.L)
+        G = beam.mu * beam.L**3 * (
+            np.einsum("ax,bx,x->ab", Rl[..., 0], Rr[..., 0], wq) + np.einsum("ax,bx,x->ab", Rl[..., 2], Rr[..., 2], wq)
+        )
+        out[sl] = np.linalg.solve(G, left[sl])
+    return out
+
+
+def _clusters(r: np.ndarray, rtol: float = 1e-6) -> list[np.ndarray]:
+    """Index groups of roots closer than ``rtol`` (relative) to a neighbour (sorted input)."""
+    groups: list[list[int]] = []
+    for i in range(r.size):
+        if groups and abs(r[i] - r[groups[-1][-1]]) <= rtol * max(abs(r[i]), 1e-300):
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    return [np.array(g) for g in groups]
+
+
+def _refine_cluster(lay: _Layout, s0: complex, Ks: tuple, k: int, iters: int = 12) -> np.ndarray:
+    """Roots of a cluster of ``k`` close eigenvalues near ``s0``.
+
+    Projects the linearisation ``Theta(s0) + (s - s0) Theta'(s0)`` onto the
+    ``k``-dimensional near-null space (SVD) and solves the small generalised
+    eigenproblem; repeated about the cluster mean until it settles.
+    """
+    s = complex(s0)
+    est = np.full(k, s)
+    for _ in range(iters):
+        h = 1e-6 * abs(s)
+        kinds = np.tile(_kind_for(np.array([s])), 3)
+        D = _assemble_masked(lay, np.array([s, s + h, s - h]), Ks, kinds)
+        D0, dD = D[0], (D[1] - D[2]) / (2 * h)
+        r = _equilibrate(D0[None])[0]
+        U, _, Vh = np.linalg.svd(D0 * r)
+        Uk = U[:, -k:]
+        Vk = Vh[-k:].conj().T
+        A = Uk.conj().T @ (D0 * r) @ Vk
+        B = Uk.conj().T @ (dD * r) @ Vk
+        delta = np.linalg.eigvals(np.linalg.solve(-B, A))
+        est = s + delta
+        step = abs(np.mean(delta))
+        s = complex(np.mean(est))
+        if step <= 1e-13 * abs(s):
+            break
+    return np.sort_complex(est)
+
+
+def _continue(lay: _Layout, roots0: np.ndarray, same: bool) -> tuple[np.ndarray, np.ndarray, int]:
+    """Continue the undamped roots in t from K0 to K (Newton at each step).
+
+    Clusters of (nearly) repeated undamped roots are treated together by
+    :func:`_refine_cluster` (the damping may split them), then polished by
+    Newton when they have separated.
+    """
+    roots0 = np.sort(np.asarray(roots0, float))
+    groups = _clusters(roots0, rtol=1e-4)
+    single = np.concatenate([g for g in groups if g.size == 1]) if groups else np.zeros(0, int)
+    multi = [g for g in groups if g.size > 1]
+    out = roots0.astype(complex)
+    ok = np.ones(roots0.size, bool)
+    n_used = 0
+    if single.size:
+        if same:
+            r, _ = _newton(lay, roots0[single].astype(complex), lay.K, max_iter=3)
+            out[single] = r
+        else:
+            for n_steps in (1, 4, 16, 64):
+                r = roots0[single].astype(complex)
+                okk = np.ones(r.size, bool)
+                for step in range(1, n_steps + 1):
+                    r, c = _newton(lay, r, _support_mats(lay, step / n_steps))
+                    okk &= c
+                n_used = n_steps
+                if okk.all() and (r.size < 2 or _min_separation(r) > 1e-7):
+                    break
+            out[single] = r
+            ok[single] = okk
+    for g in multi:
+        est = _refine_cluster(lay, complex(np.mean(roots0[g])), lay.K, g.size)
+        if _min_separation(est) > 1e-6:
+            pol, c = _newton(lay, est, lay.K)
+            if _min_separation(pol) > 1e-7:
+                est = pol
+                ok[g] = c
+        out[g] = est
+    return out, ok, n_used
+
+
+def _min_separation(r: np.ndarray) -> float:
+    r = np.sort_complex(r)
+    if r.size < 2:
+        return np.inf
+    d = np.abs(r[:, None] - r[None, :]) / np.maximum(np.abs(r[:, None]), 1e-300)
+    np.fill_diagonal(d, np.inf)
+    return float(d.min())
+
+
+# ---------------------------------------------------------------------------
+# Harmonic response
+# ---------------------------------------------------------------------------
+_DIR_LABEL = {"w": ("Z", 1), "u": ("X", 1), "slope": ("RY", -1)}
+
+
+def _check_dir(d: str, what: str) -> int:
+    if d not in DIRECTIONS:
+        raise DataError(f"{what} must be one of {tuple(DIRECTIONS)}, got {d!r}")
+    return DIRECTIONS[d]
+
+
+def _as_positions(x, what: str, L: float) -> np.ndarray:
+    arr = np.atleast_1d(np.asarray(x, float))
+    if arr.ndim != 1 or arr.size == 0:
+        raise DataError(f"{what} must be a position or a 1-D sequence of positions [m]")
+    if np.any(~np.isfinite(arr)) or np.any(arr < -1e-12 * L) or np.any(arr > L * (1 + 1e-12)):
+        raise DataError(f"{what} must lie on the beam [0, {L}] m, got {arr.tolist()}")
+    return np.clip(arr, 0.0, L)
+
+
+_KIND_POW = {"receptance": 0, "mobility": 1, "accelerance": 2}
+
+
+def _check_kind(kind: str) -> str:
+    if kind not in _KIND_POW:
+        raise DataError(f"kind must be one of {tuple(_KIND_POW)}, got {kind!r}")
+    return kind
+
+
+def _apply_kind(H: np.ndarray, omega: np.ndarray, kind: str) -> np.ndarray:
+    p = _KIND_POW[kind]
+    if p == 0:
+        return H
+    return H * ((1j * omega) ** p)[:, None, None]
+
+
+def exact_frf_array(
+    system: BeamSystem,
+    f,
+    x_force,
+    x_response,
+    force_dir: str = "w",
+    response_dir: str = "w",
+    kind: str = "accelerance",
+) -> np.ndarray:
+    """Exact steady-state FRF matrix (no modal truncation), vectorised over frequency.
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Beam and supports.
+    f : array_like, shape (n_f,)
+        Frequencies [Hz] (>= 0).
+    x_force : float or sequence of float
+        Force positions [m] (one input each).
+    x_response : float or sequence of float
+        Response positions [m] (one output each).
+    force_dir : {"w", "u", "slope"}
+        Transverse force [N], axial force [N] or moment [N m].
+    response_dir : {"w", "u", "slope"}
+        Transverse [m], axial [m] displacement or slope [rad].
+    kind : {"receptance", "mobility", "accelerance"}
+        Response per force as displacement, velocity or acceleration.
+
+    Returns
+    -------
+    ndarray, complex, shape (n_f, n_out, n_in)
+        SI units of ``kind`` (e.g. [m/s^2/N]).  At ``f = 0`` a system with
+        rigid-body modes has infinite receptance and mobility (NaN returned);
+        its accelerance is the rigid-body limit.
+    """
+    beam = system.beam
+    L = beam.L
+    f = np.atleast_1d(np.asarray(f, float))
+    if f.ndim != 1 or np.any(~np.isfinite(f)) or np.any(f < 0):
+        raise DataError("f must be a 1-D array of finite frequencies >= 0 [Hz]")
+    kind = _check_kind(kind)
+    idf = _check_dir(force_dir, "force_dir")
+    idr = _check_dir(response_dir, "response_dir")
+    xf = _as_positions(x_force, "x_force", L)
+    xr = _as_positions(x_response, "x_response", L)
+    lay = _layout(system, extra_x=xf)
+    omega = 2 * np.pi * f
+    sh = _sh_from_lambda2(beam, omega**2)
+    N = lay.n_unknowns
+    # right-hand sides: -P_hat in the jump rows of the force nodes
+    Sq = _scale_q(beam)
+    rhs = np.zeros((N, xf.size), complex)
+    for j, x in enumerate(xf):
+        node = int(np.argmin(np.abs(lay.xh - x / L)))
+        Ph = np.zeros(3)
+        Ph[idf] = (L / beam.EI) * Sq[idf]
+        rhs[lay.jump_row[node] : lay.jump_row[node] + 3, j] = -Ph
+    out = np.empty((f.size, xr.size, xf.size), complex)
+    zero = f == 0
+    n0 = None
+    if zero.any():
+        n0, _ = _static_nullity(lay, lay.K)
+    pos = ~zero if (n0 is not None and n0 > 0) else np.ones(f.size, bool)
+    if pos.any():
+        coef = _solve_lines(lay, sh[pos], rhs)
+        vals = _eval_at(lay, sh[pos], coef, xr / L, idr)
+        out[pos] = vals * (L if idr < 2 else 1.0)
+        out[pos] = _apply_kind(out[pos], omega[pos], kind)
+    if n0:
+        if kind == "accelerance":
+            modes = exact_modes(system, n=n0)
+            U, W, S = modes.shapes(np.concatenate([xr, xf]))
+            comp = {0: U, 1: W, 2: S}
+            out[zero] = np.einsum("ro,ri->oi", comp[idr][:, : xr.size], comp[idf][:, xr.size :])[None]
+        else:
+            out[zero] = np.nan
+    return out
+
+
+def _solve_lines(lay: _Layout, sh: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    D = _assemble_auto(lay, sh, lay.K)
+    r = _equilibrate(D)
+    B = np.broadcast_to(rhs, (sh.size,) + rhs.shape) * r
+    try:
+        return np.linalg.solve(D * r, B)
+    except np.linalg.LinAlgError as exc:
+        raise ModelError(
+            "the frequency matrix is singular at one of the frequency lines "
+            "(undamped system excited exactly at a natural frequency?)"
+        ) from exc
+
+
+def _eval_at(lay: _Layout, sh: np.ndarray, coef: np.ndarray, xh: np.ndarray, idr: int) -> np.ndarray:
+    """Scaled response component at scaled positions for coefficient stacks (n_f, N, n_in)."""
+    row = {0: 0, 1: 2, 2: 3}[idr]
+    seg = np.clip(np.searchsorted(lay.xh, xh, side="right") - 1, 0, lay.n_seg - 1)
+    out = np.empty((sh.size, xh.size, coef.shape[-1]), complex)
+    ser = _kind_for(sh)
+    for o, (x, k) in enumerate(zip(xh, seg)):
+        xi = np.array([x - lay.xh[k]])
+        for kind, mm in (("series", ser), ("exp", ~ser)):
+            if mm.any():
+                B = _basis(sh[mm], xi, float(lay.ell[k]), lay.alpha, kind)[:, 0, row, :]  # (n, 6)
+                out[mm, o, :] = np.einsum("nj,nji->ni", B, coef[mm, 6 * k : 6 * k + 6, :])
+    return out
+
+
+def _node_labels(xr: np.ndarray, xf: np.ndarray) -> tuple[list[int], list[int], dict]:
+    uniq: list[float] = []
+    for x in list(xr) + list(xf):
+        if not any(abs(x - u) <= 1e-12 for u in uniq):
+            uniq.append(float(x))
+    ids = {i + 1: [u, 0.0, 0.0] for i, u in enumerate(uniq)}
+
+    def nid(x: float) -> int:
+        return 1 + next(i for i, u in enumerate(uniq) if abs(x - u) <= 1e-12)
+
+    return [nid(x) for x in xr], [nid(x) for x in xf], ids
+
+
+def _to_frf(data: np.ndarray, f: np.ndarray, xr, xf, rdir: str, fdir: str, kind: str, meta: dict):
+    from ..dof import DOF
+    from ..frf import FRF
+
+    r_ids, f_ids, nodes = _node_labels(xr, xf)
+    rl, rs = _DIR_LABEL[rdir]
+    fl, fs = _DIR_LABEL[fdir]
+    response = [DOF(i, rl, rs) for i in r_ids]
+    reference = [DOF(i, fl, fs) for i in f_ids]
+    md = dict(meta)
+    md["nodes"] = nodes
+    units = None
+    if rdir == "slope" or fdir == "slope":
+        resp_u = {"receptance": "rad", "mobility": "rad/s", "accelerance": "rad/s^2"}[kind]
+        units = {"response": resp_u if rdir == "slope" else None, "reference": "N m" if fdir == "slope" else "N"}
+        units = {k: v for k, v in units.items() if v is not None}
+    return FRF(f, data, response, reference, kind=kind, units=units, metadata=md)
+
+
+def exact_frf(
+    system: BeamSystem,
+    f,
+    x_force,
+    x_response,
+    force_dir: str = "w",
+    response_dir: str = "w",
+    kind: str = "accelerance",
+):
+    """Exact FRF as an :class:`ematk.FRF` (see :func:`exact_frf_array`).
+
+    Response DOFs are labelled with node ids 1..n over the distinct positions
+    (responses first, then forces), direction ``"Z"`` for ``w``, ``"X"`` for
+    ``u`` and ``"RY-"`` for the slope (``dw/dx = -theta_y`` in a right-handed
+    X-Y-Z frame with w along Z); ``metadata["nodes"]`` holds the coordinates
+    ``[x, 0, 0]`` [m].
+    """
+    f = np.atleast_1d(np.asarray(f, float))
+    data = exact_frf_array(system, f, x_force, x_response, force_dir, response_dir, kind)
+    L = system.beam.L
+    xr = _as_positions(x_response, "x_response", L)
+    xf = _as_positions(x_force, "x_force", L)
+    return _to_frf(data, f, xr, xf, response_dir, force_dir, kind, {"model": "exact"})
+
+
+def modal_frf_array(
+    modes: BeamModes,
+    f,
+    x_force,
+    x_response,
+    force_dir: str = "w",
+    response_dir: str = "w",
+    kind: str = "accelerance",
+    n_modes: int | None = None,
+) -> np.ndarray:
+    """Modal expansion Eq. 29, ``H = sum_r Psi_r(x_r) Psi_r(x_f) / (lambda_r^2 - omega^2)``.
+
+    For a non-self-adjoint system (non-symmetric supports) the force side uses
+    the adjoint eigenfunctions ``Psi~_r`` (biorthogonal expansion), which Eq. 29
+    reduces to when the supports are symmetric.
+
+    Parameters
+    ----------
+    modes : BeamModes
+        Modes from :func:`exact_modes` (Eq. 23 normalisation, plain transpose).
+    f : array_like
+        Frequencies [Hz].
+    x_force, x_response : float or sequence of float
+        Force and response positions [m].
+    force_dir, response_dir : {"w", "u", "slope"}
+        Directions as in :func:`exact_frf_array`.
+    kind : {"receptance", "mobility", "accelerance"}
+        FRF kind.
+    n_modes : int, optional
+        Use the first ``n_modes`` modes (default all held).
+
+    Returns
+    -------
+    ndarray, complex, shape (n_f, n_out, n_in)
+    """
+    L = modes.system.beam.L
+    f = np.atleast_1d(np.asarray(f, float))
+    kind = _check_kind(kind)
+    idf = _check_dir(force_dir, "force_dir")
+    idr = _check_dir(response_dir, "response_dir")
+    xf = _as_positions(x_force, "x_force", L)
+    xr = _as_positions(x_response, "x_response", L)
+    nm = modes.n_modes if n_modes is None else int(n_modes)
+    if nm < 1 or nm > modes.n_modes:
+        raise DataError(f"n_modes must be in 1..{modes.n_modes}, got {n_modes!r}")
+    U, W, S = modes.shapes(xr)
+    pr = {0: U, 1: W, 2: S}[idr][:nm]
+    U, W, S = modes.shapes(xf, side="left")
+    pf = {0: U, 1: W, 2: S}[idf][:nm]
+    omega = 2 * np.pi * f
+    lam2 = modes.lambda2[:nm]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        den = 1.0 / (lam2[None, :] - omega[:, None] ** 2)  # (n_f, nm)
+    H = np.einsum("fr,ro,ri->foi", den, pr, pf)
+    return _apply_kind(H, omega, kind)
+
+
+def modal_frf(
+    modes: BeamModes,
+    f,
+    x_force,
+    x_response,
+    force_dir: str = "w",
+    response_dir: str = "w",
+    kind: str = "accelerance",
+    n_modes: int | None = None,
+):
+    """Modal expansion Eq. 29 as an :class:`ematk.FRF` (see :func:`modal_frf_array`)."""
+    f = np.atleast_1d(np.asarray(f, float))
+    data = modal_frf_array(modes, f, x_force, x_response, force_dir, response_dir, kind, n_modes)
+    L = modes.system.beam.L
+    xr = _as_positions(x_response, "x_response", L)
+    xf = _as_positions(x_force, "x_force", L)
+    nm = modes.n_modes if n_modes is None else int(n_modes)
+    return _to_frf(data, f, xr, xf, response_dir, force_dir, kind, {"model": "exact-modal", "n_modes": nm})

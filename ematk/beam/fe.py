@@ -1,0 +1,1053 @@
+"""Finite-element model of the beam on viscoelastic supports (paper Eqs. 38-41).
+
+Two-node, six-DOF elements superpose a linear rod element (axial ``u``) and a
+cubic Hermite Euler-Bernoulli beam element (transverse ``w`` and slope
+``theta = dw/dx``), both with consistent mass.  Nodal DOF order is
+``[u, w, theta]``; the global vector is ``[u_0, w_0, theta_0, u_1, ...]``.
+
+Supports (3x3 complex stiffness on ``[u, w, dw/dx]`` at a position x) are
+added at nodes that the mesh places at the support positions; ideal
+constraints (pinned, clamped, angled roller) are imposed exactly by a
+null-space transformation ``q = T q_r`` (no penalty stiffness).
+
+Time dependence is ``e^{+i omega t}``: the dynamic stiffness is
+``Z(omega) = K - omega^2 M`` with complex ``K = K_beam + K_supports`` (hysteretic
+support damping ``k (1 + i gamma)``), receptance ``H = Z^{-1}``.  Eigenvalues are
+reported as ``lambda^2 = omega_r^2 (1 + i eta_r)``; physical ones have
+``Im(lambda^2) >= 0`` for passive supports.
+
+Eigenvectors are normalised with the plain transpose, ``phi^T M phi = 1``
+(NOTES.md, Eq. 23), which is what the modal sum needs for a complex-symmetric
+stiffness.  For a non-symmetric support matrix the left eigenvectors ``psi``
+are normalised so that ``psi^T M phi = 1``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..errors import DataError, ModelError
+
+__all__ = [
+    "rod_element",
+    "beam_element",
+    "element_matrices",
+    "mesh_nodes",
+    "assemble",
+    "constraint_basis",
+    "complex_modes",
+    "FEModes",
+    "FEModel",
+    "fe_modes",
+    "fe_frf",
+    "fe_frf_array",
+    "rigid_motions",
+    "interpolation_matrix",
+    "point_labels",
+]
+
+_DIRS = {"u": 0, "w": 1, "slope": 2}
+
+
+# ---------------------------------------------------------------------------
+# Element matrices (pure functions)
+# ---------------------------------------------------------------------------
+def rod_element(E: float, rho: float, A: float, le: float) -> tuple[np.ndarray, np.ndarray]:
+    """Stiffness and consistent mass of a 2-node rod element (Eqs. 38-39).
+
+    Parameters
+    ----------
+    E : float
+        Young's modulus [Pa].
+    rho : float
+        Density [kg/m^3].
+    A : float
+        Cross-section area [m^2].
+    le : float
+        Element length [m].
+
+    Returns
+    -------
+    K, M : ndarray, shape (2, 2)
+        Stiffness [N/m] and mass [kg] on ``[u_1, u_2]``.
+    """
+    K = E * A / le * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    M = rho * A * le / 6.0 * np.array([[2.0, 1.0], [1.0, 2.0]])
+    return K, M
+
+
+def beam_element(E: float, rho: float, A: float, I: float, le: float) -> tuple[np.ndarray, np.ndarray]:  # noqa: E741
+    """Stiffness and consistent translational mass of an Euler beam element (Eqs. 40-41).
+
+    Parameters
+    ----------
+    E : float
+        Young's modulus [Pa].
+    rho : float
+        Density [kg/m^3].
+    A : float
+        Cross-section area [m^2].
+    I : float
+        Second moment of area of the bending direction [m^4].
+    le : float
+        Element length [m].
+
+    Returns
+    -------
+    K, M : ndarray, shape (4, 4)
+        Stiffness and mass on ``[w_1, theta_1, w_2, theta_2]`` (SI units:
+        N/m, N, N m/rad ... and kg, kg m, kg m^2).
+    """
+    L = le
+    K = E * I / L**3 * np.array(
+        [
+            [12.0, 6 * L, -12.0, 6 * L],
+            [6 * L, 4 * L**2, -6 * L, 2 * L**2],
+            [-12.0, -6 * L, 12.0, -6 * L],
+            [6 * L, 2 * L**2, -6 * L, 4 * L**2],
+        ]
+    )
+    M = rho * A * L / 420.0 * np.array(
+        [
+            [156.0, 22 * L, 54.0, -13 * L],
+            [22 * L, 4 * L**2, 13 * L, -3 * L**2],
+            [54.0, 13 * L, 156.0, -22 * L],
+            [-13 * L, -3 * L**2, -22 * L, 4 * L**2],
+        ]
+    )
+    return K, M
+
+
+_ROD_IDX = np.array([0, 3])
+_BEAM_IDX = np.array([1, 2, 4, 5])
+
+
+def element_matrices(
+    E: float, rho: float, A: float, I: float, le: float  # noqa: E741
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Six-DOF rod + beam element on ``[u1, w1, theta1, u2, w2, theta2]``.
+
+    Parameters
+    ----------
+    E, rho, A, I, le : float
+        Young's modulus [Pa], density [kg/m^3], area [m^2], second moment of
+        area [m^4], element length [m].
+
+    Returns
+    -------
+    K_axial, K_bending, M_axial, M_bending : ndarray, shape (6, 6)
+        Axial and bending parts of stiffness and mass (the element matrices
+        are ``K_axial + K_bending`` and ``M_axial + M_bending``).
+    """
+    kr, mr = rod_element(E, rho, A, le)
+    kb, mb = beam_element(E, rho, A, I, le)
+    Ka = np.zeros((6, 6))
+    Ma = np.zeros((6, 6))
+    Kb = np.zeros((6, 6))
+    Mb = np.zeros((6, 6))
+    Ka[np.ix_(_ROD_IDX, _ROD_IDX)] = kr
+    Ma[np.ix_(_ROD_IDX, _ROD_IDX)] = mr
+    Kb[np.ix_(_BEAM_IDX, _BEAM_IDX)] = kb
+    Mb[np.ix_(_BEAM_IDX, _BEAM_IDX)] = mb
+    return Ka, Kb, Ma, Mb
+
+
+# ---------------------------------------------------------------------------
+# Mesh and assembly
+# ---------------------------------------------------------------------------
+def mesh_nodes(L: float, n_elements: int, required: Sequence[float] = (), tol: float = 1e-9) -> np.ndarray:
+    """Node coordinates of a mesh with nodes at 0, L and every required point.
+
+    The beam is cut at the required points into segments; elements are
+    allotted to segments in proportion to their length (at least one each,
+    largest-remainder rounding), so the mesh is as uniform as the required
+    points allow.  With no interior points the mesh is uniform.
+
+    Parameters
+    ----------
+    L : float
+        Beam length [m].
+    n_elements : int
+        Wanted number of elements [-]; raised to the number of segments if
+        smaller.
+    required : sequence of float
+        Positions [m] in ``[0, L]`` that must be nodes (supports, force and
+        response points).
+    tol : float
+        Points closer than ``tol * L`` are merged [-].
+
+    Returns
+    -------
+    ndarray, shape (n_nodes,)
+        Increasing node coordinates [m].
+    """
+    if n_elements < 1:
+        raise ModelError(f"n_elements must be >= 1, got {n_elements}")
+    pts = np.asarray(list(required), dtype=float).reshape(-1)
+    if np.any(pts < -tol * L) or np.any(pts > L * (1 + tol)):
+        raise ModelError(f"mesh points must lie on the beam [0, {L}] m, got {pts.tolist()}")
+    cuts = np.unique(np.concatenate([[0.0, L], np.clip(pts, 0.0, L)]))
+    keep = np.concatenate([[True], np.diff(cuts) > tol * L])
+    cuts = cuts[keep]
+    cuts[-1] = L
+    seg = np.diff(cuts)
+    n_seg = seg.size
+    n_el = max(int(n_elements), n_seg)
+    ideal = seg / L * n_el
+    counts = np.maximum(1, np.floor(ideal).astype(int))
+    while counts.sum() < n_el:
+        # give the next element to the segment with the longest elements
+        counts[np.argmax(seg / counts)] += 1
+    while counts.sum() > n_el:
+        cand = np.where(counts > 1)[0]
+        counts[cand[np.argmin((seg / counts)[cand])]] -= 1
+    nodes = [np.linspace(cuts[i], cuts[i + 1], counts[i] + 1)[:-1] for i in range(n_seg)]
+    return np.concatenate(nodes + [[L]])
+
+
+def assemble(
+    x_nodes: np.ndarray, E: float, rho: float, A: float, I: float, sparse: bool = False  # noqa: E741
+) -> tuple[Any, Any, Any, Any]:
+    """Assemble the free beam's global matrices.
+
+    Parameters
+    ----------
+    x_nodes : ndarray, shape (n_nodes,)
+        Increasing node coordinates [m].
+    E, rho, A, I : float
+        Young's modulus [Pa], density [kg/m^3], area [m^2], second moment of
+        area [m^4].
+    sparse : bool
+        Return ``scipy.sparse`` CSR matrices instead of dense arrays.
+
+    Returns
+    -------
+    K_axial, K_bending, M_axial, M_bending : ndarray or sparse, shape (N, N)
+        Real global matrices, ``N = 3 n_nodes``.
+    """
+    import scipy.sparse as sp
+
+    x = np.asarray(x_nodes, dtype=float)
+    le = np.diff(x)
+    if le.size == 0 or np.any(le <= 0):
+        raise ModelError("mesh node coordinates must be strictly increasing")
+    n_el = le.size
+    N = 3 * x.size
+    Ka1, Kb1, Ma1, Mb1 = element_matrices(1.0, 1.0, 1.0, 1.0, 1.0)
+    # rotational DOFs carry one power of the element length in each index
+    rot = np.array([0, 0, 1, 0, 0, 1])
+    pw = (rot[:, None] + rot[None, :]).astype(float)
+    L3 = le[:, None, None]
+    mats = (
+        (E * A) * Ka1[None] / L3,
+        (E * I) * Kb1[None] * L3 ** (pw[None] - 3.0),
+        (rho * A) * Ma1[None] * L3,
+        (rho * A) * Mb1[None] * L3 ** (pw[None] + 1.0),
+    )
+    idx = 3 * np.arange(n_el)[:, None] + np.arange(6)[None, :]
+    rows = np.repeat(idx[:, :, None], 6, axis=2).ravel()
+    cols = np.repeat(idx[:, None, :], 6, axis=1).ravel()
+    out = []
+    for Me in mats:
+        G = sp.coo_matrix((Me.ravel(), (rows, cols)), shape=(N, N)).tocsr()
+        out.append(G if sparse else G.toarray())
+    return out[0], out[1], out[2], out[3]
+
+
+def constraint_basis(n_dof: int, constraints: Sequence[tuple[int, np.ndarray]]) -> np.ndarray:
+    """Null-space basis ``T`` of linear homogeneous DOF constraints.
+
+    Parameters
+    ----------
+    n_dof : int
+        Number of global DOFs [-].
+    constraints : sequence of (node_index, C)
+        ``C`` (m, 3) real: the constraint ``C @ [u, w, theta]_node = 0``.
+
+    Returns
+    -------
+    ndarray, shape (n_dof, n_dof - n_constraints)
+        Real matrix with orthonormal columns; ``q = T q_r`` satisfies every
+        constraint exactly.
+    """
+    T = np.eye(n_dof)
+    if not constraints:
+        return T
+    rows = []
+    for node, C in constraints:
+        C = np.atleast_2d(np.asarray(C, dtype=float))
+        if C.shape[1] != 3:
+            raise ModelError(f"constraint matrix must have 3 columns, got shape {C.shape}")
+        G = np.zeros((C.shape[0], n_dof))
+        G[:, 3 * node : 3 * node + 3] = C
+        rows.append(G)
+    G = np.vstack(rows)
+    # constraints touch few DOFs: build T block-wise on the touched DOFs only
+    touched = np.where(np.any(G != 0, axis=0))[0]
+    free = np.setdiff1d(np.arange(n_dof), touched)
+    Ns = sla.null_space(G[:, touched])
+    n_r = free.size + Ns.shape[1]
+    T = np.zeros((n_dof, n_r))
+    T[free, np.arange(free.size)] = 1.0
+    T[np.ix_(touched, free.size + np.arange(Ns.shape[1]))] = Ns
+    # keep the columns in DOF order (roughly) for banded-looking matrices
+    first = np.array([np.argmax(np.abs(T[:, j]) > 1e-12) for j in range(n_r)])
+    return T[:, np.argsort(first, kind="stable")]
+
+
+# ---------------------------------------------------------------------------
+# Complex eigensolution
+# ---------------------------------------------------------------------------
+def complex_modes(
+    K: np.ndarray, M: np.ndarray, symmetric: bool | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All complex eigenpairs of ``K phi = lambda^2 M phi`` (M real SPD).
+
+    The pencil is reduced to standard form with the Cholesky factor of the
+    (well-conditioned) mass matrix, ``A = L^-1 K L^-T``, so no inverse of the
+    possibly singular stiffness (free beam, rigid-body limit) is formed and
+    the eigenvalues carry an absolute error of about ``eps * ||A||``.
+
+    Parameters
+    ----------
+    K : ndarray, shape (N, N)
+        Complex stiffness [N/m].
+    M : ndarray, shape (N, N)
+        Real symmetric positive-definite mass [kg].
+    symmetric : bool, optional
+        Whether ``K`` is (complex) symmetric; detected when None.
+
+    Returns
+    -------
+    lambda2 : ndarray, shape (N,)
+        Eigenvalues ``lambda^2`` [rad^2/s^2], sorted by ``Re``.
+    phi : ndarray, shape (N, N)
+        Right eigenvectors (columns), ``phi^T M phi = I`` (plain transpose).
+    psi : ndarray, shape (N, N)
+        Left eigenvectors with ``psi^T M phi = I`` (equal to ``phi`` for
+        symmetric K).
+    """
+    K = np.asarray(K, dtype=complex)
+    if symmetric is None:
+        symmetric = bool(np.allclose(K, K.T, rtol=1e-12, atol=1e-14 * np.abs(K).max()))
+    Lc = np.linalg.cholesky(M)
+    X = sla.solve_triangular(Lc, K, lower=True)
+    A = sla.solve_triangular(Lc, X.T, lower=True).T  # L^-1 K L^-T
+    if symmetric:
+        A = 0.5 * (A + A.T)
+        lam2, Y = np.linalg.eig(A)
+        order = np.argsort(lam2.real, kind="stable")
+        lam2, Y = lam2[order], Y[:, order]
+        Y = _orthonormalise_complex_symmetric(A, lam2, Y)
+        phi = sla.solve_triangular(Lc.T, Y, lower=False)
+        return lam2, phi, phi
+    lam2, Yl, Yr = sla.eig(A, left=True, right=True)
+    order = np.argsort(lam2.real, kind="stable")
+    lam2, Yl, Yr = lam2[order], Yl[:, order], Yr[:, order]
+    Zl = Yl.conj()  # scipy's left vectors satisfy vl^H A = lam vl^H; use plain-transpose form
+    d = np.sum(Zl * Yr, axis=0)
+    if np.any(np.abs(d) < 1e-300):
+        raise ModelError("defective eigenproblem: a left/right eigenvector pair is orthogonal")
+    s = np.sqrt(d)
+    Yr = Yr / s
+    Zl = Zl / s
+    phi = sla.solve_triangular(Lc.T, Yr, lower=False)
+    psi = sla.solve_triangular(Lc.T, Zl, lower=False)
+    return lam2, phi, psi
+
+
+def _orthonormalise_complex_symmetric(A: np.ndarray, lam2: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Normalise eigenvectors of a complex-symmetric matrix to ``y^T y = 1``.
+
+    Groups of (numerically) repeated eigenvalues, e.g. rigid-body zeros, get
+    a plain-transpose orthonormal basis of their invariant subspace (Takagi-like
+    Gram-Schmidt with the bilinear form), so the modal sum stays exact.
+    """
+    n = lam2.size
+    scale = max(np.abs(lam2).max(), 1e-300)
+    floor = 1e3 * np.finfo(float).eps * scale  # round-off level of the eigenvalues (rigid zeros)
+    Y = Y.copy()
+    i = 0
+    while i < n:
+        j = i + 1
+        while j < n and abs(lam2[j] - lam2[i]) < max(1e-9 * abs(lam2[i]), floor):
+            j += 1
+        if j - i > 1:
+            B = Y[:, i:j]
+            # the subspace of a cluster of a complex-symmetric matrix can be made real-ish;
+            # orthonormalise with the bilinear form via eigen-decomposition of the Gram matrix
+            G = B.T @ B
+            w, V = np.linalg.eig(G)
+            B = B @ V / np.sqrt(w)
+            Y[:, i:j] = B
+        else:
+            y = Y[:, i]
+            Y[:, i] = y / np.sqrt(y @ y)
+        i = j
+    return Y
+
+
+# ---------------------------------------------------------------------------
+# Result type
+# ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FEModes:
+    """Complex modes of the FE beam model.
+
+    Attributes
+    ----------
+    lambda2 : ndarray, shape (n,)
+        Eigenvalues ``lambda_r^2 = omega_r^2 (1 + i eta_r)`` [rad^2/s^2].
+    f_hz : ndarray, shape (n,)
+        ``omega_r / 2 pi = sqrt(Re lambda_r^2) / 2 pi`` [Hz] (0 for rigid-body zeros).
+    eta : ndarray, shape (n,)
+        Modal loss factor ``Im / Re`` of ``lambda_r^2`` [-] (0 for a zero
+        eigenvalue, as :class:`ematk.beam.exact.BeamModes`).
+    phi : ndarray, shape (N, n)
+        Right eigenvectors on all mesh DOFs ``[u, w, theta]`` per node,
+        ``phi^T M phi = 1`` (plain transpose).
+    psi : ndarray, shape (N, n)
+        Left eigenvectors, ``psi^T M phi = I`` (``psi is phi`` for symmetric supports).
+    x_nodes : ndarray, shape (n_nodes,)
+        Mesh node coordinates [m].
+    complete : bool
+        True: every eigenvalue of the discrete model in the requested range is
+        returned (a dense eigensolver finds them all).
+    strain_energy_bending, strain_energy_axial : ndarray, shape (n,)
+        Modal strain energies ``0.5 |phi|^H K_b |phi|`` and ``0.5 phi^H K_l phi``
+        of the beam (not the supports) [J per unit modal amplitude].
+    """
+
+    lambda2: np.ndarray
+    f_hz: np.ndarray
+    eta: np.ndarray
+    phi: np.ndarray
+    psi: np.ndarray
+    x_nodes: np.ndarray
+    complete: bool = True
+    strain_energy_bending: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    strain_energy_axial: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def n(self) -> int:
+        """Number of modes [-]."""
+        return int(self.lambda2.size)
+
+    @property
+    def n_modes(self) -> int:
+        """Number of modes [-] (same name as :class:`ematk.beam.exact.BeamModes`)."""
+        return int(self.lambda2.size)
+
+    @property
+    def n_rigid(self) -> int:
+        """Number of zero eigenvalues (rigid-body modes) held [-]."""
+        return int(np.sum(self.lambda2 == 0))
+
+    def __len__(self) -> int:
+        return self.n_modes
+
+    @property
+    def omega(self) -> np.ndarray:
+        """``omega_r = sqrt(Re lambda_r^2)`` [rad/s]."""
+        return 2 * np.pi * self.f_hz
+
+    @property
+    def bending_ratio(self) -> np.ndarray:
+        """``Pi_b / (Pi_b + Pi_l)`` [-] (Table 4); NaN for rigid-body modes."""
+        tot = self.strain_energy_bending + self.strain_energy_axial
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(tot > 0, self.strain_energy_bending / np.where(tot > 0, tot, 1), np.nan)
+
+    def shapes(self, x: Any, modes: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Mode shapes interpolated with the element shape functions.
+
+        Parameters
+        ----------
+        x : array_like
+            Positions along the beam [m].
+        modes : array_like of int, optional
+            Mode indices (default all).
+
+        Returns
+        -------
+        U, W, slope : ndarray, complex, shape (n_modes, len(x))
+            Axial and transverse displacement and slope per unit modal
+            amplitude (mass-normalised, ``phi^T M phi = 1``), same layout as
+            :meth:`ematk.beam.exact.BeamModes.shapes`.
+        """
+        sel = slice(None) if modes is None else np.asarray(modes)
+        N = interpolation_matrix(self.x_nodes, x)
+        ph = self.phi[:, sel]
+        return (N[0] @ ph).T, (N[1] @ ph).T, (N[2] @ ph).T
+
+
+def interpolation_matrix(x_nodes: np.ndarray, x: Any) -> np.ndarray:
+    """Shape-function matrices mapping nodal DOFs to ``u, w, dw/dx`` at points.
+
+    Parameters
+    ----------
+    x_nodes : ndarray, shape (n_nodes,)
+        Node coordinates [m].
+    x : array_like, shape (n_x,)
+        Evaluation points [m] in ``[x_nodes[0], x_nodes[-1]]``.
+
+    Returns
+    -------
+    ndarray, shape (3, n_x, 3 n_nodes)
+        Rows for ``u`` (linear), ``w`` (cubic Hermite) and ``dw/dx``.
+    """
+    xn = np.asarray(x_nodes, dtype=float)
+    x = np.atleast_1d(np.asarray(x, dtype=float))
+    L = xn[-1]
+    if np.any(x < xn[0] - 1e-9 * L) or np.any(x > L * (1 + 1e-9)):
+        raise DataError(f"points must lie on the beam [0, {L}] m")
+    e = np.clip(np.searchsorted(xn, x, side="right") - 1, 0, xn.size - 2)
+    le = xn[e + 1] - xn[e]
+    s = np.clip((x - xn[e]) / le, 0.0, 1.0)
+    n_x = x.size
+    out = np.zeros((3, n_x, 3 * xn.size))
+    r = np.arange(n_x)
+    d1 = 3 * e
+    d2 = 3 * (e + 1)
+    out[0, r, d1] = 1 - s
+    out[0, r, d2] = s
+    h1 = 1 - 3 * s**2 + 2 * s**3
+    h2 = le * (s - 2 * s**2 + s**3)
+    h3 = 3 * s**2 - 2 * s**3
+    h4 = le * (-(s**2) + s**3)
+    out[1, r, d1 + 1] = h1
+    out[1, r, d1 + 2] = h2
+    out[1, r, d2 + 1] = h3
+    out[1, r, d2 + 2] = h4
+    out[2, r, d1 + 1] = (-6 * s + 6 * s**2) / le
+    out[2, r, d1 + 2] = 1 - 4 * s + 3 * s**2
+    out[2, r, d2 + 1] = (6 * s - 6 * s**2) / le
+    out[2, r, d2 + 2] = -2 * s + 3 * s**2
+    return out
+
+
+# ---------------------------------------------------------------------------
+# Model of a BeamSystem
+# ---------------------------------------------------------------------------
+def _direction_index(direction: str) -> int:
+    try:
+        return _DIRS[str(direction)]
+    except KeyError:
+        raise DataError(f"direction must be one of {tuple(_DIRS)}, got {direction!r}") from None
+
+
+class FEModel:
+    """Finite-element discretisation of a :class:`~ematk.beam.system.BeamSystem`.
+
+    Holds the mesh and the (constraint-reduced) matrices; solving is done by
+    the pure functions of this module (:func:`complex_modes`, ...).
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Beam and supports (stiffness in the global ``[u, w, dw/dx]`` frame,
+        ideal constraints ``C q = 0``).
+    n_elements : int
+        Wanted number of elements [-] (default 18, the paper's model); the
+        mesh puts nodes at 0, L, every support and every point in ``points``.
+    points : sequence of float
+        Extra positions that must be nodes [m] (force and response points).
+
+    Attributes
+    ----------
+    x_nodes : ndarray
+        Node coordinates [m].
+    K_axial, K_bending, M : ndarray or sparse, (N, N)
+        Real beam matrices on all DOFs.
+    K : ndarray or sparse, (N, N)
+        Complex stiffness of beam plus supports on all DOFs [SI].
+    T : ndarray, (N, N_r)
+        Constraint null-space basis, ``q = T q_r``.
+    """
+
+    def __init__(self, system: Any, n_elements: int = 18, points: Sequence[float] = (), sparse: bool | None = None) -> None:
+        beam = system.beam
+        self.system = system
+        n_elements = int(n_elements)
+        required = [s.x for s in system.supports] + [float(p) for p in np.atleast_1d(points)]
+        self.x_nodes = mesh_nodes(beam.L, n_elements, required)
+        n_nodes = self.x_nodes.size
+        self.n_dof = 3 * n_nodes
+        self.sparse = bool(self.n_dof > 300) if sparse is None else bool(sparse)
+        Ka, Kb, Ma, Mb = assemble(self.x_nodes, beam.E, beam.rho, beam.A, beam.I, sparse=self.sparse)
+        self.K_axial = Ka
+        self.K_bending = Kb
+        self.M = Ma + Mb
+        Ks = np.zeros((self.n_dof, self.n_dof), complex) if not self.sparse else None
+        rows, cols, vals = [], [], []
+        constraints = []
+        self.symmetric = True
+        for s in system.supports:
+            node = self.node_index(s.x)
+            d = 3 * node + np.arange(3)
+            if np.any(s.K != 0):
+                if Ks is not None:
+                    Ks[np.ix_(d, d)] += s.K
+                rows.append(np.repeat(d, 3))
+                cols.append(np.tile(d, 3))
+                vals.append(np.asarray(s.K).ravel())
+                self.symmetric &= bool(s.is_symmetric)
+            if s.n_constraints:
+                constraints.append((node, s.C))
+        if self.sparse:
+            import scipy.sparse as sp
+
+            if rows:
+                Ks = sp.coo_matrix(
+                    (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                    shape=(self.n_dof, self.n_dof),
+                ).tocsr()
+            else:
+                Ks = sp.csr_matrix((self.n_dof, self.n_dof), dtype=complex)
+        self.K_supports = Ks
+        self.K = (Ka + Kb) + Ks
+        self.constraints = constraints
+        self.T = constraint_basis(self.n_dof, constraints)
+
+    # --- small helpers --------------------------------------------------
+    def node_index(self, x: float) -> int:
+        """Index of the node at ``x`` [m] (raises if ``x`` is not a node)."""
+        i = int(np.argmin(np.abs(self.x_nodes - float(x))))
+        if abs(self.x_nodes[i] - float(x)) > 1e-9 * self.system.beam.L:
+            raise DataError(f"x = {x} m is not a node of the FE mesh; pass it in points=")
+        return i
+
+    def dof_index(self, x: float, direction: str = "w") -> int:
+        """Global DOF index of ``direction`` ("u", "w", "slope") at node ``x`` [m]."""
+        return 3 * self.node_index(x) + _direction_index(direction)
+
+    def reduced(self) -> tuple[Any, Any]:
+        """Constraint-reduced ``K_r = T^T K T`` (complex) and ``M_r = T^T M T`` (real)."""
+        T = self.T
+        if self.sparse:
+            import scipy.sparse as sp
+
+            Ts = sp.csr_matrix(T)
+            return (Ts.T @ self.K @ Ts).tocsc(), (Ts.T @ self.M @ Ts).tocsc()
+        return T.T @ self.K @ T, T.T @ self.M @ T
+
+    # --- solutions --------------------------------------------------------
+    def modes(self, n: int | None = None, f_max: float | None = None) -> FEModes:
+        """Complex modes (see :func:`fe_modes`)."""
+        return _modes_of_model(self, n, f_max)
+
+    def frf_array(
+        self,
+        f: Any,
+        x_force: Any,
+        x_response: Any,
+        force_dir: str = "w",
+        response_dir: str = "w",
+        kind: str = "accelerance",
+        method: str = "direct",
+        n_modes: int | None = None,
+    ) -> np.ndarray:
+        """FRF matrix ``(n_f, n_out, n_in)`` (see :func:`fe_frf`)."""
+        return _frf_of_model(self, f, x_force, x_response, force_dir, response_dir, kind, method, n_modes)
+
+
+def _zero_tol(lam2_scale: float) -> float:
+    return 1e3 * np.finfo(float).eps * lam2_scale
+
+
+def _finish_modes(
+    model: FEModel,
+    lam2: np.ndarray,
+    phi_r: np.ndarray,
+    psi_r: np.ndarray,
+    scale: float,
+    complete: bool,
+    exact: np.ndarray | None = None,
+) -> FEModes:
+    lam2 = np.array(lam2, dtype=complex)
+    zero = np.abs(lam2) <= _zero_tol(scale)
+    if exact is not None:  # refined rigid-body eigenvalues are accurate down to exact zeros
+        zero = np.where(exact, lam2 == 0, zero)
+    lam2[zero] = 0.0
+    re = lam2.real
+    f_hz = np.sqrt(np.maximum(re, 0.0)) / (2 * np.pi)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        eta = np.where(zero, 0.0, lam2.imag / np.where(zero, 1.0, re))
+    T = model.T
+    phi = T @ phi_r
+    psi = phi if psi_r is phi_r else T @ psi_r
+    Kb, Ka = model.K_bending, model.K_axial
+    eb = 0.5 * np.real(np.sum(phi.conj() * (Kb @ phi), axis=0))
+    ea = 0.5 * np.real(np.sum(phi.conj() * (Ka @ phi), axis=0))
+    eb[zero] = 0.0
+    ea[zero] = 0.0
+    return FEModes(lam2, f_hz, eta, phi, psi, model.x_nodes.copy(), complete, eb, ea)
+
+
+def _select(lam2: np.ndarray, n: int | None, f_max: float | None) -> np.ndarray:
+    keep = np.ones(lam2.size, bool)
+    if f_max is not None:
+        keep &= np.sqrt(np.maximum(lam2.real, 0.0)) / (2 * np.pi) <= float(f_max)
+    idx = np.where(keep)[0]
+    if n is not None:
+        if n < 0:
+            raise ModelError(f"n must be >= 0, got {n}")
+        idx = idx[: int(n)]
+    return idx
+
+
+def _modes_of_model(model: FEModel, n: int | None, f_max: float | None) -> FEModes:
+    Kr, Mr = model.reduced()
+    Nr = Kr.shape[0]
+    if n is None and f_max is None:
+        n = Nr
+    if model.sparse and n is not None and n + 8 < Nr // 2:
+        return _sparse_modes(model, Kr, Mr, int(n), f_max)
+    if model.sparse:
+        Kr, Mr = Kr.toarray(), Mr.toarray()
+    lam2, phi, psi = complex_modes(Kr, Mr, symmetric=model.symmetric)
+    scale = float(np.abs(lam2).max())
+    refined = np.zeros(lam2.size, bool)
+    if model.symmetric:
+        lam2, phi, refined = _refine_rigid(model, Kr, Mr, lam2, phi)
+        psi = phi
+    idx = _select(lam2, n, f_max)
+    psi_sel = phi[:, idx] if psi is phi else psi[:, idx]
+    phi_sel = phi[:, idx]
+    if psi is phi:
+        psi_sel = phi_sel
+    return _finish_modes(model, lam2[idx], phi_sel, psi_sel, scale, True, refined[idx])
+
+
+def rigid_motions(model: FEModel) -> np.ndarray:
+    """Rigid-body motions of the bar that the ideal constraints allow (reduced coordinates).
+
+    Free-bar motions (axial translation, transverse translation, rotation
+    about x = L/2) restricted by the constraints; the beam stiffness
+    annihilates them exactly.
+
+    Returns
+    -------
+    ndarray, shape (N_r, n_rb)
+        Columns in the constraint-reduced coordinates ``q_r`` (``n_rb`` = 0..3).
+    """
+    x = model.x_nodes
+    N = model.n_dof
+    Rf = np.zeros((N, 3))
+    Rf[0::3, 0] = 1.0
+    Rf[1::3, 1] = 1.0
+    Rf[1::3, 2] = x - 0.5 * model.system.beam.L
+    Rf[2::3, 2] = 1.0
+    if model.constraints:
+        G = np.vstack([np.asarray(C) @ Rf[3 * node : 3 * node + 3] for node, C in model.constraints])
+        B = sla.null_space(G)
+        if B.shape[1] == 0:
+            return np.zeros((model.T.shape[1], 0))
+        Rf = Rf @ B
+    return model.T.T @ Rf
+
+
+def _refine_rigid(model: FEModel, Kr: np.ndarray, Mr: np.ndarray, lam2: np.ndarray, phi: np.ndarray):
+    """Full-precision eigenpairs of soft rigid-body modes (support stiffness << beam stiffness).
+
+    A dense eigensolver leaves an absolute error of about ``eps ||M^-1 K||`` on
+    every eigenvalue, which swamps rigid-body eigenvalues when the supports are
+    soft (``kbar -> 0``) or the mesh is fine.  Here the reduced space is split
+    into the exact rigid motions ``R`` (which the beam stiffness annihilates
+    analytically, so only support stiffness acts on them) and their
+    M-orthogonal complement ``Z``; each rigid eigenvalue solves the small
+    nonlinear problem
+    ``[R^T K_s R - K_re (K_ee - lambda^2 M_ee)^-1 K_er - lambda^2 I] a = 0``
+    by fixed-point iteration, every term being formed without cancellation.
+    Applied only when the rigid eigenvalues lie far (factor 100) below the
+    elastic ones; otherwise the dense result is kept.
+    """
+    R = rigid_motions(model)
+    n_rb = R.shape[1]
+    none = np.zeros(lam2.size, bool)
+    if n_rb == 0 or lam2.size <= n_rb:
+        return lam2, phi, none
+    if abs(lam2[n_rb - 1]) > 1e-2 * abs(lam2[n_rb]):
+        return lam2, phi, none
+    Ks = model.T.T @ model.K_supports @ model.T
+    Rm = R @ np.linalg.inv(sla.sqrtm(R.T @ Mr @ R)).real
+    Z = sla.null_space((Mr @ Rm).T)
+    Krr = Rm.T @ Ks @ Rm
+    Kre = Rm.T @ Ks @ Z
+    Kee = Z.T @ Kr @ Z
+    Mee = Z.T @ Mr @ Z
+    new_l = lam2.copy()
+    new_p = phi.copy()
+    ev0 = np.linalg.eigvals(Krr)
+    ev0 = ev0[np.argsort(ev0.real, kind="stable")]
+    for j in range(n_rb):
+        # start from the rigid-only (Eq. 35-like) estimate of the same rank
+        lj = ev0[j]
+        a = None
+        for _ in range(30):
+            X = np.linalg.solve(Kee - lj * Mee, Kre.T)
+            S = Krr - Kre @ X
+            w, V = np.linalg.eig(S)
+            k = int(np.argmin(np.abs(w - lj)))
+            step = abs(w[k] - lj)
+            lj, a = w[k], V[:, k]
+            if step <= 1e-15 * max(abs(lj), 1e-300):
+                break
+        if a is None or abs(lj - lam2[j]) > 1e-6 * abs(lam2[n_rb]):
+            return lam2, phi, none  # not the same eigenpair: keep the dense solution
+        b = -np.linalg.solve(Kee - lj * Mee, Kre.T @ a)
+        v = Rm @ a + Z @ b
+        new_l[j] = lj
+        new_p[:, j] = v / np.sqrt(v @ (Mr @ v)) if np.any(v) else v
+    done = none.copy()
+    done[:n_rb] = True
+    return new_l, new_p, done
+
+
+def _sparse_modes(model: FEModel, Kr: Any, Mr: Any, n: int, f_max: float | None) -> FEModes:
+    """Lowest ``n`` modes of a large mesh by shift-invert Arnoldi (not count-verified)."""
+    import scipy.sparse.linalg as spla
+
+    if not model.symmetric:
+        raise ModelError("the sparse FE eigensolver supports symmetric support matrices only")
+    # shift below zero so that rigid-body zeros do not make K - sigma M singular
+    dK = np.abs(Kr.diagonal()).max()
+    dM = np.abs(Mr.diagonal()).max()
+    sigma = -1e-10 * dK / dM
+    k = min(n + 6, Kr.shape[0] - 2)
+    lam2, V = spla.eigs(Kr.astype(complex), k=k, M=Mr.astype(complex), sigma=sigma, which="LM")
+    order = np.argsort(lam2.real, kind="stable")
+    lam2, V = lam2[order], V[:, order]
+    d = np.sum(V * (Mr @ V), axis=0)
+    V = V / np.sqrt(d)
+    idx = _select(lam2, n, f_max)
+    scale = dK / dM
+    return _finish_modes(model, lam2[idx], V[:, idx], V[:, idx], scale, False)
+
+
+_KIND_POWER = {"receptance": 0, "mobility": 1, "accelerance": 2}
+
+
+def _kind_factor(omega: np.ndarray, kind: str) -> np.ndarray:
+    try:
+        p = _KIND_POWER[str(kind)]
+    except KeyError:
+        raise DataError(f"kind must be one of {tuple(_KIND_POWER)}, got {kind!r}") from None
+    return (1j * omega) ** p
+
+
+def _frf_of_model(
+    model: FEModel,
+    f: Any,
+    x_force: Any,
+    x_response: Any,
+    force_dir: str,
+    response_dir: str,
+    kind: str,
+    method: str,
+    n_modes: int | None,
+) -> np.ndarray:
+    f = np.atleast_1d(np.asarray(f, dtype=float))
+    omega = 2 * np.pi * f
+    fac = _kind_factor(omega, kind)
+    xf = np.atleast_1d(np.asarray(x_force, dtype=float))
+    xr = np.atleast_1d(np.asarray(x_response, dtype=float))
+    N = model.n_dof
+    F = np.zeros((N, xf.size))
+    F[[model.dof_index(x, force_dir) for x in xf], np.arange(xf.size)] = 1.0
+    S = np.zeros((xr.size, N))
+    S[np.arange(xr.size), [model.dof_index(x, response_dir) for x in xr]] = 1.0
+    T = model.T
+    Fr = T.T @ F
+    Sr = S @ T
+    if method == "direct":
+        Kr, Mr = model.reduced()
+        if model.sparse:
+            Kr, Mr = Kr.toarray(), Mr.toarray()
+        Nr = Kr.shape[0]
+        if np.any(omega == 0.0) and np.linalg.cond(Kr) > 1e-3 / np.finfo(float).eps:
+            raise DataError(
+                "the stiffness matrix is singular (rigid-body freedom), so the response at f = 0 Hz "
+                "is unbounded; start the frequency axis above 0 Hz"
+            )
+        out = np.empty((f.size, xr.size, xf.size), complex)
+        chunk = max(1, int(2_000_000 // (Nr * Nr)))
+        for a in range(0, f.size, chunk):  # chunks of frequency lines bound the memory
+            w2 = omega[a : a + chunk] ** 2
+            Z = Kr[None, :, :] - w2[:, None, None] * Mr[None, :, :]
+            try:
+                X = np.linalg.solve(Z, np.broadcast_to(Fr, (w2.size,) + Fr.shape))
+            except np.linalg.LinAlgError:
+                raise DataError(
+                    "dynamic stiffness is singular at a frequency line (f = 0 Hz on a free beam?)"
+                ) from None
+            out[a : a + chunk] = np.einsum("oi,fij->foj", Sr, X)
+        return out * fac[:, None, None]
+    if method == "modal":
+        modes = model.modes(n=n_modes)
+        lam2 = modes.lambda2
+        A_out = S @ modes.phi  # (n_out, n)
+        B_in = modes.psi.T @ F  # (n, n_in)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            den = 1.0 / (lam2[None, :] - omega[:, None] ** 2)  # (n_f, n)
+        if not np.all(np.isfinite(den)):
+            raise DataError("a frequency line coincides with an eigenvalue (f = 0 Hz with a rigid-body mode?)")
+        H = np.einsum("om,fm,mi->foi", A_out, den, B_in)
+        return H * fac[:, None, None]
+    raise DataError(f"method must be 'direct' or 'modal', got {method!r}")
+
+
+def fe_modes(system: Any, n_elements: int = 18, n: int | None = None, f_max: float | None = None) -> FEModes:
+    """Complex modes of the FE model of ``system``.
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Beam and supports.
+    n_elements : int
+        Number of elements [-] (default 18, the paper's computational model).
+    n : int, optional
+        Number of lowest modes (by ``Re lambda^2``) to return [-].
+    f_max : float, optional
+        Return only modes with ``omega_r / 2 pi <= f_max`` [Hz].
+
+    Returns
+    -------
+    FEModes
+        ``lambda2`` [rad^2/s^2], ``f_hz`` [Hz], ``eta`` [-], shapes; rigid-body
+        zeros (``|lambda^2|`` below ``1e3 eps`` times the largest eigenvalue)
+        are reported as exactly 0 with ``eta`` NaN.
+    """
+    return FEModel(system, n_elements).modes(n=n, f_max=f_max)
+
+
+def fe_frf_array(
+    system: Any,
+    f: Any,
+    x_force: Any,
+    x_response: Any,
+    n_elements: int = 18,
+    force_dir: str = "w",
+    response_dir: str = "w",
+    kind: str = "accelerance",
+    method: str = "direct",
+    n_modes: int | None = None,
+) -> np.ndarray:
+    """FE frequency response as a plain array ``(n_f, n_out, n_in)``; see :func:`fe_frf`."""
+    pts = np.concatenate([np.atleast_1d(np.asarray(x_force, float)), np.atleast_1d(np.asarray(x_response, float))])
+    model = FEModel(system, n_elements, points=pts)
+    return model.frf_array(f, x_force, x_response, force_dir, response_dir, kind, method, n_modes)
+
+
+def fe_frf(
+    system: Any,
+    f: Any,
+    x_force: Any,
+    x_response: Any,
+    n_elements: int = 18,
+    force_dir: str = "w",
+    response_dir: str = "w",
+    kind: str = "accelerance",
+    method: str = "direct",
+    n_modes: int | None = None,
+):
+    """FE frequency response functions of ``system``.
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Beam and supports.
+    f : array_like, shape (n_f,)
+        Frequency lines [Hz] (> 0 for a beam with rigid-body freedom).
+    x_force : float or sequence of float
+        Excitation positions [m] (-> ``n_in``); the mesh puts nodes there.
+    x_response : float or sequence of float
+        Response positions [m] (-> ``n_out``).
+    n_elements : int
+        Number of elements [-] (default 18).
+    force_dir : {"w", "u", "slope"}
+        Transverse force [N], axial force [N] or moment [N m].
+    response_dir : {"w", "u", "slope"}
+        Transverse [m], axial [m] or slope [rad] response.
+    kind : {"receptance", "mobility", "accelerance"}
+        Displacement, velocity or acceleration per force.
+    method : {"direct", "modal"}
+        ``"direct"``: solve ``(K - omega^2 M) q = F`` at every line (batched
+        over frequency); ``"modal"``: superposition of ``n_modes`` complex
+        modes with the plain-transpose normalisation (all modes: equal to
+        direct to rounding).
+    n_modes : int, optional
+        Modes kept by ``method="modal"`` (default all of the mesh).
+
+    Returns
+    -------
+    ematk.FRF
+        Data ``(n_f, n_out, n_in)``; labels from :func:`point_labels`.
+    """
+    from ..frf import FRF
+
+    data = fe_frf_array(system, f, x_force, x_response, n_elements, force_dir, response_dir, kind, method, n_modes)
+    response, reference, nodes = point_labels(x_response, x_force, response_dir, force_dir)
+    meta = {
+        "model": "fe",
+        "n_elements": int(n_elements),
+        "method": method,
+        "nodes": nodes,
+        "x_response": np.atleast_1d(np.asarray(x_response, float)).tolist(),
+        "x_force": np.atleast_1d(np.asarray(x_force, float)).tolist(),
+    }
+    return FRF(f, data, response, reference, kind=kind, units=_units(response_dir, force_dir, kind), metadata=meta)
+
+
+_DIR_LABEL = {"w": ("Z", 1), "u": ("X", 1), "slope": ("RY", -1)}
+
+
+def point_labels(x_response: Any, x_force: Any, response_dir: str, force_dir: str) -> tuple[list, list, dict]:
+    """DOF labels for beam points, numbered as :func:`ematk.beam.exact.exact_frf` does.
+
+    Node ids are 1-based in order of first appearance, responses first, then
+    forces.  ``u`` is ``X+``, ``w`` is ``Z+`` and the slope ``dw/dx`` is
+    ``RY-`` (a positive slope is a negative rotation about +Y in the x-z plane).
+
+    Returns
+    -------
+    response, reference : list of DOF
+        DOF labels.
+    nodes : dict
+        ``{node: [x, 0, 0]}`` coordinates [m].
+    """
+    from ..dof import DOF
+
+    xr = np.atleast_1d(np.asarray(x_response, float))
+    xf = np.atleast_1d(np.asarray(x_force, float))
+    _direction_index(response_dir)
+    _direction_index(force_dir)
+    uniq: list[float] = []
+    for x in list(xr) + list(xf):
+        if not any(abs(x - u) <= 1e-12 for u in uniq):
+            uniq.append(float(x))
+
+    def nid(x: float) -> int:
+        return 1 + next(i for i, u in enumerate(uniq) if abs(x - u) <= 1e-12)
+
+    rl, rs = _DIR_LABEL[response_dir]
+    fl, fs = _DIR_LABEL[force_dir]
+    resp = [DOF(nid(x), rl, rs) for x in xr]
+    ref = [DOF(nid(x), fl, fs) for x in xf]
+    nodes = {i + 1: [u, 0.0, 0.0] for i, u in enumerate(uniq)}
+    return resp, ref, nodes
+
+
+def _units(response_dir: str, force_dir: str, kind: str) -> dict | None:
+    if response_dir != "slope" and force_dir != "slope":
+        return None
+    units = {}
+    if response_dir == "slope":
+        units["response"] = {"receptance": "rad", "mobility": "rad/s", "accelerance": "rad/s^2"}[kind]
+    units["reference"] = "N m" if force_dir == "slope" else "N"
+    return units

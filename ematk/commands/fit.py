@@ -1,0 +1,154 @@
+"""``ematk fit FILE``: estimate modal parameters from measured FRFs and print the mode table."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+
+from ..errors import DataError, FitError
+
+HELP = "estimate modal parameters from measured FRFs (circle fit, RFP, global RFP, PolyMAX)"
+
+METHODS = ("circle", "rfp", "grfp", "polymax", "peak")
+_TEXT_SUFFIXES = (".txt", ".csv", ".dat", ".tsv")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``ematk fit``."""
+    parser.add_argument("file", metavar="FILE", help="FRF file (UFF 58, CSV/text, MAT, HDF5)")
+    parser.add_argument("--method", choices=METHODS, default="grfp",
+                        help="estimator (default grfp = global RFP over all FRFs; rfp fits one FRF: "
+                             "--response/--reference, else the driving point or the largest FRF)")
+    parser.add_argument("--band", nargs=2, type=float, metavar=("F_MIN", "F_MAX"),
+                        help="frequency band in Hz (default: whole FRF)")
+    parser.add_argument("--modes", type=int, metavar="N",
+                        help="number of modes in the band (default: detected peaks)")
+    parser.add_argument("--extra", type=int, default=2, metavar="N",
+                        help="rfp/grfp: extra computational modes for out-of-band modes (default 2)")
+    parser.add_argument("--response", metavar="DOF", help="response DOF label, e.g. 3Z+")
+    parser.add_argument("--reference", metavar="DOF", help="reference DOF label, e.g. 1Z+")
+    parser.add_argument("--damping", choices=("hysteretic", "viscous"), default="hysteretic",
+                        help="damping model fitted (default hysteretic: loss factor)")
+    parser.add_argument("--kind", choices=("receptance", "mobility", "accelerance"),
+                        default="accelerance",
+                        help="FRF kind of a text file without unit information (default accelerance)")
+    parser.add_argument("--f0", type=float, default=None,
+                        help="first frequency [Hz] of a text file without frequency column")
+    parser.add_argument("--df", type=float, default=None,
+                        help="line spacing [Hz] of a text file without frequency column")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _read(args: argparse.Namespace):
+    path = args.file
+    if not os.path.exists(path):
+        raise DataError(f"{path}: no such file")
+    suffix = os.path.splitext(path)[1].lower()
+    from .. import io as _io
+
+    if suffix in _TEXT_SUFFIXES:
+        reader = getattr(_io, "read_csv_frf", None)
+        if reader is None:
+            from ..io.text import read_csv_frf as reader
+        kw = {"kind": args.kind}
+        if args.f0 is not None or args.df is not None:
+            kw["f0"] = 0.0 if args.f0 is None else args.f0
+            kw["df"] = 1.0 if args.df is None else args.df
+        return reader(path, **kw)
+    reader = getattr(_io, "read_frf", None)
+    if reader is None and suffix in (".uff", ".unv"):
+        from ..io.uff_frf import read_frf_uff as reader
+    if reader is None:
+        raise DataError(f"{path}: no FRF reader available for '{suffix}' files")
+    return reader(path)
+
+
+def _pick_single(frf, args):
+    """One FRF for single-FRF methods: the given DOFs, a driving point, or the largest."""
+    import numpy as np
+
+    if args.response is not None or args.reference is not None:
+        return frf.select(None if args.response is None else [args.response],
+                          None if args.reference is None else [args.reference])
+    if frf.n_out * frf.n_in == 1:
+        return frf
+    for r in frf.response:
+        for q in frf.reference:
+            if r.node == q.node and r.direction == q.direction:
+                return frf.select([r], [q])
+    rms = np.sqrt(np.mean(np.abs(frf.data) ** 2, axis=0))
+    j, k = np.unravel_index(int(np.argmax(rms)), rms.shape)
+    return frf.select([frf.response[j]], [frf.reference[k]])
+
+
+def fit_table(frf, method: str, band=None, n_modes=None, damping: str = "hysteretic", n_extra: int = 2):
+    """Run one estimator on an FRF and return its ModalTable (used by ``run``)."""
+    from .. import modal
+
+    if method == "rfp":
+        if frf.n_out * frf.n_in != 1:
+            raise FitError("rfp fits one FRF: give --response and --reference, or use --method grfp")
+        return modal.rfp(frf, band, n_modes, n_extra=n_extra, damping=damping)
+    if method == "grfp":
+        return modal.global_rfp(frf, band, n_modes, n_extra=n_extra, damping=damping)
+    if method == "circle":
+        return modal.circle_fit(frf, band, n_modes, damping=damping)
+    if method == "peak":
+        return modal.peak_picking(frf, band, n_modes, damping=damping)
+    if method == "polymax":
+        from ..modal.polymax import polymax
+
+        out = polymax(frf, band, n_modes=n_modes, damping=damping)
+        return out[0] if isinstance(out, tuple) else out
+    raise FitError(f"unknown method {method!r}; choose from {METHODS}")
+
+
+def _fmt(x: float, spec: str) -> str:
+    return "-" if x is None or not math.isfinite(x) else format(x, spec)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Read the file, fit, print the mode table (or JSON)."""
+    frf = _read(args)
+    if args.method == "rfp":
+        frf = _pick_single(frf, args)
+    elif args.response is not None or args.reference is not None:
+        frf = frf.select(None if args.response is None else [args.response],
+                         None if args.reference is None else [args.reference])
+    band = tuple(args.band) if args.band else None
+    table = fit_table(frf, args.method, band, args.modes, args.damping, args.extra)
+    records = table.to_records()
+    if args.json:
+        out = {
+            "method": args.method,
+            "file": os.path.basename(args.file),
+            "band": list(table.band) if table.band else None,
+            "damping": table.damping,
+            "synthesis_error": None if not math.isfinite(table.synthesis_error) else table.synthesis_error,
+            "modes": records,
+        }
+        json.dump(out, sys.stdout)
+        sys.stdout.write("\n")
+        return 0
+    resp = ",".join(str(d) for d in frf.response)
+    ref = ",".join(str(d) for d in frf.reference)
+    lines = [
+        f"{os.path.basename(args.file)}: method {args.method} ({table.damping}), "
+        f"response {resp}, reference {ref}",
+    ]
+    if table.band:
+        lines.append(f"band {table.band[0]:g}..{table.band[1]:g} Hz, {table.n_modes} modes")
+    lines.append(f"{'mode':>4} {'f [Hz]':>11} {'eta [-]':>10} {'zeta [-]':>10} "
+                 f"{'f_std [Hz]':>11} {'eta_std':>9} {'MPC':>6}")
+    for i, r in enumerate(records, 1):
+        lines.append(
+            f"{i:>4} {_fmt(r['f_hz'], '11.4f')} {_fmt(r['eta'], '10.5f')} {_fmt(r['zeta'], '10.5f')} "
+            f"{_fmt(r['f_std'], '11.4f')} {_fmt(r['eta_std'], '9.5f')} {_fmt(r['mpc'], '6.3f')}"
+        )
+    if math.isfinite(table.synthesis_error):
+        lines.append(f"synthesis error {100 * table.synthesis_error:.2f} %")
+    print("\n".join(lines))
+    return 0

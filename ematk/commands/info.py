@@ -1,0 +1,56 @@
+"""``ematk info FILE [--json]``: list the datasets of a lab file.
+
+Reading goes through :func:`ematk.io.describe_file`; this module only formats.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+HELP = "list the datasets of a lab file (UFF, CSV, MAT, HDF5)"
+
+_COLUMNS = ("#", "number", "function", "response", "reference", "n", "x_min", "x_max", "x_unit", "y_unit")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``ematk info``."""
+    parser.add_argument("file", metavar="FILE", help="UFF (.uff/.unv), CSV/text, .mat or .h5 file")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+
+
+def _cell(v) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+def format_table(summary: dict) -> str:
+    """Human-readable table of :func:`ematk.io.describe_file` output."""
+    rows = [[str(i)] + [_cell(d[c]) for c in _COLUMNS[1:]] for i, d in enumerate(summary["datasets"])]
+    widths = [max(len(c), *(len(r[k]) for r in rows)) if rows else len(c) for k, c in enumerate(_COLUMNS)]
+    lines = [f"{summary['file']}: {len(rows)} dataset(s)"]
+    lines.append("  ".join(c.ljust(w) for c, w in zip(_COLUMNS, widths)).rstrip())
+    for r in rows:
+        lines.append("  ".join(v.ljust(w) for v, w in zip(r, widths)).rstrip())
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Print the summary; returns 0 (errors propagate as EmatkError)."""
+    import warnings
+
+    from ..io import describe_file
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        summary = describe_file(args.file)
+    if args.json:
+        print(json.dumps(summary, ensure_ascii=False))
+    else:
+        print(format_table(summary))
+        for w in caught:
+            print(f"note: {w.message}")
+    return 0

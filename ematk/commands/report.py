@@ -1,0 +1,70 @@
+"""``ematk report TEST_FILE``: the whole chain on a lab file, as an HTML report.
+
+Import (:func:`ematk.io.read_frf`), modal fit of the test (PolyMAX by
+default), model update of the paper's beam on inclined supports
+(:func:`ematk.update.update`), comparison; writes a self-contained HTML file
+(figures embedded), one PNG per figure next to it and, with ``--pdf``, a PDF
+of the same figures and tables.  Prints where the report landed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+HELP = "test-versus-model comparison report (HTML, optional PDF)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``ematk report``."""
+    parser.add_argument("test_file", metavar="TEST_FILE", help="lab file with measured FRFs (UFF, CSV ...)")
+    parser.add_argument(
+        "--model",
+        default="paper",
+        choices=("paper", "paper-ends", "paper-printed"),
+        help="model to update: the paper's beam with supports 0.05 m inside each end as in its Fig. 4 "
+        "test (paper, default), supports at the ends (paper-ends), or the printed beam constants "
+        "E = 207 GPa, L = 0.914 m (paper-printed)",
+    )
+    parser.add_argument("--out", metavar="DIR", default=None,
+                        help="output directory (default: ./ematk-report-<file stem>)")
+    parser.add_argument("--pdf", action="store_true", help="also write a PDF of the figures and tables")
+    parser.add_argument("--method", default="polymax", choices=("polymax", "rfp"),
+                        help="modal estimator for the test (default polymax)")
+    parser.add_argument("--band", nargs=2, type=float, metavar=("F_MIN", "F_MAX"), default=None,
+                        help="frequency band [Hz] of the fit and the update (default: the file's range)")
+    parser.add_argument("--x-supports", nargs=2, type=float, metavar=("X1", "X2"), default=None,
+                        help="support positions [m] (default from --model)")
+    parser.add_argument("--vary", default="kbar,R,gamma",
+                        help="comma-separated parameters to identify (default kbar,R,gamma)")
+    parser.add_argument("--response", default=None, help="response DOF of the overlay plots, e.g. 3Z+")
+    parser.add_argument("--reference", default=None, help="reference DOF of the overlay plots, e.g. 1Z+")
+    parser.add_argument("--conf-interval", action="store_true",
+                        help="profile-likelihood confidence intervals (lmfit.conf_interval; slower)")
+    parser.add_argument("--progress", action="store_true", help="show progress bars")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the report chain; prints the summary (or JSON) and returns 0."""
+    from ..report.pipeline import run_report
+
+    run_ = run_report(
+        args.test_file,
+        model=args.model,
+        out_dir=args.out,
+        pdf=args.pdf,
+        method=args.method,
+        band=None if args.band is None else tuple(args.band),
+        x_supports=None if args.x_supports is None else tuple(args.x_supports),
+        vary=[v.strip() for v in args.vary.split(",") if v.strip()],
+        response=args.response,
+        reference=args.reference,
+        conf_interval=args.conf_interval,
+        progress=args.progress,
+    )
+    if args.json:
+        print(json.dumps(run_.to_dict(), allow_nan=False, default=str))
+    else:
+        print(run_.summary())
+    return 0

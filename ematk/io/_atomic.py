@@ -1,0 +1,100 @@
+"""Atomic file output: write to a temporary file in the target folder, then rename.
+
+A reader never sees a half-written file, and an interrupted write leaves the
+previous file (if any) untouched.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import BinaryIO
+
+from ..errors import DataError
+
+__all__ = ["atomic_write", "atomic_path", "check_not_input", "same_file"]
+
+
+def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
+    """True when two paths name the same existing file (or the same resolved path)."""
+    pa, pb = Path(a), Path(b)
+    try:
+        if pa.exists() and pb.exists():
+            return os.path.samefile(pa, pb)
+    except OSError:
+        pass
+    return pa.resolve() == pb.resolve()
+
+
+def check_not_input(path: str | os.PathLike, inputs=()) -> None:
+    """Raise :class:`DataError` when ``path`` is one of the ``inputs`` files.
+
+    Parameters
+    ----------
+    path : path-like
+        File about to be written.
+    inputs : iterable of path-like
+        Files that were read to produce the data being written.
+    """
+    for p in inputs or ():
+        if p is not None and same_file(path, p):
+            raise DataError(f"refusing to overwrite input file {os.fspath(path)!r}")
+
+
+@contextlib.contextmanager
+def atomic_write(path: str | os.PathLike, *, overwrite: bool = True) -> Iterator[BinaryIO]:
+    """Open a temporary binary file next to ``path``; rename it onto ``path`` on success.
+
+    Parameters
+    ----------
+    path : path-like
+        Final file name.
+    overwrite : bool
+        If False and ``path`` exists, raise :class:`DataError` before writing.
+
+    Yields
+    ------
+    file object
+        Binary file handle to write to.  On an exception the temporary file is
+        removed and ``path`` is left as it was.
+    """
+    path = Path(path)
+    if not overwrite and path.exists():
+        raise DataError(f"{os.fspath(path)!r} exists; pass overwrite=True to replace it")
+    directory = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike, *, overwrite: bool = True) -> Iterator[str]:
+    """Like :func:`atomic_write` but yields a temporary *path* (for libraries such as h5py).
+
+    The temporary file lives in the target folder and is renamed onto
+    ``path`` only when the block finishes without an exception.
+    """
+    path = Path(path)
+    if not overwrite and path.exists():
+        raise DataError(f"{os.fspath(path)!r} exists; pass overwrite=True to replace it")
+    directory = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    os.close(fd)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise

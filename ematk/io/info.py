@@ -1,0 +1,178 @@
+"""Summaries of lab files (what ``ematk info`` prints)."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+
+from ..errors import DataError
+from .uff import FUNCTION_TYPES, UFFRecord, read_uff
+
+__all__ = ["describe_file", "describe_records"]
+
+_DATASET_NAMES = {
+    15: "nodes",
+    2411: "nodes",
+    18: "coordinate_systems",
+    2420: "coordinate_systems",
+    82: "trace_lines",
+    151: "header",
+    164: "units",
+    55: "nodal_data",
+}
+
+
+def _y_unit(h: dict) -> str:
+    num = (h.get("ordinate_axis_units_lab") or "").strip()
+    den = (h.get("orddenom_axis_units_lab") or "").strip()
+    num = "" if num.upper() == "NONE" else num
+    den = "" if den.upper() == "NONE" else den
+    if den:
+        return f"{num or '1'}/{den}"
+    return num
+
+
+def _dataset_entry(rec: UFFRecord) -> dict[str, Any]:
+    if rec.number == 58:
+        h = rec.header
+        from ..dof import DOF
+
+        n = int(h["num_pts"])
+        if rec.x is not None and rec.x.size:
+            x_min, x_max = float(np.min(rec.x)), float(np.max(rec.x))
+        else:
+            x_min = float(h["abscissa_min"])
+            x_max = x_min + (n - 1) * float(h["abscissa_inc"])
+        x_unit = (h.get("abscissa_axis_units_lab") or "").strip()
+        return {
+            "number": 58,
+            "function": FUNCTION_TYPES.get(h["func_type"], f"type {h['func_type']}"),
+            "response": str(DOF.from_uff(h["rsp_node"], h["rsp_dir"])),
+            "reference": str(DOF.from_uff(h["ref_node"], h["ref_dir"])),
+            "n": n,
+            "x_min": x_min,
+            "x_max": x_max,
+            "x_unit": "" if x_unit.upper() == "NONE" else x_unit,
+            "y_unit": _y_unit(h),
+        }
+    d = rec.data or {}
+    if rec.number in (15, 2411, 55):
+        n = int(np.asarray(d.get("node", [])).size)
+    elif rec.number == 18:
+        n = int(np.asarray(d.get("cs_num", [])).size)
+    elif rec.number == 2420:
+        n = int(np.asarray(d.get("cs_label", [])).size)
+    elif rec.number == 82:
+        n = int(np.asarray(d.get("nodes", [])).size)
+    else:
+        n = 1
+    return {
+        "number": rec.number,
+        "function": _DATASET_NAMES.get(rec.number, "other"),
+        "response": None,
+        "reference": None,
+        "n": n,
+        "x_min": None,
+        "x_max": None,
+        "x_unit": None,
+        "y_unit": None,
+    }
+
+
+def describe_records(records: list[UFFRecord]) -> list[dict[str, Any]]:
+    """One summary dict per record (keys of ``ematk info --json``)."""
+    return [_dataset_entry(r) for r in records]
+
+
+def _describe_frf(frf, number: int | None, x_unit: str = "Hz") -> list[dict[str, Any]]:
+    out = []
+    for j, fd in enumerate(frf.reference):
+        for i, rd in enumerate(frf.response):
+            if np.all(np.isnan(frf.data[:, i, j])):
+                continue
+            out.append(
+                {
+                    "number": number,
+                    "function": "frf",
+                    "response": str(rd),
+                    "reference": str(fd),
+                    "n": int(frf.n_f),
+                    "x_min": float(frf.f[0]),
+                    "x_max": float(frf.f[-1]),
+                    "x_unit": x_unit,
+                    "y_unit": frf.units.get("data", ""),
+                }
+            )
+    return out
+
+
+def describe_file(path: str | os.PathLike) -> dict[str, Any]:
+    """Summary of every dataset of a lab file.
+
+    Parameters
+    ----------
+    path : path-like
+        UFF, CSV/text, MAT or HDF5 store file.
+
+    Returns
+    -------
+    dict
+        ``{"file": str, "datasets": [{"number", "function",
+        "response", "reference", "n", "x_min", "x_max", "x_unit",
+        "y_unit"}, ...]}``.  For UFF files only the headers are decoded
+        unless an uneven abscissa needs the data for its range.
+    """
+    from . import file_format, load_store, read_csv_frf, read_mat_frf
+
+    p = os.fspath(path)
+    if not os.path.exists(p):
+        raise DataError(f"{p}: no such file")
+    fmt = file_format(p)
+    if fmt == "uff":
+        recs = read_uff(p, headers_only=True)
+        if any(r.number == 58 and r.header.get("abscissa_spacing") == 0 for r in recs):
+            recs = read_uff(p)
+        datasets = describe_records(recs)
+    elif fmt == "text":
+        if _needs_axis(p):  # bare complex values: the abscissa is the line index
+            datasets = _describe_frf(read_csv_frf(p, f0=0.0, df=1.0), None, x_unit="line")
+        else:
+            datasets = _describe_frf(read_csv_frf(p), None)
+    elif fmt == "mat":
+        datasets = _describe_frf(read_mat_frf(p), None)
+    else:
+        from ..frf import FRF
+
+        datasets = []
+        for _name, obj in load_store(p).items():
+            if isinstance(obj, FRF):
+                datasets += _describe_frf(obj, None)
+            else:
+                datasets.append(
+                    {
+                        "number": None,
+                        "function": type(obj).__name__,
+                        "response": None,
+                        "reference": None,
+                        "n": None,
+                        "x_min": None,
+                        "x_max": None,
+                        "x_unit": None,
+                        "y_unit": None,
+                    }
+                )
+    return {"file": p, "datasets": datasets}
+
+
+def _needs_axis(path: str) -> bool:
+    """True for a text file of bare complex values (no frequency column)."""
+    from .text import _is_complex_tok
+
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for line in fh:
+            if line.strip() and not line.lstrip().startswith("#"):
+                toks = line.replace(",", " ").replace(";", " ").split()
+                return len(toks) >= 1 and _is_complex_tok(toks[0])
+    return False

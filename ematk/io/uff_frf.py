@@ -1,0 +1,464 @@
+"""FRFs from and to universal files: gather 58 datasets into one :class:`ematk.FRF`."""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..dof import DOF
+from ..errors import DataError
+from ..frf import FRF, SI_UNITS
+from ._atomic import check_not_input
+from ._units import UnitParseError, kind_from_dims, parse_unit
+from .uff import UFFRecord, read_uff, write_uff
+
+__all__ = ["read_frf_uff", "write_frf_uff", "records_to_frf", "frf_to_records", "modes_to_uff55", "uff_scale"]
+
+FRF_TYPE = 4
+COHERENCE_TYPE = 6
+# specific data type codes of records 8-11
+_SPEC_DIMS = {8: (1, 0, 0), 11: (1, -1, 0), 12: (1, -2, 0), 13: (0, 0, 1), 9: (0, 0, 1)}
+_KIND_SPEC = {"receptance": 8, "mobility": 11, "accelerance": 12}
+_KIND_LABEL = {"receptance": "m", "mobility": "m/s", "accelerance": "m/s^2"}
+
+
+def _units_164(records: Sequence[UFFRecord]) -> dict | None:
+    for r in records:
+        if r.number == 164:
+            return r.header
+    return None
+
+
+def uff_scale(header: dict, units164: dict | None = None) -> tuple[str, float, dict]:
+    """FRF kind and factor to SI of one dataset-58 header.
+
+    The axis unit labels (records 9 and 10) take precedence, as the UFF
+    format prescribes; without labels the specific data types and the
+    dataset-164 unit factors are used.
+
+    Parameters
+    ----------
+    header : dict
+        A dataset-58 header as returned by :func:`ematk.io.read_uff`.
+    units164 : dict, optional
+        Header of the file's dataset 164 (unit factors).
+
+    Returns
+    -------
+    kind : str
+        ``"receptance"``, ``"mobility"`` or ``"accelerance"``.
+    scale : float
+        Multiply the ordinate by this to get SI units of ``kind`` [-].
+    original : dict
+        The labels as found in the file.
+    """
+    num = header.get("ordinate_axis_units_lab", "") or ""
+    den = header.get("orddenom_axis_units_lab", "") or ""
+    original = {"ordinate": num, "denominator": den, "abscissa": header.get("abscissa_axis_units_lab", "")}
+    try:
+        s1, d1 = parse_unit(num)
+        if den.strip() and den.strip().upper() != "NONE":
+            s2, d2 = parse_unit(den)
+        else:
+            s2, d2 = 1.0, (0, 0, 0)
+        dims = tuple(a - b for a, b in zip(d1, d2))
+        kind = kind_from_dims(dims)
+        if kind is not None:
+            return kind, s1 / s2, original
+    except UnitParseError:
+        pass
+    # fall back on the specific data types and the file's unit system
+    dn = _SPEC_DIMS.get(header.get("ordinate_spec_data_type"))
+    dd = _SPEC_DIMS.get(header.get("orddenom_spec_data_type"))
+    if dn is not None and dd == (0, 0, 1):
+        kind = kind_from_dims(tuple(a - b for a, b in zip(dn, dd)))
+        if kind is not None:
+            lf = float(units164["length"]) if units164 else 1.0
+            ff = float(units164["force"]) if units164 else 1.0
+            # UFF 164: SI value = file value / factor
+            return kind, (1.0 / lf) / (1.0 / ff), original
+    raise DataError(
+        f"cannot tell the FRF kind from the units {num!r} / {den!r} "
+        f"(specific data types {header.get('ordinate_spec_data_type')} / "
+        f"{header.get('orddenom_spec_data_type')}); pass kind= to read_frf"
+    )
+
+
+def _nodes(records: Sequence[UFFRecord], units164: dict | None) -> dict[int, list[float]]:
+    lf = float(units164["length"]) if units164 else 1.0
+    out: dict[int, list[float]] = {}
+    for r in records:
+        if r.number in (15, 2411) and r.data:
+            xyz = np.asarray(r.data["xyz"], dtype=float) / lf
+            for n, p in zip(r.data["node"].tolist(), xyz.tolist()):
+                out[int(n)] = [float(v) for v in p]
+    return out
+
+
+def records_to_frf(
+    records: Sequence[UFFRecord],
+    *,
+    kind: str | None = None,
+    source: str = "<records>",
+) -> FRF:
+    """Gather the FRF (function type 4) datasets of a record list into one FRF.
+
+    Coherence datasets (function type 6) are paired with the FRFs by
+    response and reference DOF.  See :func:`read_frf_uff`.
+    """
+    frfs = [(i, r) for i, r in enumerate(records) if r.number == 58 and r.header.get("func_type") == FRF_TYPE]
+    if not frfs:
+        types = sorted({r.header.get("func_type") for r in records if r.number == 58})
+        raise DataError(f"{source}: no FRF datasets (function type 4) found; dataset 58 function types: {types}")
+    cohs = [(i, r) for i, r in enumerate(records) if r.number == 58 and r.header.get("func_type") == COHERENCE_TYPE]
+    u164 = _units_164(records)
+    x0 = frfs[0][1].x
+    if x0 is None:
+        raise DataError(f"{source}: records hold no data (read with headers_only=True)")
+    resp: list[DOF] = []
+    ref: list[DOF] = []
+    entries = {}
+    kinds = set()
+    original = None
+    for i, r in frfs:
+        h = r.header
+        if r.x.shape != x0.shape or not np.allclose(r.x, x0, rtol=1e-9, atol=0.0):
+            raise DataError(f"{source}: dataset {i} has a different frequency axis than dataset {frfs[0][0]}")
+        k, scale, orig = uff_scale(h, u164) if kind is None else _given_kind(h, kind, u164)
+        kinds.add(k)
+        original = original or orig
+        rd = DOF.from_uff(h["rsp_node"], h["rsp_dir"])
+        fd = DOF.from_uff(h["ref_node"], h["ref_dir"])
+        if (rd, fd) in entries:
+            raise DataError(f"{source}: datasets {entries[(rd, fd)][0]} and {i} both hold the FRF {rd}/{fd}")
+        if rd not in resp:
+            resp.append(rd)
+        if fd not in ref:
+            ref.append(fd)
+        entries[(rd, fd)] = (i, np.asarray(r.y) * scale)
+    if len(kinds) > 1:
+        raise DataError(f"{source}: FRF datasets of different kinds {sorted(kinds)}")
+    (k,) = kinds
+    n_f = x0.size
+    data = np.full((n_f, len(resp), len(ref)), np.nan + 1j * np.nan, dtype=complex)
+    for (rd, fd), (_, y) in entries.items():
+        data[:, resp.index(rd), ref.index(fd)] = y
+    missing = [f"{a}/{b}" for a in resp for b in ref if (a, b) not in entries]
+    coherence = None
+    if cohs:
+        coherence = np.full(data.shape, np.nan)
+        for i, r in cohs:
+            h = r.header
+            rd = DOF.from_uff(h["rsp_node"], h["rsp_dir"])
+            fd = DOF.from_uff(h["ref_node"], h["ref_dir"])
+            if rd not in resp or fd not in ref:
+                continue
+            if r.x.shape != x0.shape or not np.allclose(r.x, x0, rtol=1e-9, atol=0.0):
+                raise DataError(f"{source}: coherence dataset {i} has a different frequency axis")
+            y = np.asarray(r.y)
+            if np.iscomplexobj(y):
+                if np.any(y.imag != 0):
+                    raise DataError(f"{source}: coherence dataset {i} has non-zero imaginary parts")
+                y = y.real
+            coherence[:, resp.index(rd), ref.index(fd)] = y
+    first = frfs[0][1].header
+    meta: dict[str, Any] = {
+        "source": source,
+        "format": "uff",
+        "name": first.get("id1", ""),
+        "date": first.get("id3", ""),
+        "id_lines": [first.get(f"id{j}", "") for j in range(1, 6)],
+        "datasets": [i for i, _ in frfs],
+    }
+    if missing:
+        meta["missing"] = missing
+    for r in records:
+        if r.number == 151:
+            meta["header_151"] = dict(r.header)
+            meta.setdefault("name", r.header.get("model_name", ""))
+    if u164:
+        meta["units_164"] = dict(u164)
+    nodes = _nodes(records, u164)
+    if nodes:
+        meta["nodes"] = nodes
+    abscissa = first.get("abscissa_axis_units_lab", "")
+    f = np.asarray(x0, dtype=float)
+    if abscissa.strip().lower() not in ("", "none", "hz"):
+        try:
+            s, dims = parse_unit(abscissa)
+        except UnitParseError as exc:
+            raise DataError(f"{source}: abscissa unit {abscissa!r} is not a frequency") from exc
+        if dims != (0, -1, 0):
+            raise DataError(f"{source}: abscissa unit {abscissa!r} is not a frequency")
+        f = f * s
+    units = {
+        "data": SI_UNITS[k],
+        "original": original or {},
+    }
+    return FRF(f, data, resp, ref, kind=k, coherence=coherence, units=units, metadata=meta)
+
+
+def _given_kind(h: dict, kind: str, u164) -> tuple[str, float, dict]:
+    try:
+        k, scale, orig = uff_scale(h, u164)
+    except DataError:
+        orig = {"ordinate": h.get("ordinate_axis_units_lab", ""), "denominator": h.get("orddenom_axis_units_lab", "")}
+        return kind, 1.0, orig
+    if k != kind:
+        raise DataError(f"kind={kind!r} given but the file's units say {k!r}")
+    return k, scale, orig
+
+
+def read_frf_uff(path: str | os.PathLike, *, kind: str | None = None, strict: bool = True) -> FRF:
+    """Read the FRFs of a universal file into one :class:`ematk.FRF`.
+
+    Parameters
+    ----------
+    path : path-like
+        UFF file with dataset-58 FRFs (function type 4) and optionally
+        coherence (function type 6), nodes (15/2411), units (164) and a
+        header (151).
+    kind : str, optional
+        FRF kind when the file's unit labels do not tell it; data are then
+        taken as SI.
+    strict : bool
+        See :func:`ematk.io.read_uff`.
+
+    Returns
+    -------
+    FRF
+        Data in SI units (g -> 9.80665 m/s^2, mm, in, lbf converted), the
+        labels of the file in ``units["original"]``; node coordinates [m] in
+        ``metadata["nodes"]``.  Missing response/reference pairs are NaN and
+        listed in ``metadata["missing"]``.
+    """
+    records = read_uff(path, strict=strict)
+    return records_to_frf(records, kind=kind, source=os.fspath(path))
+
+
+def frf_to_records(
+    frf: FRF, *, precision: str = "double", date: str | None = None, time_of_day: str | None = None
+) -> list[UFFRecord]:
+    """UFF records (151, 164, 15, 58 FRF and coherence) of an FRF in SI units.
+
+    Parameters
+    ----------
+    frf : FRF
+        Data to export.
+    precision : {"double", "single"}
+        Ordinate precision of the 58 datasets.
+    date, time_of_day : str, optional
+        Dates of dataset 151 (``"14-Dec-26"``, ``"13:45:00"``); default the
+        current UTC time.  Fix them to get byte-identical files.
+    """
+    if precision not in ("single", "double"):
+        raise DataError(f"precision must be 'single' or 'double', got {precision!r}")
+    recs: list[UFFRecord] = []
+    meta = frf.metadata or {}
+    now = time.gmtime()
+    date = date or time.strftime("%d-%b-%y", now)
+    clock = time_of_day or time.strftime("%H:%M:%S", now)
+    name = str(meta.get("name") or "NONE")[:80] or "NONE"
+    recs.append(
+        UFFRecord(
+            151,
+            {
+                "model_name": name,
+                "description": "NONE",
+                "db_app": "NONE",
+                "date_db_created": date,
+                "time_db_created": clock,
+                "version_db1": "0",
+                "version_db2": "0",
+                "file_type": "0",
+                "date_db_saved": date,
+                "time_db_saved": clock,
+                "program": "ematk",
+                "date_file_written": date,
+                "time_file_written": clock,
+            },
+        )
+    )
+    recs.append(
+        UFFRecord(
+            164,
+            {
+                "units_code": 1,
+                "units_description": "SI",
+                "temp_mode": 2,
+                "length": 1.0,
+                "force": 1.0,
+                "temp": 1.0,
+                "temp_offset": 273.15,
+            },
+        )
+    )
+    nodes = meta.get("nodes") or {}
+    if nodes:
+        ids = sorted(int(k) for k in nodes)
+        xyz = np.array([nodes[k] if k in nodes else nodes[str(k)] for k in ids], dtype=float).reshape(-1, 3)
+        recs.append(UFFRecord(15, {}, data={"node": np.array(ids, dtype=np.int64), "xyz": xyz}))
+    t_complex = 6 if precision == "double" else 5
+    t_real = 4 if precision == "double" else 2
+    base = {
+        "id1": name,
+        "id3": str(meta.get("date") or "NONE")[:80] or "NONE",
+        "abscissa_spec_data_type": 18,
+        "abscissa_axis_lab": "Frequency",
+        "abscissa_axis_units_lab": "Hz",
+    }
+    spec = _KIND_SPEC[frf.kind]
+    for j, fd in enumerate(frf.reference):
+        for i, rd in enumerate(frf.response):
+            y = frf.data[:, i, j]
+            if np.all(np.isnan(y)):
+                continue  # missing pair
+            h = dict(base)
+            h.update(
+                id2=f"FRF {rd}/{fd}",
+                func_type=FRF_TYPE,
+                rsp_node=rd.node,
+                rsp_dir=rd.uff_code,
+                ref_node=fd.node,
+                ref_dir=fd.uff_code,
+                ord_data_type=t_complex,
+                ordinate_spec_data_type=spec,
+                ordinate_axis_lab=frf.kind.capitalize(),
+                ordinate_axis_units_lab=_KIND_LABEL[frf.kind],
+                orddenom_spec_data_type=13,
+                orddenom_axis_lab="Force",
+                orddenom_axis_units_lab="N",
+            )
+            recs.append(UFFRecord(58, h, x=np.array(frf.f), y=np.array(y)))
+            if frf.coherence is not None and not np.all(np.isnan(frf.coherence[:, i, j])):
+                hc = dict(base)
+                hc.update(
+                    id2=f"Coherence {rd}/{fd}",
+                    func_type=COHERENCE_TYPE,
+                    rsp_node=rd.node,
+                    rsp_dir=rd.uff_code,
+                    ref_node=fd.node,
+                    ref_dir=fd.uff_code,
+                    ord_data_type=t_real,
+                    ordinate_axis_lab="Coherence",
+                    ordinate_axis_units_lab="NONE",
+                )
+                recs.append(UFFRecord(58, hc, x=np.array(frf.f), y=np.array(frf.coherence[:, i, j])))
+    return recs
+
+
+def write_frf_uff(
+    path: str | os.PathLike,
+    frf: FRF,
+    *,
+    binary: bool = False,
+    precision: str = "double",
+    inputs: Sequence[str | os.PathLike] = (),
+    overwrite: bool = True,
+    date: str | None = None,
+    time_of_day: str | None = None,
+) -> None:
+    """Write an FRF (and its coherence, nodes, units, header) as a universal file.
+
+    Parameters
+    ----------
+    path : path-like
+        Output file (written atomically).
+    frf : FRF
+        Data to write, SI units.
+    binary : bool
+        Dataset 58b (binary, little endian) instead of ASCII 58.
+    precision : {"double", "single"}
+        Ordinate precision (E20.12 / 8-byte or E13.5 / 4-byte).
+    inputs : sequence of path-like
+        Files the FRF was read from; writing onto one of them raises
+        :class:`DataError`.
+    overwrite : bool
+        If False, an existing ``path`` raises :class:`DataError`.
+    date, time_of_day : str, optional
+        Dates written to dataset 151 (see :func:`frf_to_records`).
+    """
+    check_not_input(path, inputs)
+    src = (frf.metadata or {}).get("source")
+    if isinstance(src, str) and os.path.exists(src):
+        check_not_input(path, [src])
+    recs = frf_to_records(frf, precision=precision, date=date, time_of_day=time_of_day)
+    write_uff(path, recs, binary=binary, overwrite=overwrite)
+
+
+def modes_to_uff55(
+    f_hz: Sequence[float],
+    eta: Sequence[float],
+    shapes: Any,
+    dofs: Sequence[str | DOF],
+    *,
+    name: str = "NONE",
+) -> list[UFFRecord]:
+    """Dataset-55 records (complex modes, one per mode) for a modal table.
+
+    Parameters
+    ----------
+    f_hz : sequence of float
+        Natural frequencies f_r [Hz].
+    eta : sequence of float
+        Loss factors eta_r [-] (lambda_r^2 = omega_r^2 (1 + i eta_r)).
+    shapes : array_like, shape (n_dof, n_modes)
+        Complex (or real) mode shape coefficients at ``dofs``.
+    dofs : sequence of str or DOF
+        DOF of each row of ``shapes``; the direction decides the column of
+        the 3 translational values per node (scalar DOFs go to X).
+    name : str
+        ID line 1 of each dataset.
+
+    Returns
+    -------
+    list of UFFRecord
+        One dataset 55 per mode, analysis type 3 (complex eigenvalue), data
+        at 3 DOF per node; the eigenvalue field holds
+        ``s_r = i omega_r sqrt(1 + i eta_r)`` written as (Re, Im) [rad/s]
+        with the e^{+i omega t} convention.
+    """
+    f_hz = np.asarray(f_hz, dtype=float).reshape(-1)
+    eta = np.asarray(eta, dtype=float).reshape(-1)
+    shapes = np.asarray(shapes, dtype=complex)
+    if shapes.ndim == 1:
+        shapes = shapes[:, None]
+    dl = [DOF.parse(d) for d in dofs]
+    if shapes.shape != (len(dl), f_hz.size) or eta.size != f_hz.size:
+        raise DataError(
+            f"shapes must be (n_dof={len(dl)}, n_modes={f_hz.size}) and eta (n_modes,), "
+            f"got {shapes.shape} and {eta.shape}"
+        )
+    nodes = sorted({d.node for d in dl})
+    col = {"": 0, "X": 0, "Y": 1, "Z": 2}
+    recs = []
+    for m in range(f_hz.size):
+        vals = np.zeros((len(nodes), 3), dtype=complex)
+        for r, d in enumerate(dl):
+            if d.direction not in col:
+                raise DataError(f"dataset 55 export handles translational DOFs only, got {d}")
+            vals[nodes.index(d.node), col[d.direction]] = d.sign * shapes[r, m]
+        omega = 2 * np.pi * f_hz[m]
+        s = 1j * omega * np.sqrt(1 + 1j * eta[m])
+        h = {
+            "id1": name,
+            "id2": f"mode {m + 1}",
+            "id3": f"f = {f_hz[m]:.6g} Hz, eta = {eta[m]:.6g}",
+            "id4": "NONE",
+            "id5": "NONE",
+            "model_type": 1,
+            "analysis_type": 3,
+            "data_ch": 2,
+            "spec_data_type": 8,
+            "load_case": 0,
+            "mode_n": m + 1,
+            "eig": complex(s),
+            "modal_a": 0j,
+            "modal_b": 0j,
+        }
+        recs.append(UFFRecord(55, h, data={"node": np.array(nodes, dtype=np.int64), "values": vals}))
+    return recs

@@ -1,0 +1,95 @@
+"""Modal parameter estimation from FRFs.
+
+Results are :class:`ModalTable` objects (conventions in
+:mod:`ematk.modal.poles`: ``lambda^2 = omega_r^2 (1 + i eta_r)``, time
+dependence ``e^{+i omega t}``, physical omega-plane poles ``Im > 0``).
+"""
+
+from __future__ import annotations
+
+from .circle import circle_fit, fit_circle
+from .mac import auto_mac, mac, mpc, mpd
+from .peaks import cmif, detect_modes, find_peaks, noise_level, peak_picking
+from .poles import (
+    f_eta_from_lambda2,
+    fn_from_lambda2,
+    fn_zeta_from_omega_pole,
+    hysteretic_to_viscous,
+    lambda2_from_f_eta,
+    lambda2_from_omega_pole,
+    omega_pole_from_fn_zeta,
+    omega_pole_from_lambda2,
+    viscous_to_hysteretic,
+    zeta_from_lambda2,
+)
+from .rfp import fit_residues, forsythe, global_rfp, rfp, rfp_poles
+from .synth import (
+    add_noise,
+    frf_from_matrices,
+    make_modes,
+    modal_frf_array,
+    modal_receptance,
+    modes_from_matrices,
+    synthetic_frf,
+)
+from .table import ModalTable, shapes_from_residues, synthesis_error
+
+__all__ = [
+    "ModalTable",
+    "shapes_from_residues",
+    "synthesis_error",
+    "mac",
+    "auto_mac",
+    "mpc",
+    "mpd",
+    "f_eta_from_lambda2",
+    "lambda2_from_f_eta",
+    "viscous_to_hysteretic",
+    "hysteretic_to_viscous",
+    "omega_pole_from_fn_zeta",
+    "fn_zeta_from_omega_pole",
+    "lambda2_from_omega_pole",
+    "omega_pole_from_lambda2",
+    "zeta_from_lambda2",
+    "fn_from_lambda2",
+    "modal_receptance",
+    "modal_frf_array",
+    "make_modes",
+    "synthetic_frf",
+    "add_noise",
+    "frf_from_matrices",
+    "modes_from_matrices",
+    "cmif",
+    "find_peaks",
+    "detect_modes",
+    "noise_level",
+    "peak_picking",
+    "circle_fit",
+    "fit_circle",
+    "rfp",
+    "global_rfp",
+    "rfp_poles",
+    "fit_residues",
+    "forsythe",
+    # PolyMAX / LSFD (modal-2)
+    "polymax",
+    "polymax_poles",
+    "stabilization",
+    "select_poles",
+    "StabilizationDiagram",
+    "PoleSelection",
+    "lsfd",
+    "lsfd_arrays",
+]
+
+# PolyMAX, stabilisation and LSFD live in their own modules (imported last:
+# they build on the table and synthesis modules above).
+from .lsfd import lsfd, lsfd_arrays  # noqa: E402
+from .polymax import (  # noqa: E402
+    PoleSelection,
+    StabilizationDiagram,
+    polymax,
+    polymax_poles,
+    select_poles,
+    stabilization,
+)

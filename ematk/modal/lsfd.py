@@ -1,0 +1,423 @@
+"""LSFD: least-squares frequency-domain residues (and optional pole update).
+
+Given poles, the FRFs of a band are fitted in the least-squares sense by the
+modal model of :mod:`ematk.modal.synth` (time dependence ``e^{+i omega t}``)
+in the FRF's own kind ``(i omega)^k`` (k = 0, 1, 2 for receptance, mobility,
+accelerance)::
+
+    hysteretic:  H = (i omega)^k [ sum_r A_r / (lambda_r^2 - omega^2) + U - L / omega^2 ]
+    viscous:     H = (i omega)^k [ sum_r R_r / (i omega - s_r) + conj(R_r) / (i omega - conj(s_r))
+                                   + U - L / omega^2 ],   s_r = i sqrt(lambda_r^2)
+
+with complex modal constants ``A_r`` [1/kg] (or residues ``R_r``), upper
+residual ``U`` [m/N] and lower residual ``L`` [1/kg] per (response,
+reference) pair.  The unknowns are linear: one real least-squares problem
+(real and imaginary parts stacked) with a basis common to every FRF, solved
+once for all FRFs (normal equations of the column-scaled basis).
+
+With ``refine=True`` the poles are also updated by separable nonlinear least
+squares (variable projection, Kaufman Jacobian, Levenberg-Marquardt): the
+parameters ``u_r = ln omega_r^2`` and ``v_r = ln eta_r`` minimise the weighted
+residual of the model above, the residues being projected out.  This is the
+maximum-likelihood estimate for circular Gaussian noise whose level is
+constant over the lines of each FRF (weights: first ``1 / RMS`` of each FRF,
+then ``1 / sigma`` of its residual).  The covariance of ``(u, v)`` is
+``s^2 (J^T J)^{-1}`` (``J`` the projected Jacobian, ``s^2`` the weighted
+residual variance), propagated to ``f_std = f / 2 * std(u)`` [Hz] and
+``eta_std = eta * std(v)`` [-].
+
+Accuracy (tests in ``tests/modal/test_lsfd*.py``): with exact poles, the
+residues of a known system are recovered to 1e-8 relative without noise and
+within their noise-limited accuracy at 1 % noise; MPC = 1 for real modes.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy.linalg import cho_factor, cho_solve
+from scipy.optimize import least_squares
+
+from ..errors import DataError, FitError
+from ..frf import KIND_POWER
+from .synth import modal_frf_array
+from .table import ModalTable, synthesis_error
+
+__all__ = ["lsfd", "lsfd_arrays"]
+
+_DAMPING = ("hysteretic", "viscous")
+
+
+def _as_lambda2(poles: Any) -> np.ndarray:
+    if isinstance(poles, ModalTable):
+        return np.array(poles.lambda2, dtype=complex)
+    lam2 = np.atleast_1d(np.asarray(poles, dtype=complex)).reshape(-1)
+    if lam2.size == 0:
+        raise FitError("LSFD needs at least one pole")
+    if np.any(~np.isfinite(lam2)):
+        raise FitError(f"LSFD got non-finite poles lambda^2 = {lam2}")
+    return lam2
+
+
+class _Basis:
+    """Real-coefficient basis of the modal model and its derivatives."""
+
+    def __init__(self, omega: np.ndarray, kind_power: int, damping: str, lower: bool, upper: bool):
+        self.w = omega
+        self.iwk = (1j * omega) ** kind_power
+        self.damping = damping
+        self.lower = lower
+        self.upper = upper
+
+    def n_cols(self, n_modes: int) -> int:
+        return 2 * n_modes + 2 * int(self.lower) + 2 * int(self.upper)
+
+    def build(self, lam2: np.ndarray, deriv: bool = False):
+        """Complex basis (n_f, n_c) of real coefficients; optionally d/dlambda2 pieces."""
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            return self._build(lam2, deriv)
+
+    def _build(self, lam2: np.ndarray, deriv: bool):
+        w = self.w[:, None]
+        m = lam2.size
+        cols = []
+        dcols = []  # (n_f, 2) per mode: derivative of the 2 mode columns w.r.t. lambda2 direction
+        if self.damping == "hysteretic":
+            den = lam2[None, :] - w**2
+            c = self.iwk[:, None] / den
+            cols = [c, 1j * c]
+            if deriv:
+                dc = -self.iwk[:, None] / den**2  # d c / d lambda2
+                dcols = (dc, 1j * dc)
+        else:
+            wp = np.sqrt(lam2)
+            s = 1j * wp
+            e1 = 1.0 / (1j * w - s[None, :])
+            e2 = 1.0 / (1j * w - np.conj(s)[None, :])
+            g1 = (e1 + e2) * self.iwk[:, None]
+            g2 = 1j * (e1 - e2) * self.iwk[:, None]
+            cols = [g1, g2]
+            if deriv:
+                # d s / d lambda2 = i / (2 omega_p); the conj branch takes conj(ds)
+                dcols = (e1**2 * self.iwk[:, None], e2**2 * self.iwk[:, None], 1j / (2 * wp))
+        # interleave: mode r -> columns 2r, 2r+1
+        B = np.empty((self.w.size, 2 * m), dtype=complex)
+        B[:, 0::2] = cols[0]
+        B[:, 1::2] = cols[1]
+        extra = []
+        if self.lower:
+            h = -self.iwk / self.w**2
+            extra += [h, 1j * h]
+        if self.upper:
+            extra += [self.iwk, 1j * self.iwk]
+        if extra:
+            B = np.hstack([B, np.stack(extra, axis=1)])
+        return (B, dcols) if deriv else B
+
+    def mode_col_derivs(self, lam2: np.ndarray, dlam2: np.ndarray, dcols) -> np.ndarray:
+        """Derivatives of the two columns of every mode for a change ``dlam2`` of each lambda2.
+
+        Returns complex (n_f, m, 2).
+        """
+        if self.damping == "hysteretic":
+            dc, idc = dcols
+            return np.stack([dc * dlam2[None, :], idc * dlam2[None, :]], axis=2)
+        d1, d2, dsdl = dcols
+        ds = dsdl * dlam2
+        a = d1 * ds[None, :]
+        b = d2 * np.conj(ds)[None, :]
+        return np.stack([a + b, 1j * (a - b)], axis=2)
+
+
+def _real(B: np.ndarray) -> np.ndarray:
+    return np.vstack([B.real, B.imag])
+
+
+class _Projector:
+    """Least-squares projection on the real-stacked basis (normal equations).
+
+    Columns are scaled to unit norm and the small Gram matrix is factorised
+    by Cholesky (a QR of the tall matrix would be LAPACK-bound and slower);
+    falls back to an SVD-based solve if the Gram matrix is not positive
+    definite.
+    """
+
+    def __init__(self, B: np.ndarray):
+        Br = _real(B)
+        scale = np.linalg.norm(Br, axis=0)
+        scale[scale == 0] = 1.0
+        self.A = Br / scale
+        self.scale = scale
+        G = self.A.T @ self.A
+        try:
+            self._cho = cho_factor(G)
+            self._pinv = None
+        except np.linalg.LinAlgError:
+            self._cho = None
+            self._pinv = np.linalg.pinv(G)
+
+    def coeffs_scaled(self, Y: np.ndarray) -> np.ndarray:
+        rhs = self.A.T @ Y
+        if self._cho is not None:
+            return cho_solve(self._cho, rhs)
+        return self._pinv @ rhs
+
+    def residual(self, Y: np.ndarray) -> np.ndarray:
+        """``(I - P) Y``."""
+        return Y - self.A @ self.coeffs_scaled(Y)
+
+
+def _solve(B: np.ndarray, Y: np.ndarray):
+    """Real least squares ``B c = Y``; returns coefficients, residual and the projector."""
+    pr = _Projector(B)
+    Cs = pr.coeffs_scaled(Y)
+    resid = Y - pr.A @ Cs
+    return Cs / pr.scale[:, None], resid, pr
+
+
+def _complex_coeffs(C: np.ndarray, n_modes: int, basis: _Basis, n_out: int, n_in: int):
+    """Residues (n_modes, n_out, n_in), lower and upper residuals (n_out, n_in) or None."""
+    res = (C[0 : 2 * n_modes : 2] + 1j * C[1 : 2 * n_modes : 2]).reshape(n_modes, n_out, n_in)
+    k = 2 * n_modes
+    low = up = None
+    if basis.lower:
+        low = (C[k] + 1j * C[k + 1]).reshape(n_out, n_in)
+        k += 2
+    if basis.upper:
+        up = (C[k] + 1j * C[k + 1]).reshape(n_out, n_in)
+    return res, low, up
+
+
+def _params(lam2: np.ndarray) -> np.ndarray:
+    re = lam2.real
+    if np.any(re <= 0):
+        raise FitError(f"pole update needs poles with Re lambda^2 > 0, got {lam2}")
+    eta = np.maximum(lam2.imag / re, 1e-12)
+    return np.concatenate([np.log(re), np.log(eta)])
+
+
+def _lam2(x: np.ndarray) -> np.ndarray:
+    m = x.size // 2
+    # eta kept in [1e-9, 10]: a pole never reaches the real axis (finite basis)
+    return np.exp(np.clip(x[:m], -700.0, 700.0)) * (1.0 + 1j * np.exp(np.clip(x[m:], np.log(1e-9), np.log(10.0))))
+
+
+def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 200):
+    """Variable-projection Levenberg-Marquardt on x = (ln omega_r^2, ln eta)."""
+    m = lam2_0.size
+    cache: dict[bytes, Any] = {}
+
+    def evaluate(x):
+        key = x.tobytes()
+        if key not in cache:
+            cache.clear()
+            lam2 = _lam2(x)
+            B, dcols = basis.build(lam2, deriv=True)
+            C, resid, Q = _solve(B, Y)
+            cache[key] = (lam2, dcols, C, resid, Q)
+        return cache[key]
+
+    def fun(x):
+        return evaluate(x)[3].ravel()
+
+    def jac(x):
+        lam2, dcols, C, resid, Q = evaluate(x)
+        eu = np.exp(x[:m])
+        ev = np.exp(x[m:])
+        n_f2, n_c = Y.shape
+        Cm = C[: 2 * m].reshape(m, 2, n_c)  # coefficients of the two columns of each mode
+        cols = []
+        for dl in (lam2, 1j * eu * ev):  # d lambda2 / d u, d lambda2 / d v
+            D = basis.mode_col_derivs(lam2, dl, dcols)  # (n_f, m, 2) complex
+            Dr = np.concatenate([D.real, D.imag], axis=0)  # (2 n_f, m, 2)
+            cols.append(np.einsum("fmk,mkc->fmc", Dr, Cm))  # (2 n_f, m, n_c)
+        G = np.concatenate(cols, axis=1)  # (2 n_f, 2 m, n_c): u of all modes, then v
+        G = Q.residual(G.reshape(n_f2, -1)).reshape(n_f2, 2 * m, n_c)
+        J = -G.transpose(0, 2, 1).reshape(n_f2 * n_c, 2 * m)
+        return J
+
+    x0 = _params(lam2_0)
+    sol = least_squares(fun, x0, jac=jac, method="lm", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=max_nfev)
+    if not np.all(np.isfinite(sol.x)):
+        raise FitError("pole update diverged (non-finite parameters)")
+    J = jac(sol.x)
+    resid = fun(sol.x)
+    n_par = 2 * m + basis.n_cols(m) * Y.shape[1]
+    dof = resid.size - n_par
+    if dof <= 0:
+        raise FitError(f"pole update has {resid.size} data for {n_par} parameters")
+    s2 = float(resid @ resid) / dof
+    try:
+        cov = s2 * np.linalg.inv(J.T @ J)
+    except np.linalg.LinAlgError:
+        cov = np.full((2 * m, 2 * m), np.nan)
+    return sol.x, cov, sol
+
+
+def lsfd_arrays(
+    f: np.ndarray,
+    H: np.ndarray,
+    lambda2: np.ndarray,
+    kind: str = "receptance",
+    damping: str = "hysteretic",
+    lower_residual: bool = True,
+    upper_residual: bool = True,
+    refine: bool = False,
+) -> dict[str, Any]:
+    """Array-level LSFD (see :func:`lsfd`).
+
+    Parameters
+    ----------
+    f : ndarray, shape (n_f,)
+        Frequency lines [Hz] (> 0 when ``lower_residual``).
+    H : ndarray, shape (n_f, n_out, n_in)
+        FRF values in SI units of ``kind``.
+    lambda2 : ndarray of complex, shape (n_modes,)
+        Poles ``lambda^2`` [rad^2/s^2] (initial values if ``refine``).
+    kind : {"receptance", "mobility", "accelerance"}
+        FRF kind.
+    damping : {"hysteretic", "viscous"}
+        Modal model.
+    lower_residual, upper_residual : bool
+        Include the ``-L / omega^2`` and ``U`` terms.
+    refine : bool
+        Update the poles by separable nonlinear least squares.
+
+    Returns
+    -------
+    dict
+        ``lambda2``, ``residues`` (n_modes, n_out, n_in), ``lower_residual``,
+        ``upper_residual`` (n_out, n_in) or None, ``f_std`` [Hz], ``eta_std``
+        [-] (NaN unless ``refine``), ``cov`` (covariance of (ln omega_r^2,
+        ln eta) or None), ``nfev``.
+    """
+    if damping not in _DAMPING:
+        raise DataError(f"damping must be one of {_DAMPING}, got {damping!r}")
+    if kind not in KIND_POWER:
+        raise DataError(f"FRF kind must be one of {tuple(KIND_POWER)}, got {kind!r}")
+    f = np.asarray(f, float)
+    H = np.asarray(H, complex)
+    lam2 = _as_lambda2(lambda2)
+    if lower_residual and np.any(f <= 0):
+        raise DataError("LSFD with a lower residual needs lines with f > 0 Hz")
+    n_f, n_out, n_in = H.shape
+    basis = _Basis(2 * np.pi * f, KIND_POWER[kind], damping, lower_residual, upper_residual)
+    if basis.n_cols(lam2.size) >= 2 * n_f:
+        raise FitError(f"LSFD has {basis.n_cols(lam2.size)} unknowns per FRF for {n_f} lines")
+    Yc = H.reshape(n_f, n_out * n_in)
+    f_std = np.full(lam2.size, np.nan)
+    eta_std = np.full(lam2.size, np.nan)
+    cov = None
+    nfev = 0
+    if refine:
+        rms = np.sqrt(np.mean(np.abs(Yc) ** 2, axis=0))
+        rms[rms == 0] = 1.0
+        x, cov, sol = _refine(basis, np.vstack([Yc.real, Yc.imag]) / rms, lam2)
+        nfev += sol.nfev
+        # second pass: weights from the residual level of each FRF
+        C, resid, _ = _solve(basis.build(_lam2(x)), np.vstack([Yc.real, Yc.imag]))
+        sig = np.sqrt(np.mean(resid**2, axis=0))
+        sig[~(sig > 0)] = 1.0
+        x, cov, sol = _refine(basis, np.vstack([Yc.real, Yc.imag]) / sig, _lam2(x))
+        nfev += sol.nfev
+        lam2 = _lam2(x)
+        sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+        m = lam2.size
+        f_hz = np.sqrt(lam2.real) / (2 * np.pi)
+        eta = lam2.imag / lam2.real
+        f_std = 0.5 * f_hz * sd[:m]
+        eta_std = eta * sd[m:]
+    C, _, _ = _solve(basis.build(lam2), np.vstack([Yc.real, Yc.imag]))
+    res, low, up = _complex_coeffs(C, lam2.size, basis, n_out, n_in)
+    return {
+        "lambda2": lam2,
+        "residues": res,
+        "lower_residual": low,
+        "upper_residual": up,
+        "f_std": f_std,
+        "eta_std": eta_std,
+        "cov": cov,
+        "nfev": nfev,
+    }
+
+
+def lsfd(
+    frf: Any,
+    poles: Any,
+    band: tuple[float, float] | None = None,
+    *,
+    damping: str = "hysteretic",
+    lower_residual: bool = True,
+    upper_residual: bool = True,
+    refine: bool = False,
+    method: str = "lsfd",
+    sort: bool = True,
+) -> ModalTable:
+    """Residues, mode shapes and quality of FRFs for given poles.
+
+    Parameters
+    ----------
+    frf : ematk.FRF
+        FRFs of any kind, shape (n_f, n_out, n_in).
+    poles : ModalTable or array_like of complex
+        Poles as ``lambda^2 = omega_r^2 (1 + i eta_r)`` [rad^2/s^2] (or a
+        table whose ``lambda2`` is used).
+    band : (float, float), optional
+        Band (f_min, f_max) [Hz] of the fit; default all lines (lines at
+        0 Hz are dropped when a lower residual is fitted).
+    damping : {"hysteretic", "viscous"}
+        Modal model of the residues (see module docstring).
+    lower_residual, upper_residual : bool
+        Fit the residual terms ``-L / omega^2`` [1/kg] and ``U`` [m/N].
+    refine : bool
+        Also update the poles (separable nonlinear least squares) and report
+        their standard deviations ``f_std`` [Hz], ``eta_std`` [-].
+    method : str
+        Name stored in the table.
+    sort : bool
+        Sort the modes by frequency (else keep the order of ``poles``).
+
+    Returns
+    -------
+    ModalTable
+        ``lambda2``, ``residues`` (n_modes, n_out, n_in), ``shapes``
+        (driving-point scaled to unit modal mass where the strongest
+        reference of a mode is also a response, else max-normalised; see
+        :func:`ematk.modal.table.shapes_from_residues`), residual terms,
+        ``synthesis_error`` over the band, ``f_std``/``eta_std``.
+    """
+    sub = frf if band is None else frf.band(*band)
+    f = np.asarray(sub.f, float)
+    H = np.asarray(sub.data, complex)
+    keep = np.isfinite(H).all(axis=(1, 2))
+    if lower_residual:
+        keep &= f > 0
+    f, H = f[keep], H[keep]
+    if f.size < 2:
+        raise FitError(f"LSFD band {band} holds {f.size} usable lines")
+    out = lsfd_arrays(f, H, _as_lambda2(poles), sub.kind, damping, lower_residual, upper_residual, refine)
+    syn = modal_frf_array(
+        2 * np.pi * f,
+        out["lambda2"],
+        out["residues"],
+        kind=sub.kind,
+        damping=damping,
+        lower_residual=out["lower_residual"],
+        upper_residual=out["upper_residual"],
+    )
+    order = np.argsort(np.sqrt(out["lambda2"]).real, kind="stable") if sort else np.arange(out["lambda2"].size)
+    return ModalTable(
+        lambda2=out["lambda2"][order],
+        f_std=out["f_std"][order],
+        eta_std=out["eta_std"][order],
+        residues=out["residues"][order],
+        response=[str(d) for d in sub.response],
+        reference=[str(d) for d in sub.reference],
+        damping=damping,
+        lower_residual=out["lower_residual"],
+        upper_residual=out["upper_residual"],
+        synthesis_error=synthesis_error(H, syn),
+        method=method,
+        band=(float(f.min()), float(f.max())),
+    )

@@ -1,0 +1,896 @@
+"""LSCF / PolyMAX: poly-reference least-squares complex-frequency estimator.
+
+The FRF matrix of a band is modelled as a right matrix-fraction in the
+discrete-time frequency variable ``z = exp(i omega dt)``::
+
+    H_o(omega) = B_o(z) A(z)^{-1},   A(z) = sum_r A_r z^r,   B_o(z) = sum_r B_or z^r
+
+with real ``(n_in, n_in)`` denominator coefficients ``A_r`` common to all
+outputs (PolyMAX, Peeters et al. 2004) and a real ``(1, n_in)`` numerator per
+output.  ``z`` is built from the *actual* frequency lines ``f`` of the band
+(``omega = 2 pi f``, ``dt = 1 / (2 f_max)`` of the band), never from line
+indices, so grids that start above 0 Hz or are not uniform are handled
+exactly (the peer sdypy-EMA pads the grid from 0 Hz with the bin spacing
+and is shifted by a fraction of a bin when the first line is not a multiple
+of that spacing).
+
+Time dependence is ``e^{+i omega t}`` (see :mod:`ematk.frf`).  A measured
+FRF ``H(omega)`` is then the usual Laplace transfer function at
+``s = i omega``, so the data can be fitted as it is; a root ``z_r`` of
+``det A(z)`` gives
+
+* the Laplace-domain pole ``s_r = ln(z_r) / dt = -zeta w_n + i w_n sqrt(1 - zeta^2)``
+  (stable: ``|z_r| < 1``),
+* the omega-plane pole ``omega_p = s_r / i = w_n (sqrt(1 - zeta^2) + i zeta)``
+  (physical poles have ``Im omega_p > 0`` in this convention),
+* the paper's eigenvalue ``lambda^2 = omega_p^2 = omega_r^2 (1 + i eta_r)``:
+  ``f_hz = omega_r / (2 pi) = sqrt(Re lambda^2) / (2 pi)``,
+  ``eta = Im lambda^2 / Re lambda^2`` and the viscous ``zeta = Im omega_p / |omega_p|``,
+  ``f_n = |omega_p| / (2 pi)``.
+
+For a structure with hysteretic damping, ``omega_p = omega_r sqrt(1 + i eta)`` is
+exactly the pole of ``1 / (omega_r^2 (1 + i eta) - omega^2)`` in the
+omega-plane, so ``f_hz`` and ``eta`` are the hysteretic modal parameters; for
+viscous damping they are ``omega_r^2 = w_n^2 (1 - 2 zeta^2)`` and
+``eta = 2 zeta sqrt(1 - zeta^2) / (1 - 2 zeta^2)``.
+
+Any FRF kind (receptance, mobility, accelerance) is fitted with the same
+rational form: multiplying by ``(i omega)^k`` changes only the numerator, the
+poles are those of the structure.
+
+Normal equations: with ``X[f, r] = z_f^r`` and ``Y_o[f, (r, i)] = -z_f^r H_oi(f)``
+the blocks ``R = Re X^H X``, ``S_o = Re X^H Y_o`` and ``T = sum_o Re Y_o^H Y_o``
+are built with numpy products over all lines at once; eliminating the
+numerators gives the reduced matrix ``M = sum_o (T_o - S_o^T R^{-1} S_o)``, and
+the PolyMAX constraint ``A_p = I`` gives the least-squares denominator.  One
+set of blocks at the highest order serves every lower order (leading
+sub-blocks).
+
+Automatic selection and pole update (:func:`polymax`): stable poles are
+clustered over orders (:func:`select_poles`), the cluster medoids are
+refined with the residues by separable nonlinear least squares
+(:func:`ematk.modal.lsfd.lsfd` with ``refine=True``: the maximum-likelihood
+modal model for noise of constant level over the lines of each FRF), weak
+modes are searched for in the residual FRFs and every mode must pass a
+chi-square significance test.
+
+Uncertainty: ``f_std`` and ``eta_std`` are the first-order standard
+deviations of that estimate, ``s^2 (J^T J)^{-1}`` of the projected Jacobian
+propagated to f and eta.  Over 30 repeated noisy draws they agree with the
+scatter of the estimates within a factor of 2 (tested; 0.8-1.1 observed).
+
+Accuracy (tests in ``tests/modal/test_polymax*.py``): on synthetic FRFs with
+1 % complex Gaussian noise (relative to the peak of each FRF), separated,
+1 %-close and heavily damped (eta up to 0.2) modes, 1-3 references, every
+kind, and grids starting at 0, 50 or 100 Hz: error in f below 0.05 % and in
+eta below 3 % for every mode whose peak is above the noise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.cluster.hierarchy import fcluster, linkage
+from scipy.spatial.distance import squareform
+
+from ..errors import DataError, FitError
+
+__all__ = [
+    "StabilizationDiagram",
+    "PoleSelection",
+    "stabilization",
+    "select_poles",
+    "polymax",
+    "polymax_poles",
+    "pole_parameters",
+]
+
+
+# --------------------------------------------------------------------------
+# pole conversions (e^{+i omega t}; omega-plane pole omega_p, Im > 0 physical)
+# --------------------------------------------------------------------------
+def pole_parameters(omega_p: np.ndarray) -> dict[str, np.ndarray]:
+    """Modal parameters of omega-plane poles.
+
+    Parameters
+    ----------
+    omega_p : array_like of complex
+        Poles in the omega-plane [rad/s], ``omega_p = w_n (sqrt(1 - zeta^2) + i zeta)``
+        (``e^{+i omega t}``; physical poles have ``Im > 0``).
+
+    Returns
+    -------
+    dict
+        ``lambda2`` = ``omega_p^2`` [rad^2/s^2], ``f_hz`` = ``sqrt(Re lambda2) / 2 pi``
+        [Hz], ``eta`` = ``Im lambda2 / Re lambda2`` [-], ``zeta`` =
+        ``Im omega_p / |omega_p|`` [-] and ``f_n_hz`` = ``|omega_p| / 2 pi`` [Hz].
+    """
+    wp = np.asarray(omega_p, dtype=complex)
+    lam2 = wp**2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        f_hz = np.sqrt(np.maximum(lam2.real, 0.0)) / (2 * np.pi)
+        eta = lam2.imag / lam2.real
+        zeta = wp.imag / np.abs(wp)
+    return {
+        "lambda2": lam2,
+        "f_hz": f_hz,
+        "eta": eta,
+        "zeta": zeta,
+        "f_n_hz": np.abs(wp) / (2 * np.pi),
+    }
+
+
+# --------------------------------------------------------------------------
+# normal equations
+# --------------------------------------------------------------------------
+def _prepare(frf: Any, band: tuple[float, float] | None) -> tuple[np.ndarray, np.ndarray, str]:
+    """Frequency lines [Hz], data (n_f, n_out, n_in) and kind of the band."""
+    if band is not None:
+        if len(band) != 2:
+            raise DataError(f"band must be (f_min, f_max) in Hz, got {band!r}")
+        frf = frf.band(band[0], band[1])
+    f = np.asarray(frf.f, dtype=float)
+    H = np.asarray(frf.data, dtype=complex)
+    good = np.isfinite(H).all(axis=(1, 2))
+    f, H = f[good], H[good]
+    if f.size < 4:
+        raise FitError(f"PolyMAX needs at least 4 finite frequency lines in the band, got {f.size}")
+    return f, H, frf.kind
+
+
+def _scale(H: np.ndarray) -> np.ndarray:
+    """Scale every output row to unit RMS (does not change the poles)."""
+    rms = np.sqrt(np.mean(np.abs(H) ** 2, axis=(0, 2)))
+    rms[rms == 0] = 1.0
+    return H / rms[None, :, None]
+
+
+def _blocks(omega: np.ndarray, H: np.ndarray, dt: float, p_max: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Normal-equation blocks R, S, T at order ``p_max``.
+
+    Every entry depends only on the lag ``d = b - a`` between basis powers
+    (``conj(z^a) z^b = z^(b-a)`` on the unit circle), also for non-uniform
+    grids, so the sums over lines are computed once per lag (one product of
+    a ``(2 p + 1, n_f)`` matrix with the data) and the blocks are assembled
+    by indexing.
+
+    Returns
+    -------
+    R : (P, P) float
+    S : (n_out, P, P * n_in) float
+    T : (P * n_in, P * n_in) float
+        with ``P = p_max + 1``; column ``r * n_in + i`` of S/T belongs to
+        coefficient ``A_r[i, :]``.
+    """
+    n_f, n_o, n_i = H.shape
+    P = p_max + 1
+    lags = np.arange(-p_max, p_max + 1)
+    E = np.exp(1j * np.outer(lags, omega * dt))  # (2P-1, n_f)
+    r = E.sum(axis=1).real
+    s = (E @ H.reshape(n_f, n_o * n_i)).reshape(lags.size, n_o, n_i)
+    G = np.einsum("foi,foj->fij", H.conj(), H)  # (n_f, n_i, n_i)
+    t = (E @ G.reshape(n_f, n_i * n_i)).real.reshape(lags.size, n_i, n_i)
+    D = np.arange(P)[None, :] - np.arange(P)[:, None] + p_max  # lag index of (a, b)
+    R = r[D]
+    S = -s[D].real.transpose(2, 0, 1, 3).reshape(n_o, P, P * n_i)  # (o, a, b, i)
+    T = t[D].transpose(0, 2, 1, 3).reshape(P * n_i, P * n_i)  # (a, i, b, j)
+    return R, S, T
+
+
+def _denominator(R: np.ndarray, S: np.ndarray, T: np.ndarray, p: int, n_i: int) -> np.ndarray:
+    """Least-squares denominator coefficients ``A_0..A_p`` (A_p = I), shape (p+1, n_i, n_i)."""
+    P = p + 1
+    Rp = R[:P, :P]
+    Sp = S[:, :P, : P * n_i]
+    Tp = T[: P * n_i, : P * n_i]
+    try:
+        Q = np.linalg.solve(Rp[None], Sp)  # (n_o, P, P n_i)
+    except np.linalg.LinAlgError as exc:  # pragma: no cover - singular basis
+        raise FitError(f"PolyMAX normal equations are singular at order {p}") from exc
+    M = Tp - np.einsum("oak,oal->kl", Sp, Q)
+    k = p * n_i
+    try:
+        a_low = -np.linalg.solve(M[:k, :k], M[:k, k:])
+    except np.linalg.LinAlgError:
+        a_low = -np.linalg.lstsq(M[:k, :k], M[:k, k:], rcond=None)[0]
+    alpha = np.vstack([a_low, np.eye(n_i)])  # ((p+1) n_i, n_i)
+    return alpha.reshape(P, n_i, n_i)
+
+
+def _roots(A: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Omega-plane poles and participation vectors of ``det sum A_r z^r = 0``.
+
+    Participation vectors are the left null vectors ``w`` of ``A(z_r)``
+    (``w^T A(z_r) = 0``): the reference-side factor of the residue matrix of
+    the right matrix-fraction ``B A^{-1}``.  Only poles with ``Im omega_p > 0``
+    and ``Re omega_p > 0`` (stable, positive frequency) are returned.
+    """
+    P, n_i, _ = A.shape
+    p = P - 1
+    k = p * n_i
+    # companion of the transposed polynomial: eigenvectors [w; z w; ...]
+    C = np.zeros((k, k))
+    if p > 1:
+        C[: k - n_i, n_i:] = np.eye(k - n_i)
+    C[k - n_i :, :] = -np.hstack([A[r].T for r in range(p)])
+    z, V = np.linalg.eig(C)
+    w = V[:n_i, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        wp = -1j * np.log(z.astype(complex)) / dt
+    keep = (wp.imag > 0) & (wp.real > 0) & np.isfinite(wp)
+    wp, w = wp[keep], w[:, keep]
+    order = np.argsort(wp.real, kind="stable")
+    wn = w[:, order]
+    nrm = np.linalg.norm(wn, axis=0)
+    nrm[nrm == 0] = 1.0
+    return wp[order], (wn / nrm).T
+
+
+def polymax_poles(
+    f: np.ndarray, H: np.ndarray, order: int, dt: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """PolyMAX poles at one model order from plain arrays.
+
+    Parameters
+    ----------
+    f : ndarray, shape (n_f,)
+        Frequency lines [Hz] (any grid).
+    H : ndarray, shape (n_f, n_out, n_in)
+        FRF values (any kind, any unit).
+    order : int
+        Matrix-polynomial order ``p`` [-] (``p * n_in`` poles).
+    dt : float, optional
+        Sampling time of the z-domain basis [s]; default ``1 / (2 max f)``.
+
+    Returns
+    -------
+    omega_p : ndarray of complex
+        Stable positive-frequency omega-plane poles [rad/s].
+    participation : ndarray, shape (n_poles, n_in)
+        Unit-norm participation vectors.
+    """
+    f = np.asarray(f, float)
+    H = _scale(np.asarray(H, complex).reshape(f.size, *np.shape(H)[1:] or (1,)))
+    if H.ndim == 2:
+        H = H[:, :, None]
+    dt = 1.0 / (2.0 * f.max()) if dt is None else float(dt)
+    R, S, T = _blocks(2 * np.pi * f, H, dt, order)
+    return _roots(_denominator(R, S, T, order, H.shape[2]), dt)
+
+
+# --------------------------------------------------------------------------
+# stabilisation diagram
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class StabilizationDiagram:
+    """Poles of a PolyMAX fit over model orders, with stability flags.
+
+    All per-pole arrays have the same length ``n_poles`` (poles of all orders
+    concatenated, sorted by order then frequency).
+
+    Attributes
+    ----------
+    order : ndarray of int
+        Model order ``p`` [-] of each pole.
+    omega_p : ndarray of complex
+        Omega-plane pole [rad/s] (``e^{+i omega t}``, ``Im > 0``).
+    f_hz : ndarray
+        ``omega_r / 2 pi`` [Hz] with ``lambda^2 = omega_p^2 = omega_r^2 (1 + i eta)``.
+    eta : ndarray
+        Loss factor [-].
+    zeta : ndarray
+        Viscous damping ratio ``Im omega_p / |omega_p|`` [-].
+    participation : ndarray, shape (n_poles, n_in)
+        Unit-norm participation vectors [-].
+    stable_f, stable_damping, stable_vector : ndarray of bool
+        The pole has a partner at the previous evaluated order within
+        ``tol_f`` (relative frequency), ``tol_damping`` (relative zeta) and
+        ``tol_mac`` (1 - MAC of participation vectors).
+    orders : ndarray of int
+        The orders evaluated [-].
+    band : tuple of float
+        Fitted band (f_min, f_max) [Hz].
+    dt : float
+        Sampling time of the z-basis [s].
+    kind : str
+        FRF kind that was fitted.
+    tol_f, tol_damping, tol_mac : float
+        Stability tolerances used [-].
+    """
+
+    order: np.ndarray
+    omega_p: np.ndarray
+    f_hz: np.ndarray
+    eta: np.ndarray
+    zeta: np.ndarray
+    participation: np.ndarray
+    stable_f: np.ndarray
+    stable_damping: np.ndarray
+    stable_vector: np.ndarray
+    orders: np.ndarray
+    band: tuple[float, float]
+    dt: float
+    kind: str
+    tol_f: float = 0.01
+    tol_damping: float = 0.1
+    tol_mac: float = 0.02
+
+    @property
+    def stable(self) -> np.ndarray:
+        """Poles stable in frequency, damping and vector (bool, n_poles)."""
+        return self.stable_f & self.stable_damping & self.stable_vector
+
+    @property
+    def lambda2(self) -> np.ndarray:
+        """``lambda^2 = omega_p^2`` [rad^2/s^2]."""
+        return self.omega_p**2
+
+    def at_order(self, p: int) -> np.ndarray:
+        """Indices of the poles of order ``p``."""
+        return np.flatnonzero(self.order == p)
+
+    def to_dataframe(self):
+        """One row per pole: order, f_hz, eta, zeta, stable flags."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "order": self.order,
+                "f_hz": self.f_hz,
+                "eta": self.eta,
+                "zeta": self.zeta,
+                "stable_f": self.stable_f,
+                "stable_damping": self.stable_damping,
+                "stable_vector": self.stable_vector,
+                "stable": self.stable,
+            }
+        )
+
+    def to_dict(self) -> dict:
+        """Plain dict of arrays / numbers / strings (HDF5 store)."""
+        return {
+            "order": np.array(self.order),
+            "omega_p": np.array(self.omega_p),
+            "f_hz": np.array(self.f_hz),
+            "eta": np.array(self.eta),
+            "zeta": np.array(self.zeta),
+            "participation": np.array(self.participation),
+            "stable_f": np.array(self.stable_f),
+            "stable_damping": np.array(self.stable_damping),
+            "stable_vector": np.array(self.stable_vector),
+            "orders": np.array(self.orders),
+            "band": np.array(self.band, dtype=float),
+            "dt": float(self.dt),
+            "kind": str(self.kind),
+            "tol_f": float(self.tol_f),
+            "tol_damping": float(self.tol_damping),
+            "tol_mac": float(self.tol_mac),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "StabilizationDiagram":
+        """Inverse of :meth:`to_dict` (without the cached fit)."""
+        band = tuple(float(x) for x in np.asarray(d["band"]).ravel())
+        return cls(
+            order=np.asarray(d["order"], int),
+            omega_p=np.asarray(d["omega_p"], complex),
+            f_hz=np.asarray(d["f_hz"], float),
+            eta=np.asarray(d["eta"], float),
+            zeta=np.asarray(d["zeta"], float),
+            participation=np.asarray(d["participation"], complex),
+            stable_f=np.asarray(d["stable_f"], bool),
+            stable_damping=np.asarray(d["stable_damping"], bool),
+            stable_vector=np.asarray(d["stable_vector"], bool),
+            orders=np.asarray(d["orders"], int),
+            band=(band[0], band[1]),
+            dt=float(d["dt"]),
+            kind=str(d["kind"]),
+            tol_f=float(d.get("tol_f", 0.01)),
+            tol_damping=float(d.get("tol_damping", 0.1)),
+            tol_mac=float(d.get("tol_mac", 0.02)),
+        )
+
+
+def _default_orders(n_in: int) -> np.ndarray:
+    return np.arange(1, max(8, 64 // n_in) + 1)
+
+
+def stabilization(
+    frf: Any,
+    band: tuple[float, float] | None = None,
+    orders: Any = None,
+    *,
+    tol_f: float = 0.01,
+    tol_damping: float = 0.1,
+    tol_mac: float = 0.02,
+    max_zeta: float = 0.3,
+) -> StabilizationDiagram:
+    """Stabilisation-diagram data of a PolyMAX fit over model orders.
+
+    Parameters
+    ----------
+    frf : ematk.FRF
+        FRFs (any kind), shape (n_f, n_out, n_in); every output/reference
+        pair takes part in a global poly-reference fit.
+    band : (float, float), optional
+        Band ``(f_min, f_max)`` [Hz]; default the whole grid (lines at 0 Hz
+        and non-finite lines are dropped).
+    orders : sequence of int, optional
+        Matrix-polynomial orders ``p`` [-] to evaluate (``p * n_in`` poles
+        each); default ``1 .. max(8, 64 // n_in)``.
+    tol_f : float
+        Relative frequency tolerance of the stability test [-].
+    tol_damping : float
+        Relative tolerance on zeta of the stability test [-].
+    tol_mac : float
+        Tolerance on ``1 - MAC`` of participation vectors [-].
+    max_zeta : float
+        Poles with zeta above this [-] (or outside the band) are dropped.
+
+    Returns
+    -------
+    StabilizationDiagram
+    """
+    f, H, kind = _prepare(frf, band)
+    n_i = H.shape[2]
+    orders = _default_orders(n_i) if orders is None else np.unique(np.asarray(orders, int))
+    if orders.size == 0 or orders.min() < 1:
+        raise DataError(f"orders must be positive integers, got {orders!r}")
+    Hs = _scale(H)
+    omega = 2 * np.pi * f
+    dt = 1.0 / (2.0 * f.max())
+    R, S, T = _blocks(omega, Hs, dt, int(orders.max()))
+    f_lo, f_hi = float(f.min()), float(f.max())
+
+    rec: list[tuple[int, np.ndarray, np.ndarray]] = []
+    for p in orders:
+        wp, w = _roots(_denominator(R, S, T, int(p), n_i), dt)
+        par = pole_parameters(wp)
+        keep = (par["f_hz"] >= f_lo) & (par["f_hz"] <= f_hi) & (par["zeta"] > 0) & (par["zeta"] <= max_zeta)
+        rec.append((int(p), wp[keep], w[keep]))
+
+    order_l, wp_l, w_l, sf_l, sd_l, sv_l = [], [], [], [], [], []
+    prev = None
+    for p, wp, w in rec:
+        par = pole_parameters(wp)
+        n = wp.size
+        sf = np.zeros(n, bool)
+        sd = np.zeros(n, bool)
+        sv = np.zeros(n, bool)
+        if prev is not None and prev[0].size and n:
+            pf, pz, pw = prev
+            df = np.abs(par["f_hz"][:, None] - pf[None, :]) / par["f_hz"][:, None]
+            j = np.argmin(df, axis=1)
+            sf = df[np.arange(n), j] < tol_f
+            sd = sf & (np.abs(par["zeta"] - pz[j]) <= tol_damping * np.abs(pz[j]))
+            mac = np.abs(np.sum(w * pw[j].conj(), axis=1)) ** 2
+            sv = sf & (1.0 - mac <= tol_mac)
+        prev = (par["f_hz"], par["zeta"], w)
+        order_l.append(np.full(n, p))
+        wp_l.append(wp)
+        w_l.append(w)
+        sf_l.append(sf)
+        sd_l.append(sd)
+        sv_l.append(sv)
+
+    wp_all = np.concatenate(wp_l) if wp_l else np.zeros(0, complex)
+    par = pole_parameters(wp_all)
+    return StabilizationDiagram(
+        order=np.concatenate(order_l).astype(int),
+        omega_p=wp_all,
+        f_hz=par["f_hz"],
+        eta=par["eta"],
+        zeta=par["zeta"],
+        participation=np.concatenate(w_l) if w_l else np.zeros((0, n_i), complex),
+        stable_f=np.concatenate(sf_l),
+        stable_damping=np.concatenate(sd_l),
+        stable_vector=np.concatenate(sv_l),
+        orders=orders,
+        band=(f_lo, f_hi),
+        dt=dt,
+        kind=kind,
+        tol_f=tol_f,
+        tol_damping=tol_damping,
+        tol_mac=tol_mac,
+    )
+
+
+# --------------------------------------------------------------------------
+# automatic pole selection
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PoleSelection:
+    """Physical poles picked from a stabilisation diagram.
+
+    Attributes
+    ----------
+    index : ndarray of int
+        Index into the diagram's pole arrays of each selected pole (cluster
+        medoid), sorted by frequency.
+    cluster_size : ndarray of int
+        Number of stable poles in each selected cluster [-].
+    members : list of ndarray
+        Diagram indices of every pole in each selected cluster.
+    """
+
+    index: np.ndarray
+    cluster_size: np.ndarray
+    members: list
+
+
+def select_poles(
+    diagram: StabilizationDiagram,
+    n_modes: int | None = None,
+    *,
+    cluster_tol_f: float = 0.003,
+    cluster_tol_damping: float = 0.25,
+    cluster_tol_bandwidth: float = 0.25,
+    min_fraction: float = 0.3,
+    min_size: int = 3,
+    require_damping: bool = True,
+) -> PoleSelection:
+    """Deterministic automatic selection of physical poles.
+
+    Stable poles (frequency, damping and vector) of all orders are grouped by
+    complete-linkage hierarchical clustering on the distance
+    ``max(|f_i - f_j| / (w_ij f_ij), |zeta_i - zeta_j| /
+    (cluster_tol_damping * max(zeta_i, zeta_j)))`` cut at 1, with the
+    relative frequency width ``w_ij = max(cluster_tol_f, cluster_tol_bandwidth
+    * 2 max(zeta_i, zeta_j))`` (a fraction of the half-power bandwidth, since
+    the frequency scatter of a pole grows with its damping), so the members of
+    a cluster are pairwise within ``w`` in frequency and
+    ``cluster_tol_damping`` (relative) in damping.  A cluster is physical when
+    it holds at least ``max(min_size, min_fraction * n_orders)`` poles; its
+    representative is the medoid (member with the smallest summed distance to
+    the others; ties -> lowest index).
+
+    Parameters
+    ----------
+    diagram : StabilizationDiagram
+        Output of :func:`stabilization`.
+    n_modes : int, optional
+        Keep at most this many clusters (the largest ones).
+    cluster_tol_f : float
+        Relative frequency width of a cluster [-].
+    cluster_tol_damping : float
+        Relative zeta width of a cluster [-].
+    cluster_tol_bandwidth : float
+        Frequency width of a cluster as a fraction of the half-power
+        bandwidth ``2 zeta f`` [-] (when larger than ``cluster_tol_f``).
+    min_fraction : float
+        Minimum cluster size as a fraction of the number of orders [-].
+    min_size : int
+        Minimum cluster size [-].
+    require_damping : bool
+        Cluster only poles that are also stable in damping (else stable in
+        frequency and vector suffices).
+
+    Returns
+    -------
+    PoleSelection
+    """
+    flags = diagram.stable if require_damping else diagram.stable_f & diagram.stable_vector
+    idx = np.flatnonzero(flags)
+    empty = PoleSelection(np.zeros(0, int), np.zeros(0, int), [])
+    if idx.size == 0:
+        return empty
+    f = diagram.f_hz[idx]
+    z = diagram.zeta[idx]
+    if idx.size == 1:
+        labels = np.ones(1, int)
+        D = np.zeros((1, 1))
+    else:
+        fm = 0.5 * (f[:, None] + f[None, :])
+        zm = np.maximum(np.maximum(z[:, None], z[None, :]), 1e-12)
+        dz = np.abs(z[:, None] - z[None, :]) / (cluster_tol_damping * zm)
+        width = np.maximum(cluster_tol_f, cluster_tol_bandwidth * 2.0 * zm)
+        D = np.maximum(np.abs(f[:, None] - f[None, :]) / (width * fm), dz)
+        np.fill_diagonal(D, 0.0)
+        labels = fcluster(linkage(squareform(D, checks=False), method="complete"), t=1.0, criterion="distance")
+    threshold = max(min_size, int(np.ceil(min_fraction * diagram.orders.size)))
+    clusters = []
+    for lab in np.unique(labels):
+        m = np.flatnonzero(labels == lab)
+        if m.size < threshold:
+            continue
+        med = m[np.argmin(D[np.ix_(m, m)].sum(axis=1))]
+        clusters.append((m.size, float(f[med]), med, m))
+    if n_modes is not None:
+        clusters.sort(key=lambda c: (-c[0], c[1]))
+        clusters = clusters[: int(n_modes)]
+    clusters.sort(key=lambda c: c[1])
+    return PoleSelection(
+        index=np.array([idx[c[2]] for c in clusters], int),
+        cluster_size=np.array([c[0] for c in clusters], int),
+        members=[idx[c[3]] for c in clusters],
+    )
+
+
+def _transposed(frf: Any) -> Any:
+    """FRF with outputs and inputs swapped when there are more inputs than outputs."""
+    if frf.n_in <= frf.n_out:
+        return frf
+    return frf.replace(
+        data=np.transpose(np.asarray(frf.data), (0, 2, 1)),
+        response=frf.reference,
+        reference=frf.response,
+        coherence=None,
+    )
+
+
+def _chi2_drop(
+    basis_args: tuple, f: np.ndarray, H: np.ndarray, lam2: np.ndarray, sig: np.ndarray, rel_floor: float = 1e-9
+) -> np.ndarray:
+    """Increase of the weighted residual sum of squares when each mode is left out.
+
+    Increases below ``rel_floor`` times the weighted data energy are set to 0
+    (numerically meaningless on noise-free data).
+    """
+    from .lsfd import _Basis, _solve
+
+    kind_power, damping, lower, upper = basis_args
+    basis = _Basis(2 * np.pi * f, kind_power, damping, lower, upper)
+    Y = H.reshape(f.size, -1)
+    Y = np.vstack([Y.real, Y.imag]) / sig
+    full = float(np.sum(_solve(basis.build(lam2), Y)[1] ** 2))
+    out = np.empty(lam2.size)
+    for r in range(lam2.size):  # loop over modes, not lines
+        keep = np.arange(lam2.size) != r
+        out[r] = float(np.sum(_solve(basis.build(lam2[keep]), Y)[1] ** 2)) - full
+    out[out < rel_floor * float(np.sum(Y**2))] = 0.0
+    return out
+
+
+def polymax(
+    frf: Any,
+    band: tuple[float, float] | None = None,
+    orders: Any = None,
+    n_modes: int | None = None,
+    *,
+    refine: bool = True,
+    damping: str = "hysteretic",
+    lower_residual: bool = True,
+    upper_residual: bool = True,
+    tol_f: float = 0.01,
+    tol_damping: float = 0.1,
+    tol_mac: float = 0.02,
+    cluster_tol_f: float = 0.003,
+    cluster_tol_damping: float = 0.25,
+    cluster_tol_bandwidth: float = 0.25,
+    min_fraction: float = 0.3,
+    residual_passes: int = 2,
+    significance: float = 20.0,
+    min_separation: float = 1.0,
+    return_diagram: bool = False,
+):
+    """Modal parameters of FRFs by PolyMAX with automatic pole selection.
+
+    Steps
+
+    1. :func:`stabilization` over ``orders`` and :func:`select_poles`
+       (clustering of stable poles, medoid of each physical cluster).
+    2. With ``refine=True`` (default): nonlinear LSFD
+       (:func:`ematk.modal.lsfd.lsfd_arrays`, ``refine=True``) updates the
+       poles together with residues and residual terms (maximum-likelihood
+       modal model for noise constant over the lines of each FRF);
+       ``f_std``/``eta_std`` come from its covariance.  Then up to
+       ``residual_passes`` times, PolyMAX + selection run on the residual
+       FRFs (data minus the fitted model) to find weak modes masked by
+       strong ones (there poles need only be stable in frequency and vector
+       and are clustered on frequency alone); a candidate is added when it
+       passes the significance test below on its own (pole fixed), then
+       all poles are re-fitted together.  Finally every mode
+       must pass a significance test: leaving it out must raise the weighted
+       residual sum of squares (in units of the noise variance) by more than
+       ``k + significance * sqrt(2 k)`` with ``k = 2 + 2 n_out n_in`` its
+       number of parameters (a chi-square test), and by more than 1e-9 of
+       the weighted data energy; the least significant failing mode is
+       dropped and the rest re-fitted until all pass.  Of two modes closer
+       than ``min_separation`` frequency lines (not resolvable) the less
+       significant one is dropped the same way.
+    3. With ``refine=False``: the PolyMAX poles of the cluster medoids are
+       kept and linear LSFD gives residues; ``f_std``/``eta_std`` are NaN
+       (a delete-a-group jackknife over lines was tried and overestimated the
+       scatter over noisy draws by up to 5x, so it is not offered).
+
+    When the data have more references than responses (e.g. a roving-hammer
+    test with one accelerometer) the poles are estimated from the transposed
+    FRF matrix (reciprocity: same poles), so the matrix-fraction denominator
+    has the smaller dimension.
+
+    Parameters
+    ----------
+    frf : ematk.FRF
+        FRFs of any kind, shape (n_f, n_out, n_in) (grid may start above 0 Hz
+        or be non-uniform).
+    band : (float, float), optional
+        Band (f_min, f_max) [Hz]; default all lines.
+    orders : sequence of int, optional
+        Model orders for the stabilisation diagram (see :func:`stabilization`).
+    n_modes : int, optional
+        Keep at most this many modes (the largest clusters of the first pass).
+    refine : bool
+        Update the poles by nonlinear LSFD (see above).
+    damping : {"hysteretic", "viscous"}
+        Modal model of the LSFD residues (and of the pole update).
+    lower_residual, upper_residual : bool
+        Residual terms of LSFD.
+    tol_f, tol_damping, tol_mac : float
+        Stability tolerances [-] (see :func:`stabilization`).
+    cluster_tol_f, cluster_tol_damping, cluster_tol_bandwidth, min_fraction : float
+        Clustering parameters [-] (see :func:`select_poles`).
+    residual_passes : int
+        Number of searches for further modes in the residual FRFs [-].
+    significance : float
+        Threshold of the mode significance test in standard deviations of the
+        chi-square distribution [-].
+    min_separation : float
+        Two modes closer than this many frequency lines are not resolvable;
+        the less significant one is dropped [-].
+    return_diagram : bool
+        Also return the first-pass :class:`StabilizationDiagram` and
+        :class:`PoleSelection`.
+
+    Returns
+    -------
+    ModalTable
+        Modes sorted by frequency; ``extra`` holds per mode the PolyMAX pole
+        before the update (``polymax_f_hz``, ``polymax_eta``), its model order
+        (``polymax_order``), cluster size, the pass that found it
+        (``found_in_pass``, 0 = data, 1.. = residual) and the significance
+        ``delta_chi2``.  With ``return_diagram``: ``(table, diagram, selection)``.
+
+    Raises
+    ------
+    FitError
+        If no physical pole is found.
+    """
+    from ..frf import KIND_POWER
+    from .lsfd import lsfd, lsfd_arrays
+    from .synth import modal_frf_array
+
+    sub = frf if band is None else frf.band(*band)
+    kw_st = dict(tol_f=tol_f, tol_damping=tol_damping, tol_mac=tol_mac)
+    kw_sel = dict(
+        cluster_tol_f=cluster_tol_f,
+        cluster_tol_damping=cluster_tol_damping,
+        cluster_tol_bandwidth=cluster_tol_bandwidth,
+        min_fraction=min_fraction,
+    )
+    diagram = stabilization(_transposed(sub), None, orders, **kw_st)
+    sel = select_poles(diagram, n_modes, **kw_sel)
+    if sel.index.size == 0:
+        raise FitError(
+            f"PolyMAX found no stable physical pole in {diagram.band[0]:g}..{diagram.band[1]:g} Hz "
+            f"over orders {int(diagram.orders.min())}..{int(diagram.orders.max())}"
+        )
+    wp = diagram.omega_p[sel.index]
+    info = {
+        "polymax_f_hz": list(pole_parameters(wp)["f_hz"]),
+        "polymax_eta": list(pole_parameters(wp)["eta"]),
+        "polymax_order": list(diagram.order[sel.index]),
+        "cluster_size": list(sel.cluster_size),
+        "found_in_pass": [0] * wp.size,
+    }
+    lam2 = wp**2
+    method = "polymax+ml" if refine else "polymax"
+    common = dict(damping=damping, lower_residual=lower_residual, upper_residual=upper_residual)
+
+    if refine:
+        f = np.asarray(sub.f, float)
+        H = np.asarray(sub.data, complex)
+        keep = np.isfinite(H).all(axis=(1, 2)) & ((f > 0) | (not lower_residual))
+        f, H = f[keep], H[keep]
+
+        def fit(l2):
+            out = lsfd_arrays(f, H, l2, sub.kind, damping, lower_residual, upper_residual, refine=True)
+            syn = modal_frf_array(
+                2 * np.pi * f, out["lambda2"], out["residues"], kind=sub.kind, damping=damping,
+                lower_residual=out["lower_residual"], upper_residual=out["upper_residual"],
+            )
+            return out, H - syn
+
+        f_lo, f_hi = float(f.min()), float(f.max())
+        n_par = 2 + 2 * H.shape[1] * H.shape[2]
+        thr = n_par + significance * np.sqrt(2.0 * n_par)
+        basis_args = (KIND_POWER[sub.kind], damping, lower_residual, upper_residual)
+
+        def sane(l2):
+            fe = np.sqrt(np.maximum(l2.real, 0)) / (2 * np.pi)
+            return (fe >= f_lo) & (fe <= f_hi) & (l2.imag > 1e-8 * l2.real)
+
+        def weights(resid):
+            Yr = resid.reshape(f.size, -1)
+            sig = np.sqrt(np.mean(np.vstack([Yr.real, Yr.imag]) ** 2, axis=0))
+            sig[~(sig > 0)] = 1.0
+            return sig
+
+        def fit_clean(l2, info):
+            """Refine; drop poles that left the band or lost their damping; refit."""
+            for _ in range(l2.size):
+                out, resid = fit(l2)
+                ok = sane(out["lambda2"])
+                if np.all(ok):
+                    return out, resid, info
+                l2 = out["lambda2"][ok]
+                info = {k: [v for v, o in zip(vals, ok) if o] for k, vals in info.items()}
+                if l2.size == 0:
+                    break
+            raise FitError("PolyMAX: every pole left the band during the pole update")
+
+        out, resid, info = fit_clean(lam2, info)
+        lam2 = out["lambda2"]
+        for k in range(1, residual_passes + 1):
+            rfrf = sub.replace(f=f, data=resid, coherence=None)
+            try:
+                d2 = stabilization(_transposed(rfrf), None, orders, **kw_st)
+            except FitError:
+                break
+            s2 = select_poles(d2, None, **{**kw_sel, "cluster_tol_damping": 1.0}, require_damping=False)
+            if s2.index.size == 0:
+                break
+            fk = pole_parameters(np.sqrt(lam2))["f_hz"]
+            cand = [
+                j for j in range(s2.index.size)
+                if np.min(np.abs(d2.f_hz[s2.index[j]] - fk) / fk) > 1e-4
+            ]
+            # each candidate must reduce the residual significantly on its own
+            sig = weights(resid)
+            good = []
+            for j in cand:
+                l2j = np.concatenate([lam2, [d2.omega_p[s2.index[j]] ** 2]])
+                if _chi2_drop(basis_args, f, H, l2j, sig)[-1] > thr:
+                    good.append(j)
+            if not good:
+                break
+            new = d2.omega_p[s2.index[good]]
+            pn = pole_parameters(new)
+            info_new = {
+                "polymax_f_hz": info["polymax_f_hz"] + list(pn["f_hz"]),
+                "polymax_eta": info["polymax_eta"] + list(pn["eta"]),
+                "polymax_order": info["polymax_order"] + list(d2.order[s2.index[good]]),
+                "cluster_size": info["cluster_size"] + list(s2.cluster_size[good]),
+                "found_in_pass": info["found_in_pass"] + [k] * len(good),
+            }
+            try:
+                out_k, resid_k, info_k = fit_clean(np.concatenate([lam2, new**2]), info_new)
+            except (FitError, ValueError, np.linalg.LinAlgError):
+                break  # keep the model of the previous pass
+            out, resid, info = out_k, resid_k, info_k
+            lam2 = out["lambda2"]
+        # significance test of every mode: drop the least significant failing one, refit, repeat
+        sig = weights(resid)
+        while True:
+            drop = _chi2_drop(basis_args, f, H, lam2, sig)
+            worst = int(np.argmin(drop))
+            # two modes closer than min_separation lines cannot be resolved: drop the weaker
+            fr = np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi)
+            srt = np.argsort(fr)
+            gap = np.diff(fr[srt])
+            spacing = np.interp(0.5 * (fr[srt][1:] + fr[srt][:-1]), f[1:], np.diff(f)) if f.size > 1 else gap
+            close = np.flatnonzero(gap < min_separation * spacing)
+            if close.size:
+                pair = srt[[close[0], close[0] + 1]]
+                worst = int(pair[np.argmin(drop[pair])])
+            elif drop[worst] > thr:
+                break
+            if lam2.size == 1:
+                raise FitError("PolyMAX: no mode passed the significance test")
+            keep = np.arange(lam2.size) != worst
+            info = {k: [v for v, o in zip(vals, keep) if o] for k, vals in info.items()}
+            out, resid, info = fit_clean(lam2[keep], info)
+            lam2 = out["lambda2"]
+        info["delta_chi2"] = list(drop)
+        table = lsfd(sub, lam2, **common, refine=False, method=method, sort=False)
+        table = table.replace(f_std=out["f_std"], eta_std=out["eta_std"])
+    else:
+        table = lsfd(sub, lam2, **common, refine=False, method=method, sort=False)
+
+    order = np.argsort(np.sqrt(table.lambda2).real, kind="stable")
+    extra = {k: np.asarray(v)[order] for k, v in info.items()}
+    table = table.select(order).replace(extra=extra, band=diagram.band)
+    if return_diagram:
+        return table, diagram, sel
+    return table

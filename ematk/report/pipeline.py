@@ -1,0 +1,444 @@
+"""The whole chain on a lab file: import, modal fit, model update, report.
+
+:func:`run_report` is what ``ematk report TEST_FILE`` runs:
+
+1. import the measured FRFs with :func:`ematk.io.read_frf` (geometry,
+   coherence and metadata as the file holds them);
+2. fit the test's modes (PolyMAX with automatic pole selection, or RFP);
+3. update the paper's beam model (:class:`ematk.update.PaperBeamBuilder`,
+   exact direct solution) to every measured channel with
+   :func:`ematk.update.update` (data-driven start, multi-start, polish);
+4. compare: test modes beside the updated model's paired by MAC and
+   frequency, FRF residuals per band, model mode shapes;
+5. write the HTML report (and PDF) with :func:`ematk.report.build_report`.
+
+The result (:class:`ReportRun`) holds the report paths, the update result,
+the test's modal table and the content (:class:`ComparisonInputs`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import DataError, FitError
+from .compare import band_metrics, pair_modes
+from .content import ComparisonInputs, ModeSet, ParameterRow, comparison_document
+from .html import ReportFiles, build_report
+
+__all__ = ["ReportRun", "run_report", "MODELS", "fit_test_modes", "rejected_impacts_from_metadata"]
+
+#: Models known to ``--model``: beam preset, default support positions ("fig4" = 0.05 m inside each end).
+MODELS: dict[str, dict[str, Any]] = {
+    "paper": {"printed": False, "supports": "fig4",
+              "text": "paper beam (Beam.paper(): E = 206.8 GPa, rho = 7850 kg/m^3, L = 0.9144 m, "
+                      "25.4 x 50.8 mm, the 25.4 mm side bending) on two opposing inclined viscoelastic supports "
+                      "(Eq. 34 sense), exact direct solution"},
+    "paper-ends": {"printed": False, "supports": "ends",
+                   "text": "paper beam (Beam.paper()) with the supports at the ends, exact direct solution"},
+    "paper-printed": {"printed": True, "supports": "fig4",
+                      "text": "paper beam with the printed constants (E = 207 GPa, L = 0.914 m) on two opposing "
+                              "inclined supports, exact direct solution"},
+}
+
+_PARAM_INFO = {
+    "kbar": ("-", "support stiffness k_t L^3 / (E I)"),
+    "R": ("-", "stiffness ratio k_l / k_t"),
+    "gamma": ("-", "support loss factor"),
+    "gamma2": ("-", "loss factor of the second support"),
+    "theta": ("deg", "support inclination"),
+    "x1": ("m", "position of support 1"),
+    "x2": ("m", "position of support 2"),
+    "E": ("Pa", "Young's modulus"),
+    "rho": ("kg/m^3", "density"),
+}
+
+
+@dataclass
+class ReportRun:
+    """Outcome of :func:`run_report`.
+
+    Attributes
+    ----------
+    files : ReportFiles
+        Paths written (HTML, PNGs, optional PDF).
+    inputs : ComparisonInputs
+        The report content (arrays and tables).
+    update : ematk.update.UpdateResult
+        The model update.
+    test_table : ematk.modal.ModalTable
+        Modes identified from the test.
+    timings : dict
+        Wall time of each stage [s].
+    """
+
+    files: ReportFiles
+    inputs: ComparisonInputs
+    update: Any
+    test_table: Any
+    timings: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """JSON-friendly summary (NaN -> None)."""
+
+        def num(x):
+            try:
+                v = float(x)
+            except (TypeError, ValueError):
+                return None
+            return v if math.isfinite(v) else None
+
+        t, m = self.inputs.test_modes, self.inputs.model_modes
+        pairs = pair_modes(t.f_hz, m.f_hz, self.inputs.mac) if (t is not None and m is not None) else []
+        return {
+            "report": str(self.files.html),
+            "pdf": None if self.files.pdf is None else str(self.files.pdf),
+            "pngs": [str(p) for p in self.files.pngs],
+            "test_file": self.inputs.source,
+            "method": self.inputs.method,
+            "success": bool(getattr(self.update, "success", False)),
+            "nfev": int(getattr(self.update, "nfev", 0)),
+            "params": {p.name: {"value": num(p.value), "stderr": num(p.stderr), "vary": bool(p.vary)}
+                       for p in self.inputs.params},
+            "frac": num(getattr(self.update, "frac_mean", float("nan"))),
+            "modes": [
+                {"f_test_hz": num(t.f_hz[i]), "eta_test": num(t.eta[i]), "f_model_hz": num(m.f_hz[j]),
+                 "eta_model": num(m.eta[j]),
+                 "mac": None if self.inputs.mac is None else num(np.asarray(self.inputs.mac)[i, j])}
+                for i, j in pairs
+            ],
+            "warnings": list(self.inputs.warnings),
+            "timings_s": {k: num(v) for k, v in self.timings.items()},
+        }
+
+    def summary(self) -> str:
+        """Human-readable summary (returned, not printed)."""
+        lines = [f"report: {self.files.html}"]
+        if self.files.pdf is not None:
+            lines.append(f"pdf:    {self.files.pdf}")
+        lines.append(f"pngs:   {len(self.files.pngs)} figures in {self.files.html.parent}")
+        for p in self.inputs.params:
+            if p.vary:
+                se = "" if p.stderr is None or not math.isfinite(p.stderr) else f" +- {p.stderr:.3g}"
+                lines.append(f"  {p.name:6s} = {p.value:.5g}{se}")
+        t, m = self.inputs.test_modes, self.inputs.model_modes
+        if t is not None and m is not None:
+            pairs = pair_modes(t.f_hz, m.f_hz, self.inputs.mac)
+            lines.append(f"  {len(pairs)} of {t.n} test modes paired with the updated model")
+        for w in self.inputs.warnings:
+            lines.append(f"  warning: {w}")
+        lines.append(f"  total time {sum(self.timings.values()):.1f} s")
+        return "\n".join(lines)
+
+
+def rejected_impacts_from_metadata(metadata: dict) -> list[dict]:
+    """Rejected impacts listed in an FRF's metadata, as rows of plain values.
+
+    Accepts ``metadata["rejected_impacts"]`` (or ``"rejected"``) as a list of
+    dicts, or as a dict ``{channel: [impact records]}``.
+    """
+    raw = None
+    for key in ("rejected_impacts", "rejected"):
+        if key in metadata:
+            raw = metadata[key]
+            break
+    if raw is None:
+        return []
+    rows: list[dict] = []
+    if isinstance(raw, dict):
+        for channel, items in raw.items():
+            for it in items if isinstance(items, (list, tuple)) else [items]:
+                row = {"channel": str(channel)}
+                row.update(it if isinstance(it, dict) else {"impact": it})
+                rows.append(row)
+    elif isinstance(raw, (list, tuple)):
+        for it in raw:
+            rows.append(dict(it) if isinstance(it, dict) else {"impact": it})
+    return [{str(k): (v if isinstance(v, (str, int, float)) else str(v)) for k, v in r.items()} for r in rows]
+
+
+def fit_test_modes(frf: Any, band: tuple[float, float], method: str = "polymax") -> tuple[Any, Any]:
+    """Modes of the test in a band: ``(ModalTable, stabilization data or None)``.
+
+    Parameters
+    ----------
+    frf : ematk.FRF
+        Measured FRFs.
+    band : (float, float)
+        Band [Hz].
+    method : {"polymax", "rfp"}
+        PolyMAX with automatic selection of physical poles (and its
+        stabilization diagram), or global RFP (common poles of all FRFs,
+        number of modes from the CMIF peaks).
+    """
+    if method == "polymax":
+        from ..modal.polymax import polymax
+
+        table, diagram, _selection = polymax(frf, band=band, return_diagram=True)
+        return table, diagram
+    if method == "rfp":
+        from ..modal.rfp import global_rfp
+
+        return global_rfp(frf, band=band), None
+    raise FitError(f"unknown modal method {method!r} (polymax or rfp)")
+
+
+def _x_supports(model: str, L: float, meta: dict, given: Sequence[float] | None) -> tuple[float, float]:
+    if given is not None:
+        return float(given[0]), float(given[1])
+    for key in ("x_supports", "support_positions"):
+        if key in meta:
+            v = np.asarray(meta[key], dtype=float).reshape(-1)
+            if v.size == 2:
+                return float(v[0]), float(v[1])
+    if MODELS[model]["supports"] == "fig4":
+        return 0.05, L - 0.05
+    return 0.0, L
+
+
+def _overlay_channel(frf: Any, response: str | None, reference: str | None) -> tuple[str, str]:
+    resp = [str(d) for d in frf.response]
+    refs = [str(d) for d in frf.reference]
+    if response is not None and reference is not None:
+        frf.select([response], [reference])  # raises DataError naming the DOF if absent
+        return str(response), str(reference)
+    ref = reference or refs[0]
+    if response is not None:
+        return str(response), str(ref)
+    # the paper's Fig. 4 channel: transverse response nearest x = 0.1 m
+    nodes = {int(k): v for k, v in (frf.metadata.get("nodes") or {}).items()}
+    cand = [(abs(float(nodes[d.node][0]) - 0.1), str(d)) for d in frf.response
+            if d.direction == "Z" and d.node in nodes]
+    return (min(cand)[1] if cand else resp[0]), str(ref)
+
+
+def run_report(
+    test_file: str | Path,
+    *,
+    model: str = "paper",
+    out_dir: str | Path | None = None,
+    pdf: bool = False,
+    method: str = "polymax",
+    band: tuple[float, float] | None = None,
+    x_supports: Sequence[float] | None = None,
+    vary: Sequence[str] = ("kbar", "R", "gamma"),
+    response: str | None = None,
+    reference: str | None = None,
+    conf_interval: bool = False,
+    progress: bool = False,
+    name: str = "report",
+) -> ReportRun:
+    """Import a lab file, fit its modes, update the model and write the report.
+
+    Parameters
+    ----------
+    test_file : str or Path
+        Lab file with measured FRFs (any format :func:`ematk.io.read_frf`
+        reads), with node coordinates [m] (beam axis X; Z transverse, X axial).
+    model : {"paper", "paper-ends", "paper-printed"}
+        Model to update (see :data:`MODELS`).
+    out_dir : str or Path, optional
+        Output directory; default ``./ematk-report-<file stem>``.
+    pdf : bool
+        Also write the PDF.
+    method : {"polymax", "rfp"}
+        Modal estimator of the test.
+    band : (float, float), optional
+        Band [Hz] of the modal fit and the update; default all lines above 0 Hz.
+    x_supports : (float, float), optional
+        Support positions [m]; default from the file's metadata
+        (``"x_supports"``) or the model (0.05 m inside each end for "paper").
+    vary : sequence of str
+        Parameters to identify.
+    response, reference : str, optional
+        Channel of the FRF overlays (default: transverse response nearest
+        x = 0.1 m, the paper's Fig. 4 point 3, and the first reference).
+    conf_interval : bool
+        Profile-likelihood intervals with :func:`lmfit.conf_interval`; otherwise
+        the intervals are value +- 1.96 standard errors.
+    progress : bool
+        Progress bars of the update.
+    name : str
+        File stem of the HTML/PDF.
+
+    Returns
+    -------
+    ReportRun
+    """
+    from .. import beam as bm
+    from ..io import read_frf
+    from ..update import PaperBeamBuilder, UpdateWarning, update
+
+    if model not in MODELS:
+        raise DataError(f"unknown model {model!r}; choose from {sorted(MODELS)}")
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    path = Path(test_file)
+    frf = read_frf(path)
+    if frf.n_f < 10:
+        raise DataError(f"{path}: only {frf.n_f} frequency lines")
+    timings["import"] = time.perf_counter() - t0
+
+    f = np.asarray(frf.f)
+    lo = float(f[f > 0][0]) if np.any(f > 0) else float(f[0])
+    fband = (max(lo, float(band[0])), min(float(f[-1]), float(band[1]))) if band else (lo, float(f[-1]))
+    if fband[0] >= fband[1]:
+        raise DataError(f"band {band} does not overlap the file's {f[0]:g}..{f[-1]:g} Hz")
+    test = frf.band(*fband)
+
+    # ---- modal fit of the test
+    t1 = time.perf_counter()
+    table, diagram = fit_test_modes(test, fband, method)
+    timings["modal fit"] = time.perf_counter() - t1
+
+    # ---- model update
+    t2 = time.perf_counter()
+    beam = bm.Beam.paper(printed=MODELS[model]["printed"])
+    xs = _x_supports(model, float(beam.L), frf.metadata, x_supports)
+    builder = PaperBeamBuilder.from_frf(test, beam=beam, x_supports=xs)
+    params = builder.default_params(vary=tuple(vary))
+    with warnings.catch_warnings():
+        # the update's warnings are returned in res.warnings and shown in the report and summary
+        warnings.simplefilter("ignore", UpdateWarning)
+        res = update(test, builder, params, band=fband, progress=progress, conf_interval=conf_interval,
+                     modal_f_max=fband[1])
+    timings["update"] = time.perf_counter() - t2
+
+    # ---- comparison
+    t3 = time.perf_counter()
+    values = dict(res.values)
+    init_values = {k: float(params[k].value) for k in params}
+    init_values.update({k: float(v) for k, v in res.start_values.items() if k in init_values})
+    for k in params:
+        if params[k].expr:  # tied parameters (gamma2 = gamma) follow their expression
+            init_values[k] = init_values.get(params[k].expr, init_values[k])
+    resp, ref = _overlay_channel(test, response, reference)
+    f_t = np.asarray(test.f)
+    h_init = np.asarray(builder(init_values, f_t))
+    h_upd = np.asarray(res.model_frf[0].data) if res.model_frf else np.asarray(builder(values, f_t))
+    init_frf = test.replace(data=h_init, coherence=None)
+    upd_frf = test.replace(data=h_upd, coherence=None)
+    chan_init = init_frf.select([resp], [ref])
+    chan_upd = upd_frf.select([resp], [ref])
+
+    test_modes = ModeSet.from_table(table, "test")
+    f_max = fband[1]
+    m_upd = bm.exact_modes(builder.system(values), f_max=f_max * 1.2)
+    m_init = bm.exact_modes(builder.system(init_values), f_max=f_max * 1.2)
+    model_modes, model_idx = _model_modes(m_upd, builder, f_max * 1.2)
+    initial_modes, _ = _model_modes(m_init, builder, f_max * 1.2)
+    mac = None
+    if test_modes.shapes is not None and model_modes.shapes is not None:
+        ts = _shapes_on(test_modes, [str(d) for d in test.response])
+        if ts is not None:
+            from ..modal import mac as _mac
+
+            mac = _mac(ts, model_modes.shapes)
+    L = float(beam.L)
+    x = np.linspace(0.0, L, int(round(L / 0.005)) + 1)  # 5 mm resolution, as Fig. 11
+    U, W, _S = _mode_shapes(m_upd, x, model_idx)
+    edges = np.unique(np.clip(np.array([fband[0], 100.0, 300.0, 1000.0, 3000.0, fband[1]]), fband[0], fband[1]))
+    bands = [(float(a), float(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+    h_t = test.get(resp, ref)
+    bm0 = band_metrics(f_t, h_t, f_t, chan_init.data[:, 0, 0], bands)
+    bm1 = band_metrics(f_t, h_t, f_t, chan_upd.data[:, 0, 0], bands)
+    band_rows = [(f"{a:.0f}–{b:.0f} Hz", x0, x1) for (a, b), x0, x1 in zip(bands, bm0, bm1)]
+
+    params_rows = _param_rows(res, params, init_values, conf_interval)
+    corr = None
+    if len(res.var_names) > 1 and np.all(np.isfinite(res.correl)):
+        corr = (list(res.var_names), np.asarray(res.correl))
+    fit_summary = [
+        ("success", str(res.success)),
+        ("message", str(res.message)),
+        ("objective", " + ".join(res.objective)),
+        ("band", f"{fband[0]:.1f} – {fband[1]:.1f} Hz"),
+        ("fitted channels", ", ".join(f"{r}/{q}" for r in test.response for q in test.reference)),
+        ("support positions", f"x1 = {xs[0]:.4f} m, x2 = {xs[1]:.4f} m"),
+        ("model evaluations", f"{res.nfev} (" + ", ".join(f"{k} {v}" for k, v in res.nfev_stages.items()) + ")"),
+        ("update wall time", f"{res.wall_time:.2f} s"),
+        ("reduced chi-square", f"{res.redchi:.4g}"),
+        ("mean FRAC", f"{res.frac_mean:.4f}"),
+        ("sensitivity condition number", f"{res.sensitivity_condition:.3g}"),
+        ("start values (data-driven)", ", ".join(f"{k} = {v:.4g}" for k, v in res.start_values.items()) or "–"),
+    ]
+    meta = frf.metadata or {}
+    notes = []
+    if meta.get("simulated") or "simulat" in str(meta.get("description", "")).lower():
+        notes.append("These data are simulated (virtual hammer test), not a physical measurement.")
+    inputs = ComparisonInputs(
+        test=test, source=str(path), channel=(resp, ref), initial=chan_init, updated=chan_upd,
+        test_modes=test_modes, model_modes=model_modes, initial_modes=initial_modes, mac=mac,
+        params=params_rows, correlation=corr, bands=band_rows, stabilization=diagram,
+        shape_x=x, shape_u=np.asarray(U), shape_w=np.asarray(W),
+        rejected_impacts=rejected_impacts_from_metadata(meta),
+        method={"polymax": "PolyMAX", "rfp": "RFP"}[method],
+        model_description=MODELS[model]["text"], fit_summary=fit_summary,
+        warnings=list(res.warnings), notes=notes,
+    )
+    doc = comparison_document(inputs)
+    timings["comparison"] = time.perf_counter() - t3
+    t4 = time.perf_counter()
+    out = Path(out_dir) if out_dir is not None else Path.cwd() / f"ematk-report-{path.stem}"
+    files = build_report(doc, out, name=name, pdf=pdf)
+    timings["write"] = time.perf_counter() - t4
+    return ReportRun(files=files, inputs=inputs, update=res, test_table=table, timings=timings)
+
+
+def _model_modes(md: Any, builder: Any, f_max: float) -> tuple[ModeSet, np.ndarray]:
+    """Elastic and rigid-body modes with f > 0 up to f_max, shapes at the builder's response DOFs."""
+    f_hz = np.asarray(md.f_hz, dtype=float)
+    idx = np.flatnonzero((f_hz > 0) & (f_hz <= f_max))
+    U, W, S = _mode_shapes(md, builder.x_response, idx)  # (n_x, n_modes)
+    comp = {"u": U, "w": W, "slope": S}
+    shp = np.stack([comp[d][o] for o, d in enumerate(builder.response_dir)], axis=0)
+    shp = shp * builder.response_sign[:, None]
+    return ModeSet(f_hz[idx], np.asarray(md.eta, dtype=float)[idx], shapes=shp, label="model"), idx
+
+
+def _mode_shapes(md: Any, x: Any, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """U, W, slope of modes ``idx`` at positions x [m], each (n_x, n_modes)."""
+    U, W, S = md.shapes(np.atleast_1d(np.asarray(x, dtype=float)))  # (n_modes, n_x)
+    return tuple(np.asarray(a)[idx].T for a in (U, W, S))
+
+
+def _shapes_on(modes: ModeSet, dofs: list[str]) -> np.ndarray | None:
+    shapes = np.asarray(modes.shapes)
+    if modes.dofs is None:
+        return shapes if shapes.shape[0] == len(dofs) else None
+    have = [str(d) for d in modes.dofs]
+    if not all(d in have for d in dofs):
+        return None
+    return shapes[[have.index(d) for d in dofs]]
+
+
+def _param_rows(res: Any, params: Any, init_values: dict, conf_interval: bool) -> list[ParameterRow]:
+    rows = []
+    for name in params:
+        p = res.params[name]
+        unit, desc = _PARAM_INFO.get(name, ("-", ""))
+        if p.expr:
+            continue
+        se = res.stderr.get(name) if p.vary else None
+        se = None if se is None or not math.isfinite(float(se)) else float(se)
+        ci, level = None, None
+        if p.vary:
+            if conf_interval and res.conf_intervals and name in res.conf_intervals:
+                probs = res.conf_intervals[name]
+                lows = [v for pr, v in probs[: len(probs) // 2]]
+                highs = [v for pr, v in probs[len(probs) // 2 + 1:]]
+                if lows and highs:
+                    ci, level = (float(lows[0]), float(highs[-1])), float(probs[0][0])
+            elif se is not None:
+                ci, level = (float(p.value) - 1.96 * se, float(p.value) + 1.96 * se), 0.95
+        rows.append(ParameterRow(name, float(p.value), se, initial=init_values.get(name), vary=bool(p.vary),
+                                 ci=ci, ci_level=level, unit=unit, description=desc))
+    return rows
+

@@ -1,0 +1,90 @@
+"""The committed measurement set: reproducible, lab-like, consistent with its truth."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ematk import simulate as S
+from ematk.cli import main
+from ematk.commands.simulate import FILES
+from ematk.io import read_csv_frf, read_frf, read_uff
+
+MEAS = Path(__file__).resolve().parents[2] / "measurements"
+
+
+def _sha(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@pytest.mark.slow
+def test_regeneration_reproduces_every_file_byte_for_byte(tmp_path, capsys):
+    assert main(["simulate", "--seed", "2026", "--out", str(tmp_path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["averages"] == [8, 8, 8, 8, 8]
+    for name in FILES:
+        assert _sha(tmp_path / name) == _sha(MEAS / name), name
+    total = sum((MEAS / n).stat().st_size for n in FILES)
+    assert total < 6e6
+
+
+def test_frf_command_reproduces_the_committed_frf_file(tmp_path, capsys):
+    out = tmp_path / "frf.uff"
+    args = ["frf", str(MEAS / "beam_fig4_time.uff"), "-o", str(out), "--window", "exp:0.2", "--f-max", "3600",
+            "--json"]
+    assert main(args) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert out.read_bytes() == (MEAS / "beam_fig4_frf.uff").read_bytes()
+    # the gates reject exactly the planted double hits and overloads of truth.json
+    truth = json.loads((MEAS / "truth.json").read_text())
+    for run, pt in zip(summary["runs"], truth["points"]):
+        assert run["responses"] == [pt["dof"]]
+        rejected = {d["index"]: set(d["codes"]) for d in run["rejected"]}
+        assert set(rejected) == set(pt["double_hit_impacts"]) | set(pt["overloaded_impacts"])
+        assert all(rejected[i] == {"double_hit"} for i in pt["double_hit_impacts"])
+        assert all("overload" in rejected[i] for i in pt["overloaded_impacts"])
+        assert run["averages"] == 8
+
+
+def test_committed_files_have_the_lab_datasets_and_agree_with_each_other():
+    recs = read_uff(MEAS / "beam_fig4_time.uff", headers_only=True)
+    numbers = [r.number for r in recs]
+    assert numbers[:3] == [151, 164, 15] and numbers.count(58) == 100
+    assert all(r.header.get("binary") for r in recs if r.number == 58)
+    frf = read_frf(MEAS / "beam_fig4_frf.uff")
+    assert [str(d) for d in frf.response] == ["1Z+", "3Z+", "5Z+", "6Z+", "7X+"]
+    assert [str(d) for d in frf.reference] == ["1Z+"] and frf.kind == "accelerance"
+    assert frf.coherence is not None and frf.f[-1] == 3600.0 and frf.n_f == 3601
+    assert frf.metadata["nodes"][3] == [0.1, 0.0, 0.0]
+    csv = read_csv_frf(MEAS / "beam_fig4_frf.csv")
+    np.testing.assert_allclose(csv.data, frf.data, rtol=1e-8, atol=1e-9 * np.abs(frf.data).max())
+    readme = (MEAS / "README.md").read_text()
+    assert "ematk simulate --seed 2026 --out measurements" in readme
+    assert "simulated, not measured" in readme
+    truth = json.loads((MEAS / "truth.json").read_text())
+    assert truth["seed"] == 2026 and truth["supports"]["x_supports_m"] == [0.05, 0.9144 - 0.05]
+
+
+def test_committed_frf_matches_the_exact_model_through_the_window():
+    """The Fig. 4 FRF A_31 of the file against the exact model with the true supports (same window)."""
+    truth = json.loads((MEAS / "truth.json").read_text())
+    frf = read_frf(MEAS / "beam_fig4_frf.uff").band(1.0, 3500.0)
+    setup = S.HammerTestSetup()
+    assert setup.kbar == truth["supports"]["kbar"] and setup.gamma == truth["supports"]["gamma"]
+    one = setup.with_changes(points=(S.MeasurementPoint(3, 0.1, "w"),))
+    model = S.model_frf(one, frf.f, tau=truth["frf_processing"]["exponential_tau_s"]).data[:, 0, 0]
+    meas = frf.get("3Z+", "1Z+")
+    err = np.abs(meas - model) / np.abs(model)
+    sel = frf.f > 20
+    assert np.median(err[sel]) < 0.01, np.median(err[sel])
+    coh = frf.coherence[:, 1, 0]
+    assert np.median(coh[sel]) > 0.99
+    # a wrong support stiffness is clearly worse where the supports matter (rigid-body-like and
+    # first flexural modes, 20-600 Hz)
+    low = (frf.f > 20) & (frf.f < 600)
+    wrong = S.model_frf(one.with_changes(kbar=0.9 * setup.kbar), frf.f, tau=0.2).data[:, 0, 0]
+    assert np.median(np.abs(meas - wrong)[low] / np.abs(wrong)[low]) > 5 * np.median(err[low])

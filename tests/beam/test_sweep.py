@@ -1,0 +1,83 @@
+"""Mode tracking over kbar sweeps (Figs. 6, 9, 10): continuity through crossings."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from ematk.beam import Beam, paper_setup
+from ematk.beam.sweep import SweepResult, mac_matrix, sweep_modes
+from ematk.errors import ModelError
+
+BEAM = Beam.paper()
+
+
+def rod_on_springs_f(kbar: float) -> float:
+    """First axial mode of a rod with axial springs k_t at both ends [Hz] (R = 1: uncoupled).
+
+    ``u = cos(beta (x - L/2))``, ``EA beta tan(beta L / 2) = k``.
+    """
+    k = kbar * BEAM.EI / BEAM.L**3
+    g = lambda b: BEAM.EA * b * np.tan(b * BEAM.L / 2) - k  # noqa: E731
+    b = brentq(g, 1e-12, (np.pi - 1e-9) / BEAM.L)
+    return b * BEAM.c_axial / (2 * np.pi)
+
+
+def test_mac_matrix() -> None:
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(3, 20)) + 1j * rng.normal(size=(3, 20))
+    M = mac_matrix(A, (2 - 1j) * A)
+    assert np.allclose(np.diag(M), 1.0) and np.all(M <= 1 + 1e-12)
+
+
+def test_uncoupled_axial_mode_tracked_through_crossings() -> None:
+    """R = 1: the axial mode climbs through the flexural modes; tracking keeps it."""
+    kbars = np.logspace(-1, 4.5, 90)
+    res = sweep_modes(lambda k: paper_setup(k, 1.0, 0.05), kbars, 5, model="fe", n_elements=24, energies=True)
+    assert res.f_hz.shape == (90, 5)
+    # at low kbar modes 1, 2 (axial, bounce) are degenerate; pick the axial one by its energy
+    axial = int(np.nanargmin(res.bending_ratio[-1]))
+    # (near-rigid modes carry almost no strain energy, so the ratio is only meaningful higher up)
+    assert np.all(res.bending_ratio[:, axial][kbars > 30] < 1e-6)
+    want = np.array([rod_on_springs_f(k) for k in kbars])
+    assert np.max(np.abs(res.f_hz[:, axial] / want - 1)) < 1e-3
+    # it really crossed flexural modes: its rank in frequency order changes by >= 2
+    assert res.order[-1, axial] - res.order[np.argmax(kbars > 1), axial] >= 2
+    # every link between consecutive values is a clear shape match
+    assert res.mac.min() > 0.8
+    # tracked curves are smooth in log-log (no jumps between branches)
+    lf = np.log(res.f_hz[kbars > 1])
+    assert np.max(np.abs(np.diff(lf, 2, axis=0))) < 0.05
+    # ... whereas re-sorting by frequency would have kinks at the crossings
+    lf_sorted = np.sort(lf, axis=1)
+    assert np.max(np.abs(np.diff(lf_sorted, 2, axis=0))) > 2 * np.max(np.abs(np.diff(lf, 2, axis=0)))
+
+
+def test_rigid_modes_take_support_loss_factor_at_low_kbar() -> None:
+    """Fig. 9a: eta / gamma -> 1 for the rigid-body modes as kbar -> 0."""
+    res = sweep_modes(lambda k: paper_setup(k, 10.0, 0.1), np.logspace(-3, 3, 40), 6, model="fe")
+    assert np.allclose(res.eta_norm[0, :3], 1.0, atol=1e-4)
+    assert np.all(res.eta_norm[-1, 3:] < 1.0)
+    d = SweepResult.from_dict(res.to_dict())
+    assert np.array_equal(d.lambda2, res.lambda2)
+
+
+def test_exact_sweep_warm_start_matches_full_solves_and_fe() -> None:
+    kbars = np.logspace(0, 3, 30)
+    b = lambda k: paper_setup(k, 7.2, 0.1)  # noqa: E731
+    warm = sweep_modes(b, kbars, 5, model="exact", warm_start=True, verify_every=6)
+    cold = sweep_modes(b, kbars, 5, model="exact", warm_start=False)
+    assert np.allclose(warm.lambda2, cold.lambda2, rtol=1e-8)
+    assert warm.n_full < cold.n_full
+    assert cold.complete.all()
+    fe = sweep_modes(b, kbars, 5, model="fe", n_elements=36)
+    assert np.max(np.abs(fe.f_hz / cold.f_hz - 1)) < 2e-3
+    assert np.array_equal(fe.order, cold.order)
+
+
+def test_bad_arguments() -> None:
+    with pytest.raises(ModelError):
+        sweep_modes(lambda k: paper_setup(k, 7.2, 0.1), [], 3, model="fe")
+    with pytest.raises(ModelError):
+        sweep_modes(lambda k: paper_setup(k, 7.2, 0.1), [1.0, 2.0], 3, model="magic")

@@ -1,0 +1,85 @@
+"""``ematk fit``: human table, JSON contract, errors; measured and synthetic files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import rel_err, separated
+
+from ematk.cli import main
+from ematk.modal import synthetic_frf
+
+DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "pyuff"
+MEAS = [DATA / f"meas_point_{i}.txt" for i in (1, 2, 3)]
+
+
+def run_json(capsys, *argv):
+    code = main(["fit", *map(str, argv), "--json"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    return json.loads(out)
+
+
+@pytest.fixture
+def uff_file(tmp_path):
+    from ematk.io import write_frf
+
+    truth = separated()
+    frf = synthetic_frf(np.linspace(50.0, 400.0, 701), truth, kind="accelerance", noise=0.01, seed=7)
+    path = tmp_path / "synthetic.uff"
+    write_frf(path, frf)
+    return path, truth
+
+
+@pytest.mark.parametrize("method", ["rfp", "grfp", "circle", "polymax"])
+def test_json_on_synthetic_uff(capsys, uff_file, method):
+    path, truth = uff_file
+    args = [path, "--method", method, "--modes", "3"]
+    if method == "rfp":
+        args += ["--response", "2Z+", "--reference", "1Z+"]
+    out = run_json(capsys, *args)
+    assert out["method"] == method
+    modes = out["modes"]
+    assert len(modes) == 3
+    assert set(modes[0]) >= {"f_hz", "eta", "zeta", "f_std", "eta_std", "mpc"}
+    f = np.array([m["f_hz"] for m in modes])
+    eta = np.array([m["eta"] for m in modes])
+    assert rel_err(np.sort(f), truth.f_hz).max() < 5e-4
+    assert rel_err(eta[np.argsort(f)], truth.eta).max() < 0.03
+    assert all(m["f_std"] is None or m["f_std"] > 0 for m in modes)
+
+
+def test_human_table_and_band(capsys, uff_file):
+    path, _ = uff_file
+    assert main(["fit", str(path), "--method", "grfp", "--band", "150", "400"]) == 0
+    out = capsys.readouterr().out
+    assert "f [Hz]" in out and "eta" in out and "MPC" in out
+    rows = [line.split() for line in out.splitlines() if line.split() and line.split()[0].isdigit()]
+    f = np.array([float(r[1]) for r in rows])
+    assert f.size == 2 and rel_err(f, [180.0, 300.0]).max() < 2e-4
+
+
+@pytest.mark.skipif(not MEAS[0].exists(), reason="shared pyuff data not present")
+def test_measured_text_files_agree(capsys):
+    """Roving-hammer accelerances: each FRF alone and all three together agree."""
+    per_file = []
+    for path in MEAS:
+        out = run_json(capsys, path, "--df", "1", "--band", "20", "1000", "--modes", "6")
+        per_file.append(np.array(sorted(m["f_hz"] for m in out["modes"])))
+    # modes seen by every file (meas_point_3 is near a node of the 142 Hz mode)
+    common = [f for f in per_file[0] if all(np.min(np.abs(p - f)) < 0.5 for p in per_file[1:])]
+    assert len(common) >= 4
+    for f in common:
+        found = [p[np.argmin(np.abs(p - f))] for p in per_file]
+        assert np.ptp(found) / f < 2e-4  # within 0.02 % across the three FRFs
+
+
+def test_errors_exit_2(capsys, tmp_path, uff_file):
+    assert main(["fit", str(tmp_path / "missing.uff")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    path, _ = uff_file
+    assert main(["fit", str(path), "--method", "rfp", "--band", "1000", "2000"]) == 2
+    assert "error" in capsys.readouterr().err

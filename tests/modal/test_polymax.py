@@ -1,0 +1,232 @@
+"""PolyMAX (LSCF) with automatic pole selection on synthetic FRFs with known modes.
+
+Truth: :func:`ematk.modal.synth.make_modes` (hysteretic modes, random real
+shapes from a seeded generator, unit modal masses) and
+:func:`ematk.modal.synth.synthetic_frf` with circular complex Gaussian noise
+whose standard deviation is a fraction of each FRF's RMS (seeded).
+
+Accuracy asserted per mode at 1 % noise: |f error| < 0.05 % and |eta error|
+< 3 %, for every mode, after checking that each mode's peak is above the
+noise (peak SNR computed from the truth).  Automatic selection must return
+exactly the true modes (one estimate per mode, nothing spurious).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import pytest
+
+from ematk import FRF
+from ematk.modal.synth import make_modes, synthetic_frf
+
+# the package exports the function ``polymax``, which shadows the submodule name
+pm = importlib.import_module("ematk.modal.polymax")
+
+KPOW = {"receptance": 0, "mobility": 1, "accelerance": 2}
+
+
+def system(f_hz, eta, n_dof, refs, seed, response=None):
+    rng = np.random.default_rng(seed)
+    phi = rng.standard_normal((n_dof, len(f_hz)))
+    # make every mode visible at every reference (|phi| >= 0.3 there)
+    phi[refs] = np.sign(phi[refs]) * np.maximum(np.abs(phi[refs]), 0.3)
+    eta = np.asarray(eta, float)
+    # modal mass 0.02 / eta [kg]: heavily damped modes keep a peak comparable to the others
+    return make_modes(
+        np.asarray(f_hz, float), phi, eta=eta, modal_mass=0.02 / eta, reference_index=refs
+    )
+
+
+def peak_snr(truth, f, kind, noise):
+    """Largest ratio (over FRFs) of each mode's peak magnitude to the noise std."""
+    clean = synthetic_frf(f, truth, kind=kind).data
+    rms = np.sqrt(np.mean(np.abs(clean) ** 2, axis=0))
+    wr = 2 * np.pi * truth.f_hz
+    pk = np.abs(truth.residues) / (wr**2 * truth.eta)[:, None, None] * (wr ** KPOW[kind])[:, None, None]
+    return (pk / (noise * rms)[None]).reshape(truth.n_modes, -1).max(axis=1)
+
+
+def nearest(table, truth):
+    """The estimated mode nearest to each true one (for pure-PolyMAX poles on
+    noise-free data, where consistent computational poles also stabilise)."""
+    j = [int(np.argmin(np.abs(table.f_hz - fr))) for fr in truth.f_hz]
+    return table.select(j)
+
+
+def assert_modes(table, truth, f_tol=5e-4, eta_tol=0.03):
+    assert table.n_modes == truth.n_modes, (
+        f"found {np.round(table.f_hz, 3)} Hz, truth {np.round(truth.f_hz, 3)} Hz"
+    )
+    ef = table.f_hz / truth.f_hz - 1
+    ee = table.eta / truth.eta - 1
+    for r in range(truth.n_modes):
+        assert abs(ef[r]) < f_tol, f"mode {truth.f_hz[r]:g} Hz: f error {ef[r]:.2e}"
+        assert abs(ee[r]) < eta_tol, f"mode {truth.f_hz[r]:g} Hz: eta error {ee[r]:.2e}"
+    return ef, ee
+
+
+CASES = {
+    # name: (f_hz, eta, n_dof, refs, kind, grid, noise, seed)
+    "separated_1ref_acc_0Hz": (
+        [80, 210, 390, 610, 820], [0.01, 0.02, 0.005, 0.03, 0.015], 6, [0], "accelerance",
+        np.arange(0.0, 1000.0 + 0.5, 1.0), 0.01, 11,
+    ),
+    "close_heavy_2ref_rec_50Hz": (
+        [150, 300, 303, 520, 700, 850], [0.01, 0.02, 0.02, 0.2, 0.005, 0.05], 6, [0, 1], "receptance",
+        np.arange(50.0, 1000.0 + 0.5, 1.0), 0.01, 12,
+    ),
+    "close_heavy_3ref_mob_100Hz": (
+        [150, 300, 303, 520, 700, 850], [0.01, 0.02, 0.02, 0.2, 0.005, 0.05], 8, [0, 1, 2], "mobility",
+        np.arange(100.0, 1000.0 + 0.5, 1.0), 0.01, 13,
+    ),
+    "close_1ref_acc_offgrid": (
+        [150, 300, 303, 520, 700, 850], [0.01, 0.01, 0.01, 0.2, 0.005, 0.05], 6, [0], "accelerance",
+        np.arange(50.5, 1000.0, 1.0), 0.01, 14,
+    ),
+    "nonuniform_2ref_acc": (
+        [120, 250, 480, 760], [0.02, 0.01, 0.05, 0.008], 5, [0, 1], "accelerance",
+        np.unique(np.concatenate([np.linspace(60, 1000, 700), np.geomspace(60, 1000, 300)])), 0.01, 15,
+    ),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_polymax_accuracy_one_percent_noise(name):
+    f_hz, eta, n_dof, refs, kind, f, noise, seed = CASES[name]
+    truth = system(f_hz, eta, n_dof, refs, seed)
+    assert np.all(peak_snr(truth, f, kind, noise) > 5.0)  # every mode's peak is above the noise
+    frf = synthetic_frf(f, truth, kind=kind, noise=noise, seed=seed + 100)
+    table = pm.polymax(frf)
+    assert_modes(table, truth)
+    assert table.method == "polymax+ml"
+    assert np.all(np.isfinite(table.f_std)) and np.all(table.f_std > 0)
+    assert np.all(table.mpc > 0.99)
+    assert table.synthesis_error < 3 * noise
+
+
+def test_five_percent_noise_still_finds_modes():
+    truth = system([150, 300, 520, 700], [0.01, 0.02, 0.1, 0.005], 6, [0, 1], 21)
+    f = np.arange(50.0, 1000.0 + 0.5, 1.0)
+    frf = synthetic_frf(f, truth, kind="accelerance", noise=0.05, seed=22)
+    table = pm.polymax(frf)
+    # 5x the noise: 5x the 1 % tolerances
+    assert_modes(table, truth, f_tol=2.5e-3, eta_tol=0.15)
+
+
+@pytest.mark.parametrize("f0", [50.0, 100.0, 50.5])
+def test_no_half_bin_shift_grid_above_zero(f0):
+    """Pure PolyMAX poles (no pole update) on noise-free data from a grid starting at f0."""
+    df = 2.0
+    f = np.arange(f0, 1000.0, df)
+    truth = system([160, 330, 610, 870], [0.01, 0.02, 0.01, 0.03], 4, [0], 31)
+    frf = synthetic_frf(f, truth, kind="accelerance")
+    raw = nearest(pm.polymax(frf, refine=False), truth)
+    err = np.abs(raw.f_hz - truth.f_hz)
+    assert np.all(err < 1e-4 * df), err  # a half-bin shift would be 1 Hz
+    assert np.allclose(raw.eta, truth.eta, rtol=1e-4)
+    fine = pm.polymax(frf)
+    assert fine.n_modes == 4
+    assert np.all(np.abs(fine.f_hz - truth.f_hz) < 1e-7 * df)
+
+
+@pytest.mark.parametrize("kind", ["receptance", "mobility", "accelerance"])
+def test_every_kind_same_poles_noise_free(kind):
+    truth = system([120, 300, 303, 640], [0.02, 0.01, 0.01, 0.15], 5, [0, 1], 41)
+    f = np.arange(40.0, 900.0, 1.0)
+    frf = synthetic_frf(f, truth, kind=kind)
+    raw = nearest(pm.polymax(frf, refine=False), truth)
+    assert np.allclose(raw.f_hz, truth.f_hz, rtol=1e-6)
+    assert np.allclose(raw.eta, truth.eta, rtol=1e-4)
+    fine = pm.polymax(frf)
+    assert np.allclose(fine.f_hz, truth.f_hz, rtol=1e-9)
+    assert np.allclose(fine.eta, truth.eta, rtol=1e-7)
+    assert np.allclose(fine.residues, truth.residues, rtol=1e-6, atol=1e-9 * np.abs(truth.residues).max())
+
+
+def test_viscous_modes_with_viscous_model():
+    rng = np.random.default_rng(51)
+    phi = rng.standard_normal((5, 4))
+    phi[0] = np.sign(phi[0]) * np.maximum(np.abs(phi[0]), 0.3)
+    zeta = np.array([0.005, 0.01, 0.08, 0.02])
+    truth = make_modes(np.array([110.0, 260.0, 470.0, 690.0]), phi, zeta=zeta, reference_index=[0])
+    f = np.arange(20.0, 900.0, 1.0)
+    frf = synthetic_frf(f, truth, kind="mobility", noise=0.01, seed=52)
+    table = pm.polymax(frf, damping="viscous")
+    assert table.damping == "viscous"
+    assert table.n_modes == 4
+    assert np.all(np.abs(table.f_n_hz / truth.f_n_hz - 1) < 5e-4)
+    assert np.all(np.abs(table.zeta / zeta - 1) < 0.03)
+
+
+def test_deterministic_same_output_twice():
+    f_hz, eta, n_dof, refs, kind, f, noise, seed = CASES["close_heavy_2ref_rec_50Hz"]
+    truth = system(f_hz, eta, n_dof, refs, seed)
+    frf = synthetic_frf(f, truth, kind=kind, noise=noise, seed=seed + 100)
+    a = pm.polymax(frf)
+    b = pm.polymax(frf)
+    assert np.array_equal(a.lambda2, b.lambda2)
+    assert np.array_equal(a.residues, b.residues)
+    assert np.array_equal(a.f_std, b.f_std)
+
+
+def test_noise_only_gives_no_mode_or_error():
+    rng = np.random.default_rng(61)
+    f = np.arange(10.0, 500.0, 1.0)
+    data = (rng.standard_normal((f.size, 3, 1)) + 1j * rng.standard_normal((f.size, 3, 1))) * 1e-3
+    frf = FRF(f, data, ["1Z+", "2Z+", "3Z+"], ["1Z+"], kind="accelerance")
+    try:
+        table = pm.polymax(frf)
+    except pm.FitError:
+        return
+    assert table.n_modes == 0
+
+
+def test_stabilization_diagram_data():
+    truth = system([150, 400, 700], [0.01, 0.03, 0.005], 4, [0, 1], 71)
+    f = np.arange(50.0, 900.0, 1.0)
+    frf = synthetic_frf(f, truth, kind="accelerance", noise=0.01, seed=72)
+    d = pm.stabilization(frf, band=(60.0, 880.0), orders=range(2, 25))
+    assert d.band[0] >= 60.0 and d.band[1] <= 880.0
+    n = d.order.size
+    for a in (d.omega_p, d.f_hz, d.eta, d.zeta, d.stable_f, d.stable_damping, d.stable_vector):
+        assert a.shape == (n,)
+    assert d.participation.shape == (n, 2)
+    assert np.all(d.omega_p.imag > 0)  # physical poles in the e^{+i omega t} omega-plane
+    assert np.all(d.stable_damping <= d.stable_f)
+    lam2 = d.omega_p**2
+    assert np.allclose(d.f_hz, np.sqrt(lam2.real) / (2 * np.pi))
+    assert np.allclose(d.eta, lam2.imag / lam2.real)
+    # stable poles near each true mode at most orders
+    for fr in truth.f_hz:
+        near = d.stable & (np.abs(d.f_hz / fr - 1) < 0.002)
+        assert np.unique(d.order[near]).size >= 10
+    sel = pm.select_poles(d)
+    assert sel.index.size == 3
+    assert np.allclose(d.f_hz[sel.index], truth.f_hz, rtol=2e-3)
+    back = pm.StabilizationDiagram.from_dict(d.to_dict())
+    assert np.array_equal(back.omega_p, d.omega_p)
+    assert np.array_equal(back.stable, d.stable)
+    df = d.to_dataframe()
+    assert len(df) == n and set(["order", "f_hz", "eta", "stable"]) <= set(df.columns)
+
+
+def test_pole_conversion_convention():
+    """e^{+i omega t}: viscous pole omega_p = w_n (sqrt(1 - z^2) + i z), lambda^2 = omega_p^2."""
+    wn, z = 2 * np.pi * 100.0, 0.05
+    wp = wn * (np.sqrt(1 - z**2) + 1j * z)
+    par = pm.pole_parameters(wp)
+    assert np.isclose(par["zeta"], z)
+    assert np.isclose(par["f_n_hz"], 100.0)
+    assert np.isclose(par["f_hz"], 100.0 * np.sqrt(1 - 2 * z**2))
+    assert np.isclose(par["eta"], 2 * z * np.sqrt(1 - z**2) / (1 - 2 * z**2))
+    # a single-mode viscous receptance 1/(k - w^2 m + i w c) has its PolyMAX pole there
+    m, k = 1.0, wn**2
+    c = 2 * z * wn * m
+    f = np.arange(20.0, 200.0, 0.5)
+    w = 2 * np.pi * f
+    frf = FRF(f, 1 / (k - w**2 * m + 1j * w * c), ["1Z+"], ["1Z+"], kind="receptance")
+    wp_est, _ = pm.polymax_poles(frf.f, frf.data, order=16)
+    j = np.argmin(np.abs(wp_est - wp))
+    assert abs(wp_est[j] / wp - 1) < 1e-8

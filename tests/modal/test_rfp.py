@@ -1,0 +1,242 @@
+"""Rational fraction polynomial and global RFP on synthetic FRFs with known modes.
+
+Noise is circular complex Gaussian with a standard deviation of the given
+fraction of each FRF's RMS (in the FRF's own kind).  "Peak above noise"
+means the peak of the mode's own term is at least 20 noise standard
+deviations high (computed by ``peak_snr``); modes below that are excluded
+from the accuracy requirement, as the issue allows.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import PHI3, close_pair, heavy, rel_err, separated
+
+from ematk import FRF
+from ematk.errors import FitError
+from ematk.modal import (
+    forsythe,
+    global_rfp,
+    make_modes,
+    rfp,
+    synthetic_frf,
+)
+
+F_SEP = np.linspace(50.0, 400.0, 701)  # grid starting at 50 Hz
+KINDS = ("receptance", "mobility", "accelerance")
+
+
+def peak_snr(truth, f, kind, noise, j=0, k=0):
+    """Peak of each mode's own term over the noise std of FRF (j, k)."""
+    frf = synthetic_frf(f, truth, kind=kind)
+    rms = np.sqrt(np.mean(np.abs(frf.data[:, j, k]) ** 2))
+    p = {"receptance": 0, "mobility": 1, "accelerance": 2}[kind]
+    w = 2 * np.pi * truth.f_hz
+    pk = np.abs(truth.modal_constants[:, j, k]) / np.abs(truth.lambda2.imag) * w**p
+    return pk / (noise * rms)
+
+
+def fast(fn, *args, **kw):
+    """An estimator call without the jackknife (accuracy tests do not use the std)."""
+    return fn(*args, n_groups=0, **kw)
+
+
+def errors(table, truth, attr="eta"):
+    pairs = table.pair(truth)
+    assert len(pairs) == truth.n_modes, (table.f_hz, truth.f_hz)
+    ia = [i for i, _ in pairs]
+    ib = [j for _, j in pairs]
+    ef = rel_err(table.f_hz[ia], truth.f_hz[ib])
+    ed = rel_err(getattr(table, attr)[ia], getattr(truth, attr)[ib])
+    return ef, ed
+
+
+# ------------------------------------------------------------------ basics
+def test_forsythe_orthonormal_and_recurrence():
+    rng = np.random.default_rng(0)
+    x = np.sort(rng.uniform(-1, 1, 200))
+    w = rng.uniform(0.5, 2.0, 200)
+    q, a, b = forsythe(x, w, 12)
+    gram = q.T @ (w[:, None] * q)
+    assert np.allclose(gram, np.eye(13), atol=1e-12)
+    # three-term recurrence reproduces the next polynomial
+    for k in range(1, 12):
+        lhs = x * q[:, k]
+        rhs = b[k + 1] * q[:, k + 1] + a[k] * q[:, k] + b[k] * q[:, k - 1]
+        assert np.allclose(lhs, rhs, atol=1e-10)
+    # symmetric variant: orthonormal over the mirrored set, parity of k
+    xp = np.linspace(0.1, 1.0, 100)
+    qs, as_, _ = forsythe(xp, np.ones(100), 9, symmetric=True)
+    assert np.all(as_ == 0)
+    full = np.vstack([qs, qs * (-1.0) ** np.arange(10)])  # q_k(-x) = (-1)^k q_k(x)
+    assert np.allclose(full.T @ full, 2 * np.eye(10), atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("damping", ["hysteretic", "viscous"])
+def test_exact_recovery_without_noise(kind, damping):
+    truth = separated(damping)
+    frf = synthetic_frf(F_SEP, truth, kind=kind)
+    for tab in (fast(rfp, frf, n_modes=3, damping=damping, response="2Z+", reference="1Z+"),
+                fast(global_rfp, frf, n_modes=3, damping=damping)):
+        ef, ed = errors(tab, truth, "eta" if damping == "hysteretic" else "zeta")
+        assert ef.max() < 1e-9 and ed.max() < 1e-7, (ef, ed)
+        assert tab.damping == damping
+        assert tab.synthesis_error < 1e-8
+    # residues of the global fit are the truth's
+    tab = fast(global_rfp, frf, n_modes=3, damping=damping)
+    assert np.allclose(tab.residues, truth.residues, rtol=1e-6, atol=1e-9 * np.abs(truth.residues).max())
+
+
+def test_nonuniform_grid_and_out_of_band_modes():
+    # modes at 60 (below the band), 100, 180, 300, 520 Hz (above); band 80..400 Hz
+    phi = np.array([[0.7, 1.0, 0.8, 0.5, 0.9], [1.0, 0.6, -0.7, 1.0, -0.4], [0.2, 0.3, 0.9, -0.8, 1.0]])
+    truth = make_modes([60.0, 100.0, 180.0, 300.0, 520.0], phi, eta=[0.02, 0.01, 0.03, 0.05, 0.02])
+    f = np.geomspace(80.0, 400.0, 600)
+    frf = synthetic_frf(f, truth, kind="accelerance", noise=0.0)
+    inband = truth.select([1, 2, 3])
+    # residual (extra numerator) terms alone absorb the out-of-band modes
+    # approximately: the 60 Hz mode is strong and only 20 Hz below the band
+    tab = fast(global_rfp, frf, n_modes=3, n_residual=2)
+    ef, ed = errors(tab, inband)
+    assert ef.max() < 3e-3 and ed.max() < 0.02, (ef, ed)
+    assert tab.lower_residual is not None and tab.upper_residual is not None
+    # two extra model modes capture them exactly (poles outside the band are dropped)
+    tab = fast(global_rfp, frf, n_modes=3, n_extra=2)
+    ef, ed = errors(tab, inband)
+    assert ef.max() < 1e-9 and ed.max() < 1e-8, (ef, ed)
+    # too many extra modes: the energy criterion still keeps the physical ones
+    tab = fast(global_rfp, frf, n_modes=3, n_extra=4)
+    ef, ed = errors(tab, inband)
+    assert ef.max() < 1e-9 and ed.max() < 1e-8, (ef, ed)
+
+
+# ------------------------------------------------------ accuracy with noise
+@pytest.mark.parametrize("kind", KINDS)
+def test_separated_modes_1pct_noise(kind):
+    truth = separated()
+    snr = peak_snr(truth, F_SEP, kind, 0.01)
+    for seed in range(3):
+        frf = synthetic_frf(F_SEP, truth, kind=kind, noise=0.01, seed=seed)
+        for tab in (fast(rfp, frf, n_modes=3, response="1Z+", reference="1Z+"),
+                    fast(global_rfp, frf, n_modes=3)):
+            ef, ed = errors(tab, truth)
+            above = snr >= 20
+            assert np.all(ef[above] < 5e-4), (kind, ef, snr)
+            assert np.all(ed[above] < 0.03), (kind, ed, snr)
+            # residual = the noise: 1 % of the RMS of each FRF
+            assert 0.009 < tab.synthesis_error < 0.011
+
+
+def test_close_modes_1pct_apart():
+    truth = close_pair()
+    f = np.linspace(150.0, 400.0, 1001)
+    for seed in range(3):
+        frf = synthetic_frf(f, truth, kind="accelerance", noise=0.01, seed=seed)
+        for tab in (fast(rfp, frf, n_modes=3, response="1Z+", reference="1Z+"),
+                    fast(global_rfp, frf, n_modes=3)):
+            ef, ed = errors(tab, truth)
+            assert ef.max() < 5e-4 and ed.max() < 0.03, (ef, ed)
+        # global fit separates the shapes of the pair
+        g = fast(global_rfp, frf, n_modes=3)
+        pairs = g.pair(truth)
+        mac = g.mac(truth)
+        assert min(mac[i, j] for i, j in pairs) > 0.999
+
+
+@pytest.mark.parametrize("kind", ["mobility", "accelerance"])
+def test_heavy_damping_global(kind):
+    truth = heavy()  # eta 0.1, 0.15, 0.2
+    f = np.linspace(20.0, 700.0, 681)
+    above = peak_snr(truth, f, kind, 0.01) >= 20  # mobility: mode 3 peak is 18.6 sigma
+    for seed in range(3):
+        frf = synthetic_frf(f, truth, kind=kind, noise=0.01, seed=seed)
+        tab = fast(global_rfp, frf, n_modes=3)
+        ef, ed = errors(tab, truth)
+        assert np.all(ef[above] < 5e-4) and np.all(ed[above] < 0.03), (ef, ed)
+        # the weak mode (18.6 sigma peak, eta 0.2): scatter 0.028 %, bias -0.02 % (30 draws)
+        assert ef.max() < 2e-3 and ed.max() < 0.03, (ef, ed)
+        # single-FRF RFP: mode 3 (eta 0.2) has sigma_f = 0.043 % at this SNR;
+        # errors stay within 4 reported standard deviations
+        t1 = rfp(frf, n_modes=3, response="1Z+", reference="1Z+")
+        pairs = t1.pair(truth)
+        for i, j in pairs:
+            assert abs(t1.f_hz[i] - truth.f_hz[j]) < 4 * t1.f_std[i] + 1e-6 * truth.f_hz[j]
+
+
+def test_viscous_model_on_viscous_data():
+    truth = separated("viscous")
+    for seed in range(3):
+        frf = synthetic_frf(F_SEP, truth, kind="accelerance", noise=0.01, seed=seed)
+        tab = fast(global_rfp, frf, n_modes=3, damping="viscous")
+        ef, ez = errors(tab, truth, "zeta")
+        assert ef.max() < 5e-4 and ez.max() < 0.03, (ef, ez)
+        en = rel_err(tab.f_n_hz, truth.f_n_hz)
+        assert en.max() < 5e-4
+
+
+@pytest.mark.parametrize("noise,f_tol,eta_tol", [(0.005, 2e-4, 0.015), (0.05, 1e-3, 0.05)])
+def test_noise_levels(noise, f_tol, eta_tol):
+    truth = separated()
+    for seed in range(3):
+        frf = synthetic_frf(F_SEP, truth, kind="accelerance", noise=noise, seed=seed)
+        ef, ed = errors(fast(global_rfp, frf, n_modes=3), truth)
+        assert ef.max() < f_tol and ed.max() < eta_tol, (ef, ed)
+
+
+# --------------------------------------------------------- uncertainty
+@pytest.mark.parametrize("method", ["rfp", "grfp"])
+def test_std_matches_scatter_over_draws(method):
+    truth = separated()
+    f = np.linspace(50.0, 400.0, 501)
+    fs, es, fstd, estd = [], [], [], []
+    for seed in range(40):
+        frf = synthetic_frf(f, truth, kind="accelerance", noise=0.01, seed=1000 + seed)
+        if method == "rfp":
+            tab = rfp(frf, n_modes=3, response="1Z+", reference="1Z+")
+        else:
+            tab = global_rfp(frf, n_modes=3)
+        assert tab.n_modes == 3
+        fs.append(tab.f_hz)
+        es.append(tab.eta)
+        fstd.append(tab.f_std)
+        estd.append(tab.eta_std)
+    fs, es, fstd, estd = map(np.array, (fs, es, fstd, estd))
+    rf = np.median(fstd, 0) / fs.std(0, ddof=1)
+    re = np.median(estd, 0) / es.std(0, ddof=1)
+    assert np.all((rf > 0.5) & (rf < 2.0)), rf
+    assert np.all((re > 0.5) & (re < 2.0)), re
+
+
+# ------------------------------------------------------------- errors
+def test_rfp_rejects_matrix_and_short_band():
+    truth = separated()
+    frf = synthetic_frf(F_SEP, truth, kind="accelerance")
+    with pytest.raises(FitError, match="one FRF"):
+        rfp(frf, n_modes=3)
+    with pytest.raises(FitError):
+        rfp(frf, band=(99.0, 101.0), n_modes=3, response="1Z+", reference="1Z+")
+
+
+def test_default_n_modes_from_peaks_and_measured_like_extra_poles():
+    truth = separated()
+    frf = synthetic_frf(F_SEP, truth, kind="accelerance", noise=0.01, seed=3)
+    tab = global_rfp(frf)  # modes counted from the CMIF peaks
+    assert tab.n_modes == 3
+    tab2 = global_rfp(frf, n_modes=3, n_extra=3)
+    ef, ed = errors(tab2, truth)
+    assert ef.max() < 5e-4 and ed.max() < 0.03
+
+
+def test_zero_hz_line_and_kind_conversion():
+    truth = separated()
+    f = np.linspace(0.0, 400.0, 801)  # includes 0 Hz: dropped for the receptance form
+    frf = synthetic_frf(f, truth, kind="accelerance")
+    tab = global_rfp(frf, band=(40.0, 400.0), n_modes=3)
+    ef, ed = errors(tab, truth)
+    assert ef.max() < 1e-8 and ed.max() < 1e-6
+    rec = FRF(frf.f[1:], frf.to_kind("receptance").data[1:], frf.response, frf.reference, kind="receptance")
+    tab_r = global_rfp(rec, band=(40.0, 400.0), n_modes=3)
+    assert np.allclose(tab_r.lambda2, tab.lambda2, rtol=1e-8)
+    assert PHI3.shape == (3, 3)

@@ -1,0 +1,72 @@
+"""Mode pairing, % differences, band metrics and coherence summary."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ematk import DataError
+from ematk.report.compare import (
+    band_metrics,
+    coherence_summary,
+    default_bands,
+    pair_modes,
+    percent_difference,
+)
+
+
+def test_pair_by_frequency_one_to_one():
+    assert pair_modes([10.0, 20.0, 30.0], [19.5, 31.0, 9.9, 45.0]) == [(0, 2), (1, 0), (2, 1)]
+    # a test mode with no model mode within 15 % stays unpaired
+    assert pair_modes([10.0, 100.0], [10.2, 150.0]) == [(0, 0)]
+    assert pair_modes([], [1.0]) == []
+    with pytest.raises(DataError):
+        pair_modes([0.0], [1.0])
+
+
+def test_pair_uses_mac_for_close_modes():
+    # two close model modes: frequency alone pairs test 0 with model 0, MAC says model 1
+    f_t = [100.0, 104.0]
+    f_m = [101.0, 102.0]
+    assert pair_modes(f_t, f_m) == [(0, 0), (1, 1)]
+    mac = np.array([[0.05, 0.95], [0.9, 0.1]])
+    assert pair_modes(f_t, f_m, mac) == [(0, 1), (1, 0)]
+    # a pair with too low MAC is dropped
+    assert pair_modes([100.0], [101.0], np.array([[0.1]])) == []
+
+
+def test_percent_difference():
+    np.testing.assert_allclose(percent_difference([110.0, 45.0], [100.0, 50.0]), [10.0, -10.0])
+    assert np.isnan(percent_difference(1.0, 0.0))
+
+
+def test_band_metrics_against_hand_values():
+    f = np.linspace(1, 100, 100)
+    h = np.exp(1j * f / 10) * (1 + f)
+    same = band_metrics(f, h, f, h, [(1, 50), (50, 100), (200, 300)])
+    assert same[0].residual == 0 and same[0].frac == pytest.approx(1.0) and same[0].log_mag_rms == 0
+    assert same[2].n_lines == 0 and np.isnan(same[2].residual)
+    scaled = band_metrics(f, h, f, 2 * h, [(1, 100)])[0]
+    assert scaled.residual == pytest.approx(1.0)  # ||2h - h|| / ||h||
+    assert scaled.frac == pytest.approx(1.0)  # FRAC is blind to scale
+    assert scaled.log_mag_rms == pytest.approx(np.log10(2.0))
+    # model on a different grid is interpolated
+    fm = np.linspace(0, 101, 1000)
+    interp = band_metrics(f, 1 + f + 0j, fm, 1 + fm + 0j, [(1, 100)])[0]
+    assert interp.residual < 1e-12
+    edges = default_bands(10, 1000, 2)
+    np.testing.assert_allclose(edges, [(10, 100), (100, 1000)])
+
+
+def test_coherence_summary():
+    f = np.arange(10.0)
+    c = np.ones((10, 2))
+    c[3, 1] = 0.5
+    c[7, 1] = 0.8
+    rows = coherence_summary(f, c, ["a", "b"], threshold=0.9)
+    assert rows[0]["share_below"] == 0 and rows[0]["min"] == 1.0
+    assert rows[1]["min"] == 0.5 and rows[1]["f_at_min"] == 3.0
+    assert rows[1]["share_below"] == pytest.approx(0.2)
+    assert rows[1]["mean"] == pytest.approx((8 + 0.5 + 0.8) / 10)
+    rows = coherence_summary(f, c, ["a", "b"], band=(5, 9))
+    assert rows[1]["min"] == 0.8

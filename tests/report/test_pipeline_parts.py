@@ -1,0 +1,48 @@
+"""Pure helpers of the report chain (no other ematk part needed)."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import pytest
+
+from ematk import FRF, DataError
+from ematk.commands import report as cmd
+from ematk.report.pipeline import _overlay_channel, _x_supports, rejected_impacts_from_metadata
+
+
+def test_command_interface():
+    assert isinstance(cmd.HELP, str) and "\n" not in cmd.HELP
+    p = argparse.ArgumentParser()
+    cmd.add_arguments(p)
+    a = p.parse_args(["file.unv", "--pdf", "--out", "d", "--band", "20", "3000", "--json"])
+    assert a.test_file == "file.unv" and a.pdf and a.out == "d" and a.band == [20.0, 3000.0] and a.json
+    assert a.model == "paper" and a.method == "polymax" and a.vary == "kbar,R,gamma"
+    with pytest.raises(SystemExit):
+        p.parse_args(["f", "--model", "nonsense"])
+
+
+def test_rejected_impacts_forms():
+    assert rejected_impacts_from_metadata({}) == []
+    rows = rejected_impacts_from_metadata({"rejected_impacts": [{"point": 3, "impact": 2, "reason": "double hit"}]})
+    assert rows == [{"point": 3, "impact": 2, "reason": "double hit"}]
+    rows = rejected_impacts_from_metadata({"rejected": {"3Z+": [{"impact": 1, "reason": "overload"}], "4Z+": 7}})
+    assert rows == [{"channel": "3Z+", "impact": 1, "reason": "overload"}, {"channel": "4Z+", "impact": 7}]
+
+
+def test_overlay_channel_prefers_fig4_point():
+    f = np.linspace(1, 10, 10)
+    frf = FRF(f, np.ones((10, 3, 1)), ["2Z+", "3Z+", "5X+"], ["1Z+"],
+              metadata={"nodes": {1: [0, 0, 0], 2: [0.3, 0, 0], 3: [0.1, 0, 0], 5: [0.1, 0, 0]}})
+    assert _overlay_channel(frf, None, None) == ("3Z+", "1Z+")
+    assert _overlay_channel(frf, "2Z+", None) == ("2Z+", "1Z+")
+    with pytest.raises(DataError):
+        _overlay_channel(frf, "9Z+", "1Z+")
+
+
+def test_support_positions():
+    assert _x_supports("paper", 0.9144, {}, None) == pytest.approx((0.05, 0.8644))
+    assert _x_supports("paper-ends", 0.9144, {}, None) == (0.0, 0.9144)
+    assert _x_supports("paper", 0.9144, {"x_supports": [0.04, 0.87]}, None) == (0.04, 0.87)
+    assert _x_supports("paper", 0.9144, {}, (0.1, 0.8)) == (0.1, 0.8)

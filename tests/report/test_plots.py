@@ -1,0 +1,161 @@
+"""Plot functions: they draw exactly the data given, into given or new axes."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from ematk import FRF, DataError
+from ematk.report import plots
+
+
+def test_import_does_not_load_matplotlib():
+    code = "import sys, ematk, ematk.report, ematk.report.plots; print('matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_frf_overlay_realimag_lines_equal_input(synthetic_frfs):
+    test, model, _ = synthetic_frfs
+    res = plots.plot_frf_overlay([test, model], ["test", "model"])
+    assert len(res.axes) == 2 and len(res.lines[0]) == 2
+    for line, frf in zip(res.lines[0], (test, model)):
+        np.testing.assert_array_equal(line.get_xdata(), frf.f)
+        np.testing.assert_array_equal(line.get_ydata(), frf.data[:, 0, 0].real)
+    for line, frf in zip(res.lines[1], (test, model)):
+        np.testing.assert_array_equal(line.get_ydata(), frf.data[:, 0, 0].imag)
+    # test drawn with '+' markers (paper's key), model as a line
+    assert res.lines[0][0].get_marker() == "+" and res.lines[0][0].get_linestyle() == "None"
+    assert res.lines[0][1].get_linestyle() == "-"
+    assert [t.get_text() for t in res.artists["legend"].get_texts()] == ["test", "model"]
+
+
+def test_frf_overlay_magphase_and_kind_conversion(synthetic_frfs):
+    test, model, _ = synthetic_frfs
+    res = plots.plot_frf_overlay([model], style="magphase", kind="receptance")
+    h = model.data[:, 0, 0] / -((2 * np.pi * model.f) ** 2)
+    np.testing.assert_allclose(res.lines[0][0].get_ydata(), np.abs(h), rtol=1e-12)
+    np.testing.assert_allclose(res.lines[1][0].get_ydata(), np.degrees(np.angle(h)), rtol=1e-12, atol=1e-9)
+    assert res.axes[0].get_yscale() == "log"
+    assert "receptance" in res.axes[0].get_ylabel()
+
+
+def test_frf_overlay_into_given_axes_and_pairs():
+    from matplotlib.figure import Figure
+
+    fig = Figure()
+    axs = fig.subplots(2, 1)
+    f = np.linspace(1, 10, 10)
+    h = np.exp(1j * f)
+    res = plots.plot_frf_overlay([(f, h)], ["a"], ax=axs)
+    assert res.figure is fig and res.axes[0] is axs[0]
+    np.testing.assert_array_equal(res.lines[1][0].get_ydata(), h.imag)
+    with pytest.raises(DataError):
+        plots.plot_frf_overlay([(f, h)], ax=axs[0])  # needs two axes
+    with pytest.raises(DataError):
+        plots.plot_frf_overlay([(f, h[:-1])])
+
+
+def test_frf_overlay_channel_selection():
+    f = np.linspace(1, 10, 10)
+    data = np.stack([np.ones(10) * (k + 1) for k in range(2)], axis=1)[:, :, None] * (1 + 1j)
+    frf = FRF(f, data, ["3Z+", "4Z+"], ["1Z+"])
+    with pytest.raises(DataError, match="channels"):
+        plots.plot_frf_overlay([frf])
+    res = plots.plot_frf_overlay([frf], response="4Z+", reference="1Z+")
+    np.testing.assert_array_equal(res.lines[0][0].get_ydata(), np.full(10, 2.0))
+
+
+def test_coherence_lines(synthetic_frfs):
+    test, _, _ = synthetic_frfs
+    res = plots.plot_coherence(test)
+    (line,) = res.lines[0]
+    np.testing.assert_array_equal(line.get_ydata(), test.coherence[:, 0, 0])
+    assert line.get_label() == "3Z+/1Z+"
+    with pytest.raises(DataError):
+        plots.plot_coherence(FRF(test.f, test.data, ["3Z+"], ["1Z+"]))
+    f = np.arange(5.0)
+    c = np.linspace(0, 1, 10).reshape(5, 2)
+    res = plots.plot_coherence((f, c), ["a", "b"])
+    np.testing.assert_array_equal(res.lines[0][1].get_ydata(), c[:, 1])
+
+
+def test_stabilization_classes():
+    data = {
+        "order": np.array([2, 4, 4, 6, 6, 6]),
+        "f_hz": np.array([10.0, 10.1, 20.0, 10.1, 20.1, 33.0]),
+        "status": np.array([0, 1, 0, 3, 2, 0]),
+    }
+    res = plots.plot_stabilization(data, selected_f_hz=[10.1])
+    lines = res.lines[0]
+    assert [ln.get_label() for ln in lines] == ["new", "stable f", "stable f, damping", "stable"]
+    np.testing.assert_array_equal(lines[0].get_xdata(), [10.0, 20.0, 33.0])
+    np.testing.assert_array_equal(lines[0].get_ydata(), [2, 4, 6])
+    np.testing.assert_array_equal(lines[3].get_xdata(), [10.1])
+    # per-order format with string status
+    per_order = {"orders": [2, 4], "f_hz": [[10.0], [10.0, 20.0]], "status": [["o"], ["s", "f"]]}
+    res = plots.plot_stabilization(per_order)
+    assert [ln.get_label() for ln in res.lines[0]] == ["new", "stable f", "stable"]
+    np.testing.assert_array_equal(res.lines[0][2].get_ydata(), [4])
+
+
+def test_mode_shapes_and_normalisation():
+    x = np.linspace(0, 1, 21)
+    W = np.stack([np.sin(np.pi * x), np.sin(2 * np.pi * x)], axis=1) * np.exp(1j * 0.7)
+    U = 0.2 * np.stack([np.cos(np.pi * x), np.cos(2 * np.pi * x)], axis=1) * np.exp(1j * 0.7)
+    res = plots.plot_mode_shapes(x, {"U": U, "W": W}, part="imag")
+    assert len(res.axes) == 2 and len(res.lines[1]) == 2
+    np.testing.assert_array_equal(res.lines[1][0].get_ydata(), W[:, 0].imag)
+    res = plots.plot_mode_shapes(x, {"U": U, "W": W}, normalize=True)
+    # rotated back to real, unit peak
+    np.testing.assert_allclose(res.lines[1][0].get_ydata(), np.sin(np.pi * x), atol=1e-12)
+    np.testing.assert_allclose(res.lines[0][1].get_ydata(), 0.2 * np.cos(2 * np.pi * x), atol=1e-12)
+    with pytest.raises(DataError):
+        plots.plot_mode_shapes(x[:-1], {"W": W})
+
+
+def test_complex_plane():
+    n = 40
+    w = np.exp(1j * 0.3) * np.linspace(-1, 1, n)  # a normal mode: a line
+    u = 0.5 * np.exp(1j * np.linspace(0, 2 * np.pi, n))  # a complex one: a circle
+    res = plots.plot_complex_plane({"w": np.stack([w, u], 1), "u": np.stack([u, w], 1)}, ["r = 4", "r = 5"])
+    assert len(res.axes) == 2 and [len(r) for r in res.lines] == [2, 2]
+    np.testing.assert_array_equal(res.lines[0][0].get_xdata(), w.real)
+    np.testing.assert_array_equal(res.lines[0][0].get_ydata(), w.imag)
+    np.testing.assert_array_equal(res.lines[1][1].get_ydata(), w.imag)
+    assert res.axes[1].get_title() == "r = 5"
+
+
+def test_sweep_and_reference():
+    k = np.logspace(-3, 3, 30)
+    v = np.stack([np.sqrt(k), 2 * np.sqrt(k)], axis=1)
+    v[3, 1] = np.nan
+    res = plots.plot_sweep(k, v, reference=v * 1.1, ylabel="f [Hz]")
+    lines = res.lines[0]
+    assert len(lines) == 4
+    np.testing.assert_array_equal(lines[1].get_ydata(), v[:, 1])
+    np.testing.assert_array_equal(lines[3].get_ydata(), 1.1 * v[:, 1])
+    assert lines[2].get_linestyle() == "--" and res.axes[0].get_xscale() == "log"
+    with pytest.raises(DataError):
+        plots.plot_sweep(k, v[:-1])
+
+
+def test_residual_bars():
+    res = plots.plot_residuals(["a", "b", "c"], [[1.0, 0.5], [2.0, 0.4], [3.0, 0.1]], ["initial", "updated"])
+    heights = [b.get_height() for b in res.artists["bars"][1]]
+    assert heights == [0.5, 0.4, 0.1]
+
+
+def test_figure_png_is_png(synthetic_frfs):
+    test, model, _ = synthetic_frfs
+    png = plots.figure_png(plots.plot_frf_overlay([test, model]).figure, dpi=50)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    import io
+
+    from matplotlib.image import imread
+
+    img = imread(io.BytesIO(png))
+    assert img.shape[0] > 100 and img.shape[1] > 100
