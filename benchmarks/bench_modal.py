@@ -3,7 +3,7 @@
 Both tools get the same noisy accelerances of a system with known modes
 (hysteretic, seeded noise relative to each FRF's RMS) in the same run.
 sdypy-EMA's poles are picked with ``select_closest_poles`` at the *true*
-natural frequencies (an advantage for the peer: ematk selects its poles
+natural frequencies in the band (an advantage for the peer: ematk selects its poles
 automatically); its residues come from its ``get_constants`` (LSFD), so both
 timings include poles and residues.  sdypy reports viscous (f_n, zeta); they
 are converted to the hysteretic (f_r, eta) of the truth by
@@ -31,7 +31,7 @@ import numpy as np
 from ematk.modal import make_modes, synthetic_frf
 from ematk.modal.poles import viscous_to_hysteretic
 
-pm = importlib.import_module("ematk.modal.polymax")
+pm = importlib.import_module("ematk.modal.lscf")
 
 F_HZ = np.array([90.0, 230.0, 236.0, 410.0, 640.0, 870.0])
 ETA = np.array([0.01, 0.01, 0.01, 0.08, 0.005, 0.03])
@@ -55,7 +55,7 @@ def run_ematk(frf):
     return table.f_hz, table.eta, dt
 
 
-def run_sdypy(frf, lower: float):
+def run_sdypy(frf, lower: float, approx_f_hz: np.ndarray):
     from sdypy import EMA
 
     H = np.asarray(frf.data[:, :, 0]).T  # (n_out, n_f)
@@ -63,11 +63,15 @@ def run_sdypy(frf, lower: float):
         warnings.simplefilter("ignore")
         t0 = time.perf_counter()
         m = EMA.Model(
-            frf=H, freq=np.asarray(frf.f), lower=lower, upper=1000.0, pol_order_high=60,
+            frf=H,
+            freq=np.asarray(frf.f),
+            lower=lower,
+            upper=1000.0,
+            pol_order_high=60,
             frf_form="accelerance",
         )
         m.get_poles("lscf", show_progress=False)
-        m.select_closest_poles(F_HZ)
+        m.select_closest_poles(approx_f_hz)
         m.get_constants(whose_poles="own", FRF_ind="all")
         dt = time.perf_counter() - t0
     fr, eta = viscous_to_hysteretic(np.asarray(m.nat_freq), np.asarray(m.nat_xi))
@@ -78,7 +82,10 @@ def match(f_est, eta_est, truth):
     """Relative errors of the estimate nearest to each true mode (NaN if none within 2 %)."""
     ef = np.full(truth.n_modes, np.nan)
     ee = np.full(truth.n_modes, np.nan)
-    f_est = np.asarray(f_est)
+    f_est = np.asarray(f_est, float)
+    eta_est = np.asarray(eta_est, float)
+    ok = np.isfinite(f_est) & np.isfinite(eta_est)
+    f_est, eta_est = f_est[ok], eta_est[ok]
     for r, fr in enumerate(truth.f_hz):
         if f_est.size == 0:
             break
@@ -108,12 +115,18 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="timing repeats (minimum is kept)")
     args = ap.parse_args(argv)
 
-    out = {"noise": args.noise, "seed": args.seed, "f_hz": F_HZ.tolist(), "eta": ETA.tolist(), "scenarios": {}}
+    out = {
+        "noise": args.noise,
+        "seed": args.seed,
+        "f_hz": F_HZ.tolist(),
+        "eta": ETA.tolist(),
+        "scenarios": {},
+    }
     for name, f0 in (("grid_0Hz", 0.0), ("grid_100.5Hz", 100.5)):
         truth, frf = make_case(f0, args.noise, args.seed)
         lower = max(5.0, f0)
         ours = [run_ematk(frf) for _ in range(args.repeat)]
-        peer = [run_sdypy(frf, lower) for _ in range(args.repeat)]
+        peer = [run_sdypy(frf, lower, F_HZ[F_HZ > lower]) for _ in range(args.repeat)]
         t_e = min(o[2] for o in ours)
         t_s = min(p[2] for p in peer)
         ef_e, ee_e = match(ours[0][0], ours[0][1], truth)
@@ -141,7 +154,9 @@ def main(argv=None) -> int:
     print(f"ematk PolyMAX vs sdypy-EMA LSCF, noise {args.noise:g} x RMS, seed {args.seed}")
     for name, sc in out["scenarios"].items():
         print(f"\n{name}: true modes {sc['n_modes_true']}, ematk found {sc['n_modes_ematk']}")
-        print(f"{'f_hz':>8} {'eta':>7} | {'ematk df/f':>11} {'deta/eta':>9} | {'sdypy df/f':>11} {'deta/eta':>9}")
+        print(
+            f"{'f_hz':>8} {'eta':>7} | {'ematk df/f':>11} {'deta/eta':>9} | {'sdypy df/f':>11} {'deta/eta':>9}"
+        )
         for r in range(F_HZ.size):
             e, s = sc["ematk"], sc["sdypy"]
             print(

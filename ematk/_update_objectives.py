@@ -468,7 +468,7 @@ class Problem:
         f_t = np.asarray(tgt["f_hz"], dtype=float)
         eta_t = np.asarray(tgt["eta"], dtype=float)
         w_f, w_eta, w_mac = tgt.get("weights", (1.0, 1.0, 1.0))
-        f_m, eta_m, shp_m = b.modes(values, f_max=1.5 * float(np.max(f_t)))
+        f_m, eta_m, shp_m = b.modes(values, f_max=1.25 * float(np.max(f_t)))
         f_m = np.asarray(f_m, dtype=float)
         if f_m.size == 0:
             return np.full(3 * f_t.size, 10.0)
@@ -526,6 +526,21 @@ class CostJob:
 
     def __call__(self, x: Any) -> tuple[float, int]:
         vals = self.problem.values(self.space.to_values(x))
+        try:
+            r = self.problem.residual(vals)
+        except (UpdateError, ArithmeticError, ValueError):
+            return float("inf"), 1
+        return float(r @ r), 1
+
+
+class ValuesCostJob:
+    """``{name: value} -> (cost, n_evals)`` for parameter sweeps; picklable."""
+
+    def __init__(self, problem: Problem) -> None:
+        self.problem = problem
+
+    def __call__(self, vary_values: Mapping[str, float]) -> tuple[float, int]:
+        vals = self.problem.values(vary_values)
         try:
             r = self.problem.residual(vals)
         except (UpdateError, ArithmeticError, ValueError):

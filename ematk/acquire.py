@@ -459,6 +459,14 @@ class GateSettings:
         """Plain dict of the settings."""
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
 
+    @classmethod
+    def from_dict(cls, d: dict) -> "GateSettings":
+        """Inverse of :meth:`to_dict`."""
+        d = dict(d)
+        if d.get("band") is not None:
+            d["band"] = tuple(float(v) for v in d["band"])
+        return cls(**d)
+
 
 @dataclass(frozen=True)
 class ImpactCheck:
@@ -503,6 +511,16 @@ class ImpactCheck:
         d["reasons"] = list(self.reasons)
         d["codes"] = list(self.codes)
         return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "ImpactCheck":
+        """Inverse of :meth:`to_dict`."""
+        d = dict(d)
+        d["reasons"] = tuple(str(v) for v in d["reasons"])
+        d["codes"] = tuple(str(v) for v in d["codes"])
+        d["index"] = int(d["index"])
+        d["accepted"] = bool(d["accepted"])
+        return cls(**d)
 
 
 def _clipped(x: np.ndarray, full_scale: float | None, settings: GateSettings) -> tuple[np.ndarray, np.ndarray]:
@@ -805,6 +823,21 @@ class AcquisitionResult:
             "settings": self.settings.to_dict(),
         }
 
+    @classmethod
+    def from_dict(cls, d: dict) -> "AcquisitionResult":
+        """Inverse of :meth:`to_dict`."""
+        return cls(
+            frf=FRF.from_dict(d["frf"]),
+            h1=np.asarray(d["h1"]),
+            h2=np.asarray(d["h2"]),
+            hv=np.asarray(d["hv"]),
+            checks=tuple(ImpactCheck.from_dict(c) for c in d["checks"]),
+            gff=np.asarray(d["gff"]),
+            gxx=np.asarray(d["gxx"]),
+            tau=None if d.get("tau") is None else float(d["tau"]),
+            settings=GateSettings.from_dict(d["settings"]),
+        )
+
 
 # --------------------------------------------------------------------------- main entry
 def estimate_frf(
@@ -849,10 +882,10 @@ def estimate_frf(
     fs : float
         Sample rate [Hz].
     pre_trigger : float, optional
-        Pre-trigger time of the records [s]: the nominal trigger position.
-        Used as the start of the exponential window when the detected
-        trigger is not used (it always is; the value is recorded in the
-        metadata and a detected trigger at sample 0 is an error).
+        Pre-trigger time of the records [s] (the nominal trigger position).
+        Recorded in the metadata; when given, an impact whose pulse starts
+        at the first sample (no pre-trigger data) raises DataError.  The
+        windows always start from the *detected* pulse start of each impact.
     pre_trigger_samples : int, optional
         Same as ``pre_trigger`` in samples (give one or neither).
     estimator : {"H1", "H2", "Hv"}

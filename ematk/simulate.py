@@ -41,12 +41,18 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .dof import DOF
 from .errors import DataError, ModelError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .acquire import AcquisitionResult, GateSettings
+    from .beam import Beam, BeamSystem
+    from .frf import FRF
+    from .io import UFFRecord
 
 __all__ = [
     "TIP_DURATION_S",
@@ -324,6 +330,10 @@ class HammerTestSetup:
         RMS sensor + ADC noise as a fraction of the channel input range [-].
     range_headroom : float
         Input range = next 1-2-5 value above this times the largest clean peak [-].
+    adc_bits : int
+        ADC resolution: samples are multiples of ``range / 2^(bits - 1)``
+        (0: no quantisation).  With 24 bits every sample is exact in the
+        4-byte 58b records.
     double_hits, overloads : int
         Planted double hits and overloaded impacts per point [-].
     x_force : float
@@ -359,6 +369,7 @@ class HammerTestSetup:
     force_noise: float = 1e-4
     response_noise: float = 2e-4
     range_headroom: float = 1.5
+    adc_bits: int = 24
     double_hits: int = 1
     overloads: int = 1
     x_force: float = 0.0
@@ -379,13 +390,13 @@ class HammerTestSetup:
         if self.double_hits + self.overloads > self.n_impacts:
             raise DataError("more planted double hits and overloads than impacts")
 
-    def make_beam(self):
+    def make_beam(self) -> "Beam":
         """The :class:`ematk.beam.Beam` preset."""
         from .beam import Beam
 
         return Beam.paper(printed=self.beam == "paper_printed")
 
-    def make_system(self):
+    def make_system(self) -> "BeamSystem":
         """The :class:`ematk.beam.BeamSystem` of the test."""
         from .beam import paper_setup
 
@@ -506,7 +517,7 @@ class HammerTestData:
 
     def _modes(self) -> dict:
         """Exact complex modes of the bare structure (no accelerometer) up to 4 kHz."""
-        from .beam.exact import exact_modes
+        from .beam import exact_modes
 
         modes = exact_modes(self.setup.make_system(), f_max=4000.0)
         keep = np.asarray(modes.f_hz) > 0
@@ -532,7 +543,7 @@ def _light_modes(system, setup: HammerTestSetup, p: np.ndarray | None = None) ->
 
 def _bare_poles(system, setup: HammerTestSetup) -> np.ndarray:
     """Poles p_r (Im > 0) [rad/s] of the bare structure up to 1.4 x Nyquist."""
-    from .beam.exact import exact_modes
+    from .beam import exact_modes
 
     modes = exact_modes(system, f_max=1.4 * setup.fs / 2.0)
     lam2 = np.asarray(modes.lambda2)
@@ -549,7 +560,7 @@ def _fit_half_width(f_r: float, f_all: np.ndarray) -> float:
 
 def _loaded_frf(system, f, x_force, point: MeasurementPoint, m_a: float) -> np.ndarray:
     """Accelerance with the accelerometer mass at the response point, shape (n_f,)."""
-    from .beam.exact import exact_frf_array
+    from .beam import exact_frf_array
 
     f = np.asarray(f, dtype=float)
     a = np.zeros(f.size, complex)
@@ -645,6 +656,11 @@ def simulate_hammer_test(setup: HammerTestSetup | None = None, seed: int = 2026)
         resp = resp + setup.response_noise * rx * rng.standard_normal(resp.shape)
         force = np.clip(force, -rf, rf)
         resp = np.clip(resp, -rx, rx)
+        if setup.adc_bits:
+            # ADC quantisation: integer multiples of range / 2^(bits-1), exact in float32
+            qf, qx = rf / 2.0 ** (setup.adc_bits - 1), rx / 2.0 ** (setup.adc_bits - 1)
+            force = np.round(force / qf) * qf
+            resp = np.round(resp / qx) * qx
         runs.append(PointRecords(point, force, resp, rf, rx, dh, ov))
 
     L = beam.L
@@ -657,8 +673,23 @@ def simulate_hammer_test(setup: HammerTestSetup | None = None, seed: int = 2026)
 
 
 def estimate_point_frfs(data: HammerTestData, *, tau: float | None = None, estimator: str = "H1",
-                        f_max: float = 3600.0, gates=None, points: Sequence[int] | None = None):
+                        f_max: float = 3600.0, gates: "GateSettings | None" = None,
+                        points: Sequence[int] | None = None) -> "list[AcquisitionResult]":
     """Averaged FRFs of every point run with :func:`ematk.acquire.estimate_frf`.
+
+    Parameters
+    ----------
+    data : HammerTestData
+        Simulated records.
+    tau : float, optional
+        Exponential window time constant [s].
+    estimator : {"H1", "H2", "Hv"}
+    f_max : float
+        Highest FRF line [Hz].
+    gates : GateSettings, optional
+        Quality-gate thresholds.
+    points : sequence of int, optional
+        Indices of the runs to process (default all).
 
     Returns
     -------
@@ -679,7 +710,7 @@ def estimate_point_frfs(data: HammerTestData, *, tau: float | None = None, estim
     return out
 
 
-def model_frf(setup: HammerTestSetup, f: Any, tau: float | None = None, *, mass_loaded: bool = True):
+def model_frf(setup: HammerTestSetup, f: Any, tau: float | None = None, *, mass_loaded: bool = True) -> "FRF":
     """Exact model FRFs of the test points, optionally as an exponential window sees them.
 
     Parameters
@@ -763,7 +794,7 @@ def model_frf(setup: HammerTestSetup, f: Any, tau: float | None = None, *, mass_
 
 
 def time_records(data: HammerTestData, *, name: str = "beam_fig4",
-                 note: str = "simulated by ematk simulate (not measured data)") -> list:
+                 note: str = "simulated by ematk simulate (not measured data)") -> "list[UFFRecord]":
     """UFF records of the raw test as a lab system exports them.
 
     Header (151), units (164, SI), geometry (15) and one 58 time record per

@@ -17,8 +17,10 @@ Stages (no hand-tuned start values are needed):
    formulas of the paper's Section 5, generalised to supports at any
    position (:func:`rigid_body_start`).
 2. *Global stage* on a cheap objective (log-magnitude residual on a
-   decimated, log-spaced set of lines): a quasi-random multi-start followed
-   by local least-squares from the best candidates (``"multistart"``) or
+   decimated, log-spaced set of ``n_lines_global`` lines): ``n_starts``
+   scrambled-Sobol candidates plus the data-driven start, then local
+   least squares from the ``n_local`` best candidates and from the start
+   (``"multistart"``), or
    :func:`scipy.optimize.differential_evolution` (``"de"``).  Both accept a
    :class:`concurrent.futures.Executor` (threads, processes, a
    ``dask.distributed`` client's executor ...); the model builder must then
@@ -34,10 +36,11 @@ weighting, user weights and a frequency band apply to the FRF terms.
 
 Notes
 -----
-With the paper's opposing 45 deg inclination the transverse FRFs are
-invariant under ``R -> 1/R, kbar -> kbar R`` (the mirror ``w -> -w`` turns the
-coupling of both supports around), so ``R`` and ``1/R`` cannot be told apart
-from ``w``-``w`` data.  The default bounds therefore keep ``R >= 1``.
+Transverse (``w``-``w``) FRFs of the opposing pair are invariant under
+``(kbar, R, theta) -> (kbar R, 1/R, 90 deg - theta)``: the support matrices
+are the same up to the sign of the coupling term, i.e. the mirror
+``w -> -w``.  At the paper's 45 deg, ``R`` and ``1/R`` therefore cannot be
+told apart from ``w``-``w`` data, and the default bounds keep ``R >= 1``.
 """
 
 from __future__ import annotations
@@ -60,6 +63,7 @@ from ._update_objectives import (
     ParameterSpace,
     Problem,
     ScalarCost,
+    ValuesCostJob,
     band_residuals,
     coherence_weights,
     convert_kind,
@@ -71,6 +75,8 @@ from .frf import FRF
 
 __all__ = [
     "update",
+    "sweep",
+    "SweepResult",
     "UpdateResult",
     "UpdateWarning",
     "ModelBuilder",
@@ -264,7 +270,10 @@ def rigid_body_start(
 
 
 # -------------------------------------------------------- paper beam builder
-_DIR_OF_DOF = {"Z": "w", "X": "u", "RY": "slope", "": "w"}
+#: DOF direction -> (beam model direction, sense).  ``u`` is +X, ``w`` is +Z and the slope
+#: ``dw/dx`` is a rotation about -Y (as :func:`ematk.beam.fe.point_labels` labels it); a scalar
+#: DOF (no direction) is taken as transverse.
+_DIR_OF_DOF = {"Z": ("w", 1), "X": ("u", 1), "RY": ("slope", -1), "": ("w", 1)}
 
 
 def _beam_fn(name: str):
@@ -294,7 +303,8 @@ def _dof_dir(dof) -> tuple[str, int]:
         raise DataError(
             f"DOF {d}: the beam model has transverse (Z), axial (X) and slope (RY) DOFs only"
         )
-    return _DIR_OF_DOF[d.direction], d.sign
+    direction, sense = _DIR_OF_DOF[d.direction]
+    return direction, sense * d.sign
 
 
 class PaperBeamBuilder:
@@ -326,6 +336,12 @@ class PaperBeamBuilder:
     x_supports : (float, float), optional
         Support positions [m] used when ``x1``/``x2`` are not parameters;
         default ``(0, L)``.
+    accelerometer_mass : float
+        Mass [kg] of a roving accelerometer at each response point, acting
+        in the measurement direction: each output is mass-loaded on its own,
+        ``H_j0 / (1 + m_a A_jj)`` with the driving-point accelerance
+        ``A_jj`` (one extra model solution per call).  0 (default): no
+        loading.
 
     Notes
     -----
@@ -348,6 +364,7 @@ class PaperBeamBuilder:
         n_elements: int = 18,
         theta_deg: float = 45.0,
         x_supports: Sequence[float] | None = None,
+        accelerometer_mass: float = 0.0,
     ) -> None:
         from .beam import Beam
 
@@ -369,6 +386,9 @@ class PaperBeamBuilder:
         self.theta_deg = float(theta_deg)
         L = float(self.beam.L)
         self.x_supports = (0.0, L) if x_supports is None else (float(x_supports[0]), float(x_supports[1]))
+        self.accelerometer_mass = float(accelerometer_mass)
+        if not np.isfinite(self.accelerometer_mass) or self.accelerometer_mass < 0:
+            raise UpdateError(f"accelerometer_mass must be >= 0 kg, got {accelerometer_mass!r}")
 
     def __repr__(self) -> str:
         return (
@@ -506,25 +526,37 @@ class PaperBeamBuilder:
     def __call__(self, values: Mapping[str, float], f: np.ndarray) -> np.ndarray:
         """Model FRF ``(n_f, n_out, n_in)`` of ``self.kind`` at lines ``f`` [Hz]."""
         sysm = self.system(values)
-        out = np.empty((np.size(f), self.x_response.size, self.x_force.size), dtype=complex)
+        n_f = np.size(f)
+        out = np.empty((n_f, self.x_response.size, self.x_force.size), dtype=complex)
         # group inputs/outputs by direction: one call per direction pair
         for fdir in dict.fromkeys(self.force_dir):
             ii = [i for i, d in enumerate(self.force_dir) if d == fdir]
             for rdir in dict.fromkeys(self.response_dir):
                 oo = [o for o, d in enumerate(self.response_dir) if d == rdir]
-                if self.model == "exact":
-                    h = _beam_fn("exact_frf_array")(
-                        sysm, f, self.x_force[ii], self.x_response[oo],
-                        force_dir=fdir, response_dir=rdir, kind=self.kind,
-                    )
-                else:
-                    h = _beam_fn("fe_frf_array")(
-                        sysm, f, self.x_force[ii], self.x_response[oo],
-                        n_elements=self.n_elements, force_dir=fdir, response_dir=rdir, kind=self.kind,
-                    )
-                h = np.asarray(h).reshape(np.size(f), len(oo), len(ii))
-                out[:, np.array(oo)[:, None], np.array(ii)[None, :]] = h
+                h = self._solve(sysm, f, self.x_force[ii], self.x_response[oo], fdir, rdir, self.kind)
+                out[:, np.array(oo)[:, None], np.array(ii)[None, :]] = h.reshape(n_f, len(oo), len(ii))
+        if self.accelerometer_mass > 0:
+            for rdir in dict.fromkeys(self.response_dir):
+                if rdir == "slope":
+                    raise UpdateError("accelerometer mass loading applies to translational responses only")
+                oo = [o for o, d in enumerate(self.response_dir) if d == rdir]
+                xo = self.x_response[oo]
+                a_dp = self._solve(sysm, f, xo, xo, rdir, rdir, "accelerance")  # (n_f, n_o, n_o)
+                a_jj = np.diagonal(a_dp, axis1=1, axis2=2)  # driving points (n_f, n_o)
+                out[:, oo, :] = out[:, oo, :] / (1.0 + self.accelerometer_mass * a_jj)[:, :, None]
         return out * self.response_sign[None, :, None] * self.force_sign[None, None, :]
+
+    def _solve(self, sysm, f, x_force, x_response, fdir: str, rdir: str, kind: str) -> np.ndarray:
+        if self.model == "exact":
+            h = _beam_fn("exact_frf_array")(
+                sysm, f, x_force, x_response, force_dir=fdir, response_dir=rdir, kind=kind
+            )
+        else:
+            h = _beam_fn("fe_frf_array")(
+                sysm, f, x_force, x_response, n_elements=self.n_elements, force_dir=fdir, response_dir=rdir,
+                kind=kind,
+            )
+        return np.asarray(h)
 
     def _modes(self, values: Mapping[str, float], f_max: float):
         sysm = self.system(values)
@@ -630,13 +662,15 @@ class UpdateResult:
     band_residuals : list of list of dict
         Normalised residual ``||H_m - H_t|| / ||H_t||`` per octave band per test FRF.
     model_frf : list of ematk.FRF
-        Updated model FRFs at the test's lines, DOFs and kind (full frequency range).
+        Updated model FRFs at the test's lines, DOFs and kind (full frequency
+        range; NaN at a 0 Hz line).
     modal_table : object or None
         :class:`ematk.modal.ModalTable` of the updated model (when available).
     nfev : int
         Total number of model evaluations (all stages).
     nfev_stages : dict
-        Evaluations per stage (``global``, ``local``, ``polish``, ``diagnostics``, ``final``).
+        Evaluations per stage (``global``, ``local``, ``polish``, ``diagnostics``,
+        ``final`` and, if requested, ``conf_interval``).
     wall_time : float
         Wall-clock time of the whole update [s].
     time_stages : dict
@@ -908,8 +942,8 @@ def update(
     start: str | Mapping[str, float] | None = "auto",
     global_stage: str | None = "multistart",
     n_starts: int = 32,
-    n_local: int = 2,
-    n_lines_global: int = 200,
+    n_local: int = 1,
+    n_lines_global: int = 128,
     de_options: Mapping[str, Any] | None = None,
     executor: Executor | None = None,
     seed: int | None = 0,
@@ -920,6 +954,7 @@ def update(
     corr_threshold: float = 0.95,
     cond_threshold: float = 1e3,
     modal_f_max: float | None = None,
+    modal_table: bool = True,
 ) -> UpdateResult:
     """Fit model parameters to measured FRFs.
 
@@ -939,7 +974,8 @@ def update(
         The FRF terms are relative: the complex difference is divided by the
         measured magnitude at each line.
     band : (f_min, f_max) or sequence of them, optional
-        Frequency band(s) [Hz] fitted (union); default all lines.
+        Frequency band(s) [Hz] fitted (union); default all lines above 0 Hz
+        (a 0 Hz line is never fitted).
     weights : ndarray or sequence of ndarray, optional
         Extra real weights [-] broadcastable to each test's data shape.
     coherence_weighting : bool
@@ -984,6 +1020,8 @@ def update(
         Warn when the relative sensitivity's condition number exceeds this [-].
     modal_f_max : float, optional
         Upper frequency [Hz] of the result's modal table (default top of the band).
+    modal_table : bool
+        Compute the updated model's modal table (one eigen-solution).
 
     Returns
     -------
@@ -996,59 +1034,12 @@ def update(
         target, non-finite model output ...).
     """
     t0 = time.perf_counter()
-    tests = _as_list(test)
-    if not tests or not all(isinstance(t, FRF) for t in tests):
-        raise UpdateError("test must be an ematk.FRF or a list of them")
-    builders = _as_list(model_builder)
-    if len(builders) == 1 and len(tests) > 1:
-        builders = builders * len(tests)
-    if len(builders) != len(tests):
-        raise UpdateError(f"{len(builders)} model builders for {len(tests)} test FRFs")
-    for b in builders:
-        if not callable(b):
-            raise UpdateError(f"model builder {b!r} is not callable")
-    if params is None:
-        if not hasattr(builders[0], "default_params"):
-            raise UpdateError("params not given and the model builder has no default_params()")
-        params = builders[0].default_params()
-    params = copy.deepcopy(params)
-    objective = (objective,) if isinstance(objective, str) else tuple(objective)
-    bad = set(objective) - {"complex", "logmag", "modal"}
-    if bad or not objective:
-        raise UpdateError(f"objective terms must be 'complex', 'logmag' or 'modal', got {objective}")
-    user_w = _as_list(weights) if weights is not None else [None] * len(tests)
-    if len(user_w) == 1 and len(tests) > 1:
-        user_w = user_w * len(tests)
-
-    f_l, d_l, w_l, k_l = [], [], [], []
-    for i, (t, uw) in enumerate(zip(tests, user_w)):
-        mask = _band_mask(t.f, band)
-        if not np.any(mask):
-            raise UpdateError(f"band {band} holds no line of test FRF {i} ({t.f[0]:g}..{t.f[-1]:g} Hz)")
-        d = np.asarray(t.data)[mask]
-        w = coherence_weights(t.coherence[mask] if (coherence_weighting and t.coherence is not None) else None,
-                              d.shape)
-        if uw is not None:
-            uw = np.asarray(uw, dtype=float)
-            try:
-                w = w * np.broadcast_to(uw[mask] if uw.ndim and uw.shape[0] == t.n_f else uw, d.shape)
-            except ValueError as exc:
-                raise UpdateError(f"weights for test FRF {i} do not broadcast to {d.shape}") from exc
-        if not np.all(np.isfinite(d)):
-            w = np.where(np.isfinite(d), w, 0.0)
-            d = np.where(np.isfinite(d), d, 0.0)
-        f_l.append(t.f[mask])
-        d_l.append(d)
-        w_l.append(w)
-        k_l.append(t.kind)
-
-    modal = None
-    if "modal" in objective:
-        if modal_test is None:
-            raise UpdateError("objective 'modal' needs modal_test (a ModalTable with f_hz and eta)")
-        modal = _modal_target(modal_test, modal_weights)
+    tests, builders, params, objective, f_l, d_l, w_l, k_l, modal = _prepare(
+        test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights
+    )
 
     # ---------------------------------------------------------- start values
+    t_stage = time.perf_counter()
     start_vals: dict[str, float] = {}
     if start == "auto":
         if hasattr(builders[0], "start_values"):
@@ -1067,7 +1058,6 @@ def update(
         raise UpdateError("no parameter varies: set vary=True on at least one parameter")
     nfev_stages = {"global": 0, "local": 0, "polish": 0, "diagnostics": 0, "final": 0}
     time_stages: dict[str, float] = {}
-    t_stage = time.perf_counter()
     wmsgs: list[str] = []
 
     # ---------------------------------------------------------- global stage
@@ -1108,23 +1098,24 @@ def update(
         return problem.residual(p.valuesdict())
 
     mini = lmfit.Minimizer(fcn, params, nan_policy="raise")
+    ci = None
     try:
         res = mini.minimize(method="leastsq", max_nfev=max_nfev or 200 * (len(var_names) + 1))
+        nfev_stages["polish"] = counter["n"]
+        if conf_interval:
+            if bar is not None:
+                bar.set_description("update confidence intervals")
+            try:
+                raw = lmfit.conf_interval(mini, res, sigmas=list(conf_sigmas))
+                ci = {k: [(float(a), float(b)) for a, b in v] for k, v in raw.items()}
+            except (lmfit.minimizer.MinimizerException, ValueError, RuntimeError) as exc:
+                wmsgs.append(f"confidence intervals could not be computed: {exc}")
+            nfev_stages["conf_interval"] = counter["n"] - nfev_stages["polish"]
     finally:
         if bar is not None:
             bar.close()
-    nfev_stages["polish"] = counter["n"]
     best = res.params
     values = {n: float(p.value) for n, p in best.items()}
-
-    ci = None
-    if conf_interval:
-        try:
-            raw = lmfit.conf_interval(mini, res, sigmas=list(conf_sigmas))
-            ci = {k: [(float(a), float(b)) for a, b in v] for k, v in raw.items()}
-        except (lmfit.minimizer.MinimizerException, ValueError, RuntimeError) as exc:
-            wmsgs.append(f"confidence intervals could not be computed: {exc}")
-        nfev_stages["polish"] = counter["n"]
 
     time_stages["polish"] = time.perf_counter() - t_stage
     t_stage = time.perf_counter()
@@ -1176,9 +1167,12 @@ def update(
     model_frfs = []
     model_bands = []
     for t, b in zip(tests, builders):
-        h = convert_kind(np.asarray(b(values, t.f), dtype=complex), t.f, getattr(b, "kind", t.kind), t.kind)
+        pos = t.f > 0
+        h = np.full(t.shape, np.nan + 0j)
+        h[pos] = convert_kind(np.asarray(b(values, t.f[pos]), dtype=complex), t.f[pos],
+                              getattr(b, "kind", t.kind), t.kind)
         nfev_stages["final"] += 1
-        model_bands.append(h[_band_mask(t.f, band)])
+        model_bands.append(h[_band_mask(t.f, band) & pos])
         meta = {"source": "ematk.update", "model": repr(b), "params": {k: float(v) for k, v in values.items()}}
         nodes = t.metadata.get("nodes")
         if nodes is not None:
@@ -1187,7 +1181,7 @@ def update(
     fracs = [frac(m, d) for m, d in zip(model_bands, d_l)]
     bres = [band_residuals(f, m, d) for f, m, d in zip(f_l, model_bands, d_l)]
     mt = None
-    if hasattr(builders[0], "modal_table"):
+    if modal_table and hasattr(builders[0], "modal_table"):
         try:
             mt = builders[0].modal_table(values, modal_f_max or float(max(f[-1] for f in f_l)))
         except (ImportError, AttributeError, TypeError) as exc:
@@ -1223,6 +1217,170 @@ def update(
         conf_intervals=ci,
         minimizer_result=res,
     )
+
+
+def _prepare(test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights):
+    """Validate the inputs of :func:`update` / :func:`sweep`; band-limit data and build weights."""
+    tests = _as_list(test)
+    if not tests or not all(isinstance(t, FRF) for t in tests):
+        raise UpdateError("test must be an ematk.FRF or a list of them")
+    builders = _as_list(model_builder)
+    if len(builders) == 1 and len(tests) > 1:
+        builders = builders * len(tests)
+    if len(builders) != len(tests):
+        raise UpdateError(f"{len(builders)} model builders for {len(tests)} test FRFs")
+    for b in builders:
+        if not callable(b):
+            raise UpdateError(f"model builder {b!r} is not callable")
+    if params is None:
+        if not hasattr(builders[0], "default_params"):
+            raise UpdateError("params not given and the model builder has no default_params()")
+        params = builders[0].default_params()
+    params = copy.deepcopy(params)
+    objective = (objective,) if isinstance(objective, str) else tuple(objective)
+    bad = set(objective) - {"complex", "logmag", "modal"}
+    if bad or not objective:
+        raise UpdateError(f"objective terms must be 'complex', 'logmag' or 'modal', got {objective}")
+    user_w = _as_list(weights) if weights is not None else [None] * len(tests)
+    if len(user_w) == 1 and len(tests) > 1:
+        user_w = user_w * len(tests)
+
+    f_l, d_l, w_l, k_l = [], [], [], []
+    for i, (t, uw) in enumerate(zip(tests, user_w)):
+        mask = _band_mask(t.f, band) & (t.f > 0)  # a 0 Hz line carries no dynamic information
+        if not np.any(mask):
+            raise UpdateError(f"band {band} holds no line of test FRF {i} ({t.f[0]:g}..{t.f[-1]:g} Hz)")
+        d = np.asarray(t.data)[mask]
+        w = coherence_weights(t.coherence[mask] if (coherence_weighting and t.coherence is not None) else None,
+                              d.shape)
+        if uw is not None:
+            uw = np.asarray(uw, dtype=float)
+            try:
+                w = w * np.broadcast_to(uw[mask] if uw.ndim and uw.shape[0] == t.n_f else uw, d.shape)
+            except ValueError as exc:
+                raise UpdateError(f"weights for test FRF {i} do not broadcast to {d.shape}") from exc
+        if not np.all(np.isfinite(d)):
+            w = np.where(np.isfinite(d), w, 0.0)
+            d = np.where(np.isfinite(d), d, 0.0)
+        f_l.append(t.f[mask])
+        d_l.append(d)
+        w_l.append(w)
+        k_l.append(t.kind)
+
+    modal = None
+    if "modal" in objective:
+        if modal_test is None:
+            raise UpdateError("objective 'modal' needs modal_test (a ModalTable with f_hz and eta)")
+        modal = _modal_target(modal_test, modal_weights)
+
+    return tests, builders, params, objective, f_l, d_l, w_l, k_l, modal
+
+
+@dataclass
+class SweepResult:
+    """Objective on a grid of parameter values (see :func:`sweep`).
+
+    Attributes
+    ----------
+    names : list of str
+        Swept parameters (grid axes, in order).
+    axes : list of ndarray
+        Grid values of each swept parameter (units of the parameter).
+    cost : ndarray, shape ``[len(a) for a in axes]``
+        Sum of squared residuals at each grid point [-] (inf where the model
+        could not be evaluated).
+    nfev : int
+        Model evaluations.
+    wall_time : float
+        Wall-clock time [s].
+    """
+
+    names: list[str]
+    axes: list[np.ndarray]
+    cost: np.ndarray
+    nfev: int
+    wall_time: float
+
+    @property
+    def best(self) -> dict[str, float]:
+        """Grid point with the smallest cost ``{name: value}``."""
+        idx = np.unravel_index(int(np.argmin(self.cost)), self.cost.shape)
+        return {n: float(a[i]) for n, a, i in zip(self.names, self.axes, idx)}
+
+    def to_dict(self) -> dict[str, Any]:
+        """Nested dict for the HDF5 store."""
+        return {
+            "names": list(self.names),
+            "axes": [np.asarray(a, dtype=float) for a in self.axes],
+            "cost": np.asarray(self.cost, dtype=float),
+            "nfev": int(self.nfev),
+            "wall_time": float(self.wall_time),
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "SweepResult":
+        """Inverse of :meth:`to_dict`."""
+        return cls([str(n) for n in d["names"]], [np.asarray(a, dtype=float) for a in d["axes"]],
+                   np.asarray(d["cost"], dtype=float), int(d["nfev"]), float(d["wall_time"]))
+
+
+def sweep(
+    test: FRF | Sequence[FRF],
+    model_builder: Any,
+    grid: Mapping[str, Sequence[float]],
+    params: lmfit.Parameters | None = None,
+    *,
+    objective: str | Sequence[str] = "complex",
+    band: Sequence[float] | Sequence[Sequence[float]] | None = None,
+    weights: np.ndarray | Sequence[np.ndarray] | None = None,
+    coherence_weighting: bool = True,
+    modal_test: Any = None,
+    modal_weights: tuple[float, float, float] = (1.0, 1.0, 1.0),
+    executor: Executor | None = None,
+    progress: bool = True,
+) -> SweepResult:
+    """Evaluate the update objective on a full grid of parameter values.
+
+    Useful to look at the cost landscape (identifiability, local minima)
+    before or after :func:`update`.  Grid points are independent, so an
+    :class:`concurrent.futures.Executor` spreads them over threads,
+    processes or a cluster (builder must be picklable for processes).
+
+    Parameters
+    ----------
+    test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights
+        As for :func:`update`.
+    grid : mapping
+        ``{name: values}``; the other parameters keep their values in
+        ``params`` (expressions are re-evaluated at every point).
+    executor : concurrent.futures.Executor, optional
+        Parallel map over grid points.
+    progress : bool
+        tqdm progress bar (shown after 1 s).
+
+    Returns
+    -------
+    SweepResult
+    """
+    t0 = time.perf_counter()
+    tests, builders, params, objective, f_l, d_l, w_l, k_l, modal = _prepare(
+        test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights
+    )
+    names = list(grid)
+    for n in names:
+        if n not in params:
+            raise UpdateError(f"sweep parameter {n!r} is not in params ({list(params)})")
+        if params[n].expr:
+            raise UpdateError(f"sweep parameter {n!r} is an expression ({params[n].expr!r})")
+    axes = [np.atleast_1d(np.asarray(grid[n], dtype=float)) for n in names]
+    if any(a.size == 0 for a in axes):
+        raise UpdateError("every sweep axis needs at least one value")
+    problem = Problem(builders, f_l, d_l, w_l, k_l, objective, params, modal)
+    mesh = np.meshgrid(*axes, indexing="ij")
+    points = [{n: float(m.flat[i]) for n, m in zip(names, mesh)} for i in range(mesh[0].size)]
+    job = ValuesCostJob(problem)
+    costs = [c for c, _ in _progress(_map(executor, job, points), len(points), "update sweep", progress)]
+    return SweepResult(names, axes, np.array(costs).reshape(mesh[0].shape), len(points), time.perf_counter() - t0)
 
 
 def _modal_target(modal_test: Any, modal_weights) -> dict[str, Any]:
@@ -1283,7 +1441,7 @@ def _de(cheap, space, x_start, de_options, executor, seed):
     """Differential evolution on the cheap objective; returns (x, n_evals)."""
     from scipy.optimize import differential_evolution
 
-    opts = {"maxiter": 40, "popsize": 12, "tol": 1e-6, "polish": False, "init": "sobol"}
+    opts = {"maxiter": 25, "popsize": 10, "tol": 1e-4, "polish": False, "init": "sobol"}
     opts.update(dict(de_options or {}))
     if executor is not None:
         opts["workers"] = executor.map

@@ -45,18 +45,29 @@ Misprints confirmed by this implementation
 * The imperial constants (E = 30e6 psi, L = 36 in) reproduce the printed
   digits; the printed E = 207 GPa, L = 0.914 m are 0.08-0.15 % high.
 
-Numbers measured (``Beam.paper()``)
------------------------------------
-Table 2 (R = 7.2, gamma = 0.1, 45 deg, kbar = 34), exact: 62.09, 70.70, 194.03,
-294.07, 512.48, 900.84, 1452.53, 2152.51, 2812.01, 2997.16 Hz with eta =
-0.0237, 0.0991, 0.0679, 0.0658, 0.0286, 0.0080, 0.0029, 0.0013, 0.0004,
-0.0007 (printed mode 5: 513).  Table 3: free-free flexure 160.3, 441.8,
-866.2 (867 printed), 1431.9, 2139.0, 2987.5 (2988); pinned-pinned 70.7, 282.8,
-636.4, 1131.3, 1767.7, 2545.5, 3464.8; angled roller 0, 70.7, 306.8, 632.6,
-1154.2, 1723.8, 2551.4, 2644.4, 3568.4; free-free rod 2806.8, 5613.7.
-Table 4 (abs squares): 0.999, 0.999, 0.987, 0.994, 0.921, 0.980 (0.97
-printed), 0.175, 0.907 (0.90 printed).  ``delta_r`` with the Eq. 23 phase at
-kbar = 34 is 0.001-0.044; fixing ``W_r(0)`` real gives up to 0.10.
+Numbers measured (``Beam.paper()``; deviation from the printed value)
+--------------------------------------------------------------------
+Table 2 (R = 7.2, gamma = 0.1, 45 deg, kbar = 34), exact model:
+62.09 (+0.09), 70.70 (-0.30), 194.03 (+0.03), 294.07 (+0.07), 512.48 (-0.52),
+900.84 (-0.16), 1452.53 (-0.47), 2152.51 (-0.49), 2812.01 (+0.01), 2997.16
+(+0.16) Hz; eta = 0.0237, 0.0991, 0.0679, 0.0658, 0.0286, 0.0080, 0.0029,
+0.0013, 0.0004, 0.0007 (all within 0.0042 of the printed two digits).  With
+``Beam.paper(printed=True)`` the frequencies are up to 3.9 Hz high (mode 10).
+Table 3: free-free flexure 160.29, 441.84, 866.19 (867 printed), 1431.86,
+2138.95, 2987.46 (2988); free-free rod 2806.85, 5613.70; pinned-pinned 70.71,
+282.84, 636.38, 1131.35, 1767.73, 2545.53, 3464.75; angled roller 0, 70.66,
+306.84, 632.57, 1154.21, 1723.78, 2551.35, 2644.42, 3568.35 Hz (all within
+0.81 Hz).  Table 4 (``|.|^2`` energies): 0.999, 0.999, 0.987, 0.994, 0.921,
+0.980 (0.97 printed), 0.175, 0.907 (0.90 printed), max deviation 0.010.
+Non-proportionality over kbar = 1e-3..1e5 (R = 7.2, gamma = 0.1, modes sorted
+by frequency, not tracked): peaks 0.02-0.16 with the Eq. 23 phase, 0.09-0.87
+with ``W_r(0)`` real -- the paper's 0.18-0.45 lies between; its convention is
+unknown.
+
+Speed (2-core machine, one BLAS thread, quiet): first 10 modes of Table 2 with
+both independent counts 6.4 ms (the 18-element FE eigen-solve: 3.0 ms, without
+any count); direct accelerance at 3500 lines 10.5 ms (one batched
+``np.linalg.solve``); a warm-started :func:`refine_modes` 2.2 ms.
 """
 
 from __future__ import annotations
@@ -78,6 +89,7 @@ from .exact import (
     modal_frf,
     modal_frf_array,
     paper_frequency_matrix,
+    refine_modes,
     wittrick_williams_count,
 )
 from .fe import FEModel, fe_frf, fe_modes
@@ -100,6 +112,7 @@ __all__ = [
     "frequency_matrix",
     "paper_frequency_matrix",
     "wittrick_williams_count",
+    "refine_modes",
     "strain_energies",
     "strain_energy_ratios",
     "normalized_loss_factor",

@@ -152,7 +152,7 @@ def nonproportionality(modes: BeamModes, phase: str = "eq23", x=None) -> np.ndar
     re = np.abs(V.real).max(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = im / re
-    return np.where(ratio > 1, 1.0 / ratio, ratio)
+        return np.where(ratio > 1, 1.0 / ratio, ratio)
 
 
 def self_adjointness(system: BeamSystem) -> dict:

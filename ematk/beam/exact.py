@@ -40,19 +40,41 @@ Root finding and completeness
    eigenvalues below any frequency are counted exactly by the
    Wittrick-Williams algorithm (clamped-segment counts plus the number of
    negative eigenvalues of the assembled nodal dynamic stiffness).  Roots are
-   isolated by vectorised bisection on this count and polished by a
-   bracketing (Illinois) iteration on the real determinant; multiple roots
-   are kept with their multiplicity.  Rigid-body zeros are the null space of
-   the static problem (series basis at ``sh = 0``).
-2. Each root is continued in ``t`` from ``K(0) = K0`` to ``K(1) = K`` by Newton's
-   method on ``det Theta`` (``d log det / d sh = tr(Theta^-1 Theta')``), with
-   step refinement when two tracks merge.
+   isolated by vectorised bisection on this count (to 1 % brackets in
+   ``beta L``); multiple roots are kept with their multiplicity.  Rigid-body
+   zeros are the null space of the static nodal stiffness (eigenvalues below
+   ``20 eps`` times the largest).
+2. Fast path: Newton's method on ``det Theta`` of the full (damped) problem
+   from the bracket midpoints (``d log det / d sh = tr(Theta^-1 Theta')``,
+   analytic ``Theta'``).  If any track fails, two tracks merge or (undamped)
+   a root leaves its bracket, the careful path is taken: the undamped roots
+   are polished by a bracketing (Illinois) iteration on the real determinant
+   and continued in ``t`` from ``K(0) = K0`` to ``K(1) = K``, with more steps
+   if two tracks merge.
+   Clusters of undamped roots closer than 1e-4 (relative) are continued
+   together: the linearisation of ``Theta`` projected on its near-null space
+   gives the split roots, then Newton polishes them.
 3. The damped roots are then counted independently by the argument principle
    on ``det Theta(sh)``: a disk ``|sh| < s_a`` (series basis, contains the
-   rigid zeros) plus an annular sector ``s_a < |sh| < s_hi`` in the passive
-   wedge ``-0.25 < arg sh < atan(eta_bound) + 0.25`` (exponential basis).
+   rigid zeros) plus an annular sector ``s_a < |sh| < s_hi`` (exponential
+   basis) in the wedge ``-0.6 < arg sh < atan(eta_bound) + 0.6``.  For
+   symmetric supports with positive semi-definite ``Re K`` every eigenvalue
+   satisfies ``Im / Re = psi^H Im(K) psi / psi^H Re(K_total) psi <= eta_bound``
+   (the largest generalised eigenvalue of ``(Im K_s, Re K_s)`` over the
+   supports), so the wedge holds them all; for non-symmetric supports the
+   wedge is ``(-pi/2 + 0.25, pi/2 + 0.25)``.
    ``complete`` is True when the Wittrick-Williams count, the argument count
-   and the number of roots found all agree.
+   and the number of roots found all agree, every Newton iteration converged
+   and every returned root makes the row-equilibrated ``Theta`` singular to
+   ``sigma_min / sigma_max < 1e-9`` (``counts["max_residual"]``).
+
+Non-self-adjoint systems (non-symmetric supports) also get the adjoint
+(left) eigenfunctions, those of the supports ``K^T``, biorthonormalised so
+that the modal expansion stays exact (:func:`modal_frf_array`).
+
+Limitations: supports closer together than about 1e-3 L make the nodal
+stiffness of the short segment ~1e9 times stiffer than the rest, and a mode
+whose static stiffness is below ``20 eps`` of that is reported as a rigid zero.
 
 Eigenvalues are ``lambda_r^2 = omega_r^2 (1 + i eta_r)``, ``f_r = omega_r / 2 pi``.
 Eigenfunctions are normalised by Eq. 23 with the plain transpose,
@@ -78,6 +100,7 @@ from .system import DIRECTIONS, Beam, BeamSystem
 __all__ = [
     "BeamModes",
     "exact_modes",
+    "refine_modes",
     "exact_frf",
     "exact_frf_array",
     "modal_frf",
@@ -231,8 +254,11 @@ def _basis_exp(sh: np.ndarray, xi: np.ndarray, ell: float, alpha: float) -> np.n
     return out
 
 
-def _basis_series(sh: np.ndarray, xi: np.ndarray, ell: float, alpha: float) -> np.ndarray:
-    """Entire power-series basis (polynomials at ``sh = 0``) -> (n, m, 6, 6)."""
+def _basis_series(sh: np.ndarray, xi: np.ndarray, ell: float, alpha: float, deriv: bool = False) -> np.ndarray:
+    """Entire power-series basis (polynomials at ``sh = 0``) -> (n, m, 6, 6).
+
+    ``deriv=True``: the exact derivative of the basis with respect to ``sh``.
+    """
     sh = np.asarray(sh)
     dt = complex if (np.iscomplexobj(sh) and np.any(sh.imag)) else float
     kap = sh.real.astype(float)[:, None] if dt is float else sh.astype(complex)[:, None]
@@ -245,14 +271,48 @@ def _basis_series(sh: np.ndarray, xi: np.ndarray, ell: float, alpha: float) -> n
     x2 = xi**2
     powk = np.ones((n, m), dt)
     powu = np.ones((n, m), dt)
-    for k in range(_SERIES_TERMS):
+    # terms needed: (|kappa| xi^4)^k / (4k)! and (|kappa_u| xi^2)^k / (2k)! below 1e-18
+    zmax = float(np.max(np.abs(kap), initial=0.0)) * float(np.max(xi, initial=0.0)) ** 4
+    zumax = float(np.max(np.abs(kau), initial=0.0)) * float(np.max(xi, initial=0.0)) ** 2
+    n_terms = 2
+    while n_terms < _SERIES_TERMS and (
+        zmax**n_terms / _FACT[4 * n_terms] > 1e-18 or zumax**n_terms / _FACT[2 * n_terms] > 1e-18
+    ):
+        n_terms += 1
+    dphi = np.zeros((4, n, m), dt)
+    dpsi = np.zeros((2, n, m), dt)
+    dpowk = np.zeros((n, m), dt)  # d/dkappa of kappa^k xi^4k
+    dpowu = np.zeros((n, m), dt)  # d/dkappa_u of kappa_u^k xi^2k
+    for k in range(n_terms):
         for j in range(4):
             phi[j] += powk * xi**j / _FACT[4 * k + j]
+            if deriv:
+                dphi[j] += dpowk * xi**j / _FACT[4 * k + j]
         for j in range(2):
             psi[j] += powu * xi**j / _FACT[2 * k + j]
+            if deriv:
+                dpsi[j] += dpowu * xi**j / _FACT[2 * k + j]
+        if deriv:
+            dpowk = dpowk * kap * x4 + powk * x4
+            dpowu = dpowu * kau * x2 + powu * x2
         powk = powk * kap * x4
         powu = powu * kau * x2
     out = np.zeros((n, m, 6, 6), dt)
+    if deriv:
+        # chain rule: kappa_u = -kappa / alpha
+        dpsi = dpsi * (-1.0 / alpha)
+        out[..., 0, 0] = dpsi[1]
+        out[..., 1, 0] = dpsi[0]
+        out[..., 0, 1] = dpsi[0]
+        out[..., 1, 1] = (-1.0 / alpha) * psi[1] + kau * dpsi[1]
+
+        def dph(j: int) -> np.ndarray:
+            return dphi[j] if j >= 0 else phi[j + 4] + kap * dphi[j + 4]
+
+        for col, j in zip((2, 3, 4, 5), (1, 0, 3, 2)):
+            for p in range(4):
+                out[..., 2 + p, col] = dph(j - p)
+        return out
     # rod: columns d1 <-> psi_1 (sin-like), d2 <-> psi_0 (cos-like)
     out[..., 0, 0] = psi[1]
     out[..., 1, 0] = psi[0]
@@ -299,18 +359,120 @@ def _kq(K: np.ndarray, Q: np.ndarray) -> np.ndarray:
     return out
 
 
+def _end_rows(sh: np.ndarray, ell: float, alpha: float, kind: str, deriv: bool = False) -> tuple:
+    """``(Q(0), F(0), Q(l), F(l))``, each (n, 3, 6): displacement rows ``[u, w, w']``
+    and section-force rows ``[alpha u', -w3, w2]`` (w2, w3: 2nd, 3rd derivative) at the ends."""
+    if kind == "exp" and deriv:
+        return _end_rows_exp_deriv(sh, ell, alpha)
+    if kind != "exp":
+        B = _basis_series(sh, np.array([0.0, ell]), ell, alpha, deriv=deriv)
+        return _q_rows(B[:, 0]), _f_rows(B[:, 0], alpha), _q_rows(B[:, 1]), _f_rows(B[:, 1], alpha)
+    sh = np.asarray(sh)
+    if np.iscomplexobj(sh) and np.any(sh.imag) or np.any(sh.real < 0):
+        sh = sh.astype(complex)
+    else:
+        sh = np.asarray(sh.real, float)
+    b = np.power(sh, 0.25)
+    bu = np.sqrt(sh / alpha)
+    n = b.shape[0]
+    S, C, E = np.sin(b * ell), np.cos(b * ell), np.exp(-b * ell)
+    su, cu = np.sin(bu * ell), np.cos(bu * ell)
+    b2 = b * b
+    b3 = b2 * b
+    dt = b.dtype
+    Q0 = np.zeros((n, 3, 6), dt)
+    F0 = np.zeros((n, 3, 6), dt)
+    Q1 = np.empty((n, 3, 6), dt)
+    F1 = np.empty((n, 3, 6), dt)
+    # x = 0: u = [0, 1], u' = bu [1, 0]; w = [0, 1, 1, E], w' = b [1, 0, -1, E],
+    # w2 = b^2 [0, -1, 1, E], w3 = b^3 [-1, 0, -1, E]
+    Q0[:, 0, 1] = 1.0
+    Q0[:, 1, 3] = 1.0
+    Q0[:, 1, 4] = 1.0
+    Q0[:, 1, 5] = E
+    Q0[:, 2, 2] = b
+    Q0[:, 2, 4] = -b
+    Q0[:, 2, 5] = b * E
+    F0[:, 0, 0] = alpha * bu
+    F0[:, 1, 2] = b3
+    F0[:, 1, 4] = b3
+    F0[:, 1, 5] = -b3 * E
+    F0[:, 2, 3] = -b2
+    F0[:, 2, 4] = b2
+    F0[:, 2, 5] = b2 * E
+    # x = l: u = [su, cu], u' = bu [cu, -su]; w = [S, C, E, 1], w' = b [C, -S, -E, 1],
+    # w2 = b^2 [-S, -C, E, 1], w3 = b^3 [-C, S, -E, 1]
+    Q1[:, 0, 0], Q1[:, 0, 1], Q1[:, 0, 2:] = su, cu, 0.0
+    Q1[:, 1, :2] = 0.0
+    Q1[:, 1, 2], Q1[:, 1, 3], Q1[:, 1, 4], Q1[:, 1, 5] = S, C, E, 1.0
+    Q1[:, 2, :2] = 0.0
+    Q1[:, 2, 2], Q1[:, 2, 3], Q1[:, 2, 4], Q1[:, 2, 5] = b * C, -b * S, -b * E, b
+    F1[:, 0, 0], F1[:, 0, 1], F1[:, 0, 2:] = alpha * bu * cu, -alpha * bu * su, 0.0
+    F1[:, 1, :2] = 0.0
+    F1[:, 1, 2], F1[:, 1, 3], F1[:, 1, 4], F1[:, 1, 5] = b3 * C, -b3 * S, b3 * E, -b3
+    F1[:, 2, :2] = 0.0
+    F1[:, 2, 2], F1[:, 2, 3], F1[:, 2, 4], F1[:, 2, 5] = -b2 * S, -b2 * C, b2 * E, b2
+    return Q0, F0, Q1, F1
+
+
+def _end_rows_exp_deriv(sh: np.ndarray, ell: float, alpha: float) -> tuple:
+    """``d/d sh`` of :func:`_end_rows` (exponential basis), analytically."""
+    sh = np.asarray(sh)
+    if np.iscomplexobj(sh) and np.any(sh.imag) or np.any(sh.real < 0):
+        sh = sh.astype(complex)
+    else:
+        sh = np.asarray(sh.real, float)
+    b = np.power(sh, 0.25)
+    bu = np.sqrt(sh / alpha)
+    gb = (b / (4.0 * sh))[:, None, None]  # d b / d sh
+    gu = (bu / (2.0 * sh))[:, None, None]  # d bu / d sh
+    n = b.shape[0]
+    L = ell
+    S, C, E = np.sin(b * L), np.cos(b * L), np.exp(-b * L)
+    su, cu = np.sin(bu * L), np.cos(bu * L)
+    b2 = b * b
+    b3 = b2 * b
+    dt = b.dtype
+    z = np.zeros((n, 3, 6), dt)
+    # derivatives with respect to b (flexural columns 2..5) and bu (axial columns 0, 1)
+    Q0b, F0b, Q1b, F1b = z.copy(), z.copy(), z.copy(), z.copy()
+    Q0u, F0u, Q1u, F1u = z.copy(), z.copy(), z.copy(), z.copy()
+    Q0b[:, 1, 5] = -L * E
+    Q0b[:, 2, 2] = 1.0
+    Q0b[:, 2, 4] = -1.0
+    Q0b[:, 2, 5] = E - b * L * E
+    F0u[:, 0, 0] = alpha
+    F0b[:, 1, 2] = 3 * b2
+    F0b[:, 1, 4] = 3 * b2
+    F0b[:, 1, 5] = -(3 * b2 * E - b3 * L * E)
+    F0b[:, 2, 3] = -2 * b
+    F0b[:, 2, 4] = 2 * b
+    F0b[:, 2, 5] = 2 * b * E - b2 * L * E
+    Q1u[:, 0, 0], Q1u[:, 0, 1] = L * cu, -L * su
+    Q1b[:, 1, 2], Q1b[:, 1, 3], Q1b[:, 1, 4] = L * C, -L * S, -L * E
+    Q1b[:, 2, 2], Q1b[:, 2, 3] = C - b * L * S, -S - b * L * C
+    Q1b[:, 2, 4], Q1b[:, 2, 5] = -E + b * L * E, 1.0
+    F1u[:, 0, 0], F1u[:, 0, 1] = alpha * (cu - bu * L * su), -alpha * (su + bu * L * cu)
+    F1b[:, 1, 2], F1b[:, 1, 3] = 3 * b2 * C - b3 * L * S, -3 * b2 * S - b3 * L * C
+    F1b[:, 1, 4], F1b[:, 1, 5] = 3 * b2 * E - b3 * L * E, -3 * b2
+    F1b[:, 2, 2], F1b[:, 2, 3] = -2 * b * S - b2 * L * C, -2 * b * C + b2 * L * S
+    F1b[:, 2, 4], F1b[:, 2, 5] = 2 * b * E - b2 * L * E, 2 * b
+    return (Q0b * gb + Q0u * gu, F0b * gb + F0u * gu, Q1b * gb + Q1u * gu, F1b * gb + F1u * gu)
+
+
 # ---------------------------------------------------------------------------
 # Global frequency matrix
 # ---------------------------------------------------------------------------
-def _assemble(lay: _Layout, sh: np.ndarray, Ks: tuple, kind: str) -> np.ndarray:
-    """Global matrix Theta(sh) (n, N, N) for the scaled support matrices ``Ks``."""
+def _assemble(lay: _Layout, sh: np.ndarray, Ks: tuple, kind: str, deriv: bool = False) -> np.ndarray:
+    """Global matrix Theta(sh) (n, N, N) for the scaled support matrices ``Ks``.
+
+    ``deriv=True``: ``d Theta / d sh`` (Theta is linear in the basis
+    functions; the multiplier columns are constant).
+    """
     sh = np.atleast_1d(np.asarray(sh))
     n = sh.shape[0]
     N = lay.n_unknowns
-    ends = []
-    for ell in lay.ell:
-        B = _basis(sh, np.array([0.0, ell]), float(ell), lay.alpha, kind)
-        ends.append((B[:, 0], B[:, 1]))
+    ends = [_end_rows(sh, float(ell), lay.alpha, kind, deriv) for ell in lay.ell]
     cplx = any(np.iscomplexobj(e[0]) for e in ends) or any(np.any(K.imag) for K in Ks)
     D = np.zeros((n, N, N), complex if cplx else float)
     n_seg = lay.n_seg
@@ -322,23 +484,24 @@ def _assemble(lay: _Layout, sh: np.ndarray, Ks: tuple, kind: str) -> np.ndarray:
         left = j - 1 if j > 0 else None
         right = j if j < n_seg else None
         if left is not None and right is not None:
-            D[:, row : row + 3, 6 * right : 6 * right + 6] = _q_rows(ends[right][0])
-            D[:, row : row + 3, 6 * left : 6 * left + 6] = -_q_rows(ends[left][1])
+            D[:, row : row + 3, 6 * right : 6 * right + 6] = ends[right][0]
+            D[:, row : row + 3, 6 * left : 6 * left + 6] = -ends[left][2]
             row += 3
         if right is not None:
-            B0 = ends[right][0]
-            D[:, row : row + 3, 6 * right : 6 * right + 6] += _f_rows(B0, lay.alpha) - _kq(K, _q_rows(B0))
-            side, cs = B0, 6 * right
+            Q0, F0 = ends[right][0], ends[right][1]
+            D[:, row : row + 3, 6 * right : 6 * right + 6] += F0 - _kq(K, Q0)
+            side, cs = Q0, 6 * right
         if left is not None:
-            B1 = ends[left][1]
-            D[:, row : row + 3, 6 * left : 6 * left + 6] -= _f_rows(B1, lay.alpha)
+            Q1, F1 = ends[left][2], ends[left][3]
+            D[:, row : row + 3, 6 * left : 6 * left + 6] -= F1
             if right is None:
-                D[:, row : row + 3, 6 * left : 6 * left + 6] -= _kq(K, _q_rows(B1))
-                side, cs = B1, 6 * left
+                D[:, row : row + 3, 6 * left : 6 * left + 6] -= _kq(K, Q1)
+                side, cs = Q1, 6 * left
         if m:
             mo = lay.mult_off[j]
-            D[:, row : row + 3, mo : mo + m] = C.T
-            D[:, row + 3 : row + 3 + m, cs : cs + 6] = np.einsum("ij,njk->nik", C, _q_rows(side))
+            if not deriv:
+                D[:, row : row + 3, mo : mo + m] = C.T
+            D[:, row + 3 : row + 3 + m, cs : cs + 6] = np.einsum("ij,njk->nik", C, side)
         row += 3 + m
     return D
 
@@ -478,8 +641,12 @@ def _j0(sh: np.ndarray, lay: _Layout) -> np.ndarray:
         total += np.floor(bu * ell / np.pi).astype(int)
         x = b * ell
         i = np.floor(x / np.pi).astype(int)
+        # sign(1 - cos x cosh x), scaled by 2 exp(-x) > 0 against overflow; for
+        # x < pi (i = 0) there is no clamped-clamped root (the first is 4.730)
+        # and the sign test would only see rounding (1 - cos cosh ~ x^4 / 6).
         sg = np.sign(2.0 * np.exp(-x) - np.cos(x) * (1.0 + np.exp(-2.0 * x)))
-        total += i - ((1 - (-1.0) ** i * sg) // 2).astype(int)
+        j = i - ((1 - (-1.0) ** i * sg) // 2).astype(int)
+        total += np.where(i == 0, 0, j)
     return total
 
 
@@ -491,25 +658,37 @@ def _nodal_stiffness(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     Kg = np.zeros((n, 3 * nn, 3 * nn))
     ser = _kind_for(sh)
     for k, ell in enumerate(lay.ell):
-        Bk = np.empty((n, 2, 6, 6), float)
+        Q6 = np.empty((n, 6, 6))
+        P6 = np.empty((n, 6, 6))
         for kind, mask in (("series", ser), ("exp", ~ser)):
             if mask.any():
-                Bk[mask] = _basis(sh[mask], np.array([0.0, ell]), float(ell), lay.alpha, kind)
-        Q6 = np.concatenate([_q_rows(Bk[:, 0]), _q_rows(Bk[:, 1])], axis=-2)
-        P6 = np.concatenate([-_f_rows(Bk[:, 0], lay.alpha), _f_rows(Bk[:, 1], lay.alpha)], axis=-2)
+                q0, f0, q1, f1 = _end_rows(sh[mask], float(ell), lay.alpha, kind)
+                Q6[mask, :3], Q6[mask, 3:] = q0, q1
+                P6[mask, :3], P6[mask, 3:] = -f0, f1
         Kseg = np.swapaxes(np.linalg.solve(np.swapaxes(Q6, -1, -2), np.swapaxes(P6, -1, -2)), -1, -2)
         Kg[:, 3 * k : 3 * k + 6, 3 * k : 3 * k + 6] += 0.5 * (Kseg + np.swapaxes(Kseg, -1, -2))
-    blocks = []
     for j in range(nn):
-        Kg[:, 3 * j : 3 * j + 3, 3 * j : 3 * j + 3] += np.asarray(Ks[j]).real
-        blocks.append(_null_basis(lay.C[j]))
+        Kj = np.asarray(Ks[j]).real
+        if np.any(Kj):
+            Kg[:, 3 * j : 3 * j + 3, 3 * j : 3 * j + 3] += Kj
+    T = _constraint_basis(lay)
+    if T is None:
+        return Kg
+    return T.T @ Kg @ T
+
+
+def _constraint_basis(lay: _Layout) -> np.ndarray | None:
+    """Null-space basis of all nodal constraints (None when there are none)."""
+    if all(c.shape[0] == 0 for c in lay.C):
+        return None
+    blocks = [_null_basis(c) for c in lay.C]
     ncols = sum(bl.shape[1] for bl in blocks)
-    T = np.zeros((3 * nn, ncols))
+    T = np.zeros((3 * lay.n_nodes, ncols))
     c = 0
     for j, bl in enumerate(blocks):
         T[3 * j : 3 * j + 3, c : c + bl.shape[1]] = bl
         c += bl.shape[1]
-    return T.T @ Kg @ T
+    return T
 
 
 def _ww_count(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
@@ -517,7 +696,10 @@ def _ww_count(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     sh = np.asarray(sh, float)
     Kr = _nodal_stiffness(lay, sh, Ks)
     ev = np.linalg.eigvalsh(Kr) if Kr.shape[-1] else np.zeros((sh.size, 0))
-    return _j0(sh, lay) + np.sum(ev < 0.0, axis=-1)
+    # eigenvalues at the rounding level count as negative: consistent with the
+    # rigid-body zeros of _static_nullity (a static eigenvalue that small is a zero)
+    tol = 20 * np.finfo(float).eps * np.abs(ev).max(axis=-1, initial=0.0)
+    return _j0(sh, lay) + np.sum(ev <= tol[:, None], axis=-1)
 
 
 def wittrick_williams_count(system: BeamSystem, f_hz) -> np.ndarray:
@@ -557,21 +739,27 @@ def _static_nullity(lay: _Layout, Ks: tuple) -> tuple[int, None]:
     """Number of rigid-body zeros: null space of the static nodal stiffness.
 
     Eigenvalues of the (symmetric, real part) reduced static stiffness below
-    ``200 eps`` times the largest one count as zero.
+    ``20 eps`` times the largest one count as zero.
     """
     Kr = _nodal_stiffness(lay, np.zeros(1), tuple(0.5 * (k + k.T).real for k in Ks))[0]
     if Kr.shape[0] == 0:
         return 0, None
     ev = np.linalg.eigvalsh(Kr)
-    tol = 200 * np.finfo(float).eps * max(np.abs(ev).max(), 1e-300)
+    tol = 20 * np.finfo(float).eps * max(np.abs(ev).max(), 1e-300)
     return int(np.sum(np.abs(ev) <= tol)), None
 
 
-def _undamped_roots(lay: _Layout, n_want: int | None, sh_max: float | None) -> tuple[np.ndarray, np.ndarray, int]:
+def _undamped_roots(
+    lay: _Layout, n_want: int | None, sh_max: float | None, polish: bool = True, brackets: list | None = None
+) -> tuple[np.ndarray, np.ndarray, int]:
     """Roots of the undamped symmetric problem (nonzero), with multiplicity.
 
     Returns (sh_roots sorted, ww_total_at_sh_hi, n0) such that every root below
     ``sh_hi`` is listed; extends beyond the request by at least one root.
+    ``polish=False``: simple roots are only bisected (on the count) to a
+    bracket of relative width 2e-3 in ``beta L`` and the bracket midpoints are
+    returned; the brackets ``(lo, hi, mult)`` in ``sh`` are appended to
+    ``brackets`` if given.
     """
     Ks = lay.K0
     n0, _ = _static_nullity(lay, Ks)
@@ -580,22 +768,39 @@ def _undamped_roots(lay: _Layout, n_want: int | None, sh_max: float | None) -> t
         b_hi = max(sh_max, 1e-300) ** 0.25 * 1.02 + 0.6
     else:
         b_hi = 8.0
+    # one batched count over candidate upper bounds (geometric), then the next
+    # root beyond the request: make sure there is at least one more root
     while True:
-        cnt = int(_ww_count(lay, np.array([b_hi**4]), Ks)[0])
-        if n_want is None or cnt >= n_want + 2:
-            break
-        b_hi *= 1.5
-    # next root beyond the request: make sure there is at least one more root
-    need = cnt + 1
-    b_top = b_hi
-    while int(_ww_count(lay, np.array([b_top**4]), Ks)[0]) < need:
-        b_top = b_top * 1.15 + 0.5
+        cand = b_hi * 1.25 ** np.arange(12)
+        cnts = _ww_count(lay, cand**4, Ks)
+        ok = cnts >= (0 if n_want is None else n_want + 2)
+        if ok.any():
+            i = int(np.argmax(ok))
+            b_hi, cnt = float(cand[i]), int(cnts[i])
+            more = cnts > cnt
+            if more.any():
+                b_top = float(cand[int(np.argmax(more))])
+                break
+            b_hi = float(cand[-1])
+            b_top = 0.0
+        else:
+            b_hi = float(cand[-1])
+            continue
+        # no further root among the candidates: extend
+        while True:
+            cand = b_hi * 1.25 ** np.arange(1, 13)
+            more = _ww_count(lay, cand**4, Ks) > cnt
+            if more.any():
+                b_top = float(cand[int(np.argmax(more))])
+                break
+            b_hi = float(cand[-1])
+        break
     # grid in b (uniform) plus a logarithmic part down to small values.  Below
     # (beta L) ~ 1e-2 the inertia count of the nodal dynamic stiffness cannot
     # resolve sh ~ 1e-8 against O(1) entries, so the rigid-body zeros (n0, from
     # the static null space) are the baseline count there.
     bl = np.geomspace(1e-2, 0.5, 16)
-    bg = np.linspace(0.5, b_top, max(16, int((b_top - 0.5) / 0.25) + 1))
+    bg = np.linspace(0.5, b_top, max(16, int((b_top - 0.5) / 0.35) + 1))
     b = np.unique(np.concatenate([bl, bg]))
     c = _ww_count(lay, b**4, Ks)
     c_low = int(c[0])
@@ -617,7 +822,7 @@ def _undamped_roots(lay: _Layout, n_want: int | None, sh_max: float | None) -> t
     sel = chi > clo
     lo, hi, clo, chi = lo[sel], hi[sel], clo[sel], chi[sel]
     # bisect intervals with more than one root
-    final_lo, final_hi, final_mult = [], [], []
+    final_lo, final_hi, final_mult, final_clo = [], [], [], []
     for _ in range(80):
         single = (chi - clo) == 1
         tiny = (hi - lo) <= 1e-13 * hi
@@ -625,6 +830,7 @@ def _undamped_roots(lay: _Layout, n_want: int | None, sh_max: float | None) -> t
         final_lo.append(lo[done])
         final_hi.append(hi[done])
         final_mult.append(chi[done] - clo[done])
+        final_clo.append(clo[done])
         lo, hi, clo, chi = lo[~done], hi[~done], clo[~done], chi[~done]
         if lo.size == 0:
             break
@@ -640,13 +846,28 @@ def _undamped_roots(lay: _Layout, n_want: int | None, sh_max: float | None) -> t
     lo = np.concatenate(final_lo)
     hi = np.concatenate(final_hi)
     mult = np.concatenate(final_mult)
+    clo = np.concatenate(final_clo)
     order = np.argsort(lo)
-    lo, hi, mult = lo[order], hi[order], mult[order]
+    lo, hi, mult, clo = lo[order], hi[order], mult[order], clo[order]
     roots = np.empty(lo.size)
     simple = mult == 1
-    if simple.any():
+    if simple.any() and polish:
         roots[simple] = _illinois(lay, lo[simple] ** 4, hi[simple] ** 4, Ks)
+    elif simple.any():
+        slo, shi, sc = lo[simple], hi[simple], clo[simple]
+        for _ in range(12):
+            wide = (shi - slo) > 1e-2 * shi
+            if not wide.any():
+                break
+            mid = 0.5 * (slo[wide] + shi[wide])
+            above = _ww_count(lay, mid**4, Ks) == sc[wide]  # root not passed yet
+            slo[wide] = np.where(above, mid, slo[wide])
+            shi[wide] = np.where(above, shi[wide], mid)
+        lo[simple], hi[simple] = slo, shi
+        roots[simple] = (0.5 * (slo + shi)) ** 4
     roots[~simple] = (0.5 * (lo[~simple] + hi[~simple])) ** 4
+    if brackets is not None:
+        brackets.extend([lo**4, hi**4, mult])
     sh_roots = np.repeat(roots, mult)
     total = int(c[-1])
     return sh_roots, np.array([total, b_top**4]), n0
@@ -701,6 +922,19 @@ def _illinois(lay: _Layout, a: np.ndarray, b: np.ndarray, Ks: tuple, rtol: float
     return out
 
 
+def _theta_and_derivative(lay: _Layout, s: np.ndarray, Ks: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """``Theta(s)`` and the exact ``d Theta / d s`` in the same basis."""
+    s = np.asarray(s, complex)
+    ser = _kind_for(s)
+    D0 = _assemble_masked(lay, s, Ks, ser).astype(complex)
+    dD = np.empty_like(D0)
+    if ser.any():
+        dD[ser] = _assemble(lay, s[ser], Ks, "series", deriv=True)
+    if (~ser).any():
+        dD[~ser] = _assemble(lay, s[~ser], Ks, "exp", deriv=True)
+    return D0, dD
+
+
 def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tuple[np.ndarray, np.ndarray]:
     """Vectorised Newton on det Theta in ``sh``; returns (roots, converged)."""
     sh = np.asarray(sh, complex).copy()
@@ -712,18 +946,19 @@ def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tupl
         if idx.size == 0:
             break
         s = sh[idx]
-        h = 1e-6 * np.abs(s) + 1e-300
         n = s.size
-        ser = np.tile(_kind_for(s), 3)  # the derivative uses the basis of the value
-        D = _assemble_masked(lay, np.concatenate([s, s + h, s - h]), Ks, ser)
-        D0 = D[:n]
-        dD = (D[n : 2 * n] - D[2 * n :]) / (2 * h)[:, None, None]
+        D0, dD = _theta_and_derivative(lay, s, Ks)
         r = _equilibrate(D0)
         try:
-            X = np.linalg.solve(D0 * r, dD * r)
+            tr = np.trace(np.linalg.solve(D0 * r, dD * r), axis1=-2, axis2=-1)
         except np.linalg.LinAlgError:
-            X = np.stack([np.linalg.lstsq(a, bb, rcond=None)[0] for a, bb in zip(D0 * r, dD * r)])
-        tr = np.trace(X, axis1=-2, axis2=-1)
+            # some matrix is exactly singular: that root is converged (step 0)
+            tr = np.empty(n, complex)
+            for i in range(n):
+                try:
+                    tr[i] = np.trace(np.linalg.solve(D0[i] * r[i], dD[i] * r[i]))
+                except np.linalg.LinAlgError:
+                    tr[i] = np.inf
         with np.errstate(divide="ignore", invalid="ignore"):
             step = -1.0 / tr
         step[~np.isfinite(step)] = 0.0
@@ -733,7 +968,14 @@ def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tupl
         sh[idx] = s + step
         a = np.abs(step)
         # converged: step at rounding level, or stagnating at the noise floor of det
-        small = (a <= 1e-13 * np.abs(s)) | ((a <= 1e-9 * np.abs(s)) & (a >= 0.5 * last[idx]))
+        # (det Theta is singular to working precision at the root, so a further
+        # step would be noise: stop at 1e-11 relative; convergence is quadratic)
+        rel = a / np.abs(s)
+        rel_last = last[idx] / np.abs(s)
+        # also converged when the iteration is visibly quadratic and the next
+        # correction (~ rel^2) is below 1e-12
+        quad = (rel <= 1e-6) & (rel <= 10.0 * rel_last**2)
+        small = (rel <= 1e-11) | ((rel <= 1e-9) & (a >= 0.5 * last[idx])) | quad
         last[idx] = a
         conv[idx[small]] = True
         active[idx[small]] = False
@@ -743,49 +985,65 @@ def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tupl
 def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: float, ang_hi: float) -> tuple[float, float]:
     """Winding numbers of det Theta: disk |sh| < s_a (series) and the sector (exp)."""
 
+    def phase(z: np.ndarray, kind: str) -> tuple[np.ndarray, np.ndarray]:
+        D = _assemble(lay, z, Ks, kind)
+        D = D * _equilibrate(D)  # positive row scaling: arg det unchanged
+        return np.linalg.slogdet(D)
+
     def winding(path_fun, t0: np.ndarray, kind: str) -> float:
         t = t0
+        sign, logabs = phase(path_fun(t), kind)
         for _ in range(14):
-            z = path_fun(t)
-            D = _assemble(lay, z, Ks, kind)
-            D = D * _equilibrate(D)
-            sign, logabs = np.linalg.slogdet(D)
             dphi = np.angle(sign[1:] / sign[:-1])
             dlog = np.abs(np.diff(logabs))
-            bad = (np.abs(dphi) > 0.6) | (dlog > 1.0)
+            bad = (np.abs(dphi) > 0.6) | (dlog > 3.0)
             if not bad.any():
                 return float(dphi.sum() / (2 * np.pi))
+            # evaluate only the new midpoints of the offending intervals
             tm = 0.5 * (t[:-1] + t[1:])[bad]
-            t = np.sort(np.concatenate([t, tm]))
+            sm, lm = phase(path_fun(tm), kind)
+            t = np.concatenate([t, tm])
+            sign = np.concatenate([sign, sm])
+            logabs = np.concatenate([logabs, lm])
+            order = np.argsort(t, kind="stable")
+            t, sign, logabs = t[order], sign[order], logabs[order]
         return float("nan")
 
     # disk, counter-clockwise
-    disk = winding(lambda t: s_a * np.exp(1j * t), np.linspace(0, 2 * np.pi, 129), "series")
+    disk = winding(lambda t: s_a * np.exp(1j * t), np.linspace(0, 2 * np.pi, 65), "series")
 
-    # annular sector, counter-clockwise: ray at ang_lo outwards, arc, ray inwards, arc back
-    la, lb = np.log(s_a), np.log(s_hi)
+    # annular sector, counter-clockwise: ray at ang_lo outwards, arc, ray inwards,
+    # arc back.  Along the rays the radius follows a grid in b = |sh|^(1/4) that is
+    # geometric at small b and uniform (step 0.3) at large b, where det Theta
+    # oscillates like sin(b l).
+    ba, bh = s_a**0.25, s_hi**0.25
+    n_geo = max(8, int(np.log(bh / ba) / 0.12))
+    bgrid = np.unique(np.concatenate([np.geomspace(ba, bh, n_geo), np.arange(ba, bh, 0.9), [bh]]))
+    tg = np.linspace(0.0, 1.0, bgrid.size)
+
+    def radius(u: np.ndarray) -> np.ndarray:
+        return np.interp(u, tg, bgrid) ** 4
 
     def sector(t: np.ndarray) -> np.ndarray:
-        # t in [0, 4): piecewise
+        # t in [0, 4]: piecewise
         z = np.empty(t.shape, complex)
         p = np.floor(t).astype(int).clip(0, 3)
         u = t - p
         u[t >= 4] = 1.0
-        r1 = np.exp(la + (lb - la) * u)
-        r2 = np.exp(lb + (la - lb) * u)
-        z[p == 0] = (r1 * np.exp(1j * ang_lo))[p == 0]
+        z[p == 0] = (radius(u) * np.exp(1j * ang_lo))[p == 0]
         z[p == 1] = (s_hi * np.exp(1j * (ang_lo + (ang_hi - ang_lo) * u)))[p == 1]
-        z[p == 2] = (r2 * np.exp(1j * ang_hi))[p == 2]
+        z[p == 2] = (radius(1.0 - u) * np.exp(1j * ang_hi))[p == 2]
         z[p == 3] = (s_a * np.exp(1j * (ang_hi + (ang_lo - ang_hi) * u)))[p == 3]
         return z
 
-    n_ray = max(64, int(40 * (lb - la)))
+    n_ray = bgrid.size
+    n_arc = max(16, int(2 * bh * (ang_hi - ang_lo)))
     t0 = np.concatenate(
         [
             np.linspace(0, 1, n_ray, endpoint=False),
-            np.linspace(1, 2, 48, endpoint=False),
+            np.linspace(1, 2, n_arc, endpoint=False),
             np.linspace(2, 3, n_ray, endpoint=False),
-            np.linspace(3, 4, 24),
+            np.linspace(3, 4, 16),
         ]
     )
     sect = winding(sector, t0, "exp")
@@ -951,16 +1209,28 @@ class BeamModes:
         return out
 
     def to_dict(self) -> dict:
-        """Eigenvalues and counts as a plain dict (shapes are not serialised)."""
+        """Eigenvalues, counts and the system as a plain dict.
+
+        Eigenfunctions are not stored: :meth:`from_dict` recomputes them from the
+        eigenvalues (null vectors of the frequency matrix, same normalisation).
+        """
+        counts = {k: (list(v) if isinstance(v, (list, tuple)) else v) for k, v in self.counts.items()}
         return {
             "lambda2": np.array(self.lambda2),
             "f_hz": self.f_hz,
             "eta": self.eta,
-            "n_rigid": self.n_rigid,
+            "n_rigid": int(self.n_rigid),
             "complete": bool(self.complete),
-            "counts": dict(self.counts),
+            "counts": counts,
             "system": self.system.to_dict(),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> BeamModes:
+        """Inverse of :meth:`to_dict` (eigenfunctions recomputed)."""
+        system = BeamSystem.from_dict(d["system"])
+        lam2 = np.asarray(d["lambda2"], complex)
+        return _modes_at(system, lam2, int(d["n_rigid"]), bool(d["complete"]), dict(d["counts"]))
 
 
 def _eval_rows(lay: _Layout, sh: np.ndarray, coef: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -1011,16 +1281,18 @@ def _normalise(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> np.ndarray:
     """Scale coefficient vectors so that int mu (W^2 + U^2) dx = 1 (plain square); fix the sign."""
     beam = lay.beam
     xq, wq = _gauss(lay, sh)
-    R = _eval_rows(lay, sh, coef, xq * beam.L)
-    nrm = beam.mu * beam.L**3 * np.einsum("nx,x->n", R[..., 0] ** 2 + R[..., 2] ** 2, wq)
-    coef = coef / np.sqrt(nrm)[:, None]
-    return coef * _sign_convention(lay, sh, coef)[:, None]
+    xs = np.linspace(0.0, beam.L, 65)  # sign-convention samples (one evaluation for both)
+    R = _eval_rows(lay, sh, coef, np.concatenate([xq * beam.L, xs]))
+    Rq, Rs = R[:, : xq.size], R[:, xq.size :]
+    nrm = beam.mu * beam.L**3 * np.einsum("nx,x->n", Rq[..., 0] ** 2 + Rq[..., 2] ** 2, wq)
+    scale = 1.0 / np.sqrt(nrm)
+    return coef * (scale * _sign_convention(Rs * scale[:, None, None]))[:, None]
 
 
-def _sign_convention(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> np.ndarray:
-    """+-1 per mode: on 65 equispaced points, scanning x from 0 with W before U at each
-    point, the first sample reaching half the largest modulus has a positive real part."""
-    R = _eval_rows(lay, sh, coef, np.linspace(0.0, lay.beam.L, 65))
+def _sign_convention(R: np.ndarray) -> np.ndarray:
+    """+-1 per mode from rows ``R`` at 65 equispaced points: scanning x from 0 with W
+    before U at each point, the first sample reaching half the largest modulus has a
+    positive real part."""
     V = np.stack([R[..., 2], R[..., 0]], axis=2).reshape(R.shape[0], -1)
     a = np.abs(V)
     first = np.argmax(a >= 0.5 * a.max(axis=1, keepdims=True), axis=1)
@@ -1103,43 +1375,29 @@ def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = 
     eta_b = _eta_bound(lay)
     sym = system.is_self_adjoint
     sh_fmax = None if f_max is None else float(_sh_from_lambda2(beam, (2 * np.pi * f_max) ** 2))
-    sh_req = None if sh_fmax is None else sh_fmax * (1.0 + min(eta_b, 1.0)) * 1.05 + 1.0
-    roots0, _ww_info, n0 = _undamped_roots(lay, None if n is None else int(n), sh_req)
-
-    # --- continuation from the undamped symmetric problem to the full one
+    sh_req = None if sh_fmax is None else sh_fmax * np.sqrt(1.0 + min(eta_b, 10.0) ** 2) * 1.05 + 1.0
+    n_req = None if n is None else int(n)
     same = all(np.array_equal(k, k0) for k, k0 in zip(lay.K, lay.K0))
-    roots, conv, n_steps_used = _continue(lay, roots0, same)
-    order = np.argsort(roots.real)
-    roots, conv = roots[order], conv[order]
-
-    # --- the region that is counted independently: |sh| < s_hi (all tracked)
-    if f_max is not None:
-        want = int(np.sum(roots.real <= sh_fmax))
-    else:
-        want = max(int(n) - n0, 0)
-    if want >= roots.size:
-        raise ModelError("internal: not enough roots were isolated beyond the request")
-    absr = np.sort(np.abs(roots))
-    lower = absr[want - 1] if want > 0 else 0.0
-    if f_max is not None:
-        lower = max(lower, sh_fmax * np.sqrt(1.0 + min(eta_b, 1.0) ** 2))
-    upper = absr[np.searchsorted(absr, lower, side="right")] if np.any(absr > lower) else lower * 2
-    s_hi = float(np.sqrt(lower * upper)) if lower > 0 else float(upper / 2)
-    s_a = _gap_point(roots, 0.5, 40.0, 5.0)
-    if s_a >= 0.7 * s_hi:
-        s_a = _gap_point(roots, s_hi / 1e4, s_hi / 2, s_hi / 10)
-    ang_hi = np.arctan(eta_b) + 0.25 if (np.isfinite(eta_b) and sym) else np.pi / 2 + 0.25
-    ang_lo = -0.25 if sym else -np.pi / 2 + 0.25
-    disk, sect = _argument_count(lay, lay.K, s_a, s_hi, ang_lo, ang_hi)
-    arg_total = disk + sect
-    found = n0 + int(np.sum(np.abs(roots) < s_hi))
-    arg_ok = bool(
-        np.isfinite(arg_total) and abs(arg_total - round(arg_total)) < 0.05 and int(round(arg_total)) == found
-    )
-    # Wittrick-Williams count of the undamped symmetric problem below s_hi
-    ww_at = int(_ww_count(lay, np.array([s_hi]), lay.K0)[0])
-    n_undamped_below = n0 + int(np.sum(roots0 < s_hi))
-    complete = bool(arg_ok and conv.all() and ww_at == n_undamped_below)
+    for careful in (False, True):
+        br: list = []
+        if not careful:
+            # fast path: count-bisected brackets, then Newton on the full problem at once
+            roots0, _ww_info, n0 = _undamped_roots(lay, n_req, sh_req, polish=False, brackets=br)
+            roots, conv, n_steps_used = _fast_roots(lay, roots0, br, same)
+            if roots is None:
+                continue
+        else:
+            # careful path: polished undamped roots, continuation in the damping
+            roots0, _ww_info, n0 = _undamped_roots(lay, n_req, sh_req, brackets=br)
+            roots, conv, n_steps_used = _continue(lay, roots0, same)
+        res = _count_region(lay, roots, conv, roots0, br, n0, n, f_max, sh_fmax, eta_b, sym)
+        if res["complete"] or careful:
+            break
+    roots, conv = res["roots"], res["conv"]
+    complete, s_hi = res["complete"], res["s_hi"]
+    disk, sect, arg_total = res["disk"], res["sect"], res["disk"] + res["sect"]
+    found, ww_at, n_undamped_below = res["found"], res["ww_at"], res["n_undamped_below"]
+    ang_lo, ang_hi = res["wedge"]
 
     # --- selection
     if f_max is not None:
@@ -1153,7 +1411,10 @@ def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = 
 
     # --- eigenfunctions (right; and left = adjoint system K^T if not self-adjoint)
     sh_arr = np.concatenate([np.zeros(n_rig, complex), sel.astype(complex)])
-    coef = _eigenvectors(lay, sh_arr, lay.K, n0)
+    resid = np.zeros(sh_arr.size)
+    coef = _eigenvectors(lay, sh_arr, lay.K, n0, residual=resid)
+    max_resid = float(resid.max(initial=0.0))
+    complete = complete and max_resid < 1e-9
     coef_left = None
     if not sym:
         lay_adj = dataclasses.replace(lay, K=tuple(k.T for k in lay.K))
@@ -1169,7 +1430,9 @@ def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = 
         "n_rigid": n0,
         "f_count_hz": float(np.sqrt(_lambda2_from_sh(beam, s_hi)) / (2 * np.pi)),
         "newton_converged": bool(conv.all()),
+        "max_residual": max_resid,
         "continuation_steps": n_steps_used,
+        "path": "careful" if careful else "fast",
         "self_adjoint": bool(sym),
         "wedge_rad": [float(ang_lo), float(ang_hi)],
     }
@@ -1201,8 +1464,14 @@ def _groups(sh: np.ndarray) -> list[tuple[int, int]]:
     return out
 
 
-def _eigenvectors(lay: _Layout, sh: np.ndarray, Ks: tuple, n0: int, normalise: bool = True) -> np.ndarray:
-    """Null vectors of Theta at the roots ``sh`` (sorted, zeros first); Eq. 23-normalised."""
+def _eigenvectors(
+    lay: _Layout, sh: np.ndarray, Ks: tuple, n0: int, normalise: bool = True, residual: np.ndarray | None = None
+) -> np.ndarray:
+    """Null vectors of Theta at the roots ``sh`` (sorted, zeros first); Eq. 23-normalised.
+
+    ``residual`` (optional, filled in place): ``sigma_min / sigma_max`` of the
+    row-equilibrated ``Theta`` at each simple root (0 elsewhere).
+    """
     vec = np.zeros((sh.size, lay.n_unknowns), complex)
     groups = _groups(sh)
     single = [g[0] for g in groups if g[1] - g[0] == 1 and sh[g[0]] != 0]
@@ -1210,9 +1479,11 @@ def _eigenvectors(lay: _Layout, sh: np.ndarray, Ks: tuple, n0: int, normalise: b
         s1 = sh[single]
         D = _assemble_auto(lay, s1, Ks)
         D = D * _equilibrate(D)
-        _, _, vh = np.linalg.svd(D)
+        _, sv, vh = np.linalg.svd(D)
         v = vh[:, -1, :].conj()
         vec[single] = _normalise(lay, s1, v) if normalise else v
+        if residual is not None:
+            residual[single] = sv[:, -1] / sv[:, 0]
     for i, j in groups:
         if j - i > 1 or sh[i] == 0:
             k = n0 if sh[i] == 0 else j - i
@@ -1261,10 +1532,8 @@ def _refine_cluster(lay: _Layout, s0: complex, Ks: tuple, k: int, iters: int = 1
     s = complex(s0)
     est = np.full(k, s)
     for _ in range(iters):
-        h = 1e-6 * abs(s)
-        kinds = np.tile(_kind_for(np.array([s])), 3)
-        D = _assemble_masked(lay, np.array([s, s + h, s - h]), Ks, kinds)
-        D0, dD = D[0], (D[1] - D[2]) / (2 * h)
+        Dv, dDv = _theta_and_derivative(lay, np.array([s]), Ks)
+        D0, dD = Dv[0], dDv[0]
         r = _equilibrate(D0[None])[0]
         U, _, Vh = np.linalg.svd(D0 * r)
         Uk = U[:, -k:]
@@ -1278,6 +1547,110 @@ def _refine_cluster(lay: _Layout, s0: complex, Ks: tuple, k: int, iters: int = 1
         if step <= 1e-13 * abs(s):
             break
     return np.sort_complex(est)
+
+
+def _modes_at(system: BeamSystem, lambda2: np.ndarray, n_rigid: int, complete: bool, counts: dict) -> BeamModes:
+    """BeamModes with eigenfunctions computed at given (converged) eigenvalues."""
+    lay = _layout(system)
+    sh = _sh_from_lambda2(system.beam, np.asarray(lambda2, complex))
+    sh[:n_rigid] = 0.0
+    n0 = n_rigid if n_rigid else 0
+    coef = _eigenvectors(lay, sh, lay.K, n0)
+    left = None
+    if not system.is_self_adjoint:
+        lay_adj = dataclasses.replace(lay, K=tuple(k.T for k in lay.K))
+        left = _biorthonormalise(lay, sh, _eigenvectors(lay_adj, sh, lay_adj.K, n0, normalise=False), coef)
+    return BeamModes(system, _lambda2_from_sh(system.beam, sh), n_rigid, complete, counts, lay, coef, sh, left)
+
+
+def refine_modes(system: BeamSystem, lambda2_guess) -> BeamModes:
+    """Newton-refine eigenvalue guesses (e.g. from a neighbouring sweep point).
+
+    A warm start for parameter sweeps: no counting is done, so the result has
+    ``complete=False``; zeros in ``lambda2_guess`` are kept as rigid-body zeros.
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Beam and supports.
+    lambda2_guess : array_like, complex
+        Starting values of ``lambda^2`` [rad^2/s^2], sorted rigid zeros first.
+
+    Returns
+    -------
+    BeamModes
+        With ``counts["newton_converged"]`` telling whether every root converged.
+    """
+    lay = _layout(system)
+    lam = np.asarray(lambda2_guess, complex)
+    n_rigid = int(np.sum(lam == 0))
+    sh0 = _sh_from_lambda2(system.beam, lam[n_rigid:])
+    sh, conv = _newton(lay, sh0, lay.K)
+    lam_all = np.concatenate([np.zeros(n_rigid, complex), _lambda2_from_sh(system.beam, sh)])
+    counts = {"newton_converged": bool(conv.all()), "min_separation": _min_separation(sh)}
+    return _modes_at(system, lam_all, n_rigid, False, counts)
+
+
+def _count_region(lay, roots, conv, roots0, br, n0, n, f_max, sh_fmax, eta_b, sym) -> dict:
+    """Choose the counted region |sh| < s_hi and compare the independent counts."""
+    order = np.argsort(roots.real)
+    roots, conv = roots[order], conv[order]
+    if f_max is not None:
+        want = int(np.sum(roots.real <= sh_fmax))
+    else:
+        want = max(int(n) - n0, 0)
+    if want >= roots.size:
+        raise ModelError("internal: not enough roots were isolated beyond the request")
+    absr = np.sort(np.abs(roots))
+    lower = absr[want - 1] if want > 0 else 0.0
+    if f_max is not None:
+        lower = max(lower, sh_fmax * np.sqrt(1.0 + min(eta_b, 10.0) ** 2))
+    upper = absr[np.searchsorted(absr, lower, side="right")] if np.any(absr > lower) else lower * 2
+    s_hi = float(np.sqrt(lower * upper)) if lower > 0 else float(upper / 2)
+    s_a = _gap_point(roots, 0.5, 40.0, 5.0)
+    if s_a >= 0.7 * s_hi:
+        s_a = _gap_point(roots, s_hi / 1e4, s_hi / 2, s_hi / 10)
+    ang_hi = np.arctan(eta_b) + 0.6 if (np.isfinite(eta_b) and sym) else np.pi / 2 + 0.25
+    ang_lo = -0.6 if sym else -np.pi / 2 + 0.25
+    disk, sect = _argument_count(lay, lay.K, s_a, s_hi, ang_lo, ang_hi)
+    arg_total = disk + sect
+    found = n0 + int(np.sum(np.abs(roots) < s_hi))
+    arg_ok = bool(
+        np.isfinite(arg_total) and abs(arg_total - round(arg_total)) < 0.05 and int(round(arg_total)) == found
+    )
+    # Wittrick-Williams count of the undamped symmetric problem below s_hi; the
+    # undamped roots lie in count brackets [lo, hi], so J(s_hi) must lie between
+    # the number of brackets surely below s_hi and the number that may be
+    ww_at = int(_ww_count(lay, np.array([s_hi]), lay.K0)[0])
+    b_lo, b_hi, b_m = br
+    n_sure = n0 + int(np.sum(b_m[b_hi <= s_hi]))
+    n_may = n0 + int(np.sum(b_m[b_lo < s_hi]))
+    ww_ok = n_sure <= ww_at <= n_may
+    return {
+        "roots": roots,
+        "conv": conv,
+        "complete": bool(arg_ok and conv.all() and ww_ok),
+        "s_hi": s_hi,
+        "disk": disk,
+        "sect": sect,
+        "found": found,
+        "ww_at": ww_at,
+        "n_undamped_below": n0 + int(np.sum(roots0 < s_hi)),
+        "wedge": (ang_lo, ang_hi),
+    }
+
+
+def _fast_roots(lay: _Layout, roots0: np.ndarray, br: list, same: bool):
+    """Newton at t = 1 from the bracket midpoints; None if anything looks doubtful."""
+    lo, hi, mult = br
+    if roots0.size == 0 or np.any(mult != 1) or any(g.size > 1 for g in _clusters(np.sort(roots0), 1e-3)):
+        return None, None, None
+    r, conv = _newton(lay, roots0.astype(complex), lay.K)
+    if not conv.all() or not np.all(np.isfinite(r)) or (r.size > 1 and _min_separation(r) <= 1e-7):
+        return None, None, None
+    if same and (np.any(r.real < lo * (1 - 1e-12)) or np.any(r.real > hi * (1 + 1e-12)) or np.any(r.imag != 0)):
+        return None, None, None
+    return r, conv, 1
 
 
 def _continue(lay: _Layout, roots0: np.ndarray, same: bool) -> tuple[np.ndarray, np.ndarray, int]:

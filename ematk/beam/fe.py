@@ -47,6 +47,7 @@ __all__ = [
     "fe_frf",
     "fe_frf_array",
     "rigid_motions",
+    "static_zeros",
     "interpolation_matrix",
     "point_labels",
 ]
@@ -259,7 +260,7 @@ def assemble(
     return out[0], out[1], out[2], out[3]
 
 
-def constraint_basis(n_dof: int, constraints: Sequence[tuple[int, np.ndarray]]) -> np.ndarray:
+def constraint_basis(n_dof: int, constraints: Sequence[tuple[int, np.ndarray]], sparse: bool = False) -> Any:
     """Null-space basis ``T`` of linear homogeneous DOF constraints.
 
     Parameters
@@ -268,36 +269,49 @@ def constraint_basis(n_dof: int, constraints: Sequence[tuple[int, np.ndarray]]) 
         Number of global DOFs [-].
     constraints : sequence of (node_index, C)
         ``C`` (m, 3) real: the constraint ``C @ [u, w, theta]_node = 0``.
+    sparse : bool
+        Return a ``scipy.sparse`` CSR matrix instead of a dense array.
 
     Returns
     -------
-    ndarray, shape (n_dof, n_dof - n_constraints)
+    ndarray or sparse, shape (n_dof, n_dof - n_constraints)
         Real matrix with orthonormal columns; ``q = T q_r`` satisfies every
-        constraint exactly.
+        constraint exactly.  Columns follow the DOF order (banded structure
+        is kept).
     """
-    T = np.eye(n_dof)
-    if not constraints:
-        return T
+    import scipy.sparse as sp
+
     rows = []
     for node, C in constraints:
         C = np.atleast_2d(np.asarray(C, dtype=float))
         if C.shape[1] != 3:
             raise ModelError(f"constraint matrix must have 3 columns, got shape {C.shape}")
-        G = np.zeros((C.shape[0], n_dof))
-        G[:, 3 * node : 3 * node + 3] = C
-        rows.append(G)
-    G = np.vstack(rows)
-    # constraints touch few DOFs: build T block-wise on the touched DOFs only
-    touched = np.where(np.any(G != 0, axis=0))[0]
+        if C.shape[0]:
+            rows.append((int(node), C))
+    if not rows:
+        T = sp.identity(n_dof, format="csr")
+        return T if sparse else T.toarray()
+    touched = np.unique(np.concatenate([3 * node + np.arange(3) for node, _ in rows]))
+    G = np.zeros((sum(C.shape[0] for _, C in rows), touched.size))
+    r = 0
+    for node, C in rows:
+        cols = np.searchsorted(touched, 3 * node + np.arange(3))
+        G[r : r + C.shape[0], cols] = C
+        r += C.shape[0]
     free = np.setdiff1d(np.arange(n_dof), touched)
-    Ns = sla.null_space(G[:, touched])
-    n_r = free.size + Ns.shape[1]
-    T = np.zeros((n_dof, n_r))
-    T[free, np.arange(free.size)] = 1.0
-    T[np.ix_(touched, free.size + np.arange(Ns.shape[1]))] = Ns
-    # keep the columns in DOF order (roughly) for banded-looking matrices
-    first = np.array([np.argmax(np.abs(T[:, j]) > 1e-12) for j in range(n_r)])
-    return T[:, np.argsort(first, kind="stable")]
+    Ns = sla.null_space(G)
+    Ns[np.abs(Ns) < 1e-15] = 0.0
+    # order the columns by their first DOF so that T^T K T stays banded
+    first = np.concatenate([free, touched[np.argmax(np.abs(Ns) > 0, axis=0)] if Ns.size else np.zeros(0, int)])
+    order = np.argsort(first, kind="stable")
+    colpos = np.empty(order.size, int)
+    colpos[order] = np.arange(order.size)
+    nz_r, nz_c = np.nonzero(Ns)
+    ri = np.concatenate([free, touched[nz_r]])
+    ci = np.concatenate([colpos[: free.size], colpos[free.size + nz_c]])
+    vi = np.concatenate([np.ones(free.size), Ns[nz_r, nz_c]])
+    T = sp.coo_matrix((vi, (ri, ci)), shape=(n_dof, order.size)).tocsr()
+    return T if sparse else T.toarray()
 
 
 # ---------------------------------------------------------------------------
@@ -463,6 +477,35 @@ class FEModes:
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(tot > 0, self.strain_energy_bending / np.where(tot > 0, tot, 1), np.nan)
 
+    def to_dict(self) -> dict:
+        """Plain dict of arrays (eigenvalues, vectors, mesh) for the HDF5 store."""
+        return {
+            "lambda2": np.array(self.lambda2),
+            "f_hz": np.array(self.f_hz),
+            "eta": np.array(self.eta),
+            "phi": np.array(self.phi),
+            "psi": np.array(self.psi),
+            "x_nodes": np.array(self.x_nodes),
+            "complete": bool(self.complete),
+            "strain_energy_bending": np.array(self.strain_energy_bending),
+            "strain_energy_axial": np.array(self.strain_energy_axial),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> FEModes:
+        """Inverse of :meth:`to_dict`."""
+        return cls(
+            np.asarray(d["lambda2"], complex),
+            np.asarray(d["f_hz"], float),
+            np.asarray(d["eta"], float),
+            np.asarray(d["phi"], complex),
+            np.asarray(d["psi"], complex),
+            np.asarray(d["x_nodes"], float),
+            bool(d["complete"]),
+            np.asarray(d["strain_energy_bending"], float),
+            np.asarray(d["strain_energy_axial"], float),
+        )
+
     def shapes(self, x: Any, modes: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Mode shapes interpolated with the element shape functions.
 
@@ -557,6 +600,11 @@ class FEModel:
         mesh puts nodes at 0, L, every support and every point in ``points``.
     points : sequence of float
         Extra positions that must be nodes [m] (force and response points).
+    sparse : bool, optional
+        Store sparse matrices and solve eigenproblems by shift-invert Arnoldi
+        (default: when the model has more than 300 DOFs).  Dense solves return
+        every eigenvalue (``complete=True``); sparse ones the lowest requested
+        (``complete=False``, not count-verified).
 
     Attributes
     ----------
@@ -612,7 +660,7 @@ class FEModel:
         self.K_supports = Ks
         self.K = (Ka + Kb) + Ks
         self.constraints = constraints
-        self.T = constraint_basis(self.n_dof, constraints)
+        self.T = constraint_basis(self.n_dof, constraints, sparse=self.sparse)
 
     # --- small helpers --------------------------------------------------
     def node_index(self, x: float) -> int:
@@ -630,10 +678,7 @@ class FEModel:
         """Constraint-reduced ``K_r = T^T K T`` (complex) and ``M_r = T^T M T`` (real)."""
         T = self.T
         if self.sparse:
-            import scipy.sparse as sp
-
-            Ts = sp.csr_matrix(T)
-            return (Ts.T @ self.K @ Ts).tocsc(), (Ts.T @ self.M @ Ts).tocsc()
+            return (T.T @ self.K @ T).tocsc(), (T.T @ self.M @ T).tocsc()
         return T.T @ self.K @ T, T.T @ self.M @ T
 
     # --- solutions --------------------------------------------------------
@@ -656,8 +701,25 @@ class FEModel:
         return _frf_of_model(self, f, x_force, x_response, force_dir, response_dir, kind, method, n_modes)
 
 
-def _zero_tol(lam2_scale: float) -> float:
-    return 1e3 * np.finfo(float).eps * lam2_scale
+def static_zeros(model: FEModel) -> int:
+    """Number of zero eigenvalues of the model (multiplicity of ``lambda = 0``).
+
+    The beam stiffness is positive semi-definite with the rigid motions as its
+    null space, so (for supports whose real part is positive semi-definite)
+    ``K q = 0`` exactly when ``q`` is a rigid motion allowed by the ideal
+    constraints that the support stiffness does not resist:
+    ``n_rb - rank(K_s R)``.
+    """
+    R = rigid_motions(model)
+    if R.shape[1] == 0:
+        return 0
+    Ks = model.T.T @ (model.K_supports @ (model.T @ R))
+    Ks = np.asarray(Ks)
+    scale = float(np.abs(model.K_supports).max()) if model.K_supports.shape[0] else 0.0
+    if scale == 0.0:
+        return int(R.shape[1])
+    sv = np.linalg.svd(Ks, compute_uv=False)
+    return int(R.shape[1] - np.sum(sv > 1e-10 * scale * max(1.0, float(np.abs(R).max()))))
 
 
 def _finish_modes(
@@ -670,9 +732,11 @@ def _finish_modes(
     exact: np.ndarray | None = None,
 ) -> FEModes:
     lam2 = np.array(lam2, dtype=complex)
-    zero = np.abs(lam2) <= _zero_tol(scale)
-    if exact is not None:  # refined rigid-body eigenvalues are accurate down to exact zeros
-        zero = np.where(exact, lam2 == 0, zero)
+    # the zero eigenvalues are known structurally: rigid motions that no support restrains
+    zero = np.zeros(lam2.size, bool)
+    nz = min(static_zeros(model), lam2.size)
+    if nz:
+        zero[np.argsort(np.abs(lam2), kind="stable")[:nz]] = True
     lam2[zero] = 0.0
     re = lam2.real
     f_hz = np.sqrt(np.maximum(re, 0.0)) / (2 * np.pi)
@@ -919,9 +983,11 @@ def fe_modes(system: Any, n_elements: int = 18, n: int | None = None, f_max: flo
     Returns
     -------
     FEModes
-        ``lambda2`` [rad^2/s^2], ``f_hz`` [Hz], ``eta`` [-], shapes; rigid-body
-        zeros (``|lambda^2|`` below ``1e3 eps`` times the largest eigenvalue)
-        are reported as exactly 0 with ``eta`` NaN.
+        ``lambda2`` [rad^2/s^2], ``f_hz`` [Hz], ``eta`` [-], shapes.  Rigid-body
+        zeros (rigid motions that no support resists, counted structurally by
+        :func:`static_zeros`) are reported as exactly 0 with ``eta`` 0; soft
+        rigid-body modes (``kbar -> 0``) are computed to full relative
+        precision (see :func:`complex_modes` and the rigid refinement).
     """
     return FEModel(system, n_elements).modes(n=n, f_max=f_max)
 

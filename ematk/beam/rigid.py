@@ -18,8 +18,9 @@ root) and the eigenvectors of Eq. 37 (:func:`eq37_vectors`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
@@ -119,6 +120,29 @@ class RigidModes:
     def n_rigid(self) -> int:
         """Number of zero eigenvalues [-]."""
         return int(np.sum(self.lambda2 == 0))
+
+    def to_dict(self) -> dict:
+        """Plain dict of arrays for the HDF5 store."""
+        return {
+            "lambda2": np.array(self.lambda2),
+            "f_hz": np.array(self.f_hz),
+            "eta": np.array(self.eta),
+            "psi": np.array(self.psi),
+            "L": float(self.L),
+            "complete": bool(self.complete),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> RigidModes:
+        """Inverse of :meth:`to_dict`."""
+        return cls(
+            np.asarray(d["lambda2"], complex),
+            np.asarray(d["f_hz"], float),
+            np.asarray(d["eta"], float),
+            np.asarray(d["psi"]),
+            float(d["L"]),
+            bool(d["complete"]),
+        )
 
     def shapes(self, x: Any, modes: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Rigid mode shapes ``U(x)``, ``W(x)``, ``dW/dx`` at points ``x`` [m].

@@ -182,52 +182,85 @@ def _exact_full(energies: bool, n_samples: int) -> Callable[[Any, int], _Sol]:
     return solve
 
 
+def _exact_raw_refine(system: Any, lam_prev: np.ndarray, n_samples: int, energies: bool):
+    """Newton refinement with un-normalised eigenfunctions (private helpers of :mod:`.exact`).
+
+    The MAC and the energy ratio do not depend on the normalisation, which is
+    the costliest part of :func:`ematk.beam.exact.refine_modes` in a sweep.
+    Returns ``(lambda2, shapes, ratio)`` or None when Newton failed.
+    """
+    from . import exact as ex
+
+    beam = system.beam
+    lay = ex._layout(system)
+    sh, conv = ex._newton(lay, np.asarray(ex._sh_from_lambda2(beam, lam_prev), complex), lay.K)
+    if not np.all(conv) or not np.all(np.isfinite(sh)):
+        return None
+    if sh.size > 1:
+        d = np.abs(sh[:, None] - sh[None, :]) / np.abs(sh)[:, None]
+        np.fill_diagonal(d, np.inf)
+        if d.min() < 1e-7:
+            return None  # two branches converged to one root
+    D = ex._assemble_auto(lay, sh, lay.K)
+    D = D * ex._equilibrate(D)
+    coef = np.linalg.svd(D)[2][:, -1, :].conj()
+    L = beam.L
+    R = ex._eval_rows(lay, sh, coef, np.linspace(0.0, L, n_samples))
+    ratio = None
+    if energies:
+        g, wg = np.polynomial.legendre.leggauss(96)
+        Rq = ex._eval_rows(lay, sh, coef, 0.5 * L * (g + 1))
+        pb = beam.EI / L**2 * (np.abs(Rq[..., 4]) ** 2 @ wg)
+        pl = beam.EA * (np.abs(Rq[..., 1]) ** 2 @ wg)
+        ratio = pb / (pb + pl)
+    return np.asarray(ex._lambda2_from_sh(beam, sh)), np.hstack([R[..., 0], R[..., 2]]), ratio
+
+
 def _exact_continuation(energies: bool, n_samples: int) -> Callable[[Any, np.ndarray], _Sol | None] | None:
     """Warm-started exact solve: Newton on det Theta from the previous roots.
 
-    Uses the frequency-matrix machinery of :mod:`ematk.beam.exact` (its
-    private helpers; there is no public warm-start entry point).  Returns None
-    (caller falls back to full solves) if those helpers are unavailable.
-    The result has ``complete=False``: the roots are continued, not counted.
+    Fast path: :func:`_exact_raw_refine` (private frequency-matrix helpers of
+    :mod:`ematk.beam.exact`, no normalisation); if those helpers are missing
+    or changed, the public :func:`ematk.beam.exact.refine_modes`.  Returns
+    None when Newton did not converge or two branches merged (the caller then
+    does a full solve).  The result has ``complete=False``: the roots are
+    continued, not counted.
     """
     try:
-        from . import exact as ex
-
-        layout, newton = ex._layout, ex._newton
-        assemble, equilibrate, eval_rows = ex._assemble_auto, ex._equilibrate, ex._eval_rows
-        sh_from, lam_from = ex._sh_from_lambda2, ex._lambda2_from_sh
-    except (ImportError, AttributeError):
+        from .exact import refine_modes
+    except ImportError:  # pragma: no cover - older exact module
         return None
+    use_raw = [True]
 
     def solve(system: Any, lam_prev: np.ndarray) -> _Sol | None:
-        if np.any(lam_prev == 0):
-            return None  # rigid-body zeros are handled by the full solver
-        beam = system.beam
-        lay = layout(system)
-        sh0 = np.asarray(sh_from(beam, lam_prev), complex)
-        sh, conv = newton(lay, sh0, lay.K)
-        if not np.all(conv) or not np.all(np.isfinite(sh)):
+        lam_prev = np.asarray(lam_prev, complex)
+        if not np.all(np.isfinite(lam_prev)):
             return None
-        if sh.size > 1:
-            d = np.abs(sh[:, None] - sh[None, :]) / np.abs(sh)[:, None]
-            np.fill_diagonal(d, np.inf)
-            if d.min() < 1e-7:
-                return None  # two branches converged to one root
-        D = assemble(lay, sh, lay.K)
-        D = D * equilibrate(D)
-        _, _, vh = np.linalg.svd(D)
-        coef = vh[:, -1, :].conj()
-        L = beam.L
-        R = eval_rows(lay, sh, coef, np.linspace(0.0, L, n_samples))
-        shapes = np.hstack([R[..., 0], R[..., 2]])
+        nz = int(np.sum(lam_prev == 0))
+        if nz and np.any(lam_prev[:nz] != 0):
+            return None  # rigid zeros must come first
+        if use_raw[0] and nz == 0:
+            try:
+                raw = _exact_raw_refine(system, lam_prev, n_samples, energies)
+            except (AttributeError, TypeError, ValueError, IndexError):
+                use_raw[0] = False  # the private helpers changed: use the public path
+            else:
+                if raw is None:
+                    return None
+                return _Sol(raw[0], raw[1], raw[2], False, system.max_loss_factor)
+        m = refine_modes(system, lam_prev)
+        if not m.counts.get("newton_converged", False) or m.counts.get("min_separation", 0.0) < 1e-7:
+            return None
+        lam = np.asarray(m.lambda2)
+        if not np.all(np.isfinite(lam)):
+            return None
+        L = system.beam.L
+        U, W, _ = m.shapes(np.linspace(0.0, L, n_samples))
         ratio = None
         if energies:
             g, wg = np.polynomial.legendre.leggauss(96)
-            Rq = eval_rows(lay, sh, coef, 0.5 * L * (g + 1))
-            pb = beam.EI / L**2 * (np.abs(Rq[..., 4]) ** 2 @ wg)
-            pl = beam.EA * (np.abs(Rq[..., 1]) ** 2 @ wg)
-            ratio = pb / (pb + pl)
-        return _Sol(np.asarray(lam_from(beam, sh)), shapes, ratio, False, system.max_loss_factor)
+            ratio = _energy_ratio_exact(m, system.beam, 0.5 * L * (g + 1), 0.5 * L * wg)
+        return _Sol(lam, np.hstack([U, W]), ratio, False, system.max_loss_factor)
 
     return solve
 
@@ -274,7 +307,7 @@ def sweep_modes(
     n_modes: int,
     model: str = "exact",
     n_elements: int = 18,
-    margin: int = 4,
+    margin: int = 3,
     gamma: float | None = None,
     energies: bool = False,
     n_samples: int = 41,
@@ -284,7 +317,7 @@ def sweep_modes(
     degenerate_rtol: float = 1e-2,
     log: bool | None = None,
     warm_start: bool = True,
-    verify_every: int = 20,
+    verify_every: int = 50,
 ) -> SweepResult:
     """Track ``n_modes`` modes continuously over a parameter sweep.
 

@@ -99,7 +99,7 @@ def fit_table(frf, method: str, band=None, n_modes=None, damping: str = "hystere
     if method == "peak":
         return modal.peak_picking(frf, band, n_modes, damping=damping)
     if method == "polymax":
-        from ..modal.polymax import polymax
+        from ..modal.lscf import polymax
 
         out = polymax(frf, band, n_modes=n_modes, damping=damping)
         return out[0] if isinstance(out, tuple) else out

@@ -26,6 +26,9 @@ How records are recognised
   the FRF kind follows the response unit (m/s^2 -> accelerance, m/s ->
   mobility, m -> receptance).
 
+A CSV time file holds one run: a time column [s] and then one (force [N],
+acceleration [m/s^2]) column pair per impact (see :func:`csv_to_runs`).
+
 All runs must share one reference (force) DOF -- a roving-accelerometer test
 -- or all share one response DOF -- a roving-hammer test.
 """
@@ -48,9 +51,28 @@ HELP = "averaged FRFs and coherence from raw hammer/accelerometer records"
 _FORCE_LABELS = {"n", "kn", "mn", "lbf", "lb", "kgf", "newton"}
 
 
+_EPILOG = """\
+how records are recognised:
+  force channel  a time record (58, function type 1) with ordinate specific data
+                 type 13 (excitation force), or a force unit label (N, kN, lbf ...),
+                 or "force" in the ordinate axis label; every other time record
+                 is a response
+  runs           records with the same load_case_id; impacts: same ver_num
+                 (sequence number), else the k-th force with the k-th response
+  sample rate    1 / abscissa increment; a negative abscissa start = pre-trigger
+quality gates (per impact, rejected impacts are listed): double hit, overload /
+clipping, force spectrum roll-off > 20 dB in the band, response not decayed
+(use --window exp:TAU for lightly damped structures)
+"""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``ematk frf``."""
-    parser.add_argument("time_file", metavar="TIME_FILE", help="UFF file with 58 time records (force + response)")
+    parser.epilog = _EPILOG
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.add_argument("time_file", metavar="TIME_FILE",
+                        help="UFF file with 58 time records (force + response), or a CSV file: time [s], then "
+                        "(force [N], acceleration [m/s^2]) column pairs, one pair per impact (DOFs 1Z+ -> 2Z+)")
     parser.add_argument("-o", "--output", metavar="FRF_FILE", required=True, help="output UFF file (58 FRF + coherence)")
     parser.add_argument("--window", default="none", metavar="exp:TAU|none",
                         help="response window: exp:TAU for an exponential window with time constant TAU [s] "
@@ -65,6 +87,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--keep-rejected", action="store_true",
                         help="average every impact; quality verdicts are still reported")
     parser.add_argument("--binary", action="store_true", help="write 58b (binary) instead of ASCII 58")
+    parser.add_argument("--precision", default="single", choices=("single", "double"),
+                        help="FRF values as E13.5 / 4-byte (single, default) or E20.12 / 8-byte (double)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
 
 
@@ -226,6 +250,45 @@ def records_to_runs(records: Sequence[Any], source: str = "<records>") -> list[d
     return out
 
 
+def csv_to_runs(path: str, *, reference: str = "1Z+", response: str = "2Z+") -> list[dict]:
+    """One run from a CSV time file: ``t [s]``, then (force [N], acceleration [m/s^2]) column pairs.
+
+    One column pair per impact, SI units, a header row is optional.  The
+    file is read by :func:`ematk.io.read_csv_frf` (its "real_imag" pair
+    parser: the time column plays the frequency column, force + i
+    response the complex value), so no other code opens it.
+
+    Parameters
+    ----------
+    path : str
+        CSV file.
+    reference, response : str
+        DOF labels of the force and the response.
+    """
+    from ..io import read_csv_frf
+
+    tab = read_csv_frf(path, layout="real_imag")
+    t = np.asarray(tab.f, dtype=float)
+    z = np.asarray(tab.data[:, :, 0])
+    if t.size < 8:
+        raise DataError(f"{path}: a time file needs at least 8 samples, found {t.size}")
+    dt = np.diff(t)
+    if not np.allclose(dt, dt[0], rtol=1e-6, atol=0):
+        raise DataError(f"{path}: the time column is not evenly spaced")
+    return [
+        {
+            "load_case": 1,
+            "reference": reference,
+            "responses": [response],
+            "force": np.ascontiguousarray(z.real.T),
+            "response": np.ascontiguousarray(z.imag.T)[:, None, :],
+            "fs": 1.0 / float(dt[0]),
+            "pre_trigger": -float(t[0]) if t[0] < 0 else None,
+            "kind": "accelerance",
+        }
+    ]
+
+
 def nodes_from_records(records: Sequence[Any]) -> dict:
     """``{node: [x, y, z]}`` [m] from datasets 15/2411 (scaled by dataset 164)."""
     lf = 1.0
@@ -303,15 +366,19 @@ def estimate_runs(runs: list[dict], *, tau: float | None, estimator: str, f_max:
     return frf, results
 
 
-def frf_output_records(frf, *, date: str | None = None, time_of_day: str = "00:00:00", name: str | None = None):
+def frf_output_records(frf, *, date: str | None = None, time_of_day: str = "00:00:00", name: str | None = None,
+                       precision: str = "single"):
     """UFF records (151, 164, 15, 58 FRF + coherence) of an FRF via :func:`ematk.io.frf_to_records`.
 
     ``date`` (e.g. ``"14-Dec-26"``) fixes the dates of the header dataset
     151, so that the same data give the same file byte for byte.
+    ``precision="single"`` (E13.5, 6 significant digits, as most analysers
+    export) is far below the random error of measured FRFs and makes the
+    file insensitive to last-bit differences of floating point libraries.
     """
     from ..io import frf_to_records
 
-    recs = frf_to_records(frf, precision="double")
+    recs = frf_to_records(frf, precision=precision)
     for r in recs:
         if r.number == 151:
             h = dict(r.header)
@@ -334,8 +401,14 @@ def run(args: argparse.Namespace) -> int:
     tau = parse_window(args.window)
     path = os.fspath(args.time_file)
     check_not_input(args.output, [path])
-    records = read_uff(path)
-    runs = records_to_runs(records, path)
+    from ..io import file_format
+
+    if file_format(path) == "text":
+        records = []
+        runs = csv_to_runs(path)
+    else:
+        records = read_uff(path)
+        runs = records_to_runs(records, path)
     frf, results = estimate_runs(runs, tau=tau, estimator=args.estimator, f_max=args.f_max,
                                  pre_trigger=args.pre_trigger, reject=not args.keep_rejected)
     meta = dict(frf.metadata)
@@ -349,7 +422,7 @@ def run(args: argparse.Namespace) -> int:
             date = r.header.get("date_file_written") or None
             meta.setdefault("name", r.header.get("model_name"))
     frf = frf.replace(metadata=meta)
-    write_uff(args.output, frf_output_records(frf, date=date), binary=bool(args.binary))
+    write_uff(args.output, frf_output_records(frf, date=date, precision=args.precision), binary=bool(args.binary))
     summary = {
         "input": path,
         "output": os.fspath(args.output),

@@ -17,6 +17,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``ematk info``."""
     parser.add_argument("file", metavar="FILE", help="UFF (.uff/.unv), CSV/text, .mat or .h5 file")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    parser.add_argument(
+        "--lenient",
+        action="store_true",
+        help="UFF: accept point/byte counts that disagree with the data (warns) instead of failing",
+    )
 
 
 def _cell(v) -> str:
@@ -46,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        summary = describe_file(args.file)
+        summary = describe_file(args.file, strict=not args.lenient)
     if args.json:
         print(json.dumps(summary, ensure_ascii=False))
     else:

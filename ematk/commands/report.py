@@ -32,7 +32,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--method", default="polymax", choices=("polymax", "rfp"),
                         help="modal estimator for the test (default polymax)")
     parser.add_argument("--band", nargs=2, type=float, metavar=("F_MIN", "F_MAX"), default=None,
-                        help="frequency band [Hz] of the fit and the update (default: the file's range)")
+                        help="frequency band [Hz] of the modal fit, overlays and residuals (default: the file's lines above 0 Hz)")
+    parser.add_argument("--update-band", nargs=2, type=float, metavar=("F_MIN", "F_MAX"), default=None,
+                        help="band [Hz] of the model update (default: the fit band up to 1000 Hz)")
+    parser.add_argument("--window-tau", type=float, metavar="TAU", default=None,
+                        help="exponential window time constant [s] the FRFs were estimated with "
+                        "(e.g. 0.2 for measurements/beam_fig4_frf.uff): corrects the test loss factors and "
+                        "windows the model FRFs alike (default: from the file's metadata, else none)")
+    parser.add_argument("--refine", action="store_true",
+                        help="PolyMAX with nonlinear LSFD refinement and residual passes (finds close modes; slow)")
     parser.add_argument("--x-supports", nargs=2, type=float, metavar=("X1", "X2"), default=None,
                         help="support positions [m] (default from --model)")
     parser.add_argument("--vary", default="kbar,R,gamma",
@@ -61,6 +69,9 @@ def run(args: argparse.Namespace) -> int:
         response=args.response,
         reference=args.reference,
         conf_interval=args.conf_interval,
+        update_band=None if args.update_band is None else tuple(args.update_band),
+        window_tau=args.window_tau,
+        refine=args.refine,
         progress=args.progress,
     )
     if args.json:

@@ -53,9 +53,20 @@ def frf_csv(frf, values: np.ndarray, what: str) -> bytes:
                 cols.append(f"{what} {rs}/{rf}")
                 blocks.append(v[:, None])
     table = np.concatenate(blocks, axis=1)
-    fmt = ",".join(["%.6f"] + ["%.9e"] * (table.shape[1] - 1))
+    fmt = ",".join(["%.6f"] + ["%.6e"] * (table.shape[1] - 1))
     body = "\n".join(fmt % tuple(row) for row in table.tolist())
     return (",".join(cols) + "\n" + body + "\n").encode("ascii")
+
+
+def _round_floats(obj, digits: int = 10):
+    """Round every float of a nested structure to ``digits`` significant digits (stable JSON)."""
+    if isinstance(obj, float):
+        return float(f"{obj:.{digits}g}")
+    if isinstance(obj, dict):
+        return {k: _round_floats(v, digits) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_round_floats(v, digits) for v in obj]
+    return obj
 
 
 def build_measurement_set(seed: int, tau: float | None, f_max: float) -> dict:
@@ -74,6 +85,9 @@ def build_measurement_set(seed: int, tau: float | None, f_max: float) -> dict:
     frf = frf.replace(metadata=meta)
     frecs = frf_output_records(frf, date=data.setup.date, name="beam_fig4")
     truth = data.truth()
+    # model outputs to 9 significant digits: stable against last-bit changes of the solvers
+    for key in ("modes_bare_structure", "split_poles_hz"):
+        truth[key] = _round_floats(truth[key], 9)
     truth["frf_processing"] = {
         "command": f"ematk frf beam_fig4_time.uff -o beam_fig4_frf.uff --window exp:{tau:g} --f-max {f_max:g}"
         if tau is not None else f"ematk frf beam_fig4_time.uff -o beam_fig4_frf.uff --f-max {f_max:g}",

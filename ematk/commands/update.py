@@ -37,6 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="response position(s) along the beam [m] (default from the file's geometry)")
     parser.add_argument("--x-reference", nargs="+", type=float, metavar="M",
                         help="reference position(s) along the beam [m] (default from the file's geometry)")
+    parser.add_argument("--accelerometer-mass", type=float, default=0.0, metavar="KG",
+                        help="roving accelerometer mass [kg] loading each response point (default 0)")
     parser.add_argument("--model", choices=("exact", "fe"), default="exact", help="updated model (default exact)")
     parser.add_argument("--n-elements", type=int, default=18, help="elements of the FE model (--model fe)")
     parser.add_argument("--objective", default="complex",
@@ -66,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
     frf = ematk.read_frf(args.file)
     if args.response or args.reference:
         frf = frf.select(response=args.response, reference=args.reference)
-    kw = {"model": args.model, "n_elements": args.n_elements, "theta_deg": args.theta}
+    kw = {"model": args.model, "n_elements": args.n_elements, "theta_deg": args.theta,
+          "accelerometer_mass": args.accelerometer_mass}
     if args.x_supports:
         kw["x_supports"] = tuple(args.x_supports)
     builder = PaperBeamBuilder.from_frf(frf, x_response=args.x_response, x_reference=args.x_reference, **kw)

@@ -25,9 +25,15 @@ __all__ = ["parse_strided"]
 
 _LAYOUT = re.compile(rb"^( *)([+-]?)(\d+)(?:\.(\d*))?([EeDd])([+-])(\d{1,3})$")
 _POW10 = 10.0 ** np.arange(23)
-# index k + 22 for k in -22..22: multiply by 10^k (k >= 0) or divide by 10^-k (k < 0), both exact
-_MUL = np.concatenate([np.ones(22), _POW10])
-_DIV = np.concatenate([_POW10[:0:-1], np.ones(23)])
+# tables indexed by k + _K0 for every k = exponent - fraction digits a field can hold
+# (3-digit exponents, <= 15 fraction digits): multiply by 10^k (0 <= k <= 22) or divide
+# by 10^-k (-22 <= k < 0) -- both exact; _KOK is False outside that fast-path range.
+_K0 = 1100
+_kk = np.arange(2 * _K0 + 1) - _K0
+_KOK = np.abs(_kk) <= 22
+_KMUL = np.where((_kk >= 0) & _KOK, 10.0 ** np.clip(_kk, 0, 22), 1.0)
+_KDIV = np.where((_kk < 0) & _KOK, 10.0 ** np.clip(-_kk, 0, 22), 1.0)
+del _kk
 _U8 = np.uint64
 
 
@@ -42,35 +48,44 @@ def _view(buf: bytes, dtype, offset: int, shape: tuple[int, int], strides: tuple
 
 
 def _run(buf, off: int, length: int, shape, strides) -> tuple[np.ndarray, np.ndarray]:
-    """Integer value of a run of ``length`` ASCII digits at byte ``off`` of every field."""
-    val = np.zeros(shape, dtype=np.uint64)
-    ok = np.ones(shape, dtype=bool)
+    """Integer value of a run of ``length`` ASCII digits at byte ``off`` of every field.
+
+    Eight digits per 64-bit word, four per 32-bit, two per 16-bit word (SWAR);
+    returns the uint64 values and the mask of runs made of digits only.
+    """
+    val = ok = None
     pos = off
     left = length
     while left:
         if left >= 8:
             v = _view(buf, "<u8", pos, shape, strides)
-            ok &= ((v & _U8(0xF0F0F0F0F0F0F0F0)) | (((v + _U8(0x0606060606060606)) & _U8(0xF0F0F0F0F0F0F0F0)) >> _U8(4))) == _U8(0x3333333333333333)
+            t = ((v & _U8(0xF0F0F0F0F0F0F0F0)) | (((v + _U8(0x0606060606060606)) & _U8(0xF0F0F0F0F0F0F0F0)) >> _U8(4))) == _U8(0x3333333333333333)
             x = ((v & _U8(0x0F0F0F0F0F0F0F0F)) * _U8(2561)) >> _U8(8)
             x = ((x & _U8(0x00FF00FF00FF00FF)) * _U8(6553601)) >> _U8(16)
             x = ((x & _U8(0x0000FFFF0000FFFF)) * _U8(42949672960001)) >> _U8(32)
-            val *= _U8(10**8)
-            val += x
             n = 8
         elif left >= 4:
             v = _view(buf, "<u4", pos, shape, strides)
-            ok &= ((v & np.uint32(0xF0F0F0F0)) | (((v + np.uint32(0x06060606)) & np.uint32(0xF0F0F0F0)) >> np.uint32(4))) == np.uint32(0x33333333)
+            t = ((v & np.uint32(0xF0F0F0F0)) | (((v + np.uint32(0x06060606)) & np.uint32(0xF0F0F0F0)) >> np.uint32(4))) == np.uint32(0x33333333)
             x = ((v & np.uint32(0x0F0F0F0F)) * np.uint32(2561)) >> np.uint32(8)
             x = ((x & np.uint32(0x00FF00FF)) * np.uint32(6553601)) >> np.uint32(16)
-            val *= _U8(10**4)
-            val += x & np.uint32(0xFFFF)
+            x &= np.uint32(0xFFFF)
             n = 4
+        elif left >= 2:
+            v = _view(buf, "<u2", pos, shape, strides)
+            t = ((v & np.uint16(0xF0F0)) | (((v + np.uint16(0x0606)) & np.uint16(0xF0F0)) >> np.uint16(4))) == np.uint16(0x3333)
+            x = (v & np.uint16(0x0F)) * np.uint16(10) + ((v >> np.uint16(8)) & np.uint16(0x0F))
+            n = 2
         else:
-            d = _view(buf, "u1", pos, shape, strides) - np.uint8(48)
-            ok &= d <= 9
-            val *= _U8(10)
-            val += d
+            x = _view(buf, "u1", pos, shape, strides) - np.uint8(48)
+            t = x <= 9
             n = 1
+        if val is None:
+            val, ok = x.astype(np.uint64), t
+        else:
+            val *= _U8(10**n)
+            val += x
+            ok &= t
         pos += n
         left -= n
     return val, ok
@@ -83,14 +98,15 @@ def parse_strided(
 
     Parameters
     ----------
-    buf : bytes
-        Raw text.
+    buf : bytes or mmap
+        Raw text (any object with the buffer protocol).
     offset : int
         Byte offset of the first field.
     shape : (int, int)
-        Grid of fields (lines, fields per line).
+        Grid of fields, e.g. (fields per line, lines): numpy's inner loops run
+        over the last axis, so put the long one last.
     strides : (int, int)
-        Byte distance between lines and between fields of a line.
+        Byte distance between neighbours along each grid axis.
     width : int
         Field width [characters].
 
@@ -127,45 +143,79 @@ def parse_strided(
     def u2(col: int) -> np.ndarray:
         return _view(buf, "<u2", offset + col, shape, strides)
 
-    ok = np.ones(shape, dtype=bool)
     lead_end = sign_col if sign_col is not None else d0
     neg = None
-    if sign_col is not None and sign_col >= 1:
-        # the last leading blank and the sign in one 16-bit word: "  ", " -" or " +"
-        for j in range(lead_end - 1):
-            ok &= u1(j) == 32
-        v = u2(sign_col - 1)
-        neg = v == 0x2D20
-        ok &= neg | (v == 0x2020) | (v == 0x2B20)
+    ok = None
+
+    def both(mask):
+        nonlocal ok
+        if ok is None:
+            ok = mask
+        else:
+            ok &= mask
+
+    if sign_col is not None and sign_col >= 1 and d0 == sign_col + 1 and n_int == 1 and has_dot:
+        # the common head " -d." in one 32-bit word: blank, sign or blank, digit, point
+        for j in range(sign_col - 1):
+            both(u1(j) == 32)
+        w = _view(buf, "<u4", offset + sign_col - 1, shape, strides)
+        both((w & np.uint32(0xFF0000FF)) == np.uint32(0x2E000020))
+        sg = (w >> np.uint32(8)) & np.uint32(0xFF)
+        neg = sg == 0x2D
+        ok &= neg | (sg == 0x20) | (sg == 0x2B)
+        d = ((w >> np.uint32(16)) & np.uint32(0xFF)) - np.uint32(48)
+        ok &= d <= 9
+        mant = d.astype(np.uint64)
     else:
-        for j in range(lead_end):
-            ok &= u1(j) == 32
-        if sign_col is not None:
-            c = u1(sign_col)
-            neg = c == 45
-            ok &= neg | (c == 32) | (c == 43)
-    mant, ok_i = _run(buf, offset + d0, n_int, shape, strides)
-    ok &= ok_i
-    if has_dot:
-        ok &= u1(dot_col) == 46
+        if sign_col is not None and sign_col >= 1:
+            # the last leading blank and the sign in one 16-bit word: "  ", " -" or " +"
+            for j in range(lead_end - 1):
+                both(u1(j) == 32)
+            v = u2(sign_col - 1)
+            neg = v == 0x2D20
+            both(neg | (v == 0x2020) | (v == 0x2B20))
+        else:
+            for j in range(lead_end):
+                both(u1(j) == 32)
+            if sign_col is not None:
+                c = u1(sign_col)
+                neg = c == 45
+                both(neg | (c == 32) | (c == 43))
+        mant, ok_i = _run(buf, offset + d0, n_int, shape, strides)
+        both(ok_i)
+        if has_dot:
+            ok &= u1(dot_col) == 46
+    if has_dot and n_frac:
         frac, ok_f = _run(buf, offset + dot_col + 1, n_frac, shape, strides)
         ok &= ok_f
         mant *= _U8(10**n_frac)
         mant += frac
-    # exponent letter and sign in one 16-bit word: "E+", "E-", "e+", "e-"
-    v = u2(e_col) | np.uint16(0x0020)
-    eneg = v == 0x2D65
-    ok &= eneg | (v == 0x2B65)
-    ex, ok_e = _run(buf, offset + es_col + 1, n_exp, shape, strides)
-    ok &= ok_e
-    k = ex.astype(np.int64)
+    if n_exp == 2:
+        # the common tail "E+dd" in one 32-bit word
+        w = _view(buf, "<u4", offset + e_col, shape, strides)
+        ok &= (w & np.uint32(0xDF)) == np.uint32(0x45)
+        es = (w >> np.uint32(8)) & np.uint32(0xFF)
+        eneg = es == 0x2D
+        ok &= eneg | (es == 0x2B)
+        dd = w >> np.uint32(16)
+        ok &= ((dd & np.uint32(0xF0F0)) | (((dd + np.uint32(0x0606)) & np.uint32(0xF0F0)) >> np.uint32(4))) == np.uint32(0x3333)
+        ex = (dd & np.uint32(0x0F)) * np.uint32(10) + ((dd >> np.uint32(8)) & np.uint32(0x0F))
+    else:
+        # exponent letter and sign in one 16-bit word: "E+", "E-", "e+", "e-"
+        v = u2(e_col) | np.uint16(0x0020)
+        eneg = v == 0x2D65
+        ok &= eneg | (v == 0x2B65)
+        ex, ok_e = _run(buf, offset + es_col + 1, n_exp, shape, strides)
+        ok &= ok_e
+        np.minimum(ex, _U8(999), out=ex)  # non-digits make garbage (flagged above): keep indices valid
+    # power of ten by table lookup: index = signed exponent - fraction digits + _K0
+    k = ex.astype(np.int32)
     np.negative(k, out=k, where=eneg)
-    k += 22 - n_frac
-    ok &= (k >= 0) & (k <= 44)
-    np.clip(k, 0, 44, out=k)
+    k += _K0 - n_frac
+    ok &= _KOK[k]
     mf = mant.astype(np.float64)
-    mf *= _MUL[k]  # exactly one of the two factors differs from 1
-    mf /= _DIV[k]
+    mf *= _KMUL[k]  # exactly one of the two factors differs from 1
+    mf /= _KDIV[k]
     if neg is not None:
         np.negative(mf, out=mf, where=neg)
     return mf, ok

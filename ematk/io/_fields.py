@@ -111,9 +111,15 @@ def _to_float_array(tokens: np.ndarray, err: ErrFn, k: int, line0: int = 0) -> n
 
 
 def _parse_matrix(
-    buf: bytes, line_stride: int, n_full: int, widths: Sequence[int], err: ErrFn, out: np.ndarray | None = None
+    buf,
+    line_stride: int,
+    n_full: int,
+    widths: Sequence[int],
+    err: ErrFn,
+    out: np.ndarray | None = None,
+    base: int = 0,
 ) -> np.ndarray:
-    """Values of ``n_full`` full lines starting every ``line_stride`` bytes of ``buf``.
+    """Values of ``n_full`` full lines starting at ``base`` and every ``line_stride`` bytes of ``buf``.
 
     ``out`` (optional) receives the ``n_full * len(widths)`` values.
     """
@@ -126,24 +132,25 @@ def _parse_matrix(
         grids = [(0, k, widths[0], list(range(k)))]
     else:
         grids = [(cw[j], 1, w, [j]) for j, w in enumerate(widths)]
-    A = None
     for off, kk, w, fields in grids:
         # blocks of ~16k fields: bounded temporaries, cache-friendly numpy loops
         step = max(1, _CHUNK_FIELDS // kk)
         for l0 in range(0, n_full, step):
             l1 = min(n_full, l0 + step)
             shape = (l1 - l0, kk)
-            res = parse_strided(buf, off + l0 * line_stride, shape, (line_stride, w), w)
+            # field-major grid: numpy's inner loops then run over the lines, not over 4-6 fields
+            res = parse_strided(buf, base + off + l0 * line_stride, (kk, l1 - l0), (w, line_stride), w)
             if res is None:
                 vals, ok = np.empty(shape), np.zeros(shape, dtype=bool)
             else:
-                vals, ok = res
+                vals, ok = res[0].T, res[1].T
             if not ok.all():
-                if A is None:
-                    A = np.frombuffer(buf, dtype=np.uint8, count=n_full * line_stride).reshape(n_full, line_stride)
+                A = np.frombuffer(buf, dtype=np.uint8, count=(l1 - l0) * line_stride,
+                                  offset=base + l0 * line_stride).reshape(l1 - l0, line_stride)
                 bi, bf = np.nonzero(~ok)
                 starts = off + bf * w
-                toks = np.ascontiguousarray(A[(bi + l0)[:, None], starts[:, None] + np.arange(w)])
+                toks = np.ascontiguousarray(A[bi[:, None], starts[:, None] + np.arange(w)])
+                del A
                 toks = toks.view(f"S{w}").ravel()
 
                 def bad_err(msg, li, bi=bi, bf=bf, fields=fields, l0=l0):
@@ -157,17 +164,20 @@ def _parse_matrix(
 
 
 def parse_fixed(
-    region: bytes,
+    buf,
     widths: Sequence[int],
     n_values: int | None,
     err: ErrFn,
+    start: int = 0,
+    end: int | None = None,
 ) -> np.ndarray:
     """Parse lines of fixed-width numeric fields into a float64 vector.
 
     Parameters
     ----------
-    region : bytes
-        The data lines (no trailing terminator line).
+    buf : bytes or mmap
+        Buffer holding the data lines at ``buf[start:end]`` (no terminator
+        line).  Regular blocks are parsed in place, without a copy.
     widths : sequence of int
         Field widths of one full line, e.g. ``[13] * 6`` or ``[13, 20, 13, 20]``.
     n_values : int or None
@@ -176,7 +186,9 @@ def parse_fixed(
         whatever the lines hold (lenient mode).
     err : callable
         ``err(message, line_index)`` raising a FormatError; ``line_index``
-        counts from the first line of ``region``.
+        counts from the first line of the block.
+    start, end : int
+        Byte range of the block in ``buf`` (default: all of it).
 
     Returns
     -------
@@ -186,32 +198,47 @@ def parse_fixed(
     k = len(widths)
     W = int(sum(widths))
     cw = [0, *itertools.accumulate(widths)]
-    if b"\r" in region:
-        region = region.replace(b"\r", b"")
-    region = region.rstrip(b"\n \t")
-    if not region:
+    end = len(buf) if end is None else end
+    while end > start and buf[end - 1 : end] in (b"\n", b" ", b"\t", b"\r"):
+        end -= 1
+    size = end - start
+    if size <= 0:
         if n_values:
             err(f"data block is empty but {n_values} values are declared", 0)
         return np.empty(0)
-    if n_values is not None and len(region) < n_values * min(widths) - (min(widths) - 1):
+    if n_values is not None and size < n_values * min(widths) - (min(widths) - 1):
         err(
-            f"data block holds {len(region)} bytes, too few for the {n_values} declared values "
+            f"data block holds {size} bytes, too few for the {n_values} declared values "
             f"of {min(widths)}+ characters each (point count disagrees with the data)",
             0,
         )
-    if b"D" in region or b"d" in region:
-        region = region.translate(_D_TO_E)
+    if buf.find(b"D", start, end) >= 0 or buf.find(b"d", start, end) >= 0:
+        # Fortran double-precision exponents: work on a translated copy
+        return parse_fixed(bytes(buf[start:end]).translate(_D_TO_E), widths, n_values, err)
+    # fast path: every full line holds exactly W characters (+ LF or CR LF)
     A = None
-    first_nl = region.find(b"\n")
-    if first_nl == W and len(region) > W + 1:
-        n_full = len(region) // (W + 1)
-        last = region[n_full * (W + 1) :]
+    first_nl = buf.find(b"\n", start, end)
+    L = None
+    if first_nl - start == W:
+        L = W + 1
+    elif first_nl - start == W + 1 and buf[start + W : start + W + 1] == b"\r":
+        L = W + 2
+    if L is not None and size > L:
+        n_full = size // L
+        last = bytes(buf[start + n_full * L : end])
         if n_full and last.find(b"\n") < 0:
-            R = np.frombuffer(region, dtype=np.uint8, count=n_full * (W + 1)).reshape(n_full, W + 1)
-            if np.all(R[:, W] == 10):
-                A = R
-                buf, stride = region, W + 1
-    n_lines = A.shape[0] + 1 if A is not None else region.count(b"\n") + 1
+            R = np.frombuffer(buf, dtype=np.uint8, count=n_full * L, offset=start).reshape(n_full, L)
+            good = np.all(R[:, L - 1] == 10) and (L == W + 1 or np.all(R[:, W] == 13))
+            del R
+            if good:
+                A = True
+                data, data_off, stride = buf, start, L
+                last = last.rstrip(b"\r")
+    if A is None:
+        region = bytes(buf[start:end]).replace(b"\r", b"")
+        n_lines = region.count(b"\n") + 1
+    else:
+        n_lines = n_full + 1
     if n_values is not None:
         need = -(-n_values // k)
         if n_lines != need:
@@ -223,6 +250,7 @@ def parse_fixed(
     n_full = n_lines - 1
     if A is None:
         lines = region.split(b"\n")
+        del region
         full = lines[:-1]
         last = lines[-1]
         if set(map(len, full)) - {W}:
@@ -238,7 +266,8 @@ def parse_fixed(
                 else:
                     err(f"short data line: {n} characters where {k} fields ({W} characters) are expected", i)
             full = fixed
-        buf, stride = b"".join(full), W
+        data, data_off, stride = b"".join(full), 0, W
+        del lines, full
     last = last.rstrip()
     n_last = len(last)
     if n_last > W:
@@ -256,7 +285,7 @@ def parse_fixed(
         r = r_found
     last = last.ljust(cw[r])
     result = np.empty(n_full * k + r)
-    _parse_matrix(buf, stride, n_full, widths, err, out=result[: n_full * k])
+    _parse_matrix(data, stride, n_full, widths, err, out=result[: n_full * k], base=data_off)
     tail = np.array([last[cw[j] : cw[j + 1]] for j in range(r)], dtype=f"S{max(widths)}")
     result[n_full * k :] = _to_float_array(tail, lambda m, li: err(m, n_lines - 1), k)
     return result

@@ -34,11 +34,18 @@ def _y_unit(h: dict) -> str:
     return num
 
 
+def _dof(node: int, code: int) -> str | None:
+    """DOF label, or None for the "unused" node numbers (< 0) some writers put."""
+    from ..dof import DOF
+
+    if node < 0:
+        return None
+    return str(DOF.from_uff(node, code))
+
+
 def _dataset_entry(rec: UFFRecord) -> dict[str, Any]:
     if rec.number == 58:
         h = rec.header
-        from ..dof import DOF
-
         n = int(h["num_pts"])
         if rec.x is not None and rec.x.size:
             x_min, x_max = float(np.min(rec.x)), float(np.max(rec.x))
@@ -49,8 +56,8 @@ def _dataset_entry(rec: UFFRecord) -> dict[str, Any]:
         return {
             "number": 58,
             "function": FUNCTION_TYPES.get(h["func_type"], f"type {h['func_type']}"),
-            "response": str(DOF.from_uff(h["rsp_node"], h["rsp_dir"])),
-            "reference": str(DOF.from_uff(h["ref_node"], h["ref_dir"])),
+            "response": _dof(h["rsp_node"], h["rsp_dir"]),
+            "reference": _dof(h["ref_node"], h["ref_dir"]),
             "n": n,
             "x_min": x_min,
             "x_max": x_max,
@@ -108,13 +115,16 @@ def _describe_frf(frf, number: int | None, x_unit: str = "Hz") -> list[dict[str,
     return out
 
 
-def describe_file(path: str | os.PathLike) -> dict[str, Any]:
+def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, Any]:
     """Summary of every dataset of a lab file.
 
     Parameters
     ----------
     path : path-like
         UFF, CSV/text, MAT or HDF5 store file.
+    strict : bool
+        UFF only: see :func:`ematk.io.read_uff` (False accepts point and
+        byte counts that disagree with the data, with a warning).
 
     Returns
     -------
@@ -131,9 +141,9 @@ def describe_file(path: str | os.PathLike) -> dict[str, Any]:
         raise DataError(f"{p}: no such file")
     fmt = file_format(p)
     if fmt == "uff":
-        recs = read_uff(p, headers_only=True)
-        if any(r.number == 58 and r.header.get("abscissa_spacing") == 0 for r in recs):
-            recs = read_uff(p)
+        recs = read_uff(p, headers_only=True, strict=strict)
+        if not strict or any(r.number == 58 and r.header.get("abscissa_spacing") == 0 for r in recs):
+            recs = read_uff(p, strict=strict)  # the actual point counts / abscissa range need the data
         datasets = describe_records(recs)
     elif fmt == "text":
         if _needs_axis(p):  # bare complex values: the abscissa is the line index

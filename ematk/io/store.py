@@ -109,7 +109,7 @@ def _write(group, name: str, value: Any, key_attr: Any = None) -> None:
             )
             ds.attrs["__shape__"] = np.asarray(value.shape, dtype=np.int64)
             mark(ds, "str_array")
-        elif value.dtype.kind in "biufc":
+        elif value.dtype.kind in "biufcS":
             mark(group.create_dataset(name, data=value), "array")
         else:
             raise DataError(f"cannot store numpy arrays of dtype {value.dtype} (key {name!r})")

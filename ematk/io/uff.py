@@ -55,6 +55,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 import mmap
 import os
 import re
@@ -243,11 +244,11 @@ def _region_line_offsets(region_start: int, region: bytes) -> list[int]:
     return starts
 
 
-def _data_err(ctx: _Ctx, index: int, region_start: int, region: bytes, what: str):
+def _data_err(ctx: _Ctx, index: int, region_start: int, region_end: int, what: str):
     """Error function for a data region; line offsets computed only on failure."""
 
     def err(msg: str, line_index: int | None = None) -> NoReturn:
-        offs = _region_line_offsets(region_start, region)
+        offs = _region_line_offsets(region_start, bytes(ctx.buf[region_start:region_end]))
         li = 0 if line_index is None else max(0, min(line_index, len(offs) - 1))
         ctx.fail(f"{what}: {msg}", index, offs[li])
 
@@ -262,7 +263,53 @@ def _text_line(raw: bytes, err, li: int, max_len: int = 80) -> str:
 
 
 # ---------------------------------------------------------------- dataset 58
+def _fast_58_header(lines: list[tuple[bytes, int]]) -> dict | None:
+    """Records 1-11 of a well-formed ASCII header with plain slicing; None if anything is unusual.
+
+    The detailed parser (:func:`_parse_58_header`) then runs and names the problem.
+    """
+    try:
+        texts = [raw.rstrip(b"\r").decode("ascii") for raw, _ in lines]
+    except UnicodeDecodeError:
+        return None
+    if any(len(t.rstrip()) > 80 for t in texts):
+        return None
+    t6, t7 = texts[5], texts[6]
+    try:
+        h: dict[str, Any] = {f"id{i + 1}": texts[i].rstrip() for i in range(5)}
+        h.update(
+            func_type=int(t6[0:5]), func_id=int(t6[5:15]), ver_num=int(t6[15:20]), load_case_id=int(t6[20:30]),
+            rsp_ent_name=t6[30:41].strip(), rsp_node=int(t6[41:51]), rsp_dir=int(t6[51:55]),
+            ref_ent_name=t6[55:66].strip(), ref_node=int(t6[66:76]), ref_dir=int(t6[76:80]),
+            ord_data_type=int(t7[0:10]), num_pts=int(t7[10:20]), abscissa_spacing=int(t7[20:30]),
+            abscissa_min=float(t7[30:43]), abscissa_inc=float(t7[43:56]), z_axis_value=float(t7[56:69]),
+        )
+        for j, axis in enumerate(_AXES):
+            t = texts[7 + j]
+            h[f"{axis}_spec_data_type"] = int(t[0:10])
+            h[f"{axis}_len_unit_exp"] = int(t[10:15])
+            h[f"{axis}_force_unit_exp"] = int(t[15:20])
+            h[f"{axis}_temp_unit_exp"] = int(t[20:25])
+            h[f"{axis}_axis_lab"] = t[25:46].strip()
+            h[f"{axis}_axis_units_lab"] = t[46:].strip()
+    except (ValueError, IndexError):
+        return None
+    if (
+        h["ord_data_type"] not in _ORD_TYPES
+        or h["num_pts"] < 1
+        or h["abscissa_spacing"] not in (0, 1)
+        or abs(h["rsp_dir"]) > 6
+        or abs(h["ref_dir"]) > 6
+        or not all(math.isfinite(h[k]) for k in ("abscissa_min", "abscissa_inc", "z_axis_value"))
+    ):
+        return None
+    return h
+
+
 def _parse_58_header(lines: list[tuple[bytes, int]], err) -> dict:
+    fast = _fast_58_header(lines)
+    if fast is not None:
+        return fast
     h: dict[str, Any] = {}
     texts = [_text_line(raw, err, i) for i, (raw, _) in enumerate(lines)]
     for i in range(5):
@@ -435,15 +482,14 @@ def _read_58(ctx: _Ctx, index: int, id_off: int, idline: str, pos: int, headers_
                 pos,
             )
         return UFFRecord(58, h), nxt
-    region = bytes(ctx.buf[pos:body_end])
-    derr = _data_err(ctx, index, pos, region, "dataset 58 data")
+    derr = _data_err(ctx, index, pos, body_end, "dataset 58 data")
     widths = _ascii_widths(h)
     try:
-        vals = parse_fixed(region, widths, n_vals, derr)
+        vals = parse_fixed(ctx.buf, widths, n_vals, derr, start=pos, end=body_end)
     except FormatError:
         if ctx.strict:
             raise
-        vals = parse_fixed(region, widths, None, derr)
+        vals = parse_fixed(ctx.buf, widths, None, derr, start=pos, end=body_end)
         p = _values_per_point(h)
         if len(vals) % p:
             raise
@@ -894,8 +940,14 @@ def read_uff(
             size = os.fstat(fh.fileno()).st_size
             if size == 0:
                 return _parse_uff(b"", path, headers_only=headers_only, strict=strict)
-            with mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+            mm = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+            try:
                 return _parse_uff(mm, path, headers_only=headers_only, strict=strict)
+            finally:
+                try:
+                    mm.close()
+                except BufferError:  # a traceback still holds a view; freed with it
+                    pass
     except OSError as exc:
         raise FormatError(f"cannot read file: {exc.strerror or exc}", path=path) from exc
 
@@ -1028,9 +1080,14 @@ def _encode_58(rec: UFFRecord, binary: bool | None, byte_order: str | None) -> b
         even = _even_params(x)
         if spacing is None:
             spacing = 1 if even is not None else 0
+        if spacing == 1 and even is None:
+            warnings.warn(
+                "dataset 58: abscissa_spacing=1 (even) but the E13.5 minimum/increment cannot "
+                "reproduce x; writing the abscissa values (uneven spacing) instead",
+                stacklevel=4,
+            )
+            spacing = 0
         if spacing == 1:
-            if even is None:
-                raise DataError("abscissa_spacing=1 (even) but x is not uniformly spaced")
             amin, ainc = even
         else:
             amin, ainc = 0.0, 0.0

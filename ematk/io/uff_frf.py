@@ -26,6 +26,70 @@ _KIND_SPEC = {"receptance": 8, "mobility": 11, "accelerance": 12}
 _KIND_LABEL = {"receptance": "m", "mobility": "m/s", "accelerance": "m/s^2"}
 
 
+#: Keys of the processing line (58 ID line 4) that ematk writes and reads back.
+_PROCESSING_KEYS = ("estimator", "averages", "window", "tau_s", "rejected")
+
+
+def processing_line(metadata: dict) -> str:
+    """Encode how an FRF was estimated as 58 ID line 4 (80 characters at most).
+
+    ``"estimator=H1 averages=8 window=exponential tau_s=0.2 rejected=2"`` from
+    the metadata written by :func:`ematk.acquire.estimate_frf`: estimator,
+    number of averages, the response window (with its exponential time
+    constant [s], which a later fit must account for) and the number of
+    rejected impacts.  Returns ``"NONE"`` when nothing is known.
+    """
+    parts = []
+    if metadata.get("estimator"):
+        parts.append(f"estimator={metadata['estimator']}")
+    if metadata.get("averages") is not None:
+        parts.append(f"averages={int(metadata['averages'])}")
+    win = metadata.get("window")
+    tau = win.get("exponential_tau_s") if isinstance(win, dict) else None
+    if tau is not None:
+        parts.append(f"window=exponential tau_s={float(tau):.9g}")
+    elif isinstance(win, dict) and win.get("response"):
+        parts.append(f"window={str(win['response']).split()[0]}")
+    if metadata.get("rejected_impacts") is not None:
+        parts.append(f"rejected={len(metadata['rejected_impacts'])}")
+    line = " ".join(parts)
+    return line[:80] if line else "NONE"
+
+
+def parse_processing_line(line: str) -> dict:
+    """Inverse of :func:`processing_line`: metadata entries from ``key=value`` tokens.
+
+    Unknown tokens are ignored (ID lines are free text in files of other
+    programs); a malformed number is ignored too rather than guessed.
+    """
+    tokens = dict(t.split("=", 1) for t in str(line).split() if "=" in t)
+    out: dict[str, Any] = {}
+    if not any(k in tokens for k in _PROCESSING_KEYS):
+        return out
+    if "estimator" in tokens:
+        out["estimator"] = tokens["estimator"]
+    try:
+        if "averages" in tokens:
+            out["averages"] = int(tokens["averages"])
+    except ValueError:
+        pass
+    window = tokens.get("window")
+    if window:
+        win: dict[str, Any] = {"response": window}
+        try:
+            if window == "exponential" and "tau_s" in tokens:
+                win["exponential_tau_s"] = float(tokens["tau_s"])
+        except ValueError:
+            pass
+        out["window"] = win
+    try:
+        if "rejected" in tokens:
+            out["n_rejected_impacts"] = int(tokens["rejected"])
+    except ValueError:
+        pass
+    return out
+
+
 def _units_164(records: Sequence[UFFRecord]) -> dict | None:
     for r in records:
         if r.number == 164:
@@ -131,8 +195,7 @@ def records_to_frf(
         k, scale, orig = uff_scale(h, u164) if kind is None else _given_kind(h, kind, u164)
         kinds.add(k)
         original = original or orig
-        rd = DOF.from_uff(h["rsp_node"], h["rsp_dir"])
-        fd = DOF.from_uff(h["ref_node"], h["ref_dir"])
+        rd, fd = _dofs(h, source, i)
         if (rd, fd) in entries:
             raise DataError(f"{source}: datasets {entries[(rd, fd)][0]} and {i} both hold the FRF {rd}/{fd}")
         if rd not in resp:
@@ -152,9 +215,7 @@ def records_to_frf(
     if cohs:
         coherence = np.full(data.shape, np.nan)
         for i, r in cohs:
-            h = r.header
-            rd = DOF.from_uff(h["rsp_node"], h["rsp_dir"])
-            fd = DOF.from_uff(h["ref_node"], h["ref_dir"])
+            rd, fd = _dofs(r.header, source, i)
             if rd not in resp or fd not in ref:
                 continue
             if r.x.shape != x0.shape or not np.allclose(r.x, x0, rtol=1e-9, atol=0.0):
@@ -174,6 +235,7 @@ def records_to_frf(
         "id_lines": [first.get(f"id{j}", "") for j in range(1, 6)],
         "datasets": [i for i, _ in frfs],
     }
+    meta.update(parse_processing_line(first.get("id4", "")))
     if missing:
         meta["missing"] = missing
     for r in records:
@@ -200,6 +262,13 @@ def records_to_frf(
         "original": original or {},
     }
     return FRF(f, data, resp, ref, kind=k, coherence=coherence, units=units, metadata=meta)
+
+
+def _dofs(h: dict, source: str, i: int) -> tuple[DOF, DOF]:
+    try:
+        return DOF.from_uff(h["rsp_node"], h["rsp_dir"]), DOF.from_uff(h["ref_node"], h["ref_dir"])
+    except DataError as exc:
+        raise DataError(f"{source}: dataset {i}: {exc}") from exc
 
 
 def _given_kind(h: dict, kind: str, u164) -> tuple[str, float, dict]:
@@ -307,6 +376,7 @@ def frf_to_records(
     base = {
         "id1": name,
         "id3": str(meta.get("date") or "NONE")[:80] or "NONE",
+        "id4": processing_line(meta),
         "abscissa_spec_data_type": 18,
         "abscissa_axis_lab": "Frequency",
         "abscissa_axis_units_lab": "Hz",

@@ -1,8 +1,24 @@
 """Modal parameter estimation from FRFs.
 
+Every estimator is a pure function ``method(frf, band=None, n_modes=None, ...)
+-> ModalTable`` on an :class:`ematk.FRF` of any kind (converted exactly to
+the form the method assumes), on grids that may start above 0 Hz and be
+non-uniform:
+
+* :func:`peak_picking` (half-power bandwidth) and :func:`cmif`;
+* :func:`circle_fit` (Kennedy-Pancu / Ewins; hysteretic receptance circle
+  or viscous mobility circle);
+* :func:`rfp` (single-FRF rational fraction polynomial, Forsythe
+  polynomials) and :func:`global_rfp` (common poles of many FRFs);
+* :func:`polymax` with :func:`stabilization` / :func:`select_poles`, and
+  :func:`lsfd` (mode shapes with residuals).
+
 Results are :class:`ModalTable` objects (conventions in
 :mod:`ematk.modal.poles`: ``lambda^2 = omega_r^2 (1 + i eta_r)``, time
-dependence ``e^{+i omega t}``, physical omega-plane poles ``Im > 0``).
+dependence ``e^{+i omega t}``, physical omega-plane poles ``Im > 0``), with
+MAC / MPC / MPD (:mod:`ematk.modal.mac`) and FRF synthesis.  Synthetic test
+data with known modes: :func:`make_modes`, :func:`synthetic_frf`,
+:func:`frf_from_matrices`, :func:`modes_from_matrices`.
 """
 
 from __future__ import annotations
@@ -22,7 +38,7 @@ from .poles import (
     viscous_to_hysteretic,
     zeta_from_lambda2,
 )
-from .rfp import fit_residues, forsythe, global_rfp, rfp, rfp_poles
+from .rational import fit_residues, forsythe, global_rfp, rfp, rfp_poles
 from .synth import (
     add_noise,
     frf_from_matrices,
@@ -85,7 +101,7 @@ __all__ = [
 # PolyMAX, stabilisation and LSFD live in their own modules (imported last:
 # they build on the table and synthesis modules above).
 from .lsfd import lsfd, lsfd_arrays  # noqa: E402
-from .polymax import (  # noqa: E402
+from .lscf import (  # noqa: E402
     PoleSelection,
     StabilizationDiagram,
     polymax,

@@ -13,7 +13,7 @@ For each mode and each FRF the procedure is:
 
 1. pick the lines around the peak (initial estimates from
    :func:`ematk.modal.peaks.peak_picking`) spanning about +-127 deg of the
-   circle (``|omega^2 - omega_r^2| <= 2 eta omega_r^2``, at least 5 lines,
+   circle (``|omega^2 - omega_r^2| <= 2 eta omega_r^2``, at least 9 lines,
    never past half-way to a neighbouring mode);
 2. algebraic least-squares circle (Taubin's fit, unbiased for short arcs);
 3. natural frequency at the maximum sweep rate ``d psi / d omega^2``: the
@@ -46,8 +46,7 @@ tests/modal/conftest.py, max over modes and 5 seeds):
   eta 1.8 %; viscous variant on viscous data: f 0.003 %, zeta 0.35 %;
   log-spaced grid: f 0.02 %, eta 0.35 %;
 * driving point alone, 1 % noise, 40 draws: f 0.03 %, eta 1.25 %; the
-  jackknife std matches the scatter (ratio 0.96-1.0) for modes with >= 10
-  lines per half-power band and is low by about 2x with 2 lines;
+  jackknife std / scatter ratio is 0.75-1.15 (f) and 0.88-1.0 (eta);
 * no noise: f 1e-9, eta 1e-6 relative (classic independent fits,
   ``n_pass=1``: 0.06 % and 9 % on the 300 Hz mode);
 * limitations: close modes (1 % apart) merge into one circle (one mode
@@ -255,7 +254,7 @@ def circle_fit(
     damping: str = "hysteretic",
     f_hz: Sequence[float] | None = None,
     span: float = 2.0,
-    min_points: int = 5,
+    min_points: int = 9,
     n_pass: int = 3,
     n_groups: int = 8,
     response: Sequence[str] | str | None = None,
@@ -420,8 +419,8 @@ def circle_fit(
     lines_bw = _lines_per_bandwidth(prep.f, f0, halfw)
     if not np.any(ok):
         raise FitError(
-            "circle fit failed for every mode: the Nyquist circles are not resolved "
-            f"(lines per half-power bandwidth: {np.array2string(lines_bw, precision=2)}; "
+            "circle fit failed for every mode: the Nyquist circles are not resolved (at most "
+            f"{np.array2string(lines_bw, precision=2)} lines per half-power bandwidth by peak picking; "
             "a circle needs several lines across the resonance)"
         )
     syn = modal_receptance(omega, lam2[ok], res[ok], damping)

@@ -200,7 +200,9 @@ def _params(lam2: np.ndarray) -> np.ndarray:
 def _lam2(x: np.ndarray) -> np.ndarray:
     m = x.size // 2
     # eta kept in [1e-9, 10]: a pole never reaches the real axis (finite basis)
-    return np.exp(np.clip(x[:m], -700.0, 700.0)) * (1.0 + 1j * np.exp(np.clip(x[m:], np.log(1e-9), np.log(10.0))))
+    return np.exp(np.clip(x[:m], -700.0, 700.0)) * (
+        1.0 + 1j * np.exp(np.clip(x[m:], np.log(1e-9), np.log(10.0)))
+    )
 
 
 def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 200):
@@ -231,14 +233,14 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
         for dl in (lam2, 1j * eu * ev):  # d lambda2 / d u, d lambda2 / d v
             D = basis.mode_col_derivs(lam2, dl, dcols)  # (n_f, m, 2) complex
             Dr = np.concatenate([D.real, D.imag], axis=0)  # (2 n_f, m, 2)
-            cols.append(np.einsum("fmk,mkc->fmc", Dr, Cm))  # (2 n_f, m, n_c)
+            cols.append(Dr[:, :, 0, None] * Cm[None, :, 0, :] + Dr[:, :, 1, None] * Cm[None, :, 1, :])
         G = np.concatenate(cols, axis=1)  # (2 n_f, 2 m, n_c): u of all modes, then v
         G = Q.residual(G.reshape(n_f2, -1)).reshape(n_f2, 2 * m, n_c)
         J = -G.transpose(0, 2, 1).reshape(n_f2 * n_c, 2 * m)
         return J
 
     x0 = _params(lam2_0)
-    sol = least_squares(fun, x0, jac=jac, method="lm", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=max_nfev)
+    sol = least_squares(fun, x0, jac=jac, method="lm", xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=max_nfev)
     if not np.all(np.isfinite(sol.x)):
         raise FitError("pole update diverged (non-finite parameters)")
     J = jac(sol.x)
@@ -315,12 +317,16 @@ def lsfd_arrays(
         rms[rms == 0] = 1.0
         x, cov, sol = _refine(basis, np.vstack([Yc.real, Yc.imag]) / rms, lam2)
         nfev += sol.nfev
-        # second pass: weights from the residual level of each FRF
+        # second pass: weights from the residual level of each FRF (only
+        # relative weights between FRFs matter: skipped for a single FRF or
+        # when they change by less than 10 %)
         C, resid, _ = _solve(basis.build(_lam2(x)), np.vstack([Yc.real, Yc.imag]))
         sig = np.sqrt(np.mean(resid**2, axis=0))
         sig[~(sig > 0)] = 1.0
-        x, cov, sol = _refine(basis, np.vstack([Yc.real, Yc.imag]) / sig, _lam2(x))
-        nfev += sol.nfev
+        w = rms / sig
+        if w.size > 1 and w.max() / w.min() > 1.1:
+            x, cov, sol = _refine(basis, np.vstack([Yc.real, Yc.imag]) / sig, _lam2(x))
+            nfev += sol.nfev
         lam2 = _lam2(x)
         sd = np.sqrt(np.clip(np.diag(cov), 0, None))
         m = lam2.size
@@ -406,7 +412,9 @@ def lsfd(
         lower_residual=out["lower_residual"],
         upper_residual=out["upper_residual"],
     )
-    order = np.argsort(np.sqrt(out["lambda2"]).real, kind="stable") if sort else np.arange(out["lambda2"].size)
+    order = (
+        np.argsort(np.sqrt(out["lambda2"]).real, kind="stable") if sort else np.arange(out["lambda2"].size)
+    )
     return ModalTable(
         lambda2=out["lambda2"][order],
         f_std=out["f_std"][order],

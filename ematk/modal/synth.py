@@ -369,6 +369,8 @@ def modes_from_matrices(
     ModalTable
         Modes sorted by frequency, ``method="truth"``.
     """
+    import scipy.linalg as sla
+
     from .table import ModalTable
 
     M = np.asarray(M, dtype=float)
@@ -380,8 +382,6 @@ def modes_from_matrices(
     if C is not None and D is not None:
         raise ModelError("give either a viscous C or a hysteretic D matrix, not both")
     if C is not None:
-        import scipy.linalg as sla
-
         C = np.asarray(C, dtype=float)
         Z = np.zeros((n, n))
         A = np.block([[C, M], [M, Z]])
@@ -399,8 +399,6 @@ def modes_from_matrices(
             lambda2=wp**2, residues=res, response=[labels[i] for i in out],
             reference=[labels[i] for i in inp], damping="viscous", method="truth",
         )
-    import scipy.linalg as sla
-
     Kc = K.astype(complex) + (0 if D is None else 1j * np.asarray(D, dtype=float))
     lam2, Phi = sla.eig(Kc, M)
     order = np.argsort(lam2.real)

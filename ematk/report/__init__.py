@@ -11,8 +11,19 @@ Plot functions (each takes ``ax=`` and returns a :class:`PlotResult`):
 :func:`plot_residuals`.
 
 Reports: :func:`build_report` (HTML, optional PDF) from a
-:class:`ReportData`, and :func:`run_report` for the whole chain on a lab file
-(import, modal fit, model update, comparison).
+:class:`ReportData`; :func:`comparison_document` makes the test-versus-model
+report's content from a :class:`ComparisonInputs` (plain arrays, FRFs and
+parameter rows, whatever produced them); :func:`run_report` runs the whole
+chain on a lab file (import, modal fit, model update, comparison) and is what
+``ematk report`` calls.  :class:`ExponentialWindowBuilder` makes a model
+builder's FRFs look as an exponential window sees them (for windowed hammer
+test FRFs).
+
+Example
+-------
+>>> from ematk.report import run_report                      # doctest: +SKIP
+>>> run = run_report("measurements/beam_fig4_frf.uff", window_tau=0.2, out_dir="report")
+>>> print(run.summary())
 """
 
 from __future__ import annotations
@@ -48,7 +59,13 @@ __all__ = [
     "build_report",
     "render_html",
     "run_report",
+    "ReportRun",
     "pair_modes",
+    "ComparisonInputs",
+    "ModeSet",
+    "ParameterRow",
+    "comparison_document",
+    "ExponentialWindowBuilder",
 ]
 
 _LAZY = {
@@ -58,6 +75,12 @@ _LAZY = {
     "render_html": ".html",
     "pair_modes": ".compare",
     "run_report": ".pipeline",
+    "ReportRun": ".pipeline",
+    "ComparisonInputs": ".content",
+    "ModeSet": ".content",
+    "ParameterRow": ".content",
+    "comparison_document": ".content",
+    "ExponentialWindowBuilder": ".window",
 }
 
 

@@ -91,14 +91,22 @@ def pair_modes(
         if m.shape != (ft.size, fm.size):
             raise DataError(f"MAC must have shape ({ft.size}, {fm.size}), got {m.shape}")
         cost = cost + mac_weight * (1.0 - np.nan_to_num(m, nan=0.0))
-    rows, cols = linear_sum_assignment(cost)
-    pairs = []
-    for i, j in zip(rows, cols):
-        if rel[i, j] > max_rel_df:
-            continue
-        if m is not None and not (m[i, j] >= min_mac):
-            continue
-        pairs.append((int(i), int(j)))
+    allowed = rel <= max_rel_df
+    limit = max_rel_df
+    if m is not None:
+        allowed &= np.nan_to_num(m, nan=0.0) >= min_mac
+        limit = max_rel_df + mac_weight * (1.0 - min_mac)
+    # square problem with dummy partners: leaving a mode unpaired costs `limit`, so a mode is
+    # never forced onto a far partner just because the other set has fewer modes
+    nt, nm = cost.shape
+    big = 1e6
+    full = np.full((nt + nm, nm + nt), big)
+    full[:nt, :nm] = np.where(allowed, cost, big)
+    full[:nt, nm:] = limit
+    full[nt:, :nm] = limit
+    full[nt:, nm:] = 0.0
+    rows, cols = linear_sum_assignment(full)
+    pairs = [(int(i), int(j)) for i, j in zip(rows, cols) if i < nt and j < nm and allowed[i, j]]
     return sorted(pairs)
 
 

@@ -141,6 +141,9 @@ class ParameterRow:
         Unit label ("-" for non-dimensional).
     description : str
         What the parameter is.
+    ci_method : str
+        How ``ci`` was obtained (e.g. "value ± 1.96 std. error",
+        "profile likelihood (lmfit.conf_interval)").
     """
 
     name: str
@@ -153,6 +156,7 @@ class ParameterRow:
     truth: float | None = None
     unit: str = "-"
     description: str = ""
+    ci_method: str = ""
 
 
 @dataclass
@@ -201,6 +205,13 @@ class ComparisonInputs:
         Warnings to show prominently (unidentifiable parameters ...).
     notes : list of str
         Extra paragraphs (e.g. that the data are simulated).
+    window_tau : float or None
+        Exponential window of the test FRFs [s]; the test loss factors in
+        ``test_modes`` are then the corrected ones.
+    all_initial, all_updated : ematk.FRF or None
+        Model FRFs at every test channel (for the all-channel overview).
+    update_band : (float, float) or None
+        Band of the update [Hz]; the real/imaginary overlay is drawn over it.
     """
 
     test: Any
@@ -225,6 +236,10 @@ class ComparisonInputs:
     fit_summary: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    window_tau: float | None = None
+    all_initial: Any = None
+    all_updated: Any = None
+    update_band: tuple[float, float] | None = None
 
 
 # ------------------------------------------------------------------ sections
@@ -309,8 +324,11 @@ def _modal_test_section(inp: ComparisonInputs) -> Section:
              fmt(m.zeta[r], 3), fmt(m.mpc[r], 3)]
             for r in range(m.n)
         ]
+        cap = f"Modes identified from the test ({inp.method})"
+        if inp.window_tau is not None:
+            cap += f"; η corrected for the exponential window (τ = {inp.window_tau:g} s), ζ as fitted"
         blocks.append(Table(["mode", "f [Hz]", "σ(f) [Hz]", "η [-]", "σ(η) [-]", "ζ [-]", "MPC [-]"], rows,
-                            caption=f"Modes identified from the test ({inp.method})", name="test_modes"))
+                            caption=cap, name="test_modes"))
     else:
         blocks.append(Paragraph("No test modes were identified.", "warn"))
     return Section("Modal identification of the test", blocks)
@@ -327,12 +345,22 @@ def _frf_section(inp: ComparisonInputs) -> Section:
             traces.append(frf)
             labels.append(lab)
     kind = inp.test.kind
-    for style, what in (("realimag", "real and imaginary parts (Fig. 4b,c / 5 style)"),
-                        ("magphase", "magnitude and phase")):
-        res = plots.plot_frf_overlay(traces, labels, kind=kind, style=style,
-                                     title=f"{kind} {resp}/{ref}")
+    ub = inp.update_band
+    for style, what, rng in (
+        ("realimag", "real and imaginary parts (Fig. 4b,c / 5 style)"
+         + (f", over the update band {ub[0]:.0f}–{ub[1]:.0f} Hz" if ub else ""), ub),
+        ("magphase", "magnitude and phase", None),
+    ):
+        sub = traces if rng is None else [t.band(*rng) for t in traces]
+        res = plots.plot_frf_overlay(sub, labels, kind=kind, style=style, title=f"{kind} {resp}/{ref}")
         blocks.append(FigureBlock(f"frf_{style}", res.figure,
                                   f"Test (+) against the initial and the updated model, {resp}/{ref}: {what}."))
+    if inp.all_updated is not None and inp.test.n_out * inp.test.n_in > 1:
+        models = [m for m in (inp.all_initial, inp.all_updated) if m is not None]
+        labels = ["test"] + (["initial model"] if inp.all_initial is not None else []) + ["updated model"]
+        res = plots.plot_frf_channels([inp.test, *models], labels, title="All measured channels")
+        blocks.append(FigureBlock("frf_channels", res.figure,
+                                  "Magnitude of every measured channel: test (+), initial and updated model."))
     return Section("FRF: test versus initial and updated model", blocks)
 
 
@@ -397,7 +425,9 @@ def _param_section(inp: ComparisonInputs) -> Section:
                 row += [fmt(p.truth, 5), fmt(percent_difference(p.value, p.truth), percent=True)
                         if p.truth is not None else "–"]
             rows.append(row)
-        blocks.append(Table(head, rows, caption="Identified support parameters", name="parameters"))
+        methods = sorted({p.ci_method for p in inp.params if p.ci is not None and p.ci_method})
+        cap = "Identified support parameters" + (f"; confidence intervals: {', '.join(methods)}" if methods else "")
+        blocks.append(Table(head, rows, caption=cap, name="parameters"))
     if inp.correlation is not None:
         names, c = inp.correlation
         c = np.asarray(c, dtype=float)

@@ -32,8 +32,12 @@ from ..errors import DataError, FitError
 from .compare import band_metrics, pair_modes
 from .content import ComparisonInputs, ModeSet, ParameterRow, comparison_document
 from .html import ReportFiles, build_report
+from .window import ExponentialWindowBuilder, window_tau_from_metadata
 
-__all__ = ["ReportRun", "run_report", "MODELS", "fit_test_modes", "rejected_impacts_from_metadata"]
+__all__ = ["ReportRun", "run_report", "MODELS", "UPDATE_F_MAX", "fit_test_modes", "rejected_impacts_from_metadata"]
+
+#: Default upper frequency of the model update [Hz] (the supports govern the low modes).
+UPDATE_F_MAX = 1000.0
 
 #: Models known to ``--model``: beam preset, default support positions ("fig4" = 0.05 m inside each end).
 MODELS: dict[str, dict[str, Any]] = {
@@ -138,12 +142,60 @@ class ReportRun:
         return "\n".join(lines)
 
 
+def _load_test(path: Path, window_tau: float | None, read_frf: Any) -> Any:
+    """Measured FRFs of a lab file; raw impact records (UFF 58 time data) are averaged first.
+
+    For a time-record file the FRFs are estimated with :mod:`ematk.acquire`
+    (H1, quality gates; exponential window of ``window_tau`` [s] when given),
+    so that the rejected impacts and the window are in the FRF's metadata.
+    """
+    from ..errors import DataError as _DataError
+
+    try:
+        return read_frf(path)
+    except _DataError as exc:
+        if "function type" not in str(exc) or path.suffix.lower() not in (".uff", ".unv"):
+            raise
+        first_error = exc
+    from ..commands.frf import estimate_runs, nodes_from_records, records_to_runs
+    from ..errors import EmatkError as _EmatkError
+    from ..io import read_uff
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # unsupported datasets were reported by read_frf
+            records = read_uff(path)
+        runs = records_to_runs(records, str(path))
+        frf, _results = estimate_runs(runs, tau=window_tau, estimator="H1", f_max=None, pre_trigger=None)
+    except _EmatkError as exc:
+        raise _DataError(f"{first_error}; read as raw impact records instead: {exc}") from exc
+    meta = dict(frf.metadata or {})
+    meta.setdefault("nodes", nodes_from_records(records))
+    meta["source"] = str(path)
+    meta["estimated_from"] = "raw impact records (ematk.acquire, H1)"
+    return frf.replace(metadata=meta)
+
+
 def rejected_impacts_from_metadata(metadata: dict) -> list[dict]:
     """Rejected impacts listed in an FRF's metadata, as rows of plain values.
 
     Accepts ``metadata["rejected_impacts"]`` (or ``"rejected"``) as a list of
-    dicts, or as a dict ``{channel: [impact records]}``.
+    dicts, or as a dict ``{channel: [impact records]}``, and the per-run
+    lists of :mod:`ematk.acquire` (``metadata["runs"][i]["rejected_impacts"]``
+    with ``index``, ``codes``, ``reasons``).
     """
+    runs = metadata.get("runs")
+    if isinstance(runs, (list, tuple)) and any(isinstance(r, dict) and r.get("rejected_impacts") for r in runs):
+        rows = []
+        for run in runs:
+            for it in run.get("rejected_impacts") or []:
+                rows.append({
+                    "responses": ", ".join(map(str, run.get("responses", []))),
+                    "reference": str(run.get("reference", "")),
+                    "impact": int(it.get("index", -1)) + 1,
+                    "reason": "; ".join(map(str, it.get("reasons") or it.get("codes") or [])),
+                })
+        return rows
     raw = None
     for key in ("rejected_impacts", "rejected"):
         if key in metadata:
@@ -164,7 +216,9 @@ def rejected_impacts_from_metadata(metadata: dict) -> list[dict]:
     return [{str(k): (v if isinstance(v, (str, int, float)) else str(v)) for k, v in r.items()} for r in rows]
 
 
-def fit_test_modes(frf: Any, band: tuple[float, float], method: str = "polymax") -> tuple[Any, Any]:
+def fit_test_modes(
+    frf: Any, band: tuple[float, float], method: str = "polymax", refine: bool = False
+) -> tuple[Any, Any]:
     """Modes of the test in a band: ``(ModalTable, stabilization data or None)``.
 
     Parameters
@@ -177,14 +231,16 @@ def fit_test_modes(frf: Any, band: tuple[float, float], method: str = "polymax")
         PolyMAX with automatic selection of physical poles (and its
         stabilization diagram), or global RFP (common poles of all FRFs,
         number of modes from the CMIF peaks).
+    refine : bool
+        PolyMAX only: nonlinear LSFD refinement and residual passes.
     """
     if method == "polymax":
-        from ..modal.polymax import polymax
+        from ..modal import polymax
 
-        table, diagram, _selection = polymax(frf, band=band, return_diagram=True)
+        table, diagram, _selection = polymax(frf, band=band, refine=refine, return_diagram=True)
         return table, diagram
     if method == "rfp":
-        from ..modal.rfp import global_rfp
+        from ..modal import global_rfp
 
         return global_rfp(frf, band=band), None
     raise FitError(f"unknown modal method {method!r} (polymax or rfp)")
@@ -234,6 +290,9 @@ def run_report(
     conf_interval: bool = False,
     progress: bool = False,
     name: str = "report",
+    update_band: tuple[float, float] | None = None,
+    window_tau: float | None = None,
+    refine: bool = False,
 ) -> ReportRun:
     """Import a lab file, fit its modes, update the model and write the report.
 
@@ -267,6 +326,20 @@ def run_report(
         Progress bars of the update.
     name : str
         File stem of the HTML/PDF.
+    update_band : (float, float), optional
+        Band [Hz] of the model update; default the fit band capped at
+        :data:`UPDATE_F_MAX` (the supports govern the low modes, and the
+        cost grows with the number of lines).
+    window_tau : float, optional
+        Time constant [s] of the exponential window the test FRFs were
+        estimated with (default: from the file's metadata, else none).  The
+        test's loss factors are then corrected for it
+        (:func:`ematk.acquire.correct_exponential_window`) and the model
+        FRFs are compared and updated as the same window sees them
+        (:class:`ematk.report.window.ExponentialWindowBuilder`).
+    refine : bool
+        PolyMAX with nonlinear LSFD refinement and residual passes (finds
+        close modes, much slower); default the PolyMAX poles with linear LSFD.
 
     Returns
     -------
@@ -281,7 +354,7 @@ def run_report(
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     path = Path(test_file)
-    frf = read_frf(path)
+    frf = _load_test(path, window_tau, read_frf)
     if frf.n_f < 10:
         raise DataError(f"{path}: only {frf.n_f} frequency lines")
     timings["import"] = time.perf_counter() - t0
@@ -295,20 +368,28 @@ def run_report(
 
     # ---- modal fit of the test
     t1 = time.perf_counter()
-    table, diagram = fit_test_modes(test, fband, method)
+    table, diagram = fit_test_modes(test, fband, method, refine=refine)
     timings["modal fit"] = time.perf_counter() - t1
 
     # ---- model update
     t2 = time.perf_counter()
     beam = bm.Beam.paper(printed=MODELS[model]["printed"])
     xs = _x_supports(model, float(beam.L), frf.metadata, x_supports)
-    builder = PaperBeamBuilder.from_frf(test, beam=beam, x_supports=xs)
-    params = builder.default_params(vary=tuple(vary))
+    base_builder = PaperBeamBuilder.from_frf(test, beam=beam, x_supports=xs)
+    tau = window_tau if window_tau is not None else window_tau_from_metadata(frf.metadata or {})
+    builder = base_builder if tau is None else ExponentialWindowBuilder(base_builder, tau)
+    params = base_builder.default_params(vary=tuple(vary))
+    if update_band is None:
+        uband = (fband[0], min(fband[1], UPDATE_F_MAX))
+    else:
+        uband = (max(fband[0], float(update_band[0])), min(fband[1], float(update_band[1])))
+    if uband[0] >= uband[1]:
+        raise DataError(f"update band {update_band} does not overlap the fit band {fband}")
     with warnings.catch_warnings():
         # the update's warnings are returned in res.warnings and shown in the report and summary
         warnings.simplefilter("ignore", UpdateWarning)
-        res = update(test, builder, params, band=fband, progress=progress, conf_interval=conf_interval,
-                     modal_f_max=fband[1])
+        res = update(test, builder, params, band=uband, progress=progress, conf_interval=conf_interval,
+                     modal_f_max=uband[1])
     timings["update"] = time.perf_counter() - t2
 
     # ---- comparison
@@ -329,11 +410,16 @@ def run_report(
     chan_upd = upd_frf.select([resp], [ref])
 
     test_modes = ModeSet.from_table(table, "test")
+    if tau is not None:
+        from ..acquire import correct_exponential_window
+
+        f_c, eta_c = correct_exponential_window(test_modes.f_hz, test_modes.eta, tau)
+        test_modes.f_hz, test_modes.eta = np.asarray(f_c), np.asarray(eta_c)
     f_max = fband[1]
-    m_upd = bm.exact_modes(builder.system(values), f_max=f_max * 1.2)
-    m_init = bm.exact_modes(builder.system(init_values), f_max=f_max * 1.2)
-    model_modes, model_idx = _model_modes(m_upd, builder, f_max * 1.2)
-    initial_modes, _ = _model_modes(m_init, builder, f_max * 1.2)
+    m_upd = bm.exact_modes(base_builder.system(values), f_max=f_max * 1.2)
+    m_init = bm.exact_modes(base_builder.system(init_values), f_max=f_max * 1.2)
+    model_modes, model_idx = _model_modes(m_upd, base_builder, f_max * 1.2)
+    initial_modes, _ = _model_modes(m_init, base_builder, f_max * 1.2)
     mac = None
     if test_modes.shapes is not None and model_modes.shapes is not None:
         ts = _shapes_on(test_modes, [str(d) for d in test.response])
@@ -359,7 +445,10 @@ def run_report(
         ("success", str(res.success)),
         ("message", str(res.message)),
         ("objective", " + ".join(res.objective)),
-        ("band", f"{fband[0]:.1f} – {fband[1]:.1f} Hz"),
+        ("modal fit band", f"{fband[0]:.1f} – {fband[1]:.1f} Hz"),
+        ("update band", f"{uband[0]:.1f} – {uband[1]:.1f} Hz"),
+        ("exponential window", "none" if tau is None else f"tau = {tau:g} s (test loss factors corrected; "
+                                                          "model FRFs windowed alike)"),
         ("fitted channels", ", ".join(f"{r}/{q}" for r in test.response for q in test.reference)),
         ("support positions", f"x1 = {xs[0]:.4f} m, x2 = {xs[1]:.4f} m"),
         ("model evaluations", f"{res.nfev} (" + ", ".join(f"{k} {v}" for k, v in res.nfev_stages.items()) + ")"),
@@ -371,6 +460,15 @@ def run_report(
     ]
     meta = frf.metadata or {}
     notes = []
+    if tau is None:
+        notes.append("No exponential window is recorded for these FRFs and none was given (--window-tau). "
+                     "If they were estimated with one, the test loss factors and the identified gamma include "
+                     "its added decay 2 / (omega_r tau); rerun with the window's time constant.")
+    if tau is not None:
+        notes.append(f"The test FRFs were estimated with an exponential window (tau = {tau:g} s), which adds "
+                     "about 2 / (omega_r tau) to every loss factor.  The test modal table shows loss factors "
+                     "corrected for it; the model FRFs in the overlays, residuals and the update are computed "
+                     "as the same window sees them, the model modes are those of the structure.")
     if meta.get("simulated") or "simulat" in str(meta.get("description", "")).lower():
         notes.append("These data are simulated (virtual hammer test), not a physical measurement.")
     inputs = ComparisonInputs(
@@ -381,7 +479,8 @@ def run_report(
         rejected_impacts=rejected_impacts_from_metadata(meta),
         method={"polymax": "PolyMAX", "rfp": "RFP"}[method],
         model_description=MODELS[model]["text"], fit_summary=fit_summary,
-        warnings=list(res.warnings), notes=notes,
+        warnings=list(res.warnings), notes=notes, window_tau=tau,
+        all_initial=init_frf, all_updated=upd_frf, update_band=uband,
     )
     doc = comparison_document(inputs)
     timings["comparison"] = time.perf_counter() - t3
@@ -428,7 +527,7 @@ def _param_rows(res: Any, params: Any, init_values: dict, conf_interval: bool) -
             continue
         se = res.stderr.get(name) if p.vary else None
         se = None if se is None or not math.isfinite(float(se)) else float(se)
-        ci, level = None, None
+        ci, level, how = None, None, ""
         if p.vary:
             if conf_interval and res.conf_intervals and name in res.conf_intervals:
                 probs = res.conf_intervals[name]
@@ -436,9 +535,11 @@ def _param_rows(res: Any, params: Any, init_values: dict, conf_interval: bool) -
                 highs = [v for pr, v in probs[len(probs) // 2 + 1:]]
                 if lows and highs:
                     ci, level = (float(lows[0]), float(highs[-1])), float(probs[0][0])
-            elif se is not None:
+                    how = "profile likelihood (lmfit.conf_interval)"
+            if ci is None and se is not None:
                 ci, level = (float(p.value) - 1.96 * se, float(p.value) + 1.96 * se), 0.95
+                how = "value ± 1.96 std. error"
         rows.append(ParameterRow(name, float(p.value), se, initial=init_values.get(name), vary=bool(p.vary),
-                                 ci=ci, ci_level=level, unit=unit, description=desc))
+                                 ci=ci, ci_level=level, unit=unit, description=desc, ci_method=how))
     return rows
 

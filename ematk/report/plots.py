@@ -42,6 +42,7 @@ __all__ = [
     "frf_trace",
     "plot_frf_overlay",
     "plot_coherence",
+    "plot_frf_channels",
     "plot_stabilization",
     "plot_mode_shapes",
     "plot_complex_plane",
@@ -269,6 +270,88 @@ def plot_frf_overlay(
     return PlotResult(fig, axs, (tuple(top), tuple(bot)), {"legend": legend})
 
 
+def plot_frf_channels(
+    frfs: Sequence[Any],
+    labels: Sequence[str] | None = None,
+    *,
+    kind: str | None = None,
+    f_range: tuple[float, float] | None = None,
+    title: str | None = None,
+    ax: Any = None,
+) -> PlotResult:
+    """Magnitude of every channel of several FRF sets, one axes per channel.
+
+    Parameters
+    ----------
+    frfs : sequence of ematk.FRF
+        FRF sets with the same channels (response/reference labels); the
+        first is the test (drawn with "+" markers).
+    labels : sequence of str, optional
+        Legend label of each set.
+    kind : str, optional
+        Convert every set to this kind first.
+    f_range : (float, float), optional
+        Frequency limits [Hz].
+    title : str, optional
+        Figure title.
+    ax : sequence of Axes, optional
+        One axes per channel (response-major order).
+
+    Returns
+    -------
+    PlotResult
+        ``axes[c]`` is channel c = (response o, reference i) in the order of
+        the first set; ``lines[c][s]`` is set s, its ydata ``|H|``.
+    """
+    frfs = list(frfs)
+    if not frfs:
+        raise DataError("plot_frf_channels needs at least one FRF set")
+    labels = list(labels) if labels is not None else [f"FRF {i + 1}" for i in range(len(frfs))]
+    if len(labels) != len(frfs):
+        raise DataError(f"{len(frfs)} FRF sets but {len(labels)} labels")
+    first = frfs[0]
+    chans = [(str(r), str(q)) for r in first.response for q in first.reference]
+    n = len(chans)
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        ncol = 2 if n > 1 else 1
+        nrow = int(np.ceil(n / ncol))
+        fig = Figure(figsize=(9.0, 2.2 * nrow + 0.6), layout="constrained")
+        grid = fig.subplots(nrow, ncol, squeeze=False, sharex=True)
+        axs = tuple(grid.ravel()[:n])
+        for extra in grid.ravel()[n:]:
+            extra.set_visible(False)
+    else:
+        fig, axs = _new_axes(n, ax, (1, 1))
+    lines = []
+    for c, (resp, ref) in enumerate(chans):
+        a = axs[c]
+        row = []
+        for s_i, (frf, lab) in enumerate(zip(frfs, labels)):
+            f, h = frf_trace(frf, resp, ref, kind)
+            fmt: dict[str, Any] = {"color": _COLORS[s_i % len(_COLORS)], "label": lab}
+            if s_i == 0 and len(frfs) > 1:
+                fmt.update(marker="+", linestyle="none", markersize=3)
+            else:
+                fmt.update(linestyle=_DASHES[(s_i - 1) % len(_DASHES)], linewidth=1.0)
+            row.append(a.plot(f, np.abs(h), **fmt)[0])
+        lines.append(tuple(row))
+        a.set_yscale("log")
+        a.set_title(f"{resp}/{ref}", fontsize="small")
+        a.grid(True, alpha=0.3)
+        if f_range is not None:
+            a.set_xlim(*f_range)
+    for a in axs[-2:] if n > 1 else axs:
+        a.set_xlabel("frequency f [Hz]")
+        a.xaxis.set_tick_params(labelbottom=True)
+    axs[0].set_ylabel(f"|{_ylabel(kind or getattr(first, 'kind', None))}|")
+    legend = axs[0].legend(loc="best", fontsize="x-small")
+    if title:
+        fig.suptitle(title)
+    return PlotResult(fig, axs, tuple(lines), {"legend": legend})
+
+
 def plot_coherence(
     frf: Any,
     labels: Sequence[str] | None = None,
@@ -441,7 +524,7 @@ def plot_stabilization(
         arrays, optional ``status`` a list of arrays).  ``status`` codes:
         0 / "o" new, 1 / "f" stable in frequency, 2 / "d" stable in f and
         damping, 3 / "s" fully stable (f, damping and vector).  An
-        :class:`ematk.modal.polymax.StabilizationDiagram` (per-pole
+        :class:`ematk.modal.lscf.StabilizationDiagram` (per-pole
         ``order``, ``f_hz`` and boolean ``stable_f``, ``stable_damping``,
         ``stable_vector``) is accepted as it is.
     frf : ematk.FRF, optional

@@ -74,3 +74,22 @@ def test_cli_errors(tmp_path, capsys):
     assert parse_window("exp:0.25") == 0.25 and parse_window("none") is None
     with pytest.raises(DataError):
         parse_window("exp:-1")
+
+
+def test_cli_reads_csv_time_records(tmp_path, capsys):
+    force, resp, _ = impacts(example_system(), 4, np.random.default_rng(3), force_noise=1e-5, response_noise=1e-4)
+    t = -0.01 + np.arange(force.shape[1]) / FS
+    cols = [t]
+    for i in range(4):
+        cols += [force[i], resp[i, 0]]
+    table = np.column_stack(cols)
+    src = tmp_path / "t.csv"
+    src.write_text("t_s," + ",".join(f"force_{i},acc_{i}" for i in range(4)) + "\n"
+                   + "\n".join(",".join(f"{v:.12e}" for v in row) for row in table) + "\n")
+    out = tmp_path / "f.uff"
+    assert main(["frf", str(src), "-o", str(out), "--f-max", "1600", "--json"]) == 0
+    frf = read_frf(out)
+    assert [str(d) for d in frf.response] == ["2Z+"] and [str(d) for d in frf.reference] == ["1Z+"]
+    exact = example_system().accelerance(frf.f)[0]
+    sel = frf.f > 20
+    assert np.median(np.abs(frf.data[sel, 0, 0] - exact[sel]) / np.abs(exact[sel])) < 0.01

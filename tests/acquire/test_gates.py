@@ -76,3 +76,14 @@ def test_rejected_impacts_are_excluded_from_the_average():
     err_keep = np.median(np.abs(r.h1[sel] - exact[sel]) / np.abs(exact[sel]))
     err_all = np.median(np.abs(r_all.h1[sel] - exact[sel]) / np.abs(exact[sel]))
     assert err_all > 2 * err_keep
+
+
+def test_result_round_trips_through_a_plain_dict():
+    rng = np.random.default_rng(9)
+    force, resp, _ = impacts(example_system(), 4, rng, force_noise=3e-4, response_noise=1e-3, double_hits=(1,))
+    r = A.estimate_frf(force, resp, FS, pre_trigger=0.01, f_max=1600, tau=0.5,
+                       gates=A.GateSettings(band=(20.0, 1600.0)))
+    back = A.AcquisitionResult.from_dict(r.to_dict())
+    assert back.frf == r.frf and back.checks == r.checks and back.settings == r.settings
+    np.testing.assert_array_equal(back.hv, r.hv)
+    assert back.rejected == r.rejected and back.tau == 0.5

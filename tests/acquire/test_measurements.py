@@ -27,7 +27,9 @@ def test_regeneration_reproduces_every_file_byte_for_byte(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["averages"] == [8, 8, 8, 8, 8]
     for name in FILES:
-        assert _sha(tmp_path / name) == _sha(MEAS / name), name
+        # a failure here after a change of the beam model or the simulator means the committed set
+        # no longer matches the code: regenerate it with `ematk simulate --seed 2026 --out measurements`
+        assert _sha(tmp_path / name) == _sha(MEAS / name), f"{name} differs from its regeneration"
     total = sum((MEAS / n).stat().st_size for n in FILES)
     assert total < 6e6
 
@@ -61,7 +63,7 @@ def test_committed_files_have_the_lab_datasets_and_agree_with_each_other():
     assert frf.coherence is not None and frf.f[-1] == 3600.0 and frf.n_f == 3601
     assert frf.metadata["nodes"][3] == [0.1, 0.0, 0.0]
     csv = read_csv_frf(MEAS / "beam_fig4_frf.csv")
-    np.testing.assert_allclose(csv.data, frf.data, rtol=1e-8, atol=1e-9 * np.abs(frf.data).max())
+    np.testing.assert_allclose(csv.data, frf.data, rtol=1e-5, atol=1e-6 * np.abs(frf.data).max())
     readme = (MEAS / "README.md").read_text()
     assert "ematk simulate --seed 2026 --out measurements" in readme
     assert "simulated, not measured" in readme
@@ -88,3 +90,24 @@ def test_committed_frf_matches_the_exact_model_through_the_window():
     low = (frf.f > 20) & (frf.f < 600)
     wrong = S.model_frf(one.with_changes(kbar=0.9 * setup.kbar), frf.f, tau=0.2).data[:, 0, 0]
     assert np.median(np.abs(meas - wrong)[low] / np.abs(wrong)[low]) > 5 * np.median(err[low])
+
+
+def test_window_correction_recovers_true_loss_factors_from_the_committed_frf():
+    """ematk.modal.rational on the Fig. 4 FRF, then correct_exponential_window: eta within 3 % of the truth."""
+    from ematk.acquire import correct_exponential_window
+    from ematk.modal import rfp
+
+    truth = json.loads((MEAS / "truth.json").read_text())
+    f_true = np.array(truth["modes_bare_structure"]["f_hz"])
+    eta_true = np.array(truth["modes_bare_structure"]["eta"])
+    tau = truth["frf_processing"]["exponential_tau_s"]
+    frf = read_frf(MEAS / "beam_fig4_frf.uff")
+    for band, n_modes in [((180, 330), 2), ((420, 540), 1), ((820, 930), 1), ((1380, 1480), 1)]:
+        table = rfp(frf, band=band, n_modes=n_modes, response="3Z+", reference="1Z+")
+        f_app, eta_app = np.asarray(table.f_hz), np.asarray(table.eta)
+        f_cor, eta_cor = correct_exponential_window(f_app, eta_app, tau)
+        for k in range(f_app.size):
+            j = int(np.argmin(np.abs(f_true - f_cor[k])))
+            assert abs(f_cor[k] / f_true[j] - 1) < 1e-3
+            assert eta_app[k] / eta_true[j] - 1 > 0.05  # the window's bias
+            assert abs(eta_cor[k] / eta_true[j] - 1) < 0.03, (band, f_cor[k], eta_cor[k], eta_true[j])

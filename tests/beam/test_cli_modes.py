@@ -65,3 +65,13 @@ def test_input_errors_exit_2(capsys) -> None:
     assert main(["modes", "--model", "fe", "--elements", "0"]) == 2
     assert main(["modes", "--x-supports", "0.1", "2.0"]) == 2
     assert "outside" in capsys.readouterr().err
+
+
+def test_json_free_free_exact_table3(capsys) -> None:
+    """Table 3 free-free: three rigid zeros, flexure 160..2139, then the 2807 Hz axial mode."""
+    d = _json(capsys, ["--ends", "free", "--n", "9"])
+    f = np.array([m["f_hz"] for m in d["modes"]])
+    assert d["complete"] is True
+    assert np.all(f[:3] == 0.0)
+    assert np.all(np.abs(f[:8] - [0, 0, 0, 160, 442, 867, 1432, 2139]) <= 1.0), f
+    assert abs(f[8] - 2807) <= 1.0  # longitudinal free-free column (the flexure column skips it)

@@ -134,6 +134,8 @@ def test_normalisation_plain_transpose() -> None:
     assert np.allclose(m.phi.T @ M @ m.phi, np.eye(m.n), atol=1e-9)
     P = m.phi.T @ K @ m.phi
     assert np.allclose(P, np.diag(m.lambda2), atol=1e-9 * np.abs(m.lambda2).max())
+    back = type(m).from_dict(m.to_dict())
+    assert np.array_equal(back.lambda2, m.lambda2) and np.array_equal(back.phi, m.phi)
 
 
 def test_direct_equals_full_modal_sum_and_kinds() -> None:

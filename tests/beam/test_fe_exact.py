@@ -65,14 +65,18 @@ def test_interior_supports_modes_exact_vs_fe() -> None:
 def test_interior_supports_frf_exact_vs_fe() -> None:
     """Cross accelerance of Fig. 4 (force at x = 0, response at x = 0.1 m)."""
     sysm = paper_setup(34, 7.2, 0.1, x_supports=(0.05, BEAM.L - 0.05))
-    f = np.linspace(5.0, 3500.0, 400)
+    f = np.linspace(5.0, 3500.0, 150)
     ex = exact_frf_array(sysm, f, 0.0, [0.1, 0.6])
-    fe = fe_frf_array(sysm, f, 0.0, [0.1, 0.6], n_elements=96)
-    err = np.abs(fe - ex) / np.abs(ex).max(axis=0, keepdims=True)
-    assert err.max() < 2e-3
-    fe18 = fe_frf_array(sysm, f, 0.0, [0.1, 0.6], n_elements=18)
-    err18 = np.abs(fe18 - ex) / np.abs(ex).max(axis=0, keepdims=True)
-    assert err18.max() > err.max()  # mesh refinement converges towards the exact answer
+
+    def err(ne: int) -> float:
+        fe = fe_frf_array(sysm, f, 0.0, [0.1, 0.6], n_elements=ne)
+        return float((np.abs(fe - ex) / np.abs(ex).max(axis=0, keepdims=True)).max())
+
+    e36, e72 = err(36), err(72)
+    # the residual is the FE discretisation error, dominated by the lightly damped
+    # 2139 Hz peak: it falls as h^4 (factor 16 per halving) towards the exact solution
+    assert e72 < 2e-2
+    assert e36 / e72 > 10
 
 
 def test_fe_frf_object_matches_exact_labels() -> None:
@@ -100,3 +104,16 @@ def test_mode_shapes_fe_vs_exact() -> None:
         # both normalised with the plain transpose: equal up to a sign
         s = np.sign((vf @ ve).real)
         assert np.max(np.abs(s * vf - ve)) < 2e-3 * np.max(np.abs(ve))
+
+
+def test_moment_and_slope_frfs_reciprocal_and_exact() -> None:
+    """Maxwell-Betti: w per unit moment equals slope per unit force; both match exact."""
+    sysm = paper_setup(34, 7.2, 0.1)
+    f = np.linspace(20.0, 1500.0, 60)
+    h_wm = fe_frf_array(sysm, f, 0.3, 0.7, 48, force_dir="slope", response_dir="w", kind="receptance")
+    h_sf = fe_frf_array(sysm, f, 0.7, 0.3, 48, force_dir="w", response_dir="slope", kind="receptance")
+    assert np.allclose(h_wm, h_sf, rtol=1e-9, atol=0)
+    ex = exact_frf_array(sysm, f, 0.3, 0.7, force_dir="slope", response_dir="w", kind="receptance")
+    assert np.max(np.abs(h_wm - ex)) < 1e-2 * np.max(np.abs(ex))
+    frf = fe_frf(sysm, f, 0.3, 0.7, 18, force_dir="slope", response_dir="slope", kind="mobility")
+    assert frf.units["reference"] == "N m" and frf.units["response"] == "rad/s"

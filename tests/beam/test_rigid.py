@@ -89,3 +89,29 @@ def test_transition_point_fe() -> None:
     assert eigenvalue_difference(paper_setup(k1 / 3, 10.0, 0.0), 1, model="fe", n_elements=18) < 0.1
     with pytest.raises(ModelError):
         eigenvalue_difference(paper_setup(1.0, 10.0, 0.0), 4, model="fe")
+
+
+@pytest.mark.parametrize("R, gamma", [(7.2, 0.1), (10.0, 0.0)])
+def test_exact_approaches_eq36_as_kbar_to_zero(R: float, gamma: float) -> None:
+    from ematk.beam.exact import exact_modes
+
+    diffs = []
+    for kbar in (1e-2, 1e-3, 1e-4):
+        m = exact_modes(paper_setup(kbar, R, gamma), n=3)
+        diffs.append(np.abs(m.lambda2 / eq36_lambda2(kbar, R, gamma, BEAM) - 1))
+    diffs = np.array(diffs)
+    assert np.all(diffs[-1] < 1e-5)
+    ratio = diffs[1:] / diffs[:-1]
+    assert np.all((ratio > 0.09) & (ratio < 0.11)), ratio
+
+
+def test_transition_point_exact_vs_fe() -> None:
+    """Fig. 6 (R = 10, theta = 45, gamma = 0): 10 % transition of each rigid mode."""
+    ks = [rigid_transition_kbar(r, model="exact", n_grid=9) for r in (1, 2, 3)]
+    for r, k in zip((1, 2, 3), ks):
+        assert abs(eigenvalue_difference(paper_setup(k, 10.0, 0.0), r, model="exact") - 0.10) < 1e-6
+    # the 18-element FE model puts the transitions at the same stiffness to 1e-4
+    kf = [rigid_transition_kbar(r, model="fe", n_elements=18, n_grid=9) for r in (1, 2, 3)]
+    assert np.allclose(kf, ks, rtol=1e-4)
+    # the bounce mode (r = 2) departs first: it is the most compliant elastically
+    assert ks[1] < ks[2] < ks[0]

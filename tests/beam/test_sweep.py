@@ -66,9 +66,11 @@ def test_rigid_modes_take_support_loss_factor_at_low_kbar() -> None:
 def test_exact_sweep_warm_start_matches_full_solves_and_fe() -> None:
     kbars = np.logspace(0, 3, 30)
     b = lambda k: paper_setup(k, 7.2, 0.1)  # noqa: E731
-    warm = sweep_modes(b, kbars, 5, model="exact", warm_start=True, verify_every=6)
-    cold = sweep_modes(b, kbars, 5, model="exact", warm_start=False)
+    warm = sweep_modes(b, kbars, 5, model="exact", warm_start=True, verify_every=6, energies=True)
+    cold = sweep_modes(b, kbars, 5, model="exact", warm_start=False, energies=True)
     assert np.allclose(warm.lambda2, cold.lambda2, rtol=1e-8)
+    assert np.allclose(warm.bending_ratio, cold.bending_ratio, rtol=1e-6, atol=1e-9)
+    assert np.all((cold.bending_ratio > 0) & (cold.bending_ratio <= 1))
     assert warm.n_full < cold.n_full
     assert cold.complete.all()
     fe = sweep_modes(b, kbars, 5, model="fe", n_elements=36)

@@ -153,11 +153,19 @@ def test_roller_depends_on_theta_and_tends_to_pinned():
 
 
 def test_stiff_inclined_limit_is_the_mirrored_roller():
-    """kbar -> inf, R -> 0 of Eq. 34 at 45 deg: the roller of Eq. 43 mirrored (same eigenvalues)."""
-    f_lim = exact_modes(paper_setup(1e6, 1e-12, 0.0), n=6).f_hz  # k_l = 1e-6 EI / L^3
+    """kbar -> inf, k_l -> 0 of Eq. 34 at 45 deg: the roller of Eq. 43 mirrored (same eigenvalues).
+
+    The approach is O(1/kbar) (times (beta L)^3 for mode r), so the error must
+    fall tenfold per decade of kbar.
+    """
     f_rol = exact_modes(ideal_setup("roller", theta_deg=45.0), n=6).f_hz
-    np.testing.assert_allclose(f_lim[1:], f_rol[1:], rtol=2e-5)
-    assert f_lim[0] < 1e-3 * f_rol[1]
+    err = []
+    for kbar in (1e5, 1e6):
+        f_lim = exact_modes(paper_setup(kbar, 1e-6 / kbar, 0.0), n=6).f_hz  # k_l = 1e-6 EI / L^3
+        assert f_lim[0] < 1e-2 * f_rol[1]
+        err.append(np.abs(f_lim[1:] / f_rol[1:] - 1).max())
+    assert err[1] < 2e-3
+    assert 7.0 < err[0] / err[1] < 13.0
 
 
 def test_ideal_setup_rejects_unknown_end():

@@ -199,3 +199,32 @@ def test_fixed_dates_give_identical_bytes(tmp_path):
     assert (tmp_path / "a.uff").read_bytes() == (tmp_path / "b.uff").read_bytes()
     (h151,) = [r.header for r in read_uff(tmp_path / "a.uff") if r.number == 151]
     assert h151["date_file_written"] == "01-Jan-26" and h151["time_db_created"] == "12:00:00"
+
+
+def test_processing_line_round_trips_the_exponential_window(tmp_path):
+    """How an FRF was estimated (estimator, averages, exponential window) survives UFF: a later
+    fit must know the window's time constant, since it adds 2/(omega tau) to every loss factor."""
+    meta = {"name": "hammer", "estimator": "H1", "averages": 8,
+            "window": {"response": "exponential", "exponential_tau_s": 0.2, "force": "rectangular"},
+            "rejected_impacts": [{"index": 3}, {"index": 7}]}
+    frf = FRF(F, Y, ["3Z+"], ["1Z+"], kind="accelerance", metadata=meta)
+    p = tmp_path / "w.uff"
+    write_frf(p, frf)
+    assert read_uff(p)[-1].header["id4"] == "estimator=H1 averages=8 window=exponential tau_s=0.2 rejected=2"
+    back = read_frf(p)
+    assert back.metadata["estimator"] == "H1" and back.metadata["averages"] == 8
+    assert back.metadata["window"] == {"response": "exponential", "exponential_tau_s": 0.2}
+    assert back.metadata["n_rejected_impacts"] == 2
+
+
+def test_free_text_id_lines_of_other_programs_add_no_processing_metadata(tmp_path):
+    p = tmp_path / "x.uff"
+    rec = _frf_rec((3, 3), (1, 3), Y, F)
+    rec.header.update(id1="run 12", id4="window=Hanning averages=ten")
+    write_uff(p, [rec])
+    meta = read_frf(p).metadata
+    assert meta["window"] == {"response": "Hanning"} and "averages" not in meta
+    rec.header.update(id4="accelerometer 352C33 s/n 1234")
+    write_uff(p, [rec])
+    meta = read_frf(p).metadata
+    assert "window" not in meta and "estimator" not in meta

@@ -62,6 +62,10 @@ def test_errors_exit_2(tmp_path, capsys, pyuff_data):
     assert main(["info", str(pyuff_data / "dataset_milestone_in_header.uff")]) == 2
     err = capsys.readouterr().err
     assert "point count disagrees" in err and "Traceback" not in err
+    assert main(["info", "--lenient", "--json", str(pyuff_data / "dataset_milestone_in_header.uff")]) == 0
+    (d,) = json.loads(capsys.readouterr().out)["datasets"]
+    assert d["n"] == 42 and d["function"] == "time" and d["y_unit"] == "Pa"
+    assert d["response"] == "1X+" and d["reference"] is None  # reference node -1 = unused
 
 
 def test_help_runs_as_a_program():

@@ -77,6 +77,9 @@ def test_nested_values_round_trip(tmp_path):
         "empty": np.zeros((0, 3)),
         "flag": False,
         "z": 1 - 1j,
+        "raw": np.array([b"ab", b"c\x00d"]),
+        "f16": np.arange(3, dtype=np.float16),
+        "bools": np.array([True, False]),
     }
     p = tmp_path / "s.h5"
     save(p, value)

@@ -341,3 +341,27 @@ def test_utf8_entity_name_padded_by_characters_or_by_bytes():
     latin1 = chars.encode("latin-1")
     (r,) = _parse_uff(_uff58(rec7, data, rec6="@@REC6@@").replace(b"@@REC6@@", latin1))
     assert r.header["rsp_ent_name"] == "Düse" and r.header["rsp_node"] == 3
+
+
+def test_even_flag_with_irreproducible_axis_writes_uneven(tmp_path):
+    rec = UFFRecord(58, {"func_type": 1, "abscissa_spacing": 1, "ord_data_type": 4},
+                    x=np.arange(5) * 0.1953125 + 0.1953125, y=np.arange(5.0))
+    with pytest.warns(UserWarning, match="uneven"):
+        write_uff(tmp_path / "w.uff", [rec], binary=True)
+    (back,) = read_uff(tmp_path / "w.uff")
+    assert back.header["abscissa_spacing"] == 0
+    np.testing.assert_array_equal(back.x, rec.x)
+
+
+def test_fast_header_path_equals_detailed_parser(monkeypatch):
+    from ematk_io_fixtures import DATA
+
+    import ematk.io.uff as uff_mod
+
+    bufs = [format_uff([_record(t, e, 5, t)]) for t in (2, 4, 5, 6) for e in (True, False)]
+    bufs += [(DATA / n).read_bytes() for n in ("Sample_UFF58_ascii.uff", "sample_dataset58_psd.uff",
+                                                 "non_ascii_header.uff", "time-history-not-all-columns-filled.uff")]
+    fast = [[r.header for r in _parse_uff(b)] for b in bufs]
+    monkeypatch.setattr(uff_mod, "_fast_58_header", lambda lines: None)
+    slow = [[r.header for r in _parse_uff(b)] for b in bufs]
+    assert fast == slow

@@ -108,11 +108,10 @@ def test_std_against_scatter():
     fs, es, fstd, estd = map(np.array, (fs, es, fstd, estd))
     rf = np.median(fstd, 0) / fs.std(0, ddof=1)
     re = np.median(estd, 0) / es.std(0, ddof=1)
-    # modes 2, 3 (>= 10 lines per half-power band): jackknife std within a factor 2
-    assert np.all((rf[1:] > 0.5) & (rf[1:] < 2)), rf
-    assert np.all((re[1:] > 0.5) & (re[1:] < 2)), re
-    # mode 1 has 2 lines per half-power band: std underestimated (measured ratio ~0.5)
-    assert 0.3 < re[0] < 2 and 0.3 < rf[0] < 2
+    # jackknife over the points of each circle: within a factor 2 of the scatter
+    # (measured ratios 0.75-1.15 for f, 0.88-1.0 for eta)
+    assert np.all((rf > 0.5) & (rf < 2)), rf
+    assert np.all((re > 0.5) & (re < 2)), re
 
 
 def test_under_resolved_raises():

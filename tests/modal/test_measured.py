@@ -23,7 +23,7 @@ import pytest
 from ematk import FRF
 from ematk.io import read_csv_frf
 
-pm = importlib.import_module("ematk.modal.polymax")
+pm = importlib.import_module("ematk.modal.lscf")
 
 DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "pyuff"
 BAND = (5.0, 1000.0)
@@ -33,8 +33,12 @@ RESPONSE = "100Z+"  # the fixed accelerometer (location not given with the data)
 def read_points() -> list[FRF]:
     return [
         read_csv_frf(
-            DATA / f"meas_point_{k}.txt", f0=0.0, df=1.0, kind="accelerance",
-            response=RESPONSE, reference=f"{k}Z+",
+            DATA / f"meas_point_{k}.txt",
+            f0=0.0,
+            df=1.0,
+            kind="accelerance",
+            response=RESPONSE,
+            reference=f"{k}Z+",
         )
         for k in (1, 2, 3)
     ]
@@ -56,7 +60,9 @@ def sdypy_lscf(frfs: list[FRF], rows):
     pk, _ = find_peaks(s, prominence=5 * np.median(s))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        m = EMA.Model(frf=H[rows], freq=f, lower=BAND[0], upper=BAND[1], pol_order_high=60, frf_form="accelerance")
+        m = EMA.Model(
+            frf=H[rows], freq=f, lower=BAND[0], upper=BAND[1], pol_order_high=60, frf_form="accelerance"
+        )
         m.get_poles("lscf", show_progress=False)
         m.select_closest_poles(f[pk])
     return np.asarray(m.nat_freq, float), np.asarray(m.nat_xi, float)

@@ -22,7 +22,7 @@ from ematk import FRF
 from ematk.modal.synth import make_modes, synthetic_frf
 
 # the package exports the function ``polymax``, which shadows the submodule name
-pm = importlib.import_module("ematk.modal.polymax")
+pm = importlib.import_module("ematk.modal.lscf")
 
 KPOW = {"receptance": 0, "mobility": 1, "accelerance": 2}
 
@@ -34,9 +34,7 @@ def system(f_hz, eta, n_dof, refs, seed, response=None):
     phi[refs] = np.sign(phi[refs]) * np.maximum(np.abs(phi[refs]), 0.3)
     eta = np.asarray(eta, float)
     # modal mass 0.02 / eta [kg]: heavily damped modes keep a peak comparable to the others
-    return make_modes(
-        np.asarray(f_hz, float), phi, eta=eta, modal_mass=0.02 / eta, reference_index=refs
-    )
+    return make_modes(np.asarray(f_hz, float), phi, eta=eta, modal_mass=0.02 / eta, reference_index=refs)
 
 
 def peak_snr(truth, f, kind, noise):
@@ -70,24 +68,54 @@ def assert_modes(table, truth, f_tol=5e-4, eta_tol=0.03):
 CASES = {
     # name: (f_hz, eta, n_dof, refs, kind, grid, noise, seed)
     "separated_1ref_acc_0Hz": (
-        [80, 210, 390, 610, 820], [0.01, 0.02, 0.005, 0.03, 0.015], 6, [0], "accelerance",
-        np.arange(0.0, 1000.0 + 0.5, 1.0), 0.01, 11,
+        [80, 210, 390, 610, 820],
+        [0.01, 0.02, 0.005, 0.03, 0.015],
+        6,
+        [0],
+        "accelerance",
+        np.arange(0.0, 1000.0 + 0.5, 1.0),
+        0.01,
+        11,
     ),
     "close_heavy_2ref_rec_50Hz": (
-        [150, 300, 303, 520, 700, 850], [0.01, 0.02, 0.02, 0.2, 0.005, 0.05], 6, [0, 1], "receptance",
-        np.arange(50.0, 1000.0 + 0.5, 1.0), 0.01, 12,
+        [150, 300, 303, 520, 700, 850],
+        [0.01, 0.02, 0.02, 0.2, 0.005, 0.05],
+        6,
+        [0, 1],
+        "receptance",
+        np.arange(50.0, 1000.0 + 0.5, 1.0),
+        0.01,
+        12,
     ),
     "close_heavy_3ref_mob_100Hz": (
-        [150, 300, 303, 520, 700, 850], [0.01, 0.02, 0.02, 0.2, 0.005, 0.05], 8, [0, 1, 2], "mobility",
-        np.arange(100.0, 1000.0 + 0.5, 1.0), 0.01, 13,
+        [150, 300, 303, 520, 700, 850],
+        [0.01, 0.02, 0.02, 0.2, 0.005, 0.05],
+        8,
+        [0, 1, 2],
+        "mobility",
+        np.arange(100.0, 1000.0 + 0.5, 1.0),
+        0.01,
+        13,
     ),
     "close_1ref_acc_offgrid": (
-        [150, 300, 303, 520, 700, 850], [0.01, 0.01, 0.01, 0.2, 0.005, 0.05], 6, [0], "accelerance",
-        np.arange(50.5, 1000.0, 1.0), 0.01, 14,
+        [150, 300, 303, 520, 700, 850],
+        [0.01, 0.01, 0.01, 0.2, 0.005, 0.05],
+        6,
+        [0],
+        "accelerance",
+        np.arange(50.5, 1000.0, 1.0),
+        0.01,
+        14,
     ),
     "nonuniform_2ref_acc": (
-        [120, 250, 480, 760], [0.02, 0.01, 0.05, 0.008], 5, [0, 1], "accelerance",
-        np.unique(np.concatenate([np.linspace(60, 1000, 700), np.geomspace(60, 1000, 300)])), 0.01, 15,
+        [120, 250, 480, 760],
+        [0.02, 0.01, 0.05, 0.008],
+        5,
+        [0, 1],
+        "accelerance",
+        np.unique(np.concatenate([np.linspace(60, 1000, 700), np.geomspace(60, 1000, 300)])),
+        0.01,
+        15,
     ),
 }
 
@@ -106,13 +134,15 @@ def test_polymax_accuracy_one_percent_noise(name):
     assert table.synthesis_error < 3 * noise
 
 
-def test_five_percent_noise_still_finds_modes():
+@pytest.mark.parametrize(("noise", "f_tol", "eta_tol"), [(0.005, 5e-4, 0.03), (0.05, 2.5e-3, 0.15)])
+def test_half_and_five_percent_noise(noise, f_tol, eta_tol):
+    """0.5 %: the 1 % tolerances; 5 %: five times the 1 % tolerances."""
     truth = system([150, 300, 520, 700], [0.01, 0.02, 0.1, 0.005], 6, [0, 1], 21)
     f = np.arange(50.0, 1000.0 + 0.5, 1.0)
-    frf = synthetic_frf(f, truth, kind="accelerance", noise=0.05, seed=22)
+    frf = synthetic_frf(f, truth, kind="accelerance", noise=noise, seed=22)
+    assert np.all(peak_snr(truth, f, "accelerance", noise) > 5.0)
     table = pm.polymax(frf)
-    # 5x the noise: 5x the 1 % tolerances
-    assert_modes(table, truth, f_tol=2.5e-3, eta_tol=0.15)
+    assert_modes(table, truth, f_tol=f_tol, eta_tol=eta_tol)
 
 
 @pytest.mark.parametrize("f0", [50.0, 100.0, 50.5])
@@ -171,6 +201,18 @@ def test_deterministic_same_output_twice():
     assert np.array_equal(a.f_std, b.f_std)
 
 
+def test_n_modes_caps_the_table():
+    f_hz, eta, n_dof, refs, kind, f, noise, seed = CASES["separated_1ref_acc_0Hz"]
+    truth = system(f_hz, eta, n_dof, refs, seed)
+    frf = synthetic_frf(f, truth, kind=kind, noise=noise, seed=seed + 100)
+    table = pm.polymax(frf, n_modes=3)
+    assert table.n_modes == 3
+    # each kept mode is one of the true modes (the others, left out of the
+    # model, bias them slightly)
+    for fr in table.f_hz:
+        assert np.min(np.abs(truth.f_hz / fr - 1)) < 2e-3
+
+
 def test_noise_only_gives_no_mode_or_error():
     rng = np.random.default_rng(61)
     f = np.arange(10.0, 500.0, 1.0)
@@ -181,35 +223,6 @@ def test_noise_only_gives_no_mode_or_error():
     except pm.FitError:
         return
     assert table.n_modes == 0
-
-
-def test_stabilization_diagram_data():
-    truth = system([150, 400, 700], [0.01, 0.03, 0.005], 4, [0, 1], 71)
-    f = np.arange(50.0, 900.0, 1.0)
-    frf = synthetic_frf(f, truth, kind="accelerance", noise=0.01, seed=72)
-    d = pm.stabilization(frf, band=(60.0, 880.0), orders=range(2, 25))
-    assert d.band[0] >= 60.0 and d.band[1] <= 880.0
-    n = d.order.size
-    for a in (d.omega_p, d.f_hz, d.eta, d.zeta, d.stable_f, d.stable_damping, d.stable_vector):
-        assert a.shape == (n,)
-    assert d.participation.shape == (n, 2)
-    assert np.all(d.omega_p.imag > 0)  # physical poles in the e^{+i omega t} omega-plane
-    assert np.all(d.stable_damping <= d.stable_f)
-    lam2 = d.omega_p**2
-    assert np.allclose(d.f_hz, np.sqrt(lam2.real) / (2 * np.pi))
-    assert np.allclose(d.eta, lam2.imag / lam2.real)
-    # stable poles near each true mode at most orders
-    for fr in truth.f_hz:
-        near = d.stable & (np.abs(d.f_hz / fr - 1) < 0.002)
-        assert np.unique(d.order[near]).size >= 10
-    sel = pm.select_poles(d)
-    assert sel.index.size == 3
-    assert np.allclose(d.f_hz[sel.index], truth.f_hz, rtol=2e-3)
-    back = pm.StabilizationDiagram.from_dict(d.to_dict())
-    assert np.array_equal(back.omega_p, d.omega_p)
-    assert np.array_equal(back.stable, d.stable)
-    df = d.to_dataframe()
-    assert len(df) == n and set(["order", "f_hz", "eta", "stable"]) <= set(df.columns)
 
 
 def test_pole_conversion_convention():

@@ -10,7 +10,7 @@ import numpy as np
 from ematk.modal import make_modes, synthetic_frf
 
 # the package exports the function ``polymax``, which shadows the submodule name
-pm = importlib.import_module("ematk.modal.polymax")
+pm = importlib.import_module("ematk.modal.lscf")
 
 
 def test_std_agrees_with_scatter_over_draws():

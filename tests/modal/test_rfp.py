@@ -98,9 +98,10 @@ def test_nonuniform_grid_and_out_of_band_modes():
     inband = truth.select([1, 2, 3])
     # residual (extra numerator) terms alone absorb the out-of-band modes
     # approximately: the 60 Hz mode is strong and only 20 Hz below the band
-    tab = fast(global_rfp, frf, n_modes=3, n_residual=2)
+    tab = fast(global_rfp, frf, n_modes=3, n_residual=2, n_extra=0)
     ef, ed = errors(tab, inband)
     assert ef.max() < 3e-3 and ed.max() < 0.02, (ef, ed)
+    assert ef.max() > 1e-4  # measured 0.17 % / 1 %: the approximation is visible
     assert tab.lower_residual is not None and tab.upper_residual is not None
     # two extra model modes capture them exactly (poles outside the band are dropped)
     tab = fast(global_rfp, frf, n_modes=3, n_extra=2)
@@ -113,12 +114,14 @@ def test_nonuniform_grid_and_out_of_band_modes():
 
 
 # ------------------------------------------------------ accuracy with noise
+@pytest.mark.parametrize("grid", ["uniform_from_50hz", "log_spaced"])
 @pytest.mark.parametrize("kind", KINDS)
-def test_separated_modes_1pct_noise(kind):
+def test_separated_modes_1pct_noise(kind, grid):
     truth = separated()
-    snr = peak_snr(truth, F_SEP, kind, 0.01)
+    f = F_SEP if grid == "uniform_from_50hz" else np.geomspace(50.0, 400.0, 600)
+    snr = peak_snr(truth, f, kind, 0.01)
     for seed in range(3):
-        frf = synthetic_frf(F_SEP, truth, kind=kind, noise=0.01, seed=seed)
+        frf = synthetic_frf(f, truth, kind=kind, noise=0.01, seed=seed)
         for tab in (fast(rfp, frf, n_modes=3, response="1Z+", reference="1Z+"),
                     fast(global_rfp, frf, n_modes=3)):
             ef, ed = errors(tab, truth)

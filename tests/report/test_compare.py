@@ -20,6 +20,10 @@ def test_pair_by_frequency_one_to_one():
     # a test mode with no model mode within 15 % stays unpaired
     assert pair_modes([10.0, 100.0], [10.2, 150.0]) == [(0, 0)]
     assert pair_modes([], [1.0]) == []
+    # a spurious extra model mode is left unpaired instead of shifting the others (regression)
+    f_true = [77.3, 79.4, 220.1, 279.4, 476.2, 873.7]
+    f_fit = [220.09, 279.20, 475.80, 872.85, 873.65]
+    assert pair_modes(f_true, f_fit, max_rel_df=0.02) == [(2, 0), (3, 1), (4, 2), (5, 4)]
     with pytest.raises(DataError):
         pair_modes([0.0], [1.0])
 

@@ -43,15 +43,16 @@ def test_notebooks_found():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_executes(path, tmp_path):
+def test_notebook_executes(path, monkeypatch):
     import jupytext
     from nbclient import NotebookClient
 
     nb = jupytext.read(path)
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "stored with outputs"
     env_path = os.environ.get("PYTHONPATH", "")
-    os.environ["PYTHONPATH"] = f"{ROOT}{os.pathsep}{env_path}" if env_path else str(ROOT)
-    os.environ.setdefault("MPLBACKEND", "Agg")
+    # the kernel inherits the environment: make the checkout importable and matplotlib headless
+    monkeypatch.setenv("PYTHONPATH", f"{ROOT}{os.pathsep}{env_path}" if env_path else str(ROOT))
+    monkeypatch.setenv("MPLBACKEND", "Agg")
     client = NotebookClient(nb, timeout=300, kernel_name=_kernel_name(), allow_errors=False,
                             resources={"metadata": {"path": str(path.parent)}})
     t0 = time.perf_counter()

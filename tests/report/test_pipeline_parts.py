@@ -46,3 +46,20 @@ def test_support_positions():
     assert _x_supports("paper-ends", 0.9144, {}, None) == (0.0, 0.9144)
     assert _x_supports("paper", 0.9144, {"x_supports": [0.04, 0.87]}, None) == (0.04, 0.87)
     assert _x_supports("paper", 0.9144, {}, (0.1, 0.8)) == (0.1, 0.8)
+
+
+def test_rejected_impacts_from_acquire_runs():
+    meta = {"runs": [{"reference": "1Z+", "responses": ["3Z+"], "rejected_impacts": [
+        {"index": 1, "codes": ["double_hit"], "reasons": ["double hit: second pulse"]}]},
+        {"reference": "1Z+", "responses": ["5Z+"], "rejected_impacts": []}]}
+    assert rejected_impacts_from_metadata(meta) == [
+        {"responses": "3Z+", "reference": "1Z+", "impact": 2, "reason": "double hit: second pulse"}]
+
+
+def test_window_tau_from_metadata():
+    from ematk.report.window import window_tau_from_metadata
+
+    assert window_tau_from_metadata({}) is None
+    assert window_tau_from_metadata({"window": {"response": "exponential", "exponential_tau_s": 0.2}}) == 0.2
+    assert window_tau_from_metadata({"window": "exp:0.1"}) == 0.1
+    assert window_tau_from_metadata({"exponential_tau_s": "0.3"}) == 0.3

@@ -159,3 +159,14 @@ def test_figure_png_is_png(synthetic_frfs):
 
     img = imread(io.BytesIO(png))
     assert img.shape[0] > 100 and img.shape[1] > 100
+
+
+def test_frf_channels_grid():
+    f = np.linspace(1, 10, 10)
+    data = (np.arange(1, 4)[None, :, None] * (1 + 1j)) * np.ones((10, 3, 1))
+    test = FRF(f, data, ["1Z+", "2Z+", "3X+"], ["1Z+"])
+    model = test.replace(data=2 * data)
+    res = plots.plot_frf_channels([test, model], ["test", "model"])
+    assert len(res.axes) == 3 and [len(r) for r in res.lines] == [2, 2, 2]
+    np.testing.assert_allclose(res.lines[2][1].get_ydata(), 2 * 3 * np.sqrt(2))
+    assert res.axes[1].get_title() == "2Z+/1Z+" and res.axes[0].get_yscale() == "log"

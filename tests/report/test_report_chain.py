@@ -1,67 +1,83 @@
-"""End to end: ``ematk report`` on a lab-like UFF file (synthetic, known truth).
+"""End to end: ``ematk report`` on the measurement set in measurements/.
 
-The file is made by the exact beam model at known support values with 1 %
-noise and written through ematk.io; the chain (import, PolyMAX, update,
+The files are the virtual Fig. 4 hammer test (``ematk simulate``; the true
+support values are in ``measurements/truth.json``).  The chain (import, or
+FRF estimation from the raw impacts, PolyMAX, window-aware update,
 comparison, HTML/PDF) must land a report that a browser renders completely,
-with the identified values and the paired modes matching the truth.  (The
-update's own accuracy against a different, non-inverse-crime model is tested
-in tests/update; here the truth checks that the chain wires the right data
-through.)
+with the identified support values matching the truth: kbar and R within
+1 %, gamma within 2 % (measured: 0.14 %, 0.05 %, 0.45 %).
 """
 
 from __future__ import annotations
 
 import base64
+import contextlib
 import io
 import json
 import re
+import time
+from pathlib import Path
 
-import numpy as np
 import pytest
 
 from ematk.cli import main
 
 from ._browser import probe_html, require_chromium
-from .conftest import TRUTH
+
+MEAS = Path(__file__).resolve().parents[2] / "measurements"
+TRUTH = json.loads((MEAS / "truth.json").read_text())["supports"]
+TOL = {"kbar": 0.01, "R": 0.01, "gamma": 0.02}
 
 EXPECTED_TABLES = ["test_description", "geometry", "coherence_summary", "test_modes", "modal_comparison",
                    "model_modes", "parameters", "correlation", "fit_summary", "residuals"]
-EXPECTED_FIGURES = ["coherence", "stabilization", "frf_realimag", "frf_magphase", "residuals", "mode_shapes",
-                    "complex_plane"]
+FILES = ["beam_fig4_frf.uff", "beam_fig4_time.uff"]
+EXPECTED_FIGURES = ["coherence", "stabilization", "frf_realimag", "frf_magphase", "frf_channels", "residuals",
+                    "mode_shapes", "complex_plane"]
 
 
-@pytest.fixture(scope="module")
-def chain(lab_file, tmp_path_factory, capsys_module=None):
+@pytest.fixture(scope="module", params=FILES)
+def chain(request, tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
-    import contextlib
-
     buf = io.StringIO()
+    t0, c0 = time.perf_counter(), time.process_time()
     with contextlib.redirect_stdout(buf):
-        rc = main(["report", str(lab_file), "--out", str(out), "--pdf", "--json"])
-    return rc, json.loads(buf.getvalue()), out
+        rc = main(["report", str(MEAS / request.param), "--window-tau", "0.2", "--out", str(out), "--pdf", "--json"])
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    print(f"ematk report {request.param}: {wall:.1f} s wall, {cpu:.1f} s CPU")
+    # the issue's budget: under a minute on a 2-core machine (CPU time: robust to other jobs' load;
+    # measured 10-16 s)
+    assert cpu < 60.0
+    return rc, json.loads(buf.getvalue()), out, request.param
 
 
 def test_cli_json_and_files(chain):
-    rc, js, out = chain
+    rc, js, out, _ = chain
     assert rc == 0
     assert js["report"] == str(out / "report.html") and js["pdf"] == str(out / "report.pdf")
     assert sorted(p.rsplit("/", 1)[1] for p in js["pngs"]) == sorted(f"{n}.png" for n in EXPECTED_FIGURES)
     assert (out / "report.pdf").read_bytes()[:5] == b"%PDF-"
-    for name, true in TRUTH.items():
-        got = js["params"][name]["value"]
-        assert abs(got - true) / true < 0.01, (name, got, true)
+    for name, tol in TOL.items():
+        got, true = js["params"][name]["value"], TRUTH[name]
+        assert abs(got - true) / true < tol, (name, got, true)
         assert js["params"][name]["stderr"] > 0
-    # the synthetic data hold 5 modes in 4..1000 Hz visible at the measured points
-    assert len(js["modes"]) >= 4
-    for m in js["modes"]:
+    # the paired modes below 1 kHz (where the supports act) agree with the updated model
+    low = [m for m in js["modes"] if m["f_test_hz"] < 1000]
+    assert len(low) >= 4
+    for m in low:
         assert abs(m["f_model_hz"] - m["f_test_hz"]) / m["f_test_hz"] < 0.01
         assert m["mac"] > 0.9
 
 
+def _expected_tables(name):
+    if name.endswith("_time.uff"):  # FRFs estimated from the raw impacts: rejected impacts are known
+        return EXPECTED_TABLES[:3] + ["rejected_impacts"] + EXPECTED_TABLES[3:]
+    return EXPECTED_TABLES
+
+
 def test_html_tables_images(chain):
-    _, js, out = chain
+    _, js, out, name = chain
     text = (out / "report.html").read_text(encoding="utf-8")
-    assert re.findall(r'data-table="([^"]+)"', text) == EXPECTED_TABLES
+    assert re.findall(r'data-table="([^"]+)"', text) == _expected_tables(name)
     assert re.findall(r'data-figure="([^"]+)"', text) == EXPECTED_FIGURES
     srcs = re.findall(r'<img src="([^"]+)"', text)
     assert len(srcs) == len(EXPECTED_FIGURES)
@@ -76,11 +92,11 @@ def test_html_tables_images(chain):
 
 def test_report_in_browser(chain):
     exe = require_chromium()
-    _, _, out = chain
+    _, _, out, name = chain
     seen = probe_html(out / "report.html", exe)
     assert len(seen["images"]) == len(EXPECTED_FIGURES)
     assert all(im["loaded"] and im["w"] > 200 and im["h"] > 100 for im in seen["images"]), seen["images"]
-    assert [t["name"] for t in seen["tables"]] == EXPECTED_TABLES
+    assert [t["name"] for t in seen["tables"]] == _expected_tables(name)
     assert all(t["rows"] >= 2 for t in seen["tables"])
 
 
@@ -89,4 +105,4 @@ def test_bad_input_is_a_clean_error(tmp_path, capsys):
     assert main(["report", str(bad), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "missing.unv" in err and "Traceback" not in err
-    np.testing.assert_equal(list(tmp_path.iterdir()), [])
+    assert list(tmp_path.iterdir()) == []

@@ -29,7 +29,7 @@ def noisy_test(truth, seed, f=None, x_response=(0.1,), noise=0.02, n_avg=10, flo
     trend (antiresonances); the FRF error then has the H1 random-error level
     ``sqrt(noise^2 + (1 - g2) / (2 n_avg g2))`` (capped at 100 %).
     """
-    f = np.geomspace(2.0, 3500.0, 1500) if f is None else np.asarray(f, float)
+    f = np.geomspace(2.0, 3500.0, 1000) if f is None else np.asarray(f, float)
     rng = np.random.default_rng(1000 + seed)
     H = truth_accelerance(f, truth["kbar"], truth["R"], truth["gamma"], x_supports=X_SUPPORTS,
                           x_response=x_response, theta_deg=truth.get("theta", 45.0), n_elements=n_elements)

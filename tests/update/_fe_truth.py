@@ -67,15 +67,17 @@ def support_matrix(kbar, R, theta_deg, gamma, E=E0, I=I0, L=L0):  # noqa: E741
 
 
 def truth_accelerance(f, kbar, R, gamma, x_supports=(0.05, L0 - 0.05), x_force=0.0, x_response=(0.1,),
-                      theta_deg=45.0, gamma2=None, n_elements=240, E=E0, rho=RHO0, L=L0, A=A0, I=I0):  # noqa: E741
+                      theta_deg=45.0, gamma2=None, n_elements=240, E=E0, rho=RHO0, L=L0, A=A0, I=I0,  # noqa: E741
+                      point_mass=None):
     """Transverse accelerance ``(n_f, n_out, 1)`` [m/s^2/N] of the FE truth model.
 
     Support 1 at ``x_supports[0]`` with ``+theta``, support 2 with ``-theta``
     (the opposing pair of Eq. 34).  Transverse unit force at ``x_force`` [m].
+    ``point_mass=(x, m)`` adds a mass ``m`` [kg] on the transverse DOF at ``x``.
     """
     f = np.asarray(f, float)
     xr = np.atleast_1d(np.asarray(x_response, float))
-    x = mesh(L, n_elements, [*x_supports, x_force, *xr])
+    x = mesh(L, n_elements, [*x_supports, x_force, *xr] + ([point_mass[0]] if point_mass else []))
     n = x.size
     le = np.diff(x)
     w2 = (2 * np.pi * f) ** 2
@@ -92,6 +94,8 @@ def truth_accelerance(f, kbar, R, gamma, x_supports=(0.05, L0 - 0.05), x_force=0
     for xs, th, g in ((x_supports[0], theta_deg, gamma), (x_supports[1], -theta_deg, g2)):
         i = int(np.argmin(np.abs(x - xs)))
         D[:, i] += support_matrix(kbar, R, th, g, E, I, L)[None]
+    if point_mass is not None:
+        D[:, int(np.argmin(np.abs(x - point_mass[0]))), 1, 1] -= w2 * point_mass[1]
     b = np.zeros((nf, n, 3), complex)
     b[:, int(np.argmin(np.abs(x - x_force))), 1] = 1.0
     # block Thomas: forward elimination over nodes

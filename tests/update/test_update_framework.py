@@ -242,3 +242,36 @@ def test_bad_inputs_raise_update_error():
         update(frf, b, objective="phase", progress=False)
     with pytest.raises(UpdateError):
         update("not an frf", b, progress=False)
+
+
+@pytest.mark.parametrize("pool", [None, ThreadPoolExecutor, ProcessPoolExecutor])
+def test_sweep_minimum_at_truth_and_executor_equal(pool):
+    from ematk.update import SweepResult, sweep
+
+    frf = _test_frf(noise=0.0)
+    grid = {"k1": TRUTH["k1"] * np.array([0.9, 1.0, 1.1]), "k2": TRUTH["k2"] * np.array([0.95, 1.0, 1.05])}
+    p = TwoDofBuilder().default_params()
+    p["gamma"].value = TRUTH["gamma"]
+    ref = sweep(frf, TwoDofBuilder(), grid, p, progress=False)
+    assert ref.cost.shape == (3, 3) and ref.nfev == 9
+    assert ref.best == {"k1": TRUTH["k1"], "k2": TRUTH["k2"]}
+    assert ref.cost[1, 1] < 1e-20  # noise-free data, exact model: zero residual at the truth
+    if pool is not None:
+        with pool(max_workers=2) as ex:
+            par = sweep(frf, TwoDofBuilder(), grid, p, progress=False, executor=ex)
+        np.testing.assert_array_equal(par.cost, ref.cost)
+    back = SweepResult.from_dict(ref.to_dict())
+    np.testing.assert_array_equal(back.cost, ref.cost)
+    with pytest.raises(UpdateError):
+        sweep(frf, TwoDofBuilder(), {"nope": [1.0]}, progress=False)
+
+
+def test_zero_hz_line_is_skipped():
+    b = TwoDofBuilder()
+    f = np.linspace(0.0, 200.0, 801)
+    H = b(TRUTH, f)
+    frf = FRF(f, H, ["1Z+", "2Z+"], ["1Z+"], kind="accelerance")
+    r = update(frf, b, progress=False, n_starts=8)
+    for k in ("k1", "k2", "gamma"):
+        assert r.values[k] == pytest.approx(TRUTH[k], rel=1e-6), k
+    assert np.all(np.isnan(r.model_frf[0].data[0])) and np.all(np.isfinite(r.model_frf[0].data[1:]))

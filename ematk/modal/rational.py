@@ -466,7 +466,7 @@ def rfp(
     band: Sequence[float] | None = None,
     n_modes: int | None = None,
     *,
-    n_extra: int = 0,
+    n_extra: int = 2,
     damping: str = "hysteretic",
     n_residual: int = 2,
     n_iter: int = 5,
@@ -492,8 +492,10 @@ def rfp(
     n_extra : int
         Extra (computational) modes in the rational model; of the physical
         poles in the band, the ``n_modes`` whose terms carry the most
-        energy in the input kind are kept.  0 for clean synthetic
-        data; 2-4 helps on measured data.
+        energy in the input kind are kept.  The default 2 models
+        out-of-band modes near the band edges (measured: same accuracy as
+        0 on the synthetic cases of the module docstring, exact where
+        residual terms alone are not).
     damping : {"hysteretic", "viscous"}
         Rational model (see module docstring).
     n_residual : int
@@ -521,7 +523,7 @@ def global_rfp(
     band: Sequence[float] | None = None,
     n_modes: int | None = None,
     *,
-    n_extra: int = 0,
+    n_extra: int = 2,
     damping: str = "hysteretic",
     n_residual: int = 2,
     n_iter: int = 5,

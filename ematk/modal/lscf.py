@@ -40,14 +40,17 @@ poles are those of the structure.
 
 Normal equations: with ``X[f, r] = z_f^r`` and ``Y_o[f, (r, i)] = -z_f^r H_oi(f)``
 the blocks ``R = Re X^H X``, ``S_o = Re X^H Y_o`` and ``T = sum_o Re Y_o^H Y_o``
-are built with numpy products over all lines at once; eliminating the
-numerators gives the reduced matrix ``M = sum_o (T_o - S_o^T R^{-1} S_o)``, and
-the PolyMAX constraint ``A_p = I`` gives the least-squares denominator.  One
-set of blocks at the highest order serves every lower order (leading
-sub-blocks).
+depend only on the lag ``b - a`` of the powers (``conj(z^a) z^b = z^(b-a)``
+on the unit circle, any grid), so they are assembled from one product of a
+``(2 p + 1, n_f)`` matrix of ``z_f^d`` with the data -- no loop over lines.
+Eliminating the numerators gives the reduced matrix
+``M = sum_o (T_o - S_o^T R^{-1} S_o)`` and the PolyMAX constraint ``A_p = I``
+the least-squares denominator.  One set of blocks at the highest order
+serves every lower order (leading sub-blocks).
 
 Automatic selection and pole update (:func:`polymax`): stable poles are
-clustered over orders (:func:`select_poles`), the cluster medoids are
+clustered over orders (:func:`ematk.modal.stabilization.select_poles`; the
+diagram data and flags live in :mod:`ematk.modal.stabilization`), the cluster medoids are
 refined with the residues by separable nonlinear least squares
 (:func:`ematk.modal.lsfd.lsfd` with ``refine=True``: the maximum-likelihood
 modal model for noise of constant level over the lines of each FRF), weak
@@ -59,23 +62,35 @@ deviations of that estimate, ``s^2 (J^T J)^{-1}`` of the projected Jacobian
 propagated to f and eta.  Over 30 repeated noisy draws they agree with the
 scatter of the estimates within a factor of 2 (tested; 0.8-1.1 observed).
 
-Accuracy (tests in ``tests/modal/test_polymax*.py``): on synthetic FRFs with
-1 % complex Gaussian noise (relative to the peak of each FRF), separated,
+Accuracy (tests in ``tests/modal/test_polymax*.py``; noise: circular complex
+Gaussian with standard deviation 1 % of each FRF's RMS, seeded): separated,
 1 %-close and heavily damped (eta up to 0.2) modes, 1-3 references, every
-kind, and grids starting at 0, 50 or 100 Hz: error in f below 0.05 % and in
-eta below 3 % for every mode whose peak is above the noise.
+kind, grids starting at 0, 50, 50.5 or 100 Hz and a non-uniform grid: every
+mode found, nothing spurious, |f error| < 0.05 % and |eta error| < 3 % per
+mode (over 80 seeded random systems of these five designs: worst 0.014 % in
+f and 2.0 % in eta).  The modes have peak SNR > 5 (peak of the mode over the
+noise std); for a heavily damped mode (eta = 0.2) at peak SNR ~ 7 the
+frequency scatter is about 0.1 % (see ``f_std``), above the 0.05 % target.
+Noise-free data give the poles to 1e-9 (with the pole update) and the
+pure PolyMAX poles (``refine=False``) to better than 1e-4 of a line spacing
+on grids that start above 0 Hz (no half-bin shift).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.cluster.hierarchy import fcluster, linkage
-from scipy.spatial.distance import squareform
 
 from ..errors import DataError, FitError
+from .stabilization import (
+    PoleSelection,
+    StabilizationDiagram,
+    build_diagram,
+    pole_parameters,
+    select_poles,
+)
+from .table import ModalTable
 
 __all__ = [
     "StabilizationDiagram",
@@ -86,40 +101,6 @@ __all__ = [
     "polymax_poles",
     "pole_parameters",
 ]
-
-
-# --------------------------------------------------------------------------
-# pole conversions (e^{+i omega t}; omega-plane pole omega_p, Im > 0 physical)
-# --------------------------------------------------------------------------
-def pole_parameters(omega_p: np.ndarray) -> dict[str, np.ndarray]:
-    """Modal parameters of omega-plane poles.
-
-    Parameters
-    ----------
-    omega_p : array_like of complex
-        Poles in the omega-plane [rad/s], ``omega_p = w_n (sqrt(1 - zeta^2) + i zeta)``
-        (``e^{+i omega t}``; physical poles have ``Im > 0``).
-
-    Returns
-    -------
-    dict
-        ``lambda2`` = ``omega_p^2`` [rad^2/s^2], ``f_hz`` = ``sqrt(Re lambda2) / 2 pi``
-        [Hz], ``eta`` = ``Im lambda2 / Re lambda2`` [-], ``zeta`` =
-        ``Im omega_p / |omega_p|`` [-] and ``f_n_hz`` = ``|omega_p| / 2 pi`` [Hz].
-    """
-    wp = np.asarray(omega_p, dtype=complex)
-    lam2 = wp**2
-    with np.errstate(invalid="ignore", divide="ignore"):
-        f_hz = np.sqrt(np.maximum(lam2.real, 0.0)) / (2 * np.pi)
-        eta = lam2.imag / lam2.real
-        zeta = wp.imag / np.abs(wp)
-    return {
-        "lambda2": lam2,
-        "f_hz": f_hz,
-        "eta": eta,
-        "zeta": zeta,
-        "f_n_hz": np.abs(wp) / (2 * np.pi),
-    }
 
 
 # --------------------------------------------------------------------------
@@ -147,7 +128,9 @@ def _scale(H: np.ndarray) -> np.ndarray:
     return H / rms[None, :, None]
 
 
-def _blocks(omega: np.ndarray, H: np.ndarray, dt: float, p_max: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _blocks(
+    omega: np.ndarray, H: np.ndarray, dt: float, p_max: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Normal-equation blocks R, S, T at order ``p_max``.
 
     Every entry depends only on the lag ``d = b - a`` between basis powers
@@ -252,145 +235,17 @@ def polymax_poles(
         Unit-norm participation vectors.
     """
     f = np.asarray(f, float)
-    H = _scale(np.asarray(H, complex).reshape(f.size, *np.shape(H)[1:] or (1,)))
-    if H.ndim == 2:
+    H = np.asarray(H, complex)
+    if H.ndim == 1:
+        H = H[:, None, None]
+    elif H.ndim == 2:
         H = H[:, :, None]
+    if H.ndim != 3 or H.shape[0] != f.size:
+        raise DataError(f"H must be (n_f={f.size}, n_out, n_in), got {H.shape}")
+    H = _scale(H)
     dt = 1.0 / (2.0 * f.max()) if dt is None else float(dt)
     R, S, T = _blocks(2 * np.pi * f, H, dt, order)
     return _roots(_denominator(R, S, T, order, H.shape[2]), dt)
-
-
-# --------------------------------------------------------------------------
-# stabilisation diagram
-# --------------------------------------------------------------------------
-@dataclass(frozen=True)
-class StabilizationDiagram:
-    """Poles of a PolyMAX fit over model orders, with stability flags.
-
-    All per-pole arrays have the same length ``n_poles`` (poles of all orders
-    concatenated, sorted by order then frequency).
-
-    Attributes
-    ----------
-    order : ndarray of int
-        Model order ``p`` [-] of each pole.
-    omega_p : ndarray of complex
-        Omega-plane pole [rad/s] (``e^{+i omega t}``, ``Im > 0``).
-    f_hz : ndarray
-        ``omega_r / 2 pi`` [Hz] with ``lambda^2 = omega_p^2 = omega_r^2 (1 + i eta)``.
-    eta : ndarray
-        Loss factor [-].
-    zeta : ndarray
-        Viscous damping ratio ``Im omega_p / |omega_p|`` [-].
-    participation : ndarray, shape (n_poles, n_in)
-        Unit-norm participation vectors [-].
-    stable_f, stable_damping, stable_vector : ndarray of bool
-        The pole has a partner at the previous evaluated order within
-        ``tol_f`` (relative frequency), ``tol_damping`` (relative zeta) and
-        ``tol_mac`` (1 - MAC of participation vectors).
-    orders : ndarray of int
-        The orders evaluated [-].
-    band : tuple of float
-        Fitted band (f_min, f_max) [Hz].
-    dt : float
-        Sampling time of the z-basis [s].
-    kind : str
-        FRF kind that was fitted.
-    tol_f, tol_damping, tol_mac : float
-        Stability tolerances used [-].
-    """
-
-    order: np.ndarray
-    omega_p: np.ndarray
-    f_hz: np.ndarray
-    eta: np.ndarray
-    zeta: np.ndarray
-    participation: np.ndarray
-    stable_f: np.ndarray
-    stable_damping: np.ndarray
-    stable_vector: np.ndarray
-    orders: np.ndarray
-    band: tuple[float, float]
-    dt: float
-    kind: str
-    tol_f: float = 0.01
-    tol_damping: float = 0.1
-    tol_mac: float = 0.02
-
-    @property
-    def stable(self) -> np.ndarray:
-        """Poles stable in frequency, damping and vector (bool, n_poles)."""
-        return self.stable_f & self.stable_damping & self.stable_vector
-
-    @property
-    def lambda2(self) -> np.ndarray:
-        """``lambda^2 = omega_p^2`` [rad^2/s^2]."""
-        return self.omega_p**2
-
-    def at_order(self, p: int) -> np.ndarray:
-        """Indices of the poles of order ``p``."""
-        return np.flatnonzero(self.order == p)
-
-    def to_dataframe(self):
-        """One row per pole: order, f_hz, eta, zeta, stable flags."""
-        import pandas as pd
-
-        return pd.DataFrame(
-            {
-                "order": self.order,
-                "f_hz": self.f_hz,
-                "eta": self.eta,
-                "zeta": self.zeta,
-                "stable_f": self.stable_f,
-                "stable_damping": self.stable_damping,
-                "stable_vector": self.stable_vector,
-                "stable": self.stable,
-            }
-        )
-
-    def to_dict(self) -> dict:
-        """Plain dict of arrays / numbers / strings (HDF5 store)."""
-        return {
-            "order": np.array(self.order),
-            "omega_p": np.array(self.omega_p),
-            "f_hz": np.array(self.f_hz),
-            "eta": np.array(self.eta),
-            "zeta": np.array(self.zeta),
-            "participation": np.array(self.participation),
-            "stable_f": np.array(self.stable_f),
-            "stable_damping": np.array(self.stable_damping),
-            "stable_vector": np.array(self.stable_vector),
-            "orders": np.array(self.orders),
-            "band": np.array(self.band, dtype=float),
-            "dt": float(self.dt),
-            "kind": str(self.kind),
-            "tol_f": float(self.tol_f),
-            "tol_damping": float(self.tol_damping),
-            "tol_mac": float(self.tol_mac),
-        }
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "StabilizationDiagram":
-        """Inverse of :meth:`to_dict` (without the cached fit)."""
-        band = tuple(float(x) for x in np.asarray(d["band"]).ravel())
-        return cls(
-            order=np.asarray(d["order"], int),
-            omega_p=np.asarray(d["omega_p"], complex),
-            f_hz=np.asarray(d["f_hz"], float),
-            eta=np.asarray(d["eta"], float),
-            zeta=np.asarray(d["zeta"], float),
-            participation=np.asarray(d["participation"], complex),
-            stable_f=np.asarray(d["stable_f"], bool),
-            stable_damping=np.asarray(d["stable_damping"], bool),
-            stable_vector=np.asarray(d["stable_vector"], bool),
-            orders=np.asarray(d["orders"], int),
-            band=(band[0], band[1]),
-            dt=float(d["dt"]),
-            kind=str(d["kind"]),
-            tol_f=float(d.get("tol_f", 0.01)),
-            tol_damping=float(d.get("tol_damping", 0.1)),
-            tol_mac=float(d.get("tol_mac", 0.02)),
-        )
 
 
 def _default_orders(n_in: int) -> np.ndarray:
@@ -432,6 +287,12 @@ def stabilization(
     Returns
     -------
     StabilizationDiagram
+
+    Notes
+    -----
+    The matrix-fraction denominator has the size of the references.  For
+    data with more references than responses (roving hammer) pass the
+    transposed FRF matrix (reciprocity), as :func:`polymax` does.
     """
     f, H, kind = _prepare(frf, band)
     n_i = H.shape[2]
@@ -451,160 +312,8 @@ def stabilization(
         keep = (par["f_hz"] >= f_lo) & (par["f_hz"] <= f_hi) & (par["zeta"] > 0) & (par["zeta"] <= max_zeta)
         rec.append((int(p), wp[keep], w[keep]))
 
-    order_l, wp_l, w_l, sf_l, sd_l, sv_l = [], [], [], [], [], []
-    prev = None
-    for p, wp, w in rec:
-        par = pole_parameters(wp)
-        n = wp.size
-        sf = np.zeros(n, bool)
-        sd = np.zeros(n, bool)
-        sv = np.zeros(n, bool)
-        if prev is not None and prev[0].size and n:
-            pf, pz, pw = prev
-            df = np.abs(par["f_hz"][:, None] - pf[None, :]) / par["f_hz"][:, None]
-            j = np.argmin(df, axis=1)
-            sf = df[np.arange(n), j] < tol_f
-            sd = sf & (np.abs(par["zeta"] - pz[j]) <= tol_damping * np.abs(pz[j]))
-            mac = np.abs(np.sum(w * pw[j].conj(), axis=1)) ** 2
-            sv = sf & (1.0 - mac <= tol_mac)
-        prev = (par["f_hz"], par["zeta"], w)
-        order_l.append(np.full(n, p))
-        wp_l.append(wp)
-        w_l.append(w)
-        sf_l.append(sf)
-        sd_l.append(sd)
-        sv_l.append(sv)
-
-    wp_all = np.concatenate(wp_l) if wp_l else np.zeros(0, complex)
-    par = pole_parameters(wp_all)
-    return StabilizationDiagram(
-        order=np.concatenate(order_l).astype(int),
-        omega_p=wp_all,
-        f_hz=par["f_hz"],
-        eta=par["eta"],
-        zeta=par["zeta"],
-        participation=np.concatenate(w_l) if w_l else np.zeros((0, n_i), complex),
-        stable_f=np.concatenate(sf_l),
-        stable_damping=np.concatenate(sd_l),
-        stable_vector=np.concatenate(sv_l),
-        orders=orders,
-        band=(f_lo, f_hi),
-        dt=dt,
-        kind=kind,
-        tol_f=tol_f,
-        tol_damping=tol_damping,
-        tol_mac=tol_mac,
-    )
-
-
-# --------------------------------------------------------------------------
-# automatic pole selection
-# --------------------------------------------------------------------------
-@dataclass(frozen=True)
-class PoleSelection:
-    """Physical poles picked from a stabilisation diagram.
-
-    Attributes
-    ----------
-    index : ndarray of int
-        Index into the diagram's pole arrays of each selected pole (cluster
-        medoid), sorted by frequency.
-    cluster_size : ndarray of int
-        Number of stable poles in each selected cluster [-].
-    members : list of ndarray
-        Diagram indices of every pole in each selected cluster.
-    """
-
-    index: np.ndarray
-    cluster_size: np.ndarray
-    members: list
-
-
-def select_poles(
-    diagram: StabilizationDiagram,
-    n_modes: int | None = None,
-    *,
-    cluster_tol_f: float = 0.003,
-    cluster_tol_damping: float = 0.25,
-    cluster_tol_bandwidth: float = 0.25,
-    min_fraction: float = 0.3,
-    min_size: int = 3,
-    require_damping: bool = True,
-) -> PoleSelection:
-    """Deterministic automatic selection of physical poles.
-
-    Stable poles (frequency, damping and vector) of all orders are grouped by
-    complete-linkage hierarchical clustering on the distance
-    ``max(|f_i - f_j| / (w_ij f_ij), |zeta_i - zeta_j| /
-    (cluster_tol_damping * max(zeta_i, zeta_j)))`` cut at 1, with the
-    relative frequency width ``w_ij = max(cluster_tol_f, cluster_tol_bandwidth
-    * 2 max(zeta_i, zeta_j))`` (a fraction of the half-power bandwidth, since
-    the frequency scatter of a pole grows with its damping), so the members of
-    a cluster are pairwise within ``w`` in frequency and
-    ``cluster_tol_damping`` (relative) in damping.  A cluster is physical when
-    it holds at least ``max(min_size, min_fraction * n_orders)`` poles; its
-    representative is the medoid (member with the smallest summed distance to
-    the others; ties -> lowest index).
-
-    Parameters
-    ----------
-    diagram : StabilizationDiagram
-        Output of :func:`stabilization`.
-    n_modes : int, optional
-        Keep at most this many clusters (the largest ones).
-    cluster_tol_f : float
-        Relative frequency width of a cluster [-].
-    cluster_tol_damping : float
-        Relative zeta width of a cluster [-].
-    cluster_tol_bandwidth : float
-        Frequency width of a cluster as a fraction of the half-power
-        bandwidth ``2 zeta f`` [-] (when larger than ``cluster_tol_f``).
-    min_fraction : float
-        Minimum cluster size as a fraction of the number of orders [-].
-    min_size : int
-        Minimum cluster size [-].
-    require_damping : bool
-        Cluster only poles that are also stable in damping (else stable in
-        frequency and vector suffices).
-
-    Returns
-    -------
-    PoleSelection
-    """
-    flags = diagram.stable if require_damping else diagram.stable_f & diagram.stable_vector
-    idx = np.flatnonzero(flags)
-    empty = PoleSelection(np.zeros(0, int), np.zeros(0, int), [])
-    if idx.size == 0:
-        return empty
-    f = diagram.f_hz[idx]
-    z = diagram.zeta[idx]
-    if idx.size == 1:
-        labels = np.ones(1, int)
-        D = np.zeros((1, 1))
-    else:
-        fm = 0.5 * (f[:, None] + f[None, :])
-        zm = np.maximum(np.maximum(z[:, None], z[None, :]), 1e-12)
-        dz = np.abs(z[:, None] - z[None, :]) / (cluster_tol_damping * zm)
-        width = np.maximum(cluster_tol_f, cluster_tol_bandwidth * 2.0 * zm)
-        D = np.maximum(np.abs(f[:, None] - f[None, :]) / (width * fm), dz)
-        np.fill_diagonal(D, 0.0)
-        labels = fcluster(linkage(squareform(D, checks=False), method="complete"), t=1.0, criterion="distance")
-    threshold = max(min_size, int(np.ceil(min_fraction * diagram.orders.size)))
-    clusters = []
-    for lab in np.unique(labels):
-        m = np.flatnonzero(labels == lab)
-        if m.size < threshold:
-            continue
-        med = m[np.argmin(D[np.ix_(m, m)].sum(axis=1))]
-        clusters.append((m.size, float(f[med]), med, m))
-    if n_modes is not None:
-        clusters.sort(key=lambda c: (-c[0], c[1]))
-        clusters = clusters[: int(n_modes)]
-    clusters.sort(key=lambda c: c[1])
-    return PoleSelection(
-        index=np.array([idx[c[2]] for c in clusters], int),
-        cluster_size=np.array([c[0] for c in clusters], int),
-        members=[idx[c[3]] for c in clusters],
+    return build_diagram(
+        rec, (f_lo, f_hi), dt, kind, n_i, tol_f=tol_f, tol_damping=tol_damping, tol_mac=tol_mac
     )
 
 
@@ -621,7 +330,12 @@ def _transposed(frf: Any) -> Any:
 
 
 def _chi2_drop(
-    basis_args: tuple, f: np.ndarray, H: np.ndarray, lam2: np.ndarray, sig: np.ndarray, rel_floor: float = 1e-9
+    basis_args: tuple,
+    f: np.ndarray,
+    H: np.ndarray,
+    lam2: np.ndarray,
+    sig: np.ndarray,
+    rel_floor: float = 1e-9,
 ) -> np.ndarray:
     """Increase of the weighted residual sum of squares when each mode is left out.
 
@@ -664,7 +378,7 @@ def polymax(
     significance: float = 20.0,
     min_separation: float = 1.0,
     return_diagram: bool = False,
-):
+) -> ModalTable | tuple[ModalTable, StabilizationDiagram, PoleSelection]:
     """Modal parameters of FRFs by PolyMAX with automatic pole selection.
 
     Steps
@@ -687,9 +401,10 @@ def polymax(
        ``k + significance * sqrt(2 k)`` with ``k = 2 + 2 n_out n_in`` its
        number of parameters (a chi-square test), and by more than 1e-9 of
        the weighted data energy; the least significant failing mode is
-       dropped and the rest re-fitted until all pass.  Of two modes closer
-       than ``min_separation`` frequency lines (not resolvable) the less
-       significant one is dropped the same way.
+       dropped (poles fixed, linear re-fit) until all pass, then the
+       survivors are re-fitted nonlinearly and tested again.  Of two modes
+       closer than ``min_separation`` frequency lines (not resolvable) the
+       less significant one is dropped the same way.
     3. With ``refine=False``: the PolyMAX poles of the cluster medoids are
        kept and linear LSFD gives residues; ``f_std``/``eta_std`` are NaN
        (a delete-a-group jackknife over lines was tried and overestimated the
@@ -710,7 +425,9 @@ def polymax(
     orders : sequence of int, optional
         Model orders for the stabilisation diagram (see :func:`stabilization`).
     n_modes : int, optional
-        Keep at most this many modes (the largest clusters of the first pass).
+        Keep at most this many modes: the largest clusters of the first pass,
+        residual passes only while fewer were found, and finally the most
+        significant ones.
     refine : bool
         Update the poles by nonlinear LSFD (see above).
     damping : {"hysteretic", "viscous"}
@@ -787,8 +504,13 @@ def polymax(
         def fit(l2):
             out = lsfd_arrays(f, H, l2, sub.kind, damping, lower_residual, upper_residual, refine=True)
             syn = modal_frf_array(
-                2 * np.pi * f, out["lambda2"], out["residues"], kind=sub.kind, damping=damping,
-                lower_residual=out["lower_residual"], upper_residual=out["upper_residual"],
+                2 * np.pi * f,
+                out["lambda2"],
+                out["residues"],
+                kind=sub.kind,
+                damping=damping,
+                lower_residual=out["lower_residual"],
+                upper_residual=out["upper_residual"],
             )
             return out, H - syn
 
@@ -823,6 +545,8 @@ def polymax(
         out, resid, info = fit_clean(lam2, info)
         lam2 = out["lambda2"]
         for k in range(1, residual_passes + 1):
+            if n_modes is not None and lam2.size >= n_modes:
+                break
             rfrf = sub.replace(f=f, data=resid, coherence=None)
             try:
                 d2 = stabilization(_transposed(rfrf), None, orders, **kw_st)
@@ -832,10 +556,7 @@ def polymax(
             if s2.index.size == 0:
                 break
             fk = pole_parameters(np.sqrt(lam2))["f_hz"]
-            cand = [
-                j for j in range(s2.index.size)
-                if np.min(np.abs(d2.f_hz[s2.index[j]] - fk) / fk) > 1e-4
-            ]
+            cand = [j for j in range(s2.index.size) if np.min(np.abs(d2.f_hz[s2.index[j]] - fk) / fk) > 1e-4]
             # each candidate must reduce the residual significantly on its own
             sig = weights(resid)
             good = []
@@ -860,28 +581,43 @@ def polymax(
                 break  # keep the model of the previous pass
             out, resid, info = out_k, resid_k, info_k
             lam2 = out["lambda2"]
-        # significance test of every mode: drop the least significant failing one, refit, repeat
+        # significance test of every mode: drop the least significant failing one
+        # (poles fixed, linear re-fit), repeat; then re-fit the survivors
+        # nonlinearly and test again
         sig = weights(resid)
-        while True:
-            drop = _chi2_drop(basis_args, f, H, lam2, sig)
-            worst = int(np.argmin(drop))
-            # two modes closer than min_separation lines cannot be resolved: drop the weaker
-            fr = np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi)
-            srt = np.argsort(fr)
-            gap = np.diff(fr[srt])
-            spacing = np.interp(0.5 * (fr[srt][1:] + fr[srt][:-1]), f[1:], np.diff(f)) if f.size > 1 else gap
-            close = np.flatnonzero(gap < min_separation * spacing)
-            if close.size:
-                pair = srt[[close[0], close[0] + 1]]
-                worst = int(pair[np.argmin(drop[pair])])
-            elif drop[worst] > thr:
+        for _ in range(3):
+            changed = False
+            while True:
+                drop = _chi2_drop(basis_args, f, H, lam2, sig)
+                worst = int(np.argmin(drop))
+                # two modes closer than min_separation lines cannot be resolved: drop the weaker
+                fr = np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi)
+                srt = np.argsort(fr)
+                gap = np.diff(fr[srt])
+                mid = 0.5 * (fr[srt][1:] + fr[srt][:-1])
+                spacing = np.interp(mid, f[1:], np.diff(f)) if f.size > 1 else gap
+                close = np.flatnonzero(gap < min_separation * spacing)
+                if close.size:
+                    pair = srt[[close[0], close[0] + 1]]
+                    worst = int(pair[np.argmin(drop[pair])])
+                elif drop[worst] > thr:
+                    break
+                if lam2.size == 1:
+                    raise FitError("PolyMAX: no mode passed the significance test")
+                keep = np.arange(lam2.size) != worst
+                info = {k: [v for v, o in zip(vals, keep) if o] for k, vals in info.items()}
+                lam2 = lam2[keep]
+                changed = True
+            if not changed:
                 break
-            if lam2.size == 1:
-                raise FitError("PolyMAX: no mode passed the significance test")
-            keep = np.arange(lam2.size) != worst
-            info = {k: [v for v, o in zip(vals, keep) if o] for k, vals in info.items()}
+            out, resid, info = fit_clean(lam2, info)
+            lam2 = out["lambda2"]
+        if n_modes is not None and lam2.size > n_modes:
+            keep = np.sort(np.argsort(-drop, kind="stable")[: int(n_modes)])
+            info = {k: [info[k][i] for i in keep] for k in info}
             out, resid, info = fit_clean(lam2[keep], info)
             lam2 = out["lambda2"]
+            drop = _chi2_drop(basis_args, f, H, lam2, sig)
         info["delta_chi2"] = list(drop)
         table = lsfd(sub, lam2, **common, refine=False, method=method, sort=False)
         table = table.replace(f_std=out["f_std"], eta_std=out["eta_std"])

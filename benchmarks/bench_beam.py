@@ -1,0 +1,170 @@
+"""Speed of the beam models (issue 3), all ratios measured in one run.
+
+Usage::
+
+    python benchmarks/bench_beam.py          # human-readable
+    python benchmarks/bench_beam.py --json   # one JSON object (seconds, ratios)
+
+Measured (median wall time of repeated runs, after one warm-up call):
+
+1. ``exact_eigen_s``: exact eigen-solve of the first 10 modes of the Table 2
+   case with the completeness count, vs ``fe18_eigen_s``: the 18-element FE
+   eigen-solve of the same case (``exact_vs_fe18_ratio`` < 1 is the goal).
+2. ``equal_accuracy``: the FE mesh that reaches a given relative frequency
+   accuracy on every mode up to 3 kHz (the exact model agrees with a
+   Richardson-extrapolated FE to ~1e-8, so it is at least that accurate),
+   found from the measured h^-2 convergence and checked; its eigen-solve
+   time (sparse shift-invert, the fastest FE path) over the exact solve of
+   the same band (goal >= 100x).
+3. ``exact_frf_3500_s``: exact direct accelerance at 3500 lines (goal < 20 ms).
+4. ``sweep_200x9_s``: 200-point kbar sweep tracking 9 modes, exact model
+   with warm starts (goal < 1 s); the 18-element FE sweep for reference.
+
+BLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already
+set): the matrices here are small, and on a shared machine multithreaded
+BLAS made a 100x100 eigen-solve ten times slower.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+#: Largest FE mesh tried for the equal-accuracy comparison [-] (round-off grows as n^4).
+MAX_ELEMENTS = 2000
+
+
+def _median_time(fn, repeat: int) -> float:
+    fn()
+    ts = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t)
+    return float(np.median(ts))
+
+
+def _max_rel(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(np.sqrt(a.real) / np.sqrt(b.real) - 1)))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--repeat", type=int, default=7, help="timed repetitions per item")
+    parser.add_argument("--quick", action="store_true", help="skip the large equal-accuracy meshes")
+    args = parser.parse_args(argv)
+
+    from ematk.beam import paper_setup
+    from ematk.beam.exact import exact_frf_array, exact_modes
+    from ematk.beam.fe import FEModel, fe_frf_array, fe_modes
+    from ematk.beam.sweep import sweep_modes
+
+    out: dict = {"blas_threads": os.environ.get("OPENBLAS_NUM_THREADS")}
+    system = paper_setup(34.0, 7.2, 0.1)
+
+    # 1. exact vs 18-element FE eigen-solve
+    ex10 = exact_modes(system, n=10)
+    out["exact_complete"] = bool(ex10.complete)
+    out["exact_eigen_s"] = _median_time(lambda: exact_modes(system, n=10), args.repeat)
+    out["fe18_eigen_s"] = _median_time(lambda: fe_modes(system, 18, n=10), args.repeat)
+    out["exact_vs_fe18_ratio"] = out["exact_eigen_s"] / out["fe18_eigen_s"]
+
+    # 2. FE mesh of equal accuracy up to 3 kHz
+    ex3k = exact_modes(system, f_max=3000.0)
+    n3k = ex3k.lambda2.size
+    out["exact_eigen_3khz_s"] = _median_time(lambda: exact_modes(system, f_max=3000.0), args.repeat)
+
+    def fe_err(ne: int) -> float:
+        lam = FEModel(system, ne).modes(n=n3k).lambda2
+        return _max_rel(lam, ex3k.lambda2)
+
+    e1, e2 = fe_err(40), fe_err(80)
+    p = float(np.log2(e1 / e2))  # observed convergence order in h
+    eq = []
+    targets = (1e-5,) if args.quick else (1e-5, 3e-6, 1e-6)
+    for tol in targets:
+        ne = min(int(np.ceil(80 * (e2 / tol) ** (1 / p))), MAX_ELEMENTS)
+        err = fe_err(ne)
+        while err > tol and ne < MAX_ELEMENTS:
+            ne_next = min(int(ne * 1.15) + 1, MAX_ELEMENTS)
+            err_next = fe_err(ne_next)
+            if err_next >= err:
+                break  # round-off regime: a finer mesh is less accurate
+            ne, err = ne_next, err_next
+        model = FEModel(system, ne)
+        t_fe = _median_time(lambda m=model: m.modes(n=n3k), max(2, args.repeat // 3))
+        t_build = _median_time(lambda n_el=ne: FEModel(system, n_el), 2)
+        eq.append(
+            {
+                "target_rel_error": tol,
+                "n_elements": ne,
+                "n_dof": int(model.T.shape[1]),
+                "fe_rel_error": err,
+                "reached": bool(err <= tol),
+                "fe_eigen_s": t_fe,
+                "fe_build_s": t_build,
+                "fe_over_exact": (t_fe + t_build) / out["exact_eigen_3khz_s"],
+            }
+        )
+    # best accuracy any FE mesh reaches in double precision (round-off grows with the mesh)
+    scan = {ne: fe_err(ne) for ne in (150, 300, 600, 1200)}
+    out["fe_error_by_mesh"] = {str(k): v for k, v in scan.items()}
+    out["fe_best_rel_error"] = float(min(scan.values()))
+    out["fe_convergence_order"] = p
+    out["n_modes_3khz"] = int(n3k)
+    out["equal_accuracy"] = eq
+
+    # 3. exact direct accelerance at 3500 lines
+    f = np.linspace(1.0, 3500.0, 3500)
+    out["exact_frf_3500_s"] = _median_time(lambda: exact_frf_array(system, f, 0.0, 0.1), args.repeat)
+    out["fe18_frf_3500_s"] = _median_time(lambda: fe_frf_array(system, f, 0.0, 0.1, 18), max(2, args.repeat // 2))
+
+    # 4. 200-point kbar sweep, 9 tracked modes
+    kbars = np.logspace(-3, 5, 200)
+
+    def builder(k: float):
+        return paper_setup(k, 10.0, 0.1)
+
+    t = time.perf_counter()
+    res = sweep_modes(builder, kbars, 9, model="exact")
+    out["sweep_200x9_s"] = time.perf_counter() - t
+    out["sweep_solves"] = int(res.n_solves)
+    out["sweep_full_solves"] = int(res.n_full)
+    out["sweep_min_mac"] = float(res.mac.min())
+    t = time.perf_counter()
+    sweep_modes(builder, kbars, 9, model="fe", n_elements=18)
+    out["sweep_fe18_200x9_s"] = time.perf_counter() - t
+
+    out["goals"] = {
+        "exact_vs_fe18_ratio_lt_1": out["exact_vs_fe18_ratio"] < 1,
+        # at every accuracy an FE mesh actually reaches, is the FE >= 100x slower than exact?
+        "equal_accuracy_ge_100x": bool(all(r["fe_over_exact"] >= 100 for r in eq if r["reached"])),
+        # can any FE mesh reach the tightest target (the exact model is more accurate still)?
+        "fe_reaches_tightest_target": bool(eq[-1]["reached"]),
+        "exact_frf_3500_lt_20ms": out["exact_frf_3500_s"] < 0.020,
+        "sweep_lt_1s": out["sweep_200x9_s"] < 1.0,
+    }
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for k, v in out.items():
+            if k == "equal_accuracy":
+                for row in v:
+                    print("equal accuracy:", ", ".join(f"{a}={b:.4g}" if isinstance(b, float) else f"{a}={b}" for a, b in row.items()))
+            else:
+                print(f"{k}: {v:.4g}" if isinstance(v, float) else f"{k}: {v}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
