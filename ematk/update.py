@@ -85,6 +85,7 @@ __all__ = [
     "rigid_body_frequencies",
     "rigid_body_start",
     "sensitivity_svd",
+    "window_tau_from_metadata",
 ]
 
 
@@ -295,6 +296,70 @@ def _beam_fn(name: str):
     raise UpdateError(f"ematk.beam provides no {name}()")
 
 
+def window_tau_from_metadata(metadata: Mapping | None) -> float | None:
+    """Exponential-window time constant [s] recorded in an FRF's metadata, if any.
+
+    Looks for ``metadata["window"]["exponential_tau_s"]`` (written by
+    :func:`ematk.acquire.estimate_frf` and round-tripped through UFF 58 ID
+    line 4 by :mod:`ematk.io`), then the keys ``tau``/``tau_s`` of a
+    ``window`` mapping, the string form ``"exp:0.2"``, and top-level
+    ``exponential_tau_s``, ``window_tau_s`` or ``tau``.
+
+    Parameters
+    ----------
+    metadata : mapping or None
+        FRF metadata.
+
+    Returns
+    -------
+    float or None
+        ``tau`` [s]; None when no exponential window is recorded (an
+        explicit ``None`` entry means none was used).
+
+    Raises
+    ------
+    DataError
+        A recorded value that is not a positive finite number.
+    """
+    if not metadata:
+        return None
+
+    def value(v: Any, where: str) -> float | None:
+        if v is None:
+            return None
+        try:
+            tau = float(v)
+        except (TypeError, ValueError):
+            raise DataError(f"exponential window time constant {where} is not a number: {v!r}") from None
+        if not (math.isfinite(tau) and tau > 0):
+            raise DataError(f"exponential window time constant {where} must be > 0 s, got {v!r}")
+        return tau
+
+    win = metadata.get("window")
+    if isinstance(win, Mapping):
+        for key in ("exponential_tau_s", "tau_s", "tau"):
+            if key in win:
+                return value(win[key], f"metadata['window'][{key!r}]")
+    if isinstance(win, str) and win.lower().startswith("exp:"):
+        return value(win.split(":", 1)[1], "metadata['window']")
+    for key in ("exponential_tau_s", "window_tau_s", "tau"):
+        if key in metadata:
+            return value(metadata[key], f"metadata[{key!r}]")
+    return None
+
+
+def _check_tau(tau: Any) -> float | None:
+    if tau is None:
+        return None
+    try:
+        t = float(tau)
+    except (TypeError, ValueError):
+        raise UpdateError(f"window_tau must be an exponential window time constant > 0 s, got {tau!r}") from None
+    if not (math.isfinite(t) and t > 0):
+        raise UpdateError(f"window_tau must be an exponential window time constant > 0 s, got {tau!r}")
+    return t
+
+
 def _dof_dir(dof) -> tuple[str, int]:
     from .dof import DOF
 
@@ -342,6 +407,15 @@ class PaperBeamBuilder:
         ``H_j0 / (1 + m_a A_jj)`` with the driving-point accelerance
         ``A_jj`` (one extra model solution per call).  0 (default): no
         loading.
+    window_tau : float, optional
+        Time constant [s] of the exponential window ``exp(-t / tau)`` the
+        test FRFs were estimated with.  The model FRFs are then those the
+        same window sees, evaluated exactly at ``omega - i / tau``
+        (``exp_window_tau`` of :func:`ematk.beam.exact_frf_array` /
+        :func:`ematk.beam.fe.fe_frf_array`; mass loading and kind conversion
+        at the same complex frequency).  The modes (:meth:`modes`,
+        :meth:`modal_table`) stay those of the structure.  Default None:
+        no window.
 
     Notes
     -----
@@ -365,6 +439,7 @@ class PaperBeamBuilder:
         theta_deg: float = 45.0,
         x_supports: Sequence[float] | None = None,
         accelerometer_mass: float = 0.0,
+        window_tau: float | None = None,
     ) -> None:
         from .beam import Beam
 
@@ -389,12 +464,20 @@ class PaperBeamBuilder:
         self.accelerometer_mass = float(accelerometer_mass)
         if not np.isfinite(self.accelerometer_mass) or self.accelerometer_mass < 0:
             raise UpdateError(f"accelerometer_mass must be >= 0 kg, got {accelerometer_mass!r}")
+        self.window_tau = _check_tau(window_tau)
 
     def __repr__(self) -> str:
+        win = "" if self.window_tau is None else f", window_tau={self.window_tau:g}"
         return (
             f"PaperBeamBuilder(model={self.model!r}, x_force={self.x_force.tolist()}, "
-            f"x_response={self.x_response.tolist()}, x_supports={self.x_supports}, kind={self.kind!r})"
+            f"x_response={self.x_response.tolist()}, x_supports={self.x_supports}, kind={self.kind!r}{win})"
         )
+
+    def with_window(self, window_tau: float | None) -> "PaperBeamBuilder":
+        """A copy of this builder with the exponential window ``window_tau`` [s] (None: no window)."""
+        out = copy.copy(self)
+        out.window_tau = _check_tau(window_tau)
+        return out
 
     # ---------------------------------------------------------------- setup
     @classmethod
@@ -403,6 +486,8 @@ class PaperBeamBuilder:
         frf: FRF,
         x_response: float | Sequence[float] | None = None,
         x_reference: float | Sequence[float] | None = None,
+        window_tau: float | None = None,
+        use_file_window: bool = True,
         **kwargs: Any,
     ) -> "PaperBeamBuilder":
         """Builder at the DOFs of a measured FRF.
@@ -410,6 +495,9 @@ class PaperBeamBuilder:
         Positions come from ``frf.metadata["nodes"]`` (``{node: [x, y, z]}``
         [m], beam axis along X) unless given; DOF direction Z is transverse
         (``w``), X axial (``u``), RY the slope; a ``-`` DOF flips the sign.
+        The exponential window is the FRF's own
+        (``frf.metadata["window"]["exponential_tau_s"]``, see
+        :func:`window_tau_from_metadata`) unless ``window_tau`` is given.
 
         Parameters
         ----------
@@ -417,9 +505,16 @@ class PaperBeamBuilder:
             Measured FRF.
         x_response, x_reference : float or sequence of float, optional
             Positions [m] overriding the geometry.
+        window_tau : float, optional
+            Exponential window time constant [s] overriding the file's.
+        use_file_window : bool
+            Take the window from the metadata when ``window_tau`` is None
+            (default True); False: no window unless ``window_tau`` is given.
         **kwargs
             Further :class:`PaperBeamBuilder` arguments (beam, model, x_supports ...).
         """
+        if window_tau is None and use_file_window:
+            window_tau = window_tau_from_metadata(frf.metadata)
         nodes = frf.metadata.get("nodes") or {}
         nodes = {int(k): v for k, v in nodes.items()}
 
@@ -453,6 +548,7 @@ class PaperBeamBuilder:
             force_sign=[s for _, s in fd],
             response_sign=[s for _, s in rd],
             kind=frf.kind,
+            window_tau=window_tau,
             **kwargs,
         )
 
@@ -549,12 +645,13 @@ class PaperBeamBuilder:
     def _solve(self, sysm, f, x_force, x_response, fdir: str, rdir: str, kind: str) -> np.ndarray:
         if self.model == "exact":
             h = _beam_fn("exact_frf_array")(
-                sysm, f, x_force, x_response, force_dir=fdir, response_dir=rdir, kind=kind
+                sysm, f, x_force, x_response, force_dir=fdir, response_dir=rdir, kind=kind,
+                exp_window_tau=self.window_tau,
             )
         else:
             h = _beam_fn("fe_frf_array")(
                 sysm, f, x_force, x_response, n_elements=self.n_elements, force_dir=fdir, response_dir=rdir,
-                kind=kind,
+                kind=kind, exp_window_tau=self.window_tau,
             )
         return np.asarray(h)
 

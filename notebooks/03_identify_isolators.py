@@ -34,7 +34,6 @@ import pandas as pd
 from ematk import beam as bm
 from ematk.io import read_frf
 from ematk.report import plot_frf_overlay, run_report
-from ematk.report.window import ExponentialWindowBuilder
 from ematk.update import PaperBeamBuilder, UpdateWarning, update
 
 t_start = time.perf_counter()
@@ -51,13 +50,17 @@ print("node x [m]:", {n: xyz[0] for n, xyz in test.metadata["nodes"].items()})
 # The paper's beam on two opposing inclined supports 0.05 m inside each end
 # (Fig. 4a), exact direct solution, at the test's DOFs (positions from the
 # file's geometry: Z transverse, X axial).  The test FRFs carry the
-# exponential window (`tau` = 0.2 s), so the model FRFs are windowed alike
-# (`ExponentialWindowBuilder`: the exact model's poles shifted by `i / tau`).
+# exponential window (`tau` = 0.2 s, recorded in the file's metadata), so the
+# model FRFs are windowed alike: `PaperBeamBuilder.from_frf` takes `tau` from
+# the file and evaluates the exact model at the complex frequency
+# `omega - i / tau` (the transform of `h(t) exp(-t / tau)`).  For the
+# comparison, `use_file_window=False` gives the same model without the window.
 
 # %%
 L = bm.Beam.paper().L
-base = PaperBeamBuilder.from_frf(test, x_supports=(0.05, L - 0.05))
-windowed = ExponentialWindowBuilder(base, TAU)
+windowed = PaperBeamBuilder.from_frf(test, x_supports=(0.05, L - 0.05), window_tau=TAU)
+base = PaperBeamBuilder.from_frf(test, x_supports=(0.05, L - 0.05), use_file_window=False)
+print("window of the file:", PaperBeamBuilder.from_frf(test).window_tau, "s")
 params = base.default_params(vary=("kbar", "R", "gamma"))
 band = (5.0, 1000.0)
 

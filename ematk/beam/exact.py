@@ -757,7 +757,7 @@ def _undamped_roots(
     Returns (sh_roots sorted, ww_total_at_sh_hi, n0) such that every root below
     ``sh_hi`` is listed; extends beyond the request by at least one root.
     ``polish=False``: simple roots are only bisected (on the count) to a
-    bracket of relative width 2e-3 in ``beta L`` and the bracket midpoints are
+    bracket of relative width 1e-2 in ``beta L`` and the bracket midpoints are
     returned; the brackets ``(lo, hi, mult)`` in ``sh`` are appended to
     ``brackets`` if given.
     """
@@ -1748,6 +1748,7 @@ def exact_frf_array(
     force_dir: str = "w",
     response_dir: str = "w",
     kind: str = "accelerance",
+    exp_window_tau: float | None = None,
 ) -> np.ndarray:
     """Exact steady-state FRF matrix (no modal truncation), vectorised over frequency.
 
@@ -1767,13 +1768,33 @@ def exact_frf_array(
         Transverse [m], axial [m] displacement or slope [rad].
     kind : {"receptance", "mobility", "accelerance"}
         Response per force as displacement, velocity or acceleration.
+    exp_window_tau : float, optional
+        Time constant ``tau`` [s] of an exponential window ``exp(-t / tau)``
+        applied to the impulse response (hammer testing).  The result is then
+        the transform of ``h(t) exp(-t / tau)``, i.e. the FRF evaluated
+        exactly at the complex angular frequency ``omega_c = omega - i / tau``
+        (time dependence ``e^{+i omega t}``), including the kind conversion:
+        ``A_w = -omega_c^2 H(omega_c)``, ``V_w = i omega_c H(omega_c)``.
+        Record truncation and a force window are not modelled.  Default
+        ``None``: the plain FRF at real ``omega``.
 
     Returns
     -------
     ndarray, complex, shape (n_f, n_out, n_in)
         SI units of ``kind`` (e.g. [m/s^2/N]).  At ``f = 0`` a system with
         rigid-body modes has infinite receptance and mobility (NaN returned);
-        its accelerance is the rigid-body limit.
+        its accelerance is the rigid-body limit.  With ``exp_window_tau``
+        every line (also ``f = 0``) is finite.
+
+    Notes
+    -----
+    ``H`` is the analytic continuation of the positive-frequency FRF (the
+    hysteretic loss factor keeps its sign).  A hysteretic support is not
+    causal (a real impulse response needs ``k (1 + i gamma sign(omega))``),
+    so windowing ``irfft(H)`` in the time domain differs from this by the
+    small negative-time part of ``h``: measured 1.4 % (gamma = 0.1), 0.33 %
+    (0.03), 0.12 % (0.01) on an inset-support beam
+    (``tests/beam/test_window_exact.py``).
     """
     beam = system.beam
     L = beam.L
@@ -1786,17 +1807,11 @@ def exact_frf_array(
     xf = _as_positions(x_force, "x_force", L)
     xr = _as_positions(x_response, "x_response", L)
     lay = _layout(system, extra_x=xf)
+    if exp_window_tau is not None:
+        return _windowed_lines(lay, beam, f, _window_omega(f, exp_window_tau), xf, xr, idf, idr, kind)
     omega = 2 * np.pi * f
     sh = _sh_from_lambda2(beam, omega**2)
-    N = lay.n_unknowns
-    # right-hand sides: -P_hat in the jump rows of the force nodes
-    Sq = _scale_q(beam)
-    rhs = np.zeros((N, xf.size), complex)
-    for j, x in enumerate(xf):
-        node = int(np.argmin(np.abs(lay.xh - x / L)))
-        Ph = np.zeros(3)
-        Ph[idf] = (L / beam.EI) * Sq[idf]
-        rhs[lay.jump_row[node] : lay.jump_row[node] + 3, j] = -Ph
+    rhs = _force_rhs(lay, beam, xf, idf)
     out = np.empty((f.size, xr.size, xf.size), complex)
     zero = f == 0
     n0 = None
@@ -1817,6 +1832,42 @@ def exact_frf_array(
         else:
             out[zero] = np.nan
     return out
+
+
+def _force_rhs(lay: _Layout, beam: Beam, xf: np.ndarray, idf: int) -> np.ndarray:
+    """Right-hand sides (N, n_in): ``-P_hat`` in the jump rows of the force nodes."""
+    L = beam.L
+    Sq = _scale_q(beam)
+    rhs = np.zeros((lay.n_unknowns, xf.size), complex)
+    for j, x in enumerate(xf):
+        node = int(np.argmin(np.abs(lay.xh - x / L)))
+        Ph = np.zeros(3)
+        Ph[idf] = (L / beam.EI) * Sq[idf]
+        rhs[lay.jump_row[node] : lay.jump_row[node] + 3, j] = -Ph
+    return rhs
+
+
+def _window_omega(f: np.ndarray, tau) -> np.ndarray:
+    """Complex angular frequency ``omega - i / tau`` [rad/s] of an exponential window ``exp(-t/tau)``."""
+    try:
+        tau = float(tau)
+    except (TypeError, ValueError):
+        raise DataError(f"exp_window_tau must be a time constant > 0 s, got {tau!r}") from None
+    if not (np.isfinite(tau) and tau > 0):
+        raise DataError(f"exp_window_tau must be a finite time constant > 0 s, got {tau!r}")
+    return 2 * np.pi * f - 1j / tau
+
+
+def _windowed_lines(
+    lay: _Layout, beam: Beam, f: np.ndarray, omega_c: np.ndarray, xf: np.ndarray, xr: np.ndarray,
+    idf: int, idr: int, kind: str,
+) -> np.ndarray:
+    """FRF (n_f, n_out, n_in) at the complex frequencies ``omega_c`` [rad/s] (kind at ``omega_c``)."""
+    sh = _sh_from_lambda2(beam, omega_c**2)
+    rhs = _force_rhs(lay, beam, xf, idf)
+    coef = _solve_lines(lay, sh, rhs)
+    out = _eval_at(lay, sh, coef, xr / beam.L, idr) * (beam.L if idr < 2 else 1.0)
+    return _apply_kind(out, omega_c, kind)
 
 
 def _solve_lines(lay: _Layout, sh: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -1887,6 +1938,7 @@ def exact_frf(
     force_dir: str = "w",
     response_dir: str = "w",
     kind: str = "accelerance",
+    exp_window_tau: float | None = None,
 ):
     """Exact FRF as an :class:`ematk.FRF` (see :func:`exact_frf_array`).
 
@@ -1894,14 +1946,20 @@ def exact_frf(
     (responses first, then forces), direction ``"Z"`` for ``w``, ``"X"`` for
     ``u`` and ``"RY-"`` for the slope (``dw/dx = -theta_y`` in a right-handed
     X-Y-Z frame with w along Z); ``metadata["nodes"]`` holds the coordinates
-    ``[x, 0, 0]`` [m].
+    ``[x, 0, 0]`` [m].  With ``exp_window_tau`` [s] the data are the FRF
+    seen through the exponential window ``exp(-t / tau)`` and
+    ``metadata["window"]`` records ``{"type": "exponential",
+    "exponential_tau_s": tau}``.
     """
     f = np.atleast_1d(np.asarray(f, float))
-    data = exact_frf_array(system, f, x_force, x_response, force_dir, response_dir, kind)
+    data = exact_frf_array(system, f, x_force, x_response, force_dir, response_dir, kind, exp_window_tau)
     L = system.beam.L
     xr = _as_positions(x_response, "x_response", L)
     xf = _as_positions(x_force, "x_force", L)
-    return _to_frf(data, f, xr, xf, response_dir, force_dir, kind, {"model": "exact"})
+    meta: dict = {"model": "exact"}
+    if exp_window_tau is not None:
+        meta["window"] = {"type": "exponential", "exponential_tau_s": float(exp_window_tau)}
+    return _to_frf(data, f, xr, xf, response_dir, force_dir, kind, meta)
 
 
 def modal_frf_array(

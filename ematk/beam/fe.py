@@ -915,9 +915,10 @@ def _frf_of_model(
     kind: str,
     method: str,
     n_modes: int | None,
+    exp_window_tau: float | None = None,
 ) -> np.ndarray:
     f = np.atleast_1d(np.asarray(f, dtype=float))
-    omega = 2 * np.pi * f
+    omega = 2 * np.pi * f if exp_window_tau is None else _window_omega(f, exp_window_tau)
     fac = _kind_factor(omega, kind)
     xf = np.atleast_1d(np.asarray(x_force, dtype=float))
     xr = np.atleast_1d(np.asarray(x_response, dtype=float))
@@ -934,7 +935,7 @@ def _frf_of_model(
         if model.sparse:
             Kr, Mr = Kr.toarray(), Mr.toarray()
         Nr = Kr.shape[0]
-        if np.any(omega == 0.0) and np.linalg.cond(Kr) > 1e-3 / np.finfo(float).eps:
+        if exp_window_tau is None and np.any(omega == 0.0) and np.linalg.cond(Kr) > 1e-3 / np.finfo(float).eps:
             raise DataError(
                 "the stiffness matrix is singular (rigid-body freedom), so the response at f = 0 Hz "
                 "is unbounded; start the frequency axis above 0 Hz"
@@ -1003,11 +1004,26 @@ def fe_frf_array(
     kind: str = "accelerance",
     method: str = "direct",
     n_modes: int | None = None,
+    exp_window_tau: float | None = None,
 ) -> np.ndarray:
     """FE frequency response as a plain array ``(n_f, n_out, n_in)``; see :func:`fe_frf`."""
     pts = np.concatenate([np.atleast_1d(np.asarray(x_force, float)), np.atleast_1d(np.asarray(x_response, float))])
     model = FEModel(system, n_elements, points=pts)
-    return model.frf_array(f, x_force, x_response, force_dir, response_dir, kind, method, n_modes)
+    if exp_window_tau is None:
+        return model.frf_array(f, x_force, x_response, force_dir, response_dir, kind, method, n_modes)
+    return _frf_of_model(model, f, x_force, x_response, force_dir, response_dir, kind, method, n_modes,
+                         exp_window_tau=exp_window_tau)
+
+
+def _window_omega(f: np.ndarray, tau: Any) -> np.ndarray:
+    """Complex angular frequency ``omega - i / tau`` [rad/s] of an exponential window ``exp(-t/tau)``."""
+    try:
+        tau = float(tau)
+    except (TypeError, ValueError):
+        raise DataError(f"exp_window_tau must be a time constant > 0 s, got {tau!r}") from None
+    if not (np.isfinite(tau) and tau > 0):
+        raise DataError(f"exp_window_tau must be a finite time constant > 0 s, got {tau!r}")
+    return 2 * np.pi * f - 1j / tau
 
 
 def fe_frf(
@@ -1021,6 +1037,7 @@ def fe_frf(
     kind: str = "accelerance",
     method: str = "direct",
     n_modes: int | None = None,
+    exp_window_tau: float | None = None,
 ):
     """FE frequency response functions of ``system``.
 
@@ -1049,15 +1066,24 @@ def fe_frf(
         direct to rounding).
     n_modes : int, optional
         Modes kept by ``method="modal"`` (default all of the mesh).
+    exp_window_tau : float, optional
+        Time constant [s] of an exponential window ``exp(-t / tau)`` on the
+        impulse response: the FRF (and its kind conversion) is evaluated at
+        the complex angular frequency ``omega - i / tau`` (time dependence
+        ``e^{+i omega t}``), which is the transform of ``h(t) exp(-t/tau)``
+        (record truncation not modelled); any ``f >= 0`` is then allowed.
+        Default ``None``: real ``omega``.
 
     Returns
     -------
     ematk.FRF
-        Data ``(n_f, n_out, n_in)``; labels from :func:`point_labels`.
+        Data ``(n_f, n_out, n_in)``; labels from :func:`point_labels`;
+        ``metadata["window"]`` records the exponential window when given.
     """
     from ..frf import FRF
 
-    data = fe_frf_array(system, f, x_force, x_response, n_elements, force_dir, response_dir, kind, method, n_modes)
+    data = fe_frf_array(system, f, x_force, x_response, n_elements, force_dir, response_dir, kind, method, n_modes,
+                        exp_window_tau)
     response, reference, nodes = point_labels(x_response, x_force, response_dir, force_dir)
     meta = {
         "model": "fe",
@@ -1067,6 +1093,8 @@ def fe_frf(
         "x_response": np.atleast_1d(np.asarray(x_response, float)).tolist(),
         "x_force": np.atleast_1d(np.asarray(x_force, float)).tolist(),
     }
+    if exp_window_tau is not None:
+        meta["window"] = {"type": "exponential", "exponential_tau_s": float(exp_window_tau)}
     return FRF(f, data, response, reference, kind=kind, units=_units(response_dir, force_dir, kind), metadata=meta)
 
 

@@ -109,7 +109,7 @@ def parse_window(text: str | None) -> float | None:
 
 
 def _unit(label: str) -> tuple[float, tuple[int, int, int]] | None:
-    from ..io._units import UnitParseError, parse_unit
+    from ..io import UnitParseError, parse_unit
 
     try:
         return parse_unit(label)
@@ -343,8 +343,15 @@ def estimate_runs(runs: list[dict], *, tau: float | None, estimator: str, f_max:
         for run, r in zip(runs, results)
     ]
     meta = dict(results[0].frf.metadata)
-    meta.pop("rejected_impacts", None)
-    meta["averages"] = [r.n_averages for r in results]
+    # one number per file (the smallest count of any run), per-run details under "runs"
+    meta["averages"] = int(min(r.n_averages for r in results))
+    meta["averages_per_run"] = [r.n_averages for r in results]
+    meta["impacts"] = int(sum(len(r.checks) for r in results))
+    meta["rejected_impacts"] = [
+        dict(d, run=m["load_case"], dof=m["responses"][0] if len(refs) == 1 else m["reference"])
+        for m in run_meta
+        for d in m["rejected_impacts"]
+    ]
     meta["runs"] = run_meta
     if len(refs) == 1:
         data = np.concatenate([r.frf.data for r in results], axis=1)
@@ -395,8 +402,7 @@ def frf_output_records(frf, *, date: str | None = None, time_of_day: str = "00:0
 
 def run(args: argparse.Namespace) -> int:
     """Estimate and write the FRFs; print a table (or JSON); return 0."""
-    from ..io import read_uff, write_uff
-    from ..io._atomic import check_not_input
+    from ..io import check_not_input, read_uff, write_uff
 
     tau = parse_window(args.window)
     path = os.fspath(args.time_file)

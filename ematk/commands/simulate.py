@@ -113,8 +113,7 @@ def build_measurement_set(seed: int, tau: float | None, f_max: float) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     """Write the measurement set; print a summary (or JSON); return 0."""
-    from ..io import write_uff
-    from ..io._atomic import atomic_write
+    from ..io import atomic_write, write_uff
 
     out = os.fspath(args.out)
     os.makedirs(out, exist_ok=True)

@@ -5,7 +5,13 @@ the file's DOFs (positions along the beam from the file's node coordinates,
 beam axis X, DOF direction Z transverse and X axial, or from
 ``--x-response``/``--x-reference``) and runs :func:`ematk.update.update`.
 Prints the fit report, or with ``--json`` one JSON object
-``{"success": ..., "nfev": ..., "params": {name: {"value": ..., "stderr": ...}}, "frac": ...}``.
+``{"success": ..., "nfev": ..., "params": {name: {"value": ..., "stderr": ...}}, "frac": ...,
+"window_tau_s": ..., "window_source": ...}``.
+
+Hammer-test FRFs estimated with an exponential window ``exp(-t / tau)``
+carry ``tau`` in their metadata (UFF 58 ID line 4); the model FRFs are then
+evaluated as the same window sees them (exactly, at ``omega - i / tau``).
+``--window-tau TAU`` overrides the file's value, ``--no-window`` ignores it.
 """
 
 from __future__ import annotations
@@ -45,6 +51,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="residual terms, comma-separated: complex, logmag (default complex)")
     parser.add_argument("--global-stage", choices=("multistart", "de", "none"), default="multistart",
                         help="global search before the least-squares polish (default multistart)")
+    win = parser.add_mutually_exclusive_group()
+    win.add_argument("--window-tau", type=float, metavar="TAU", default=None,
+                     help="exponential window time constant [s] the FRFs were estimated with; the model FRFs "
+                     "are windowed alike (default: from the file's metadata, else none)")
+    win.add_argument("--no-window", action="store_true",
+                     help="ignore the file's exponential window (model FRFs unwindowed)")
     parser.add_argument("--no-coherence-weighting", action="store_true", help="ignore the coherence")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the report")
@@ -63,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
 
     import ematk
 
-    from ..update import PaperBeamBuilder, UpdateWarning, update
+    from ..update import PaperBeamBuilder, UpdateWarning, update, window_tau_from_metadata
 
     frf = ematk.read_frf(args.file)
     if args.response or args.reference:
@@ -72,7 +84,18 @@ def run(args: argparse.Namespace) -> int:
           "accelerometer_mass": args.accelerometer_mass}
     if args.x_supports:
         kw["x_supports"] = tuple(args.x_supports)
-    builder = PaperBeamBuilder.from_frf(frf, x_response=args.x_response, x_reference=args.x_reference, **kw)
+    if args.window_tau is not None and not (math.isfinite(args.window_tau) and args.window_tau > 0):
+        raise DataError(f"--window-tau {args.window_tau:g}: the window time constant must be > 0 s")
+    if args.window_tau is not None:
+        source = "option"
+    elif args.no_window:
+        source = "none (--no-window)"
+    else:
+        source = "file" if window_tau_from_metadata(frf.metadata) is not None else "none"
+    builder = PaperBeamBuilder.from_frf(
+        frf, x_response=args.x_response, x_reference=args.x_reference,
+        window_tau=args.window_tau, use_file_window=not args.no_window, **kw,
+    )
     vary = [v.strip() for v in str(args.vary).split(",") if v.strip()]
     params = builder.default_params(vary=vary)
     objective = tuple(t.strip() for t in str(args.objective).split(",") if t.strip())
@@ -106,9 +129,16 @@ def run(args: argparse.Namespace) -> int:
             "frac": _num(result.frac_mean),
             "redchi": _num(result.redchi),
             "warnings": list(result.warnings),
+            "window_tau_s": _num(builder.window_tau),
+            "window_source": source,
         }
         json.dump(out, sys.stdout)
         sys.stdout.write("\n")
     else:
+        if builder.window_tau is None:
+            print(f"exponential window: none ({source}); model FRFs unwindowed")
+        else:
+            print(f"exponential window: tau = {builder.window_tau:g} s (from the {source}); "
+                  "model FRFs evaluated at omega - i/tau")
         print(result.fit_report())
     return 0 if result.success else 1

@@ -11,7 +11,11 @@
 * :func:`read_frf` / :func:`write_frf` pick the format from the file suffix;
   :func:`describe_file` lists the datasets of a file (used by ``ematk info``).
 
-Every writer is atomic (temporary file in the same folder, then rename).
+Every writer is atomic (temporary file in the same folder, then rename);
+:func:`atomic_write` / :func:`atomic_path` give the same to other writers
+(the report) and :func:`check_not_input` refuses to overwrite an input file.
+:func:`parse_unit` turns a unit label (``g``, ``m/s²``, ``lbf``, ...) into
+its SI scale factor and dimensions.
 """
 
 from __future__ import annotations
@@ -22,6 +26,8 @@ from typing import Any
 
 from ..errors import DataError
 from ..frf import FRF
+from ._atomic import atomic_path, atomic_write, check_not_input, write_bytes, write_text
+from ._units import UnitParseError, parse_unit
 from .info import describe_file
 from .mat import read_mat_frf, read_mat_variables
 from .store import load, load_store, register_type, registered_types, save, save_store
@@ -55,6 +61,13 @@ __all__ = [
     "registered_types",
     "describe_file",
     "file_format",
+    "atomic_write",
+    "atomic_path",
+    "write_bytes",
+    "write_text",
+    "check_not_input",
+    "parse_unit",
+    "UnitParseError",
 ]
 
 _UFF_SUFFIXES = {".uff", ".unv", ".uf", ".bunv", ".ufb", ".buf"}

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -15,7 +16,7 @@ from typing import BinaryIO
 
 from ..errors import DataError
 
-__all__ = ["atomic_write", "atomic_path", "check_not_input", "same_file"]
+__all__ = ["atomic_write", "atomic_path", "check_not_input", "same_file", "write_bytes", "write_text"]
 
 
 def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
@@ -44,6 +45,23 @@ def check_not_input(path: str | os.PathLike, inputs=()) -> None:
             raise DataError(f"refusing to overwrite input file {os.fspath(path)!r}")
 
 
+def _chmod_like_new_file(tmp: str, target: Path) -> None:
+    """Give the temporary file the mode a plain ``open(target, "w")`` would.
+
+    :func:`tempfile.mkstemp` creates files readable by the owner only; an
+    output should keep the mode of the file it replaces, or get the usual
+    ``0o666`` less the umask.
+    """
+    try:
+        mode = stat.S_IMODE(os.stat(target).st_mode)
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask
+    with contextlib.suppress(OSError):
+        os.chmod(tmp, mode)
+
+
 @contextlib.contextmanager
 def atomic_write(path: str | os.PathLike, *, overwrite: bool = True) -> Iterator[BinaryIO]:
     """Open a temporary binary file next to ``path``; rename it onto ``path`` on success.
@@ -66,6 +84,7 @@ def atomic_write(path: str | os.PathLike, *, overwrite: bool = True) -> Iterator
         raise DataError(f"{os.fspath(path)!r} exists; pass overwrite=True to replace it")
     directory = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    _chmod_like_new_file(tmp, path)
     try:
         with os.fdopen(fd, "wb") as fh:
             yield fh
@@ -91,6 +110,7 @@ def atomic_path(path: str | os.PathLike, *, overwrite: bool = True) -> Iterator[
     directory = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
     os.close(fd)
+    _chmod_like_new_file(tmp, path)
     try:
         yield tmp
         os.replace(tmp, path)
@@ -98,3 +118,35 @@ def atomic_path(path: str | os.PathLike, *, overwrite: bool = True) -> Iterator[
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def write_bytes(path: str | os.PathLike, data: bytes, *, inputs=(), overwrite: bool = True) -> Path:
+    """Write ``data`` to ``path`` atomically and return the path.
+
+    Parameters
+    ----------
+    path : path-like
+        Target file; its folder must exist.
+    data : bytes
+        File content.
+    inputs : sequence of path-like
+        Files the content was produced from: writing onto one of them raises
+        :class:`DataError` (an input is never modified).
+    overwrite : bool
+        If False and ``path`` exists, raise :class:`DataError`.
+    """
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    if not directory.is_dir():
+        raise DataError(f"{os.fspath(directory)!r}: output folder does not exist")
+    check_not_input(path, inputs)
+    with atomic_write(path, overwrite=overwrite) as fh:
+        fh.write(data)
+    return path
+
+
+def write_text(
+    path: str | os.PathLike, text: str, *, encoding: str = "utf-8", inputs=(), overwrite: bool = True
+) -> Path:
+    """Write ``text`` to ``path`` atomically (see :func:`write_bytes`)."""
+    return write_bytes(path, text.encode(encoding), inputs=inputs, overwrite=overwrite)

@@ -728,10 +728,10 @@ def _parse_2420(lines, err) -> tuple[dict, dict]:
 
 _55_NAMES = {
     1: (["load_case", "time_step"], ["time"]),  # static (older use)
-    2: (["load_case", "mode_n"], ["freq", "modal_m", "modal_damp_vis", "modal_damp_his"]),
+    2: (["load_case", "mode_n"], ["f_hz", "modal_m", "modal_damp_vis", "modal_damp_his"]),
     3: (["load_case", "mode_n"], ["eig_r", "eig_i", "modal_a_r", "modal_a_i", "modal_b_r", "modal_b_i"]),
     4: (["load_case", "time_step"], ["time"]),
-    5: (["load_case", "freq_step_n"], ["freq"]),
+    5: (["load_case", "f_step_n"], ["f_hz"]),
     7: (["load_case", "mode_n"], ["eig_r", "eig_i", "modal_a_r", "modal_a_i", "modal_b_r", "modal_b_i"]),
 }
 

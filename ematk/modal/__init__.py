@@ -100,7 +100,6 @@ __all__ = [
 
 # PolyMAX, stabilisation and LSFD live in their own modules (imported last:
 # they build on the table and synthesis modules above).
-from .lsfd import lsfd, lsfd_arrays  # noqa: E402
 from .lscf import (  # noqa: E402
     PoleSelection,
     StabilizationDiagram,
@@ -109,3 +108,4 @@ from .lscf import (  # noqa: E402
     select_poles,
     stabilization,
 )
+from .lsfd import lsfd, lsfd_arrays  # noqa: E402

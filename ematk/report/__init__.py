@@ -15,14 +15,14 @@ Reports: :func:`build_report` (HTML, optional PDF) from a
 report's content from a :class:`ComparisonInputs` (plain arrays, FRFs and
 parameter rows, whatever produced them); :func:`run_report` runs the whole
 chain on a lab file (import, modal fit, model update, comparison) and is what
-``ematk report`` calls.  :class:`ExponentialWindowBuilder` makes a model
-builder's FRFs look as an exponential window sees them (for windowed hammer
-test FRFs).
+``ematk report`` calls.  Exponentially windowed test FRFs are compared with
+the model seen through the same window
+(:class:`ematk.update.PaperBeamBuilder` ``window_tau``, taken from the file).
 
 Example
 -------
 >>> from ematk.report import run_report                      # doctest: +SKIP
->>> run = run_report("measurements/beam_fig4_frf.uff", window_tau=0.2, out_dir="report")
+>>> run = run_report("measurements/beam_fig4_frf.uff", out_dir="report")
 >>> print(run.summary())
 """
 
@@ -65,7 +65,6 @@ __all__ = [
     "ModeSet",
     "ParameterRow",
     "comparison_document",
-    "ExponentialWindowBuilder",
 ]
 
 _LAZY = {
@@ -80,7 +79,6 @@ _LAZY = {
     "ModeSet": ".content",
     "ParameterRow": ".content",
     "comparison_document": ".content",
-    "ExponentialWindowBuilder": ".window",
 }
 
 

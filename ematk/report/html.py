@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DataError, EmatkError
-from ._write import atomic_write_bytes, atomic_write_text
+from ..io import write_bytes, write_text
 from .plots import figure_png
 
 __all__ = [
@@ -414,10 +414,10 @@ def build_report(
     dup = {s for s in stems if stems.count(s) > 1}
     if dup:
         raise DataError(f"figure names must be unique, repeated: {sorted(dup)}")
-    html_path = atomic_write_text(out / f"{name}.html", render_html(doc))
+    html_path = write_text(out / f"{name}.html", render_html(doc))
     pngs = []
     if png:
         for b in doc.figures():
-            pngs.append(atomic_write_bytes(out / f"{b.stem}.png", b.png_bytes()))
-    pdf_path = atomic_write_bytes(out / f"{name}.pdf", render_pdf(doc)) if pdf else None
+            pngs.append(write_bytes(out / f"{b.stem}.png", b.png_bytes()))
+    pdf_path = write_bytes(out / f"{name}.pdf", render_pdf(doc)) if pdf else None
     return ReportFiles(html=html_path, pngs=pngs, pdf=pdf_path)

@@ -32,7 +32,6 @@ from ..errors import DataError, FitError
 from .compare import band_metrics, pair_modes
 from .content import ComparisonInputs, ModeSet, ParameterRow, comparison_document
 from .html import ReportFiles, build_report
-from .window import ExponentialWindowBuilder, window_tau_from_metadata
 
 __all__ = ["ReportRun", "run_report", "MODELS", "UPDATE_F_MAX", "fit_test_modes", "rejected_impacts_from_metadata"]
 
@@ -119,6 +118,7 @@ class ReportRun:
                 for i, j in pairs
             ],
             "warnings": list(self.inputs.warnings),
+            "window_tau_s": num(self.inputs.window_tau),
             "timings_s": {k: num(v) for k, v in self.timings.items()},
         }
 
@@ -128,6 +128,9 @@ class ReportRun:
         if self.files.pdf is not None:
             lines.append(f"pdf:    {self.files.pdf}")
         lines.append(f"pngs:   {len(self.files.pngs)} figures in {self.files.html.parent}")
+        tau = self.inputs.window_tau
+        lines.append("  exponential window: none" if tau is None else
+                     f"  exponential window: tau = {tau:g} s (model FRFs at omega - i/tau)")
         for p in self.inputs.params:
             if p.vary:
                 se = "" if p.stderr is None or not math.isfinite(p.stderr) else f" +- {p.stderr:.3g}"
@@ -335,8 +338,9 @@ def run_report(
         estimated with (default: from the file's metadata, else none).  The
         test's loss factors are then corrected for it
         (:func:`ematk.acquire.correct_exponential_window`) and the model
-        FRFs are compared and updated as the same window sees them
-        (:class:`ematk.report.window.ExponentialWindowBuilder`).
+        FRFs are compared and updated as the same window sees them,
+        evaluated exactly at ``omega - i / tau``
+        (:class:`ematk.update.PaperBeamBuilder` ``window_tau``).
     refine : bool
         PolyMAX with nonlinear LSFD refinement and residual passes (finds
         close modes, much slower); default the PolyMAX poles with linear LSFD.
@@ -347,7 +351,7 @@ def run_report(
     """
     from .. import beam as bm
     from ..io import read_frf
-    from ..update import PaperBeamBuilder, UpdateWarning, update
+    from ..update import PaperBeamBuilder, UpdateWarning, update, window_tau_from_metadata
 
     if model not in MODELS:
         raise DataError(f"unknown model {model!r}; choose from {sorted(MODELS)}")
@@ -375,9 +379,10 @@ def run_report(
     t2 = time.perf_counter()
     beam = bm.Beam.paper(printed=MODELS[model]["printed"])
     xs = _x_supports(model, float(beam.L), frf.metadata, x_supports)
-    base_builder = PaperBeamBuilder.from_frf(test, beam=beam, x_supports=xs)
     tau = window_tau if window_tau is not None else window_tau_from_metadata(frf.metadata or {})
-    builder = base_builder if tau is None else ExponentialWindowBuilder(base_builder, tau)
+    # the model FRFs as the test's exponential window sees them (exactly, at omega - i / tau)
+    builder = PaperBeamBuilder.from_frf(test, beam=beam, x_supports=xs, window_tau=tau, use_file_window=False)
+    base_builder = builder.with_window(None)  # modes and systems: the structure's own
     params = base_builder.default_params(vary=tuple(vary))
     if update_band is None:
         uband = (fband[0], min(fband[1], UPDATE_F_MAX))
@@ -448,7 +453,7 @@ def run_report(
         ("modal fit band", f"{fband[0]:.1f} – {fband[1]:.1f} Hz"),
         ("update band", f"{uband[0]:.1f} – {uband[1]:.1f} Hz"),
         ("exponential window", "none" if tau is None else f"tau = {tau:g} s (test loss factors corrected; "
-                                                          "model FRFs windowed alike)"),
+                                                          "model FRFs evaluated at omega - i/tau)"),
         ("fitted channels", ", ".join(f"{r}/{q}" for r in test.response for q in test.reference)),
         ("support positions", f"x1 = {xs[0]:.4f} m, x2 = {xs[1]:.4f} m"),
         ("model evaluations", f"{res.nfev} (" + ", ".join(f"{k} {v}" for k, v in res.nfev_stages.items()) + ")"),
@@ -468,7 +473,8 @@ def run_report(
         notes.append(f"The test FRFs were estimated with an exponential window (tau = {tau:g} s), which adds "
                      "about 2 / (omega_r tau) to every loss factor.  The test modal table shows loss factors "
                      "corrected for it; the model FRFs in the overlays, residuals and the update are computed "
-                     "as the same window sees them, the model modes are those of the structure.")
+                     "as the same window sees them (exactly, at the complex frequency omega - i/tau), the model "
+                     "modes are those of the structure.")
     if meta.get("simulated") or "simulat" in str(meta.get("description", "")).lower():
         notes.append("These data are simulated (virtual hammer test), not a physical measurement.")
     inputs = ComparisonInputs(

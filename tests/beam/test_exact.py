@@ -467,3 +467,18 @@ def test_short_segment_counts_are_monotonic():
     assert np.all(c >= 0) and np.all(np.diff(c) >= 0)
     m = exact_modes(system, f_max=3000.0)
     assert m.complete and m.n_modes == c[-1]
+
+
+def test_public_frequency_matrix_is_singular_at_the_roots(table2_system, table2_modes):
+    from ematk.beam import frequency_matrix
+
+    for basis in ("exp", "series"):
+        T = frequency_matrix(table2_system, table2_modes.lambda2[:3], basis=basis)
+        assert T.shape == (3, 6, 6)
+        T = T / np.abs(T).max(axis=-1, keepdims=True)
+        sv = np.linalg.svd(T, compute_uv=False)
+        assert np.all(sv[:, -1] / sv[:, 0] < 1e-10)
+    T = frequency_matrix(table2_system, [(2 * np.pi * 100.0) ** 2])
+    T = T / np.abs(T).max(axis=-1, keepdims=True)
+    sv = np.linalg.svd(T, compute_uv=False)
+    assert sv[0, -1] / sv[0, 0] > 1e-4

@@ -145,3 +145,21 @@ def test_unknown_types_in_file_are_refused(tmp_path):
     (tmp_path / "junk.h5").write_bytes(b"junk")
     with pytest.raises(FormatError):
         load(tmp_path / "junk.h5")
+
+
+def test_outputs_get_ordinary_file_permissions(tmp_path):
+    """Atomic writes go through mkstemp (owner-only 0600); the output must get the usual mode."""
+    import os
+    import stat
+
+    from ematk.io import write_text
+
+    umask = os.umask(0o022)
+    try:
+        p = write_text(tmp_path / "new.txt", "x")
+        assert stat.S_IMODE(p.stat().st_mode) == 0o644
+        os.chmod(p, 0o640)
+        write_text(p, "y")  # replacing keeps the existing mode
+        assert stat.S_IMODE(p.stat().st_mode) == 0o640
+    finally:
+        os.umask(umask)

@@ -158,7 +158,7 @@ def test_other_datasets_spec_text():
     np.testing.assert_array_equal(recs[3].data["xyz"], [[1.0, 2.0, 3.0]])
     assert recs[4].data["nodes"].tolist() == [1, 2, 0] and recs[4].header["id"] == "line one"
     h55 = recs[5].header
-    assert (h55["analysis_type"], h55["mode_n"], h55["freq"], h55["modal_damp_his"]) == (2, 7, 125.0, 0.02)
+    assert (h55["analysis_type"], h55["mode_n"], h55["f_hz"], h55["modal_damp_his"]) == (2, 7, 125.0, 0.02)
     np.testing.assert_array_equal(recs[5].data["values"], [[1.0, -2.0, 0.3], [-0.4, 5.0, 6.0]])
     m = recs[6].data["matrix"][0]
     np.testing.assert_array_equal(m, [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0.5, 0, 0]])

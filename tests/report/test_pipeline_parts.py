@@ -57,7 +57,7 @@ def test_rejected_impacts_from_acquire_runs():
 
 
 def test_window_tau_from_metadata():
-    from ematk.report.window import window_tau_from_metadata
+    from ematk.update import window_tau_from_metadata
 
     assert window_tau_from_metadata({}) is None
     assert window_tau_from_metadata({"window": {"response": "exponential", "exponential_tau_s": 0.2}}) == 0.2

@@ -1,17 +1,20 @@
-"""The windowed model builder against the virtual hammer test's own windowed model.
+"""The report's windowed model against the virtual hammer test's own windowed model.
 
 ``ematk.simulate.model_frf(setup, f, tau)`` windows the exact impulse
-response in the time domain (pole terms shifted and truncated exactly);
-:class:`ExponentialWindowBuilder` shifts the modal terms of the exact
-model's modes.  Two independent routes to the same quantity.
+response in the time domain (pole terms shifted and truncated at the record
+end exactly); the report's builder evaluates the exact model at
+``omega - i / tau`` (:class:`ematk.update.PaperBeamBuilder` ``window_tau``).
+Two independent routes to the same quantity.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from ematk.report.window import ExponentialWindowBuilder
+MEAS = Path(__file__).resolve().parents[2] / "measurements"
 
 
 @pytest.fixture(scope="module")
@@ -37,24 +40,36 @@ def test_windowed_builder_matches_simulator(setup_and_builders):
     tau = 0.2
     f = np.arange(5.0, 1001.0)
     ref = model_frf(setup, f, tau=tau, mass_loaded=False).data
-    win = ExponentialWindowBuilder(base, tau)(values, f)
+    win = base.with_window(tau)(values, f)
     plain = base(values, f)
     for j in range(ref.shape[1]):
         err_w = np.linalg.norm(win[:, j, 0] - ref[:, j, 0]) / np.linalg.norm(ref[:, j, 0])
         err_0 = np.linalg.norm(plain[:, j, 0] - ref[:, j, 0]) / np.linalg.norm(ref[:, j, 0])
-        # measured: 0.01-0.2 % with the window model, 10-46 % without it
+        # measured: 0.008-0.21 % with the exact window (the rest is model_frf's record truncation,
+        # exp(-T/tau) = e^-5), 10-46 % without it; the former modal correction gave 0.01-0.2 %
         assert err_w < 5e-3, (j, err_w)
         assert err_0 > 20 * err_w
 
 
-def test_delegation_and_validation(setup_and_builders):
-    _, base, values = setup_and_builders
-    win = ExponentialWindowBuilder(base, 0.5)
-    assert win.kind == base.kind and win.x_supports == base.x_supports
-    assert list(win.default_params()) == list(base.default_params())
-    import pickle
+class _Captured(Exception):
+    pass
 
-    back = pickle.loads(pickle.dumps(win))
-    np.testing.assert_allclose(back(values, [100.0]), win(values, [100.0]))
-    with pytest.raises(Exception, match="> 0 s"):
-        ExponentialWindowBuilder(base, 0.0)
+
+@pytest.mark.parametrize("given, expected", [(None, 0.2), (0.3, 0.3)])
+def test_report_uses_the_files_window_unless_overridden(monkeypatch, tmp_path, given, expected):
+    """The update inside ``run_report`` gets the exact-window builder: tau from the file, or the override."""
+    import ematk.update
+    from ematk.io import read_frf
+    from ematk.report.pipeline import run_report
+
+    if read_frf(MEAS / "beam_fig4_frf.uff").metadata.get("window", {}).get("exponential_tau_s") is None:
+        pytest.fail("measurements/beam_fig4_frf.uff should record its exponential window (ID line 4)")
+
+    def fake_update(test, builder, *args, **kwargs):
+        raise _Captured(builder)
+
+    monkeypatch.setattr(ematk.update, "update", fake_update)
+    with pytest.raises(_Captured) as info:
+        run_report(MEAS / "beam_fig4_frf.uff", out_dir=tmp_path, window_tau=given, band=(5.0, 1000.0))
+    builder = info.value.args[0]
+    assert builder.window_tau == pytest.approx(expected)
