@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
+import os
 import sys
 from collections.abc import Sequence
 
@@ -78,12 +79,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
         if getattr(args, "_run", None) is None:
-            parser.print_help()
-            return 0 if not argv or argv in (["-h"], ["--help"]) else 2
+            # no subcommand: usage on stderr, exit 2 (as for any usage error)
+            parser.print_help(sys.stderr)
+            return 2
         return int(args._run(args) or 0)
     except EmatkError as exc:
         print(f"ematk {name}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # e.g. `ematk info FILE --json | head`: the reader left; not an error of ours
+        try:  # keep Python's exit-time flush of stdout from raising again
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return 0
     except KeyboardInterrupt:
         print("ematk: interrupted", file=sys.stderr)
         return 130

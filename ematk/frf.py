@@ -205,6 +205,7 @@ class FRF:
             metadata=self.metadata,
         )
         args.update(changes)
+        args["units"] = _copy.deepcopy(args["units"])
         return FRF(**args)
 
     def copy(self) -> "FRF":
@@ -251,7 +252,23 @@ class FRF:
         return self.replace(data=new, kind=kind, units=units, metadata=meta)
 
     def band(self, f_min: float | None = None, f_max: float | None = None) -> "FRF":
-        """Lines with ``f_min <= f <= f_max`` [Hz] (either bound may be None)."""
+        """The lines of a frequency band.
+
+        Parameters
+        ----------
+        f_min, f_max : float or None
+            Band limits [Hz], inclusive; None leaves that side open.
+
+        Returns
+        -------
+        FRF
+            The lines with ``f_min <= f <= f_max`` (coherence cut alike).
+
+        Raises
+        ------
+        DataError
+            If the band is inverted or holds no line.
+        """
         lo = -np.inf if f_min is None else float(f_min)
         hi = np.inf if f_max is None else float(f_max)
         if lo > hi:
@@ -282,11 +299,29 @@ class FRF:
             out.append(alt[0])
         return out
 
-    def select(self, response=None, reference=None) -> "FRF":
-        """Sub-matrix for the given response and reference DOFs (labels or DOF).
+    def select(
+        self,
+        response: Sequence[str | DOF] | str | DOF | None = None,
+        reference: Sequence[str | DOF] | str | DOF | None = None,
+    ) -> "FRF":
+        """Sub-matrix for some response and reference DOFs.
 
-        A label that matches a DOF only up to its sign selects that DOF as
-        stored (no sign flip); use exact labels to avoid ambiguity.
+        Parameters
+        ----------
+        response, reference : label, DOF or sequence of them, optional
+            DOFs to keep, in the order given (``"3Z+"`` or :class:`DOF`);
+            None keeps all.  A label that matches a stored DOF only up to its
+            sign selects that DOF as stored (no sign flip).
+
+        Returns
+        -------
+        FRF
+            ``(n_f, len(response), len(reference))`` with coherence alike.
+
+        Raises
+        ------
+        DataError
+            If a DOF is not in the FRF.
         """
         io = self._indices(response, self.response, "response")
         ii = self._indices(reference, self.reference, "reference")
@@ -299,8 +334,19 @@ class FRF:
             reference=[self.reference[i] for i in ii],
         )
 
-    def get(self, response, reference) -> np.ndarray:
-        """One FRF as a (n_f,) complex array."""
+    def get(self, response: str | DOF, reference: str | DOF) -> np.ndarray:
+        """One FRF as an array.
+
+        Parameters
+        ----------
+        response, reference : str or DOF
+            Response and reference DOF (``"3Z+"``).
+
+        Returns
+        -------
+        ndarray, complex, shape (n_f,)
+            The FRF in SI units of ``kind`` (a copy).
+        """
         sub = self.select([response], [reference])
         return np.array(sub.data[:, 0, 0])
 

@@ -39,6 +39,23 @@ def test_reporting_subcommands_offer_json(name, capsys):
     assert "--json" in capsys.readouterr().out
 
 
+def test_bare_command_prints_usage_and_exits_2(capsys):
+    assert main([]) == 2
+    assert "usage: ematk" in capsys.readouterr().err
+
+
+def test_broken_pipe_is_not_a_traceback(monkeypatch, capfd):
+    """`ematk ... --json | head`: the reader closing the pipe ends the command quietly."""
+    import ematk.commands.info as info
+
+    def closed_pipe(args):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(info, "run", closed_pipe)
+    assert main(["info", "whatever.uff"]) == 0
+    assert "Traceback" not in capfd.readouterr().err
+
+
 def test_unknown_command_exits_2(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["no-such-command"])

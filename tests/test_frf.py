@@ -88,3 +88,11 @@ def test_dataframe_round_trip(two_by_two):
 
 def test_dict_round_trip(two_by_two):
     assert FRF.from_dict(two_by_two.to_dict()) == two_by_two
+
+
+def test_copy_is_deep_for_units_and_metadata(two_by_two):
+    c = two_by_two.copy()
+    assert c.units is not two_by_two.units and c.units["original"] is not two_by_two.units["original"]
+    c.units["original"]["data"] = "g/lbf"
+    c.metadata["test"] = "changed"
+    assert "data" not in two_by_two.units["original"] and two_by_two.metadata["test"] == "unit"
