@@ -16,7 +16,6 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .errors import UpdateError
 from .frf import KIND_POWER
@@ -582,6 +581,8 @@ class LocalJob:
     def __call__(self, x0: Any) -> tuple[np.ndarray, float, int]:
         x0 = np.clip(np.asarray(x0, dtype=float), 1e-9, 1 - 1e-9)
         try:
+            from scipy.optimize import least_squares  # lazy: keeps `import ematk.update` light
+
             sol = least_squares(
                 self._res, x0, bounds=(0.0, 1.0), method="trf", max_nfev=self.max_nfev,
                 x_scale=0.05, diff_step=1e-6, xtol=self.xtol, ftol=self.ftol,

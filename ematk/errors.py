@@ -14,6 +14,8 @@ __all__ = [
     "ModelError",
     "FitError",
     "UpdateError",
+    "EmatkWarning",
+    "ModelWarning",
 ]
 
 
@@ -82,3 +84,11 @@ class FitError(EmatkError, RuntimeError):
 
 class UpdateError(EmatkError, RuntimeError):
     """A model-updating run could not be set up or did not converge."""
+
+
+class EmatkWarning(UserWarning):
+    """Base class of the warnings ematk issues (results that need a second look)."""
+
+
+class ModelWarning(EmatkWarning):
+    """A model result could not be verified (e.g. an eigen-solution whose completeness count failed)."""

@@ -855,7 +855,7 @@ def time_records(data: HammerTestData, *, name: str = "beam_fig4",
                 else:
                     h.update(id2=f"run {j} ({dof}) impact {i + 1}: acceleration {dof}",
                              id4=f"fs {s.fs:g} Hz, pre-trigger {s.pre_trigger:g} s, "
-                                 f"range {run.range_response:g} m/s^2",
+                                 f"range {run.range_response:g} m/s^2 sensor_mass_kg={s.accelerometer_mass:.6g}",
                              rsp_node=dof.node, rsp_dir=dof.uff_code, ordinate_spec_data_type=12,
                              ordinate_axis_lab="Acceleration", ordinate_axis_units_lab="m/s^2")
                     y = run.response[i]

@@ -52,9 +52,8 @@ import warnings
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from typing import Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
-import lmfit
 import numpy as np
 
 from ._update_objectives import (
@@ -72,6 +71,17 @@ from ._update_objectives import (
 )
 from .errors import DataError, UpdateError
 from .frf import FRF
+from .modal.window import window_tau_from_metadata
+
+if TYPE_CHECKING:  # pragma: no cover
+    import lmfit
+
+
+def _lmfit():
+    """The lmfit module, imported on first use (``import lmfit`` loads matplotlib)."""
+    import lmfit
+
+    return lmfit
 
 __all__ = [
     "update",
@@ -86,7 +96,32 @@ __all__ = [
     "rigid_body_start",
     "sensitivity_svd",
     "window_tau_from_metadata",
+    "accelerometer_mass_from_metadata",
+    "fig4_supports",
+    "FIG4_SUPPORT_INSET",
+    "FRAC_POOR_FIT",
 ]
+
+#: Support inset [m] of the paper's Fig. 4 test: the supports sit 0.05 m inside each end of the
+#: beam, at ``(FIG4_SUPPORT_INSET, L - FIG4_SUPPORT_INSET)``.  Default of ``ematk update`` and
+#: ``ematk report`` (``--model paper``).
+FIG4_SUPPORT_INSET = 0.05
+
+#: FRAC [-] below which :func:`update` flags a fit as poor (``UpdateResult.poor_fit``).
+FRAC_POOR_FIT = 0.9
+
+
+def fig4_supports(L: float, inset: float = FIG4_SUPPORT_INSET) -> tuple[float, float]:
+    """Support positions ``(inset, L - inset)`` [m] of the paper's Fig. 4 test.
+
+    Parameters
+    ----------
+    L : float
+        Beam length [m].
+    inset : float
+        Distance of each support from its beam end [m].
+    """
+    return float(inset), float(L) - float(inset)
 
 
 class UpdateWarning(UserWarning):
@@ -296,14 +331,13 @@ def _beam_fn(name: str):
     raise UpdateError(f"ematk.beam provides no {name}()")
 
 
-def window_tau_from_metadata(metadata: Mapping | None) -> float | None:
-    """Exponential-window time constant [s] recorded in an FRF's metadata, if any.
+def accelerometer_mass_from_metadata(metadata: Mapping | None) -> float | None:
+    """Roving-accelerometer mass [kg] recorded in an FRF's metadata, if any.
 
-    Looks for ``metadata["window"]["exponential_tau_s"]`` (written by
-    :func:`ematk.acquire.estimate_frf` and round-tripped through UFF 58 ID
-    line 4 by :mod:`ematk.io`), then the keys ``tau``/``tau_s`` of a
-    ``window`` mapping, the string form ``"exp:0.2"``, and top-level
-    ``exponential_tau_s``, ``window_tau_s`` or ``tau``.
+    Looks for ``metadata["accelerometer_mass_kg"]`` (written by
+    :mod:`ematk.simulate` / ``ematk simulate`` and round-tripped through UFF
+    58 ID line 4 as ``sensor_mass_kg=...`` by :mod:`ematk.io`), then
+    ``sensor_mass_kg``.
 
     Parameters
     ----------
@@ -313,38 +347,25 @@ def window_tau_from_metadata(metadata: Mapping | None) -> float | None:
     Returns
     -------
     float or None
-        ``tau`` [s]; None when no exponential window is recorded (an
-        explicit ``None`` entry means none was used).
+        Mass [kg] (0 is a valid record: no loading); None when not recorded.
 
     Raises
     ------
     DataError
-        A recorded value that is not a positive finite number.
+        A recorded value that is not a finite number >= 0.
     """
     if not metadata:
         return None
-
-    def value(v: Any, where: str) -> float | None:
-        if v is None:
-            return None
-        try:
-            tau = float(v)
-        except (TypeError, ValueError):
-            raise DataError(f"exponential window time constant {where} is not a number: {v!r}") from None
-        if not (math.isfinite(tau) and tau > 0):
-            raise DataError(f"exponential window time constant {where} must be > 0 s, got {v!r}")
-        return tau
-
-    win = metadata.get("window")
-    if isinstance(win, Mapping):
-        for key in ("exponential_tau_s", "tau_s", "tau"):
-            if key in win:
-                return value(win[key], f"metadata['window'][{key!r}]")
-    if isinstance(win, str) and win.lower().startswith("exp:"):
-        return value(win.split(":", 1)[1], "metadata['window']")
-    for key in ("exponential_tau_s", "window_tau_s", "tau"):
-        if key in metadata:
-            return value(metadata[key], f"metadata[{key!r}]")
+    for key in ("accelerometer_mass_kg", "sensor_mass_kg"):
+        if key in metadata and metadata[key] is not None:
+            v = metadata[key]
+            try:
+                m = float(v)
+            except (TypeError, ValueError):
+                raise DataError(f"accelerometer mass metadata[{key!r}] is not a number: {v!r}") from None
+            if not (math.isfinite(m) and m >= 0):
+                raise DataError(f"accelerometer mass metadata[{key!r}] must be >= 0 kg, got {v!r}")
+            return m
     return None
 
 
@@ -468,9 +489,10 @@ class PaperBeamBuilder:
 
     def __repr__(self) -> str:
         win = "" if self.window_tau is None else f", window_tau={self.window_tau:g}"
+        mass = "" if not self.accelerometer_mass else f", accelerometer_mass={self.accelerometer_mass:g}"
         return (
             f"PaperBeamBuilder(model={self.model!r}, x_force={self.x_force.tolist()}, "
-            f"x_response={self.x_response.tolist()}, x_supports={self.x_supports}, kind={self.kind!r}{win})"
+            f"x_response={self.x_response.tolist()}, x_supports={self.x_supports}, kind={self.kind!r}{win}{mass})"
         )
 
     def with_window(self, window_tau: float | None) -> "PaperBeamBuilder":
@@ -488,6 +510,8 @@ class PaperBeamBuilder:
         x_reference: float | Sequence[float] | None = None,
         window_tau: float | None = None,
         use_file_window: bool = True,
+        accelerometer_mass: float | None = None,
+        use_file_mass: bool = True,
         **kwargs: Any,
     ) -> "PaperBeamBuilder":
         """Builder at the DOFs of a measured FRF.
@@ -497,7 +521,13 @@ class PaperBeamBuilder:
         (``w``), X axial (``u``), RY the slope; a ``-`` DOF flips the sign.
         The exponential window is the FRF's own
         (``frf.metadata["window"]["exponential_tau_s"]``, see
-        :func:`window_tau_from_metadata`) unless ``window_tau`` is given.
+        :func:`window_tau_from_metadata`) unless ``window_tau`` is given;
+        likewise the roving accelerometer's mass
+        (``frf.metadata["accelerometer_mass_kg"]``, see
+        :func:`accelerometer_mass_from_metadata`) unless
+        ``accelerometer_mass`` is given.  ``x_supports`` defaults to the
+        ends, as for the constructor; the paper's Fig. 4 test has them
+        :data:`FIG4_SUPPORT_INSET` inside each end (:func:`fig4_supports`).
 
         Parameters
         ----------
@@ -510,11 +540,22 @@ class PaperBeamBuilder:
         use_file_window : bool
             Take the window from the metadata when ``window_tau`` is None
             (default True); False: no window unless ``window_tau`` is given.
+        accelerometer_mass : float, optional
+            Roving accelerometer mass [kg] overriding the file's (0: no mass
+            loading).
+        use_file_mass : bool
+            Take the mass from the metadata when ``accelerometer_mass`` is
+            None (default True); False: no mass loading unless
+            ``accelerometer_mass`` is given.
         **kwargs
             Further :class:`PaperBeamBuilder` arguments (beam, model, x_supports ...).
         """
         if window_tau is None and use_file_window:
             window_tau = window_tau_from_metadata(frf.metadata)
+        if accelerometer_mass is None and use_file_mass:
+            accelerometer_mass = accelerometer_mass_from_metadata(frf.metadata)
+        if accelerometer_mass is None:
+            accelerometer_mass = 0.0
         nodes = frf.metadata.get("nodes") or {}
         nodes = {int(k): v for k, v in nodes.items()}
 
@@ -549,6 +590,7 @@ class PaperBeamBuilder:
             response_sign=[s for _, s in rd],
             kind=frf.kind,
             window_tau=window_tau,
+            accelerometer_mass=accelerometer_mass,
             **kwargs,
         )
 
@@ -568,7 +610,7 @@ class PaperBeamBuilder:
         """
         b = self.beam
         L = float(b.L)
-        p = lmfit.Parameters()
+        p = _lmfit().Parameters()
         vary = set(vary)
         unknown = vary - {"kbar", "R", "gamma", "theta", "gamma2", "x1", "x2", "E", "rho"}
         if unknown:
@@ -747,7 +789,12 @@ class UpdateResult:
     correl : ndarray, shape (n_var, n_var)
         Correlation matrix of the varied parameters (NaN if not estimated).
     success : bool
-        Whether the polish converged and the covariance was estimated.
+        Whether the polish converged, the covariance was estimated and the
+        fit is not poor (``not poor_fit``).
+    poor_fit : bool
+        The smallest FRAC of the fitted channels in the band is below
+        ``frac_threshold`` of :func:`update` (default 0.9): the model does
+        not reproduce the test, whatever the optimiser reports.
     message : str
         Optimiser message.
     objective : tuple of str
@@ -808,6 +855,7 @@ class UpdateResult:
     sensitivity_condition: float = float("nan")
     conf_intervals: dict[str, list[tuple[float, float]]] | None = None
     minimizer_result: Any = None
+    poor_fit: bool = False
 
     @property
     def frac_mean(self) -> float:
@@ -826,6 +874,8 @@ class UpdateResult:
         lines = ["[[Model update]]"]
         lines.append(f"    objective          = {' + '.join(self.objective)}")
         lines.append(f"    success            = {self.success} ({self.message})")
+        if self.poor_fit:
+            lines.append("    poor fit           = True (FRAC below the threshold in the fitted band; see warnings)")
         lines.append(
             f"    model evaluations  = {self.nfev} "
             + "(" + ", ".join(f"{k} {v}" for k, v in self.nfev_stages.items()) + ")"
@@ -840,11 +890,11 @@ class UpdateResult:
         for i, fr in enumerate(self.frac):
             lines.append(f"    FRAC (FRF {i})       = " + " ".join(f"{v:.5f}" for v in np.ravel(fr)))
         if self.minimizer_result is not None:
-            body = lmfit.fit_report(self.minimizer_result, min_correl=min_correl, show_correl=True)
+            body = _lmfit().fit_report(self.minimizer_result, min_correl=min_correl, show_correl=True)
             keep = body.split("[[Variables]]", 1)
             lines.append("[[Variables]]" + keep[1] if len(keep) == 2 else body)
         else:
-            lines.append(lmfit.fit_report(self.params, min_correl=min_correl))
+            lines.append(_lmfit().fit_report(self.params, min_correl=min_correl))
         if self.band_residuals:
             lines.append("[[Normalised residual per band]]")
             for i, bands in enumerate(self.band_residuals):
@@ -873,6 +923,7 @@ class UpdateResult:
             "var_names": list(self.var_names),
             "correl": np.asarray(self.correl, dtype=float),
             "success": bool(self.success),
+            "poor_fit": bool(self.poor_fit),
             "message": str(self.message),
             "objective": list(self.objective),
             "chisqr": float(self.chisqr),
@@ -899,7 +950,7 @@ class UpdateResult:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "UpdateResult":
         """Inverse of :meth:`to_dict` (``minimizer_result`` is not restored)."""
-        params = lmfit.Parameters().loads(d["params_json"])
+        params = _lmfit().Parameters().loads(d["params_json"])
         mt = None
         if "modal_table" in d:
             try:
@@ -919,6 +970,7 @@ class UpdateResult:
             var_names=[str(x) for x in d["var_names"]],
             correl=np.asarray(d["correl"], dtype=float),
             success=bool(d["success"]),
+            poor_fit=bool(d.get("poor_fit", False)),
             message=str(d["message"]),
             objective=tuple(str(x) for x in d["objective"]),
             chisqr=float(d["chisqr"]),
@@ -1052,6 +1104,7 @@ def update(
     cond_threshold: float = 1e3,
     modal_f_max: float | None = None,
     modal_table: bool = True,
+    frac_threshold: float = FRAC_POOR_FIT,
 ) -> UpdateResult:
     """Fit model parameters to measured FRFs.
 
@@ -1119,6 +1172,11 @@ def update(
         Upper frequency [Hz] of the result's modal table (default top of the band).
     modal_table : bool
         Compute the updated model's modal table (one eigen-solution).
+    frac_threshold : float
+        FRAC [-] below which the fit is poor (default :data:`FRAC_POOR_FIT`
+        = 0.9): when the smallest FRAC of any fitted channel in the band is
+        lower, the result has ``poor_fit = True`` and ``success = False``
+        and a warning is added (also issued as :class:`UpdateWarning`).
 
     Returns
     -------
@@ -1194,6 +1252,7 @@ def update(
             bar.update(1)
         return problem.residual(p.valuesdict())
 
+    lmfit = _lmfit()
     mini = lmfit.Minimizer(fcn, params, nan_policy="raise")
     ci = None
     try:
@@ -1283,6 +1342,15 @@ def update(
             mt = builders[0].modal_table(values, modal_f_max or float(max(f[-1] for f in f_l)))
         except (ImportError, AttributeError, TypeError) as exc:
             wmsgs.append(f"modal table of the updated model not available: {exc}")
+    frac_all = np.concatenate([np.ravel(x) for x in fracs]) if fracs else np.zeros(0)
+    frac_min = float(np.min(frac_all)) if frac_all.size else float("nan")
+    poor_fit = not (np.isfinite(frac_min) and frac_min >= frac_threshold)
+    if poor_fit:
+        wmsgs.append(
+            f"poor fit: FRAC {frac_min:.6g} < {frac_threshold:.6g} in the fitted band (the model does not "
+            "reproduce the test; check the support positions, the window, the accelerometer mass and the "
+            "band); the identified values and standard errors are not meaningful"
+        )
     nfev_total = sum(nfev_stages.values())
     time_stages["diagnostics+final"] = time.perf_counter() - t_stage
 
@@ -1295,7 +1363,8 @@ def update(
         stderr=stderr,
         var_names=var_names,
         correl=correl,
-        success=bool(res.success and res.errorbars),
+        success=bool(res.success and res.errorbars and not poor_fit),
+        poor_fit=bool(poor_fit),
         message=str(res.message),
         objective=objective,
         chisqr=float(res.chisqr),

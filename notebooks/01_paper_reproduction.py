@@ -211,48 +211,145 @@ fig8 = plot_mode_shapes(x / L, {"U": U8[el][:5].T, "W": W8[el][:5].T}, labels8, 
 fig8.figure
 
 # %% [markdown]
-# ## Figs. 9 and 10 — modal loss factor and non-proportionality over kbar
+# ## Figs. 9 and 10 — modal loss factor, natural frequency and non-proportionality over kbar
 #
 # The paper does not state R and gamma for Figs. 9–11; we use **R = 10 (as
 # Fig. 6) and gamma = 0.1 (as Table 2)** — an assumption, so peak heights are
-# not expected to match the printed ones exactly.  `eta / gamma` is tracked
-# through crossings (NOTES.md: ordering by frequency changes the peaks of
-# modes 4–5).  `delta_r` (Eqs. 49–51) depends on how each complex
-# eigenfunction's phase is fixed, which the paper does not state: shown with
-# the Eq. 23 normalisation and with `W_r(0)` made real.
+# not expected to match the printed ones exactly.
+#
+# **Mode tracking.** One sweep (`ematk.beam.sweep_modes`) follows the nine
+# lowest modes at the smallest kbar through every crossing and veering by
+# eigenfunction correlation (MAC), with step bisection where a link is weak;
+# mode r is the same physical branch over the whole kbar axis of Figs. 9 and
+# 10, not the r-th frequency at each kbar (NOTES.md: ordering by frequency
+# changes the peaks of modes 4–5).  The `order` array of the sweep shows where
+# tracked modes swap frequency rank.
+#
+# **Fig. 9 normalisations.** `eta_bar_r = eta_r / gamma` (Section 8).  The
+# paper only says "all values are normalized" for the natural frequency; we
+# plot `omega_bar_r(kbar) = omega_r(kbar) / omega_r(kbar_max)`, each tracked
+# mode's `omega_r = sqrt(Re lambda_r^2)` divided by its own value at the
+# stiffest support of the sweep (kbar_max = 1e5), so `omega_bar_r = 1` at
+# kbar_max by construction.  The frequencies at kbar_max are printed beside
+# the ideal pinned–pinned limit (u = w = 0 at both ends, same frequency rank)
+# to show how far kbar_max still is from rigid supports for each mode.
 
 # %%
-k9 = np.logspace(-2, 5, 29)
-sw9 = sweep_modes(lambda k: bm.paper_setup(k, 10.0, 0.1), k9, n_modes=9, margin=2, n_samples=21)
-fig9 = plot_sweep(k9, sw9.eta_norm, [f"r = {r}" for r in range(1, 10)], ylabel="eta_r / gamma [-]",
-                  title="Fig. 9: normalised modal loss factor (R = 10, gamma = 0.1)")
-print("peak eta/gamma per mode:", np.round(np.nanmax(sw9.eta_norm, axis=0), 2))
+k9 = np.logspace(-2, 5, 43)
+sw9 = bm.sweep_modes(lambda k: bm.paper_setup(k, 10.0, 0.1), k9, n_modes=9, margin=2, n_samples=21)
+labels9 = [f"r = {r}" for r in range(1, 10)]
+omega_bar = sw9.f_hz / sw9.f_hz[-1]
+fig9 = plot_sweep(k9, sw9.eta_norm, labels9, ylabel="eta_r / gamma [-]",
+                  title="Fig. 9: eta_r / gamma, tracked modes (R = 10, gamma = 0.1)")
+fig9_omega = plot_sweep(k9, omega_bar, labels9, ylabel=f"omega_r(kbar) / omega_r(kbar = {k9[-1]:g}) [-]", logy=True,
+                        title="Fig. 9: normalised natural frequency, tracked modes")
+pinned9 = bm.exact_modes(bm.ideal_setup("pinned"), n=int(sw9.order[-1].max()) + 1)
+
+
+def sig3(v):
+    """Round to 3 significant digits (for printing kbar values)."""
+    return np.array([float(f"{a:.3g}") for a in np.ravel(v)])
+
+
+i_peak9 = np.nanargmax(sw9.eta_norm, axis=0)
+t9 = pd.DataFrame(
+    {"peak eta/gamma": np.round(sw9.eta_norm[i_peak9, np.arange(9)], 3),
+     "at kbar": sig3(k9[i_peak9]),
+     "f at kbar_max [Hz]": np.round(sw9.f_hz[-1], 1),
+     "freq. rank at kbar_max": sw9.order[-1] + 1,
+     "pinned-pinned f (same rank) [Hz]": np.round(pinned9.f_hz[sw9.order[-1]], 1)},
+    index=pd.RangeIndex(1, 10, name="r"))
+print("tracked modes whose frequency rank changes over the sweep:",
+      [r + 1 for r in range(9) if np.any(sw9.order[:, r] != sw9.order[0, r])])
+print("paper (Section 8): peak eta/gamma 0.4-0.6 for r = 4-6, 0.1-0.4 for r = 7-9; computed:",
+      f"r = 4-6: {t9['peak eta/gamma'].iloc[3:6].min():.2f}-{t9['peak eta/gamma'].iloc[3:6].max():.2f},",
+      f"r = 7-9: {t9['peak eta/gamma'].iloc[6:9].min():.2f}-{t9['peak eta/gamma'].iloc[6:9].max():.2f}")
+t9
+
+# %%
 fig9.figure
 
 # %%
-k10 = np.logspace(-1, 4, 13)
-delta_eq23 = np.full((k10.size, 9), np.nan)
-delta_w0 = np.full((k10.size, 9), np.nan)
-for i, k in enumerate(k10):
-    m = bm.exact_modes(bm.paper_setup(k, 10.0, 0.1), n=9)
-    delta_eq23[i, : m.n_modes] = bm.nonproportionality(m, phase="eq23")[:9]
-    delta_w0[i, : m.n_modes] = bm.nonproportionality(m, phase="w0_real")[:9]
-fig10 = plot_sweep(k10, delta_w0, [f"r = {r}" for r in range(1, 10)], markers=True, ylabel="delta_r [-]",
-                   title="Fig. 10: non-proportionality index (phase: W_r(0) real)")
-print("peak delta_r, Eq. 23 phase:", np.round(np.nanmax(delta_eq23, axis=0), 3))
-print("peak delta_r, W(0) real:   ", np.round(np.nanmax(delta_w0, axis=0), 3))
+fig9_omega.figure
+
+# %% [markdown]
+# **Fig. 10 phase convention.** `delta_r` (Eqs. 49–51) depends on how each
+# complex eigenfunction's phase is fixed before Re and Im are taken, which the
+# paper does not state (NOTES.md: with the Eq. 23 normalisation the per-mode
+# peaks are about 0.01–0.15, not the printed 0.18–0.45; fixing `W_r(0)` real
+# reaches the printed range, but the convention is not known).  **The figure
+# plots `phase="max_real"`**: each mode is rotated so that its largest-modulus
+# sample of `[U_r; W_r]` is real.  This is robust: "W(0) real" takes the phase
+# from a single sample, which is meaningless where `W_r(0)` is near zero (a
+# mode with a node near the support) or where `W` itself is negligible (the
+# first longitudinal mode, tracked as r = 9 from small kbar, has `|W| ~ 1e-5 |U|`
+# and takes `W`'s small support-loss phase, so its `delta` does not go to 0 as
+# kbar -> 0 although the rigid-body/proportional limit is `delta = 0`, as the
+# paper states).  The table gives each convention's peak per mode and, for
+# "W(0) real", `|W_r(0)| / max|W_r|` at its peak (small = the peak comes from
+# the phase of a near-zero sample).  `delta` is evaluated every 5 mm (as Fig.
+# 11) on the modes of the same tracked sweep.
+
+# %%
+phases = {"max_real": "max. |[U;W]| real", "w0_real": "W(0) real", "eq23": "Eq. 23"}
+x10 = np.linspace(0.0, L, int(round(L / 0.005)) + 1)
+delta = {p: np.full(sw9.lambda2.shape, np.nan) for p in phases}
+w0_ratio = np.full(sw9.lambda2.shape, np.nan)
+n_solve = int(sw9.order.max()) + 3  # every tracked mode is among the lowest n_solve
+for i, k in enumerate(k9):
+    m = bm.exact_modes(bm.paper_setup(k, 10.0, 0.1), n=n_solve)
+    lam = np.asarray(m.lambda2)
+    rel = np.abs(sw9.lambda2[i][:, None] - lam[None, :]) / np.abs(sw9.lambda2[i])[:, None]
+    j = np.argmin(rel, axis=1)  # the solved mode of each tracked eigenvalue
+    if rel[np.arange(9), j].max() > 1e-6 or np.unique(j).size != 9:
+        raise RuntimeError(f"kbar = {k:g}: tracked eigenvalues not found among the solved modes")
+    for p in phases:
+        delta[p][i] = bm.nonproportionality(m, phase=p, x=x10)[j]
+    W_abs = np.abs(m.shapes(x10)[1])
+    w0_ratio[i] = (W_abs[:, 0] / W_abs.max(axis=1))[j]
+
+fig10 = plot_sweep(k9, delta["max_real"], labels9, markers=True, ylabel="delta_r [-]",
+                   title="Fig. 10: delta_r, tracked modes (phase: max |[U;W]| real)")
+cols, r9 = {}, np.arange(9)
+for p, name in phases.items():
+    ip = np.nanargmax(delta[p], axis=0)
+    cols[f"peak delta ({name})"] = np.round(delta[p][ip, r9], 3)
+    cols[f"at kbar ({name})"] = sig3(k9[ip])
+    if p == "w0_real":
+        cols["|W(0)|/max|W| at that peak"] = np.round(w0_ratio[ip, r9], 3)
+for p in ("max_real", "w0_real"):
+    cols[f"delta at kbar = {k9[0]:g} ({phases[p]})"] = np.round(delta[p][0], 3)
+t10 = pd.DataFrame(cols, index=pd.RangeIndex(1, 10, name="r"))
+for p, name in phases.items():
+    pk = np.nanmax(delta[p], axis=0)
+    print(f"per-mode peak delta_r, {name:>17}: range {pk.min():.3f}-{pk.max():.3f} over r = 1-9, "
+          f"{pk[3:].min():.3f}-{pk[3:].max():.3f} over the elastic modes r = 4-9")
+print("paper (Section 8): peaks 0.18-0.45; delta_r = 0 for small kbar")
+t10
+
+# %%
 fig10.figure
 
 # %% [markdown]
 # ## Fig. 11 — eigenfunctions in the complex plane at kbar = 500 (5 mm resolution)
+#
+# Same phase convention as Fig. 10 (largest-modulus sample of `[U_r; W_r]`
+# real), equal axis scales: a nearly real mode is a straight line along the
+# real axis, a complex one an ellipse.  Shown: the least, the median and the
+# most complex of the nine lowest modes at kbar = 500 (by `delta_r`),
+# numbered in frequency order at kbar = 500.
 
 # %%
 x11 = np.linspace(0.0, L, int(round(L / 0.005)) + 1)
 m11 = bm.exact_modes(bm.paper_setup(500.0, 10.0, 0.1), n=9)
 U11, W11, _ = m11.shapes(x11)
-sel = [3, 4, 5]
-fig11 = plot_complex_plane({"w": W11[sel].T, "u": U11[sel].T},
-                           [f"r = {r + 1}, {m11.f_hz[r]:.0f} Hz" for r in sel],
+V11 = np.concatenate([U11, W11], axis=1)
+rot11 = np.exp(-1j * np.angle(V11[np.arange(V11.shape[0]), np.argmax(np.abs(V11), axis=1)]))
+d11 = bm.nonproportionality(m11, phase="max_real", x=x11)
+rank11 = np.argsort(d11)
+sel = sorted({int(rank11[0]), int(rank11[d11.size // 2]), int(rank11[-1])})  # least, median, most complex
+fig11 = plot_complex_plane({"w": (W11 * rot11[:, None])[sel].T, "u": (U11 * rot11[:, None])[sel].T},
+                           [f"r = {r + 1}, {m11.f_hz[r]:.0f} Hz, delta = {d11[r]:.3f}" for r in sel],
                            title="Fig. 11: Im against Re of the eigenfunctions, kbar = 500")
 fig11.figure
 

@@ -68,6 +68,17 @@ Root finding and completeness
    and every returned root makes the row-equilibrated ``Theta`` singular to
    ``sigma_min / sigma_max < 1e-9`` (``counts["max_residual"]``).
 
+Speed: ``Theta`` is linear in the end rows of the segment bases, and every
+end-row entry is a constant times one of a few features per segment
+(``b^p {1, sin, cos, exp}(b l)`` and the rod terms; in the series basis the
+polynomials ``phi_j(l)``, ``psi_j(l)``).  The root finder, the argument count,
+the null vectors and the Wittrick-Williams count therefore assemble ``Theta``,
+``d Theta / d sh`` and the segment end rows of a whole batch of ``sh`` with one
+matrix product of the features and constant maps (built once per layout and
+support matrices; the layouts of recently solved systems are reused).  These
+equal the reference assembly (:func:`_assemble`, used by the FRF path) to
+round-off (``tests/beam/test_exact_perf_regression.py``).
+
 Non-self-adjoint systems (non-symmetric supports) also get the adjoint
 (left) eigenfunctions, those of the supports ``K^T``, biorthonormalised so
 that the modal expansion stays exact (:func:`modal_frf_array`).
@@ -86,15 +97,17 @@ part (independent of how the beam is split into segments).
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import functools
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import DataError, ModelError
+from ..errors import DataError, ModelError, ModelWarning
 from .system import DIRECTIONS, Beam, BeamSystem
 
 __all__ = [
@@ -130,6 +143,7 @@ class _Layout:
     mult_off: np.ndarray  # column offset of each node's multipliers
     n_unknowns: int
     jump_row: np.ndarray  # first row of each node's jump equations
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)  # fast maps
 
     @property
     def n_nodes(self) -> int:
@@ -201,6 +215,46 @@ def _layout(system: BeamSystem, extra_x: Sequence[float] = ()) -> _Layout:
         n_unknowns=int(6 * n_seg + m.sum()),
         jump_row=jump_row,
     )
+
+
+#: Layouts of recently solved systems, keyed by their content (the layout holds the
+#: per-system constants of the eigen-solver: fast assembly maps, static nullity, eta bound).
+_LAYOUTS: collections.OrderedDict = collections.OrderedDict()
+_LAYOUTS_MAX = 16
+_MAPS_PER_LAYOUT = 8  # fast maps kept per layout (continuation visits many support matrices)
+
+
+def _system_key(system: BeamSystem) -> tuple:
+    b = system.beam
+    sup = tuple(
+        (float(s.x), np.asarray(s.K).dtype.str, np.asarray(s.K).tobytes(), np.asarray(s.C).shape,
+         np.asarray(s.C, float).tobytes())
+        for s in system.supports
+    )
+    return (float(b.E), float(b.rho), float(b.L), float(b.A), float(b.I)) + sup
+
+
+def _layout_cached(system: BeamSystem) -> _Layout:
+    """:func:`_layout` of ``system`` (no extra points), reused for a system of equal content."""
+    key = _system_key(system)
+    lay = _LAYOUTS.get(key)
+    if lay is not None and lay.beam == system.beam:
+        _LAYOUTS.move_to_end(key)
+        return lay
+    lay = _layout(system)
+    _LAYOUTS[key] = lay
+    while len(_LAYOUTS) > _LAYOUTS_MAX:
+        _LAYOUTS.popitem(last=False)
+    return lay
+
+
+def _cache_put(lay: _Layout, key: tuple, value) -> None:
+    """Store ``value`` in the layout cache, keeping at most ``_MAPS_PER_LAYOUT`` fast maps."""
+    if key[0] == "maps":
+        maps = [k for k in lay._cache if k[0] == "maps"]
+        for k in maps[: max(0, len(maps) - _MAPS_PER_LAYOUT + 1)]:
+            del lay._cache[k]
+    lay._cache[key] = value
 
 
 def _support_mats(lay: _Layout, t: float) -> tuple:
@@ -283,15 +337,19 @@ def _basis_series(sh: np.ndarray, xi: np.ndarray, ell: float, alpha: float, deri
     dpsi = np.zeros((2, n, m), dt)
     dpowk = np.zeros((n, m), dt)  # d/dkappa of kappa^k xi^4k
     dpowu = np.zeros((n, m), dt)  # d/dkappa_u of kappa_u^k xi^2k
+    # xi^j for j = 0..3 (as (4, 1, m), broadcast over n); the sums over k are
+    # accumulated term by term, vectorised over j
+    xj = np.stack([xi**j for j in range(4)])
+    xj2 = xj[:2]
+    j4 = np.arange(4)
+    j2 = np.arange(2)
     for k in range(n_terms):
-        for j in range(4):
-            phi[j] += powk * xi**j / _FACT[4 * k + j]
-            if deriv:
-                dphi[j] += dpowk * xi**j / _FACT[4 * k + j]
-        for j in range(2):
-            psi[j] += powu * xi**j / _FACT[2 * k + j]
-            if deriv:
-                dpsi[j] += dpowu * xi**j / _FACT[2 * k + j]
+        phi += powk * xj / _FACT[4 * k + j4][:, None, None]
+        if deriv:
+            dphi += dpowk * xj / _FACT[4 * k + j4][:, None, None]
+        psi += powu * xj2 / _FACT[2 * k + j2][:, None, None]
+        if deriv:
+            dpsi += dpowu * xj2 / _FACT[2 * k + j2][:, None, None]
         if deriv:
             dpowk = dpowk * kap * x4 + powk * x4
             dpowu = dpowu * kau * x2 + powu * x2
@@ -470,9 +528,18 @@ def _assemble(lay: _Layout, sh: np.ndarray, Ks: tuple, kind: str, deriv: bool = 
     functions; the multiplier columns are constant).
     """
     sh = np.atleast_1d(np.asarray(sh))
-    n = sh.shape[0]
-    N = lay.n_unknowns
     ends = [_end_rows(sh, float(ell), lay.alpha, kind, deriv) for ell in lay.ell]
+    return _assemble_blocks(lay, ends, Ks, deriv)
+
+
+def _assemble_blocks(lay: _Layout, ends: list, Ks: tuple, deriv: bool = False, kq=None) -> np.ndarray:
+    """Global matrix from the end-row blocks ``ends[k] = (Q0, F0, Q1, F1)`` of each segment.
+
+    ``kq``: the product ``K @ Q`` of a support matrix and a block stack (default :func:`_kq`).
+    """
+    kq = _kq if kq is None else kq
+    n = ends[0][0].shape[0]
+    N = lay.n_unknowns
     cplx = any(np.iscomplexobj(e[0]) for e in ends) or any(np.any(K.imag) for K in Ks)
     D = np.zeros((n, N, N), complex if cplx else float)
     n_seg = lay.n_seg
@@ -489,13 +556,13 @@ def _assemble(lay: _Layout, sh: np.ndarray, Ks: tuple, kind: str, deriv: bool = 
             row += 3
         if right is not None:
             Q0, F0 = ends[right][0], ends[right][1]
-            D[:, row : row + 3, 6 * right : 6 * right + 6] += F0 - _kq(K, Q0)
+            D[:, row : row + 3, 6 * right : 6 * right + 6] += F0 - kq(K, Q0)
             side, cs = Q0, 6 * right
         if left is not None:
             Q1, F1 = ends[left][2], ends[left][3]
             D[:, row : row + 3, 6 * left : 6 * left + 6] -= F1
             if right is None:
-                D[:, row : row + 3, 6 * left : 6 * left + 6] -= _kq(K, Q1)
+                D[:, row : row + 3, 6 * left : 6 * left + 6] -= kq(K, Q1)
                 side, cs = Q1, 6 * left
         if m:
             mo = lay.mult_off[j]
@@ -504,6 +571,252 @@ def _assemble(lay: _Layout, sh: np.ndarray, Ks: tuple, kind: str, deriv: bool = 
             D[:, row + 3 : row + 3 + m, cs : cs + 6] = np.einsum("ij,njk->nik", C, side)
         row += 3 + m
     return D
+
+
+# ---------------------------------------------------------------------------
+# Fast exponential-basis assembly for the root finder: Theta and d Theta / d sh
+# as constant linear maps of a few features per segment
+# ---------------------------------------------------------------------------
+# Every entry of the exponential-basis end rows is c b^p g or c h with
+# g in {1, S, C, E} (S, C = sin, cos(b l), E = exp(-b l)) and h in
+# {su, cu, bu su, bu cu, bu} (su, cu = sin, cos(bu l)); Theta is linear in the
+# end rows, so Theta = T0 + F W0 and d Theta / d b, d Theta / d bu are F Wb, F Wu
+# with the features F = [b^p g (16), h (5)] of each segment.
+_NF = 21  # features per segment
+
+
+def _ff(p: int, g: int) -> int:
+    return 4 * p + g
+
+
+_AX_SU, _AX_CU, _AX_BUSU, _AX_BUCU, _AX_BU = 16, 17, 18, 19, 20
+# (block, row, column, coefficient ("a": alpha), feature) of the end rows (Q0, F0, Q1, F1)
+_END_TERMS = (
+    (0, 0, 1, 1, _ff(0, 0)), (0, 1, 3, 1, _ff(0, 0)), (0, 1, 4, 1, _ff(0, 0)), (0, 1, 5, 1, _ff(0, 3)),
+    (0, 2, 2, 1, _ff(1, 0)), (0, 2, 4, -1, _ff(1, 0)), (0, 2, 5, 1, _ff(1, 3)),
+    (1, 0, 0, "a", _AX_BU), (1, 1, 2, 1, _ff(3, 0)), (1, 1, 4, 1, _ff(3, 0)), (1, 1, 5, -1, _ff(3, 3)),
+    (1, 2, 3, -1, _ff(2, 0)), (1, 2, 4, 1, _ff(2, 0)), (1, 2, 5, 1, _ff(2, 3)),
+    (2, 0, 0, 1, _AX_SU), (2, 0, 1, 1, _AX_CU), (2, 1, 2, 1, _ff(0, 1)), (2, 1, 3, 1, _ff(0, 2)),
+    (2, 1, 4, 1, _ff(0, 3)), (2, 1, 5, 1, _ff(0, 0)), (2, 2, 2, 1, _ff(1, 2)), (2, 2, 3, -1, _ff(1, 1)),
+    (2, 2, 4, -1, _ff(1, 3)), (2, 2, 5, 1, _ff(1, 0)),
+    (3, 0, 0, "a", _AX_BUCU), (3, 0, 1, "-a", _AX_BUSU), (3, 1, 2, 1, _ff(3, 2)), (3, 1, 3, -1, _ff(3, 1)),
+    (3, 1, 4, 1, _ff(3, 3)), (3, 1, 5, -1, _ff(3, 0)), (3, 2, 2, -1, _ff(2, 1)), (3, 2, 3, -1, _ff(2, 2)),
+    (3, 2, 4, 1, _ff(2, 3)), (3, 2, 5, 1, _ff(2, 0)),
+)
+
+
+def _feature_derivatives(f: int, ell: float) -> tuple[list, list]:
+    """``d/db`` and ``d/dbu`` of feature ``f`` as lists of (coefficient, feature)."""
+    if f < 16:
+        p, g = divmod(f, 4)
+        db = [(float(p), _ff(p - 1, g))] if p > 0 else []
+        if g == 1:  # S' = l C
+            db.append((ell, _ff(p, 2)))
+        elif g == 2:  # C' = -l S
+            db.append((-ell, _ff(p, 1)))
+        elif g == 3:  # E' = -l E
+            db.append((-ell, _ff(p, 3)))
+        return db, []
+    du = {
+        _AX_SU: [(ell, _AX_CU)],
+        _AX_CU: [(-ell, _AX_SU)],
+        _AX_BUSU: [(1.0, _AX_SU), (ell, _AX_BUCU)],
+        _AX_BUCU: [(1.0, _AX_CU), (-ell, _AX_BUSU)],
+        _AX_BU: [(1.0, _ff(0, 0))],
+    }[f]
+    return [], du
+
+
+@functools.lru_cache(maxsize=256)
+def _feature_maps(ell: float, alpha: float) -> np.ndarray:
+    """(3, 21, 72): features -> flattened end rows (4, 3, 6), for the value, d/db and d/dbu."""
+    G = np.zeros((3, _NF, 72))
+    for blk, i, j, c, f in _END_TERMS:
+        c = {"a": alpha, "-a": -alpha}.get(c, c) if isinstance(c, str) else float(c)
+        e = 18 * blk + 6 * i + j
+        G[0, f, e] += c
+        db, du = _feature_derivatives(f, ell)
+        for cc, ff in db:
+            G[1, ff, e] += c * cc
+        for cc, ff in du:
+            G[2, ff, e] += c * cc
+    return G
+
+
+def _qp_from(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Maps (nf, 72) to end rows -> maps to ``[Q(0); Q(l)]`` and ``[-F(0); F(l)]`` (nf, 36)."""
+    G = G.reshape(G.shape[0], 4, 3, 6)
+    GQ = np.concatenate([G[:, 0], G[:, 2]], axis=1).reshape(G.shape[0], 36)
+    GP = np.concatenate([-G[:, 1], G[:, 3]], axis=1).reshape(G.shape[0], 36)
+    return GQ, GP
+
+
+@functools.lru_cache(maxsize=256)
+def _qp_maps(ell: float, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """(21, 36) maps of the exponential features to ``[Q(0); Q(l)]`` and ``[-F(0); F(l)]``."""
+    return _qp_from(_feature_maps(ell, alpha)[0])
+
+
+@functools.lru_cache(maxsize=256)
+def _series_qp_maps(alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """(12, 36) maps of the series features to ``[Q(0); Q(l)]`` and ``[-F(0); F(l)]``."""
+    return _qp_from(_series_maps(alpha))
+
+
+def _fast_maps(lay: _Layout, Ks: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(T0 (N*N,), W (3, 21 n_seg, N*N), Ws (12 n_seg, N*N))`` for the supports ``Ks``: exponential
+    (value, d/db, d/dbu) and series feature maps (cached on the layout)."""
+    key = ("maps",) + tuple(np.asarray(k).tobytes() for k in Ks)
+    hit = lay._cache.get(key)
+    if hit is not None:
+        return hit
+    n_seg, N = lay.n_seg, lay.n_unknowns
+    n_e = 72 * n_seg
+    unit = np.eye(n_e).reshape(n_e, n_seg, 4, 3, 6)
+    ends = [tuple(unit[:, k, b] for b in range(4)) for k in range(n_seg)]
+    M = _assemble_blocks(lay, ends, Ks, deriv=True, kq=np.matmul).reshape(n_e, N * N)  # exact: unit blocks
+    zero = np.zeros((1, 3, 6))
+    T0 = _assemble_blocks(lay, [(zero,) * 4] * n_seg, Ks, deriv=False).reshape(N * N)
+    G = np.zeros((3, _NF * n_seg, n_e))
+    Gs = np.zeros((_NFS * n_seg, n_e))
+    for k, ell in enumerate(lay.ell):
+        G[:, _NF * k : _NF * (k + 1), 72 * k : 72 * (k + 1)] = _feature_maps(float(ell), lay.alpha)
+        Gs[_NFS * k : _NFS * (k + 1), 72 * k : 72 * (k + 1)] = _series_maps(lay.alpha)
+    W = G.astype(M.dtype) @ M  # same dtypes: BLAS
+    Ws = Gs.astype(M.dtype) @ M
+    if not (np.any(np.imag(W)) or np.any(np.imag(Ws)) or np.any(np.imag(T0))):
+        W, Ws, T0 = np.real(W), np.real(Ws), np.real(T0)
+    _cache_put(lay, key, (T0, W, Ws))
+    return T0, W, Ws
+
+
+def _features(lay: _Layout, sh: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Features (n, 21 n_seg) and ``d b / d sh``, ``d bu / d sh`` (n,) (exponential basis)."""
+    n, ns = sh.size, lay.n_seg
+    b = np.power(sh, 0.25)
+    bu = np.sqrt(sh / lay.alpha)
+    F = np.empty((n, ns, _NF), b.dtype)
+    P = np.empty((n, 1, 4, 1), b.dtype)  # b^p
+    P[:, 0, 0, 0] = 1.0
+    P[:, 0, 1, 0] = b
+    np.multiply(b, b, out=P[:, 0, 2, 0])
+    np.multiply(P[:, 0, 2, 0], b, out=P[:, 0, 3, 0])
+    g = np.empty((n, ns, 1, 4), b.dtype)  # 1, S, C, E
+    bl = np.multiply.outer(b, lay.ell)
+    g[..., 0, 0] = 1.0
+    np.sin(bl, out=g[..., 0, 1])
+    np.cos(bl, out=g[..., 0, 2])
+    np.exp(-bl, out=g[..., 0, 3])
+    np.multiply(P, g, out=F[..., :16].reshape(n, ns, 4, 4))
+    ul = np.multiply.outer(bu, lay.ell)
+    np.sin(ul, out=F[..., _AX_SU])
+    np.cos(ul, out=F[..., _AX_CU])
+    np.multiply(F[..., _AX_SU : _AX_CU + 1], bu[:, None, None], out=F[..., _AX_BUSU : _AX_BUCU + 1])
+    F[..., _AX_BU] = bu[:, None]
+    return F.reshape(n, ns * _NF), b / (4.0 * sh), bu / (2.0 * sh)
+
+
+# Series basis (|sh| small, also sh = 0): every end-row entry is c phi_j(l), c kap phi_j(l),
+# c psi_j(l), c kau psi_1(l) or a constant (at xi = 0), so Theta = T0 + Fs Ws likewise, with
+# the features Fs = [phi_0..3, kap phi_0..3, psi_0, psi_1, kau psi_1, 1] at xi = l of each
+# segment (kap = sh, kau = -sh / alpha) and phi_j, psi_j polynomials in kap, kau.
+_NFS = 12  # series features per segment
+_S_PHI, _S_KPHI, _S_PSI0, _S_PSI1, _S_KPSI1, _S_ONE = 0, 4, 8, 9, 10, 11
+
+
+def _series_entry(row: int, col: int, at_end: bool) -> tuple[float, int] | None:
+    """Basis entry (row of [u, u', w, w', w'', w'''], column) as (coefficient, feature) or None (zero)."""
+    if col < 2:
+        if row >= 2:
+            return None
+        # rod: columns d1 <-> psi_1, d2 <-> psi_0; rows u, u'
+        f = {(0, 0): _S_PSI1, (1, 0): _S_PSI0, (0, 1): _S_PSI0, (1, 1): _S_KPSI1}[(row, col)]
+    else:
+        if row < 2:
+            return None
+        j = {2: 1, 3: 0, 4: 3, 5: 2}[col] - (row - 2)
+        f = _S_PHI + j if j >= 0 else _S_KPHI + j + 4
+    if at_end:
+        return 1.0, f
+    # xi = 0: phi_j(0) = delta_j0, psi_j(0) = delta_j0, kap phi_j(0) = kau psi_1(0) = 0
+    return (1.0, _S_ONE) if f in (_S_PHI, _S_PSI0) else None
+
+
+@functools.lru_cache(maxsize=256)
+def _series_maps(alpha: float) -> np.ndarray:
+    """(12, 72): series features -> flattened end rows (Q0, F0, Q1, F1) of a segment."""
+    G = np.zeros((_NFS, 72))
+    frows = ((1, alpha), (5, -1.0), (4, 1.0))  # F rows: [alpha u', -w''', w'']
+    for blk in range(4):
+        at_end = blk >= 2
+        for i in range(3):
+            for j in range(6):
+                row, c = ((0, 1.0), (2, 1.0), (3, 1.0))[i] if blk % 2 == 0 else frows[i]
+                ent = _series_entry(row, j, at_end)
+                if ent is not None:
+                    G[ent[1], 18 * blk + 6 * i + j] += c * ent[0]
+    return G
+
+
+@functools.lru_cache(maxsize=256)
+def _series_coeffs(ells: tuple, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """Power-series coefficients of phi_j(l) (22, 4 n_seg) and psi_j(l) (22, 2 n_seg)."""
+    k = np.arange(_SERIES_TERMS)[:, None]
+    cp = np.concatenate([ell ** (4 * k + j) / _FACT[4 * k + j] for ell in ells for j in range(4)], axis=1)
+    cq = np.concatenate([ell ** (2 * k + j) / _FACT[2 * k + j] for ell in ells for j in range(2)], axis=1)
+    return cp, cq
+
+
+def _series_features(lay: _Layout, sh: np.ndarray) -> np.ndarray:
+    """Series features (n, 12 n_seg) (see :data:`_NFS`)."""
+    n, ns = sh.size, lay.n_seg
+    kap = sh
+    kau = -sh / lay.alpha
+    cp, cq = _series_coeffs(tuple(float(e) for e in lay.ell), lay.alpha)
+    pk = np.empty((n, _SERIES_TERMS), sh.dtype)
+    pk[:, 0] = 1.0
+    pk[:, 1:] = kap[:, None]
+    np.cumprod(pk, axis=1, out=pk)
+    pu = np.empty((n, _SERIES_TERMS), sh.dtype)
+    pu[:, 0] = 1.0
+    pu[:, 1:] = kau[:, None]
+    np.cumprod(pu, axis=1, out=pu)
+    if pk.dtype != cp.dtype:
+        cp, cq = cp.astype(pk.dtype), cq.astype(pk.dtype)
+    phi = (pk @ cp).reshape(n, ns, 4)
+    psi = (pu @ cq).reshape(n, ns, 2)
+    F = np.empty((n, ns, _NFS), sh.dtype)
+    F[..., _S_PHI : _S_PHI + 4] = phi
+    np.multiply(phi, kap[:, None, None], out=F[..., _S_KPHI : _S_KPHI + 4])
+    F[..., _S_PSI0 : _S_PSI1 + 1] = psi
+    np.multiply(psi[..., 1], kau[:, None], out=F[..., _S_KPSI1])
+    F[..., _S_ONE] = 1.0
+    return F.reshape(n, ns * _NFS)
+
+
+def _fast_dtype(sh: np.ndarray) -> np.ndarray:
+    sh = np.asarray(sh)
+    if np.iscomplexobj(sh) and np.any(sh.imag) or np.any(sh.real < 0):
+        return sh.astype(complex)
+    return np.asarray(sh.real, float)
+
+
+def _assemble_exp_fast(lay: _Layout, sh: np.ndarray, Ks: tuple, deriv: bool = False):
+    """Exponential-basis ``Theta`` (n, N, N) (and ``d Theta / d sh`` if ``deriv``), round-off equal to
+    :func:`_assemble` (the eigen-solver's batched path)."""
+    sh = _fast_dtype(np.atleast_1d(sh))
+    n, N = sh.size, lay.n_unknowns
+    T0, W, _ = _fast_maps(lay, Ks)
+    F, gb, gu = _features(lay, sh)
+    if F.dtype != W.dtype:  # same dtypes for matmul (BLAS, not the mixed-type loop)
+        dt = np.result_type(F, W)
+        F, W, T0 = F.astype(dt), W.astype(dt), T0.astype(dt)
+    if not deriv:
+        return (F @ W[0] + T0).reshape(n, N, N)
+    R = np.matmul(F[None], W)  # (3, n, N*N): value, d/db, d/dbu
+    D0 = (R[0] + T0).reshape(n, N, N)
+    dD = (gb[:, None] * R[1] + gu[:, None] * R[2]).reshape(n, N, N)
+    return D0, dD
 
 
 def _equilibrate(D: np.ndarray) -> np.ndarray:
@@ -529,6 +842,34 @@ def _assemble_masked(lay: _Layout, sh: np.ndarray, Ks: tuple, ser: np.ndarray) -
         return _assemble(lay, sh, Ks, "exp")
     D1 = _assemble(lay, sh[ser], Ks, "series")
     D2 = _assemble(lay, sh[~ser], Ks, "exp")
+    D = np.empty((sh.size, lay.n_unknowns, lay.n_unknowns), np.result_type(D1, D2))
+    D[ser] = D1
+    D[~ser] = D2
+    return D
+
+
+def _assemble_series_fast(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
+    """Series-basis ``Theta`` (n, N, N), equal to :func:`_assemble` (``"series"``) to round-off."""
+    sh = np.atleast_1d(np.asarray(sh))
+    sh = sh.astype(complex) if (np.iscomplexobj(sh) and np.any(sh.imag)) else np.asarray(sh.real, float)
+    T0, _, Ws = _fast_maps(lay, Ks)
+    F = _series_features(lay, sh)
+    if F.dtype != Ws.dtype:
+        dt = np.result_type(F, Ws)
+        F, Ws, T0 = F.astype(dt), Ws.astype(dt), T0.astype(dt)
+    return (F @ Ws + T0).reshape(sh.size, lay.n_unknowns, lay.n_unknowns)
+
+
+def _assemble_auto_fast(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
+    """:func:`_assemble_auto` with the fast exponential-basis path (equal to round-off)."""
+    sh = np.atleast_1d(np.asarray(sh))
+    ser = _kind_for(sh)
+    if not ser.any():
+        return _assemble_exp_fast(lay, sh, Ks)
+    if ser.all():
+        return _assemble_series_fast(lay, sh, Ks)
+    D1 = _assemble_series_fast(lay, sh[ser], Ks)
+    D2 = _assemble_exp_fast(lay, sh[~ser], Ks)
     D = np.empty((sh.size, lay.n_unknowns, lay.n_unknowns), np.result_type(D1, D2))
     D[ser] = D1
     D[~ser] = D2
@@ -650,6 +991,15 @@ def _j0(sh: np.ndarray, lay: _Layout) -> np.ndarray:
     return total
 
 
+@functools.lru_cache(maxsize=256)
+def _static_end_rows(ell: float, alpha: float) -> tuple:
+    """:func:`_end_rows` (series basis) at ``sh = 0`` (read-only, cached)."""
+    out = tuple(np.array(a) for a in _end_rows(np.zeros(1), ell, alpha, "series"))
+    for a in out:
+        a.flags.writeable = False
+    return out
+
+
 def _nodal_stiffness(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     """Reduced (constraints eliminated) real symmetric nodal dynamic stiffness (n, nr, nr)."""
     sh = np.asarray(sh, float)
@@ -657,14 +1007,33 @@ def _nodal_stiffness(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     nn = lay.n_nodes
     Kg = np.zeros((n, 3 * nn, 3 * nn))
     ser = _kind_for(sh)
+    ex = ~ser
+    Fx = _features(lay, sh[ex])[0] if ex.any() else None
+    static = n == 1 and sh[0] == 0.0
+    Fs = _series_features(lay, sh[ser]) if (ser.any() and not static) else None
     for k, ell in enumerate(lay.ell):
         Q6 = np.empty((n, 6, 6))
         P6 = np.empty((n, 6, 6))
-        for kind, mask in (("series", ser), ("exp", ~ser)):
-            if mask.any():
-                q0, f0, q1, f1 = _end_rows(sh[mask], float(ell), lay.alpha, kind)
-                Q6[mask, :3], Q6[mask, 3:] = q0, q1
-                P6[mask, :3], P6[mask, 3:] = -f0, f1
+        if static:
+            q0, f0, q1, f1 = _static_end_rows(float(ell), lay.alpha)  # static stiffness (cached)
+            Q6[ser, :3], Q6[ser, 3:] = q0, q1
+            P6[ser, :3], P6[ser, 3:] = -f0, f1
+        elif Fs is not None:
+            # series basis: end rows from the series features (see _assemble_series_fast)
+            GQ, GP = _series_qp_maps(lay.alpha)
+            Fk = Fs[:, _NFS * k : _NFS * (k + 1)]
+            Q6[ser] = (Fk @ GQ).reshape(-1, 6, 6)
+            P6[ser] = (Fk @ GP).reshape(-1, 6, 6)
+        if Fx is not None:
+            # exponential basis: [Q(0); Q(l)] and [-F(0); F(l)] from the features (see _assemble_exp_fast)
+            GQ, GP = _qp_maps(float(ell), lay.alpha)
+            Fk = Fx[:, _NF * k : _NF * (k + 1)]
+            if ex.all():
+                Q6 = (Fk @ GQ).reshape(n, 6, 6)
+                P6 = (Fk @ GP).reshape(n, 6, 6)
+            else:
+                Q6[ex] = (Fk @ GQ).reshape(-1, 6, 6)
+                P6[ex] = (Fk @ GP).reshape(-1, 6, 6)
         Kseg = np.swapaxes(np.linalg.solve(np.swapaxes(Q6, -1, -2), np.swapaxes(P6, -1, -2)), -1, -2)
         Kg[:, 3 * k : 3 * k + 6, 3 * k : 3 * k + 6] += 0.5 * (Kseg + np.swapaxes(Kseg, -1, -2))
     for j in range(nn):
@@ -741,12 +1110,19 @@ def _static_nullity(lay: _Layout, Ks: tuple) -> tuple[int, None]:
     Eigenvalues of the (symmetric, real part) reduced static stiffness below
     ``20 eps`` times the largest one count as zero.
     """
+    key = ("static",) + tuple(np.asarray(k).tobytes() for k in Ks)
+    hit = lay._cache.get(key)
+    if hit is not None:
+        return hit
     Kr = _nodal_stiffness(lay, np.zeros(1), tuple(0.5 * (k + k.T).real for k in Ks))[0]
     if Kr.shape[0] == 0:
-        return 0, None
-    ev = np.linalg.eigvalsh(Kr)
-    tol = 20 * np.finfo(float).eps * max(np.abs(ev).max(), 1e-300)
-    return int(np.sum(np.abs(ev) <= tol)), None
+        out = (0, None)
+    else:
+        ev = np.linalg.eigvalsh(Kr)
+        tol = 20 * np.finfo(float).eps * max(np.abs(ev).max(), 1e-300)
+        out = (int(np.sum(np.abs(ev) <= tol)), None)
+    _cache_put(lay, key, out)
+    return out
 
 
 def _undamped_roots(
@@ -859,10 +1235,23 @@ def _undamped_roots(
             wide = (shi - slo) > 1e-2 * shi
             if not wide.any():
                 break
-            mid = 0.5 * (slo[wide] + shi[wide])
-            above = _ww_count(lay, mid**4, Ks) == sc[wide]  # root not passed yet
-            slo[wide] = np.where(above, mid, slo[wide])
-            shi[wide] = np.where(above, shi[wide], mid)
+            # one batched count: split each wide bracket into k equal parts with
+            # k a power of two such that a part is narrower than 1 % of lo (at most 64);
+            # dyadic points, so the brackets are those of repeated halving
+            wl, wh = slo[wide], shi[wide]
+            k = 2 ** np.clip(np.ceil(np.log2((wh - wl) / (1e-2 * wl))), 1, 6).astype(int)
+            reps = k - 1
+            owner = np.repeat(np.arange(wl.size), reps)
+            frac = (np.arange(owner.size) - np.repeat(np.cumsum(reps) - reps, reps) + 1) / np.repeat(k, reps)
+            pts = wl[owner] + frac * (wh - wl)[owner]
+            above = _ww_count(lay, pts**4, Ks) == np.repeat(sc[wide], reps)  # root not passed yet
+            # new bracket: [last point below it with the root not passed, first point past the root]
+            nhi = wh.copy()
+            np.minimum.at(nhi, owner[~above], pts[~above])
+            below = above & (pts < nhi[owner])
+            nlo = wl.copy()
+            np.maximum.at(nlo, owner[below], pts[below])
+            slo[wide], shi[wide] = nlo, nhi
         lo[simple], hi[simple] = slo, shi
         roots[simple] = (0.5 * (slo + shi)) ** 4
     roots[~simple] = (0.5 * (lo[~simple] + hi[~simple])) ** 4
@@ -926,12 +1315,16 @@ def _theta_and_derivative(lay: _Layout, s: np.ndarray, Ks: tuple) -> tuple[np.nd
     """``Theta(s)`` and the exact ``d Theta / d s`` in the same basis."""
     s = np.asarray(s, complex)
     ser = _kind_for(s)
-    D0 = _assemble_masked(lay, s, Ks, ser).astype(complex)
+    if not ser.any():
+        D0, dD = _assemble_exp_fast(lay, s, Ks, deriv=True)
+        return D0.astype(complex, copy=False), dD.astype(complex, copy=False)
+    N = lay.n_unknowns
+    D0 = np.empty((s.size, N, N), complex)
     dD = np.empty_like(D0)
-    if ser.any():
-        dD[ser] = _assemble(lay, s[ser], Ks, "series", deriv=True)
+    D0[ser] = _assemble(lay, s[ser], Ks, "series")
+    dD[ser] = _assemble(lay, s[ser], Ks, "series", deriv=True)
     if (~ser).any():
-        dD[~ser] = _assemble(lay, s[~ser], Ks, "exp", deriv=True)
+        D0[~ser], dD[~ser] = _assemble_exp_fast(lay, s[~ser], Ks, deriv=True)
     return D0, dD
 
 
@@ -986,7 +1379,7 @@ def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: fl
     """Winding numbers of det Theta: disk |sh| < s_a (series) and the sector (exp)."""
 
     def phase(z: np.ndarray, kind: str) -> tuple[np.ndarray, np.ndarray]:
-        D = _assemble(lay, z, Ks, kind)
+        D = _assemble_series_fast(lay, z, Ks) if kind == "series" else _assemble_exp_fast(lay, z, Ks)
         D = D * _equilibrate(D)  # positive row scaling: arg det unchanged
         return np.linalg.slogdet(D)
 
@@ -1014,11 +1407,11 @@ def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: fl
 
     # annular sector, counter-clockwise: ray at ang_lo outwards, arc, ray inwards,
     # arc back.  Along the rays the radius follows a grid in b = |sh|^(1/4) that is
-    # geometric at small b and uniform (step 0.3) at large b, where det Theta
+    # geometric at small b and uniform (step 0.45) at large b, where det Theta
     # oscillates like sin(b l).
     ba, bh = s_a**0.25, s_hi**0.25
     n_geo = max(8, int(np.log(bh / ba) / 0.12))
-    bgrid = np.unique(np.concatenate([np.geomspace(ba, bh, n_geo), np.arange(ba, bh, 0.9), [bh]]))
+    bgrid = np.unique(np.concatenate([np.geomspace(ba, bh, n_geo), np.arange(ba, bh, 0.45), [bh]]))
     tg = np.linspace(0.0, 1.0, bgrid.size)
 
     def radius(u: np.ndarray) -> np.ndarray:
@@ -1282,11 +1675,46 @@ def _normalise(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> np.ndarray:
     beam = lay.beam
     xq, wq = _gauss(lay, sh)
     xs = np.linspace(0.0, beam.L, 65)  # sign-convention samples (one evaluation for both)
-    R = _eval_rows(lay, sh, coef, np.concatenate([xq * beam.L, xs]))
+    R = _eval_uw(lay, sh, coef, np.concatenate([xq, xs / beam.L]))
     Rq, Rs = R[:, : xq.size], R[:, xq.size :]
     nrm = beam.mu * beam.L**3 * np.einsum("nx,x->n", Rq[..., 0] ** 2 + Rq[..., 2] ** 2, wq)
     scale = 1.0 / np.sqrt(nrm)
     return coef * (scale * _sign_convention(Rs * scale[:, None, None]))[:, None]
+
+
+def _eval_uw(lay: _Layout, sh: np.ndarray, coef: np.ndarray, xh: np.ndarray) -> np.ndarray:
+    """Rows ``uh`` (0) and ``wh`` (2) at scaled positions ``xh`` (others zero) -> (n, m, 3).
+
+    Equal to :func:`_eval_rows` to round-off; the exponential basis is evaluated
+    directly (the normalisation needs only displacements).
+    """
+    xh = np.clip(xh, 0.0, 1.0)
+    ser = _kind_for(sh) | (sh == 0)
+    if ser.any():
+        return _eval_rows(lay, sh, coef, xh * lay.beam.L)[..., :3]
+    seg = np.clip(np.searchsorted(lay.xh, xh, side="right") - 1, 0, lay.n_seg - 1)
+    xi = xh - lay.xh[seg]  # (m,)
+    ell = lay.ell[seg]
+    sh = np.asarray(sh, complex)
+    b = np.power(sh, 0.25)[:, None]
+    bu = np.sqrt(sh / lay.alpha)[:, None]
+    cs = coef[:, : 6 * lay.n_seg].reshape(sh.size, lay.n_seg, 6)
+    # sin, cos from exp(i z) (|Im z| is small): c_s sin z + c_c cos z = a e^{iz} + a' e^{-iz}
+    # with a = (c_c - i c_s) / 2, a' = (c_c + i c_s) / 2, per segment then per point
+    ab = np.empty((sh.size, lay.n_seg, 6), complex)
+    ab[..., 0] = 0.5 * (cs[..., 1] - 1j * cs[..., 0])
+    ab[..., 1] = 0.5 * (cs[..., 1] + 1j * cs[..., 0])
+    ab[..., 2] = 0.5 * (cs[..., 3] - 1j * cs[..., 2])
+    ab[..., 3] = 0.5 * (cs[..., 3] + 1j * cs[..., 2])
+    ab[..., 4:] = cs[..., 4:]
+    c = ab[:, seg, :]  # (n, m, 6)
+    out = np.zeros((sh.size, xh.size, 3), complex)
+    eu = np.exp(1j * (bu * xi))
+    out[..., 0] = c[..., 0] * eu + c[..., 1] / eu
+    bx = b * xi
+    ew = np.exp(1j * bx)
+    out[..., 2] = c[..., 2] * ew + c[..., 3] / ew + c[..., 4] * np.exp(-bx) + c[..., 5] * np.exp(bx - b * ell)
+    return out
 
 
 def _sign_convention(R: np.ndarray) -> np.ndarray:
@@ -1317,17 +1745,30 @@ def _orthonormalise_cluster(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> n
     return np.array(out)
 
 
-def _null_vectors(lay: _Layout, sh: float | complex, Ks: tuple, k: int) -> np.ndarray:
+def _null_vectors(lay: _Layout, sh: float | complex, Ks: tuple, k: int, with_sigma: bool = False):
+    """``k`` null vectors of Theta at ``sh``; with ``with_sigma`` also ``sigma_{N-k+1} / sigma_max``
+    (the largest of the ``k`` smallest singular values, relative: ~eps for a true k-fold root)."""
     shv = np.array([sh], complex)
     kind = "series" if (_kind_for(shv)[0] or sh == 0) else "exp"
     D = _assemble(lay, shv, Ks, kind)[0]
     D = D * _equilibrate(D[None])[0]
-    _, _, vh = np.linalg.svd(D)
-    return vh[D.shape[0] - k :].conj()
+    _, sv, vh = np.linalg.svd(D)
+    V = vh[D.shape[0] - k :].conj()
+    if with_sigma:
+        return V, float(sv[D.shape[0] - k] / sv[0])
+    return V
 
 
 def _eta_bound(lay: _Layout) -> float:
     """Upper bound of the modal loss factors (passive symmetric supports)."""
+    hit = lay._cache.get(("eta_bound",))
+    if hit is None:
+        hit = _eta_bound_of(lay)
+        _cache_put(lay, ("eta_bound",), hit)
+    return hit
+
+
+def _eta_bound_of(lay: _Layout) -> float:
     bound = 0.0
     for K in lay.K:
         Kr, Ki = K.real, K.imag
@@ -1371,7 +1812,7 @@ def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = 
     if f_max is not None and not (np.isfinite(f_max) and f_max > 0):
         raise ModelError(f"f_max must be a positive frequency [Hz], got {f_max!r}")
     beam = system.beam
-    lay = _layout(system)
+    lay = _layout_cached(system)
     eta_b = _eta_bound(lay)
     sym = system.is_self_adjoint
     sh_fmax = None if f_max is None else float(_sh_from_lambda2(beam, (2 * np.pi * f_max) ** 2))
@@ -1436,6 +1877,15 @@ def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = 
         "self_adjoint": bool(sym),
         "wedge_rad": [float(ang_lo), float(ang_hi)],
     }
+    if not complete:
+        warnings.warn(
+            "exact_modes: completeness NOT verified "
+            f"(argument count {arg_total:.3f}, roots found {found}, Wittrick-Williams {ww_at}, "
+            f"Newton converged {bool(conv.all())}, max residual {max_resid:.1e}); "
+            "roots may be missing or duplicated: check modes.counts",
+            ModelWarning,
+            stacklevel=2,
+        )
     return BeamModes(
         system=system,
         lambda2=_lambda2_from_sh(beam, sh_arr),
@@ -1477,7 +1927,7 @@ def _eigenvectors(
     single = [g[0] for g in groups if g[1] - g[0] == 1 and sh[g[0]] != 0]
     if single:
         s1 = sh[single]
-        D = _assemble_auto(lay, s1, Ks)
+        D = _assemble_auto_fast(lay, s1, Ks)
         D = D * _equilibrate(D)
         _, sv, vh = np.linalg.svd(D)
         v = vh[:, -1, :].conj()
@@ -1488,7 +1938,11 @@ def _eigenvectors(
         if j - i > 1 or sh[i] == 0:
             k = n0 if sh[i] == 0 else j - i
             s0 = complex(np.mean(sh[i:j]))
-            V = _null_vectors(lay, s0, Ks, k)
+            V, rel = _null_vectors(lay, s0, Ks, k, with_sigma=True)
+            if residual is not None and sh[i] != 0:
+                # a repeated root must have as many null vectors as copies: one simple root
+                # found twice (two tracks on the same root) leaves sigma_{N-k+1} large
+                residual[i:j] = rel
             if normalise:
                 V = _orthonormalise_cluster(lay, np.full(k, s0), V)
             vec[i:j] = V[: j - i]

@@ -39,6 +39,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="first frequency [Hz] of a text file without frequency column")
     parser.add_argument("--df", type=float, default=None,
                         help="line spacing [Hz] of a text file without frequency column")
+    win = parser.add_mutually_exclusive_group()
+    win.add_argument("--window-tau", type=float, default=None, metavar="TAU",
+                     help="exponential window time constant [s] of the FRFs (overrides the file's "
+                          "metadata); the added damping 2/(omega tau) is removed from f/eta/zeta")
+    win.add_argument("--no-window-correction", action="store_true",
+                     help="report the loss factors of the windowed FRFs as fitted (no correction)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -47,23 +53,15 @@ def _read(args: argparse.Namespace):
     if not os.path.exists(path):
         raise DataError(f"{path}: no such file")
     suffix = os.path.splitext(path)[1].lower()
-    from .. import io as _io
+    from ..io import read_csv_frf, read_frf
 
     if suffix in _TEXT_SUFFIXES:
-        reader = getattr(_io, "read_csv_frf", None)
-        if reader is None:
-            from ..io.text import read_csv_frf as reader
         kw = {"kind": args.kind}
         if args.f0 is not None or args.df is not None:
             kw["f0"] = 0.0 if args.f0 is None else args.f0
             kw["df"] = 1.0 if args.df is None else args.df
-        return reader(path, **kw)
-    reader = getattr(_io, "read_frf", None)
-    if reader is None and suffix in (".uff", ".unv"):
-        from ..io.uff_frf import read_frf_uff as reader
-    if reader is None:
-        raise DataError(f"{path}: no FRF reader available for '{suffix}' files")
-    return reader(path)
+        return read_csv_frf(path, **kw)
+    return read_frf(path)
 
 
 def _pick_single(frf, args):
@@ -82,6 +80,27 @@ def _pick_single(frf, args):
     rms = np.sqrt(np.mean(np.abs(frf.data) ** 2, axis=0))
     j, k = np.unravel_index(int(np.argmax(rms)), rms.shape)
     return frf.select([frf.response[j]], [frf.reference[k]])
+
+
+def _metadata_tau(frf) -> float | None:
+    from ..modal.window import window_tau_from_metadata
+
+    return window_tau_from_metadata(frf.metadata)
+
+
+def _window_tau(frf, args: argparse.Namespace) -> float | None:
+    """Window time constant [s] to correct for: --window-tau, else the metadata; None = no correction."""
+    if getattr(args, "no_window_correction", False):
+        return None
+    tau = getattr(args, "window_tau", None)
+    if tau is not None:
+        if not (math.isfinite(tau) and tau > 0):
+            raise DataError(f"--window-tau must be > 0 s, got {tau!r}")
+        return float(tau)
+    try:
+        return _metadata_tau(frf)
+    except DataError as exc:
+        raise DataError(f"{args.file}: {exc}") from exc
 
 
 def fit_table(frf, method: str, band=None, n_modes=None, damping: str = "hysteretic", n_extra: int = 2):
@@ -119,7 +138,17 @@ def run(args: argparse.Namespace) -> int:
         frf = frf.select(None if args.response is None else [args.response],
                          None if args.reference is None else [args.reference])
     band = tuple(args.band) if args.band else None
-    table = fit_table(frf, args.method, band, args.modes, args.damping, args.extra)
+    tau = _window_tau(frf, args)
+    try:
+        table = fit_table(frf, args.method, band, args.modes, args.damping, args.extra)
+    except FitError as exc:
+        if str(args.file) in str(exc):
+            raise
+        raise FitError(f"{args.file}: {exc}") from exc
+    if tau is not None:
+        from ..modal.window import correct_table
+
+        table = correct_table(table, tau)
     records = table.to_records()
     if args.json:
         out = {
@@ -127,6 +156,7 @@ def run(args: argparse.Namespace) -> int:
             "file": os.path.basename(args.file),
             "band": list(table.band) if table.band else None,
             "damping": table.damping,
+            "window_tau_s": tau,
             "synthesis_error": None if not math.isfinite(table.synthesis_error) else table.synthesis_error,
             "modes": records,
         }
@@ -141,6 +171,12 @@ def run(args: argparse.Namespace) -> int:
     ]
     if table.band:
         lines.append(f"band {table.band[0]:g}..{table.band[1]:g} Hz, {table.n_modes} modes")
+    if tau is not None:
+        lines.append(f"exponential window tau = {tau:g} s: f/eta/zeta corrected for its added "
+                     "damping 2/(omega tau) (--no-window-correction: as fitted)")
+    elif getattr(args, "no_window_correction", False) and _metadata_tau(frf) is not None:
+        lines.append(f"exponential window tau = {_metadata_tau(frf):g} s recorded: loss factors "
+                     "NOT corrected (include 2/(omega tau))")
     lines.append(f"{'mode':>4} {'f [Hz]':>11} {'eta [-]':>10} {'zeta [-]':>10} "
                  f"{'f_std [Hz]':>11} {'eta_std':>9} {'MPC':>6}")
     for i, r in enumerate(records, 1):

@@ -245,9 +245,25 @@ def records_to_runs(records: Sequence[Any], source: str = "<records>") -> list[d
                 "fs": 1.0 / inc,
                 "pre_trigger": -amin if amin < 0 else None,
                 "kind": kind,
+                "accelerometer_mass_kg": _sensor_mass([r for _, rl in pairs for r in rl], source, lc),
             }
         )
     return out
+
+
+def _sensor_mass(records: list, source: str, lc) -> float | None:
+    """Accelerometer mass [kg] from the response records' ID line 4 (``sensor_mass_kg=``), if given.
+
+    The token is the one :func:`ematk.io.uff_frf.processing_line` writes; records of one run must
+    agree (one accelerometer per run), otherwise the run is ambiguous and rejected.
+    """
+    from ..io.uff_frf import parse_processing_line
+
+    masses = {parse_processing_line(str(r.header.get("id4", ""))).get("accelerometer_mass_kg") for _, r in records}
+    masses.discard(None)
+    if len(masses) > 1:
+        raise DataError(f"{source}: run (load case {lc}): response records give different sensor masses {sorted(masses)}")
+    return masses.pop() if masses else None
 
 
 def csv_to_runs(path: str, *, reference: str = "1Z+", response: str = "2Z+") -> list[dict]:
@@ -353,6 +369,9 @@ def estimate_runs(runs: list[dict], *, tau: float | None, estimator: str, f_max:
         for d in m["rejected_impacts"]
     ]
     meta["runs"] = run_meta
+    masses = {run.get("accelerometer_mass_kg") for run in runs}
+    if len(masses) == 1 and None not in masses:
+        meta["accelerometer_mass_kg"] = masses.pop()  # the same roving accelerometer in every run
     if len(refs) == 1:
         data = np.concatenate([r.frf.data for r in results], axis=1)
         coh = np.concatenate([r.frf.coherence for r in results], axis=1)

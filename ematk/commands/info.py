@@ -20,7 +20,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--lenient",
         action="store_true",
-        help="UFF: accept point/byte counts that disagree with the data (warns) instead of failing",
+        help="UFF: accept a declared point/byte count that disagrees with the data (use the data "
+        "present, with a note) instead of failing with exit code 2 (the default)",
+    )
+    parser.epilog = (
+        "Files that break their format are an error by default (exit code 2, message naming file, "
+        "dataset and line).  A UFF file whose header declares more or fewer points than its data "
+        "block holds can still be listed with --lenient (strict=False in ematk.io.read_uff)."
     )
 
 

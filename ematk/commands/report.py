@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from ..update import FIG4_SUPPORT_INSET
+
 HELP = "test-versus-model comparison report (HTML, optional PDF)"
 
 
@@ -22,8 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--model",
         default="paper",
         choices=("paper", "paper-ends", "paper-printed"),
-        help="model to update: the paper's beam with supports 0.05 m inside each end as in its Fig. 4 "
-        "test (paper, default), supports at the ends (paper-ends), or the printed beam constants "
+        help=f"model to update: the paper's beam with supports {FIG4_SUPPORT_INSET:g} m inside each end as in "
+        "its Fig. 4 test (paper, default; the default of ematk update too), supports at the ends (paper-ends), or the printed beam constants "
         "E = 207 GPa, L = 0.914 m (paper-printed)",
     )
     parser.add_argument("--out", metavar="DIR", default=None,
@@ -39,10 +41,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="exponential window time constant [s] the FRFs were estimated with "
                         "(e.g. 0.2 for measurements/beam_fig4_frf.uff): corrects the test loss factors and "
                         "windows the model FRFs alike (default: from the file's metadata, else none)")
+    parser.add_argument("--accelerometer-mass", type=float, metavar="KG", default=None,
+                        help="roving accelerometer mass [kg] loading each response point of the model "
+                        "(default: from the file's metadata, sensor_mass_kg= in UFF 58 ID line 4, else 0; "
+                        "0 turns the mass loading off)")
     parser.add_argument("--refine", action="store_true",
                         help="PolyMAX with nonlinear LSFD refinement and residual passes (finds close modes; slow)")
     parser.add_argument("--x-supports", nargs=2, type=float, metavar=("X1", "X2"), default=None,
-                        help="support positions [m] (default from --model)")
+                        help=f"support positions [m] (default from --model: {FIG4_SUPPORT_INSET:g} and "
+                        f"L - {FIG4_SUPPORT_INSET:g} for paper and paper-printed, 0 and L for paper-ends)")
     parser.add_argument("--vary", default="kbar,R,gamma",
                         help="comma-separated parameters to identify (default kbar,R,gamma)")
     parser.add_argument("--response", default=None, help="response DOF of the overlay plots, e.g. 3Z+")
@@ -72,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
         update_band=None if args.update_band is None else tuple(args.update_band),
         window_tau=args.window_tau,
         refine=args.refine,
+        accelerometer_mass=args.accelerometer_mass,
         progress=args.progress,
     )
     if args.json:

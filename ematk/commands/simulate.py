@@ -82,6 +82,9 @@ def build_measurement_set(seed: int, tau: float | None, f_max: float) -> dict:
     meta["name"] = "beam_fig4"
     meta["source"] = "beam_fig4_time.uff"
     meta["nodes"] = data.nodes
+    # the roving accelerometer loads every response point: a model of the test needs its mass
+    # (written to UFF 58 ID line 4 as sensor_mass_kg=..., read back by ematk.io)
+    meta["accelerometer_mass_kg"] = float(data.setup.accelerometer_mass)
     frf = frf.replace(metadata=meta)
     frecs = frf_output_records(frf, date=data.setup.date, name="beam_fig4")
     truth = data.truth()
@@ -113,10 +116,10 @@ def build_measurement_set(seed: int, tau: float | None, f_max: float) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     """Write the measurement set; print a summary (or JSON); return 0."""
-    from ..io import atomic_write, write_uff
+    from ..io import atomic_write, file_size, make_dir, write_uff
 
     out = os.fspath(args.out)
-    os.makedirs(out, exist_ok=True)
+    make_dir(out)
     tau = None if args.tau is None or args.tau <= 0 else float(args.tau)
     ms = build_measurement_set(int(args.seed), tau, float(args.f_max))
     write_uff(os.path.join(out, FILES[0]), ms["time_records"], binary=True, byte_order="<")
@@ -124,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
     for name, key in ((FILES[2], "frf_csv"), (FILES[3], "coherence_csv"), (FILES[4], "truth")):
         with atomic_write(os.path.join(out, name)) as fh:
             fh.write(ms[key])
-    sizes = {name: os.path.getsize(os.path.join(out, name)) for name in FILES}
+    sizes = {name: file_size(os.path.join(out, name)) for name in FILES}
     summary = {
         "seed": int(args.seed),
         "out": out,

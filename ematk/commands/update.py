@@ -5,13 +5,29 @@ the file's DOFs (positions along the beam from the file's node coordinates,
 beam axis X, DOF direction Z transverse and X axial, or from
 ``--x-response``/``--x-reference``) and runs :func:`ematk.update.update`.
 Prints the fit report, or with ``--json`` one JSON object
-``{"success": ..., "nfev": ..., "params": {name: {"value": ..., "stderr": ...}}, "frac": ...,
-"window_tau_s": ..., "window_source": ...}``.
+``{"success": ..., "fit_ok": ..., "poor_fit": ..., "nfev": ..., "params": {name: {"value": ...,
+"stderr": ...}}, "frac": ..., "frac_min": ..., "window_tau_s": ..., "window_source": ...,
+"accelerometer_mass_kg": ..., "accelerometer_mass_source": ..., "x_supports_m": [...]}``.
+
+``success`` is true only when the least-squares polish converged, standard
+errors were estimated and the fit is not poor; ``fit_ok`` is ``not
+poor_fit``: false when the smallest FRAC of the fitted channels in the band
+is below :data:`ematk.update.FRAC_POOR_FIT` (0.9) -- the model then does not
+reproduce the test and the values are not meaningful.  The exit code is 0
+for success, 1 otherwise.
+
+The supports default to the paper's Fig. 4 test,
+:data:`ematk.update.FIG4_SUPPORT_INSET` = 0.05 m inside each end (as
+``ematk report``); ``--x-supports 0 L`` puts them at the ends.
 
 Hammer-test FRFs estimated with an exponential window ``exp(-t / tau)``
 carry ``tau`` in their metadata (UFF 58 ID line 4); the model FRFs are then
 evaluated as the same window sees them (exactly, at ``omega - i / tau``).
 ``--window-tau TAU`` overrides the file's value, ``--no-window`` ignores it.
+Likewise the roving accelerometer's mass (``sensor_mass_kg=`` in ID line 4,
+``metadata["accelerometer_mass_kg"]``) loads each response point of the
+model; ``--accelerometer-mass KG`` overrides it, ``--no-mass-loading``
+ignores it.
 """
 
 from __future__ import annotations
@@ -22,6 +38,7 @@ import math
 import sys
 
 from ..errors import DataError, UpdateError
+from ..update import FIG4_SUPPORT_INSET, FRAC_POOR_FIT
 
 HELP = "identify support stiffness, stiffness ratio and loss factor"
 
@@ -37,14 +54,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="comma-separated parameters to vary (kbar,R,gamma,theta,gamma2,x1,x2,E,rho); default kbar,R,gamma",
     )
     parser.add_argument("--x-supports", nargs=2, type=float, metavar=("X1", "X2"),
-                        help="support positions along the beam [m] (default 0 and L)")
+                        help=f"support positions along the beam [m] (default: the paper's Fig. 4 test, "
+                        f"{FIG4_SUPPORT_INSET:g} m inside each end, i.e. {FIG4_SUPPORT_INSET:g} and "
+                        f"L - {FIG4_SUPPORT_INSET:g}; 0 0.9144 puts them at the ends of the paper beam)")
     parser.add_argument("--theta", type=float, default=45.0, help="support inclination [deg] (default 45)")
     parser.add_argument("--x-response", nargs="+", type=float, metavar="M",
                         help="response position(s) along the beam [m] (default from the file's geometry)")
     parser.add_argument("--x-reference", nargs="+", type=float, metavar="M",
                         help="reference position(s) along the beam [m] (default from the file's geometry)")
-    parser.add_argument("--accelerometer-mass", type=float, default=0.0, metavar="KG",
-                        help="roving accelerometer mass [kg] loading each response point (default 0)")
+    mass = parser.add_mutually_exclusive_group()
+    mass.add_argument("--accelerometer-mass", type=float, default=None, metavar="KG",
+                      help="roving accelerometer mass [kg] loading each response point of the model "
+                      "(default: from the file's metadata, sensor_mass_kg= in UFF 58 ID line 4, else 0)")
+    mass.add_argument("--no-mass-loading", action="store_true",
+                      help="ignore the file's accelerometer mass (model without mass loading)")
     parser.add_argument("--model", choices=("exact", "fe"), default="exact", help="updated model (default exact)")
     parser.add_argument("--n-elements", type=int, default=18, help="elements of the FE model (--model fe)")
     parser.add_argument("--objective", default="complex",
@@ -58,8 +81,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     win.add_argument("--no-window", action="store_true",
                      help="ignore the file's exponential window (model FRFs unwindowed)")
     parser.add_argument("--no-coherence-weighting", action="store_true", help="ignore the coherence")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
-    parser.add_argument("--json", action="store_true", help="print one JSON object instead of the report")
+    parser.add_argument("--no-progress", action="store_true",
+                        help="no progress bars (the default with --json; --progress shows them on stderr)")
+    parser.add_argument("--progress", action="store_true", help="progress bars on stderr, also with --json")
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object instead of the report (no progress bars unless --progress); "
+                        "\"success\" is false and \"fit_ok\" false when the smallest FRAC in the band is "
+                        f"below {FRAC_POOR_FIT:g} (poor fit); exit code 1 when not successful")
 
 
 def _num(x):
@@ -75,15 +103,31 @@ def run(args: argparse.Namespace) -> int:
 
     import ematk
 
-    from ..update import PaperBeamBuilder, UpdateWarning, update, window_tau_from_metadata
+    from ..beam import Beam
+    from ..update import (
+        PaperBeamBuilder,
+        UpdateWarning,
+        accelerometer_mass_from_metadata,
+        fig4_supports,
+        update,
+        window_tau_from_metadata,
+    )
 
     frf = ematk.read_frf(args.file)
     if args.response or args.reference:
         frf = frf.select(response=args.response, reference=args.reference)
-    kw = {"model": args.model, "n_elements": args.n_elements, "theta_deg": args.theta,
-          "accelerometer_mass": args.accelerometer_mass}
-    if args.x_supports:
-        kw["x_supports"] = tuple(args.x_supports)
+    x_supports = tuple(args.x_supports) if args.x_supports else fig4_supports(float(Beam.paper().L))
+    kw = {"model": args.model, "n_elements": args.n_elements, "theta_deg": args.theta, "x_supports": x_supports}
+    if args.accelerometer_mass is not None and not (
+        math.isfinite(args.accelerometer_mass) and args.accelerometer_mass >= 0
+    ):
+        raise DataError(f"--accelerometer-mass {args.accelerometer_mass:g}: the mass must be >= 0 kg")
+    if args.accelerometer_mass is not None:
+        mass_source = "option"
+    elif args.no_mass_loading:
+        mass_source = "none (--no-mass-loading)"
+    else:
+        mass_source = "file" if accelerometer_mass_from_metadata(frf.metadata) is not None else "none"
     if args.window_tau is not None and not (math.isfinite(args.window_tau) and args.window_tau > 0):
         raise DataError(f"--window-tau {args.window_tau:g}: the window time constant must be > 0 s")
     if args.window_tau is not None:
@@ -94,7 +138,8 @@ def run(args: argparse.Namespace) -> int:
         source = "file" if window_tau_from_metadata(frf.metadata) is not None else "none"
     builder = PaperBeamBuilder.from_frf(
         frf, x_response=args.x_response, x_reference=args.x_reference,
-        window_tau=args.window_tau, use_file_window=not args.no_window, **kw,
+        window_tau=args.window_tau, use_file_window=not args.no_window,
+        accelerometer_mass=args.accelerometer_mass, use_file_mass=not args.no_mass_loading, **kw,
     )
     vary = [v.strip() for v in str(args.vary).split(",") if v.strip()]
     params = builder.default_params(vary=vary)
@@ -114,11 +159,16 @@ def run(args: argparse.Namespace) -> int:
             band=tuple(args.band) if args.band else None,
             coherence_weighting=not args.no_coherence_weighting,
             global_stage=None if args.global_stage == "none" else args.global_stage,
-            progress=not args.no_progress,
+            # progress bars go to stderr; with --json they are off unless asked for
+            progress=bool(args.progress) or not (args.no_progress or args.json),
         )
+    fracs = [v for x in result.frac for v in x.ravel().tolist()]
+    frac_min = min(fracs) if fracs else float("nan")
     if args.json:
         out = {
             "success": bool(result.success),
+            "fit_ok": not bool(result.poor_fit),
+            "poor_fit": bool(result.poor_fit),
             "nfev": int(result.nfev),
             "wall_time": float(result.wall_time),
             "params": {
@@ -127,10 +177,14 @@ def run(args: argparse.Namespace) -> int:
             },
             "fixed": {n: _num(v) for n, v in result.values.items() if n not in result.var_names},
             "frac": _num(result.frac_mean),
+            "frac_min": _num(frac_min),
             "redchi": _num(result.redchi),
             "warnings": list(result.warnings),
             "window_tau_s": _num(builder.window_tau),
             "window_source": source,
+            "accelerometer_mass_kg": _num(builder.accelerometer_mass),
+            "accelerometer_mass_source": mass_source,
+            "x_supports_m": [_num(v) for v in builder.x_supports],
         }
         json.dump(out, sys.stdout)
         sys.stdout.write("\n")
@@ -140,5 +194,13 @@ def run(args: argparse.Namespace) -> int:
         else:
             print(f"exponential window: tau = {builder.window_tau:g} s (from the {source}); "
                   "model FRFs evaluated at omega - i/tau")
+        if builder.accelerometer_mass > 0:
+            print(f"accelerometer mass: {builder.accelerometer_mass:g} kg (from the {mass_source}) "
+                  "at each response point")
+        else:
+            print(f"accelerometer mass: none ({mass_source}); model without mass loading")
+        print(f"supports: x1 = {builder.x_supports[0]:.4f} m, x2 = {builder.x_supports[1]:.4f} m")
+        if result.poor_fit:
+            print(f"POOR FIT: smallest FRAC {frac_min:.3g} in the fitted band; see the warnings")
         print(result.fit_report())
     return 0 if result.success else 1

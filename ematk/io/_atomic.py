@@ -16,7 +16,53 @@ from typing import BinaryIO
 
 from ..errors import DataError
 
-__all__ = ["atomic_write", "atomic_path", "check_not_input", "same_file", "write_bytes", "write_text"]
+__all__ = [
+    "atomic_write",
+    "atomic_path",
+    "check_not_input",
+    "same_file",
+    "write_bytes",
+    "write_text",
+    "make_dir",
+    "file_size",
+]
+
+
+def _os_error(path: str | os.PathLike, exc: OSError, what: str = "cannot write") -> DataError:
+    """:class:`DataError` naming ``path`` and the operating-system reason of ``exc``."""
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    return DataError(f"{what} {os.fspath(path)!r}: {reason}")
+
+
+def make_dir(path: str | os.PathLike) -> Path:
+    """Create the folder ``path`` and its parents if missing (``mkdir -p``); return it.
+
+    Parameters
+    ----------
+    path : path-like
+        Folder to create.
+
+    Raises
+    ------
+    DataError
+        When the folder cannot be created (no permission, a file of that
+        name, read-only file system ...); the message names the path and the
+        operating-system reason.
+    """
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _os_error(p, exc, "cannot create folder") from exc
+    return p
+
+
+def file_size(path: str | os.PathLike) -> int:
+    """Size of the file ``path`` [bytes]; :class:`DataError` if it cannot be read."""
+    try:
+        return os.stat(path).st_size
+    except OSError as exc:
+        raise _os_error(path, exc, "cannot stat") from exc
 
 
 def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
@@ -66,6 +112,10 @@ def _chmod_like_new_file(tmp: str, target: Path) -> None:
 def atomic_write(path: str | os.PathLike, *, overwrite: bool = True) -> Iterator[BinaryIO]:
     """Open a temporary binary file next to ``path``; rename it onto ``path`` on success.
 
+    An :class:`OSError` while creating, writing or renaming the file (missing
+    folder, no permission, disk full ...) is raised as :class:`DataError`
+    naming ``path`` and the operating-system reason.
+
     Parameters
     ----------
     path : path-like
@@ -83,7 +133,10 @@ def atomic_write(path: str | os.PathLike, *, overwrite: bool = True) -> Iterator
     if not overwrite and path.exists():
         raise DataError(f"{os.fspath(path)!r} exists; pass overwrite=True to replace it")
     directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    except OSError as exc:
+        raise _os_error(path, exc) from exc
     _chmod_like_new_file(tmp, path)
     try:
         with os.fdopen(fd, "wb") as fh:
@@ -91,9 +144,11 @@ def atomic_write(path: str | os.PathLike, *, overwrite: bool = True) -> Iterator
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise _os_error(path, exc) from exc
         raise
 
 
@@ -102,21 +157,29 @@ def atomic_path(path: str | os.PathLike, *, overwrite: bool = True) -> Iterator[
     """Like :func:`atomic_write` but yields a temporary *path* (for libraries such as h5py).
 
     The temporary file lives in the target folder and is renamed onto
-    ``path`` only when the block finishes without an exception.
+    ``path`` only when the block finishes without an exception.  An
+    :class:`OSError` (from creating the temporary file, from the block or
+    from the rename) is raised as :class:`DataError` naming ``path`` and the
+    operating-system reason.
     """
     path = Path(path)
     if not overwrite and path.exists():
         raise DataError(f"{os.fspath(path)!r} exists; pass overwrite=True to replace it")
     directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    os.close(fd)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+        os.close(fd)
+    except OSError as exc:
+        raise _os_error(path, exc) from exc
     _chmod_like_new_file(tmp, path)
     try:
         yield tmp
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise _os_error(path, exc) from exc
         raise
 
 
@@ -138,7 +201,7 @@ def write_bytes(path: str | os.PathLike, data: bytes, *, inputs=(), overwrite: b
     path = Path(path)
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
-        raise DataError(f"{os.fspath(directory)!r}: output folder does not exist")
+        raise DataError(f"cannot write {os.fspath(path)!r}: output folder {os.fspath(directory)!r} does not exist")
     check_not_input(path, inputs)
     with atomic_write(path, overwrite=overwrite) as fh:
         fh.write(data)

@@ -115,6 +115,29 @@ def _describe_frf(frf, number: int | None, x_unit: str = "Hz") -> list[dict[str,
     return out
 
 
+def _describe_real(c) -> list[dict[str, Any]]:
+    """Entries of a :class:`ematk.io.CSVCoherence` (one per channel with data)."""
+    out = []
+    for j, fd in enumerate(c.reference):
+        for i, rd in enumerate(c.response):
+            if np.all(np.isnan(c.coherence[:, i, j])):
+                continue
+            out.append(
+                {
+                    "number": None,
+                    "function": "coherence",
+                    "response": str(rd),
+                    "reference": str(fd),
+                    "n": int(c.f.size),
+                    "x_min": float(c.f[0]),
+                    "x_max": float(c.f[-1]),
+                    "x_unit": "Hz",
+                    "y_unit": "",
+                }
+            )
+    return out
+
+
 def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, Any]:
     """Summary of every dataset of a lab file.
 
@@ -146,7 +169,11 @@ def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, 
             recs = read_uff(p, strict=strict)  # the actual point counts / abscissa range need the data
         datasets = describe_records(recs)
     elif fmt == "text":
-        if _needs_axis(p):  # bare complex values: the abscissa is the line index
+        from .text import _guess_layout, _load_table, read_csv_coherence
+
+        if _guess_layout(_load_table(p)) == "real":  # one real column per channel (coherence)
+            datasets = _describe_real(read_csv_coherence(p))
+        elif _needs_axis(p):  # bare complex values: the abscissa is the line index
             datasets = _describe_frf(read_csv_frf(p, f0=0.0, df=1.0), None, x_unit="line")
         else:
             datasets = _describe_frf(read_csv_frf(p), None)

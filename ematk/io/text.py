@@ -9,8 +9,26 @@ tokens and the column count):
 * ``"real_imag"`` -- frequency, then (real, imaginary) column pairs.
 * ``"mag_phase"`` -- frequency, then (magnitude, phase) pairs; phase in
   degrees (``phase_unit="deg"``) or radians.
+* ``"real"`` -- frequency, then one real column per channel (coherence,
+  e.g. the ``beam_fig4_coherence.csv`` that ``ematk simulate`` writes).  Such
+  a file holds no FRF: read it with :func:`read_csv_coherence`
+  (:func:`read_csv_frf` refuses it with a message saying so).
 
-A first line that is not numeric is taken as the header row.
+A first line that is not numeric is taken as the header row.  ``auto``
+picks ``"real"`` when the header names carry no re/im or mag/phase marker
+and each data column is one channel (one column per ``<resp>/<ref>`` label,
+a name containing ``coh``, or an even column count).
+
+DOF labels from the header
+--------------------------
+A column name holding a ``<response>/<reference>`` token of two DOF labels,
+e.g. ``A 3Z+/1Z+ re`` or ``coherence 7X+/1Z+``, gives the DOFs of its
+channel (the format ``ematk simulate`` writes).  When every channel has one
+and no ``response=``/``reference=`` is passed, the responses and references
+are the distinct labels in column order and the data fill the
+(n_f, n_out, n_in) array; (response, reference) pairs without a column are
+NaN.  Otherwise channels are labelled ``1+``, ``2+``, ... (one reference
+``1+``) as before.
 """
 
 from __future__ import annotations
@@ -19,14 +37,15 @@ import io
 import os
 import re
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..dof import DOF
 from ..errors import DataError, FormatError
 from ..frf import FRF
 
-__all__ = ["read_csv_frf"]
+__all__ = ["read_csv_frf", "read_csv_coherence", "CSVCoherence"]
 
 _NUM = re.compile(r"^\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\s*$")
 _COMPLEX = re.compile(
@@ -81,7 +100,7 @@ def _parse_complex(col, path: str, first_line: int) -> np.ndarray:
     ok = s.str.match(_COMPLEX) & s.str.strip().str.len().gt(0)
     if not ok.all():
         i = int(np.flatnonzero(~ok.to_numpy(dtype=bool, na_value=False))[0])
-        raise FormatError(f"{col[i]!r} is not a complex number", path=path, line=first_line + i)
+        raise FormatError(f"{str(col[i])!r} is not a complex number", path=path, line=first_line + i)
     re_part, bad_r = _floats(parts[0].fillna("0").to_numpy(dtype=str))
     im_txt = parts[1].fillna("+0").str.replace(" ", "", regex=False)
     im_txt = im_txt.where(~im_txt.isin(["+", "-"]), im_txt + "1")
@@ -89,8 +108,154 @@ def _parse_complex(col, path: str, first_line: int) -> np.ndarray:
     bad = bad_r | bad_i
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise FormatError(f"{col[i]!r} is not a complex number", path=path, line=first_line + i)
+        raise FormatError(f"{str(col[i])!r} is not a complex number", path=path, line=first_line + i)
     return re_part + 1j * im_part
+
+
+class _Table(NamedTuple):
+    path: str
+    cols: list  # one str array per data column
+    names: list[str]  # header names as written (stripped), [] without a header
+    first_data_line: int  # one-based line number of the first data row
+    complex_cols: list[bool]
+
+
+def _load_table(path: str | os.PathLike) -> _Table:
+    """Read a delimited text file into string columns (header row optional)."""
+    import pandas as pd
+
+    path_s = os.fspath(path)
+    try:
+        with open(path_s, "rb") as fh:
+            raw = fh.read()
+    except OSError as exc:
+        raise FormatError(f"cannot read file: {exc.strerror or exc}", path=path_s) from exc
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")
+    lines = text.splitlines()
+    first = next((i for i, s in enumerate(lines) if s.strip() and not s.lstrip().startswith("#")), None)
+    if first is None:
+        raise FormatError("file holds no data", path=path_s)
+    sep = _sniff(lines[first:])
+    toks = [t.strip() for t in _split(lines[first], sep)]
+    header = not all(_is_num(t) or _is_complex_tok(t) for t in toks if t)
+    names = [t.strip().strip('"') for t in toks] if header else []
+    try:
+        frame = pd.read_csv(
+            io.StringIO(text),
+            sep=sep if sep else r"\s+",
+            header=None,
+            skiprows=first + (1 if header else 0),
+            comment="#",
+            dtype=str,
+            engine="c" if sep else "python",
+            skip_blank_lines=True,
+        )
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, ValueError) as exc:
+        raise FormatError(f"cannot parse table: {exc}", path=path_s) from exc
+    frame = frame.dropna(axis=1, how="all")
+    if frame.shape[0] == 0:
+        raise FormatError("file holds a header but no data rows", path=path_s)
+    if frame.isna().any().any():
+        r = int(np.flatnonzero(frame.isna().any(axis=1).to_numpy())[0])
+        raise FormatError("row has missing values (short line)", path=path_s, line=first + 1 + int(header) + r)
+    cols = [frame[c].to_numpy(dtype=str) for c in frame.columns]
+    complex_cols = [bool(np.any([_is_complex_tok(t) for t in c[:5]])) for c in cols]
+    return _Table(path_s, cols, names, first + 1 + int(header), complex_cols)
+
+
+_PAIR_MARK = re.compile(r"(?:^|[\s_(\[])(re|real|im|imag|imaginary)(?:$|[\s_)\]])", re.IGNORECASE)
+
+
+def _dof_pair(name: str) -> tuple[DOF, DOF] | None:
+    """``(response, reference)`` from a ``<resp>/<ref>`` token of a column name, else None."""
+    for word in name.replace(",", " ").split():
+        parts = word.split("/")
+        if len(parts) != 2:
+            continue
+        try:
+            return DOF.parse(parts[0]), DOF.parse(parts[1])
+        except DataError:
+            continue
+    return None
+
+
+def _guess_layout(t: _Table) -> str:
+    """Layout of a table (see the module docstring)."""
+    names = [n.lower() for n in t.names]
+    if any(t.complex_cols):
+        return "complex"
+    data_names = names[1:]
+    if any("phase" in n or n.startswith(("mag", "amp", "abs", "|")) for n in data_names) and not any(
+        "real" in n or "imag" in n for n in data_names
+    ):
+        return "mag_phase"
+    if data_names and any(_PAIR_MARK.search(n) for n in data_names):
+        return "real_imag"
+    if data_names and any("coh" in n for n in data_names):
+        return "real"
+    pairs = [_dof_pair(n) for n in t.names[1:]]
+    if pairs and all(p is not None for p in pairs) and len(set(pairs)) == len(pairs):
+        return "real"  # one distinct <resp>/<ref> label per column: one column per channel
+    if len(t.cols) >= 2 and (len(t.cols) - 1) % 2:
+        return "real"
+    return "real_imag"
+
+
+def _real_col(t: _Table, j: int) -> np.ndarray:
+    c = t.cols[j]
+    v, bad = _floats(c)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise FormatError(
+            f"column {j + 1}: {str(c[i])!r} is not a finite number", path=t.path, line=t.first_data_line + i
+        )
+    return v
+
+
+def _freq_axis(path_s: str, n: int, f_col, f, f0, df) -> np.ndarray:
+    if f is not None:
+        if f_col is not None:
+            raise DataError("the file has a frequency column; do not pass f")
+        f_ax = np.asarray(f, dtype=float).reshape(-1)
+        if f_ax.size != n:
+            raise DataError(f"f has {f_ax.size} values but the file holds {n} lines")
+        return f_ax
+    if f_col is not None:
+        return f_col
+    if df is not None:
+        return float(f0 or 0.0) + float(df) * np.arange(n)
+    raise DataError(f"{path_s}: no frequency column; pass f= or f0=/df=")
+
+
+def _arrange(
+    data: np.ndarray, labels: list, response, reference, fill, path_s: str
+) -> tuple[np.ndarray, list, list]:
+    """(n_f, n_ch) channels -> (n_f, n_out, n_in) array and DOF lists.
+
+    ``labels`` holds the ``(response, reference)`` pair of each channel's
+    column name, or None.  Explicit ``response``/``reference`` win; else the
+    header pairs are used when every channel has one; else ``1+``, ``2+`` ...
+    """
+    n_ch = data.shape[1]
+    if response is None and reference is None and labels and all(p is not None for p in labels):
+        resp = list(dict.fromkeys(p[0] for p in labels))
+        ref = list(dict.fromkeys(p[1] for p in labels))
+        if len(set(labels)) != len(labels):
+            dup = next(p for p in labels if labels.count(p) > 1)
+            raise FormatError(f"two columns hold the channel {dup[0]}/{dup[1]}", path=path_s)
+        out = np.full((data.shape[0], len(resp), len(ref)), fill, dtype=data.dtype)
+        ri = [resp.index(p[0]) for p in labels]
+        fi = [ref.index(p[1]) for p in labels]
+        out[:, ri, fi] = data
+        return out, resp, ref
+    if reference is not None and response is not None and len(_as_list(reference)) == n_ch and len(_as_list(response)) == 1:
+        return data[:, None, :], _as_list(response), _as_list(reference)
+    resp = _as_list(response) if response is not None else [f"{j + 1}+" for j in range(n_ch)]
+    ref = _as_list(reference) if reference is not None else ["1+"]
+    return data[:, :, None], resp, ref
 
 
 def read_csv_frf(
@@ -113,7 +278,9 @@ def read_csv_frf(
     path : path-like
         The text file.
     layout : {"auto", "complex", "real_imag", "mag_phase"}
-        Column layout (see the module docstring).
+        Column layout (see the module docstring).  A file of one real column
+        per channel (layout ``"real"``, e.g. coherence) raises
+        :class:`FormatError` pointing to :func:`read_csv_coherence`.
     f : sequence of float, optional
         Frequency axis [Hz] for files without a frequency column.
     f0, df : float, optional
@@ -123,10 +290,12 @@ def read_csv_frf(
     kind : str
         FRF kind of the data (``"receptance"``, ``"mobility"``, ``"accelerance"``).
     response, reference : str or sequence of str, optional
-        DOF labels; default ``"1+"``-style labels numbered per channel and
-        one reference ``"1+"``.  With several channels the columns are
-        responses (one reference) unless ``reference`` lists several DOFs and
-        ``response`` one.
+        DOF labels.  Default: the ``<resp>/<ref>`` tokens of the header
+        names when every channel has one (see the module docstring), else
+        ``"1+"``-style labels numbered per channel and one reference
+        ``"1+"``.  With several channels the columns are responses (one
+        reference) unless ``reference`` lists several DOFs and ``response``
+        one.
     scale : float
         Factor to SI units of ``kind`` (e.g. 9.80665 for data in g/N) [-].
 
@@ -134,78 +303,32 @@ def read_csv_frf(
     -------
     FRF
     """
-    import pandas as pd
-
     path_s = os.fspath(path)
     if layout not in ("auto", "complex", "real_imag", "mag_phase"):
         raise DataError(f"unknown layout {layout!r}")
     if phase_unit not in ("deg", "rad"):
         raise DataError(f"phase_unit must be 'deg' or 'rad', got {phase_unit!r}")
-    try:
-        with open(path_s, "rb") as fh:
-            raw = fh.read()
-    except OSError as exc:
-        raise FormatError(f"cannot read file: {exc.strerror or exc}", path=path_s) from exc
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        text = raw.decode("latin-1")
-    lines = text.splitlines()
-    first = next((i for i, s in enumerate(lines) if s.strip() and not s.lstrip().startswith("#")), None)
-    if first is None:
-        raise FormatError("file holds no data", path=path_s)
-    sep = _sniff(lines[first:])
-    toks = [t.strip() for t in _split(lines[first], sep)]
-    header = not all(_is_num(t) or _is_complex_tok(t) for t in toks if t)
-    names = [t.strip().strip('"').lower() for t in toks] if header else []
-    try:
-        frame = pd.read_csv(
-            io.StringIO(text),
-            sep=sep if sep else r"\s+",
-            header=None,
-            skiprows=first + (1 if header else 0),
-            comment="#",
-            dtype=str,
-            engine="c" if sep else "python",
-            skip_blank_lines=True,
-        )
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, ValueError) as exc:
-        raise FormatError(f"cannot parse table: {exc}", path=path_s) from exc
-    frame = frame.dropna(axis=1, how="all")
-    if frame.shape[0] == 0:
-        raise FormatError("file holds a header but no data rows", path=path_s)
-    if frame.isna().any().any():
-        r = int(np.flatnonzero(frame.isna().any(axis=1).to_numpy())[0])
-        raise FormatError("row has missing values (short line)", path=path_s, line=first + 1 + int(header) + r)
-    first_data_line = first + 1 + int(header)
-    cols = [frame[c].to_numpy(dtype=str) for c in frame.columns]
-    complex_cols = [bool(np.any([_is_complex_tok(t) for t in c[:5]])) for c in cols]
+    t = _load_table(path_s)
+    cols, complex_cols = t.cols, t.complex_cols
     if layout == "auto":
-        if any(complex_cols):
-            layout = "complex"
-        elif any("phase" in n or n.startswith(("mag", "amp", "abs", "|")) for n in names) and not any(
-            "real" in n or "imag" in n for n in names
-        ):
-            layout = "mag_phase"
-        else:
-            layout = "real_imag"
-
-    def real_col(c, j):
-        v, bad = _floats(c)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
+        layout = _guess_layout(t)
+        if layout == "real":
             raise FormatError(
-                f"column {j + 1}: {c[i]!r} is not a finite number", path=path_s, line=first_data_line + i
+                f"the file holds one real column per channel ({len(cols) - 1} channels, e.g. coherence), "
+                "not complex FRFs; read it with ematk.io.read_csv_coherence (or pass layout='real_imag' "
+                "for real/imaginary column pairs)",
+                path=path_s,
             )
-        return v
 
     f_col = None
     if layout == "complex":
         if complex_cols and not complex_cols[0]:
-            f_col = real_col(cols[0], 0)
-            chans = [_parse_complex(c, path_s, first_data_line) for c in cols[1:]]
+            f_col = _real_col(t, 0)
+            chans = [_parse_complex(c, path_s, t.first_data_line) for c in cols[1:]]
+            chan_names = t.names[1:]
         else:
-            chans = [_parse_complex(c, path_s, first_data_line) for c in cols]
+            chans = [_parse_complex(c, path_s, t.first_data_line) for c in cols]
+            chan_names = t.names
         data = np.column_stack(chans)
         if not np.all(np.isfinite(data)):
             raise FormatError("non-finite complex value", path=path_s)
@@ -215,7 +338,7 @@ def read_csv_frf(
                 f"{layout} layout needs a frequency column and column pairs, found {len(cols)} columns",
                 path=path_s,
             )
-        vals = [real_col(c, j) for j, c in enumerate(cols)]
+        vals = [_real_col(t, j) for j in range(len(cols))]
         f_col = vals[0]
         a = np.column_stack(vals[1::2])
         b = np.column_stack(vals[2::2])
@@ -224,30 +347,99 @@ def read_csv_frf(
         else:
             ph = np.deg2rad(b) if phase_unit == "deg" else b
             data = a * np.exp(1j * ph)
+        chan_names = t.names[1::2]
+        if t.names:
+            for k, (na, nb) in enumerate(zip(t.names[1::2], t.names[2::2])):
+                if _dof_pair(na) != _dof_pair(nb):
+                    raise FormatError(
+                        f"columns {2 * k + 2} and {2 * k + 3} ({na!r}, {nb!r}) name different channels",
+                        path=path_s,
+                    )
     n = data.shape[0]
-    if f is not None:
-        if f_col is not None:
-            raise DataError("the file has a frequency column; do not pass f")
-        f_ax = np.asarray(f, dtype=float).reshape(-1)
-        if f_ax.size != n:
-            raise DataError(f"f has {f_ax.size} values but the file holds {n} lines")
-    elif f_col is not None:
-        f_ax = f_col
-    elif df is not None:
-        f_ax = float(f0 or 0.0) + float(df) * np.arange(n)
-    else:
-        raise DataError(f"{path_s}: no frequency column; pass f= or f0=/df=")
-    n_ch = data.shape[1]
+    f_ax = _freq_axis(path_s, n, f_col, f, f0, df)
     data = data * float(scale)
-    if reference is not None and response is not None and len(_as_list(reference)) == n_ch and len(_as_list(response)) == 1:
-        data3 = data[:, None, :]
-        resp, ref = _as_list(response), _as_list(reference)
-    else:
-        data3 = data[:, :, None]
-        resp = _as_list(response) if response is not None else [f"{j + 1}+" for j in range(n_ch)]
-        ref = _as_list(reference) if reference is not None else ["1+"]
+    labels = [_dof_pair(nm) for nm in chan_names] if len(chan_names) == data.shape[1] else []
+    data3, resp, ref = _arrange(data, labels, response, reference, np.nan + 0j, path_s)
+    names = [nm.lower() for nm in t.names]
     meta: dict[str, Any] = {"source": path_s, "format": "csv", "layout": layout, "columns": names}
     return FRF(f_ax, data3, resp, ref, kind=kind, metadata=meta, units={"original": {"scale": float(scale)}})
+
+
+class CSVCoherence(NamedTuple):
+    """Real-valued channels (coherence) of a CSV file, as :func:`read_csv_coherence` returns them.
+
+    Attributes
+    ----------
+    f : numpy.ndarray
+        Frequency axis (n_f,) [Hz].
+    coherence : numpy.ndarray
+        Values (n_f, n_out, n_in) [-]; NaN for (response, reference) pairs
+        without a column.
+    response, reference : tuple of DOF
+        DOF labels of the second and third axes.
+    columns : list of str
+        Header names as written ([] without a header).
+    """
+
+    f: np.ndarray
+    coherence: np.ndarray
+    response: tuple
+    reference: tuple
+    columns: list
+
+
+def read_csv_coherence(
+    path: str | os.PathLike,
+    *,
+    f: Sequence[float] | None = None,
+    f0: float | None = None,
+    df: float | None = None,
+    response: Sequence[str] | str | None = None,
+    reference: Sequence[str] | str | None = None,
+) -> CSVCoherence:
+    """Read a CSV of one real column per channel (layout ``"real"``), e.g. coherence.
+
+    The first column is the frequency [Hz] unless the file holds as many
+    columns as channels and ``f=`` or ``f0=``/``df=`` is given.  DOF labels
+    come from the ``<resp>/<ref>`` tokens of the header (module docstring)
+    or from ``response=``/``reference=`` as in :func:`read_csv_frf`.  To
+    attach the result to the matching FRF: ``frf.replace(coherence=c.coherence)``
+    after checking that ``c.response``/``c.reference`` equal the FRF's.
+
+    Parameters
+    ----------
+    path : path-like
+        The text file.
+    f : sequence of float, optional
+        Frequency axis [Hz] for files without a frequency column.
+    f0, df : float, optional
+        First frequency and spacing [Hz] (alternative to ``f``).
+    response, reference : str or sequence of str, optional
+        DOF labels (see :func:`read_csv_frf`).
+
+    Returns
+    -------
+    CSVCoherence
+        ``(f, coherence, response, reference, columns)``.
+    """
+    path_s = os.fspath(path)
+    t = _load_table(path_s)
+    if any(t.complex_cols):
+        raise FormatError("the file holds complex values; read it with ematk.io.read_csv_frf", path=path_s)
+    vals = [_real_col(t, j) for j in range(len(t.cols))]
+    if f is not None or df is not None:
+        f_col, chans, chan_names = None, vals, t.names
+    else:
+        if len(vals) < 2:
+            raise FormatError("needs a frequency column and at least one data column", path=path_s)
+        f_col, chans, chan_names = vals[0], vals[1:], t.names[1:]
+    data = np.column_stack(chans)
+    f_ax = _freq_axis(path_s, data.shape[0], f_col, f, f0, df)
+    labels = [_dof_pair(nm) for nm in chan_names] if len(chan_names) == data.shape[1] else []
+    data3, resp, ref = _arrange(data, labels, response, reference, np.nan, path_s)
+    return CSVCoherence(
+        f_ax, data3, tuple(DOF.parse(r) for r in resp), tuple(DOF.parse(r) for r in ref), list(t.names)
+    )
 
 
 def _as_list(x) -> list:

@@ -417,6 +417,16 @@ def _parse_58_binary_id(idline: str, err) -> dict:
     return h
 
 
+_LENIENT_HINT = (
+    "; to read the file anyway pass strict=False (ematk info --lenient), which trusts the data "
+    "actually present and warns"
+)
+_LENIENT_HINT_58B = (
+    "; to read the file anyway pass strict=False (ematk info --lenient), which uses the point count "
+    "when the data end there, and warns"
+)
+
+
 def _read_58(ctx: _Ctx, index: int, id_off: int, idline: str, pos: int, headers_only: bool):
     binary = len(idline) > 6 and idline[6] in "bB"
     id_err = _block_err(ctx, index, [id_off], "dataset 58 id line")
@@ -445,7 +455,8 @@ def _read_58(ctx: _Ctx, index: int, id_off: int, idline: str, pos: int, headers_
             if not ok:
                 ctx.fail(
                     f"58b header declares {n_bytes} data bytes but {h['num_pts']} points of ordinate "
-                    f"type {h['ord_data_type']} need {expected} (byte count disagrees with the header)",
+                    f"type {h['ord_data_type']} need {expected} (byte count disagrees with the header)"
+                    + ("" if not ctx.strict else _LENIENT_HINT_58B),
                     index,
                     id_off,
                 )
@@ -477,7 +488,7 @@ def _read_58(ctx: _Ctx, index: int, id_off: int, idline: str, pos: int, headers_
         if ctx.strict and body_end - pos < n_vals * 13 - 12:
             ctx.fail(
                 f"data block of {body_end - pos} bytes is too small for the {h['num_pts']} declared points "
-                "(point count disagrees with the data)",
+                "(point count disagrees with the data)" + _LENIENT_HINT,
                 index,
                 pos,
             )
@@ -486,8 +497,12 @@ def _read_58(ctx: _Ctx, index: int, id_off: int, idline: str, pos: int, headers_
     widths = _ascii_widths(h)
     try:
         vals = parse_fixed(ctx.buf, widths, n_vals, derr, start=pos, end=body_end)
-    except FormatError:
+    except FormatError as exc:
         if ctx.strict:
+            if "disagrees" in exc.reason:
+                raise FormatError(
+                    exc.reason + _LENIENT_HINT, path=exc.path, record=exc.record, line=exc.line, offset=exc.offset
+                ) from None
             raise
         vals = parse_fixed(ctx.buf, widths, None, derr, start=pos, end=body_end)
         p = _values_per_point(h)
@@ -1291,14 +1306,31 @@ def _encode_55_lines(h: dict, d: dict) -> list[str]:
     )
     out.append("".join(_i(v, 10, "record 7") for v in [len(ints), len(reals), *ints]))
     for s in range(0, len(reals), 6):
-        out.append("".join(_e(v, 13, 5) for v in reals[s : s + 6]))
+        out.append("".join(_e13(v) for v in reals[s : s + 6]))
     flat = np.ascontiguousarray(values).view(float) if is_complex else np.asarray(values, dtype=float)
     for k in range(nodes.size):
         out.append(_i(nodes[k], 10, "node"))
         row = flat[k]
         for s in range(0, row.size, 6):
-            out.append("".join(_e(v, 13, 5) for v in row[s : s + 6]))
+            out.append("".join(_e13(v) for v in row[s : s + 6]))
     return out
+
+
+def _e13(v: float) -> str:
+    """A dataset-55 real in its 13-column field with 7 significant digits when they fit.
+
+    ``E13.6`` fills the 13 columns exactly for negative values with a
+    two-digit exponent (``-1.111111E-01``, no blank before it), as the
+    third-party writers do; fixed-width readers (the UFF ``6E13.5`` read
+    format, pyuff, ematk) read it.  Values whose ``E13.6`` form is wider
+    (three-digit exponents) fall back to ``E13.5``.
+    """
+    v = float(v)
+    if np.isfinite(v):
+        s = f"{v:13.6E}"
+        if len(s) == 13:
+            return s
+    return _e(v, 13, 5)
 
 
 def format_uff(
@@ -1354,6 +1386,9 @@ def write_uff(
     precision; the abscissa minimum and increment of even data are written
     ``E13.5`` (6 significant digits) as the format prescribes.  Binary 58b
     data hold every value (abscissa included) at the ordinate precision.
+    Dataset 55 reals fill their 13-column fields with ``E13.6`` (7
+    significant digits, as third-party writers do) and fall back to
+    ``E13.5`` where that is wider than 13 columns.
     """
     blob = format_uff(records, binary=binary, byte_order=byte_order)
     with atomic_write(path, overwrite=overwrite) as fh:

@@ -27,33 +27,50 @@ _KIND_LABEL = {"receptance": "m", "mobility": "m/s", "accelerance": "m/s^2"}
 
 
 #: Keys of the processing line (58 ID line 4) that ematk writes and reads back.
-_PROCESSING_KEYS = ("estimator", "averages", "window", "tau_s", "rejected")
+_PROCESSING_KEYS = ("estimator", "averages", "window", "tau_s", "rejected", "sensor_mass_kg")
 
 
 def processing_line(metadata: dict) -> str:
     """Encode how an FRF was estimated as 58 ID line 4 (80 characters at most).
 
-    ``"estimator=H1 averages=8 window=exponential tau_s=0.2 rejected=2"`` from
+    ``"estimator=H1 averages=8 window=exp tau_s=0.2 rejected=2"`` from
     the metadata written by :func:`ematk.acquire.estimate_frf`: estimator,
     number of averages, the response window (with its exponential time
-    constant [s], which a later fit must account for) and the number of
-    rejected impacts.  Returns ``"NONE"`` when nothing is known.
+    constant [s], which a later fit must account for), the mass [kg] of the
+    (roving) accelerometer, ``metadata["accelerometer_mass_kg"]``, as
+    ``sensor_mass_kg=0.004`` (a model of the test must load each response
+    point with it) and the number of rejected impacts.  Returns ``"NONE"``
+    when nothing is known.
+
+    Tokens are never cut: when all of them do not fit in 80 characters, the
+    informational ones are left out first (rejected, then averages, then
+    estimator); the window and the sensor mass, which change the model a
+    fit needs, come first.
     """
-    parts = []
+    tokens: dict[str, str] = {}
     if metadata.get("estimator"):
-        parts.append(f"estimator={metadata['estimator']}")
+        tokens["estimator"] = f"estimator={metadata['estimator']}"
     if metadata.get("averages") is not None:
-        parts.append(f"averages={int(metadata['averages'])}")
+        tokens["averages"] = f"averages={int(metadata['averages'])}"
     win = metadata.get("window")
     tau = win.get("exponential_tau_s") if isinstance(win, dict) else None
     if tau is not None:
-        parts.append(f"window=exponential tau_s={float(tau):.9g}")
+        tokens["window"] = f"window=exp tau_s={float(tau):.9g}"
     elif isinstance(win, dict) and win.get("response"):
-        parts.append(f"window={str(win['response']).split()[0]}")
+        tokens["window"] = f"window={str(win['response']).split()[0]}"
+    mass = metadata.get("accelerometer_mass_kg")
+    if mass is not None:
+        tokens["mass"] = f"sensor_mass_kg={float(mass):.6g}"
     if metadata.get("rejected_impacts") is not None:
-        parts.append(f"rejected={len(metadata['rejected_impacts'])}")
-    line = " ".join(parts)
-    return line[:80] if line else "NONE"
+        tokens["rejected"] = f"rejected={len(metadata['rejected_impacts'])}"
+    keep: set[str] = set()
+    length = -1
+    for key in ("window", "mass", "estimator", "averages", "rejected"):  # priority
+        if key in tokens and length + 1 + len(tokens[key]) <= 80:
+            keep.add(key)
+            length += 1 + len(tokens[key])
+    line = " ".join(tokens[k] for k in ("estimator", "averages", "window", "mass", "rejected") if k in keep)
+    return line or "NONE"
 
 
 def parse_processing_line(line: str) -> dict:
@@ -77,7 +94,9 @@ def parse_processing_line(line: str) -> dict:
     if window:
         win: dict[str, Any] = {"response": window}
         try:
-            if window == "exponential" and "tau_s" in tokens:
+            if window in ("exp", "exponential"):
+                win["response"] = "exponential"
+            if win["response"] == "exponential" and "tau_s" in tokens:
                 win["exponential_tau_s"] = float(tokens["tau_s"])
         except ValueError:
             pass
@@ -85,6 +104,13 @@ def parse_processing_line(line: str) -> dict:
     try:
         if "rejected" in tokens:
             out["n_rejected_impacts"] = int(tokens["rejected"])
+    except ValueError:
+        pass
+    try:
+        if "sensor_mass_kg" in tokens:
+            mass = float(tokens["sensor_mass_kg"])
+            if np.isfinite(mass) and mass >= 0:
+                out["accelerometer_mass_kg"] = mass
     except ValueError:
         pass
     return out
@@ -192,7 +218,10 @@ def records_to_frf(
         h = r.header
         if r.x.shape != x0.shape or not np.allclose(r.x, x0, rtol=1e-9, atol=0.0):
             raise DataError(f"{source}: dataset {i} has a different frequency axis than dataset {frfs[0][0]}")
-        k, scale, orig = uff_scale(h, u164) if kind is None else _given_kind(h, kind, u164)
+        try:
+            k, scale, orig = uff_scale(h, u164) if kind is None else _given_kind(h, kind, u164)
+        except DataError as exc:
+            raise DataError(f"{source}: dataset {i}: {exc}") from exc
         kinds.add(k)
         original = original or orig
         rd, fd = _dofs(h, source, i)

@@ -18,7 +18,9 @@ Results are :class:`ModalTable` objects (conventions in
 dependence ``e^{+i omega t}``, physical omega-plane poles ``Im > 0``), with
 MAC / MPC / MPD (:mod:`ematk.modal.mac`) and FRF synthesis.  Synthetic test
 data with known modes: :func:`make_modes`, :func:`synthetic_frf`,
-:func:`frf_from_matrices`, :func:`modes_from_matrices`.
+:func:`frf_from_matrices`, :func:`modes_from_matrices`.  Tables identified
+from exponentially windowed FRFs are corrected by :func:`correct_table`
+(``tau`` from :func:`window_tau_from_metadata`).
 """
 
 from __future__ import annotations
@@ -96,6 +98,9 @@ __all__ = [
     "PoleSelection",
     "lsfd",
     "lsfd_arrays",
+    # exponential-window correction
+    "correct_table",
+    "window_tau_from_metadata",
 ]
 
 # PolyMAX, stabilisation and LSFD live in their own modules (imported last:
@@ -109,3 +114,4 @@ from .lscf import (  # noqa: E402
     stabilization,
 )
 from .lsfd import lsfd, lsfd_arrays  # noqa: E402
+from .window import correct_table, window_tau_from_metadata  # noqa: E402

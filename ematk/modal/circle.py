@@ -58,6 +58,7 @@ tests/modal/conftest.py, max over modes and 5 seeds):
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -308,7 +309,11 @@ def circle_fit(
     omega = prep.omega
     nu = omega**2
     n_f, n_out, n_in = prep.data.shape
-    init = peak_picking(frf, band, n_modes, damping=damping, response=response, reference=reference)
+    with warnings.catch_warnings():
+        # peak picking only gives the starting values here; the circle fit reports its own
+        # resolution problems (lines per half-power bandwidth) below
+        warnings.filterwarnings("ignore", message="peak_picking: mode at", category=UserWarning)
+        init = peak_picking(frf, band, n_modes, damping=damping, response=response, reference=reference)
     if f_hz is not None:
         f0 = np.asarray(f_hz, dtype=float)
         # nearest peak-picking damping, else 1 %

@@ -53,7 +53,20 @@ def mac(phi_a: ArrayLike, phi_b: ArrayLike) -> np.ndarray:
 
 
 def auto_mac(phi: ArrayLike) -> np.ndarray:
-    """MAC of a shape set with itself, shape (n_modes, n_modes) [-]."""
+    """MAC of a shape set with itself.
+
+    Parameters
+    ----------
+    phi : array_like, shape (n_dof, n_modes)
+        Mode shapes, one per column (real or complex; any consistent unit,
+        e.g. [1/sqrt(kg)] or normalised [-]).
+
+    Returns
+    -------
+    ndarray of float, shape (n_modes, n_modes)
+        ``MAC[i, j] = |phi_i^H phi_j|^2 / ((phi_i^H phi_i)(phi_j^H phi_j))``
+        [-], 1 on the diagonal.
+    """
     return mac(phi, phi)
 
 

@@ -7,17 +7,28 @@ selection and line weights).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
 
 from ..errors import DataError, FitError
 from ..frf import FRF, KIND_POWER
-from .poles import lambda2_from_f_eta, lambda2_from_omega_pole, omega_pole_from_fn_zeta
+from .poles import (
+    f_eta_from_lambda2,
+    lambda2_from_f_eta,
+    lambda2_from_omega_pole,
+    omega_pole_from_fn_zeta,
+    zeta_from_lambda2,
+)
 from .synth import modal_receptance
 from .table import ModalTable, synthesis_error
 
-__all__ = ["cmif", "find_peaks", "detect_modes", "noise_level", "peak_picking", "prepare", "Prepared"]
+__all__ = ["cmif", "find_peaks", "detect_modes", "noise_level", "peak_picking", "prepare", "Prepared",
+           "MIN_LINES_PER_BANDWIDTH"]
+
+#: fewer measured lines than this in a half-power bandwidth: peak_picking warns (eta overestimated)
+MIN_LINES_PER_BANDWIDTH = 3.0
 
 
 class Prepared:
@@ -88,9 +99,10 @@ def prepare(
     finite = np.all(np.isfinite(data), axis=(1, 2))
     f, data = f[finite], data[finite]
     if f.size < min_lines:
-        raise FitError(
-            f"only {f.size} usable lines in band {band!r} (need at least {min_lines})"
-        )
+        where = (f"in band {float(band[0]):g}..{float(band[1]):g} Hz" if band is not None
+                 else f"in the whole FRF ({float(frf.f[0]):g}..{float(frf.f[-1]):g} Hz)"
+                 if frf.n_f else "in the FRF")
+        raise FitError(f"only {f.size} usable lines {where} (need at least {min_lines})")
     omega = 2 * np.pi * f
     iw = 1j * omega
     if p:
@@ -253,8 +265,20 @@ def peak_picking(
     of tests/modal/conftest.py (2-36 lines per band), no noise: f 0.05 %,
     eta 4.5 %; with 1 % noise (accelerance): f 0.15 %, eta 4.4 %.  Degrades
     for overlapping modes (each peak is taken as one mode), coarse
-    resolution (half-power points interpolated between lines; fewer than
-    one line per band overestimates eta) and weak modes.
+    resolution and weak modes.
+
+    Resolution: the half-power points are interpolated between lines, so an
+    under-resolved peak gives too large a loss factor.  Measured on a
+    hysteretic SDOF (1 Hz lines, peak anywhere between two lines), with
+    ``n`` the true lines per half-power bandwidth ``eta f_r / df``: n = 6:
+    eta up to 3.4 % high; n = 4: 7.5 %; n = 3: 12.5 %; n = 2: 27 %; n = 1:
+    2.1x; n = 0.5: 3.8x; n = 0.3: 6.3x (the measured 1 Hz meas_point data,
+    eta ~ 0.001, are 3-36x too large).  Each mode's measured bandwidth in
+    lines is returned in ``extra["lines_per_bandwidth"]`` and a
+    ``UserWarning`` names every mode with fewer than
+    :data:`MIN_LINES_PER_BANDWIDTH` (= 3) measured lines: its eta (zeta) is
+    then an upper bound, not an estimate (measured 3 lines correspond to
+    about 2.7 true lines, eta up to ~15 % high).
 
     Parameters
     ----------
@@ -275,7 +299,15 @@ def peak_picking(
     Returns
     -------
     ModalTable
-        ``method="peak"``; ``f_std``/``eta_std`` NaN (no uncertainty model).
+        ``method="peak"``; ``f_std``/``eta_std`` NaN (no uncertainty model);
+        ``extra["lines_per_bandwidth"]`` (half-power bandwidth / line
+        spacing at the peak [-]) and ``extra["under_resolved"]`` (bool).
+
+    Warns
+    -----
+    UserWarning
+        A mode with fewer than ``MIN_LINES_PER_BANDWIDTH`` lines in its
+        half-power bandwidth (loss factor overestimated).
     """
     if damping not in ("hysteretic", "viscous"):
         raise FitError(f"damping must be 'hysteretic' or 'viscous', got {damping!r}")
@@ -294,6 +326,7 @@ def peak_picking(
     nu = w**2
     lam2 = []
     res = []
+    n_lines = []
     for k in idx:
         k = int(np.clip(k, 1, w.size - 2))
         # parabola in nu through 1/|H|^2 at k-1, k, k+1
@@ -307,11 +340,14 @@ def peak_picking(
             nu_a, nu_b = _half_power(nu, ind, k)
             eta = (nu_b - nu_a) / (2 * nu_r)
             l2 = lambda2_from_f_eta(np.sqrt(nu_r) / (2 * np.pi), eta)
+            bw = (np.sqrt(nu_b) - np.sqrt(nu_a)) / (2 * np.pi)
         else:
             wa, wb = _half_power(w, ind, k)
             wn = np.sqrt(wa * wb) if np.isfinite(wa * wb) else np.sqrt(nu_r)
             zeta = (wb - wa) / (2 * wn)
             l2 = lambda2_from_omega_pole(omega_pole_from_fn_zeta(wn / (2 * np.pi), zeta))
+            bw = (wb - wa) / (2 * np.pi)
+        n_lines.append(bw / (0.5 * (prep.f[k + 1] - prep.f[k - 1])))
         lam2.append(complex(l2))
         # modal constant from the receptance at the peak line
         h_rec = prep.data[k] if damping == "hysteretic" else prep.data[k] / (1j * w[k])
@@ -322,6 +358,20 @@ def peak_picking(
         wp = np.sqrt(lam2)
         a = a / (2j * wp)[:, None, None]
     ok = np.isfinite(lam2)
+    n_lines = np.array(n_lines, dtype=float)[ok]
+    under = n_lines < MIN_LINES_PER_BANDWIDTH
+    name = "eta" if damping == "hysteretic" else "zeta"
+    for f_r, d_r, n_r in zip(f_eta_from_lambda2(lam2[ok])[0][under],
+                             (f_eta_from_lambda2(lam2[ok])[1] if damping == "hysteretic"
+                              else zeta_from_lambda2(lam2[ok]))[under], n_lines[under]):
+        warnings.warn(
+            f"peak_picking: mode at {f_r:.4g} Hz has only {n_r:.2g} lines per half-power bandwidth "
+            f"(< {MIN_LINES_PER_BANDWIDTH:g}): its {name} = {d_r:.3g} is an upper bound: the half-power "
+            "points are interpolated between lines (SDOF: 27 % too large at 2 true lines, 2x at 1, 6x at "
+            "0.3); use a finer frequency resolution or a parametric method (rfp, polymax)",
+            UserWarning,
+            stacklevel=2,
+        )
     syn = modal_receptance(w, lam2[ok], a[ok], damping)
     if damping == "viscous":
         syn = syn * (1j * w)[:, None, None]
@@ -335,4 +385,5 @@ def peak_picking(
         damping=damping,
         method="peak",
         band=(float(prep.f[0]), float(prep.f[-1])),
+        extra={"lines_per_bandwidth": n_lines, "under_resolved": under},
     )

@@ -145,23 +145,67 @@ def fn_zeta_from_omega_pole(omega_p: ArrayLike) -> tuple[np.ndarray, np.ndarray]
 
 
 def lambda2_from_omega_pole(omega_p: ArrayLike) -> np.ndarray:
-    """``lambda^2 = omega_p^2`` [rad^2/s^2] (the viscous -> hysteretic identification)."""
+    """``lambda^2 = omega_p^2`` [rad^2/s^2] (the viscous -> hysteretic identification).
+
+    Parameters
+    ----------
+    omega_p : array_like of complex
+        Omega-plane poles [rad/s] (``Im > 0`` for a physical, decaying mode).
+
+    Returns
+    -------
+    ndarray of complex
+        ``lambda^2 = omega_r^2 (1 + i eta_r)`` [rad^2/s^2].
+    """
     wp = np.asarray(omega_p, dtype=complex)
     return wp * wp
 
 
 def omega_pole_from_lambda2(lambda2: ArrayLike) -> np.ndarray:
-    """Principal square root of ``lambda^2``: the physical omega-plane pole [rad/s]."""
+    """Principal square root of ``lambda^2``: the physical omega-plane pole.
+
+    Parameters
+    ----------
+    lambda2 : array_like of complex
+        ``lambda^2 = omega_r^2 (1 + i eta_r)`` [rad^2/s^2].
+
+    Returns
+    -------
+    ndarray of complex
+        ``omega_p = sqrt(lambda^2)`` [rad/s]; ``Im > 0`` when ``eta_r > 0``.
+    """
     return np.sqrt(np.asarray(lambda2, dtype=complex))
 
 
 def laplace_pole_from_omega_pole(omega_p: ArrayLike) -> np.ndarray:
-    """Laplace-plane pole ``s = i omega_p`` [rad/s] (``Re s < 0`` if physical)."""
+    """Laplace-plane pole ``s = i omega_p`` (``Re s < 0`` if physical).
+
+    Parameters
+    ----------
+    omega_p : array_like of complex
+        Omega-plane poles [rad/s].
+
+    Returns
+    -------
+    ndarray of complex
+        ``s = i omega_p`` [rad/s].
+    """
     return 1j * np.asarray(omega_p, dtype=complex)
 
 
 def omega_pole_from_laplace_pole(s: ArrayLike) -> np.ndarray:
-    """Omega-plane pole ``omega_p = -i s`` [rad/s]."""
+    """Omega-plane pole ``omega_p = -i s``.
+
+    Parameters
+    ----------
+    s : array_like of complex
+        Laplace-plane poles [rad/s].
+
+    Returns
+    -------
+    ndarray of complex
+        ``omega_p = -i s`` [rad/s].
+    """
     return -1j * np.asarray(s, dtype=complex)
 
 
@@ -170,13 +214,34 @@ def zeta_from_lambda2(lambda2: ArrayLike) -> np.ndarray:
 
     Equals ``sin(arg(lambda^2) / 2)``; for a hysteretic mode
     ``zeta = sin(arctan(eta) / 2) ~ eta / 2``.
+
+    Parameters
+    ----------
+    lambda2 : array_like of complex
+        ``lambda^2 = omega_r^2 (1 + i eta_r)`` [rad^2/s^2].
+
+    Returns
+    -------
+    ndarray of float
+        ``zeta`` [-] (NaN where ``lambda^2 = 0``).
     """
     _, z = fn_zeta_from_omega_pole(omega_pole_from_lambda2(lambda2))
     return z
 
 
 def fn_from_lambda2(lambda2: ArrayLike) -> np.ndarray:
-    """Undamped (viscous) natural frequency ``sqrt(|lambda^2|) / 2 pi`` [Hz]."""
+    """Undamped (viscous) natural frequency ``sqrt(|lambda^2|) / 2 pi``.
+
+    Parameters
+    ----------
+    lambda2 : array_like of complex
+        ``lambda^2`` [rad^2/s^2].
+
+    Returns
+    -------
+    ndarray of float
+        ``f_n = |omega_p| / 2 pi`` [Hz].
+    """
     return np.sqrt(np.abs(np.asarray(lambda2, dtype=complex))) / _TWO_PI
 
 

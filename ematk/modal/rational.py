@@ -276,8 +276,58 @@ def _physical(lam2: np.ndarray, f_lo: float, f_hi: float) -> np.ndarray:
     return lam2[np.argsort(lam2.real)]
 
 
+def _fit_cost(lam2, omega, H, w, damping) -> float:
+    """Weighted squared residual of the fixed-pole residue fit (receptance)."""
+    lower = bool(np.all(omega > 0))
+    res, lo, up = fit_residues(omega, H, w, lam2, damping=damping, lower=lower, upper=True)
+    syn = modal_receptance(omega, lam2, res[:, :, None], damping,
+                           None if lo is None else lo[:, None], None if up is None else up[:, None])[:, :, 0]
+    return float(np.sum(w[:, None] * np.abs(H - syn) ** 2))
+
+
+def _merge_close(lam2, omega, H, w, damping):
+    """Drop poles closer than one frequency line to another, keeping the better-fitting one.
+
+    Two poles within one line spacing cannot be told apart from the data:
+    such a pair is a spurious split of one mode (near-cancelling residues,
+    which also inflate its apparent energy).  In each cluster of poles whose
+    successive frequencies differ by less than the local line spacing, the
+    pole that gives the smallest weighted residual of the fixed-pole residue
+    fit (with all poles outside the cluster) is kept.  ``lam2`` sorted by
+    frequency.
+    """
+    if lam2.size < 2:
+        return lam2
+    f_hz = f_eta_from_lambda2(lam2)[0]
+    f_lines = omega / (2 * np.pi)
+    if f_lines.size < 2:
+        return lam2
+    df_line = np.diff(f_lines)
+    mid = 0.5 * (f_lines[1:] + f_lines[:-1])
+    df_local = np.interp(0.5 * (f_hz[1:] + f_hz[:-1]), mid, df_line)
+    close = np.abs(np.diff(f_hz)) < df_local
+    if not np.any(close):
+        return lam2
+    # clusters: runs of poles linked by close neighbours
+    cluster = np.concatenate([[0], np.cumsum(~close)])
+    keep = np.ones(lam2.size, dtype=bool)
+    for c in np.unique(cluster):
+        members = np.flatnonzero(cluster == c)
+        if members.size < 2:
+            continue
+        others = np.flatnonzero(cluster != c)
+        costs = [_fit_cost(lam2[np.sort(np.append(others, m))], omega, H, w, damping) for m in members]
+        best = members[int(np.argmin(costs))]
+        keep[members[members != best]] = False
+    return lam2[keep]
+
+
 def _strongest(lam2, omega, H, w, n_modes, damping):
-    """Keep the n_modes poles whose own terms carry the most energy (input-kind weights)."""
+    """Keep the n_modes poles whose own terms carry the most energy (input-kind weights).
+
+    Poles closer than one frequency line are merged first (:func:`_merge_close`).
+    """
+    lam2 = _merge_close(lam2, omega, H, w, damping)
     if lam2.size <= n_modes:
         return lam2
     res, _, _ = fit_residues(omega, H, w, lam2, damping=damping, lower=bool(np.all(omega > 0)))
@@ -480,6 +530,20 @@ def rfp(
     modes f 0.009 %, eta 1.3 %; modes 1 % apart f 0.006 %, eta 0.6 %;
     eta up to 0.2: f 0.10 % (= 2.3 reported sigma), eta 1.4 % (full table in
     the module docstring).
+
+    Limit of a single-FRF fit: f within 5e-4 (and eta within 3 %) needs a
+    peak SNR (peak of the mode's own term over the noise std) of about 20 or
+    more for light damping (eta <= 0.05, tested), and more for heavy damping
+    (PolyMAX on several FRFs meets it from about 5).  Measured over 30 draws of 1 % noise on the
+    heavy-damping system (eta 0.1/0.15/0.2, 681 lines, tests/modal/test_rfp.py):
+    the eta 0.2 mode at 18.6 sigma (mobility) has f errors of rms 1.3e-3, max
+    3.3e-3, eta up to 4.8 %; at 47 sigma (accelerance) rms 4.4e-4, max
+    1.0e-3, eta 1.4 %; the eta 0.15 mode at 107 sigma max 4.1e-4.  The
+    reported ``f_std`` covers these errors (within 4 sigma); for weak,
+    heavily damped modes use :func:`global_rfp` (18.6 sigma mode: max f
+    error 9.7e-4, eta 0.9 % over three FRFs) or :func:`ematk.modal.polymax`.
+    Poles closer than one frequency line are merged before the strongest
+    ``n_modes`` are chosen (keeping the better-fitting pole).
 
     Parameters
     ----------

@@ -104,7 +104,22 @@ def shapes_from_residues(
 
 
 def synthesis_error(measured: ArrayLike, synthesized: ArrayLike) -> float:
-    """Relative RMS synthesis error ``||H_syn - H|| / ||H||`` over all lines and FRFs [-]."""
+    """Relative RMS synthesis error ``||H_syn - H|| / ||H||`` over all lines and FRFs.
+
+    Lines where either array is not finite are left out of both norms.
+
+    Parameters
+    ----------
+    measured : array_like of complex, e.g. shape (n_f, n_out, n_in)
+        Measured FRFs (any kind and unit, e.g. [m/N] or [m/s^2/N]).
+    synthesized : array_like of complex, same shape
+        Re-synthesised FRFs in the same kind and unit.
+
+    Returns
+    -------
+    float
+        Relative error [-]; NaN when the measured FRFs are all zero.
+    """
     h = np.asarray(measured, dtype=complex)
     s = np.asarray(synthesized, dtype=complex)
     ok = np.isfinite(h) & np.isfinite(s)

@@ -207,7 +207,9 @@ class ComparisonInputs:
         Extra paragraphs (e.g. that the data are simulated).
     window_tau : float or None
         Exponential window of the test FRFs [s]; the test loss factors in
-        ``test_modes`` are then the corrected ones.
+        ``test_modes`` are then the corrected ones, and the test modal table
+        shows ``zeta`` of the corrected pole (``sin(arctan(eta) / 2)``)
+        instead of ``test_modes.zeta`` (which is as fitted).
     all_initial, all_updated : ematk.FRF or None
         Model FRFs at every test channel (for the all-channel overview).
     update_band : (float, float) or None
@@ -258,6 +260,8 @@ def _description_section(inp: ComparisonInputs) -> Section:
     for key, val in meta.items():
         if key in ("nodes", "rejected_impacts", "rejected", "impacts"):
             continue
+        if isinstance(val, str) and _is_blank(val):
+            continue  # "NONE" / empty fields of the file carry no information
         if isinstance(val, (str, int, float, np.integer, np.floating, bool)):
             rows.append([str(key), fmt(val) if not isinstance(val, str) else val])
     nodes = meta.get("nodes")
@@ -305,8 +309,32 @@ def _description_section(inp: ComparisonInputs) -> Section:
                   caption=f"Rejected impacts ({len(inp.rejected_impacts)})", name="rejected_impacts")
         )
     else:
-        blocks.append(Paragraph("Rejected impacts: none recorded in the file's metadata."))
+        blocks.append(Paragraph(_rejected_count_text(meta)))
     return Section("Test description and data quality", blocks)
+
+
+def _is_blank(value: str) -> bool:
+    """True for placeholder text fields ("NONE", "none", "", whitespace)."""
+    return value.strip().upper() in ("", "NONE")
+
+
+def _rejected_count_text(meta: dict) -> str:
+    """Sentence on rejected impacts when the file lists none individually.
+
+    The UFF processing line of :mod:`ematk.io` records only their number
+    (``metadata["n_rejected_impacts"]``, from ``rejected=N``).
+    """
+    n = meta.get("n_rejected_impacts")
+    try:
+        n = None if n is None or isinstance(n, bool) else int(n)
+    except (TypeError, ValueError):
+        n = None
+    if n is None or n < 0:
+        return "Rejected impacts: none recorded in the file's metadata (neither a list nor a count)."
+    if n == 0:
+        return "No impacts were rejected during acquisition (count recorded in the FRF file)."
+    return (f"{n} impact{'s were' if n != 1 else ' was'} rejected during acquisition "
+            "(details not in the FRF file).")
 
 
 def _modal_test_section(inp: ComparisonInputs) -> Section:
@@ -319,19 +347,57 @@ def _modal_test_section(inp: ComparisonInputs) -> Section:
                                   "Poles against model order; vertical lines: automatically selected modes."))
     m = inp.test_modes
     if m is not None and m.n:
+        corrected = inp.window_tau is not None
+        # eta in test_modes is window-corrected when window_tau is set; show
+        # zeta of the same corrected pole (zeta = sin(arctan(eta) / 2), the
+        # viscous ratio of lambda^2 = omega_r^2 (1 + i eta)), not the fitted one
+        zeta = _zeta_from_eta(m.eta) if corrected else m.zeta
+        na_used: set[str] = set()
+
+        def cell(v: float, digits: int, column: str) -> str:
+            if v is None or not math.isfinite(float(v)):
+                na_used.add(column)
+                return "n/a"
+            return fmt(v, digits)
+
         rows = [
-            [r + 1, fmt(m.f_hz[r], 5), fmt(m.f_std[r], 2), fmt(m.eta[r], 3), fmt(m.eta_std[r], 2),
-             fmt(m.zeta[r], 3), fmt(m.mpc[r], 3)]
+            [r + 1, fmt(m.f_hz[r], 5), cell(m.f_std[r], 2, "σ(f)"), fmt(m.eta[r], 3),
+             cell(m.eta_std[r], 2, "σ(η)"), cell(zeta[r], 3, "ζ"), cell(m.mpc[r], 3, "MPC")]
             for r in range(m.n)
         ]
         cap = f"Modes identified from the test ({inp.method})"
-        if inp.window_tau is not None:
-            cap += f"; η corrected for the exponential window (τ = {inp.window_tau:g} s), ζ as fitted"
+        if corrected:
+            cap += (f"; η corrected for the exponential window (τ = {inp.window_tau:g} s) and ζ of the same "
+                    "corrected pole, ζ = sin(arctan(η)/2)")
+        else:
+            cap += "; no exponential-window correction (none recorded or given)"
         blocks.append(Table(["mode", "f [Hz]", "σ(f) [Hz]", "η [-]", "σ(η) [-]", "ζ [-]", "MPC [-]"], rows,
                             caption=cap, name="test_modes"))
+        notes = []
+        std_na = sorted(na_used & {"σ(f)", "σ(η)"})
+        if std_na:
+            notes.append(
+                f"n/a in {' and '.join(std_na)}: the modal estimator gave no standard deviation for these "
+                "modes. PolyMAX without the nonlinear LSFD refinement (the default; 'ematk report --refine' "
+                "estimates them from the LSFD covariance) and peak picking have no uncertainty model, and a "
+                "jackknife needs enough data groups per mode."
+            )
+        other_na = sorted(na_used - {"σ(f)", "σ(η)"})
+        if other_na:
+            notes.append(f"n/a in {' and '.join(other_na)}: not provided by the modal estimator for these modes.")
+        for text in notes:
+            blocks.append(Paragraph(text, "note"))
     else:
         blocks.append(Paragraph("No test modes were identified.", "warn"))
     return Section("Modal identification of the test", blocks)
+
+
+def _zeta_from_eta(eta: np.ndarray) -> np.ndarray:
+    """Viscous ratio [-] of ``lambda^2 = omega_r^2 (1 + i eta)``: ``sin(arctan(eta) / 2)`` (NaN stays NaN)."""
+    from ..modal.poles import hysteretic_to_viscous
+
+    eta = np.asarray(eta, dtype=float)
+    return np.asarray(hysteretic_to_viscous(np.ones_like(eta), eta)[1], dtype=float)
 
 
 def _frf_section(inp: ComparisonInputs) -> Section:

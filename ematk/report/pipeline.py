@@ -80,6 +80,10 @@ class ReportRun:
         Modes identified from the test.
     timings : dict
         Wall time of each stage [s].
+    accelerometer_mass : float
+        Roving accelerometer mass [kg] the model was loaded with (0: none).
+    accelerometer_mass_source : str
+        Where it came from: ``"option"``, ``"file"`` or ``"none"``.
     """
 
     files: ReportFiles
@@ -87,6 +91,8 @@ class ReportRun:
     update: Any
     test_table: Any
     timings: dict = field(default_factory=dict)
+    accelerometer_mass: float = 0.0
+    accelerometer_mass_source: str = "none"
 
     def to_dict(self) -> dict:
         """JSON-friendly summary (NaN -> None)."""
@@ -107,6 +113,8 @@ class ReportRun:
             "test_file": self.inputs.source,
             "method": self.inputs.method,
             "success": bool(getattr(self.update, "success", False)),
+            "fit_ok": not bool(getattr(self.update, "poor_fit", False)),
+            "poor_fit": bool(getattr(self.update, "poor_fit", False)),
             "nfev": int(getattr(self.update, "nfev", 0)),
             "params": {p.name: {"value": num(p.value), "stderr": num(p.stderr), "vary": bool(p.vary)}
                        for p in self.inputs.params},
@@ -119,6 +127,8 @@ class ReportRun:
             ],
             "warnings": list(self.inputs.warnings),
             "window_tau_s": num(self.inputs.window_tau),
+            "accelerometer_mass_kg": num(self.accelerometer_mass),
+            "accelerometer_mass_source": self.accelerometer_mass_source,
             "timings_s": {k: num(v) for k, v in self.timings.items()},
         }
 
@@ -131,6 +141,13 @@ class ReportRun:
         tau = self.inputs.window_tau
         lines.append("  exponential window: none" if tau is None else
                      f"  exponential window: tau = {tau:g} s (model FRFs at omega - i/tau)")
+        if self.accelerometer_mass > 0:
+            lines.append(f"  accelerometer mass: {self.accelerometer_mass:g} kg at each response point "
+                         f"(from the {self.accelerometer_mass_source})")
+        else:
+            lines.append(f"  accelerometer mass: none ({self.accelerometer_mass_source})")
+        if getattr(self.update, "poor_fit", False):
+            lines.append("  POOR FIT: FRAC below the threshold in the update band (see the warnings)")
         for p in self.inputs.params:
             if p.vary:
                 se = "" if p.stderr is None or not math.isfinite(p.stderr) else f" +- {p.stderr:.3g}"
@@ -258,7 +275,9 @@ def _x_supports(model: str, L: float, meta: dict, given: Sequence[float] | None)
             if v.size == 2:
                 return float(v[0]), float(v[1])
     if MODELS[model]["supports"] == "fig4":
-        return 0.05, L - 0.05
+        from ..update import fig4_supports
+
+        return fig4_supports(L)
     return 0.0, L
 
 
@@ -296,6 +315,7 @@ def run_report(
     update_band: tuple[float, float] | None = None,
     window_tau: float | None = None,
     refine: bool = False,
+    accelerometer_mass: float | None = None,
 ) -> ReportRun:
     """Import a lab file, fit its modes, update the model and write the report.
 
@@ -344,6 +364,12 @@ def run_report(
     refine : bool
         PolyMAX with nonlinear LSFD refinement and residual passes (finds
         close modes, much slower); default the PolyMAX poles with linear LSFD.
+    accelerometer_mass : float, optional
+        Mass [kg] of the roving accelerometer, loading each response point
+        of the model (:class:`ematk.update.PaperBeamBuilder`
+        ``accelerometer_mass``); default: from the file's metadata
+        (``accelerometer_mass_kg``, UFF 58 ID line 4 ``sensor_mass_kg=``),
+        else 0 (no loading).
 
     Returns
     -------
@@ -351,10 +377,20 @@ def run_report(
     """
     from .. import beam as bm
     from ..io import read_frf
-    from ..update import PaperBeamBuilder, UpdateWarning, update, window_tau_from_metadata
+    from ..update import (
+        PaperBeamBuilder,
+        UpdateWarning,
+        accelerometer_mass_from_metadata,
+        update,
+        window_tau_from_metadata,
+    )
 
     if model not in MODELS:
         raise DataError(f"unknown model {model!r}; choose from {sorted(MODELS)}")
+    if accelerometer_mass is not None and not (
+        math.isfinite(float(accelerometer_mass)) and float(accelerometer_mass) >= 0
+    ):
+        raise DataError(f"accelerometer mass must be >= 0 kg, got {accelerometer_mass!r}")
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     path = Path(test_file)
@@ -381,7 +417,14 @@ def run_report(
     xs = _x_supports(model, float(beam.L), frf.metadata, x_supports)
     tau = window_tau if window_tau is not None else window_tau_from_metadata(frf.metadata or {})
     # the model FRFs as the test's exponential window sees them (exactly, at omega - i / tau)
-    builder = PaperBeamBuilder.from_frf(test, beam=beam, x_supports=xs, window_tau=tau, use_file_window=False)
+    if accelerometer_mass is not None:
+        m_a = float(accelerometer_mass)
+        mass_source = "option"
+    else:
+        m_file = accelerometer_mass_from_metadata(frf.metadata or {})
+        m_a, mass_source = (0.0, "none") if m_file is None else (m_file, "file")
+    builder = PaperBeamBuilder.from_frf(test, beam=beam, x_supports=xs, window_tau=tau, use_file_window=False,
+                                        accelerometer_mass=m_a, use_file_mass=False)
     base_builder = builder.with_window(None)  # modes and systems: the structure's own
     params = base_builder.default_params(vary=tuple(vary))
     if update_band is None:
@@ -456,6 +499,9 @@ def run_report(
                                                           "model FRFs evaluated at omega - i/tau)"),
         ("fitted channels", ", ".join(f"{r}/{q}" for r in test.response for q in test.reference)),
         ("support positions", f"x1 = {xs[0]:.4f} m, x2 = {xs[1]:.4f} m"),
+        ("accelerometer mass", f"{m_a:g} kg at each response point (from the {mass_source})" if m_a > 0
+         else f"none ({mass_source}); model without mass loading"),
+        ("fit quality", "poor: FRAC below the threshold in the update band" if res.poor_fit else "ok"),
         ("model evaluations", f"{res.nfev} (" + ", ".join(f"{k} {v}" for k, v in res.nfev_stages.items()) + ")"),
         ("update wall time", f"{res.wall_time:.2f} s"),
         ("reduced chi-square", f"{res.redchi:.4g}"),
@@ -475,6 +521,14 @@ def run_report(
                      "corrected for it; the model FRFs in the overlays, residuals and the update are computed "
                      "as the same window sees them (exactly, at the complex frequency omega - i/tau), the model "
                      "modes are those of the structure.")
+    for label, m in (("updated", m_upd), ("initial", m_init)):
+        if m.complete:
+            continue
+        notes.append(f"WARNING: the completeness count of the {label} model's exact eigen-solution did not "
+                     "agree (roots may be missing or duplicated); treat its mode table with care.")
+    if all(m.complete for m in (m_upd, m_init)):
+        notes.append("Model modes: exact eigen-solution, complete below the table's upper frequency "
+                     "(Wittrick-Williams and argument-principle counts agree).")
     if meta.get("simulated") or "simulat" in str(meta.get("description", "")).lower():
         notes.append("These data are simulated (virtual hammer test), not a physical measurement.")
     inputs = ComparisonInputs(
@@ -494,7 +548,8 @@ def run_report(
     out = Path(out_dir) if out_dir is not None else Path.cwd() / f"ematk-report-{path.stem}"
     files = build_report(doc, out, name=name, pdf=pdf)
     timings["write"] = time.perf_counter() - t4
-    return ReportRun(files=files, inputs=inputs, update=res, test_table=table, timings=timings)
+    return ReportRun(files=files, inputs=inputs, update=res, test_table=table, timings=timings,
+                     accelerometer_mass=m_a, accelerometer_mass_source=mass_source)
 
 
 def _model_modes(md: Any, builder: Any, f_max: float) -> tuple[ModeSet, np.ndarray]:

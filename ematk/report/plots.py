@@ -704,7 +704,9 @@ def plot_complex_plane(
     """Eigenfunction values in the complex plane, one axes per mode (Fig. 11).
 
     A normal (real) mode puts every point on one straight line through the
-    origin; a complex mode spreads them over an ellipse.
+    origin; a complex mode spreads them over an ellipse.  Both axes of every
+    mode use the same scale (``set_aspect("equal", "datalim")``), so the
+    shape of the point cloud is not distorted by autoscaling.
 
     Parameters
     ----------
@@ -769,6 +771,9 @@ def plot_complex_plane(
         a.set_xlabel("real")
         a.set_ylabel("imaginary")
         a.grid(True, alpha=0.3)
+        # equal scales (limits adjusted, box kept): a nearly real mode is drawn
+        # as a straight line and an ellipse keeps its true axis ratio (Fig. 11)
+        a.set_aspect("equal", "datalim")
     if n_modes:
         axs[0].legend(loc="best", fontsize="small")
     if title:
@@ -841,6 +846,8 @@ def plot_sweep(
     lines = []
     for r in range(n_modes):
         fmt: dict[str, Any] = {"color": _COLORS[r % len(_COLORS)], "label": labels[r]}
+        if not markers:  # beyond the colour cycle, modes differ by line style ("--" is the reference's)
+            fmt["linestyle"] = ("-", "-.", ":")[(r // len(_COLORS)) % 3]
         if markers:
             fmt.update(
                 marker=marks[r % len(marks)],

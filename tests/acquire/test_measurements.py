@@ -12,7 +12,7 @@ import pytest
 from ematk import simulate as S
 from ematk.cli import main
 from ematk.commands.simulate import FILES
-from ematk.io import read_csv_frf, read_frf, read_uff
+from ematk.io import read_csv_coherence, read_csv_frf, read_frf, read_uff
 
 MEAS = Path(__file__).resolve().parents[2] / "measurements"
 
@@ -40,7 +40,12 @@ def test_frf_command_reproduces_the_committed_frf_file(tmp_path, capsys):
             "--json"]
     assert main(args) == 0
     summary = json.loads(capsys.readouterr().out)
-    assert out.read_bytes() == (MEAS / "beam_fig4_frf.uff").read_bytes()
+    produced, committed = out.read_bytes(), (MEAS / "beam_fig4_frf.uff").read_bytes()
+    # the accelerometer mass travels from the time records (ID line 4 `sensor_mass_kg=`) into the
+    # FRF file's processing line, with the window and the rejected-impact count: byte for byte
+    line = b"estimator=H1 averages=8 window=exp tau_s=0.2 sensor_mass_kg=0.004 rejected=10\n"
+    assert produced.count(line) == 10  # 5 FRFs + 5 coherences
+    assert produced == committed
     # the gates reject exactly the planted double hits and overloads of truth.json
     truth = json.loads((MEAS / "truth.json").read_text())
     for run, pt in zip(summary["runs"], truth["points"]):
@@ -63,7 +68,12 @@ def test_committed_files_have_the_lab_datasets_and_agree_with_each_other():
     assert frf.coherence is not None and frf.f[-1] == 3600.0 and frf.n_f == 3601
     assert frf.metadata["nodes"][3] == [0.1, 0.0, 0.0]
     csv = read_csv_frf(MEAS / "beam_fig4_frf.csv")
+    assert csv.response == frf.response and csv.reference == frf.reference  # DOFs from the CSV header
     np.testing.assert_allclose(csv.data, frf.data, rtol=1e-5, atol=1e-6 * np.abs(frf.data).max())
+    coh = read_csv_coherence(MEAS / "beam_fig4_coherence.csv")
+    assert coh.response == frf.response and coh.reference == frf.reference
+    np.testing.assert_array_equal(coh.f, frf.f)
+    np.testing.assert_allclose(coh.coherence, frf.coherence, rtol=1e-5, atol=1e-12)
     readme = (MEAS / "README.md").read_text()
     assert "ematk simulate --seed 2026 --out measurements" in readme
     assert "simulated, not measured" in readme

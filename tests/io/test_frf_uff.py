@@ -210,7 +210,7 @@ def test_processing_line_round_trips_the_exponential_window(tmp_path):
     frf = FRF(F, Y, ["3Z+"], ["1Z+"], kind="accelerance", metadata=meta)
     p = tmp_path / "w.uff"
     write_frf(p, frf)
-    assert read_uff(p)[-1].header["id4"] == "estimator=H1 averages=8 window=exponential tau_s=0.2 rejected=2"
+    assert read_uff(p)[-1].header["id4"] == "estimator=H1 averages=8 window=exp tau_s=0.2 rejected=2"
     back = read_frf(p)
     assert back.metadata["estimator"] == "H1" and back.metadata["averages"] == 8
     assert back.metadata["window"] == {"response": "exponential", "exponential_tau_s": 0.2}
@@ -228,3 +228,36 @@ def test_free_text_id_lines_of_other_programs_add_no_processing_metadata(tmp_pat
     write_uff(p, [rec])
     meta = read_frf(p).metadata
     assert "window" not in meta and "estimator" not in meta
+
+
+def test_processing_line_round_trips_the_accelerometer_mass(tmp_path):
+    """The roving accelerometer's mass survives UFF (ID line 4 ``sensor_mass_kg=``): a model of the
+    test must load each response point with it.  The line stays within 80 characters; when all
+    tokens do not fit, the informational ``rejected=`` count goes first, never the mass or window."""
+    from ematk.io.uff_frf import parse_processing_line, processing_line
+
+    meta = {"estimator": "H1", "averages": 8, "window": {"response": "exponential", "exponential_tau_s": 0.2},
+            "rejected_impacts": [{"index": 3}, {"index": 7}], "accelerometer_mass_kg": 0.004}
+    line = processing_line(meta)
+    assert line == "estimator=H1 averages=8 window=exp tau_s=0.2 sensor_mass_kg=0.004 rejected=2"
+    assert len(line) <= 80
+    assert parse_processing_line(line)["accelerometer_mass_kg"] == 0.004
+    frf = FRF(F, Y, ["3Z+"], ["1Z+"], kind="accelerance", metadata=meta)
+    p = tmp_path / "m.uff"
+    write_frf(p, frf)
+    assert read_uff(p)[-1].header["id4"] == line
+    back = read_frf(p)
+    assert back.metadata["accelerometer_mass_kg"] == 0.004
+    assert back.metadata["window"] == {"response": "exponential", "exponential_tau_s": 0.2}
+    # room enough: every token is kept
+    short = {"window": meta["window"], "accelerometer_mass_kg": 0.0125, "rejected_impacts": [1]}
+    assert processing_line(short) == "window=exp tau_s=0.2 sensor_mass_kg=0.0125 rejected=1"
+    assert parse_processing_line(processing_line(short))["accelerometer_mass_kg"] == 0.0125
+    # never longer than 80 characters, never a cut token
+    long = dict(meta, estimator="H1" * 20, averages=123456789, accelerometer_mass_kg=0.00412345678)
+    line = processing_line(long)
+    assert len(line) <= 80 and "sensor_mass_kg=0.00412346" in line and "tau_s=0.2" in line
+    assert all("=" in t for t in line.split())
+    # malformed or negative masses of other programs' lines are ignored, not guessed
+    assert "accelerometer_mass_kg" not in parse_processing_line("sensor_mass_kg=4g")
+    assert "accelerometer_mass_kg" not in parse_processing_line("sensor_mass_kg=-0.004")

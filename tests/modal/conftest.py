@@ -37,3 +37,26 @@ def phi3():
 def rel_err(est: np.ndarray, true: np.ndarray) -> np.ndarray:
     """Relative error |est/true - 1| (elementwise)."""
     return np.abs(np.asarray(est) / np.asarray(true) - 1.0)
+
+
+def peak_snr(truth, f, kind: str, noise: float, pair: tuple[int, int] | None = None) -> np.ndarray:
+    """Peak signal-to-noise ratio of each mode [-] (shared by the RFP and PolyMAX tests).
+
+    The peak of a mode's own term, ``|A_r| / |Im lambda_r^2| * omega_r^p``
+    (``p`` = 0, 1, 2 for receptance, mobility, accelerance; hysteretic
+    modal constants ``A_r``), over the noise standard deviation
+    ``noise * RMS`` of the clean FRF in that kind (the noise model of
+    :func:`ematk.modal.synthetic_frf`).  ``pair=(j, k)`` gives the ratio in
+    FRF ``(j, k)``; ``None`` the largest over all FRFs.
+    """
+    from ematk.modal import synthetic_frf
+
+    clean = synthetic_frf(f, truth, kind=kind).data
+    rms = np.sqrt(np.mean(np.abs(clean) ** 2, axis=0))
+    p = {"receptance": 0, "mobility": 1, "accelerance": 2}[kind]
+    w = 2 * np.pi * truth.f_hz
+    pk = np.abs(truth.modal_constants) / np.abs(truth.lambda2.imag)[:, None, None] * (w**p)[:, None, None]
+    snr = pk / (noise * rms)[None]
+    if pair is not None:
+        return snr[:, pair[0], pair[1]]
+    return snr.reshape(truth.n_modes, -1).max(axis=1)

@@ -83,3 +83,13 @@ def test_errors_exit_2(capsys, tmp_path, uff_file):
     path, _ = uff_file
     assert main(["fit", str(path), "--method", "rfp", "--band", "1000", "2000"]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_fit_error_names_the_file(capsys, recwarn):
+    """Circle fit on 1 Hz lines with eta ~ 0.001: FitError, reported with the file name."""
+    path = MEAS[0]
+    assert main(["fit", str(path), "--f0", "0", "--df", "1", "--method", "circle", "--band", "5", "1000"]) == 2
+    err = capsys.readouterr().err
+    assert str(path) in err and "circle fit failed" in err
+    # the starting values' (peak picking) resolution warnings are not leaked
+    assert not [w for w in recwarn if "peak_picking" in str(w.message)]

@@ -50,7 +50,10 @@ def test_sdof_half_power_viscous_mobility():
 def test_mdof_peak_picking(kind):
     truth = separated()
     frf = synthetic_frf(F, truth, kind=kind, noise=0.0)
-    tab = peak_picking(frf)
+    # 0.5 Hz lines: the 100 Hz mode (eta 0.01) has 2 lines per half-power band, below the limit of 3
+    with pytest.warns(UserWarning, match="mode at 100 Hz has only 2 lines"):
+        tab = peak_picking(frf)
+    assert list(tab.extra["under_resolved"]) == [True, False, False]
     pairs = tab.pair(truth)
     assert len(pairs) == 3
     ia, ib = map(list, zip(*pairs))
@@ -89,3 +92,50 @@ def test_nonuniform_grid_from_50hz():
     assert rel_err(tab.f_hz[ia], truth.f_hz[ib]).max() < 1e-3
     assert rel_err(tab.eta[ia], truth.eta[ib]).max() < 0.06
     assert tab.synthesis_error < 0.1
+
+
+def test_under_resolved_peak_warns_with_frequency_and_lines():
+    """1 Hz lines, eta 0.005 at 100.3 Hz: 0.5 true lines per half-power band, eta 1.5-3.8x too large."""
+    truth = make_modes([100.3], np.ones((1, 1)), eta=0.005)
+    f = np.arange(50.0, 150.0, 1.0)
+    with pytest.warns(UserWarning, match=r"100\.\d Hz has only [0-9.]+ lines per half-power bandwidth"):
+        tab = peak_picking(synthetic_frf(f, truth, kind="accelerance"))
+    assert tab.eta[0] > 1.4 * 0.005  # the bias the warning is about
+    assert tab.extra["under_resolved"][0]
+    assert tab.extra["lines_per_bandwidth"][0] < 3
+
+
+def test_resolved_peak_does_not_warn():
+    truth = make_modes([100.0], np.ones((1, 1)), eta=0.02)
+    f = np.linspace(80.0, 120.0, 401)  # 20 lines per half-power band
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        tab = peak_picking(synthetic_frf(f, truth, kind="accelerance"))
+    assert not tab.extra["under_resolved"][0]
+    assert tab.extra["lines_per_bandwidth"][0] == pytest.approx(20.0, rel=0.05)
+
+
+def test_measured_1hz_lines_warn_for_every_mode():
+    """meas_point_1 (pyuff): 1 Hz lines, eta ~ 0.001-0.005: every peak has < 3 lines per band."""
+    from pathlib import Path
+
+    from ematk.io import read_csv_frf
+
+    path = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "pyuff" / "meas_point_1.txt"
+    frf = read_csv_frf(path, f0=0.0, df=1.0, kind="accelerance")
+    with pytest.warns(UserWarning, match="lines per half-power bandwidth") as rec:
+        tab = peak_picking(frf, (5.0, 1000.0))
+    assert tab.n_modes >= 5
+    assert np.all(tab.extra["under_resolved"])
+    assert len([w for w in rec if "lines per half-power bandwidth" in str(w.message)]) == tab.n_modes
+
+
+def test_short_band_message_names_the_band():
+    truth = make_modes([100.0], np.ones((1, 1)), eta=0.02)
+    frf = synthetic_frf(np.linspace(99.0, 101.0, 4), truth, kind="accelerance")
+    with pytest.raises(FitError, match=r"whole FRF \(99\.\.101 Hz\)"):
+        peak_picking(frf)
+    with pytest.raises(FitError, match=r"band 99\.5\.\.100\.5 Hz"):
+        peak_picking(synthetic_frf(F, truth, kind="accelerance"), (99.5, 100.5))

@@ -17,15 +17,13 @@ import importlib
 
 import numpy as np
 import pytest
+from conftest import peak_snr
 
 from ematk import FRF
 from ematk.modal.synth import make_modes, synthetic_frf
 
 # the package exports the function ``polymax``, which shadows the submodule name
 pm = importlib.import_module("ematk.modal.lscf")
-
-KPOW = {"receptance": 0, "mobility": 1, "accelerance": 2}
-
 
 def system(f_hz, eta, n_dof, refs, seed, response=None):
     rng = np.random.default_rng(seed)
@@ -35,15 +33,6 @@ def system(f_hz, eta, n_dof, refs, seed, response=None):
     eta = np.asarray(eta, float)
     # modal mass 0.02 / eta [kg]: heavily damped modes keep a peak comparable to the others
     return make_modes(np.asarray(f_hz, float), phi, eta=eta, modal_mass=0.02 / eta, reference_index=refs)
-
-
-def peak_snr(truth, f, kind, noise):
-    """Largest ratio (over FRFs) of each mode's peak magnitude to the noise std."""
-    clean = synthetic_frf(f, truth, kind=kind).data
-    rms = np.sqrt(np.mean(np.abs(clean) ** 2, axis=0))
-    wr = 2 * np.pi * truth.f_hz
-    pk = np.abs(truth.residues) / (wr**2 * truth.eta)[:, None, None] * (wr ** KPOW[kind])[:, None, None]
-    return (pk / (noise * rms)[None]).reshape(truth.n_modes, -1).max(axis=1)
 
 
 def nearest(table, truth):

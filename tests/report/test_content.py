@@ -76,3 +76,84 @@ def test_fmt():
     assert fmt(1.5, percent=True) == "+1.50 %"
     assert fmt(1.23e-5) == "1.230e-05"
     assert isinstance(FigureBlock, type) and isinstance(Table, type)
+
+
+def _paragraphs(doc):
+    from ematk.report.html import Paragraph
+
+    return [b.text for s in doc.sections for b in s.blocks if isinstance(b, Paragraph)]
+
+
+def _description_rows(doc):
+    return {r[0]: r[1] for r in next(t for t in doc.tables() if t.name == "test_description").rows}
+
+
+def test_rejected_impact_count_without_details_and_blank_fields(synthetic_frfs):
+    inp = _inputs(synthetic_frfs)
+    # as read from a UFF processing line "... rejected=10": only the count is known
+    meta = {"name": "bar test", "date": "NONE", "operator": "  ", "n_rejected_impacts": 10}
+    inp.test = inp.test.replace(metadata=meta)
+    inp.rejected_impacts = []
+    doc = comparison_document(inp)
+    paras = _paragraphs(doc)
+    assert "10 impacts were rejected during acquisition (details not in the FRF file)." in paras
+    assert not any("none recorded" in p for p in paras)
+    assert "rejected_impacts" not in [t.name for t in doc.tables()]
+    rows = _description_rows(doc)
+    assert "date" not in rows and "operator" not in rows  # "NONE" / blank values are omitted
+    assert rows["name"] == "bar test" and rows["n_rejected_impacts"] == "10"
+    # one impact, zero impacts, and no information at all
+    for n, text in [(1, "1 impact was rejected during acquisition (details not in the FRF file)."),
+                    (0, "No impacts were rejected during acquisition (count recorded in the FRF file)."),
+                    (None, "Rejected impacts: none recorded in the file's metadata (neither a list nor a count).")]:
+        inp.test = inp.test.replace(metadata={} if n is None else {"n_rejected_impacts": n})
+        assert text in _paragraphs(comparison_document(inp))
+    # an itemised list still gives the table
+    inp.rejected_impacts = [{"point": 3, "impact": 4, "reason": "double hit"}]
+    assert "rejected_impacts" in [t.name for t in comparison_document(inp).tables()]
+
+
+def test_test_modes_zeta_consistent_with_window_corrected_eta(synthetic_frfs):
+    from ematk.modal.poles import f_eta_from_lambda2, lambda2_from_omega_pole, omega_pole_from_fn_zeta
+
+    inp = _inputs(synthetic_frfs)
+    # fitted (windowed) viscous modes: eta and zeta of the same apparent pole
+    zeta_fit = np.array([0.02, 0.015, 0.012])
+    f_fit, eta_fit = f_eta_from_lambda2(lambda2_from_omega_pole(omega_pole_from_fn_zeta([62.3, 239.1, 531.0],
+                                                                                        zeta_fit)))
+    eta_corr = eta_fit - np.array([0.004, 0.003, 0.002])  # as the chain's window correction leaves it
+    inp.test_modes = ModeSet(f_fit, eta_corr, zeta=zeta_fit, label="test")
+    inp.window_tau = 0.5
+    table = next(t for t in comparison_document(inp).tables() if t.name == "test_modes")
+    zeta_col = table.columns.index("ζ [-]")
+    shown = np.array([float(r[zeta_col]) for r in table.rows])
+    # independent reference: viscous ratio of lambda^2 = omega^2 (1 + i eta) is Im sqrt / |sqrt|
+    lam = (2 * np.pi * f_fit) ** 2 * (1 + 1j * eta_corr)
+    ref = np.sqrt(lam).imag / np.abs(np.sqrt(lam))
+    np.testing.assert_allclose(shown, ref, rtol=2e-3)  # 3 significant digits
+    assert np.all(np.abs(shown - zeta_fit) > 8e-4)  # not the uncorrected fitted zeta
+    assert "corrected" in table.caption and "ζ" in table.caption
+    # without a window the fitted zeta is shown as is
+    inp.window_tau = None
+    table = next(t for t in comparison_document(inp).tables() if t.name == "test_modes")
+    assert [r[zeta_col] for r in table.rows] == [fmt(z, 3) for z in zeta_fit]
+    assert "no exponential-window correction" in table.caption
+
+
+def test_test_modes_missing_std_shown_as_na_with_footnote(synthetic_frfs):
+    inp = _inputs(synthetic_frfs)
+    inp.test_modes = ModeSet([62.2, 239.0], [0.031, 0.021], f_std=[0.1, np.nan], eta_std=[np.nan, np.nan],
+                             zeta=[0.0155, 0.0105], mpc=[0.99, 0.98], label="test")
+    inp.mac = None  # the fixture's MAC is for its three test modes
+    doc = comparison_document(inp)
+    table = next(t for t in doc.tables() if t.name == "test_modes")
+    cols = table.columns
+    assert table.rows[0][cols.index("σ(f) [Hz]")] == "0.1"
+    assert table.rows[1][cols.index("σ(f) [Hz]")] == "n/a"
+    assert [r[cols.index("σ(η) [-]")] for r in table.rows] == ["n/a", "n/a"]
+    assert not any("–" in str(c) for r in table.rows for c in r)
+    notes = [p for p in _paragraphs(doc) if p.startswith("n/a in")]
+    assert len(notes) == 1 and "σ(f) and σ(η)" in notes[0] and "standard deviation" in notes[0]
+    # all uncertainties present: no footnote
+    inp.test_modes = ModeSet([62.2], [0.031], f_std=[0.1], eta_std=[1e-3], zeta=[0.0155], mpc=[0.99])
+    assert not any(p.startswith("n/a") for p in _paragraphs(comparison_document(inp)))

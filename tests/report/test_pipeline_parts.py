@@ -63,3 +63,46 @@ def test_window_tau_from_metadata():
     assert window_tau_from_metadata({"window": {"response": "exponential", "exponential_tau_s": 0.2}}) == 0.2
     assert window_tau_from_metadata({"window": "exp:0.1"}) == 0.1
     assert window_tau_from_metadata({"exponential_tau_s": "0.3"}) == 0.3
+
+
+class _Captured(Exception):
+    pass
+
+
+@pytest.mark.parametrize("given, expected", [(None, 0.004), (0.002, 0.002), (0.0, 0.0)])
+def test_report_takes_the_accelerometer_mass_from_the_file_unless_overridden(monkeypatch, tmp_path, given,
+                                                                               expected):
+    """The update inside ``run_report`` gets a mass-loaded builder: the file's 4 g, or the override."""
+    from pathlib import Path
+
+    import ematk.update
+    from ematk.report.pipeline import run_report
+
+    meas = Path(__file__).resolve().parents[2] / "measurements"
+
+    def fake_update(test, builder, *args, **kwargs):
+        raise _Captured(builder)
+
+    monkeypatch.setattr(ematk.update, "update", fake_update)
+    with pytest.raises(_Captured) as info:
+        run_report(meas / "beam_fig4_frf.uff", out_dir=tmp_path, accelerometer_mass=given, band=(5.0, 1000.0))
+    builder = info.value.args[0]
+    assert builder.accelerometer_mass == pytest.approx(expected)
+    assert builder.x_supports == pytest.approx((0.05, 0.9144 - 0.05))
+
+
+def test_report_rejects_a_negative_accelerometer_mass(tmp_path):
+    from pathlib import Path
+
+    from ematk.report.pipeline import run_report
+
+    meas = Path(__file__).resolve().parents[2] / "measurements"
+    with pytest.raises(DataError, match="accelerometer mass"):
+        run_report(meas / "beam_fig4_frf.uff", out_dir=tmp_path, accelerometer_mass=-1.0, band=(5.0, 1000.0))
+
+
+def test_command_has_the_accelerometer_mass_option():
+    p = argparse.ArgumentParser()
+    cmd.add_arguments(p)
+    assert p.parse_args(["f.uff"]).accelerometer_mass is None
+    assert p.parse_args(["f.uff", "--accelerometer-mass", "0.004"]).accelerometer_mass == 0.004

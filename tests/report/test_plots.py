@@ -18,6 +18,15 @@ def test_import_does_not_load_matplotlib():
     assert out.stdout.strip() == "False"
 
 
+@pytest.mark.parametrize("module", ["ematk.update", "ematk.commands.update"])
+def test_update_import_loads_neither_lmfit_nor_matplotlib(module):
+    """lmfit imports matplotlib (lmfit/model.py): ematk.update must import lmfit on first use only."""
+    code = (f"import sys, {module}; "
+            "print('matplotlib' in sys.modules, 'lmfit' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False False"
+
+
 def test_frf_overlay_realimag_lines_equal_input(synthetic_frfs):
     test, model, _ = synthetic_frfs
     res = plots.plot_frf_overlay([test, model], ["test", "model"])
@@ -170,3 +179,29 @@ def test_frf_channels_grid():
     assert len(res.axes) == 3 and [len(r) for r in res.lines] == [2, 2, 2]
     np.testing.assert_allclose(res.lines[2][1].get_ydata(), 2 * 3 * np.sqrt(2))
     assert res.axes[1].get_title() == "2Z+/1Z+" and res.axes[0].get_yscale() == "log"
+
+
+def test_complex_plane_equal_aspect():
+    # a nearly real mode (Im/Re = 1e-3): with independent autoscaling its thin
+    # line would fill the axes like an ellipse; equal scales keep it a line
+    x = np.linspace(0.0, 1.0, 50)
+    w = np.sin(np.pi * x) * (1 + 1e-3j)
+    res = plots.plot_complex_plane({"w": w[:, None]}, ["r = 1"])
+    a = res.axes[0]
+    assert a.get_aspect() == 1.0 and a.get_adjustable() == "datalim"
+    plots.figure_png(res.figure, dpi=res.figure.dpi)  # draws: "datalim" widens the limits, not the box
+    (x0, x1), (y0, y1) = a.get_xlim(), a.get_ylim()
+    bbox = a.get_window_extent()
+    # data units per pixel are the same along both axes
+    np.testing.assert_allclose((x1 - x0) / bbox.width, (y1 - y0) / bbox.height, rtol=1e-6)
+
+
+def test_sweep_modes_beyond_colour_cycle_differ_in_style():
+    k = np.logspace(-2, 2, 10)
+    v = np.outer(np.sqrt(k), np.arange(1, 10))  # 9 modes, one more than the 8 colours
+    res = plots.plot_sweep(k, v, reference=2 * v)
+    lines = res.lines[0]
+    first, ninth = lines[0], lines[8]
+    assert first.get_color() == ninth.get_color()
+    assert (first.get_linestyle(), ninth.get_linestyle()) == ("-", "-.")
+    assert lines[9 + 8].get_linestyle() == "--"  # the reference keeps its own style

@@ -5,7 +5,12 @@ support values are in ``measurements/truth.json``).  The chain (import, or
 FRF estimation from the raw impacts, PolyMAX, window-aware update,
 comparison, HTML/PDF) must land a report that a browser renders completely,
 with the identified support values matching the truth: kbar and R within
-1 %, gamma within 2 % (measured: 0.14 %, 0.05 %, 0.45 %).
+1 %, gamma within 2 % (measured: 0.02 %, 0.01 %, 0.07 %), and the truth
+inside 3 standard errors of each (measured z = (value - truth) / stderr:
+kbar -1.38, R +0.93, gamma +1.94).  The model carries the file's exponential
+window and the 4 g roving accelerometer (from the file: ID line 4 of the FRF
+datasets, or of the response records of ``beam_fig4_time.uff``).  Without the mass the fit is overconfident:
+kbar -4.8 and gamma +6.4 standard errors off.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ from ._browser import probe_html, require_chromium
 MEAS = Path(__file__).resolve().parents[2] / "measurements"
 TRUTH = json.loads((MEAS / "truth.json").read_text())["supports"]
 TOL = {"kbar": 0.01, "R": 0.01, "gamma": 0.02}
+ACC_MASS = json.loads((MEAS / "truth.json").read_text())["accelerometer_mass_kg"]
 
 EXPECTED_TABLES = ["test_description", "geometry", "coherence_summary", "test_modes", "modal_comparison",
                    "model_modes", "parameters", "correlation", "fit_summary", "residuals"]
@@ -40,8 +46,9 @@ def chain(request, tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
     buf = io.StringIO()
     t0, c0 = time.perf_counter(), time.process_time()
+    args = ["report", str(MEAS / request.param), "--window-tau", "0.2", "--out", str(out), "--pdf", "--json"]
     with contextlib.redirect_stdout(buf):
-        rc = main(["report", str(MEAS / request.param), "--window-tau", "0.2", "--out", str(out), "--pdf", "--json"])
+        rc = main(args)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     print(f"ematk report {request.param}: {wall:.1f} s wall, {cpu:.1f} s CPU")
     # the issue's budget: under a minute on a 2-core machine (CPU time: robust to other jobs' load;
@@ -66,6 +73,18 @@ def test_cli_json_and_files(chain):
     for m in low:
         assert abs(m["f_model_hz"] - m["f_test_hz"]) / m["f_test_hz"] < 0.01
         assert m["mac"] > 0.9
+
+
+def test_standard_errors_cover_the_truth(chain):
+    """|value - truth| <= 3 standard errors: the reported uncertainty is not overconfident."""
+    _, js, _, name = chain
+    assert js["accelerometer_mass_kg"] == ACC_MASS
+    assert js["accelerometer_mass_source"] == "file"
+    assert js["success"] is True and js["fit_ok"] is True and js["frac"] > 0.9999
+    for p in ("kbar", "R", "gamma"):
+        got = js["params"][p]
+        z = (got["value"] - TRUTH[p]) / got["stderr"]
+        assert abs(z) <= 3.0, (p, got, TRUTH[p], z)
 
 
 def _expected_tables(name):

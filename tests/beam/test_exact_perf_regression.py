@@ -1,0 +1,158 @@
+"""The batched fast paths of the exact eigen-solver against the reference assembly.
+
+``exact_modes`` assembles ``Theta`` and ``d Theta / d sh`` (Newton, argument
+principle, null vectors) and the nodal dynamic stiffness (Wittrick-Williams
+count) from a few features per segment through constant linear maps, and
+normalises the eigenfunctions from a direct evaluation of ``u`` and ``w``.
+These must equal the reference assembly from the end rows
+(:func:`ematk.beam.exact._assemble`, :func:`ematk.beam.exact._end_rows`,
+:func:`ematk.beam.exact._eval_rows`, used unchanged by the FRF path) to
+round-off, on random systems: end and interior supports, asymmetric supports,
+ideal constraints, damped and undamped, real and complex ``sh``, both bases.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ematk.beam import exact as ex
+from ematk.beam import ideal_setup, paper_setup
+from ematk.beam.system import BeamSystem, Support
+
+
+def _random_systems(seed: int = 7) -> list:
+    rng = np.random.default_rng(seed)
+    systems = [ideal_setup("free"), ideal_setup("pinned"), ideal_setup("roller")]
+    for _ in range(6):
+        kbar = float(10 ** rng.uniform(-1, 3))
+        R = float(rng.uniform(0.5, 12))
+        gamma = float(rng.uniform(0.0, 0.3))
+        theta = float(rng.uniform(10, 80))
+        x1 = float(rng.uniform(0, 0.3))
+        x2 = float(rng.uniform(0.5, 0.9144))
+        systems.append(paper_setup(kbar, R, gamma, theta_deg=theta, x_supports=(x1, x2)))
+    # a non-symmetric support matrix (non-self-adjoint system)
+    base = paper_setup(34.0, 7.2, 0.1)
+    K = np.array(base.supports[0].K, complex)
+    K[0, 1] += 0.3 * abs(K[0, 0])
+    systems.append(BeamSystem(base.beam, (Support(base.supports[0].x, K), base.supports[1])))
+    return systems
+
+
+SYSTEMS = _random_systems()
+
+
+def _row_rel(a: np.ndarray, b: np.ndarray) -> float:
+    sc = np.abs(a).max(axis=-1, keepdims=True)
+    sc[sc == 0] = 1.0
+    return float(np.max(np.abs(a - b) / sc))
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_fast_theta_and_derivative_equal_reference(k):
+    system = SYSTEMS[k]
+    lay = ex._layout(system)
+    rng = np.random.default_rng(100 + k)
+    sh_c = rng.uniform(17.0, 3e5, 9) * np.exp(1j * rng.uniform(-0.6, 1.2, 9))
+    sh_r = rng.uniform(17.0, 3e5, 9)
+    for sh in (sh_c, sh_r):
+        for Ks in (lay.K, lay.K0):
+            ref = ex._assemble(lay, sh, Ks, "exp")
+            ref_d = ex._assemble(lay, sh, Ks, "exp", deriv=True)
+            val = ex._assemble_exp_fast(lay, sh, Ks)
+            v0, vd = ex._assemble_exp_fast(lay, sh, Ks, deriv=True)
+            assert val.dtype == ref.dtype
+            assert _row_rel(ref, val) < 1e-12
+            assert _row_rel(ref, v0) < 1e-12
+            assert _row_rel(ref_d, vd) < 1e-12
+    # series basis (disk of the argument count, low frequencies, sh = 0)
+    sh_s = rng.uniform(0.0, 40.0, 9) * np.exp(1j * rng.uniform(0.0, 2 * np.pi, 9))
+    for sh in (sh_s, sh_s.real.copy(), np.zeros(2)):
+        for Ks in (lay.K, lay.K0):
+            ref = ex._assemble(lay, sh, Ks, "series")
+            val = ex._assemble_series_fast(lay, sh, Ks)
+            assert val.dtype == ref.dtype
+            assert _row_rel(ref, val) < 1e-12
+    # the combined Newton helper, also across the series/exp switch
+    sh_mix = np.concatenate([sh_c, [3.0 + 1.0j, 12.0]])
+    D0, dD = ex._theta_and_derivative(lay, sh_mix, lay.K)
+    ser = ex._kind_for(sh_mix)
+    assert _row_rel(ex._assemble(lay, sh_mix[~ser], lay.K, "exp"), D0[~ser]) < 1e-12
+    assert _row_rel(ex._assemble(lay, sh_mix[ser], lay.K, "series"), D0[ser]) == 0.0
+    assert _row_rel(ex._assemble(lay, sh_mix[ser], lay.K, "series", deriv=True), dD[ser]) == 0.0
+
+
+def _nodal_reference(lay, sh: np.ndarray, Ks: tuple) -> np.ndarray:
+    """Nodal dynamic stiffness from the reference end rows (the original formula)."""
+    n = sh.size
+    nn = lay.n_nodes
+    Kg = np.zeros((n, 3 * nn, 3 * nn))
+    ser = ex._kind_for(sh)
+    for k, ell in enumerate(lay.ell):
+        Q6 = np.empty((n, 6, 6))
+        P6 = np.empty((n, 6, 6))
+        for kind, mask in (("series", ser), ("exp", ~ser)):
+            if mask.any():
+                q0, f0, q1, f1 = ex._end_rows(sh[mask], float(ell), lay.alpha, kind)
+                Q6[mask, :3], Q6[mask, 3:] = q0, q1
+                P6[mask, :3], P6[mask, 3:] = -f0, f1
+        Kseg = np.swapaxes(np.linalg.solve(np.swapaxes(Q6, -1, -2), np.swapaxes(P6, -1, -2)), -1, -2)
+        Kg[:, 3 * k : 3 * k + 6, 3 * k : 3 * k + 6] += 0.5 * (Kseg + np.swapaxes(Kseg, -1, -2))
+    for j in range(nn):
+        Kg[:, 3 * j : 3 * j + 3, 3 * j : 3 * j + 3] += np.asarray(Ks[j]).real
+    T = ex._constraint_basis(lay)
+    return Kg if T is None else T.T @ Kg @ T
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_fast_nodal_stiffness_and_count_equal_reference(k):
+    system = SYSTEMS[k]
+    lay = ex._layout(system)
+    sh = np.geomspace(1e-3, 3e5, 157)
+    ref = _nodal_reference(lay, sh, lay.K0)
+    got = ex._nodal_stiffness(lay, sh, lay.K0)
+    scale = np.abs(ref).max(axis=(1, 2), keepdims=True)
+    assert np.max(np.abs(ref - got) / scale) < 1e-12
+    # the count itself (integer) from the reference matrices
+    ev = np.linalg.eigvalsh(ref)
+    tol = 20 * np.finfo(float).eps * np.abs(ev).max(axis=-1)
+    count_ref = ex._j0(sh, lay) + np.sum(ev <= tol[:, None], axis=-1)
+    np.testing.assert_array_equal(ex._ww_count(lay, sh, lay.K0), count_ref)
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_fast_normalisation_rows_equal_reference_and_modes_complete(k):
+    system = SYSTEMS[k]
+    m = ex.exact_modes(system, n=8)
+    assert m.complete
+    lay = m._lay
+    x = np.linspace(0.0, system.beam.L, 41)
+    ref = ex._eval_rows(lay, m._sh, m._coef, x)
+    got = ex._eval_uw(lay, m._sh, m._coef, x / system.beam.L)
+    scale = np.abs(ref[..., [0, 2]]).max(axis=(1, 2))[:, None]
+    assert np.max(np.abs(ref[..., 0] - got[..., 0]) / scale) < 1e-12
+    assert np.max(np.abs(ref[..., 2] - got[..., 2]) / scale) < 1e-12
+    # Eq. 23 normalisation checked with the reference rows at fine Gauss points
+    xq, wq = ex._gauss(lay, m._sh)
+    R = ex._eval_rows(lay, m._sh, m._coef, xq * system.beam.L)
+    beam = system.beam
+    nrm = beam.mu * beam.L**3 * np.einsum("nx,x->n", R[..., 0] ** 2 + R[..., 2] ** 2, wq)
+    np.testing.assert_allclose(nrm, 1.0, rtol=1e-10)
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_count_brackets_are_tight_and_contain_one_root(k):
+    """The batched bracket refinement: every simple bracket is below 1 % in beta L and
+    its ends differ by exactly one in the count."""
+    lay = ex._layout(SYSTEMS[k])
+    br: list = []
+    roots0, _, _ = ex._undamped_roots(lay, 10, None, polish=False, brackets=br)
+    lo, hi, mult = br
+    b_lo, b_hi = lo**0.25, hi**0.25
+    simple = mult == 1
+    assert np.all(b_hi[simple] - b_lo[simple] <= 1e-2 * b_hi[simple] * (1 + 1e-12))
+    c_lo = ex._ww_count(lay, lo, lay.K0)
+    c_hi = ex._ww_count(lay, hi, lay.K0)
+    np.testing.assert_array_equal(c_hi - c_lo, mult)
+    assert np.all((roots0 >= np.repeat(lo, mult)) & (roots0 <= np.repeat(hi, mult)))
