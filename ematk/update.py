@@ -1309,7 +1309,8 @@ def update(
             if np.isfinite(correl[i, j]) and abs(correl[i, j]) > corr_threshold:
                 wmsgs.append(
                     f"parameters {var_names[i]!r} and {var_names[j]!r} are correlated "
-                    f"({correl[i, j]:+.3f}, |r| > {corr_threshold}): not separately identifiable"
+                    f"({correl[i, j]:+.3f}, |r| > {corr_threshold}): the data constrain mainly a combination "
+                    "of the two; their individual standard errors hold only if the model is right"
                 )
     for n in var_names:
         p = best[n]
