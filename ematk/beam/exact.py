@@ -2187,6 +2187,45 @@ def _check_kind(kind: str) -> str:
     return kind
 
 
+def _harmonic_inputs(
+    L: float, x_force, x_response, force_dir: str, response_dir: str, kind: str
+) -> tuple[str, int, int, np.ndarray, np.ndarray]:
+    """Check the common arguments of the harmonic-response functions.
+
+    Parameters
+    ----------
+    L : float
+        Beam length [m].
+    x_force, x_response : float or sequence of float
+        Force and response positions [m].
+    force_dir, response_dir : {"w", "u", "slope"}
+        Force and response directions.
+    kind : {"receptance", "mobility", "accelerance"}
+        FRF kind.
+
+    Returns
+    -------
+    kind : str
+        The checked ``kind``.
+    idf, idr : int
+        Direction indices of the force and the response.
+    xf, xr : ndarray
+        Force and response positions [m], clipped to ``[0, L]``.
+
+    Raises
+    ------
+    DataError
+        On an unknown kind or direction or a position off the beam (checked
+        in that order: kind, force_dir, response_dir, x_force, x_response).
+    """
+    kind = _check_kind(kind)
+    idf = _check_dir(force_dir, "force_dir")
+    idr = _check_dir(response_dir, "response_dir")
+    xf = _as_positions(x_force, "x_force", L)
+    xr = _as_positions(x_response, "x_response", L)
+    return kind, idf, idr, xf, xr
+
+
 def _apply_kind(H: np.ndarray, omega: np.ndarray, kind: str) -> np.ndarray:
     p = _KIND_POW[kind]
     if p == 0:
@@ -2255,11 +2294,7 @@ def exact_frf_array(
     f = np.atleast_1d(np.asarray(f, float))
     if f.ndim != 1 or np.any(~np.isfinite(f)) or np.any(f < 0):
         raise DataError("f must be a 1-D array of finite frequencies >= 0 [Hz]")
-    kind = _check_kind(kind)
-    idf = _check_dir(force_dir, "force_dir")
-    idr = _check_dir(response_dir, "response_dir")
-    xf = _as_positions(x_force, "x_force", L)
-    xr = _as_positions(x_response, "x_response", L)
+    kind, idf, idr, xf, xr = _harmonic_inputs(L, x_force, x_response, force_dir, response_dir, kind)
     lay = _layout(system, extra_x=xf)
     if exp_window_tau is not None:
         return _windowed_lines(lay, beam, f, _window_omega(f, exp_window_tau), xf, xr, idf, idr, kind)
@@ -2453,11 +2488,7 @@ def modal_frf_array(
     """
     L = modes.system.beam.L
     f = np.atleast_1d(np.asarray(f, float))
-    kind = _check_kind(kind)
-    idf = _check_dir(force_dir, "force_dir")
-    idr = _check_dir(response_dir, "response_dir")
-    xf = _as_positions(x_force, "x_force", L)
-    xr = _as_positions(x_response, "x_response", L)
+    kind, idf, idr, xf, xr = _harmonic_inputs(L, x_force, x_response, force_dir, response_dir, kind)
     nm = modes.n_modes if n_modes is None else int(n_modes)
     if nm < 1 or nm > modes.n_modes:
         raise DataError(f"n_modes must be in 1..{modes.n_modes}, got {n_modes!r}")

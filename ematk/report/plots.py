@@ -352,6 +352,29 @@ def plot_frf_channels(
     return PlotResult(fig, axs, tuple(lines), {"legend": legend})
 
 
+def _label_frequency_axes(a: Any, ylabel: str, f_range: tuple[float, float] | None, title: str | None) -> None:
+    """Label, grid and limit a single axes with frequency on x.
+
+    Parameters
+    ----------
+    a : Axes
+        Axes to finish.
+    ylabel : str
+        Label of the y axis.
+    f_range : (float, float) or None
+        Frequency limits [Hz]; ``None`` keeps the automatic limits.
+    title : str or None
+        Axes title; empty or ``None`` sets none.
+    """
+    a.set_xlabel("frequency f [Hz]")
+    a.set_ylabel(ylabel)
+    a.grid(True, alpha=0.3)
+    if f_range is not None:
+        a.set_xlim(*f_range)
+    if title:
+        a.set_title(title)
+
+
 def plot_coherence(
     frf: Any,
     labels: Sequence[str] | None = None,
@@ -411,13 +434,7 @@ def plot_coherence(
     if threshold is not None:
         a.axhline(threshold, color="0.4", linestyle=":", linewidth=0.8)
     a.set_ylim(0.0, 1.05)
-    a.set_xlabel("frequency f [Hz]")
-    a.set_ylabel("coherence [-]")
-    a.grid(True, alpha=0.3)
-    if f_range is not None:
-        a.set_xlim(*f_range)
-    if title:
-        a.set_title(title)
+    _label_frequency_axes(a, "coherence [-]", f_range, title)
     legend = a.legend(loc="lower right", fontsize="small", ncol=max(1, min(4, len(lines) // 4)))
     return PlotResult(fig, axs, (lines,), {"legend": legend})
 
@@ -577,13 +594,7 @@ def plot_stabilization(
             a.axvline(x, color="#d62728", linewidth=0.6, alpha=0.5)
             for x in np.asarray(selected_f_hz, dtype=float)
         ]
-    a.set_xlabel("frequency f [Hz]")
-    a.set_ylabel("model order")
-    a.grid(True, alpha=0.3)
-    if f_range is not None:
-        a.set_xlim(*f_range)
-    if title:
-        a.set_title(title)
+    _label_frequency_axes(a, "model order", f_range, title)
     if lines:
         artists["legend"] = a.legend(loc="upper left", fontsize="small")
     return PlotResult(fig, axs, (tuple(lines),), artists)
