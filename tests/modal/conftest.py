@@ -60,3 +60,16 @@ def peak_snr(truth, f, kind: str, noise: float, pair: tuple[int, int] | None = N
     if pair is not None:
         return snr[:, pair[0], pair[1]]
     return snr.reshape(truth.n_modes, -1).max(axis=1)
+
+
+def assert_std_matches_scatter(values, stds, factor: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """Reported standard deviations agree with the scatter over repeated noisy draws.
+
+    ``values`` and ``stds`` are ``(n_draws, n_modes)``; the median reported std of each
+    mode must lie within ``factor`` of the sample standard deviation of its estimates.
+    Returns the ratios (for messages).
+    """
+    values, stds = np.asarray(values), np.asarray(stds)
+    ratio = np.median(stds, 0) / values.std(0, ddof=1)
+    assert np.all((ratio > 1 / factor) & (ratio < factor)), ratio
+    return ratio

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import rel_err, separated
+from conftest import assert_std_matches_scatter, rel_err, separated
 
 from ematk import FRF
 from ematk.errors import FitError
@@ -105,13 +105,10 @@ def test_std_against_scatter():
         es.append(tab.eta)
         fstd.append(tab.f_std)
         estd.append(tab.eta_std)
-    fs, es, fstd, estd = map(np.array, (fs, es, fstd, estd))
-    rf = np.median(fstd, 0) / fs.std(0, ddof=1)
-    re = np.median(estd, 0) / es.std(0, ddof=1)
-    # jackknife over the points of each circle: within a factor 2 of the scatter
-    # (measured ratios 0.75-1.15 for f, 0.88-1.0 for eta)
-    assert np.all((rf > 0.5) & (rf < 2)), rf
-    assert np.all((re > 0.5) & (re < 2)), re
+    # within a factor 2 of the scatter (jackknife over the points of each circle;
+    # measured ratios 0.75-1.15 for f, 0.88-1.0 for eta)
+    assert_std_matches_scatter(fs, fstd)
+    assert_std_matches_scatter(es, estd)
 
 
 def test_under_resolved_raises():

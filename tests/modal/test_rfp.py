@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import PHI3, close_pair, heavy, peak_snr, rel_err, separated
+from conftest import PHI3, assert_std_matches_scatter, close_pair, heavy, peak_snr, rel_err, separated
 
 from ematk import FRF
 from ematk.errors import FitError
@@ -209,11 +209,9 @@ def test_std_matches_scatter_over_draws(method):
         es.append(tab.eta)
         fstd.append(tab.f_std)
         estd.append(tab.eta_std)
-    fs, es, fstd, estd = map(np.array, (fs, es, fstd, estd))
-    rf = np.median(fstd, 0) / fs.std(0, ddof=1)
-    re = np.median(estd, 0) / es.std(0, ddof=1)
-    assert np.all((rf > 0.5) & (rf < 2.0)), rf
-    assert np.all((re > 0.5) & (re < 2.0)), re
+    # within a factor 2 of the scatter
+    assert_std_matches_scatter(fs, fstd)
+    assert_std_matches_scatter(es, estd)
 
 
 # ------------------------------------------------------------- errors
