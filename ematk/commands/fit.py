@@ -28,6 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="number of modes in the band (default: detected peaks)")
     parser.add_argument("--extra", type=int, default=2, metavar="N",
                         help="rfp/grfp: extra computational modes for out-of-band modes (default 2)")
+    parser.add_argument("--no-refine", action="store_true",
+                        help="rfp/grfp: keep the linear RFP poles (no maximum-likelihood pole update; "
+                             "jackknife standard deviations)")
     parser.add_argument("--response", metavar="DOF", help="response DOF label, e.g. 3Z+")
     parser.add_argument("--reference", metavar="DOF", help="reference DOF label, e.g. 1Z+")
     parser.add_argument("--damping", choices=("hysteretic", "viscous"), default="hysteretic",
@@ -103,16 +106,20 @@ def _window_tau(frf, args: argparse.Namespace) -> float | None:
         raise DataError(f"{args.file}: {exc}") from exc
 
 
-def fit_table(frf, method: str, band=None, n_modes=None, damping: str = "hysteretic", n_extra: int = 2):
-    """Run one estimator on an FRF and return its ModalTable (used by ``run``)."""
+def fit_table(frf, method: str, band=None, n_modes=None, damping: str = "hysteretic", n_extra: int = 2,
+              refine: bool = True):
+    """Run one estimator on an FRF and return its ModalTable (used by ``run``).
+
+    ``refine`` (rfp/grfp): maximum-likelihood pole update after the linear RFP.
+    """
     from .. import modal
 
     if method == "rfp":
         if frf.n_out * frf.n_in != 1:
             raise FitError("rfp fits one FRF: give --response and --reference, or use --method grfp")
-        return modal.rfp(frf, band, n_modes, n_extra=n_extra, damping=damping)
+        return modal.rfp(frf, band, n_modes, n_extra=n_extra, damping=damping, refine=refine)
     if method == "grfp":
-        return modal.global_rfp(frf, band, n_modes, n_extra=n_extra, damping=damping)
+        return modal.global_rfp(frf, band, n_modes, n_extra=n_extra, damping=damping, refine=refine)
     if method == "circle":
         return modal.circle_fit(frf, band, n_modes, damping=damping)
     if method == "peak":
@@ -140,7 +147,8 @@ def run(args: argparse.Namespace) -> int:
     band = tuple(args.band) if args.band else None
     tau = _window_tau(frf, args)
     try:
-        table = fit_table(frf, args.method, band, args.modes, args.damping, args.extra)
+        table = fit_table(frf, args.method, band, args.modes, args.damping, args.extra,
+                          refine=not getattr(args, "no_refine", False))
     except FitError as exc:
         if str(args.file) in str(exc):
             raise
@@ -157,6 +165,7 @@ def run(args: argparse.Namespace) -> int:
             "band": list(table.band) if table.band else None,
             "damping": table.damping,
             "window_tau_s": tau,
+            "refined": table.extra.get("refined"),
             "synthesis_error": None if not math.isfinite(table.synthesis_error) else table.synthesis_error,
             "modes": records,
         }
@@ -171,6 +180,10 @@ def run(args: argparse.Namespace) -> int:
     ]
     if table.band:
         lines.append(f"band {table.band[0]:g}..{table.band[1]:g} Hz, {table.n_modes} modes")
+    if args.method in ("rfp", "grfp"):
+        note = table.extra.get("refine_note", "")
+        lines.append("poles: maximum-likelihood update of the RFP poles" if table.extra.get("refined")
+                     else f"poles: linear RFP ({note})" if note else "poles: linear RFP")
     if tau is not None:
         lines.append(f"exponential window tau = {tau:g} s: f/eta/zeta corrected for its added "
                      "damping 2/(omega tau) (--no-window-correction: as fitted)")

@@ -9,9 +9,14 @@ non-uniform:
 * :func:`circle_fit` (Kennedy-Pancu / Ewins; hysteretic receptance circle
   or viscous mobility circle);
 * :func:`rfp` (single-FRF rational fraction polynomial, Forsythe
-  polynomials) and :func:`global_rfp` (common poles of many FRFs);
+  polynomials) and :func:`global_rfp` (common poles of many FRFs), both
+  followed by a maximum-likelihood pole update (``refine=True``);
 * :func:`polymax` with :func:`stabilization` / :func:`select_poles`, and
-  :func:`lsfd` (mode shapes with residuals).
+  :func:`lsfd` (mode shapes with residuals);
+* :func:`cramer_rao`: Cramér-Rao lower bound of f / eta / zeta of known
+  modes for FRFs with white complex Gaussian noise (how accurate any
+  estimator can be; :func:`noise_std_from_level` for the noise of
+  :func:`synthetic_frf`).
 
 Results are :class:`ModalTable` objects (conventions in
 :mod:`ematk.modal.poles`: ``lambda^2 = omega_r^2 (1 + i eta_r)``, time
@@ -98,6 +103,10 @@ __all__ = [
     "PoleSelection",
     "lsfd",
     "lsfd_arrays",
+    # Cramér-Rao bound
+    "cramer_rao",
+    "CRBResult",
+    "noise_std_from_level",
     # exponential-window correction
     "correct_table",
     "window_tau_from_metadata",
@@ -105,6 +114,7 @@ __all__ = [
 
 # PolyMAX, stabilisation and LSFD live in their own modules (imported last:
 # they build on the table and synthesis modules above).
+from .crb import CRBResult, cramer_rao, noise_std_from_level  # noqa: E402
 from .lscf import (  # noqa: E402
     PoleSelection,
     StabilizationDiagram,

@@ -205,6 +205,50 @@ def _lam2(x: np.ndarray) -> np.ndarray:
     )
 
 
+def _projected_jacobian(basis: _Basis, x: np.ndarray, lam2: np.ndarray, dcols, C: np.ndarray,
+                        Q: "_Projector", shape: tuple[int, int]) -> np.ndarray:
+    """Variable-projection (Kaufman) Jacobian of the residual w.r.t. x = (ln omega_r^2, ln eta_r).
+
+    ``-(I - P) dB/dx C``: the derivative of the model with the linear
+    coefficients ``C`` held fixed, projected on the orthogonal complement of
+    the basis.  At zero residual (noise-free data) it equals the exact
+    Golub-Pereyra Jacobian, and ``J^T J`` is the Fisher information of the
+    pole parameters with the linear coefficients as nuisance parameters
+    (Schur complement) for unit-variance real-stacked data.
+
+    Parameters
+    ----------
+    basis : _Basis
+    x : ndarray (2 m,)
+        Parameters [-].
+    lam2, dcols : as returned by ``basis.build(lam2, deriv=True)``
+    C : ndarray (n_cols, n_c)
+        Linear coefficients (unscaled) of the ``n_c`` real-stacked FRFs.
+    Q : _Projector
+        Projector of the basis.
+    shape : (2 n_f, n_c)
+        Shape of the real-stacked data.
+
+    Returns
+    -------
+    ndarray (2 n_f n_c, 2 m)
+        Rows ordered as ``resid.ravel()`` (line-major, FRF fastest).
+    """
+    m = lam2.size
+    eu = np.exp(x[:m])
+    ev = np.exp(x[m:])
+    n_f2, n_c = shape
+    Cm = C[: 2 * m].reshape(m, 2, n_c)  # coefficients of the two columns of each mode
+    cols = []
+    for dl in (lam2, 1j * eu * ev):  # d lambda2 / d u, d lambda2 / d v
+        D = basis.mode_col_derivs(lam2, dl, dcols)  # (n_f, m, 2) complex
+        Dr = np.concatenate([D.real, D.imag], axis=0)  # (2 n_f, m, 2)
+        cols.append(Dr[:, :, 0, None] * Cm[None, :, 0, :] + Dr[:, :, 1, None] * Cm[None, :, 1, :])
+    G = np.concatenate(cols, axis=1)  # (2 n_f, 2 m, n_c): u of all modes, then v
+    G = Q.residual(G.reshape(n_f2, -1)).reshape(n_f2, 2 * m, n_c)
+    return -G.transpose(0, 2, 1).reshape(n_f2 * n_c, 2 * m)
+
+
 def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 200):
     """Variable-projection Levenberg-Marquardt on x = (ln omega_r^2, ln eta)."""
     m = lam2_0.size
@@ -225,19 +269,7 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
 
     def jac(x):
         lam2, dcols, C, resid, Q = evaluate(x)
-        eu = np.exp(x[:m])
-        ev = np.exp(x[m:])
-        n_f2, n_c = Y.shape
-        Cm = C[: 2 * m].reshape(m, 2, n_c)  # coefficients of the two columns of each mode
-        cols = []
-        for dl in (lam2, 1j * eu * ev):  # d lambda2 / d u, d lambda2 / d v
-            D = basis.mode_col_derivs(lam2, dl, dcols)  # (n_f, m, 2) complex
-            Dr = np.concatenate([D.real, D.imag], axis=0)  # (2 n_f, m, 2)
-            cols.append(Dr[:, :, 0, None] * Cm[None, :, 0, :] + Dr[:, :, 1, None] * Cm[None, :, 1, :])
-        G = np.concatenate(cols, axis=1)  # (2 n_f, 2 m, n_c): u of all modes, then v
-        G = Q.residual(G.reshape(n_f2, -1)).reshape(n_f2, 2 * m, n_c)
-        J = -G.transpose(0, 2, 1).reshape(n_f2 * n_c, 2 * m)
-        return J
+        return _projected_jacobian(basis, x, lam2, dcols, C, Q, Y.shape)
 
     x0 = _params(lam2_0)
     sol = least_squares(fun, x0, jac=jac, method="lm", xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=max_nfev)

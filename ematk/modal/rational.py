@@ -26,35 +26,64 @@ modes.  Any FRF kind is converted exactly to receptance; the least squares
 is weighted by ``|omega|^{2p}`` so that it minimises the residual of the
 input kind.  Grids need not start at 0 Hz nor be uniform.
 
-Standard deviations of ``f`` and ``eta`` come from a delete-group jackknife
-over interleaved frequency lines (``n_groups`` refits).
+With ``refine=True`` (default) the linear RFP poles are the starting point
+of the maximum-likelihood pole update of :func:`ematk.modal.lsfd.lsfd_arrays`
+(``refine=True``: variable-projection Levenberg-Marquardt on the FRFs in
+their input kind, where the noise is white; residues and residual terms
+projected out, then refitted with the final poles).  The out-of-band roots
+of the rational model (``n_extra``; damped, within a factor 2 of the band
+edges) are carried along in the update as models of modes outside the band
+and dropped afterwards.  ``f_std`` and
+``eta_std`` then come from the ML covariance.  The update is rejected, and
+the linear poles kept (``extra["refined"] = False``, the reason in
+``extra["refine_note"]``), on a FitError, a pole leaving the band or losing
+its damping, or a pole moving by more than ``MAX_SHIFT_STD = 10`` of its
+standard deviations (measured: at most 4.3 on the heavy-damping system over
+30 draws).  With ``refine=False`` (the classic estimator) the standard
+deviations come from a delete-group jackknife over interleaved frequency
+lines (``n_groups`` refits).  ``extra["rfp_f_hz"]``/``extra["rfp_eta"]``
+hold the linear RFP poles.
+
+The refined estimator is efficient: its rms error over 30 draws is
+0.76-1.34 times the Cramér-Rao bound (:func:`ematk.modal.crb.cramer_rao`)
+for every mode of the heavy-damping system (mobility and accelerance, rfp
+and grfp); the linear RFP reaches 3.0 times the bound in eta of a weak
+eta = 0.2 mode.  The issue's target (f within 0.05 %, eta within 3 % at
+1 % noise) is met wherever it is at least 4 bound standard deviations
+wide; where it is not (weak, heavily damped modes seen by one FRF) no
+estimator can meet it reliably and the errors stay within 3 bound
+standard deviations (tests/modal/test_rfp.py).
 
 Accuracy (measured with tests/modal/conftest.py systems, accelerance with
-1 % noise unless stated, max over modes and 5 seeds; "rfp" = driving point
-alone, "grfp" = global over 3 FRFs):
+1 % noise unless stated, max over modes and 5 seeds, ``refine=True``; "rfp"
+= driving point alone, "grfp" = global over the 3 FRFs; last column: the
+Cramér-Rao bound sigma_f / f of the least well determined mode, rfp / grfp):
 
-=======================================================  ===========  ===========
-case                                                     f error      eta error
-=======================================================  ===========  ===========
-3 separated modes, eta 0.01-0.05, rfp / grfp             0.009/0.005% 1.3/0.26 %
-close pair 1 % apart (eta 0.005), rfp / grfp             0.006/0.002% 0.6/0.1 %
-heavy damping eta 0.1-0.2, grfp                          0.016 %      0.25 %
-heavy damping eta 0.1-0.2, rfp (sigma_f = 0.043 %)       0.10 %       1.4 %
-viscous data, damping="viscous", rfp / grfp (zeta)       0.009/0.004% 1.2/0.24 %
-non-uniform (log) grid, rfp                              0.026 %      0.7 %
-0.5 % noise, rfp                                         0.005 %      0.6 %
-5 % noise, rfp / grfp                                    0.063/0.023% 8.2/1.9 %
-no noise, any kind, both damping models                  < 1e-9 rel   < 1e-7 rel
-=======================================================  ===========  ===========
+==========================================  ============== ============= ==============
+case                                        f error        eta error     CRB sigma_f/f
+==========================================  ============== ============= ==============
+3 separated modes, eta 0.01-0.05            0.010/0.004 %  1.1/0.24 %    0.009/0.002 %
+close pair 1 % apart (eta 0.005)            0.005/0.001 %  0.7/0.07 %    0.004/0.001 %
+heavy damping eta 0.1-0.2                   0.068/0.016 %  0.8/0.16 %    0.038/0.010 %
+heavy damping eta 0.1-0.2, mobility         0.17/0.035 %   2.1/0.32 %    0.092/0.019 %
+viscous data, damping="viscous" (zeta)      0.010/0.004 %  1.1/0.25 %    0.009/0.002 %
+non-uniform (log) grid                      0.020/0.005 %  0.8/0.25 %    0.015/0.003 %
+0.5 % noise                                 0.005/0.002 %  0.5/0.12 %    0.005/0.001 %
+5 % noise                                   0.046/0.022 %  5.2/1.2 %     0.045/0.011 %
+receptance (300 Hz mode: 8-sigma peak)      0.080/0.019 %  8.7/1.3 %     0.067/0.012 %
+no noise, any kind, both damping models     < 1e-9 rel     < 1e-7 rel
+==========================================  ============== ============= ==============
 
-Modes whose peak is less than ~20 noise standard deviations high are not
-covered by these figures (e.g. the 300 Hz mode of the separated system in a
-*receptance* with noise relative to the receptance RMS, an 8-sigma peak:
-0.19 % / 9 %).  Jackknife standard deviations agree with the scatter over
-40 noisy draws within a factor 2 (measured ratios 0.8-1.5;
+The linear estimator (``refine=False``) on the same draws: heavy damping
+0.10/0.016 % and 1.4/0.25 %, in mobility 0.33/0.097 % and 3.6/0.66 %, 5 %
+noise 0.067/0.024 % and 8.1/1.8 %, receptance 0.20/0.047 % and 9.4/1.5 %;
+light damping as above.  Reported standard deviations agree with the
+scatter over 40 noisy draws within a factor 2 (measured median std /
+scatter 0.81-1.22 refined, 0.81-1.13 jackknife;
 test_std_matches_scatter_over_draws).  Out-of-band modes: the residual
 terms absorb them approximately (a strong mode 20 Hz below the band edge
-biases f by up to 0.17 % and eta by 1 %); ``n_extra=2`` models them
+biases f by up to 0.17 % and eta by 1 % with ``n_extra=0``; the ML update
+is then rejected as moving poles by 34 stds); ``n_extra=2`` models them
 exactly.
 """
 
@@ -65,7 +94,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import FitError
-from ..frf import FRF
+from ..frf import FRF, KIND_POWER
 from .peaks import detect_modes, prepare
 from .poles import f_eta_from_lambda2
 from .synth import modal_receptance
@@ -427,6 +456,68 @@ def _estimate_n_modes(prep) -> int:
     return int(n)
 
 
+#: a refined pole farther than this many of its own (ML) standard deviations from the
+#: linear RFP pole is rejected (the update jumped to another solution); see _ml_update
+MAX_SHIFT_STD = 10.0
+
+
+def _out_of_band(lam_all: np.ndarray, f_lo: float, f_hi: float) -> np.ndarray:
+    """Roots of the rational model that stand for modes outside the band.
+
+    Damped roots with ``Re lambda^2 > 0`` within a factor 2 of the band edges
+    (farther ones act as the residual terms, which the model already has).
+    """
+    with np.errstate(invalid="ignore"):
+        f_hz, eta = f_eta_from_lambda2(lam_all)
+    near = ((f_hz < f_lo) & (f_hz > 0.5 * f_lo)) | ((f_hz > f_hi) & (f_hz < 2.0 * f_hi))
+    ok = np.isfinite(f_hz) & (lam_all.real > 0) & (eta > 1e-6) & (eta < 5.0) & near
+    return lam_all[ok]
+
+
+def _ml_update(prep, lam2: np.ndarray, lam_out: np.ndarray, damping: str, lower: bool, max_shift: float):
+    """Maximum-likelihood pole update of the linear RFP poles (nonlinear LSFD).
+
+    Variable-projection Levenberg-Marquardt of :func:`ematk.modal.lsfd.lsfd_arrays`
+    (``refine=True``) on the FRFs in their input kind (where the noise is
+    white), starting from ``lam2``; the out-of-band roots ``lam_out`` of the
+    rational model are updated with them (they model modes outside the band
+    as the linear fit did) and then dropped.  Returns ``(lambda2, f_std, eta_std,
+    note)``; ``lambda2`` is None when the update failed or was rejected
+    (``note`` says why): a FitError, a pole outside the band or without
+    damping, non-finite standard deviations, or a pole moved by more than
+    ``max_shift`` of its standard deviations in f or eta.
+    """
+    from .lsfd import lsfd_arrays
+
+    k = KIND_POWER[prep.original_kind]
+    H = prep.data if k == 0 else prep.data * ((1j * prep.omega) ** k)[:, None, None]
+    try:
+        out = lsfd_arrays(prep.f, H, np.concatenate([lam2, lam_out]), kind=prep.original_kind,
+                          damping=damping, lower_residual=lower, upper_residual=True, refine=True)
+    except (FitError, np.linalg.LinAlgError) as exc:
+        return None, None, None, f"pole update failed: {exc}"
+    m = lam2.size
+    new = out["lambda2"][:m]
+    f_new, eta_new = f_eta_from_lambda2(new)
+    f_old, eta_old = f_eta_from_lambda2(lam2)
+    f_std, eta_std = out["f_std"][:m], out["eta_std"][:m]
+    f_lo, f_hi = float(prep.f[0]), float(prep.f[-1])
+    if not (np.all(np.isfinite(f_new)) and np.all((f_new >= f_lo) & (f_new <= f_hi))):
+        return None, None, None, f"pole update moved a pole out of the band: {f_new} Hz"
+    if not np.all((eta_new > 1e-8) & (eta_new < 5.0)):
+        return None, None, None, f"pole update gave loss factors {eta_new}"
+    if not (np.all(np.isfinite(f_std) & (f_std >= 0)) and np.all(np.isfinite(eta_std) & (eta_std >= 0))):
+        return None, None, None, "pole update gave no finite standard deviations"
+    # shift in units of the std, with a floor for noise-free data (std ~ 0)
+    tiny = np.finfo(float).tiny
+    shift = np.maximum(np.abs(f_new - f_old) / np.maximum(f_std + 1e-9 * f_old / max_shift, tiny),
+                       np.abs(eta_new - eta_old) / np.maximum(eta_std + 1e-7 * eta_old / max_shift, tiny))
+    if np.any(shift > max_shift):
+        return None, None, None, (f"pole update moved a pole by {shift.max():.1f} standard deviations "
+                                  f"(> {max_shift:g}): kept the linear RFP poles")
+    return new, f_std, eta_std, ""
+
+
 def _rfp_table(
     frf: FRF,
     band,
@@ -440,6 +531,7 @@ def _rfp_table(
     reference,
     common: bool,
     method: str,
+    refine: bool = True,
 ) -> ModalTable:
     prep = prepare(frf, band, "receptance", response, reference, min_lines=8)
     n_f, n_out, n_in = prep.data.shape
@@ -464,10 +556,22 @@ def _rfp_table(
     lam2 = _strongest(lam2, omega, H, w, n_modes, damping)
     if lam2.size == 0:
         raise FitError(f"RFP found no physical pole in {f_lo:g}..{f_hi:g} Hz")
-    # jackknife over interleaved groups of lines
+    lower = bool(np.all(omega > 0))
+    lam_lin = lam2
+    refined = False
+    note = "refine=False"
     f_std = np.full(lam2.size, np.nan)
     eta_std = np.full(lam2.size, np.nan)
-    G = int(n_groups)
+    if refine:
+        lam_ml, fs_ml, es_ml, note = _ml_update(prep, lam2, _out_of_band(lam_all, f_lo, f_hi),
+                                                damping, lower, MAX_SHIFT_STD)
+        if lam_ml is not None:
+            order = np.argsort(lam_ml.real)
+            lam2, f_std, eta_std = lam_ml[order], fs_ml[order], es_ml[order]
+            lam_lin = lam_lin[order]
+            refined = True
+    # jackknife over interleaved groups of lines (linear RFP poles only)
+    G = int(n_groups) if not refined else 0
     if G >= 2:
         fg, eg = [], []
         idx = np.arange(n_f)
@@ -486,7 +590,6 @@ def _rfp_table(
             Gv = fg.shape[0]
             f_std = np.sqrt((Gv - 1) / Gv * np.sum((fg - fg.mean(0)) ** 2, axis=0))
             eta_std = np.sqrt((Gv - 1) / Gv * np.sum((eg - eg.mean(0)) ** 2, axis=0))
-    lower = bool(np.all(omega > 0))
     res, lo, up = fit_residues(omega, H, w, lam2, damping=damping, lower=lower, upper=True)
     res = res.reshape(lam2.size, n_out, n_in)
     lo = None if lo is None else lo.reshape(n_out, n_in)
@@ -507,7 +610,15 @@ def _rfp_table(
         synthesis_error=err,
         method=method,
         band=(f_lo, f_hi),
-        extra={"n_model_modes": n_model, "n_residual": int(n_residual), "n_groups": G},
+        extra={
+            "n_model_modes": n_model,
+            "n_residual": int(n_residual),
+            "n_groups": G,
+            "refined": refined,
+            "refine_note": note,
+            "rfp_f_hz": f_eta_from_lambda2(lam_lin)[0],
+            "rfp_eta": f_eta_from_lambda2(lam_lin)[1],
+        },
     )
 
 
@@ -523,25 +634,30 @@ def rfp(
     n_groups: int = 10,
     response: str | None = None,
     reference: str | None = None,
+    refine: bool = True,
 ) -> ModalTable:
     """Single-FRF MDOF rational fraction polynomial fit over a band.
 
-    Measured accuracy (1 % noise, accelerance, max over modes): separated
-    modes f 0.009 %, eta 1.3 %; modes 1 % apart f 0.006 %, eta 0.6 %;
-    eta up to 0.2: f 0.10 % (= 2.3 reported sigma), eta 1.4 % (full table in
-    the module docstring).
+    Linear RFP, then (``refine=True``, default) the maximum-likelihood pole
+    update with residues refitted (module docstring).  Measured accuracy
+    (1 % noise, accelerance, max over modes and 5 seeds): separated modes
+    f 0.010 %, eta 1.1 %; modes 1 % apart f 0.005 %, eta 0.7 %; eta up to
+    0.2: f 0.068 %, eta 0.8 % (full table in the module docstring).
 
-    Limit of a single-FRF fit: f within 5e-4 (and eta within 3 %) needs a
-    peak SNR (peak of the mode's own term over the noise std) of about 20 or
-    more for light damping (eta <= 0.05, tested), and more for heavy damping
-    (PolyMAX on several FRFs meets it from about 5).  Measured over 30 draws of 1 % noise on the
-    heavy-damping system (eta 0.1/0.15/0.2, 681 lines, tests/modal/test_rfp.py):
-    the eta 0.2 mode at 18.6 sigma (mobility) has f errors of rms 1.3e-3, max
-    3.3e-3, eta up to 4.8 %; at 47 sigma (accelerance) rms 4.4e-4, max
-    1.0e-3, eta 1.4 %; the eta 0.15 mode at 107 sigma max 4.1e-4.  The
-    reported ``f_std`` covers these errors (within 4 sigma); for weak,
-    heavily damped modes use :func:`global_rfp` (18.6 sigma mode: max f
-    error 9.7e-4, eta 0.9 % over three FRFs) or :func:`ematk.modal.polymax`.
+    Limit of a single-FRF fit: the Cramér-Rao bound
+    (:func:`ematk.modal.crb.cramer_rao`) of a weak, heavily damped mode seen
+    by one FRF can exceed the 0.05 % target.  Heavy-damping system (eta
+    0.1/0.15/0.2 at 100/250/420 Hz, 681 lines 20-700 Hz, driving point,
+    1 % noise): the eta 0.2 mode has sigma_f/f = 9.2e-4 and sigma_eta/eta
+    = 0.93 % in mobility (18.6-sigma peak), 3.8e-4 and 0.39 % in
+    accelerance (47 sigma).  Over 30 draws the refined estimate has f
+    errors of rms 8.0e-4 (max 1.9e-3) and eta errors up to 2.6 % in
+    mobility, rms 3.7e-4 (max 8.6e-4) and eta up to 0.8 % in accelerance,
+    i.e. at the bound (rms/CRB 0.88 and 0.97); the linear RFP
+    (``refine=False``) had rms 1.3e-3 (max 3.3e-3), eta up to 4.8 % in
+    mobility.  The reported ``f_std`` is within 1 % of the bound there.
+    More FRFs lower the bound: :func:`global_rfp` over three FRFs (sigma_f/f
+    = 1.9e-4 for that mode in mobility) or :func:`ematk.modal.polymax`.
     Poles closer than one frequency line are merged before the strongest
     ``n_modes`` are chosen (keeping the better-fitting pole).
 
@@ -567,19 +683,27 @@ def rfp(
     n_iter : int
         Sanathanan-Koerner iterations.
     n_groups : int
-        Jackknife groups for ``f_std``/``eta_std`` (< 2 disables).
+        Jackknife groups for ``f_std``/``eta_std`` of the linear estimator
+        (< 2 disables; not used when the refinement succeeds).
     response, reference : str, optional
         DOF labels selecting one FRF.
+    refine : bool
+        Maximum-likelihood pole update after the linear RFP (default);
+        ``False`` gives the classic linear estimator with jackknife
+        standard deviations.
 
     Returns
     -------
     ModalTable
         Physical poles in the band, sorted by frequency, with residues,
-        lower/upper residuals, jackknife standard deviations and the
-        synthesis error; ``method="rfp"``.
+        lower/upper residuals, standard deviations (ML covariance if
+        refined, else jackknife) and the synthesis error; ``method="rfp"``;
+        ``extra``: ``refined`` (bool), ``refine_note`` (why the update was
+        not used, "" if it was), ``rfp_f_hz``/``rfp_eta`` (linear poles)
+        and the model sizes.
     """
     return _rfp_table(frf, band, n_modes, n_extra, damping, n_residual, n_iter, n_groups,
-                      response, reference, common=False, method="rfp")
+                      response, reference, common=False, method="rfp", refine=refine)
 
 
 def global_rfp(
@@ -594,12 +718,14 @@ def global_rfp(
     n_groups: int = 10,
     response: Sequence[str] | None = None,
     reference: Sequence[str] | None = None,
+    refine: bool = True,
 ) -> ModalTable:
     """Global RFP: common denominator (common poles) over all FRFs, residues per FRF.
 
-    Measured accuracy (1 % noise, accelerance, 3 FRFs, max over modes):
-    separated modes f 0.005 %, eta 0.26 %; modes 1 % apart f 0.002 %,
-    eta 0.1 %; eta up to 0.2: f 0.016 %, eta 0.25 % (module docstring).
+    Measured accuracy (1 % noise, accelerance, 3 FRFs, max over modes and
+    5 seeds, ``refine=True``): separated modes f 0.004 %, eta 0.24 %; modes
+    1 % apart f 0.001 %, eta 0.07 %; eta up to 0.2: f 0.016 %, eta 0.16 %
+    (module docstring).
 
     The numerators of every FRF are eliminated by orthogonal projection so
     that the common denominator follows from one least-squares problem over
@@ -614,15 +740,17 @@ def global_rfp(
         ``(f_min, f_max)`` [Hz].
     n_modes : int, optional
         Number of modes in the band (default: peaks of the first CMIF).
-    n_extra, damping, n_residual, n_iter, n_groups
-        As in :func:`rfp`.
+    n_extra, damping, n_residual, n_iter, n_groups, refine
+        As in :func:`rfp` (the ML pole update fits all FRFs together, each
+        weighted by its residual level).
     response, reference : sequence of str, optional
         DOF sub-selection.
 
     Returns
     -------
     ModalTable
-        ``method="grfp"``; residues (n_modes, n_out, n_in), shapes.
+        ``method="grfp"``; residues (n_modes, n_out, n_in), shapes;
+        ``extra`` as in :func:`rfp`.
     """
     return _rfp_table(frf, band, n_modes, n_extra, damping, n_residual, n_iter, n_groups,
-                      response, reference, common=True, method="grfp")
+                      response, reference, common=True, method="grfp", refine=refine)

@@ -73,3 +73,47 @@ def assert_std_matches_scatter(values, stds, factor: float = 2.0) -> tuple[np.nd
     ratio = np.median(stds, 0) / values.std(0, ddof=1)
     assert np.all((ratio > 1 / factor) & (ratio < factor)), ratio
     return ratio
+
+
+#: the issue's accuracy target at 1 % noise: relative f error and relative eta error
+F_TARGET, ETA_TARGET = 5e-4, 0.03
+
+#: a mode's target is "attainable" when the target is at least this many Cramér-Rao
+#: standard deviations: an efficient estimator (measured rms/CRB <= 1.2 here) then
+#: misses it with probability < 1e-3 per mode and draw (|error| > 3.3 of its sigma)
+ATTAIN_FACTOR = 4.0
+
+#: per-draw bound of the error of an efficient estimator in CRB standard deviations
+#: (4.5 sigma of an estimator at 1.1 x the bound: two-sided probability ~ 1e-4)
+EFFICIENT_FACTOR = 4.5
+
+
+def crb(truth, f, kind: str, noise: float, pair: tuple[str, str] | None = None, damping: str | None = None):
+    """Cramér-Rao bound (:func:`ematk.modal.crb.cramer_rao`) of ``truth`` for the
+    noise of ``synthetic_frf(f, truth, kind=kind, noise=noise)``; ``pair`` =
+    (response, reference) labels for a single-FRF estimator, ``None`` all FRFs.
+    Lines at f <= 0 are dropped (as the estimators with a lower residual do)."""
+    from ematk.modal.crb import cramer_rao, noise_std_from_level
+
+    kw = {} if pair is None else dict(response=[pair[0]], reference=[pair[1]])
+    sig = noise_std_from_level(f, truth, noise, kind, **kw)  # RMS over all lines of the synthesis
+    return cramer_rao(f, truth, kind, sig, damping=damping, **kw)
+
+
+def attainable(bound, f_tol: float = F_TARGET, eta_tol: float = ETA_TARGET, attr: str = "eta") -> np.ndarray:
+    """Modes whose target the data allow: ``ATTAIN_FACTOR`` CRB stds within the tolerances."""
+    d_rel = bound.eta_rel_std if attr == "eta" else bound.zeta_std / bound.zeta
+    return (ATTAIN_FACTOR * bound.f_rel_std < f_tol) & (ATTAIN_FACTOR * d_rel < eta_tol)
+
+
+def assert_target_or_efficient(ef, ed, bound, attr: str = "eta", f_tol: float = F_TARGET,
+                               eta_tol: float = ETA_TARGET) -> np.ndarray:
+    """Relative errors ``ef``, ``ed`` (matched to the truth's mode order) meet the target
+    where :func:`attainable`, and are within ``EFFICIENT_FACTOR`` bound stds for every mode.
+    Returns the attainable mask."""
+    ok = attainable(bound, f_tol, eta_tol, attr)
+    d_rel = bound.eta_rel_std if attr == "eta" else bound.zeta_std / bound.zeta
+    assert np.all(ef[ok] < f_tol) and np.all(ed[ok] < eta_tol), (ef, ed, ok)
+    assert np.all(ef < EFFICIENT_FACTOR * bound.f_rel_std), (ef / bound.f_rel_std)
+    assert np.all(ed < EFFICIENT_FACTOR * d_rel), (ed / d_rel)
+    return ok

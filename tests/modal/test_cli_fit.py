@@ -34,12 +34,18 @@ def uff_file(tmp_path):
     return path, truth
 
 
-@pytest.mark.parametrize("method", ["rfp", "grfp", "circle", "polymax"])
-def test_json_on_synthetic_uff(capsys, uff_file, method):
-    path, truth = uff_file
+def _fit_args(path, method: str) -> list:
+    """``ematk fit`` arguments for three modes (rfp: one FRF, 2Z+/1Z+)."""
     args = [path, "--method", method, "--modes", "3"]
     if method == "rfp":
         args += ["--response", "2Z+", "--reference", "1Z+"]
+    return args
+
+
+@pytest.mark.parametrize("method", ["rfp", "grfp", "circle", "polymax"])
+def test_json_on_synthetic_uff(capsys, uff_file, method):
+    path, truth = uff_file
+    args = _fit_args(path, method)
     out = run_json(capsys, *args)
     assert out["method"] == method
     modes = out["modes"]
@@ -50,6 +56,32 @@ def test_json_on_synthetic_uff(capsys, uff_file, method):
     assert rel_err(np.sort(f), truth.f_hz).max() < 5e-4
     assert rel_err(eta[np.argsort(f)], truth.eta).max() < 0.03
     assert all(m["f_std"] is None or m["f_std"] > 0 for m in modes)
+
+
+@pytest.mark.parametrize("method", ["rfp", "grfp"])
+def test_no_refine_flag_keeps_linear_rfp(capsys, uff_file, method):
+    """Default: ML pole update (JSON "refined": true); --no-refine: the linear RFP poles."""
+    from ematk.io import read_frf
+    from ematk.modal import global_rfp, rfp
+
+    path, truth = uff_file
+    args = _fit_args(path, method)
+    ml = run_json(capsys, *args)
+    lin = run_json(capsys, *args, "--no-refine")
+    assert ml["refined"] is True and lin["refined"] is False
+    # the same numbers as the library calls
+    frf = read_frf(path)
+    if method == "rfp":
+        ref = rfp(frf, n_modes=3, response="2Z+", reference="1Z+", refine=False)
+    else:
+        ref = global_rfp(frf, n_modes=3, refine=False)
+    f_lin = np.sort([m["f_hz"] for m in lin["modes"]])
+    np.testing.assert_allclose(f_lin, np.sort(ref.f_hz), rtol=1e-12)
+    f_ml = np.sort([m["f_hz"] for m in ml["modes"]])
+    assert not np.allclose(f_ml, f_lin, rtol=1e-9)
+    assert rel_err(f_ml, truth.f_hz).max() < 5e-4
+    assert main(["fit", str(path), *map(str, args[1:]), "--no-refine"]) == 0
+    assert "poles: linear RFP" in capsys.readouterr().out
 
 
 def test_human_table_and_band(capsys, uff_file):

@@ -6,9 +6,14 @@ shapes from a seeded generator, unit modal masses) and
 whose standard deviation is a fraction of each FRF's RMS (seeded).
 
 Accuracy asserted per mode at 1 % noise: |f error| < 0.05 % and |eta error|
-< 3 %, for every mode, after checking that each mode's peak is above the
-noise (peak SNR computed from the truth).  Automatic selection must return
-exactly the true modes (one estimate per mode, nothing spurious).
+< 3 %, for every mode, after checking from the truth that the data allow it:
+the Cramér-Rao bound (``conftest.crb``, all FRFs) puts every mode's target
+at least ``ATTAIN_FACTOR = 4`` bound standard deviations wide (it does for
+every case here; the peaks are 100-1900 noise stds high).  Every error must
+also be within 4.5 bound stds (measured max 2.5) and the reported ``f_std``
+within 20 % of the bound (measured 0.99-1.01: PolyMAX + ML is efficient).
+Automatic selection must return exactly the true modes (one estimate per
+mode, nothing spurious).
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ import importlib
 
 import numpy as np
 import pytest
-from conftest import peak_snr
+from conftest import assert_target_or_efficient, attainable, crb
 
 from ematk import FRF
 from ematk.modal.synth import make_modes, synthetic_frf
@@ -113,10 +118,13 @@ CASES = {
 def test_polymax_accuracy_one_percent_noise(name):
     f_hz, eta, n_dof, refs, kind, f, noise, seed = CASES[name]
     truth = system(f_hz, eta, n_dof, refs, seed)
-    assert np.all(peak_snr(truth, f, kind, noise) > 5.0)  # every mode's peak is above the noise
+    bound = crb(truth, f, kind, noise)
+    assert np.all(attainable(bound))  # the data allow the target for every mode
     frf = synthetic_frf(f, truth, kind=kind, noise=noise, seed=seed + 100)
     table = pm.polymax(frf)
-    assert_modes(table, truth)
+    ef, ee = assert_modes(table, truth)
+    assert_target_or_efficient(np.abs(ef), np.abs(ee), bound)
+    assert np.all(np.abs(table.f_std / bound.f_std - 1) < 0.2), table.f_std / bound.f_std
     assert table.method == "polymax+ml"
     assert np.all(np.isfinite(table.f_std)) and np.all(table.f_std > 0)
     assert np.all(table.mpc > 0.99)
@@ -129,9 +137,11 @@ def test_half_and_five_percent_noise(noise, f_tol, eta_tol):
     truth = system([150, 300, 520, 700], [0.01, 0.02, 0.1, 0.005], 6, [0, 1], 21)
     f = np.arange(50.0, 1000.0 + 0.5, 1.0)
     frf = synthetic_frf(f, truth, kind="accelerance", noise=noise, seed=22)
-    assert np.all(peak_snr(truth, f, "accelerance", noise) > 5.0)
+    bound = crb(truth, f, "accelerance", noise)
+    assert np.all(attainable(bound, f_tol, eta_tol))
     table = pm.polymax(frf)
-    assert_modes(table, truth, f_tol=f_tol, eta_tol=eta_tol)
+    ef, ee = assert_modes(table, truth, f_tol=f_tol, eta_tol=eta_tol)
+    assert_target_or_efficient(np.abs(ef), np.abs(ee), bound, f_tol=f_tol, eta_tol=eta_tol)
 
 
 @pytest.mark.parametrize("f0", [50.0, 100.0, 50.5])

@@ -1,28 +1,45 @@
 """Rational fraction polynomial and global RFP on synthetic FRFs with known modes.
 
 Noise is circular complex Gaussian with a standard deviation of the given
-fraction of each FRF's RMS (in the FRF's own kind).  "Peak above noise"
-means the peak of the mode's own term in the driving point 1Z+/1Z+ is at
-least 20 noise standard deviations high (``conftest.peak_snr``, the same
-definition as the PolyMAX tests); modes below that are excluded from the
-issue's accuracy requirement (f within 5e-4, eta within 3 %).
+fraction of each FRF's RMS (in the FRF's own kind).  By default ``rfp`` /
+``global_rfp`` refine the linear RFP poles by maximum likelihood
+(``refine=True``, variable-projection LM of ``lsfd_arrays``).
 
-This is a stricter threshold than the PolyMAX tests' 5 sigma, and it is a
-limit of the method, not of the tests: single-FRF RFP (one FRF, no averaging
-over responses) does not reach 5e-4 on weak, heavily damped modes.  Measured
-over 30 noise draws (heavy-damping system, eta 0.1/0.15/0.2, 1 % noise):
-the eta 0.2 mode at 18.6 sigma (mobility) has an f error of rms 1.3e-3, max
-3.3e-3 and eta errors up to 4.8 %; at 47 sigma (accelerance) rms 4.4e-4,
-max 1.0e-3.  Global RFP over the three FRFs gets the 18.6 sigma mode to a
-max f error of 9.7e-4 (bounded by 2e-3 below), eta 0.9 %.  See the ``rfp``
-docstring.
+Accuracy criterion (the issue's "f within 5e-4, eta within 3 % at 1 % noise
+for every mode with a peak above the noise"), made principled with the
+Cramér-Rao bound (``conftest.crb``, :func:`ematk.modal.crb.cramer_rao`, for
+the FRFs the estimator uses: the driving point 1Z+/1Z+ for ``rfp``, all
+three for ``global_rfp``): the target is asserted for every mode where the
+data allow it -- the tolerance is at least ``ATTAIN_FACTOR = 4`` bound
+standard deviations -- and for every mode the error must stay within
+``EFFICIENT_FACTOR = 4.5`` bound standard deviations (an efficient
+estimator).  Modes below "attainable" in these cases (no estimator can
+meet the target there with confidence): separated system, rfp, the 300 Hz
+mode in receptance and mobility (both grids) and in accelerance on the
+log grid (grfp: receptance on the log grid); heavy-damping system, rfp:
+mode 3 (eta 0.2; CRB sigma_f/f = 9.2e-4 mobility, 3.8e-4 accelerance) and
+mode 2 in mobility (1.6e-4); grfp: mode 3 in mobility (1.9e-4).  Measured
+rms error / CRB over 30 draws (heavy system, test_efficient_over_draws):
+refined rfp 0.76-1.16, refined grfp 0.82-1.34; the linear RFP
+(``refine=False``) reaches 3.0 in eta of the eta-0.2 mode.  Over all the
+per-draw cases below the largest error is 2.9 bound standard deviations.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import PHI3, assert_std_matches_scatter, close_pair, heavy, peak_snr, rel_err, separated
+from conftest import (
+    PHI3,
+    assert_std_matches_scatter,
+    assert_target_or_efficient,
+    attainable,
+    close_pair,
+    crb,
+    heavy,
+    rel_err,
+    separated,
+)
 
 from ematk import FRF
 from ematk.errors import FitError
@@ -45,7 +62,8 @@ def fast(fn, *args, **kw):
 
 
 def errors(table, truth, attr="eta"):
-    pairs = table.pair(truth)
+    """Relative errors of f and ``attr`` in the truth's mode order."""
+    pairs = sorted(table.pair(truth), key=lambda p: p[1])
     assert len(pairs) == truth.n_modes, (table.f_hz, truth.f_hz)
     ia = [i for i, _ in pairs]
     ib = [j for _, j in pairs]
@@ -119,17 +137,21 @@ def test_nonuniform_grid_and_out_of_band_modes():
 @pytest.mark.parametrize("grid", ["uniform_from_50hz", "log_spaced"])
 @pytest.mark.parametrize("kind", KINDS)
 def test_separated_modes_1pct_noise(kind, grid):
+    """Target where attainable (CRB), within 4.5 CRB stds everywhere (measured max 2.7)."""
     truth = separated()
     f = F_SEP if grid == "uniform_from_50hz" else np.geomspace(50.0, 400.0, 600)
-    snr = peak_snr(truth, f, kind, 0.01, pair=(0, 0))
+    b_rfp = crb(truth, f, kind, 0.01, ("1Z+", "1Z+"))
+    b_grfp = crb(truth, f, kind, 0.01)
+    # the 300 Hz mode (eta 0.05) is out of reach of the driving point alone except in
+    # accelerance on the uniform grid (module docstring); the others always in reach
+    assert np.all(attainable(b_rfp)[:2]) and np.all(attainable(b_grfp)[:2])
     for seed in range(3):
         frf = synthetic_frf(f, truth, kind=kind, noise=0.01, seed=seed)
-        for tab in (fast(rfp, frf, n_modes=3, response="1Z+", reference="1Z+"),
-                    fast(global_rfp, frf, n_modes=3)):
+        for tab, bound in ((fast(rfp, frf, n_modes=3, response="1Z+", reference="1Z+"), b_rfp),
+                           (fast(global_rfp, frf, n_modes=3), b_grfp)):
+            assert tab.extra["refined"], tab.extra["refine_note"]
             ef, ed = errors(tab, truth)
-            above = snr >= 20  # not 5 as for PolyMAX: limit of single-FRF RFP (module docstring)
-            assert np.all(ef[above] < 5e-4), (kind, ef, snr)
-            assert np.all(ed[above] < 0.03), (kind, ed, snr)
+            assert_target_or_efficient(ef, ed, bound)
             # residual = the noise: 1 % of the RMS of each FRF
             assert 0.009 < tab.synthesis_error < 0.011
 
@@ -137,12 +159,16 @@ def test_separated_modes_1pct_noise(kind, grid):
 def test_close_modes_1pct_apart():
     truth = close_pair()
     f = np.linspace(150.0, 400.0, 1001)
+    b_rfp = crb(truth, f, "accelerance", 0.01, ("1Z+", "1Z+"))
+    b_grfp = crb(truth, f, "accelerance", 0.01)
+    assert np.all(attainable(b_rfp)) and np.all(attainable(b_grfp))
     for seed in range(3):
         frf = synthetic_frf(f, truth, kind="accelerance", noise=0.01, seed=seed)
-        for tab in (fast(rfp, frf, n_modes=3, response="1Z+", reference="1Z+"),
-                    fast(global_rfp, frf, n_modes=3)):
+        for tab, bound in ((fast(rfp, frf, n_modes=3, response="1Z+", reference="1Z+"), b_rfp),
+                           (fast(global_rfp, frf, n_modes=3), b_grfp)):
             ef, ed = errors(tab, truth)
             assert ef.max() < 5e-4 and ed.max() < 0.03, (ef, ed)
+            assert_target_or_efficient(ef, ed, bound)
         # global fit separates the shapes of the pair
         g = fast(global_rfp, frf, n_modes=3)
         pairs = g.pair(truth)
@@ -151,60 +177,120 @@ def test_close_modes_1pct_apart():
 
 
 @pytest.mark.parametrize("kind", ["mobility", "accelerance"])
-def test_heavy_damping_global(kind):
-    truth = heavy()  # eta 0.1, 0.15, 0.2
+def test_heavy_damping(kind):
+    """eta 0.1/0.15/0.2: target where attainable, else within 4.5 CRB stds (measured max 2.3)."""
+    truth = heavy()
     f = np.linspace(20.0, 700.0, 681)
-    # mobility: mode 3 peak is 18.6 sigma, below the 20 sigma at which RFP meets 5e-4 (module docstring)
-    above = peak_snr(truth, f, kind, 0.01, pair=(0, 0)) >= 20
+    b_rfp = crb(truth, f, kind, 0.01, ("1Z+", "1Z+"))
+    b_grfp = crb(truth, f, kind, 0.01)
+    # which modes the data put within reach (module docstring)
+    expect_rfp = [True, False, False] if kind == "mobility" else [True, True, False]
+    expect_grfp = [True, True, False] if kind == "mobility" else [True, True, True]
+    assert list(attainable(b_rfp)) == expect_rfp, b_rfp.f_rel_std
+    assert list(attainable(b_grfp)) == expect_grfp, b_grfp.f_rel_std
     for seed in range(3):
         frf = synthetic_frf(f, truth, kind=kind, noise=0.01, seed=seed)
         tab = fast(global_rfp, frf, n_modes=3)
         ef, ed = errors(tab, truth)
-        assert np.all(ef[above] < 5e-4) and np.all(ed[above] < 0.03), (ef, ed)
-        # the weak mode (18.6 sigma peak, eta 0.2): global RFP max f error 9.7e-4 over 30 draws,
-        # so 2e-3 here, not the 5e-4 of the modes above 20 sigma (a stated limit, not hidden)
-        assert ef.max() < 2e-3 and ed.max() < 0.03, (ef, ed)
-        # single-FRF RFP: mode 3 (eta 0.2) f error rms 1.3e-3 (mobility) / 4.4e-4 (accelerance)
-        # over 30 draws; errors stay within 4 reported standard deviations
+        assert_target_or_efficient(ef, ed, b_grfp)
         t1 = rfp(frf, n_modes=3, response="1Z+", reference="1Z+")
-        pairs = t1.pair(truth)
+        ef, ed = errors(t1, truth)
+        assert_target_or_efficient(ef, ed, b_rfp)
+        # the reported (ML) standard deviations cover the errors and are close to the bound
+        pairs = sorted(t1.pair(truth), key=lambda p: p[1])
         for i, j in pairs:
-            assert abs(t1.f_hz[i] - truth.f_hz[j]) < 4 * t1.f_std[i] + 1e-6 * truth.f_hz[j]
+            assert abs(t1.f_hz[i] - truth.f_hz[j]) < 4 * t1.f_std[i], (t1.f_hz, t1.f_std)
+        ia = [i for i, _ in pairs]
+        assert np.all(np.abs(t1.f_std[ia] / b_rfp.f_std - 1) < 0.3), t1.f_std[ia] / b_rfp.f_std
+
+
+@pytest.mark.parametrize("kind", ["mobility", "accelerance"])
+def test_efficient_over_draws(kind):
+    """rms error over 30 draws / CRB, heavy-damping system, 1 % noise.
+
+    Measured (seeds 200-229), f / eta per mode:
+    mobility rfp 0.86 0.80 1.05 / 1.13 1.11 0.82, grfp 0.92 0.85 0.98 / 0.88 1.29 1.09;
+    accelerance rfp 1.16 1.13 0.76 / 0.96 0.86 0.92, grfp 0.86 1.34 1.06 / 0.93 0.82 1.14.
+    Linear RFP (refine=False) for comparison: mobility rfp eta of mode 3 2.98,
+    grfp 2.89; accelerance rfp 1.52, grfp 1.74.  30 draws estimate the rms
+    to +-13 % (1 sigma): the limit 1.5 is the brief's "~1.5" for an efficient
+    estimator.
+    """
+    truth = heavy()
+    f = np.linspace(20.0, 700.0, 681)
+    for meth, bound in (("rfp", crb(truth, f, kind, 0.01, ("1Z+", "1Z+"))), ("grfp", crb(truth, f, kind, 0.01))):
+        fs, es = [], []
+        for seed in range(30):
+            frf = synthetic_frf(f, truth, kind=kind, noise=0.01, seed=200 + seed)
+            if meth == "rfp":
+                tab = fast(rfp, frf, n_modes=3, response="1Z+", reference="1Z+")
+            else:
+                tab = fast(global_rfp, frf, n_modes=3)
+            assert tab.extra["refined"], tab.extra["refine_note"]
+            fs.append(tab.f_hz)
+            es.append(tab.eta)
+        rf = np.sqrt(np.mean((np.array(fs) - truth.f_hz) ** 2, axis=0)) / bound.f_std
+        re = np.sqrt(np.mean((np.array(es) - truth.eta) ** 2, axis=0)) / bound.eta_std
+        assert np.all(rf < 1.5) and np.all(re < 1.5), (meth, rf, re)
+        assert np.all(rf > 0.6) and np.all(re > 0.6), (meth, rf, re)  # not better than the bound
 
 
 def test_viscous_model_on_viscous_data():
+    """Viscous model (zeta) on viscous data; CRB of the viscous model (all attainable)."""
     truth = separated("viscous")
+    b_rfp = crb(truth, F_SEP, "accelerance", 0.01, ("1Z+", "1Z+"))
+    b_grfp = crb(truth, F_SEP, "accelerance", 0.01)
+    assert np.all(attainable(b_rfp, attr="zeta")) and np.all(attainable(b_grfp, attr="zeta"))
     for seed in range(3):
         frf = synthetic_frf(F_SEP, truth, kind="accelerance", noise=0.01, seed=seed)
-        tab = fast(global_rfp, frf, n_modes=3, damping="viscous")
-        ef, ez = errors(tab, truth, "zeta")
-        assert ef.max() < 5e-4 and ez.max() < 0.03, (ef, ez)
-        en = rel_err(tab.f_n_hz, truth.f_n_hz)
-        assert en.max() < 5e-4
+        for tab, bound in ((fast(global_rfp, frf, n_modes=3, damping="viscous"), b_grfp),
+                           (fast(rfp, frf, n_modes=3, damping="viscous", response="1Z+", reference="1Z+"),
+                            b_rfp)):
+            assert tab.extra["refined"], tab.extra["refine_note"]
+            ef, ez = errors(tab, truth, "zeta")
+            assert ef.max() < 5e-4 and ez.max() < 0.03, (ef, ez)
+            assert_target_or_efficient(ef, ez, bound, attr="zeta")
+            en = rel_err(np.sort(tab.f_n_hz), truth.f_n_hz)
+            assert en.max() < 5e-4
+            assert np.all(en < 4.5 * bound.f_n_std / truth.f_n_hz)
 
 
 @pytest.mark.parametrize("noise,f_tol,eta_tol", [(0.005, 2e-4, 0.015), (0.05, 1e-3, 0.05)])
 def test_noise_levels(noise, f_tol, eta_tol):
+    """Fixed tolerances as before; every mode also within 4.5 CRB stds (measured max 2.7)."""
     truth = separated()
+    bound = crb(truth, F_SEP, "accelerance", noise)
+    assert np.all(attainable(bound, f_tol, eta_tol))
     for seed in range(3):
         frf = synthetic_frf(F_SEP, truth, kind="accelerance", noise=noise, seed=seed)
         ef, ed = errors(fast(global_rfp, frf, n_modes=3), truth)
         assert ef.max() < f_tol and ed.max() < eta_tol, (ef, ed)
+        assert_target_or_efficient(ef, ed, bound, f_tol=f_tol, eta_tol=eta_tol)
 
 
 # --------------------------------------------------------- uncertainty
-@pytest.mark.parametrize("method", ["rfp", "grfp"])
+@pytest.mark.parametrize("method", ["rfp", "grfp", "rfp_linear", "grfp_linear"])
 def test_std_matches_scatter_over_draws(method):
+    """Reported f_std / eta_std vs the scatter over 40 draws, within a factor 2.
+
+    Refined (default): the ML covariance; linear (refine=False): the
+    jackknife over 10 line groups.  Measured ratio (median reported std /
+    scatter) f / eta per mode: rfp 0.83 0.97 1.00 / 0.81 0.89 1.00, grfp
+    0.94 1.22 1.02 / 0.92 1.03 0.93; rfp_linear 1.01 0.91 1.07 / 1.11 0.81
+    1.03, grfp_linear 1.13 1.00 1.02 / 1.04 0.92 0.89.
+    """
     truth = separated()
     f = np.linspace(50.0, 400.0, 501)
+    refine = not method.endswith("_linear")
     fs, es, fstd, estd = [], [], [], []
     for seed in range(40):
         frf = synthetic_frf(f, truth, kind="accelerance", noise=0.01, seed=1000 + seed)
-        if method == "rfp":
-            tab = rfp(frf, n_modes=3, response="1Z+", reference="1Z+")
+        if method.startswith("rfp"):
+            tab = rfp(frf, n_modes=3, response="1Z+", reference="1Z+", refine=refine)
         else:
-            tab = global_rfp(frf, n_modes=3)
+            tab = global_rfp(frf, n_modes=3, refine=refine)
         assert tab.n_modes == 3
+        assert tab.extra["refined"] is refine
         fs.append(tab.f_hz)
         es.append(tab.eta)
         fstd.append(tab.f_std)
@@ -212,6 +298,41 @@ def test_std_matches_scatter_over_draws(method):
     # within a factor 2 of the scatter
     assert_std_matches_scatter(fs, fstd)
     assert_std_matches_scatter(es, estd)
+
+
+def test_refinement_falls_back_to_linear_poles(monkeypatch):
+    """A failed or implausible ML update keeps the linear RFP poles (and the jackknife)."""
+    import importlib
+
+    from ematk.modal import rational
+
+    lsfd_mod = importlib.import_module("ematk.modal.lsfd")  # the package's lsfd is the function
+
+    truth = separated()
+    frf = synthetic_frf(F_SEP, truth, kind="accelerance", noise=0.01, seed=5)
+    lin = rfp(frf, n_modes=3, response="1Z+", reference="1Z+", refine=False)
+    assert lin.extra["refined"] is False and lin.method == "rfp"
+    assert np.all(np.isfinite(lin.f_std))  # jackknife
+    ml = rfp(frf, n_modes=3, response="1Z+", reference="1Z+")
+    assert ml.extra["refined"] is True and ml.method == "rfp" and ml.extra["refine_note"] == ""
+    np.testing.assert_allclose(ml.extra["rfp_f_hz"], lin.f_hz, rtol=1e-12)
+    assert not np.allclose(ml.lambda2, lin.lambda2, rtol=1e-9)
+    # a pole update that moves a pole by more than MAX_SHIFT_STD stds is rejected
+    monkeypatch.setattr(rational, "MAX_SHIFT_STD", 1e-3)
+    tab = rfp(frf, n_modes=3, response="1Z+", reference="1Z+")
+    assert tab.extra["refined"] is False and "standard deviations" in tab.extra["refine_note"]
+    np.testing.assert_allclose(tab.lambda2, lin.lambda2, rtol=1e-12)
+    np.testing.assert_allclose(tab.f_std, lin.f_std, rtol=1e-12)
+    monkeypatch.undo()
+
+    # a FitError of the update is reported, not raised
+    def boom(*args, **kwargs):
+        raise FitError("diverged on purpose")
+
+    monkeypatch.setattr(lsfd_mod, "lsfd_arrays", boom)
+    tab = global_rfp(frf, n_modes=3, n_groups=0)
+    assert tab.extra["refined"] is False and "diverged on purpose" in tab.extra["refine_note"]
+    np.testing.assert_allclose(tab.lambda2, fast(global_rfp, frf, n_modes=3, refine=False).lambda2, rtol=1e-12)
 
 
 # ------------------------------------------------------------- errors
@@ -264,8 +385,12 @@ def test_poles_within_one_line_are_merged_keeping_the_better_fit():
     d = np.concatenate([synthetic_frf(f, t1, kind="accelerance", noise=0.002, seed=1).data[:, :2, :1],
                         synthetic_frf(f, t2, kind="accelerance", noise=0.002, seed=2).data[:, 2:, :1]], axis=1)
     frf = FRF(f, d, ["1Z+", "2Z+", "3Z+"], ["1Z+"], kind="accelerance")
-    tab = global_rfp(frf, None, 3)
+    tab = global_rfp(frf, None, 3, refine=False)  # the merge acts on the linear RFP poles
     assert rel_err(np.sort(tab.f_hz), t1.f_hz).max() < 1e-5, tab.f_hz
+    # the ML update then fits one common pole to the inconsistent FRFs: 300.025 Hz
+    # (between the two, nearer to the two FRFs at 300.0 Hz); 100 and 180 Hz move < 2e-5
+    ml = np.sort(global_rfp(frf, None, 3).f_hz)
+    assert rel_err(ml[:2], t1.f_hz[:2]).max() < 2e-5 and 300.0 < ml[2] < 300.1, ml
     # the merge itself, on the known poles
     prep = prepare(frf, None, "receptance")
     H = prep.data.reshape(prep.f.size, -1)
