@@ -7,15 +7,27 @@ Usage::
 
 Measured (median wall time of repeated runs, after one warm-up call):
 
-1. ``exact_eigen_s``: exact eigen-solve of the first 10 modes of the Table 2
-   case with the completeness count, vs ``fe18_eigen_s``: the 18-element FE
-   eigen-solve of the same case (``exact_vs_fe18_ratio`` < 1 is the goal).
+1. Exact eigen-solve of the first 10 modes of the Table 2 case with the
+   completeness proof, against the 18-element FE eigen-solve of the same case
+   (goal: ratio < 1), like with like, in two settings, timed in alternation:
+
+   * warm (``exact_eigen_s`` / ``fe18_eigen_s``, ``exact_vs_fe18_ratio``):
+     the same system solved again -- the exact solver reuses its per-system
+     constants (layout, assembly maps), the FE model is built once and only
+     its eigen-solve (``FEModel.modes``) is timed;
+   * cold (``exact_eigen_cold_s`` / ``fe18_eigen_cold_s``,
+     ``exact_vs_fe18_cold_ratio``): a new system on every call (kbar changed by
+     1e-7 relative, as in a model-updating loop) -- ``exact_modes`` against
+     ``fe_modes`` (mesh, assembly and eigen-solve).
 2. ``equal_accuracy``: the FE mesh that reaches a given relative frequency
    accuracy on every mode up to 3 kHz (the exact model agrees with a
    Richardson-extrapolated FE to ~1e-8, so it is at least that accurate),
-   found from the measured h^-2 convergence and checked; its eigen-solve
-   time (sparse shift-invert, the fastest FE path) over the exact solve of
-   the same band (goal >= 100x).
+   found from the measured h^-2 convergence and checked; its build and
+   eigen-solve time (sparse shift-invert, the fastest FE path) over the cold
+   exact solve of the same band (goal >= 100x).  ``fe_error_by_mesh`` shows
+   why no FE mesh reaches the exact model's accuracy: beyond ~600 elements
+   round-off (growing like n^4 in the near-rigid support modes) exceeds the
+   discretisation error.
 3. ``exact_frf_3500_s``: exact direct accelerance at 3500 lines (goal < 20 ms).
 4. ``sweep_200x9_s``: 200-point kbar sweep tracking 9 modes, exact model
    with warm starts (goal < 1 s); the 18-element FE sweep for reference.
@@ -53,6 +65,34 @@ def _median_time(fn, repeat: int) -> float:
     return float(np.median(ts))
 
 
+def _paired_median(fa, fb, repeat: int) -> tuple[float, float]:
+    """Median wall times of ``fa`` and ``fb`` [s], called in alternation (same machine load)."""
+    fa()
+    fb()
+    ta, tb = [], []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fa()
+        ta.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        fb()
+        tb.append(time.perf_counter() - t)
+    return float(np.median(ta)), float(np.median(tb))
+
+
+class _Perturbed:
+    """A new ``paper_setup`` system on every call (kbar scaled by 1 + 1e-7 each time)."""
+
+    def __init__(self, kbar: float, R: float, gamma: float) -> None:
+        self.kbar, self.R, self.gamma = kbar, R, gamma
+
+    def __call__(self):
+        from ematk.beam import paper_setup
+
+        self.kbar *= 1.0 + 1e-7
+        return paper_setup(self.kbar, self.R, self.gamma)
+
+
 def _max_rel(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(np.sqrt(a.real) / np.sqrt(b.real) - 1)))
 
@@ -72,17 +112,27 @@ def main(argv: list[str] | None = None) -> int:
     out: dict = {"blas_threads": os.environ.get("OPENBLAS_NUM_THREADS")}
     system = paper_setup(34.0, 7.2, 0.1)
 
-    # 1. exact vs 18-element FE eigen-solve
+    # 1. exact vs 18-element FE eigen-solve, warm and cold
     ex10 = exact_modes(system, n=10)
     out["exact_complete"] = bool(ex10.complete)
-    out["exact_eigen_s"] = _median_time(lambda: exact_modes(system, n=10), args.repeat)
-    out["fe18_eigen_s"] = _median_time(lambda: fe_modes(system, 18, n=10), args.repeat)
+    out["exact_path"] = ex10.counts["path"]
+    fe18 = FEModel(system, 18)
+    rep = 5 * args.repeat
+    out["exact_eigen_s"], out["fe18_eigen_s"] = _paired_median(
+        lambda: exact_modes(system, n=10), lambda: fe18.modes(n=10), rep
+    )
     out["exact_vs_fe18_ratio"] = out["exact_eigen_s"] / out["fe18_eigen_s"]
+    new_ex, new_fe = _Perturbed(34.0, 7.2, 0.1), _Perturbed(34.0, 7.2, 0.1)
+    out["exact_eigen_cold_s"], out["fe18_eigen_cold_s"] = _paired_median(
+        lambda: exact_modes(new_ex(), n=10), lambda: fe_modes(new_fe(), 18, n=10), rep
+    )
+    out["exact_vs_fe18_cold_ratio"] = out["exact_eigen_cold_s"] / out["fe18_eigen_cold_s"]
 
     # 2. FE mesh of equal accuracy up to 3 kHz
     ex3k = exact_modes(system, f_max=3000.0)
     n3k = ex3k.lambda2.size
-    out["exact_eigen_3khz_s"] = _median_time(lambda: exact_modes(system, f_max=3000.0), args.repeat)
+    new_3k = _Perturbed(34.0, 7.2, 0.1)
+    out["exact_eigen_3khz_s"] = _median_time(lambda: exact_modes(new_3k(), f_max=3000.0), args.repeat)
 
     def fe_err(ne: int) -> float:
         lam = FEModel(system, ne).modes(n=n3k).lambda2
@@ -147,6 +197,7 @@ def main(argv: list[str] | None = None) -> int:
 
     out["goals"] = {
         "exact_vs_fe18_ratio_lt_1": out["exact_vs_fe18_ratio"] < 1,
+        "exact_vs_fe18_cold_ratio_lt_1": out["exact_vs_fe18_cold_ratio"] < 1,
         # at every accuracy an FE mesh actually reaches, is the FE >= 100x slower than exact?
         "equal_accuracy_ge_100x": bool(all(r["fe_over_exact"] >= 100 for r in eq if r["reached"])),
         # can any FE mesh reach the tightest target (the exact model is more accurate still)?

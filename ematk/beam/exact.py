@@ -125,6 +125,10 @@ __all__ = [
 
 _SERIES_TERMS = 22
 _B_SWITCH = 2.0  # |beta_w L| below which the series basis is used
+_ARG_RAY_GEO = 0.12  # argument count: geometric step of the rays in b [-]
+_ARG_RAY_STEP = 0.45  # argument count: largest step of the rays in b [-]
+_ARG_ARC_STEP = 0.125  # argument count: step along the outer arc in b [-]
+_SEED_STEPS = 1  # Illinois steps on the undamped determinant per fast-path seed
 _FACT = np.array([math.factorial(k) for k in range(4 * _SERIES_TERMS + 8)], dtype=float)
 
 
@@ -249,9 +253,10 @@ def _layout_cached(system: BeamSystem) -> _Layout:
 
 
 def _cache_put(lay: _Layout, key: tuple, value) -> None:
-    """Store ``value`` in the layout cache, keeping at most ``_MAPS_PER_LAYOUT`` fast maps."""
-    if key[0] == "maps":
-        maps = [k for k in lay._cache if k[0] == "maps"]
+    """Store ``value`` in the layout cache, keeping at most ``_MAPS_PER_LAYOUT`` fast maps
+    (and as many seed grids)."""
+    if key[0] in ("maps", "seed_grid"):
+        maps = [k for k in lay._cache if k[0] == key[0]]
         for k in maps[: max(0, len(maps) - _MAPS_PER_LAYOUT + 1)]:
             del lay._cache[k]
     lay._cache[key] = value
@@ -663,6 +668,51 @@ def _series_qp_maps(alpha: float) -> tuple[np.ndarray, np.ndarray]:
     return _qp_from(_series_maps(alpha))
 
 
+#: Support-independent parts of the fast maps, by geometry (positions, constraints, alpha).
+_GEOM_MAPS: collections.OrderedDict = collections.OrderedDict()
+
+
+def _geometry_maps(lay: _Layout) -> tuple:
+    """``(T0, W0, Wk, Ws0, Wsk)``: the fast maps of :func:`_fast_maps` split as
+    ``W(K) = W0 + sum_jab K_j[a, b] Wk[jab]`` (Theta is linear in the support
+    matrices), computed once per geometry and shared by all support values."""
+    key = (lay.alpha, lay.xh.tobytes()) + tuple((c.shape, c.tobytes()) for c in lay.C)
+    hit = _GEOM_MAPS.get(key)
+    if hit is not None:
+        _GEOM_MAPS.move_to_end(key)
+        return hit
+    n_seg, N, nn = lay.n_seg, lay.n_unknowns, lay.n_nodes
+    n_e = 72 * n_seg
+    unit = np.eye(n_e).reshape(n_e, n_seg, 4, 3, 6)
+    ends = [tuple(unit[:, k, b] for b in range(4)) for k in range(n_seg)]
+    zero_k = tuple(np.zeros((3, 3)) for _ in range(nn))
+    M0 = _assemble_blocks(lay, ends, zero_k, deriv=True, kq=np.matmul).reshape(n_e, N * N)  # exact: unit blocks
+    pieces = []
+    for j in range(nn):
+        for a in range(3):
+            for c in range(3):
+                kj = list(zero_k)
+                kj[j] = np.zeros((3, 3))
+                kj[j][a, c] = 1.0
+                Mj = _assemble_blocks(lay, ends, tuple(kj), deriv=True, kq=np.matmul).reshape(n_e, N * N)
+                pieces.append(Mj - M0)
+    P = np.stack(pieces)  # (9 nn, n_e, N*N), entries 0 or +-1
+    zero = np.zeros((1, 3, 6))
+    T0 = _assemble_blocks(lay, [(zero,) * 4] * n_seg, zero_k, deriv=False).reshape(N * N)
+    G = np.zeros((3, _NF * n_seg, n_e))
+    Gs = np.zeros((_NFS * n_seg, n_e))
+    for k, ell in enumerate(lay.ell):
+        G[:, _NF * k : _NF * (k + 1), 72 * k : 72 * (k + 1)] = _feature_maps(float(ell), lay.alpha)
+        Gs[_NFS * k : _NFS * (k + 1), 72 * k : 72 * (k + 1)] = _series_maps(lay.alpha)
+    out = (T0, G @ M0, np.matmul(G[None], P[:, None]), Gs @ M0, np.matmul(Gs[None], P))
+    for a in out:
+        a.flags.writeable = False
+    _GEOM_MAPS[key] = out
+    while len(_GEOM_MAPS) > _LAYOUTS_MAX:
+        _GEOM_MAPS.popitem(last=False)
+    return out
+
+
 def _fast_maps(lay: _Layout, Ks: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(T0 (N*N,), W (3, 21 n_seg, N*N), Ws (12 n_seg, N*N))`` for the supports ``Ks``: exponential
     (value, d/db, d/dbu) and series feature maps (cached on the layout)."""
@@ -670,22 +720,12 @@ def _fast_maps(lay: _Layout, Ks: tuple) -> tuple[np.ndarray, np.ndarray, np.ndar
     hit = lay._cache.get(key)
     if hit is not None:
         return hit
-    n_seg, N = lay.n_seg, lay.n_unknowns
-    n_e = 72 * n_seg
-    unit = np.eye(n_e).reshape(n_e, n_seg, 4, 3, 6)
-    ends = [tuple(unit[:, k, b] for b in range(4)) for k in range(n_seg)]
-    M = _assemble_blocks(lay, ends, Ks, deriv=True, kq=np.matmul).reshape(n_e, N * N)  # exact: unit blocks
-    zero = np.zeros((1, 3, 6))
-    T0 = _assemble_blocks(lay, [(zero,) * 4] * n_seg, Ks, deriv=False).reshape(N * N)
-    G = np.zeros((3, _NF * n_seg, n_e))
-    Gs = np.zeros((_NFS * n_seg, n_e))
-    for k, ell in enumerate(lay.ell):
-        G[:, _NF * k : _NF * (k + 1), 72 * k : 72 * (k + 1)] = _feature_maps(float(ell), lay.alpha)
-        Gs[_NFS * k : _NFS * (k + 1), 72 * k : 72 * (k + 1)] = _series_maps(lay.alpha)
-    W = G.astype(M.dtype) @ M  # same dtypes: BLAS
-    Ws = Gs.astype(M.dtype) @ M
-    if not (np.any(np.imag(W)) or np.any(np.imag(Ws)) or np.any(np.imag(T0))):
-        W, Ws, T0 = np.real(W), np.real(Ws), np.real(T0)
+    T0, W0, Wk, Ws0, Wsk = _geometry_maps(lay)
+    kf = np.concatenate([np.asarray(k).reshape(9) for k in Ks])
+    if not np.any(kf.imag):
+        kf = kf.real
+    W = W0 + np.tensordot(kf, Wk, axes=1)
+    Ws = Ws0 + np.tensordot(kf, Wsk, axes=1)
     _cache_put(lay, key, (T0, W, Ws))
     return T0, W, Ws
 
@@ -820,10 +860,23 @@ def _assemble_exp_fast(lay: _Layout, sh: np.ndarray, Ks: tuple, deriv: bool = Fa
 
 
 def _equilibrate(D: np.ndarray) -> np.ndarray:
-    """Positive row scaling factors (n, N, 1) (they leave arg det unchanged)."""
-    s = np.abs(D).max(axis=-1, keepdims=True)
-    s[s == 0] = 1.0
-    return 1.0 / s
+    """Positive row scaling factors (n, N, 1) (they leave arg det unchanged).
+
+    One over the largest modulus in each row; for stacks of 64 matrices or
+    more, one over the largest ``max(|Re|, |Im|)`` (within sqrt(2) of it), taken
+    column by column: numpy's reduction over a short last axis costs several
+    times more than these few calls there.
+    """
+    if D.shape[0] < 64:
+        s = np.abs(D).max(axis=-1, keepdims=True)
+        s[s == 0] = 1.0
+        return 1.0 / s
+    a = np.abs(D.view(float) if np.iscomplexobj(D) else D)
+    m = a[..., 0].copy()
+    for j in range(1, a.shape[-1]):
+        np.maximum(m, a[..., j], out=m)
+    m[m == 0] = 1.0
+    return (1.0 / m)[..., None]
 
 
 def _kind_for(sh: np.ndarray) -> np.ndarray:
@@ -1262,6 +1315,98 @@ def _undamped_roots(
     return sh_roots, np.array([total, b_top**4]), n0
 
 
+def _seed_roots(lay: _Layout, n_want: int | None, sh_max: float | None, brackets: list):
+    """Fast-path seeds: sign changes of the undamped ``det Theta`` on a grid, checked by a count.
+
+    One batched Wittrick-Williams count at ``beta L = 1e-2`` and at candidate
+    tops of the grid (as in :func:`_undamped_roots`): there must be only the
+    rigid-body zeros below ``beta L = 1e-2`` and, between there and the top,
+    exactly as many roots as the real determinant changes sign on the grid
+    (series basis below ``beta L = 2``, exponential above, the sign carried
+    across the switch).  Otherwise (a double root, two roots in one grid cell)
+    ``None`` is returned and the caller uses the count-bisected brackets of
+    :func:`_undamped_roots`.  ``_SEED_STEPS`` vectorised Illinois steps on the
+    real determinant then move each seed closer to its root; the brackets
+    ``(lo, hi, 1)`` in ``sh`` are appended to ``brackets``.  Returns
+    ``(seeds in sh, n0)`` or ``None``.
+    """
+    Ks = lay.K0
+    n0, _ = _static_nullity(lay, Ks)
+    b_hi = max(sh_max, 1e-300) ** 0.25 * 1.02 + 0.6 if sh_max is not None else 8.0
+    need = 0 if n_want is None else n_want + 2
+    cand = b_hi * 1.08 ** np.arange(24)
+    cnts = _ww_count(lay, np.concatenate([[1e-2], cand]) ** 4, Ks)
+    c_low, cnts = int(cnts[0]), cnts[1:]
+    # top: the first candidate with enough roots below it (with f_max: one root beyond b_hi)
+    ok = np.nonzero((cnts >= need) & (cnts > (cnts[0] if sh_max is not None else -1)))[0]
+    if c_low != n0 or ok.size == 0 or b_hi <= _B_SWITCH:
+        return None
+    b_top, c_top = float(cand[ok[0]]), int(cnts[ok[0]])
+
+    def det(b: np.ndarray, series: bool) -> tuple[np.ndarray, np.ndarray]:
+        D = (_assemble_series_fast if series else _assemble_exp_fast)(lay, b**4, Ks)
+        return np.linalg.slogdet(D.real)
+
+    # grid in b: steps of 8 % below b = 0.5, 4 % up to the switch point b = 2
+    # (support modes), 2.5 % above (close low modes) and at most 0.3 (det
+    # oscillates like sin(b l) at large b); b = 2 in both bases
+    key = ("seed_grid", b_top)
+    hit = lay._cache.get(key)
+    if hit is None:
+        parts = [
+            np.geomspace(1e-2, 0.5, int(np.log(50.0) / 0.08) + 2),
+            np.geomspace(0.5, _B_SWITCH, int(np.log(_B_SWITCH / 0.5) / 0.04) + 2),
+            np.geomspace(_B_SWITCH, b_top, int(np.log(b_top / _B_SWITCH) / 0.025) + 2),
+            np.arange(_B_SWITCH, b_top, 0.3),
+            [b_top],
+        ]
+        bg = np.unique(np.concatenate(parts))
+        hit = (bg, int(np.searchsorted(bg, _B_SWITCH)) + 1)  # series part: b = 2 included
+        _cache_put(lay, key, hit)
+    bg, n_s = hit
+    sg_s, lg_s = det(bg[:n_s], True)
+    sg_e, lg_e = det(bg[n_s - 1 :], False)
+    if not (np.all(np.isfinite(lg_s)) and np.all(np.isfinite(lg_e))) or np.any(sg_s == 0) or np.any(sg_e == 0):
+        return None
+    sgn = np.concatenate([sg_s, sg_e[1:] * (sg_s[-1] * sg_e[0])])
+    ch = np.nonzero(sgn[1:] != sgn[:-1])[0]
+    if ch.size == 0 or n0 + ch.size != c_top:
+        return None
+    # sign and log|det| at both ends of each bracket, in the basis of the bracket
+    ser = ch < n_s - 1
+    sg = np.concatenate([sg_s[:-1], sg_e])
+    lg = np.concatenate([lg_s[:-1], lg_e])
+    lo, hi = bg[ch], bg[ch + 1]
+    ref = np.maximum(lg[ch], lg[ch + 1])
+    f0 = sg[ch] * np.exp(lg[ch] - ref)
+    f1 = sg[ch + 1] * np.exp(lg[ch + 1] - ref)
+    # the bracket across the switch has its ends in two bases: use its midpoint
+    mixed = ch == n_s - 2
+    x0, x1 = lo.copy(), hi.copy()
+    side = np.zeros(x0.size, int)
+    x = 0.5 * (x0 + x1)
+    for _ in range(_SEED_STEPS):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = (x0 * f1 - x1 * f0) / (f1 - f0)
+        bad = ~np.isfinite(x) | (x <= x0) | (x >= x1) | mixed
+        x[bad] = 0.5 * (x0[bad] + x1[bad])
+        if mixed.all():
+            break
+        fx = np.zeros(x.size)
+        for part in (ser & ~mixed, ~ser & ~mixed):
+            if part.any():
+                sgx, lgx = det(x[part], bool(ser[part][0]))
+                fx[part] = sgx * np.exp(np.clip(lgx - ref[part], -700, 700))
+        left = (np.sign(fx) == np.sign(f0)) & ~mixed
+        x0, f0 = np.where(left, x, x0), np.where(left, fx, f0)
+        x1, f1 = np.where(left | mixed, x1, x), np.where(left | mixed, f1, fx)
+        f1 = np.where(left & (side == 1), 0.5 * f1, f1)
+        f0 = np.where(~left & (side == -1), 0.5 * f0, f0)
+        side = np.where(left, 1, -1)
+    brackets.extend([lo**4, hi**4, np.ones(lo.size, int)])
+    return x**4, n0
+
+
 def _illinois(lay: _Layout, a: np.ndarray, b: np.ndarray, Ks: tuple, rtol: float = 1e-11) -> np.ndarray:
     """Vectorised Illinois regula falsi for the simple roots bracketed by [a, b].
 
@@ -1329,7 +1474,14 @@ def _theta_and_derivative(lay: _Layout, s: np.ndarray, Ks: tuple) -> tuple[np.nd
 
 
 def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tuple[np.ndarray, np.ndarray]:
-    """Vectorised Newton on det Theta in ``sh``; returns (roots, converged)."""
+    """Vectorised Newton on det Theta in ``sh`` with Aberth deflation; returns (roots, converged).
+
+    All roots are iterated together, and the Newton step of each is deflated by
+    the others (Aberth-Ehrlich: ``d ln det / d sh - sum_j 1 / (sh_i - sh_j)``),
+    so a close neighbour neither slows a root down nor attracts its seed;
+    convergence is cubic for simple roots (4 evaluations from 1 % seeds on the
+    Table 2 case instead of 6 for plain Newton).
+    """
     sh = np.asarray(sh, complex).copy()
     conv = np.zeros(sh.size, bool)
     active = np.ones(sh.size, bool)
@@ -1353,7 +1505,9 @@ def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tupl
                 except np.linalg.LinAlgError:
                     tr[i] = np.inf
         with np.errstate(divide="ignore", invalid="ignore"):
-            step = -1.0 / tr
+            inv = 1.0 / (s[:, None] - sh[None, :])
+            inv[~np.isfinite(inv)] = 0.0  # itself (and an exact copy)
+            step = -1.0 / (tr - inv.sum(axis=1))
         step[~np.isfinite(step)] = 0.0
         lim = 0.2 * np.abs(s)
         big = np.abs(step) > lim
@@ -1376,42 +1530,20 @@ def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tupl
 
 
 def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: float, ang_hi: float) -> tuple[float, float]:
-    """Winding numbers of det Theta: disk |sh| < s_a (series) and the sector (exp)."""
+    """Winding numbers of det Theta: disk |sh| < s_a (series) and the sector (exp).
 
-    def phase(z: np.ndarray, kind: str) -> tuple[np.ndarray, np.ndarray]:
-        D = _assemble_series_fast(lay, z, Ks) if kind == "series" else _assemble_exp_fast(lay, z, Ks)
-        D = D * _equilibrate(D)  # positive row scaling: arg det unchanged
-        return np.linalg.slogdet(D)
-
-    def winding(path_fun, t0: np.ndarray, kind: str) -> float:
-        t = t0
-        sign, logabs = phase(path_fun(t), kind)
-        for _ in range(14):
-            dphi = np.angle(sign[1:] / sign[:-1])
-            dlog = np.abs(np.diff(logabs))
-            bad = (np.abs(dphi) > 0.6) | (dlog > 3.0)
-            if not bad.any():
-                return float(dphi.sum() / (2 * np.pi))
-            # evaluate only the new midpoints of the offending intervals
-            tm = 0.5 * (t[:-1] + t[1:])[bad]
-            sm, lm = phase(path_fun(tm), kind)
-            t = np.concatenate([t, tm])
-            sign = np.concatenate([sign, sm])
-            logabs = np.concatenate([logabs, lm])
-            order = np.argsort(t, kind="stable")
-            t, sign, logabs = t[order], sign[order], logabs[order]
-        return float("nan")
-
-    # disk, counter-clockwise
-    disk = winding(lambda t: s_a * np.exp(1j * t), np.linspace(0, 2 * np.pi, 65), "series")
-
+    Both closed contours are sampled, and refined where the phase of det
+    Theta moves by more than 0.6 rad (or |det| by more than e^3) between
+    neighbouring samples, in the same batched evaluations: the contour
+    parameter ``t`` runs over [0, 1] on the disk and over [2, 6] on the sector.
+    """
     # annular sector, counter-clockwise: ray at ang_lo outwards, arc, ray inwards,
     # arc back.  Along the rays the radius follows a grid in b = |sh|^(1/4) that is
     # geometric at small b and uniform (step 0.45) at large b, where det Theta
     # oscillates like sin(b l).
     ba, bh = s_a**0.25, s_hi**0.25
-    n_geo = max(8, int(np.log(bh / ba) / 0.12))
-    bgrid = np.unique(np.concatenate([np.geomspace(ba, bh, n_geo), np.arange(ba, bh, 0.45), [bh]]))
+    n_geo = max(8, int(np.log(bh / ba) / _ARG_RAY_GEO))
+    bgrid = np.unique(np.concatenate([np.geomspace(ba, bh, n_geo), np.arange(ba, bh, _ARG_RAY_STEP), [bh]]))
     tg = np.linspace(0.0, 1.0, bgrid.size)
 
     def radius(u: np.ndarray) -> np.ndarray:
@@ -1429,18 +1561,49 @@ def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: fl
         z[p == 3] = (s_a * np.exp(1j * (ang_hi + (ang_lo - ang_hi) * u)))[p == 3]
         return z
 
+    N = lay.n_unknowns
+
+    def phase(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        dk = t < 1.5
+        D = np.empty((t.size, N, N), complex)
+        if dk.any():
+            D[dk] = _assemble_series_fast(lay, s_a * np.exp(2j * np.pi * t[dk]), Ks)
+        if not dk.all():
+            D[~dk] = _assemble_exp_fast(lay, sector(t[~dk] - 2.0), Ks)
+        D *= _equilibrate(D)  # positive row scaling: arg det unchanged
+        return np.linalg.slogdet(D)
+
     n_ray = bgrid.size
-    n_arc = max(16, int(2 * bh * (ang_hi - ang_lo)))
-    t0 = np.concatenate(
+    # arc |b| = bh over (ang_hi - ang_lo) / 4 in the b-plane, steps of _ARG_ARC_STEP in b
+    n_arc = max(12, int(bh * (ang_hi - ang_lo) / 4 / _ARG_ARC_STEP))
+    t = np.concatenate(
         [
-            np.linspace(0, 1, n_ray, endpoint=False),
-            np.linspace(1, 2, n_arc, endpoint=False),
-            np.linspace(2, 3, n_ray, endpoint=False),
-            np.linspace(3, 4, 16),
+            np.linspace(0, 1, 33),  # disk, counter-clockwise
+            2.0 + np.linspace(0, 1, n_ray, endpoint=False),
+            2.0 + np.linspace(1, 2, n_arc, endpoint=False),
+            2.0 + np.linspace(2, 3, n_ray, endpoint=False),
+            2.0 + np.linspace(3, 4, 16),
         ]
     )
-    sect = winding(sector, t0, "exp")
-    return disk, sect
+    sign, logabs = phase(t)
+    for _ in range(14):
+        dphi = np.angle(sign[1:] / sign[:-1])
+        dlog = np.abs(np.diff(logabs))
+        on_disk = t[1:] < 1.5
+        same = on_disk == (t[:-1] < 1.5)  # the step from the disk to the sector is no step
+        bad = same & ((np.abs(dphi) > 0.6) | (dlog > 3.0))
+        if not bad.any():
+            two_pi = 2 * np.pi
+            return float(dphi[same & on_disk].sum() / two_pi), float(dphi[same & ~on_disk].sum() / two_pi)
+        # evaluate only the new midpoints of the offending intervals
+        tm = 0.5 * (t[:-1] + t[1:])[bad]
+        sm, lm = phase(tm)
+        t = np.concatenate([t, tm])
+        sign = np.concatenate([sign, sm])
+        logabs = np.concatenate([logabs, lm])
+        order = np.argsort(t, kind="stable")
+        t, sign, logabs = t[order], sign[order], logabs[order]
+    return float("nan"), float("nan")
 
 
 def _gap_point(values: np.ndarray, lo: float, hi: float, default: float) -> float:
@@ -1823,7 +1986,12 @@ def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = 
         br: list = []
         if not careful:
             # fast path: count-bisected brackets, then Newton on the full problem at once
-            roots0, _ww_info, n0 = _undamped_roots(lay, n_req, sh_req, polish=False, brackets=br)
+            seeded = _seed_roots(lay, n_req, sh_req, br)
+            if seeded is None:
+                br = []
+                roots0, _ww_info, n0 = _undamped_roots(lay, n_req, sh_req, polish=False, brackets=br)
+            else:
+                roots0, n0 = seeded
             roots, conv, n_steps_used = _fast_roots(lay, roots0, br, same)
             if roots is None:
                 continue

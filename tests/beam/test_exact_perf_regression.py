@@ -156,3 +156,71 @@ def test_count_brackets_are_tight_and_contain_one_root(k):
     c_hi = ex._ww_count(lay, hi, lay.K0)
     np.testing.assert_array_equal(c_hi - c_lo, mult)
     assert np.all((roots0 >= np.repeat(lo, mult)) & (roots0 <= np.repeat(hi, mult)))
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_sign_change_seeds_bracket_exactly_one_root_each(k):
+    """Fast-path seeds (sign changes of the undamped det on a grid) are accepted on
+    every test system; the count rises by exactly one across every bracket, the
+    seed lies inside it, and the brackets account for every root below the top."""
+    lay = ex._layout(SYSTEMS[k])
+    br: list = []
+    out = ex._seed_roots(lay, 10, None, br)
+    assert out is not None
+    seeds, n0 = out
+    lo, hi, mult = br
+    assert np.all(mult == 1)
+    c_lo = ex._ww_count(lay, lo, lay.K0)
+    c_hi = ex._ww_count(lay, hi, lay.K0)
+    np.testing.assert_array_equal(c_hi - c_lo, 1)
+    np.testing.assert_array_equal(c_lo, n0 + np.arange(lo.size))
+    assert np.all((seeds >= lo) & (seeds <= hi))
+    assert lo.size + n0 >= 12  # n + 2 roots bracketed
+
+
+def test_seeds_used_on_table2_case_and_newton_evaluations(monkeypatch):
+    """The Table 2 case takes the fast path from sign-change seeds, and the Aberth-deflated
+    Newton needs 4 evaluations of Theta (plain Newton needed 6: the 62/70 Hz pair)."""
+    system = paper_setup(34.0, 7.2, 0.1)
+    lay = ex._layout(system)
+    assert ex._seed_roots(lay, 10, None, []) is not None
+    calls = []
+    orig = ex._theta_and_derivative
+
+    def counted(lay_, s, Ks):
+        calls.append(np.size(s))
+        return orig(lay_, s, Ks)
+
+    monkeypatch.setattr(ex, "_theta_and_derivative", counted)
+    m = ex.exact_modes(system, n=10)
+    assert m.complete and m.counts["path"] == "fast"
+    assert len(calls) <= 4, calls
+
+
+def test_rejected_seeds_fall_back_to_count_bisection(monkeypatch):
+    """A count that disagrees with the sign changes (as when one grid cell holds two
+    roots) rejects the seeds; the solve still completes, with the same modes."""
+    system = paper_setup(34.0, 7.2, 0.1)
+    ref = ex.exact_modes(system, n=10)
+    orig = ex._ww_count
+
+    def one_more(lay, sh, Ks):
+        return orig(lay, sh, Ks) + 1  # as if one more root were hidden in the grid
+
+    monkeypatch.setattr(ex, "_ww_count", one_more)
+    lay = ex._layout(system)
+    assert ex._seed_roots(lay, 10, None, []) is None
+    monkeypatch.setattr(ex, "_ww_count", orig)
+    fallback_calls = []
+    orig_undamped = ex._undamped_roots
+
+    def spy(*a, **kw):
+        fallback_calls.append(1)
+        return orig_undamped(*a, **kw)
+
+    monkeypatch.setattr(ex, "_seed_roots", lambda *a, **kw: None)
+    monkeypatch.setattr(ex, "_undamped_roots", spy)
+    ex._LAYOUTS.clear()
+    m = ex.exact_modes(system, n=10)
+    assert fallback_calls and m.complete
+    np.testing.assert_allclose(m.lambda2, ref.lambda2, rtol=1e-10)
