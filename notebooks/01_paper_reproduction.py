@@ -47,7 +47,7 @@ import pandas as pd
 
 import ematk
 from ematk import beam as bm
-from ematk.report import plot_complex_plane, plot_frf_overlay, plot_mode_shapes, plot_sweep
+from ematk.report import plot_complex_plane, plot_frf_overlay, plot_mode_shapes, plot_sweep, plot_sweep_panels
 
 t_start = time.perf_counter()
 beam = bm.Beam.paper()
@@ -239,10 +239,14 @@ k9 = np.logspace(-2, 5, 43)
 sw9 = bm.sweep_modes(lambda k: bm.paper_setup(k, 10.0, 0.1), k9, n_modes=9, margin=2, n_samples=21)
 labels9 = [f"r = {r}" for r in range(1, 10)]
 omega_bar = sw9.f_hz / sw9.f_hz[-1]
-fig9 = plot_sweep(k9, sw9.eta_norm, labels9, ylabel="eta_r / gamma [-]",
-                  title="Fig. 9: eta_r / gamma, tracked modes (R = 10, gamma = 0.1)")
-fig9_omega = plot_sweep(k9, omega_bar, labels9, ylabel=f"omega_r(kbar) / omega_r(kbar = {k9[-1]:g}) [-]", logy=True,
-                        title="Fig. 9: normalised natural frequency, tracked modes")
+# the paper's panels: (a) rigid-body modes r = 1-3, (b) r = 4-6, (c) r = 7-9
+groups9 = [(0, 1, 2), (3, 4, 5), (6, 7, 8)]
+panels9 = ["(a) r = 1-3 (rigid-body modes)", "(b) r = 4-6", "(c) r = 7-9"]
+fig9 = plot_sweep_panels(k9, sw9.eta_norm, groups9, labels9, panel_titles=panels9, ylabel="eta_r / gamma [-]",
+                         title="Fig. 9: eta_r / gamma, tracked modes (R = 10, gamma = 0.1)")
+fig9_omega = plot_sweep_panels(k9, omega_bar, groups9, labels9, panel_titles=panels9, logy=True,
+                               ylabel=f"omega_r(kbar) / omega_r(kbar = {k9[-1]:g}) [-]",
+                               title="Fig. 9: normalised natural frequency, tracked modes")
 pinned9 = bm.exact_modes(bm.ideal_setup("pinned"), n=int(sw9.order[-1].max()) + 1)
 
 
@@ -308,8 +312,8 @@ for i, k in enumerate(k9):
     W_abs = np.abs(m.shapes(x10)[1])
     w0_ratio[i] = (W_abs[:, 0] / W_abs.max(axis=1))[j]
 
-fig10 = plot_sweep(k9, delta["max_real"], labels9, markers=True, ylabel="delta_r [-]",
-                   title="Fig. 10: delta_r, tracked modes (phase: max |[U;W]| real)")
+fig10 = plot_sweep_panels(k9, delta["max_real"], groups9, labels9, panel_titles=panels9, markers=True,
+                          ylabel="delta_r [-]", title="Fig. 10: delta_r, tracked modes (phase: max |[U;W]| real)")
 cols, r9 = {}, np.arange(9)
 for p, name in phases.items():
     ip = np.nanargmax(delta[p], axis=0)

@@ -7,7 +7,7 @@ directly (Agg canvas, no pyplot, no change of global rc settings).
 
 Plot functions (each takes ``ax=`` and returns a :class:`PlotResult`):
 :func:`plot_frf_overlay`, :func:`plot_coherence`, :func:`plot_stabilization`,
-:func:`plot_mode_shapes`, :func:`plot_complex_plane`, :func:`plot_sweep`,
+:func:`plot_mode_shapes`, :func:`plot_complex_plane`, :func:`plot_sweep`, :func:`plot_sweep_panels`,
 :func:`plot_residuals`.
 
 Reports: :func:`build_report` (HTML, optional PDF) from a
@@ -41,6 +41,7 @@ from .plots import (
     plot_residuals,
     plot_stabilization,
     plot_sweep,
+    plot_sweep_panels,
 )
 
 __all__ = [
@@ -54,6 +55,7 @@ __all__ = [
     "plot_residuals",
     "plot_stabilization",
     "plot_sweep",
+    "plot_sweep_panels",
     "ReportData",
     "ReportFiles",
     "build_report",

@@ -896,6 +896,80 @@ def plot_sweep(
     return PlotResult(fig, axs, (tuple(lines),), {"legend": legend})
 
 
+
+def plot_sweep_panels(
+    param: Any,
+    values: Any,
+    groups: Sequence[Sequence[int]],
+    labels: Sequence[str] | None = None,
+    *,
+    panel_titles: Sequence[str] | None = None,
+    title: str | None = None,
+    ax: Any = None,
+    **kwargs: Any,
+) -> PlotResult:
+    """Tracked modal quantities in one panel per group of modes (the paper's Figs. 9, 10).
+
+    Parameters
+    ----------
+    param : array_like, shape (n_p,)
+        Swept parameter values, e.g. kbar [-].
+    values : array_like, shape (n_p, n_modes)
+        Tracked quantity per mode (unit as ``ylabel``).
+    groups : sequence of sequence of int
+        Mode (column) indices of each panel, e.g. ``[(0, 1, 2), (3, 4, 5), (6, 7, 8)]``
+        for (a) the rigid-body modes r = 1-3 and (b), (c) the elastic ones.
+    labels : sequence of str, optional
+        Label of every mode (default ``"r = 1"``, ...).
+    panel_titles : sequence of str, optional
+        One title per panel (default ``"(a)"``, ``"(b)"``, ...).
+    title : str, optional
+        Figure title.
+    ax : sequence of Axes, optional
+        ``len(groups)`` axes to draw into (default: a new figure, panels side by side).
+    **kwargs
+        Passed to :func:`plot_sweep` (``ylabel``, ``logx``, ``logy``, ``markers``, ...).
+
+    Returns
+    -------
+    PlotResult
+        ``axes[i]`` is panel ``i``; ``lines[i]`` its modes' lines in group order.
+    """
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 2:
+        raise DataError(f"values must be (n_p, n_modes), got shape {v.shape}")
+    n_modes = v.shape[1]
+    groups = [list(g) for g in groups]
+    if not groups or any(not g for g in groups):
+        raise DataError("groups must be non-empty lists of mode indices")
+    flat = [i for g in groups for i in g]
+    if min(flat) < 0 or max(flat) >= n_modes:
+        raise DataError(f"group indices must lie in 0..{n_modes - 1}, got {groups}")
+    labels = list(labels) if labels is not None else [f"r = {r + 1}" for r in range(n_modes)]
+    if len(labels) != n_modes:
+        raise DataError(f"{n_modes} modes but {len(labels)} labels")
+    titles = list(panel_titles) if panel_titles is not None else [f"({chr(97 + i)})" for i in range(len(groups))]
+    if len(titles) != len(groups):
+        raise DataError(f"{len(groups)} panels but {len(titles)} panel titles")
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(4.0 * len(groups), 3.6), layout="constrained")
+        axs = tuple(fig.subplots(1, len(groups), squeeze=False)[0])
+    else:
+        axs = tuple(np.ravel(np.asarray(ax, dtype=object)))
+        if len(axs) != len(groups):
+            raise DataError(f"this plot needs {len(groups)} axes, got {len(axs)}")
+        fig = axs[0].figure
+    lines, legends = [], []
+    for a, g, t in zip(axs, groups, titles):
+        res = plot_sweep(param, v[:, g], [labels[i] for i in g], title=t, ax=a, **kwargs)
+        lines.append(res.lines[0])
+        legends.append(res.artists["legend"])
+    if title:
+        fig.suptitle(title)
+    return PlotResult(fig, axs, tuple(lines), {"legends": tuple(legends)})
+
 def plot_residuals(
     bands: Sequence[str],
     values: Any,

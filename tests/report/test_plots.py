@@ -205,3 +205,22 @@ def test_sweep_modes_beyond_colour_cycle_differ_in_style():
     assert first.get_color() == ninth.get_color()
     assert (first.get_linestyle(), ninth.get_linestyle()) == ("-", "-.")
     assert lines[9 + 8].get_linestyle() == "--"  # the reference keeps its own style
+
+
+def test_plot_sweep_panels_groups_modes_as_the_paper():
+    """Figs. 9/10 layout: one panel per mode group, each panel's lines carry exactly that
+    group's columns, titled (a), (b), (c); bad groups are refused."""
+    k = np.logspace(-2, 3, 30)
+    v = np.outer(np.log10(k) + 3.0, np.arange(1, 10))
+    res = plots.plot_sweep_panels(k, v, [(0, 1, 2), (3, 4, 5), (6, 7, 8)], markers=True, ylabel="delta_r [-]")
+    assert len(res.axes) == 3 and len(res.lines) == 3
+    assert [a.get_title() for a in res.axes] == ["(a)", "(b)", "(c)"]
+    for g, lines in zip(((0, 1, 2), (3, 4, 5), (6, 7, 8)), res.lines):
+        assert [ln.get_label() for ln in lines] == [f"r = {r + 1}" for r in g]
+        for r, ln in zip(g, lines):
+            np.testing.assert_array_equal(ln.get_ydata(), v[:, r])
+    assert all(a.get_xscale() == "log" for a in res.axes)
+    with pytest.raises(DataError):
+        plots.plot_sweep_panels(k, v, [(0, 9)])
+    with pytest.raises(DataError):
+        plots.plot_sweep_panels(k, v, [(0,)], panel_titles=["a", "b"])
