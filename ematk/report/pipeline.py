@@ -188,7 +188,11 @@ def _load_test(path: Path, window_tau: float | None, read_frf: Any) -> Any:
         runs = records_to_runs(records, str(path))
         frf, _results = estimate_runs(runs, tau=window_tau, estimator="H1", f_max=None, pre_trigger=None)
     except _EmatkError as exc:
-        raise _DataError(f"{first_error}; read as raw impact records instead: {exc}") from exc
+        hint = ""
+        if window_tau is None and "not decayed" in str(exc):
+            hint = ("; the responses have not decayed within the records: give the exponential window "
+                    "to apply, e.g. --window-tau 0.2 (the simulated test in measurements/ used 0.2 s)")
+        raise _DataError(f"{first_error}; read as raw impact records instead: {exc}{hint}") from exc
     meta = dict(frf.metadata or {})
     meta.setdefault("nodes", nodes_from_records(records))
     meta["source"] = str(path)

@@ -125,3 +125,13 @@ def test_bad_input_is_a_clean_error(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "missing.unv" in err and "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_time_file_without_window_names_the_flag(capsys, tmp_path):
+    """The raw impacts of the simulated test do not decay within the record: without an
+    exponential window every impact is rejected, and the message says which flag to give."""
+    rc = main(["report", str(MEAS / "beam_fig4_time.uff"), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "all 10 impacts were rejected" in err and "--window-tau 0.2" in err
+    assert not (tmp_path / "out").exists()
