@@ -44,10 +44,16 @@ Root finding and completeness
    ``beta L``); multiple roots are kept with their multiplicity.  Rigid-body
    zeros are the null space of the static nodal stiffness (eigenvalues below
    ``20 eps`` times the largest).
-2. Fast path: Newton's method on ``det Theta`` of the full (damped) problem
-   from the bracket midpoints (``d log det / d sh = tr(Theta^-1 Theta')``,
-   analytic ``Theta'``).  If any track fails, two tracks merge or (undamped)
-   a root leaves its bracket, the careful path is taken: the undamped roots
+2. Fast path: seeds from the sign changes of the real undamped ``det Theta``
+   on a grid in ``beta L``, accepted only when the Wittrick-Williams counts at
+   the ends of the grid equal the number of sign changes (then each bracket
+   holds exactly one root; otherwise the count bisection of 1. gives the
+   brackets), then Newton's method on ``det Theta`` of the full (damped)
+   problem (``d log det / d sh = tr(Theta^-1 Theta')``, analytic ``Theta'``),
+   all roots together with Aberth-Ehrlich deflation by the others.  With
+   heavy damping, when Newton at full damping does not converge, the damping
+   is switched on in 4 steps instead.  If any track still fails, two tracks
+   merge or (undamped) a root leaves its bracket, the careful path is taken: the undamped roots
    are polished by a bracketing (Illinois) iteration on the real determinant
    and continued in ``t`` from ``K(0) = K0`` to ``K(1) = K``, with more steps
    if two tracks merge.
@@ -129,6 +135,8 @@ _ARG_RAY_GEO = 0.12  # argument count: geometric step of the rays in b [-]
 _ARG_RAY_STEP = 0.45  # argument count: largest step of the rays in b [-]
 _ARG_ARC_STEP = 0.125  # argument count: step along the outer arc in b [-]
 _SEED_STEPS = 1  # Illinois steps on the undamped determinant per fast-path seed
+_FAST_ITER = 25  # Newton steps per solve on the fast path before it gives up
+_FAST_CONTINUATION = 4  # steps in the damping t on the fast path when Newton at t = 1 fails
 _FACT = np.array([math.factorial(k) for k in range(4 * _SERIES_TERMS + 8)], dtype=float)
 
 
@@ -807,8 +815,8 @@ def _series_coeffs(ells: tuple, alpha: float) -> tuple[np.ndarray, np.ndarray]:
     return cp, cq
 
 
-def _series_features(lay: _Layout, sh: np.ndarray) -> np.ndarray:
-    """Series features (n, 12 n_seg) (see :data:`_NFS`)."""
+def _series_features(lay: _Layout, sh: np.ndarray, deriv: bool = False):
+    """Series features (n, 12 n_seg) (see :data:`_NFS`); with ``deriv`` also ``d/d sh`` of them."""
     n, ns = sh.size, lay.n_seg
     kap = sh
     kau = -sh / lay.alpha
@@ -831,7 +839,18 @@ def _series_features(lay: _Layout, sh: np.ndarray) -> np.ndarray:
     F[..., _S_PSI0 : _S_PSI1 + 1] = psi
     np.multiply(psi[..., 1], kau[:, None], out=F[..., _S_KPSI1])
     F[..., _S_ONE] = 1.0
-    return F.reshape(n, ns * _NFS)
+    if not deriv:
+        return F.reshape(n, ns * _NFS)
+    # d/d kap of sum_k c_k kap^k = sum_k k c_k kap^(k-1); d kau / d sh = -1 / alpha
+    k = np.arange(1, _SERIES_TERMS)
+    dphi = ((pk[:, :-1] * k) @ cp[1:]).reshape(n, ns, 4)
+    dpsi = ((pu[:, :-1] * k) @ cq[1:]).reshape(n, ns, 2) * (-1.0 / lay.alpha)
+    dF = np.zeros((n, ns, _NFS), sh.dtype)
+    dF[..., _S_PHI : _S_PHI + 4] = dphi
+    dF[..., _S_KPHI : _S_KPHI + 4] = phi + dphi * kap[:, None, None]
+    dF[..., _S_PSI0 : _S_PSI1 + 1] = dpsi
+    dF[..., _S_KPSI1] = psi[..., 1] * (-1.0 / lay.alpha) + kau[:, None] * dpsi[..., 1]
+    return F.reshape(n, ns * _NFS), dF.reshape(n, ns * _NFS)
 
 
 def _fast_dtype(sh: np.ndarray) -> np.ndarray:
@@ -901,16 +920,24 @@ def _assemble_masked(lay: _Layout, sh: np.ndarray, Ks: tuple, ser: np.ndarray) -
     return D
 
 
-def _assemble_series_fast(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
-    """Series-basis ``Theta`` (n, N, N), equal to :func:`_assemble` (``"series"``) to round-off."""
+def _assemble_series_fast(lay: _Layout, sh: np.ndarray, Ks: tuple, deriv: bool = False):
+    """Series-basis ``Theta`` (n, N, N) (and ``d Theta / d sh`` if ``deriv``), equal to
+    :func:`_assemble` (``"series"``) to round-off."""
     sh = np.atleast_1d(np.asarray(sh))
     sh = sh.astype(complex) if (np.iscomplexobj(sh) and np.any(sh.imag)) else np.asarray(sh.real, float)
     T0, _, Ws = _fast_maps(lay, Ks)
-    F = _series_features(lay, sh)
+    n, N = sh.size, lay.n_unknowns
+    if not deriv:
+        F = _series_features(lay, sh)
+        if F.dtype != Ws.dtype:
+            dt = np.result_type(F, Ws)
+            F, Ws, T0 = F.astype(dt), Ws.astype(dt), T0.astype(dt)
+        return (F @ Ws + T0).reshape(n, N, N)
+    F, dF = _series_features(lay, sh, deriv=True)
     if F.dtype != Ws.dtype:
         dt = np.result_type(F, Ws)
-        F, Ws, T0 = F.astype(dt), Ws.astype(dt), T0.astype(dt)
-    return (F @ Ws + T0).reshape(sh.size, lay.n_unknowns, lay.n_unknowns)
+        F, dF, Ws, T0 = F.astype(dt), dF.astype(dt), Ws.astype(dt), T0.astype(dt)
+    return (F @ Ws + T0).reshape(n, N, N), (dF @ Ws).reshape(n, N, N)
 
 
 def _assemble_auto_fast(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
@@ -1466,8 +1493,7 @@ def _theta_and_derivative(lay: _Layout, s: np.ndarray, Ks: tuple) -> tuple[np.nd
     N = lay.n_unknowns
     D0 = np.empty((s.size, N, N), complex)
     dD = np.empty_like(D0)
-    D0[ser] = _assemble(lay, s[ser], Ks, "series")
-    dD[ser] = _assemble(lay, s[ser], Ks, "series", deriv=True)
+    D0[ser], dD[ser] = _assemble_series_fast(lay, s[ser], Ks, deriv=True)
     if (~ser).any():
         D0[~ser], dD[~ser] = _assemble_exp_fast(lay, s[~ser], Ks, deriv=True)
     return D0, dD
@@ -1985,7 +2011,7 @@ def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = 
     for careful in (False, True):
         br: list = []
         if not careful:
-            # fast path: count-bisected brackets, then Newton on the full problem at once
+            # fast path: sign-change (or count-bisected) seeds, then Newton on the full problem at once
             seeded = _seed_roots(lay, n_req, sh_req, br)
             if seeded is None:
                 br = []
@@ -2263,16 +2289,30 @@ def _count_region(lay, roots, conv, roots0, br, n0, n, f_max, sh_fmax, eta_b, sy
 
 
 def _fast_roots(lay: _Layout, roots0: np.ndarray, br: list, same: bool):
-    """Newton at t = 1 from the bracket midpoints; None if anything looks doubtful."""
+    """Newton at t = 1 from the seeds; None if anything looks doubtful.
+
+    With heavy damping the damped roots can lie far from the undamped seeds
+    (support modes at gamma >~ 0.2): when Newton at t = 1 does not converge
+    within ``_FAST_ITER`` steps, the damping is switched on in
+    ``_FAST_CONTINUATION`` equal steps of ``t`` instead (Newton at each), before
+    the careful path is tried.  Returns ``(roots, converged, steps in t)``.
+    """
     lo, hi, mult = br
     if roots0.size == 0 or np.any(mult != 1) or any(g.size > 1 for g in _clusters(np.sort(roots0), 1e-3)):
         return None, None, None
-    r, conv = _newton(lay, roots0.astype(complex), lay.K)
+    r, conv = _newton(lay, roots0.astype(complex), lay.K, max_iter=_FAST_ITER)
+    n_steps = 1
+    if not conv.all() and not same:
+        n_steps = _FAST_CONTINUATION
+        r, conv = roots0.astype(complex), np.ones(roots0.size, bool)
+        for step in range(1, n_steps + 1):
+            r, c = _newton(lay, r, _support_mats(lay, step / n_steps), max_iter=_FAST_ITER)
+            conv &= c
     if not conv.all() or not np.all(np.isfinite(r)) or (r.size > 1 and _min_separation(r) <= 1e-7):
         return None, None, None
     if same and (np.any(r.real < lo * (1 - 1e-12)) or np.any(r.real > hi * (1 + 1e-12)) or np.any(r.imag != 0)):
         return None, None, None
-    return r, conv, 1
+    return r, conv, n_steps
 
 
 def _continue(lay: _Layout, roots0: np.ndarray, same: bool) -> tuple[np.ndarray, np.ndarray, int]:

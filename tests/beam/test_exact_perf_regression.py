@@ -74,13 +74,16 @@ def test_fast_theta_and_derivative_equal_reference(k):
             val = ex._assemble_series_fast(lay, sh, Ks)
             assert val.dtype == ref.dtype
             assert _row_rel(ref, val) < 1e-12
+            v0, vd = ex._assemble_series_fast(lay, sh, Ks, deriv=True)
+            assert _row_rel(ref, v0) < 1e-12
+            assert _row_rel(ex._assemble(lay, sh, Ks, "series", deriv=True), vd) < 1e-12
     # the combined Newton helper, also across the series/exp switch
     sh_mix = np.concatenate([sh_c, [3.0 + 1.0j, 12.0]])
     D0, dD = ex._theta_and_derivative(lay, sh_mix, lay.K)
     ser = ex._kind_for(sh_mix)
     assert _row_rel(ex._assemble(lay, sh_mix[~ser], lay.K, "exp"), D0[~ser]) < 1e-12
-    assert _row_rel(ex._assemble(lay, sh_mix[ser], lay.K, "series"), D0[ser]) == 0.0
-    assert _row_rel(ex._assemble(lay, sh_mix[ser], lay.K, "series", deriv=True), dD[ser]) == 0.0
+    assert _row_rel(ex._assemble(lay, sh_mix[ser], lay.K, "series"), D0[ser]) < 1e-12
+    assert _row_rel(ex._assemble(lay, sh_mix[ser], lay.K, "series", deriv=True), dD[ser]) < 1e-12
 
 
 def _nodal_reference(lay, sh: np.ndarray, Ks: tuple) -> np.ndarray:
@@ -223,4 +226,18 @@ def test_rejected_seeds_fall_back_to_count_bisection(monkeypatch):
     ex._LAYOUTS.clear()
     m = ex.exact_modes(system, n=10)
     assert fallback_calls and m.complete
+    np.testing.assert_allclose(m.lambda2, ref.lambda2, rtol=1e-10)
+
+
+def test_heavy_damping_fast_path_continues_in_the_damping(monkeypatch):
+    """gamma = 0.27 with interior supports: the damped support modes lie far from the
+    undamped seeds, Newton at full damping does not converge, and the fast path switches
+    the damping on in 4 steps; the modes equal those of the careful path (polished
+    seeds, continuation with more steps) and the proof holds."""
+    system = paper_setup(68.9, 7.15, 0.27, theta_deg=8.2, x_supports=(0.174, 0.842))
+    m = ex.exact_modes(system, n=10)
+    assert m.complete and m.counts["path"] == "fast" and m.counts["continuation_steps"] == 4
+    monkeypatch.setattr(ex, "_fast_roots", lambda *a, **kw: (None, None, None))
+    ref = ex.exact_modes(system, n=10)
+    assert ref.complete and ref.counts["path"] == "careful"
     np.testing.assert_allclose(m.lambda2, ref.lambda2, rtol=1e-10)
