@@ -928,7 +928,9 @@ def plot_sweep_panels(
     ax : sequence of Axes, optional
         ``len(groups)`` axes to draw into (default: a new figure, panels side by side).
     **kwargs
-        Passed to :func:`plot_sweep` (``ylabel``, ``logx``, ``logy``, ``markers``, ...).
+        Passed to :func:`plot_sweep` (``ylabel``, ``logx``, ``logy``, ``markers``,
+        ``reference_label`` ...); a ``reference`` array of the shape of ``values``
+        is split into the same groups.
 
     Returns
     -------
@@ -961,9 +963,15 @@ def plot_sweep_panels(
         if len(axs) != len(groups):
             raise DataError(f"this plot needs {len(groups)} axes, got {len(axs)}")
         fig = axs[0].figure
+    ref = kwargs.pop("reference", None)
+    if ref is not None:
+        ref = np.asarray(ref, dtype=float)
+        if ref.shape != v.shape:
+            raise DataError(f"reference must have the shape of values {v.shape}, got {ref.shape}")
     lines, legends = [], []
     for a, g, t in zip(axs, groups, titles):
-        res = plot_sweep(param, v[:, g], [labels[i] for i in g], title=t, ax=a, **kwargs)
+        rg = None if ref is None else ref[:, g]
+        res = plot_sweep(param, v[:, g], [labels[i] for i in g], reference=rg, title=t, ax=a, **kwargs)
         lines.append(res.lines[0])
         legends.append(res.artists["legend"])
     if title:

@@ -224,3 +224,16 @@ def test_plot_sweep_panels_groups_modes_as_the_paper():
         plots.plot_sweep_panels(k, v, [(0, 9)])
     with pytest.raises(DataError):
         plots.plot_sweep_panels(k, v, [(0,)], panel_titles=["a", "b"])
+
+
+def test_plot_sweep_panels_splits_the_reference_by_group():
+    """Fig. 6 layout: one mode per panel, each with its own dashed reference curve."""
+    k = np.logspace(-3, 3, 12)
+    v = np.outer(k, [1.0, 2.0, 3.0])
+    res = plots.plot_sweep_panels(k, v, [(0,), (1,), (2,)], reference=0.9 * v, reference_label="rigid")
+    for r, lines in enumerate(res.lines):
+        assert len(lines) == 2  # the mode and its reference
+        np.testing.assert_array_equal(lines[1].get_ydata(), 0.9 * v[:, r])
+        assert lines[1].get_linestyle() == "--" and lines[1].get_label() == f"r = {r + 1} (rigid)"
+    with pytest.raises(DataError):
+        plots.plot_sweep_panels(k, v, [(0,)], reference=v[:, :2])
