@@ -183,10 +183,10 @@ from ematk.beam.sweep import sweep_modes
 k6 = np.logspace(-3, 3, 31)
 sw6 = sweep_modes(lambda k: bm.paper_setup(k, 10.0, 0.0), k6, n_modes=3, margin=2, n_samples=21)
 rig6 = np.array([bm.rigid_body_modes(bm.paper_setup(k, 10.0, 0.0)).f_hz for k in k6])
-fig6 = plot_sweep_panels(k6, sw6.f_hz, [(0,), (1,), (2,)], [f"r = {r}, elastic" for r in (1, 2, 3)],
+fig6 = plot_sweep_panels(k6, sw6.f_hz, [(0,), (1,), (2,)], [f"r = {r}" for r in (1, 2, 3)],
                          panel_titles=["(a) r = 1", "(b) r = 2", "(c) r = 3"], reference=rig6,
-                         reference_label="rigid-body formulation", ylabel="f [Hz]", logy=True,
-                         title="Fig. 6a-c: undamped eigenvalues, elastic vs rigid-body formulation")
+                         reference_label="rigid body", ylabel="f [Hz]", logy=True,
+                         title="Fig. 6a-c: undamped eigenvalues, elastic (solid) vs rigid-body (dashed) formulation")
 transition = [bm.rigid_transition_kbar(r, R=10.0, n_grid=12) for r in (1, 2, 3)]
 print("transition kbar (10 % eigenvalue difference), r = 1, 2, 3:", np.round(transition, 2))
 fig6.figure
