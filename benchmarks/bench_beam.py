@@ -17,8 +17,11 @@ Measured (median wall time of repeated runs, after one warm-up call):
      its eigen-solve (``FEModel.modes``) is timed;
    * cold (``exact_eigen_cold_s`` / ``fe18_eigen_cold_s``,
      ``exact_vs_fe18_cold_ratio``): a new system on every call (kbar changed by
-     1e-7 relative, as in a model-updating loop) -- ``exact_modes`` against
-     ``fe_modes`` (mesh, assembly and eigen-solve).
+     1e-7 relative, as in an updating loop that varies kbar, R or gamma) --
+     ``exact_modes`` against ``fe_modes`` (mesh, assembly and eigen-solve);
+   * for information, a new support geometry on every call (the Fig. 4 layout,
+     supports 0.05 m inside the ends moved by up to 1 mm, as in an update of the
+     support positions): ``exact_eigen_newgeom_s`` / ``fe18_eigen_newgeom_s``.
 2. ``equal_accuracy``: the FE mesh that reaches a given relative frequency
    accuracy on every mode up to 3 kHz (the exact model agrees with a
    Richardson-extrapolated FE to ~1e-8, so it is at least that accurate),
@@ -127,6 +130,14 @@ def main(argv: list[str] | None = None) -> int:
         lambda: exact_modes(new_ex(), n=10), lambda: fe_modes(new_fe(), 18, n=10), rep
     )
     out["exact_vs_fe18_cold_ratio"] = out["exact_eigen_cold_s"] / out["fe18_eigen_cold_s"]
+    rng = np.random.default_rng(0)
+    x_new = [(0.05 + 1e-3 * rng.random(), 0.8644 - 1e-3 * rng.random()) for _ in range(2 * args.repeat + 2)]
+    it_ex, it_fe = iter(x_new), iter(x_new)
+    out["exact_eigen_newgeom_s"], out["fe18_eigen_newgeom_s"] = _paired_median(
+        lambda: exact_modes(paper_setup(34.0, 7.2, 0.1, x_supports=next(it_ex)), n=10),
+        lambda: fe_modes(paper_setup(34.0, 7.2, 0.1, x_supports=next(it_fe)), 18, n=10),
+        2 * args.repeat,
+    )
 
     # 2. FE mesh of equal accuracy up to 3 kHz
     ex3k = exact_modes(system, f_max=3000.0)

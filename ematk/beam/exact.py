@@ -50,7 +50,7 @@ Root finding and completeness
    holds exactly one root; otherwise the count bisection of 1. gives the
    brackets), then Newton's method on ``det Theta`` of the full (damped)
    problem (``d log det / d sh = tr(Theta^-1 Theta')``, analytic ``Theta'``),
-   all roots together with Aberth-Ehrlich deflation by the others.  With
+   all roots together, each step deflated by the others (Aberth-Ehrlich).  With
    heavy damping, when Newton at full damping does not converge, the damping
    is switched on in 4 steps instead.  If any track still fails, two tracks
    merge or (undamped) a root leaves its bracket, the careful path is taken: the undamped roots
@@ -71,8 +71,15 @@ Root finding and completeness
    wedge is ``(-pi/2 + 0.25, pi/2 + 0.25)``.
    ``complete`` is True when the Wittrick-Williams count, the argument count
    and the number of roots found all agree, every Newton iteration converged
-   and every returned root makes the row-equilibrated ``Theta`` singular to
-   ``sigma_min / sigma_max < 1e-9`` (``counts["max_residual"]``).
+   and every counted root (returned or not) makes the row-equilibrated
+   ``Theta`` singular to ``sigma_min / sigma_max < 1e-9``, a repeated root
+   with as many null vectors as copies (``counts["max_residual"]``).
+   The argument count is evaluated numerically: the phase of ``det Theta`` is
+   sampled along the contours and refined wherever it moves by more than 0.6
+   rad (or ``|det|`` by more than e^3) between neighbours.  It is a check, not
+   a proof in interval arithmetic: a pair of roots hugging the contour closer
+   than the refinement resolves could in principle be missed.  (The
+   Wittrick-Williams count is exact, but of the undamped problem.)
 
 Speed: ``Theta`` is linear in the end rows of the segment bases, and every
 end-row entry is a constant times one of a few features per segment
@@ -681,9 +688,17 @@ _GEOM_MAPS: collections.OrderedDict = collections.OrderedDict()
 
 
 def _geometry_maps(lay: _Layout) -> tuple:
-    """``(T0, W0, Wk, Ws0, Wsk)``: the fast maps of :func:`_fast_maps` split as
-    ``W(K) = W0 + sum_jab K_j[a, b] Wk[jab]`` (Theta is linear in the support
-    matrices), computed once per geometry and shared by all support values."""
+    """``(T0, W0, Ws0, G2T, GsT, e_idx, d_idx, k_idx, sign)``: the support-independent
+    parts of the fast maps of :func:`_fast_maps`, computed once per geometry.
+
+    ``Theta`` is affine in the support matrices: in the assembly from unit end
+    rows, ``M(K) = M0 + sum_jab K_j[a, b] P_jab`` where every entry of ``P_jab`` is
+    0 or -1 and each entry of ``M`` gets at most one support entry (a node's
+    force rows are its own).  One assembly with the integer tags ``1 .. 9 n_nodes``
+    in place of the support entries gives that sparse pattern exactly
+    (``e_idx``, ``d_idx``: unit end row and ``Theta`` entry; ``k_idx``: which
+    support entry; ``sign``), so a new support matrix costs one sparse product.
+    """
     key = (lay.alpha, lay.xh.tobytes()) + tuple((c.shape, c.tobytes()) for c in lay.C)
     hit = _GEOM_MAPS.get(key)
     if hit is not None:
@@ -695,16 +710,14 @@ def _geometry_maps(lay: _Layout) -> tuple:
     ends = [tuple(unit[:, k, b] for b in range(4)) for k in range(n_seg)]
     zero_k = tuple(np.zeros((3, 3)) for _ in range(nn))
     M0 = _assemble_blocks(lay, ends, zero_k, deriv=True, kq=np.matmul).reshape(n_e, N * N)  # exact: unit blocks
-    pieces = []
-    for j in range(nn):
-        for a in range(3):
-            for c in range(3):
-                kj = list(zero_k)
-                kj[j] = np.zeros((3, 3))
-                kj[j][a, c] = 1.0
-                Mj = _assemble_blocks(lay, ends, tuple(kj), deriv=True, kq=np.matmul).reshape(n_e, N * N)
-                pieces.append(Mj - M0)
-    P = np.stack(pieces)  # (9 nn, n_e, N*N), entries 0 or +-1
+    tags = tuple(np.arange(9 * j + 1, 9 * j + 10, dtype=float).reshape(3, 3) for j in range(nn))
+    Mt = _assemble_blocks(lay, ends, tags, deriv=True, kq=np.matmul).reshape(n_e, N * N) - M0
+    e_idx, d_idx = np.nonzero(np.abs(Mt) > 0.5)
+    v = Mt[e_idx, d_idx]
+    k_idx = np.rint(np.abs(v)).astype(int) - 1
+    sign = np.sign(v)
+    if np.any(np.abs(np.abs(v) - (k_idx + 1)) > 1e-6) or np.any(k_idx < 0) or np.any(k_idx >= 9 * nn):
+        raise ModelError("internal: the support entries of Theta are not a signed selection")
     zero = np.zeros((1, 3, 6))
     T0 = _assemble_blocks(lay, [(zero,) * 4] * n_seg, zero_k, deriv=False).reshape(N * N)
     G = np.zeros((3, _NF * n_seg, n_e))
@@ -712,7 +725,8 @@ def _geometry_maps(lay: _Layout) -> tuple:
     for k, ell in enumerate(lay.ell):
         G[:, _NF * k : _NF * (k + 1), 72 * k : 72 * (k + 1)] = _feature_maps(float(ell), lay.alpha)
         Gs[_NFS * k : _NFS * (k + 1), 72 * k : 72 * (k + 1)] = _series_maps(lay.alpha)
-    out = (T0, G @ M0, np.matmul(G[None], P[:, None]), Gs @ M0, np.matmul(Gs[None], P))
+    out = (T0, G @ M0, Gs @ M0, np.ascontiguousarray(G.reshape(-1, n_e).T), np.ascontiguousarray(Gs.T),
+           e_idx, d_idx, k_idx, sign)
     for a in out:
         a.flags.writeable = False
     _GEOM_MAPS[key] = out
@@ -728,12 +742,17 @@ def _fast_maps(lay: _Layout, Ks: tuple) -> tuple[np.ndarray, np.ndarray, np.ndar
     hit = lay._cache.get(key)
     if hit is not None:
         return hit
-    T0, W0, Wk, Ws0, Wsk = _geometry_maps(lay)
+    import scipy.sparse as sps
+
+    T0, W0, Ws0, G2T, GsT, e_idx, d_idx, k_idx, sign = _geometry_maps(lay)
     kf = np.concatenate([np.asarray(k).reshape(9) for k in Ks])
     if not np.any(kf.imag):
         kf = kf.real
-    W = W0 + np.tensordot(kf, Wk, axes=1)
-    Ws = Ws0 + np.tensordot(kf, Wsk, axes=1)
+    NN = T0.size
+    # the support part of the unit-end assembly, transposed: (N*N, n_e), sparse
+    MKt = sps.csr_matrix((sign * kf[k_idx], (d_idx, e_idx)), shape=(NN, G2T.shape[0]))
+    W = W0 + (MKt @ G2T).T.reshape(W0.shape)
+    Ws = Ws0 + (MKt @ GsT).T
     _cache_put(lay, key, (T0, W, Ws))
     return T0, W, Ws
 
@@ -881,19 +900,18 @@ def _assemble_exp_fast(lay: _Layout, sh: np.ndarray, Ks: tuple, deriv: bool = Fa
 def _equilibrate(D: np.ndarray) -> np.ndarray:
     """Positive row scaling factors (n, N, 1) (they leave arg det unchanged).
 
-    One over the largest modulus in each row; for stacks of 64 matrices or
-    more, one over the largest ``max(|Re|, |Im|)`` (within sqrt(2) of it), taken
-    column by column: numpy's reduction over a short last axis costs several
-    times more than these few calls there.
+    One over the largest modulus in each row, the same rule for every stack
+    (the argument count compares ``log |det|`` of neighbouring samples from
+    different batches).  The maximum is taken column by column: numpy's
+    reduction over a short last axis costs several times more for large stacks.
     """
+    a = np.abs(D)
     if D.shape[0] < 64:
-        s = np.abs(D).max(axis=-1, keepdims=True)
-        s[s == 0] = 1.0
-        return 1.0 / s
-    a = np.abs(D.view(float) if np.iscomplexobj(D) else D)
-    m = a[..., 0].copy()
-    for j in range(1, a.shape[-1]):
-        np.maximum(m, a[..., j], out=m)
+        m = a.max(axis=-1)  # the same values as the loop below
+    else:
+        m = a[..., 0].copy()
+        for j in range(1, a.shape[-1]):
+            np.maximum(m, a[..., j], out=m)
     m[m == 0] = 1.0
     return (1.0 / m)[..., None]
 
@@ -1504,9 +1522,10 @@ def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tupl
 
     All roots are iterated together, and the Newton step of each is deflated by
     the others (Aberth-Ehrlich: ``d ln det / d sh - sum_j 1 / (sh_i - sh_j)``),
-    so a close neighbour neither slows a root down nor attracts its seed;
-    convergence is cubic for simple roots (4 evaluations from 1 % seeds on the
-    Table 2 case instead of 6 for plain Newton).
+    so a close neighbour neither slows a root down nor attracts its seed (4
+    evaluations from 1 % seeds on the Table 2 case instead of 6 for plain
+    Newton).  Convergence is quadratic here: Aberth's cubic rate holds for
+    polynomials, and ``det Theta`` has further roots outside the set.
     """
     sh = np.asarray(sh, complex).copy()
     conv = np.zeros(sh.size, bool)
@@ -1601,10 +1620,10 @@ def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: fl
 
     n_ray = bgrid.size
     # arc |b| = bh over (ang_hi - ang_lo) / 4 in the b-plane, steps of _ARG_ARC_STEP in b
-    n_arc = max(12, int(bh * (ang_hi - ang_lo) / 4 / _ARG_ARC_STEP))
+    n_arc = max(16, int(bh * (ang_hi - ang_lo) / 4 / _ARG_ARC_STEP))
     t = np.concatenate(
         [
-            np.linspace(0, 1, 33),  # disk, counter-clockwise
+            np.linspace(0, 1, 65),  # disk, counter-clockwise
             2.0 + np.linspace(0, 1, n_ray, endpoint=False),
             2.0 + np.linspace(1, 2, n_arc, endpoint=False),
             2.0 + np.linspace(2, 3, n_ray, endpoint=False),
@@ -2035,13 +2054,14 @@ def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = 
     ang_lo, ang_hi = res["wedge"]
 
     # --- selection
+    idx = np.arange(roots.size)
     if f_max is not None:
-        keep = roots.real <= sh_fmax
-        sel = roots[keep]
+        idx = idx[roots.real <= sh_fmax]
         if n is not None:
-            sel = sel[: max(int(n) - n0, 0)]
+            idx = idx[: max(int(n) - n0, 0)]
     else:
-        sel = roots[: max(int(n) - n0, 0)]
+        idx = idx[: max(int(n) - n0, 0)]
+    sel = roots[idx]
     n_rig = n0 if n is None else min(n0, int(n))
 
     # --- eigenfunctions (right; and left = adjoint system K^T if not self-adjoint)
@@ -2049,6 +2069,16 @@ def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = 
     resid = np.zeros(sh_arr.size)
     coef = _eigenvectors(lay, sh_arr, lay.K, n0, residual=resid)
     max_resid = float(resid.max(initial=0.0))
+    # roots counted by the argument principle but not returned (above f_max, or beyond
+    # the n-th): the same residual test, so that a root found twice there cannot stand
+    # in for one missing below (found == argument count would still hold)
+    # (checked together with the returned ones: a copy of a returned root is caught too)
+    counted = np.flatnonzero(np.abs(roots) < s_hi)
+    if np.setdiff1d(counted, idx).size:
+        both = np.union1d(counted, idx)
+        r_all = np.zeros(both.size)
+        _eigenvectors(lay, np.sort_complex(roots[both].astype(complex)), lay.K, 0, normalise=False, residual=r_all)
+        max_resid = max(max_resid, float(r_all.max()))
     complete = complete and max_resid < 1e-9
     coef_left = None
     if not sym:

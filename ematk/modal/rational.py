@@ -51,8 +51,10 @@ and grfp); the linear RFP reaches 3.0 times the bound in eta of a weak
 eta = 0.2 mode.  The issue's target (f within 0.05 %, eta within 3 % at
 1 % noise) is met wherever it is at least 4 bound standard deviations
 wide; where it is not (weak, heavily damped modes seen by one FRF) no
-estimator can meet it reliably and the errors stay within 3 bound
-standard deviations (tests/modal/test_rfp.py).
+unbiased estimator can meet it reliably; the tests require the errors to
+stay within 4.5 bound standard deviations on every draw (largest measured:
+2.9) and the rms over 30 draws within 1.5 times the bound
+(tests/modal/test_rfp.py).
 
 Accuracy (measured with tests/modal/conftest.py systems, accelerance with
 1 % noise unless stated, max over modes and 5 seeds, ``refine=True``; "rfp"

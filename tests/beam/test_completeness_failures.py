@@ -53,3 +53,28 @@ def test_duplicated_root_is_detected(monkeypatch):
         m = exact_modes(SYSTEM, n=10)
     assert not m.complete
     assert m.counts["max_residual"] > 1e-9
+
+
+def test_copy_of_a_counted_unreturned_root_cannot_replace_a_missing_one(monkeypatch):
+    """With f_max just below the 512 Hz mode the argument principle counts that mode but
+    it is not returned.  A root finder that loses the 194 Hz mode and finds the 512 Hz
+    one twice keeps 'found == argument count'; the residual test over every counted
+    root (a repeated root needs as many null vectors as copies) must catch it."""
+    full = exact_modes(SYSTEM, n=12)
+    f_max = 0.999 * full.f_hz[4]  # 512.5 Hz mode counted, not returned
+    intact = exact_modes(SYSTEM, f_max=f_max)
+    assert intact.complete and intact.counts["found"] == intact.n_modes + 1
+
+    def lose_194_find_512_twice(r, c, n):
+        r = r.copy()
+        f = np.sqrt(np.abs(r))  # monotone in f: pick the roots by rank
+        order = np.argsort(f)
+        r[order[2]] = r[order[4]]
+        return r, c, n
+
+    _sabotage(monkeypatch, lose_194_find_512_twice)
+    with pytest.warns(ModelWarning, match="NOT verified"):
+        m = exact_modes(SYSTEM, f_max=f_max)
+    assert not m.complete
+    assert m.counts["found"] == round(m.counts["argument"])  # the counts alone agree
+    assert m.counts["max_residual"] > 1e-9

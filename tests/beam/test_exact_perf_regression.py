@@ -208,11 +208,15 @@ def test_rejected_seeds_fall_back_to_count_bisection(monkeypatch):
     orig = ex._ww_count
 
     def one_more(lay, sh, Ks):
-        return orig(lay, sh, Ks) + 1  # as if one more root were hidden in the grid
+        c = orig(lay, sh, Ks)
+        c[1:] += 1  # the candidate tops, not beta L = 1e-2: as if one more root hid in the grid
+        return c
 
     monkeypatch.setattr(ex, "_ww_count", one_more)
     lay = ex._layout(system)
     assert ex._seed_roots(lay, 10, None, []) is None
+    monkeypatch.setattr(ex, "_ww_count", orig)
+    assert ex._seed_roots(lay, 10, None, []) is not None  # the count comparison rejected them
     monkeypatch.setattr(ex, "_ww_count", orig)
     fallback_calls = []
     orig_undamped = ex._undamped_roots
@@ -241,3 +245,19 @@ def test_heavy_damping_fast_path_continues_in_the_damping(monkeypatch):
     ref = ex.exact_modes(system, n=10)
     assert ref.complete and ref.counts["path"] == "careful"
     np.testing.assert_allclose(m.lambda2, ref.lambda2, rtol=1e-10)
+
+
+@pytest.mark.parametrize(
+    "args, n",
+    [((42.39, 2.49, 0.972, 41.9, (0.258, 0.620)), 9), ((259.4, 5.14, 0.851, 12.8, (0.240, 0.784)), 6)],
+)
+def test_argument_count_same_row_scaling_in_every_batch(args, n):
+    """gamma near 1 with interior supports (18 unknowns): the refinement batches of the
+    argument count are smaller than its first one; with a batch-size dependent row
+    scaling neighbouring samples differed by up to e^3 in |det| and the count never
+    settled (NaN, complete=False).  One scaling rule: the count is an integer again."""
+    kbar, R, gamma, theta, xs = args
+    m = ex.exact_modes(paper_setup(kbar, R, gamma, theta_deg=theta, x_supports=xs), n=n)
+    assert m.complete
+    assert abs(m.counts["argument"] - round(m.counts["argument"])) < 1e-6
+    assert round(m.counts["argument"]) == m.counts["found"]

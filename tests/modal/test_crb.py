@@ -134,7 +134,7 @@ def test_ml_scatter_matches_bound_heavy_mode(kind):
     rf = fs.std(0, ddof=1) / crb.f_std
     re = es.std(0, ddof=1) / crb.eta_std
     # the weak heavily damped mode (and the others, for information)
-    assert 0.7 < rf[2] < 1.4 and 0.7 < re[2] < 1.4, (rf, re)
+    assert 0.75 < rf[2] < 1.3 and 0.75 < re[2] < 1.3, (rf, re)  # measured 0.86-1.09
     assert np.all((rf > 0.6) & (rf < 1.6)) and np.all((re > 0.6) & (re < 1.6)), (rf, re)
     # no bias beyond the scatter: mean error within 4 standard errors
     assert np.all(np.abs(fs.mean(0) - truth.f_hz) < 4 * crb.f_std / np.sqrt(60))
@@ -201,3 +201,20 @@ def test_errors_name_the_problem():
     with pytest.raises(FitError, match="lines"):
         cramer_rao(F_HEAVY[:5], truth, "accelerance", 1.0)
     assert KIND_POWER["accelerance"] == 2
+
+
+def test_noise_std_from_level_is_the_synthetic_noise():
+    """The bound's noise convention against the noise ``synthetic_frf`` actually adds:
+    E|n|^2 = sigma^2 per FRF (complex), each of Re and Im sigma^2 / 2, independent."""
+    truth = heavy()
+    f = F_HEAVY
+    sig = noise_std_from_level(f, truth, 0.01, "mobility")
+    clean = synthetic_frf(f, truth, kind="mobility").data
+    n = np.stack([synthetic_frf(f, truth, kind="mobility", noise=0.01, seed=900 + k).data - clean
+                  for k in range(30)])  # (30, n_f, n_out, n_in)
+    m = n.shape[0] * n.shape[1]  # 20 430 samples per FRF: the variance to +-0.7 % (1 sigma)
+    np.testing.assert_allclose(np.mean(np.abs(n) ** 2, axis=(0, 1)) / sig**2, 1.0, atol=0.025)
+    np.testing.assert_allclose(np.mean(n.real**2, axis=(0, 1)) / sig**2, 0.5, atol=0.02)
+    np.testing.assert_allclose(np.mean(n.imag**2, axis=(0, 1)) / sig**2, 0.5, atol=0.02)
+    corr = np.mean(n.real * n.imag, axis=(0, 1)) / sig**2
+    assert np.all(np.abs(corr) < 4 * 0.5 / np.sqrt(m)), corr

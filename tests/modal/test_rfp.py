@@ -27,6 +27,8 @@ per-draw cases below the largest error is 2.9 bound standard deviations.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from conftest import (
@@ -233,6 +235,15 @@ def test_efficient_over_draws(kind):
         re = np.sqrt(np.mean((np.array(es) - truth.eta) ** 2, axis=0)) / bound.eta_std
         assert np.all(rf < 1.5) and np.all(re < 1.5), (meth, rf, re)
         assert np.all(rf > 0.6) and np.all(re > 0.6), (meth, rf, re)  # not better than the bound
+        # every mode, attainable or not: the draws meeting the target are at least as many
+        # as an unbiased Gaussian estimator at 1.5 x the bound would give, less 3 binomial
+        # sigmas (e.g. the mobility eta-0.2 mode, target = 0.55 bound sigmas in f: >= 2 of 30)
+        ef = np.abs(np.array(fs) / truth.f_hz - 1)
+        ed = np.abs(np.array(es) / truth.eta - 1)
+        for err, tol, rel_std in ((ef, 5e-4, bound.f_rel_std), (ed, 0.03, bound.eta_rel_std)):
+            p = np.array([math.erf(tol / (1.5 * sd * math.sqrt(2.0))) for sd in rel_std])
+            need = 30 * p - 3 * np.sqrt(30 * p * (1 - p))
+            assert np.all(np.sum(err < tol, axis=0) >= need), (meth, np.sum(err < tol, axis=0), need)
 
 
 def test_viscous_model_on_viscous_data():
