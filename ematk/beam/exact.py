@@ -725,8 +725,9 @@ def _geometry_maps(lay: _Layout) -> tuple:
     for k, ell in enumerate(lay.ell):
         G[:, _NF * k : _NF * (k + 1), 72 * k : 72 * (k + 1)] = _feature_maps(float(ell), lay.alpha)
         Gs[_NFS * k : _NFS * (k + 1), 72 * k : 72 * (k + 1)] = _series_maps(lay.alpha)
+    cols, d_c = np.unique(d_idx, return_inverse=True)  # the Theta entries the supports touch
     out = (T0, G @ M0, Gs @ M0, np.ascontiguousarray(G.reshape(-1, n_e).T), np.ascontiguousarray(Gs.T),
-           e_idx, d_idx, k_idx, sign)
+           e_idx, d_c, k_idx, sign, cols)
     for a in out:
         a.flags.writeable = False
     _GEOM_MAPS[key] = out
@@ -744,15 +745,23 @@ def _fast_maps(lay: _Layout, Ks: tuple) -> tuple[np.ndarray, np.ndarray, np.ndar
         return hit
     import scipy.sparse as sps
 
-    T0, W0, Ws0, G2T, GsT, e_idx, d_idx, k_idx, sign = _geometry_maps(lay)
+    T0, W0, Ws0, G2T, GsT, e_idx, d_c, k_idx, sign, cols = _geometry_maps(lay)
     kf = np.concatenate([np.asarray(k).reshape(9) for k in Ks])
     if not np.any(kf.imag):
         kf = kf.real
-    NN = T0.size
-    # the support part of the unit-end assembly, transposed: (N*N, n_e), sparse
-    MKt = sps.csr_matrix((sign * kf[k_idx], (d_idx, e_idx)), shape=(NN, G2T.shape[0]))
-    W = W0 + (MKt @ G2T).T.reshape(W0.shape)
-    Ws = Ws0 + (MKt @ GsT).T
+    # the support part of the unit-end assembly on the touched Theta entries only,
+    # transposed: (n_cols, n_e), sparse
+    vals = sign * kf[k_idx]
+    if cols.size * G2T.shape[0] <= 5000:  # small (one segment): dense is cheaper
+        MKt = np.zeros((cols.size, G2T.shape[0]), vals.dtype)
+        MKt[d_c, e_idx] = vals  # each (entry, unit end row) pair occurs once
+    else:
+        MKt = sps.csr_matrix((vals, (d_c, e_idx)), shape=(cols.size, G2T.shape[0]))
+    dt = np.result_type(W0, kf)
+    W = W0.astype(dt)
+    W.reshape(-1, W0.shape[-1])[:, cols] += (MKt @ G2T).T
+    Ws = Ws0.astype(dt)
+    Ws[:, cols] += (MKt @ GsT).T
     _cache_put(lay, key, (T0, W, Ws))
     return T0, W, Ws
 
