@@ -1907,8 +1907,13 @@ def _eval_uw(lay: _Layout, sh: np.ndarray, coef: np.ndarray, xh: np.ndarray) -> 
     """
     xh = np.clip(xh, 0.0, 1.0)
     ser = _kind_for(sh) | (sh == 0)
-    if ser.any():
+    if ser.all():
         return _eval_rows(lay, sh, coef, xh * lay.beam.L)[..., :3]
+    if ser.any():  # series-basis modes by the reference rows, the others directly
+        out = np.empty((sh.size, xh.size, 3), complex)
+        out[ser] = _eval_rows(lay, sh[ser], coef[ser], xh * lay.beam.L)[..., :3]
+        out[~ser] = _eval_uw(lay, sh[~ser], coef[~ser], xh)
+        return out
     seg = np.clip(np.searchsorted(lay.xh, xh, side="right") - 1, 0, lay.n_seg - 1)
     xi = xh - lay.xh[seg]  # (m,)
     ell = lay.ell[seg]
