@@ -688,16 +688,18 @@ _GEOM_MAPS: collections.OrderedDict = collections.OrderedDict()
 
 
 def _geometry_maps(lay: _Layout) -> tuple:
-    """``(T0, W0, Ws0, G2T, GsT, e_idx, d_idx, k_idx, sign)``: the support-independent
-    parts of the fast maps of :func:`_fast_maps`, computed once per geometry.
+    """``(T0, W0, Ws0, G2T, GsT, e_idx, d_c, k_idx, sign, cols)``: the
+    support-independent parts of the fast maps of :func:`_fast_maps`, computed
+    once per geometry.
 
     ``Theta`` is affine in the support matrices: in the assembly from unit end
     rows, ``M(K) = M0 + sum_jab K_j[a, b] P_jab`` where every entry of ``P_jab`` is
-    0 or -1 and each entry of ``M`` gets at most one support entry (a node's
+    0 or +-1 and each entry of ``M`` gets at most one support entry (a node's
     force rows are its own).  One assembly with the integer tags ``1 .. 9 n_nodes``
-    in place of the support entries gives that sparse pattern exactly
-    (``e_idx``, ``d_idx``: unit end row and ``Theta`` entry; ``k_idx``: which
-    support entry; ``sign``), so a new support matrix costs one sparse product.
+    in place of the support entries gives that sparse pattern exactly:
+    ``e_idx`` (unit end row), ``cols[d_c]`` (flat ``Theta`` entry; ``cols`` are
+    the entries the supports touch), ``k_idx`` (which support entry) and
+    ``sign``, so a new support matrix costs one small product.
     """
     key = (lay.alpha, lay.xh.tobytes()) + tuple((c.shape, c.tobytes()) for c in lay.C)
     hit = _GEOM_MAPS.get(key)
