@@ -29,8 +29,10 @@ Measured (median wall time of repeated runs, after one warm-up call):
    eigen-solve time (sparse shift-invert, the fastest FE path) over the cold
    exact solve of the same band (goal >= 100x).  ``fe_error_by_mesh`` shows
    why no FE mesh reaches the exact model's accuracy: beyond ~600 elements
-   round-off (growing like n^4 in the near-rigid support modes) exceeds the
-   discretisation error.
+   round-off (in the near-rigid support modes) exceeds the discretisation
+   error; ``fe_mode_error_by_mesh`` shows it per mode: the flexural modes
+   converge fast and are then lost to round-off, the axial mode (linear rod
+   elements) converges as h^2, so no single mesh serves both.
 3. ``exact_frf_3500_s``: exact direct accelerance at 3500 lines (goal < 20 ms).
 4. ``sweep_200x9_s``: 200-point kbar sweep tracking 9 modes, exact model
    with warm starts (goal < 1 s); the 18-element FE sweep for reference.
@@ -180,6 +182,14 @@ def main(argv: list[str] | None = None) -> int:
     # best accuracy any FE mesh reaches in double precision (round-off grows with the mesh)
     scan = {ne: fe_err(ne) for ne in (150, 300, 600, 1200)}
     out["fe_error_by_mesh"] = {str(k): v for k, v in scan.items()}
+    # per mode: the flexural modes converge fast and are then lost to round-off, the
+    # axial mode (linear rod elements) converges as h^2 -- no single mesh serves both
+    per_mode = {}
+    for ne in (300, 1200, 4800) if not args.quick else (300, 1200):
+        lam = FEModel(system, ne).modes(n=n3k).lambda2
+        per_mode[str(ne)] = np.abs(np.sqrt(lam.real) / np.sqrt(ex3k.lambda2.real) - 1).tolist()
+    out["fe_mode_error_by_mesh"] = per_mode
+    out["f_modes_3khz_hz"] = ex3k.f_hz.tolist()
     out["fe_best_rel_error"] = float(min(scan.values()))
     out["fe_convergence_order"] = p
     out["n_modes_3khz"] = int(n3k)
