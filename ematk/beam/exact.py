@@ -269,8 +269,8 @@ def _layout_cached(system: BeamSystem) -> _Layout:
 
 def _cache_put(lay: _Layout, key: tuple, value) -> None:
     """Store ``value`` in the layout cache, keeping at most ``_MAPS_PER_LAYOUT`` fast maps
-    (and as many seed grids)."""
-    if key[0] in ("maps", "seed_grid"):
+    (and as many seed grids and block maps)."""
+    if key[0] in ("maps", "seed_grid", "blocks"):
         maps = [k for k in lay._cache if k[0] == key[0]]
         for k in maps[: max(0, len(maps) - _MAPS_PER_LAYOUT + 1)]:
             del lay._cache[k]
@@ -890,11 +890,62 @@ def _fast_dtype(sh: np.ndarray) -> np.ndarray:
     return np.asarray(sh.real, float)
 
 
+def _block_maps(lay: _Layout, Ks: tuple) -> tuple | None:
+    """Per-segment blocks of the exponential fast maps: ``(T0, [(k, cols, Wk)])``.
+
+    Segment ``k``'s features only enter the ``Theta`` entries of its own six
+    coefficient columns, so ``F @ W`` splits into one small product per segment
+    on those entries (``cols``, disjoint between segments): n_seg times fewer
+    operations.  ``None`` when the split does not hold (then the dense product).
+    """
+    key = ("blocks",) + tuple(np.asarray(k).tobytes() for k in Ks)
+    hit = lay._cache.get(key)
+    if hit is not None:
+        return hit
+    T0, W, _ = _fast_maps(lay, Ks)
+    blocks = []
+    for k in range(lay.n_seg):
+        Wk = W[:, _NF * k : _NF * (k + 1), :]
+        cols = np.flatnonzero(np.any(Wk != 0, axis=(0, 1)))
+        blocks.append((k, cols, np.ascontiguousarray(Wk[:, :, cols])))
+    allc = np.concatenate([b[1] for b in blocks])
+    out = (T0, blocks) if np.unique(allc).size == allc.size else None
+    _cache_put(lay, key, out)
+    return out
+
+
+def _assemble_exp_blocks(lay: _Layout, sh: np.ndarray, Ks: tuple, deriv: bool, bm: tuple):
+    """:func:`_assemble_exp_fast` from the per-segment blocks of :func:`_block_maps`."""
+    T0, blocks = bm
+    n, N = sh.size, lay.n_unknowns
+    F, gb, gu = _features(lay, sh)
+    dt = np.result_type(F, T0, blocks[0][2])
+    D0 = np.empty((n, N * N), dt)
+    D0[:] = T0
+    dD = np.zeros((n, N * N), dt) if deriv else None
+    for k, cols, Wk in blocks:
+        Fk = F[:, _NF * k : _NF * (k + 1)].astype(dt, copy=False)
+        Wk = Wk.astype(dt, copy=False)
+        if not deriv:
+            D0[:, cols] += Fk @ Wk[0]
+            continue
+        R = np.matmul(Fk[None], Wk)  # (3, n, n_cols): value, d/db, d/dbu
+        D0[:, cols] += R[0]
+        dD[:, cols] = gb[:, None] * R[1] + gu[:, None] * R[2]
+    if not deriv:
+        return D0.reshape(n, N, N)
+    return D0.reshape(n, N, N), dD.reshape(n, N, N)
+
+
 def _assemble_exp_fast(lay: _Layout, sh: np.ndarray, Ks: tuple, deriv: bool = False):
     """Exponential-basis ``Theta`` (n, N, N) (and ``d Theta / d sh`` if ``deriv``), round-off equal to
     :func:`_assemble` (the eigen-solver's batched path)."""
     sh = _fast_dtype(np.atleast_1d(sh))
     n, N = sh.size, lay.n_unknowns
+    if lay.n_seg > 1:
+        bm = _block_maps(lay, Ks)
+        if bm is not None:
+            return _assemble_exp_blocks(lay, sh, Ks, deriv, bm)
     T0, W, _ = _fast_maps(lay, Ks)
     F, gb, gu = _features(lay, sh)
     if F.dtype != W.dtype:  # same dtypes for matmul (BLAS, not the mixed-type loop)
