@@ -90,7 +90,12 @@ the null vectors and the Wittrick-Williams count therefore assemble ``Theta``,
 matrix product of the features and constant maps (built once per layout and
 support matrices; the layouts of recently solved systems are reused).  These
 equal the reference assembly (:func:`_assemble`, used by the FRF path) to
-round-off (``tests/beam/test_exact_perf_regression.py``).
+round-off (``tests/beam/test_exact_perf_regression.py``).  The constant maps
+are very sparse (37 nonzeros of 21 x 36 for an end-supported beam), and the
+per-point work (features, sparse assembly, row equilibration, a pivoted LU for
+``log det`` or ``tr(Theta^-1 dTheta)``, the nodal stiffness) runs in compiled
+numba kernels (:mod:`ematk.beam._kernels`); the numpy functions remain their
+reference (``_USE_KERNELS = False``), and the tests compare the two.
 
 Non-self-adjoint systems (non-symmetric supports) also get the adjoint
 (left) eigenfunctions, those of the supports ``K^T``, biorthonormalised so
@@ -1036,6 +1041,96 @@ def _assemble_auto_fast(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     return D
 
 
+# Compiled kernels (ematk.beam._kernels, numba) for the batched determinant and Newton
+# evaluations of the fast path; the numpy functions above are their reference
+# (``_USE_KERNELS = False`` runs the solver on those alone, as the tests do).
+_USE_KERNELS = True
+
+
+@functools.cache
+def _kern():
+    from . import _kernels
+
+    return _kernels
+
+
+def _triplets(M: np.ndarray, dt) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    fi, ei = np.nonzero(M)
+    return fi.astype(np.int64), ei.astype(np.int64), np.ascontiguousarray(M[fi, ei], dtype=dt)
+
+
+def _sparse_maps(lay: _Layout, Ks: tuple, dt) -> tuple:
+    """``(T0, exp value, exp derivative [d/db; d/dbu], series)`` maps as triplets of dtype ``dt``."""
+    key = ("sparse", np.dtype(dt).char) + tuple(np.asarray(k).tobytes() for k in Ks)
+    hit = lay._cache.get(key)
+    if hit is not None:
+        return hit
+    T0, W, Ws = _fast_maps(lay, Ks)
+    out = (
+        np.ascontiguousarray(T0, dtype=dt),
+        _triplets(W[0], dt),
+        _triplets(np.concatenate([W[1], W[2]], axis=0), dt),
+        _triplets(Ws, dt),
+    )
+    _cache_put(lay, key, out)
+    return out
+
+
+def _slogdet_fast(lay: _Layout, sh: np.ndarray, Ks: tuple, series: bool, equilibrate: bool = True):
+    """``(sign, log|det|)`` of ``Theta(sh)`` in one basis, rows equilibrated (:func:`_equilibrate`)
+    if asked; real ``sign`` for a real (undamped) problem at real ``sh >= 0``."""
+    sh = np.atleast_1d(sh)
+    if not _USE_KERNELS:
+        D = (_assemble_series_fast if series else _assemble_exp_fast)(lay, sh, Ks)
+        if equilibrate:
+            D = D * _equilibrate(D)
+        return np.linalg.slogdet(D)
+    k = _kern()
+    if series:  # real arithmetic for any real sh (as _assemble_series_fast)
+        sh = sh.astype(complex) if (np.iscomplexobj(sh) and np.any(sh.imag)) else np.asarray(sh.real, float)
+        F = _series_features(lay, sh)
+    else:
+        F = k.exp_features(_fast_dtype(sh), lay.ell, lay.alpha)[0]
+    dt = np.result_type(F, _fast_maps(lay, Ks)[2 if series else 1])  # real maps for real supports
+    if dt != F.dtype:
+        F = F.astype(dt)
+    T0, m0, _, ms = _sparse_maps(lay, Ks, dt)
+    fi, ei, cv = ms if series else m0
+    return k.slogdet_affine(F, T0, fi, ei, cv, lay.n_unknowns, equilibrate)
+
+
+def _log_derivative(lay: _Layout, s: np.ndarray, Ks: tuple) -> np.ndarray:
+    """``tr(Theta^-1 d Theta / d sh)`` at complex ``s`` (n,), with equilibrated rows; ``inf`` where
+    ``Theta`` is exactly singular."""
+    s = np.asarray(s, complex)
+    if not _USE_KERNELS:
+        D0, dD = _theta_and_derivative(lay, s, Ks)
+        r = _equilibrate(D0)
+        try:
+            return np.trace(np.linalg.solve(D0 * r, dD * r), axis1=-2, axis2=-1)
+        except np.linalg.LinAlgError:
+            tr = np.empty(s.size, complex)
+            for i in range(s.size):
+                try:
+                    tr[i] = np.trace(np.linalg.solve(D0[i] * r[i], dD[i] * r[i]))
+                except np.linalg.LinAlgError:
+                    tr[i] = np.inf
+            return tr
+    k = _kern()
+    T0, m0, m1, ms = _sparse_maps(lay, Ks, complex)
+    N = lay.n_unknowns
+    ser = _kind_for(s)
+    tr = np.empty(s.size, complex)
+    if ser.any():
+        F, dF = _series_features(lay, s[ser], deriv=True)
+        tr[ser] = k.trace_affine(F, T0, *ms, dF, *ms, N)
+    if not ser.all():
+        F, gb, gu = k.exp_features(s[~ser], lay.ell, lay.alpha)
+        G = np.concatenate([F * gb[:, None], F * gu[:, None]], axis=1)
+        tr[~ser] = k.trace_affine(F, T0, *m0, G, *m1, N)
+    return tr
+
+
 def _sh_from_lambda2(beam: Beam, lam2) -> np.ndarray:
     return np.asarray(lam2) * beam.mu * beam.L**4 / beam.EI
 
@@ -1165,8 +1260,10 @@ def _nodal_stiffness(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     sh = np.asarray(sh, float)
     n = sh.size
     nn = lay.n_nodes
-    Kg = np.zeros((n, 3 * nn, 3 * nn))
     ser = _kind_for(sh)
+    if _USE_KERNELS and n and not (n == 1 and sh[0] == 0.0):
+        return _nodal_stiffness_kernel(lay, sh, Ks, ser)
+    Kg = np.zeros((n, 3 * nn, 3 * nn))
     ex = ~ser
     Fx = _features(lay, sh[ex])[0] if ex.any() else None
     static = n == 1 and sh[0] == 0.0
@@ -1204,6 +1301,36 @@ def _nodal_stiffness(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     if T is None:
         return Kg
     return T.T @ Kg @ T
+
+
+def _nodal_stiffness_kernel(lay: _Layout, sh: np.ndarray, Ks: tuple, ser: np.ndarray) -> np.ndarray:
+    """:func:`_nodal_stiffness` by the compiled kernel (real ``sh > 0``)."""
+    k = _kern()
+    key = ("nodal",)
+    hit = lay._cache.get(key)
+    if hit is None:
+        ell = [float(e) for e in lay.ell]
+        ge = [_qp_maps(e, lay.alpha) for e in ell]
+        gs = _series_qp_maps(lay.alpha)
+        T = _constraint_basis(lay)
+        hit = (
+            np.ascontiguousarray([g[0] for g in ge]),
+            np.ascontiguousarray([g[1] for g in ge]),
+            np.ascontiguousarray([gs[0]] * len(ell)),
+            np.ascontiguousarray([gs[1]] * len(ell)),
+            np.eye(3 * lay.n_nodes) if T is None else np.ascontiguousarray(T),
+        )
+        _cache_put(lay, key, hit)
+    GQe, GPe, GQs, GPs, T = hit
+    Ksup = np.ascontiguousarray([np.asarray(kk).real for kk in Ks], dtype=float)
+    if not ser.any():
+        return k.nodal_stiffness(k.exp_features(sh, lay.ell, lay.alpha)[0], GQe, GPe, Ksup, T)
+    if ser.all():
+        return k.nodal_stiffness(_series_features(lay, sh), GQs, GPs, Ksup, T)
+    out = np.empty((sh.size, T.shape[1], T.shape[1]))
+    out[ser] = k.nodal_stiffness(_series_features(lay, sh[ser]), GQs, GPs, Ksup, T)
+    out[~ser] = k.nodal_stiffness(k.exp_features(sh[~ser], lay.ell, lay.alpha)[0], GQe, GPe, Ksup, T)
+    return out
 
 
 def _constraint_basis(lay: _Layout) -> np.ndarray | None:
@@ -1451,8 +1578,7 @@ def _seed_roots(lay: _Layout, n_want: int | None, sh_max: float | None, brackets
     b_top, c_top = float(cand[ok[0]]), int(cnts[ok[0]])
 
     def det(b: np.ndarray, series: bool) -> tuple[np.ndarray, np.ndarray]:
-        D = (_assemble_series_fast if series else _assemble_exp_fast)(lay, b**4, Ks)
-        return np.linalg.slogdet(D.real)
+        return _slogdet_fast(lay, b**4, Ks, series, equilibrate=False)
 
     # grid in b: steps of 8 % below b = 0.5, 4 % up to the switch point b = 2
     # (support modes), 2.5 % above (close low modes) and at most 0.3 (det
@@ -1598,19 +1724,7 @@ def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tupl
         if idx.size == 0:
             break
         s = sh[idx]
-        n = s.size
-        D0, dD = _theta_and_derivative(lay, s, Ks)
-        r = _equilibrate(D0)
-        try:
-            tr = np.trace(np.linalg.solve(D0 * r, dD * r), axis1=-2, axis2=-1)
-        except np.linalg.LinAlgError:
-            # some matrix is exactly singular: that root is converged (step 0)
-            tr = np.empty(n, complex)
-            for i in range(n):
-                try:
-                    tr[i] = np.trace(np.linalg.solve(D0[i] * r[i], dD[i] * r[i]))
-                except np.linalg.LinAlgError:
-                    tr[i] = np.inf
+        tr = _log_derivative(lay, s, Ks)  # inf where exactly singular: that root is converged (step 0)
         with np.errstate(divide="ignore", invalid="ignore"):
             inv = 1.0 / (s[:, None] - sh[None, :])
             inv[~np.isfinite(inv)] = 0.0  # itself (and an exact copy)
@@ -1668,17 +1782,17 @@ def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: fl
         z[p == 3] = (s_a * np.exp(1j * (ang_hi + (ang_lo - ang_hi) * u)))[p == 3]
         return z
 
-    N = lay.n_unknowns
-
     def phase(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        # rows equilibrated (positive scaling: arg det unchanged)
         dk = t < 1.5
-        D = np.empty((t.size, N, N), complex)
-        if dk.any():
-            D[dk] = _assemble_series_fast(lay, s_a * np.exp(2j * np.pi * t[dk]), Ks)
-        if not dk.all():
-            D[~dk] = _assemble_exp_fast(lay, sector(t[~dk] - 2.0), Ks)
-        D *= _equilibrate(D)  # positive row scaling: arg det unchanged
-        return np.linalg.slogdet(D)
+        if dk.all():
+            return _slogdet_fast(lay, s_a * np.exp(2j * np.pi * t), Ks, True)
+        if not dk.any():
+            return _slogdet_fast(lay, sector(t - 2.0), Ks, False)
+        sign, logabs = np.empty(t.size, complex), np.empty(t.size)
+        sign[dk], logabs[dk] = _slogdet_fast(lay, s_a * np.exp(2j * np.pi * t[dk]), Ks, True)
+        sign[~dk], logabs[~dk] = _slogdet_fast(lay, sector(t[~dk] - 2.0), Ks, False)
+        return sign, logabs
 
     n_ray = bgrid.size
     # arc |b| = bh over (ang_hi - ang_lo) / 4 in the b-plane, steps of _ARG_ARC_STEP in b

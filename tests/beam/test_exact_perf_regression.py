@@ -1,5 +1,8 @@
 """The batched fast paths of the exact eigen-solver against the reference assembly.
 
+(The compiled kernels of :mod:`ematk.beam._kernels` are checked against the numpy
+fast paths at the end of this file.)
+
 ``exact_modes`` assembles ``Theta`` and ``d Theta / d sh`` (Newton, argument
 principle, null vectors) and the nodal dynamic stiffness (Wittrick-Williams
 count) from a few features per segment through constant linear maps, and
@@ -188,16 +191,16 @@ def test_seeds_used_on_table2_case_and_newton_evaluations(monkeypatch):
     lay = ex._layout(system)
     assert ex._seed_roots(lay, 10, None, []) is not None
     calls = []
-    orig = ex._theta_and_derivative
+    orig = ex._log_derivative
 
     def counted(lay_, s, Ks):
         calls.append(np.size(s))
         return orig(lay_, s, Ks)
 
-    monkeypatch.setattr(ex, "_theta_and_derivative", counted)
+    monkeypatch.setattr(ex, "_log_derivative", counted)
     m = ex.exact_modes(system, n=10)
     assert m.complete and m.counts["path"] == "fast"
-    assert len(calls) <= 4, calls
+    assert 1 <= len(calls) <= 4, calls
 
 
 def test_rejected_seeds_fall_back_to_count_bisection(monkeypatch):
@@ -261,3 +264,93 @@ def test_argument_count_same_row_scaling_in_every_batch(args, n):
     assert m.complete
     assert abs(m.counts["argument"] - round(m.counts["argument"])) < 1e-6
     assert round(m.counts["argument"]) == m.counts["found"]
+
+
+# --- compiled kernels (ematk.beam._kernels) against the numpy fast paths --------------
+
+
+def _reference_path(monkeypatch):
+    monkeypatch.setattr(ex, "_USE_KERNELS", False)
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_kernel_features_and_slogdet_equal_numpy(k, monkeypatch):
+    system = SYSTEMS[k]
+    lay = ex._layout(system)
+    kern = ex._kern()
+    rng = np.random.default_rng(300 + k)
+    sh_c = rng.uniform(17.0, 3e5, 40) * np.exp(1j * rng.uniform(-1.3, 1.6, 40))
+    sh_r = rng.uniform(17.0, 3e5, 40)
+    for sh in (sh_c, sh_r):
+        F, gb, gu = kern.exp_features(sh, lay.ell, lay.alpha)
+        Fr, gbr, gur = ex._features(lay, sh)
+        assert F.dtype == Fr.dtype
+        assert np.max(np.abs(F - Fr) / np.abs(Fr).max(axis=1, keepdims=True)) < 1e-14
+        np.testing.assert_allclose(gb, gbr, rtol=1e-14)
+        np.testing.assert_allclose(gu, gur, rtol=1e-14)
+    sh_s = rng.uniform(0.1, 16.0, 20) * np.exp(1j * rng.uniform(0.0, 2 * np.pi, 20))
+    cases = [(sh_c, False, lay.K), (sh_r, False, lay.K0), (sh_s, True, lay.K), (sh_s.real.copy(), True, lay.K0)]
+    for sh, series, Ks in cases:
+        for equilibrate in (True, False):
+            sg, lg = ex._slogdet_fast(lay, sh, Ks, series, equilibrate)
+            with monkeypatch.context() as mp:
+                _reference_path(mp)
+                sg_r, lg_r = ex._slogdet_fast(lay, sh, Ks, series, equilibrate)
+            assert sg.dtype == sg_r.dtype  # real sign for the undamped problem at real sh
+            np.testing.assert_allclose(lg, lg_r, rtol=0, atol=1e-10 * (1 + np.abs(lg_r).max()))
+            assert np.max(np.abs(sg - sg_r)) < 1e-9
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_kernel_log_derivative_equals_numpy(k, monkeypatch):
+    lay = ex._layout(SYSTEMS[k])
+    rng = np.random.default_rng(400 + k)
+    s = np.concatenate(
+        [
+            rng.uniform(17.0, 3e5, 12) * np.exp(1j * rng.uniform(-0.6, 1.2, 12)),
+            rng.uniform(0.5, 15.0, 5) * np.exp(1j * rng.uniform(0.0, 2 * np.pi, 5)),  # series basis
+        ]
+    )
+    for Ks in (lay.K, lay.K0):
+        got = ex._log_derivative(lay, s, Ks)
+        with monkeypatch.context() as mp:
+            _reference_path(mp)
+            ref = ex._log_derivative(lay, s, Ks)
+        # tr(Theta^-1 dTheta) is as well conditioned as Theta at these points
+        assert np.max(np.abs(got - ref) / np.abs(ref)) < 1e-8
+
+
+def test_kernel_slogdet_singular_and_pivoting():
+    """Exactly singular matrices give (0, -inf) as numpy; a zero leading entry needs a pivot."""
+    kern = ex._kern()
+    N = 3
+    T0 = np.zeros(N * N, complex)
+    # D = [[0, f0, 0], [f1, 0, 0], [0, 0, f2]]: det = -f0 f1 f2
+    fi = np.array([0, 1, 2], np.int64)
+    ei = np.array([1, 3, 8], np.int64)
+    cv = np.ones(3, complex)
+    F = np.array([[2.0 + 1j, 3.0, -0.5j], [1.0, 0.0, 4.0]])
+    sg, lg = kern.slogdet_affine(F, T0, fi, ei, cv, N, False)
+    D = np.zeros((2, 9), complex)
+    D[:, ei] = F
+    sr, lr = np.linalg.slogdet(D.reshape(2, N, N))
+    np.testing.assert_allclose(sg, sr, atol=1e-15)
+    np.testing.assert_allclose(lg, lr, atol=1e-15)
+    assert sg[1] == 0 and lg[1] == -np.inf
+    tr = kern.trace_affine(F, T0, fi, ei, cv, F, fi, ei, cv, N)
+    assert np.isinf(tr[1].real)
+    np.testing.assert_allclose(tr[0], N, rtol=1e-14)  # dD = D: tr(D^-1 D) = N
+
+
+@pytest.mark.parametrize("k", [0, 3, 4, 9])
+def test_solver_with_and_without_kernels_agree(k, monkeypatch):
+    system = SYSTEMS[k]
+    m = ex.exact_modes(system, n=10)
+    with monkeypatch.context() as mp:
+        _reference_path(mp)
+        r = ex.exact_modes(system, n=10)
+    assert m.complete and r.complete
+    np.testing.assert_allclose(m.lambda2, r.lambda2, rtol=1e-11, atol=1e-9)
+    for key in ("found", "wittrick_williams", "n_rigid", "path"):
+        assert m.counts[key] == r.counts[key], key
+    assert m.counts["argument"] == pytest.approx(r.counts["argument"], abs=1e-6)

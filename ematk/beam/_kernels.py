@@ -1,0 +1,320 @@
+"""Compiled (numba) kernels of the exact eigen-solver's inner loops.
+
+The frequency matrix of :mod:`ematk.beam.exact` is affine in a few features
+per segment, ``Theta(sh) = T0 + F(sh) M`` with a constant map ``M`` that is
+very sparse (37 nonzeros of 21 x 36 for the paper's end-supported beam).  The
+solver evaluates ``log det Theta`` at several hundred points per solve (the
+seed grid and the argument-principle contour) and ``tr(Theta^-1 dTheta/dsh)``
+in every Newton step; numpy does each as a stack of dense products and LAPACK
+calls on 6 x 6 matrices, where the per-matrix overheads dominate.  These
+kernels do the sparse assembly, the row equilibration and a partially
+pivoted LU per point in one compiled loop.
+
+They compute exactly what the numpy reference functions compute
+(:func:`ematk.beam.exact._features`, ``_assemble_*_fast``, ``_equilibrate``
+with ``numpy.linalg.slogdet`` / ``solve``), to round-off
+(``tests/beam/test_kernels.py``).  Compiled on first use and cached on disk
+(numba ``cache=True``); nothing is compiled at import.
+
+Sparse maps are triplets ``(fi, ei, cv)``: feature ``fi[j]`` times ``cv[j]``
+adds to the flattened matrix entry ``ei[j]`` (row-major, ``N * N`` entries).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+__all__ = ["exp_features", "slogdet_affine", "trace_affine"]
+
+_NF = 21  # exponential-basis features per segment (layout of exact._features)
+
+
+@nb.njit(cache=True)
+def exp_features(sh, ell, alpha):  # pragma: no cover - compiled
+    """Exponential-basis features ``(n, 21 n_seg)`` and ``d b / d sh``, ``d bu / d sh`` (n,).
+
+    ``sh`` is real (>= 0) or complex; ``b = sh^(1/4)`` and ``bu = sqrt(sh / alpha)``
+    on the principal branch.  Per segment of scaled length ``l``: ``b^p {1, sin, cos,
+    exp(-.)}(b l)`` at index ``4 p + g`` (p = 0..3), then ``sin(bu l)``, ``cos(bu l)``,
+    ``bu sin(bu l)``, ``bu cos(bu l)``, ``bu``.
+    """
+    n = sh.size
+    ns = ell.size
+    F = np.empty((n, _NF * ns), sh.dtype)
+    gb = np.empty(n, sh.dtype)
+    gu = np.empty(n, sh.dtype)
+    for t in range(n):
+        s = sh[t]
+        b = s**0.25
+        bu = np.sqrt(s / alpha)
+        gb[t] = b / (4.0 * s)
+        gu[t] = bu / (2.0 * s)
+        for k in range(ns):
+            o = _NF * k
+            bl = b * ell[k]
+            S = np.sin(bl)
+            C = np.cos(bl)
+            E = np.exp(-bl)
+            p = 1.0 + 0.0 * b
+            for q in range(4):
+                F[t, o + 4 * q] = p
+                F[t, o + 4 * q + 1] = p * S
+                F[t, o + 4 * q + 2] = p * C
+                F[t, o + 4 * q + 3] = p * E
+                p = p * b
+            ul = bu * ell[k]
+            su = np.sin(ul)
+            cu = np.cos(ul)
+            F[t, o + 16] = su
+            F[t, o + 17] = cu
+            F[t, o + 18] = bu * su
+            F[t, o + 19] = bu * cu
+            F[t, o + 20] = bu
+    return F, gb, gu
+
+
+@nb.njit(cache=True, inline="always")
+def _abs2(z):  # pragma: no cover - compiled
+    return z.real * z.real + z.imag * z.imag
+
+
+@nb.njit(cache=True, inline="always")
+def _fill(D, T0, Ft, fi, ei, cv, N):  # pragma: no cover - compiled
+    Dv = D.reshape(N * N)
+    for e in range(N * N):
+        Dv[e] = T0[e]
+    for j in range(fi.size):
+        Dv[ei[j]] += Ft[fi[j]] * cv[j]
+
+
+@nb.njit(cache=True, inline="always")
+def _row_scale(D, N, r):  # pragma: no cover - compiled
+    """One over the largest modulus of each row (1 for a zero row), as exact._equilibrate, into r."""
+    for i in range(N):
+        m = 0.0
+        for c in range(N):
+            a = _abs2(D[i, c])
+            if a > m:
+                m = a
+        r[i] = 1.0 if m == 0.0 else 1.0 / math.sqrt(m)
+
+
+@nb.njit(cache=True)
+def slogdet_affine(F, T0, fi, ei, cv, N, equilibrate):  # pragma: no cover - compiled
+    """``(sign, log|det|)`` of ``T0 + F M`` per row of ``F`` (n, nf).
+
+    With ``equilibrate`` each row of the matrix is first divided by its
+    largest modulus (positive factors: the sign is unchanged, ``log|det|``
+    is that of the scaled matrix).  Partially pivoted LU.  A singular matrix
+    gives sign 0 and ``log|det| = -inf``, as ``numpy.linalg.slogdet``.
+    """
+    n = F.shape[0]
+    D = np.empty((N, N), F.dtype)
+    sg = np.empty(n, F.dtype)
+    lg = np.empty(n)
+    r = np.empty(N)
+    for t in range(n):
+        _fill(D, T0, F[t], fi, ei, cv, N)
+        if equilibrate:
+            _row_scale(D, N, r)
+            for i in range(N):
+                for c in range(N):
+                    D[i, c] = D[i, c] * r[i]
+        prod = 1.0 + 0.0 * D[0, 0]  # product of the pivots, renormalised against under/overflow
+        logabs = 0.0
+        singular = False
+        for j in range(N):
+            p = j
+            m = _abs2(D[j, j])
+            for i in range(j + 1, N):
+                a = _abs2(D[i, j])
+                if a > m:
+                    m = a
+                    p = i
+            if m == 0.0:
+                singular = True
+                break
+            if p != j:
+                for c in range(j, N):
+                    tmp = D[j, c]
+                    D[j, c] = D[p, c]
+                    D[p, c] = tmp
+                prod = -prod
+            piv = D[j, j]
+            prod = prod * piv
+            a = _abs2(prod)
+            if a < 1e-200 or a > 1e200:
+                a = math.sqrt(a)
+                logabs += math.log(a)
+                prod = prod / a
+            inv = piv.conjugate() / m
+            for i in range(j + 1, N):
+                f = D[i, j] * inv
+                if f != 0.0:
+                    for c in range(j + 1, N):
+                        D[i, c] -= f * D[j, c]
+        if singular:
+            sg[t] = 0.0
+            lg[t] = -np.inf
+        else:
+            a = math.sqrt(_abs2(prod))
+            sg[t] = prod / a
+            lg[t] = logabs + math.log(a)
+    return sg, lg
+
+
+@nb.njit(cache=True)
+def trace_affine(F, T0, fi, ei, cv, G, gi, ge, gv, N):  # pragma: no cover - compiled
+    """``tr(D0^-1 dD)`` per point, ``D0 = T0 + F M0`` and ``dD = G M1`` (sparse maps).
+
+    Rows of both are scaled by one over the largest modulus of the row of
+    ``D0`` (which leaves the trace unchanged and makes the pivoting that of
+    the equilibrated matrix).  An exactly singular ``D0`` gives ``inf``.
+    """
+    n = F.shape[0]
+    D = np.empty((N, N), F.dtype)
+    X = np.empty((N, N), F.dtype)
+    tr = np.empty(n, F.dtype)
+    zero = np.zeros(N * N, F.dtype)
+    r = np.empty(N)
+    for t in range(n):
+        _fill(D, T0, F[t], fi, ei, cv, N)
+        _fill(X, zero, G[t], gi, ge, gv, N)
+        _row_scale(D, N, r)
+        for i in range(N):
+            for c in range(N):
+                D[i, c] = D[i, c] * r[i]
+                X[i, c] = X[i, c] * r[i]
+        singular = False
+        for j in range(N):
+            p = j
+            m = _abs2(D[j, j])
+            for i in range(j + 1, N):
+                a = _abs2(D[i, j])
+                if a > m:
+                    m = a
+                    p = i
+            if m == 0.0:
+                singular = True
+                break
+            if p != j:
+                for c in range(N):
+                    tmp = D[j, c]
+                    D[j, c] = D[p, c]
+                    D[p, c] = tmp
+                    tmp = X[j, c]
+                    X[j, c] = X[p, c]
+                    X[p, c] = tmp
+            inv = D[j, j].conjugate() / m
+            for i in range(j + 1, N):
+                f = D[i, j] * inv
+                if f != 0.0:
+                    for c in range(j + 1, N):
+                        D[i, c] -= f * D[j, c]
+                    for c in range(N):
+                        X[i, c] -= f * X[j, c]
+        if singular:
+            tr[t] = np.inf
+            continue
+        # back substitution of U Y = X, only the diagonal of Y is summed, but every
+        # row of Y is needed for the rows above it
+        acc = 0.0 * D[0, 0]
+        for i in range(N - 1, -1, -1):
+            inv = 1.0 / D[i, i]
+            for c in range(N):
+                v = X[i, c]
+                for k in range(i + 1, N):
+                    v -= D[i, k] * X[k, c]
+                X[i, c] = v * inv
+            acc += X[i, i]
+        tr[t] = acc
+    return tr
+
+
+@nb.njit(cache=True)
+def nodal_stiffness(F, GQ, GP, Ksup, T):  # pragma: no cover - compiled
+    """Reduced real symmetric nodal dynamic stiffness ``T^T K T`` (n, nr, nr), as exact._nodal_stiffness.
+
+    ``F`` (n, nf n_seg) real features of one basis; ``GQ``, ``GP`` (n_seg, nf, 36)
+    map segment ``k``'s features to its end displacements ``[Q(0); Q(l)]`` and end
+    forces ``[-F(0); F(l)]`` (6 x 6, row-major); the segment stiffness is
+    ``K_k = P Q^-1`` (symmetrised); ``Ksup`` (n_nodes, 3, 3) are the real support
+    matrices and ``T`` (3 n_nodes, nr) the constraint null-space basis.
+    """
+    n = F.shape[0]
+    ns, nf = GQ.shape[0], GQ.shape[1]
+    nn = Ksup.shape[0]
+    nd = 3 * nn
+    nr = T.shape[1]
+    out = np.empty((n, nr, nr))
+    Q = np.empty((6, 6))
+    P = np.empty((6, 6))
+    Kg = np.empty((nd, nd))
+    KT = np.empty((nd, nr))
+    for t in range(n):
+        Kg[:] = 0.0
+        for k in range(ns):
+            # Q^T and P^T directly: solve Q^T X = P^T, then K_k = X^T
+            for e in range(36):
+                q = 0.0
+                p = 0.0
+                for f in range(nf):
+                    v = F[t, nf * k + f]
+                    q += v * GQ[k, f, e]
+                    p += v * GP[k, f, e]
+                Q[e % 6, e // 6] = q
+                P[e % 6, e // 6] = p
+            for j in range(6):  # LU with partial pivoting on Q (= Q^T of the segment), applied to P
+                piv = j
+                m = abs(Q[j, j])
+                for i in range(j + 1, 6):
+                    if abs(Q[i, j]) > m:
+                        m = abs(Q[i, j])
+                        piv = i
+                if piv != j:
+                    for c in range(6):
+                        tmp = Q[j, c]
+                        Q[j, c] = Q[piv, c]
+                        Q[piv, c] = tmp
+                        tmp = P[j, c]
+                        P[j, c] = P[piv, c]
+                        P[piv, c] = tmp
+                inv = 1.0 / Q[j, j]
+                for i in range(j + 1, 6):
+                    f = Q[i, j] * inv
+                    if f != 0.0:
+                        for c in range(j + 1, 6):
+                            Q[i, c] -= f * Q[j, c]
+                        for c in range(6):
+                            P[i, c] -= f * P[j, c]
+            for i in range(5, -1, -1):
+                inv = 1.0 / Q[i, i]
+                for c in range(6):
+                    v = P[i, c]
+                    for kk in range(i + 1, 6):
+                        v -= Q[i, kk] * P[kk, c]
+                    P[i, c] = v * inv
+            o = 3 * k
+            for i in range(6):
+                for c in range(6):
+                    Kg[o + i, o + c] += 0.5 * (P[c, i] + P[i, c])
+        for j in range(nn):
+            for i in range(3):
+                for c in range(3):
+                    Kg[3 * j + i, 3 * j + c] += Ksup[j, i, c]
+        for i in range(nd):
+            for c in range(nr):
+                v = 0.0
+                for kk in range(nd):
+                    v += Kg[i, kk] * T[kk, c]
+                KT[i, c] = v
+        for i in range(nr):
+            for c in range(nr):
+                v = 0.0
+                for kk in range(nd):
+                    v += T[kk, i] * KT[kk, c]
+                out[t, i, c] = v
+    return out
