@@ -27,7 +27,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["exp_features", "slogdet_affine", "trace_affine"]
+__all__ = ["assemble_affine", "exp_features", "nodal_stiffness", "slogdet_affine", "eval_uw", "series_features", "trace_affine", "ww_count"]
 
 _NF = 21  # exponential-basis features per segment (layout of exact._features)
 
@@ -100,6 +100,16 @@ def _row_scale(D, N, r):  # pragma: no cover - compiled
             if a > m:
                 m = a
         r[i] = 1.0 if m == 0.0 else 1.0 / math.sqrt(m)
+
+
+@nb.njit(cache=True)
+def assemble_affine(F, T0, fi, ei, cv, N):  # pragma: no cover - compiled
+    """The matrices ``T0 + F M`` (n, N, N) themselves."""
+    n = F.shape[0]
+    D = np.empty((n, N, N), F.dtype)
+    for t in range(n):
+        _fill(D[t], T0, F[t], fi, ei, cv, N)
+    return D
 
 
 @nb.njit(cache=True)
@@ -317,4 +327,175 @@ def nodal_stiffness(F, GQ, GP, Ksup, T):  # pragma: no cover - compiled
                 for kk in range(nd):
                     v += T[kk, i] * KT[kk, c]
                 out[t, i, c] = v
+    return out
+
+
+@nb.njit(cache=True)
+def _jacobi_eigvals(A, ev):  # pragma: no cover - compiled
+    """Eigenvalues of the real symmetric ``A`` (overwritten) into ``ev``, cyclic Jacobi rotations.
+
+    Sweeps until the off-diagonal part is below ``eps^2`` of the Frobenius norm (squared):
+    every eigenvalue to a few ``eps * ||A||`` (relative accuracy for the small ones is
+    not needed: the count compares with ``20 eps max |ev|``).
+    """
+    n = A.shape[0]
+    fro = 0.0
+    for p in range(n):
+        for q in range(n):
+            fro += A[p, q] * A[p, q]
+    for _ in range(60):
+        off = 0.0
+        for p in range(n):
+            for q in range(p + 1, n):
+                off += A[p, q] * A[p, q]
+        if off <= 1e-34 * fro:
+            break
+        for p in range(n):
+            for q in range(p + 1, n):
+                apq = A[p, q]
+                if apq == 0.0:
+                    continue
+                theta = (A[q, q] - A[p, p]) / (2.0 * apq)
+                t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                if theta < 0.0:
+                    t = -t
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                tau = s / (1.0 + c)
+                h = t * apq
+                A[p, p] -= h
+                A[q, q] += h
+                A[p, q] = 0.0
+                A[q, p] = 0.0
+                for r in range(n):
+                    if r != p and r != q:
+                        g = A[r, p]
+                        hh = A[r, q]
+                        A[r, p] = g - s * (hh + g * tau)
+                        A[p, r] = A[r, p]
+                        A[r, q] = hh + s * (g - hh * tau)
+                        A[q, r] = A[r, q]
+    for p in range(n):
+        ev[p] = A[p, p]
+
+
+@nb.njit(cache=True)
+def ww_count(F, GQ, GP, Ksup, T, sh, ell, alpha):  # pragma: no cover - compiled
+    """Wittrick-Williams count at real ``sh > 0``, as exact._ww_count.
+
+    ``J = J0 + #{eigenvalues of the reduced nodal stiffness <= 20 eps max |ev|}``, with
+    ``J0`` the clamped-clamped segment eigenvalues below ``sh`` (rod and beam).
+    """
+    Kr = nodal_stiffness(F, GQ, GP, Ksup, T)
+    n, nr = Kr.shape[0], Kr.shape[1]
+    out = np.empty(n, np.int64)
+    ev = np.empty(nr)
+    eps = np.finfo(np.float64).eps
+    for t in range(n):
+        cnt = 0
+        if nr:
+            _jacobi_eigvals(Kr[t], ev)
+            m = 0.0
+            for i in range(nr):
+                if abs(ev[i]) > m:
+                    m = abs(ev[i])
+            tol = 20.0 * eps * m
+            for i in range(nr):
+                if ev[i] <= tol:
+                    cnt += 1
+        s = max(sh[t], 0.0)
+        b = s**0.25
+        bu = math.sqrt(s / alpha)
+        for k in range(ell.size):
+            cnt += int(math.floor(bu * ell[k] / math.pi))
+            x = b * ell[k]
+            i = int(math.floor(x / math.pi))
+            if i > 0:
+                v = 2.0 * math.exp(-x) - math.cos(x) * (1.0 + math.exp(-2.0 * x))
+                sg = 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
+                cnt += i - int((1 - (-1.0) ** i * sg) // 2)
+        out[t] = cnt
+    return out
+
+
+@nb.njit(cache=True)
+def series_features(sh, cp, cq, alpha, deriv):  # pragma: no cover - compiled
+    """Series-basis features (n, 12 n_seg) (and ``d/d sh`` if ``deriv``), as exact._series_features.
+
+    ``cp`` (n_terms, 4 n_seg) and ``cq`` (n_terms, 2 n_seg) are the power-series
+    coefficients of ``phi_j(l)`` in ``kap = sh`` and of ``psi_j(l)`` in
+    ``kau = -sh / alpha``.  Per segment: ``phi_0..3``, ``kap phi_0..3``, ``psi_0``,
+    ``psi_1``, ``kau psi_1``, 1.
+    """
+    n = sh.size
+    nt = cp.shape[0]
+    ns = cp.shape[1] // 4
+    F = np.empty((n, 12 * ns), sh.dtype)
+    dF = np.zeros((n if deriv else 0, 12 * ns), sh.dtype)
+    pk = np.empty(nt, sh.dtype)
+    pu = np.empty(nt, sh.dtype)
+    ia = -1.0 / alpha
+    for t in range(n):
+        kap = sh[t]
+        kau = kap * ia
+        pk[0] = 1.0
+        pu[0] = 1.0
+        for k in range(1, nt):
+            pk[k] = pk[k - 1] * kap
+            pu[k] = pu[k - 1] * kau
+        for g in range(ns):
+            o = 12 * g
+            for j in range(4):
+                v = 0.0 * kap
+                for k in range(nt):
+                    v += pk[k] * cp[k, 4 * g + j]
+                F[t, o + j] = v
+                F[t, o + 4 + j] = v * kap
+                if deriv:
+                    d = 0.0 * kap
+                    for k in range(1, nt):
+                        d += k * pk[k - 1] * cp[k, 4 * g + j]
+                    dF[t, o + j] = d
+                    dF[t, o + 4 + j] = v + d * kap
+            for j in range(2):
+                v = 0.0 * kap
+                for k in range(nt):
+                    v += pu[k] * cq[k, 2 * g + j]
+                F[t, o + 8 + j] = v
+                if deriv:
+                    d = 0.0 * kap
+                    for k in range(1, nt):
+                        d += k * pu[k - 1] * cq[k, 2 * g + j]
+                    dF[t, o + 8 + j] = d * ia
+            F[t, o + 10] = F[t, o + 9] * kau
+            F[t, o + 11] = 1.0
+            if deriv:
+                dF[t, o + 10] = F[t, o + 9] * ia + kau * dF[t, o + 9]
+    return F, dF
+
+
+@nb.njit(cache=True)
+def eval_uw(b, bu, ab, seg, xi, ell):  # pragma: no cover - compiled
+    """``u`` and ``w`` (n, m, 3; rows 0 and 2) of exponential-basis modes, as exact._eval_uw.
+
+    ``ab`` (n, n_seg, 6) are the coefficients of ``e^{i bu x}``, ``e^{-i bu x}``,
+    ``e^{i b x}``, ``e^{-i b x}``, ``e^{-b x}``, ``e^{b (x - l)}`` per segment;
+    ``seg``, ``xi`` (m,) the segment of each point and its local scaled position.
+    """
+    n = b.size
+    m = xi.size
+    out = np.zeros((n, m, 3), np.complex128)
+    for r in range(n):
+        ib = 1j * b[r]
+        ibu = 1j * bu[r]
+        for j in range(m):
+            g = seg[j]
+            x = xi[j]
+            eu = np.exp(ibu * x)
+            out[r, j, 0] = ab[r, g, 0] * eu + ab[r, g, 1] / eu
+            ew = np.exp(ib * x)
+            bx = b[r] * x
+            out[r, j, 2] = (
+                ab[r, g, 2] * ew + ab[r, g, 3] / ew + ab[r, g, 4] * np.exp(-bx) + ab[r, g, 5] * np.exp(bx - b[r] * ell[j])
+            )
     return out

@@ -856,6 +856,9 @@ def _series_features(lay: _Layout, sh: np.ndarray, deriv: bool = False):
     kap = sh
     kau = -sh / lay.alpha
     cp, cq = _series_coeffs(tuple(float(e) for e in lay.ell), lay.alpha)
+    if _USE_KERNELS and n:
+        F, dF = _kern().series_features(sh, cp.astype(sh.dtype, copy=False), cq.astype(sh.dtype, copy=False), lay.alpha, deriv)
+        return (F, dF) if deriv else F
     pk = np.empty((n, _SERIES_TERMS), sh.dtype)
     pk[:, 0] = 1.0
     pk[:, 1:] = kap[:, None]
@@ -1029,6 +1032,12 @@ def _assemble_auto_fast(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     """:func:`_assemble_auto` with the fast exponential-basis path (equal to round-off)."""
     sh = np.atleast_1d(np.asarray(sh))
     ser = _kind_for(sh)
+    if _USE_KERNELS and not ser.any() and sh.size:
+        k = _kern()
+        F = k.exp_features(_fast_dtype(sh), lay.ell, lay.alpha)[0]
+        dt = np.result_type(F, _fast_maps(lay, Ks)[1])
+        T0, m0, _, _ = _sparse_maps(lay, Ks, dt)
+        return k.assemble_affine(F.astype(dt, copy=False), T0, *m0, lay.n_unknowns)
     if not ser.any():
         return _assemble_exp_fast(lay, sh, Ks)
     if ser.all():
@@ -1303,9 +1312,8 @@ def _nodal_stiffness(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     return T.T @ Kg @ T
 
 
-def _nodal_stiffness_kernel(lay: _Layout, sh: np.ndarray, Ks: tuple, ser: np.ndarray) -> np.ndarray:
-    """:func:`_nodal_stiffness` by the compiled kernel (real ``sh > 0``)."""
-    k = _kern()
+def _nodal_maps(lay: _Layout) -> tuple:
+    """Stacked end-row maps per segment for the nodal-stiffness kernel, and the constraint basis."""
     key = ("nodal",)
     hit = lay._cache.get(key)
     if hit is None:
@@ -1321,7 +1329,33 @@ def _nodal_stiffness_kernel(lay: _Layout, sh: np.ndarray, Ks: tuple, ser: np.nda
             np.eye(3 * lay.n_nodes) if T is None else np.ascontiguousarray(T),
         )
         _cache_put(lay, key, hit)
-    GQe, GPe, GQs, GPs, T = hit
+    return hit
+
+
+_JACOBI_MAX = 8  # reduced nodal stiffness up to this size: Jacobi eigenvalues in the kernel (else LAPACK)
+
+
+def _ww_count_kernel(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
+    """:func:`_ww_count` by the compiled kernel (real ``sh > 0``; Jacobi eigenvalues, so for
+    small reduced stiffness matrices: per point it costs ``O(nr^3)`` per sweep)."""
+    k = _kern()
+    GQe, GPe, GQs, GPs, T = _nodal_maps(lay)
+    Ksup = np.ascontiguousarray([np.asarray(kk).real for kk in Ks], dtype=float)
+    ser = _kind_for(sh)
+    if not ser.any():
+        return k.ww_count(k.exp_features(sh, lay.ell, lay.alpha)[0], GQe, GPe, Ksup, T, sh, lay.ell, lay.alpha)
+    out = np.empty(sh.size, np.int64)
+    out[ser] = k.ww_count(_series_features(lay, sh[ser]), GQs, GPs, Ksup, T, sh[ser], lay.ell, lay.alpha)
+    if not ser.all():
+        e = ~ser
+        out[e] = k.ww_count(k.exp_features(sh[e], lay.ell, lay.alpha)[0], GQe, GPe, Ksup, T, sh[e], lay.ell, lay.alpha)
+    return out
+
+
+def _nodal_stiffness_kernel(lay: _Layout, sh: np.ndarray, Ks: tuple, ser: np.ndarray) -> np.ndarray:
+    """:func:`_nodal_stiffness` by the compiled kernel (real ``sh > 0``)."""
+    k = _kern()
+    GQe, GPe, GQs, GPs, T = _nodal_maps(lay)
     Ksup = np.ascontiguousarray([np.asarray(kk).real for kk in Ks], dtype=float)
     if not ser.any():
         return k.nodal_stiffness(k.exp_features(sh, lay.ell, lay.alpha)[0], GQe, GPe, Ksup, T)
@@ -1350,6 +1384,8 @@ def _constraint_basis(lay: _Layout) -> np.ndarray | None:
 def _ww_count(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     """Number of undamped eigenvalues strictly below each real ``sh`` (n,)."""
     sh = np.asarray(sh, float)
+    if _USE_KERNELS and sh.size and np.all(sh > 0) and _nodal_maps(lay)[4].shape[1] <= _JACOBI_MAX:
+        return _ww_count_kernel(lay, sh, Ks)
     Kr = _nodal_stiffness(lay, sh, Ks)
     ev = np.linalg.eigvalsh(Kr) if Kr.shape[-1] else np.zeros((sh.size, 0))
     # eigenvalues at the rounding level count as negative: consistent with the
@@ -1829,12 +1865,16 @@ def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: fl
 
 def _gap_point(values: np.ndarray, lo: float, hi: float, default: float) -> float:
     """A point in [lo, hi] (log scale) as far as possible from the given values."""
-    v = np.sort(np.abs(values[(np.abs(values) > lo / 50) & (np.abs(values) < hi * 50)]))
-    cand = np.geomspace(lo, hi, 200)
+    a = np.abs(values)
+    v = a[(a > lo / 50) & (a < hi * 50)]
     if v.size == 0:
         return default
-    d = np.min(np.abs(np.log(cand[:, None]) - np.log(v[None, :])), axis=1)
-    return float(cand[int(np.argmax(d))])
+    lc = np.log(lo) + _GAP_U * np.log(hi / lo)  # 200 candidates, equispaced in log
+    d = np.min(np.abs(lc[:, None] - np.log(v)[None, :]), axis=1)
+    return float(np.exp(lc[int(np.argmax(d))]))
+
+
+_GAP_U = np.linspace(0.0, 1.0, 200)
 
 
 # ---------------------------------------------------------------------------
@@ -2096,6 +2136,8 @@ def _eval_uw(lay: _Layout, sh: np.ndarray, coef: np.ndarray, xh: np.ndarray) -> 
     ab[..., 2] = 0.5 * (cs[..., 3] - 1j * cs[..., 2])
     ab[..., 3] = 0.5 * (cs[..., 3] + 1j * cs[..., 2])
     ab[..., 4:] = cs[..., 4:]
+    if _USE_KERNELS:
+        return _kern().eval_uw(b[:, 0], bu[:, 0], ab, seg, xi, ell)
     c = ab[:, seg, :]  # (n, m, 6)
     out = np.zeros((sh.size, xh.size, 3), complex)
     eu = np.exp(1j * (bu * xi))
@@ -2254,9 +2296,11 @@ def exact_modes(system: BeamSystem, n: int | None = None, f_max: float | None = 
     # the n-th): the same residual test, so that a root found twice there cannot stand
     # in for one missing below (found == argument count would still hold)
     # (checked together with the returned ones: a copy of a returned root is caught too)
-    counted = np.flatnonzero(np.abs(roots) < s_hi)
-    if np.setdiff1d(counted, idx).size:
-        both = np.union1d(counted, idx)
+    extra = np.abs(roots) < s_hi
+    extra[idx] = False
+    if extra.any():
+        extra[idx] = True
+        both = np.flatnonzero(extra)
         r_all = np.zeros(both.size)
         _eigenvectors(lay, np.sort_complex(roots[both].astype(complex)), lay.K, 0, normalise=False, residual=r_all)
         max_resid = max(max_resid, float(r_all.max()))

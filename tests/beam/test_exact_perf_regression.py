@@ -354,3 +354,18 @@ def test_solver_with_and_without_kernels_agree(k, monkeypatch):
     for key in ("found", "wittrick_williams", "n_rigid", "path"):
         assert m.counts[key] == r.counts[key], key
     assert m.counts["argument"] == pytest.approx(r.counts["argument"], abs=1e-6)
+
+
+@pytest.mark.parametrize("k", [0, 3, 4])
+def test_kernel_series_features_equal_numpy(k, monkeypatch):
+    lay = ex._layout(SYSTEMS[k])
+    rng = np.random.default_rng(500 + k)
+    sh_c = rng.uniform(0.0, 16.0, 15) * np.exp(1j * rng.uniform(0.0, 2 * np.pi, 15))
+    for sh in (sh_c, sh_c.real.copy(), np.zeros(1)):
+        F, dF = ex._series_features(lay, sh, deriv=True)
+        with monkeypatch.context() as mp:
+            _reference_path(mp)
+            Fr, dFr = ex._series_features(lay, sh, deriv=True)
+        assert F.dtype == Fr.dtype
+        np.testing.assert_allclose(F, Fr, rtol=1e-13, atol=1e-13 * np.abs(Fr).max())
+        np.testing.assert_allclose(dF, dFr, rtol=1e-13, atol=1e-13 * np.abs(dFr).max())
