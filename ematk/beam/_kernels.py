@@ -27,7 +27,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["assemble_affine", "exp_features", "nodal_stiffness", "slogdet_affine", "eval_uw", "series_features", "trace_affine", "ww_count"]
+__all__ = ["assemble_affine", "exp_features", "nodal_stiffness", "slogdet_affine", "argument_count", "eval_uw", "series_features", "trace_affine", "ww_count"]
 
 _NF = 21  # exponential-basis features per segment (layout of exact._features)
 
@@ -499,3 +499,195 @@ def eval_uw(b, bu, ab, seg, xi, ell):  # pragma: no cover - compiled
                 ab[r, g, 2] * ew + ab[r, g, 3] / ew + ab[r, g, 4] * np.exp(-bx) + ab[r, g, 5] * np.exp(bx - b[r] * ell[j])
             )
     return out
+
+
+@nb.njit(cache=True)
+def _exp_point(s, ell, alpha, F):  # pragma: no cover - compiled
+    """Exponential-basis features of one complex ``sh`` into ``F`` (layout of exp_features)."""
+    b = s**0.25
+    bu = np.sqrt(s / alpha)
+    for k in range(ell.size):
+        o = _NF * k
+        bl = b * ell[k]
+        S = np.sin(bl)
+        C = np.cos(bl)
+        E = np.exp(-bl)
+        p = 1.0 + 0.0 * b
+        for q in range(4):
+            F[o + 4 * q] = p
+            F[o + 4 * q + 1] = p * S
+            F[o + 4 * q + 2] = p * C
+            F[o + 4 * q + 3] = p * E
+            p = p * b
+        ul = bu * ell[k]
+        su = np.sin(ul)
+        cu = np.cos(ul)
+        F[o + 16] = su
+        F[o + 17] = cu
+        F[o + 18] = bu * su
+        F[o + 19] = bu * cu
+        F[o + 20] = bu
+
+
+@nb.njit(cache=True)
+def _series_point(s, cp, cq, alpha, pk, pu, F):  # pragma: no cover - compiled
+    """Series-basis features of one complex ``sh`` into ``F`` (layout of series_features)."""
+    nt = cp.shape[0]
+    kau = -s / alpha
+    pk[0] = 1.0
+    pu[0] = 1.0
+    for k in range(1, nt):
+        pk[k] = pk[k - 1] * s
+        pu[k] = pu[k - 1] * kau
+    for g in range(cp.shape[1] // 4):
+        o = 12 * g
+        for j in range(4):
+            v = 0.0 * s
+            for k in range(nt):
+                v += pk[k] * cp[k, 4 * g + j]
+            F[o + j] = v
+            F[o + 4 + j] = v * s
+        for j in range(2):
+            v = 0.0 * s
+            for k in range(nt):
+                v += pu[k] * cq[k, 2 * g + j]
+            F[o + 8 + j] = v
+        F[o + 10] = F[o + 9] * kau
+        F[o + 11] = 1.0
+
+
+@nb.njit(cache=True)
+def _slogdet_point(D, N, r):  # pragma: no cover - compiled
+    """``(sign, log|det|)`` of the row-equilibrated ``D`` (overwritten), as slogdet_affine."""
+    _row_scale(D, N, r)
+    for i in range(N):
+        for c in range(N):
+            D[i, c] = D[i, c] * r[i]
+    prod = 1.0 + 0.0j
+    logabs = 0.0
+    for j in range(N):
+        p = j
+        m = _abs2(D[j, j])
+        for i in range(j + 1, N):
+            a = _abs2(D[i, j])
+            if a > m:
+                m = a
+                p = i
+        if m == 0.0:
+            return 0.0 + 0.0j, -np.inf
+        if p != j:
+            for c in range(j, N):
+                tmp = D[j, c]
+                D[j, c] = D[p, c]
+                D[p, c] = tmp
+            prod = -prod
+        piv = D[j, j]
+        prod = prod * piv
+        a = _abs2(prod)
+        if a < 1e-200 or a > 1e200:
+            a = math.sqrt(a)
+            logabs += math.log(a)
+            prod = prod / a
+        inv = piv.conjugate() / m
+        for i in range(j + 1, N):
+            f = D[i, j] * inv
+            if f != 0.0:
+                for c in range(j + 1, N):
+                    D[i, c] -= f * D[j, c]
+    a = math.sqrt(_abs2(prod))
+    return prod / a, logabs + math.log(a)
+
+
+@nb.njit(cache=True)
+def _contour_point(t, disk, s_a, s_hi, ang_lo, ang_hi, tg, bgrid):  # pragma: no cover - compiled
+    """Point of the disk ``s_a e^{2 pi i t}`` (t in [0, 1]) or of the annular sector (t in [0, 4])."""
+    if disk:
+        return s_a * np.exp(2j * np.pi * t)
+    p = min(max(int(math.floor(t)), 0), 3)
+    u = 1.0 if t >= 4.0 else t - p
+    if p == 0 or p == 2:
+        v = u if p == 0 else 1.0 - u
+        r = np.interp(v, tg, bgrid) ** 4
+        return r * np.exp(1j * (ang_lo if p == 0 else ang_hi))
+    if p == 1:
+        return s_hi * np.exp(1j * (ang_lo + (ang_hi - ang_lo) * u))
+    return s_a * np.exp(1j * (ang_hi + (ang_lo - ang_hi) * u))
+
+
+@nb.njit(cache=True)
+def _eval_contour(t, disk, geo, ell, alpha, cp, cq, T0, fe, ee, ce, fs, es, cs, N, work):  # pragma: no cover
+    s_a, s_hi, ang_lo, ang_hi, tg, bgrid = geo
+    F, pk, pu, D, r = work
+    z = _contour_point(t, disk, s_a, s_hi, ang_lo, ang_hi, tg, bgrid)
+    if disk:
+        _series_point(z, cp, cq, alpha, pk, pu, F)
+        _fill(D, T0, F, fs, es, cs, N)
+    else:
+        _exp_point(z, ell, alpha, F)
+        _fill(D, T0, F, fe, ee, ce, N)
+    return _slogdet_point(D, N, r)
+
+
+@nb.njit(cache=True)
+def argument_count(
+    s_a, s_hi, ang_lo, ang_hi, tg, bgrid, t_disk, t_sect, ell, alpha, cp, cq, T0, fe, ee, ce, fs, es, cs, N,
+    max_phase, max_log, max_depth,
+):  # pragma: no cover - compiled
+    """Winding numbers of ``det Theta`` around the disk ``|sh| = s_a`` and the annular sector.
+
+    Both closed contours start from the samples ``t_disk`` (on [0, 1]) and
+    ``t_sect`` (on [0, 4]: ray at ``ang_lo`` out to ``s_hi`` along the radii
+    ``bgrid^4`` at ``tg``, arc, ray in at ``ang_hi``, arc ``s_a`` back).  An interval
+    whose phase of ``det`` moves by more than ``max_phase`` (or ``log|det|`` by
+    more than ``max_log``) is bisected, at most ``max_depth`` times; deeper gives
+    ``nan``.  This is exact._argument_count's refinement done depth-first: the
+    same intervals are split and the same sum of phase steps results.  Also
+    returns the number of evaluations.
+    """
+    geo = (s_a, s_hi, ang_lo, ang_hi, tg, bgrid)
+    work = (
+        np.empty(_NF * ell.size, np.complex128),
+        np.empty(cp.shape[0], np.complex128),
+        np.empty(cp.shape[0], np.complex128),
+        np.empty((N, N), np.complex128),
+        np.empty(N),
+    )
+    out = np.zeros(2)
+    n_eval = 0
+    cap = max_depth + 2
+    # stack of right ends still to reach, each with the depth of the interval ending there
+    st_t = np.empty(cap)
+    st_s = np.empty(cap, np.complex128)
+    st_l = np.empty(cap)
+    st_d = np.empty(cap, np.int64)
+    for c in range(2):
+        disk = c == 0
+        ts = t_disk if disk else t_sect
+        total = 0.0
+        a_t = ts[0]
+        a_s, a_l = _eval_contour(a_t, disk, geo, ell, alpha, cp, cq, T0, fe, ee, ce, fs, es, cs, N, work)
+        n_eval += 1
+        for i in range(1, ts.size):
+            top = 0
+            st_t[0] = ts[i]
+            st_s[0], st_l[0] = _eval_contour(ts[i], disk, geo, ell, alpha, cp, cq, T0, fe, ee, ce, fs, es, cs, N, work)
+            st_d[0] = 0
+            n_eval += 1
+            while top >= 0:
+                b_s, b_l, d = st_s[top], st_l[top], st_d[top]
+                dphi = np.angle(b_s / a_s)
+                if abs(dphi) > max_phase or abs(b_l - a_l) > max_log:
+                    if d >= max_depth - 1:  # would need a bisection the refinement does not make
+                        return np.nan, np.nan, n_eval
+                    m_t = 0.5 * (a_t + st_t[top])
+                    m_s, m_l = _eval_contour(m_t, disk, geo, ell, alpha, cp, cq, T0, fe, ee, ce, fs, es, cs, N, work)
+                    n_eval += 1
+                    st_d[top] = d + 1  # [m, b]
+                    top += 1
+                    st_t[top], st_s[top], st_l[top], st_d[top] = m_t, m_s, m_l, d + 1  # [a, m]
+                    continue
+                total += dphi  # (nan stays nan: a singular sample voids the count, as in numpy)
+                a_t, a_s, a_l = st_t[top], b_s, b_l
+                top -= 1
+        out[c] = total / (2.0 * np.pi)
+    return out[0], out[1], n_eval

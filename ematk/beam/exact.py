@@ -1833,9 +1833,27 @@ def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: fl
     n_ray = bgrid.size
     # arc |b| = bh over (ang_hi - ang_lo) / 4 in the b-plane, steps of _ARG_ARC_STEP in b
     n_arc = max(16, int(bh * (ang_hi - ang_lo) / 4 / _ARG_ARC_STEP))
+    if _USE_KERNELS:
+        # the same contours, samples and refinement, compiled (depth-first bisection)
+        t_sect = np.concatenate(
+            [
+                np.linspace(0, 1, n_ray, endpoint=False),
+                np.linspace(1, 2, n_arc, endpoint=False),
+                np.linspace(2, 3, n_ray, endpoint=False),
+                np.linspace(3, 4, 16),
+            ]
+        )
+        cp, cq = _series_coeffs(tuple(float(e) for e in lay.ell), lay.alpha)
+        T0, m0, _, ms = _sparse_maps(lay, Ks, complex)
+        disk, sect, _n = _kern().argument_count(
+            float(s_a), float(s_hi), float(ang_lo), float(ang_hi), tg, bgrid, _DISK_T, t_sect,
+            lay.ell, lay.alpha, cp.astype(complex), cq.astype(complex), T0, *m0, *ms, lay.n_unknowns,
+            0.6, 3.0, 14,
+        )
+        return float(disk), float(sect)
     t = np.concatenate(
         [
-            np.linspace(0, 1, 65),  # disk, counter-clockwise
+            _DISK_T,  # disk, counter-clockwise
             2.0 + np.linspace(0, 1, n_ray, endpoint=False),
             2.0 + np.linspace(1, 2, n_arc, endpoint=False),
             2.0 + np.linspace(2, 3, n_ray, endpoint=False),
@@ -1861,6 +1879,9 @@ def _argument_count(lay: _Layout, Ks: tuple, s_a: float, s_hi: float, ang_lo: fl
         order = np.argsort(t, kind="stable")
         t, sign, logabs = t[order], sign[order], logabs[order]
     return float("nan"), float("nan")
+
+
+_DISK_T = np.linspace(0.0, 1.0, 65)  # argument count: initial samples on the disk
 
 
 def _gap_point(values: np.ndarray, lo: float, hi: float, default: float) -> float:

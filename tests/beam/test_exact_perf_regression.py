@@ -369,3 +369,22 @@ def test_kernel_series_features_equal_numpy(k, monkeypatch):
         assert F.dtype == Fr.dtype
         np.testing.assert_allclose(F, Fr, rtol=1e-13, atol=1e-13 * np.abs(Fr).max())
         np.testing.assert_allclose(dF, dFr, rtol=1e-13, atol=1e-13 * np.abs(dFr).max())
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_kernel_argument_count_equals_numpy(k, monkeypatch):
+    """The compiled contour count (depth-first bisection) gives the numpy round-based count,
+    also for contours passing close to a root (deep refinement) or too close (nan)."""
+    m = ex.exact_modes(SYSTEMS[k], n=8)
+    lay = m._lay
+    r = np.abs(m._sh[m._sh != 0])
+    rng = np.random.default_rng(600 + k)
+    cases = [(float(rng.uniform(0.5, 10.0)), float(r[-1] * rng.uniform(1.05, 1.5))) for _ in range(2)]
+    cases.append((3.0, float(r[-2] * (1 + 1e-3))))  # the arc passes 1e-3 from a root
+    cases.append((3.0, float(r[-2] * (1 + 1e-9))))  # closer than the refinement resolves
+    for s_a, s_hi in cases:
+        got = ex._argument_count(lay, lay.K, s_a, s_hi, -0.6, 1.2)
+        with monkeypatch.context() as mp:
+            _reference_path(mp)
+            ref = ex._argument_count(lay, lay.K, s_a, s_hi, -0.6, 1.2)
+        np.testing.assert_allclose(got, ref, atol=1e-9)  # nan where the reference is nan
