@@ -27,7 +27,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["assemble_affine", "exp_features", "nodal_stiffness", "slogdet_affine", "argument_count", "eval_uw", "series_features", "trace_affine", "ww_count"]
+__all__ = ["assemble_affine", "exp_features", "nodal_stiffness", "slogdet_affine", "argument_count", "eval_uw", "newton_aberth", "series_features", "trace_affine", "ww_count"]
 
 _NF = 21  # exponential-basis features per segment (layout of exact._features)
 
@@ -176,6 +176,54 @@ def slogdet_affine(F, T0, fi, ei, cv, N, equilibrate):  # pragma: no cover - com
     return sg, lg
 
 
+@nb.njit(cache=True, inline="always")
+def _trace_point(D, X, N, r):  # pragma: no cover - compiled
+    """``tr(D^-1 X)`` (both overwritten), rows scaled by ``D``'s row maxima; ``inf`` if singular."""
+    _row_scale(D, N, r)
+    for i in range(N):
+        for c in range(N):
+            D[i, c] = D[i, c] * r[i]
+            X[i, c] = X[i, c] * r[i]
+    for j in range(N):
+        p = j
+        m = _abs2(D[j, j])
+        for i in range(j + 1, N):
+            a = _abs2(D[i, j])
+            if a > m:
+                m = a
+                p = i
+        if m == 0.0:
+            return np.inf + 0.0 * D[0, 0]
+        if p != j:
+            for c in range(N):
+                tmp = D[j, c]
+                D[j, c] = D[p, c]
+                D[p, c] = tmp
+                tmp = X[j, c]
+                X[j, c] = X[p, c]
+                X[p, c] = tmp
+        inv = D[j, j].conjugate() / m
+        for i in range(j + 1, N):
+            f = D[i, j] * inv
+            if f != 0.0:
+                for c in range(j + 1, N):
+                    D[i, c] -= f * D[j, c]
+                for c in range(N):
+                    X[i, c] -= f * X[j, c]
+    # back substitution of U Y = X: only the diagonal of Y is summed, but every
+    # row of Y is needed for the rows above it
+    acc = 0.0 * D[0, 0]
+    for i in range(N - 1, -1, -1):
+        inv = 1.0 / D[i, i]
+        for c in range(N):
+            v = X[i, c]
+            for k in range(i + 1, N):
+                v -= D[i, k] * X[k, c]
+            X[i, c] = v * inv
+        acc += X[i, i]
+    return acc
+
+
 @nb.njit(cache=True)
 def trace_affine(F, T0, fi, ei, cv, G, gi, ge, gv, N):  # pragma: no cover - compiled
     """``tr(D0^-1 dD)`` per point, ``D0 = T0 + F M0`` and ``dD = G M1`` (sparse maps).
@@ -193,54 +241,7 @@ def trace_affine(F, T0, fi, ei, cv, G, gi, ge, gv, N):  # pragma: no cover - com
     for t in range(n):
         _fill(D, T0, F[t], fi, ei, cv, N)
         _fill(X, zero, G[t], gi, ge, gv, N)
-        _row_scale(D, N, r)
-        for i in range(N):
-            for c in range(N):
-                D[i, c] = D[i, c] * r[i]
-                X[i, c] = X[i, c] * r[i]
-        singular = False
-        for j in range(N):
-            p = j
-            m = _abs2(D[j, j])
-            for i in range(j + 1, N):
-                a = _abs2(D[i, j])
-                if a > m:
-                    m = a
-                    p = i
-            if m == 0.0:
-                singular = True
-                break
-            if p != j:
-                for c in range(N):
-                    tmp = D[j, c]
-                    D[j, c] = D[p, c]
-                    D[p, c] = tmp
-                    tmp = X[j, c]
-                    X[j, c] = X[p, c]
-                    X[p, c] = tmp
-            inv = D[j, j].conjugate() / m
-            for i in range(j + 1, N):
-                f = D[i, j] * inv
-                if f != 0.0:
-                    for c in range(j + 1, N):
-                        D[i, c] -= f * D[j, c]
-                    for c in range(N):
-                        X[i, c] -= f * X[j, c]
-        if singular:
-            tr[t] = np.inf
-            continue
-        # back substitution of U Y = X, only the diagonal of Y is summed, but every
-        # row of Y is needed for the rows above it
-        acc = 0.0 * D[0, 0]
-        for i in range(N - 1, -1, -1):
-            inv = 1.0 / D[i, i]
-            for c in range(N):
-                v = X[i, c]
-                for k in range(i + 1, N):
-                    v -= D[i, k] * X[k, c]
-                X[i, c] = v * inv
-            acc += X[i, i]
-        tr[t] = acc
+        tr[t] = _trace_point(D, X, N, r)
     return tr
 
 
@@ -501,7 +502,7 @@ def eval_uw(b, bu, ab, seg, xi, ell):  # pragma: no cover - compiled
     return out
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _exp_point(s, ell, alpha, F):  # pragma: no cover - compiled
     """Exponential-basis features of one complex ``sh`` into ``F`` (layout of exp_features)."""
     b = s**0.25
@@ -529,7 +530,7 @@ def _exp_point(s, ell, alpha, F):  # pragma: no cover - compiled
         F[o + 20] = bu
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _series_point(s, cp, cq, alpha, pk, pu, F):  # pragma: no cover - compiled
     """Series-basis features of one complex ``sh`` into ``F`` (layout of series_features)."""
     nt = cp.shape[0]
@@ -556,7 +557,7 @@ def _series_point(s, cp, cq, alpha, pk, pu, F):  # pragma: no cover - compiled
         F[o + 11] = 1.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _slogdet_point(D, N, r):  # pragma: no cover - compiled
     """``(sign, log|det|)`` of the row-equilibrated ``D`` (overwritten), as slogdet_affine."""
     _row_scale(D, N, r)
@@ -598,7 +599,7 @@ def _slogdet_point(D, N, r):  # pragma: no cover - compiled
     return prod / a, logabs + math.log(a)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _contour_point(t, disk, s_a, s_hi, ang_lo, ang_hi, tg, bgrid):  # pragma: no cover - compiled
     """Point of the disk ``s_a e^{2 pi i t}`` (t in [0, 1]) or of the annular sector (t in [0, 4])."""
     if disk:
@@ -607,14 +608,15 @@ def _contour_point(t, disk, s_a, s_hi, ang_lo, ang_hi, tg, bgrid):  # pragma: no
     u = 1.0 if t >= 4.0 else t - p
     if p == 0 or p == 2:
         v = u if p == 0 else 1.0 - u
-        r = np.interp(v, tg, bgrid) ** 4
+        j = min(max(np.searchsorted(tg, v, side="right") - 1, 0), tg.size - 2)  # as np.interp
+        r = (bgrid[j] + (v - tg[j]) * (bgrid[j + 1] - bgrid[j]) / (tg[j + 1] - tg[j])) ** 4
         return r * np.exp(1j * (ang_lo if p == 0 else ang_hi))
     if p == 1:
         return s_hi * np.exp(1j * (ang_lo + (ang_hi - ang_lo) * u))
     return s_a * np.exp(1j * (ang_hi + (ang_lo - ang_hi) * u))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _eval_contour(t, disk, geo, ell, alpha, cp, cq, T0, fe, ee, ce, fs, es, cs, N, work):  # pragma: no cover
     s_a, s_hi, ang_lo, ang_hi, tg, bgrid = geo
     F, pk, pu, D, r = work
@@ -691,3 +693,106 @@ def argument_count(
                 top -= 1
         out[c] = total / (2.0 * np.pi)
     return out[0], out[1], n_eval
+
+
+@nb.njit(cache=True, inline="always")
+def _series_point_deriv(s, cp, cq, alpha, pk, pu, F, G):  # pragma: no cover - compiled
+    """Series features of one complex ``sh`` into ``F`` and their ``d/d sh`` into ``G``."""
+    _series_point(s, cp, cq, alpha, pk, pu, F)
+    nt = cp.shape[0]
+    ia = -1.0 / alpha
+    for g in range(cp.shape[1] // 4):
+        o = 12 * g
+        for j in range(4):
+            d = 0.0 * s
+            for k in range(1, nt):
+                d += k * pk[k - 1] * cp[k, 4 * g + j]
+            G[o + j] = d
+            G[o + 4 + j] = F[o + j] + d * s
+        for j in range(2):
+            d = 0.0 * s
+            for k in range(1, nt):
+                d += k * pu[k - 1] * cq[k, 2 * g + j]
+            G[o + 8 + j] = d * ia
+        G[o + 10] = F[o + 9] * ia + s * ia * G[o + 9]
+        G[o + 11] = 0.0
+
+
+@nb.njit(cache=True)
+def newton_aberth(sh0, max_iter, s_switch, ell, alpha, cp, cq, T0, fe, ee, ce, f1, e1, c1, fs, es, cs, N):  # noqa: E501  # pragma: no cover
+    """Aberth-deflated Newton on ``det Theta`` for all roots at once, as exact._newton.
+
+    ``Theta`` and ``d Theta / d sh`` in the series basis for ``|sh| <= s_switch``,
+    in the exponential basis above (maps: value ``(fe, ee, ce)``, derivative
+    ``(f1, e1, c1)`` over ``[b'(sh) F, bu'(sh) F]``, series ``(fs, es, cs)``).
+    Returns ``(roots, converged)``.
+    """
+    n = sh0.size
+    sh = sh0.copy()
+    conv = np.zeros(n, np.bool_)
+    active = np.ones(n, np.bool_)
+    last = np.full(n, np.inf)
+    nf = _NF * ell.size
+    F = np.empty(nf, np.complex128)
+    G = np.empty(2 * nf, np.complex128)
+    pk = np.empty(cp.shape[0], np.complex128)
+    pu = np.empty(cp.shape[0], np.complex128)
+    D = np.empty((N, N), np.complex128)
+    X = np.empty((N, N), np.complex128)
+    zero = np.zeros(N * N, np.complex128)
+    r = np.empty(N)
+    step = np.empty(n, np.complex128)
+    for _ in range(max_iter):
+        n_act = 0
+        for i in range(n):
+            if not active[i]:
+                continue
+            n_act += 1
+            s = sh[i]
+            if abs(s) <= s_switch:
+                _series_point_deriv(s, cp, cq, alpha, pk, pu, F, G)
+                _fill(D, T0, F, fs, es, cs, N)
+                _fill(X, zero, G, fs, es, cs, N)
+            else:
+                _exp_point(s, ell, alpha, F)
+                b = s**0.25
+                gb = b / (4.0 * s)
+                gu = np.sqrt(s / alpha) / (2.0 * s)
+                for f in range(nf):
+                    G[f] = gb * F[f]
+                    G[nf + f] = gu * F[f]
+                _fill(D, T0, F, fe, ee, ce, N)
+                _fill(X, zero, G, f1, e1, c1, N)
+            tr = _trace_point(D, X, N, r)
+            acc = 0.0j
+            for j in range(n):
+                dd = s - sh[j]
+                if dd != 0.0:  # itself (and an exact copy) excluded
+                    q = 1.0 / dd
+                    if np.isfinite(q.real) and np.isfinite(q.imag):
+                        acc += q
+            st = -1.0 / (tr - acc)
+            if not (np.isfinite(st.real) and np.isfinite(st.imag)):
+                st = 0.0j
+            lim = 0.2 * abs(s)
+            a = abs(st)
+            if a > lim:
+                st = st / a * lim
+            step[i] = st
+        if n_act == 0:
+            break
+        for i in range(n):
+            if not active[i]:
+                continue
+            s = sh[i]
+            sh[i] = s + step[i]
+            a = abs(step[i])
+            rel = a / abs(s)
+            rel_last = last[i] / abs(s)
+            quad = rel <= 1e-6 and rel <= 10.0 * rel_last * rel_last
+            small = rel <= 1e-11 or (rel <= 1e-9 and a >= 0.5 * last[i]) or quad
+            last[i] = a
+            if small:
+                conv[i] = True
+                active[i] = False
+    return sh, conv

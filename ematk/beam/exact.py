@@ -1752,6 +1752,13 @@ def _newton(lay: _Layout, sh: np.ndarray, Ks: tuple, max_iter: int = 60) -> tupl
     polynomials, and ``det Theta`` has further roots outside the set.
     """
     sh = np.asarray(sh, complex).copy()
+    if _USE_KERNELS and sh.size:
+        cp, cq = _series_coeffs(tuple(float(e) for e in lay.ell), lay.alpha)
+        T0, m0, m1, ms = _sparse_maps(lay, Ks, complex)
+        return _kern().newton_aberth(
+            sh, max_iter, _B_SWITCH**4, lay.ell, lay.alpha, cp.astype(complex), cq.astype(complex),
+            T0, *m0, *m1, *ms, lay.n_unknowns,
+        )
     conv = np.zeros(sh.size, bool)
     active = np.ones(sh.size, bool)
     last = np.full(sh.size, np.inf)

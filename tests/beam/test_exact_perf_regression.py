@@ -198,6 +198,7 @@ def test_seeds_used_on_table2_case_and_newton_evaluations(monkeypatch):
         return orig(lay_, s, Ks)
 
     monkeypatch.setattr(ex, "_log_derivative", counted)
+    monkeypatch.setattr(ex, "_USE_KERNELS", False)  # the numpy Newton (the kernel runs the same steps)
     m = ex.exact_modes(system, n=10)
     assert m.complete and m.counts["path"] == "fast"
     assert 1 <= len(calls) <= 4, calls
@@ -388,3 +389,21 @@ def test_kernel_argument_count_equals_numpy(k, monkeypatch):
             _reference_path(mp)
             ref = ex._argument_count(lay, lay.K, s_a, s_hi, -0.6, 1.2)
         np.testing.assert_allclose(got, ref, atol=1e-9)  # nan where the reference is nan
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_kernel_newton_equals_numpy(k, monkeypatch):
+    """The compiled Aberth-Newton takes the same steps as the numpy one: from the fast-path
+    seeds, and from perturbed seeds with a few iterations only (unconverged roots too)."""
+    lay = ex._layout(SYSTEMS[k])
+    out = ex._seed_roots(lay, 10, None, [])
+    seeds = out[0].astype(complex)
+    rng = np.random.default_rng(700 + k)
+    rough = seeds * (1 + 0.05 * rng.standard_normal(seeds.size)) + 1j * 0.01 * seeds
+    for s0, it in ((seeds, 25), (rough, 3), (np.array([3.0 + 0.5j, 9.0 - 1.0j, seeds[-1]]), 25)):
+        r, c = ex._newton(lay, s0, lay.K, max_iter=it)
+        with monkeypatch.context() as mp:
+            _reference_path(mp)
+            r0, c0 = ex._newton(lay, s0, lay.K, max_iter=it)
+        np.testing.assert_array_equal(c, c0)
+        np.testing.assert_allclose(r, r0, rtol=1e-9)
