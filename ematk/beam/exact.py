@@ -274,8 +274,8 @@ def _layout_cached(system: BeamSystem) -> _Layout:
 
 def _cache_put(lay: _Layout, key: tuple, value) -> None:
     """Store ``value`` in the layout cache, keeping at most ``_MAPS_PER_LAYOUT`` fast maps
-    (and as many seed grids and block maps)."""
-    if key[0] in ("maps", "seed_grid", "blocks"):
+    (and as many block maps and sparse maps)."""
+    if key[0] in ("maps", "sparse", "blocks"):
         maps = [k for k in lay._cache if k[0] == key[0]]
         for k in maps[: max(0, len(maps) - _MAPS_PER_LAYOUT + 1)]:
             del lay._cache[k]
@@ -1270,7 +1270,7 @@ def _nodal_stiffness(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     n = sh.size
     nn = lay.n_nodes
     ser = _kind_for(sh)
-    if _USE_KERNELS and n and not (n == 1 and sh[0] == 0.0):
+    if _USE_KERNELS and n:
         return _nodal_stiffness_kernel(lay, sh, Ks, ser)
     Kg = np.zeros((n, 3 * nn, 3 * nn))
     ex = ~ser
@@ -1585,6 +1585,21 @@ def _undamped_roots(
     return sh_roots, np.array([total, b_top**4]), n0
 
 
+@functools.lru_cache(maxsize=64)
+def _seed_grid(b_top: float) -> tuple[np.ndarray, int]:
+    """Seed grid in ``b`` up to ``b_top`` and the size of its series part (``b = 2`` included)."""
+    parts = [
+        np.geomspace(1e-2, 0.5, int(np.log(50.0) / 0.08) + 2),
+        np.geomspace(0.5, _B_SWITCH, int(np.log(_B_SWITCH / 0.5) / 0.04) + 2),
+        np.geomspace(_B_SWITCH, b_top, int(np.log(b_top / _B_SWITCH) / 0.025) + 2),
+        np.arange(_B_SWITCH, b_top, 0.3),
+        [b_top],
+    ]
+    bg = np.unique(np.concatenate(parts))
+    bg.flags.writeable = False
+    return bg, int(np.searchsorted(bg, _B_SWITCH)) + 1
+
+
 def _seed_roots(lay: _Layout, n_want: int | None, sh_max: float | None, brackets: list):
     """Fast-path seeds: sign changes of the undamped ``det Theta`` on a grid, checked by a count.
 
@@ -1619,20 +1634,7 @@ def _seed_roots(lay: _Layout, n_want: int | None, sh_max: float | None, brackets
     # grid in b: steps of 8 % below b = 0.5, 4 % up to the switch point b = 2
     # (support modes), 2.5 % above (close low modes) and at most 0.3 (det
     # oscillates like sin(b l) at large b); b = 2 in both bases
-    key = ("seed_grid", b_top)
-    hit = lay._cache.get(key)
-    if hit is None:
-        parts = [
-            np.geomspace(1e-2, 0.5, int(np.log(50.0) / 0.08) + 2),
-            np.geomspace(0.5, _B_SWITCH, int(np.log(_B_SWITCH / 0.5) / 0.04) + 2),
-            np.geomspace(_B_SWITCH, b_top, int(np.log(b_top / _B_SWITCH) / 0.025) + 2),
-            np.arange(_B_SWITCH, b_top, 0.3),
-            [b_top],
-        ]
-        bg = np.unique(np.concatenate(parts))
-        hit = (bg, int(np.searchsorted(bg, _B_SWITCH)) + 1)  # series part: b = 2 included
-        _cache_put(lay, key, hit)
-    bg, n_s = hit
+    bg, n_s = _seed_grid(b_top)
     sg_s, lg_s = det(bg[:n_s], True)
     sg_e, lg_e = det(bg[n_s - 1 :], False)
     if not (np.all(np.isfinite(lg_s)) and np.all(np.isfinite(lg_e))) or np.any(sg_s == 0) or np.any(sg_e == 0):
@@ -2229,11 +2231,13 @@ def _eta_bound(lay: _Layout) -> float:
 
 def _eta_bound_of(lay: _Layout) -> float:
     bound = 0.0
-    for K in lay.K:
-        Kr, Ki = K.real, K.imag
-        if not np.any(Ki):
-            continue
-        w, V = np.linalg.eigh(0.5 * (Kr + Kr.T))
+    Ks = [K for K in lay.K if np.any(K.imag)]
+    if not Ks:
+        return bound
+    Kr_all = np.stack([K.real for K in Ks])
+    W_all, V_all = np.linalg.eigh(0.5 * (Kr_all + np.swapaxes(Kr_all, -1, -2)))  # one batched call
+    for K, w, V in zip(Ks, W_all, V_all):
+        Ki = K.imag
         pos = w > 1e-14 * max(abs(w).max(), 1e-300)
         if not pos.any():
             return np.inf
