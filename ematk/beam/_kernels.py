@@ -27,7 +27,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["assemble_affine", "exp_features", "nodal_stiffness", "slogdet_affine", "argument_count", "eval_uw", "newton_aberth", "series_features", "trace_affine", "ww_count"]
+__all__ = ["assemble_affine", "exp_features", "nodal_stiffness", "slogdet_affine", "argument_count", "eval_uw", "newton_aberth", "norm_uw", "series_features", "trace_affine", "ww_count"]
 
 _NF = 21  # exponential-basis features per segment (layout of exact._features)
 
@@ -796,3 +796,49 @@ def newton_aberth(sh0, max_iter, s_switch, ell, alpha, cp, cq, T0, fe, ee, ce, f
                 conv[i] = True
                 active[i] = False
     return sh, conv
+
+
+@nb.njit(cache=True, inline="always")
+def _int_exp(q, ell):  # pragma: no cover - compiled
+    """``int_0^ell e^{q x} dx = (e^{q ell} - 1) / q`` (series for small ``|q ell|``)."""
+    z = q * ell
+    if abs(z) < 0.1:
+        term = ell + 0.0j
+        acc = term
+        for k in range(1, 14):
+            term = term * z / (k + 1)
+            acc += term
+        return acc
+    return (np.exp(z) - 1.0) / q
+
+
+@nb.njit(cache=True)
+def norm_uw(b, bu, ab, ell):  # pragma: no cover - compiled
+    """``sum over segments of int_0^l (u^2 + w^2) dx`` (plain squares) of exponential-basis modes.
+
+    Closed form of the Eq. 23 integral in scaled coordinates from the coefficients ``ab``
+    of :func:`eval_uw`: every product of two exponentials integrates exactly; the
+    terms that would grow like ``e^{b l}`` are written with decaying factors.
+    """
+    n = b.size
+    out = np.empty(n, np.complex128)
+    for r in range(n):
+        be = b[r]
+        ga = bu[r]
+        acc = 0.0j
+        for g in range(ell.size):
+            L = ell[g]
+            a0, a1, c2, c3, c4, c5 = ab[r, g, 0], ab[r, g, 1], ab[r, g, 2], ab[r, g, 3], ab[r, g, 4], ab[r, g, 5]
+            # u = a0 e^{i ga x} + a1 e^{-i ga x}
+            acc += a0 * a0 * _int_exp(2j * ga, L) + 2.0 * a0 * a1 * L + a1 * a1 * _int_exp(-2j * ga, L)
+            # w = c2 e^{i be x} + c3 e^{-i be x} + c4 e^{-be x} + c5 e^{be (x - L)}
+            eL = np.exp(-be * L)
+            eiL = np.exp(1j * be * L)
+            e2 = _int_exp(-2.0 * be, L)  # int e^{-2 be x} = int e^{2 be (x - L)}
+            acc += c2 * c2 * _int_exp(2j * be, L) + c3 * c3 * _int_exp(-2j * be, L) + 2.0 * c2 * c3 * L
+            acc += (c4 * c4 + c5 * c5) * e2 + 2.0 * c4 * c5 * eL * L
+            acc += 2.0 * c2 * c4 * _int_exp((1j - 1.0) * be, L) + 2.0 * c3 * c4 * _int_exp((-1j - 1.0) * be, L)
+            acc += 2.0 * c2 * c5 * eiL * _int_exp(-(1.0 + 1j) * be, L)
+            acc += 2.0 * c3 * c5 / eiL * _int_exp(-(1.0 - 1j) * be, L)
+        out[r] = acc
+    return out

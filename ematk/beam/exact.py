@@ -2124,9 +2124,33 @@ def _gauss(lay: _Layout, sh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(xs), np.concatenate(ws)
 
 
+def _sign_samples(lay: _Layout) -> tuple:
+    """Segment, local position and segment length of the 65 sign-convention samples (cached)."""
+    hit = lay._cache.get(("sign_samples",))
+    if hit is None:
+        xh = np.linspace(0.0, 1.0, 65)
+        seg = np.clip(np.searchsorted(lay.xh, xh, side="right") - 1, 0, lay.n_seg - 1)
+        hit = (seg, xh - lay.xh[seg], lay.ell[seg])
+        _cache_put(lay, ("sign_samples",), hit)
+    return hit
+
+
 def _normalise(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> np.ndarray:
-    """Scale coefficient vectors so that int mu (W^2 + U^2) dx = 1 (plain square); fix the sign."""
+    """Scale coefficient vectors so that int mu (W^2 + U^2) dx = 1 (plain square); fix the sign.
+
+    The integral is exact (closed form, :func:`ematk.beam._kernels.norm_uw`) for
+    exponential-basis modes on the kernel path, by Gauss-Legendre quadrature
+    otherwise (the two agree to 1e-12, ``tests/beam/test_exact_perf_regression.py``).
+    """
     beam = lay.beam
+    if _USE_KERNELS and sh.size and not np.any(_kind_for(sh) | (sh == 0)):
+        k = _kern()
+        b, bu, ab = _exp_coefficients(lay, sh, coef)
+        nrm = beam.mu * beam.L**3 * k.norm_uw(b, bu, ab, lay.ell)
+        seg, xi, ell = _sign_samples(lay)
+        Rs = k.eval_uw(b, bu, ab, seg, xi, ell)
+        scale = 1.0 / np.sqrt(nrm)
+        return coef * (scale * _sign_convention(Rs * scale[:, None, None]))[:, None]
     xq, wq = _gauss(lay, sh)
     xs = np.linspace(0.0, beam.L, 65)  # sign-convention samples (one evaluation for both)
     R = _eval_uw(lay, sh, coef, np.concatenate([xq, xs / beam.L]))
@@ -2134,6 +2158,24 @@ def _normalise(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> np.ndarray:
     nrm = beam.mu * beam.L**3 * np.einsum("nx,x->n", Rq[..., 0] ** 2 + Rq[..., 2] ** 2, wq)
     scale = 1.0 / np.sqrt(nrm)
     return coef * (scale * _sign_convention(Rs * scale[:, None, None]))[:, None]
+
+
+def _exp_coefficients(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> tuple:
+    """``b``, ``bu`` (n,) and the coefficients ``ab`` (n, n_seg, 6) of ``e^{i bu x}``, ``e^{-i bu x}``,
+    ``e^{i b x}``, ``e^{-i b x}``, ``e^{-b x}``, ``e^{b (x - l)}`` of exponential-basis modes."""
+    sh = np.asarray(sh, complex)
+    b = np.power(sh, 0.25)
+    bu = np.sqrt(sh / lay.alpha)
+    cs = coef[:, : 6 * lay.n_seg].reshape(sh.size, lay.n_seg, 6)
+    # sin, cos from exp(i z) (|Im z| is small): c_s sin z + c_c cos z = a e^{iz} + a' e^{-iz}
+    # with a = (c_c - i c_s) / 2, a' = (c_c + i c_s) / 2, per segment then per point
+    ab = np.empty((sh.size, lay.n_seg, 6), complex)
+    ab[..., 0] = 0.5 * (cs[..., 1] - 1j * cs[..., 0])
+    ab[..., 1] = 0.5 * (cs[..., 1] + 1j * cs[..., 0])
+    ab[..., 2] = 0.5 * (cs[..., 3] - 1j * cs[..., 2])
+    ab[..., 3] = 0.5 * (cs[..., 3] + 1j * cs[..., 2])
+    ab[..., 4:] = cs[..., 4:]
+    return b, bu, ab
 
 
 def _eval_uw(lay: _Layout, sh: np.ndarray, coef: np.ndarray, xh: np.ndarray) -> np.ndarray:
@@ -2154,20 +2196,10 @@ def _eval_uw(lay: _Layout, sh: np.ndarray, coef: np.ndarray, xh: np.ndarray) -> 
     seg = np.clip(np.searchsorted(lay.xh, xh, side="right") - 1, 0, lay.n_seg - 1)
     xi = xh - lay.xh[seg]  # (m,)
     ell = lay.ell[seg]
-    sh = np.asarray(sh, complex)
-    b = np.power(sh, 0.25)[:, None]
-    bu = np.sqrt(sh / lay.alpha)[:, None]
-    cs = coef[:, : 6 * lay.n_seg].reshape(sh.size, lay.n_seg, 6)
-    # sin, cos from exp(i z) (|Im z| is small): c_s sin z + c_c cos z = a e^{iz} + a' e^{-iz}
-    # with a = (c_c - i c_s) / 2, a' = (c_c + i c_s) / 2, per segment then per point
-    ab = np.empty((sh.size, lay.n_seg, 6), complex)
-    ab[..., 0] = 0.5 * (cs[..., 1] - 1j * cs[..., 0])
-    ab[..., 1] = 0.5 * (cs[..., 1] + 1j * cs[..., 0])
-    ab[..., 2] = 0.5 * (cs[..., 3] - 1j * cs[..., 2])
-    ab[..., 3] = 0.5 * (cs[..., 3] + 1j * cs[..., 2])
-    ab[..., 4:] = cs[..., 4:]
+    b, bu, ab = _exp_coefficients(lay, sh, coef)
     if _USE_KERNELS:
-        return _kern().eval_uw(b[:, 0], bu[:, 0], ab, seg, xi, ell)
+        return _kern().eval_uw(b, bu, ab, seg, xi, ell)
+    b, bu = b[:, None], bu[:, None]
     c = ab[:, seg, :]  # (n, m, 6)
     out = np.zeros((sh.size, xh.size, 3), complex)
     eu = np.exp(1j * (bu * xi))

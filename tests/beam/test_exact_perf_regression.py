@@ -407,3 +407,24 @@ def test_kernel_newton_equals_numpy(k, monkeypatch):
             r0, c0 = ex._newton(lay, s0, lay.K, max_iter=it)
         np.testing.assert_array_equal(c, c0)
         np.testing.assert_allclose(r, r0, rtol=1e-9)
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_kernel_closed_form_norm_equals_quadrature(k):
+    """The closed-form Eq. 23 integral against a 200-point-per-segment Gauss rule on the
+    same modes (short end segments and damped, complex b included)."""
+    m = ex.exact_modes(SYSTEMS[k], n=10)
+    lay = m._lay
+    sel = ~(ex._kind_for(m._sh) | (m._sh == 0))
+    sh, coef = m._sh[sel], m._coef[sel]
+    b, bu, ab = ex._exp_coefficients(lay, sh, coef)
+    got = ex._kern().norm_uw(b, bu, ab, lay.ell)
+    g, w = np.polynomial.legendre.leggauss(200)
+    ref = np.zeros(sh.size, complex)
+    for j, ell in enumerate(lay.ell):
+        x = lay.xh[j] + 0.5 * ell * (g + 1)
+        R = ex._eval_uw(lay, sh, coef, x)
+        ref += (R[..., 0] ** 2 + R[..., 2] ** 2) @ (0.5 * ell * w)
+    np.testing.assert_allclose(got, ref, rtol=1e-11)
+    beam = SYSTEMS[k].beam
+    np.testing.assert_allclose(beam.mu * beam.L**3 * got, 1.0, rtol=1e-11)  # the modes are normalised
