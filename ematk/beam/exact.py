@@ -654,7 +654,24 @@ def _feature_derivatives(f: int, ell: float) -> tuple[list, list]:
 
 @functools.lru_cache(maxsize=256)
 def _feature_maps(ell: float, alpha: float) -> np.ndarray:
-    """(3, 21, 72): features -> flattened end rows (4, 3, 6), for the value, d/db and d/dbu."""
+    """(3, 21, 72): features -> flattened end rows (4, 3, 6), for the value, d/db and d/dbu.
+
+    Affine in ``ell`` (a derivative of ``sin(b l)`` brings down ``l``), so it is
+    ``A + ell B`` with ``A``, ``B`` built once per ``alpha``."""
+    A, B = _feature_map_parts(alpha)
+    G = A + ell * B
+    G.flags.writeable = False
+    return G
+
+
+@functools.lru_cache(maxsize=64)
+def _feature_map_parts(alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    A, B = _feature_maps_direct(0.0, alpha), _feature_maps_direct(1.0, alpha)
+    return A, B - A
+
+
+def _feature_maps_direct(ell: float, alpha: float) -> np.ndarray:
+    """:func:`_feature_maps` term by term (the reference)."""
     G = np.zeros((3, _NF, 72))
     for blk, i, j, c, f in _END_TERMS:
         c = {"a": alpha, "-a": -alpha}.get(c, c) if isinstance(c, str) else float(c)
@@ -1035,7 +1052,7 @@ def _assemble_auto_fast(lay: _Layout, sh: np.ndarray, Ks: tuple) -> np.ndarray:
     if _USE_KERNELS and not ser.any() and sh.size:
         k = _kern()
         F = k.exp_features(_fast_dtype(sh), lay.ell, lay.alpha)[0]
-        dt = np.result_type(F, _fast_maps(lay, Ks)[1])
+        dt = np.result_type(F, _maps_dtype(Ks))
         T0, m0, _, _ = _sparse_maps(lay, Ks, dt)
         return k.assemble_affine(F.astype(dt, copy=False), T0, *m0, lay.n_unknowns)
     if not ser.any():
@@ -1063,24 +1080,127 @@ def _kern():
     return _kernels
 
 
-def _triplets(M: np.ndarray, dt) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    fi, ei = np.nonzero(M)
-    return fi.astype(np.int64), ei.astype(np.int64), np.ascontiguousarray(M[fi, ei], dtype=dt)
+#: Position-independent parts of the sparse maps, by topology (nodes, constraints).
+_TOPO_MAPS: collections.OrderedDict = collections.OrderedDict()
+
+
+def _topology_maps(lay: _Layout) -> tuple:
+    """``(T0, M0, e_idx, d_idx, k_idx, sign)``: the assembly of ``Theta`` from unit end rows.
+
+    It depends on the nodes and their constraints only (the segment bases are
+    local, positions enter through the end rows): ``M0`` as triplets (end row,
+    flat ``Theta`` entry, value) without supports, and the signed selection of
+    the support entries as in :func:`_geometry_maps`.
+    """
+    key = (lay.n_nodes,) + tuple((c.shape, c.tobytes()) for c in lay.C)
+    hit = _TOPO_MAPS.get(key)
+    if hit is not None:
+        _TOPO_MAPS.move_to_end(key)
+        return hit
+    n_seg, N, nn = lay.n_seg, lay.n_unknowns, lay.n_nodes
+    n_e = 72 * n_seg
+    unit = np.eye(n_e).reshape(n_e, n_seg, 4, 3, 6)
+    ends = [tuple(unit[:, k, b] for b in range(4)) for k in range(n_seg)]
+    zero_k = tuple(np.zeros((3, 3)) for _ in range(nn))
+    M0 = _assemble_blocks(lay, ends, zero_k, deriv=True, kq=np.matmul).reshape(n_e, N * N)
+    tags = tuple(np.arange(9 * j + 1, 9 * j + 10, dtype=float).reshape(3, 3) for j in range(nn))
+    Mt = _assemble_blocks(lay, ends, tags, deriv=True, kq=np.matmul).reshape(n_e, N * N) - M0
+    e_idx, d_idx = np.nonzero(np.abs(Mt) > 0.5)
+    v = Mt[e_idx, d_idx]
+    k_idx = np.rint(np.abs(v)).astype(int) - 1
+    if np.any(np.abs(np.abs(v) - (k_idx + 1)) > 1e-6) or np.any(k_idx < 0) or np.any(k_idx >= 9 * nn):
+        raise ModelError("internal: the support entries of Theta are not a signed selection")
+    zero = np.zeros((1, 3, 6))
+    T0 = _assemble_blocks(lay, [(zero,) * 4] * n_seg, zero_k, deriv=False).reshape(N * N)
+    T0.flags.writeable = False
+    m_e, m_d = np.nonzero(M0)
+    out = (T0, (m_e, m_d, M0[m_e, m_d]), e_idx, d_idx, k_idx, np.sign(v))
+    _TOPO_MAPS[key] = out
+    while len(_TOPO_MAPS) > _LAYOUTS_MAX:
+        _TOPO_MAPS.popitem(last=False)
+    return out
+
+
+#: Support-independent triplets of the kernels' sparse maps, by geometry.
+_GEOM_TRIPLETS: collections.OrderedDict = collections.OrderedDict()
+
+
+def _expand_columns(G: np.ndarray, e: np.ndarray, d: np.ndarray, v: np.ndarray) -> tuple:
+    """Triplets of ``G S`` for the sparse ``S`` with entries ``(e, d, v)``: each entry
+    contributes column ``e`` of ``G`` (rows, values) to column ``d``; also the index of
+    the entry behind each triplet."""
+    Gr, Gc = np.nonzero(G.T)  # column-major: rows of G.T are the columns of G
+    Gv = G.T[Gr, Gc]
+    ip = np.searchsorted(Gr, np.arange(G.shape[1] + 1))
+    cnt = ip[e + 1] - ip[e]
+    total = int(cnt.sum())
+    k = np.repeat(ip[e] - (np.cumsum(cnt) - cnt), cnt) + np.arange(total)
+    j = np.repeat(np.arange(e.size), cnt)
+    return Gc[k].astype(np.int64), d[j].astype(np.int64), Gv[k] * v[j], j
+
+
+def _geometry_triplets(lay: _Layout) -> tuple:
+    """Per geometry: ``T0`` and, for the exponential value, derivative and series maps,
+    the triplets without supports plus a template for the support entries.
+
+    ``W = G M0 + G S(K)``: ``G`` maps the features to the end rows (block diagonal by
+    segment), ``M0`` the end rows to ``Theta`` without supports, and ``S(K)`` is the
+    signed selection of the support entries (:func:`_topology_maps`).  Support entry
+    ``j`` (end row ``e_idx[j]`` -> entry ``d_idx[j]``) contributes column ``e_idx[j]``
+    of ``G`` times its value: the template holds those rows, ``d_idx[j]``, the ``G``
+    values and ``j``, so new supports cost one multiply (duplicate triplets add up
+    in the kernels).
+    """
+    key = (lay.alpha, lay.xh.tobytes()) + tuple((c.shape, c.tobytes()) for c in lay.C)
+    hit = _GEOM_TRIPLETS.get(key)
+    if hit is not None:
+        _GEOM_TRIPLETS.move_to_end(key)
+        return hit
+    T0, (m_e, m_d, m_v), e_idx, d_idx, k_idx, sign = _topology_maps(lay)
+    ns, nf = lay.n_seg, _NF * lay.n_seg
+    Gx = np.zeros((3, nf, 72 * ns))
+    Gs = np.zeros((_NFS * ns, 72 * ns))
+    for k, ell in enumerate(lay.ell):
+        Gx[:, _NF * k : _NF * (k + 1), 72 * k : 72 * (k + 1)] = _feature_maps(float(ell), lay.alpha)
+        Gs[_NFS * k : _NFS * (k + 1), 72 * k : 72 * (k + 1)] = _series_maps(lay.alpha)
+    out = [T0]
+    ones = np.ones(e_idx.size)
+    for G in (Gx[0], Gx[1:].reshape(2 * nf, -1), Gs):  # value, [d/db; d/dbu], series
+        r0, c0, v0, _ = _expand_columns(G, m_e, m_d, m_v)
+        r1, c1, g1, j1 = _expand_columns(G, e_idx, d_idx, ones)
+        out.append((np.concatenate([r0, r1]), np.concatenate([c0, c1]), v0, g1, j1))
+    hit = (tuple(out), k_idx, sign)
+    _GEOM_TRIPLETS[key] = hit
+    while len(_GEOM_TRIPLETS) > _LAYOUTS_MAX:
+        _GEOM_TRIPLETS.popitem(last=False)
+    return hit
+
+
+def _maps_dtype(Ks: tuple):
+    """dtype of the fast maps for the supports ``Ks``: real when every support entry is real."""
+    return complex if any(np.any(np.asarray(k).imag) for k in Ks) else float
 
 
 def _sparse_maps(lay: _Layout, Ks: tuple, dt) -> tuple:
-    """``(T0, exp value, exp derivative [d/db; d/dbu], series)`` maps as triplets of dtype ``dt``."""
+    """``(T0, exp value, exp derivative [d/db; d/dbu], series)`` maps as triplets of dtype ``dt``.
+
+    The same maps as the dense :func:`_fast_maps`, from the triplets of
+    :func:`_geometry_triplets`: new supports cost one multiply, a new geometry
+    a few small sparse products (no dense assembly of the maps).
+    """
     key = ("sparse", np.dtype(dt).char) + tuple(np.asarray(k).tobytes() for k in Ks)
     hit = lay._cache.get(key)
     if hit is not None:
         return hit
-    T0, W, Ws = _fast_maps(lay, Ks)
-    out = (
-        np.ascontiguousarray(T0, dtype=dt),
-        _triplets(W[0], dt),
-        _triplets(np.concatenate([W[1], W[2]], axis=0), dt),
-        _triplets(Ws, dt),
-    )
+    (T0, *parts), k_idx, sign = _geometry_triplets(lay)
+    kf = np.concatenate([np.asarray(k).reshape(9) for k in Ks])
+    if _maps_dtype(Ks) is float:
+        kf = kf.real
+    kv = sign * kf[k_idx]  # value of each support entry
+    out = [np.ascontiguousarray(T0, dtype=dt)]
+    for rows, cols, base, gval, j in parts:
+        out.append((rows, cols, np.concatenate([base.astype(dt), (gval * kv[j]).astype(dt)])))
+    out = tuple(out)
     _cache_put(lay, key, out)
     return out
 
@@ -1100,7 +1220,7 @@ def _slogdet_fast(lay: _Layout, sh: np.ndarray, Ks: tuple, series: bool, equilib
         F = _series_features(lay, sh)
     else:
         F = k.exp_features(_fast_dtype(sh), lay.ell, lay.alpha)[0]
-    dt = np.result_type(F, _fast_maps(lay, Ks)[2 if series else 1])  # real maps for real supports
+    dt = np.result_type(F, _maps_dtype(Ks))  # real maps for real supports
     if dt != F.dtype:
         F = F.astype(dt)
     T0, m0, _, ms = _sparse_maps(lay, Ks, dt)

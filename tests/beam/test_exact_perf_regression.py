@@ -428,3 +428,33 @@ def test_kernel_closed_form_norm_equals_quadrature(k):
     np.testing.assert_allclose(got, ref, rtol=1e-11)
     beam = SYSTEMS[k].beam
     np.testing.assert_allclose(beam.mu * beam.L**3 * got, 1.0, rtol=1e-11)  # the modes are normalised
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_sparse_maps_equal_dense_fast_maps(k):
+    """The kernels' sparse maps (built from the topology and the feature maps) are the dense
+    fast maps, entry by entry, for the damped and the undamped supports."""
+    lay = ex._layout(SYSTEMS[k])
+    nf = ex._NF * lay.n_seg
+    for Ks in (lay.K, lay.K0):
+        T0, W, Ws = ex._fast_maps(lay, Ks)
+        dt = np.result_type(W, Ws)
+        T0s, m0, m1, ms = ex._sparse_maps(lay, Ks, dt)
+
+        def dense(tr, shape, dt=dt):
+            A = np.zeros(shape, dt)
+            np.add.at(A, (tr[0], tr[1]), tr[2])  # duplicate triplets add up, as in the kernels
+            return A
+
+        NN = lay.n_unknowns**2
+        scale = max(np.abs(W).max(), 1.0)
+        np.testing.assert_array_equal(T0s, T0)
+        assert np.abs(dense(m0, (nf, NN)) - W[0]).max() <= 1e-14 * scale
+        assert np.abs(dense(m1, (2 * nf, NN)) - np.concatenate([W[1], W[2]])).max() <= 1e-14 * scale
+        assert np.abs(dense(ms, Ws.shape) - Ws).max() <= 1e-14 * max(np.abs(Ws).max(), 1.0)
+
+
+def test_feature_maps_affine_in_segment_length():
+    for ell in (0.0, 0.055, 0.3, 0.8644 / 0.9144, 1.0):
+        for alpha in (1.2e4, 37.0):
+            np.testing.assert_allclose(ex._feature_maps(ell, alpha), ex._feature_maps_direct(ell, alpha), rtol=1e-15, atol=1e-15)
