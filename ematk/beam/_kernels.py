@@ -176,7 +176,7 @@ def slogdet_affine(F, T0, fi, ei, cv, N, equilibrate):  # pragma: no cover - com
     return sg, lg
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _trace_point(D, X, N, r):  # pragma: no cover - compiled
     """``tr(D^-1 X)`` (both overwritten), rows scaled by ``D``'s row maxima; ``inf`` if singular."""
     _row_scale(D, N, r)
@@ -502,7 +502,7 @@ def eval_uw(b, bu, ab, seg, xi, ell):  # pragma: no cover - compiled
     return out
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _exp_point(s, ell, alpha, F):  # pragma: no cover - compiled
     """Exponential-basis features of one complex ``sh`` into ``F`` (layout of exp_features)."""
     b = s**0.25
@@ -530,7 +530,7 @@ def _exp_point(s, ell, alpha, F):  # pragma: no cover - compiled
         F[o + 20] = bu
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _series_point(s, cp, cq, alpha, pk, pu, F):  # pragma: no cover - compiled
     """Series-basis features of one complex ``sh`` into ``F`` (layout of series_features)."""
     nt = cp.shape[0]
@@ -557,7 +557,7 @@ def _series_point(s, cp, cq, alpha, pk, pu, F):  # pragma: no cover - compiled
         F[o + 11] = 1.0
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _slogdet_point(D, N, r):  # pragma: no cover - compiled
     """``(sign, log|det|)`` of the row-equilibrated ``D`` (overwritten), as slogdet_affine."""
     _row_scale(D, N, r)
@@ -616,7 +616,7 @@ def _contour_point(t, disk, s_a, s_hi, ang_lo, ang_hi, tg, bgrid):  # pragma: no
     return s_a * np.exp(1j * (ang_hi + (ang_lo - ang_hi) * u))
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _eval_contour(t, disk, geo, ell, alpha, cp, cq, T0, fe, ee, ce, fs, es, cs, N, work):  # pragma: no cover
     s_a, s_hi, ang_lo, ang_hi, tg, bgrid = geo
     F, pk, pu, D, r = work
@@ -695,7 +695,7 @@ def argument_count(
     return out[0], out[1], n_eval
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _series_point_deriv(s, cp, cq, alpha, pk, pu, F, G):  # pragma: no cover - compiled
     """Series features of one complex ``sh`` into ``F`` and their ``d/d sh`` into ``G``."""
     _series_point(s, cp, cq, alpha, pk, pu, F)
