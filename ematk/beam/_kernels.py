@@ -18,6 +18,11 @@ with ``numpy.linalg.slogdet`` / ``solve``), to round-off
 
 Sparse maps are triplets ``(fi, ei, cv)``: feature ``fi[j]`` times ``cv[j]``
 adds to the flattened matrix entry ``ei[j]`` (row-major, ``N * N`` entries).
+
+Every kernel uses numpy's floating-point error model (a division by zero gives
+inf or nan, as in the numpy reference, instead of raising), and the LU
+kernels are safe against overflow and underflow of the entries: pivots are
+chosen by ``|Re| + |Im|`` and the pivot product is renormalised into the log.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ __all__ = ["assemble_affine", "exp_features", "nodal_stiffness", "slogdet_affine
 _NF = 21  # exponential-basis features per segment (layout of exact._features)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def exp_features(sh, ell, alpha):  # pragma: no cover - compiled
     """Exponential-basis features ``(n, 21 n_seg)`` and ``d b / d sh``, ``d bu / d sh`` (n,).
 
@@ -50,8 +55,12 @@ def exp_features(sh, ell, alpha):  # pragma: no cover - compiled
         s = sh[t]
         b = s**0.25
         bu = np.sqrt(s / alpha)
-        gb[t] = b / (4.0 * s)
-        gu[t] = bu / (2.0 * s)
+        if s != 0.0:  # (the exponential basis is used for |sh| > 16 only)
+            gb[t] = b / (4.0 * s)
+            gu[t] = bu / (2.0 * s)
+        else:
+            gb[t] = np.nan
+            gu[t] = np.nan
         for k in range(ns):
             o = _NF * k
             bl = b * ell[k]
@@ -76,12 +85,13 @@ def exp_features(sh, ell, alpha):  # pragma: no cover - compiled
     return F, gb, gu
 
 
-@nb.njit(cache=True, inline="always")
-def _abs2(z):  # pragma: no cover - compiled
-    return z.real * z.real + z.imag * z.imag
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _cabs1(z):  # pragma: no cover - compiled
+    """``|Re z| + |Im z|``: LAPACK's pivot measure (no overflow, zero only for z = 0)."""
+    return abs(z.real) + abs(z.imag)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def _fill(D, T0, Ft, fi, ei, cv, N):  # pragma: no cover - compiled
     Dv = D.reshape(N * N)
     for e in range(N * N):
@@ -90,19 +100,26 @@ def _fill(D, T0, Ft, fi, ei, cv, N):  # pragma: no cover - compiled
         Dv[ei[j]] += Ft[fi[j]] * cv[j]
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def _row_scale(D, N, r):  # pragma: no cover - compiled
     """One over the largest modulus of each row (1 for a zero row), as exact._equilibrate, into r."""
     for i in range(N):
-        m = 0.0
+        m1 = 0.0
         for c in range(N):
-            a = _abs2(D[i, c])
-            if a > m:
-                m = a
-        r[i] = 1.0 if m == 0.0 else 1.0 / math.sqrt(m)
+            m1 = max(m1, _cabs1(D[i, c]))
+        m = 0.0
+        if 1e-150 < m1 < 1e150:  # squares of the entries representable: the cheap modulus
+            for c in range(N):
+                z = D[i, c]
+                m = max(m, z.real * z.real + z.imag * z.imag)
+            m = math.sqrt(m)
+        else:
+            for c in range(N):
+                m = max(m, abs(D[i, c]))  # (hypot: no overflow or underflow)
+        r[i] = 1.0 if m == 0.0 else 1.0 / m
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def assemble_affine(F, T0, fi, ei, cv, N):  # pragma: no cover - compiled
     """The matrices ``T0 + F M`` (n, N, N) themselves."""
     n = F.shape[0]
@@ -112,7 +129,56 @@ def assemble_affine(F, T0, fi, ei, cv, N):  # pragma: no cover - compiled
     return D
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
+def _lu_slogdet(D, N):  # pragma: no cover - compiled
+    """``(sign, log|det|)`` of ``D`` (overwritten) by LU with partial pivoting.
+
+    Pivots are chosen by ``|Re| + |Im|`` (as LAPACK).  The product of the pivots
+    is kept in ``[1e-100, 1e100]`` by moving its modulus into ``log|det|`` (a
+    pivot outside that range goes there directly), so no entry size overflows
+    or underflows it.  A zero pivot column gives ``(0, -inf)``.
+    """
+    prod = 1.0 + 0.0 * D[0, 0]
+    logabs = 0.0
+    for j in range(N):
+        p = j
+        m = _cabs1(D[j, j])
+        for i in range(j + 1, N):
+            a = _cabs1(D[i, j])
+            if a > m:
+                m = a
+                p = i
+        if m == 0.0:
+            return 0.0 * prod, -np.inf
+        if p != j:
+            for c in range(j, N):
+                tmp = D[j, c]
+                D[j, c] = D[p, c]
+                D[p, c] = tmp
+            prod = -prod
+        piv = D[j, j]
+        if m > 1e100 or m < 1e-100:
+            a = abs(piv)
+            logabs += math.log(a)
+            prod = prod * (piv / a)
+        else:
+            prod = prod * piv
+        a = _cabs1(prod)
+        if a > 1e100 or a < 1e-100:
+            a = abs(prod)
+            logabs += math.log(a)
+            prod = prod / a
+        inv = 1.0 / piv
+        for i in range(j + 1, N):
+            f = D[i, j] * inv
+            if f != 0.0:
+                for c in range(j + 1, N):
+                    D[i, c] -= f * D[j, c]
+    a = abs(prod)
+    return prod / a, logabs + math.log(a)
+
+
+@nb.njit(cache=True, error_model="numpy")
 def slogdet_affine(F, T0, fi, ei, cv, N, equilibrate):  # pragma: no cover - compiled
     """``(sign, log|det|)`` of ``T0 + F M`` per row of ``F`` (n, nf).
 
@@ -133,50 +199,11 @@ def slogdet_affine(F, T0, fi, ei, cv, N, equilibrate):  # pragma: no cover - com
             for i in range(N):
                 for c in range(N):
                     D[i, c] = D[i, c] * r[i]
-        prod = 1.0 + 0.0 * D[0, 0]  # product of the pivots, renormalised against under/overflow
-        logabs = 0.0
-        singular = False
-        for j in range(N):
-            p = j
-            m = _abs2(D[j, j])
-            for i in range(j + 1, N):
-                a = _abs2(D[i, j])
-                if a > m:
-                    m = a
-                    p = i
-            if m == 0.0:
-                singular = True
-                break
-            if p != j:
-                for c in range(j, N):
-                    tmp = D[j, c]
-                    D[j, c] = D[p, c]
-                    D[p, c] = tmp
-                prod = -prod
-            piv = D[j, j]
-            prod = prod * piv
-            a = _abs2(prod)
-            if a < 1e-200 or a > 1e200:
-                a = math.sqrt(a)
-                logabs += math.log(a)
-                prod = prod / a
-            inv = piv.conjugate() / m
-            for i in range(j + 1, N):
-                f = D[i, j] * inv
-                if f != 0.0:
-                    for c in range(j + 1, N):
-                        D[i, c] -= f * D[j, c]
-        if singular:
-            sg[t] = 0.0
-            lg[t] = -np.inf
-        else:
-            a = math.sqrt(_abs2(prod))
-            sg[t] = prod / a
-            lg[t] = logabs + math.log(a)
+        sg[t], lg[t] = _lu_slogdet(D, N)
     return sg, lg
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _trace_point(D, X, N, r):  # pragma: no cover - compiled
     """``tr(D^-1 X)`` (both overwritten), rows scaled by ``D``'s row maxima; ``inf`` if singular."""
     _row_scale(D, N, r)
@@ -186,9 +213,9 @@ def _trace_point(D, X, N, r):  # pragma: no cover - compiled
             X[i, c] = X[i, c] * r[i]
     for j in range(N):
         p = j
-        m = _abs2(D[j, j])
+        m = _cabs1(D[j, j])
         for i in range(j + 1, N):
-            a = _abs2(D[i, j])
+            a = _cabs1(D[i, j])
             if a > m:
                 m = a
                 p = i
@@ -202,7 +229,7 @@ def _trace_point(D, X, N, r):  # pragma: no cover - compiled
                 tmp = X[j, c]
                 X[j, c] = X[p, c]
                 X[p, c] = tmp
-        inv = D[j, j].conjugate() / m
+        inv = 1.0 / D[j, j]
         for i in range(j + 1, N):
             f = D[i, j] * inv
             if f != 0.0:
@@ -224,7 +251,7 @@ def _trace_point(D, X, N, r):  # pragma: no cover - compiled
     return acc
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def trace_affine(F, T0, fi, ei, cv, G, gi, ge, gv, N):  # pragma: no cover - compiled
     """``tr(D0^-1 dD)`` per point, ``D0 = T0 + F M0`` and ``dD = G M1`` (sparse maps).
 
@@ -245,7 +272,7 @@ def trace_affine(F, T0, fi, ei, cv, G, gi, ge, gv, N):  # pragma: no cover - com
     return tr
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def nodal_stiffness(F, GQ, GP, Ksup, T):  # pragma: no cover - compiled
     """Reduced real symmetric nodal dynamic stiffness ``T^T K T`` (n, nr, nr), as exact._nodal_stiffness.
 
@@ -285,6 +312,8 @@ def nodal_stiffness(F, GQ, GP, Ksup, T):  # pragma: no cover - compiled
                     if abs(Q[i, j]) > m:
                         m = abs(Q[i, j])
                         piv = i
+                if m == 0.0:
+                    raise ZeroDivisionError("segment end-row matrix singular (a clamped-clamped segment eigenvalue)")
                 if piv != j:
                     for c in range(6):
                         tmp = Q[j, c]
@@ -331,7 +360,7 @@ def nodal_stiffness(F, GQ, GP, Ksup, T):  # pragma: no cover - compiled
     return out
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _jacobi_eigvals(A, ev):  # pragma: no cover - compiled
     """Eigenvalues of the real symmetric ``A`` (overwritten) into ``ev``, cyclic Jacobi rotations.
 
@@ -380,7 +409,7 @@ def _jacobi_eigvals(A, ev):  # pragma: no cover - compiled
         ev[p] = A[p, p]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def ww_count(F, GQ, GP, Ksup, T, sh, ell, alpha):  # pragma: no cover - compiled
     """Wittrick-Williams count at real ``sh > 0``, as exact._ww_count.
 
@@ -419,7 +448,7 @@ def ww_count(F, GQ, GP, Ksup, T, sh, ell, alpha):  # pragma: no cover - compiled
     return out
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def series_features(sh, cp, cq, alpha, deriv):  # pragma: no cover - compiled
     """Series-basis features (n, 12 n_seg) (and ``d/d sh`` if ``deriv``), as exact._series_features.
 
@@ -475,7 +504,7 @@ def series_features(sh, cp, cq, alpha, deriv):  # pragma: no cover - compiled
     return F, dF
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def eval_uw(b, bu, ab, seg, xi, ell):  # pragma: no cover - compiled
     """``u`` and ``w`` (n, m, 3; rows 0 and 2) of exponential-basis modes, as exact._eval_uw.
 
@@ -493,16 +522,18 @@ def eval_uw(b, bu, ab, seg, xi, ell):  # pragma: no cover - compiled
             g = seg[j]
             x = xi[j]
             eu = np.exp(ibu * x)
-            out[r, j, 0] = ab[r, g, 0] * eu + ab[r, g, 1] / eu
+            ieu = 1.0 / eu if eu != 0.0 else np.exp(-ibu * x)  # (numba raises on complex division by zero)
+            out[r, j, 0] = ab[r, g, 0] * eu + ab[r, g, 1] * ieu
             ew = np.exp(ib * x)
+            iew = 1.0 / ew if ew != 0.0 else np.exp(-ib * x)
             bx = b[r] * x
             out[r, j, 2] = (
-                ab[r, g, 2] * ew + ab[r, g, 3] / ew + ab[r, g, 4] * np.exp(-bx) + ab[r, g, 5] * np.exp(bx - b[r] * ell[j])
+                ab[r, g, 2] * ew + ab[r, g, 3] * iew + ab[r, g, 4] * np.exp(-bx) + ab[r, g, 5] * np.exp(bx - b[r] * ell[j])
             )
     return out
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _exp_point(s, ell, alpha, F):  # pragma: no cover - compiled
     """Exponential-basis features of one complex ``sh`` into ``F`` (layout of exp_features)."""
     b = s**0.25
@@ -530,7 +561,7 @@ def _exp_point(s, ell, alpha, F):  # pragma: no cover - compiled
         F[o + 20] = bu
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _series_point(s, cp, cq, alpha, pk, pu, F):  # pragma: no cover - compiled
     """Series-basis features of one complex ``sh`` into ``F`` (layout of series_features)."""
     nt = cp.shape[0]
@@ -557,49 +588,17 @@ def _series_point(s, cp, cq, alpha, pk, pu, F):  # pragma: no cover - compiled
         F[o + 11] = 1.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _slogdet_point(D, N, r):  # pragma: no cover - compiled
     """``(sign, log|det|)`` of the row-equilibrated ``D`` (overwritten), as slogdet_affine."""
     _row_scale(D, N, r)
     for i in range(N):
         for c in range(N):
             D[i, c] = D[i, c] * r[i]
-    prod = 1.0 + 0.0j
-    logabs = 0.0
-    for j in range(N):
-        p = j
-        m = _abs2(D[j, j])
-        for i in range(j + 1, N):
-            a = _abs2(D[i, j])
-            if a > m:
-                m = a
-                p = i
-        if m == 0.0:
-            return 0.0 + 0.0j, -np.inf
-        if p != j:
-            for c in range(j, N):
-                tmp = D[j, c]
-                D[j, c] = D[p, c]
-                D[p, c] = tmp
-            prod = -prod
-        piv = D[j, j]
-        prod = prod * piv
-        a = _abs2(prod)
-        if a < 1e-200 or a > 1e200:
-            a = math.sqrt(a)
-            logabs += math.log(a)
-            prod = prod / a
-        inv = piv.conjugate() / m
-        for i in range(j + 1, N):
-            f = D[i, j] * inv
-            if f != 0.0:
-                for c in range(j + 1, N):
-                    D[i, c] -= f * D[j, c]
-    a = math.sqrt(_abs2(prod))
-    return prod / a, logabs + math.log(a)
+    return _lu_slogdet(D, N)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def _contour_point(t, disk, s_a, s_hi, ang_lo, ang_hi, tg, bgrid):  # pragma: no cover - compiled
     """Point of the disk ``s_a e^{2 pi i t}`` (t in [0, 1]) or of the annular sector (t in [0, 4])."""
     if disk:
@@ -616,7 +615,7 @@ def _contour_point(t, disk, s_a, s_hi, ang_lo, ang_hi, tg, bgrid):  # pragma: no
     return s_a * np.exp(1j * (ang_hi + (ang_lo - ang_hi) * u))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _eval_contour(t, disk, geo, ell, alpha, cp, cq, T0, fe, ee, ce, fs, es, cs, N, work):  # pragma: no cover
     s_a, s_hi, ang_lo, ang_hi, tg, bgrid = geo
     F, pk, pu, D, r = work
@@ -630,7 +629,7 @@ def _eval_contour(t, disk, geo, ell, alpha, cp, cq, T0, fe, ee, ce, fs, es, cs, 
     return _slogdet_point(D, N, r)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def argument_count(
     s_a, s_hi, ang_lo, ang_hi, tg, bgrid, t_disk, t_sect, ell, alpha, cp, cq, T0, fe, ee, ce, fs, es, cs, N,
     max_phase, max_log, max_depth,
@@ -677,7 +676,8 @@ def argument_count(
             n_eval += 1
             while top >= 0:
                 b_s, b_l, d = st_s[top], st_l[top], st_d[top]
-                dphi = np.angle(b_s / a_s)
+                # a singular sample (sign 0) makes the step nan, as numpy's 0 / 0
+                dphi = np.angle(b_s / a_s) if a_s != 0.0 else np.nan
                 if abs(dphi) > max_phase or abs(b_l - a_l) > max_log:
                     if d >= max_depth - 1:  # would need a bisection the refinement does not make
                         return np.nan, np.nan, n_eval
@@ -695,7 +695,7 @@ def argument_count(
     return out[0], out[1], n_eval
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _series_point_deriv(s, cp, cq, alpha, pk, pu, F, G):  # pragma: no cover - compiled
     """Series features of one complex ``sh`` into ``F`` and their ``d/d sh`` into ``G``."""
     _series_point(s, cp, cq, alpha, pk, pu, F)
@@ -718,7 +718,7 @@ def _series_point_deriv(s, cp, cq, alpha, pk, pu, F, G):  # pragma: no cover - c
         G[o + 11] = 0.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def newton_aberth(sh0, max_iter, s_switch, ell, alpha, cp, cq, T0, fe, ee, ce, f1, e1, c1, fs, es, cs, N):  # noqa: E501  # pragma: no cover
     """Aberth-deflated Newton on ``det Theta`` for all roots at once, as exact._newton.
 
@@ -771,7 +771,8 @@ def newton_aberth(sh0, max_iter, s_switch, ell, alpha, cp, cq, T0, fe, ee, ce, f
                     q = 1.0 / dd
                     if np.isfinite(q.real) and np.isfinite(q.imag):
                         acc += q
-            st = -1.0 / (tr - acc)
+            den = tr - acc
+            st = -1.0 / den if den != 0.0 else 0.0j  # (numba raises on complex division by zero)
             if not (np.isfinite(st.real) and np.isfinite(st.imag)):
                 st = 0.0j
             lim = 0.2 * abs(s)
@@ -798,7 +799,7 @@ def newton_aberth(sh0, max_iter, s_switch, ell, alpha, cp, cq, T0, fe, ee, ce, f
     return sh, conv
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def _int_exp(q, ell):  # pragma: no cover - compiled
     """``int_0^ell e^{q x} dx = (e^{q ell} - 1) / q`` (series for small ``|q ell|``)."""
     z = q * ell
@@ -812,7 +813,7 @@ def _int_exp(q, ell):  # pragma: no cover - compiled
     return (np.exp(z) - 1.0) / q
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def norm_uw(b, bu, ab, ell):  # pragma: no cover - compiled
     """``sum over segments of int_0^l (u^2 + w^2) dx`` (plain squares) of exponential-basis modes.
 
@@ -839,6 +840,6 @@ def norm_uw(b, bu, ab, ell):  # pragma: no cover - compiled
             acc += (c4 * c4 + c5 * c5) * e2 + 2.0 * c4 * c5 * eL * L
             acc += 2.0 * c2 * c4 * _int_exp((1j - 1.0) * be, L) + 2.0 * c3 * c4 * _int_exp((-1j - 1.0) * be, L)
             acc += 2.0 * c2 * c5 * eiL * _int_exp(-(1.0 + 1j) * be, L)
-            acc += 2.0 * c3 * c5 / eiL * _int_exp(-(1.0 - 1j) * be, L)
+            acc += 2.0 * c3 * c5 * np.exp(-1j * be * L) * _int_exp(-(1.0 - 1j) * be, L)
         out[r] = acc
     return out

@@ -1169,6 +1169,9 @@ def _geometry_triplets(lay: _Layout) -> tuple:
         r0, c0, v0, _ = _expand_columns(G, m_e, m_d, m_v)
         r1, c1, g1, j1 = _expand_columns(G, e_idx, d_idx, ones)
         out.append((np.concatenate([r0, r1]), np.concatenate([c0, c1]), v0, g1, j1))
+    for part in out[1:]:
+        for a in part:
+            a.flags.writeable = False
     hit = (tuple(out), k_idx, sign)
     _GEOM_TRIPLETS[key] = hit
     while len(_GEOM_TRIPLETS) > _LAYOUTS_MAX:

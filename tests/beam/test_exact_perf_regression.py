@@ -458,3 +458,108 @@ def test_feature_maps_affine_in_segment_length():
     for ell in (0.0, 0.055, 0.3, 0.8644 / 0.9144, 1.0):
         for alpha in (1.2e4, 37.0):
             np.testing.assert_allclose(ex._feature_maps(ell, alpha), ex._feature_maps_direct(ell, alpha), rtol=1e-15, atol=1e-15)
+
+
+# --- edge cases of the kernels (found in review): same outcome as the numpy path --------
+
+
+def test_kernel_newton_zero_seed_as_numpy(monkeypatch):
+    """A seed at exactly sh = 0 is 'not converged' on both paths (no ZeroDivisionError)."""
+    system = paper_setup(34.0, 7.2, 0.1)
+    lay = ex._layout(system)
+    m = ex.exact_modes(system, n=4)
+    seeds = np.array([0j, ex._sh_from_lambda2(system.beam, m.lambda2[1])])
+    r, c = ex._newton(lay, seeds, lay.K)
+    with monkeypatch.context() as mp:
+        _reference_path(mp)
+        with np.errstate(all="ignore"):
+            r0, c0 = ex._newton(lay, seeds, lay.K)
+    np.testing.assert_array_equal(c, c0)
+    np.testing.assert_array_equal(c, [False, True])
+    np.testing.assert_allclose(r[1], r0[1], rtol=1e-12)
+    # and through the public refine_modes, a zero guess not in front
+    got = ex.refine_modes(system, [m.lambda2[0], 0.0, m.lambda2[2]])
+    with monkeypatch.context() as mp:
+        _reference_path(mp)
+        with np.errstate(all="ignore"):
+            ref = ex.refine_modes(system, [m.lambda2[0], 0.0, m.lambda2[2]])
+    np.testing.assert_allclose(got.lambda2, ref.lambda2, rtol=1e-10, atol=1e-6)
+    assert got.counts["newton_converged"] == ref.counts["newton_converged"]
+
+
+def test_kernel_argument_count_singular_start_is_nan():
+    """A structurally singular Theta (row 0 knocked out): the count is nan, no exception."""
+    lay = ex._layout(paper_setup(34.0, 7.2, 0.1))
+    T0, m0, _, ms = ex._sparse_maps(lay, lay.K, complex)
+    N = lay.n_unknowns
+    T0z = T0.copy()
+    T0z[:N] = 0
+    m0z = tuple(a[m0[1] >= N] for a in m0)
+    msz = tuple(a[ms[1] >= N] for a in ms)
+    cp, cq = ex._series_coeffs(tuple(float(e) for e in lay.ell), lay.alpha)
+    bgrid = np.geomspace(3.0**0.25, 2e5**0.25, 40)
+    tg = np.linspace(0, 1, bgrid.size)
+    t_sect = np.concatenate([np.linspace(0, 1, 40, endpoint=False), np.linspace(1, 2, 40, endpoint=False),
+                             np.linspace(2, 3, 40, endpoint=False), np.linspace(3, 4, 16)])
+    disk, sect, _ = ex._kern().argument_count(
+        3.0, 2e5, -0.6, 1.2, tg, bgrid, ex._DISK_T, t_sect, lay.ell, lay.alpha, cp.astype(complex),
+        cq.astype(complex), T0z, *m0z, *msz, N, 0.6, 3.0, 14,
+    )
+    assert np.isnan(disk) and np.isnan(sect)
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-160, 1e-90, 1.0, 1e90, 1e160, 1e300])
+def test_kernel_slogdet_and_trace_extreme_magnitudes(scale):
+    """Entries near the ends of the double range: log|det| and the trace as numpy (no overflow,
+    no false 'singular'), with and without row equilibration."""
+    kern = ex._kern()
+    rng = np.random.default_rng(int(abs(np.log10(scale))))
+    N = 5
+    A = (rng.standard_normal((3, N, N)) + 1j * rng.standard_normal((3, N, N))) * scale
+    A[1, 0] *= 1e150 if scale < 1 else 1e-150  # one row far from the others
+    A[2, :, 0] *= 1e-40 if scale > 1e-250 else 1e40  # a small (or large) pivot column, still representable
+    fi = np.arange(N * N, dtype=np.int64)
+    F = A.reshape(3, N * N)
+    T0 = np.zeros(N * N, complex)
+    for equilibrate in (False, True):
+        sg, lg = kern.slogdet_affine(F, T0, fi, fi, np.ones(N * N, complex), N, equilibrate)
+        D = A * ex._equilibrate(A) if equilibrate else A
+        with np.errstate(all="ignore"):
+            sr, lr = np.linalg.slogdet(D)
+        ok = np.isfinite(lr)  # numpy itself over/underflows on some of these
+        assert ok.any() or scale in (1e-300, 1e300)
+        np.testing.assert_allclose(lg[ok], lr[ok], rtol=1e-12)
+        np.testing.assert_allclose(sg[ok], sr[ok], atol=1e-9)
+        assert np.all(np.isfinite(lg)) and np.all(np.abs(np.abs(sg) - 1) < 1e-12)
+    X = np.broadcast_to(np.eye(N), A.shape).reshape(3, N * N).astype(complex)
+    tr = kern.trace_affine(F, T0, fi, fi, np.ones(N * N, complex), X, fi, fi, np.ones(N * N, complex), N)
+    with np.errstate(all="ignore"):
+        ref = np.trace(np.linalg.inv(A), axis1=-2, axis2=-1)
+    ok = np.isfinite(ref)
+    np.testing.assert_allclose(tr[ok], ref[ok], rtol=1e-8)
+
+
+@pytest.mark.parametrize("k", range(len(SYSTEMS)))
+def test_kernel_assembly_equals_numpy(k):
+    lay = ex._layout(SYSTEMS[k])
+    rng = np.random.default_rng(800 + k)
+    sh = rng.uniform(17.0, 3e5, 11) * np.exp(1j * rng.uniform(-0.6, 1.2, 11))
+    for Ks in (lay.K, lay.K0):
+        got = ex._assemble_auto_fast(lay, sh, Ks)
+        ref = ex._assemble(lay, sh, Ks, "exp")
+        assert got.dtype == ref.dtype
+        assert _row_rel(ref, got) < 1e-12
+
+
+@pytest.mark.parametrize("k", [1, 4, 6, 9])
+def test_solver_with_and_without_kernels_agree_fmax_and_shapes(k, monkeypatch):
+    system = SYSTEMS[k]
+    m = ex.exact_modes(system, f_max=3000.0)
+    with monkeypatch.context() as mp:
+        _reference_path(mp)
+        r = ex.exact_modes(system, f_max=3000.0)
+    assert m.complete and r.complete and m.n_modes == r.n_modes
+    np.testing.assert_allclose(m.lambda2, r.lambda2, rtol=1e-11, atol=1e-9)
+    x = np.linspace(0.0, system.beam.L, 33)
+    for a, b in zip(m.shapes(x), r.shapes(x)):
+        np.testing.assert_allclose(a, b, rtol=1e-7, atol=1e-7 * np.abs(b).max())
