@@ -47,8 +47,7 @@ def exp_features(sh, ell, alpha):  # pragma: no cover - compiled
     ``bu sin(bu l)``, ``bu cos(bu l)``, ``bu``.
     """
     n = sh.size
-    ns = ell.size
-    F = np.empty((n, _NF * ns), sh.dtype)
+    F = np.empty((n, _NF * ell.size), sh.dtype)
     gb = np.empty(n, sh.dtype)
     gu = np.empty(n, sh.dtype)
     for t in range(n):
@@ -61,27 +60,7 @@ def exp_features(sh, ell, alpha):  # pragma: no cover - compiled
         else:
             gb[t] = np.nan
             gu[t] = np.nan
-        for k in range(ns):
-            o = _NF * k
-            bl = b * ell[k]
-            S = np.sin(bl)
-            C = np.cos(bl)
-            E = np.exp(-bl)
-            p = 1.0 + 0.0 * b
-            for q in range(4):
-                F[t, o + 4 * q] = p
-                F[t, o + 4 * q + 1] = p * S
-                F[t, o + 4 * q + 2] = p * C
-                F[t, o + 4 * q + 3] = p * E
-                p = p * b
-            ul = bu * ell[k]
-            su = np.sin(ul)
-            cu = np.cos(ul)
-            F[t, o + 16] = su
-            F[t, o + 17] = cu
-            F[t, o + 18] = bu * su
-            F[t, o + 19] = bu * cu
-            F[t, o + 20] = bu
+        _exp_point(s, ell, alpha, F[t])
     return F, gb, gu
 
 
@@ -89,6 +68,19 @@ def exp_features(sh, ell, alpha):  # pragma: no cover - compiled
 def _cabs1(z):  # pragma: no cover - compiled
     """``|Re z| + |Im z|``: LAPACK's pivot measure (no overflow, zero only for z = 0)."""
     return abs(z.real) + abs(z.imag)
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _pivot(D, j, N):  # pragma: no cover - compiled
+    """Row ``p >= j`` of the largest ``|Re| + |Im|`` in column ``j``, and that value."""
+    p = j
+    m = _cabs1(D[j, j])
+    for i in range(j + 1, N):
+        a = _cabs1(D[i, j])
+        if a > m:
+            m = a
+            p = i
+    return p, m
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -141,13 +133,7 @@ def _lu_slogdet(D, N):  # pragma: no cover - compiled
     prod = 1.0 + 0.0 * D[0, 0]
     logabs = 0.0
     for j in range(N):
-        p = j
-        m = _cabs1(D[j, j])
-        for i in range(j + 1, N):
-            a = _cabs1(D[i, j])
-            if a > m:
-                m = a
-                p = i
+        p, m = _pivot(D, j, N)
         if m == 0.0:
             return 0.0 * prod, -np.inf
         if p != j:
@@ -204,6 +190,40 @@ def slogdet_affine(F, T0, fi, ei, cv, N, equilibrate):  # pragma: no cover - com
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _lu_solve(A, B, N):  # pragma: no cover - compiled
+    """``B := A^-1 B`` in place (``A`` overwritten by its LU factors), partial pivoting by
+    ``|Re| + |Im|``; returns False (``B`` undefined) when a pivot column is zero."""
+    for j in range(N):
+        p, m = _pivot(A, j, N)
+        if m == 0.0:
+            return False
+        if p != j:
+            for c in range(N):
+                tmp = A[j, c]
+                A[j, c] = A[p, c]
+                A[p, c] = tmp
+                tmp = B[j, c]
+                B[j, c] = B[p, c]
+                B[p, c] = tmp
+        inv = 1.0 / A[j, j]
+        for i in range(j + 1, N):
+            f = A[i, j] * inv
+            if f != 0.0:
+                for c in range(j + 1, N):
+                    A[i, c] -= f * A[j, c]
+                for c in range(B.shape[1]):
+                    B[i, c] -= f * B[j, c]
+    for i in range(N - 1, -1, -1):  # back substitution of U Y = B
+        inv = 1.0 / A[i, i]
+        for c in range(B.shape[1]):
+            v = B[i, c]
+            for k in range(i + 1, N):
+                v -= A[i, k] * B[k, c]
+            B[i, c] = v * inv
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy")
 def _trace_point(D, X, N, r):  # pragma: no cover - compiled
     """``tr(D^-1 X)`` (both overwritten), rows scaled by ``D``'s row maxima; ``inf`` if singular."""
     _row_scale(D, N, r)
@@ -211,42 +231,10 @@ def _trace_point(D, X, N, r):  # pragma: no cover - compiled
         for c in range(N):
             D[i, c] = D[i, c] * r[i]
             X[i, c] = X[i, c] * r[i]
-    for j in range(N):
-        p = j
-        m = _cabs1(D[j, j])
-        for i in range(j + 1, N):
-            a = _cabs1(D[i, j])
-            if a > m:
-                m = a
-                p = i
-        if m == 0.0:
-            return np.inf + 0.0 * D[0, 0]
-        if p != j:
-            for c in range(N):
-                tmp = D[j, c]
-                D[j, c] = D[p, c]
-                D[p, c] = tmp
-                tmp = X[j, c]
-                X[j, c] = X[p, c]
-                X[p, c] = tmp
-        inv = 1.0 / D[j, j]
-        for i in range(j + 1, N):
-            f = D[i, j] * inv
-            if f != 0.0:
-                for c in range(j + 1, N):
-                    D[i, c] -= f * D[j, c]
-                for c in range(N):
-                    X[i, c] -= f * X[j, c]
-    # back substitution of U Y = X: only the diagonal of Y is summed, but every
-    # row of Y is needed for the rows above it
+    if not _lu_solve(D, X, N):
+        return np.inf + 0.0 * D[0, 0]
     acc = 0.0 * D[0, 0]
-    for i in range(N - 1, -1, -1):
-        inv = 1.0 / D[i, i]
-        for c in range(N):
-            v = X[i, c]
-            for k in range(i + 1, N):
-                v -= D[i, k] * X[k, c]
-            X[i, c] = v * inv
+    for i in range(N):
         acc += X[i, i]
     return acc
 
@@ -305,38 +293,8 @@ def nodal_stiffness(F, GQ, GP, Ksup, T):  # pragma: no cover - compiled
                     p += v * GP[k, f, e]
                 Q[e % 6, e // 6] = q
                 P[e % 6, e // 6] = p
-            for j in range(6):  # LU with partial pivoting on Q (= Q^T of the segment), applied to P
-                piv = j
-                m = abs(Q[j, j])
-                for i in range(j + 1, 6):
-                    if abs(Q[i, j]) > m:
-                        m = abs(Q[i, j])
-                        piv = i
-                if m == 0.0:
-                    raise ZeroDivisionError("segment end-row matrix singular (a clamped-clamped segment eigenvalue)")
-                if piv != j:
-                    for c in range(6):
-                        tmp = Q[j, c]
-                        Q[j, c] = Q[piv, c]
-                        Q[piv, c] = tmp
-                        tmp = P[j, c]
-                        P[j, c] = P[piv, c]
-                        P[piv, c] = tmp
-                inv = 1.0 / Q[j, j]
-                for i in range(j + 1, 6):
-                    f = Q[i, j] * inv
-                    if f != 0.0:
-                        for c in range(j + 1, 6):
-                            Q[i, c] -= f * Q[j, c]
-                        for c in range(6):
-                            P[i, c] -= f * P[j, c]
-            for i in range(5, -1, -1):
-                inv = 1.0 / Q[i, i]
-                for c in range(6):
-                    v = P[i, c]
-                    for kk in range(i + 1, 6):
-                        v -= Q[i, kk] * P[kk, c]
-                    P[i, c] = v * inv
+            if not _lu_solve(Q, P, 6):  # X = Q^-T P^T (Q, P hold the transposes)
+                raise ZeroDivisionError("segment end-row matrix singular (a clamped-clamped segment eigenvalue)")
             o = 3 * k
             for i in range(6):
                 for c in range(6):
@@ -535,7 +493,7 @@ def eval_uw(b, bu, ab, seg, xi, ell):  # pragma: no cover - compiled
 
 @nb.njit(cache=True, error_model="numpy")
 def _exp_point(s, ell, alpha, F):  # pragma: no cover - compiled
-    """Exponential-basis features of one complex ``sh`` into ``F`` (layout of exp_features)."""
+    """Exponential-basis features of one ``sh`` (real >= 0 or complex) into ``F`` (layout of exp_features)."""
     b = s**0.25
     bu = np.sqrt(s / alpha)
     for k in range(ell.size):

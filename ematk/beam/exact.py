@@ -714,41 +714,20 @@ def _geometry_maps(lay: _Layout) -> tuple:
     support-independent parts of the fast maps of :func:`_fast_maps`, computed
     once per geometry.
 
-    ``Theta`` is affine in the support matrices: in the assembly from unit end
-    rows, ``M(K) = M0 + sum_jab K_j[a, b] P_jab`` where every entry of ``P_jab`` is
-    0 or +-1 and each entry of ``M`` gets at most one support entry (a node's
-    force rows are its own).  One assembly with the integer tags ``1 .. 9 n_nodes``
-    in place of the support entries gives that sparse pattern exactly:
-    ``e_idx`` (unit end row), ``cols[d_c]`` (flat ``Theta`` entry; ``cols`` are
-    the entries the supports touch), ``k_idx`` (which support entry) and
-    ``sign``, so a new support matrix costs one small product.
+    ``Theta`` is affine in the support matrices (the signed selection of
+    :func:`_topology_maps`): ``e_idx`` (unit end row), ``cols[d_c]`` (flat
+    ``Theta`` entry; ``cols`` are the entries the supports touch), ``k_idx``
+    (which support entry) and ``sign``, so a new support matrix costs one
+    small product.
     """
     key = (lay.alpha, lay.xh.tobytes()) + tuple((c.shape, c.tobytes()) for c in lay.C)
     hit = _GEOM_MAPS.get(key)
     if hit is not None:
         _GEOM_MAPS.move_to_end(key)
         return hit
-    n_seg, N, nn = lay.n_seg, lay.n_unknowns, lay.n_nodes
-    n_e = 72 * n_seg
-    unit = np.eye(n_e).reshape(n_e, n_seg, 4, 3, 6)
-    ends = [tuple(unit[:, k, b] for b in range(4)) for k in range(n_seg)]
-    zero_k = tuple(np.zeros((3, 3)) for _ in range(nn))
-    M0 = _assemble_blocks(lay, ends, zero_k, deriv=True, kq=np.matmul).reshape(n_e, N * N)  # exact: unit blocks
-    tags = tuple(np.arange(9 * j + 1, 9 * j + 10, dtype=float).reshape(3, 3) for j in range(nn))
-    Mt = _assemble_blocks(lay, ends, tags, deriv=True, kq=np.matmul).reshape(n_e, N * N) - M0
-    e_idx, d_idx = np.nonzero(np.abs(Mt) > 0.5)
-    v = Mt[e_idx, d_idx]
-    k_idx = np.rint(np.abs(v)).astype(int) - 1
-    sign = np.sign(v)
-    if np.any(np.abs(np.abs(v) - (k_idx + 1)) > 1e-6) or np.any(k_idx < 0) or np.any(k_idx >= 9 * nn):
-        raise ModelError("internal: the support entries of Theta are not a signed selection")
-    zero = np.zeros((1, 3, 6))
-    T0 = _assemble_blocks(lay, [(zero,) * 4] * n_seg, zero_k, deriv=False).reshape(N * N)
-    G = np.zeros((3, _NF * n_seg, n_e))
-    Gs = np.zeros((_NFS * n_seg, n_e))
-    for k, ell in enumerate(lay.ell):
-        G[:, _NF * k : _NF * (k + 1), 72 * k : 72 * (k + 1)] = _feature_maps(float(ell), lay.alpha)
-        Gs[_NFS * k : _NFS * (k + 1), 72 * k : 72 * (k + 1)] = _series_maps(lay.alpha)
+    T0, M0, _, e_idx, d_idx, k_idx, sign = _topology_maps(lay)
+    G, Gs = _feature_matrices(lay)
+    n_e = M0.shape[0]
     cols, d_c = np.unique(d_idx, return_inverse=True)  # the Theta entries the supports touch
     out = (T0, G @ M0, Gs @ M0, np.ascontiguousarray(G.reshape(-1, n_e).T), np.ascontiguousarray(Gs.T),
            e_idx, d_c, k_idx, sign, cols)
@@ -1085,12 +1064,19 @@ _TOPO_MAPS: collections.OrderedDict = collections.OrderedDict()
 
 
 def _topology_maps(lay: _Layout) -> tuple:
-    """``(T0, M0, e_idx, d_idx, k_idx, sign)``: the assembly of ``Theta`` from unit end rows.
+    """``(T0, M0, M0 triplets, e_idx, d_idx, k_idx, sign)``: the assembly of ``Theta`` from
+    unit end rows.
 
     It depends on the nodes and their constraints only (the segment bases are
-    local, positions enter through the end rows): ``M0`` as triplets (end row,
-    flat ``Theta`` entry, value) without supports, and the signed selection of
-    the support entries as in :func:`_geometry_maps`.
+    local, positions enter through the end rows): ``M0`` (end rows -> flat
+    ``Theta`` entries, dense and as triplets) without supports, and the signed
+    selection of the support entries: in the assembly from unit end rows,
+    ``M(K) = M0 + sum_jab K_j[a, b] P_jab`` where every entry of ``P_jab`` is 0 or
+    +-1 and each entry of ``M`` gets at most one support entry (a node's force
+    rows are its own).  One assembly with the integer tags ``1 .. 9 n_nodes`` in
+    place of the support entries gives that pattern exactly: ``e_idx`` (unit end
+    row), ``d_idx`` (flat ``Theta`` entry), ``k_idx`` (which support entry) and
+    ``sign``.
     """
     key = (lay.n_nodes,) + tuple((c.shape, c.tobytes()) for c in lay.C)
     hit = _TOPO_MAPS.get(key)
@@ -1112,13 +1098,26 @@ def _topology_maps(lay: _Layout) -> tuple:
         raise ModelError("internal: the support entries of Theta are not a signed selection")
     zero = np.zeros((1, 3, 6))
     T0 = _assemble_blocks(lay, [(zero,) * 4] * n_seg, zero_k, deriv=False).reshape(N * N)
-    T0.flags.writeable = False
     m_e, m_d = np.nonzero(M0)
-    out = (T0, (m_e, m_d, M0[m_e, m_d]), e_idx, d_idx, k_idx, np.sign(v))
+    out = (T0, M0, (m_e, m_d, M0[m_e, m_d]), e_idx, d_idx, k_idx, np.sign(v))
+    for a in out[:2] + out[2] + out[3:]:
+        a.flags.writeable = False
     _TOPO_MAPS[key] = out
     while len(_TOPO_MAPS) > _LAYOUTS_MAX:
         _TOPO_MAPS.popitem(last=False)
     return out
+
+
+def _feature_matrices(lay: _Layout) -> tuple[np.ndarray, np.ndarray]:
+    """Block-diagonal maps of all segments' features to their end rows: exponential
+    (3, 21 n_seg, 72 n_seg) (value, d/db, d/dbu) and series (12 n_seg, 72 n_seg)."""
+    ns = lay.n_seg
+    G = np.zeros((3, _NF * ns, 72 * ns))
+    Gs = np.zeros((_NFS * ns, 72 * ns))
+    for k, ell in enumerate(lay.ell):
+        G[:, _NF * k : _NF * (k + 1), 72 * k : 72 * (k + 1)] = _feature_maps(float(ell), lay.alpha)
+        Gs[_NFS * k : _NFS * (k + 1), 72 * k : 72 * (k + 1)] = _series_maps(lay.alpha)
+    return G, Gs
 
 
 #: Support-independent triplets of the kernels' sparse maps, by geometry.
@@ -1156,13 +1155,9 @@ def _geometry_triplets(lay: _Layout) -> tuple:
     if hit is not None:
         _GEOM_TRIPLETS.move_to_end(key)
         return hit
-    T0, (m_e, m_d, m_v), e_idx, d_idx, k_idx, sign = _topology_maps(lay)
-    ns, nf = lay.n_seg, _NF * lay.n_seg
-    Gx = np.zeros((3, nf, 72 * ns))
-    Gs = np.zeros((_NFS * ns, 72 * ns))
-    for k, ell in enumerate(lay.ell):
-        Gx[:, _NF * k : _NF * (k + 1), 72 * k : 72 * (k + 1)] = _feature_maps(float(ell), lay.alpha)
-        Gs[_NFS * k : _NFS * (k + 1), 72 * k : 72 * (k + 1)] = _series_maps(lay.alpha)
+    T0, _, (m_e, m_d, m_v), e_idx, d_idx, k_idx, sign = _topology_maps(lay)
+    nf = _NF * lay.n_seg
+    Gx, Gs = _feature_matrices(lay)
     out = [T0]
     ones = np.ones(e_idx.size)
     for G in (Gx[0], Gx[1:].reshape(2 * nf, -1), Gs):  # value, [d/db; d/dbu], series

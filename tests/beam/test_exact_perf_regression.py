@@ -343,18 +343,25 @@ def test_kernel_slogdet_singular_and_pivoting():
     np.testing.assert_allclose(tr[0], N, rtol=1e-14)  # dD = D: tr(D^-1 D) = N
 
 
-@pytest.mark.parametrize("k", [0, 3, 4, 9])
-def test_solver_with_and_without_kernels_agree(k, monkeypatch):
+@pytest.mark.parametrize(
+    ("k", "request_"), [(0, {"n": 10}), (3, {"n": 10}), (4, {"n": 10}), (9, {"n": 10}),
+                        (1, {"f_max": 3000.0}), (4, {"f_max": 3000.0}), (6, {"f_max": 3000.0}), (9, {"f_max": 3000.0})]
+)
+def test_solver_with_and_without_kernels_agree(k, request_, monkeypatch):
+    """Whole solves: eigenvalues, counts and mode shapes equal on both paths."""
     system = SYSTEMS[k]
-    m = ex.exact_modes(system, n=10)
+    m = ex.exact_modes(system, **request_)
     with monkeypatch.context() as mp:
         _reference_path(mp)
-        r = ex.exact_modes(system, n=10)
-    assert m.complete and r.complete
+        r = ex.exact_modes(system, **request_)
+    assert m.complete and r.complete and m.n_modes == r.n_modes
     np.testing.assert_allclose(m.lambda2, r.lambda2, rtol=1e-11, atol=1e-9)
     for key in ("found", "wittrick_williams", "n_rigid", "path"):
         assert m.counts[key] == r.counts[key], key
     assert m.counts["argument"] == pytest.approx(r.counts["argument"], abs=1e-6)
+    x = np.linspace(0.0, system.beam.L, 33)
+    for a, b in zip(m.shapes(x), r.shapes(x)):
+        np.testing.assert_allclose(a, b, rtol=1e-7, atol=1e-7 * np.abs(b).max())
 
 
 @pytest.mark.parametrize("k", [0, 3, 4])
@@ -549,17 +556,3 @@ def test_kernel_assembly_equals_numpy(k):
         ref = ex._assemble(lay, sh, Ks, "exp")
         assert got.dtype == ref.dtype
         assert _row_rel(ref, got) < 1e-12
-
-
-@pytest.mark.parametrize("k", [1, 4, 6, 9])
-def test_solver_with_and_without_kernels_agree_fmax_and_shapes(k, monkeypatch):
-    system = SYSTEMS[k]
-    m = ex.exact_modes(system, f_max=3000.0)
-    with monkeypatch.context() as mp:
-        _reference_path(mp)
-        r = ex.exact_modes(system, f_max=3000.0)
-    assert m.complete and r.complete and m.n_modes == r.n_modes
-    np.testing.assert_allclose(m.lambda2, r.lambda2, rtol=1e-11, atol=1e-9)
-    x = np.linspace(0.0, system.beam.L, 33)
-    for a, b in zip(m.shapes(x), r.shapes(x)):
-        np.testing.assert_allclose(a, b, rtol=1e-7, atol=1e-7 * np.abs(b).max())
