@@ -450,11 +450,7 @@ def _end_rows(sh: np.ndarray, ell: float, alpha: float, kind: str, deriv: bool =
     if kind != "exp":
         B = _basis_series(sh, np.array([0.0, ell]), ell, alpha, deriv=deriv)
         return _q_rows(B[:, 0]), _f_rows(B[:, 0], alpha), _q_rows(B[:, 1]), _f_rows(B[:, 1], alpha)
-    sh = np.asarray(sh)
-    if np.iscomplexobj(sh) and np.any(sh.imag) or np.any(sh.real < 0):
-        sh = sh.astype(complex)
-    else:
-        sh = np.asarray(sh.real, float)
+    sh = _fast_dtype(np.asarray(sh))
     b = np.power(sh, 0.25)
     bu = np.sqrt(sh / alpha)
     n = b.shape[0]
@@ -500,11 +496,7 @@ def _end_rows(sh: np.ndarray, ell: float, alpha: float, kind: str, deriv: bool =
 
 def _end_rows_exp_deriv(sh: np.ndarray, ell: float, alpha: float) -> tuple:
     """``d/d sh`` of :func:`_end_rows` (exponential basis), analytically."""
-    sh = np.asarray(sh)
-    if np.iscomplexobj(sh) and np.any(sh.imag) or np.any(sh.real < 0):
-        sh = sh.astype(complex)
-    else:
-        sh = np.asarray(sh.real, float)
+    sh = _fast_dtype(np.asarray(sh))
     b = np.power(sh, 0.25)
     bu = np.sqrt(sh / alpha)
     gb = (b / (4.0 * sh))[:, None, None]  # d b / d sh

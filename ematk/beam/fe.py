@@ -32,6 +32,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..errors import DataError, ModelError
+from .exact import _window_omega  # the same window convention as the exact model
 
 __all__ = [
     "rod_element",
@@ -1013,17 +1014,6 @@ def fe_frf_array(
         return model.frf_array(f, x_force, x_response, force_dir, response_dir, kind, method, n_modes)
     return _frf_of_model(model, f, x_force, x_response, force_dir, response_dir, kind, method, n_modes,
                          exp_window_tau=exp_window_tau)
-
-
-def _window_omega(f: np.ndarray, tau: Any) -> np.ndarray:
-    """Complex angular frequency ``omega - i / tau`` [rad/s] of an exponential window ``exp(-t/tau)``."""
-    try:
-        tau = float(tau)
-    except (TypeError, ValueError):
-        raise DataError(f"exp_window_tau must be a time constant > 0 s, got {tau!r}") from None
-    if not (np.isfinite(tau) and tau > 0):
-        raise DataError(f"exp_window_tau must be a finite time constant > 0 s, got {tau!r}")
-    return 2 * np.pi * f - 1j / tau
 
 
 def fe_frf(
