@@ -465,8 +465,7 @@ def polymax(
         If no physical pole is found.
     """
     from ..frf import KIND_POWER
-    from .lsfd import lsfd, lsfd_arrays
-    from .synth import modal_frf_array
+    from .lsfd import _synthesis, lsfd, lsfd_arrays
 
     sub = frf if band is None else frf.band(*band)
     kw_st = dict(tol_f=tol_f, tol_damping=tol_damping, tol_mac=tol_mac)
@@ -503,16 +502,7 @@ def polymax(
 
         def fit(l2):
             out = lsfd_arrays(f, H, l2, sub.kind, damping, lower_residual, upper_residual, refine=True)
-            syn = modal_frf_array(
-                2 * np.pi * f,
-                out["lambda2"],
-                out["residues"],
-                kind=sub.kind,
-                damping=damping,
-                lower_residual=out["lower_residual"],
-                upper_residual=out["upper_residual"],
-            )
-            return out, H - syn
+            return out, H - _synthesis(f, out, sub.kind, damping)
 
         f_lo, f_hi = float(f.min()), float(f.max())
         n_par = 2 + 2 * H.shape[1] * H.shape[2]

@@ -289,6 +289,19 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
     return sol.x, cov, sol
 
 
+def _synthesis(f: np.ndarray, out: dict, kind: str, damping: str) -> np.ndarray:
+    """FRF (n_f, n_out, n_in) of an :func:`lsfd_arrays` result at ``f`` [Hz]."""
+    return modal_frf_array(
+        2 * np.pi * f,
+        out["lambda2"],
+        out["residues"],
+        kind=kind,
+        damping=damping,
+        lower_residual=out["lower_residual"],
+        upper_residual=out["upper_residual"],
+    )
+
+
 def lsfd_arrays(
     f: np.ndarray,
     H: np.ndarray,
@@ -435,15 +448,7 @@ def lsfd(
     if f.size < 2:
         raise FitError(f"LSFD band {band} holds {f.size} usable lines")
     out = lsfd_arrays(f, H, _as_lambda2(poles), sub.kind, damping, lower_residual, upper_residual, refine)
-    syn = modal_frf_array(
-        2 * np.pi * f,
-        out["lambda2"],
-        out["residues"],
-        kind=sub.kind,
-        damping=damping,
-        lower_residual=out["lower_residual"],
-        upper_residual=out["upper_residual"],
-    )
+    syn = _synthesis(f, out, sub.kind, damping)
     order = (
         np.argsort(np.sqrt(out["lambda2"]).real, kind="stable") if sort else np.arange(out["lambda2"].size)
     )
