@@ -8,10 +8,17 @@ Modules
 -------
 ``system``  model definition: :class:`Beam`, :class:`Support`, :class:`BeamSystem`,
             :func:`paper_setup`, :func:`ideal_setup` (sign conventions of Eqs. 5-6).
-``exact``   exact solution: :func:`exact_modes`, :func:`exact_frf`, :func:`modal_frf`.
+``exact``   exact solution (a package, one job per file): :func:`exact_modes`,
+            :func:`exact_frf`, :func:`exact_driving_point_array`, :func:`modal_frf`,
+            :func:`modal_expansion_frf_array` (old name ``modal_frf_array``).
 ``energy``  strain energies (Eqs. 47-48), ``eta / gamma``, ``delta_r`` (Eqs. 49-51),
             self-adjointness (Section 3.2), bilinear orthogonality.
-``fe``      finite-element model (Eqs. 38-41); ``rigid`` Section 5; ``sweep`` mode tracking.
+``fe``      finite-element model (Eqs. 38-41); ``rigid`` Section 5; ``sweep`` mode tracking
+            (:class:`ModeSweep`, old name ``SweepResult``).
+``modes_api`` the :class:`Modes` interface of exact, FE and rigid-bar results (``lambda2``,
+            ``f_hz``, ``eta``, ``n_modes``, ``shapes(x)`` -> ``(n_modes, n_x)`` each) and the
+            count vocabulary ``n_modes=`` / ``n_elements=`` (``n=`` kept as an alias).
+``_harmonic`` input checks, window, directions and labels shared by the exact and FE FRFs.
 
 Conventions
 -----------
@@ -82,19 +89,22 @@ from .energy import (
 )
 from .exact import (
     BeamModes,
+    exact_driving_point_array,
     exact_frf,
     exact_frf_array,
     exact_modes,
     frequency_matrix,
+    modal_expansion_frf_array,
     modal_frf,
     modal_frf_array,
     paper_frequency_matrix,
     refine_modes,
     wittrick_williams_count,
 )
-from .fe import FEModel, fe_frf, fe_modes
-from .rigid import rigid_body_modes, rigid_transition_kbar
-from .sweep import sweep_modes
+from .fe import FEModel, FEModes, fe_frf, fe_frf_array, fe_modes
+from .modes_api import Modes
+from .rigid import RigidModes, rigid_body_modes, rigid_transition_kbar
+from .sweep import ModeSweep, SweepResult, sweep_modes
 from .system import Beam, BeamSystem, Support, ideal_setup, paper_setup
 
 __all__ = [
@@ -107,7 +117,9 @@ __all__ = [
     "exact_modes",
     "exact_frf",
     "exact_frf_array",
+    "exact_driving_point_array",
     "modal_frf",
+    "modal_expansion_frf_array",
     "modal_frf_array",
     "frequency_matrix",
     "paper_frequency_matrix",
@@ -119,10 +131,16 @@ __all__ = [
     "nonproportionality",
     "self_adjointness",
     "orthogonality",
+    "Modes",
     "FEModel",
+    "FEModes",
     "fe_frf",
+    "fe_frf_array",
     "fe_modes",
+    "RigidModes",
     "rigid_body_modes",
     "rigid_transition_kbar",
+    "ModeSweep",
+    "SweepResult",
     "sweep_modes",
 ]

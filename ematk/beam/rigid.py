@@ -27,6 +27,7 @@ import scipy.linalg as sla
 
 from ..errors import ModelError
 from .fe import complex_modes
+from .modes_api import _select_modes
 
 __all__ = [
     "RigidModes",
@@ -108,13 +109,16 @@ class RigidModes:
 
     @property
     def n(self) -> int:
-        """Number of modes [-]."""
-        return int(self.lambda2.size)
+        """Old name of :attr:`n_modes` (alias) [-]."""
+        return self.n_modes
 
     @property
     def n_modes(self) -> int:
-        """Number of modes [-]."""
+        """Number of modes [-] (the :class:`~ematk.beam.modes_api.Modes` interface)."""
         return int(self.lambda2.size)
+
+    def __len__(self) -> int:
+        return self.n_modes
 
     @property
     def n_rigid(self) -> int:
@@ -161,19 +165,32 @@ class RigidModes:
         return U, W, S
 
 
-def rigid_body_modes(system: Any) -> RigidModes:
+def rigid_body_modes(system: Any, *, n_modes: int | None = None, f_max: float | None = None) -> RigidModes:
     """Complex modes of the rigid-bar model of ``system`` (Section 5).
 
     Parameters
     ----------
     system : BeamSystem
         Beam and supports.
+    n_modes : int, optional
+        Keep the first ``n_modes`` modes [-] (default all, at most three).
+    f_max : float, optional
+        Keep the modes with ``omega_r / 2 pi <= f_max`` [Hz].
 
     Returns
     -------
     RigidModes
         Up to three modes (fewer when ideal constraints remove rigid DOFs).
     """
+    modes = _rigid_body_modes(system)
+    if n_modes is None and f_max is None:
+        return modes
+    idx = _select_modes(modes.lambda2, n_modes, f_max)
+    return RigidModes(modes.lambda2[idx], modes.f_hz[idx], modes.eta[idx], modes.psi[:, idx], modes.L)
+
+
+def _rigid_body_modes(system: Any) -> RigidModes:
+    """All modes of the rigid-bar model (:func:`rigid_body_modes` without a selection)."""
     K, M, T = rigid_matrices(system)
     if T.shape[1] == 0:
         z = np.zeros(0)
@@ -249,11 +266,11 @@ def _elastic_lambda2(system: Any, n: int, model: str, n_elements: int) -> np.nda
     if model == "exact":
         from .exact import exact_modes
 
-        return np.asarray(exact_modes(system, n=n).lambda2)
+        return np.asarray(exact_modes(system, n_modes=n).lambda2)
     if model == "fe":
         from .fe import fe_modes
 
-        return np.asarray(fe_modes(system, n_elements=n_elements, n=n).lambda2)
+        return np.asarray(fe_modes(system, n_elements=n_elements, n_modes=n).lambda2)
     raise ModelError(f"model must be 'exact' or 'fe', got {model!r}")
 
 

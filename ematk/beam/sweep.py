@@ -29,12 +29,16 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from ..errors import ModelError
+from ..modal.mac import mac as _mac
 
-__all__ = ["SweepResult", "sweep_modes", "mac_matrix"]
+__all__ = ["ModeSweep", "SweepResult", "sweep_modes", "mac_matrix"]
 
 
 def mac_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """Complex modal assurance criterion between the rows of ``A`` and ``B``.
+
+    :func:`ematk.modal.mac.mac` (the one MAC of ematk) with one shape per row
+    instead of per column: ``mac_matrix(A, B) == mac(A.T, B.T)``.
 
     Parameters
     ----------
@@ -46,19 +50,16 @@ def mac_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray, shape (n_a, n_b)
-        ``|a^H b|^2 / (|a|^2 |b|^2)`` in [0, 1].
+        ``|a^H b|^2 / (|a|^2 |b|^2)`` in [0, 1] (0 where a shape is zero).
     """
-    num = np.abs(A.conj() @ B.T) ** 2
-    na = np.sum(np.abs(A) ** 2, axis=1)
-    nb = np.sum(np.abs(B) ** 2, axis=1)
-    den = np.outer(na, nb)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+    return _mac(np.asarray(A).T, np.asarray(B).T)
 
 
 @dataclass(frozen=True)
-class SweepResult:
-    """Modes tracked over a parameter sweep.
+class ModeSweep:
+    """Modes tracked over a parameter sweep (old name ``SweepResult``, kept as an alias).
+
+    Not :class:`ematk.update.SweepResult` (a grid of objective values).
 
     Attributes
     ----------
@@ -126,7 +127,7 @@ class SweepResult:
         return d
 
     @classmethod
-    def from_dict(cls, d: dict) -> SweepResult:
+    def from_dict(cls, d: dict) -> ModeSweep:
         """Inverse of :meth:`to_dict`."""
         return cls(
             np.asarray(d["values"]),
@@ -142,6 +143,10 @@ class SweepResult:
             np.asarray(d["complete"]),
             int(d.get("n_full", 0)),
         )
+
+
+#: Old name of :class:`ModeSweep` (HDF5 stores tag it ``ematk.beam.sweep:SweepResult``).
+SweepResult = ModeSweep
 
 
 @dataclass
@@ -170,7 +175,7 @@ def _exact_full(energies: bool, n_samples: int) -> Callable[[Any, int], _Sol]:
     def solve(system: Any, n: int) -> _Sol:
         L = system.beam.L
         xs = np.linspace(0.0, L, n_samples)
-        m = exact_modes(system, n=n)
+        m = exact_modes(system, n_modes=n)
         U, W, _ = m.shapes(xs)
         ratio = None
         if energies:
@@ -270,7 +275,7 @@ def _fe_full(n_elements: int, energies: bool, n_samples: int) -> Callable[[Any, 
 
     def solve(system: Any, n: int) -> _Sol:
         xs = np.linspace(0.0, system.beam.L, n_samples)
-        m = FEModel(system, n_elements).modes(n=n)
+        m = FEModel(system, n_elements).modes(n_modes=n)
         U, W, _ = m.shapes(xs)
         ratio = m.bending_ratio if energies else None
         return _Sol(np.asarray(m.lambda2), np.hstack([U, W]), ratio, bool(m.complete), system.max_loss_factor)
@@ -318,7 +323,7 @@ def sweep_modes(
     log: bool | None = None,
     warm_start: bool = True,
     verify_every: int = 50,
-) -> SweepResult:
+) -> ModeSweep:
     """Track ``n_modes`` modes continuously over a parameter sweep.
 
     Parameters
@@ -369,7 +374,7 @@ def sweep_modes(
 
     Returns
     -------
-    SweepResult
+    ModeSweep
         Arrays ``(n_values, n_modes)``.
     """
     vals = np.asarray(values, dtype=float).reshape(-1)
@@ -485,4 +490,4 @@ def sweep_modes(
     with np.errstate(invalid="ignore", divide="ignore"):
         eta = np.where(lam == 0, 0.0, lam.imag / np.where(lam == 0, 1.0, lam.real))
         eta_norm = np.where(gam[:, None] > 0, eta / np.where(gam[:, None] > 0, gam[:, None], 1.0), np.nan)
-    return SweepResult(vals, lam, f_hz, eta, eta_norm, ratio, mac, rank, n_solves, model, complete, n_full)
+    return ModeSweep(vals, lam, f_hz, eta, eta_norm, ratio, mac, rank, n_solves, model, complete, n_full)

@@ -1,25 +1,11 @@
-"""Finite-element model of the beam on viscoelastic supports (paper Eqs. 38-41).
+"""The FE model of a :class:`~ematk.beam.system.BeamSystem`: :class:`FEModel`, its modes and FRFs.
 
-Two-node, six-DOF elements superpose a linear rod element (axial ``u``) and a
-cubic Hermite Euler-Bernoulli beam element (transverse ``w`` and slope
-``theta = dw/dx``), both with consistent mass.  Nodal DOF order is
-``[u, w, theta]``; the global vector is ``[u_0, w_0, theta_0, u_1, ...]``.
-
-Supports (3x3 complex stiffness on ``[u, w, dw/dx]`` at a position x) are
-added at nodes that the mesh places at the support positions; ideal
-constraints (pinned, clamped, angled roller) are imposed exactly by a
-null-space transformation ``q = T q_r`` (no penalty stiffness).
-
-Time dependence is ``e^{+i omega t}``: the dynamic stiffness is
-``Z(omega) = K - omega^2 M`` with complex ``K = K_beam + K_supports`` (hysteretic
-support damping ``k (1 + i gamma)``), receptance ``H = Z^{-1}``.  Eigenvalues are
-reported as ``lambda^2 = omega_r^2 (1 + i eta_r)``; physical ones have
-``Im(lambda^2) >= 0`` for passive supports.
-
-Eigenvectors are normalised with the plain transpose, ``phi^T M phi = 1``
-(NOTES.md, Eq. 23), which is what the modal sum needs for a complex-symmetric
-stiffness.  For a non-symmetric support matrix the left eigenvectors ``psi``
-are normalised so that ``psi^T M phi = 1``.
+:class:`FEModel` (mesh with nodes at the supports and the given points,
+assembled and constrained), :class:`FEModes` (the
+:class:`~ematk.beam.modes_api.Modes` interface plus the mesh eigenvectors and
+strain energies), the modal solution (dense, sparse shift-invert, refined
+rigid-body modes) and the harmonic response (direct or modal), with the
+kind, direction and labelling conventions of :mod:`ematk.beam._harmonic`.
 """
 
 from __future__ import annotations
@@ -31,385 +17,20 @@ from typing import Any
 import numpy as np
 import scipy.linalg as sla
 
-from ..errors import DataError, ModelError
-from .exact import _window_omega  # the same window convention as the exact model
-
-__all__ = [
-    "rod_element",
-    "beam_element",
-    "element_matrices",
-    "mesh_nodes",
-    "assemble",
-    "constraint_basis",
-    "complex_modes",
-    "FEModes",
-    "FEModel",
-    "fe_modes",
-    "fe_frf",
-    "fe_frf_array",
-    "rigid_motions",
-    "static_zeros",
-    "interpolation_matrix",
-    "point_labels",
-]
-
-_DIRS = {"u": 0, "w": 1, "slope": 2}
+from ...errors import DataError, ModelError
+from .._harmonic import _check_dir, _kind_factor, _window_omega, frf_units, point_labels
+from ..modes_api import _count_arguments
+from .eigen import (
+    complex_modes,
+)
+from .elements import (
+    assemble,
+    constraint_basis,
+    interpolation_matrix,
+    mesh_nodes,
+)
 
 
-# ---------------------------------------------------------------------------
-# Element matrices (pure functions)
-# ---------------------------------------------------------------------------
-def rod_element(E: float, rho: float, A: float, le: float) -> tuple[np.ndarray, np.ndarray]:
-    """Stiffness and consistent mass of a 2-node rod element (Eqs. 38-39).
-
-    Parameters
-    ----------
-    E : float
-        Young's modulus [Pa].
-    rho : float
-        Density [kg/m^3].
-    A : float
-        Cross-section area [m^2].
-    le : float
-        Element length [m].
-
-    Returns
-    -------
-    K, M : ndarray, shape (2, 2)
-        Stiffness [N/m] and mass [kg] on ``[u_1, u_2]``.
-    """
-    K = E * A / le * np.array([[1.0, -1.0], [-1.0, 1.0]])
-    M = rho * A * le / 6.0 * np.array([[2.0, 1.0], [1.0, 2.0]])
-    return K, M
-
-
-def beam_element(E: float, rho: float, A: float, I: float, le: float) -> tuple[np.ndarray, np.ndarray]:  # noqa: E741
-    """Stiffness and consistent translational mass of an Euler beam element (Eqs. 40-41).
-
-    Parameters
-    ----------
-    E : float
-        Young's modulus [Pa].
-    rho : float
-        Density [kg/m^3].
-    A : float
-        Cross-section area [m^2].
-    I : float
-        Second moment of area of the bending direction [m^4].
-    le : float
-        Element length [m].
-
-    Returns
-    -------
-    K, M : ndarray, shape (4, 4)
-        Stiffness and mass on ``[w_1, theta_1, w_2, theta_2]`` (SI units:
-        N/m, N, N m/rad ... and kg, kg m, kg m^2).
-    """
-    L = le
-    K = E * I / L**3 * np.array(
-        [
-            [12.0, 6 * L, -12.0, 6 * L],
-            [6 * L, 4 * L**2, -6 * L, 2 * L**2],
-            [-12.0, -6 * L, 12.0, -6 * L],
-            [6 * L, 2 * L**2, -6 * L, 4 * L**2],
-        ]
-    )
-    M = rho * A * L / 420.0 * np.array(
-        [
-            [156.0, 22 * L, 54.0, -13 * L],
-            [22 * L, 4 * L**2, 13 * L, -3 * L**2],
-            [54.0, 13 * L, 156.0, -22 * L],
-            [-13 * L, -3 * L**2, -22 * L, 4 * L**2],
-        ]
-    )
-    return K, M
-
-
-_ROD_IDX = np.array([0, 3])
-_BEAM_IDX = np.array([1, 2, 4, 5])
-
-
-def element_matrices(
-    E: float, rho: float, A: float, I: float, le: float  # noqa: E741
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Six-DOF rod + beam element on ``[u1, w1, theta1, u2, w2, theta2]``.
-
-    Parameters
-    ----------
-    E, rho, A, I, le : float
-        Young's modulus [Pa], density [kg/m^3], area [m^2], second moment of
-        area [m^4], element length [m].
-
-    Returns
-    -------
-    K_axial, K_bending, M_axial, M_bending : ndarray, shape (6, 6)
-        Axial and bending parts of stiffness and mass (the element matrices
-        are ``K_axial + K_bending`` and ``M_axial + M_bending``).
-    """
-    kr, mr = rod_element(E, rho, A, le)
-    kb, mb = beam_element(E, rho, A, I, le)
-    Ka = np.zeros((6, 6))
-    Ma = np.zeros((6, 6))
-    Kb = np.zeros((6, 6))
-    Mb = np.zeros((6, 6))
-    Ka[np.ix_(_ROD_IDX, _ROD_IDX)] = kr
-    Ma[np.ix_(_ROD_IDX, _ROD_IDX)] = mr
-    Kb[np.ix_(_BEAM_IDX, _BEAM_IDX)] = kb
-    Mb[np.ix_(_BEAM_IDX, _BEAM_IDX)] = mb
-    return Ka, Kb, Ma, Mb
-
-
-# ---------------------------------------------------------------------------
-# Mesh and assembly
-# ---------------------------------------------------------------------------
-def mesh_nodes(L: float, n_elements: int, required: Sequence[float] = (), tol: float = 1e-9) -> np.ndarray:
-    """Node coordinates of a mesh with nodes at 0, L and every required point.
-
-    The beam is cut at the required points into segments; elements are
-    allotted to segments in proportion to their length (at least one each,
-    largest-remainder rounding), so the mesh is as uniform as the required
-    points allow.  With no interior points the mesh is uniform.
-
-    Parameters
-    ----------
-    L : float
-        Beam length [m].
-    n_elements : int
-        Wanted number of elements [-]; raised to the number of segments if
-        smaller.
-    required : sequence of float
-        Positions [m] in ``[0, L]`` that must be nodes (supports, force and
-        response points).
-    tol : float
-        Points closer than ``tol * L`` are merged [-].
-
-    Returns
-    -------
-    ndarray, shape (n_nodes,)
-        Increasing node coordinates [m].
-    """
-    if n_elements < 1:
-        raise ModelError(f"n_elements must be >= 1, got {n_elements}")
-    pts = np.asarray(list(required), dtype=float).reshape(-1)
-    if np.any(pts < -tol * L) or np.any(pts > L * (1 + tol)):
-        raise ModelError(f"mesh points must lie on the beam [0, {L}] m, got {pts.tolist()}")
-    cuts = np.unique(np.concatenate([[0.0, L], np.clip(pts, 0.0, L)]))
-    keep = np.concatenate([[True], np.diff(cuts) > tol * L])
-    cuts = cuts[keep]
-    cuts[-1] = L
-    seg = np.diff(cuts)
-    n_seg = seg.size
-    n_el = max(int(n_elements), n_seg)
-    ideal = seg / L * n_el
-    counts = np.maximum(1, np.floor(ideal).astype(int))
-    while counts.sum() < n_el:
-        # give the next element to the segment with the longest elements
-        counts[np.argmax(seg / counts)] += 1
-    while counts.sum() > n_el:
-        cand = np.where(counts > 1)[0]
-        counts[cand[np.argmin((seg / counts)[cand])]] -= 1
-    nodes = [np.linspace(cuts[i], cuts[i + 1], counts[i] + 1)[:-1] for i in range(n_seg)]
-    return np.concatenate(nodes + [[L]])
-
-
-def assemble(
-    x_nodes: np.ndarray, E: float, rho: float, A: float, I: float, sparse: bool = False  # noqa: E741
-) -> tuple[Any, Any, Any, Any]:
-    """Assemble the free beam's global matrices.
-
-    Parameters
-    ----------
-    x_nodes : ndarray, shape (n_nodes,)
-        Increasing node coordinates [m].
-    E, rho, A, I : float
-        Young's modulus [Pa], density [kg/m^3], area [m^2], second moment of
-        area [m^4].
-    sparse : bool
-        Return ``scipy.sparse`` CSR matrices instead of dense arrays.
-
-    Returns
-    -------
-    K_axial, K_bending, M_axial, M_bending : ndarray or sparse, shape (N, N)
-        Real global matrices, ``N = 3 n_nodes``.
-    """
-    import scipy.sparse as sp
-
-    x = np.asarray(x_nodes, dtype=float)
-    le = np.diff(x)
-    if le.size == 0 or np.any(le <= 0):
-        raise ModelError("mesh node coordinates must be strictly increasing")
-    n_el = le.size
-    N = 3 * x.size
-    Ka1, Kb1, Ma1, Mb1 = element_matrices(1.0, 1.0, 1.0, 1.0, 1.0)
-    # rotational DOFs carry one power of the element length in each index
-    rot = np.array([0, 0, 1, 0, 0, 1])
-    pw = (rot[:, None] + rot[None, :]).astype(float)
-    L3 = le[:, None, None]
-    mats = (
-        (E * A) * Ka1[None] / L3,
-        (E * I) * Kb1[None] * L3 ** (pw[None] - 3.0),
-        (rho * A) * Ma1[None] * L3,
-        (rho * A) * Mb1[None] * L3 ** (pw[None] + 1.0),
-    )
-    idx = 3 * np.arange(n_el)[:, None] + np.arange(6)[None, :]
-    rows = np.repeat(idx[:, :, None], 6, axis=2).ravel()
-    cols = np.repeat(idx[:, None, :], 6, axis=1).ravel()
-    out = []
-    for Me in mats:
-        G = sp.coo_matrix((Me.ravel(), (rows, cols)), shape=(N, N)).tocsr()
-        out.append(G if sparse else G.toarray())
-    return out[0], out[1], out[2], out[3]
-
-
-def constraint_basis(n_dof: int, constraints: Sequence[tuple[int, np.ndarray]], sparse: bool = False) -> Any:
-    """Null-space basis ``T`` of linear homogeneous DOF constraints.
-
-    Parameters
-    ----------
-    n_dof : int
-        Number of global DOFs [-].
-    constraints : sequence of (node_index, C)
-        ``C`` (m, 3) real: the constraint ``C @ [u, w, theta]_node = 0``.
-    sparse : bool
-        Return a ``scipy.sparse`` CSR matrix instead of a dense array.
-
-    Returns
-    -------
-    ndarray or sparse, shape (n_dof, n_dof - n_constraints)
-        Real matrix with orthonormal columns; ``q = T q_r`` satisfies every
-        constraint exactly.  Columns follow the DOF order (banded structure
-        is kept).
-    """
-    import scipy.sparse as sp
-
-    rows = []
-    for node, C in constraints:
-        C = np.atleast_2d(np.asarray(C, dtype=float))
-        if C.shape[1] != 3:
-            raise ModelError(f"constraint matrix must have 3 columns, got shape {C.shape}")
-        if C.shape[0]:
-            rows.append((int(node), C))
-    if not rows:
-        T = sp.identity(n_dof, format="csr")
-        return T if sparse else T.toarray()
-    touched = np.unique(np.concatenate([3 * node + np.arange(3) for node, _ in rows]))
-    G = np.zeros((sum(C.shape[0] for _, C in rows), touched.size))
-    r = 0
-    for node, C in rows:
-        cols = np.searchsorted(touched, 3 * node + np.arange(3))
-        G[r : r + C.shape[0], cols] = C
-        r += C.shape[0]
-    free = np.setdiff1d(np.arange(n_dof), touched)
-    Ns = sla.null_space(G)
-    Ns[np.abs(Ns) < 1e-15] = 0.0
-    # order the columns by their first DOF so that T^T K T stays banded
-    first = np.concatenate([free, touched[np.argmax(np.abs(Ns) > 0, axis=0)] if Ns.size else np.zeros(0, int)])
-    order = np.argsort(first, kind="stable")
-    colpos = np.empty(order.size, int)
-    colpos[order] = np.arange(order.size)
-    nz_r, nz_c = np.nonzero(Ns)
-    ri = np.concatenate([free, touched[nz_r]])
-    ci = np.concatenate([colpos[: free.size], colpos[free.size + nz_c]])
-    vi = np.concatenate([np.ones(free.size), Ns[nz_r, nz_c]])
-    T = sp.coo_matrix((vi, (ri, ci)), shape=(n_dof, order.size)).tocsr()
-    return T if sparse else T.toarray()
-
-
-# ---------------------------------------------------------------------------
-# Complex eigensolution
-# ---------------------------------------------------------------------------
-def complex_modes(
-    K: np.ndarray, M: np.ndarray, symmetric: bool | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """All complex eigenpairs of ``K phi = lambda^2 M phi`` (M real SPD).
-
-    The pencil is reduced to standard form with the Cholesky factor of the
-    (well-conditioned) mass matrix, ``A = L^-1 K L^-T``, so no inverse of the
-    possibly singular stiffness (free beam, rigid-body limit) is formed and
-    the eigenvalues carry an absolute error of about ``eps * ||A||``.
-
-    Parameters
-    ----------
-    K : ndarray, shape (N, N)
-        Complex stiffness [N/m].
-    M : ndarray, shape (N, N)
-        Real symmetric positive-definite mass [kg].
-    symmetric : bool, optional
-        Whether ``K`` is (complex) symmetric; detected when None.
-
-    Returns
-    -------
-    lambda2 : ndarray, shape (N,)
-        Eigenvalues ``lambda^2`` [rad^2/s^2], sorted by ``Re``.
-    phi : ndarray, shape (N, N)
-        Right eigenvectors (columns), ``phi^T M phi = I`` (plain transpose).
-    psi : ndarray, shape (N, N)
-        Left eigenvectors with ``psi^T M phi = I`` (equal to ``phi`` for
-        symmetric K).
-    """
-    K = np.asarray(K, dtype=complex)
-    if symmetric is None:
-        symmetric = bool(np.allclose(K, K.T, rtol=1e-12, atol=1e-14 * np.abs(K).max()))
-    Lc = np.linalg.cholesky(M)
-    X = sla.solve_triangular(Lc, K, lower=True)
-    A = sla.solve_triangular(Lc, X.T, lower=True).T  # L^-1 K L^-T
-    if symmetric:
-        A = 0.5 * (A + A.T)
-        lam2, Y = np.linalg.eig(A)
-        order = np.argsort(lam2.real, kind="stable")
-        lam2, Y = lam2[order], Y[:, order]
-        Y = _orthonormalise_complex_symmetric(A, lam2, Y)
-        phi = sla.solve_triangular(Lc.T, Y, lower=False)
-        return lam2, phi, phi
-    lam2, Yl, Yr = sla.eig(A, left=True, right=True)
-    order = np.argsort(lam2.real, kind="stable")
-    lam2, Yl, Yr = lam2[order], Yl[:, order], Yr[:, order]
-    Zl = Yl.conj()  # scipy's left vectors satisfy vl^H A = lam vl^H; use plain-transpose form
-    d = np.sum(Zl * Yr, axis=0)
-    if np.any(np.abs(d) < 1e-300):
-        raise ModelError("defective eigenproblem: a left/right eigenvector pair is orthogonal")
-    s = np.sqrt(d)
-    Yr = Yr / s
-    Zl = Zl / s
-    phi = sla.solve_triangular(Lc.T, Yr, lower=False)
-    psi = sla.solve_triangular(Lc.T, Zl, lower=False)
-    return lam2, phi, psi
-
-
-def _orthonormalise_complex_symmetric(A: np.ndarray, lam2: np.ndarray, Y: np.ndarray) -> np.ndarray:
-    """Normalise eigenvectors of a complex-symmetric matrix to ``y^T y = 1``.
-
-    Groups of (numerically) repeated eigenvalues, e.g. rigid-body zeros, get
-    a plain-transpose orthonormal basis of their invariant subspace (Takagi-like
-    Gram-Schmidt with the bilinear form), so the modal sum stays exact.
-    """
-    n = lam2.size
-    scale = max(np.abs(lam2).max(), 1e-300)
-    floor = 1e3 * np.finfo(float).eps * scale  # round-off level of the eigenvalues (rigid zeros)
-    Y = Y.copy()
-    i = 0
-    while i < n:
-        j = i + 1
-        while j < n and abs(lam2[j] - lam2[i]) < max(1e-9 * abs(lam2[i]), floor):
-            j += 1
-        if j - i > 1:
-            B = Y[:, i:j]
-            # the subspace of a cluster of a complex-symmetric matrix can be made real-ish;
-            # orthonormalise with the bilinear form via eigen-decomposition of the Gram matrix
-            G = B.T @ B
-            w, V = np.linalg.eig(G)
-            B = B @ V / np.sqrt(w)
-            Y[:, i:j] = B
-        else:
-            y = Y[:, i]
-            Y[:, i] = y / np.sqrt(y @ y)
-        i = j
-    return Y
-
-
-# ---------------------------------------------------------------------------
-# Result type
-# ---------------------------------------------------------------------------
 @dataclass(frozen=True)
 class FEModes:
     """Complex modes of the FE beam model.
@@ -450,12 +71,12 @@ class FEModes:
 
     @property
     def n(self) -> int:
-        """Number of modes [-]."""
-        return int(self.lambda2.size)
+        """Old name of :attr:`n_modes` (alias) [-]."""
+        return self.n_modes
 
     @property
     def n_modes(self) -> int:
-        """Number of modes [-] (same name as :class:`ematk.beam.exact.BeamModes`)."""
+        """Number of modes [-] (the :class:`~ematk.beam.modes_api.Modes` interface)."""
         return int(self.lambda2.size)
 
     @property
@@ -528,61 +149,6 @@ class FEModes:
         N = interpolation_matrix(self.x_nodes, x)
         ph = self.phi[:, sel]
         return (N[0] @ ph).T, (N[1] @ ph).T, (N[2] @ ph).T
-
-
-def interpolation_matrix(x_nodes: np.ndarray, x: Any) -> np.ndarray:
-    """Shape-function matrices mapping nodal DOFs to ``u, w, dw/dx`` at points.
-
-    Parameters
-    ----------
-    x_nodes : ndarray, shape (n_nodes,)
-        Node coordinates [m].
-    x : array_like, shape (n_x,)
-        Evaluation points [m] in ``[x_nodes[0], x_nodes[-1]]``.
-
-    Returns
-    -------
-    ndarray, shape (3, n_x, 3 n_nodes)
-        Rows for ``u`` (linear), ``w`` (cubic Hermite) and ``dw/dx``.
-    """
-    xn = np.asarray(x_nodes, dtype=float)
-    x = np.atleast_1d(np.asarray(x, dtype=float))
-    L = xn[-1]
-    if np.any(x < xn[0] - 1e-9 * L) or np.any(x > L * (1 + 1e-9)):
-        raise DataError(f"points must lie on the beam [0, {L}] m")
-    e = np.clip(np.searchsorted(xn, x, side="right") - 1, 0, xn.size - 2)
-    le = xn[e + 1] - xn[e]
-    s = np.clip((x - xn[e]) / le, 0.0, 1.0)
-    n_x = x.size
-    out = np.zeros((3, n_x, 3 * xn.size))
-    r = np.arange(n_x)
-    d1 = 3 * e
-    d2 = 3 * (e + 1)
-    out[0, r, d1] = 1 - s
-    out[0, r, d2] = s
-    h1 = 1 - 3 * s**2 + 2 * s**3
-    h2 = le * (s - 2 * s**2 + s**3)
-    h3 = 3 * s**2 - 2 * s**3
-    h4 = le * (-(s**2) + s**3)
-    out[1, r, d1 + 1] = h1
-    out[1, r, d1 + 2] = h2
-    out[1, r, d2 + 1] = h3
-    out[1, r, d2 + 2] = h4
-    out[2, r, d1 + 1] = (-6 * s + 6 * s**2) / le
-    out[2, r, d1 + 2] = 1 - 4 * s + 3 * s**2
-    out[2, r, d2 + 1] = (6 * s - 6 * s**2) / le
-    out[2, r, d2 + 2] = -2 * s + 3 * s**2
-    return out
-
-
-# ---------------------------------------------------------------------------
-# Model of a BeamSystem
-# ---------------------------------------------------------------------------
-def _direction_index(direction: str) -> int:
-    try:
-        return _DIRS[str(direction)]
-    except KeyError:
-        raise DataError(f"direction must be one of {tuple(_DIRS)}, got {direction!r}") from None
 
 
 class FEModel:
@@ -673,7 +239,7 @@ class FEModel:
 
     def dof_index(self, x: float, direction: str = "w") -> int:
         """Global DOF index of ``direction`` ("u", "w", "slope") at node ``x`` [m]."""
-        return 3 * self.node_index(x) + _direction_index(direction)
+        return 3 * self.node_index(x) + _check_dir_of(direction)
 
     def reduced(self) -> tuple[Any, Any]:
         """Constraint-reduced ``K_r = T^T K T`` (complex) and ``M_r = T^T M T`` (real)."""
@@ -683,9 +249,12 @@ class FEModel:
         return T.T @ self.K @ T, T.T @ self.M @ T
 
     # --- solutions --------------------------------------------------------
-    def modes(self, n: int | None = None, f_max: float | None = None) -> FEModes:
-        """Complex modes (see :func:`fe_modes`)."""
-        return _modes_of_model(self, n, f_max)
+    def modes(
+        self, *legacy, n_modes: int | None = None, f_max: float | None = None, n: int | None = None
+    ) -> FEModes:
+        """Complex modes (see :func:`fe_modes`); ``n`` and the positional ``(n_modes, f_max)`` are old forms."""
+        kw = _count_arguments("FEModel.modes", legacy, ("n_modes", "f_max"), {"n_modes": n_modes, "f_max": f_max}, n)
+        return _modes_of_model(self, kw["n_modes"], kw["f_max"])
 
     def frf_array(
         self,
@@ -895,17 +464,6 @@ def _sparse_modes(model: FEModel, Kr: Any, Mr: Any, n: int, f_max: float | None)
     return _finish_modes(model, lam2[idx], V[:, idx], V[:, idx], scale, False)
 
 
-_KIND_POWER = {"receptance": 0, "mobility": 1, "accelerance": 2}
-
-
-def _kind_factor(omega: np.ndarray, kind: str) -> np.ndarray:
-    try:
-        p = _KIND_POWER[str(kind)]
-    except KeyError:
-        raise DataError(f"kind must be one of {tuple(_KIND_POWER)}, got {kind!r}") from None
-    return (1j * omega) ** p
-
-
 def _frf_of_model(
     model: FEModel,
     f: Any,
@@ -955,7 +513,7 @@ def _frf_of_model(
             out[a : a + chunk] = np.einsum("oi,fij->foj", Sr, X)
         return out * fac[:, None, None]
     if method == "modal":
-        modes = model.modes(n=n_modes)
+        modes = model.modes(n_modes=n_modes)
         lam2 = modes.lambda2
         A_out = S @ modes.phi  # (n_out, n)
         B_in = modes.psi.T @ F  # (n, n_in)
@@ -968,19 +526,30 @@ def _frf_of_model(
     raise DataError(f"method must be 'direct' or 'modal', got {method!r}")
 
 
-def fe_modes(system: Any, n_elements: int = 18, n: int | None = None, f_max: float | None = None) -> FEModes:
+def fe_modes(
+    system: Any,
+    *legacy,
+    n_elements: int | None = None,
+    n_modes: int | None = None,
+    f_max: float | None = None,
+    n: int | None = None,
+) -> FEModes:
     """Complex modes of the FE model of ``system``.
 
     Parameters
     ----------
     system : BeamSystem
         Beam and supports.
-    n_elements : int
+    n_elements : int, optional
         Number of elements [-] (default 18, the paper's computational model).
-    n : int, optional
+    n_modes : int, optional
         Number of lowest modes (by ``Re lambda^2``) to return [-].
     f_max : float, optional
         Return only modes with ``omega_r / 2 pi <= f_max`` [Hz].
+    n : int, optional
+        Old name of ``n_modes`` (alias).  The old positional form
+        ``fe_modes(system, n_elements, n_modes, f_max)`` is accepted too
+        (note: the first number is the number of *elements*).
 
     Returns
     -------
@@ -991,7 +560,12 @@ def fe_modes(system: Any, n_elements: int = 18, n: int | None = None, f_max: flo
         rigid-body modes (``kbar -> 0``) are computed to full relative
         precision (see :func:`complex_modes` and the rigid refinement).
     """
-    return FEModel(system, n_elements).modes(n=n, f_max=f_max)
+    kw = _count_arguments(
+        "fe_modes", legacy, ("n_elements", "n_modes", "f_max"),
+        {"n_elements": n_elements, "n_modes": n_modes, "f_max": f_max}, n,
+    )
+    n_el = 18 if kw["n_elements"] is None else kw["n_elements"]
+    return FEModel(system, n_el).modes(n_modes=kw["n_modes"], f_max=kw["f_max"])
 
 
 def fe_frf_array(
@@ -1070,7 +644,7 @@ def fe_frf(
         Data ``(n_f, n_out, n_in)``; labels from :func:`point_labels`;
         ``metadata["window"]`` records the exponential window when given.
     """
-    from ..frf import FRF
+    from ...frf import FRF
 
     data = fe_frf_array(system, f, x_force, x_response, n_elements, force_dir, response_dir, kind, method, n_modes,
                         exp_window_tau)
@@ -1085,53 +659,9 @@ def fe_frf(
     }
     if exp_window_tau is not None:
         meta["window"] = {"type": "exponential", "exponential_tau_s": float(exp_window_tau)}
-    return FRF(f, data, response, reference, kind=kind, units=_units(response_dir, force_dir, kind), metadata=meta)
+    return FRF(f, data, response, reference, kind=kind, units=frf_units(response_dir, force_dir, kind), metadata=meta)
 
 
-_DIR_LABEL = {"w": ("Z", 1), "u": ("X", 1), "slope": ("RY", -1)}
-
-
-def point_labels(x_response: Any, x_force: Any, response_dir: str, force_dir: str) -> tuple[list, list, dict]:
-    """DOF labels for beam points, numbered as :func:`ematk.beam.exact.exact_frf` does.
-
-    Node ids are 1-based in order of first appearance, responses first, then
-    forces.  ``u`` is ``X+``, ``w`` is ``Z+`` and the slope ``dw/dx`` is
-    ``RY-`` (a positive slope is a negative rotation about +Y in the x-z plane).
-
-    Returns
-    -------
-    response, reference : list of DOF
-        DOF labels.
-    nodes : dict
-        ``{node: [x, 0, 0]}`` coordinates [m].
-    """
-    from ..dof import DOF
-
-    xr = np.atleast_1d(np.asarray(x_response, float))
-    xf = np.atleast_1d(np.asarray(x_force, float))
-    _direction_index(response_dir)
-    _direction_index(force_dir)
-    uniq: list[float] = []
-    for x in list(xr) + list(xf):
-        if not any(abs(x - u) <= 1e-12 for u in uniq):
-            uniq.append(float(x))
-
-    def nid(x: float) -> int:
-        return 1 + next(i for i, u in enumerate(uniq) if abs(x - u) <= 1e-12)
-
-    rl, rs = _DIR_LABEL[response_dir]
-    fl, fs = _DIR_LABEL[force_dir]
-    resp = [DOF(nid(x), rl, rs) for x in xr]
-    ref = [DOF(nid(x), fl, fs) for x in xf]
-    nodes = {i + 1: [u, 0.0, 0.0] for i, u in enumerate(uniq)}
-    return resp, ref, nodes
-
-
-def _units(response_dir: str, force_dir: str, kind: str) -> dict | None:
-    if response_dir != "slope" and force_dir != "slope":
-        return None
-    units = {}
-    if response_dir == "slope":
-        units["response"] = {"receptance": "rad", "mobility": "rad/s", "accelerance": "rad/s^2"}[kind]
-    units["reference"] = "N m" if force_dir == "slope" else "N"
-    return units
+def _check_dir_of(direction: str) -> int:
+    """Index of a direction (``u`` 0, ``w`` 1, ``slope`` 2): the mesh DOF order ``[u, w, theta]``."""
+    return _check_dir(str(direction), "direction")

@@ -11,10 +11,11 @@ kernels do the sparse assembly, the row equilibration and a partially
 pivoted LU per point in one compiled loop.
 
 They compute exactly what the numpy reference functions compute
-(:func:`ematk.beam.exact._features`, ``_assemble_*_fast``, ``_equilibrate``
+(:func:`ematk.beam.exact.basis._features`, ``assembly._assemble_*_fast``, ``_equilibrate``
 with ``numpy.linalg.slogdet`` / ``solve``), to round-off
-(``tests/beam/test_kernels.py``).  Compiled on first use and cached on disk
-(numba ``cache=True``); nothing is compiled at import.
+(``tests/beam/test_exact_perf_regression.py``).  Compiled on first use and cached on disk
+(numba ``cache=True``, in ``ematk/beam/exact/__pycache__``); nothing is compiled at import
+(:mod:`.switch` imports this module at first use).
 
 Sparse maps are triplets ``(fi, ei, cv)``: feature ``fi[j]`` times ``cv[j]``
 adds to the flattened matrix entry ``ei[j]`` (row-major, ``N * N`` entries).
