@@ -364,9 +364,16 @@ class Support:
         gamma: float,
         beam: Beam,
         x: float,
+        *,
         name: str = "inclined",
     ) -> Support:
         """Inclined viscoelastic support of Eqs. 31-33.
+
+        The angle comes before the loss factor here, after it in
+        :func:`paper_setup` (``paper_setup(kbar, R, gamma, theta_deg)``): both
+        orders are kept for the existing positional callers, so pass these two
+        by keyword, ``Support.inclined(kbar, R, theta_deg=..., gamma=...,
+        beam=..., x=...)``, which reads the same in either function.
 
         Parameters
         ----------
@@ -526,11 +533,17 @@ def paper_setup(
     R: float,
     gamma: float,
     theta_deg: float = 45.0,
+    *,
     x_supports: Sequence[float] | None = None,
     gamma2: float | None = None,
     beam: Beam | None = None,
 ) -> BeamSystem:
     """The paper's beam on an opposing pair of inclined viscoelastic supports.
+
+    The loss factor comes before the angle here (the paper's Table 2 order),
+    after it in :meth:`Support.inclined`; pass ``gamma`` and ``theta_deg`` by
+    keyword to read the same in both.  ``x_supports``, ``gamma2`` and ``beam``
+    are keyword-only.
 
     Parameters
     ----------
@@ -554,8 +567,8 @@ def paper_setup(
     beam = Beam.paper() if beam is None else beam
     x1, x2 = (0.0, beam.L) if x_supports is None else (float(x_supports[0]), float(x_supports[1]))
     g2 = gamma if gamma2 is None else gamma2
-    s1 = Support.inclined(kbar, R, theta_deg, gamma, beam, x1, name="inclined I")
-    s2 = Support.inclined(kbar, R, -float(theta_deg), g2, beam, x2, name="inclined II")
+    s1 = Support.inclined(kbar, R, theta_deg=theta_deg, gamma=gamma, beam=beam, x=x1, name="inclined I")
+    s2 = Support.inclined(kbar, R, theta_deg=-float(theta_deg), gamma=g2, beam=beam, x=x2, name="inclined II")
     return BeamSystem(beam, (s1, s2))
 
 

@@ -76,10 +76,29 @@ def test_interior_supports_shift_rotation_stiffness() -> None:
     assert abs(K[0, 2]) < 1e-9 * abs(K[2, 2])
 
 
-def test_non_symmetric_support_accepted() -> None:
-    Ks = np.array([[1.0, 0.4, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 0.0]]) * 1e5
+def test_non_symmetric_support_closed_form() -> None:
+    """Rigid bar on two equal non-symmetric springs at the ends, by hand.
+
+    With ``[u, w, w'] = [du, dw + (x - L/2) dtheta, dtheta]`` at x = 0 and L the
+    bar stiffness is ``k [[2, 0.8, 0], [0.2, 2, 0], [0, 0, L^2 / 2]]`` (the moment
+    terms of the two ends cancel), the mass ``diag(m, m, m L^2 / 12)``: the
+    rotation decouples at ``lambda = 6 k / m``, the translations have
+    ``lambda = (k / m)(2 -+ sqrt(0.8 * 0.2)) = 1.6 k / m, 2.4 k / m`` with right
+    vectors ``[2, -1]`` and ``[2, 1]`` in ``[du, dw]``.
+    """
+    k = 1e5
+    Ks = np.array([[1.0, 0.4, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 0.0]]) * k
     r = rigid_body_modes(BeamSystem(BEAM, (Support.spring(0.0, Ks), Support.spring(BEAM.L, Ks))))
-    assert r.n == 3 and np.all(r.f_hz > 0)
+    m = BEAM.rho * BEAM.A * BEAM.L
+    lam_ref = np.array([1.6, 2.4, 6.0]) * k / m
+    np.testing.assert_allclose(r.lambda2.real, lam_ref, rtol=1e-12)
+    np.testing.assert_allclose(r.lambda2.imag, 0.0, atol=1e-9 * lam_ref.max())
+    np.testing.assert_allclose(r.f_hz, np.sqrt(lam_ref) / (2 * np.pi), rtol=1e-12)
+    np.testing.assert_allclose(r.eta, 0.0, atol=1e-12)
+    psi = r.psi / r.psi[np.argmax(np.abs(r.psi), axis=0), np.arange(3)]  # largest entry 1
+    np.testing.assert_allclose(psi[:, 0], [1.0, -0.5, 0.0], atol=1e-10)
+    np.testing.assert_allclose(psi[:, 1], [1.0, 0.5, 0.0], atol=1e-10)
+    np.testing.assert_allclose(psi[:, 2], [0.0, 0.0, 1.0], atol=1e-10)
 
 
 def test_transition_point_fe() -> None:

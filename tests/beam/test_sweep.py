@@ -24,11 +24,35 @@ def rod_on_springs_f(kbar: float) -> float:
     return b * BEAM.c_axial / (2 * np.pi)
 
 
-def test_mac_matrix() -> None:
+def test_mac_matrix_known_values() -> None:
+    """Hand-computed MACs: 1/2 between [1, 0] and [1, 1]; the conjugate of the first shape
+    enters (a = [1, i] against itself is 1, against conj(a) = [1, -i] it is 0: a^H conj(a)
+    = 1 + (-i)(-i) = 0); orthogonal shapes 0; a complex multiple 1."""
+    a = np.array([[1.0, 1j]])
+    M = mac_matrix(np.array([[1.0, 0.0], [1.0, 1j], [0.0, 1.0]]), np.array([[1.0, 1.0], [1.0, 1j], [1.0, -1j]]))
+    expected = np.array([[0.5, 0.5, 0.5], [0.5, 1.0, 0.0], [0.5, 0.5, 0.5]])
+    np.testing.assert_allclose(M, expected, rtol=0, atol=1e-15)
+    assert mac_matrix(a, a.conj())[0, 0] < 1e-30  # without the conjugate this pair would give 1
+    assert mac_matrix(np.array([[1.0, 0.0]]), np.array([[0.0, 2.0]]))[0, 0] == 0.0
+    np.testing.assert_allclose(mac_matrix(a, (2 - 1j) * a), [[1.0]], rtol=1e-15)
+
+
+def test_mac_matrix_equals_explicit_sum_and_modal_mac() -> None:
+    """Against the definition written out element by element, and the shared ematk.modal.mac.mac."""
+    from ematk.modal.mac import mac
+
     rng = np.random.default_rng(0)
     A = rng.normal(size=(3, 20)) + 1j * rng.normal(size=(3, 20))
-    M = mac_matrix(A, (2 - 1j) * A)
-    assert np.allclose(np.diag(M), 1.0) and np.all(M <= 1 + 1e-12)
+    B = rng.normal(size=(4, 20)) + 1j * rng.normal(size=(4, 20))
+    ref = np.empty((3, 4))
+    for i in range(3):
+        for j in range(4):
+            num = abs(sum(np.conj(A[i, k]) * B[j, k] for k in range(20))) ** 2
+            ref[i, j] = num / (np.sum(np.abs(A[i]) ** 2) * np.sum(np.abs(B[j]) ** 2))
+    M = mac_matrix(A, B)
+    np.testing.assert_allclose(M, ref, rtol=1e-12)
+    assert 0 < M.min() and M.max() < 0.5  # random shapes: neither the trivial 0 nor 1
+    np.testing.assert_array_equal(M, mac(A.T, B.T))
 
 
 def test_uncoupled_axial_mode_tracked_through_crossings() -> None:

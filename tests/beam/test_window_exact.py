@@ -143,7 +143,8 @@ def test_matches_virtual_hammer_test_model():
     ``exp(-T / tau)`` = e^-5 that ``model_frf`` keeps and the direct window
     neglects); unwindowed 10 .. 46 %.
     """
-    simulate = pytest.importorskip("ematk.simulate")
+    from ematk import simulate
+
     setup = simulate.HammerTestSetup()
     system = setup.make_system()
     f = np.arange(5.0, 1001.0)
