@@ -36,6 +36,16 @@ Measured (median wall time of repeated runs, after one warm-up call):
 3. ``exact_frf_3500_s``: exact direct accelerance at 3500 lines (goal < 20 ms).
 4. ``sweep_200x9_s``: 200-point kbar sweep tracking 9 modes, exact model
    with warm starts (goal < 1 s); the 18-element FE sweep for reference.
+5. ``model_eval_*``: one evaluation of the mass-loaded Fig. 4 test model as an
+   updating loop needs it (force at x = 0, four ``w`` and one ``u`` response,
+   4 g accelerometer, exponential window, 5..3600 Hz): ``_pairs_s`` as
+   ``ematk.update`` did it before issue 12 (one ``exact_frf_array`` call, layout
+   and solve per direction pair, then per direction the full driving-point
+   matrix of which only the diagonal is used) against ``_joint_s``: one call
+   with a direction per output and one :func:`exact_driving_point_array` call,
+   and ``_loaded_s``: :func:`exact_loaded_frf_array` (force and response points in
+   one layout, one solve per line); ``model_eval_max_rel_diff`` is the largest
+   relative difference from the per-pair result.
 
 BLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already
 set): the matrices here are small, and on a shared machine multithreaded
@@ -110,7 +120,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     from ematk.beam import paper_setup
-    from ematk.beam.exact import exact_frf_array, exact_modes
+    from ematk.beam.exact import (
+        exact_driving_point_array,
+        exact_frf_array,
+        exact_loaded_frf_array,
+        exact_modes,
+    )
     from ematk.beam.fe import FEModel, fe_frf_array, fe_modes
     from ematk.beam.sweep import sweep_modes
 
@@ -118,26 +133,26 @@ def main(argv: list[str] | None = None) -> int:
     system = paper_setup(34.0, 7.2, 0.1)
 
     # 1. exact vs 18-element FE eigen-solve, warm and cold
-    ex10 = exact_modes(system, n=10)
+    ex10 = exact_modes(system, n_modes=10)
     out["exact_complete"] = bool(ex10.complete)
     out["exact_path"] = ex10.counts["path"]
     fe18 = FEModel(system, 18)
     rep = 5 * args.repeat
     out["exact_eigen_s"], out["fe18_eigen_s"] = _paired_median(
-        lambda: exact_modes(system, n=10), lambda: fe18.modes(n=10), rep
+        lambda: exact_modes(system, n_modes=10), lambda: fe18.modes(n_modes=10), rep
     )
     out["exact_vs_fe18_ratio"] = out["exact_eigen_s"] / out["fe18_eigen_s"]
     new_ex, new_fe = _Perturbed(34.0, 7.2, 0.1), _Perturbed(34.0, 7.2, 0.1)
     out["exact_eigen_cold_s"], out["fe18_eigen_cold_s"] = _paired_median(
-        lambda: exact_modes(new_ex(), n=10), lambda: fe_modes(new_fe(), 18, n=10), rep
+        lambda: exact_modes(new_ex(), n_modes=10), lambda: fe_modes(new_fe(), n_elements=18, n_modes=10), rep
     )
     out["exact_vs_fe18_cold_ratio"] = out["exact_eigen_cold_s"] / out["fe18_eigen_cold_s"]
     rng = np.random.default_rng(0)
     x_new = [(0.05 + 1e-3 * rng.random(), 0.8644 - 1e-3 * rng.random()) for _ in range(2 * args.repeat + 2)]
     it_ex, it_fe = iter(x_new), iter(x_new)
     out["exact_eigen_newgeom_s"], out["fe18_eigen_newgeom_s"] = _paired_median(
-        lambda: exact_modes(paper_setup(34.0, 7.2, 0.1, x_supports=next(it_ex)), n=10),
-        lambda: fe_modes(paper_setup(34.0, 7.2, 0.1, x_supports=next(it_fe)), 18, n=10),
+        lambda: exact_modes(paper_setup(34.0, 7.2, 0.1, x_supports=next(it_ex)), n_modes=10),
+        lambda: fe_modes(paper_setup(34.0, 7.2, 0.1, x_supports=next(it_fe)), n_elements=18, n_modes=10),
         2 * args.repeat,
     )
 
@@ -148,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
     out["exact_eigen_3khz_s"] = _median_time(lambda: exact_modes(new_3k(), f_max=3000.0), args.repeat)
 
     def fe_err(ne: int) -> float:
-        lam = FEModel(system, ne).modes(n=n3k).lambda2
+        lam = FEModel(system, ne).modes(n_modes=n3k).lambda2
         return _max_rel(lam, ex3k.lambda2)
 
     e1, e2 = fe_err(40), fe_err(80)
@@ -165,7 +180,7 @@ def main(argv: list[str] | None = None) -> int:
                 break  # round-off regime: a finer mesh is less accurate
             ne, err = ne_next, err_next
         model = FEModel(system, ne)
-        t_fe = _median_time(lambda m=model: m.modes(n=n3k), max(2, args.repeat // 3))
+        t_fe = _median_time(lambda m=model: m.modes(n_modes=n3k), max(2, args.repeat // 3))
         t_build = _median_time(lambda n_el=ne: FEModel(system, n_el), 2)
         eq.append(
             {
@@ -186,7 +201,7 @@ def main(argv: list[str] | None = None) -> int:
     # axial mode (linear rod elements) converges as h^2 -- no single mesh serves both
     per_mode = {}
     for ne in (300, 1200, 4800) if not args.quick else (300, 1200):
-        lam = FEModel(system, ne).modes(n=n3k).lambda2
+        lam = FEModel(system, ne).modes(n_modes=n3k).lambda2
         per_mode[str(ne)] = np.abs(np.sqrt(lam.real) / np.sqrt(ex3k.lambda2.real) - 1).tolist()
     out["fe_mode_error_by_mesh"] = per_mode
     out["f_modes_3khz_hz"] = ex3k.f_hz.tolist()
@@ -215,6 +230,42 @@ def main(argv: list[str] | None = None) -> int:
     t = time.perf_counter()
     sweep_modes(builder, kbars, 9, model="fe", n_elements=18)
     out["sweep_fe18_200x9_s"] = time.perf_counter() - t
+
+    # 5. one evaluation of the mass-loaded Fig. 4 model: per direction pair vs joint
+    sys4 = paper_setup(34.0, 7.2, 0.1, x_supports=(0.05, 0.8644))
+    f4 = np.arange(5.0, 3600.0, 1.0)
+    x_out = np.array([0.0, 0.1, 0.35, 0.6, 0.9144])
+    d_out = ["w", "w", "w", "w", "u"]
+    m_acc, tau4 = 0.004, 0.25
+
+    def eval_pairs() -> np.ndarray:
+        h = np.empty((f4.size, x_out.size, 1), complex)
+        for rdir in dict.fromkeys(d_out):
+            oo = [o for o, d in enumerate(d_out) if d == rdir]
+            h[:, oo, :] = exact_frf_array(sys4, f4, [0.0], x_out[oo], "w", rdir, exp_window_tau=tau4)
+        for rdir in dict.fromkeys(d_out):
+            oo = [o for o, d in enumerate(d_out) if d == rdir]
+            a_dp = exact_frf_array(sys4, f4, x_out[oo], x_out[oo], rdir, rdir, exp_window_tau=tau4)
+            h[:, oo, :] /= (1.0 + m_acc * np.diagonal(a_dp, axis1=1, axis2=2))[:, :, None]
+        return h
+
+    def eval_joint() -> np.ndarray:
+        h = exact_frf_array(sys4, f4, [0.0], x_out, "w", d_out, exp_window_tau=tau4)
+        a_jj = exact_driving_point_array(sys4, f4, x_out, d_out, exp_window_tau=tau4)
+        return h / (1.0 + m_acc * a_jj)[:, :, None]
+
+    def eval_loaded() -> np.ndarray:
+        return exact_loaded_frf_array(sys4, f4, [0.0], x_out, "w", d_out, exp_window_tau=tau4,
+                                      accelerometer_mass=m_acc)
+
+    out["model_eval_pairs_s"], out["model_eval_joint_s"] = _paired_median(eval_pairs, eval_joint, args.repeat)
+    out["model_eval_loaded_s"] = _median_time(eval_loaded, args.repeat)
+    out["model_eval_joint_over_pairs"] = out["model_eval_joint_s"] / out["model_eval_pairs_s"]
+    out["model_eval_loaded_over_pairs"] = out["model_eval_loaded_s"] / out["model_eval_pairs_s"]
+    h_p = eval_pairs()
+    out["model_eval_max_rel_diff"] = max(
+        float(np.max(np.abs(h - h_p) / np.abs(h_p))) for h in (eval_joint(), eval_loaded())
+    )
 
     out["goals"] = {
         "exact_vs_fe18_ratio_lt_1": out["exact_vs_fe18_ratio"] < 1,

@@ -162,3 +162,28 @@ def test_support_and_paper_setup_orders_by_keyword():
     assert paper_setup(34.0, 7.2, 0.1, 30.0).supports[0].K.tolist() == s1.K.tolist()
     with pytest.raises(TypeError):
         paper_setup(34.0, 7.2, 0.1, 30.0, (0.0, b.L))  # x_supports is keyword-only
+
+
+def test_mass_loaded_frf_in_one_solve_equals_the_two_call_formula():
+    """H / (1 + m a_jj) from one layout with the force and response points (exact_loaded_frf_array)
+    against exact_frf_array and exact_driving_point_array called separately (other segmentation)."""
+    from ematk.beam.exact import exact_loaded_frf_array
+
+    system = paper_setup(34.0, 7.2, 0.1, x_supports=(0.05, 0.86))
+    xr, dr, m = [0.0, 0.3, 0.9144], ["w", "w", "u"], 0.004
+    for f, tau in ((np.linspace(0.0, 3000.0, 61), None), (np.linspace(0.0, 3000.0, 61), 0.2),
+                   (np.linspace(5.0, 3000.0, 61), None)):
+        for kind in ("accelerance", "receptance"):
+            ref = exact_frf_array(system, f, [0.0, 0.5], xr, "w", dr, kind, tau)
+            ref = ref / (1.0 + m * exact_driving_point_array(system, f, xr, dr, exp_window_tau=tau))[:, :, None]
+            got = exact_loaded_frf_array(system, f, [0.0, 0.5], xr, "w", dr, kind, tau, accelerometer_mass=m)
+            np.testing.assert_allclose(got, ref, rtol=1e-9)
+            # the 4 g mass changes the FRF by far more than the tolerance
+            assert np.max(np.abs(got - exact_frf_array(system, f, [0.0, 0.5], xr, "w", dr, kind, tau))) > 1e-3 * np.max(
+                np.abs(got))
+    f = np.linspace(5.0, 100.0, 5)
+    np.testing.assert_array_equal(exact_loaded_frf_array(system, f, 0.0, xr, "w", dr), exact_frf_array(system, f, 0.0, xr, "w", dr))
+    with pytest.raises(DataError, match="translational"):
+        exact_loaded_frf_array(system, f, 0.0, 0.2, response_dir="slope", accelerometer_mass=m)
+    with pytest.raises(DataError, match="mass"):
+        exact_loaded_frf_array(system, f, 0.0, 0.2, accelerometer_mass=-1.0)

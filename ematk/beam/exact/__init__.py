@@ -125,6 +125,7 @@ Modules (one job each)
 ``eigenfunctions``  null vectors, evaluation, Eq. 23 normalisation, biorthonormalisation.
 ``modes``           :class:`BeamModes`, :func:`exact_modes`, :func:`refine_modes`.
 ``response``        :func:`exact_frf_array`, :func:`exact_frf`, :func:`exact_driving_point_array`,
+                    :func:`exact_loaded_frf_array` (accelerometer mass loading),
                     :func:`modal_expansion_frf_array` (old name ``modal_frf_array``), :func:`modal_frf`.
 ``fast``            the compiled (numba) kernels; ``switch``: ``_USE_KERNELS`` and the lazy import
                     of ``fast``.
@@ -291,6 +292,7 @@ from .response import (  # noqa: F401
     exact_driving_point_array,
     exact_frf,
     exact_frf_array,
+    exact_loaded_frf_array,
     modal_expansion_frf_array,
     modal_frf,
     modal_frf_array,
@@ -322,6 +324,7 @@ __all__ = [
     "exact_frf",
     "exact_frf_array",
     "exact_driving_point_array",
+    "exact_loaded_frf_array",
     "modal_frf",
     "modal_expansion_frf_array",
     "modal_frf_array",

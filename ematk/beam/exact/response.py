@@ -6,7 +6,9 @@ window by complex frequency); the directions may differ per input and per
 output, so one layout and one factorisation per line serve every direction
 pair.  :func:`exact_driving_point_array` gives only the driving points
 (each position excited and observed in one direction), e.g. for accelerometer
-mass loading, without the off-diagonal terms.  :func:`modal_expansion_frf_array`
+mass loading, without the off-diagonal terms; :func:`exact_loaded_frf_array`
+the FRF with that mass loading, the force and the response points in one layout
+and one solve per line.  :func:`modal_expansion_frf_array`
 / :func:`modal_frf` are the modal expansion of Eq. 29 (``modal_frf_array`` is
 the old name of the former; :func:`ematk.modal.modal_frf_array` is a different
 thing: the synthesis of an identified modal table).
@@ -40,6 +42,7 @@ __all__ = [
     "exact_frf_array",
     "exact_frf",
     "exact_driving_point_array",
+    "exact_loaded_frf_array",
     "modal_expansion_frf_array",
     "modal_frf_array",
     "modal_frf",
@@ -149,6 +152,65 @@ def exact_driving_point_array(
     f = _check_lines(f)
     kind, idf, idr, xf, xr = _inputs(system.beam.L, x, x, direction, direction, kind)
     return _frf_lines(system, f, xf, xr, idf, idr, kind, exp_window_tau, diagonal=True)
+
+
+def exact_loaded_frf_array(
+    system: BeamSystem,
+    f,
+    x_force,
+    x_response,
+    force_dir: str | Sequence[str] = "w",
+    response_dir: str | Sequence[str] = "w",
+    kind: str = "accelerance",
+    exp_window_tau: float | None = None,
+    accelerometer_mass: float = 0.0,
+) -> np.ndarray:
+    """Exact FRF with a roving accelerometer's mass at each response point, in one solve per line.
+
+    Each output ``j`` is loaded on its own by a rigid mass ``m`` acting in its
+    direction: ``H_loaded[:, j, :] = H[:, j, :] / (1 + m a_jj)`` with the
+    driving-point accelerance ``a_jj`` (with ``exp_window_tau``: at the complex
+    frequency, as ``H``).  The force and the response points share one layout,
+    so one factorisation per line gives ``H`` and every ``a_jj``; equal to
+    :func:`exact_frf_array` divided by the factor from
+    :func:`exact_driving_point_array` to round-off (another segmentation).
+
+    Parameters
+    ----------
+    system, f, x_force, x_response, force_dir, response_dir, kind, exp_window_tau
+        As for :func:`exact_frf_array`.
+    accelerometer_mass : float
+        Mass ``m`` [kg] (>= 0; 0: :func:`exact_frf_array`).  Translational
+        responses (``"w"``, ``"u"``) only.
+
+    Returns
+    -------
+    ndarray, complex, shape (n_f, n_out, n_in)
+        SI units of ``kind``.
+    """
+    f = _check_lines(f)
+    kind, idf, idr, xf, xr = _inputs(system.beam.L, x_force, x_response, force_dir, response_dir, kind)
+    try:
+        m = float(accelerometer_mass)
+    except (TypeError, ValueError):
+        raise DataError(f"accelerometer_mass must be a mass >= 0 kg, got {accelerometer_mass!r}") from None
+    if not (np.isfinite(m) and m >= 0):
+        raise DataError(f"accelerometer_mass must be a finite mass >= 0 kg, got {accelerometer_mass!r}")
+    if m == 0:
+        return _frf_lines(system, f, xf, xr, idf, idr, kind, exp_window_tau, diagonal=False)
+    if np.any(idr == 2):
+        raise DataError("accelerometer mass loading applies to translational responses only (w, u)")
+    if exp_window_tau is None and np.any(f == 0):  # the static line: rigid-body limits as exact_frf_array
+        h = _frf_lines(system, f, xf, xr, idf, idr, kind, None, diagonal=False)
+        a_jj = _frf_lines(system, f, xr, xr, idr, idr, "accelerance", None, diagonal=True)
+    else:
+        n_in = xf.size
+        R = _frf_lines(system, f, np.concatenate([xf, xr]), xr, np.concatenate([idf, idr]), idr, "receptance",
+                       exp_window_tau, diagonal=False)
+        omega = 2 * np.pi * f if exp_window_tau is None else _window_omega(f, exp_window_tau)
+        h = _apply_kind(R[:, :, :n_in], omega, kind)
+        a_jj = _kind_lines(np.diagonal(R[:, :, n_in:], axis1=1, axis2=2), omega, "accelerance", True)
+    return h / (1.0 + m * a_jj)[:, :, None]
 
 
 def _check_lines(f) -> np.ndarray:
