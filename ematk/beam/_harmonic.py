@@ -34,6 +34,19 @@ def _check_dir(d: str, what: str) -> int:
     return DIRECTIONS[d]
 
 
+def _direction_list(d, n: int, what: str) -> list[str]:
+    """``n`` checked directions from one direction or a sequence of ``n`` (one per position)."""
+    if isinstance(d, str):
+        _check_dir(d, what)
+        return [d] * n
+    seq = [str(v) for v in d]
+    if len(seq) != n:
+        raise DataError(f"{what} must be one direction or one per position ({n}), got {len(seq)}")
+    for v in seq:
+        _check_dir(v, what)
+    return seq
+
+
 def _as_positions(x, what: str, L: float) -> np.ndarray:
     """Positions ``x`` [m] as a 1-D array clipped to ``[0, L]``; DataError off the beam."""
     arr = np.atleast_1d(np.asarray(x, float))

@@ -1,6 +1,6 @@
 """The batched fast paths of the exact eigen-solver against the reference assembly.
 
-(The compiled kernels of :mod:`ematk.beam._kernels` are checked against the numpy
+(The compiled kernels of :mod:`ematk.beam.exact.fast` are checked against the numpy
 fast paths at the end of this file.)
 
 ``exact_modes`` assembles ``Theta`` and ``d Theta / d sh`` (Newton, argument
@@ -267,7 +267,7 @@ def test_argument_count_same_row_scaling_in_every_batch(args, n):
     assert round(m.counts["argument"]) == m.counts["found"]
 
 
-# --- compiled kernels (ematk.beam._kernels) against the numpy fast paths --------------
+# --- compiled kernels (ematk.beam.exact.fast) against the numpy fast paths --------------
 
 
 def _reference_path(monkeypatch):

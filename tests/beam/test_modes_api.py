@@ -187,3 +187,19 @@ def test_mass_loaded_frf_in_one_solve_equals_the_two_call_formula():
         exact_loaded_frf_array(system, f, 0.0, 0.2, response_dir="slope", accelerometer_mass=m)
     with pytest.raises(DataError, match="mass"):
         exact_loaded_frf_array(system, f, 0.0, 0.2, accelerometer_mass=-1.0)
+
+
+def test_fe_directions_per_input_and_output_equal_separate_calls():
+    from ematk.beam.fe import fe_frf_array
+
+    system = paper_setup(34.0, 7.2, 0.1)
+    f = np.linspace(5.0, 3000.0, 31)
+    xf, xr = [0.1, 0.5], [0.0, 0.4, 0.9]
+    rd, fd = ["w", "u", "slope"], ["u", "w"]
+    H = fe_frf_array(system, f, xf, xr, 24, force_dir=fd, response_dir=rd, kind="receptance")
+    for o in range(3):
+        for i in range(2):
+            h = fe_frf_array(system, f, xf, xr, 24, force_dir=fd[i], response_dir=rd[o], kind="receptance")
+            np.testing.assert_allclose(H[:, o, i], h[:, o, i], rtol=1e-13, atol=0)
+    with pytest.raises(DataError, match="one per position"):
+        fe_frf_array(system, f, xf, xr, 24, force_dir=["w", "w", "w"])

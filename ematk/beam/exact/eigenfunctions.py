@@ -88,7 +88,7 @@ def _sign_samples(lay: _Layout) -> tuple:
 def _normalise(lay: _Layout, sh: np.ndarray, coef: np.ndarray) -> np.ndarray:
     """Scale coefficient vectors so that int mu (W^2 + U^2) dx = 1 (plain square); fix the sign.
 
-    The integral is exact (closed form, :func:`ematk.beam._kernels.norm_uw`) for
+    The integral is exact (closed form, :func:`ematk.beam.exact.fast.norm_uw`) for
     exponential-basis modes on the kernel path, by Gauss-Legendre quadrature
     otherwise (the two agree to 1e-12, ``tests/beam/test_exact_perf_regression.py``).
     """

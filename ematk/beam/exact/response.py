@@ -26,12 +26,13 @@ from .._harmonic import (
     _as_positions,
     _check_dir,
     _check_kind,
+    _direction_list,
     _harmonic_inputs,
     _window_omega,
     frf_units,
     point_labels,
 )
-from ..system import Beam, BeamSystem
+from ..system import DIRECTIONS, Beam, BeamSystem
 from .assembly import _assemble_auto, _equilibrate
 from .basis import _basis, _kind_for
 from .counting import _static_nullity
@@ -222,12 +223,7 @@ def _check_lines(f) -> np.ndarray:
 
 def _directions(d, n: int, what: str) -> np.ndarray:
     """Direction indices (n,) from one direction or a sequence of ``n``."""
-    if isinstance(d, str):
-        return np.full(n, _check_dir(d, what), dtype=int)
-    seq = list(d)
-    if len(seq) != n:
-        raise DataError(f"{what} must be one direction or one per position ({n}), got {len(seq)}")
-    return np.array([_check_dir(v, what) for v in seq], dtype=int)
+    return np.array([DIRECTIONS[v] for v in _direction_list(d, n, what)], dtype=int)
 
 
 def _inputs(L: float, x_force, x_response, force_dir, response_dir, kind: str) -> tuple:

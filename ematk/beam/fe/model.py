@@ -18,7 +18,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ...errors import DataError, ModelError
-from .._harmonic import _check_dir, _kind_factor, _window_omega, frf_units, point_labels
+from .._harmonic import _check_dir, _direction_list, _kind_factor, _window_omega, frf_units, point_labels
 from ..modes_api import _count_arguments
 from .eigen import (
     complex_modes,
@@ -483,9 +483,11 @@ def _frf_of_model(
     xr = np.atleast_1d(np.asarray(x_response, dtype=float))
     N = model.n_dof
     F = np.zeros((N, xf.size))
-    F[[model.dof_index(x, force_dir) for x in xf], np.arange(xf.size)] = 1.0
+    fdirs = _direction_list(force_dir, xf.size, "force_dir")
+    rdirs = _direction_list(response_dir, xr.size, "response_dir")
+    F[[model.dof_index(x, d) for x, d in zip(xf, fdirs)], np.arange(xf.size)] = 1.0
     S = np.zeros((xr.size, N))
-    S[np.arange(xr.size), [model.dof_index(x, response_dir) for x in xr]] = 1.0
+    S[np.arange(xr.size), [model.dof_index(x, d) for x, d in zip(xr, rdirs)]] = 1.0
     T = model.T
     Fr = T.T @ F
     Sr = S @ T
@@ -581,7 +583,12 @@ def fe_frf_array(
     n_modes: int | None = None,
     exp_window_tau: float | None = None,
 ) -> np.ndarray:
-    """FE frequency response as a plain array ``(n_f, n_out, n_in)``; see :func:`fe_frf`."""
+    """FE frequency response as a plain array ``(n_f, n_out, n_in)``; see :func:`fe_frf`.
+
+    ``force_dir`` / ``response_dir`` may also be sequences with one direction per
+    input / output (one mesh and one solve for every direction pair), as for
+    :func:`ematk.beam.exact.exact_frf_array`.
+    """
     pts = np.concatenate([np.atleast_1d(np.asarray(x_force, float)), np.atleast_1d(np.asarray(x_response, float))])
     model = FEModel(system, n_elements, points=pts)
     if exp_window_tau is None:
