@@ -29,7 +29,6 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from ..errors import ModelError
-from ..modal.mac import mac as _mac
 
 __all__ = ["ModeSweep", "SweepResult", "sweep_modes", "mac_matrix"]
 
@@ -52,7 +51,11 @@ def mac_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     ndarray, shape (n_a, n_b)
         ``|a^H b|^2 / (|a|^2 |b|^2)`` in [0, 1] (0 where a shape is zero).
     """
-    return _mac(np.asarray(A).T, np.asarray(B).T)
+    # imported here: ematk.modal's package import costs ~0.3 s that `import ematk.beam`
+    # need not pay (no cycle: ematk.modal never imports ematk.beam)
+    from ..modal.mac import mac
+
+    return mac(np.asarray(A).T, np.asarray(B).T)
 
 
 @dataclass(frozen=True)
