@@ -364,3 +364,97 @@ def rigid_transition_kbar(
             return float(10.0 ** brentq(g, a, b, xtol=1e-10, rtol=1e-10))
         prev = gb
     raise ModelError(f"no transition of mode {mode} within kbar in {kbar_range}")
+
+
+# ------------------------------------------- paper supports from scalar parameters
+# The opposing pair of inclined supports (Eqs. 31-34) written directly on the translations
+# (u, w), for the fast start-value search of ematk.update (200 tiny eigenproblems, no
+# BeamSystem): the same matrices as rigid_matrices(paper_setup(kbar, R, 0, ...)) with
+# k_t = kbar EI / L^3 (tests/update/test_rigid_start.py checks both and Eq. 36).
+import math  # noqa: E402
+from collections.abc import Sequence  # noqa: E402
+
+__all__ += ["rigid_body_matrices", "rigid_body_frequencies"]
+
+
+def rigid_body_matrices(
+    mass: float,
+    L: float,
+    kt: float,
+    R: float,
+    theta_deg: float = 45.0,
+    x_supports: Sequence[float] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mass and (real) stiffness matrices of the rigid beam on two inclined supports.
+
+    Generalises the paper's Eq. 35 to supports at any position: DOFs
+    ``[delta_u, delta_w, delta_theta]`` about the centre of gravity, support
+    ``j`` at ``x_j`` with the stiffness ``k_t [[k11, +-k12], [+-k12, k22]]``
+    of Eqs. 31-33 on ``(u, w)`` (coupling ``+`` at the first, ``-`` at the
+    second support, Eq. 34 sense), transverse displacement
+    ``w = delta_w + (x_j - L/2) delta_theta``.  With ``x_supports = (0, L)``
+    this is exactly Eq. 35 (loss factor omitted: the eigenvectors are real
+    and ``lambda^2 = omega^2 (1 + i gamma)``).
+
+    Parameters
+    ----------
+    mass : float
+        Beam mass ``rho A L`` [kg].
+    L : float
+        Beam length [m].
+    kt : float
+        Support stiffness ``k_t`` [N/m].
+    R : float
+        Stiffness ratio ``k_l / k_t`` [-].
+    theta_deg : float
+        Inclination of the supports [deg].
+    x_supports : (float, float), optional
+        Support positions [m]; default ``(0, L)``.
+
+    Returns
+    -------
+    M, K : ndarray, shape (3, 3)
+        Mass [kg, kg m^2] and stiffness [N/m, N, N m] matrices.
+    """
+    x1, x2 = (0.0, L) if x_supports is None else (float(x_supports[0]), float(x_supports[1]))
+    th = math.radians(theta_deg)
+    c, s = math.cos(th), math.sin(th)
+    k11 = R * c * c + s * s
+    k22 = R * s * s + c * c
+    k12 = (R - 1.0) * s * c
+    K = np.zeros((3, 3))
+    for xj, sign in ((x1, 1.0), (x2, -1.0)):
+        a = xj - 0.5 * L
+        T = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, a]])
+        Kj = kt * np.array([[k11, sign * k12], [sign * k12, k22]])
+        K += T.T @ Kj @ T
+    M = np.diag([mass, mass, mass * L * L / 12.0])
+    return M, K
+
+
+def rigid_body_frequencies(
+    mass: float,
+    L: float,
+    kt: float,
+    R: float,
+    theta_deg: float = 45.0,
+    x_supports: Sequence[float] | None = None,
+) -> np.ndarray:
+    """Undamped rigid-body natural frequencies [Hz], increasing (Eq. 36 generalised).
+
+    Parameters are those of :func:`rigid_body_matrices`.  For supports at the
+    ends and 45 deg this reproduces Eq. 36:
+    ``omega_{1,3}^2 = 2 kbar EI (R + 1 -+ sqrt(R^2 - R + 1)) / (m L^3)`` and
+    ``omega_2^2 = kbar EI (R + 1) / (m L^3)``; the same frequencies as
+    :func:`rigid_body_modes` of ``paper_setup(kbar, R, 0, theta_deg=theta_deg,
+    x_supports=x_supports)``.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        ``f_r = omega_r / (2 pi)`` [Hz], increasing.
+    """
+    M, K = rigid_body_matrices(mass, L, kt, R, theta_deg, x_supports)
+    d = 1.0 / np.sqrt(np.diag(M))
+    w2 = np.linalg.eigvalsh(K * d[:, None] * d[None, :])
+    return np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)

@@ -10,7 +10,10 @@ import pytest
 from _update_models import TwoDofBuilder
 
 from ematk import FRF
-from ematk._update_objectives import (
+from ematk.errors import UpdateError
+from ematk.update import (
+    UpdateResult,
+    UpdateWarning,
     band_residuals,
     coherence_weights,
     complex_residual,
@@ -19,9 +22,8 @@ from ematk._update_objectives import (
     logmag_residual,
     pick_peaks,
     relative_scale,
+    update,
 )
-from ematk.errors import UpdateError
-from ematk.update import UpdateResult, UpdateWarning, update
 
 TRUTH = {"k1": 2e5, "k2": 8e4, "gamma": 0.03, "scale": 1.0}
 

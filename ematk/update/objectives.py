@@ -1,10 +1,12 @@
-"""Residuals, weights, goodness-of-fit measures and the picklable problem
-object behind :func:`ematk.update.update`.
+"""What the update minimises: residuals, weights, the parameter space and the
+picklable problem object behind :func:`ematk.update.update`.
 
 Everything here is a pure function of arrays, or a small picklable class
 holding arrays and a model builder, so that global-stage evaluations can be
 sent to a :class:`concurrent.futures.Executor` (threads, processes or a
-cluster).  The public entry point is :mod:`ematk.update`.
+cluster).  The public entry point is :mod:`ematk.update`.  Measures of the
+fit quality (FRAC, residual per band) are in :mod:`ematk.update.diagnostics`,
+the peak picking for start values in :mod:`ematk.update.start`.
 
 Conventions: FRF arrays are ``(n_f, n_out, n_in)``, frequencies in Hz, time
 dependence ``e^{+i omega t}``.
@@ -12,26 +14,37 @@ dependence ``e^{+i omega t}``.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from .errors import UpdateError
-from .frf import KIND_POWER
+from ..errors import UpdateError
+from ..frf import KIND_POWER
+from ..modal.mac import mac
 
 __all__ = [
     "complex_residual",
     "logmag_residual",
     "coherence_weights",
     "relative_scale",
-    "frac",
-    "band_residuals",
     "convert_kind",
-    "pick_peaks",
+    "pair_modes",
     "ParameterSpace",
     "Problem",
+    "CostJob",
+    "ValuesCostJob",
+    "ScalarCost",
+    "LocalJob",
 ]
+
+
+def _lmfit():
+    """The lmfit module, imported on first use (``import lmfit`` loads matplotlib)."""
+    import lmfit
+
+    return lmfit
 
 #: Coherence weights are computed from gamma^2 clipped to this value, so a
 #: perfect coherence (e.g. synthetic data) gives a large but finite weight.
@@ -169,136 +182,6 @@ def convert_kind(data: np.ndarray, f: np.ndarray, from_kind: str, to_kind: str) 
     return data * (iw**p).reshape(shape)
 
 
-# ----------------------------------------------------------- goodness of fit
-def frac(model: np.ndarray, test: np.ndarray) -> np.ndarray:
-    """Frequency response assurance criterion per channel.
-
-    ``FRAC = |sum(conj(H_t) H_m)|^2 / (sum |H_t|^2 * sum |H_m|^2)`` over the
-    frequency axis; 1 for identical shapes and scale-independent.
-
-    Parameters
-    ----------
-    model, test : ndarray, complex, shape (n_f, n_out, n_in)
-
-    Returns
-    -------
-    ndarray, float, shape (n_out, n_in)
-        FRAC values [-] in 0..1.
-    """
-    num = np.abs(np.sum(np.conj(test) * model, axis=0)) ** 2
-    den = np.sum(np.abs(test) ** 2, axis=0) * np.sum(np.abs(model) ** 2, axis=0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
-
-
-def band_residuals(
-    f: np.ndarray, model: np.ndarray, test: np.ndarray, edges: Sequence[float] | None = None
-) -> list[dict[str, float]]:
-    """Normalised residual ``||H_m - H_t|| / ||H_t||`` in frequency bands.
-
-    Parameters
-    ----------
-    f : ndarray, shape (n_f,)
-        Frequency lines [Hz].
-    model, test : ndarray, complex, shape (n_f, n_out, n_in)
-    edges : sequence of float, optional
-        Band edges [Hz]; default octave bands (powers of two times 1 Hz)
-        covering ``f``.
-
-    Returns
-    -------
-    list of dict
-        ``{"f_min": ..., "f_max": ..., "n_lines": ..., "residual": ...}`` per
-        non-empty band, ``residual`` dimensionless (0 = perfect match).
-    """
-    f = np.asarray(f, dtype=float)
-    if edges is None:
-        lo = max(f[0], 1e-3)
-        k0 = int(np.floor(np.log2(lo)))
-        k1 = int(np.ceil(np.log2(max(f[-1], lo) * (1 + 1e-12))))
-        edges = [2.0**k for k in range(k0, k1 + 1)]
-        edges[0] = min(edges[0], f[0])
-    edges = np.asarray(edges, dtype=float)
-    out = []
-    for a, b in zip(edges[:-1], edges[1:]):
-        sel = (f >= a) & ((f < b) | ((b == edges[-1]) & (f <= b)))
-        if not np.any(sel):
-            continue
-        num = np.sqrt(np.sum(np.abs(model[sel] - test[sel]) ** 2))
-        den = np.sqrt(np.sum(np.abs(test[sel]) ** 2))
-        out.append(
-            {
-                "f_min": float(a),
-                "f_max": float(b),
-                "n_lines": int(sel.sum()),
-                "residual": float(num / den) if den > 0 else float("nan"),
-            }
-        )
-    return out
-
-
-def pick_peaks(
-    f: np.ndarray, data: np.ndarray, n_max: int = 12, prominence_db: float = 3.0, weight: np.ndarray | None = None
-):
-    """Resonance peaks of a (multi-channel) FRF by peak picking.
-
-    Peaks of the channel-summed magnitude ``sum |H|`` whose prominence exceeds
-    ``prominence_db`` are kept; the loss factor of each is estimated from its
-    half-power bandwidth ``eta ~ (f_hi - f_lo) / f_peak`` (NaN where a
-    half-power point is not found within the neighbouring valleys).
-
-    Parameters
-    ----------
-    f : ndarray, shape (n_f,)
-        Frequency lines [Hz].
-    data : ndarray, complex, shape (n_f, n_out, n_in) or (n_f,)
-        FRF values (any kind; accelerance works best for peak picking).
-    n_max : int
-        Largest number of peaks returned (lowest frequencies first).
-    prominence_db : float
-        Minimum prominence [dB] of a peak (after 3-line smoothing of the dB curve).
-    weight : ndarray, optional
-        Per-line weights (e.g. from the coherence), shape of ``data``; lines
-        below 0.2 times the median weight are bridged by interpolation.
-
-    Returns
-    -------
-    f_peak : ndarray
-        Peak frequencies [Hz], increasing.
-    eta : ndarray
-        Half-power loss-factor estimates [-] (NaN where undetermined).
-    """
-    from scipy.signal import find_peaks
-
-    f = np.asarray(f, dtype=float)
-    mag = np.abs(np.asarray(data)).reshape(f.size, -1).sum(axis=1)
-    mag = np.maximum(mag, np.finfo(float).tiny)
-    if weight is not None:
-        # drop low-coherence lines (noise spikes) by interpolating over them
-        w = np.asarray(weight, dtype=float).reshape(f.size, -1).mean(axis=1)
-        good = w >= 0.2 * np.median(w)
-        if good.sum() >= 3:
-            mag = np.exp(np.interp(f, f[good], np.log(mag[good])))
-    db = 20 * np.log10(mag)
-    db = np.convolve(np.pad(db, 1, mode="edge"), np.ones(3) / 3, mode="valid")  # 3-line smoothing
-    idx, props = find_peaks(db, prominence=prominence_db)
-    idx = np.sort(idx)[:n_max]
-    if idx.size == 0:
-        return np.zeros(0), np.zeros(0)
-    eta = np.full(idx.size, np.nan)
-    for j, i in enumerate(idx):  # loop over a handful of peaks, not frequency lines
-        half = mag[i] / np.sqrt(2.0)
-        left = np.flatnonzero(mag[:i] < half)
-        right = np.flatnonzero(mag[i:] < half)
-        if left.size and right.size:
-            a, b = left[-1], i + right[0]
-            # linear interpolation of the crossing points
-            fa = np.interp(half, [mag[a], mag[a + 1]], [f[a], f[a + 1]])
-            fb = np.interp(half, [mag[b], mag[b - 1]], [f[b], f[b - 1]])
-            eta[j] = (fb - fa) / f[i]
-    return f[idx], eta
-
-
 # ------------------------------------------------------------ parameter space
 class ParameterSpace:
     """Map between the varying lmfit parameters and a unit box for global search.
@@ -354,13 +237,43 @@ class ParameterSpace:
         return np.clip((y - self.lo) / span, 0.0, 1.0)
 
 
+class _AllValues:
+    """``{varying name: value} -> {name: value}`` of every parameter (fixed, varying, constrained).
+
+    The values are those of a copy of the template ``params`` with the given
+    values set and the constraint expressions re-evaluated.  The copy is made
+    once per thread (not once per evaluation) and reset from the template's
+    current values at every call, so the result is the same as copying the
+    template each time.  Picklable (the working copies are not pickled).
+    """
+
+    def __init__(self, params) -> None:
+        self.params = params
+        self._local = threading.local()
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"params": self.params}
+
+    def __setstate__(self, state: Mapping[str, Any]) -> None:
+        self.params = state["params"]
+        self._local = threading.local()
+
+    def __call__(self, vary_values: Mapping[str, float]) -> dict[str, float]:
+        p = getattr(self._local, "params", None)
+        if p is None:
+            p = self._local.params = self.params.copy()
+        for n, q in self.params.items():
+            if n in vary_values:
+                p[n].value = vary_values[n]
+            elif q.expr is None:
+                p[n].value = q.value
+        p.update_constraints()
+        return {n: float(q.value) for n, q in p.items()}
+
+
 def _all_values(params, vary_values: Mapping[str, float]) -> dict[str, float]:
     """Values of every parameter (fixed, varying and constrained) for given varying values."""
-    p = params.copy()
-    for n, v in vary_values.items():
-        p[n].value = v
-    p.update_constraints()
-    return {n: float(q.value) for n, q in p.items()}
+    return _AllValues(params)(vary_values)
 
 
 # -------------------------------------------------------------------- problem
@@ -399,6 +312,7 @@ class Problem:
         self.params = params
         self.modal = modal
         self.scales = [relative_scale(d) for d in self.data]
+        self._all_values = _AllValues(params)
 
     def decimated(self, n_lines: int) -> "Problem":
         """Same problem on at most ``n_lines`` lines per FRF (log-spaced selection)."""
@@ -422,7 +336,7 @@ class Problem:
 
     def values(self, vary_values: Mapping[str, float]) -> dict[str, float]:
         """All parameter values for the given varying ones."""
-        return _all_values(self.params, vary_values)
+        return self._all_values(vary_values)
 
     def model(self, values: Mapping[str, float]) -> list[np.ndarray]:
         """Model FRFs at the test lines, converted to each test's kind."""
@@ -472,41 +386,50 @@ class Problem:
         if f_m.size == 0:
             return np.full(3 * f_t.size, 10.0)
         shp_t = tgt.get("shapes")
-        pair = _pair_modes(f_t, f_m, shp_t, shp_m)
+        with_shapes = shp_t is not None and shp_m is not None and np.shape(shp_t)[1] > 1
+        # MAC between all test and model shapes (ematk.modal.mac takes (n_dof, n_modes))
+        mac_tm = mac(np.asarray(shp_t).T, np.asarray(shp_m).T) if with_shapes else None
+        pair = pair_modes(f_t, f_m, mac_tm)
         r_f = np.where(pair >= 0, (f_m[np.maximum(pair, 0)] - f_t) / f_t, 1.0)
         eta_scale = np.maximum(np.abs(eta_t), 1e-3)
         r_eta = np.where(pair >= 0, (np.asarray(eta_m)[np.maximum(pair, 0)] - eta_t) / eta_scale, 1.0)
         r_eta = np.where(np.isfinite(eta_t), r_eta, 0.0)
         parts = [w_f * r_f, w_eta * r_eta]
-        if shp_t is not None and shp_m is not None and np.shape(shp_t)[1] > 1:
-            mac = _mac(np.asarray(shp_t), np.asarray(shp_m)[np.maximum(pair, 0)])
-            parts.append(w_mac * np.where(pair >= 0, 1.0 - mac, 1.0))
+        if with_shapes:
+            mac_pairs = mac_tm[np.arange(f_t.size), np.maximum(pair, 0)]
+            parts.append(w_mac * np.where(pair >= 0, 1.0 - mac_pairs, 1.0))
         return np.concatenate(parts)
 
 
-def _mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise modal assurance criterion of complex shapes a, b (n_modes, n_dof)."""
-    num = np.abs(np.sum(np.conj(a) * b, axis=1)) ** 2
-    den = np.sum(np.abs(a) ** 2, axis=1) * np.sum(np.abs(b) ** 2, axis=1)
-    return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
-
-
-def _pair_modes(f_t, f_m, shp_t=None, shp_m=None) -> np.ndarray:
+def pair_modes(f_test: np.ndarray, f_model: np.ndarray, mac_tm: np.ndarray | None = None) -> np.ndarray:
     """Index of the model mode paired with each test mode (-1 if none).
 
-    Pairs by MAC when shapes with more than one DOF are available (ties and
-    single-DOF shapes by nearest frequency); each model mode is used once.
+    One-to-one assignment (:func:`scipy.optimize.linear_sum_assignment`)
+    minimising ``|ln(f_model / f_test)| + (1 - MAC)`` (the MAC term when
+    ``mac_tm`` is given); each model mode is used once, and every test mode
+    is paired while model modes remain.  Unlike
+    :meth:`ematk.modal.ModalTable.pair` and :func:`ematk.report.compare.pair_modes`
+    no pair is dropped: the modal residual penalises a poor pair itself.
+
+    Parameters
+    ----------
+    f_test : ndarray, shape (n_t,)
+        Test natural frequencies [Hz] (> 0).
+    f_model : ndarray, shape (n_m,)
+        Model natural frequencies [Hz] (> 0).
+    mac_tm : ndarray, shape (n_t, n_m), optional
+        MAC between test and model shapes [-] (:func:`ematk.modal.mac`).
+
+    Returns
+    -------
+    ndarray of int, shape (n_t,)
+        Model mode index per test mode, -1 where none is left.
     """
-    f_t = np.asarray(f_t, dtype=float)
-    f_m = np.asarray(f_m, dtype=float)
+    f_t = np.asarray(f_test, dtype=float)
+    f_m = np.asarray(f_model, dtype=float)
     cost = np.abs(np.log(f_m[None, :] / f_t[:, None]))
-    if shp_t is not None and shp_m is not None and np.shape(shp_t)[1] > 1:
-        a = np.asarray(shp_t)
-        b = np.asarray(shp_m)
-        num = np.abs(np.conj(a) @ b.T) ** 2
-        den = np.outer(np.sum(np.abs(a) ** 2, 1), np.sum(np.abs(b) ** 2, 1))
-        mac = num / np.where(den > 0, den, 1.0)
-        cost = cost + (1.0 - mac)
+    if mac_tm is not None:
+        cost = cost + (1.0 - np.asarray(mac_tm, dtype=float))
     from scipy.optimize import linear_sum_assignment
 
     rows, cols = linear_sum_assignment(cost)

@@ -1,0 +1,433 @@
+"""The entry points: :func:`update` (fit model parameters to measured FRFs) and
+:func:`sweep` (the objective on a parameter grid).
+
+:func:`update` validates the inputs and band-limits the data
+(:func:`_prepare`), takes the start values (:mod:`ematk.update.start` through
+the builder), runs the stages (:mod:`ematk.update.stages`), the diagnostics
+(:mod:`ematk.update.diagnostics`) and assembles the
+:class:`~ematk.update.result.UpdateResult`.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+import warnings
+from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import UpdateError
+from ..frf import FRF
+from .diagnostics import (
+    FRAC_POOR_FIT,
+    UpdateWarning,
+    band_residuals,
+    frac,
+    identifiability_warnings,
+    poor_fit_warning,
+    sensitivity_svd,
+)
+from .objectives import Problem, ValuesCostJob, coherence_weights, convert_kind
+from .result import ParameterSweep, UpdateResult
+from .stages import _map, _progress, polish
+from .stages import global_stage as run_global_stage
+
+if TYPE_CHECKING:  # pragma: no cover
+    import lmfit
+
+__all__ = ["update", "sweep"]
+
+
+def _as_list(x) -> list:
+    if isinstance(x, (list, tuple)):
+        return list(x)
+    return [x]
+
+
+def _band_mask(f: np.ndarray, band) -> np.ndarray:
+    if band is None:
+        return np.ones(f.size, dtype=bool)
+    bands = [band] if np.ndim(band) == 1 else list(band)
+    mask = np.zeros(f.size, dtype=bool)
+    for b in bands:
+        lo, hi = float(b[0]), float(b[1])
+        if lo >= hi:
+            raise UpdateError(f"band {lo:g}..{hi:g} Hz is empty (lower bound not below upper bound)")
+        mask |= (f >= lo) & (f <= hi)
+    return mask
+
+
+def update(
+    test: FRF | Sequence[FRF],
+    model_builder: Any,
+    params: lmfit.Parameters | None = None,
+    *,
+    objective: str | Sequence[str] = "complex",
+    band: Sequence[float] | Sequence[Sequence[float]] | None = None,
+    weights: np.ndarray | Sequence[np.ndarray] | None = None,
+    coherence_weighting: bool = True,
+    modal_test: Any = None,
+    modal_weights: tuple[float, float, float] = (1.0, 1.0, 1.0),
+    start: str | Mapping[str, float] | None = "auto",
+    global_stage: str | None = "multistart",
+    n_starts: int = 32,
+    n_local: int = 1,
+    n_lines_global: int = 128,
+    de_options: Mapping[str, Any] | None = None,
+    executor: Executor | None = None,
+    seed: int | None = 0,
+    max_nfev: int | None = None,
+    progress: bool = True,
+    conf_interval: bool = False,
+    conf_sigmas: Sequence[float] = (1.0, 2.0),
+    corr_threshold: float = 0.95,
+    cond_threshold: float = 1e3,
+    modal_f_max: float | None = None,
+    modal_table: bool = True,
+    frac_threshold: float = FRAC_POOR_FIT,
+) -> UpdateResult:
+    """Fit model parameters to measured FRFs.
+
+    Parameters
+    ----------
+    test : ematk.FRF or sequence of ematk.FRF
+        Measured FRF(s); several are fitted at once (their residuals are
+        stacked, each normalised by its number of values).
+    model_builder : ModelBuilder or sequence of ModelBuilder
+        Model at the test's DOFs (one for all tests, or one per test FRF),
+        e.g. :class:`PaperBeamBuilder` or ``PaperBeamBuilder.from_frf(frf)``.
+    params : lmfit.Parameters, optional
+        Parameters with bounds/vary/expressions; default
+        ``model_builder.default_params()``.  Not modified.
+    objective : str or sequence of str
+        ``"complex"`` (default), ``"logmag"``, ``"modal"`` or several.
+        The FRF terms are relative: the complex difference is divided by the
+        measured magnitude at each line.
+    band : (f_min, f_max) or sequence of them, optional
+        Frequency band(s) [Hz] fitted (union); default all lines above 0 Hz
+        (a 0 Hz line is never fitted).
+    weights : ndarray or sequence of ndarray, optional
+        Extra real weights [-] broadcastable to each test's data shape.
+    coherence_weighting : bool
+        Weight lines by ``sqrt(gamma^2 / (1 - gamma^2))`` when the test has
+        coherence.
+    modal_test : ModalTable or mapping, optional
+        Modal target for ``"modal"``: attributes/keys ``f_hz`` [Hz], ``eta``
+        [-] and optionally ``shapes`` (n_dof, n_modes) at the first test's
+        response DOFs.
+    modal_weights : (float, float, float)
+        Weights of the frequency, loss-factor and 1-MAC residuals [-].
+    start : "auto", mapping or None
+        ``"auto"``: data-driven start values from ``model_builder.start_values``
+        (peaks + rigid-body formulas) when available; a mapping gives start
+        values explicitly; None keeps ``params``' values.
+    global_stage : {"multistart", "de", None}
+        Global search before the polish (see module docstring).
+    n_starts : int
+        Quasi-random (Sobol) candidates of the multi-start [-].
+    n_local : int
+        Best candidates refined by local least squares [-].
+    n_lines_global : int
+        Lines per FRF of the cheap global-stage objective [-].
+    de_options : mapping, optional
+        Extra arguments of :func:`scipy.optimize.differential_evolution`.
+    executor : concurrent.futures.Executor, optional
+        Runs multi-start candidates / local refinements / DE populations in
+        parallel (the builder must then be picklable for process executors).
+    seed : int or None
+        Seed of the quasi-random candidates and DE.
+    max_nfev : int, optional
+        Evaluation limit of the polish (default ``200 (n_var + 1)``).
+    progress : bool
+        Show tqdm progress bars (only for stages lasting more than 1 s).
+    conf_interval : bool
+        Also compute :func:`lmfit.conf_interval` (profile likelihood; costly).
+    conf_sigmas : sequence of float
+        Sigma levels of the confidence intervals.
+    corr_threshold : float
+        Warn when a |correlation| exceeds this [-].
+    cond_threshold : float
+        Warn when the relative sensitivity's condition number exceeds this [-].
+    modal_f_max : float, optional
+        Upper frequency [Hz] of the result's modal table (default top of the band).
+    modal_table : bool
+        Compute the updated model's modal table (one eigen-solution).
+    frac_threshold : float
+        FRAC [-] below which the fit is poor (default :data:`FRAC_POOR_FIT`
+        = 0.9): when the smallest FRAC of any fitted channel in the band is
+        lower, the result has ``poor_fit = True`` and ``success = False``
+        and a warning is added (also issued as :class:`UpdateWarning`).
+
+    Returns
+    -------
+    UpdateResult
+
+    Raises
+    ------
+    UpdateError
+        Inconsistent input (no varying parameter, empty band, missing modal
+        target, non-finite model output ...).
+    """
+    t0 = time.perf_counter()
+    tests, builders, params, objective, f_l, d_l, w_l, k_l, modal = _prepare(
+        test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights
+    )
+
+    # ---------------------------------------------------------- start values
+    t_stage = time.perf_counter()
+    start_vals: dict[str, float] = {}
+    if start == "auto":
+        if hasattr(builders[0], "start_values"):
+            start_vals = dict(builders[0].start_values(f_l[0], d_l[0], w_l[0]))
+    elif isinstance(start, Mapping):
+        start_vals = {k: float(v) for k, v in start.items()}
+    elif start is not None:
+        raise UpdateError(f"start must be 'auto', a mapping or None, got {start!r}")
+    for n, v in start_vals.items():
+        if n in params and params[n].vary and not params[n].expr:
+            params[n].value = float(np.clip(v, params[n].min, params[n].max))
+
+    problem = Problem(builders, f_l, d_l, w_l, k_l, objective, params, modal)
+    var_names = [n for n, p in params.items() if p.vary and not p.expr]
+    if not var_names:
+        raise UpdateError("no parameter varies: set vary=True on at least one parameter")
+    nfev_stages = {"global": 0, "local": 0, "polish": 0, "diagnostics": 0, "final": 0}
+    time_stages: dict[str, float] = {}
+    wmsgs: list[str] = []
+
+    # ---------------------------------------------------------- global stage
+    if global_stage is not None:
+        nfev_stages.update(
+            run_global_stage(
+                problem, params, global_stage, n_starts=n_starts, n_local=n_local,
+                n_lines_global=n_lines_global, de_options=de_options, executor=executor, seed=seed,
+                progress=progress,
+            )
+        )
+
+    time_stages["start+global"] = time.perf_counter() - t_stage
+    t_stage = time.perf_counter()
+
+    # ---------------------------------------------------------------- polish
+    res, ci, n_polish, msgs = polish(
+        problem, params, len(var_names), max_nfev=max_nfev, progress=progress,
+        conf_interval=conf_interval, conf_sigmas=conf_sigmas,
+    )
+    nfev_stages.update(n_polish)
+    wmsgs.extend(msgs)
+    best = res.params
+    values = {n: float(p.value) for n, p in best.items()}
+
+    time_stages["polish"] = time.perf_counter() - t_stage
+    t_stage = time.perf_counter()
+
+    # ----------------------------------------------------------- diagnostics
+    s, Vt, n_d = sensitivity_svd(problem.residual, values, var_names)
+    nfev_stages["diagnostics"] = n_d
+    cond, correl, stderr, msgs = identifiability_warnings(
+        s, Vt, var_names, best, res, corr_threshold, cond_threshold
+    )
+    wmsgs.extend(msgs)
+
+    # ----------------------------------------------------- goodness of fit
+    model_frfs = []
+    model_bands = []
+    for t, b in zip(tests, builders):
+        pos = t.f > 0
+        h = np.full(t.shape, np.nan + 0j)
+        h[pos] = convert_kind(np.asarray(b(values, t.f[pos]), dtype=complex), t.f[pos],
+                              getattr(b, "kind", t.kind), t.kind)
+        nfev_stages["final"] += 1
+        model_bands.append(h[_band_mask(t.f, band) & pos])
+        meta = {"source": "ematk.update", "model": repr(b), "params": {k: float(v) for k, v in values.items()}}
+        nodes = t.metadata.get("nodes")
+        if nodes is not None:
+            meta["nodes"] = nodes
+        model_frfs.append(FRF(t.f, h, t.response, t.reference, kind=t.kind, metadata=meta))
+    fracs = [frac(m, d) for m, d in zip(model_bands, d_l)]
+    bres = [band_residuals(f, m, d) for f, m, d in zip(f_l, model_bands, d_l)]
+    mt = None
+    if modal_table and hasattr(builders[0], "modal_table"):
+        try:
+            mt = builders[0].modal_table(values, modal_f_max or float(max(f[-1] for f in f_l)))
+        except (ImportError, AttributeError, TypeError) as exc:
+            wmsgs.append(f"modal table of the updated model not available: {exc}")
+    poor_fit, msg = poor_fit_warning(fracs, frac_threshold)
+    if msg is not None:
+        wmsgs.append(msg)
+    nfev_total = sum(nfev_stages.values())
+    time_stages["diagnostics+final"] = time.perf_counter() - t_stage
+
+    for w in wmsgs:
+        warnings.warn(w, UpdateWarning, stacklevel=2)
+
+    return UpdateResult(
+        params=best,
+        values=values,
+        stderr=stderr,
+        var_names=var_names,
+        correl=correl,
+        success=bool(res.success and res.errorbars and not poor_fit),
+        poor_fit=bool(poor_fit),
+        message=str(res.message),
+        objective=objective,
+        chisqr=float(res.chisqr),
+        redchi=float(res.redchi),
+        frac=fracs,
+        band_residuals=bres,
+        model_frf=model_frfs,
+        modal_table=mt,
+        nfev=int(nfev_total),
+        nfev_stages=nfev_stages,
+        wall_time=time.perf_counter() - t0,
+        time_stages=time_stages,
+        start_values=start_vals,
+        warnings=wmsgs,
+        sensitivity_condition=cond,
+        conf_intervals=ci,
+        minimizer_result=res,
+    )
+
+
+def _prepare(test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights):
+    """Validate the inputs of :func:`update` / :func:`sweep`; band-limit data and build weights."""
+    tests = _as_list(test)
+    if not tests or not all(isinstance(t, FRF) for t in tests):
+        raise UpdateError("test must be an ematk.FRF or a list of them")
+    builders = _as_list(model_builder)
+    if len(builders) == 1 and len(tests) > 1:
+        builders = builders * len(tests)
+    if len(builders) != len(tests):
+        raise UpdateError(f"{len(builders)} model builders for {len(tests)} test FRFs")
+    for b in builders:
+        if not callable(b):
+            raise UpdateError(f"model builder {b!r} is not callable")
+    if params is None:
+        if not hasattr(builders[0], "default_params"):
+            raise UpdateError("params not given and the model builder has no default_params()")
+        params = builders[0].default_params()
+    params = copy.deepcopy(params)
+    objective = (objective,) if isinstance(objective, str) else tuple(objective)
+    bad = set(objective) - {"complex", "logmag", "modal"}
+    if bad or not objective:
+        raise UpdateError(f"objective terms must be 'complex', 'logmag' or 'modal', got {objective}")
+    user_w = _as_list(weights) if weights is not None else [None] * len(tests)
+    if len(user_w) == 1 and len(tests) > 1:
+        user_w = user_w * len(tests)
+
+    f_l, d_l, w_l, k_l = [], [], [], []
+    for i, (t, uw) in enumerate(zip(tests, user_w)):
+        mask = _band_mask(t.f, band) & (t.f > 0)  # a 0 Hz line carries no dynamic information
+        if not np.any(mask):
+            raise UpdateError(f"band {band} holds no line of test FRF {i} ({t.f[0]:g}..{t.f[-1]:g} Hz)")
+        d = np.asarray(t.data)[mask]
+        w = coherence_weights(t.coherence[mask] if (coherence_weighting and t.coherence is not None) else None,
+                              d.shape)
+        if uw is not None:
+            uw = np.asarray(uw, dtype=float)
+            try:
+                w = w * np.broadcast_to(uw[mask] if uw.ndim and uw.shape[0] == t.n_f else uw, d.shape)
+            except ValueError as exc:
+                raise UpdateError(f"weights for test FRF {i} do not broadcast to {d.shape}") from exc
+        if not np.all(np.isfinite(d)):
+            w = np.where(np.isfinite(d), w, 0.0)
+            d = np.where(np.isfinite(d), d, 0.0)
+        f_l.append(t.f[mask])
+        d_l.append(d)
+        w_l.append(w)
+        k_l.append(t.kind)
+
+    modal = None
+    if "modal" in objective:
+        if modal_test is None:
+            raise UpdateError("objective 'modal' needs modal_test (a ModalTable with f_hz and eta)")
+        modal = _modal_target(modal_test, modal_weights)
+
+    return tests, builders, params, objective, f_l, d_l, w_l, k_l, modal
+
+
+def sweep(
+    test: FRF | Sequence[FRF],
+    model_builder: Any,
+    grid: Mapping[str, Sequence[float]],
+    params: lmfit.Parameters | None = None,
+    *,
+    objective: str | Sequence[str] = "complex",
+    band: Sequence[float] | Sequence[Sequence[float]] | None = None,
+    weights: np.ndarray | Sequence[np.ndarray] | None = None,
+    coherence_weighting: bool = True,
+    modal_test: Any = None,
+    modal_weights: tuple[float, float, float] = (1.0, 1.0, 1.0),
+    executor: Executor | None = None,
+    progress: bool = True,
+) -> ParameterSweep:
+    """Evaluate the update objective on a full grid of parameter values.
+
+    Useful to look at the cost landscape (identifiability, local minima)
+    before or after :func:`update`.  Grid points are independent, so an
+    :class:`concurrent.futures.Executor` spreads them over threads,
+    processes or a cluster (builder must be picklable for processes).
+
+    Parameters
+    ----------
+    test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights
+        As for :func:`update`.
+    grid : mapping
+        ``{name: values}``; the other parameters keep their values in
+        ``params`` (expressions are re-evaluated at every point).
+    executor : concurrent.futures.Executor, optional
+        Parallel map over grid points.
+    progress : bool
+        tqdm progress bar (shown after 1 s).
+
+    Returns
+    -------
+    ParameterSweep
+    """
+    t0 = time.perf_counter()
+    tests, builders, params, objective, f_l, d_l, w_l, k_l, modal = _prepare(
+        test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights
+    )
+    names = list(grid)
+    for n in names:
+        if n not in params:
+            raise UpdateError(f"sweep parameter {n!r} is not in params ({list(params)})")
+        if params[n].expr:
+            raise UpdateError(f"sweep parameter {n!r} is an expression ({params[n].expr!r})")
+    axes = [np.atleast_1d(np.asarray(grid[n], dtype=float)) for n in names]
+    if any(a.size == 0 for a in axes):
+        raise UpdateError("every sweep axis needs at least one value")
+    problem = Problem(builders, f_l, d_l, w_l, k_l, objective, params, modal)
+    mesh = np.meshgrid(*axes, indexing="ij")
+    points = [{n: float(m.flat[i]) for n, m in zip(names, mesh)} for i in range(mesh[0].size)]
+    job = ValuesCostJob(problem)
+    costs = [c for c, _ in _progress(_map(executor, job, points), len(points), "update sweep", progress)]
+    return ParameterSweep(names, axes, np.array(costs).reshape(mesh[0].shape), len(points), time.perf_counter() - t0)
+
+
+def _modal_target(modal_test: Any, modal_weights) -> dict[str, Any]:
+    def get(name):
+        if isinstance(modal_test, Mapping):
+            return modal_test.get(name)
+        return getattr(modal_test, name, None)
+
+    f_hz = get("f_hz")
+    eta = get("eta")
+    if f_hz is None or eta is None:
+        raise UpdateError("modal_test needs f_hz [Hz] and eta [-]")
+    shapes = get("shapes")
+    if shapes is not None:
+        shapes = np.asarray(shapes)
+        if shapes.ndim != 2 or shapes.shape[1] != np.size(f_hz):
+            raise UpdateError(f"modal_test shapes must be (n_dof, n_modes={np.size(f_hz)}), got {shapes.shape}")
+        shapes = shapes.T  # (n_dof, n_modes) -> (n_modes, n_dof)
+    return {
+        "f_hz": np.asarray(f_hz, dtype=float),
+        "eta": np.asarray(eta, dtype=float),
+        "shapes": shapes,
+        "weights": tuple(float(w) for w in modal_weights),
+        "builder": 0,
+    }

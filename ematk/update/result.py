@@ -1,0 +1,296 @@
+"""What an update returns: :class:`UpdateResult` (values, errors, fit quality,
+stage counts, its text report and its HDF5 form) and :class:`ParameterSweep`
+(the objective on a parameter grid).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..frf import FRF
+from .objectives import _lmfit
+
+if TYPE_CHECKING:  # pragma: no cover
+    import lmfit
+
+__all__ = ["UpdateResult", "ParameterSweep", "SweepResult"]
+
+
+@dataclass
+class UpdateResult:
+    """Outcome of :func:`ematk.update.update`.
+
+    Attributes
+    ----------
+    params : lmfit.Parameters
+        Best parameters (values, standard errors, correlations).
+    values : dict
+        ``{name: best value}`` of every parameter (SI units / deg for theta).
+    stderr : dict
+        ``{name: standard error or None}`` of the varied parameters.
+    var_names : list of str
+        Names of the varied parameters (order of ``correl``).
+    correl : ndarray, shape (n_var, n_var)
+        Correlation matrix of the varied parameters (NaN if not estimated).
+    success : bool
+        Whether the polish converged, the covariance was estimated and the
+        fit is not poor (``not poor_fit``).
+    poor_fit : bool
+        The smallest FRAC of the fitted channels in the band is below
+        ``frac_threshold`` of :func:`update` (default 0.9): the model does
+        not reproduce the test, whatever the optimiser reports.
+    message : str
+        Optimiser message.
+    objective : tuple of str
+        Residual terms used.
+    chisqr, redchi : float
+        Sum of squared (weighted) residuals and its reduced value [-].
+    frac : list of ndarray
+        FRAC [-] per test FRF, each (n_out, n_in), in the fitted band.
+    band_residuals : list of list of dict
+        Normalised residual ``||H_m - H_t|| / ||H_t||`` per octave band per test FRF.
+    model_frf : list of ematk.FRF
+        Updated model FRFs at the test's lines, DOFs and kind (full frequency
+        range; NaN at a 0 Hz line).
+    modal_table : object or None
+        :class:`ematk.modal.ModalTable` of the updated model (when available).
+    nfev : int
+        Total number of model evaluations (all stages).
+    nfev_stages : dict
+        Evaluations per stage (``global``, ``local``, ``polish``, ``diagnostics``,
+        ``final`` and, if requested, ``conf_interval``).
+    wall_time : float
+        Wall-clock time of the whole update [s].
+    time_stages : dict
+        Wall-clock time per stage [s].
+    start_values : dict
+        Data-driven start values (rigid-body formulas).
+    warnings : list of str
+        Identifiability and convergence warnings (also issued with
+        :func:`warnings.warn` as :class:`UpdateWarning`).
+    sensitivity_condition : float
+        Condition number of the relative sensitivity matrix at the solution [-].
+    conf_intervals : dict or None
+        ``{name: [(probability, value), ...]}`` from :func:`lmfit.conf_interval`.
+    minimizer_result : lmfit.minimizer.MinimizerResult or None
+        The lmfit result of the polish (None after :meth:`from_dict`).
+    """
+
+    params: lmfit.Parameters
+    values: dict[str, float]
+    stderr: dict[str, float | None]
+    var_names: list[str]
+    correl: np.ndarray
+    success: bool
+    message: str
+    objective: tuple[str, ...]
+    chisqr: float
+    redchi: float
+    frac: list[np.ndarray]
+    band_residuals: list[list[dict[str, float]]]
+    model_frf: list[FRF]
+    modal_table: Any
+    nfev: int
+    nfev_stages: dict[str, int]
+    wall_time: float
+    time_stages: dict[str, float] = field(default_factory=dict)
+    start_values: dict[str, float] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+    sensitivity_condition: float = float("nan")
+    conf_intervals: dict[str, list[tuple[float, float]]] | None = None
+    minimizer_result: Any = None
+    poor_fit: bool = False
+
+    @property
+    def frac_mean(self) -> float:
+        """Mean FRAC over all channels of all test FRFs [-]."""
+        vals = np.concatenate([np.ravel(x) for x in self.frac]) if self.frac else np.zeros(0)
+        return float(np.mean(vals)) if vals.size else float("nan")
+
+    def fit_report(self, min_correl: float = 0.1) -> str:
+        """Text report in lmfit style (returned, not printed).
+
+        Parameters
+        ----------
+        min_correl : float
+            Smallest |correlation| listed [-].
+        """
+        lines = ["[[Model update]]"]
+        lines.append(f"    objective          = {' + '.join(self.objective)}")
+        lines.append(f"    success            = {self.success} ({self.message})")
+        if self.poor_fit:
+            lines.append("    poor fit           = True (FRAC below the threshold in the fitted band; see warnings)")
+        lines.append(
+            f"    model evaluations  = {self.nfev} "
+            + "(" + ", ".join(f"{k} {v}" for k, v in self.nfev_stages.items()) + ")"
+        )
+        lines.append(f"    wall time          = {self.wall_time:.3f} s")
+        lines.append(f"    chi-square         = {self.chisqr:.6g}")
+        lines.append(f"    reduced chi-square = {self.redchi:.6g}")
+        lines.append(f"    sensitivity cond.  = {self.sensitivity_condition:.3g}")
+        if self.start_values:
+            sv = ", ".join(f"{k} = {v:.5g}" for k, v in self.start_values.items())
+            lines.append(f"    start values       = {sv}")
+        for i, fr in enumerate(self.frac):
+            lines.append(f"    FRAC (FRF {i})       = " + " ".join(f"{v:.5f}" for v in np.ravel(fr)))
+        if self.minimizer_result is not None:
+            body = _lmfit().fit_report(self.minimizer_result, min_correl=min_correl, show_correl=True)
+            keep = body.split("[[Variables]]", 1)
+            lines.append("[[Variables]]" + keep[1] if len(keep) == 2 else body)
+        else:
+            lines.append(_lmfit().fit_report(self.params, min_correl=min_correl))
+        if self.band_residuals:
+            lines.append("[[Normalised residual per band]]")
+            for i, bands in enumerate(self.band_residuals):
+                for b in bands:
+                    lines.append(
+                        f"    FRF {i} {b['f_min']:9.1f} - {b['f_max']:9.1f} Hz: {b['residual']:.4f} "
+                        f"({b['n_lines']} lines)"
+                    )
+        if self.conf_intervals:
+            lines.append("[[Confidence intervals]]")
+            for name, rows in self.conf_intervals.items():
+                lines.append(f"    {name}: " + ", ".join(f"{p:.4f}: {v:.6g}" for p, v in rows))
+        if self.warnings:
+            lines.append("[[Warnings]]")
+            lines.extend(f"    {w}" for w in self.warnings)
+        return "\n".join(lines)
+
+    # ---------------------------------------------------------- serialise
+    def to_dict(self) -> dict[str, Any]:
+        """Nested dict of arrays, numbers, strings and lists (HDF5 store)."""
+        d: dict[str, Any] = {
+            "type": "UpdateResult",
+            "params_json": self.params.dumps(),
+            "values": {k: float(v) for k, v in self.values.items()},
+            "stderr": {k: (float("nan") if v is None else float(v)) for k, v in self.stderr.items()},
+            "var_names": list(self.var_names),
+            "correl": np.asarray(self.correl, dtype=float),
+            "success": bool(self.success),
+            "poor_fit": bool(self.poor_fit),
+            "message": str(self.message),
+            "objective": list(self.objective),
+            "chisqr": float(self.chisqr),
+            "redchi": float(self.redchi),
+            "frac": [np.asarray(x, dtype=float) for x in self.frac],
+            "band_residuals": [[dict(b) for b in bands] for bands in self.band_residuals],
+            "model_frf": [m.to_dict() for m in self.model_frf],
+            "nfev": int(self.nfev),
+            "nfev_stages": {k: int(v) for k, v in self.nfev_stages.items()},
+            "wall_time": float(self.wall_time),
+            "time_stages": {k: float(v) for k, v in self.time_stages.items()},
+            "start_values": {k: float(v) for k, v in self.start_values.items()},
+            "warnings": list(self.warnings),
+            "sensitivity_condition": float(self.sensitivity_condition),
+        }
+        if self.conf_intervals is not None:
+            d["conf_intervals"] = {
+                k: np.asarray(v, dtype=float).reshape(-1, 2) for k, v in self.conf_intervals.items()
+            }
+        if self.modal_table is not None and hasattr(self.modal_table, "to_dict"):
+            d["modal_table"] = self.modal_table.to_dict()
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "UpdateResult":
+        """Inverse of :meth:`to_dict` (``minimizer_result`` is not restored)."""
+        params = _lmfit().Parameters().loads(d["params_json"])
+        mt = None
+        if "modal_table" in d:
+            try:
+                from ..modal import ModalTable
+
+                mt = ModalTable.from_dict(d["modal_table"])
+            except (ImportError, AttributeError):
+                mt = dict(d["modal_table"])
+        ci = None
+        if "conf_intervals" in d:
+            ci = {k: [(float(a), float(b)) for a, b in np.asarray(v).reshape(-1, 2)]
+                  for k, v in d["conf_intervals"].items()}
+        return cls(
+            params=params,
+            values={k: float(v) for k, v in d["values"].items()},
+            stderr={k: (None if not np.isfinite(v) else float(v)) for k, v in d["stderr"].items()},
+            var_names=[str(x) for x in d["var_names"]],
+            correl=np.asarray(d["correl"], dtype=float),
+            success=bool(d["success"]),
+            poor_fit=bool(d.get("poor_fit", False)),
+            message=str(d["message"]),
+            objective=tuple(str(x) for x in d["objective"]),
+            chisqr=float(d["chisqr"]),
+            redchi=float(d["redchi"]),
+            frac=[np.asarray(x, dtype=float) for x in d["frac"]],
+            band_residuals=[[dict(b) for b in bands] for bands in d["band_residuals"]],
+            model_frf=[FRF.from_dict(m) for m in d["model_frf"]],
+            modal_table=mt,
+            nfev=int(d["nfev"]),
+            nfev_stages={k: int(v) for k, v in d["nfev_stages"].items()},
+            wall_time=float(d["wall_time"]),
+            time_stages={k: float(v) for k, v in d.get("time_stages", {}).items()},
+            start_values={k: float(v) for k, v in d.get("start_values", {}).items()},
+            warnings=[str(w) for w in d.get("warnings", [])],
+            sensitivity_condition=float(d.get("sensitivity_condition", float("nan"))),
+            conf_intervals=ci,
+            minimizer_result=None,
+        )
+
+
+@dataclass
+class ParameterSweep:
+    """Update objective on a grid of parameter values (see :func:`ematk.update.sweep`).
+
+    Not to be confused with :class:`ematk.beam.sweep.SweepResult` (modes
+    tracked along a parameter); ``ematk.update.SweepResult`` is an alias of
+    this class, kept for code and HDF5 stores written before the rename.
+
+    Attributes
+    ----------
+    names : list of str
+        Swept parameters (grid axes, in order).
+    axes : list of ndarray
+        Grid values of each swept parameter (units of the parameter).
+    cost : ndarray, shape ``[len(a) for a in axes]``
+        Sum of squared residuals at each grid point [-] (inf where the model
+        could not be evaluated).
+    nfev : int
+        Model evaluations.
+    wall_time : float
+        Wall-clock time [s].
+    """
+
+    names: list[str]
+    axes: list[np.ndarray]
+    cost: np.ndarray
+    nfev: int
+    wall_time: float
+
+    @property
+    def best(self) -> dict[str, float]:
+        """Grid point with the smallest cost ``{name: value}``."""
+        idx = np.unravel_index(int(np.argmin(self.cost)), self.cost.shape)
+        return {n: float(a[i]) for n, a, i in zip(self.names, self.axes, idx)}
+
+    def to_dict(self) -> dict[str, Any]:
+        """Nested dict for the HDF5 store."""
+        return {
+            "names": list(self.names),
+            "axes": [np.asarray(a, dtype=float) for a in self.axes],
+            "cost": np.asarray(self.cost, dtype=float),
+            "nfev": int(self.nfev),
+            "wall_time": float(self.wall_time),
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "ParameterSweep":
+        """Inverse of :meth:`to_dict`."""
+        return cls([str(n) for n in d["names"]], [np.asarray(a, dtype=float) for a in d["axes"]],
+                   np.asarray(d["cost"], dtype=float), int(d["nfev"]), float(d["wall_time"]))
+
+
+#: The name of :class:`ParameterSweep` before ematk.update became a package (HDF5 stores
+#: written then carry the tag ``ematk.update:SweepResult``, which resolves to this alias).
+SweepResult = ParameterSweep

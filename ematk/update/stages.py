@@ -1,0 +1,209 @@
+"""The search stages of :func:`ematk.update.update`: the global stage on a cheap
+objective (scrambled-Sobol multi-start + local least squares, or differential
+evolution) and the Levenberg-Marquardt polish with lmfit.
+
+Every stage takes a :class:`~ematk.update.objectives.Problem` and returns the
+best point and the number of model evaluations it used; candidates go through
+an optional :class:`concurrent.futures.Executor`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import UpdateError
+from .objectives import CostJob, LocalJob, ParameterSpace, Problem, ScalarCost, _lmfit
+
+if TYPE_CHECKING:  # pragma: no cover
+    import lmfit
+
+__all__ = ["global_stage", "polish"]
+
+
+def global_stage(
+    problem: Problem,
+    params: lmfit.Parameters,
+    method: str,
+    *,
+    n_starts: int = 32,
+    n_local: int = 1,
+    n_lines_global: int = 128,
+    de_options: Mapping[str, Any] | None = None,
+    executor: Executor | None = None,
+    seed: int | None = 0,
+    progress: bool = True,
+) -> dict[str, int]:
+    """Global search on the cheap objective; moves ``params``' varied values to the best point.
+
+    The cheap objective is the log-magnitude residual (plus any other non-complex
+    term of ``problem``) on at most ``n_lines_global`` log-spaced lines per FRF.
+
+    Parameters
+    ----------
+    problem : Problem
+        The full problem (its template is ``params``).
+    params : lmfit.Parameters
+        Start values in, best global values out (modified in place).
+    method : {"multistart", "de"}
+        Scrambled-Sobol multi-start with local least squares, or
+        :func:`scipy.optimize.differential_evolution`.
+    n_starts, n_local, n_lines_global, de_options, executor, seed, progress
+        As for :func:`ematk.update.update`.
+
+    Returns
+    -------
+    dict
+        Model evaluations ``{"global": n, "local": n}``.
+    """
+    if method not in ("multistart", "de"):
+        raise UpdateError(f"global_stage must be 'multistart', 'de' or None, got {method!r}")
+    objective = problem.objective
+    space = ParameterSpace(params)
+    cheap_terms = tuple(t for t in objective if t != "complex") or ("logmag",)
+    if "complex" in objective and "logmag" not in cheap_terms:
+        cheap_terms = ("logmag",) + tuple(t for t in cheap_terms if t != "logmag")
+    cheap = problem.decimated(n_lines_global).with_objective(cheap_terms)
+    x_start = space.from_values({n: params[n].value for n in space.names})
+    nfev = {"global": 0, "local": 0}
+    if method == "multistart":
+        x_best, n_g, n_l = _multistart(cheap, space, x_start, n_starts, n_local, executor, seed, progress)
+        nfev["global"] += n_g
+        nfev["local"] += n_l
+    else:
+        x_best, n_g = _de(cheap, space, x_start, de_options, executor, seed)
+        nfev["global"] += n_g
+    for n, v in space.to_values(x_best).items():
+        params[n].value = float(np.clip(v, params[n].min, params[n].max))
+    return nfev
+
+
+def polish(
+    problem: Problem,
+    params: lmfit.Parameters,
+    n_var: int,
+    *,
+    max_nfev: int | None = None,
+    progress: bool = True,
+    conf_interval: bool = False,
+    conf_sigmas: Sequence[float] = (1.0, 2.0),
+) -> tuple[Any, dict[str, list[tuple[float, float]]] | None, dict[str, int], list[str]]:
+    """Levenberg-Marquardt polish (:func:`lmfit.minimize`) of the full objective.
+
+    Parameters
+    ----------
+    problem : Problem
+        The full problem.
+    params : lmfit.Parameters
+        Start point (not modified).
+    n_var : int
+        Number of varied parameters (default evaluation limit ``200 (n_var + 1)``).
+    max_nfev, progress, conf_interval, conf_sigmas
+        As for :func:`ematk.update.update`.
+
+    Returns
+    -------
+    res : lmfit.minimizer.MinimizerResult
+        The polish (best parameters, standard errors, correlations).
+    ci : dict or None
+        ``{name: [(probability, value), ...]}`` of :func:`lmfit.conf_interval`.
+    nfev : dict
+        ``{"polish": n}`` and, if requested, ``{"conf_interval": n}``.
+    messages : list of str
+        Warnings (confidence intervals not available).
+    """
+    counter = {"n": 0}
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(desc="update polish", unit="eval", delay=1.0, leave=False)
+
+    def fcn(p: lmfit.Parameters) -> np.ndarray:
+        counter["n"] += 1
+        if bar is not None:
+            bar.update(1)
+        return problem.residual(p.valuesdict())
+
+    lmfit = _lmfit()
+    mini = lmfit.Minimizer(fcn, params, nan_policy="raise")
+    ci = None
+    wmsgs: list[str] = []
+    nfev: dict[str, int] = {}
+    try:
+        res = mini.minimize(method="leastsq", max_nfev=max_nfev or 200 * (n_var + 1))
+        nfev["polish"] = counter["n"]
+        if conf_interval:
+            if bar is not None:
+                bar.set_description("update confidence intervals")
+            try:
+                raw = lmfit.conf_interval(mini, res, sigmas=list(conf_sigmas))
+                ci = {k: [(float(a), float(b)) for a, b in v] for k, v in raw.items()}
+            except (lmfit.minimizer.MinimizerException, ValueError, RuntimeError) as exc:
+                wmsgs.append(f"confidence intervals could not be computed: {exc}")
+            nfev["conf_interval"] = counter["n"] - nfev["polish"]
+    finally:
+        if bar is not None:
+            bar.close()
+    return res, ci, nfev, wmsgs
+
+
+def _multistart(cheap, space, x_start, n_starts, n_local, executor, seed, progress):
+    """Quasi-random candidates -> best ``n_local`` -> local least squares; returns (x, n_global, n_local)."""
+    from scipy.stats import qmc
+
+    n_sobol = max(int(n_starts), 0)
+    cand = [np.asarray(x_start, dtype=float)]
+    if n_sobol:
+        m = int(np.ceil(np.log2(max(n_sobol, 2))))
+        sob = qmc.Sobol(d=space.n, scramble=True, seed=seed).random_base2(m)[:n_sobol]
+        cand.extend(list(sob))
+    job = CostJob(cheap, space)
+    costs = []
+    for c, n in _progress(_map(executor, job, cand), len(cand), "update global", progress):
+        costs.append((c, n))
+    n_g = sum(n for _, n in costs)
+    c_arr = np.array([c for c, _ in costs])
+    order = np.argsort(c_arr)
+    picks = [cand[i] for i in order[: max(1, int(n_local))] if np.isfinite(c_arr[i])]
+    if not picks:
+        raise UpdateError("the model could not be evaluated at any global-stage candidate")
+    if 0 not in order[: max(1, int(n_local))]:
+        picks.append(cand[0])  # always refine the data-driven start as well
+    local = LocalJob(cheap, space)
+    outs = list(_progress(_map(executor, local, picks), len(picks), "update local", progress))
+    n_l = sum(o[2] for o in outs)
+    best = min(outs, key=lambda o: o[1])
+    return best[0], n_g, n_l
+
+
+def _de(cheap, space, x_start, de_options, executor, seed):
+    """Differential evolution on the cheap objective; returns (x, n_evals)."""
+    from scipy.optimize import differential_evolution
+
+    opts = {"maxiter": 25, "popsize": 10, "tol": 1e-4, "polish": False, "init": "sobol"}
+    opts.update(dict(de_options or {}))
+    if executor is not None:
+        opts["workers"] = executor.map
+        opts["updating"] = "deferred"
+    sol = differential_evolution(
+        ScalarCost(cheap, space), bounds=[(0.0, 1.0)] * space.n, seed=seed, x0=np.clip(x_start, 0, 1), **opts
+    )
+    return sol.x, int(sol.nfev)
+
+
+def _map(executor: Executor | None, fn, items):
+    if executor is None:
+        return map(fn, items)
+    return executor.map(fn, items)
+
+
+def _progress(iterable, total: int, desc: str, enabled: bool):
+    if not enabled:
+        return iterable
+    from tqdm.auto import tqdm
+
+    return tqdm(iterable, total=total, desc=desc, delay=1.0, leave=False)

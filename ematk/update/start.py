@@ -1,0 +1,148 @@
+"""Start values of the paper beam's parameters from the measured FRF.
+
+Resonance peaks are picked from the test (:func:`pick_peaks`: peak
+frequencies and half-power loss factors) and matched by the rigid-body
+frequencies of the paper's Section 5 for supports at any position
+(:func:`rigid_body_start`, with the rigid-bar matrices of
+:func:`ematk.beam.rigid.rigid_body_matrices`).  No model FRF is evaluated.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..errors import UpdateError
+
+__all__ = ["pick_peaks", "rigid_body_start"]
+
+
+def pick_peaks(
+    f: np.ndarray, data: np.ndarray, n_max: int = 12, prominence_db: float = 3.0, weight: np.ndarray | None = None
+):
+    """Resonance peaks of a (multi-channel) FRF by peak picking.
+
+    Peaks of the channel-summed magnitude ``sum |H|`` whose prominence exceeds
+    ``prominence_db`` are kept; the loss factor of each is estimated from its
+    half-power bandwidth ``eta ~ (f_hi - f_lo) / f_peak`` (NaN where a
+    half-power point is not found within the neighbouring valleys).
+
+    Parameters
+    ----------
+    f : ndarray, shape (n_f,)
+        Frequency lines [Hz].
+    data : ndarray, complex, shape (n_f, n_out, n_in) or (n_f,)
+        FRF values (any kind; accelerance works best for peak picking).
+    n_max : int
+        Largest number of peaks returned (lowest frequencies first).
+    prominence_db : float
+        Minimum prominence [dB] of a peak (after 3-line smoothing of the dB curve).
+    weight : ndarray, optional
+        Per-line weights (e.g. from the coherence), shape of ``data``; lines
+        below 0.2 times the median weight are bridged by interpolation.
+
+    Returns
+    -------
+    f_peak : ndarray
+        Peak frequencies [Hz], increasing.
+    eta : ndarray
+        Half-power loss-factor estimates [-] (NaN where undetermined).
+    """
+    from scipy.signal import find_peaks
+
+    f = np.asarray(f, dtype=float)
+    mag = np.abs(np.asarray(data)).reshape(f.size, -1).sum(axis=1)
+    mag = np.maximum(mag, np.finfo(float).tiny)
+    if weight is not None:
+        # drop low-coherence lines (noise spikes) by interpolating over them
+        w = np.asarray(weight, dtype=float).reshape(f.size, -1).mean(axis=1)
+        good = w >= 0.2 * np.median(w)
+        if good.sum() >= 3:
+            mag = np.exp(np.interp(f, f[good], np.log(mag[good])))
+    db = 20 * np.log10(mag)
+    db = np.convolve(np.pad(db, 1, mode="edge"), np.ones(3) / 3, mode="valid")  # 3-line smoothing
+    idx, props = find_peaks(db, prominence=prominence_db)
+    idx = np.sort(idx)[:n_max]
+    if idx.size == 0:
+        return np.zeros(0), np.zeros(0)
+    eta = np.full(idx.size, np.nan)
+    for j, i in enumerate(idx):  # loop over a handful of peaks, not frequency lines
+        half = mag[i] / np.sqrt(2.0)
+        left = np.flatnonzero(mag[:i] < half)
+        right = np.flatnonzero(mag[i:] < half)
+        if left.size and right.size:
+            a, b = left[-1], i + right[0]
+            # linear interpolation of the crossing points
+            fa = np.interp(half, [mag[a], mag[a + 1]], [f[a], f[a + 1]])
+            fb = np.interp(half, [mag[b], mag[b - 1]], [f[b], f[b - 1]])
+            eta[j] = (fb - fa) / f[i]
+    return f[idx], eta
+
+
+def rigid_body_start(
+    f_peaks: Sequence[float],
+    mass: float,
+    L: float,
+    EI: float,
+    theta_deg: float = 45.0,
+    x_supports: Sequence[float] | None = None,
+    R_range: tuple[float, float] = (1.0, 100.0),
+) -> tuple[float, float]:
+    """Start values of ``kbar`` and ``R`` from the lowest measured resonances.
+
+    The three rigid-body frequencies
+    (:func:`ematk.beam.rigid.rigid_body_frequencies`) scale with ``sqrt(k_t)`` and their
+    ratios depend on ``R`` only, so ``R`` follows from the ratios of the
+    lowest measured peaks and ``k_t`` from their level (least squares on
+    ``ln f``).  With fewer than three peaks, the lowest peak is taken as the
+    transverse translation mode and ``R`` as the geometric centre of
+    ``R_range``.  Valid while the supports are soft compared with the beam
+    (``kbar`` up to about 10-100); a stiffer system only gives a rough start
+    for the global stage.
+
+    Parameters
+    ----------
+    f_peaks : sequence of float
+        Measured resonance frequencies [Hz], increasing.
+    mass : float
+        Beam mass [kg].
+    L : float
+        Beam length [m].
+    EI : float
+        Bending stiffness [N m^2].
+    theta_deg : float
+        Support inclination [deg].
+    x_supports : (float, float), optional
+        Support positions [m]; default ``(0, L)``.
+    R_range : (float, float)
+        Search range of ``R`` [-].
+
+    Returns
+    -------
+    kbar, R : float
+        Non-dimensional support stiffness ``k_t L^3 / EI`` [-] and stiffness ratio [-].
+    """
+    from ..beam.rigid import rigid_body_frequencies
+
+    fp = np.sort(np.asarray(f_peaks, dtype=float))
+    fp = fp[fp > 0][:3]
+    if fp.size == 0:
+        raise UpdateError("no resonance peak to derive rigid-body start values from")
+    kt_unit = EI / L**3  # kbar = 1
+    if fp.size < 3:
+        R = float(np.sqrt(R_range[0] * R_range[1]))
+        f_hat = rigid_body_frequencies(mass, L, kt_unit, R, theta_deg, x_supports)
+        # the transverse translation mode: the middle one for the symmetric set-up
+        kbar = (fp[0] / f_hat[1]) ** 2
+        return float(kbar), R
+    Rs = np.geomspace(R_range[0], R_range[1], 200)
+    best = (np.inf, 1.0, 1.0)
+    lf = np.log(fp)
+    for R in Rs:  # 200 tiny 3x3 eigenproblems
+        lh = np.log(np.maximum(rigid_body_frequencies(mass, L, kt_unit, R, theta_deg, x_supports), 1e-12))
+        c = np.mean(lf - lh)
+        err = float(np.sum((lf - lh - c) ** 2))
+        if err < best[0]:
+            best = (err, float(R), float(np.exp(2 * c)))
+    return best[2], best[1]
