@@ -17,7 +17,9 @@ Measured:
 1. ``exact_update_s``: wall time of :func:`ematk.update.update` with the
    exact model and default settings (data-driven start, multi-start global
    stage, lmfit polish, diagnostics, modal table), median of ``--repeat``
-   runs; ``exact_nfev`` model evaluations; goal < 2 s.
+   runs; ``exact_nfev`` model evaluations; goal < 2 s.  ``exact_update_cpu_s``:
+   the process CPU time of the same runs (median), steadier than the wall time
+   on a shared machine.
 2. ``fe_update_s``: the same update with the paper's 18-element FE model
    (``fe_nfev`` evaluations), and ``fe_vs_exact_ratio``.
 3. Recovered parameters and their relative errors for both models (the
@@ -62,10 +64,10 @@ def _run(frf, builder):
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UpdateWarning)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         r = update(frf, builder, progress=False)
-        dt = time.perf_counter() - t
-    return r, dt
+        dt, dc = time.perf_counter() - t, time.process_time() - c
+    return r, dt, dc
 
 
 def main(argv=None) -> int:
@@ -81,15 +83,17 @@ def main(argv=None) -> int:
 
     frf, truth, xs = _data(args.seed, args.n_lines)
     exact = PaperBeamBuilder.from_frf(frf, x_supports=xs)
-    times, res = [], None
+    times, cpus, res = [], [], None
     for _ in range(max(1, args.repeat)):
-        res, dt = _run(frf, exact)
+        res, dt, dc = _run(frf, exact)
         times.append(dt)
+        cpus.append(dc)
     out = {
         "n_lines": int(frf.n_f),
         "truth": truth,
         "exact_update_s": float(np.median(times)),
         "exact_update_all_s": [float(t) for t in times],
+        "exact_update_cpu_s": float(np.median(cpus)),
         "exact_nfev": int(res.nfev),
         "exact_nfev_stages": res.nfev_stages,
         "exact_time_stages_s": res.time_stages,
@@ -99,11 +103,12 @@ def main(argv=None) -> int:
     }
     if not args.no_fe:
         fe = PaperBeamBuilder.from_frf(frf, x_supports=xs, model="fe", n_elements=18)
-        rf, dtf = _run(frf, fe)
+        rf, dtf, dcf = _run(frf, fe)
         out.update(
             {
                 "fe_n_elements": 18,
                 "fe_update_s": float(dtf),
+                "fe_update_cpu_s": float(dcf),
                 "fe_nfev": int(rf.nfev),
                 "fe_nfev_stages": rf.nfev_stages,
                 "fe_params": {k: rf.values[k] for k in truth},
@@ -121,7 +126,8 @@ def main(argv=None) -> int:
         return 0
     print(f"synthetic test: {out['n_lines']} lines, truth {truth}")
     print(f"exact model update: {out['exact_update_s']:.3f} s median of {len(times)} "
-          f"({', '.join(f'{t:.2f}' for t in times)}), {out['exact_nfev']} evaluations {res.nfev_stages}")
+          f"({', '.join(f'{t:.2f}' for t in times)}; CPU {out['exact_update_cpu_s']:.3f} s), "
+          f"{out['exact_nfev']} evaluations {res.nfev_stages}")
     print("  recovered " + ", ".join(f"{k} = {v:.6g} ({100 * out['exact_rel_error'][k]:+.3f} %)"
                                      for k, v in out["exact_params"].items()))
     print(f"  goal < 2 s: {'met' if out['exact_goal_2s_met'] else 'NOT met'}")

@@ -57,7 +57,6 @@ told apart from ``w``-``w`` data, and the default bounds keep ``R >= 1``.
 
 from __future__ import annotations
 
-from ..beam.rigid import rigid_body_frequencies, rigid_body_matrices
 from .builder import _DIR_OF_DOF as _DIR_OF_DOF
 from .builder import (
     FIG4_SUPPORT_INSET,
@@ -155,3 +154,15 @@ __all__ = [
     "identifiability_warnings",
     "poor_fit_warning",
 ]
+
+
+def __getattr__(name: str):
+    """The rigid-bar functions now in :mod:`ematk.beam.rigid`, loaded on first use.
+
+    (``import ematk.update`` does not import :mod:`ematk.beam`.)
+    """
+    if name in ("rigid_body_matrices", "rigid_body_frequencies"):
+        from ..beam import rigid
+
+        return getattr(rigid, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -45,6 +45,7 @@ __all__ = [
 #: ``ematk report`` (``--model paper``).
 FIG4_SUPPORT_INSET = 0.05
 
+
 def fig4_supports(L: float, inset: float = FIG4_SUPPORT_INSET) -> tuple[float, float]:
     """Support positions ``(inset, L - inset)`` [m] of the paper's Fig. 4 test.
 
@@ -61,7 +62,7 @@ def fig4_supports(L: float, inset: float = FIG4_SUPPORT_INSET) -> tuple[float, f
 # --------------------------------------------------------------- protocol
 @runtime_checkable
 class ModelBuilder(Protocol):
-    """What :func:`update` needs from a model.
+    """What :func:`ematk.update.update` needs from a model.
 
     A builder maps parameter values and frequency lines to a model FRF array
     at the test's DOFs.  It must be picklable to be used with a process
@@ -71,7 +72,7 @@ class ModelBuilder(Protocol):
     ----------
     kind : str
         FRF kind the builder returns ("receptance", "mobility" or
-        "accelerance"); :func:`update` converts to the test's kind.
+        "accelerance"); :func:`ematk.update.update` converts to the test's kind.
 
     Methods
     -------
