@@ -108,7 +108,7 @@ from .stages import _map as _map
 from .stages import _multistart as _multistart
 from .stages import _progress as _progress
 from .stages import global_stage, polish
-from .start import pick_peaks, rigid_body_start
+from .start import apply_start, pick_peaks, rigid_body_start
 
 # private names of the single-module ematk.update (above) stay importable from the package
 __all__ = [
@@ -126,6 +126,7 @@ __all__ = [
     "rigid_body_matrices",
     "rigid_body_frequencies",
     "rigid_body_start",
+    "apply_start",
     "pick_peaks",
     "sensitivity_svd",
     "window_tau_from_metadata",

@@ -34,6 +34,7 @@ from .objectives import Problem, ValuesCostJob, coherence_weights, convert_kind
 from .result import ParameterSweep, UpdateResult
 from .stages import _map, _progress, polish
 from .stages import global_stage as run_global_stage
+from .start import apply_start
 
 if TYPE_CHECKING:  # pragma: no cover
     import lmfit
@@ -178,17 +179,7 @@ def update(
 
     # ---------------------------------------------------------- start values
     t_stage = time.perf_counter()
-    start_vals: dict[str, float] = {}
-    if start == "auto":
-        if hasattr(builders[0], "start_values"):
-            start_vals = dict(builders[0].start_values(f_l[0], d_l[0], w_l[0]))
-    elif isinstance(start, Mapping):
-        start_vals = {k: float(v) for k, v in start.items()}
-    elif start is not None:
-        raise UpdateError(f"start must be 'auto', a mapping or None, got {start!r}")
-    for n, v in start_vals.items():
-        if n in params and params[n].vary and not params[n].expr:
-            params[n].value = float(np.clip(v, params[n].min, params[n].max))
+    start_vals = apply_start(start, builders[0], f_l[0], d_l[0], w_l[0], params)
 
     problem = Problem(builders, f_l, d_l, w_l, k_l, objective, params, modal)
     var_names = [n for n, p in params.items() if p.vary and not p.expr]

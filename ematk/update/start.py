@@ -9,13 +9,14 @@ frequencies of the paper's Section 5 for supports at any position
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from ..errors import UpdateError
 
-__all__ = ["pick_peaks", "rigid_body_start"]
+__all__ = ["pick_peaks", "rigid_body_start", "apply_start"]
 
 
 def pick_peaks(
@@ -146,3 +147,49 @@ def rigid_body_start(
         if err < best[0]:
             best = (err, float(R), float(np.exp(2 * c)))
     return best[2], best[1]
+
+
+def apply_start(
+    start: str | Mapping[str, float] | None,
+    builder: Any,
+    f: np.ndarray,
+    data: np.ndarray,
+    weight: np.ndarray | None,
+    params: Any,
+) -> dict[str, float]:
+    """Take the start values and write them into ``params`` (varied, unconstrained ones, clipped to bounds).
+
+    Parameters
+    ----------
+    start : "auto", mapping or None
+        ``"auto"``: ``builder.start_values(f, data, weight)`` when the builder
+        has it (:meth:`ematk.update.PaperBeamBuilder.start_values`: peaks and
+        rigid-body formulas); a mapping: these values; None: keep ``params``.
+    builder : ModelBuilder
+        Model builder of the first test FRF.
+    f : ndarray, shape (n_f,)
+        Band-limited lines [Hz] of the first test FRF.
+    data : ndarray, complex, shape (n_f, n_out, n_in)
+        Its measured values.
+    weight : ndarray or None
+        Its per-line weights [-].
+    params : lmfit.Parameters
+        Modified in place.
+
+    Returns
+    -------
+    dict
+        The start values taken ``{name: value}`` (before clipping).
+    """
+    start_vals: dict[str, float] = {}
+    if start == "auto":
+        if hasattr(builder, "start_values"):
+            start_vals = dict(builder.start_values(f, data, weight))
+    elif isinstance(start, Mapping):
+        start_vals = {k: float(v) for k, v in start.items()}
+    elif start is not None:
+        raise UpdateError(f"start must be 'auto', a mapping or None, got {start!r}")
+    for n, v in start_vals.items():
+        if n in params and params[n].vary and not params[n].expr:
+            params[n].value = float(np.clip(v, params[n].min, params[n].max))
+    return start_vals
