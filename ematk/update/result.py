@@ -291,6 +291,12 @@ class ParameterSweep:
                    np.asarray(d["cost"], dtype=float), int(d["nfev"]), float(d["wall_time"]))
 
 
+# Public home of the result classes: the HDF5 store tags objects "module:qualname", so with
+# this the tag of an UpdateResult stays "ematk.update:UpdateResult", as written before
+# ematk.update became a package, whichever file of the package defines the class.
+UpdateResult.__module__ = "ematk.update"
+ParameterSweep.__module__ = "ematk.update"
+
 #: The name of :class:`ParameterSweep` before ematk.update became a package (HDF5 stores
 #: written then carry the tag ``ematk.update:SweepResult``, which resolves to this alias).
 SweepResult = ParameterSweep

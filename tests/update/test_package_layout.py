@@ -179,8 +179,18 @@ def _retag(path, old_tag):
         h5["items"].visititems(visit)
 
 
-def test_store_with_the_old_module_tag_still_loads(tmp_path):
-    """Stores written before ematk.update became a package tag 'ematk.update:UpdateResult'."""
+def _tags(path):
+    with h5py.File(path, "r") as h5:
+        return [h5["items"][k].attrs.get("__type__") for k in h5["items"]]
+
+
+@pytest.mark.parametrize("tag", ["ematk.update:UpdateResult", "ematk.update.result:UpdateResult"])
+def test_store_with_the_old_module_tag_still_loads(tmp_path, tag):
+    """Stores written before ematk.update became a package tag 'ematk.update:UpdateResult'.
+
+    The package still writes that tag (the class's public module is ematk.update); a tag
+    naming the defining file also resolves.
+    """
     b = TwoDofBuilder()
     f = np.linspace(5.0, 300.0, 200)
     frf = FRF(f, b({"k1": 2e5, "k2": 8e4, "gamma": 0.03, "scale": 1.0}, f), ["1Z+", "2Z+"], ["1Z+"],
@@ -189,13 +199,9 @@ def test_store_with_the_old_module_tag_still_loads(tmp_path):
     assert r.to_dict()["type"] == "UpdateResult"
     path = tmp_path / "old.h5"
     save_store(path, {"update": r})
-    with h5py.File(path, "r") as h5:
-        tags = [h5["items"][k].attrs.get("__type__") for k in h5["items"]]
-    assert "ematk.update.result:UpdateResult" in tags
-    _retag(path, "ematk.update:UpdateResult")
-    with h5py.File(path, "r") as h5:
-        tags = [h5["items"][k].attrs.get("__type__") for k in h5["items"]]
-    assert tags == ["ematk.update:UpdateResult"]
+    assert _tags(path) == ["ematk.update:UpdateResult"]
+    _retag(path, tag)
+    assert _tags(path) == [tag]
     back = load_store(path)["update"]
     assert isinstance(back, upd.UpdateResult)
     assert back.values == r.values and back.var_names == r.var_names
@@ -206,6 +212,7 @@ def test_old_sweep_result_tag_loads_as_parameter_sweep(tmp_path):
     sw = upd.ParameterSweep(["k1"], [np.array([1.0, 2.0])], np.array([3.0, 1.0]), 2, 0.1)
     path = tmp_path / "sweep.h5"
     save_store(path, {"sweep": sw})
+    assert _tags(path) == ["ematk.update:ParameterSweep"]
     _retag(path, "ematk.update:SweepResult")
     back = load_store(path)["sweep"]
     assert isinstance(back, upd.ParameterSweep) and upd.SweepResult is upd.ParameterSweep
