@@ -7,7 +7,13 @@ from typing import Any
 
 import numpy as np
 
+from ..dof import DOF
 from ..errors import DataError
+from ..frf import FRF
+from .formats import file_format
+from .mat import read_mat_frf
+from .store import load_store
+from .text import _guess_layout, _is_complex_tok, _load_table, read_csv_coherence, read_csv_frf
 from .uff import FUNCTION_TYPES, UFFRecord, read_uff
 
 __all__ = ["describe_file", "describe_records"]
@@ -36,8 +42,6 @@ def _y_unit(h: dict) -> str:
 
 def _dof(node: int, code: int) -> str | None:
     """DOF label, or None for the "unused" node numbers (< 0) some writers put."""
-    from ..dof import DOF
-
     if node < 0:
         return None
     return str(DOF.from_uff(node, code))
@@ -157,8 +161,6 @@ def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, 
         "y_unit"}, ...]}``.  For UFF files only the headers are decoded
         unless an uneven abscissa needs the data for its range.
     """
-    from . import file_format, load_store, read_csv_frf, read_mat_frf
-
     p = os.fspath(path)
     if not os.path.exists(p):
         raise DataError(f"{p}: no such file")
@@ -169,8 +171,6 @@ def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, 
             recs = read_uff(p, strict=strict)  # the actual point counts / abscissa range need the data
         datasets = describe_records(recs)
     elif fmt == "text":
-        from .text import _guess_layout, _load_table, read_csv_coherence
-
         if _guess_layout(_load_table(p)) == "real":  # one real column per channel (coherence)
             datasets = _describe_real(read_csv_coherence(p))
         elif _needs_axis(p):  # bare complex values: the abscissa is the line index
@@ -180,8 +180,6 @@ def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, 
     elif fmt == "mat":
         datasets = _describe_frf(read_mat_frf(p), None)
     else:
-        from ..frf import FRF
-
         datasets = []
         for _name, obj in load_store(p).items():
             if isinstance(obj, FRF):
@@ -205,8 +203,6 @@ def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, 
 
 def _needs_axis(path: str) -> bool:
     """True for a text file of bare complex values (no frequency column)."""
-    from .text import _is_complex_tok
-
     with open(path, encoding="utf-8", errors="replace") as fh:
         for line in fh:
             if line.strip() and not line.lstrip().startswith("#"):

@@ -310,7 +310,7 @@ def test_peak_memory_below_three_times_decoded(tmp_path, binary):
 
 
 def test_headers_only_never_touches_the_values(tmp_path, monkeypatch):
-    import ematk.io.uff as uff_mod
+    import ematk.io.uff.dataset58 as uff_mod
 
     p = tmp_path / "h.uff"
     write_uff(p, [_record(6, True, 500, 1), _record(4, False, 300, 2)])
@@ -356,7 +356,7 @@ def test_even_flag_with_irreproducible_axis_writes_uneven(tmp_path):
 def test_fast_header_path_equals_detailed_parser(monkeypatch):
     from ematk_io_fixtures import DATA
 
-    import ematk.io.uff as uff_mod
+    import ematk.io.uff.dataset58 as uff_mod
 
     bufs = [format_uff([_record(t, e, 5, t)]) for t in (2, 4, 5, 6) for e in (True, False)]
     bufs += [(DATA / n).read_bytes() for n in ("Sample_UFF58_ascii.uff", "sample_dataset58_psd.uff",

@@ -1,0 +1,165 @@
+"""Reading universal files: the dataset loop and :func:`read_uff`."""
+
+from __future__ import annotations
+
+import mmap
+import os
+import warnings
+
+from ...errors import FormatError
+from .._fields import cut, decode_line, to_int
+from .dataset58 import _read_58
+from .datasets import _parse_18, _parse_55, _parse_82, _parse_151, _parse_164, _parse_2420, _parse_nodes
+from .records import (
+    SUPPORTED_DATASETS,
+    UFFRecord,
+    _block_err,
+    _body_lines,
+    _Ctx,
+    _expect_terminator,
+)
+
+__all__ = ["read_uff"]
+
+def _parse_uff(buffer, path: str = "<buffer>", *, headers_only: bool = False, strict: bool = True):
+    """Parse the datasets of a universal file held in ``buffer`` (bytes or mmap).
+
+    See :func:`read_uff` for the parameters.
+    """
+    ctx = _Ctx(buffer, str(path), strict)
+    records: list[UFFRecord] = []
+    pos = 0
+    index = 0
+    while True:
+        # skip blank lines between datasets
+        while pos < ctx.n:
+            raw, nxt = ctx.line_at(pos)
+            if raw.strip():
+                break
+            pos = nxt
+        if pos >= ctx.n:
+            break
+        raw, nxt = ctx.line_at(pos)
+        if raw.strip() != b"-1":
+            snippet = raw[:40].decode("latin-1").strip()
+            what = "file does not start with" if index == 0 else "expected"
+            ctx.fail(f"{what} a '    -1' dataset delimiter, found {snippet!r}", index, pos)
+        if nxt >= ctx.n:
+            ctx.fail("file ends after a '    -1' delimiter (truncated file)", index, pos)
+        id_off = nxt
+        id_raw, pos = ctx.line_at(nxt)
+        idline = decode_line(id_raw)
+        try:
+            number = int(idline[:6])
+        except ValueError:
+            ctx.fail(f"dataset number line {idline[:20].strip()!r} is not an integer", index, id_off)
+        if number == 58:
+            rec, pos = _read_58(ctx, index, id_off, idline, pos, headers_only)
+            records.append(rec)
+            index += 1
+            continue
+        binary = len(idline) > 6 and idline[6] in "bB"
+        if binary:
+            pos = _skip_binary(ctx, index, id_off, idline, pos, number)
+            warnings.warn(
+                f"{ctx.path}: skipping binary UFF dataset {number} (dataset index {index}): not supported",
+                stacklevel=3,
+            )
+            index += 1
+            continue
+        body_end, nxt_pos = ctx.find_end(pos, index, number)
+        if number not in SUPPORTED_DATASETS:
+            warnings.warn(
+                f"{ctx.path}: skipping UFF dataset {number} (dataset index {index}): not supported",
+                stacklevel=3,
+            )
+            pos = nxt_pos
+            index += 1
+            continue
+        lines, offs = _body_lines(ctx, pos, body_end)
+        err = _block_err(ctx, index, offs or [pos], f"dataset {number}")
+        if number in (15, 2411):
+            rec = UFFRecord(number, {}, data=_parse_nodes(lines, err, number == 2411))
+        elif number == 151:
+            rec = UFFRecord(151, _parse_151(lines, err))
+        elif number == 164:
+            rec = UFFRecord(164, _parse_164(lines, err))
+        elif number == 82:
+            h, d = _parse_82(lines, err)
+            rec = UFFRecord(82, h, data=d)
+        elif number == 18:
+            rec = UFFRecord(18, {}, data=_parse_18(lines, err))
+        elif number == 2420:
+            h, d = _parse_2420(lines, err)
+            rec = UFFRecord(2420, h, data=d)
+        else:  # 55
+            h, d = _parse_55(lines, err)
+            rec = UFFRecord(55, h, data=d)
+        records.append(rec)
+        pos = nxt_pos
+        index += 1
+    return records
+
+
+def _skip_binary(ctx: _Ctx, index: int, id_off: int, idline: str, pos: int, number: int) -> int:
+    err = _block_err(ctx, index, [id_off], f"binary dataset {number} id line")
+    f = cut(idline, [6, 1, 6, 6, 12, 12])
+    n_lines = to_int(f[4], "number of ASCII lines", err, 0)
+    n_bytes = to_int(f[5], "number of bytes", err, 0)
+    if n_lines < 0 or n_bytes < 0:
+        err("negative line or byte count", 0)
+    _, pos = ctx.lines(pos, n_lines, index, f"dataset {number} header")
+    if pos + n_bytes > ctx.n:
+        ctx.fail(f"binary data of {n_bytes} bytes runs past the end of the file (truncated)", index, pos)
+    return _expect_terminator(ctx, pos + n_bytes, index, f"dataset {number} binary data")
+
+
+def read_uff(
+    path: str | os.PathLike, *, headers_only: bool = False, strict: bool = True
+) -> list[UFFRecord]:
+    """Read every supported dataset of a universal file.
+
+    Parameters
+    ----------
+    path : path-like
+        The ``.uff`` / ``.unv`` file.
+    headers_only : bool
+        If True, decode only the headers of dataset 58 (``x``/``y`` are
+        ``None``); the data values are neither parsed nor converted.
+    strict : bool
+        If True (default), a declared point count that disagrees with the data
+        raises :class:`FormatError`.  If False, the values actually present
+        are used with a warning (``header["num_pts_declared"]`` keeps the
+        declared count), and a 58b byte count that disagrees with the point
+        count is accepted when the data are followed by the terminator where
+        the point count says.
+
+    Returns
+    -------
+    list of UFFRecord
+        The datasets in file order (unsupported ones skipped with a warning).
+
+    Raises
+    ------
+    FormatError
+        The file does not follow the format (message names file, dataset
+        index, line and byte offset).
+    """
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as fh:
+            size = os.fstat(fh.fileno()).st_size
+            if size == 0:
+                return _parse_uff(b"", path, headers_only=headers_only, strict=strict)
+            mm = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+            try:
+                return _parse_uff(mm, path, headers_only=headers_only, strict=strict)
+            finally:
+                try:
+                    mm.close()
+                except BufferError:  # a traceback still holds a view; freed with it
+                    pass
+    except OSError as exc:
+        raise FormatError(f"cannot read file: {exc.strerror or exc}", path=path) from exc
+
+
