@@ -20,11 +20,40 @@ Every writer is atomic (temporary file in the same folder, then rename);
 are raised as :class:`ematk.errors.DataError` naming the path and the reason.
 :func:`parse_unit` turns a unit label (``g``, ``m/s²``, ``lbf``, ...) into
 its SI scale factor and dimensions.
+
+Inputs
+------
+Every reader opens its file through :func:`open_input`: regular files,
+pipes and FIFOs are read (a stream once, whole; a FIFO without a writer is
+refused at once), devices, folders and sockets are refused, and inputs
+larger than the size limit are refused before anything is read.  The limit
+is the ``max_bytes=`` keyword of every reader (:func:`read_uff`,
+:func:`read_frf`, :func:`read_csv_frf`, :func:`read_csv_coherence`,
+:func:`read_mat_frf`, :func:`describe_file`; bytes or ``"500M"``/``"4G"``),
+else the environment variable ``EMATK_MAX_INPUT_BYTES``, else 2 GiB
+(:data:`DEFAULT_MAX_BYTES`); ``ematk info --max-input-size SIZE`` sets it on
+the command line.  Bad data in a file (a negative or non-increasing
+frequency axis, coherence outside [0, 1], an unknown unit label) raise
+:class:`InputDataError`, a :class:`~ematk.errors.FormatError` naming the
+file and dataset or line that is also a :class:`~ematk.errors.DataError`.
+
+Modules
+-------
+``uff/`` (the UFF package: records, dataset58, datasets, reader, writer),
+``uff_frf`` (UFF 58 records <-> :class:`ematk.FRF`, 55 mode shapes),
+``text`` (CSV), ``mat`` (MATLAB), ``store`` (HDF5 project store),
+``formats`` (format from suffix/content, :func:`read_frf`/:func:`write_frf`),
+``info`` (:func:`describe_file`), ``_source`` (opening inputs, size limit),
+``_atomic`` (atomic outputs, :func:`check_not_input`), ``_errors``
+(:class:`InputDataError`, axis and coherence checks), ``_units`` (unit
+labels), ``_fields`` / ``_fastfloat`` (fixed-width number parsing).
 """
 
 from __future__ import annotations
 
 from ._atomic import atomic_path, atomic_write, check_not_input, file_size, make_dir, write_bytes, write_text
+from ._errors import InputDataError
+from ._source import DEFAULT_MAX_BYTES, MAX_BYTES_ENV, Input, max_input_bytes, open_input, parse_size
 from ._units import UnitParseError, parse_unit
 from .formats import file_format, read_frf, write_frf
 from .info import describe_file
@@ -71,4 +100,11 @@ __all__ = [
     "file_size",
     "parse_unit",
     "UnitParseError",
+    "open_input",
+    "Input",
+    "max_input_bytes",
+    "parse_size",
+    "DEFAULT_MAX_BYTES",
+    "MAX_BYTES_ENV",
+    "InputDataError",
 ]

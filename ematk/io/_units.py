@@ -40,13 +40,14 @@ _UNITS: dict[str, tuple[float, tuple[int, int, int]]] = {
     "kgf": (G0, (0, 0, 1)),
     "g": (G0, (1, -2, 0)),
     "gn": (G0, (1, -2, 0)),
+    "mg": (1e-3 * G0, (1, -2, 0)),  # milli-g (vibration use; a mass in mg would be meaningless here)
     "pa": (1.0, (-2, 0, 1)),
     "kpa": (1e3, (-2, 0, 1)),
     "kg": (1.0, (-1, 2, 1)),
     "rad": (1.0, (0, 0, 0)),
 }
 # case-sensitive spellings whose lower-case form would collide
-_CASE = {"mN": "mn", "MN": None, "G": "g", "N": "n", "Hz": "hz", "Pa": "pa", "kPa": "kpa", "kN": "kn"}
+_CASE = {"mN": "mn", "MN": None, "Mg": None, "MG": None, "G": "g", "N": "n", "Hz": "hz", "Pa": "pa", "kPa": "kpa", "kN": "kn"}
 
 KIND_DIMS: dict[tuple[int, int, int], str] = {
     (1, 0, -1): "receptance",

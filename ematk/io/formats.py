@@ -10,8 +10,9 @@ import os
 from pathlib import Path
 from typing import Any
 
-from ..errors import DataError
+from ..errors import DataError, FormatError
 from ..frf import FRF
+from ._source import open_input
 from .mat import read_mat_frf
 from .store import load_store, save_store
 from .text import read_csv_frf
@@ -26,8 +27,13 @@ _H5_SUFFIXES = {".h5", ".hdf5", ".hdf"}
 
 
 def file_format(path: str | os.PathLike) -> str:
-    """``"uff"``, ``"text"``, ``"mat"`` or ``"hdf5"`` from the suffix (then the content)."""
-    suffix = Path(path).suffix.lower()
+    """``"uff"``, ``"text"``, ``"mat"`` or ``"hdf5"`` from the suffix (then the content).
+
+    The content is sniffed from the first 512 bytes without consuming a
+    pipe or FIFO: its content is held (see :func:`ematk.io.open_input`) and
+    the reader called next gets the same bytes.
+    """
+    suffix = Path(os.fspath(path)).suffix.lower()
     if suffix in _UFF_SUFFIXES:
         return "uff"
     if suffix in _TEXT_SUFFIXES:
@@ -37,10 +43,9 @@ def file_format(path: str | os.PathLike) -> str:
     if suffix in _H5_SUFFIXES:
         return "hdf5"
     try:
-        with open(path, "rb") as fh:
-            head = fh.read(512)
-    except OSError:
-        return "uff"
+        head = open_input(path).head(512)
+    except FormatError:
+        return "uff"  # the reader reports the problem
     if head.startswith(b"\x89HDF"):
         return "hdf5"
     if head.startswith(b"MATLAB"):
@@ -56,15 +61,21 @@ def read_frf(path: str | os.PathLike, **kwargs: Any) -> FRF:
     The format follows the suffix: ``.uff``/``.unv`` (:func:`read_frf_uff`),
     ``.csv``/``.txt`` (:func:`read_csv_frf`), ``.mat`` (:func:`read_mat_frf`),
     ``.h5`` (the one FRF of a project store).  Keyword arguments go to that
-    reader.
+    reader; ``max_bytes=`` (input-size limit [bytes], default
+    ``$EMATK_MAX_INPUT_BYTES`` or 2 GiB) applies to every format.  Pipes and
+    FIFOs are read whole; devices are refused (:func:`ematk.io.open_input`).
     """
-    fmt = file_format(path)
+    max_bytes = kwargs.pop("max_bytes", None)
+    src = open_input(path, max_bytes=max_bytes)
+    fmt = file_format(src)
     if fmt == "uff":
-        return read_frf_uff(path, **kwargs)
+        return read_frf_uff(src, **kwargs)
     if fmt == "text":
-        return read_csv_frf(path, **kwargs)
+        return read_csv_frf(src, **kwargs)
     if fmt == "mat":
-        return read_mat_frf(path, **kwargs)
+        return read_mat_frf(src, **kwargs)
+    if src.is_stream:
+        raise FormatError("an HDF5 store cannot be read from a pipe; save it to a file first", path=src.path)
     items = load_store(path)
     name = kwargs.get("name")
     frfs = {k: v for k, v in items.items() if isinstance(v, FRF)}

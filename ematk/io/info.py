@@ -8,8 +8,9 @@ from typing import Any
 import numpy as np
 
 from ..dof import DOF
-from ..errors import DataError
+from ..errors import DataError, FormatError
 from ..frf import FRF
+from ._source import Input, open_input
 from .formats import file_format
 from .mat import read_mat_frf
 from .store import load_store
@@ -142,16 +143,22 @@ def _describe_real(c) -> list[dict[str, Any]]:
     return out
 
 
-def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, Any]:
+def describe_file(
+    path: str | os.PathLike, *, strict: bool = True, max_bytes: int | str | None = None
+) -> dict[str, Any]:
     """Summary of every dataset of a lab file.
 
     Parameters
     ----------
     path : path-like
-        UFF, CSV/text, MAT or HDF5 store file.
+        UFF, CSV/text, MAT or HDF5 store file; a pipe or FIFO is read once
+        and whole (``ematk info <(cat file.uff)``), devices are refused.
     strict : bool
         UFF only: see :func:`ematk.io.read_uff` (False accepts point and
         byte counts that disagree with the data, with a warning).
+    max_bytes : int or str, optional
+        Input-size limit [bytes] (``"4G"`` accepted); default
+        ``$EMATK_MAX_INPUT_BYTES`` or 2 GiB.
 
     Returns
     -------
@@ -164,22 +171,25 @@ def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, 
     p = os.fspath(path)
     if not os.path.exists(p):
         raise DataError(f"{p}: no such file")
-    fmt = file_format(p)
+    src = open_input(p, max_bytes=max_bytes)
+    fmt = file_format(src)
     if fmt == "uff":
-        recs = read_uff(p, headers_only=True, strict=strict)
+        recs = read_uff(src, headers_only=True, strict=strict)
         if not strict or any(r.number == 58 and r.header.get("abscissa_spacing") == 0 for r in recs):
-            recs = read_uff(p, strict=strict)  # the actual point counts / abscissa range need the data
+            recs = read_uff(src, strict=strict)  # the actual point counts / abscissa range need the data
         datasets = describe_records(recs)
     elif fmt == "text":
-        if _guess_layout(_load_table(p)) == "real":  # one real column per channel (coherence)
-            datasets = _describe_real(read_csv_coherence(p))
-        elif _needs_axis(p):  # bare complex values: the abscissa is the line index
-            datasets = _describe_frf(read_csv_frf(p, f0=0.0, df=1.0), None, x_unit="line")
+        if _guess_layout(_load_table(src)) == "real":  # one real column per channel (coherence)
+            datasets = _describe_real(read_csv_coherence(src))
+        elif _needs_axis(src):  # bare complex values: the abscissa is the line index
+            datasets = _describe_frf(read_csv_frf(src, f0=0.0, df=1.0), None, x_unit="line")
         else:
-            datasets = _describe_frf(read_csv_frf(p), None)
+            datasets = _describe_frf(read_csv_frf(src), None)
     elif fmt == "mat":
-        datasets = _describe_frf(read_mat_frf(p), None)
+        datasets = _describe_frf(read_mat_frf(src), None)
     else:
+        if src.is_stream:
+            raise FormatError("an HDF5 store cannot be read from a pipe; save it to a file first", path=p)
         datasets = []
         for _name, obj in load_store(p).items():
             if isinstance(obj, FRF):
@@ -201,11 +211,11 @@ def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, 
     return {"file": p, "datasets": datasets}
 
 
-def _needs_axis(path: str) -> bool:
+def _needs_axis(src: Input) -> bool:
     """True for a text file of bare complex values (no frequency column)."""
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        for line in fh:
-            if line.strip() and not line.lstrip().startswith("#"):
-                toks = line.replace(",", " ").replace(";", " ").split()
-                return len(toks) >= 1 and _is_complex_tok(toks[0])
+    text = src.head(1 << 20).decode("utf-8", errors="replace")
+    for line in text.splitlines():
+        if line.strip() and not line.lstrip().startswith("#"):
+            toks = line.replace(",", " ").replace(";", " ").split()
+            return len(toks) >= 1 and _is_complex_tok(toks[0])
     return False

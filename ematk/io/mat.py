@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import os
 from collections.abc import Sequence
 from typing import Any
@@ -10,6 +11,8 @@ import numpy as np
 
 from ..errors import DataError, FormatError
 from ..frf import FRF
+from ._errors import InputDataError, check_coherence, check_frequency_axis
+from ._source import open_input
 
 __all__ = ["read_mat_frf", "read_mat_variables"]
 
@@ -18,19 +21,16 @@ _H_NAMES = ("h", "frf", "frfs", "data", "h1", "h_data", "frf_data", "a", "accele
 _COH_NAMES = ("coherence", "coh", "gamma2", "cxy")
 
 
-def _is_v73(path: str) -> bool:
-    with open(path, "rb") as fh:
-        head = fh.read(128)
-        fh.seek(512)
-        sig = fh.read(8)
-    return b"MATLAB 7.3" in head or sig == b"\x89HDF\r\n\x1a\n" or head[:8] == b"\x89HDF\r\n\x1a\n"
+def _is_v73(head: bytes) -> bool:
+    """True for a MATLAB v7.3 (HDF5) file from its first 520 bytes."""
+    return b"MATLAB 7.3" in head[:128] or head[512:520] == b"\x89HDF\r\n\x1a\n" or head[:8] == b"\x89HDF\r\n\x1a\n"
 
 
-def _read_v73(path: str) -> dict[str, np.ndarray]:
+def _read_v73(source) -> dict[str, np.ndarray]:
     import h5py
 
     out: dict[str, np.ndarray] = {}
-    with h5py.File(path, "r") as h5:
+    with h5py.File(source, "r") as h5:
         for name, obj in h5.items():
             if not isinstance(obj, h5py.Dataset) or name.startswith("#"):
                 continue
@@ -45,23 +45,30 @@ def _read_v73(path: str) -> dict[str, np.ndarray]:
     return out
 
 
-def read_mat_variables(path: str | os.PathLike) -> dict[str, np.ndarray]:
-    """Numeric variables of a ``.mat`` file (any version) as numpy arrays."""
-    path_s = os.fspath(path)
-    try:
-        v73 = _is_v73(path_s)
-    except OSError as exc:
-        raise FormatError(f"cannot read file: {exc.strerror or exc}", path=path_s) from exc
+def read_mat_variables(path: str | os.PathLike, *, max_bytes: int | str | None = None) -> dict[str, np.ndarray]:
+    """Numeric variables of a ``.mat`` file (any version) as numpy arrays.
+
+    Parameters
+    ----------
+    path : path-like
+        The file (a pipe or FIFO is read whole; devices are refused).
+    max_bytes : int or str, optional
+        Input-size limit [bytes]; default ``$EMATK_MAX_INPUT_BYTES`` or 2 GiB.
+    """
+    src = open_input(path, max_bytes=max_bytes)
+    path_s = src.path
+    v73 = _is_v73(src.head(520))
+    source = io.BytesIO(src.data) if src.is_stream else path_s
     if v73:
         try:
-            return _read_v73(path_s)
+            return _read_v73(source)
         except (OSError, KeyError, ValueError, TypeError, RuntimeError) as exc:
             raise FormatError(f"not a readable MATLAB v7.3 file: {exc}", path=path_s) from exc
     import scipy.io
     from scipy.io.matlab import MatReadError
 
     try:
-        raw = scipy.io.loadmat(path_s, squeeze_me=False)
+        raw = scipy.io.loadmat(source, squeeze_me=False)
     except (MatReadError, ValueError, TypeError, OSError, NotImplementedError, EOFError, KeyError, IndexError,
             AssertionError, UnicodeDecodeError) as exc:
         raise FormatError(f"not a readable MATLAB file: {exc}", path=path_s) from exc
@@ -94,6 +101,7 @@ def read_mat_frf(
     response: Sequence[str] | None = None,
     reference: Sequence[str] | None = None,
     scale: float = 1.0,
+    max_bytes: int | str | None = None,
 ) -> FRF:
     """Read an FRF from a MATLAB file.
 
@@ -111,6 +119,8 @@ def read_mat_frf(
         DOF labels (default numbered scalar DOFs).
     scale : float
         Factor to SI units of ``kind`` [-].
+    max_bytes : int or str, optional
+        Input-size limit [bytes] (see :func:`read_mat_variables`).
 
     Returns
     -------
@@ -119,8 +129,9 @@ def read_mat_frf(
         first axis; 2-D data are (n_f, n_out), 3-D (n_f, n_out, n_in) after
         moving that axis first.
     """
-    path_s = os.fspath(path)
-    vars_ = read_mat_variables(path_s)
+    src = open_input(path, max_bytes=max_bytes)
+    path_s = src.path
+    vars_ = read_mat_variables(src)
     fk = _pick(vars_, f_key, _F_NAMES, "frequency", path_s)
     hk = _pick(vars_, data_key, _H_NAMES, "FRF", path_s)
     if fk is None or hk is None:
@@ -148,7 +159,16 @@ def read_mat_frf(
     resp = list(response) if response is not None else [f"{j + 1}+" for j in range(n_out)]
     ref = list(reference) if reference is not None else [f"{j + 1}+" for j in range(n_in)]
     meta: dict[str, Any] = {"source": path_s, "format": "mat", "variables": {"f": fk, "data": hk, "coherence": ck}}
-    return FRF(f, h.astype(complex) * float(scale), resp, ref, kind=kind, coherence=coh, metadata=meta)
+    check_frequency_axis(f, path=path_s, what=f"variable {fk!r}: frequency")
+    if coh is not None:
+        try:
+            check_coherence(coh, path=path_s)
+        except InputDataError as exc:
+            raise InputDataError(f"variable {ck!r}: {exc.reason}", path=path_s) from None
+    try:
+        return FRF(f, h.astype(complex) * float(scale), resp, ref, kind=kind, coherence=coh, metadata=meta)
+    except DataError as exc:
+        raise InputDataError(str(exc), path=path_s) from exc
 
 
 def _f_axis(a: np.ndarray, n_f: int, path: str, key: str) -> int:

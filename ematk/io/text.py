@@ -44,6 +44,8 @@ import numpy as np
 from ..dof import DOF
 from ..errors import DataError, FormatError
 from ..frf import FRF
+from ._errors import InputDataError, check_coherence, check_frequency_axis
+from ._source import open_input
 
 __all__ = ["read_csv_frf", "read_csv_coherence", "CSVCoherence"]
 
@@ -120,16 +122,33 @@ class _Table(NamedTuple):
     complex_cols: list[bool]
 
 
-def _load_table(path: str | os.PathLike) -> _Table:
+#: Most fields a row may hold (10,000 channels of real/imaginary pairs); wider rows are refused at once.
+MAX_FIELDS = 20_001
+
+
+def _check_width(lines: list[str], first: int, sep: str | None, path: str) -> None:
+    """Refuse a row of more than :data:`MAX_FIELDS` fields before the table parser sees it."""
+    for i in range(first, len(lines)):
+        line = lines[i]
+        if len(line) < MAX_FIELDS:  # each field takes at least one character
+            continue
+        n = line.count(sep) + 1 if sep else len(line.split())
+        if n > MAX_FIELDS:
+            raise FormatError(
+                f"row holds {n} fields, more than the {MAX_FIELDS} a table may have "
+                "(is the file a table of one row per frequency line?)",
+                path=path,
+                line=i + 1,
+            )
+
+
+def _load_table(path: str | os.PathLike, *, max_bytes: int | str | None = None) -> _Table:
     """Read a delimited text file into string columns (header row optional)."""
     import pandas as pd
 
-    path_s = os.fspath(path)
-    try:
-        with open(path_s, "rb") as fh:
-            raw = fh.read()
-    except OSError as exc:
-        raise FormatError(f"cannot read file: {exc.strerror or exc}", path=path_s) from exc
+    src = open_input(path, max_bytes=max_bytes)
+    path_s = src.path
+    raw = src.read_bytes()
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
@@ -139,6 +158,7 @@ def _load_table(path: str | os.PathLike) -> _Table:
     if first is None:
         raise FormatError("file holds no data", path=path_s)
     sep = _sniff(lines[first:])
+    _check_width(lines, first, sep, path_s)
     toks = [t.strip() for t in _split(lines[first], sep)]
     header = not all(_is_num(t) or _is_complex_tok(t) for t in toks if t)
     names = [t.strip().strip('"') for t in toks] if header else []
@@ -270,6 +290,7 @@ def read_csv_frf(
     response: Sequence[str] | str | None = None,
     reference: Sequence[str] | str | None = None,
     scale: float = 1.0,
+    max_bytes: int | str | None = None,
 ) -> FRF:
     """Read an FRF from a CSV or whitespace-separated text export.
 
@@ -298,17 +319,29 @@ def read_csv_frf(
         one.
     scale : float
         Factor to SI units of ``kind`` (e.g. 9.80665 for data in g/N) [-].
+    max_bytes : int or str, optional
+        Input-size limit [bytes] (``"4G"`` accepted); default
+        ``$EMATK_MAX_INPUT_BYTES`` or 2 GiB.  Pipes and FIFOs are read whole,
+        devices refused (:func:`ematk.io.open_input`).
 
     Returns
     -------
     FRF
+
+    Raises
+    ------
+    FormatError
+        The file is no table of the layout, a row is wider than
+        :data:`MAX_FIELDS`, the frequency column is negative, not finite or
+        not increasing (the message names the file and line), or the data
+        cannot form an FRF.
     """
-    path_s = os.fspath(path)
     if layout not in ("auto", "complex", "real_imag", "mag_phase"):
         raise DataError(f"unknown layout {layout!r}")
     if phase_unit not in ("deg", "rad"):
         raise DataError(f"phase_unit must be 'deg' or 'rad', got {phase_unit!r}")
-    t = _load_table(path_s)
+    t = _load_table(path, max_bytes=max_bytes)
+    path_s = t.path
     cols, complex_cols = t.cols, t.complex_cols
     if layout == "auto":
         layout = _guess_layout(t)
@@ -357,12 +390,17 @@ def read_csv_frf(
                     )
     n = data.shape[0]
     f_ax = _freq_axis(path_s, n, f_col, f, f0, df)
+    if f_col is not None:
+        check_frequency_axis(f_ax, path=path_s, first_line=t.first_data_line)
     data = data * float(scale)
     labels = [_dof_pair(nm) for nm in chan_names] if len(chan_names) == data.shape[1] else []
     data3, resp, ref = _arrange(data, labels, response, reference, np.nan + 0j, path_s)
     names = [nm.lower() for nm in t.names]
     meta: dict[str, Any] = {"source": path_s, "format": "csv", "layout": layout, "columns": names}
-    return FRF(f_ax, data3, resp, ref, kind=kind, metadata=meta, units={"original": {"scale": float(scale)}})
+    try:
+        return FRF(f_ax, data3, resp, ref, kind=kind, metadata=meta, units={"original": {"scale": float(scale)}})
+    except DataError as exc:
+        raise InputDataError(str(exc), path=path_s) from exc
 
 
 class CSVCoherence(NamedTuple):
@@ -396,6 +434,7 @@ def read_csv_coherence(
     df: float | None = None,
     response: Sequence[str] | str | None = None,
     reference: Sequence[str] | str | None = None,
+    max_bytes: int | str | None = None,
 ) -> CSVCoherence:
     """Read a CSV of one real column per channel (layout ``"real"``), e.g. coherence.
 
@@ -416,14 +455,22 @@ def read_csv_coherence(
         First frequency and spacing [Hz] (alternative to ``f``).
     response, reference : str or sequence of str, optional
         DOF labels (see :func:`read_csv_frf`).
+    max_bytes : int or str, optional
+        Input-size limit [bytes] (see :func:`read_csv_frf`).
 
     Returns
     -------
     CSVCoherence
         ``(f, coherence, response, reference, columns)``.
+
+    Raises
+    ------
+    FormatError
+        As :func:`read_csv_frf`; also a coherence value outside [0, 1]
+        (message names the file and line).
     """
-    path_s = os.fspath(path)
-    t = _load_table(path_s)
+    t = _load_table(path, max_bytes=max_bytes)
+    path_s = t.path
     if any(t.complex_cols):
         raise FormatError("the file holds complex values; read it with ematk.io.read_csv_frf", path=path_s)
     vals = [_real_col(t, j) for j in range(len(t.cols))]
@@ -435,6 +482,9 @@ def read_csv_coherence(
         f_col, chans, chan_names = vals[0], vals[1:], t.names[1:]
     data = np.column_stack(chans)
     f_ax = _freq_axis(path_s, data.shape[0], f_col, f, f0, df)
+    if f_col is not None:
+        check_frequency_axis(f_ax, path=path_s, first_line=t.first_data_line)
+    check_coherence(data, path=path_s, first_line=t.first_data_line)
     labels = [_dof_pair(nm) for nm in chan_names] if len(chan_names) == data.shape[1] else []
     data3, resp, ref = _arrange(data, labels, response, reference, np.nan, path_s)
     return CSVCoherence(

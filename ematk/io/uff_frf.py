@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import os
 import time
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from ..dof import DOF
-from ..errors import DataError
+from ..errors import DataError, FormatError
 from ..frf import FRF, SI_UNITS
 from ._atomic import check_not_input
+from ._errors import InputDataError, check_coherence, check_frequency_axis
 from ._units import UnitParseError, kind_from_dims, parse_unit
 from .uff import UFFRecord, read_uff, write_uff
 
@@ -123,7 +125,18 @@ def _units_164(records: Sequence[UFFRecord]) -> dict | None:
     return None
 
 
-def uff_scale(header: dict, units164: dict | None = None) -> tuple[str, float, dict]:
+def _label_set(label: str) -> bool:
+    return bool(label.strip()) and label.strip().upper() != "NONE"
+
+
+def uff_scale(
+    header: dict,
+    units164: dict | None = None,
+    *,
+    strict: bool = True,
+    path: str | None = None,
+    record: int | None = None,
+) -> tuple[str, float, dict]:
     """FRF kind and factor to SI of one dataset-58 header.
 
     The axis unit labels (records 9 and 10) take precedence, as the UFF
@@ -136,6 +149,14 @@ def uff_scale(header: dict, units164: dict | None = None) -> tuple[str, float, d
         A dataset-58 header as returned by :func:`ematk.io.read_uff`.
     units164 : dict, optional
         Header of the file's dataset 164 (unit factors).
+    strict : bool
+        A unit label that is set but unknown (``g's``, ``V``) or that is no
+        FRF unit (``Pa`` over ``N``) raises :class:`FormatError` naming the
+        label, file and dataset when True (default); when False it gives a
+        warning naming the label and the dataset, and the specific data types
+        decide (scale from dataset 164 only).
+    path, record : optional
+        File name and dataset index for the messages.
 
     Returns
     -------
@@ -149,18 +170,34 @@ def uff_scale(header: dict, units164: dict | None = None) -> tuple[str, float, d
     num = header.get("ordinate_axis_units_lab", "") or ""
     den = header.get("orddenom_axis_units_lab", "") or ""
     original = {"ordinate": num, "denominator": den, "abscissa": header.get("abscissa_axis_units_lab", "")}
-    try:
-        s1, d1 = parse_unit(num)
-        if den.strip() and den.strip().upper() != "NONE":
-            s2, d2 = parse_unit(den)
-        else:
-            s2, d2 = 1.0, (0, 0, 0)
-        dims = tuple(a - b for a, b in zip(d1, d2))
-        kind = kind_from_dims(dims)
-        if kind is not None:
-            return kind, s1 / s2, original
-    except UnitParseError:
-        pass
+    problem = None
+    if _label_set(num):
+        try:
+            s1, d1 = parse_unit(num)
+            if _label_set(den):
+                try:
+                    s2, d2 = parse_unit(den)
+                except UnitParseError as exc:
+                    raise UnitParseError(f"denominator: {exc}") from None
+            else:
+                s2, d2 = 1.0, (0, 0, 0)
+            dims = tuple(a - b for a, b in zip(d1, d2))
+            kind = kind_from_dims(dims)
+            if kind is not None:
+                return kind, s1 / s2, original
+            problem = f"unit label {num!r} / {den!r} is not a receptance, mobility or accelerance unit"
+        except UnitParseError as exc:
+            problem = f"unit label {num!r} / {den!r}: {exc}"
+    if problem is not None:
+        if strict:
+            raise InputDataError(
+                f"{problem}; the scale to SI is unknown (fix the label, pass kind= for SI data, or read "
+                "with strict=False / --lenient to use the specific data types)",
+                path=path,
+                record=record,
+            )
+        where = f"{path}: dataset {record}" if path is not None else f"dataset {record}"
+        warnings.warn(f"{where}: {problem}; using the specific data types instead", stacklevel=3)
     # fall back on the specific data types and the file's unit system
     dn = _SPEC_DIMS.get(header.get("ordinate_spec_data_type"))
     dd = _SPEC_DIMS.get(header.get("orddenom_spec_data_type"))
@@ -189,26 +226,40 @@ def _nodes(records: Sequence[UFFRecord], units164: dict | None) -> dict[int, lis
     return out
 
 
+def _where(i: int, r: UFFRecord) -> int:
+    """Dataset index in the file (the list position for records built in memory)."""
+    return r.index if r.index is not None else i
+
+
 def records_to_frf(
     records: Sequence[UFFRecord],
     *,
     kind: str | None = None,
     source: str = "<records>",
+    strict: bool = True,
 ) -> FRF:
     """Gather the FRF (function type 4) datasets of a record list into one FRF.
 
     Coherence datasets (function type 6) are paired with the FRFs by
-    response and reference DOF.  See :func:`read_frf_uff`.
+    response and reference DOF.  See :func:`read_frf_uff`; bad data (a
+    negative or non-increasing frequency axis, coherence outside [0, 1], an
+    unknown unit label in strict mode) raise :class:`FormatError` naming
+    ``source`` and the dataset.
     """
-    frfs = [(i, r) for i, r in enumerate(records) if r.number == 58 and r.header.get("func_type") == FRF_TYPE]
+    frfs = [(_where(i, r), r) for i, r in enumerate(records) if r.number == 58 and r.header.get("func_type") == FRF_TYPE]
     if not frfs:
         types = sorted({r.header.get("func_type") for r in records if r.number == 58})
         raise DataError(f"{source}: no FRF datasets (function type 4) found; dataset 58 function types: {types}")
-    cohs = [(i, r) for i, r in enumerate(records) if r.number == 58 and r.header.get("func_type") == COHERENCE_TYPE]
+    cohs = [
+        (_where(i, r), r)
+        for i, r in enumerate(records)
+        if r.number == 58 and r.header.get("func_type") == COHERENCE_TYPE
+    ]
     u164 = _units_164(records)
     x0 = frfs[0][1].x
     if x0 is None:
         raise DataError(f"{source}: records hold no data (read with headers_only=True)")
+    check_frequency_axis(x0, path=source, record=frfs[0][0])
     resp: list[DOF] = []
     ref: list[DOF] = []
     entries = {}
@@ -219,7 +270,13 @@ def records_to_frf(
         if r.x.shape != x0.shape or not np.allclose(r.x, x0, rtol=1e-9, atol=0.0):
             raise DataError(f"{source}: dataset {i} has a different frequency axis than dataset {frfs[0][0]}")
         try:
-            k, scale, orig = uff_scale(h, u164) if kind is None else _given_kind(h, kind, u164)
+            k, scale, orig = (
+                uff_scale(h, u164, strict=strict, path=source, record=i)
+                if kind is None
+                else _given_kind(h, kind, u164, strict=strict, path=source, record=i)
+            )
+        except FormatError:
+            raise
         except DataError as exc:
             raise DataError(f"{source}: dataset {i}: {exc}") from exc
         kinds.add(k)
@@ -254,6 +311,7 @@ def records_to_frf(
                 if np.any(y.imag != 0):
                     raise DataError(f"{source}: coherence dataset {i} has non-zero imaginary parts")
                 y = y.real
+            check_coherence(y, path=source, record=i)
             coherence[:, resp.index(rd), ref.index(fd)] = y
     first = frfs[0][1].header
     meta: dict[str, Any] = {
@@ -282,15 +340,20 @@ def records_to_frf(
         try:
             s, dims = parse_unit(abscissa)
         except UnitParseError as exc:
-            raise DataError(f"{source}: abscissa unit {abscissa!r} is not a frequency") from exc
+            raise InputDataError(
+                f"abscissa unit {abscissa!r} is not a frequency", path=source, record=frfs[0][0]
+            ) from exc
         if dims != (0, -1, 0):
-            raise DataError(f"{source}: abscissa unit {abscissa!r} is not a frequency")
+            raise InputDataError(f"abscissa unit {abscissa!r} is not a frequency", path=source, record=frfs[0][0])
         f = f * s
     units = {
         "data": SI_UNITS[k],
         "original": original or {},
     }
-    return FRF(f, data, resp, ref, kind=k, coherence=coherence, units=units, metadata=meta)
+    try:
+        return FRF(f, data, resp, ref, kind=k, coherence=coherence, units=units, metadata=meta)
+    except DataError as exc:
+        raise InputDataError(str(exc), path=source, record=frfs[0][0]) from exc
 
 
 def _dofs(h: dict, source: str, i: int) -> tuple[DOF, DOF]:
@@ -300,9 +363,11 @@ def _dofs(h: dict, source: str, i: int) -> tuple[DOF, DOF]:
         raise DataError(f"{source}: dataset {i}: {exc}") from exc
 
 
-def _given_kind(h: dict, kind: str, u164) -> tuple[str, float, dict]:
+def _given_kind(h: dict, kind: str, u164, **where) -> tuple[str, float, dict]:
     try:
-        k, scale, orig = uff_scale(h, u164)
+        k, scale, orig = uff_scale(h, u164, **where)
+    except FormatError:
+        raise
     except DataError:
         orig = {"ordinate": h.get("ordinate_axis_units_lab", ""), "denominator": h.get("orddenom_axis_units_lab", "")}
         return kind, 1.0, orig
@@ -311,7 +376,13 @@ def _given_kind(h: dict, kind: str, u164) -> tuple[str, float, dict]:
     return k, scale, orig
 
 
-def read_frf_uff(path: str | os.PathLike, *, kind: str | None = None, strict: bool = True) -> FRF:
+def read_frf_uff(
+    path: str | os.PathLike,
+    *,
+    kind: str | None = None,
+    strict: bool = True,
+    max_bytes: int | str | None = None,
+) -> FRF:
     """Read the FRFs of a universal file into one :class:`ematk.FRF`.
 
     Parameters
@@ -324,7 +395,11 @@ def read_frf_uff(path: str | os.PathLike, *, kind: str | None = None, strict: bo
         FRF kind when the file's unit labels do not tell it; data are then
         taken as SI.
     strict : bool
-        See :func:`ematk.io.read_uff`.
+        See :func:`ematk.io.read_uff`; also decides whether a unit label
+        that is unknown or no FRF unit is an error (True) or a warning, the
+        specific data types then giving the kind (see :func:`uff_scale`).
+    max_bytes : int or str, optional
+        Input-size limit [bytes] (see :func:`ematk.io.read_uff`).
 
     Returns
     -------
@@ -334,8 +409,8 @@ def read_frf_uff(path: str | os.PathLike, *, kind: str | None = None, strict: bo
         ``metadata["nodes"]``.  Missing response/reference pairs are NaN and
         listed in ``metadata["missing"]``.
     """
-    records = read_uff(path, strict=strict)
-    return records_to_frf(records, kind=kind, source=os.fspath(path))
+    records = read_uff(path, strict=strict, max_bytes=max_bytes)
+    return records_to_frf(records, kind=kind, source=os.fspath(path), strict=strict)
 
 
 def frf_to_records(

@@ -189,8 +189,12 @@ def test_unknown_frf_units_name_file_and_dataset(tmp_path):
     x = np.arange(1.0, 5.0)
     p = tmp_path / "units.uff"
     write_uff(p, [UFFRecord(58, good, x=x, y=x * 1j), UFFRecord(58, h, x=x, y=x * 1j)])
-    with pytest.raises(DataError, match="cannot tell the FRF kind") as exc:
+    with pytest.raises(DataError, match="unknown unit 'furlong'") as exc:
         read_frf(p)
+    assert str(exc.value).startswith(f"{p}, dataset 1: ")
+    with pytest.warns(UserWarning, match="dataset 1: unit label 'furlong'"):
+        with pytest.raises(DataError, match="cannot tell the FRF kind") as exc:
+            read_frf(p, strict=False)
     assert str(exc.value).startswith(f"{p}: dataset 1: ")
 
 

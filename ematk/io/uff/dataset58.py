@@ -245,6 +245,7 @@ def _read_58(ctx: _Ctx, index: int, id_off: int, idline: str, pos: int, headers_
         x, y = _assemble_58(h, vals)
         return UFFRecord(58, h, x, y), nxt
     body_end, nxt = _guess_end(ctx, pos, h, n_vals)
+    regular = body_end is not None
     if body_end is None:
         body_end, nxt = ctx.find_end(pos, index, 58)
     if headers_only:
@@ -256,6 +257,19 @@ def _read_58(ctx: _Ctx, index: int, id_off: int, idline: str, pos: int, headers_
                 index,
                 pos,
             )
+        if ctx.strict and not regular:
+            # the block does not end where the declared count says: count the values (strict
+            # mode never lists a dataset whose point count disagrees with its data)
+            derr = _data_err(ctx, index, pos, body_end, "dataset 58 data")
+            try:
+                parse_fixed(ctx.buf, _ascii_widths(h), n_vals, derr, start=pos, end=body_end)
+            except FormatError as exc:
+                if "disagrees" in exc.reason:
+                    raise FormatError(
+                        exc.reason + _LENIENT_HINT, path=exc.path, record=exc.record, line=exc.line,
+                        offset=exc.offset,
+                    ) from None
+                raise
         return UFFRecord(58, h), nxt
     derr = _data_err(ctx, index, pos, body_end, "dataset 58 data")
     widths = _ascii_widths(h)

@@ -8,6 +8,7 @@ import warnings
 
 from ...errors import FormatError
 from .._fields import cut, decode_line, to_int
+from .._source import open_input
 from .dataset58 import _read_58
 from .datasets import _parse_18, _parse_55, _parse_82, _parse_151, _parse_164, _parse_2420, _parse_nodes
 from .records import (
@@ -20,6 +21,10 @@ from .records import (
 )
 
 __all__ = ["read_uff"]
+
+_LENIENT_HINT_STRAY = (
+    "; to skip it and read the rest pass strict=False (ematk info --lenient), which warns"
+)
 
 def _parse_uff(buffer, path: str = "<buffer>", *, headers_only: bool = False, strict: bool = True):
     """Parse the datasets of a universal file held in ``buffer`` (bytes or mmap).
@@ -53,12 +58,35 @@ def _parse_uff(buffer, path: str = "<buffer>", *, headers_only: bool = False, st
             number = int(idline[:6])
         except ValueError:
             ctx.fail(f"dataset number line {idline[:20].strip()!r} is not an integer", index, id_off)
+        binary = len(idline) > 6 and idline[6] in "bB"
+        if number < 1:
+            if number == -1:
+                msg = (
+                    f"a stray '    -1' line (line {ctx.lineno(pos)}): the dataset delimiter is followed by "
+                    "another delimiter instead of a dataset number"
+                )
+                if ctx.strict:
+                    ctx.fail(msg + _LENIENT_HINT_STRAY, index, pos)
+                warnings.warn(f"{ctx.path}: dataset {index}: {msg}; line skipped", stacklevel=3)
+                pos = id_off  # the second delimiter starts the next dataset
+                continue
+            msg = f"dataset number {number} is not valid (dataset numbers are positive)"
+            if ctx.strict:
+                ctx.fail(msg + _LENIENT_HINT_STRAY, index, id_off)
+            pos = (
+                _skip_binary(ctx, index, id_off, idline, pos, number)
+                if binary
+                else ctx.find_end(pos, index, number)[1]
+            )
+            warnings.warn(f"{ctx.path}: dataset {index}: {msg}; dataset skipped", stacklevel=3)
+            index += 1
+            continue
         if number == 58:
             rec, pos = _read_58(ctx, index, id_off, idline, pos, headers_only)
+            rec.index = index
             records.append(rec)
             index += 1
             continue
-        binary = len(idline) > 6 and idline[6] in "bB"
         if binary:
             pos = _skip_binary(ctx, index, id_off, idline, pos, number)
             warnings.warn(
@@ -95,6 +123,7 @@ def _parse_uff(buffer, path: str = "<buffer>", *, headers_only: bool = False, st
         else:  # 55
             h, d = _parse_55(lines, err)
             rec = UFFRecord(55, h, data=d)
+        rec.index = index
         records.append(rec)
         pos = nxt_pos
         index += 1
@@ -115,51 +144,66 @@ def _skip_binary(ctx: _Ctx, index: int, id_off: int, idline: str, pos: int, numb
 
 
 def read_uff(
-    path: str | os.PathLike, *, headers_only: bool = False, strict: bool = True
+    path: str | os.PathLike,
+    *,
+    headers_only: bool = False,
+    strict: bool = True,
+    max_bytes: int | str | None = None,
 ) -> list[UFFRecord]:
     """Read every supported dataset of a universal file.
 
     Parameters
     ----------
     path : path-like
-        The ``.uff`` / ``.unv`` file.
+        The ``.uff`` / ``.unv`` file; a pipe or FIFO is read whole (see
+        :func:`ematk.io.open_input`), devices are refused.
     headers_only : bool
         If True, decode only the headers of dataset 58 (``x``/``y`` are
         ``None``); the data values are neither parsed nor converted.
     strict : bool
-        If True (default), a declared point count that disagrees with the data
-        raises :class:`FormatError`.  If False, the values actually present
-        are used with a warning (``header["num_pts_declared"]`` keeps the
-        declared count), and a 58b byte count that disagrees with the point
-        count is accepted when the data are followed by the terminator where
-        the point count says.
+        If True (default), a declared point count that disagrees with the data,
+        a stray ``    -1`` line or an invalid dataset number (< 1) raise
+        :class:`FormatError`.  If False, the values actually present are used
+        with a warning (``header["num_pts_declared"]`` keeps the declared
+        count), a 58b byte count that disagrees with the point count is
+        accepted when the data are followed by the terminator where the point
+        count says, a stray ``    -1`` line is skipped and a dataset with an
+        invalid number is skipped, each with a warning.
+    max_bytes : int or str, optional
+        Input-size limit [bytes] (``"4G"`` accepted); default
+        ``$EMATK_MAX_INPUT_BYTES`` or 2 GiB.  A larger file raises
+        :class:`FormatError` before anything is read.
 
     Returns
     -------
     list of UFFRecord
-        The datasets in file order (unsupported ones skipped with a warning).
+        The datasets in file order (unsupported ones skipped with a warning);
+        ``record.index`` is the dataset's index in the file.
 
     Raises
     ------
     FormatError
         The file does not follow the format (message names file, dataset
-        index, line and byte offset).
+        index, line and byte offset), or cannot be read.
     """
-    path = os.fspath(path)
+    src = open_input(path, max_bytes=max_bytes)
+    path = src.path
+    if src.data is not None:
+        return _parse_uff(src.data, path, headers_only=headers_only, strict=strict)
+    fd = src.open_regular()
     try:
-        with open(path, "rb") as fh:
-            size = os.fstat(fh.fileno()).st_size
-            if size == 0:
-                return _parse_uff(b"", path, headers_only=headers_only, strict=strict)
-            mm = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+        size = os.fstat(fd).st_size
+        if size == 0:
+            return _parse_uff(b"", path, headers_only=headers_only, strict=strict)
+        mm = mmap.mmap(fd, 0, access=mmap.ACCESS_READ)
+        try:
+            return _parse_uff(mm, path, headers_only=headers_only, strict=strict)
+        finally:
             try:
-                return _parse_uff(mm, path, headers_only=headers_only, strict=strict)
-            finally:
-                try:
-                    mm.close()
-                except BufferError:  # a traceback still holds a view; freed with it
-                    pass
+                mm.close()
+            except BufferError:  # a traceback still holds a view; freed with it
+                pass
     except OSError as exc:
         raise FormatError(f"cannot read file: {exc.strerror or exc}", path=path) from exc
-
-
+    finally:
+        os.close(fd)

@@ -78,6 +78,9 @@ class UFFRecord:
         ordinate unit.
     data : dict or None
         Arrays of the other datasets.
+    index : int or None
+        Zero-based index of the dataset in the file it was read from (None
+        for records built in memory); error messages about the record name it.
     """
 
     number: int
@@ -85,6 +88,7 @@ class UFFRecord:
     x: np.ndarray | None = None
     y: np.ndarray | None = None
     data: dict | None = None
+    index: int | None = None
 
     def __repr__(self) -> str:
         extra = ""
