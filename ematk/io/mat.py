@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import os
+import zlib
 from collections.abc import Sequence
 from typing import Any
 
@@ -70,7 +71,7 @@ def read_mat_variables(path: str | os.PathLike, *, max_bytes: int | str | None =
     try:
         raw = scipy.io.loadmat(source, squeeze_me=False)
     except (MatReadError, ValueError, TypeError, OSError, NotImplementedError, EOFError, KeyError, IndexError,
-            AssertionError, UnicodeDecodeError) as exc:
+            AssertionError, UnicodeDecodeError, OverflowError, MemoryError, zlib.error) as exc:
         raise FormatError(f"not a readable MATLAB file: {exc}", path=path_s) from exc
     return {
         k: np.asarray(v)

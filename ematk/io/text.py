@@ -77,7 +77,7 @@ def _split(line: str, sep: str | None) -> list[str]:
 
 
 def _sniff(lines: list[str]) -> str | None:
-    sample = [s for s in lines[:5] if s.strip()]
+    sample = [s for s in lines if s.strip() and not s.lstrip().startswith("#")][:5]
     for sep in ("\t", ";", ","):
         if sample and all(sep in s for s in sample):
             return sep
@@ -122,6 +122,20 @@ class _Table(NamedTuple):
     complex_cols: list[bool]
 
 
+def _is_header(toks: list[str]) -> bool:
+    """True when the first row is a header: no field of it is a number.
+
+    A row that mixes numbers and other text is a data row with a bad value
+    (reported with its line), never a header that would silently drop the
+    first frequency line.  A single field holding a digit (``(-0.07?+2j)``)
+    counts as a damaged value, not as a column name.
+    """
+    fields = [t for t in toks if t]
+    if not fields or any(_is_num(t) or _is_complex_tok(t) for t in fields):
+        return False
+    return len(fields) > 1 or not any(ch.isdigit() for ch in fields[0])
+
+
 #: Most fields a row may hold (10,000 channels of real/imaginary pairs); wider rows are refused at once.
 MAX_FIELDS = 20_001
 
@@ -160,7 +174,7 @@ def _load_table(path: str | os.PathLike, *, max_bytes: int | str | None = None) 
     sep = _sniff(lines[first:])
     _check_width(lines, first, sep, path_s)
     toks = [t.strip() for t in _split(lines[first], sep)]
-    header = not all(_is_num(t) or _is_complex_tok(t) for t in toks if t)
+    header = _is_header(toks)
     names = [t.strip().strip('"') for t in toks] if header else []
     try:
         frame = pd.read_csv(
@@ -238,10 +252,10 @@ def _real_col(t: _Table, j: int) -> np.ndarray:
 def _freq_axis(path_s: str, n: int, f_col, f, f0, df) -> np.ndarray:
     if f is not None:
         if f_col is not None:
-            raise DataError("the file has a frequency column; do not pass f")
+            raise DataError(f"{path_s}: the file has a frequency column; do not pass f")
         f_ax = np.asarray(f, dtype=float).reshape(-1)
         if f_ax.size != n:
-            raise DataError(f"f has {f_ax.size} values but the file holds {n} lines")
+            raise DataError(f"{path_s}: f has {f_ax.size} values but the file holds {n} lines")
         return f_ax
     if f_col is not None:
         return f_col

@@ -515,3 +515,38 @@ def test_open_input_regular_file_is_lazy(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert src.head(6) == b"    -1"
+
+
+# ------------------------------------------------- found by the fuzz suite
+def test_a_damaged_first_row_is_not_taken_for_a_header(tmp_path):
+    good = b"0.0\t(1+2j)\n1.0\t(3+4j)\n2.0\t(5+6j)\n"
+    assert read_csv_frf(_write(tmp_path / "g.csv", good)).n_f == 3
+    with pytest.raises(FormatError, match="line 1") as exc:  # was: line 1 read as a header, silently dropped
+        read_csv_frf(_write(tmp_path / "b.csv", b"?.0" + good[3:]))
+    assert exc.value.line == 1
+    with pytest.raises(FormatError, match="line 1"):
+        read_csv_frf(_write(tmp_path / "one.csv", b"(1+2?)\n(3+4j)\n"), f0=0.0, df=1.0)
+    assert read_csv_frf(_write(tmp_path / "h.csv", b"H\n(1+2j)\n(3+4j)\n"), f0=0.0, df=1.0).n_f == 2
+
+
+def test_a_comment_line_does_not_change_the_separator(tmp_path):
+    text = b"f_hz;coherence 2Z+/1Z+\n# measured, 2026, ok\n0.0;0.5\n1.0;0.25\n"
+    c = read_csv_coherence(_write(tmp_path / "c.csv", text))
+    np.testing.assert_array_equal(c.coherence[:, 0, 0], [0.5, 0.25])
+
+
+def test_a_broken_zlib_stream_in_a_mat_file_is_a_format_error(tmp_path):
+    import io as _io
+
+    import scipy.io
+
+    from ematk.io import read_mat_frf
+
+    bio = _io.BytesIO()
+    scipy.io.savemat(bio, {"f": np.arange(1.0, 33.0), "H": np.ones(32) * (1 + 1j)}, do_compression=True)
+    buf = bytearray(bio.getvalue())
+    buf[200] ^= 0x10  # inside the compressed data of the first variable
+    p = _write(tmp_path / "z.mat", bytes(buf))
+    with pytest.raises(FormatError, match="not a readable MATLAB file") as exc:
+        read_mat_frf(p)
+    assert exc.value.path == str(p)
