@@ -22,7 +22,13 @@ class InputDataError(FormatError, DataError):
 
 
 def check_frequency_axis(
-    f: np.ndarray, *, path: str, record: int | None = None, first_line: int | None = None, what: str = "frequency"
+    f: np.ndarray,
+    *,
+    path: str,
+    record: int | None = None,
+    first_line: int | None = None,
+    what: str = "frequency",
+    allow_negative: bool = False,
 ) -> None:
     """Raise :class:`InputDataError` unless ``f`` [Hz] is finite, >= 0 and strictly increasing.
 
@@ -39,6 +45,9 @@ def check_frequency_axis(
         message then names the line of the first bad value.
     what : str
         Name of the axis in the message.
+    allow_negative : bool
+        Accept negative values (a CSV first column may be a time axis with
+        a pre-trigger, read through :func:`ematk.io.read_csv_frf`).
     """
     f = np.asarray(f, dtype=float).reshape(-1)
 
@@ -51,7 +60,7 @@ def check_frequency_axis(
         k = int(np.flatnonzero(bad)[0])
         fail(f"{what} axis value {k} is {f[k]} (not finite)", k)
     neg = f < 0
-    if neg.any():
+    if neg.any() and not allow_negative:
         k = int(np.flatnonzero(neg)[0])
         fail(f"{what} axis value {k} is {f[k]:.6g} Hz: a frequency axis cannot be negative", k)
     if f.size > 1:

@@ -69,6 +69,8 @@ def to_int(s: str, what: str, err: ErrFn, line_index: int | None = None) -> int:
     t = s.strip()
     if not t:
         err(f"{what}: blank integer field", line_index)
+    if "_" in t:  # int() accepts digit separators ("1_0" == 10); no file format does
+        err(f"{what}: {t!r} is not an integer (wrong field width?)", line_index)
     try:
         return int(t)
     except ValueError:
@@ -80,6 +82,8 @@ def to_float(s: str, what: str, err: ErrFn, line_index: int | None = None) -> fl
     t = s.strip().replace("D", "E").replace("d", "e")
     if not t:
         err(f"{what}: blank real field", line_index)
+    if "_" in t:  # float() accepts digit separators ("1_0" == 10.0); no file format does
+        err(f"{what}: {t!r} is not a number (wrong field width?)", line_index)
     try:
         v = float(t)
     except ValueError:
@@ -212,6 +216,9 @@ def parse_fixed(
             f"of {min(widths)}+ characters each (point count disagrees with the data)",
             0,
         )
+    j = buf.find(b"_", start, end)
+    if j >= 0:  # numpy and float() read "1_0" as 10: no number of a file holds one
+        err("'_' in a number field is not a number (wrong field width?)", bytes(buf[start:j]).count(b"\n"))
     if buf.find(b"D", start, end) >= 0 or buf.find(b"d", start, end) >= 0:
         # Fortran double-precision exponents: work on a translated copy
         return parse_fixed(bytes(buf[start:end]).translate(_D_TO_E), widths, n_values, err)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any
 
 import numpy as np
@@ -15,7 +16,7 @@ from .formats import file_format
 from .mat import read_mat_frf
 from .store import load_store
 from .text import _guess_layout, _is_complex_tok, _load_table, read_csv_coherence, read_csv_frf
-from .uff import FUNCTION_TYPES, UFFRecord, read_uff
+from .uff import FUNCTION_TYPES, UFFRecord, UFFSkipWarning, read_uff
 
 __all__ = ["describe_file", "describe_records"]
 
@@ -28,6 +29,11 @@ _DATASET_NAMES = {
     151: "header",
     164: "units",
     55: "nodal_data",
+    2412: "elements",
+    2414: "results",
+    2467: "groups",
+    2400: "model_header",
+    1858: "qualifiers",
 }
 
 
@@ -78,6 +84,12 @@ def _dataset_entry(rec: UFFRecord) -> dict[str, Any]:
         n = int(np.asarray(d.get("cs_label", [])).size)
     elif rec.number == 82:
         n = int(np.asarray(d.get("nodes", [])).size)
+    elif rec.number == 2412:
+        n = int(np.asarray(d.get("element", [])).size)
+    elif rec.number == 2414:
+        n = int(np.asarray(d.get("node", d.get("element", []))).size)
+    elif rec.number == 2467:
+        n = int(np.asarray(d.get("group", [])).size)
     else:
         n = 1
     return {
@@ -165,18 +177,29 @@ def describe_file(
     dict
         ``{"file": str, "datasets": [{"number", "function",
         "response", "reference", "n", "x_min", "x_max", "x_unit",
-        "y_unit"}, ...]}``.  For UFF files only the headers are decoded
-        unless an uneven abscissa needs the data for its range.
+        "y_unit"}, ...], "skipped": [{"index", "number", "reason"}, ...]}``.
+        ``skipped`` lists every UFF dataset that was not read (its index in
+        the file, its number and why); it is empty for the other formats.
+        For UFF files only the headers are decoded unless an uneven abscissa
+        needs the data for its range.
     """
     p = os.fspath(path)
     if not os.path.exists(p):
         raise DataError(f"{p}: no such file")
     src = open_input(p, max_bytes=max_bytes)
     fmt = file_format(src)
+    skipped: list[dict[str, Any]] = []
     if fmt == "uff":
-        recs = read_uff(src, headers_only=True, strict=strict)
-        if not strict or any(r.number == 58 and r.header.get("abscissa_spacing") == 0 for r in recs):
-            recs = read_uff(src, strict=strict)  # the actual point counts / abscissa range need the data
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            recs = read_uff(src, headers_only=True, strict=strict)
+            if not strict or any(r.number == 58 and r.header.get("abscissa_spacing") == 0 for r in recs):
+                caught.clear()
+                recs = read_uff(src, strict=strict)  # the actual point counts / abscissa range need the data
+        for w in caught:  # hand them on (ematk info prints them as notes), once each
+            if isinstance(w.message, UFFSkipWarning):
+                skipped.append({"index": w.message.index, "number": w.message.number, "reason": w.message.reason})
+            warnings.warn(w.message, stacklevel=2)
         datasets = describe_records(recs)
     elif fmt == "text":
         if _guess_layout(_load_table(src)) == "real":  # one real column per channel (coherence)
@@ -208,7 +231,7 @@ def describe_file(
                         "y_unit": None,
                     }
                 )
-    return {"file": p, "datasets": datasets}
+    return {"file": p, "datasets": datasets, "skipped": skipped}
 
 
 def _needs_axis(src: Input) -> bool:

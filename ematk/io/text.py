@@ -61,7 +61,8 @@ def _floats(tokens) -> tuple[np.ndarray, np.ndarray]:
     arr = np.asarray(tokens, dtype=str)
     try:
         v = arr.astype(float)
-        return v, ~np.isfinite(v)
+        # numpy reads "1_0" as 10 (digit separators): no number of a lab file holds one
+        return v, ~np.isfinite(v) | (np.char.find(arr, "_") >= 0)
     except ValueError:
         v = np.full(arr.shape, np.nan)
         for i, t in enumerate(arr.tolist()):  # error path only: find the bad tokens
@@ -346,9 +347,10 @@ def read_csv_frf(
     ------
     FormatError
         The file is no table of the layout, a row is wider than
-        :data:`MAX_FIELDS`, the frequency column is negative, not finite or
-        not increasing (the message names the file and line), or the data
-        cannot form an FRF.
+        :data:`MAX_FIELDS`, the first column is not finite or not
+        increasing (the message names the file and line), or the data cannot
+        form an FRF.  A negative first column is accepted: the ``frf``
+        command reads time records (with a pre-trigger) through this reader.
     """
     if layout not in ("auto", "complex", "real_imag", "mag_phase"):
         raise DataError(f"unknown layout {layout!r}")
@@ -405,7 +407,7 @@ def read_csv_frf(
     n = data.shape[0]
     f_ax = _freq_axis(path_s, n, f_col, f, f0, df)
     if f_col is not None:
-        check_frequency_axis(f_ax, path=path_s, first_line=t.first_data_line)
+        check_frequency_axis(f_ax, path=path_s, first_line=t.first_data_line, allow_negative=True)
     data = data * float(scale)
     labels = [_dof_pair(nm) for nm in chan_names] if len(chan_names) == data.shape[1] else []
     data3, resp, ref = _arrange(data, labels, response, reference, np.nan + 0j, path_s)
@@ -497,7 +499,7 @@ def read_csv_coherence(
     data = np.column_stack(chans)
     f_ax = _freq_axis(path_s, data.shape[0], f_col, f, f0, df)
     if f_col is not None:
-        check_frequency_axis(f_ax, path=path_s, first_line=t.first_data_line)
+        check_frequency_axis(f_ax, path=path_s, first_line=t.first_data_line, allow_negative=True)
     check_coherence(data, path=path_s, first_line=t.first_data_line)
     labels = [_dof_pair(nm) for nm in chan_names] if len(chan_names) == data.shape[1] else []
     data3, resp, ref = _arrange(data, labels, response, reference, np.nan, path_s)

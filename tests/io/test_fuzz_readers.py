@@ -175,7 +175,7 @@ def uff_case(draw, bases: list[bytes], kind: str):
     elif op == "nan":
         fields = _value_fields(buf)
         k, w = draw(st.sampled_from(fields))
-        tok = draw(st.sampled_from([b"NaN", b"inf", b"-inf", b"nan"])).rjust(w)
+        tok = draw(st.sampled_from([b"NaN", b"inf", b"-inf", b"nan", b"1_0E+00"])).rjust(w)
         new = buf[:k] + tok + buf[k + w :]
     elif op == "number":  # a dataset number that is no dataset number
         starts = [j + 1 for j, s in enumerate(lines[:-1]) if s.strip() == b"-1" and lines[j + 1].strip() != b"-1"]
@@ -310,7 +310,7 @@ def _csv_bases() -> list[bytes]:
 
 
 CSV_BASES = _csv_bases()
-_CSV_OPS = ["question", "duprow", "swaprows", "nan", "extrafield", "dropfield", "negative", "comment", "blank",
+_CSV_OPS = ["question", "duprow", "swaprows", "nan", "extrafield", "dropfield", "comment", "blank",
             "trailing_space", "range"]
 
 
@@ -334,15 +334,11 @@ def csv_case(draw):
     elif op == "swaprows":
         j = min(j, len(lines) - 2)
         new_lines[j], new_lines[j + 1] = lines[j + 1], lines[j]
-    elif op in ("nan", "negative", "range"):
+    elif op in ("nan", "range"):
         toks = lines[j].split(sep)
         if op == "nan":
             k = draw(st.integers(0, len(toks) - 1))
-            toks[k] = draw(st.sampled_from([b"nan", b"inf", b"-inf", b"NaN"]))
-        elif op == "negative":
-            j = first
-            toks = lines[j].split(sep)
-            toks[0] = b"-0.5"
+            toks[k] = draw(st.sampled_from([b"nan", b"inf", b"-inf", b"NaN", b"1_0"]))
         else:
             k = draw(st.integers(1, len(toks) - 1))
             toks[k] = draw(st.sampled_from([b"1.5", b"-0.25", b"5e30", b"-5"]))
@@ -400,7 +396,7 @@ def test_fuzz_csv(tmp_path):
     COUNTS["csv"] = counts
     print(f"\ncsv: {dict(counts)}")
     assert counts["error"] > 0 and counts["equal"] > 0 and counts["error"] + counts["equal"] == 250
-    for op in ("duprow", "swaprows", "nan", "negative", "range"):
+    for op in ("duprow", "swaprows", "nan", "range"):
         assert counts[f"{op}:equal"] == 0, op  # these never give a valid file
     for op in ("comment", "blank"):
         assert counts[f"{op}:error"] == 0, op  # these never change the data

@@ -23,7 +23,7 @@ def test_json_of_a_written_frf_file(tmp_path, capsys):
     write_frf(p, frf)
     assert main(["info", str(p), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert list(out) == ["file", "datasets"] and out["file"] == str(p)
+    assert list(out) == ["file", "datasets", "skipped"] and out["file"] == str(p) and out["skipped"] == []
     ds = out["datasets"]
     assert [d["number"] for d in ds] == [151, 164, 58, 58]
     assert all(list(d) == KEYS for d in ds)
@@ -42,7 +42,8 @@ def test_real_files(pyuff_data, capsys):
     assert d["x_max"] == pytest.approx(79291 * 1.52588e-05, rel=1e-12)
     assert main(["info", str(pyuff_data / "heat_engine_housing.uff")]) == 0
     table = capsys.readouterr().out
-    assert "2411" in table and "nodes" in table and "skipping UFF dataset 2412" in table
+    assert "2411" in table and "nodes" in table and "2412" in table and "elements" in table
+    assert "2414" in table and "results" in table and "note:" not in table
 
 
 def test_text_and_store_files(pyuff_data, tmp_path, capsys):

@@ -224,10 +224,12 @@ def test_csv_axis_and_coherence_errors_name_the_line(tmp_path):
     with pytest.raises(FormatError, match="strictly increasing") as exc:
         read_csv_frf(p)
     assert exc.value.line == 4 and str(exc.value).startswith(f"{p}, line 4:")
-    p = _write(tmp_path / "n.csv", b"f,re,im\n-1,1,0\n2,1,0\n")
-    with pytest.raises(FormatError, match="cannot be negative") as exc:
+    p = _write(tmp_path / "n.csv", b"f,re,im\n1,1,0\ninf,1,0\n")
+    with pytest.raises(FormatError, match="not a finite number") as exc:
         read_csv_frf(p)
-    assert exc.value.line == 2
+    assert exc.value.line == 3
+    # a negative first column stays readable: the frf command reads time records with a pre-trigger here
+    assert read_csv_frf(_write(tmp_path / "t.csv", b"t,re,im\n-1,1,0\n2,1,0\n")).f[0] == -1.0
     p = _write(tmp_path / "c.csv", b"f,coherence 1Z+/1Z+\n0,0.5\n1,-5\n")
     with pytest.raises(FormatError, match="outside") as exc:
         read_csv_coherence(p)

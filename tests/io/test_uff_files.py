@@ -10,6 +10,7 @@ import pyuff  # test oracle, part of the test extras
 
 from ematk.errors import FormatError
 from ematk.io import read_frf, read_uff
+from ematk.io.uff import READ_DATASETS
 
 UFF_FILES = [
     "Sample_UFF58_ascii.uff",
@@ -42,11 +43,9 @@ def test_file_reads_and_matches_pyuff(pyuff_data, name):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         ours = read_uff(path)
-    theirs = [d for d in _pyuff_sets(path) if d["type"] in (15, 18, 55, 58, 82, 151, 164, 2411, 2420)]
+    theirs = [d for d in _pyuff_sets(path) if d["type"] in READ_DATASETS]
     assert [r.number for r in ours] == [d["type"] for d in theirs]
-    # only the unsupported element/result datasets are skipped, each with a warning naming it
-    skipped = [str(w.message) for w in caught]
-    assert all("skipping UFF dataset 241" in m for m in skipped)
+    assert not caught  # every dataset of these files is read (2412 / 2414: tests/io/test_uff_fe_datasets.py)
     for a, b in zip(ours, theirs):
         if a.number == 58:
             np.testing.assert_array_equal(a.x, b["x"])

@@ -144,7 +144,7 @@ def test_binary_58b_big_endian_single_complex_uneven():
 
 
 def test_other_datasets_spec_text():
-    with pytest.warns(UserWarning, match=r"dataset 2412 \(dataset index 7\)"):
+    with pytest.warns(UserWarning, match=r"dataset 2477 \(dataset index 7\)"):
         recs = _parse_uff(SPEC_OTHER.encode(), "spec.uff")
     assert [r.number for r in recs] == [151, 164, 15, 2411, 82, 55, 2420]
     h151 = recs[0].header

@@ -14,10 +14,18 @@ Supported datasets
 82      trace lines
 151     header
 164     units
+2412    elements (read only)
+2414    analysis results: mode shapes, responses at nodes / on elements
+        (read only; "data at points" is skipped)
+2467    groups (read only)
+2400    model header (read only)
+1858    dataset 58 qualifiers (read only)
 ======  ==========================================================
 
-Any other dataset is skipped with a :class:`UserWarning` naming its number and
-index.  Everything that does not follow the format raises
+The containers of the read-only datasets are described in
+:mod:`ematk.io.uff.fe_datasets`.  Any other dataset is skipped with a
+:class:`UFFSkipWarning` (a :class:`UserWarning`) naming its number and index
+and carrying ``number``, ``index`` and ``reason``.  Everything that does not follow the format raises
 :class:`ematk.errors.FormatError` naming the file, the dataset index, the line
 or byte offset and what was wrong; nothing else escapes and no partial result
 is returned.
@@ -57,6 +65,8 @@ Modules
 :mod:`~ematk.io.uff.records` (record type, file-structure scanner),
 :mod:`~ematk.io.uff.dataset58` (58 / 58b),
 :mod:`~ematk.io.uff.datasets` (55, 15, 2411, 18, 2420, 82, 151, 164),
+:mod:`~ematk.io.uff.fe_datasets` (read only: 2412 elements, 2414 analysis
+results / mode shapes, 2467 groups, 2400 model header, 1858 qualifiers),
 :mod:`~ematk.io.uff.reader` (dataset loop, :func:`read_uff`),
 :mod:`~ematk.io.uff.writer` (:func:`format_uff`, :func:`write_uff`).
 """
@@ -71,7 +81,7 @@ from .dataset58 import (  # noqa: F401  (re-exported for older imports)
 )
 from .datasets import _55_NAMES, _parse_55, _parse_nodes  # noqa: F401
 from .reader import _parse_uff, _skip_binary, read_uff  # noqa: F401
-from .records import FUNCTION_TYPES, SUPPORTED_DATASETS, UFFRecord, _Ctx  # noqa: F401
+from .records import FUNCTION_TYPES, READ_DATASETS, SUPPORTED_DATASETS, UFFRecord, UFFSkipWarning, _Ctx  # noqa: F401
 from .writer import _encode_58, _encode_other, format_uff, write_uff  # noqa: F401
 
 __all__ = [
@@ -81,4 +91,6 @@ __all__ = [
     "format_uff",
     "FUNCTION_TYPES",
     "SUPPORTED_DATASETS",
+    "READ_DATASETS",
+    "UFFSkipWarning",
 ]

@@ -36,6 +36,8 @@ def _fast_58_header(lines: list[tuple[bytes, int]]) -> dict | None:
         texts = [raw.rstrip(b"\r").decode("ascii") for raw, _ in lines]
     except UnicodeDecodeError:
         return None
+    if any("_" in t for t in texts[5:]):  # int()/float() accept digit separators: let the detailed parser refuse
+        return None
     if any(len(t.rstrip()) > 80 for t in texts):
         return None
     t6, t7 = texts[5], texts[6]

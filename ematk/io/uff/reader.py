@@ -11,9 +11,12 @@ from .._fields import cut, decode_line, to_int
 from .._source import open_input
 from .dataset58 import _read_58
 from .datasets import _parse_18, _parse_55, _parse_82, _parse_151, _parse_164, _parse_2420, _parse_nodes
+from .fe_datasets import PARSERS as FE_PARSERS
+from .fe_datasets import SkipDataset
 from .records import (
-    SUPPORTED_DATASETS,
+    READ_DATASETS,
     UFFRecord,
+    UFFSkipWarning,
     _block_err,
     _body_lines,
     _Ctx,
@@ -89,24 +92,27 @@ def _parse_uff(buffer, path: str = "<buffer>", *, headers_only: bool = False, st
             continue
         if binary:
             pos = _skip_binary(ctx, index, id_off, idline, pos, number)
-            warnings.warn(
-                f"{ctx.path}: skipping binary UFF dataset {number} (dataset index {index}): not supported",
-                stacklevel=3,
-            )
+            _skip(ctx, number, index, "binary form not supported", "binary UFF dataset")
             index += 1
             continue
         body_end, nxt_pos = ctx.find_end(pos, index, number)
-        if number not in SUPPORTED_DATASETS:
-            warnings.warn(
-                f"{ctx.path}: skipping UFF dataset {number} (dataset index {index}): not supported",
-                stacklevel=3,
-            )
+        if number not in READ_DATASETS:
+            _skip(ctx, number, index, "not supported")
             pos = nxt_pos
             index += 1
             continue
         lines, offs = _body_lines(ctx, pos, body_end)
         err = _block_err(ctx, index, offs or [pos], f"dataset {number}")
-        if number in (15, 2411):
+        if number in FE_PARSERS:
+            try:
+                h, d = FE_PARSERS[number](lines, err)
+            except SkipDataset as exc:
+                _skip(ctx, number, index, str(exc))
+                pos = nxt_pos
+                index += 1
+                continue
+            rec = UFFRecord(number, h, data=d or None)
+        elif number in (15, 2411):
             rec = UFFRecord(number, {}, data=_parse_nodes(lines, err, number == 2411))
         elif number == 151:
             rec = UFFRecord(151, _parse_151(lines, err))
@@ -128,6 +134,19 @@ def _parse_uff(buffer, path: str = "<buffer>", *, headers_only: bool = False, st
         pos = nxt_pos
         index += 1
     return records
+
+
+def _skip(ctx: _Ctx, number: int, index: int, reason: str, what: str = "UFF dataset") -> None:
+    """Warn that dataset ``index`` (number ``number``) is skipped, with a :class:`UFFSkipWarning`."""
+    warnings.warn(
+        UFFSkipWarning(
+            f"{ctx.path}: skipping {what} {number} (dataset index {index}): {reason}",
+            number=number,
+            index=index,
+            reason=reason,
+        ),
+        stacklevel=4,
+    )
 
 
 def _skip_binary(ctx: _Ctx, index: int, id_off: int, idline: str, pos: int, number: int) -> int:

@@ -18,7 +18,7 @@ import numpy as np
 from ...errors import FormatError
 from .._fields import decode_line
 
-__all__ = ["UFFRecord", "FUNCTION_TYPES", "SUPPORTED_DATASETS"]
+__all__ = ["UFFRecord", "FUNCTION_TYPES", "SUPPORTED_DATASETS", "READ_DATASETS", "UFFSkipWarning"]
 
 #: UFF 58 function types (record 6 field 1) and short names.
 FUNCTION_TYPES: dict[int, str] = {
@@ -52,7 +52,20 @@ FUNCTION_TYPES: dict[int, str] = {
     27: "order_function",
 }
 
+#: Datasets ematk reads and writes.
 SUPPORTED_DATASETS = (15, 18, 55, 58, 82, 151, 164, 2411, 2420)
+#: Datasets ematk reads (the FE-model datasets 1858, 2400, 2412, 2414, 2467 are read only).
+READ_DATASETS = (*SUPPORTED_DATASETS, 1858, 2400, 2412, 2414, 2467)
+
+
+class UFFSkipWarning(UserWarning):
+    """A dataset was skipped; ``number``, ``index`` (in the file) and ``reason`` say which and why."""
+
+    def __init__(self, message: str, *, number: int, index: int, reason: str) -> None:
+        super().__init__(message)
+        self.number = number
+        self.index = index
+        self.reason = reason
 
 _AXES = ("abscissa", "ordinate", "orddenom", "z_axis")
 # ord_data_type -> (is_complex, itemsize)
