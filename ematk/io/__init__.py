@@ -54,7 +54,7 @@ from __future__ import annotations
 from ._atomic import atomic_path, atomic_write, check_not_input, file_size, make_dir, write_bytes, write_text
 from ._errors import InputDataError
 from ._source import DEFAULT_MAX_BYTES, MAX_BYTES_ENV, Input, max_input_bytes, open_input, parse_size
-from ._units import UnitParseError, parse_unit
+from ._units import UnitParseError, parse_unit, resolve_unit_label
 from .formats import file_format, read_frf, write_frf
 from .info import describe_file
 from .mat import read_mat_frf, read_mat_variables
@@ -100,6 +100,7 @@ __all__ = [
     "file_size",
     "parse_unit",
     "UnitParseError",
+    "resolve_unit_label",
     "open_input",
     "Input",
     "max_input_bytes",

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["parse_unit", "UnitParseError", "G0", "LBF", "KIND_DIMS", "kind_from_dims"]
+__all__ = ["parse_unit", "UnitParseError", "G0", "LBF", "KIND_DIMS", "kind_from_dims", "resolve_unit_label"]
 
 G0 = 9.80665  #: standard gravity [m/s^2]
 LBF = 4.4482216152605  #: pound-force [N]
@@ -208,3 +208,66 @@ def parse_unit(label: str) -> tuple[float, tuple[int, int, int]]:
 def kind_from_dims(dims: tuple[int, int, int]) -> str | None:
     """FRF kind of a (length, time, force) dimension vector, or None."""
     return KIND_DIMS.get(tuple(dims))
+
+
+def resolve_unit_label(
+    label: str,
+    allowed_dims,
+    *,
+    strict: bool = True,
+    path: str | None = None,
+    record: int | None = None,
+    what: str = "unit label",
+) -> tuple[float, tuple[int, int, int]] | None:
+    """Scale to SI and dimensions of a unit label read from a file, refusing what cannot be used.
+
+    Parameters
+    ----------
+    label : str
+        The label as found in the file (e.g. a dataset-58 ordinate unit).
+    allowed_dims : iterable of tuple of int
+        The (length, time, force) dimension vectors the caller can use, e.g.
+        ``{(1, -2, 0), (1, -1, 0), (1, 0, 0)}`` for a response record.
+    strict : bool
+        True: a label that is set but unknown (``g's``, ``V``) or of another
+        dimension (``Pa`` for a response) raises :class:`ematk.io.InputDataError`
+        naming the label, ``path`` and ``record``; False: a warning naming the
+        label and the dataset, and None is returned (the caller falls back on
+        the specific data types).
+    path, record : optional
+        File and dataset index for the message.
+    what : str
+        What the label describes, for the message.
+
+    Returns
+    -------
+    (scale, dims) or None
+        None for an empty or ``NONE`` label (nothing to check), or for a
+        refused label in lenient mode.
+    """
+    import warnings
+
+    from ._errors import InputDataError
+
+    s = (label or "").strip()
+    if not s or s.upper() == "NONE":
+        return None
+    allowed = {tuple(d) for d in allowed_dims}
+    try:
+        scale, dims = parse_unit(s)
+    except UnitParseError as exc:
+        problem = f"{what} {s!r}: {exc}"
+    else:
+        if dims in allowed:
+            return scale, dims
+        problem = f"{what} {s!r} has dimensions {dims} (length, time, force), not one of {sorted(allowed)}"
+    if strict:
+        raise InputDataError(
+            f"{problem}; the scale to SI is unknown (fix the label or read with strict=False / --lenient "
+            "to use the specific data types)",
+            path=path,
+            record=record,
+        )
+    where = f"{path}: dataset {record}" if path is not None else f"dataset {record}"
+    warnings.warn(f"{where}: {problem}; using the specific data types instead", stacklevel=2)
+    return None

@@ -552,3 +552,18 @@ def test_a_broken_zlib_stream_in_a_mat_file_is_a_format_error(tmp_path):
     with pytest.raises(FormatError, match="not a readable MATLAB file") as exc:
         read_mat_frf(p)
     assert exc.value.path == str(p)
+
+
+@pytest.mark.parametrize("label", ["g's", "V", "Pa"])
+def test_resolve_unit_label_for_response_records(label):
+    from ematk.io import resolve_unit_label
+
+    motion = {(1, -2, 0), (1, -1, 0), (1, 0, 0)}
+    with pytest.raises(FormatError, match=repr(label)) as exc:
+        resolve_unit_label(label, motion, path="t.uff", record=4, what="response unit")
+    assert str(exc.value).startswith("t.uff, dataset 4: response unit")
+    with pytest.warns(UserWarning, match=f"t.uff: dataset 4: response unit {label!r}"):
+        assert resolve_unit_label(label, motion, strict=False, path="t.uff", record=4, what="response unit") is None
+    scale, dims = resolve_unit_label("mg", motion)
+    assert dims == (1, -2, 0) and scale == pytest.approx(1e-3 * G0, rel=1e-15)
+    assert resolve_unit_label("NONE", motion) is None and resolve_unit_label("", motion) is None
