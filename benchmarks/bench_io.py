@@ -9,7 +9,11 @@ abscissa) to a temporary folder with ematk's writer, then in the same run:
   interleaved so that load from other processes hits both alike),
 * measures ematk's peak traced memory (tracemalloc) against the decoded data
   size (x and y arrays),
-* times a headers-only read.
+* times a headers-only read,
+* times how fast bad inputs are refused (issue 16): ``/dev/zero``,
+  ``/dev/urandom``, a 3 GiB sparse ``.csv`` (input-size limit), a CSV row of
+  300,000 fields, a FIFO without a writer, and a pipe read against the file
+  read (``--no-reliability`` leaves this out).
 
 Usage::
 
@@ -130,14 +134,61 @@ def run(n_frf: int, n_lines: int, repeat: int) -> dict:
     return results
 
 
+def reliability(tmp: str) -> dict:
+    """Seconds to refuse (or read) the special inputs of issue 16, and the error each gives."""
+    import os
+    import threading
+
+    from ematk.errors import EmatkError
+    from ematk.io import read_csv_frf, read_frf
+
+    def timed(fn):
+        t0 = time.perf_counter()
+        try:
+            fn()
+            outcome = "read"
+        except EmatkError as exc:
+            outcome = f"{type(exc).__name__}: {str(exc)[:90]}"
+        return {"s": time.perf_counter() - t0, "outcome": outcome}
+
+    out: dict = {}
+    for dev in ("/dev/zero", "/dev/urandom"):
+        if os.path.exists(dev):
+            out[dev] = timed(lambda d=dev: read_frf(d))
+    sparse = Path(tmp) / "sparse.csv"
+    with open(sparse, "wb") as fh:
+        fh.truncate(3 * 1024**3)
+    out["sparse_3GiB_csv"] = timed(lambda: read_csv_frf(sparse))
+    wide = Path(tmp) / "wide.csv"
+    wide.write_text("f,re,im\n" + ",".join(["1"] * 300_000) + "\n")
+    out["csv_row_300000_fields"] = timed(lambda: read_csv_frf(wide))
+    fifo = Path(tmp) / "fifo.uff"
+    os.mkfifo(fifo)
+    out["fifo_without_writer"] = timed(lambda: read_frf(fifo))
+    path = Path(tmp) / "pipe_src.uff"
+    write_uff(path, make_records(20, 4097))
+    out["file_read_20x4097"] = timed(lambda: read_frf(path))
+    r, w = os.pipe()
+    feeder = threading.Thread(target=lambda: (os.write(w, path.read_bytes()), os.close(w)), daemon=True)
+    feeder.start()
+    out["pipe_read_20x4097"] = timed(lambda: read_frf(f"/dev/fd/{r}"))
+    feeder.join()
+    os.close(r)
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n-frf", type=int, default=200)
     ap.add_argument("--n-lines", type=int, default=4097)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--no-reliability", action="store_true", help="skip the special-input timings")
     args = ap.parse_args(argv)
     res = run(args.n_frf, args.n_lines, args.repeat)
+    if not args.no_reliability:
+        with tempfile.TemporaryDirectory() as tmp:
+            res["reliability"] = reliability(tmp)
     if args.json:
         print(json.dumps(res))
         return 0
@@ -151,6 +202,8 @@ def main(argv=None) -> int:
             f"{r['peak_over_decoded']:.2f} x decoded ({r['decoded_bytes'] / 1e6:.1f} MB) | "
             f"same values as pyuff: {r['values_equal_pyuff']}"
         )
+    for name, r in res.get("reliability", {}).items():
+        print(f"  {name:22s} {r['s']:8.4f} s  {r['outcome']}")
     return 0
 
 

@@ -159,11 +159,10 @@ def _check_width(lines: list[str], first: int, sep: str | None, path: str) -> No
 
 def _load_table(path: str | os.PathLike, *, max_bytes: int | str | None = None) -> _Table:
     """Read a delimited text file into string columns (header row optional)."""
-    import pandas as pd
-
-    src = open_input(path, max_bytes=max_bytes)
+    src = open_input(path, max_bytes=max_bytes)  # refuse devices and oversize files before anything else
     path_s = src.path
     raw = src.read_bytes()
+
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
@@ -177,6 +176,8 @@ def _load_table(path: str | os.PathLike, *, max_bytes: int | str | None = None) 
     toks = [t.strip() for t in _split(lines[first], sep)]
     header = _is_header(toks)
     names = [t.strip().strip('"') for t in toks] if header else []
+    import pandas as pd
+
     try:
         frame = pd.read_csv(
             io.StringIO(text),

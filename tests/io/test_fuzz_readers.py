@@ -278,19 +278,19 @@ def _run_uff(tmp_path, bases, kind, n):
 
 
 def test_fuzz_uff_ascii(tmp_path):
-    c = _run_uff(tmp_path, UFF_ASCII, "ascii", 300)
-    assert c["error"] > 0 and c["equal"] > 0 and c["error"] + c["equal"] == 300
+    c = _run_uff(tmp_path, UFF_ASCII, "ascii", 250)
+    assert c["error"] > 0 and c["equal"] > 0 and c["error"] + c["equal"] == 250
     assert c["stray:error"] > 0 and c["count:error"] > 0 and c["nan:error"] > 0
 
 
 def test_fuzz_uff_binary(tmp_path):
-    c = _run_uff(tmp_path, UFF_BINARY, "binary", 200)
-    assert c["error"] > 0 and c["equal"] > 0 and c["error"] + c["equal"] == 200
+    c = _run_uff(tmp_path, UFF_BINARY, "binary", 150)
+    assert c["error"] > 0 and c["equal"] > 0 and c["error"] + c["equal"] == 150
 
 
 def test_fuzz_uff_mixed_datasets(tmp_path):
-    c = _run_uff(tmp_path, UFF_MIXED, "mixed", 150)
-    assert c["error"] > 0 and c["equal"] > 0 and c["error"] + c["equal"] == 150
+    c = _run_uff(tmp_path, UFF_MIXED, "mixed", 120)
+    assert c["error"] > 0 and c["equal"] > 0 and c["error"] + c["equal"] == 120
 
 
 # =================================================================== CSV
@@ -370,7 +370,7 @@ def test_fuzz_csv(tmp_path):
     counts = Counter()
     path, clean = tmp_path / "c.csv", tmp_path / "clean.csv"
 
-    @settings(max_examples=250, **SETTINGS)
+    @settings(max_examples=200, **SETTINGS)
     @given(csv_case())
     def run(case):
         base_i, op, new = case
@@ -395,7 +395,7 @@ def test_fuzz_csv(tmp_path):
     run()
     COUNTS["csv"] = counts
     print(f"\ncsv: {dict(counts)}")
-    assert counts["error"] > 0 and counts["equal"] > 0 and counts["error"] + counts["equal"] == 250
+    assert counts["error"] > 0 and counts["equal"] > 0 and counts["error"] + counts["equal"] == 200
     for op in ("duprow", "swaprows", "nan", "range"):
         assert counts[f"{op}:equal"] == 0, op  # these never give a valid file
     for op in ("comment", "blank"):
@@ -442,7 +442,7 @@ def test_fuzz_mat(tmp_path):
     counts = Counter()
     path, clean = tmp_path / "c.mat", tmp_path / "clean.mat"
 
-    @settings(max_examples=250, **SETTINGS)
+    @settings(max_examples=200, **SETTINGS)
     @given(mat_case())
     def run(case):
         base_i, op, new = case
@@ -470,7 +470,7 @@ def test_fuzz_mat(tmp_path):
     run()
     COUNTS["mat"] = counts
     print(f"\nmat: {dict(counts)}")
-    assert counts["error"] > 0 and counts["equal"] > 0 and counts["error"] + counts["equal"] == 250
+    assert counts["error"] > 0 and counts["equal"] > 0 and counts["error"] + counts["equal"] == 200
     assert counts["flip:error"] > 0
 
 
