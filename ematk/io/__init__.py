@@ -20,18 +20,42 @@ Every writer is atomic (temporary file in the same folder, then rename);
 are raised as :class:`ematk.errors.DataError` naming the path and the reason.
 :func:`parse_unit` turns a unit label (``g``, ``m/s²``, ``lbf``, ...) into
 its SI scale factor and dimensions.
+
+Inputs
+------
+Every reader opens its file through :func:`open_input`: regular files,
+pipes and FIFOs are read (a stream once, whole; a FIFO without a writer is
+refused at once), devices, folders and sockets are refused, and inputs
+larger than the size limit are refused before anything is read.  The limit
+is the ``max_bytes=`` keyword of every reader (:func:`read_uff`,
+:func:`read_frf`, :func:`read_csv_frf`, :func:`read_csv_coherence`,
+:func:`read_mat_frf`, :func:`describe_file`; bytes or ``"500M"``/``"4G"``),
+else the environment variable ``EMATK_MAX_INPUT_BYTES``, else 2 GiB
+(:data:`DEFAULT_MAX_BYTES`); ``ematk info --max-input-size SIZE`` sets it on
+the command line.  Bad data in a file (a negative or non-increasing
+frequency axis, coherence outside [0, 1], an unknown unit label) raise
+:class:`InputDataError`, a :class:`~ematk.errors.FormatError` naming the
+file and dataset or line that is also a :class:`~ematk.errors.DataError`.
+
+Modules
+-------
+``uff/`` (the UFF package: records, dataset58, datasets, reader, writer),
+``uff_frf`` (UFF 58 records <-> :class:`ematk.FRF`, 55 mode shapes),
+``text`` (CSV), ``mat`` (MATLAB), ``store`` (HDF5 project store),
+``formats`` (format from suffix/content, :func:`read_frf`/:func:`write_frf`),
+``info`` (:func:`describe_file`), ``_source`` (opening inputs, size limit),
+``_atomic`` (atomic outputs, :func:`check_not_input`), ``_errors``
+(:class:`InputDataError`, axis and coherence checks), ``_units`` (unit
+labels), ``_fields`` / ``_fastfloat`` (fixed-width number parsing).
 """
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-from typing import Any
-
-from ..errors import DataError
-from ..frf import FRF
 from ._atomic import atomic_path, atomic_write, check_not_input, file_size, make_dir, write_bytes, write_text
-from ._units import UnitParseError, parse_unit
+from ._errors import InputDataError
+from ._source import DEFAULT_MAX_BYTES, MAX_BYTES_ENV, Input, max_input_bytes, open_input, parse_size
+from ._units import UnitParseError, parse_unit, resolve_unit_label
+from .formats import file_format, read_frf, write_frf
 from .info import describe_file
 from .mat import read_mat_frf, read_mat_variables
 from .store import load, load_store, register_type, registered_types, save, save_store
@@ -76,72 +100,12 @@ __all__ = [
     "file_size",
     "parse_unit",
     "UnitParseError",
+    "resolve_unit_label",
+    "open_input",
+    "Input",
+    "max_input_bytes",
+    "parse_size",
+    "DEFAULT_MAX_BYTES",
+    "MAX_BYTES_ENV",
+    "InputDataError",
 ]
-
-_UFF_SUFFIXES = {".uff", ".unv", ".uf", ".bunv", ".ufb", ".buf"}
-_TEXT_SUFFIXES = {".csv", ".txt", ".dat", ".tsv"}
-_MAT_SUFFIXES = {".mat"}
-_H5_SUFFIXES = {".h5", ".hdf5", ".hdf"}
-
-
-def file_format(path: str | os.PathLike) -> str:
-    """``"uff"``, ``"text"``, ``"mat"`` or ``"hdf5"`` from the suffix (then the content)."""
-    suffix = Path(path).suffix.lower()
-    if suffix in _UFF_SUFFIXES:
-        return "uff"
-    if suffix in _TEXT_SUFFIXES:
-        return "text"
-    if suffix in _MAT_SUFFIXES:
-        return "mat"
-    if suffix in _H5_SUFFIXES:
-        return "hdf5"
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(512)
-    except OSError:
-        return "uff"
-    if head.startswith(b"\x89HDF"):
-        return "hdf5"
-    if head.startswith(b"MATLAB"):
-        return "mat"
-    if head.lstrip(b" \r\n").startswith(b"-1"):
-        return "uff"
-    return "text"
-
-
-def read_frf(path: str | os.PathLike, **kwargs: Any) -> FRF:
-    """Read the FRFs of a lab file into one :class:`ematk.FRF`.
-
-    The format follows the suffix: ``.uff``/``.unv`` (:func:`read_frf_uff`),
-    ``.csv``/``.txt`` (:func:`read_csv_frf`), ``.mat`` (:func:`read_mat_frf`),
-    ``.h5`` (the one FRF of a project store).  Keyword arguments go to that
-    reader.
-    """
-    fmt = file_format(path)
-    if fmt == "uff":
-        return read_frf_uff(path, **kwargs)
-    if fmt == "text":
-        return read_csv_frf(path, **kwargs)
-    if fmt == "mat":
-        return read_mat_frf(path, **kwargs)
-    items = load_store(path)
-    name = kwargs.get("name")
-    frfs = {k: v for k, v in items.items() if isinstance(v, FRF)}
-    if name is not None:
-        if name not in frfs:
-            raise DataError(f"{os.fspath(path)}: no FRF named {name!r} (have {sorted(frfs)})")
-        return frfs[name]
-    if len(frfs) != 1:
-        raise DataError(f"{os.fspath(path)}: {len(frfs)} FRFs in the store {sorted(frfs)}; pass name=")
-    return next(iter(frfs.values()))
-
-
-def write_frf(path: str | os.PathLike, frf: FRF, **kwargs: Any) -> None:
-    """Write an FRF: UFF for ``.uff``/``.unv`` (:func:`write_frf_uff`), else the HDF5 store."""
-    fmt = Path(path).suffix.lower()
-    if fmt in _UFF_SUFFIXES:
-        write_frf_uff(path, frf, **kwargs)
-    elif fmt in _H5_SUFFIXES:
-        save_store(path, {kwargs.pop("name", "frf"): frf}, **kwargs)
-    else:
-        raise DataError(f"cannot write FRFs to {fmt!r} files (use .uff, .unv or .h5)")

@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any
 
 import numpy as np
 
-from ..errors import DataError
-from .uff import FUNCTION_TYPES, UFFRecord, read_uff
+from ..dof import DOF
+from ..errors import DataError, FormatError
+from ..frf import FRF
+from ._source import Input, open_input
+from .formats import file_format
+from .mat import read_mat_frf
+from .store import load_store
+from .text import _guess_layout, _is_complex_tok, _load_table, read_csv_coherence, read_csv_frf
+from .uff import FUNCTION_TYPES, UFFRecord, UFFSkipWarning, read_uff
 
 __all__ = ["describe_file", "describe_records"]
 
@@ -21,6 +29,11 @@ _DATASET_NAMES = {
     151: "header",
     164: "units",
     55: "nodal_data",
+    2412: "elements",
+    2414: "results",
+    2467: "groups",
+    2400: "model_header",
+    1858: "qualifiers",
 }
 
 
@@ -36,8 +49,6 @@ def _y_unit(h: dict) -> str:
 
 def _dof(node: int, code: int) -> str | None:
     """DOF label, or None for the "unused" node numbers (< 0) some writers put."""
-    from ..dof import DOF
-
     if node < 0:
         return None
     return str(DOF.from_uff(node, code))
@@ -73,6 +84,12 @@ def _dataset_entry(rec: UFFRecord) -> dict[str, Any]:
         n = int(np.asarray(d.get("cs_label", [])).size)
     elif rec.number == 82:
         n = int(np.asarray(d.get("nodes", [])).size)
+    elif rec.number == 2412:
+        n = int(np.asarray(d.get("element", [])).size)
+    elif rec.number == 2414:
+        n = int(np.asarray(d.get("node", d.get("element", []))).size)
+    elif rec.number == 2467:
+        n = int(np.asarray(d.get("group", [])).size)
     else:
         n = 1
     return {
@@ -138,50 +155,64 @@ def _describe_real(c) -> list[dict[str, Any]]:
     return out
 
 
-def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, Any]:
+def describe_file(
+    path: str | os.PathLike, *, strict: bool = True, max_bytes: int | str | None = None
+) -> dict[str, Any]:
     """Summary of every dataset of a lab file.
 
     Parameters
     ----------
     path : path-like
-        UFF, CSV/text, MAT or HDF5 store file.
+        UFF, CSV/text, MAT or HDF5 store file; a pipe or FIFO is read once
+        and whole (``ematk info <(cat file.uff)``), devices are refused.
     strict : bool
         UFF only: see :func:`ematk.io.read_uff` (False accepts point and
         byte counts that disagree with the data, with a warning).
+    max_bytes : int or str, optional
+        Input-size limit [bytes] (``"4G"`` accepted); default
+        ``$EMATK_MAX_INPUT_BYTES`` or 2 GiB.
 
     Returns
     -------
     dict
         ``{"file": str, "datasets": [{"number", "function",
         "response", "reference", "n", "x_min", "x_max", "x_unit",
-        "y_unit"}, ...]}``.  For UFF files only the headers are decoded
-        unless an uneven abscissa needs the data for its range.
+        "y_unit"}, ...], "skipped": [{"index", "number", "reason"}, ...]}``.
+        ``skipped`` lists every UFF dataset that was not read (its index in
+        the file, its number and why); it is empty for the other formats.
+        For UFF files only the headers are decoded unless an uneven abscissa
+        needs the data for its range.
     """
-    from . import file_format, load_store, read_csv_frf, read_mat_frf
-
     p = os.fspath(path)
     if not os.path.exists(p):
         raise DataError(f"{p}: no such file")
-    fmt = file_format(p)
+    src = open_input(p, max_bytes=max_bytes)
+    fmt = file_format(src)
+    skipped: list[dict[str, Any]] = []
     if fmt == "uff":
-        recs = read_uff(p, headers_only=True, strict=strict)
-        if not strict or any(r.number == 58 and r.header.get("abscissa_spacing") == 0 for r in recs):
-            recs = read_uff(p, strict=strict)  # the actual point counts / abscissa range need the data
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            recs = read_uff(src, headers_only=True, strict=strict)
+            if not strict or any(r.number == 58 and r.header.get("abscissa_spacing") == 0 for r in recs):
+                caught.clear()
+                recs = read_uff(src, strict=strict)  # the actual point counts / abscissa range need the data
+        for w in caught:  # hand them on (ematk info prints them as notes), once each
+            if isinstance(w.message, UFFSkipWarning):
+                skipped.append({"index": w.message.index, "number": w.message.number, "reason": w.message.reason})
+            warnings.warn(w.message, stacklevel=2)
         datasets = describe_records(recs)
     elif fmt == "text":
-        from .text import _guess_layout, _load_table, read_csv_coherence
-
-        if _guess_layout(_load_table(p)) == "real":  # one real column per channel (coherence)
-            datasets = _describe_real(read_csv_coherence(p))
-        elif _needs_axis(p):  # bare complex values: the abscissa is the line index
-            datasets = _describe_frf(read_csv_frf(p, f0=0.0, df=1.0), None, x_unit="line")
+        if _guess_layout(_load_table(src)) == "real":  # one real column per channel (coherence)
+            datasets = _describe_real(read_csv_coherence(src))
+        elif _needs_axis(src):  # bare complex values: the abscissa is the line index
+            datasets = _describe_frf(read_csv_frf(src, f0=0.0, df=1.0), None, x_unit="line")
         else:
-            datasets = _describe_frf(read_csv_frf(p), None)
+            datasets = _describe_frf(read_csv_frf(src), None)
     elif fmt == "mat":
-        datasets = _describe_frf(read_mat_frf(p), None)
+        datasets = _describe_frf(read_mat_frf(src), None)
     else:
-        from ..frf import FRF
-
+        if src.is_stream:
+            raise FormatError("an HDF5 store cannot be read from a pipe; save it to a file first", path=p)
         datasets = []
         for _name, obj in load_store(p).items():
             if isinstance(obj, FRF):
@@ -200,16 +231,14 @@ def describe_file(path: str | os.PathLike, *, strict: bool = True) -> dict[str, 
                         "y_unit": None,
                     }
                 )
-    return {"file": p, "datasets": datasets}
+    return {"file": p, "datasets": datasets, "skipped": skipped}
 
 
-def _needs_axis(path: str) -> bool:
+def _needs_axis(src: Input) -> bool:
     """True for a text file of bare complex values (no frequency column)."""
-    from .text import _is_complex_tok
-
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        for line in fh:
-            if line.strip() and not line.lstrip().startswith("#"):
-                toks = line.replace(",", " ").replace(";", " ").split()
-                return len(toks) >= 1 and _is_complex_tok(toks[0])
+    text = src.head(1 << 20).decode("utf-8", errors="replace")
+    for line in text.splitlines():
+        if line.strip() and not line.lstrip().startswith("#"):
+            toks = line.replace(",", " ").replace(";", " ").split()
+            return len(toks) >= 1 and _is_complex_tok(toks[0])
     return False
