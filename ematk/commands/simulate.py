@@ -71,8 +71,8 @@ def _round_floats(obj, digits: int = 10):
 
 def build_measurement_set(seed: int, tau: float | None, f_max: float) -> dict:
     """Simulate and assemble every output (records, FRF, CSV bytes, truth) in memory."""
+    from ..acquire import estimate_runs, frf_output_records, records_to_runs
     from ..simulate import HammerTestSetup, simulate_hammer_test, time_records
-    from .frf import estimate_runs, frf_output_records, records_to_runs
 
     data = simulate_hammer_test(HammerTestSetup(), seed=seed)
     trecs = time_records(data, note=f"simulated: ematk simulate --seed {seed} (not measured data)")

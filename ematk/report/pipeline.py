@@ -177,7 +177,7 @@ def _load_test(path: Path, window_tau: float | None, read_frf: Any) -> Any:
         if "function type" not in str(exc) or path.suffix.lower() not in (".uff", ".unv"):
             raise
         first_error = exc
-    from ..commands.frf import estimate_runs, nodes_from_records, records_to_runs
+    from ..acquire import estimate_runs, nodes_from_records, records_to_runs
     from ..errors import EmatkError as _EmatkError
     from ..io import read_uff
 
