@@ -22,6 +22,7 @@ from ..frf import FRF
 from .mac import mac as _mac
 from .mac import mpc as _mpc
 from .mac import mpd as _mpd
+from .modal_model import modal_frf_array
 from .poles import f_eta_from_lambda2, fn_from_lambda2, omega_pole_from_lambda2, zeta_from_lambda2
 
 __all__ = ["ModalTable", "shapes_from_residues", "synthesis_error", "hysteretic_constants"]
@@ -570,8 +571,6 @@ class ModalTable:
         -------
         FRF
         """
-        from .synth import modal_frf_array
-
         if self.residues is None:
             raise DataError("ModalTable has no residues: cannot synthesise FRFs")
         f = np.asarray(f, dtype=float)

@@ -8,79 +8,23 @@ becomes ``R exp(i (p + i / tau) t)``: the window moves each pole by
 ``+i / tau`` and leaves the viscous residue ``R`` unchanged.  The loss
 factor identified from windowed FRFs is therefore too large by about
 ``2 / (omega_r tau)``.  :func:`correct_table` applies the exact inverse shift
-``p = p' - i / tau`` (:func:`ematk.acquire.correct_exponential_window`) to a
+``p = p' - i / tau`` (:func:`ematk.windows.correct_exponential_window`) to a
 :class:`~ematk.modal.table.ModalTable`; :func:`window_tau_from_metadata`
-reads ``tau`` from an FRF's metadata.
+(from :mod:`ematk.windows`) reads ``tau`` from an FRF's metadata.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping
-from typing import Any
-
 import numpy as np
 
 from ..errors import DataError
+from ..windows import check_tau, correct_exponential_window, window_tau_from_metadata
 from .poles import omega_pole_from_lambda2
 from .table import ModalTable
 
 __all__ = ["window_tau_from_metadata", "correct_table"]
 
-_TAU_KEYS = ("exponential_tau_s", "tau_s", "tau")
-
-
-def _tau_value(v: Any, where: str) -> float | None:
-    if v is None:
-        return None
-    try:
-        tau = float(v)
-    except (TypeError, ValueError):
-        raise DataError(f"exponential window time constant {where} is not a number: {v!r}") from None
-    if not (math.isfinite(tau) and tau > 0):
-        raise DataError(f"exponential window time constant {where} must be > 0 s, got {v!r}")
-    return tau
-
-
-def window_tau_from_metadata(metadata: Mapping | None) -> float | None:
-    """Exponential-window time constant [s] recorded in an FRF's metadata.
-
-    Accepts the forms written by the toolkit: ``metadata["window"] =
-    {"response": "exponential", "exponential_tau_s": tau}`` (FRF estimation
-    and the UFF 58 reader), ``{"type": "exponential", "exponential_tau_s":
-    tau}`` (beam model), the keys ``tau_s`` / ``tau`` of a ``window``
-    mapping, the string ``"exp:TAU"``, and top-level ``exponential_tau_s``
-    or ``window_tau_s``.
-
-    Parameters
-    ----------
-    metadata : mapping or None
-        FRF metadata (:attr:`ematk.FRF.metadata`).
-
-    Returns
-    -------
-    float or None
-        ``tau`` [s]; None when no exponential window is recorded (an explicit
-        None value, as written for unwindowed FRFs, also means none).
-
-    Raises
-    ------
-    DataError
-        A recorded value that is not a positive finite number.
-    """
-    if not metadata:
-        return None
-    win = metadata.get("window")
-    if isinstance(win, Mapping):
-        for key in _TAU_KEYS:
-            if key in win:
-                return _tau_value(win[key], f"metadata['window'][{key!r}]")
-    elif isinstance(win, str) and win.lower().startswith("exp:"):
-        return _tau_value(win.split(":", 1)[1], "metadata['window']")
-    for key in ("exponential_tau_s", "window_tau_s"):
-        if key in metadata:
-            return _tau_value(metadata[key], f"metadata[{key!r}]")
-    return None
+# window_tau_from_metadata and the tau check live in ematk.windows (shared with acquire, the models and io)
 
 
 def correct_table(table: ModalTable, tau: float) -> ModalTable:
@@ -88,7 +32,7 @@ def correct_table(table: ModalTable, tau: float) -> ModalTable:
 
     Each pole ``p' = sqrt(lambda'^2)`` (Im > 0) becomes ``p = p' - i / tau``
     and ``lambda^2 = p^2`` (exact, as in
-    :func:`ematk.acquire.correct_exponential_window`; to first order
+    :func:`ematk.windows.correct_exponential_window`; to first order
     ``eta = eta' - 2 / (omega_r tau)``), so ``f_hz``, ``eta``, ``zeta`` and
     ``f_n_hz`` all follow.  Residues are mapped to the unwindowed system:
     viscous residues are unchanged by the window, hysteretic modal constants
@@ -118,11 +62,9 @@ def correct_table(table: ModalTable, tau: float) -> ModalTable:
     DataError
         ``tau`` not a positive finite number.
     """
-    tau = _tau_value(tau, "tau")
+    tau = check_tau(tau, "tau")
     if tau is None:
         raise DataError("exponential window time constant tau must be given")
-    from ..acquire import correct_exponential_window
-
     f_w, eta_w = table.f_hz, table.eta
     p_w = omega_pole_from_lambda2(table.lambda2)
     p = p_w - 1j / tau
