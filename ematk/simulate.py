@@ -47,6 +47,7 @@ import numpy as np
 
 from .dof import DOF
 from .errors import DataError, ModelError
+from .windows import WINDOW_KEY, window_metadata
 
 if TYPE_CHECKING:  # pragma: no cover
     from .acquire import AcquisitionResult, GateSettings
@@ -792,7 +793,7 @@ def model_frf(setup: HammerTestSetup, f: Any, tau: float | None = None, *, mass_
     for p in setup.points:
         nodes[int(p.node)] = [float(p.x), 0.0, 0.0]
     return FRF(f, data, [str(p.dof) for p in setup.points], ["1Z+"], kind="accelerance",
-               metadata={"name": "exact model", "exponential_tau_s": tau, "mass_loaded": bool(mass_loaded),
+               metadata={"name": "exact model", WINDOW_KEY: window_metadata(tau), "mass_loaded": bool(mass_loaded),
                          "nodes": nodes})
 
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import DataError
 from ..frf import FRF
-from ..windows import correct_exponential_window
+from ..windows import WINDOW_KEY, correct_exponential_window, window_metadata
 from .estimators import ESTIMATORS, _check_estimator, cross_spectra, estimate_h
 from .gates import GateSettings, ImpactCheck, check_impacts
 from .mass_loading import correct_mass_loading
@@ -285,20 +285,20 @@ def estimate_frf(
             "sample_rate_hz": fs,
             "n_samples": int(n),
             "pre_trigger_s": pre_s,
-            "window": {
-                "force": "rectangular with half-cosine tapers" if taper > 0 else "rectangular",
-                "force_taper_s": taper / fs,
-                "force_window_length_s": None if force_window_length is None else float(force_window_length),
-                "response": "exponential" if tau is not None else "none",
-                "exponential_tau_s": None if tau is None else float(tau),
-                "exponential_on_force": tau is not None,
-                "note": (
+            # the canonical window form of ematk.windows (the exponential window is applied to force
+            # and response alike), plus the force window
+            WINDOW_KEY: window_metadata(
+                None if tau is None else float(tau),
+                force="rectangular with half-cosine tapers" if taper > 0 else "rectangular",
+                force_taper_s=taper / fs,
+                force_window_length_s=None if force_window_length is None else float(force_window_length),
+                note=(
                     "loss factors identified from this FRF include 2/(omega tau) from the "
                     "exponential window; correct them with ematk.acquire.correct_exponential_window"
                 )
                 if tau is not None
                 else "",
-            },
+            ),
             "rejected_impacts": [
                 {"index": c.index, "codes": list(c.codes), "reasons": list(c.reasons)}
                 for c in checks

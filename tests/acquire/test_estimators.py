@@ -7,6 +7,7 @@ import pytest
 
 from ematk import acquire as A
 from ematk.errors import DataError
+from ematk.windows import window_tau_from_metadata
 
 from ._synth import Modal, example_system, impacts
 
@@ -161,7 +162,10 @@ def test_exponential_window_correction_recovers_loss_factor():
     tau = 0.25
     r = A.estimate_frf(force, resp, FS, pre_trigger=0.01, f_max=1600, tau=tau)
     assert r.rejected == {}
-    assert r.frf.metadata["window"]["exponential_tau_s"] == tau
+    win = r.frf.metadata["window"]
+    assert win["type"] == "exponential" and win["exponential_tau_s"] == tau  # the canonical form only
+    assert not {"response", "tau_s", "tau", "exponential_on_force"} & set(win)
+    assert window_tau_from_metadata(r.frf.metadata) == tau
     eta_true = m.eta_true()
     f_true = m.f_true()
     for k, (lo, hi) in enumerate([(100, 140), (285, 335), (600, 680), (1090, 1210)]):

@@ -46,7 +46,10 @@ def test_windowed_records_reproduce_the_exact_model(tau):
     r = A.estimate_frf(run.force, run.response, SMALL.fs, pre_trigger=SMALL.pre_trigger, tau=tau, f_max=3500)
     assert r.rejected == {}
     f = r.frf.f[1:]
-    model = S.model_frf(SMALL, f, tau=tau).data[:, 0, 0]
+    model_frf = S.model_frf(SMALL, f, tau=tau)
+    assert model_frf.metadata["window"] == {"type": "exponential", "exponential_tau_s": tau}  # canonical form
+    assert "exponential_tau_s" not in model_frf.metadata  # no second, top-level form
+    model = model_frf.data[:, 0, 0]
     h = r.h1[1:, 0, 0]
     err = np.abs(h - model) / np.abs(model)
     assert np.median(err[f > 20]) < 3e-3, np.median(err[f > 20])

@@ -20,6 +20,7 @@ from conftest import rel_err, separated
 from ematk.cli import main
 from ematk.errors import DataError
 from ematk.modal import ModalTable, correct_table, synthetic_frf, window_tau_from_metadata
+from ematk.windows import window_metadata
 
 MEAS = Path(__file__).resolve().parents[2] / "measurements"
 
@@ -34,11 +35,19 @@ def run_json(capsys, *argv):
 @pytest.mark.parametrize(
     "meta, tau",
     [
-        ({"window": {"response": "exponential", "exponential_tau_s": 0.2}}, 0.2),  # UFF reader / acquire
-        ({"window": {"type": "exponential", "exponential_tau_s": 0.05}}, 0.05),  # beam model
-        ({"window": {"response": "none", "exponential_tau_s": None}}, None),  # acquire, no window
+        # the canonical form (ematk.windows.window_metadata; beam models, acquire, simulate)
+        ({"window": {"type": "exponential", "exponential_tau_s": 0.05}}, 0.05),
+        ({"window": {"type": "none", "exponential_tau_s": None}}, None),
+        # the older forms, still read
+        ({"window": {"response": "exponential", "exponential_tau_s": 0.2}}, 0.2),  # UFF reader / old acquire
+        ({"window": {"response": "none", "exponential_tau_s": None}}, None),  # old acquire, no window
+        ({"window": {"type": "exponential", "tau_s": 0.07}}, 0.07),
+        ({"window": {"tau": 0.08}}, 0.08),
         ({"window": "exp:0.3"}, 0.3),
-        ({"exponential_tau_s": 0.1}, 0.1),
+        ({"window": "EXP:0.3"}, 0.3),
+        ({"exponential_tau_s": 0.1}, 0.1),  # old simulate.model_frf (top level)
+        ({"window_tau_s": 0.11}, 0.11),
+        ({"window_tau_s": None}, None),
         ({"window": {"type": "hanning"}}, None),
         ({}, None),
         (None, None),
@@ -46,6 +55,16 @@ def run_json(capsys, *argv):
 )
 def test_tau_from_metadata(meta, tau):
     assert window_tau_from_metadata(meta) == tau
+
+
+def test_window_metadata_is_the_one_written_form_and_reads_back():
+    assert window_metadata(0.2) == {"type": "exponential", "exponential_tau_s": 0.2}
+    assert window_metadata(None) == {"type": "none", "exponential_tau_s": None}
+    assert window_metadata(0.2, force="rectangular")["force"] == "rectangular"
+    for tau in (None, 0.2, 1e-3):
+        assert window_tau_from_metadata({"window": window_metadata(tau)}) == tau
+    with pytest.raises(DataError, match="must be > 0"):
+        window_metadata(-1.0)
 
 
 @pytest.mark.parametrize("bad", [-0.2, 0.0, "abc", float("inf")])
