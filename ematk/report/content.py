@@ -20,7 +20,13 @@ from . import plots
 from .compare import BandMetrics, coherence_summary, pair_modes, percent_difference
 from .html import FigureBlock, Paragraph, ReportData, Section, Table
 
-__all__ = ["ModeSet", "ParameterRow", "ComparisonInputs", "comparison_document", "fmt"]
+__all__ = ["ModeSet", "ParameterRow", "ComparisonInputs", "comparison_document", "fmt", "FIGURE_STEMS"]
+
+#: Names of every figure the comparison document can hold (the PNG file stems of the report).
+FIGURE_STEMS: tuple[str, ...] = (
+    "coherence", "stabilization", "frf_realimag", "frf_magphase", "frf_channels", "residuals",
+    "mode_shapes", "complex_plane",
+)
 
 
 def fmt(x: Any, digits: int = 4, percent: bool = False) -> str:

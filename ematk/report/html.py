@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DataError, EmatkError
-from ..io import write_bytes, write_text
+from ..io import check_not_input, write_bytes, write_text
 from .plots import figure_png
 
 __all__ = [
@@ -42,6 +42,8 @@ __all__ = [
     "render_html",
     "render_pdf",
     "build_report",
+    "report_paths",
+    "check_report_outputs",
 ]
 
 
@@ -377,6 +379,42 @@ def render_pdf(doc: ReportData) -> bytes:
     return buf.getvalue()
 
 
+def report_paths(out_dir: str | Path, *, name: str = "report", pdf: bool = False,
+                 stems: Sequence[str] = ()) -> list[Path]:
+    """Every path :func:`build_report` writes: ``<name>.html``, one ``<stem>.png`` per figure, ``<name>.pdf``.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Output directory.
+    name : str
+        File stem of the HTML / PDF.
+    pdf : bool
+        Whether the PDF is written.
+    stems : sequence of str
+        Figure names (PNG file stems).
+    """
+    out = Path(out_dir)
+    paths = [out / f"{name}.html", *(out / f"{s}.png" for s in stems)]
+    if pdf:
+        paths.append(out / f"{name}.pdf")
+    return paths
+
+
+def check_report_outputs(out_dir: str | Path, *, name: str = "report", pdf: bool = False,
+                         stems: Sequence[str] = (), inputs: Sequence[str | Path] = ()) -> None:
+    """Refuse (:class:`DataError`) when any path of :func:`report_paths` is one of ``inputs``.
+
+    Uses :func:`ematk.io.check_not_input` for every output name, so that a
+    report never overwrites the file it was made from.
+    """
+    inputs = [p for p in inputs if p is not None]
+    if not inputs:
+        return
+    for p in report_paths(out_dir, name=name, pdf=pdf, stems=stems):
+        check_not_input(p, inputs)
+
+
 def build_report(
     doc: ReportData,
     out_dir: str | Path,
@@ -384,6 +422,7 @@ def build_report(
     name: str = "report",
     pdf: bool = False,
     png: bool = True,
+    inputs: Sequence[str | Path] = (),
 ) -> ReportFiles:
     """Write the report: HTML, one PNG per figure, optional PDF.
 
@@ -399,21 +438,30 @@ def build_report(
         Also write the PDF.
     png : bool
         Also write each figure as ``<figure name>.png`` next to the HTML.
+    inputs : sequence of path-like
+        Files the report was made from: no output name may be one of them
+        (checked for every output before anything is written).
 
     Returns
     -------
     ReportFiles
         What was written.  Every file is written atomically.
+
+    Raises
+    ------
+    DataError
+        An output path is one of ``inputs`` (nothing is written), or figure names repeat.
     """
     out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise EmatkError(f"{out}: cannot create output directory ({exc.strerror})") from exc
     stems = [b.stem for b in doc.figures()]
     dup = {s for s in stems if stems.count(s) > 1}
     if dup:
         raise DataError(f"figure names must be unique, repeated: {sorted(dup)}")
+    check_report_outputs(out, name=name, pdf=pdf, stems=stems if png else (), inputs=inputs)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise EmatkError(f"{out}: cannot create output directory ({exc.strerror})") from exc
     html_path = write_text(out / f"{name}.html", render_html(doc))
     pngs = []
     if png:

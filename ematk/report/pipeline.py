@@ -30,8 +30,8 @@ import numpy as np
 
 from ..errors import DataError, FitError
 from .compare import band_metrics, pair_modes
-from .content import ComparisonInputs, ModeSet, ParameterRow, comparison_document
-from .html import ReportFiles, build_report
+from .content import FIGURE_STEMS, ComparisonInputs, ModeSet, ParameterRow, comparison_document
+from .html import ReportFiles, build_report, check_report_outputs
 
 __all__ = ["ReportRun", "run_report", "MODELS", "UPDATE_F_MAX", "fit_test_modes", "rejected_impacts_from_metadata"]
 
@@ -398,6 +398,9 @@ def run_report(
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     path = Path(test_file)
+    out = Path(out_dir) if out_dir is not None else Path.cwd() / f"ematk-report-{path.stem}"
+    # before any work: no output name (HTML, PDF, any figure's PNG) may be the input file
+    check_report_outputs(out, name=name, pdf=pdf, stems=FIGURE_STEMS, inputs=[path])
     frf = _load_test(path, window_tau, read_frf)
     if frf.n_f < 10:
         raise DataError(f"{path}: only {frf.n_f} frequency lines")
@@ -549,8 +552,7 @@ def run_report(
     doc = comparison_document(inputs)
     timings["comparison"] = time.perf_counter() - t3
     t4 = time.perf_counter()
-    out = Path(out_dir) if out_dir is not None else Path.cwd() / f"ematk-report-{path.stem}"
-    files = build_report(doc, out, name=name, pdf=pdf)
+    files = build_report(doc, out, name=name, pdf=pdf, inputs=[path])
     timings["write"] = time.perf_counter() - t4
     return ReportRun(files=files, inputs=inputs, update=res, test_table=table, timings=timings,
                      accelerometer_mass=m_a, accelerometer_mass_source=mass_source)
