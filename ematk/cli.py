@@ -44,6 +44,13 @@ def _available() -> dict[str, str]:
     return out
 
 
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose usage errors are one line on stderr (exit 2), like ematk's own errors."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser(load: str | None = None) -> argparse.ArgumentParser:
     """Build the argument parser.
 
@@ -53,7 +60,7 @@ def build_parser(load: str | None = None) -> argparse.ArgumentParser:
         Name of the one subcommand whose module is imported to add its
         arguments (all others get a placeholder parser).
     """
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="ematk",
         description="Experimental modal analysis and model updating toolkit.",
     )

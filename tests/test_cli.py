@@ -84,3 +84,122 @@ def test_info_json_on_a_real_file():
 def test_console_script_runs():
     r = subprocess.run([sys.executable, "-m", "ematk.cli", "--version"], capture_output=True, text=True)
     assert r.returncode == 0 and r.stdout.startswith("ematk ")
+
+
+# --------------------------------------------------------------------------- issue 16 item 4: bounded options
+MEAS = Path(__file__).resolve().parents[1] / "measurements"
+FRF_FILE = str(MEAS / "beam_fig4_frf.uff")
+TIME_FILE = str(MEAS / "beam_fig4_time.uff")
+
+
+def _refused(capsys, argv, *needles):
+    """The command exits 2 with one line on stderr naming the option, and writes nothing to stdout."""
+    assert main(argv) == 2
+    cap = capsys.readouterr()
+    assert cap.out == ""
+    assert "Traceback" not in cap.err and cap.err.count("\n") == 1, cap.err
+    for n in needles:
+        assert n in cap.err, cap.err
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["modes", "--n-modes", "1000000000000"], "--n-modes"),
+    (["modes", "--n", "1000000000000"], "--n-modes"),  # the old flag, an alias
+    (["modes", "--n-modes", "0"], "--n-modes"),
+    (["modes", "--n-modes", "-3"], "--n-modes"),
+    (["modes", "--model", "fe", "--n-elements", "100000"], "--n-elements"),
+    (["modes", "--model", "fe", "--elements", "100000"], "--n-elements"),
+    (["modes", "--model", "fe", "--elements", "0"], "--n-elements"),
+    (["modes", "--fmax", "1e12"], "--fmax"),
+    (["modes", "--fmax", "nan"], "--fmax"),
+    (["modes", "--fmax", "0"], "--fmax"),
+    (["modes", "--theta", "nan"], "--theta"),
+    (["modes", "--kbar", "inf"], "--kbar"),
+    (["modes", "--R", "nan"], "--R"),
+    (["modes", "--gamma=-inf"], "--gamma"),
+    (["modes", "--gamma2", "nan"], "--gamma2"),
+    (["modes", "--x-supports", "nan", "0.8"], "--x-supports"),
+])
+def test_modes_bounds(capsys, argv, flag):
+    _refused(capsys, argv, flag)
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["fit", FRF_FILE, "--method", "rfp", "--extra", "-5"], "--extra"),
+    (["fit", FRF_FILE, "--extra", "1000000"], "--extra"),
+    (["fit", FRF_FILE, "--n-modes", "0"], "--n-modes"),
+    (["fit", FRF_FILE, "--modes", "1000000000"], "--n-modes"),  # the old flag, an alias
+    (["fit", FRF_FILE, "--band", "nan", "1000"], "--band"),
+    (["fit", FRF_FILE, "--band", "100", "inf"], "--band"),
+    (["fit", FRF_FILE, "--band", "500", "100"], "--band"),
+    (["fit", FRF_FILE, "--window-tau", "nan"], "--window-tau"),
+    (["fit", FRF_FILE, "--df", "0"], "--df"),
+    (["fit", FRF_FILE, "--f0", "nan"], "--f0"),
+])
+def test_fit_bounds(capsys, argv, flag):
+    _refused(capsys, argv, flag)
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--seed", "-1"], "--seed"),
+    (["--seed", str(2**63)], "--seed"),
+    (["--tau", "nan"], "--tau"),
+    (["--f-max", "inf"], "--f-max"),
+    (["--f-max", "-10"], "--f-max"),
+])
+def test_simulate_bounds(capsys, tmp_path, argv, flag):
+    _refused(capsys, ["simulate", "--out", str(tmp_path / "d"), *argv], flag)
+    assert not (tmp_path / "d").exists()  # checked before the output directory is made
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--band", "nan", "1000"], "--band"),
+    (["--band", "1000", "10"], "--band"),
+    (["--update-band", "10", "inf"], "--update-band"),
+    (["--window-tau", "nan"], "--window-tau"),
+    (["--window-tau", "0"], "--window-tau"),
+    (["--accelerometer-mass", "-1"], "--accelerometer-mass"),
+    (["--accelerometer-mass", "nan"], "--accelerometer-mass"),
+    (["--x-supports", "0.05", "nan"], "--x-supports"),
+])
+def test_report_bounds(capsys, tmp_path, argv, flag):
+    _refused(capsys, ["report", FRF_FILE, "--out", str(tmp_path / "r"), *argv], flag)
+    assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--f-max", "nan"], "--f-max"),
+    (["--f-max", "0"], "--f-max"),
+    (["--pre-trigger", "-1"], "--pre-trigger"),
+    (["--window", "exp:nan"], "--window"),
+    (["--window", "exp:inf"], "--window"),
+])
+def test_frf_bounds(capsys, tmp_path, argv, flag):
+    _refused(capsys, ["frf", TIME_FILE, "-o", str(tmp_path / "o.uff"), *argv], flag)
+    assert not (tmp_path / "o.uff").exists()
+
+
+def test_unparseable_numbers_are_one_line_usage_errors(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["modes", "--n-modes", "1e12"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--n-modes" in err and "invalid int value" in err
+
+
+@pytest.mark.parametrize("command, new, old", [("modes", "--n-modes", "--n"), ("modes", "--n-elements", "--elements"),
+                                               ("fit", "--n-modes", "--modes")])
+def test_old_count_flags_are_documented_aliases(capsys, command, new, old):
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"{new} N, {old} N" in text and f"{old} is an alias of {new}" in text
+
+
+def test_old_and_new_count_flags_give_the_same_modes(capsys):
+    outs = []
+    for argv in (["--n-modes", "4", "--model", "fe", "--n-elements", "12"],
+                 ["--n", "4", "--model", "fe", "--elements", "12"]):
+        assert main(["modes", *argv, "--json"]) == 0
+        outs.append(json.loads(capsys.readouterr().out))
+    assert outs[0] == outs[1] and len(outs[0]["modes"]) == 4 and outs[0]["n_elements"] == 12

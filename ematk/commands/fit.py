@@ -9,6 +9,7 @@ import os
 import sys
 
 from ..errors import DataError, FitError
+from ._options import MAX_EXTRA, MAX_F_HZ, MAX_FIT_MODES, check_float, check_floats, check_int
 
 HELP = "estimate modal parameters from measured FRFs (circle fit, RFP, global RFP, PolyMAX)"
 
@@ -24,10 +25,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "--response/--reference, else the driving point or the largest FRF)")
     parser.add_argument("--band", nargs=2, type=float, metavar=("F_MIN", "F_MAX"),
                         help="frequency band in Hz (default: whole FRF)")
-    parser.add_argument("--modes", type=int, metavar="N",
-                        help="number of modes in the band (default: detected peaks)")
+    parser.add_argument("--n-modes", "--modes", dest="n_modes", type=int, metavar="N",
+                        help=f"number of modes in the band, 1..{MAX_FIT_MODES} (default: detected peaks); "
+                        "--modes is an alias of --n-modes")
     parser.add_argument("--extra", type=int, default=2, metavar="N",
-                        help="rfp/grfp: extra computational modes for out-of-band modes (default 2)")
+                        help=f"rfp/grfp: extra computational modes for out-of-band modes, 0..{MAX_EXTRA} (default 2)")
     parser.add_argument("--no-refine", action="store_true",
                         help="rfp/grfp: keep the linear RFP poles (no maximum-likelihood pole update; "
                              "jackknife standard deviations)")
@@ -49,6 +51,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     win.add_argument("--no-window-correction", action="store_true",
                      help="report the loss factors of the windowed FRFs as fitted (no correction)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """Bounds of every numeric option (DataError before the file is read)."""
+    check_int(args.n_modes, "--n-modes", 1, MAX_FIT_MODES)
+    check_int(args.extra, "--extra", 0, MAX_EXTRA)
+    band = check_floats(args.band, "--band", 0.0, MAX_F_HZ, unit="Hz")
+    if band is not None and not band[0] < band[1]:
+        raise DataError(f"--band F_MIN F_MAX needs F_MIN < F_MAX, got {band[0]:g} {band[1]:g}")
+    check_float(args.f0, "--f0", 0.0, MAX_F_HZ, unit="Hz")
+    check_float(args.df, "--df", 0.0, MAX_F_HZ, lo_open=True, unit="Hz")
+    check_float(args.window_tau, "--window-tau", 0.0, lo_open=True, unit="s")
 
 
 def _read(args: argparse.Namespace):
@@ -138,6 +152,7 @@ def _fmt(x: float, spec: str) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Read the file, fit, print the mode table (or JSON)."""
+    check_options(args)
     frf = _read(args)
     if args.method == "rfp":
         frf = _pick_single(frf, args)
@@ -147,7 +162,7 @@ def run(args: argparse.Namespace) -> int:
     band = tuple(args.band) if args.band else None
     tau = _window_tau(frf, args)
     try:
-        table = fit_table(frf, args.method, band, args.modes, args.damping, args.extra,
+        table = fit_table(frf, args.method, band, args.n_modes, args.damping, args.extra,
                           refine=not getattr(args, "no_refine", False))
     except FitError as exc:
         if str(args.file) in str(exc):

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 
 import numpy as np
@@ -55,6 +56,7 @@ from ..acquire.runs import (  # noqa: F401  (public names of ematk.commands.frf 
     records_to_runs,
 )
 from ..errors import DataError
+from ._options import MAX_F_HZ, check_float
 
 HELP = "averaged FRFs and coherence from raw hammer/accelerometer records"
 
@@ -109,8 +111,8 @@ def parse_window(text: str | None) -> float | None:
             tau = float(s.split(":", 1)[1])
         except ValueError as exc:
             raise DataError(f"--window {text!r}: TAU must be a number of seconds, e.g. exp:0.2") from exc
-        if not tau > 0:
-            raise DataError(f"--window {text!r}: TAU must be > 0 s")
+        if not (math.isfinite(tau) and tau > 0):
+            raise DataError(f"--window {text!r}: TAU must be a finite number > 0 s")
         return tau
     raise DataError(f"--window {text!r}: use exp:TAU (seconds) or none")
 
@@ -119,6 +121,8 @@ def run(args: argparse.Namespace) -> int:
     from ..io import check_not_input, read_uff, write_uff
 
     tau = parse_window(args.window)
+    check_float(args.f_max, "--f-max", 0.0, MAX_F_HZ, lo_open=True, unit="Hz")
+    check_float(args.pre_trigger, "--pre-trigger", 0.0, unit="s")
     path = os.fspath(args.time_file)
     check_not_input(args.output, [path])
     from ..io import file_format

@@ -4,7 +4,7 @@ Examples
 --------
 ``ematk modes`` prints the paper's Table 2 case (kbar = 34, R = 7.2,
 theta = 45 deg, gamma = 0.1) from the exact model; ``ematk modes --model fe``
-the 18-element column; ``ematk modes --ends roller --n 9`` the angled-roller
+the 18-element column; ``ematk modes --ends roller --n-modes 9`` the angled-roller
 column of Table 3; ``--json`` prints one JSON object::
 
     {"model": "exact", "complete": true, "modes": [{"f_hz": 62.09, "eta": 0.0237}, ...]}
@@ -17,6 +17,7 @@ import json
 import math
 
 from ..errors import ModelError
+from ._options import MAX_F_HZ, MAX_N_ELEMENTS, MAX_N_MODES, check_float, check_floats, check_int
 
 HELP = "complex modes of the coupled beam model (Table 2 style)"
 
@@ -34,7 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--kbar", type=float, default=None, help="support stiffness k_t L^3/(EI) [-] (default 34)")
     parser.add_argument("--R", type=float, default=None, help="stiffness ratio k_l/k_t [-] (default 7.2)")
-    parser.add_argument("--theta", type=float, default=None, help="inclination of the supports [deg] (default 45)")
+    parser.add_argument("--theta", type=float, default=None,
+                        help="inclination of the supports [deg] (default 45)")
     parser.add_argument("--gamma", type=float, default=None, help="support loss factor [-] (default 0.1)")
     parser.add_argument("--gamma2", type=float, default=None, help="loss factor of the second support [-]")
     parser.add_argument(
@@ -52,11 +54,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="support positions [m] (default 0 and L)",
     )
     parser.add_argument("--model", choices=("exact", "fe", "rigid"), default="exact", help="model (default exact)")
-    parser.add_argument("--elements", type=int, default=18, help="FE elements (--model fe) [-] (default 18)")
+    parser.add_argument("--n-elements", "--elements", dest="n_elements", type=int, default=18,
+                        metavar="N",
+                        help=f"FE elements (--model fe), 1..{MAX_N_ELEMENTS} [-] (default 18); "
+                        "--elements is an alias of --n-elements")
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("--n", type=int, default=None, help="number of modes, rigid-body zeros included (default 10)")
-    group.add_argument("--fmax", type=float, default=None, help="all modes up to this frequency [Hz]")
+    group.add_argument("--n-modes", "--n", dest="n_modes", type=int, default=None, metavar="N",
+                       help=f"number of modes, rigid-body zeros included, 1..{MAX_N_MODES} (default 10); "
+                       "--n is an alias of --n-modes")
+    group.add_argument("--fmax", type=float, default=None,
+                       help=f"all modes up to this frequency [Hz] (at most {MAX_F_HZ:g} Hz)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """Bounds of every numeric option (DataError before any model is built)."""
+    for flag in ("kbar", "R", "theta", "gamma", "gamma2"):
+        check_float(getattr(args, flag), f"--{flag}")
+    check_floats(args.x_supports, "--x-supports", unit="m")
+    check_int(args.n_modes, "--n-modes", 1, MAX_N_MODES)
+    check_int(args.n_elements, "--n-elements", 1, MAX_N_ELEMENTS)
+    check_float(args.fmax, "--fmax", 0.0, MAX_F_HZ, lo_open=True, unit="Hz")
 
 
 def _system(args: argparse.Namespace):
@@ -80,11 +98,7 @@ def _system(args: argparse.Namespace):
 
 
 def _solve(args: argparse.Namespace, system):
-    n, f_max = args.n, args.fmax
-    if n is not None and n < 1:
-        raise ModelError(f"--n must be >= 1, got {n}")
-    if f_max is not None and not f_max > 0:
-        raise ModelError(f"--fmax must be a positive frequency [Hz], got {f_max}")
+    n, f_max = args.n_modes, args.fmax  # bounded by check_options
     if n is None and f_max is None:
         n = 10
     if args.model == "exact":
@@ -92,11 +106,9 @@ def _solve(args: argparse.Namespace, system):
 
         m = exact_modes(system, n=n, f_max=f_max)
     elif args.model == "fe":
-        if args.elements < 1:
-            raise ModelError(f"--elements must be >= 1, got {args.elements}")
         from ..beam.fe import fe_modes
 
-        m = fe_modes(system, n_elements=args.elements, n=n, f_max=f_max)
+        m = fe_modes(system, n_elements=args.n_elements, n=n, f_max=f_max)
     else:
         from ..beam.rigid import rigid_body_modes
 
@@ -112,6 +124,7 @@ def _clean(v: float) -> float | None:
 
 def run(args: argparse.Namespace) -> int:
     """Solve and print the modes; returns the exit code."""
+    check_options(args)
     system, params = _system(args)
     f_hz, eta, complete = _solve(args, system)
     if args.json:
@@ -124,11 +137,11 @@ def run(args: argparse.Namespace) -> int:
             "modes": [{"f_hz": _clean(f), "eta": _clean(e)} for f, e in zip(f_hz, eta)],
         }
         if args.model == "fe":
-            out["n_elements"] = int(args.elements)
+            out["n_elements"] = int(args.n_elements)
         print(json.dumps(out))
         return 0
     desc = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in params.items() if v is not None)
-    label = {"exact": "analytical (exact) model", "fe": f"FE model, {args.elements} elements", "rigid": "rigid-body model"}
+    label = {"exact": "analytical (exact) model", "fe": f"FE model, {args.n_elements} elements", "rigid": "rigid-body model"}
     print(f"Eigenvalues omega_r (1 + i eta_r)^(1/2) / 2 pi: {label[args.model]}; beam '{args.beam}'; {desc}")
     print(f"supports at x = {', '.join(f'{s.x:.4f}' for s in system.supports)} m")
     print(f"{'r':>3}  {'f_r [Hz]':>10}  {'eta_r [-]':>10}")

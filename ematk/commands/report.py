@@ -12,7 +12,9 @@ from __future__ import annotations
 import argparse
 import json
 
+from ..errors import DataError
 from ..update import FIG4_SUPPORT_INSET
+from ._options import MAX_F_HZ, check_float, check_floats
 
 HELP = "test-versus-model comparison report (HTML, optional PDF)"
 
@@ -60,9 +62,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
 
 
+def check_options(args: argparse.Namespace) -> None:
+    """Bounds of every numeric option (DataError before the file is read)."""
+    for flag, dest in (("--band", "band"), ("--update-band", "update_band")):
+        band = check_floats(getattr(args, dest), flag, 0.0, MAX_F_HZ, unit="Hz")
+        if band is not None and not band[0] < band[1]:
+            raise DataError(f"{flag} F_MIN F_MAX needs F_MIN < F_MAX, got {band[0]:g} {band[1]:g}")
+    check_float(args.window_tau, "--window-tau", 0.0, lo_open=True, unit="s")
+    check_float(args.accelerometer_mass, "--accelerometer-mass", 0.0, unit="kg")
+    check_floats(args.x_supports, "--x-supports", unit="m")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the report chain; prints the summary (or JSON) and returns 0."""
     from ..report.pipeline import run_report
+
+    check_options(args)
 
     run_ = run_report(
         args.test_file,

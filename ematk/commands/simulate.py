@@ -24,6 +24,8 @@ import os
 
 import numpy as np
 
+from ._options import MAX_F_HZ, MAX_SEED, check_float, check_int
+
 HELP = "virtual hammer test of the paper's Fig. 4 set-up"
 
 FILES = ("beam_fig4_time.uff", "beam_fig4_frf.uff", "beam_fig4_frf.csv", "beam_fig4_coherence.csv", "truth.json")
@@ -31,10 +33,10 @@ FILES = ("beam_fig4_time.uff", "beam_fig4_frf.uff", "beam_fig4_frf.csv", "beam_f
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``ematk simulate``."""
-    parser.add_argument("--seed", type=int, default=2026, help="random seed (default 2026)")
+    parser.add_argument("--seed", type=int, default=2026, help="random seed, 0..2**63-1 (default 2026)")
     parser.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
     parser.add_argument("--tau", type=float, default=0.2,
-                        help="exponential window time constant of the averaged FRFs [s] (default 0.2)")
+                        help="exponential window time constant of the averaged FRFs [s] (default 0.2; 0: no window)")
     parser.add_argument("--f-max", type=float, default=3600.0, help="highest FRF line [Hz] (default 3600)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
 
@@ -118,6 +120,9 @@ def run(args: argparse.Namespace) -> int:
     """Write the measurement set; print a summary (or JSON); return 0."""
     from ..io import atomic_write, file_size, make_dir, write_uff
 
+    check_int(args.seed, "--seed", 0, MAX_SEED)
+    check_float(args.tau, "--tau", unit="s")
+    check_float(args.f_max, "--f-max", 0.0, MAX_F_HZ, lo_open=True, unit="Hz")
     out = os.fspath(args.out)
     make_dir(out)
     tau = None if args.tau is None or args.tau <= 0 else float(args.tau)
