@@ -581,10 +581,8 @@ def _split_poles(system, setup: HammerTestSetup, point: MeasurementPoint, f_ligh
     p_bare = _bare_poles(system, setup) if p_bare is None else p_bare
     f_all = np.sort(p_bare.real / (2 * np.pi))
     for fr in f_light:
-        # window centre and width rounded to 1 uHz: the records then depend on the
-        # eigen-solver only through these, not on its last digits (byte-stable files)
-        half = round(_fit_half_width(fr, f_all), 6)
-        fr = round(float(fr), 6)
+        half = _fit_half_width(fr, f_all)
+        fr = float(fr)
         # the window covers the loaded peak too: a 4 g accelerometer shifts it by < 0.1 %
         fl = fr + np.linspace(-half, half, 41)
         fl = fl[fl > 0]

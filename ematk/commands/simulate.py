@@ -13,7 +13,9 @@ each) and writes, into ``DIR``:
   coherences as CSV (frequency, then real/imaginary column pairs);
 * ``truth.json`` -- the true support and beam parameters, seed and settings.
 
-The same seed reproduces every file byte for byte.
+The same seed reproduces every file: byte for byte on one machine, and to within the
+quantisation step and the printed digits on another (floating-point rounding differs between
+CPUs; see tests/acquire/test_measurements.py).
 """
 
 from __future__ import annotations

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
 
@@ -12,26 +11,123 @@ import pytest
 from ematk import simulate as S
 from ematk.cli import main
 from ematk.commands.simulate import FILES
-from ematk.io import read_csv_coherence, read_csv_frf, read_frf, read_uff
+from ematk.io import read_csv_coherence, read_csv_frf, read_frf, read_uff, write_uff
 
 MEAS = Path(__file__).resolve().parents[2] / "measurements"
 
 
-def _sha(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+#: Tolerances of the value comparison between a regenerated measurement set and the committed one.
+#: They survive the last-bit differences of floating point between CPUs and libraries: before the
+#: 24-bit quantisation such differences are far below one step, so a sample lands at most one
+#: quantisation step (LSB = input range / 2**23) away, plus the float32 storage rounding; the FRFs,
+#: estimated from those samples and written with 6 significant digits (E13.5, %.6e), then differ by
+#: far less than the stated tolerances (measured across two CPUs: 1.02 LSB, 2.2e-8 of the channel peak,
+#: 3.4e-5 relative at antiresonances, 9.4e-6 in coherence).
+LSB_STEPS = 1.0
+FRF_RTOL = 1e-4  # relative to |H| at the line
+FRF_ATOL_OF_PEAK = 1e-6  # relative to the channel's largest |H|
+COHERENCE_ATOL = 5e-5
+TRUTH_RTOL = 1e-8  # truth.json floats (model outputs rounded to 9-10 significant digits)
+
+
+def _assert_time_records_close(a: Path, b: Path, truth: dict) -> None:
+    """Same datasets and headers; every sample within one quantisation step (plus float32 rounding)."""
+    ra, rb = read_uff(a), read_uff(b)
+    assert [r.number for r in ra] == [r.number for r in rb]
+    bits = 24
+    for x, y in zip(ra, rb):
+        _assert_headers_close(x.header, y.header)
+        if x.number != 58:
+            continue
+        point = truth["points"][int(x.header["load_case_id"]) - 1]
+        force = x.header.get("ordinate_spec_data_type") == 13
+        lsb = (point["range_force_N"] if force else point["range_response_m_s2"]) / 2.0 ** (bits - 1)
+        va, vb = np.asarray(x.y, dtype=float), np.asarray(y.y, dtype=float)
+        f32 = 0.5 * (np.spacing(np.abs(va).astype(np.float32)) + np.spacing(np.abs(vb).astype(np.float32)))
+        excess = np.abs(va - vb) - (LSB_STEPS * lsb + f32)
+        assert excess.max() <= 0, (x.header.get("id1"), float(np.max(np.abs(va - vb)) / lsb))
+
+
+def _assert_headers_close(ha: dict, hb: dict) -> None:
+    assert set(ha) == set(hb)
+    for k, v in ha.items():
+        if isinstance(v, float):
+            assert v == pytest.approx(hb[k], rel=1e-12, abs=0.0), k
+        else:
+            assert v == hb[k], k
+
+
+def _assert_frfs_close(fa, fb) -> None:
+    assert [str(d) for d in fa.response] == [str(d) for d in fb.response]
+    assert [str(d) for d in fa.reference] == [str(d) for d in fb.reference]
+    np.testing.assert_allclose(fa.f, fb.f, rtol=1e-12, atol=0)
+    peak = np.abs(fa.data).max(axis=0, keepdims=True)
+    err = np.abs(fa.data - fb.data) - (FRF_RTOL * np.abs(fa.data) + FRF_ATOL_OF_PEAK * peak)
+    assert err.max() <= 0, float(np.max(np.abs(fa.data - fb.data) / peak))
+    if fa.coherence is not None or fb.coherence is not None:
+        np.testing.assert_allclose(fa.coherence, fb.coherence, rtol=0, atol=COHERENCE_ATOL)
+
+
+def _assert_json_close(a, b, path: str = "") -> None:
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and set(a) == set(b), path
+        for k in a:
+            _assert_json_close(a[k], b[k], f"{path}/{k}")
+    elif isinstance(a, list):
+        assert isinstance(b, list) and len(a) == len(b), path
+        for i, (u, v) in enumerate(zip(a, b)):
+            _assert_json_close(u, v, f"{path}[{i}]")
+    elif isinstance(a, float) and not isinstance(a, bool):
+        assert b == pytest.approx(a, rel=TRUTH_RTOL, abs=1e-300), path
+    else:
+        assert a == b, path
 
 
 @pytest.mark.slow
-def test_regeneration_reproduces_every_file_byte_for_byte(tmp_path, capsys):
+def test_regeneration_reproduces_every_file_within_cross_cpu_tolerances(tmp_path, capsys):
+    """``ematk simulate --seed 2026`` gives the committed files back, value by value (not byte by byte).
+
+    A failure here after a change of the beam model or the simulator means the committed set no
+    longer matches the code: regenerate it with ``ematk simulate --seed 2026 --out measurements``.
+    """
     assert main(["simulate", "--seed", "2026", "--out", str(tmp_path), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["averages"] == [8, 8, 8, 8, 8]
-    for name in FILES:
-        # a failure here after a change of the beam model or the simulator means the committed set
-        # no longer matches the code: regenerate it with `ematk simulate --seed 2026 --out measurements`
-        assert _sha(tmp_path / name) == _sha(MEAS / name), f"{name} differs from its regeneration"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(FILES)
+    truth = json.loads((MEAS / "truth.json").read_text())
+    _assert_json_close(truth, json.loads((tmp_path / "truth.json").read_text()))
+    _assert_time_records_close(MEAS / "beam_fig4_time.uff", tmp_path / "beam_fig4_time.uff", truth)
+    _assert_frfs_close(read_frf(MEAS / "beam_fig4_frf.uff"), read_frf(tmp_path / "beam_fig4_frf.uff"))
+    ua, ub = read_uff(MEAS / "beam_fig4_frf.uff"), read_uff(tmp_path / "beam_fig4_frf.uff")
+    assert [r.number for r in ua] == [r.number for r in ub]
+    for x, y in zip(ua, ub):
+        _assert_headers_close(x.header, y.header)  # ID lines (processing line), DOFs, units, dates
+    _assert_frfs_close(read_csv_frf(MEAS / "beam_fig4_frf.csv"), read_csv_frf(tmp_path / "beam_fig4_frf.csv"))
+    ca = read_csv_coherence(MEAS / "beam_fig4_coherence.csv")
+    cb = read_csv_coherence(tmp_path / "beam_fig4_coherence.csv")
+    np.testing.assert_allclose(ca.coherence, cb.coherence, rtol=0, atol=COHERENCE_ATOL)
     total = sum((MEAS / n).stat().st_size for n in FILES)
     assert total < 6e6
+
+
+def test_value_comparison_can_fail(tmp_path):
+    """The tolerances above are tight enough to see a change of one sample by 2 LSB or an FRF by 1e-3."""
+    truth = json.loads((MEAS / "truth.json").read_text())
+    recs = read_uff(MEAS / "beam_fig4_time.uff")
+    i = next(k for k, r in enumerate(recs) if r.number == 58 and r.header.get("ordinate_spec_data_type") == 13)
+    y = np.array(recs[i].y, dtype=float)
+    y[100] += 2 * truth["points"][0]["range_force_N"] / 2.0**23
+    recs[i].y = y
+    write_uff(tmp_path / "t.uff", recs, binary=True, byte_order="<")
+    with pytest.raises(AssertionError):
+        _assert_time_records_close(MEAS / "beam_fig4_time.uff", tmp_path / "t.uff", truth)
+    frf = read_frf(MEAS / "beam_fig4_frf.uff")
+    data = frf.data.copy()
+    data[1000, 1, 0] *= 1 + 1e-3
+    with pytest.raises(AssertionError):
+        _assert_frfs_close(frf, frf.replace(data=data))
+    with pytest.raises(AssertionError):
+        _assert_json_close(truth, dict(truth, accelerometer_mass_kg=truth["accelerometer_mass_kg"] * (1 + 1e-6)))
 
 
 def test_frf_command_reproduces_the_committed_frf_file(tmp_path, capsys):
@@ -40,12 +136,17 @@ def test_frf_command_reproduces_the_committed_frf_file(tmp_path, capsys):
             "--json"]
     assert main(args) == 0
     summary = json.loads(capsys.readouterr().out)
-    produced, committed = out.read_bytes(), (MEAS / "beam_fig4_frf.uff").read_bytes()
+    produced = out.read_bytes()
     # the accelerometer mass travels from the time records (ID line 4 `sensor_mass_kg=`) into the
-    # FRF file's processing line, with the window and the rejected-impact count: byte for byte
+    # FRF file's processing line, with the window and the rejected-impact count
     line = b"estimator=H1 averages=8 window=exp tau_s=0.2 sensor_mass_kg=0.004 rejected=10\n"
     assert produced.count(line) == 10  # 5 FRFs + 5 coherences
-    assert produced == committed
+    # the values (not the bytes: the last printed digit may differ between CPUs) and every header
+    _assert_frfs_close(read_frf(MEAS / "beam_fig4_frf.uff"), read_frf(out))
+    ua, ub = read_uff(MEAS / "beam_fig4_frf.uff"), read_uff(out)
+    assert [r.number for r in ua] == [r.number for r in ub]
+    for x, y in zip(ua, ub):
+        _assert_headers_close(x.header, y.header)
     # the gates reject exactly the planted double hits and overloads of truth.json
     truth = json.loads((MEAS / "truth.json").read_text())
     for run, pt in zip(summary["runs"], truth["points"]):

@@ -13,6 +13,9 @@ from pathlib import Path
 import pytest
 
 CHROMIUM_CANDIDATES = ("/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome")
+CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable", "chrome")
+HOW_TO_GET = ("install one from the system's packages (e.g. `sudo apt-get install chromium`; `./run test` "
+              "does it when run as root) or set EMATK_CHROMIUM=/path/to/chromium")
 
 _PROBE = """
 <script>
@@ -36,19 +39,32 @@ window.addEventListener('load', function () {
 
 
 def find_chromium() -> str | None:
+    """Path of a headless-capable Chromium: ``$EMATK_CHROMIUM``, the usual paths, then PATH."""
+    env = os.environ.get("EMATK_CHROMIUM")
+    if env:
+        return env if os.access(env, os.X_OK) and Path(env).is_file() else None
     for c in CHROMIUM_CANDIDATES:
         if Path(c).exists():
             return c
-    return shutil.which("chromium")
+    for name in CHROMIUM_NAMES:
+        exe = shutil.which(name)
+        if exe:
+            return exe
+    return None
+
+
+def in_ci() -> bool:
+    """True under a CI run (``CI`` set to anything but empty, 0, false or no)."""
+    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
 
 
 def require_chromium() -> str:
-    """Chromium path; fails in CI (env CI set) when missing, skips otherwise."""
+    """Chromium path; without one the test FAILS under CI (``CI=true``) and is skipped otherwise."""
     exe = find_chromium()
     if exe is None:
-        if os.environ.get("CI"):
-            pytest.fail("headless Chromium is required in CI (apt-get install chromium)")
-        pytest.skip("chromium not installed")
+        if in_ci():
+            pytest.fail(f"headless Chromium is required under CI=true: {HOW_TO_GET}")
+        pytest.skip(f"no headless Chromium: {HOW_TO_GET}")
     return exe
 
 

@@ -41,23 +41,51 @@ def test_notebooks_found():
     assert names == ["01_paper_reproduction", "02_lab_file_to_modes", "03_identify_isolators"]
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_executes(path, monkeypatch):
-    import jupytext
+def _execute(nb, cwd: Path, monkeypatch) -> list[str]:
+    """Run every cell of ``nb`` (errors do not stop the run); return one line per failing or unrun cell."""
     from nbclient import NotebookClient
 
-    nb = jupytext.read(path)
-    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "stored with outputs"
     env_path = os.environ.get("PYTHONPATH", "")
     # the kernel inherits the environment: make the checkout importable and matplotlib headless
     monkeypatch.setenv("PYTHONPATH", f"{ROOT}{os.pathsep}{env_path}" if env_path else str(ROOT))
     monkeypatch.setenv("MPLBACKEND", "Agg")
-    client = NotebookClient(nb, timeout=300, kernel_name=_kernel_name(), allow_errors=False,
-                            resources={"metadata": {"path": str(path.parent)}})
+    # allow_errors=True: the client runs to the end and the errors are read from the outputs below
+    # (with allow_errors=False it raises at the first error, and an error check after it is dead code)
+    client = NotebookClient(nb, timeout=300, kernel_name=_kernel_name(), allow_errors=True,
+                            resources={"metadata": {"path": str(cwd)}})
+    client.execute()
+    problems = []
+    for i, c in enumerate(nb.cells):
+        if c.cell_type != "code" or not c.source.strip():
+            continue
+        if c.get("execution_count") is None:
+            problems.append(f"cell {i}: not executed")
+        for o in c.get("outputs", []):
+            if o.get("output_type") == "error":
+                first = c.source.strip().splitlines()[0][:60]
+                problems.append(f"cell {i} ({first!r}): {o.get('ename')}: {o.get('evalue')}")
+    return problems
+
+
+@pytest.mark.slow
+def test_a_failing_cell_is_reported(monkeypatch, tmp_path):
+    import nbformat
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("x = 1"), nbformat.v4.new_code_cell("1 / 0"),
+                nbformat.v4.new_code_cell("y = x + 1")]
+    problems = _execute(nb, tmp_path, monkeypatch)
+    assert len(problems) == 1 and problems[0].startswith("cell 1") and "ZeroDivisionError" in problems[0]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_executes(path, monkeypatch):
+    import jupytext
+
+    nb = jupytext.read(path)
+    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "stored with outputs"
     t0 = time.perf_counter()
-    client.execute()  # raises CellExecutionError naming the failing cell
+    problems = _execute(nb, path.parent, monkeypatch)
     print(f"{path.name}: {time.perf_counter() - t0:.1f} s")
-    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
-              if o.get("output_type") == "error"]
-    assert not errors
+    assert not problems, "\n".join(problems)

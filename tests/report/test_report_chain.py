@@ -20,7 +20,6 @@ import contextlib
 import io
 import json
 import re
-import time
 from pathlib import Path
 
 import pytest
@@ -45,15 +44,10 @@ EXPECTED_FIGURES = ["coherence", "stabilization", "frf_realimag", "frf_magphase"
 def chain(request, tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
     buf = io.StringIO()
-    t0, c0 = time.perf_counter(), time.process_time()
     args = ["report", str(MEAS / request.param), "--window-tau", "0.2", "--out", str(out), "--pdf", "--json"]
     with contextlib.redirect_stdout(buf):
         rc = main(args)
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-    print(f"ematk report {request.param}: {wall:.1f} s wall, {cpu:.1f} s CPU")
-    # the issue's budget: under a minute on a 2-core machine (CPU time: robust to other jobs' load;
-    # measured 10-16 s)
-    assert cpu < 60.0
+    # no timing assertion here (issue 16): the report's run time is measured by the benchmarks
     return rc, json.loads(buf.getvalue()), out, request.param
 
 
