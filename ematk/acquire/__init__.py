@@ -46,7 +46,7 @@ Modules
 from __future__ import annotations
 
 from .estimate import AcquisitionResult, estimate_frf
-from .estimators import ESTIMATORS, _check_estimator, cross_spectra, estimate_h
+from .estimators import ESTIMATORS, _check_estimator, cross_spectra, estimate_h  # noqa: F401  (private, kept)
 from .gates import GateSettings, ImpactCheck, check_impacts
 from .mass_loading import correct_mass_loading
 from .records import as_records, detect_trigger, pulse_extent
@@ -81,5 +81,3 @@ __all__ = [
     "estimate_runs",
     "frf_output_records",
 ]
-
-_ = _check_estimator  # re-exported private name (used before the split as ematk.acquire._check_estimator)
