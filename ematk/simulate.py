@@ -47,6 +47,7 @@ import numpy as np
 
 from .dof import DOF
 from .errors import DataError, ModelError
+from .windows import WINDOW_KEY, window_metadata
 
 if TYPE_CHECKING:  # pragma: no cover
     from .acquire import AcquisitionResult, GateSettings
@@ -580,10 +581,8 @@ def _split_poles(system, setup: HammerTestSetup, point: MeasurementPoint, f_ligh
     p_bare = _bare_poles(system, setup) if p_bare is None else p_bare
     f_all = np.sort(p_bare.real / (2 * np.pi))
     for fr in f_light:
-        # window centre and width rounded to 1 uHz: the records then depend on the
-        # eigen-solver only through these, not on its last digits (byte-stable files)
-        half = round(_fit_half_width(fr, f_all), 6)
-        fr = round(float(fr), 6)
+        half = _fit_half_width(fr, f_all)
+        fr = float(fr)
         # the window covers the loaded peak too: a 4 g accelerometer shifts it by < 0.1 %
         fl = fr + np.linspace(-half, half, 41)
         fl = fl[fl > 0]
@@ -792,7 +791,7 @@ def model_frf(setup: HammerTestSetup, f: Any, tau: float | None = None, *, mass_
     for p in setup.points:
         nodes[int(p.node)] = [float(p.x), 0.0, 0.0]
     return FRF(f, data, [str(p.dof) for p in setup.points], ["1Z+"], kind="accelerance",
-               metadata={"name": "exact model", "exponential_tau_s": tau, "mass_loaded": bool(mass_loaded),
+               metadata={"name": "exact model", WINDOW_KEY: window_metadata(tau), "mass_loaded": bool(mass_loaded),
                          "nodes": nodes})
 
 
