@@ -599,7 +599,10 @@ class FractionalLaw(SupportLaw):
       positive imaginary axis; the modes (``Re lambda > 0``) are away from it
       except near ``lambda = 0`` (rigid-body modes on soft mounts), where an
       argument-principle contour must stay at ``Re lambda >= eps > 0``.
-    * Reflection ``k*(-conj(omega)) = conj(k*(omega))`` holds on this branch.
+    * Reflection ``k*(-conj(omega)) = conj(k*(omega))`` holds on this branch
+      for ``gamma0 = 0``.  A ``gamma0 > 0`` factor keeps the analyticity but,
+      like the hysteretic law, breaks reflection symmetry and causality
+      (:attr:`causal` is then False).
     """
 
     k0: float
@@ -618,6 +621,11 @@ class FractionalLaw(SupportLaw):
                   description="fractional order must lie in (0, 1)"),
         ParamSpec("gamma0", **_LOSS),
     )
+
+    @property
+    def causal(self) -> bool:  # type: ignore[override]
+        """True for ``gamma0 = 0``; the ``(1 + i gamma0)`` factor has the hysteretic law's defect."""
+        return self.gamma0 == 0.0
 
     @property
     def k_inf(self) -> float:
