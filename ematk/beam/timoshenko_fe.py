@@ -32,6 +32,17 @@ Consequences for supports and loads:
 * a clamp fixes ``u = w = psi = 0``; a pin fixes ``w`` (and ``u``) and leaves
   ``psi`` free (then ``E I psi' = 0``, the natural condition).
 
+Convergence
+-----------
+The interpolation space is that of the exact *static* solutions, so the
+shear strain is constant per element.  Frequencies therefore converge as
+``h^2`` in the shear part (relative error about ``s_r (k_r h)^2 / 12`` with
+``s_r`` the mode's shear-energy fraction, ``k_r`` its wavenumber) and as
+``h^4`` otherwise (Euler, rotary-only).  Paper beam (L/h = 36), pinned-pinned,
+full Timoshenko: 40 elements give 5e-7 (mode 1), 3e-4 (mode 5), 4e-3
+(mode 10); 80 elements a quarter of that.  :func:`richardson` on two meshes
+(``n``, ``2 n``) removes the ``h^2`` term (mode 10: 4e-3 -> 4e-5).
+
 Mass: consistent, from the same interpolation, translational ``rho A`` part
 and (``rotary=True``) the rotary ``rho I`` part.  With ``shear=False`` and
 ``rotary=False`` the matrices are *exactly* the Euler element of
@@ -55,6 +66,7 @@ __all__ = [
     "timoshenko_element_matrices",
     "iie_shape_functions",
     "uniform_beam_matrices",
+    "richardson",
 ]
 
 _ROD_IDX = np.array([0, 3])
@@ -258,3 +270,24 @@ def uniform_beam_matrices(
         K[sl, sl] += ke
         M[sl, sl] += me
     return K, M, np.linspace(0.0, beam.L, n + 1)
+
+
+def richardson(coarse: object, fine: object, order: float = 2.0) -> np.ndarray:
+    """Richardson extrapolation of results on meshes ``h`` and ``h / 2``.
+
+    ``(2^p fine - coarse) / (2^p - 1)`` with ``p = order`` (2 for the shear
+    error of the IIE element, 4 for Euler elements).
+
+    Parameters
+    ----------
+    coarse, fine : array_like
+        The same quantities (e.g. natural frequencies [rad/s]) on ``n`` and ``2 n`` elements.
+    order : float
+        Convergence order ``p`` of the leading error term.
+    """
+    c = np.asarray(coarse)
+    f = np.asarray(fine)
+    if c.shape != f.shape:
+        raise ModelError(f"coarse and fine results must have the same shape, got {c.shape} and {f.shape}")
+    r = 2.0 ** float(order)
+    return (r * f - c) / (r - 1.0)
