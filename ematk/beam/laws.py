@@ -91,6 +91,7 @@ __all__ = [
     "law_from_dict",
     "as_law",
     "singularity_distance",
+    "poles_inside",
     "fractional_eta_max",
     "log_knots",
     "natural_spline_basis",
@@ -415,6 +416,33 @@ def singularity_distance(law: SupportLaw, omega: object) -> np.ndarray:
     return dist
 
 
+def poles_inside(law: SupportLaw, contour: object) -> np.ndarray:
+    """Poles of ``law`` enclosed by a closed polygonal contour in the ``omega`` plane.
+
+    The argument principle applied to ``det Theta(lambda)`` counts zeros minus
+    poles; every enclosed pole of a support law is a pole of ``det Theta``
+    (of the order of its multiplicity in the support matrix), to be added back.
+
+    Parameters
+    ----------
+    contour : array_like, complex, shape (n,)
+        Vertices [rad/s] in order (closed implicitly).
+
+    Returns
+    -------
+    ndarray, complex
+        The enclosed poles (winding number non-zero).
+    """
+    z = np.asarray(contour, complex).ravel()
+    poles = law.poles()
+    if poles.size == 0 or z.size < 3:
+        return np.zeros(0, complex)
+    zz = np.append(z, z[0])
+    d = zz[None, :] - poles[:, None]
+    wind = np.angle(d[:, 1:] / d[:, :-1]).sum(axis=1) / (2 * np.pi)
+    return poles[np.abs(np.rint(wind)) > 0]
+
+
 def _omega(omega: object) -> np.ndarray:
     z = np.asarray(omega)
     if not (np.issubdtype(z.dtype, np.number) or z.dtype == bool):
@@ -730,6 +758,66 @@ class MaxwellLaw(SupportLaw):
     def poles(self) -> np.ndarray:
         """Poles ``omega = i / tau_j`` [rad/s] of the arms with ``k_j > 0``."""
         return np.array([1j / t for k, t in zip(self.k_arms, self.tau_arms) if k > 0], complex)
+
+    def augmented(self) -> tuple[np.ndarray, np.ndarray]:
+        """State augmentation: stiffness and damping on ``[q, z_1, ..., z_n]`` (one internal DOF per arm).
+
+        Arm ``j`` is a spring ``k_j`` from ``q`` to the internal DOF ``z_j`` and
+        a dashpot ``c_j = k_j tau_j`` from ``z_j`` to ground.  Eliminating the
+        massless ``z`` from ``(K + i omega C) [q, z] = [f, 0]`` gives exactly
+        ``k*(omega) q = f``.  In an FE model, add ``K``, ``C`` at the support
+        DOF (projected on the support direction) plus ``n`` new DOFs; the
+        eigenproblem ``(K - lambda^2 M + i lambda C) x = 0`` is then a linear
+        (quadratic, or first-order state-space) one.
+
+        Returns
+        -------
+        K : ndarray, shape (n + 1, n + 1)
+            [N/m].
+        C : ndarray, shape (n + 1, n + 1)
+            [N s/m].
+        """
+        n = len(self.k_arms)
+        K = np.zeros((n + 1, n + 1))
+        C = np.zeros((n + 1, n + 1))
+        K[0, 0] = self.k0
+        for j, (kj, tj) in enumerate(zip(self.k_arms, self.tau_arms), start=1):
+            K[0, 0] += kj
+            K[0, j] = K[j, 0] = -kj
+            K[j, j] = kj
+            C[j, j] = kj * tj
+        return K, C
+
+    @classmethod
+    def fit(
+        cls, law: SupportLaw, f_min: float, f_max: float, arms_per_decade: float = 2.0, n_lines: int = 400
+    ) -> MaxwellLaw:
+        """Prony series approximating another law on ``[f_min, f_max]`` [Hz].
+
+        Relaxation times fixed at ``1 / (2 pi f)`` for ``f`` log-spaced with
+        ``arms_per_decade`` over the range (one more decade at each end);
+        ``k0`` and the ``k_j`` by non-negative least squares on the relative
+        error of ``k*`` at ``n_lines`` log-spaced lines.  Use it to give a
+        fractional or band law a rational (state-augmentable, pole-only) form.
+
+        Returns
+        -------
+        MaxwellLaw
+            Arms with ``k_j = 0`` are dropped.
+        """
+        from scipy.optimize import nnls
+
+        f = np.logspace(np.log10(f_min), np.log10(f_max), int(n_lines))
+        w = 2 * np.pi * f
+        target = law.k(w)
+        fa = log_knots(f_min / 10.0, f_max * 10.0, arms_per_decade)
+        tau = 1.0 / (2 * np.pi * fa)
+        s = 1j * w[:, None] * tau[None, :]
+        basis = np.concatenate([np.ones((w.size, 1)), s / (1.0 + s)], axis=1) / np.abs(target)[:, None]
+        rhs = target / np.abs(target)
+        coef, _ = nnls(np.concatenate([basis.real, basis.imag]), np.concatenate([rhs.real, rhs.imag]))
+        keep = coef[1:] > 0
+        return cls(float(coef[0]), tuple(coef[1:][keep]), tuple(tau[keep]))
 
 
 def log_knots(f_min: float, f_max: float, per_decade: float = 3.0) -> np.ndarray:

@@ -31,6 +31,7 @@ from ematk.beam.laws import (
     law_setup,
     log_knots,
     natural_spline_basis,
+    poles_inside,
     register_law,
     second_difference_penalty,
     singularity_distance,
@@ -537,3 +538,30 @@ def test_law_setup_default_beam_is_paper():
 def test_fractional_eta_max_function_infinite_when_gamma0_product_exceeds_one():
     eta, _ = fractional_eta_max(1e6, 0.99, 1.0, gamma0=5.0)
     assert eta == np.inf
+
+
+def test_maxwell_state_augmentation_condenses_to_k():
+    K, C = MAXW.augmented()
+    omega = np.array([3.0, 2 * np.pi * 300.0, 2 * np.pi * 3000.0 * (1 + 0.03j), 500.0 - 40j])
+    for w in omega:
+        Z = K + 1j * w * C
+        condensed = Z[0, 0] - Z[0, 1:] @ np.linalg.solve(Z[1:, 1:], Z[1:, 0])
+        assert condensed == pytest.approx(MAXW.k(np.array([w]))[0], rel=1e-12)
+    np.testing.assert_allclose(K, K.T)
+    assert np.all(np.linalg.eigvalsh(C) >= 0)
+
+
+def test_maxwell_fit_of_a_fractional_law():
+    fit = MaxwellLaw.fit(FRAC, 10.0, 5000.0, arms_per_decade=3)
+    f = np.logspace(1, np.log10(5000.0), 200)
+    rel = np.abs(fit.k(2 * np.pi * f) / FRAC.k(2 * np.pi * f) - 1)
+    assert rel.max() < 5e-3
+    assert np.all(fit.poles().imag > 0)
+
+
+def test_poles_inside():
+    box = np.array([-10.0, 1e3, 1e3 + 3e3j, -10 + 3e3j])  # Re in (-10, 1000), Im in (0, 3000)
+    np.testing.assert_allclose(np.sort_complex(poles_inside(MAXW, box)), [100j, 2000j])
+    right = np.array([10.0, 1e3, 1e3 + 3e3j, 10 + 3e3j])  # a contour at Re >= 10 encloses none
+    assert poles_inside(MAXW, right).size == 0
+    assert poles_inside(FRAC, box).size == 0
