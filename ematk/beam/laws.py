@@ -1092,6 +1092,7 @@ def support_matrices(
     R: float = 1.0,
     longitudinal: SupportLaw | None = None,
     rotational: SupportLaw | None = None,
+    derivative: bool = False,
 ) -> np.ndarray:
     """3x3 complex support matrices on ``[u, w, dw/dx]`` at every ``omega``.
 
@@ -1117,6 +1118,9 @@ def support_matrices(
     rotational : SupportLaw, optional
         Law [N m/rad] on the rotation DOF (``dw/dx`` for Euler; the section
         rotation ``psi`` for Timoshenko, see :mod:`ematk.beam.timoshenko_fe`).
+    derivative : bool
+        Return ``d K / d omega`` [N s/m ...] instead (from the laws'
+        ``dk_domega``; for ``lambda^2`` use ``dK/d(lambda^2) = dK/domega / (2 lambda)``).
 
     Returns
     -------
@@ -1125,7 +1129,11 @@ def support_matrices(
     w = _omega(omega)
     th = np.deg2rad(float(theta_deg))
     c, s = np.cos(th), np.sin(th)
-    kt = transverse.k(w)
+
+    def ev(law: SupportLaw) -> np.ndarray:
+        return law.dk_domega(w) if derivative else law.k(w)
+
+    kt = ev(transverse)
     out = np.zeros(w.shape + (3, 3), complex)
     if longitudinal is None:
         R = float(R)
@@ -1137,13 +1145,13 @@ def support_matrices(
         unit[0, 1] = unit[1, 0] = (R - 1.0) * s * c
         out[...] = unit * kt[..., None, None]
     else:
-        kl = longitudinal.k(w)
+        kl = ev(longitudinal)
         el = np.array([c, s])
         et = np.array([-s, c])
         out[..., :2, :2] = (kl[..., None, None] * np.outer(el, el)
                             + kt[..., None, None] * np.outer(et, et))
     if rotational is not None:
-        out[..., 2, 2] = out[..., 2, 2] + rotational.k(w)
+        out[..., 2, 2] = out[..., 2, 2] + ev(rotational)
     return out
 
 
@@ -1209,6 +1217,11 @@ class LawSupport:
         """Support matrices ``omega.shape + (3, 3)`` on ``[u, w, dw/dx]`` (:func:`support_matrices`)."""
         return support_matrices(omega, self.transverse, self.theta_deg, self.R, self.longitudinal,
                                 self.rotational)
+
+    def dmatrix(self, omega: object) -> np.ndarray:
+        """``d matrix / d omega`` [N s/m ...], shape ``omega.shape + (3, 3)``."""
+        return support_matrices(omega, self.transverse, self.theta_deg, self.R, self.longitudinal,
+                                self.rotational, derivative=True)
 
     def at(self, omega0: complex) -> Support:
         """Frozen :class:`~ematk.beam.system.Support` with ``K = matrix(omega0)``."""

@@ -555,7 +555,7 @@ def test_maxwell_fit_of_a_fractional_law():
     fit = MaxwellLaw.fit(FRAC, 10.0, 5000.0, arms_per_decade=3)
     f = np.logspace(1, np.log10(5000.0), 200)
     rel = np.abs(fit.k(2 * np.pi * f) / FRAC.k(2 * np.pi * f) - 1)
-    assert rel.max() < 5e-3
+    assert rel.max() < 1e-4  # measured 1.5e-6 with 16 arms
     assert np.all(fit.poles().imag > 0)
 
 
@@ -565,3 +565,15 @@ def test_poles_inside():
     right = np.array([10.0, 1e3, 1e3 + 3e3j, 10 + 3e3j])  # a contour at Re >= 10 encloses none
     assert poles_inside(MAXW, right).size == 0
     assert poles_inside(FRAC, box).size == 0
+
+
+def test_support_matrix_derivative():
+    _, (s1, _) = law_setup(FRAC, longitudinal=MAXW, theta_deg=30.0)
+    s1 = LawSupport(s1.x, FRAC, 30.0, 1.0, MAXW, ViscousLaw(2.0e3, 0.5))
+    w0 = np.array([2 * np.pi * 400.0 * (1 + 0.04j), 2 * np.pi * 90.0 - 15j])
+    h = 1e-3
+    fd = (s1.matrix(w0 + h) - s1.matrix(w0 - h)) / (2 * h)
+    d = s1.dmatrix(w0)
+    assert d.shape == (2, 3, 3)
+    np.testing.assert_allclose(d, fd, rtol=1e-6, atol=1e-8 * np.abs(d).max())
+    np.testing.assert_array_equal(LawSupport(0.0, HYST).dmatrix(np.array([5.0])), 0.0)
