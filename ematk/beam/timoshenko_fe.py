@@ -49,7 +49,7 @@ and (``rotary=True``) the rotary ``rho I`` part.  With ``shear=False`` and
 :func:`ematk.beam.fe.beam_element` (same arithmetic).
 
 References: Z. Friedman & J. B. Kosmatka, Comput. Struct. 47 (1993) 473-481;
-J. N. Reddy, Commun. Numer. Meth. Eng. 13 (1997) 495-510.
+J. N. Reddy, Comput. Methods Appl. Mech. Eng. 149 (1997) 113-132.
 """
 
 from __future__ import annotations
