@@ -443,6 +443,16 @@ def poles_inside(law: SupportLaw, contour: object) -> np.ndarray:
     return poles[np.abs(np.rint(wind)) > 0]
 
 
+def _float_tuple(value: object, law: str, key: str) -> tuple[float, ...]:
+    try:
+        arr = np.atleast_1d(np.asarray(value, float))
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{law} law: parameter {key} must be a sequence of numbers, got {value!r}") from exc
+    if arr.ndim != 1:
+        raise ModelError(f"{law} law: parameter {key} must be one-dimensional, got shape {arr.shape}")
+    return tuple(arr.tolist())
+
+
 def _omega(omega: object) -> np.ndarray:
     z = np.asarray(omega)
     if not (np.issubdtype(z.dtype, np.number) or z.dtype == bool):
@@ -726,8 +736,7 @@ class MaxwellLaw(SupportLaw):
 
     def __post_init__(self) -> None:
         for key in ("k_arms", "tau_arms"):
-            value = getattr(self, key)
-            object.__setattr__(self, key, tuple(np.atleast_1d(np.asarray(value, float)).tolist()))
+            object.__setattr__(self, key, _float_tuple(getattr(self, key), self.name, key))
         super().__post_init__()
         if len(self.k_arms) != len(self.tau_arms):
             raise ModelError(
@@ -934,7 +943,7 @@ class BandsLaw(SupportLaw):
 
     def __post_init__(self) -> None:
         for key in ("f_knots", "k_knots", "eta_knots"):
-            object.__setattr__(self, key, tuple(np.atleast_1d(np.asarray(getattr(self, key), float)).tolist()))
+            object.__setattr__(self, key, _float_tuple(getattr(self, key), self.name, key))
         super().__post_init__()
         n = len(self.f_knots)
         if n < 2:

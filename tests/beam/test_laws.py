@@ -577,3 +577,12 @@ def test_support_matrix_derivative():
     assert d.shape == (2, 3, 3)
     np.testing.assert_allclose(d, fd, rtol=1e-6, atol=1e-8 * np.abs(d).max())
     np.testing.assert_array_equal(LawSupport(0.0, HYST).dmatrix(np.array([5.0])), 0.0)
+
+
+def test_non_numeric_parameters_raise_model_error():
+    with pytest.raises(ModelError, match="tau_arms"):
+        MaxwellLaw(1.0, (1.0,), ("soon",))
+    with pytest.raises(ModelError, match="k_knots"):
+        BandsLaw((10.0, 100.0), [[1.0, 2.0]], (0.1, 0.1))
+    with pytest.raises(ModelError, match="gamma"):
+        HystereticLaw(1.0, "lots")
