@@ -28,12 +28,7 @@ ROOT = Path(__file__).resolve().parents[1] / "ematk"
 #: Known edges in files owned by other engineers, to be removed by the lead after the merge.
 #: Each entry is (importer, imported); an allowed edge is left out of the graph.  Keep this
 #: list empty when the cycles are gone: an entry that no longer exists fails the test.
-KNOWN_EDGES: frozenset[tuple[str, str]] = frozenset({
-    # io/info.py imports `file_format, load_store, read_csv_frf, read_mat_frf` from the package
-    # io/__init__.py, which imports io/info.py (describe_file): the logic in io/__init__.py belongs in
-    # a module of its own (issue 12, item 2); owned by the io engineer.
-    ("ematk.io.info", "ematk.io"),
-})
+KNOWN_EDGES: frozenset[tuple[str, str]] = frozenset()  # none left: add an edge here only with a comment and an issue
 
 #: Packages that ematk.io must not import (they all sit above it).
 ABOVE_IO = ("beam", "modal", "update", "_update_objectives", "report", "commands", "acquire", "simulate", "cli")
