@@ -11,8 +11,9 @@ from typing import Any
 import numpy as np
 
 from ..dof import DOF
-from ..errors import DataError, FormatError
+from ..errors import DataError, EmatkError, FormatError
 from ..frf import FRF, SI_UNITS
+from ..windows import check_tau, window_metadata
 from ._atomic import check_not_input
 from ._errors import InputDataError, check_coherence, check_frequency_axis
 from ._units import UnitParseError, kind_from_dims, parse_unit
@@ -58,8 +59,8 @@ def processing_line(metadata: dict) -> str:
     tau = win.get("exponential_tau_s") if isinstance(win, dict) else None
     if tau is not None:
         tokens["window"] = f"window=exp tau_s={float(tau):.9g}"
-    elif isinstance(win, dict) and win.get("response"):
-        tokens["window"] = f"window={str(win['response']).split()[0]}"
+    elif isinstance(win, dict) and (win.get("type") or win.get("response")):
+        tokens["window"] = f"window={str(win.get('type') or win['response']).split()[0]}"
     mass = metadata.get("accelerometer_mass_kg")
     if mass is not None:
         tokens["mass"] = f"sensor_mass_kg={float(mass):.6g}"
@@ -94,15 +95,19 @@ def parse_processing_line(line: str) -> dict:
         pass
     window = tokens.get("window")
     if window:
-        win: dict[str, Any] = {"response": window}
-        try:
-            if window in ("exp", "exponential"):
-                win["response"] = "exponential"
-            if win["response"] == "exponential" and "tau_s" in tokens:
-                win["exponential_tau_s"] = float(tokens["tau_s"])
-        except ValueError:
-            pass
-        out["window"] = win
+        # the canonical form of ematk.windows.window_metadata: {"type": ..., "exponential_tau_s": ...}
+        tau = None
+        if window in ("exp", "exponential") and "tau_s" in tokens:
+            try:
+                tau = check_tau(float(tokens["tau_s"]))
+            except (ValueError, EmatkError):
+                tau = None
+        if tau is not None:
+            out["window"] = window_metadata(tau)
+        elif window in ("none", "exp", "exponential"):
+            out["window"] = {"type": "exponential" if window != "none" else "none", "exponential_tau_s": None}
+        else:
+            out["window"] = {"type": window, "exponential_tau_s": None}
     try:
         if "rejected" in tokens:
             out["n_rejected_impacts"] = int(tokens["rejected"])

@@ -213,7 +213,7 @@ def test_processing_line_round_trips_the_exponential_window(tmp_path):
     assert read_uff(p)[-1].header["id4"] == "estimator=H1 averages=8 window=exp tau_s=0.2 rejected=2"
     back = read_frf(p)
     assert back.metadata["estimator"] == "H1" and back.metadata["averages"] == 8
-    assert back.metadata["window"] == {"response": "exponential", "exponential_tau_s": 0.2}
+    assert back.metadata["window"] == {"type": "exponential", "exponential_tau_s": 0.2}  # canonical form
     assert back.metadata["n_rejected_impacts"] == 2
 
 
@@ -223,7 +223,7 @@ def test_free_text_id_lines_of_other_programs_add_no_processing_metadata(tmp_pat
     rec.header.update(id1="run 12", id4="window=Hanning averages=ten")
     write_uff(p, [rec])
     meta = read_frf(p).metadata
-    assert meta["window"] == {"response": "Hanning"} and "averages" not in meta
+    assert meta["window"] == {"type": "Hanning", "exponential_tau_s": None} and "averages" not in meta
     rec.header.update(id4="accelerometer 352C33 s/n 1234")
     write_uff(p, [rec])
     meta = read_frf(p).metadata
@@ -248,7 +248,7 @@ def test_processing_line_round_trips_the_accelerometer_mass(tmp_path):
     assert read_uff(p)[-1].header["id4"] == line
     back = read_frf(p)
     assert back.metadata["accelerometer_mass_kg"] == 0.004
-    assert back.metadata["window"] == {"response": "exponential", "exponential_tau_s": 0.2}
+    assert back.metadata["window"] == {"type": "exponential", "exponential_tau_s": 0.2}  # canonical form
     # room enough: every token is kept
     short = {"window": meta["window"], "accelerometer_mass_kg": 0.0125, "rejected_impacts": [1]}
     assert processing_line(short) == "window=exp tau_s=0.2 sensor_mass_kg=0.0125 rejected=1"
