@@ -59,7 +59,7 @@ print(f"ematk {ematk.__version__}; beam: E = {beam.E / 1e9:.4f} GPa, L = {L:.4f}
 
 # %%
 table2_system = bm.paper_setup(34.0, 7.2, 0.1, theta_deg=45.0)
-exact = bm.exact_modes(table2_system, n=10)
+exact = bm.exact_modes(table2_system, n_modes=10)
 fe = bm.fe_modes(table2_system, n_elements=18, n=10)
 paper_t2 = pd.DataFrame(  # printed values of Table 2 (analytical f, eta; computational f, eta)
     {"paper f [Hz]": [62, 71, 194, 294, 513, 901, 1453, 2153, 2812, 2997],
@@ -90,7 +90,7 @@ long_ff = np.concatenate([free.f_hz[rigid], free.f_hz[~rigid & (bend_free <= 0.5
 pinned = bm.exact_modes(bm.ideal_setup("pinned"), f_max=3500.0)
 bend_pinned, _ = bm.strain_energy_ratios(pinned)
 flex_pp = pinned.f_hz[bend_pinned > 0.5]  # the 2807 Hz rod mode (u = 0 at both ends) is not flexure
-roller = bm.exact_modes(bm.ideal_setup("roller", theta_deg=45.0), n=9)
+roller = bm.exact_modes(bm.ideal_setup("roller", theta_deg=45.0), n_modes=9)
 
 
 def col(values, n=9):
@@ -194,8 +194,8 @@ fig6.figure
 # %%
 shapes_d = {}
 for r, kt in zip((1, 2, 3), transition):
-    m_lo = bm.exact_modes(bm.paper_setup(1e-3, 10.0, 0.0), n=3)
-    m_tr = bm.exact_modes(bm.paper_setup(kt, 10.0, 0.0), n=3)
+    m_lo = bm.exact_modes(bm.paper_setup(1e-3, 10.0, 0.0), n_modes=3)
+    m_tr = bm.exact_modes(bm.paper_setup(kt, 10.0, 0.0), n_modes=3)
     shapes_d[f"r={r}"] = np.stack([m_lo.shapes(x)[1][r - 1], m_tr.shapes(x)[1][r - 1]], axis=1)
 fig6d = plot_mode_shapes(x / L, shapes_d, ["kbar = 1e-3", "kbar at transition"], normalize=True, x_unit="-",
                          title="Fig. 6d-f: W_r at kbar = 1e-3 and at the transition point")
@@ -249,7 +249,7 @@ fig9 = plot_sweep_panels(k9, sw9.eta_norm, groups9, labels9, panel_titles=panels
 fig9_omega = plot_sweep_panels(k9, omega_bar, groups9, labels9, panel_titles=panels9, logy=True,
                                ylabel=f"omega_r(kbar) / omega_r(kbar = {k9[-1]:g}) [-]",
                                title="Fig. 9: normalised natural frequency, tracked modes")
-pinned9 = bm.exact_modes(bm.ideal_setup("pinned"), n=int(sw9.order[-1].max()) + 1)
+pinned9 = bm.exact_modes(bm.ideal_setup("pinned"), n_modes=int(sw9.order[-1].max()) + 1)
 
 
 def sig3(v):
@@ -303,7 +303,7 @@ delta = {p: np.full(sw9.lambda2.shape, np.nan) for p in phases}
 w0_ratio = np.full(sw9.lambda2.shape, np.nan)
 n_solve = int(sw9.order.max()) + 3  # every tracked mode is among the lowest n_solve
 for i, k in enumerate(k9):
-    m = bm.exact_modes(bm.paper_setup(k, 10.0, 0.1), n=n_solve)
+    m = bm.exact_modes(bm.paper_setup(k, 10.0, 0.1), n_modes=n_solve)
     lam = np.asarray(m.lambda2)
     rel = np.abs(sw9.lambda2[i][:, None] - lam[None, :]) / np.abs(sw9.lambda2[i])[:, None]
     j = np.argmin(rel, axis=1)  # the solved mode of each tracked eigenvalue
@@ -347,7 +347,7 @@ fig10.figure
 
 # %%
 x11 = np.linspace(0.0, L, int(round(L / 0.005)) + 1)
-m11 = bm.exact_modes(bm.paper_setup(500.0, 10.0, 0.1), n=9)
+m11 = bm.exact_modes(bm.paper_setup(500.0, 10.0, 0.1), n_modes=9)
 U11, W11, _ = m11.shapes(x11)
 V11 = np.concatenate([U11, W11], axis=1)
 rot11 = np.exp(-1j * np.angle(V11[np.arange(V11.shape[0]), np.argmax(np.abs(V11), axis=1)]))

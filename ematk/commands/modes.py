@@ -104,11 +104,11 @@ def _solve(args: argparse.Namespace, system):
     if args.model == "exact":
         from ..beam.exact import exact_modes
 
-        m = exact_modes(system, n=n, f_max=f_max)
+        m = exact_modes(system, n_modes=n, f_max=f_max)
     elif args.model == "fe":
         from ..beam.fe import fe_modes
 
-        m = fe_modes(system, n_elements=args.n_elements, n=n, f_max=f_max)
+        m = fe_modes(system, n_elements=args.n_elements, n_modes=n, f_max=f_max)
     else:
         from ..beam.rigid import rigid_body_modes
 

@@ -19,7 +19,7 @@ def table2_system():
 
 @pytest.fixture(scope="session")
 def table2_modes(table2_system):
-    return exact_modes(table2_system, n=10)
+    return exact_modes(table2_system, n_modes=10)
 
 
 @pytest.fixture(scope="session")

@@ -30,7 +30,7 @@ def _sabotage(monkeypatch, change):
 
 
 def test_intact_solution_is_complete_without_warning(recwarn):
-    m = exact_modes(SYSTEM, n=10)
+    m = exact_modes(SYSTEM, n_modes=10)
     assert m.complete
     assert not [w for w in recwarn if issubclass(w.category, ModelWarning)]
 
@@ -38,7 +38,7 @@ def test_intact_solution_is_complete_without_warning(recwarn):
 def test_dropped_root_is_detected(monkeypatch):
     _sabotage(monkeypatch, lambda r, c, n: (np.delete(r, 3), np.delete(c, 3), n))
     with pytest.warns(ModelWarning, match="NOT verified"):
-        m = exact_modes(SYSTEM, n=10)
+        m = exact_modes(SYSTEM, n_modes=10)
     assert not m.complete
 
 
@@ -50,7 +50,7 @@ def test_duplicated_root_is_detected(monkeypatch):
 
     _sabotage(monkeypatch, dup)
     with pytest.warns(ModelWarning, match="NOT verified"):
-        m = exact_modes(SYSTEM, n=10)
+        m = exact_modes(SYSTEM, n_modes=10)
     assert not m.complete
     assert m.counts["max_residual"] > 1e-9
 
@@ -60,7 +60,7 @@ def test_copy_of_a_counted_unreturned_root_cannot_replace_a_missing_one(monkeypa
     it is not returned.  A root finder that loses the 194 Hz mode and finds the 512 Hz
     one twice keeps 'found == argument count'; the residual test over every counted
     root (a repeated root needs as many null vectors as copies) must catch it."""
-    full = exact_modes(SYSTEM, n=12)
+    full = exact_modes(SYSTEM, n_modes=12)
     f_max = 0.999 * full.f_hz[4]  # 512.5 Hz mode counted, not returned
     intact = exact_modes(SYSTEM, f_max=f_max)
     assert intact.complete and intact.counts["found"] == intact.n_modes + 1

@@ -55,7 +55,7 @@ def test_clamped_clamped_and_fixed_rod_closed_form():
 
 
 def test_free_free_rigid_zeros_and_rod():
-    m = exact_modes(ideal_setup("free"), n=12)
+    m = exact_modes(ideal_setup("free"), n_modes=12)
     assert m.n_rigid == 3 and m.complete
     assert np.all(m.f_hz[:3] == 0.0) and np.all(m.lambda2[:3] == 0.0)
     axial = m.f_hz[np.isclose(m.f_hz, BEAM.c_axial / (2 * L), rtol=1e-9)]
@@ -65,7 +65,7 @@ def test_free_free_rigid_zeros_and_rod():
 def test_two_span_interior_pin_closed_form():
     """Pins at 0, L/2, L: antisymmetric modes are pinned-pinned spans, symmetric pinned-clamped."""
     sup = (Support.pinned(0.0, axial=False), Support.pinned(L / 2, axial=False), Support.pinned(L, axial=False))
-    m = exact_modes(BeamSystem(BEAM, sup), n=8)
+    m = exact_modes(BeamSystem(BEAM, sup), n_modes=8)
     span = L / 2
     pc = np.array([3.926602312047919, 7.068582745628732, 10.21017612281303])
     f_flex = np.sort(np.concatenate([_f_flex(np.arange(1, 4) * np.pi, span), _f_flex(pc, span)]))
@@ -75,7 +75,7 @@ def test_two_span_interior_pin_closed_form():
 
 
 def test_cantilever_closed_form_and_static_tip():
-    m = exact_modes(BeamSystem(BEAM, (Support.clamped(0.0),)), n=3)
+    m = exact_modes(BeamSystem(BEAM, (Support.clamped(0.0),)), n_modes=3)
     np.testing.assert_allclose(m.f_hz[:2], _f_flex([1.875104068711961, 4.694091132974175]), rtol=1e-9)
     sys_c = BeamSystem(BEAM, (Support.clamped(0.0),))
     H = exact_frf_array(sys_c, [0.0], L, L, kind="receptance")
@@ -189,7 +189,7 @@ def test_table1_as_printed_is_not_singular_at_the_eigenvalues(table2_system, tab
 @pytest.mark.parametrize("R", [1.0, 7.2, 10.0])
 def test_eq36_rigid_limit(R):
     kbar, gamma = 1e-4, 0.1
-    m = exact_modes(paper_setup(kbar, R, gamma), n=3)
+    m = exact_modes(paper_setup(kbar, R, gamma), n_modes=3)
     k = kbar * BEAM.EI / L**3 * (1 + 1j * gamma)
     M = BEAM.mass
     root = np.sqrt(R * R - R + 1)
@@ -205,7 +205,7 @@ def test_eq36_deviation_is_first_order_in_kbar(gamma):
     R = 10.0
     devs = []
     for kbar in (1e-2, 1e-3, 1e-4, 1e-5):
-        m = exact_modes(paper_setup(kbar, R, gamma), n=3)
+        m = exact_modes(paper_setup(kbar, R, gamma), n_modes=3)
         assert m.complete
         k = kbar * BEAM.EI / L**3 * (1 + 1j * gamma)
         root = np.sqrt(R * R - R + 1)
@@ -220,7 +220,7 @@ def test_rigid_module_agrees_with_exact_for_soft_supports():
 
     system = paper_setup(1e-4, 10.0, 0.1, theta_deg=30.0)
     rig = rigid_body_modes(system)
-    ex = exact_modes(system, n=3)
+    ex = exact_modes(system, n_modes=3)
     np.testing.assert_allclose(np.sort_complex(rig.lambda2), np.sort_complex(ex.lambda2), rtol=1e-3)
 
 
@@ -255,7 +255,7 @@ def test_exactly_repeated_root_is_resolved():
     beta1 = 4.730040744862704
     h = np.pi * L * np.sqrt(12) / beta1**2
     bar = Beam.rectangular(200e9, 7800.0, L, 0.05, h)
-    m = exact_modes(ideal_setup("free", beam=bar), n=6)
+    m = exact_modes(ideal_setup("free", beam=bar), n_modes=6)
     f_ax = bar.c_axial / (2 * L)
     assert m.complete and m.n_rigid == 3
     np.testing.assert_allclose(m.f_hz[3:5], f_ax, rtol=1e-8)
@@ -265,14 +265,14 @@ def test_exactly_repeated_root_is_resolved():
     sys_d = BeamSystem(
         bar, (Support.inclined(5.0, 1.0, 45.0, 0.1, bar, 0.0), Support.inclined(5.0, 1.0, -45.0, 0.3, bar, L))
     )
-    md = exact_modes(sys_d, n=8)
+    md = exact_modes(sys_d, n_modes=8)
     assert md.complete
     assert md.counts["argument"] == pytest.approx(8, abs=0.05)
 
 
 def test_inserting_a_free_node_changes_nothing(table2_system, table2_modes):
     sup = table2_system.supports + (Support.free(0.3),)
-    m = exact_modes(BeamSystem(BEAM, sup), n=10)
+    m = exact_modes(BeamSystem(BEAM, sup), n_modes=10)
     np.testing.assert_allclose(m.lambda2, table2_modes.lambda2, rtol=1e-10)
     x = np.linspace(0, L, 41)
     for a, b in zip(m.shapes(x), table2_modes.shapes(x)):
@@ -393,8 +393,8 @@ def test_interior_supports_modes_against_converged_fe():
     from ematk.beam import fe_modes
 
     system = paper_setup(34.0, 7.2, 0.1, x_supports=(0.05, L - 0.05))
-    m = exact_modes(system, n=10)
-    fm = fe_modes(system, n_elements=360, n=10)
+    m = exact_modes(system, n_modes=10)
+    fm = fe_modes(system, n_elements=360, n_modes=10)
     assert m.complete
     np.testing.assert_allclose(fm.lambda2, m.lambda2, rtol=1e-4)
 
@@ -425,7 +425,7 @@ def test_non_symmetric_support_accepted_and_biorthogonal_expansion():
 # ---------------------------------------------------------------------------
 def test_bad_arguments_raise_ematk_errors(table2_system):
     with pytest.raises(ModelError):
-        exact_modes(table2_system, n=0)
+        exact_modes(table2_system, n_modes=0)
     with pytest.raises(ModelError):
         exact_modes(table2_system, f_max=-1.0)
     with pytest.raises(DataError):

@@ -130,7 +130,7 @@ def test_fast_nodal_stiffness_and_count_equal_reference(k):
 @pytest.mark.parametrize("k", range(len(SYSTEMS)))
 def test_fast_normalisation_rows_equal_reference_and_modes_complete(k):
     system = SYSTEMS[k]
-    m = ex.exact_modes(system, n=8)
+    m = ex.exact_modes(system, n_modes=8)
     assert m.complete
     lay = m._lay
     x = np.linspace(0.0, system.beam.L, 41)
@@ -199,7 +199,7 @@ def test_seeds_used_on_table2_case_and_newton_evaluations(monkeypatch):
 
     monkeypatch.setattr(ex, "_log_derivative", counted)
     monkeypatch.setattr(ex, "_USE_KERNELS", False)  # the numpy Newton (the kernel runs the same steps)
-    m = ex.exact_modes(system, n=10)
+    m = ex.exact_modes(system, n_modes=10)
     assert m.complete and m.counts["path"] == "fast"
     assert 1 <= len(calls) <= 4, calls
 
@@ -208,7 +208,7 @@ def test_rejected_seeds_fall_back_to_count_bisection(monkeypatch):
     """A count that disagrees with the sign changes (as when one grid cell holds two
     roots) rejects the seeds; the solve still completes, with the same modes."""
     system = paper_setup(34.0, 7.2, 0.1)
-    ref = ex.exact_modes(system, n=10)
+    ref = ex.exact_modes(system, n_modes=10)
     orig = ex._ww_count
 
     def one_more(lay, sh, Ks):
@@ -232,7 +232,7 @@ def test_rejected_seeds_fall_back_to_count_bisection(monkeypatch):
     monkeypatch.setattr(ex, "_seed_roots", lambda *a, **kw: None)
     monkeypatch.setattr(ex, "_undamped_roots", spy)
     ex._LAYOUTS.clear()
-    m = ex.exact_modes(system, n=10)
+    m = ex.exact_modes(system, n_modes=10)
     assert fallback_calls and m.complete
     np.testing.assert_allclose(m.lambda2, ref.lambda2, rtol=1e-10)
 
@@ -243,10 +243,10 @@ def test_heavy_damping_fast_path_continues_in_the_damping(monkeypatch):
     the damping on in 4 steps; the modes equal those of the careful path (polished
     seeds, continuation with more steps) and the proof holds."""
     system = paper_setup(68.9, 7.15, 0.27, theta_deg=8.2, x_supports=(0.174, 0.842))
-    m = ex.exact_modes(system, n=10)
+    m = ex.exact_modes(system, n_modes=10)
     assert m.complete and m.counts["path"] == "fast" and m.counts["continuation_steps"] == 4
     monkeypatch.setattr(ex, "_fast_roots", lambda *a, **kw: (None, None, None))
-    ref = ex.exact_modes(system, n=10)
+    ref = ex.exact_modes(system, n_modes=10)
     assert ref.complete and ref.counts["path"] == "careful"
     np.testing.assert_allclose(m.lambda2, ref.lambda2, rtol=1e-10)
 
@@ -261,7 +261,7 @@ def test_argument_count_same_row_scaling_in_every_batch(args, n):
     scaling neighbouring samples differed by up to e^3 in |det| and the count never
     settled (NaN, complete=False).  One scaling rule: the count is an integer again."""
     kbar, R, gamma, theta, xs = args
-    m = ex.exact_modes(paper_setup(kbar, R, gamma, theta_deg=theta, x_supports=xs), n=n)
+    m = ex.exact_modes(paper_setup(kbar, R, gamma, theta_deg=theta, x_supports=xs), n_modes=n)
     assert m.complete
     assert abs(m.counts["argument"] - round(m.counts["argument"])) < 1e-6
     assert round(m.counts["argument"]) == m.counts["found"]
@@ -383,7 +383,7 @@ def test_kernel_series_features_equal_numpy(k, monkeypatch):
 def test_kernel_argument_count_equals_numpy(k, monkeypatch):
     """The compiled contour count (depth-first bisection) gives the numpy round-based count,
     also for contours passing close to a root (deep refinement) or too close (nan)."""
-    m = ex.exact_modes(SYSTEMS[k], n=8)
+    m = ex.exact_modes(SYSTEMS[k], n_modes=8)
     lay = m._lay
     r = np.abs(m._sh[m._sh != 0])
     rng = np.random.default_rng(600 + k)
@@ -420,7 +420,7 @@ def test_kernel_newton_equals_numpy(k, monkeypatch):
 def test_kernel_closed_form_norm_equals_quadrature(k):
     """The closed-form Eq. 23 integral against a 200-point-per-segment Gauss rule on the
     same modes (short end segments and damped, complex b included)."""
-    m = ex.exact_modes(SYSTEMS[k], n=10)
+    m = ex.exact_modes(SYSTEMS[k], n_modes=10)
     lay = m._lay
     sel = ~(ex._kind_for(m._sh) | (m._sh == 0))
     sh, coef = m._sh[sel], m._coef[sel]
@@ -474,7 +474,7 @@ def test_kernel_newton_zero_seed_as_numpy(monkeypatch):
     """A seed at exactly sh = 0 is 'not converged' on both paths (no ZeroDivisionError)."""
     system = paper_setup(34.0, 7.2, 0.1)
     lay = ex._layout(system)
-    m = ex.exact_modes(system, n=4)
+    m = ex.exact_modes(system, n_modes=4)
     seeds = np.array([0j, ex._sh_from_lambda2(system.beam, m.lambda2[1])])
     r, c = ex._newton(lay, seeds, lay.K)
     with monkeypatch.context() as mp:

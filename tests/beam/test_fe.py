@@ -65,7 +65,7 @@ def test_pinned_pinned_flexure_converges_at_h4() -> None:
     exact = flexural_f(np.pi * np.arange(1, 5))
     errs = []
     for ne in (9, 18):
-        m = fe_modes(sysm, ne, n=5)
+        m = fe_modes(sysm, ne, n_modes=5)
         assert m.lambda2[0] == 0  # the axial rigid-body zero
         errs.append(np.abs(m.f_hz[1:5] / exact - 1))
     assert np.all(errs[1] < 2e-4)
@@ -88,7 +88,7 @@ def test_free_free_rigid_zeros_flexure_and_axial() -> None:
 
 
 def test_table2_computational_column_18_elements() -> None:
-    m = fe_modes(paper_setup(34, 7.2, 0.1), 18, n=10)
+    m = fe_modes(paper_setup(34, 7.2, 0.1), 18, n_modes=10)
     assert m.complete
     assert np.all(np.abs(m.f_hz - TABLE2_FE_F) <= 1.0), m.f_hz
     assert np.all(np.abs(m.eta - TABLE2_FE_ETA) <= 0.01), m.eta
@@ -97,14 +97,14 @@ def test_table2_computational_column_18_elements() -> None:
 
 
 def test_printed_constants_put_frequencies_high() -> None:
-    a = fe_modes(paper_setup(34, 7.2, 0.1), 18, n=10).f_hz
-    b = fe_modes(paper_setup(34, 7.2, 0.1, beam=Beam.paper(printed=True)), 18, n=10).f_hz
+    a = fe_modes(paper_setup(34, 7.2, 0.1), 18, n_modes=10).f_hz
+    b = fe_modes(paper_setup(34, 7.2, 0.1, beam=Beam.paper(printed=True)), n_elements=18, n_modes=10).f_hz
     ratio = b / a - 1
     assert np.all((ratio > 0.0007) & (ratio < 0.0016))
 
 
 def test_roller_table3_and_table4_converged_fe() -> None:
-    m = fe_modes(ideal_setup("roller", 45.0), 120, n=9)
+    m = fe_modes(ideal_setup("roller", 45.0), 120, n_modes=9)
     assert m.lambda2[0] == 0
     assert np.all(np.abs(m.f_hz - TABLE3_ROLLER) <= 1.0), m.f_hz
     ratio = m.bending_ratio[1:]

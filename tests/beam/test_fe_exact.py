@@ -37,7 +37,7 @@ def test_exact_vs_converged_fe_random_supports(seed: int) -> None:
     kbar = 10 ** rng.uniform(-1.0, 3.0)
     gamma = rng.uniform(0.01, 0.3)
     sysm = paper_setup(kbar, R, gamma, theta_deg=theta)
-    ex = exact_modes(sysm, n=10)
+    ex = exact_modes(sysm, n_modes=10)
     assert ex.complete
     fe = _match(ex.lambda2, richardson_lambda2(sysm, 12))
     f_ex, f_fe = np.sqrt(ex.lambda2.real), np.sqrt(fe.real)
@@ -45,20 +45,20 @@ def test_exact_vs_converged_fe_random_supports(seed: int) -> None:
     assert np.max(np.abs(f_fe / f_ex - 1)) < 1e-4, (R, theta, kbar, gamma)
     assert np.max(np.abs(eta_fe / eta_ex - 1)) < 1e-4, (R, theta, kbar, gamma)
     # and the 18-element model alone is within the paper's 0.2 % (Table 2 spread)
-    f18 = np.sqrt(_match(ex.lambda2, fe_modes(sysm, 18, n=12).lambda2).real)
+    f18 = np.sqrt(_match(ex.lambda2, fe_modes(sysm, 18, n_modes=12).lambda2).real)
     assert np.max(np.abs(f18 / f_ex - 1)) < 2e-3
 
 
 def test_interior_supports_modes_exact_vs_fe() -> None:
     """Fig. 4 set-up: supports 0.05 m inside each end."""
     sysm = paper_setup(34, 7.2, 0.1, x_supports=(0.05, BEAM.L - 0.05))
-    ex = exact_modes(sysm, n=10)
+    ex = exact_modes(sysm, n_modes=10)
     assert ex.complete
     fe = _match(ex.lambda2, richardson_lambda2(sysm, 12))
     assert np.max(np.abs(np.sqrt(fe.real / ex.lambda2.real) - 1)) < 1e-4
     assert np.max(np.abs((fe.imag / fe.real) / ex.eta - 1)) < 1e-4
     # the supports moved inwards change the modes (the test can tell the set-ups apart)
-    ends = exact_modes(paper_setup(34, 7.2, 0.1), n=10)
+    ends = exact_modes(paper_setup(34, 7.2, 0.1), n_modes=10)
     assert np.max(np.abs(ends.f_hz / ex.f_hz - 1)) > 1e-2
 
 
@@ -93,8 +93,8 @@ def test_fe_frf_object_matches_exact_labels() -> None:
 
 def test_mode_shapes_fe_vs_exact() -> None:
     sysm = paper_setup(34, 7.2, 0.1)
-    ex = exact_modes(sysm, n=6)
-    fe = fe_modes(sysm, 72, n=6)
+    ex = exact_modes(sysm, n_modes=6)
+    fe = fe_modes(sysm, 72, n_modes=6)
     x = np.linspace(0, BEAM.L, 41)
     Ue, We, _ = ex.shapes(x)
     Uf, Wf, _ = fe.shapes(x)

@@ -50,7 +50,7 @@ def test_fe_approaches_eq36_as_kbar_to_zero(R: float) -> None:
     kbars = 10.0 ** -np.arange(1, 8)
     diffs = []
     for kbar in kbars:
-        m = fe_modes(paper_setup(kbar, R, 0.1), 18, n=4)
+        m = fe_modes(paper_setup(kbar, R, 0.1), 18, n_modes=4)
         diffs.append(np.abs(m.lambda2[:3] / eq36_lambda2(kbar, R, 0.1, BEAM) - 1))
     diffs = np.array(diffs)
     assert np.all(diffs[-1] < 1e-8)
@@ -116,7 +116,7 @@ def test_exact_approaches_eq36_as_kbar_to_zero(R: float, gamma: float) -> None:
 
     diffs = []
     for kbar in (1e-2, 1e-3, 1e-4):
-        m = exact_modes(paper_setup(kbar, R, gamma), n=3)
+        m = exact_modes(paper_setup(kbar, R, gamma), n_modes=3)
         diffs.append(np.abs(m.lambda2 / eq36_lambda2(kbar, R, gamma, BEAM) - 1))
     diffs = np.array(diffs)
     assert np.all(diffs[-1] < 1e-5)

@@ -33,8 +33,8 @@ def test_paper_beam_constants():
 
 
 def test_printed_constants_are_high_by_a_tenth_of_a_percent():
-    f = exact_modes(paper_setup(34, 7.2, 0.1), n=10).f_hz
-    fp = exact_modes(paper_setup(34, 7.2, 0.1, beam=Beam.paper(printed=True)), n=10).f_hz
+    f = exact_modes(paper_setup(34, 7.2, 0.1), n_modes=10).f_hz
+    fp = exact_modes(paper_setup(34, 7.2, 0.1, beam=Beam.paper(printed=True)), n_modes=10).f_hz
     rel = fp / f - 1
     assert np.all(rel > 0.0007) and np.all(rel < 0.0016)
 
@@ -82,14 +82,14 @@ def test_same_sense_inclination_misses_table2():
     """NOTES.md: same-sense supports miss Table 2 by up to ~24 Hz; opposing reproduce it."""
     b = Beam.paper()
     same = BeamSystem(b, (Support.inclined(34, 7.2, 45, 0.1, b, 0.0), Support.inclined(34, 7.2, 45, 0.1, b, b.L)))
-    f_same = exact_modes(same, n=10).f_hz
-    f_opp = exact_modes(paper_setup(34, 7.2, 0.1), n=10).f_hz
+    f_same = exact_modes(same, n_modes=10).f_hz
+    f_opp = exact_modes(paper_setup(34, 7.2, 0.1), n_modes=10).f_hz
     assert np.abs(f_same - f_opp).max() > 10.0
 
 
 def test_eq30_factor_two_misses_table2():
-    f_half = exact_modes(paper_setup(17, 7.2, 0.1), n=10).f_hz  # kbar EI / (2 L^3) taken literally
-    f_ok = exact_modes(paper_setup(34, 7.2, 0.1), n=10).f_hz
+    f_half = exact_modes(paper_setup(17, 7.2, 0.1), n_modes=10).f_hz  # kbar EI / (2 L^3) taken literally
+    f_ok = exact_modes(paper_setup(34, 7.2, 0.1), n_modes=10).f_hz
     assert np.abs(f_half - f_ok).max() > 20.0
 
 
@@ -131,7 +131,7 @@ def test_self_adjointness_report():
 def test_angled_roller_obeys_eq43_and_corrected_eq44(theta):
     """w/u = -cot(theta) and -EI w'''/(EA u') = tan(theta) at x = 0 (Eq. 46 mirrored at L)."""
     b = Beam.paper()
-    m = exact_modes(ideal_setup("roller", theta_deg=theta), n=6)
+    m = exact_modes(ideal_setup("roller", theta_deg=theta), n_modes=6)
     t = np.tan(np.deg2rad(theta))
     d0 = m.derivatives([0.0])
     dL = m.derivatives([b.L])
@@ -144,10 +144,10 @@ def test_angled_roller_obeys_eq43_and_corrected_eq44(theta):
 
 
 def test_roller_depends_on_theta_and_tends_to_pinned():
-    f30 = exact_modes(ideal_setup("roller", theta_deg=30.0), n=6).f_hz
-    f45 = exact_modes(ideal_setup("roller", theta_deg=45.0), n=6).f_hz
-    f90 = exact_modes(ideal_setup("roller", theta_deg=90.0), n=6).f_hz
-    fpin = exact_modes(ideal_setup("pinned-roller"), n=6).f_hz
+    f30 = exact_modes(ideal_setup("roller", theta_deg=30.0), n_modes=6).f_hz
+    f45 = exact_modes(ideal_setup("roller", theta_deg=45.0), n_modes=6).f_hz
+    f90 = exact_modes(ideal_setup("roller", theta_deg=90.0), n_modes=6).f_hz
+    fpin = exact_modes(ideal_setup("pinned-roller"), n_modes=6).f_hz
     assert abs(f30[2] - f45[2]) > 10.0
     np.testing.assert_allclose(f90, fpin, rtol=1e-10)
 
@@ -158,10 +158,10 @@ def test_stiff_inclined_limit_is_the_mirrored_roller():
     The approach is O(1/kbar) (times (beta L)^3 for mode r), so the error must
     fall tenfold per decade of kbar.
     """
-    f_rol = exact_modes(ideal_setup("roller", theta_deg=45.0), n=6).f_hz
+    f_rol = exact_modes(ideal_setup("roller", theta_deg=45.0), n_modes=6).f_hz
     err = []
     for kbar in (1e5, 1e6):
-        f_lim = exact_modes(paper_setup(kbar, 1e-6 / kbar, 0.0), n=6).f_hz  # k_l = 1e-6 EI / L^3
+        f_lim = exact_modes(paper_setup(kbar, 1e-6 / kbar, 0.0), n_modes=6).f_hz  # k_l = 1e-6 EI / L^3
         assert f_lim[0] < 1e-2 * f_rol[1]
         err.append(np.abs(f_lim[1:] / f_rol[1:] - 1).max())
     assert err[1] < 2e-3
