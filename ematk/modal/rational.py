@@ -520,6 +520,27 @@ def _ml_update(prep, lam2: np.ndarray, lam_out: np.ndarray, damping: str, lower:
     return new, f_std, eta_std, ""
 
 
+def _auto_select(prep, lam2: np.ndarray, damping: str, lower: bool):
+    """Automatic mode selection (:func:`ematk.modal.selection.select_modes`) from the linear RFP poles.
+
+    Runs on the FRFs in their input kind (white noise).  Returns ``(lambda2,
+    f_std, eta_std, extra)`` sorted by frequency, or None when the selection
+    fails (then the fixed-order update is used).
+    """
+    from .selection import select_modes
+
+    k = KIND_POWER[prep.original_kind]
+    H = prep.data if k == 0 else prep.data * ((1j * prep.omega) ** k)[:, None, None]
+    try:
+        out, info = select_modes(prep.f, H, prep.original_kind, lam2, damping=damping,
+                                 lower_residual=lower, upper_residual=True)
+    except (FitError, np.linalg.LinAlgError):
+        return None
+    order = np.argsort(out["lambda2"].real)
+    extra = {key: np.asarray(info[key])[order] for key in ("found_by", "delta_chi2", "snr", "pair")}
+    return out["lambda2"][order], out["f_std"][order], out["eta_std"][order], extra
+
+
 def _rfp_table(
     frf: FRF,
     band,
@@ -543,7 +564,8 @@ def _rfp_table(
             "or use global_rfp"
         )
     H = prep.data.reshape(n_f, n_out * n_in)
-    if n_modes is None:
+    auto = n_modes is None
+    if auto:
         n_modes = _estimate_n_modes(prep)
     n_modes = int(n_modes)
     if n_modes < 1:
@@ -564,7 +586,15 @@ def _rfp_table(
     note = "refine=False"
     f_std = np.full(lam2.size, np.nan)
     eta_std = np.full(lam2.size, np.nan)
-    if refine:
+    sel_info: dict = {}
+    if refine and auto:
+        sel = _auto_select(prep, lam2, damping, lower)
+        if sel is not None:
+            lam2, f_std, eta_std, sel_info = sel
+            lam_lin = _match(lam2, lam_lin)
+            refined = True
+            note = ""
+    if refine and not refined:
         lam_ml, fs_ml, es_ml, note = _ml_update(prep, lam2, _out_of_band(lam_all, f_lo, f_hi),
                                                 damping, lower, MAX_SHIFT_STD)
         if lam_ml is not None:
@@ -620,6 +650,7 @@ def _rfp_table(
             "refine_note": note,
             "rfp_f_hz": f_eta_from_lambda2(lam_lin)[0],
             "rfp_eta": f_eta_from_lambda2(lam_lin)[1],
+            **sel_info,
         },
     )
 

@@ -1,0 +1,335 @@
+"""Automatic, deterministic mode selection shared by rfp, grfp and PolyMAX.
+
+Every estimator proposes starting poles (RFP: the poles of the rational
+model at the number of peaks; PolyMAX: the medoids of the clusters of
+stable poles over model orders).  :func:`select_modes` then decides which
+modes the data support, with one rule for all methods:
+
+1. **Maximum-likelihood fit.**  All poles are updated together with the
+   residues and residual terms (variable projection,
+   :func:`ematk.modal.lsfd.lsfd_arrays` with ``refine=True``) on the FRFs in
+   their input kind, where the noise is white.
+2. **Noise level.**  The complex noise standard deviation ``sigma_j`` of each
+   FRF is estimated from the residual with its degrees of freedom,
+   ``sigma_j^2 = sum_l |r_lj|^2 / (n_f - n_lin - n_pole / n_frf)`` (``n_lin``
+   complex residues and residual terms per FRF, ``n_pole = 2 n_modes`` real pole
+   parameters shared by the ``n_frf`` FRFs).
+3. **Add a mode where the residual peaks.**  The whitened residual power
+   ``p_l = sum_j |r_lj|^2 / sigma_j^2`` has ``2 p_l ~ chi2(2 n_frf)`` on
+   noise; where its largest value exceeds the false-alarm level
+   ``chi2.isf(alpha / n_f, 2 n_frf)`` a mode is tried there (loss factor from
+   the best of a small grid, then all poles re-fitted by ML) and kept when
+   it passes the test of step 4.  Repeated until no line stands out (at
+   most ``max_add`` times).  This finds modes masked by stronger ones and
+   splits a close pair that the starting poles merged.
+4. **Drop what the data do not support.**  For each mode the likelihood
+   ratio of the model with and without it (other poles fixed, residues
+   re-fitted), ``delta_chi2 = (RSS_without - RSS_with)`` of the data
+   whitened to unit variance per real component, must exceed
+   ``chi2.isf(alpha / n_f, 2 + 2 n_frf)`` (a chi-square test on the mode's
+   ``2 + 2 n_frf`` parameters with a Bonferroni correction for the ``n_f``
+   places a spurious pole could sit), and its estimated modal SNR must be at
+   least ``snr_floor``.  Poles outside the band, with ``eta`` outside
+   ``(0, 0.5)``, or two modes closer than one line are also removed.  The
+   least significant failing mode is dropped and the rest re-fitted until
+   every mode passes.
+
+Modal SNR (the rule the tests assert): the peak over the lines of the
+noise-whitened norm of the mode's own term, ``SNR_r = max_l sqrt(sum_j
+|term_rj(omega_l)|^2 / sigma_j^2)`` (the modal peak
+``|A_rj| omega^k / (omega_r^2 eta_r)`` where a line hits the peak, all
+responses together).  Every mode with ``SNR_r >= SNR_MIN = 6`` is to be
+found; at ``alpha = 1e-3`` a noise-only band gives a spurious mode with
+probability about ``alpha``.
+
+Pairs: modes closer than ``PAIR_BANDWIDTHS = 3`` half-power bandwidths
+(``|f_a - f_b| < 3 max(eta_a f_a, eta_b f_b)``) are flagged
+(``extra["pair"]``).
+
+Uncertainty: ``f_std``/``eta_std`` are ``s^2 (J^T J)^{-1}`` of the final ML
+fit (projected Jacobian: residues and residual terms are nuisance
+parameters; ``s^2`` the residual variance with the degrees of freedom of the
+fit), first-order propagated.  This is the Cramér-Rao bound
+(:func:`ematk.modal.crb.cramer_rao`) evaluated at the estimate.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy.stats import chi2
+
+from ..errors import FitError
+from ..frf import KIND_POWER
+
+__all__ = ["select_modes", "SNR_MIN", "PAIR_BANDWIDTHS", "ALPHA", "pair_flags", "modal_snr_of_fit"]
+
+#: modes whose modal SNR is at least this are to be found by every method [-]
+SNR_MIN = 6.0
+#: false-alarm probability of the add/drop tests per band [-]
+ALPHA = 1e-3
+#: modes closer than this many half-power bandwidths are flagged as a pair [-]
+PAIR_BANDWIDTHS = 3.0
+#: estimated modal SNR below which a mode is never reported [-]
+SNR_FLOOR = 3.0
+_ETA_GRID = np.array([0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2])
+
+
+def _f_eta(lam2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    re = lam2.real
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.sqrt(np.maximum(re, 0.0)) / (2 * np.pi), lam2.imag / re
+
+
+def pair_flags(f_hz: np.ndarray, eta: np.ndarray, bandwidths: float = PAIR_BANDWIDTHS) -> np.ndarray:
+    """Modes closer to a neighbour than ``bandwidths`` half-power bandwidths (bool per mode)."""
+    f_hz = np.asarray(f_hz, float)
+    bw = np.abs(np.asarray(eta, float)) * f_hz
+    d = np.abs(f_hz[:, None] - f_hz[None, :])
+    lim = bandwidths * np.maximum(bw[:, None], bw[None, :])
+    np.fill_diagonal(d, np.inf)
+    return np.any(d < lim, axis=1)
+
+
+class _Problem:
+    """Whitened data and basis of one band (the fixed parts of the selection)."""
+
+    def __init__(self, f, H, kind, damping, lower, upper):
+        from .lsfd import _Basis
+
+        self.f = np.asarray(f, float)
+        self.H = np.asarray(H, complex)
+        self.kind = kind
+        self.damping = damping
+        self.lower = lower
+        self.upper = upper
+        n_f = self.f.size
+        self.Yc = self.H.reshape(n_f, -1)
+        self.n_c = self.Yc.shape[1]
+        self.basis = _Basis(2 * np.pi * self.f, KIND_POWER[kind], damping, lower, upper)
+        self.n_extra = int(lower) + int(upper)
+
+    def fit(self, lam2):
+        from .lsfd import lsfd_arrays
+
+        out = lsfd_arrays(self.f, self.H, lam2, self.kind, self.damping, self.lower, self.upper, refine=True)
+        return out
+
+    def resid(self, lam2) -> tuple[np.ndarray, np.ndarray]:
+        """Coefficients (real, unscaled) and complex residual (n_f, n_c) of the linear fit."""
+        from .lsfd import _solve
+
+        Y = np.vstack([self.Yc.real, self.Yc.imag])
+        C, r, _ = _solve(self.basis.build(lam2), Y)
+        n_f = self.f.size
+        return C, r[:n_f] + 1j * r[n_f:]
+
+    def sigma(self, resid: np.ndarray, n_modes: int) -> np.ndarray:
+        dof = self.f.size - (n_modes + self.n_extra) - 2.0 * n_modes / self.n_c
+        s = np.sqrt(np.sum(np.abs(resid) ** 2, axis=0) / max(dof, 1.0))
+        s[~(s > 0)] = 1.0
+        return s
+
+    def whitened(self, sig: np.ndarray) -> np.ndarray:
+        w = np.sqrt(2.0) / sig  # unit variance per real component
+        return np.vstack([self.Yc.real, self.Yc.imag]) * w
+
+    def delta_chi2(self, lam2: np.ndarray, sig: np.ndarray) -> np.ndarray:
+        """Increase of the whitened RSS when each mode is left out (poles fixed)."""
+        from .lsfd import _solve
+
+        Y = self.whitened(sig)
+        full = float(np.sum(_solve(self.basis.build(lam2), Y)[1] ** 2))
+        out = np.empty(lam2.size)
+        for r in range(lam2.size):  # loop over modes, not lines
+            keep = np.arange(lam2.size) != r
+            if keep.any():
+                out[r] = float(np.sum(_solve(self.basis.build(lam2[keep]), Y)[1] ** 2)) - full
+            elif self.n_extra:
+                from .lsfd import _solve as _s
+
+                B = self.basis.build(lam2)[:, 2:]
+                out[r] = float(np.sum(_s(B, Y)[1] ** 2)) - full
+            else:
+                out[r] = float(np.sum(Y**2)) - full
+        return out
+
+    def snr(self, lam2: np.ndarray, C: np.ndarray, sig: np.ndarray) -> np.ndarray:
+        """Estimated modal SNR of each mode (module docstring)."""
+        B = self.basis.build(lam2)
+        out = np.empty(lam2.size)
+        for r in range(lam2.size):  # loop over modes
+            t = B[:, 2 * r, None] * C[2 * r][None] + B[:, 2 * r + 1, None] * C[2 * r + 1][None]
+            out[r] = float(np.sqrt(np.max(np.sum(np.abs(t / sig[None]) ** 2, axis=1))))
+        return out
+
+
+def modal_snr_of_fit(f, H, kind, lam2, damping="hysteretic", lower=True, upper=True) -> np.ndarray:
+    """Estimated modal SNR of given poles on FRFs (noise from the residual), [-]."""
+    pb = _Problem(f, H, kind, damping, lower, upper)
+    lam2 = np.asarray(lam2, complex)
+    C, r = pb.resid(lam2)
+    return pb.snr(lam2, C, pb.sigma(r, lam2.size))
+
+
+def select_modes(
+    f: np.ndarray,
+    H: np.ndarray,
+    kind: str,
+    lambda2: np.ndarray,
+    *,
+    damping: str = "hysteretic",
+    lower_residual: bool = True,
+    upper_residual: bool = True,
+    alpha: float = ALPHA,
+    snr_floor: float = SNR_FLOOR,
+    max_add: int = 8,
+    n_modes: int | None = None,
+    info: dict | None = None,
+) -> tuple[dict[str, Any], dict[str, list]]:
+    """Mode selection with ML poles and calibrated standard deviations (module docstring).
+
+    Parameters
+    ----------
+    f : ndarray (n_f,)
+        Lines [Hz] (> 0 with a lower residual).
+    H : ndarray (n_f, n_out, n_in)
+        FRFs in ``kind`` [SI unit].
+    kind : {"receptance", "mobility", "accelerance"}
+        FRF kind.
+    lambda2 : ndarray of complex
+        Starting poles ``omega_r^2 (1 + i eta_r)`` [rad^2/s^2].
+    damping : {"hysteretic", "viscous"}
+        Modal model.
+    lower_residual, upper_residual : bool
+        Residual terms (nuisance parameters).
+    alpha : float
+        False-alarm probability of the add/drop tests [-].
+    snr_floor : float
+        Modes with an estimated modal SNR below this are dropped [-].
+    max_add : int
+        Largest number of modes added from the residual [-].
+    n_modes : int, optional
+        Keep at most this many modes (the most significant); no modes are
+        added once this many are present.
+    info : dict of lists, optional
+        Per-start-pole diagnostics carried along (entries of added modes get
+        NaN / -1).
+
+    Returns
+    -------
+    out : dict
+        As :func:`ematk.modal.lsfd.lsfd_arrays` (``lambda2``, ``residues``, ...,
+        ``f_std``, ``eta_std``).
+    info : dict of lists
+        The carried diagnostics plus ``found_by`` ("start"/"residual"),
+        ``delta_chi2``, ``snr`` and ``pair`` per mode.
+
+    Raises
+    ------
+    FitError
+        If no mode passes.
+    """
+    pb = _Problem(f, H, kind, damping, lower_residual, upper_residual)
+    n_f = pb.f.size
+    f_lo, f_hi = float(pb.f.min()), float(pb.f.max())
+    spacing = float(np.median(np.diff(pb.f))) if n_f > 1 else 1.0
+    thr_drop = float(chi2.isf(alpha / n_f, 2 + 2 * pb.n_c))
+    thr_add = float(chi2.isf(alpha / n_f, 2 * pb.n_c))
+    info = {k: list(v) for k, v in (info or {}).items()}
+    lam2 = np.asarray(lambda2, complex).reshape(-1)
+    info["found_by"] = ["start"] * lam2.size
+    for k in info:
+        if len(info[k]) != lam2.size:
+            info[k] = (list(info[k]) + [np.nan] * lam2.size)[: lam2.size]
+
+    def sane(l2):
+        fe, ee = _f_eta(l2)
+        return np.isfinite(fe) & (fe >= f_lo) & (fe <= f_hi) & (ee > 0) & (ee < 0.5)
+
+    def subset(d, keep):
+        return {k: [v for v, o in zip(vals, keep) if o] for k, vals in d.items()}
+
+    def fit_clean(l2, inf):
+        """ML fit; drop poles that leave the band or lose their damping; refit."""
+        ok = sane(l2)
+        l2, inf = l2[ok], subset(inf, ok)
+        for _ in range(l2.size + 1):
+            if l2.size == 0:
+                raise FitError("no mode left in the band after the pole update")
+            out = pb.fit(l2)
+            ok = sane(out["lambda2"])
+            if np.all(ok):
+                return out, inf
+            l2, inf = out["lambda2"][ok], subset(inf, ok)
+        raise FitError("pole update did not settle")  # pragma: no cover
+
+    def drop_loop(out, inf):
+        """Drop the least significant failing mode until all pass; returns (out, inf, drop, snr, sig)."""
+        while True:
+            l2 = out["lambda2"]
+            C, r = pb.resid(l2)
+            sig = pb.sigma(r, l2.size)
+            drop = pb.delta_chi2(l2, sig)
+            snr = pb.snr(l2, C, sig)
+            fe, _ = _f_eta(l2)
+            srt = np.argsort(fe)
+            close = np.flatnonzero(np.diff(fe[srt]) < spacing)
+            score = np.minimum(drop / thr_drop, snr / snr_floor)
+            if close.size:
+                pair = srt[[close[0], close[0] + 1]]
+                worst = int(pair[np.argmin(score[pair])])
+            else:
+                worst = int(np.argmin(score))
+                if score[worst] >= 1.0:
+                    return out, inf, drop, snr, sig
+            if l2.size == 1:
+                raise FitError("no mode passed the significance test "
+                               f"(delta chi2 {drop[0]:.1f} < {thr_drop:.1f} or SNR {snr[0]:.1f} < {snr_floor:g})")
+            keep = np.arange(l2.size) != worst
+            out, inf = fit_clean(l2[keep], subset(inf, keep))
+
+    out, info = fit_clean(lam2, info)
+    out, info, drop, snr, sig = drop_loop(out, info)
+    tried: list[float] = []
+    for _ in range(int(max_add)):
+        if n_modes is not None and out["lambda2"].size >= n_modes:
+            break
+        l2 = out["lambda2"]
+        _, r = pb.resid(l2)
+        p = 2.0 * np.sum(np.abs(r / sig[None]) ** 2, axis=1)
+        for ft in tried:  # do not retry a place that failed
+            p[np.abs(pb.f - ft) <= 2 * spacing] = 0.0
+        j = int(np.argmax(p))
+        if p[j] <= thr_add:
+            break
+        fc = float(pb.f[j])
+        tried.append(fc)
+        wc2 = (2 * np.pi * fc) ** 2
+        # loss factor of the candidate: best linear fit over a small grid
+        costs = [float(np.sum(np.abs(pb.resid(np.append(l2, wc2 * (1 + 1j * e)))[1] / sig[None]) ** 2))
+                 for e in _ETA_GRID]
+        cand = wc2 * (1 + 1j * _ETA_GRID[int(np.argmin(costs))])
+        inf_new = {k: list(v) + [np.nan] for k, v in info.items()}
+        inf_new["found_by"][-1] = "residual"
+        try:
+            out_n, inf_n = fit_clean(np.append(l2, cand), inf_new)
+            out_n, inf_n, drop_n, snr_n, sig_n = drop_loop(out_n, inf_n)
+        except (FitError, np.linalg.LinAlgError, ValueError):
+            continue
+        if out_n["lambda2"].size <= l2.size:
+            continue  # the new mode (or another) did not survive: keep the previous model
+        out, info, drop, snr, sig = out_n, inf_n, drop_n, snr_n, sig_n
+    if n_modes is not None and out["lambda2"].size > n_modes:
+        keep = np.sort(np.argsort(-drop, kind="stable")[: int(n_modes)])
+        out, info = fit_clean(out["lambda2"][keep], subset(info, keep))
+        C, r = pb.resid(out["lambda2"])
+        sig = pb.sigma(r, out["lambda2"].size)
+        drop = pb.delta_chi2(out["lambda2"], sig)
+        snr = pb.snr(out["lambda2"], C, sig)
+    fe, ee = _f_eta(out["lambda2"])
+    info["delta_chi2"] = list(drop)
+    info["snr"] = list(snr)
+    info["pair"] = list(pair_flags(fe, ee))
+    return out, info
