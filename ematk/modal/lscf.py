@@ -50,12 +50,11 @@ serves every lower order (leading sub-blocks).
 
 Automatic selection and pole update (:func:`polymax`): stable poles are
 clustered over orders (:func:`ematk.modal.stabilization.select_poles`; the
-diagram data and flags live in :mod:`ematk.modal.stabilization`), the cluster medoids are
-refined with the residues by separable nonlinear least squares
-(:func:`ematk.modal.lsfd.lsfd` with ``refine=True``: the maximum-likelihood
-modal model for noise of constant level over the lines of each FRF), weak
-modes are searched for in the residual FRFs and every mode must pass a
-chi-square significance test.
+diagram data and flags live in :mod:`ematk.modal.stabilization`), and the
+cluster medoids start :func:`ematk.modal.selection.select_modes`: the
+maximum-likelihood update of all poles with the residues (nonlinear LSFD),
+modes added where the whitened residual peaks, and a likelihood-ratio /
+modal-SNR test of every mode (the rule shared with rfp and grfp).
 
 Uncertainty: ``f_std`` and ``eta_std`` are the first-order standard
 deviations of that estimate, ``s^2 (J^T J)^{-1}`` of the projected Jacobian
@@ -114,7 +113,7 @@ def _prepare(frf: Any, band: tuple[float, float] | None) -> tuple[np.ndarray, np
         frf = frf.band(band[0], band[1])
     f = np.asarray(frf.f, dtype=float)
     H = np.asarray(frf.data, dtype=complex)
-    good = np.isfinite(H).all(axis=(1, 2))
+    good = np.isfinite(H).all(axis=(1, 2)) & (f > 0)  # the 0 Hz line carries no modal information
     f, H = f[good], H[good]
     if f.size < 4:
         raise FitError(f"PolyMAX needs at least 4 finite frequency lines in the band, got {f.size}")
@@ -329,34 +328,6 @@ def _transposed(frf: Any) -> Any:
     )
 
 
-def _chi2_drop(
-    basis_args: tuple,
-    f: np.ndarray,
-    H: np.ndarray,
-    lam2: np.ndarray,
-    sig: np.ndarray,
-    rel_floor: float = 1e-9,
-) -> np.ndarray:
-    """Increase of the weighted residual sum of squares when each mode is left out.
-
-    Increases below ``rel_floor`` times the weighted data energy are set to 0
-    (numerically meaningless on noise-free data).
-    """
-    from .lsfd import _Basis, _solve
-
-    kind_power, damping, lower, upper = basis_args
-    basis = _Basis(2 * np.pi * f, kind_power, damping, lower, upper)
-    Y = H.reshape(f.size, -1)
-    Y = np.vstack([Y.real, Y.imag]) / sig
-    full = float(np.sum(_solve(basis.build(lam2), Y)[1] ** 2))
-    out = np.empty(lam2.size)
-    for r in range(lam2.size):  # loop over modes, not lines
-        keep = np.arange(lam2.size) != r
-        out[r] = float(np.sum(_solve(basis.build(lam2[keep]), Y)[1] ** 2)) - full
-    out[out < rel_floor * float(np.sum(Y**2))] = 0.0
-    return out
-
-
 def polymax(
     frf: Any,
     band: tuple[float, float] | None = None,
@@ -375,8 +346,9 @@ def polymax(
     cluster_tol_bandwidth: float = 0.25,
     min_fraction: float = 0.3,
     residual_passes: int = 2,
-    significance: float = 20.0,
+    significance: float | None = None,
     min_separation: float = 1.0,
+    alpha: float | None = None,
     return_diagram: bool = False,
 ) -> ModalTable | tuple[ModalTable, StabilizationDiagram, PoleSelection]:
     """Modal parameters of FRFs by PolyMAX with automatic pole selection.
@@ -385,26 +357,15 @@ def polymax(
 
     1. :func:`stabilization` over ``orders`` and :func:`select_poles`
        (clustering of stable poles, medoid of each physical cluster).
-    2. With ``refine=True`` (default): nonlinear LSFD
-       (:func:`ematk.modal.lsfd.lsfd_arrays`, ``refine=True``) updates the
-       poles together with residues and residual terms (maximum-likelihood
-       modal model for noise constant over the lines of each FRF);
-       ``f_std``/``eta_std`` come from its covariance.  Then up to
-       ``residual_passes`` times, PolyMAX + selection run on the residual
-       FRFs (data minus the fitted model) to find weak modes masked by
-       strong ones (there poles need only be stable in frequency and vector
-       and are clustered on frequency alone); a candidate is added when it
-       passes the significance test below on its own (pole fixed), then
-       all poles are re-fitted together.  Finally every mode
-       must pass a significance test: leaving it out must raise the weighted
-       residual sum of squares (in units of the noise variance) by more than
-       ``k + significance * sqrt(2 k)`` with ``k = 2 + 2 n_out n_in`` its
-       number of parameters (a chi-square test), and by more than 1e-9 of
-       the weighted data energy; the least significant failing mode is
-       dropped (poles fixed, linear re-fit) until all pass, then the
-       survivors are re-fitted nonlinearly and tested again.  Of two modes
-       closer than ``min_separation`` frequency lines (not resolvable) the
-       less significant one is dropped the same way.
+    2. With ``refine=True`` (default): :func:`ematk.modal.selection.select_modes`
+       -- maximum-likelihood update of all poles with residues and residual
+       terms (nonlinear LSFD, noise constant over the lines of each FRF),
+       modes added where the whitened residual peaks above the false-alarm
+       level, modes dropped that fail the likelihood-ratio test (Bonferroni
+       over the lines, false-alarm probability ``alpha``) or whose modal SNR is
+       below 3; every mode with modal SNR >= 6 is to be found; close pairs
+       flagged (``extra["pair"]``).  ``f_std``/``eta_std`` come from the ML
+       covariance.
     3. With ``refine=False``: the PolyMAX poles of the cluster medoids are
        kept and linear LSFD gives residues; ``f_std``/``eta_std`` are NaN
        (a delete-a-group jackknife over lines was tried and overestimated the
@@ -439,13 +400,15 @@ def polymax(
     cluster_tol_f, cluster_tol_damping, cluster_tol_bandwidth, min_fraction : float
         Clustering parameters [-] (see :func:`select_poles`).
     residual_passes : int
-        Number of searches for further modes in the residual FRFs [-].
-    significance : float
-        Threshold of the mode significance test in standard deviations of the
-        chi-square distribution [-].
+        Up to ``4 * residual_passes`` modes are added from the residual [-]
+        (0: none).
+    significance : float, optional
+        Ignored (kept for compatibility; the test level is ``alpha``).
     min_separation : float
-        Two modes closer than this many frequency lines are not resolvable;
-        the less significant one is dropped [-].
+        Ignored (two modes closer than one line are never kept).
+    alpha : float, optional
+        False-alarm probability of the mode tests [-] (default
+        :data:`ematk.modal.selection.ALPHA` = 1e-3).
     return_diagram : bool
         Also return the first-pass :class:`StabilizationDiagram` and
         :class:`PoleSelection`.
@@ -455,17 +418,20 @@ def polymax(
     ModalTable
         Modes sorted by frequency; ``extra`` holds per mode the PolyMAX pole
         before the update (``polymax_f_hz``, ``polymax_eta``), its model order
-        (``polymax_order``), cluster size, the pass that found it
-        (``found_in_pass``, 0 = data, 1.. = residual) and the significance
-        ``delta_chi2``.  With ``return_diagram``: ``(table, diagram, selection)``.
+        (``polymax_order``), cluster size (NaN for modes found in the
+        residual), ``found_by`` ("start" / "residual"), the likelihood-ratio
+        statistic ``delta_chi2``, the estimated modal SNR ``snr`` and the
+        ``pair`` flag.  With ``return_diagram``: ``(table, diagram, selection)``.
 
     Raises
     ------
     FitError
         If no physical pole is found.
     """
-    from ..frf import KIND_POWER
-    from .lsfd import _synthesis, lsfd, lsfd_arrays
+    from .lsfd import lsfd
+    from .selection import ALPHA, select_modes
+
+    alpha = ALPHA if alpha is None else float(alpha)
 
     sub = frf if band is None else frf.band(*band)
     kw_st = dict(tol_f=tol_f, tol_damping=tol_damping, tol_mac=tol_mac)
@@ -488,7 +454,6 @@ def polymax(
         "polymax_eta": list(pole_parameters(wp)["eta"]),
         "polymax_order": list(diagram.order[sel.index]),
         "cluster_size": list(sel.cluster_size),
-        "found_in_pass": [0] * wp.size,
     }
     lam2 = wp**2
     method = "polymax+ml" if refine else "polymax"
@@ -500,115 +465,12 @@ def polymax(
         keep = np.isfinite(H).all(axis=(1, 2)) & ((f > 0) | (not lower_residual))
         f, H = f[keep], H[keep]
 
-        def fit(l2):
-            out = lsfd_arrays(f, H, l2, sub.kind, damping, lower_residual, upper_residual, refine=True)
-            return out, H - _synthesis(f, out, sub.kind, damping)
-
-        f_lo, f_hi = float(f.min()), float(f.max())
-        n_par = 2 + 2 * H.shape[1] * H.shape[2]
-        thr = n_par + significance * np.sqrt(2.0 * n_par)
-        basis_args = (KIND_POWER[sub.kind], damping, lower_residual, upper_residual)
-
-        def sane(l2):
-            fe = np.sqrt(np.maximum(l2.real, 0)) / (2 * np.pi)
-            return (fe >= f_lo) & (fe <= f_hi) & (l2.imag > 1e-8 * l2.real)
-
-        def weights(resid):
-            Yr = resid.reshape(f.size, -1)
-            sig = np.sqrt(np.mean(np.vstack([Yr.real, Yr.imag]) ** 2, axis=0))
-            sig[~(sig > 0)] = 1.0
-            return sig
-
-        def fit_clean(l2, info):
-            """Refine; drop poles that left the band or lost their damping; refit."""
-            for _ in range(l2.size):
-                out, resid = fit(l2)
-                ok = sane(out["lambda2"])
-                if np.all(ok):
-                    return out, resid, info
-                l2 = out["lambda2"][ok]
-                info = {k: [v for v, o in zip(vals, ok) if o] for k, vals in info.items()}
-                if l2.size == 0:
-                    break
-            raise FitError("PolyMAX: every pole left the band during the pole update")
-
-        out, resid, info = fit_clean(lam2, info)
+        out, info = select_modes(
+            f, H, sub.kind, lam2, damping=damping, lower_residual=lower_residual,
+            upper_residual=upper_residual, alpha=alpha, n_modes=n_modes, info=info,
+            max_add=max(0, int(residual_passes)) * 4,
+        )
         lam2 = out["lambda2"]
-        for k in range(1, residual_passes + 1):
-            if n_modes is not None and lam2.size >= n_modes:
-                break
-            rfrf = sub.replace(f=f, data=resid, coherence=None)
-            try:
-                d2 = stabilization(_transposed(rfrf), None, orders, **kw_st)
-            except FitError:
-                break
-            s2 = select_poles(d2, None, **{**kw_sel, "cluster_tol_damping": 1.0}, require_damping=False)
-            if s2.index.size == 0:
-                break
-            fk = pole_parameters(np.sqrt(lam2))["f_hz"]
-            cand = [j for j in range(s2.index.size) if np.min(np.abs(d2.f_hz[s2.index[j]] - fk) / fk) > 1e-4]
-            # each candidate must reduce the residual significantly on its own
-            sig = weights(resid)
-            good = []
-            for j in cand:
-                l2j = np.concatenate([lam2, [d2.omega_p[s2.index[j]] ** 2]])
-                if _chi2_drop(basis_args, f, H, l2j, sig)[-1] > thr:
-                    good.append(j)
-            if not good:
-                break
-            new = d2.omega_p[s2.index[good]]
-            pn = pole_parameters(new)
-            info_new = {
-                "polymax_f_hz": info["polymax_f_hz"] + list(pn["f_hz"]),
-                "polymax_eta": info["polymax_eta"] + list(pn["eta"]),
-                "polymax_order": info["polymax_order"] + list(d2.order[s2.index[good]]),
-                "cluster_size": info["cluster_size"] + list(s2.cluster_size[good]),
-                "found_in_pass": info["found_in_pass"] + [k] * len(good),
-            }
-            try:
-                out_k, resid_k, info_k = fit_clean(np.concatenate([lam2, new**2]), info_new)
-            except (FitError, ValueError, np.linalg.LinAlgError):
-                break  # keep the model of the previous pass
-            out, resid, info = out_k, resid_k, info_k
-            lam2 = out["lambda2"]
-        # significance test of every mode: drop the least significant failing one
-        # (poles fixed, linear re-fit), repeat; then re-fit the survivors
-        # nonlinearly and test again
-        sig = weights(resid)
-        for _ in range(3):
-            changed = False
-            while True:
-                drop = _chi2_drop(basis_args, f, H, lam2, sig)
-                worst = int(np.argmin(drop))
-                # two modes closer than min_separation lines cannot be resolved: drop the weaker
-                fr = np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi)
-                srt = np.argsort(fr)
-                gap = np.diff(fr[srt])
-                mid = 0.5 * (fr[srt][1:] + fr[srt][:-1])
-                spacing = np.interp(mid, f[1:], np.diff(f)) if f.size > 1 else gap
-                close = np.flatnonzero(gap < min_separation * spacing)
-                if close.size:
-                    pair = srt[[close[0], close[0] + 1]]
-                    worst = int(pair[np.argmin(drop[pair])])
-                elif drop[worst] > thr:
-                    break
-                if lam2.size == 1:
-                    raise FitError("PolyMAX: no mode passed the significance test")
-                keep = np.arange(lam2.size) != worst
-                info = {k: [v for v, o in zip(vals, keep) if o] for k, vals in info.items()}
-                lam2 = lam2[keep]
-                changed = True
-            if not changed:
-                break
-            out, resid, info = fit_clean(lam2, info)
-            lam2 = out["lambda2"]
-        if n_modes is not None and lam2.size > n_modes:
-            keep = np.sort(np.argsort(-drop, kind="stable")[: int(n_modes)])
-            info = {k: [info[k][i] for i in keep] for k in info}
-            out, resid, info = fit_clean(lam2[keep], info)
-            lam2 = out["lambda2"]
-            drop = _chi2_drop(basis_args, f, H, lam2, sig)
-        info["delta_chi2"] = list(drop)
         table = lsfd(sub, lam2, **common, refine=False, method=method, sort=False)
         table = table.replace(f_std=out["f_std"], eta_std=out["eta_std"])
     else:

@@ -13,14 +13,17 @@ modes the data support, with one rule for all methods:
    FRF is estimated from the residual with its degrees of freedom,
    ``sigma_j^2 = sum_l |r_lj|^2 / (n_f - n_lin - n_pole / n_frf)`` (``n_lin``
    complex residues and residual terms per FRF, ``n_pole = 2 n_modes`` real pole
-   parameters shared by the ``n_frf`` FRFs).
+   parameters shared by the ``n_frf`` FRFs), never below ``1e-7`` of the
+   FRF's RMS (noise-free data).
 3. **Add a mode where the residual peaks.**  The whitened residual power
    ``p_l = sum_j |r_lj|^2 / sigma_j^2`` has ``2 p_l ~ chi2(2 n_frf)`` on
    noise; where its largest value exceeds the false-alarm level
    ``chi2.isf(alpha / n_f, 2 n_frf)`` a mode is tried there (loss factor from
    the best of a small grid, then all poles re-fitted by ML) and kept when
-   it passes the test of step 4.  Repeated until no line stands out (at
-   most ``max_add`` times).  This finds modes masked by stronger ones and
+   it passes the test of step 4 (a cheap screen first: the test with all
+   poles fixed).  Repeated until no line stands out, ``max_add`` modes were
+   added or ``MAX_FAILED_ADDS = 2`` candidates in a row failed (model error
+   of measured data also peaks in the residual).  This finds modes masked by stronger ones and
    splits a close pair that the starting poles merged.
 4. **Drop what the data do not support.**  For each mode the likelihood
    ratio of the model with and without it (other poles fixed, residues
@@ -58,7 +61,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy.stats import chi2
+from scipy.special import chdtri
 
 from ..errors import FitError
 from ..frf import KIND_POWER
@@ -73,6 +76,10 @@ ALPHA = 1e-3
 PAIR_BANDWIDTHS = 3.0
 #: estimated modal SNR below which a mode is never reported [-]
 SNR_FLOOR = 3.0
+#: the search of the residual stops after this many candidates in a row failed the test
+MAX_FAILED_ADDS = 2
+#: noise std never taken below this fraction of an FRF's RMS (noise-free data) [-]
+REL_NOISE_FLOOR = 1e-7
 _ETA_GRID = np.array([0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2])
 
 
@@ -107,14 +114,38 @@ class _Problem:
         n_f = self.f.size
         self.Yc = self.H.reshape(n_f, -1)
         self.n_c = self.Yc.shape[1]
+        self.rms = np.sqrt(np.mean(np.abs(self.Yc) ** 2, axis=0))
         self.basis = _Basis(2 * np.pi * self.f, KIND_POWER[kind], damping, lower, upper)
         self.n_extra = int(lower) + int(upper)
 
-    def fit(self, lam2):
-        from .lsfd import lsfd_arrays
+    def fit(self, lam2, sig=None):
+        """ML fit of all poles with the data whitened by ``sig`` (one pass; the
+        covariance ``s^2 (J^T J)^{-1}`` does not depend on the overall scale)."""
+        from .lsfd import _lam2, _refine, _solve
 
-        out = lsfd_arrays(self.f, self.H, lam2, self.kind, self.damping, self.lower, self.upper, refine=True)
-        return out
+        if sig is None:
+            sig = self.sigma(self.resid(lam2)[1], lam2.size)
+        x, cov, _ = _refine(self.basis, self.whitened(sig), lam2)
+        # re-weight once from the new residual when the relative weights moved by > 10 %
+        sig_new = self.sigma(self.resid(_lam2(x))[1], lam2.size)
+        ratio = sig_new / sig
+        if ratio.size > 1 and ratio.max() / ratio.min() > 1.1:
+            x, cov, _ = _refine(self.basis, self.whitened(sig_new), _lam2(x))
+        lam2 = _lam2(x)
+        m = lam2.size
+        sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+        f_hz, eta = _f_eta(lam2)
+        Y = np.vstack([self.Yc.real, self.Yc.imag])
+        C, _, _ = _solve(self.basis.build(lam2), Y)
+        return self.pack(lam2, C, 0.5 * f_hz * sd[:m], eta * sd[m:], cov)
+
+    def pack(self, lam2, C, f_std, eta_std, cov):
+        from .lsfd import _complex_coeffs
+
+        n_out, n_in = self.H.shape[1:]
+        res, low, up = _complex_coeffs(C, lam2.size, self.basis, n_out, n_in)
+        return {"lambda2": lam2, "residues": res, "lower_residual": low, "upper_residual": up,
+                "f_std": f_std, "eta_std": eta_std, "cov": cov, "nfev": 0}
 
     def resid(self, lam2) -> tuple[np.ndarray, np.ndarray]:
         """Coefficients (real, unscaled) and complex residual (n_f, n_c) of the linear fit."""
@@ -128,6 +159,8 @@ class _Problem:
     def sigma(self, resid: np.ndarray, n_modes: int) -> np.ndarray:
         dof = self.f.size - (n_modes + self.n_extra) - 2.0 * n_modes / self.n_c
         s = np.sqrt(np.sum(np.abs(resid) ** 2, axis=0) / max(dof, 1.0))
+        # numerical floor (noise-free data): REL_NOISE_FLOOR of each FRF's RMS
+        s = np.maximum(s, REL_NOISE_FLOOR * self.rms)
         s[~(s > 0)] = 1.0
         return s
 
@@ -235,8 +268,8 @@ def select_modes(
     n_f = pb.f.size
     f_lo, f_hi = float(pb.f.min()), float(pb.f.max())
     spacing = float(np.median(np.diff(pb.f))) if n_f > 1 else 1.0
-    thr_drop = float(chi2.isf(alpha / n_f, 2 + 2 * pb.n_c))
-    thr_add = float(chi2.isf(alpha / n_f, 2 * pb.n_c))
+    thr_drop = float(chdtri(2 + 2 * pb.n_c, alpha / n_f))
+    thr_add = float(chdtri(2 * pb.n_c, alpha / n_f))
     info = {k: list(v) for k, v in (info or {}).items()}
     lam2 = np.asarray(lambda2, complex).reshape(-1)
     info["found_by"] = ["start"] * lam2.size
@@ -251,49 +284,70 @@ def select_modes(
     def subset(d, keep):
         return {k: [v for v, o in zip(vals, keep) if o] for k, vals in d.items()}
 
-    def fit_clean(l2, inf):
+    def fit_clean(l2, inf, sig0=None):
         """ML fit; drop poles that leave the band or lose their damping; refit."""
         ok = sane(l2)
         l2, inf = l2[ok], subset(inf, ok)
         for _ in range(l2.size + 1):
             if l2.size == 0:
                 raise FitError("no mode left in the band after the pole update")
-            out = pb.fit(l2)
+            out = pb.fit(l2, sig0)
             ok = sane(out["lambda2"])
             if np.all(ok):
                 return out, inf
             l2, inf = out["lambda2"][ok], subset(inf, ok)
         raise FitError("pole update did not settle")  # pragma: no cover
 
-    def drop_loop(out, inf):
-        """Drop the least significant failing mode until all pass; returns (out, inf, drop, snr, sig)."""
-        while True:
-            l2 = out["lambda2"]
-            C, r = pb.resid(l2)
-            sig = pb.sigma(r, l2.size)
-            drop = pb.delta_chi2(l2, sig)
-            snr = pb.snr(l2, C, sig)
-            fe, _ = _f_eta(l2)
-            srt = np.argsort(fe)
-            close = np.flatnonzero(np.diff(fe[srt]) < spacing)
-            score = np.minimum(drop / thr_drop, snr / snr_floor)
-            if close.size:
-                pair = srt[[close[0], close[0] + 1]]
-                worst = int(pair[np.argmin(score[pair])])
-            else:
-                worst = int(np.argmin(score))
-                if score[worst] >= 1.0:
-                    return out, inf, drop, snr, sig
-            if l2.size == 1:
-                raise FitError("no mode passed the significance test "
-                               f"(delta chi2 {drop[0]:.1f} < {thr_drop:.1f} or SNR {snr[0]:.1f} < {snr_floor:g})")
-            keep = np.arange(l2.size) != worst
-            out, inf = fit_clean(l2[keep], subset(inf, keep))
+    def linear(l2):
+        """Fixed-pole fit in the format of the ML fit (standard deviations unknown)."""
+        C, _ = pb.resid(l2)
+        nan = np.full(l2.size, np.nan)
+        return pb.pack(l2, C, nan, nan, None)
+
+    def drop_loop(out, inf, guard: int = -1):
+        """Drop the least significant failing mode (poles fixed) until all pass, then
+        re-fit the survivors by ML and test again; returns (out, inf, drop, snr, sig).
+        With ``guard >= 0`` (a mode just added, the last one) return None as soon as
+        that mode is the one to drop."""
+        for _ in range(4):
+            changed = False
+            while True:
+                l2 = out["lambda2"]
+                C, r = pb.resid(l2)
+                sig = pb.sigma(r, l2.size)
+                drop = pb.delta_chi2(l2, sig)
+                snr = pb.snr(l2, C, sig)
+                fe, _ = _f_eta(l2)
+                srt = np.argsort(fe)
+                close = np.flatnonzero(np.diff(fe[srt]) < spacing)
+                score = np.minimum(drop / thr_drop, snr / snr_floor)
+                if close.size:
+                    pair = srt[[close[0], close[0] + 1]]
+                    worst = int(pair[np.argmin(score[pair])])
+                else:
+                    worst = int(np.argmin(score))
+                    if score[worst] >= 1.0:
+                        break
+                if guard >= 0 and worst == l2.size - 1 and inf["found_by"][-1] == "residual":
+                    return None
+                if l2.size == 1:
+                    raise FitError("no mode passed the significance test (delta chi2 "
+                                   f"{drop[0]:.1f} < {thr_drop:.1f} or SNR {snr[0]:.1f} < {snr_floor:g})")
+                keep = np.arange(l2.size) != worst
+                out, inf = linear(l2[keep]), subset(inf, keep)
+                changed = True
+            if not changed:
+                return out, inf, drop, snr, sig
+            out, inf = fit_clean(out["lambda2"], inf)
+        return out, inf, drop, snr, sig
 
     out, info = fit_clean(lam2, info)
     out, info, drop, snr, sig = drop_loop(out, info)
     tried: list[float] = []
-    for _ in range(int(max_add)):
+    failed = 0
+    for _ in range(int(max_add) + MAX_FAILED_ADDS):
+        if failed >= MAX_FAILED_ADDS or len(tried) - failed >= int(max_add):
+            break
         if n_modes is not None and out["lambda2"].size >= n_modes:
             break
         l2 = out["lambda2"]
@@ -311,15 +365,24 @@ def select_modes(
         costs = [float(np.sum(np.abs(pb.resid(np.append(l2, wc2 * (1 + 1j * e)))[1] / sig[None]) ** 2))
                  for e in _ETA_GRID]
         cand = wc2 * (1 + 1j * _ETA_GRID[int(np.argmin(costs))])
+        # cheap screen: the candidate must pass the test with all poles fixed
+        if pb.delta_chi2(np.append(l2, cand), sig)[-1] < thr_drop:
+            continue
         inf_new = {k: list(v) + [np.nan] for k, v in info.items()}
         inf_new["found_by"][-1] = "residual"
         try:
-            out_n, inf_n = fit_clean(np.append(l2, cand), inf_new)
-            out_n, inf_n, drop_n, snr_n, sig_n = drop_loop(out_n, inf_n)
+            out_n, inf_n = fit_clean(np.append(l2, cand), inf_new, sig)
+            res_n = drop_loop(out_n, inf_n, guard=1)
         except (FitError, np.linalg.LinAlgError, ValueError):
+            res_n = None
+        if res_n is None:
+            failed += 1
             continue
+        out_n, inf_n, drop_n, snr_n, sig_n = res_n
         if out_n["lambda2"].size <= l2.size:
+            failed += 1
             continue  # the new mode (or another) did not survive: keep the previous model
+        failed = 0
         out, info, drop, snr, sig = out_n, inf_n, drop_n, snr_n, sig_n
     if n_modes is not None and out["lambda2"].size > n_modes:
         keep = np.sort(np.argsort(-drop, kind="stable")[: int(n_modes)])
