@@ -197,8 +197,12 @@ def _roots(A: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     if p > 1:
         C[: k - n_i, n_i:] = np.eye(k - n_i)
     C[k - n_i :, :] = -np.hstack([A[r].T for r in range(p)])
-    z, V = np.linalg.eig(C)
-    w = V[:n_i, :]
+    if n_i == 1:  # scalar denominator: participation is 1, eigenvalues suffice
+        z = np.linalg.eigvals(C)
+        w = np.ones((1, z.size), dtype=complex)
+    else:
+        z, V = np.linalg.eig(C)
+        w = V[:n_i, :]
     with np.errstate(divide="ignore", invalid="ignore"):
         wp = -1j * np.log(z.astype(complex)) / dt
     keep = (wp.imag > 0) & (wp.real > 0) & np.isfinite(wp)

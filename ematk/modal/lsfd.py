@@ -37,7 +37,6 @@ from typing import Any
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
-from scipy.optimize import least_squares
 
 from ..errors import DataError, FitError
 from ..frf import KIND_POWER
@@ -249,44 +248,103 @@ def _projected_jacobian(basis: _Basis, x: np.ndarray, lam2: np.ndarray, dcols, C
     return -G.transpose(0, 2, 1).reshape(n_f2 * n_c, 2 * m)
 
 
+#: FRF columns per block when the normal equations of the pole update are accumulated
+#: (bounds the memory of the Jacobian to 2 n_f x 2 n_modes x this many values)
+JACOBIAN_BLOCK = 32
+
+
+def _normal_equations(basis: _Basis, x: np.ndarray, state, shape: tuple[int, int]):
+    """``J^T J`` and ``J^T r`` of the projected Jacobian, accumulated over blocks of FRFs."""
+    lam2, dcols, C, resid, Q = state[:5]
+    n_f2, n_c = shape
+    k = x.size
+    JtJ = np.zeros((k, k))
+    Jtr = np.zeros(k)
+    for a in range(0, n_c, JACOBIAN_BLOCK):  # blocks of FRFs, not lines
+        b = min(n_c, a + JACOBIAN_BLOCK)
+        J = _projected_jacobian(basis, x, lam2, dcols, C[:, a:b], Q, (n_f2, b - a))
+        JtJ += J.T @ J
+        Jtr += J.T @ resid[:, a:b].ravel()
+    return JtJ, Jtr
+
+
 def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 200):
-    """Variable-projection Levenberg-Marquardt on x = (ln omega_r^2, ln eta)."""
+    """Variable-projection Levenberg-Marquardt on x = (ln omega_r^2, ln eta).
+
+    Gauss-Newton steps on the normal equations of the projected (Kaufman)
+    Jacobian, accumulated over blocks of ``JACOBIAN_BLOCK`` FRFs (the full
+    Jacobian is never stored), with Levenberg-Marquardt damping on the
+    column-scaled system.  Stops when every parameter step is below 1e-3 of
+    its standard deviation (further steps cannot change the estimate
+    meaningfully), the cost no longer decreases, or after ``max_nfev``
+    evaluations.  Returns ``(x, cov, info)`` with ``cov = s^2 (J^T J)^{-1}``,
+    ``s^2`` the residual variance with ``n_data - n_parameters`` degrees of
+    freedom, and ``info.nfev``.
+    """
+    from types import SimpleNamespace
+
     m = lam2_0.size
-    cache: dict[bytes, Any] = {}
+    n_par = 2 * m + basis.n_cols(m) * Y.shape[1]
+    dof = Y.size - n_par
+    if dof <= 0:
+        raise FitError(f"pole update has {Y.size} data for {n_par} parameters")
 
     def evaluate(x):
-        key = x.tobytes()
-        if key not in cache:
-            cache.clear()
-            lam2 = _lam2(x)
-            B, dcols = basis.build(lam2, deriv=True)
-            C, resid, Q = _solve(B, Y)
-            cache[key] = (lam2, dcols, C, resid, Q)
-        return cache[key]
+        lam2 = _lam2(x)
+        B, dcols = basis.build(lam2, deriv=True)
+        if not np.all(np.isfinite(B)):
+            return None
+        C, resid, Q = _solve(B, Y)
+        return lam2, dcols, C, resid, Q, float(np.sum(resid * resid))
 
-    def fun(x):
-        return evaluate(x)[3].ravel()
-
-    def jac(x):
-        lam2, dcols, C, resid, Q = evaluate(x)
-        return _projected_jacobian(basis, x, lam2, dcols, C, Q, Y.shape)
-
-    x0 = _params(lam2_0)
-    sol = least_squares(fun, x0, jac=jac, method="lm", xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=max_nfev)
-    if not np.all(np.isfinite(sol.x)):
+    x = _params(lam2_0)
+    st = evaluate(x)
+    if st is None:
+        raise FitError("pole update: the model is not finite at the starting poles")
+    nfev = 1
+    mu = 1e-4
+    eye = np.eye(x.size)
+    JtJ, Jtr = _normal_equations(basis, x, st, Y.shape)
+    while nfev < max_nfev:
+        d = np.sqrt(np.diag(JtJ))
+        d[~(d > 0)] = 1.0
+        A = JtJ / np.outer(d, d)
+        g = Jtr / d
+        accepted = False
+        while nfev < max_nfev:
+            try:
+                step = -np.linalg.solve(A + mu * eye, g) / d
+            except np.linalg.LinAlgError:
+                mu *= 10.0
+                continue
+            st_new = evaluate(x + step)
+            nfev += 1
+            if st_new is not None and st_new[5] <= st[5]:
+                accepted = True
+                break
+            mu *= 10.0
+            if mu > 1e10:
+                break
+        if not accepted:
+            break
+        x = x + step
+        st = st_new
+        mu = max(mu / 10.0, 1e-12)
+        JtJ, Jtr = _normal_equations(basis, x, st, Y.shape)
+        try:
+            sd = np.sqrt(np.abs(np.diag(np.linalg.inv(JtJ))) * st[5] / dof)
+        except np.linalg.LinAlgError:
+            sd = np.full(x.size, np.inf)
+        if np.all(np.abs(step) <= 1e-3 * sd) or np.max(np.abs(step)) < 1e-13:
+            break
+    if not np.all(np.isfinite(x)):
         raise FitError("pole update diverged (non-finite parameters)")
-    J = jac(sol.x)
-    resid = fun(sol.x)
-    n_par = 2 * m + basis.n_cols(m) * Y.shape[1]
-    dof = resid.size - n_par
-    if dof <= 0:
-        raise FitError(f"pole update has {resid.size} data for {n_par} parameters")
-    s2 = float(resid @ resid) / dof
+    s2 = st[5] / dof
     try:
-        cov = s2 * np.linalg.inv(J.T @ J)
+        cov = s2 * np.linalg.inv(JtJ)
     except np.linalg.LinAlgError:
         cov = np.full((2 * m, 2 * m), np.nan)
-    return sol.x, cov, sol
+    return x, cov, SimpleNamespace(x=x, nfev=nfev)
 
 
 def _synthesis(f: np.ndarray, out: dict, kind: str, damping: str) -> np.ndarray:

@@ -524,8 +524,9 @@ def _auto_select(prep, lam2: np.ndarray, damping: str, lower: bool):
     """Automatic mode selection (:func:`ematk.modal.selection.select_modes`) from the linear RFP poles.
 
     Runs on the FRFs in their input kind (white noise).  Returns ``(lambda2,
-    f_std, eta_std, extra)`` sorted by frequency, or None when the selection
-    fails (then the fixed-order update is used).
+    f_std, eta_std, extra)`` sorted by frequency, or None on a numerical
+    failure (then the fixed-order update is used); a FitError (no mode passes
+    the test) propagates.
     """
     from .selection import select_modes
 
@@ -534,7 +535,7 @@ def _auto_select(prep, lam2: np.ndarray, damping: str, lower: bool):
     try:
         out, info = select_modes(prep.f, H, prep.original_kind, lam2, damping=damping,
                                  lower_residual=lower, upper_residual=True)
-    except (FitError, np.linalg.LinAlgError):
+    except np.linalg.LinAlgError:
         return None
     order = np.argsort(out["lambda2"].real)
     extra = {key: np.asarray(info[key])[order] for key in ("found_by", "delta_chi2", "snr", "pair")}
