@@ -292,10 +292,16 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
     def evaluate(x):
         lam2 = _lam2(x)
         B, dcols = basis.build(lam2, deriv=True)
-        if not np.all(np.isfinite(B)):
+        if not (np.all(np.isfinite(B)) and all(np.all(np.isfinite(d)) for d in dcols)):
             return None
-        C, resid, Q = _solve(B, Y)
-        return lam2, dcols, C, resid, Q, float(np.sum(resid * resid))
+        try:
+            C, resid, Q = _solve(B, Y)
+            JtJ, Jtr = _normal_equations(basis, x, (lam2, dcols, C, resid, Q), Y.shape)
+        except (ValueError, np.linalg.LinAlgError):  # non-finite basis products
+            return None
+        if not (np.all(np.isfinite(JtJ)) and np.all(np.isfinite(resid))):
+            return None
+        return lam2, dcols, C, resid, Q, float(np.sum(resid * resid)), JtJ, Jtr
 
     x = _params(lam2_0)
     st = evaluate(x)
@@ -304,7 +310,7 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
     nfev = 1
     mu = 1e-4
     eye = np.eye(x.size)
-    JtJ, Jtr = _normal_equations(basis, x, st, Y.shape)
+    JtJ, Jtr = st[6], st[7]
     while nfev < max_nfev:
         d = np.sqrt(np.diag(JtJ))
         d[~(d > 0)] = 1.0
@@ -330,7 +336,7 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
         x = x + step
         st = st_new
         mu = max(mu / 10.0, 1e-12)
-        JtJ, Jtr = _normal_equations(basis, x, st, Y.shape)
+        JtJ, Jtr = st[6], st[7]
         try:
             sd = np.sqrt(np.abs(np.diag(np.linalg.inv(JtJ))) * st[5] / dof)
         except np.linalg.LinAlgError:

@@ -535,7 +535,7 @@ def _auto_select(prep, lam2: np.ndarray, damping: str, lower: bool):
     try:
         out, info = select_modes(prep.f, H, prep.original_kind, lam2, damping=damping,
                                  lower_residual=lower, upper_residual=True)
-    except np.linalg.LinAlgError:
+    except (np.linalg.LinAlgError, ValueError):
         return None
     order = np.argsort(out["lambda2"].real)
     extra = {key: np.asarray(info[key])[order] for key in ("found_by", "delta_chi2", "snr", "pair")}

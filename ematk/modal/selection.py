@@ -264,6 +264,8 @@ def select_modes(
     FitError
         If no mode passes.
     """
+    from .lsfd import _solve
+
     pb = _Problem(f, H, kind, damping, lower_residual, upper_residual)
     n_f = pb.f.size
     f_lo, f_hi = float(pb.f.min()), float(pb.f.max())
@@ -272,6 +274,8 @@ def select_modes(
     thr_add = float(chdtri(2 * pb.n_c, alpha / n_f))
     info = {k: list(v) for k, v in (info or {}).items()}
     lam2 = np.asarray(lambda2, complex).reshape(-1)
+    # start poles: loss factor at least 1e-5 (a pole on the real axis has no finite model)
+    lam2 = lam2.real * (1 + 1j * np.maximum(lam2.imag / np.where(lam2.real > 0, lam2.real, 1.0), 1e-5))
     info["found_by"] = ["start"] * lam2.size
     for k in info:
         if len(info[k]) != lam2.size:
@@ -307,8 +311,8 @@ def select_modes(
     def drop_loop(out, inf, guard: int = -1):
         """Drop the least significant failing mode (poles fixed) until all pass, then
         re-fit the survivors by ML and test again; returns (out, inf, drop, snr, sig).
-        With ``guard >= 0`` (a mode just added, the last one) return None as soon as
-        that mode is the one to drop."""
+        With ``guard > 0`` (the last ``guard`` modes were just added) return None as
+        soon as one of them is the one to drop."""
         for _ in range(4):
             changed = False
             while True:
@@ -328,7 +332,7 @@ def select_modes(
                     worst = int(np.argmin(score))
                     if score[worst] >= 1.0:
                         break
-                if guard >= 0 and worst == l2.size - 1 and inf["found_by"][-1] == "residual":
+                if guard >= 0 and worst >= l2.size - guard and inf["found_by"][-1] != "start":
                     return None
                 if l2.size == 1:
                     raise FitError("no mode passed the significance test (delta chi2 "
@@ -384,7 +388,41 @@ def select_modes(
             continue  # the new mode (or another) did not survive: keep the previous model
         failed = 0
         out, info, drop, snr, sig = out_n, inf_n, drop_n, snr_n, sig_n
+    # split test: could a mode be an unresolved pair?  Replace it by two poles half
+    # a bandwidth either side (linear fit); a significant gain -> ML fit of the split,
+    # kept when both survive; a gain at the lenient level -> flag as a possible pair
+    thr_flag = float(chdtri(2 + 2 * pb.n_c, 0.01))
+    suspect = np.zeros(out["lambda2"].size, bool)
+    for r in range(out["lambda2"].size):
+        if n_modes is not None and out["lambda2"].size >= n_modes:
+            break
+        l2 = out["lambda2"]
+        if r >= l2.size:
+            break
+        Y = pb.whitened(sig)
+        base = float(np.sum(_solve(pb.basis.build(l2), Y)[1] ** 2))
+        fr, er = _f_eta(l2[r : r + 1])
+        wr2 = (2 * np.pi * fr[0]) ** 2
+        two = wr2 * (1 + np.array([-0.5, 0.5]) * er[0]) ** 2 * (1 + 0.5j * er[0])
+        l2s = np.concatenate([np.delete(l2, r), two])
+        gain = base - float(np.sum(_solve(pb.basis.build(l2s), Y)[1] ** 2))
+        if gain < thr_flag:
+            continue
+        suspect[r] = True
+        if gain < thr_drop:
+            continue
+        inf_s = {k: [v for i, v in enumerate(vals) if i != r] + [vals[r], np.nan] for k, vals in info.items()}
+        inf_s["found_by"][-1] = "split"
+        try:
+            out_s, inf_s = fit_clean(l2s, inf_s, sig)
+            res_s = drop_loop(out_s, inf_s, guard=2)
+        except (FitError, np.linalg.LinAlgError, ValueError):
+            res_s = None
+        if res_s is not None and res_s[0]["lambda2"].size > l2.size:
+            out, info, drop, snr, sig = res_s
+            suspect = np.zeros(out["lambda2"].size, bool)
     if n_modes is not None and out["lambda2"].size > n_modes:
+        suspect = np.zeros(int(n_modes), bool)
         keep = np.sort(np.argsort(-drop, kind="stable")[: int(n_modes)])
         out, info = fit_clean(out["lambda2"][keep], subset(info, keep))
         C, r = pb.resid(out["lambda2"])
@@ -394,5 +432,5 @@ def select_modes(
     fe, ee = _f_eta(out["lambda2"])
     info["delta_chi2"] = list(drop)
     info["snr"] = list(snr)
-    info["pair"] = list(pair_flags(fe, ee))
+    info["pair"] = list(pair_flags(fe, ee) | suspect[: fe.size])
     return out, info
