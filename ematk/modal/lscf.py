@@ -161,17 +161,51 @@ def _blocks(
     return R, S, T
 
 
-def _denominator(R: np.ndarray, S: np.ndarray, T: np.ndarray, p: int, n_i: int) -> np.ndarray:
+class _Reduced:
+    """Reduced normal matrices ``M_p = T_p - sum_o S_o,p^T R_p^{-1} S_o,p`` of every order.
+
+    ``R_p`` and ``S_o,p`` are leading blocks of the highest-order ones, so with the
+    Cholesky factor ``R = L L^T`` (leading blocks of ``L`` factor the leading
+    blocks of ``R``) and ``Z_o = L^{-1} S_o`` computed once,
+    ``S_o,p^T R_p^{-1} S_o,p = sum_{a <= p} Z_o[a, :K]^T Z_o[a, :K]``: the
+    per-row sums ``N_a = sum_o Z_o[a]^T Z_o[a]`` are accumulated over ``a`` once,
+    and every order costs one slice (no solve per order or per output).  Falls
+    back to a solve per order when ``R`` is not numerically positive definite.
+    """
+
+    def __init__(self, R: np.ndarray, S: np.ndarray, T: np.ndarray):
+        from scipy.linalg import cholesky, solve_triangular
+
+        self.R, self.S, self.T = R, S, T
+        self.cum = None
+        n_o, P, K = S.shape
+        try:
+            L = cholesky(R, lower=True)
+        except np.linalg.LinAlgError:
+            return
+        Z = solve_triangular(L, S.transpose(1, 0, 2).reshape(P, n_o * K), lower=True).reshape(P, n_o, K)
+        N = np.einsum("aok,aol->akl", Z, Z)  # (P, K, K)
+        self.cum = np.cumsum(N, axis=0)
+
+    def matrix(self, p: int, n_i: int) -> np.ndarray:
+        P = p + 1
+        K = P * n_i
+        if self.cum is not None:
+            return self.T[:K, :K] - self.cum[P - 1, :K, :K]
+        Rp = self.R[:P, :P]
+        Sp = self.S[:, :P, :K]
+        try:
+            Q = np.linalg.solve(Rp, Sp.transpose(1, 0, 2).reshape(P, -1)).reshape(P, Sp.shape[0], K)
+        except np.linalg.LinAlgError as exc:  # pragma: no cover - singular basis
+            raise FitError(f"PolyMAX normal equations are singular at order {p}") from exc
+        return self.T[:K, :K] - np.einsum("aok,aol->kl", Sp.transpose(1, 0, 2), Q)
+
+
+def _denominator(R: np.ndarray, S: np.ndarray, T: np.ndarray, p: int, n_i: int,
+                 reduced: "_Reduced | None" = None) -> np.ndarray:
     """Least-squares denominator coefficients ``A_0..A_p`` (A_p = I), shape (p+1, n_i, n_i)."""
     P = p + 1
-    Rp = R[:P, :P]
-    Sp = S[:, :P, : P * n_i]
-    Tp = T[: P * n_i, : P * n_i]
-    try:
-        Q = np.linalg.solve(Rp[None], Sp)  # (n_o, P, P n_i)
-    except np.linalg.LinAlgError as exc:  # pragma: no cover - singular basis
-        raise FitError(f"PolyMAX normal equations are singular at order {p}") from exc
-    M = Tp - np.einsum("oak,oal->kl", Sp, Q)
+    M = (reduced if reduced is not None else _Reduced(R[:P, :P], S[:, :P, : P * n_i], T)).matrix(p, n_i)
     k = p * n_i
     try:
         a_low = -np.linalg.solve(M[:k, :k], M[:k, k:])
@@ -309,8 +343,9 @@ def stabilization(
     f_lo, f_hi = float(f.min()), float(f.max())
 
     rec: list[tuple[int, np.ndarray, np.ndarray]] = []
+    reduced = _Reduced(R, S, T)
     for p in orders:
-        wp, w = _roots(_denominator(R, S, T, int(p), n_i), dt)
+        wp, w = _roots(_denominator(R, S, T, int(p), n_i, reduced), dt)
         par = pole_parameters(wp)
         keep = (par["f_hz"] >= f_lo) & (par["f_hz"] <= f_hi) & (par["zeta"] > 0) & (par["zeta"] <= max_zeta)
         rec.append((int(p), wp[keep], w[keep]))

@@ -248,23 +248,33 @@ def _projected_jacobian(basis: _Basis, x: np.ndarray, lam2: np.ndarray, dcols, C
     return -G.transpose(0, 2, 1).reshape(n_f2 * n_c, 2 * m)
 
 
-#: FRF columns per block when the normal equations of the pole update are accumulated
-#: (bounds the memory of the Jacobian to 2 n_f x 2 n_modes x this many values)
-JACOBIAN_BLOCK = 32
-
-
 def _normal_equations(basis: _Basis, x: np.ndarray, state, shape: tuple[int, int]):
-    """``J^T J`` and ``J^T r`` of the projected Jacobian, accumulated over blocks of FRFs."""
+    """``J^T J`` and ``J^T r`` of the projected (Kaufman) Jacobian without forming it.
+
+    With ``E[:, q, k] = (I - P) dB_k/dx_q`` (the projected derivatives of the two
+    columns ``k`` of the mode of parameter ``q``, ``4 n_modes`` vectors) and the
+    mode coefficients ``C[q, k, c]`` of FRF ``c``, the Jacobian column of ``q``
+    for FRF ``c`` is ``-sum_k E[:, q, k] C[q, k, c]``, so
+    ``(J^T J)_qp = sum_kj (E_qk . E_pj) (sum_c C_qkc C_pjc)`` and
+    ``(J^T r)_q = -sum_kc C_qkc (E_qk . r_c)``: cost O(n_f n_modes n_frf), memory
+    O(n_f n_modes) beyond the data (:func:`_projected_jacobian` is the explicit
+    form, used by the Cramér-Rao bound and the tests).
+    """
     lam2, dcols, C, resid, Q = state[:5]
+    m = lam2.size
+    eu = np.exp(x[:m])
+    ev = np.exp(x[m:])
     n_f2, n_c = shape
-    k = x.size
-    JtJ = np.zeros((k, k))
-    Jtr = np.zeros(k)
-    for a in range(0, n_c, JACOBIAN_BLOCK):  # blocks of FRFs, not lines
-        b = min(n_c, a + JACOBIAN_BLOCK)
-        J = _projected_jacobian(basis, x, lam2, dcols, C[:, a:b], Q, (n_f2, b - a))
-        JtJ += J.T @ J
-        Jtr += J.T @ resid[:, a:b].ravel()
+    D = np.concatenate([basis.mode_col_derivs(lam2, dl, dcols) for dl in (lam2, 1j * eu * ev)], axis=1)
+    Dr = np.concatenate([D.real, D.imag], axis=0)  # (2 n_f, 2 m, 2): u of all modes, then v
+    E = Q.residual(Dr.reshape(n_f2, 4 * m)).reshape(n_f2, 2 * m, 2)
+    Cm = C[: 2 * m].reshape(m, 2, n_c)
+    Cq = np.concatenate([Cm, Cm], axis=0)  # (2 m, 2, n_c)
+    M = np.einsum("lqk,lpj->qkpj", E, E)
+    W = np.einsum("qkc,pjc->qkpj", Cq, Cq)
+    JtJ = np.einsum("qkpj,qkpj->qp", M, W)
+    Er = (E.reshape(n_f2, 4 * m).T @ resid).reshape(2 * m, 2, n_c)
+    Jtr = -np.einsum("qkc,qkc->q", Cq, Er)
     return JtJ, Jtr
 
 
@@ -272,8 +282,7 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
     """Variable-projection Levenberg-Marquardt on x = (ln omega_r^2, ln eta).
 
     Gauss-Newton steps on the normal equations of the projected (Kaufman)
-    Jacobian, accumulated over blocks of ``JACOBIAN_BLOCK`` FRFs (the full
-    Jacobian is never stored), with Levenberg-Marquardt damping on the
+    Jacobian (:func:`_normal_equations`, the Jacobian itself is never formed), with Levenberg-Marquardt damping on the
     column-scaled system.  Stops when every parameter step is below 1e-3 of
     its standard deviation (further steps cannot change the estimate
     meaningfully), the cost no longer decreases, or after ``max_nfev``
