@@ -1,21 +1,33 @@
-"""Benchmark: ematk PolyMAX vs sdypy-EMA LSCF on identical synthetic FRFs.
+"""Benchmark: ematk rfp / grfp / PolyMAX next to sdypy-EMA (LSCF and its LSFD) on the same data.
 
-Both tools get the same noisy accelerances of a system with known modes
-(hysteretic, seeded noise relative to each FRF's RMS) in the same run.
-sdypy-EMA's poles are picked with ``select_closest_poles`` at the *true*
-natural frequencies in the band (an advantage for the peer: ematk selects its poles
-automatically); its residues come from its ``get_constants`` (LSFD), so both
-timings include poles and residues.  sdypy reports viscous (f_n, zeta); they
-are converted to the hysteretic (f_r, eta) of the truth by
-``lambda^2 = omega_p^2`` (:func:`ematk.modal.poles.viscous_to_hysteretic`).
+Sections (all in one run, same data for both tools):
 
-Scenarios: grid starting at 0 Hz (sdypy's home ground) and at 100.5 Hz (a
-grid that does not contain 0 Hz nor multiples of the spacing).
+* ``measured``: the three measured beam accelerances
+  ``../shared/data/pyuff/meas_point_{1,2,3}.txt`` (1 accelerometer, 3 hammer
+  points), band 20-995 Hz.  ematk ``polymax`` (default: automatic selection
+  and ML pole update included) against sdypy-EMA's LSCF poles
+  (``pol_order_high=60``), and LSCF + ``select_closest_poles`` at the peaks of
+  the summed magnitude + ``get_constants`` (LSFD).  Minimum time over
+  ``--repeat`` runs, modes found, frequencies.
+* ``random``: random systems of :mod:`ematk.modal.random_systems` (5-6 modes
+  60-900 Hz, a pair 2 % apart at eta 0.01, 6 responses, complex noise
+  ``--noise`` of each FRF's RMS, kinds cycling accelerance/mobility/receptance).
+  Per method: modes with modal SNR >= 6 (the rule of
+  :mod:`ematk.modal.selection`), found / missed / spurious, largest relative
+  errors of f and eta, time.  sdypy-EMA gets its poles picked at the *true*
+  frequencies (an advantage: it has no automatic selection).
+* ``coverage``: ``--draws`` noise draws of one random system; per method the
+  fraction of modes whose 95 % intervals ``f +- 1.96 f_std`` and
+  ``eta +- 1.96 eta_std`` hold the truth, and the median ratio of ``f_std``
+  and of the rms error to the Cramér-Rao bound (:func:`ematk.modal.crb.cramer_rao`).
+* ``memory``: PolyMAX on 300 FRFs x 4097 lines (and with ``--big`` 2000 x
+  4097): time and peak of ``tracemalloc`` against the target ``20 x data + 500 MB``.
 
 Usage::
 
-    python benchmarks/bench_modal.py            # table
-    python benchmarks/bench_modal.py --json     # one JSON object
+    python benchmarks/bench_modal.py               # all sections, table
+    python benchmarks/bench_modal.py --quick       # fewer systems / draws
+    python benchmarks/bench_modal.py --json        # one JSON object
 """
 
 from __future__ import annotations
@@ -23,77 +35,220 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import sys
 import time
+import tracemalloc
 import warnings
+from pathlib import Path
 
 import numpy as np
 
-from ematk.modal import make_modes, synthetic_frf
+from ematk import FRF, modal
+from ematk.io import read_csv_frf
+from ematk.modal import ModalTable
+from ematk.modal.crb import cramer_rao
 from ematk.modal.poles import viscous_to_hysteretic
+from ematk.modal.random_systems import match_modes, modal_snr, random_system
+from ematk.modal.selection import SNR_MIN
 
 pm = importlib.import_module("ematk.modal.lscf")
 
-F_HZ = np.array([90.0, 230.0, 236.0, 410.0, 640.0, 870.0])
-ETA = np.array([0.01, 0.01, 0.01, 0.08, 0.005, 0.03])
-N_OUT = 5
+DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "pyuff"
+BAND = (20.0, 995.0)
+KINDS = ("accelerance", "mobility", "receptance")
+METHODS = ("rfp", "grfp", "polymax")
 
 
-def make_case(f0: float, noise: float, seed: int):
-    rng = np.random.default_rng(seed)
-    phi = rng.standard_normal((N_OUT, F_HZ.size))
-    phi[0] = np.sign(phi[0]) * np.maximum(np.abs(phi[0]), 0.3)
-    truth = make_modes(F_HZ, phi, eta=ETA, modal_mass=0.02 / ETA, reference_index=[0])
-    f = np.arange(f0, 1000.0 + 1e-9, 1.0)
-    frf = synthetic_frf(f, truth, kind="accelerance", noise=noise, seed=seed + 1)
-    return truth, frf
+def fit(method: str, frf: FRF) -> ModalTable:
+    if method == "rfp":
+        return modal.rfp(frf.select(response=["1Z+"], reference=["1Z+"]))
+    if method == "grfp":
+        return modal.global_rfp(frf)
+    return pm.polymax(frf)
 
 
-def run_ematk(frf):
-    t0 = time.perf_counter()
-    table = pm.polymax(frf)
-    dt = time.perf_counter() - t0
-    return table.f_hz, table.eta, dt
+def timed(fn, repeat: int = 1):
+    best, out = np.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return out, best
 
 
-def run_sdypy(frf, lower: float, approx_f_hz: np.ndarray):
+# ---------------------------------------------------------------- measured
+def measured(repeat: int) -> dict:
+    from scipy.signal import find_peaks
     from sdypy import EMA
 
-    H = np.asarray(frf.data[:, :, 0]).T  # (n_out, n_f)
+    frfs = [read_csv_frf(DATA / f"meas_point_{k}.txt", f0=0.0, df=1.0, kind="accelerance",
+                         response="100Z+", reference=f"{k}Z+") for k in (1, 2, 3)]
+    frf = FRF(frfs[0].f, np.concatenate([x.data for x in frfs], axis=2), ["100Z+"],
+              [str(x.reference[0]) for x in frfs], kind="accelerance")
+    H = np.array([x.data[:, 0, 0] for x in frfs])
+    f = np.asarray(frfs[0].f)
+
+    def sdypy_poles():
+        m = EMA.Model(frf=H, freq=f, lower=BAND[0], upper=BAND[1], pol_order_high=60, frf_form="accelerance")
+        m.get_poles("lscf", show_progress=False)
+        return m
+
+    s = np.abs(H).sum(axis=0)
+    s[0] = 0.0
+    pk, _ = find_peaks(s, prominence=5 * np.median(s))
+    pk = pk[(f[pk] > BAND[0]) & (f[pk] < BAND[1])]
+
+    def sdypy_full():
+        m = sdypy_poles()
+        m.select_closest_poles(f[pk])
+        m.get_constants(whose_poles="own", FRF_ind="all")
+        return m
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        table, t_e = timed(lambda: pm.polymax(frf, BAND), repeat)
+        _, t_raw = timed(lambda: pm.polymax(frf, BAND, refine=False), repeat)
+        _, t_p = timed(sdypy_poles, repeat)
+        m, t_f = timed(sdypy_full, repeat)
+    fr, _ = viscous_to_hysteretic(np.asarray(m.nat_freq), np.asarray(m.nat_xi))
+    return {
+        "ematk_polymax_s": t_e,
+        "ematk_polymax_no_refine_s": t_raw,
+        "sdypy_lscf_poles_s": t_p,
+        "sdypy_lscf_lsfd_s": t_f,
+        "ratio_vs_sdypy_lscf": t_e / t_p,
+        "ratio_vs_sdypy_lscf_lsfd": t_e / t_f,
+        "ematk_f_hz": table.f_hz.tolist(),
+        "ematk_f_std_hz": table.f_std.tolist(),
+        "sdypy_f_hz": np.asarray(fr).tolist(),
+        "per_frf": {
+            method: [fit_single(method, x).f_hz.size for x in frfs] for method in ("rfp", "polymax")
+        },
+    }
+
+
+def fit_single(method: str, frf: FRF) -> ModalTable:
+    return modal.rfp(frf, BAND) if method == "rfp" else pm.polymax(frf, BAND)
+
+
+# ------------------------------------------------------------------ random
+def sdypy_random(s) -> tuple[np.ndarray, np.ndarray, float]:
+    from sdypy import EMA
+
+    H = s.H[:, :, 0].T
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         t0 = time.perf_counter()
-        m = EMA.Model(
-            frf=H,
-            freq=np.asarray(frf.f),
-            lower=lower,
-            upper=1000.0,
-            pol_order_high=60,
-            frf_form="accelerance",
-        )
+        m = EMA.Model(frf=H, freq=s.f, lower=float(s.f[0]), upper=float(s.f[-1]), pol_order_high=60,
+                      frf_form=s.kind)
         m.get_poles("lscf", show_progress=False)
-        m.select_closest_poles(approx_f_hz)
+        m.select_closest_poles(s.f_hz)
         m.get_constants(whose_poles="own", FRF_ind="all")
         dt = time.perf_counter() - t0
     fr, eta = viscous_to_hysteretic(np.asarray(m.nat_freq), np.asarray(m.nat_xi))
-    return fr, eta, dt
+    return np.asarray(fr), np.asarray(eta), dt
 
 
-def match(f_est, eta_est, truth):
-    """Relative errors of the estimate nearest to each true mode (NaN if none within 2 %)."""
-    ef = np.full(truth.n_modes, np.nan)
-    ee = np.full(truth.n_modes, np.nan)
-    f_est = np.asarray(f_est, float)
-    eta_est = np.asarray(eta_est, float)
-    ok = np.isfinite(f_est) & np.isfinite(eta_est)
-    f_est, eta_est = f_est[ok], eta_est[ok]
-    for r, fr in enumerate(truth.f_hz):
-        if f_est.size == 0:
-            break
-        j = int(np.argmin(np.abs(f_est - fr)))
-        if abs(f_est[j] / fr - 1) < 0.02:
-            ef[r] = f_est[j] / fr - 1
-            ee[r] = eta_est[j] / truth.eta[r] - 1
-    return ef, ee
+def random_section(n_systems: int, noise: float) -> dict:
+    out = {}
+    for method in METHODS + ("sdypy",):
+        c = dict(systems=0, clear=0, found_clear=0, missed=0, spurious=0, weak=0, found_weak=0,
+                 pairs_found_flagged=0, time_s=0.0, max_f_rel_err=0.0, max_eta_rel_err=0.0)
+        for k in range(n_systems):
+            seed = 500 + k
+            s = random_system(seed, KINDS[k % 3], noise=noise, df=1.0)
+            if method == "sdypy":
+                f_est, eta_est, dt = sdypy_random(s)
+                flag = None
+            else:
+                table, dt = timed(lambda method=method, s=s: fit(method, s.frf()))
+                f_est, eta_est, flag = table.f_hz, table.eta, table.extra.get("pair")
+            snr = (modal_snr(s.f, s.f_hz, s.eta, s.A[:, :1], s.sigma[:1], s.kind) if method == "rfp"
+                   else s.snr)
+            hit, spur = match_modes(s.f_hz, s.eta, f_est)
+            clear = snr >= SNR_MIN
+            c["systems"] += 1
+            c["clear"] += int(clear.sum())
+            c["found_clear"] += int(np.sum(hit[clear] >= 0))
+            c["missed"] += int(np.sum(hit[clear] < 0))
+            c["weak"] += int(np.sum(~clear))
+            c["found_weak"] += int(np.sum(hit[~clear] >= 0))
+            c["spurious"] += int(spur.sum())
+            c["time_s"] += dt
+            a, b = s.pair
+            if flag is not None and hit[a] >= 0 and hit[b] >= 0:
+                c["pairs_found_flagged"] += int(bool(flag[hit[a]]) and bool(flag[hit[b]]))
+            j = hit >= 0
+            if j.any():
+                c["max_f_rel_err"] = max(c["max_f_rel_err"],
+                                         float(np.max(np.abs(f_est[hit[j]] / s.f_hz[j] - 1))))
+                c["max_eta_rel_err"] = max(c["max_eta_rel_err"],
+                                           float(np.max(np.abs(eta_est[hit[j]] / s.eta[j] - 1))))
+        out[method] = c
+    return out
+
+
+# ---------------------------------------------------------------- coverage
+def truth_table(s) -> ModalTable:
+    lam2 = (2 * np.pi * s.f_hz) ** 2 * (1 + 1j * s.eta)
+    return ModalTable(lambda2=lam2, residues=s.A[:, :, None],
+                      response=[f"{j}Z+" for j in range(1, s.A.shape[1] + 1)], reference=["1Z+"])
+
+
+def coverage_section(n_draws: int, seed: int, noise: float) -> dict:
+    base = random_system(seed, "accelerance", noise=noise, df=1.0)
+    tt = truth_table(base)
+    out = {"seed": seed, "f_hz": base.f_hz.tolist(), "eta": base.eta.tolist(), "snr": base.snr.tolist()}
+    for method in METHODS:
+        kw = dict(response=["1Z+"], reference=["1Z+"]) if method == "rfp" else {}
+        sig = base.sigma[:1, None] if method == "rfp" else base.sigma[:, None]
+        bound = cramer_rao(base.f, tt, "accelerance", sig, **kw)
+        zf, ze, ratio, err_f = [], [], [], []
+        missed = spurious = 0
+        for d in range(n_draws):
+            s = base.redraw(10_000 + d)
+            table = fit(method, s.frf())
+            hit, spur = match_modes(s.f_hz, s.eta, table.f_hz)
+            missed += int(np.sum(hit < 0))
+            spurious += int(spur.sum())
+            for i, j in enumerate(hit):
+                if j < 0:
+                    continue
+                zf.append((table.f_hz[j] - s.f_hz[i]) / table.f_std[j])
+                ze.append((table.eta[j] - s.eta[i]) / table.eta_std[j])
+                ratio.append(table.f_std[j] / bound.f_std[i])
+                err_f.append((table.f_hz[j] - s.f_hz[i]) / bound.f_std[i])
+        zf, ze = np.asarray(zf), np.asarray(ze)
+        out[method] = {
+            "intervals": int(zf.size),
+            "missed": missed,
+            "spurious": spurious,
+            "coverage_f": float(np.mean(np.abs(zf) < 1.96)),
+            "coverage_eta": float(np.mean(np.abs(ze) < 1.96)),
+            "median_f_std_over_crb": float(np.median(ratio)),
+            "rms_f_error_over_crb": float(np.sqrt(np.mean(np.square(err_f)))),
+        }
+    return out
+
+
+# ------------------------------------------------------------------ memory
+def memory_case(n_out: int) -> dict:
+    s = random_system(3, "accelerance", n_out=n_out, f_min=20.0, f_max=1000.0, df=980.0 / 4096)
+    frf = s.frf()
+    del s
+    data_mb = frf.data.nbytes / 1e6
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    try:
+        table = pm.polymax(frf)
+        result = f"{table.n_modes} modes"
+    except Exception as exc:  # noqa: BLE001 - the benchmark reports any failure
+        result = f"{type(exc).__name__}: {exc}"
+    dt = time.perf_counter() - t0
+    peak = tracemalloc.get_traced_memory()[1] / 1e6
+    tracemalloc.stop()
+    return {"n_out": n_out, "n_f": int(frf.n_f), "data_mb": data_mb, "peak_mb": peak,
+            "limit_mb": 20 * data_mb + 500, "time_s": dt, "result": result}
 
 
 def _finite(x):
@@ -111,63 +266,61 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--noise", type=float, default=0.01, help="noise std / FRF RMS [-]")
-    ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--systems", type=int, default=12, help="random systems per method")
+    ap.add_argument("--draws", type=int, default=40, help="noise draws of the coverage study")
     ap.add_argument("--repeat", type=int, default=3, help="timing repeats (minimum is kept)")
+    ap.add_argument("--quick", action="store_true", help="4 systems, 10 draws, 1 repeat")
+    ap.add_argument("--big", action="store_true", help="also 2000 FRFs x 4097 lines")
+    ap.add_argument("--sections", default="measured,random,coverage,memory")
     args = ap.parse_args(argv)
-
-    out = {
-        "noise": args.noise,
-        "seed": args.seed,
-        "f_hz": F_HZ.tolist(),
-        "eta": ETA.tolist(),
-        "scenarios": {},
-    }
-    for name, f0 in (("grid_0Hz", 0.0), ("grid_100.5Hz", 100.5)):
-        truth, frf = make_case(f0, args.noise, args.seed)
-        lower = max(5.0, f0)
-        ours = [run_ematk(frf) for _ in range(args.repeat)]
-        peer = [run_sdypy(frf, lower, F_HZ[F_HZ > lower]) for _ in range(args.repeat)]
-        t_e = min(o[2] for o in ours)
-        t_s = min(p[2] for p in peer)
-        ef_e, ee_e = match(ours[0][0], ours[0][1], truth)
-        ef_s, ee_s = match(peer[0][0], peer[0][1], truth)
-        n_e = int(np.asarray(ours[0][0]).size)
-        modes_in_band = truth.f_hz >= f0
-        sc = {
-            "n_modes_true": int(np.sum(modes_in_band)),
-            "n_modes_ematk": n_e,
-            "ematk": {"time_s": t_e, "f_rel_err": ef_e.tolist(), "eta_rel_err": ee_e.tolist()},
-            "sdypy": {"time_s": t_s, "f_rel_err": ef_s.tolist(), "eta_rel_err": ee_s.tolist()},
-            "time_ratio_ematk_over_sdypy": t_e / t_s,
-        }
-        ok = modes_in_band
-        with np.errstate(invalid="ignore"):
-            sc["ematk_at_least_as_accurate_every_mode"] = bool(
-                np.all(np.abs(ef_e[ok]) <= np.nan_to_num(np.abs(ef_s[ok]), nan=np.inf))
-                and np.all(np.abs(ee_e[ok]) <= np.nan_to_num(np.abs(ee_s[ok]), nan=np.inf))
-            )
-        out["scenarios"][name] = sc
-
+    if args.quick:
+        args.systems, args.draws, args.repeat = 4, 10, 1
+    sections = args.sections.split(",")
+    out: dict = {"noise": args.noise}
+    if "measured" in sections:
+        out["measured"] = measured(args.repeat)
+    if "random" in sections:
+        out["random"] = random_section(args.systems, args.noise)
+    if "coverage" in sections:
+        out["coverage"] = coverage_section(args.draws, 7, args.noise)
+    if "memory" in sections:
+        out["memory"] = [memory_case(300)] + ([memory_case(2000)] if args.big else [])
     if args.json:
         print(json.dumps(_finite(out)))
         return 0
-    print(f"ematk PolyMAX vs sdypy-EMA LSCF, noise {args.noise:g} x RMS, seed {args.seed}")
-    for name, sc in out["scenarios"].items():
-        print(f"\n{name}: true modes {sc['n_modes_true']}, ematk found {sc['n_modes_ematk']}")
-        print(
-            f"{'f_hz':>8} {'eta':>7} | {'ematk df/f':>11} {'deta/eta':>9} | {'sdypy df/f':>11} {'deta/eta':>9}"
-        )
-        for r in range(F_HZ.size):
-            e, s = sc["ematk"], sc["sdypy"]
-            print(
-                f"{F_HZ[r]:8.1f} {ETA[r]:7.3f} | {e['f_rel_err'][r]:11.2e} {e['eta_rel_err'][r]:9.2e} | "
-                f"{s['f_rel_err'][r]:11.2e} {s['eta_rel_err'][r]:9.2e}"
-            )
-        print(
-            f"time: ematk {sc['ematk']['time_s']:.3f} s, sdypy {sc['sdypy']['time_s']:.3f} s "
-            f"(ratio {sc['time_ratio_ematk_over_sdypy']:.2f}); ematk at least as accurate on every mode: "
-            f"{sc['ematk_at_least_as_accurate_every_mode']}"
-        )
+    w = sys.stdout.write
+    if "measured" in out:
+        m = out["measured"]
+        w("measured beam FRFs (3 references), band 20-995 Hz\n")
+        w(f"  ematk polymax {m['ematk_polymax_s']:.3f} s (refine=False {m['ematk_polymax_no_refine_s']:.3f} s); "
+          f"sdypy LSCF poles {m['sdypy_lscf_poles_s']:.3f} s, LSCF+LSFD {m['sdypy_lscf_lsfd_s']:.3f} s; "
+          f"ratio {m['ratio_vs_sdypy_lscf']:.2f} / {m['ratio_vs_sdypy_lscf_lsfd']:.2f}\n")
+        w(f"  ematk f [Hz] {np.round(m['ematk_f_hz'], 2)}  f_std {np.round(m['ematk_f_std_hz'], 4)}\n")
+        w(f"  sdypy f [Hz] {np.round(m['sdypy_f_hz'], 2)}\n")
+        w(f"  modes per single FRF: {m['per_frf']}\n")
+    if "random" in out:
+        w(f"\nrandom systems ({args.systems}, noise {args.noise:g}; SNR rule >= {SNR_MIN:g})\n")
+        w(f"  {'method':8s} {'clear':>5s} {'found':>5s} {'missed':>6s} {'spur':>4s} {'weak':>4s} "
+          f"{'wfound':>6s} {'pairs':>5s} {'max df/f':>9s} {'max deta/eta':>12s} {'time s':>7s}\n")
+        for k, c in out["random"].items():
+            w(f"  {k:8s} {c['clear']:5d} {c['found_clear']:5d} {c['missed']:6d} {c['spurious']:4d} "
+              f"{c['weak']:4d} {c['found_weak']:6d} {c['pairs_found_flagged']:5d} {c['max_f_rel_err']:9.2e} "
+              f"{c['max_eta_rel_err']:12.2e} {c['time_s']:7.1f}\n")
+        w("  (sdypy: poles picked at the true frequencies; no automatic selection)\n")
+    if "coverage" in out:
+        c = out["coverage"]
+        w(f"\ncoverage of 95 % intervals, {args.draws} draws of system seed {c['seed']} "
+          f"(f {np.round(c['f_hz'], 1)}, SNR {np.round(c['snr'], 0)})\n")
+        for k in METHODS:
+            r = c[k]
+            w(f"  {k:8s} n={r['intervals']:4d} f {r['coverage_f']:.3f} eta {r['coverage_eta']:.3f} "
+              f"median f_std/CRB {r['median_f_std_over_crb']:.3f} rms f error/CRB {r['rms_f_error_over_crb']:.3f} "
+              f"missed {r['missed']} spurious {r['spurious']}\n")
+    if "memory" in out:
+        w("\nmemory (tracemalloc peak)\n")
+        for r in out["memory"]:
+            w(f"  {r['n_out']} x {r['n_f']}: data {r['data_mb']:.0f} MB, peak {r['peak_mb']:.0f} MB "
+              f"(target {r['limit_mb']:.0f} MB), {r['time_s']:.1f} s, {r['result']}\n")
     return 0
 
 

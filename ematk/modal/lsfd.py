@@ -262,8 +262,8 @@ def _normal_equations(basis: _Basis, x: np.ndarray, state, shape: tuple[int, int
     """
     lam2, dcols, C, resid, Q = state[:5]
     m = lam2.size
-    eu = np.exp(x[:m])
-    ev = np.exp(x[m:])
+    eu = lam2.real
+    ev = lam2.imag / lam2.real  # d lambda2 / d v = i omega^2 eta (eta as clipped in _lam2)
     n_f2, n_c = shape
     D = np.concatenate([basis.mode_col_derivs(lam2, dl, dcols) for dl in (lam2, 1j * eu * ev)], axis=1)
     Dr = np.concatenate([D.real, D.imag], axis=0)  # (2 n_f, 2 m, 2): u of all modes, then v
@@ -283,7 +283,7 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
 
     Gauss-Newton steps on the normal equations of the projected (Kaufman)
     Jacobian (:func:`_normal_equations`, the Jacobian itself is never formed), with Levenberg-Marquardt damping on the
-    column-scaled system.  Stops when every parameter step is below 1e-3 of
+    column-scaled system.  Stops when every parameter step is below 1e-2 of
     its standard deviation (further steps cannot change the estimate
     meaningfully), the cost no longer decreases, or after ``max_nfev``
     evaluations.  Returns ``(x, cov, info)`` with ``cov = s^2 (J^T J)^{-1}``,
@@ -350,7 +350,7 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
             sd = np.sqrt(np.abs(np.diag(np.linalg.inv(JtJ))) * st[5] / dof)
         except np.linalg.LinAlgError:
             sd = np.full(x.size, np.inf)
-        if np.all(np.abs(step) <= 1e-3 * sd) or np.max(np.abs(step)) < 1e-13:
+        if np.all(np.abs(step) <= 1e-2 * sd) or np.max(np.abs(step)) < 1e-13:
             break
     if not np.all(np.isfinite(x)):
         raise FitError("pole update diverged (non-finite parameters)")

@@ -21,10 +21,11 @@ modes the data support, with one rule for all methods:
    ``chi2.isf(alpha / n_f, 2 n_frf)`` a mode is tried there (loss factor from
    the best of a small grid, then all poles re-fitted by ML) and kept when
    it passes the test of step 4 (a cheap screen first: the test with all
-   poles fixed).  Repeated until no line stands out, ``max_add`` modes were
+   poles fixed).  Places that failed are not tried again until a mode has
+   been added.  Repeated until no line stands out, ``max_add`` modes were
    added or ``MAX_FAILED_ADDS = 2`` candidates in a row failed (model error
-   of measured data also peaks in the residual).  This finds modes masked by stronger ones and
-   splits a close pair that the starting poles merged.
+   of measured data also peaks in the residual).  This finds modes masked
+   by stronger ones.
 4. **Drop what the data do not support.**  For each mode the likelihood
    ratio of the model with and without it (other poles fixed, residues
    re-fitted), ``delta_chi2 = (RSS_without - RSS_with)`` of the data
@@ -45,9 +46,16 @@ responses together).  Every mode with ``SNR_r >= SNR_MIN = 6`` is to be
 found; at ``alpha = 1e-3`` a noise-only band gives a spurious mode with
 probability about ``alpha``.
 
+5. **Split test.**  Each mode is replaced by two poles half a bandwidth
+   either side (linear fit); if that lowers the whitened RSS by more than
+   the threshold of step 4, the split is fitted by ML and kept when both
+   survive step 4 (a close pair merged by the starting poles is resolved);
+   a gain above the 1 % level of ``chi2(2 + 2 n_frf)`` only flags the mode as a
+   possible unresolved pair.
+
 Pairs: modes closer than ``PAIR_BANDWIDTHS = 3`` half-power bandwidths
-(``|f_a - f_b| < 3 max(eta_a f_a, eta_b f_b)``) are flagged
-(``extra["pair"]``).
+(``|f_a - f_b| < 3 max(eta_a f_a, eta_b f_b)``) and modes flagged by the
+split test carry ``extra["pair"] = True``.
 
 Uncertainty: ``f_std``/``eta_std`` are ``s^2 (J^T J)^{-1}`` of the final ML
 fit (projected Jacobian: residues and residual terms are nuisance
@@ -126,11 +134,15 @@ class _Problem:
         if sig is None:
             sig = self.sigma(self.resid(lam2)[1], lam2.size)
         x, cov, _ = _refine(self.basis, self.whitened(sig), lam2)
-        # re-weight once from the new residual when the relative weights moved by > 10 %
-        sig_new = self.sigma(self.resid(_lam2(x))[1], lam2.size)
-        ratio = sig_new / sig
-        if ratio.size > 1 and ratio.max() / ratio.min() > 1.1:
-            x, cov, _ = _refine(self.basis, self.whitened(sig_new), _lam2(x))
+        # iterated re-weighting from the new residual while the relative weights of
+        # the FRFs move by more than 2 % (at most 3 more passes)
+        for _ in range(3):
+            sig_new = self.sigma(self.resid(_lam2(x))[1], lam2.size)
+            ratio = sig_new / sig
+            if ratio.size < 2 or ratio.max() / ratio.min() <= 1.02:
+                break
+            sig = sig_new
+            x, cov, _ = _refine(self.basis, self.whitened(sig), _lam2(x))
         lam2 = _lam2(x)
         m = lam2.size
         sd = np.sqrt(np.clip(np.diag(cov), 0, None))
@@ -348,9 +360,9 @@ def select_modes(
     out, info = fit_clean(lam2, info)
     out, info, drop, snr, sig = drop_loop(out, info)
     tried: list[float] = []
-    failed = 0
-    for _ in range(int(max_add) + MAX_FAILED_ADDS):
-        if failed >= MAX_FAILED_ADDS or len(tried) - failed >= int(max_add):
+    failed = added = 0
+    for _ in range(2 * int(max_add) + MAX_FAILED_ADDS):
+        if failed >= MAX_FAILED_ADDS or added >= int(max_add):
             break
         if n_modes is not None and out["lambda2"].size >= n_modes:
             break
@@ -387,6 +399,8 @@ def select_modes(
             failed += 1
             continue  # the new mode (or another) did not survive: keep the previous model
         failed = 0
+        added += 1
+        tried = []  # the model changed: places that failed before may now succeed
         out, info, drop, snr, sig = out_n, inf_n, drop_n, snr_n, sig_n
     # split test: could a mode be an unresolved pair?  Replace it by two poles half
     # a bandwidth either side (linear fit); a significant gain -> ML fit of the split,
