@@ -285,8 +285,8 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
     Jacobian (:func:`_normal_equations`, the Jacobian itself is never formed), with Levenberg-Marquardt damping on the
     column-scaled system.  Stops when every parameter step is below 1e-2 of
     its standard deviation (further steps cannot change the estimate
-    meaningfully), the cost no longer decreases, or after ``max_nfev``
-    evaluations.  Returns ``(x, cov, info)`` with ``cov = s^2 (J^T J)^{-1}``,
+    meaningfully), the cost decreases by less than 1e-12 of itself or not at
+    all (8 rejected steps), or after ``max_nfev`` evaluations.  Returns ``(x, cov, info)`` with ``cov = s^2 (J^T J)^{-1}``,
     ``s^2`` the residual variance with ``n_data - n_parameters`` degrees of
     freedom, and ``info.nfev``.
     """
@@ -326,7 +326,9 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
         A = JtJ / np.outer(d, d)
         g = Jtr / d
         accepted = False
-        while nfev < max_nfev:
+        for _ in range(8):  # at most 8 rejected steps (mu x 10 each) per iteration
+            if nfev >= max_nfev:
+                break
             try:
                 step = -np.linalg.solve(A + mu * eye, g) / d
             except np.linalg.LinAlgError:
@@ -338,10 +340,9 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
                 accepted = True
                 break
             mu *= 10.0
-            if mu > 1e10:
-                break
         if not accepted:
             break
+        decrease = st[5] - st_new[5]
         x = x + step
         st = st_new
         mu = max(mu / 10.0, 1e-12)
@@ -350,7 +351,8 @@ def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 20
             sd = np.sqrt(np.abs(np.diag(np.linalg.inv(JtJ))) * st[5] / dof)
         except np.linalg.LinAlgError:
             sd = np.full(x.size, np.inf)
-        if np.all(np.abs(step) <= 1e-2 * sd) or np.max(np.abs(step)) < 1e-13:
+        if (np.all(np.abs(step) <= 1e-2 * sd) or np.max(np.abs(step)) < 1e-13
+                or decrease <= 1e-12 * st[5]):
             break
     if not np.all(np.isfinite(x)):
         raise FitError("pole update diverged (non-finite parameters)")

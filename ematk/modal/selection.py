@@ -33,7 +33,10 @@ modes the data support, with one rule for all methods:
    ``chi2.isf(alpha / n_f, 2 + 2 n_frf)`` (a chi-square test on the mode's
    ``2 + 2 n_frf`` parameters with a Bonferroni correction for the ``n_f``
    places a spurious pole could sit), and its estimated modal SNR must be at
-   least ``snr_floor``.  Poles outside the band, with ``eta`` outside
+   least ``snr_floor = 3`` (noise std for this SNR: the smaller of the above
+   and the median estimate ``sqrt(median_l |r_lj|^2 / ln 2)``, which a mode
+   still missing from the model does not inflate).  Poles outside the band,
+   with ``eta`` outside
    ``(0, 0.5)``, or two modes closer than one line are also removed.  The
    least significant failing mode is dropped and the rest re-fitted until
    every mode passes.
@@ -176,6 +179,14 @@ class _Problem:
         s[~(s > 0)] = 1.0
         return s
 
+    def sigma_robust(self, resid: np.ndarray) -> np.ndarray:
+        """Noise std from the median of ``|r|^2`` (``E|n|^2 ln 2`` for circular Gaussian
+        noise): not inflated by the lines of a mode that is not (yet) in the model."""
+        s = np.sqrt(np.median(np.abs(resid) ** 2, axis=0) / np.log(2.0))
+        s = np.maximum(s, REL_NOISE_FLOOR * self.rms)
+        s[~(s > 0)] = 1.0
+        return s
+
     def whitened(self, sig: np.ndarray) -> np.ndarray:
         w = np.sqrt(2.0) / sig  # unit variance per real component
         return np.vstack([self.Yc.real, self.Yc.imag]) * w
@@ -215,7 +226,7 @@ def modal_snr_of_fit(f, H, kind, lam2, damping="hysteretic", lower=True, upper=T
     pb = _Problem(f, H, kind, damping, lower, upper)
     lam2 = np.asarray(lam2, complex)
     C, r = pb.resid(lam2)
-    return pb.snr(lam2, C, pb.sigma(r, lam2.size))
+    return pb.snr(lam2, C, np.minimum(pb.sigma(r, lam2.size), pb.sigma_robust(r)))
 
 
 def select_modes(
@@ -332,7 +343,7 @@ def select_modes(
                 C, r = pb.resid(l2)
                 sig = pb.sigma(r, l2.size)
                 drop = pb.delta_chi2(l2, sig)
-                snr = pb.snr(l2, C, sig)
+                snr = pb.snr(l2, C, np.minimum(sig, pb.sigma_robust(r)))
                 fe, _ = _f_eta(l2)
                 srt = np.argsort(fe)
                 close = np.flatnonzero(np.diff(fe[srt]) < spacing)
@@ -442,7 +453,7 @@ def select_modes(
         C, r = pb.resid(out["lambda2"])
         sig = pb.sigma(r, out["lambda2"].size)
         drop = pb.delta_chi2(out["lambda2"], sig)
-        snr = pb.snr(out["lambda2"], C, sig)
+        snr = pb.snr(out["lambda2"], C, np.minimum(sig, pb.sigma_robust(r)))
     fe, ee = _f_eta(out["lambda2"])
     info["delta_chi2"] = list(drop)
     info["snr"] = list(snr)
