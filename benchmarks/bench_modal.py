@@ -33,7 +33,9 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import io
 import json
 import sys
 import time
@@ -104,7 +106,7 @@ def measured(repeat: int) -> dict:
         m.get_constants(whose_poles="own", FRF_ind="all")
         return m
 
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()):
         warnings.simplefilter("ignore")
         table, t_e = timed(lambda: pm.polymax(frf, BAND), repeat)
         _, t_raw = timed(lambda: pm.polymax(frf, BAND, refine=False), repeat)
@@ -136,7 +138,7 @@ def sdypy_random(s) -> tuple[np.ndarray, np.ndarray, float]:
     from sdypy import EMA
 
     H = s.H[:, :, 0].T
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()):  # sdypy's progress bars
         warnings.simplefilter("ignore")
         t0 = time.perf_counter()
         m = EMA.Model(frf=H, freq=s.f, lower=float(s.f[0]), upper=float(s.f[-1]), pol_order_high=60,

@@ -285,6 +285,27 @@ def polymax_poles(
     return _roots(_denominator(R, S, T, order, H.shape[2]), dt)
 
 
+#: working memory PolyMAX may plan for [bytes]; measured peak ~6x the complex data
+#: (300 x 4097: 123 MB, 2000 x 4097: 793 MB); the estimate used is 8x
+MAX_WORKING_BYTES = 4e9
+
+
+def _check_size(n_f: int, n_out: int, n_in: int) -> None:
+    """Stop early, with how to split, when the fit would need too much memory."""
+    need = 8.0 * 16.0 * n_f * n_out * n_in
+    if need <= MAX_WORKING_BYTES:
+        return
+    n_c = n_out * n_in
+    per = max(1, int(MAX_WORKING_BYTES / (8.0 * 16.0 * n_f)))
+    raise FitError(
+        f"PolyMAX on {n_c} FRFs x {n_f} lines would need about {need / 1e9:.1f} GB of working memory "
+        f"(limit {MAX_WORKING_BYTES / 1e9:.1f} GB, ematk.modal.lscf.MAX_WORKING_BYTES): split the FRFs "
+        f"into groups of at most {per} (e.g. frf.select(response=frf.response[k:k + {per}])) and fit "
+        "each group, or narrow the band; the poles are common to all FRFs, so the residues of every FRF "
+        "follow from one group's table with ematk.modal.lsfd(frf, table)"
+    )
+
+
 def _default_orders(n_in: int) -> np.ndarray:
     return np.arange(1, max(8, 64 // n_in) + 1)
 
@@ -465,7 +486,9 @@ def polymax(
     Raises
     ------
     FitError
-        If no physical pole is found.
+        If no physical pole is found, no mode passes the tests, or the data
+        would need more than ``MAX_WORKING_BYTES`` of working memory (about
+        8 x 16 bytes per line and FRF; the message says how to split).
     """
     from .lsfd import lsfd
     from .selection import ALPHA, select_modes
@@ -473,6 +496,7 @@ def polymax(
     alpha = ALPHA if alpha is None else float(alpha)
 
     sub = frf if band is None else frf.band(*band)
+    _check_size(*sub.shape)
     kw_st = dict(tol_f=tol_f, tol_damping=tol_damping, tol_mac=tol_mac)
     kw_sel = dict(
         cluster_tol_f=cluster_tol_f,

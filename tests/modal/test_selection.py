@@ -134,3 +134,17 @@ def test_random_system_truth_is_independent_of_the_synthesis_code():
     # the noise has the stated level: std of the noise / (0.01 rms) ~ 1
     ratio = np.std(s.H - s.clean, axis=0)[:, 0] / s.sigma
     assert np.all(np.abs(ratio - 1) < 0.1), ratio
+
+
+def test_too_large_stops_early_with_how_to_split(monkeypatch):
+    import importlib
+
+    from ematk import FRF
+    from ematk.errors import FitError
+
+    lscf = importlib.import_module("ematk.modal.lscf")
+    monkeypatch.setattr(lscf, "MAX_WORKING_BYTES", 1e6)
+    s = random_system(110, "accelerance", df=1.0)
+    frf = FRF(s.f, np.repeat(s.H, 10, axis=1), [f"{j}Z+" for j in range(60)], ["1Z+"], kind="accelerance")
+    with pytest.raises(FitError, match=r"split the FRFs into groups of at most \d+"):
+        lscf.polymax(frf)
