@@ -56,10 +56,25 @@ maximum-likelihood update of all poles with the residues (nonlinear LSFD),
 modes added where the whitened residual peaks, and a likelihood-ratio /
 modal-SNR test of every mode (the rule shared with rfp and grfp).
 
+Speed and memory: the reduced normal matrices of every order come from one
+Cholesky factor (:class:`_Reduced`), the pole update accumulates its normal
+equations without forming the Jacobian
+(:func:`ematk.modal.lsfd._normal_equations`).  Measured (2 shared cores,
+other jobs running): the three measured beam FRFs 20-995 Hz in 0.6 s
+against 0.34 s for sdypy-EMA's LSCF poles and 0.99 s for its LSCF + LSFD;
+300 FRFs x 4097 lines in 17 s with a tracemalloc peak of 123 MB (data 20 MB);
+2000 x 4097 in 57 s, peak 793 MB (data 131 MB).  Beyond
+``MAX_WORKING_BYTES`` (4 GB planned, 8x the data) :func:`polymax` stops at
+once with a FitError that says how to split the FRFs.
+
 Uncertainty: ``f_std`` and ``eta_std`` are the first-order standard
-deviations of that estimate, ``s^2 (J^T J)^{-1}`` of the projected Jacobian
-propagated to f and eta.  Over 30 repeated noisy draws they agree with the
-scatter of the estimates within a factor of 2 (tested; 0.8-1.1 observed).
+deviations of the ML estimate, ``s^2 (J^T J)^{-1}`` of the projected
+Jacobian (residues and residual terms as nuisance parameters, ``s^2`` with
+the degrees of freedom of the fit) propagated to f and eta -- the
+Cramér-Rao bound at the estimate.  Over 40 noise draws of a random system
+(``tests/modal/test_uncertainty.py``) the 95 % intervals cover the truth
+for 94-95 % of 240 (mode, draw) pairs in f and in eta, median f_std / CRB
+1.00.
 
 Accuracy (tests in ``tests/modal/test_polymax*.py``; noise: circular complex
 Gaussian with standard deviation 1 % of each FRF's RMS, seeded): separated,

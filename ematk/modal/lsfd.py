@@ -16,7 +16,9 @@ reference) pair.  The unknowns are linear: one real least-squares problem
 once for all FRFs (normal equations of the column-scaled basis).
 
 With ``refine=True`` the poles are also updated by separable nonlinear least
-squares (variable projection, Kaufman Jacobian, Levenberg-Marquardt): the
+squares (variable projection, Kaufman Jacobian, Levenberg-Marquardt on normal
+equations accumulated without forming the Jacobian, :func:`_normal_equations`:
+O(n_f n_modes n_frf) time, O(n_f n_modes) memory beyond the data): the
 parameters ``u_r = ln omega_r^2`` and ``v_r = ln eta_r`` minimise the weighted
 residual of the model above, the residues being projected out.  This is the
 maximum-likelihood estimate for circular Gaussian noise whose level is

@@ -26,6 +26,20 @@ modes.  Any FRF kind is converted exactly to receptance; the least squares
 is weighted by ``|omega|^{2p}`` so that it minimises the residual of the
 input kind.  Grids need not start at 0 Hz nor be uniform.
 
+Automatic model order (``n_modes=None``, default, with ``refine=True``): the
+linear RFP at the number of peaks gives the starting poles of
+:func:`ematk.modal.selection.select_modes` (maximum-likelihood fit, modes
+added where the whitened residual peaks, split test for merged pairs,
+likelihood-ratio / modal-SNR test of every mode -- the rule shared with
+PolyMAX: every mode with modal SNR >= 6 is to be found, no spurious one;
+``extra``: ``found_by``, ``delta_chi2``, ``snr``, ``pair``).  Measured on
+random systems (:mod:`ematk.modal.random_systems`, 6 responses, seeds
+200-239 / 300-329 / 600-629 / 700-729): rfp on the driving point and grfp
+found every mode with SNR >= 6 at 1 %, 5 % and 10 % noise with no spurious
+mode; 95 % intervals covered the truth for 95-97 % of 240 (mode, draw)
+pairs (``benchmarks/bench_modal.py``).  With an explicit ``n_modes`` the
+fixed-order estimator below is used unchanged.
+
 With ``refine=True`` (default) the linear RFP poles are the starting point
 of the maximum-likelihood pole update of :func:`ematk.modal.lsfd.lsfd_arrays`
 (``refine=True``: variable-projection Levenberg-Marquardt on the FRFs in
