@@ -511,6 +511,9 @@ def polymax(
     alpha = ALPHA if alpha is None else float(alpha)
 
     sub = frf if band is None else frf.band(*band)
+    f_all = np.asarray(sub.f, float)
+    if f_all.size and f_all.min() <= 0 and np.any(f_all > 0):  # the 0 Hz line is never fitted
+        sub = sub.band(float(f_all[f_all > 0].min()), None)
     _check_size(*sub.shape)
     kw_st = dict(tol_f=tol_f, tol_damping=tol_damping, tol_mac=tol_mac)
     kw_sel = dict(

@@ -129,17 +129,17 @@ class _Problem:
         self.basis = _Basis(2 * np.pi * self.f, KIND_POWER[kind], damping, lower, upper)
         self.n_extra = int(lower) + int(upper)
 
-    def fit(self, lam2, sig=None):
+    def fit(self, lam2, sig=None, reweight: bool = True, max_nfev: int = 200):
         """ML fit of all poles with the data whitened by ``sig`` (one pass; the
         covariance ``s^2 (J^T J)^{-1}`` does not depend on the overall scale)."""
         from .lsfd import _lam2, _refine, _solve
 
         if sig is None:
             sig = self.sigma(self.resid(lam2)[1], lam2.size)
-        x, cov, _ = _refine(self.basis, self.whitened(sig), lam2)
+        x, cov, _ = _refine(self.basis, self.whitened(sig), lam2, max_nfev)
         # iterated re-weighting from the new residual while the relative weights of
         # the FRFs move by more than 2 % (at most 3 more passes)
-        for _ in range(3):
+        for _ in range(3 if reweight else 0):
             sig_new = self.sigma(self.resid(_lam2(x))[1], lam2.size)
             ratio = sig_new / sig
             if ratio.size < 2 or ratio.max() / ratio.min() <= 1.02:
@@ -311,14 +311,17 @@ def select_modes(
     def subset(d, keep):
         return {k: [v for v, o in zip(vals, keep) if o] for k, vals in d.items()}
 
-    def fit_clean(l2, inf, sig0=None):
+    def fit_clean(l2, inf, sig0=None, trial: bool = False):
         """ML fit; drop poles that leave the band or lose their damping; refit."""
         ok = sane(l2)
         l2, inf = l2[ok], subset(inf, ok)
         for _ in range(l2.size + 1):
             if l2.size == 0:
                 raise FitError("no mode left in the band after the pole update")
-            out = pb.fit(l2, sig0)
+            # a trial (candidate mode) keeps the weights and has a short budget: a real
+            # mode converges in a few steps from its candidate pole
+            out = pb.fit(l2, sig0, reweight=not trial, max_nfev=15 if trial else 200)
+            out["reweighted"] = not trial
             ok = sane(out["lambda2"])
             if np.all(ok):
                 return out, inf
@@ -334,8 +337,8 @@ def select_modes(
     def drop_loop(out, inf, guard: int = -1):
         """Drop the least significant failing mode (poles fixed) until all pass, then
         re-fit the survivors by ML and test again; returns (out, inf, drop, snr, sig).
-        With ``guard > 0`` (the last ``guard`` modes were just added) return None as
-        soon as one of them is the one to drop."""
+        With ``guard > 0`` (the last ``guard`` modes were just added: a trial) return
+        None as soon as any mode fails (the trial cannot gain a mode)."""
         for _ in range(4):
             changed = False
             while True:
@@ -355,7 +358,7 @@ def select_modes(
                     worst = int(np.argmin(score))
                     if score[worst] >= 1.0:
                         break
-                if guard >= 0 and worst >= l2.size - guard and inf["found_by"][-1] != "start":
+                if guard > 0:  # a trial: any drop leaves no more modes than before
                     return None
                 if l2.size == 1:
                     raise FitError("no mode passed the significance test (delta chi2 "
@@ -398,7 +401,7 @@ def select_modes(
         inf_new = {k: list(v) + [np.nan] for k, v in info.items()}
         inf_new["found_by"][-1] = "residual"
         try:
-            out_n, inf_n = fit_clean(np.append(l2, cand), inf_new, sig)
+            out_n, inf_n = fit_clean(np.append(l2, cand), inf_new, sig, trial=True)
             res_n = drop_loop(out_n, inf_n, guard=1)
         except (FitError, np.linalg.LinAlgError, ValueError):
             res_n = None
@@ -439,7 +442,7 @@ def select_modes(
         inf_s = {k: [v for i, v in enumerate(vals) if i != r] + [vals[r], np.nan] for k, vals in info.items()}
         inf_s["found_by"][-1] = "split"
         try:
-            out_s, inf_s = fit_clean(l2s, inf_s, sig)
+            out_s, inf_s = fit_clean(l2s, inf_s, sig, trial=True)
             res_s = drop_loop(out_s, inf_s, guard=2)
         except (FitError, np.linalg.LinAlgError, ValueError):
             res_s = None
@@ -450,6 +453,12 @@ def select_modes(
         suspect = np.zeros(int(n_modes), bool)
         keep = np.sort(np.argsort(-drop, kind="stable")[: int(n_modes)])
         out, info = fit_clean(out["lambda2"][keep], subset(info, keep))
+        C, r = pb.resid(out["lambda2"])
+        sig = pb.sigma(r, out["lambda2"].size)
+        drop = pb.delta_chi2(out["lambda2"], sig)
+        snr = pb.snr(out["lambda2"], C, np.minimum(sig, pb.sigma_robust(r)))
+    if not out.get("reweighted", True):  # final fit with the FRF weights iterated
+        out, info = fit_clean(out["lambda2"], info)
         C, r = pb.resid(out["lambda2"])
         sig = pb.sigma(r, out["lambda2"].size)
         drop = pb.delta_chi2(out["lambda2"], sig)
