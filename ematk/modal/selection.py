@@ -334,11 +334,12 @@ def select_modes(
         nan = np.full(l2.size, np.nan)
         return pb.pack(l2, C, nan, nan, None)
 
-    def drop_loop(out, inf, guard: int = -1):
+    def drop_loop(out, inf, guard: int = -1, sig0=None):
         """Drop the least significant failing mode (poles fixed) until all pass, then
         re-fit the survivors by ML and test again; returns (out, inf, drop, snr, sig).
-        With ``guard > 0`` (the last ``guard`` modes were just added: a trial) return
-        None as soon as any mode fails (the trial cannot gain a mode)."""
+        With ``guard > 0`` (a trial: the last ``guard`` modes were just added, data
+        weights ``sig0``) return None as soon as one of the new modes is the one to drop;
+        an old mode may be dropped (the new one replaces it)."""
         for _ in range(4):
             changed = False
             while True:
@@ -358,7 +359,7 @@ def select_modes(
                     worst = int(np.argmin(score))
                     if score[worst] >= 1.0:
                         break
-                if guard > 0:  # a trial: any drop leaves no more modes than before
+                if guard > 0 and worst >= l2.size - guard:  # the trial's own mode fails
                     return None
                 if l2.size == 1:
                     raise FitError("no mode passed the significance test (delta chi2 "
@@ -368,8 +369,18 @@ def select_modes(
                 changed = True
             if not changed:
                 return out, inf, drop, snr, sig
-            out, inf = fit_clean(out["lambda2"], inf)
+            out, inf = fit_clean(out["lambda2"], inf, sig0, trial=guard > 0)
         return out, inf, drop, snr, sig
+
+    def rss(l2, sig_ref):
+        return float(np.sum(_solve(pb.basis.build(l2), pb.whitened(sig_ref))[1] ** 2))
+
+    def better(out_new, out_old, sig_ref) -> bool:
+        """A trial is kept when it has more modes, or as many and a significantly better fit."""
+        n_new, n_old = out_new["lambda2"].size, out_old["lambda2"].size
+        if n_new != n_old:
+            return n_new > n_old
+        return rss(out_old["lambda2"], sig_ref) - rss(out_new["lambda2"], sig_ref) > thr_drop
 
     out, info = fit_clean(lam2, info)
     out, info, drop, snr, sig = drop_loop(out, info)
@@ -402,16 +413,13 @@ def select_modes(
         inf_new["found_by"][-1] = "residual"
         try:
             out_n, inf_n = fit_clean(np.append(l2, cand), inf_new, sig, trial=True)
-            res_n = drop_loop(out_n, inf_n, guard=1)
+            res_n = drop_loop(out_n, inf_n, guard=1, sig0=sig)
         except (FitError, np.linalg.LinAlgError, ValueError):
             res_n = None
-        if res_n is None:
+        if res_n is None or not better(res_n[0], out, sig):
             failed += 1
-            continue
+            continue  # the new mode did not survive or did not help: keep the previous model
         out_n, inf_n, drop_n, snr_n, sig_n = res_n
-        if out_n["lambda2"].size <= l2.size:
-            failed += 1
-            continue  # the new mode (or another) did not survive: keep the previous model
         failed = 0
         added += 1
         tried = []  # the model changed: places that failed before may now succeed
@@ -443,7 +451,7 @@ def select_modes(
         inf_s["found_by"][-1] = "split"
         try:
             out_s, inf_s = fit_clean(l2s, inf_s, sig, trial=True)
-            res_s = drop_loop(out_s, inf_s, guard=2)
+            res_s = drop_loop(out_s, inf_s, guard=2, sig0=sig)
         except (FitError, np.linalg.LinAlgError, ValueError):
             res_s = None
         if res_s is not None and res_s[0]["lambda2"].size > l2.size:
