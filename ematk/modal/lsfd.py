@@ -269,14 +269,14 @@ def _normal_equations(basis: _Basis, x: np.ndarray, state, shape: tuple[int, int
     n_f2, n_c = shape
     D = np.concatenate([basis.mode_col_derivs(lam2, dl, dcols) for dl in (lam2, 1j * eu * ev)], axis=1)
     Dr = np.concatenate([D.real, D.imag], axis=0)  # (2 n_f, 2 m, 2): u of all modes, then v
-    E = Q.residual(Dr.reshape(n_f2, 4 * m)).reshape(n_f2, 2 * m, 2)
+    E = Q.residual(Dr.reshape(n_f2, 4 * m))  # (2 n_f, 4 m), column q * 2 + k
     Cm = C[: 2 * m].reshape(m, 2, n_c)
-    Cq = np.concatenate([Cm, Cm], axis=0)  # (2 m, 2, n_c)
-    M = np.einsum("lqk,lpj->qkpj", E, E)
-    W = np.einsum("qkc,pjc->qkpj", Cq, Cq)
-    JtJ = np.einsum("qkpj,qkpj->qp", M, W)
-    Er = (E.reshape(n_f2, 4 * m).T @ resid).reshape(2 * m, 2, n_c)
-    Jtr = -np.einsum("qkc,qkc->q", Cq, Er)
+    Cq = np.concatenate([Cm, Cm], axis=0).reshape(4 * m, n_c)  # row q * 2 + k
+    M = E.T @ E
+    W = Cq @ Cq.T
+    JtJ = (M * W).reshape(2 * m, 2, 2 * m, 2).sum(axis=(1, 3))
+    Er = E.T @ resid  # (4 m, n_c)
+    Jtr = -np.sum(Cq * Er, axis=1).reshape(2 * m, 2).sum(axis=1)
     return JtJ, Jtr
 
 
