@@ -108,10 +108,17 @@ def measured(repeat: int) -> dict:
 
     with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()):
         warnings.simplefilter("ignore")
-        table, t_e = timed(lambda: pm.polymax(frf, BAND), repeat)
-        _, t_raw = timed(lambda: pm.polymax(frf, BAND, refine=False), repeat)
-        _, t_p = timed(sdypy_poles, repeat)
-        m, t_f = timed(sdypy_full, repeat)
+        # interleaved repeats (the same load for both tools), minimum kept
+        t_e = t_raw = t_p = t_f = np.inf
+        for _ in range(repeat):
+            table, t = timed(lambda: pm.polymax(frf, BAND))
+            t_e = min(t_e, t)
+            _, t = timed(sdypy_poles)
+            t_p = min(t_p, t)
+            _, t = timed(lambda: pm.polymax(frf, BAND, refine=False))
+            t_raw = min(t_raw, t)
+            m, t = timed(sdypy_full)
+            t_f = min(t_f, t)
     fr, _ = viscous_to_hysteretic(np.asarray(m.nat_freq), np.asarray(m.nat_xi))
     return {
         "ematk_polymax_s": t_e,
