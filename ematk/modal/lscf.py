@@ -50,17 +50,31 @@ serves every lower order (leading sub-blocks).
 
 Automatic selection and pole update (:func:`polymax`): stable poles are
 clustered over orders (:func:`ematk.modal.stabilization.select_poles`; the
-diagram data and flags live in :mod:`ematk.modal.stabilization`), the cluster medoids are
-refined with the residues by separable nonlinear least squares
-(:func:`ematk.modal.lsfd.lsfd` with ``refine=True``: the maximum-likelihood
-modal model for noise of constant level over the lines of each FRF), weak
-modes are searched for in the residual FRFs and every mode must pass a
-chi-square significance test.
+diagram data and flags live in :mod:`ematk.modal.stabilization`), and the
+cluster medoids start :func:`ematk.modal.selection.select_modes`: the
+maximum-likelihood update of all poles with the residues (nonlinear LSFD),
+modes added where the whitened residual peaks, and a likelihood-ratio /
+modal-SNR test of every mode (the rule shared with rfp and grfp).
+
+Speed and memory: the reduced normal matrices of every order come from one
+Cholesky factor (:class:`_Reduced`), the pole update accumulates its normal
+equations without forming the Jacobian
+(:func:`ematk.modal.lsfd._normal_equations`).  Measured (2 shared cores,
+other jobs running): the three measured beam FRFs 20-995 Hz in 0.6 s
+against 0.34 s for sdypy-EMA's LSCF poles and 0.99 s for its LSCF + LSFD;
+300 FRFs x 4097 lines in 17 s with a tracemalloc peak of 123 MB (data 20 MB);
+2000 x 4097 in 57 s, peak 793 MB (data 131 MB).  Beyond
+``MAX_WORKING_BYTES`` (4 GB planned, 8x the data) :func:`polymax` stops at
+once with a FitError that says how to split the FRFs.
 
 Uncertainty: ``f_std`` and ``eta_std`` are the first-order standard
-deviations of that estimate, ``s^2 (J^T J)^{-1}`` of the projected Jacobian
-propagated to f and eta.  Over 30 repeated noisy draws they agree with the
-scatter of the estimates within a factor of 2 (tested; 0.8-1.1 observed).
+deviations of the ML estimate, ``s^2 (J^T J)^{-1}`` of the projected
+Jacobian (residues and residual terms as nuisance parameters, ``s^2`` with
+the degrees of freedom of the fit) propagated to f and eta -- the
+Cramér-Rao bound at the estimate.  Over 40 noise draws of a random system
+(``tests/modal/test_uncertainty.py``) the 95 % intervals cover the truth
+for 94-95 % of 240 (mode, draw) pairs in f and in eta, median f_std / CRB
+1.00.
 
 Accuracy (tests in ``tests/modal/test_polymax*.py``; noise: circular complex
 Gaussian with standard deviation 1 % of each FRF's RMS, seeded): separated,
@@ -114,7 +128,7 @@ def _prepare(frf: Any, band: tuple[float, float] | None) -> tuple[np.ndarray, np
         frf = frf.band(band[0], band[1])
     f = np.asarray(frf.f, dtype=float)
     H = np.asarray(frf.data, dtype=complex)
-    good = np.isfinite(H).all(axis=(1, 2))
+    good = np.isfinite(H).all(axis=(1, 2)) & (f > 0)  # the 0 Hz line carries no modal information
     f, H = f[good], H[good]
     if f.size < 4:
         raise FitError(f"PolyMAX needs at least 4 finite frequency lines in the band, got {f.size}")
@@ -162,17 +176,51 @@ def _blocks(
     return R, S, T
 
 
-def _denominator(R: np.ndarray, S: np.ndarray, T: np.ndarray, p: int, n_i: int) -> np.ndarray:
+class _Reduced:
+    """Reduced normal matrices ``M_p = T_p - sum_o S_o,p^T R_p^{-1} S_o,p`` of every order.
+
+    ``R_p`` and ``S_o,p`` are leading blocks of the highest-order ones, so with the
+    Cholesky factor ``R = L L^T`` (leading blocks of ``L`` factor the leading
+    blocks of ``R``) and ``Z_o = L^{-1} S_o`` computed once,
+    ``S_o,p^T R_p^{-1} S_o,p = sum_{a <= p} Z_o[a, :K]^T Z_o[a, :K]``: the
+    per-row sums ``N_a = sum_o Z_o[a]^T Z_o[a]`` are accumulated over ``a`` once,
+    and every order costs one slice (no solve per order or per output).  Falls
+    back to a solve per order when ``R`` is not numerically positive definite.
+    """
+
+    def __init__(self, R: np.ndarray, S: np.ndarray, T: np.ndarray):
+        from scipy.linalg import cholesky, solve_triangular
+
+        self.R, self.S, self.T = R, S, T
+        self.cum = None
+        n_o, P, K = S.shape
+        try:
+            L = cholesky(R, lower=True)
+        except np.linalg.LinAlgError:
+            return
+        Z = solve_triangular(L, S.transpose(1, 0, 2).reshape(P, n_o * K), lower=True).reshape(P, n_o, K)
+        N = np.einsum("aok,aol->akl", Z, Z)  # (P, K, K)
+        self.cum = np.cumsum(N, axis=0)
+
+    def matrix(self, p: int, n_i: int) -> np.ndarray:
+        P = p + 1
+        K = P * n_i
+        if self.cum is not None:
+            return self.T[:K, :K] - self.cum[P - 1, :K, :K]
+        Rp = self.R[:P, :P]
+        Sp = self.S[:, :P, :K]
+        try:
+            Q = np.linalg.solve(Rp, Sp.transpose(1, 0, 2).reshape(P, -1)).reshape(P, Sp.shape[0], K)
+        except np.linalg.LinAlgError as exc:  # pragma: no cover - singular basis
+            raise FitError(f"PolyMAX normal equations are singular at order {p}") from exc
+        return self.T[:K, :K] - np.einsum("aok,aol->kl", Sp.transpose(1, 0, 2), Q)
+
+
+def _denominator(R: np.ndarray, S: np.ndarray, T: np.ndarray, p: int, n_i: int,
+                 reduced: "_Reduced | None" = None) -> np.ndarray:
     """Least-squares denominator coefficients ``A_0..A_p`` (A_p = I), shape (p+1, n_i, n_i)."""
     P = p + 1
-    Rp = R[:P, :P]
-    Sp = S[:, :P, : P * n_i]
-    Tp = T[: P * n_i, : P * n_i]
-    try:
-        Q = np.linalg.solve(Rp[None], Sp)  # (n_o, P, P n_i)
-    except np.linalg.LinAlgError as exc:  # pragma: no cover - singular basis
-        raise FitError(f"PolyMAX normal equations are singular at order {p}") from exc
-    M = Tp - np.einsum("oak,oal->kl", Sp, Q)
+    M = (reduced if reduced is not None else _Reduced(R[:P, :P], S[:, :P, : P * n_i], T)).matrix(p, n_i)
     k = p * n_i
     try:
         a_low = -np.linalg.solve(M[:k, :k], M[:k, k:])
@@ -198,8 +246,12 @@ def _roots(A: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     if p > 1:
         C[: k - n_i, n_i:] = np.eye(k - n_i)
     C[k - n_i :, :] = -np.hstack([A[r].T for r in range(p)])
-    z, V = np.linalg.eig(C)
-    w = V[:n_i, :]
+    if n_i == 1:  # scalar denominator: participation is 1, eigenvalues suffice
+        z = np.linalg.eigvals(C)
+        w = np.ones((1, z.size), dtype=complex)
+    else:
+        z, V = np.linalg.eig(C)
+        w = V[:n_i, :]
     with np.errstate(divide="ignore", invalid="ignore"):
         wp = -1j * np.log(z.astype(complex)) / dt
     keep = (wp.imag > 0) & (wp.real > 0) & np.isfinite(wp)
@@ -246,6 +298,27 @@ def polymax_poles(
     dt = 1.0 / (2.0 * f.max()) if dt is None else float(dt)
     R, S, T = _blocks(2 * np.pi * f, H, dt, order)
     return _roots(_denominator(R, S, T, order, H.shape[2]), dt)
+
+
+#: working memory PolyMAX may plan for [bytes]; measured peak ~6x the complex data
+#: (300 x 4097: 123 MB, 2000 x 4097: 793 MB); the estimate used is 8x
+MAX_WORKING_BYTES = 4e9
+
+
+def _check_size(n_f: int, n_out: int, n_in: int) -> None:
+    """Stop early, with how to split, when the fit would need too much memory."""
+    need = 8.0 * 16.0 * n_f * n_out * n_in
+    if need <= MAX_WORKING_BYTES:
+        return
+    n_c = n_out * n_in
+    per = max(1, int(MAX_WORKING_BYTES / (8.0 * 16.0 * n_f)))
+    raise FitError(
+        f"PolyMAX on {n_c} FRFs x {n_f} lines would need about {need / 1e9:.1f} GB of working memory "
+        f"(limit {MAX_WORKING_BYTES / 1e9:.1f} GB, ematk.modal.lscf.MAX_WORKING_BYTES): split the FRFs "
+        f"into groups of at most {per} (e.g. frf.select(response=frf.response[k:k + {per}])) and fit "
+        "each group, or narrow the band; the poles are common to all FRFs, so the residues of every FRF "
+        "follow from one group's table with ematk.modal.lsfd(frf, table)"
+    )
 
 
 def _default_orders(n_in: int) -> np.ndarray:
@@ -306,8 +379,9 @@ def stabilization(
     f_lo, f_hi = float(f.min()), float(f.max())
 
     rec: list[tuple[int, np.ndarray, np.ndarray]] = []
+    reduced = _Reduced(R, S, T)
     for p in orders:
-        wp, w = _roots(_denominator(R, S, T, int(p), n_i), dt)
+        wp, w = _roots(_denominator(R, S, T, int(p), n_i, reduced), dt)
         par = pole_parameters(wp)
         keep = (par["f_hz"] >= f_lo) & (par["f_hz"] <= f_hi) & (par["zeta"] > 0) & (par["zeta"] <= max_zeta)
         rec.append((int(p), wp[keep], w[keep]))
@@ -329,34 +403,6 @@ def _transposed(frf: Any) -> Any:
     )
 
 
-def _chi2_drop(
-    basis_args: tuple,
-    f: np.ndarray,
-    H: np.ndarray,
-    lam2: np.ndarray,
-    sig: np.ndarray,
-    rel_floor: float = 1e-9,
-) -> np.ndarray:
-    """Increase of the weighted residual sum of squares when each mode is left out.
-
-    Increases below ``rel_floor`` times the weighted data energy are set to 0
-    (numerically meaningless on noise-free data).
-    """
-    from .lsfd import _Basis, _solve
-
-    kind_power, damping, lower, upper = basis_args
-    basis = _Basis(2 * np.pi * f, kind_power, damping, lower, upper)
-    Y = H.reshape(f.size, -1)
-    Y = np.vstack([Y.real, Y.imag]) / sig
-    full = float(np.sum(_solve(basis.build(lam2), Y)[1] ** 2))
-    out = np.empty(lam2.size)
-    for r in range(lam2.size):  # loop over modes, not lines
-        keep = np.arange(lam2.size) != r
-        out[r] = float(np.sum(_solve(basis.build(lam2[keep]), Y)[1] ** 2)) - full
-    out[out < rel_floor * float(np.sum(Y**2))] = 0.0
-    return out
-
-
 def polymax(
     frf: Any,
     band: tuple[float, float] | None = None,
@@ -375,8 +421,9 @@ def polymax(
     cluster_tol_bandwidth: float = 0.25,
     min_fraction: float = 0.3,
     residual_passes: int = 2,
-    significance: float = 20.0,
+    significance: float | None = None,
     min_separation: float = 1.0,
+    alpha: float | None = None,
     return_diagram: bool = False,
 ) -> ModalTable | tuple[ModalTable, StabilizationDiagram, PoleSelection]:
     """Modal parameters of FRFs by PolyMAX with automatic pole selection.
@@ -385,26 +432,15 @@ def polymax(
 
     1. :func:`stabilization` over ``orders`` and :func:`select_poles`
        (clustering of stable poles, medoid of each physical cluster).
-    2. With ``refine=True`` (default): nonlinear LSFD
-       (:func:`ematk.modal.lsfd.lsfd_arrays`, ``refine=True``) updates the
-       poles together with residues and residual terms (maximum-likelihood
-       modal model for noise constant over the lines of each FRF);
-       ``f_std``/``eta_std`` come from its covariance.  Then up to
-       ``residual_passes`` times, PolyMAX + selection run on the residual
-       FRFs (data minus the fitted model) to find weak modes masked by
-       strong ones (there poles need only be stable in frequency and vector
-       and are clustered on frequency alone); a candidate is added when it
-       passes the significance test below on its own (pole fixed), then
-       all poles are re-fitted together.  Finally every mode
-       must pass a significance test: leaving it out must raise the weighted
-       residual sum of squares (in units of the noise variance) by more than
-       ``k + significance * sqrt(2 k)`` with ``k = 2 + 2 n_out n_in`` its
-       number of parameters (a chi-square test), and by more than 1e-9 of
-       the weighted data energy; the least significant failing mode is
-       dropped (poles fixed, linear re-fit) until all pass, then the
-       survivors are re-fitted nonlinearly and tested again.  Of two modes
-       closer than ``min_separation`` frequency lines (not resolvable) the
-       less significant one is dropped the same way.
+    2. With ``refine=True`` (default): :func:`ematk.modal.selection.select_modes`
+       -- maximum-likelihood update of all poles with residues and residual
+       terms (nonlinear LSFD, noise constant over the lines of each FRF),
+       modes added where the whitened residual peaks above the false-alarm
+       level, modes dropped that fail the likelihood-ratio test (Bonferroni
+       over the lines, false-alarm probability ``alpha``) or whose modal SNR is
+       below 3; every mode with modal SNR >= 6 is to be found; close pairs
+       flagged (``extra["pair"]``).  ``f_std``/``eta_std`` come from the ML
+       covariance.
     3. With ``refine=False``: the PolyMAX poles of the cluster medoids are
        kept and linear LSFD gives residues; ``f_std``/``eta_std`` are NaN
        (a delete-a-group jackknife over lines was tried and overestimated the
@@ -439,13 +475,15 @@ def polymax(
     cluster_tol_f, cluster_tol_damping, cluster_tol_bandwidth, min_fraction : float
         Clustering parameters [-] (see :func:`select_poles`).
     residual_passes : int
-        Number of searches for further modes in the residual FRFs [-].
-    significance : float
-        Threshold of the mode significance test in standard deviations of the
-        chi-square distribution [-].
+        Up to ``4 * residual_passes`` modes are added from the residual [-]
+        (0: none).
+    significance : float, optional
+        Ignored (kept for compatibility; the test level is ``alpha``).
     min_separation : float
-        Two modes closer than this many frequency lines are not resolvable;
-        the less significant one is dropped [-].
+        Ignored (two modes closer than one line are never kept).
+    alpha : float, optional
+        False-alarm probability of the mode tests [-] (default
+        :data:`ematk.modal.selection.ALPHA` = 1e-3).
     return_diagram : bool
         Also return the first-pass :class:`StabilizationDiagram` and
         :class:`PoleSelection`.
@@ -455,19 +493,28 @@ def polymax(
     ModalTable
         Modes sorted by frequency; ``extra`` holds per mode the PolyMAX pole
         before the update (``polymax_f_hz``, ``polymax_eta``), its model order
-        (``polymax_order``), cluster size, the pass that found it
-        (``found_in_pass``, 0 = data, 1.. = residual) and the significance
-        ``delta_chi2``.  With ``return_diagram``: ``(table, diagram, selection)``.
+        (``polymax_order``), cluster size (NaN for modes found in the
+        residual), ``found_by`` ("start" / "residual"), the likelihood-ratio
+        statistic ``delta_chi2``, the estimated modal SNR ``snr`` and the
+        ``pair`` flag.  With ``return_diagram``: ``(table, diagram, selection)``.
 
     Raises
     ------
     FitError
-        If no physical pole is found.
+        If no physical pole is found, no mode passes the tests, or the data
+        would need more than ``MAX_WORKING_BYTES`` of working memory (about
+        8 x 16 bytes per line and FRF; the message says how to split).
     """
-    from ..frf import KIND_POWER
-    from .lsfd import _synthesis, lsfd, lsfd_arrays
+    from .lsfd import lsfd
+    from .selection import ALPHA, select_modes
+
+    alpha = ALPHA if alpha is None else float(alpha)
 
     sub = frf if band is None else frf.band(*band)
+    f_all = np.asarray(sub.f, float)
+    if f_all.size and f_all.min() <= 0 and np.any(f_all > 0):  # the 0 Hz line is never fitted
+        sub = sub.band(float(f_all[f_all > 0].min()), None)
+    _check_size(*sub.shape)
     kw_st = dict(tol_f=tol_f, tol_damping=tol_damping, tol_mac=tol_mac)
     kw_sel = dict(
         cluster_tol_f=cluster_tol_f,
@@ -488,7 +535,6 @@ def polymax(
         "polymax_eta": list(pole_parameters(wp)["eta"]),
         "polymax_order": list(diagram.order[sel.index]),
         "cluster_size": list(sel.cluster_size),
-        "found_in_pass": [0] * wp.size,
     }
     lam2 = wp**2
     method = "polymax+ml" if refine else "polymax"
@@ -500,115 +546,12 @@ def polymax(
         keep = np.isfinite(H).all(axis=(1, 2)) & ((f > 0) | (not lower_residual))
         f, H = f[keep], H[keep]
 
-        def fit(l2):
-            out = lsfd_arrays(f, H, l2, sub.kind, damping, lower_residual, upper_residual, refine=True)
-            return out, H - _synthesis(f, out, sub.kind, damping)
-
-        f_lo, f_hi = float(f.min()), float(f.max())
-        n_par = 2 + 2 * H.shape[1] * H.shape[2]
-        thr = n_par + significance * np.sqrt(2.0 * n_par)
-        basis_args = (KIND_POWER[sub.kind], damping, lower_residual, upper_residual)
-
-        def sane(l2):
-            fe = np.sqrt(np.maximum(l2.real, 0)) / (2 * np.pi)
-            return (fe >= f_lo) & (fe <= f_hi) & (l2.imag > 1e-8 * l2.real)
-
-        def weights(resid):
-            Yr = resid.reshape(f.size, -1)
-            sig = np.sqrt(np.mean(np.vstack([Yr.real, Yr.imag]) ** 2, axis=0))
-            sig[~(sig > 0)] = 1.0
-            return sig
-
-        def fit_clean(l2, info):
-            """Refine; drop poles that left the band or lost their damping; refit."""
-            for _ in range(l2.size):
-                out, resid = fit(l2)
-                ok = sane(out["lambda2"])
-                if np.all(ok):
-                    return out, resid, info
-                l2 = out["lambda2"][ok]
-                info = {k: [v for v, o in zip(vals, ok) if o] for k, vals in info.items()}
-                if l2.size == 0:
-                    break
-            raise FitError("PolyMAX: every pole left the band during the pole update")
-
-        out, resid, info = fit_clean(lam2, info)
+        out, info = select_modes(
+            f, H, sub.kind, lam2, damping=damping, lower_residual=lower_residual,
+            upper_residual=upper_residual, alpha=alpha, n_modes=n_modes, info=info,
+            max_add=max(0, int(residual_passes)) * 4,
+        )
         lam2 = out["lambda2"]
-        for k in range(1, residual_passes + 1):
-            if n_modes is not None and lam2.size >= n_modes:
-                break
-            rfrf = sub.replace(f=f, data=resid, coherence=None)
-            try:
-                d2 = stabilization(_transposed(rfrf), None, orders, **kw_st)
-            except FitError:
-                break
-            s2 = select_poles(d2, None, **{**kw_sel, "cluster_tol_damping": 1.0}, require_damping=False)
-            if s2.index.size == 0:
-                break
-            fk = pole_parameters(np.sqrt(lam2))["f_hz"]
-            cand = [j for j in range(s2.index.size) if np.min(np.abs(d2.f_hz[s2.index[j]] - fk) / fk) > 1e-4]
-            # each candidate must reduce the residual significantly on its own
-            sig = weights(resid)
-            good = []
-            for j in cand:
-                l2j = np.concatenate([lam2, [d2.omega_p[s2.index[j]] ** 2]])
-                if _chi2_drop(basis_args, f, H, l2j, sig)[-1] > thr:
-                    good.append(j)
-            if not good:
-                break
-            new = d2.omega_p[s2.index[good]]
-            pn = pole_parameters(new)
-            info_new = {
-                "polymax_f_hz": info["polymax_f_hz"] + list(pn["f_hz"]),
-                "polymax_eta": info["polymax_eta"] + list(pn["eta"]),
-                "polymax_order": info["polymax_order"] + list(d2.order[s2.index[good]]),
-                "cluster_size": info["cluster_size"] + list(s2.cluster_size[good]),
-                "found_in_pass": info["found_in_pass"] + [k] * len(good),
-            }
-            try:
-                out_k, resid_k, info_k = fit_clean(np.concatenate([lam2, new**2]), info_new)
-            except (FitError, ValueError, np.linalg.LinAlgError):
-                break  # keep the model of the previous pass
-            out, resid, info = out_k, resid_k, info_k
-            lam2 = out["lambda2"]
-        # significance test of every mode: drop the least significant failing one
-        # (poles fixed, linear re-fit), repeat; then re-fit the survivors
-        # nonlinearly and test again
-        sig = weights(resid)
-        for _ in range(3):
-            changed = False
-            while True:
-                drop = _chi2_drop(basis_args, f, H, lam2, sig)
-                worst = int(np.argmin(drop))
-                # two modes closer than min_separation lines cannot be resolved: drop the weaker
-                fr = np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi)
-                srt = np.argsort(fr)
-                gap = np.diff(fr[srt])
-                mid = 0.5 * (fr[srt][1:] + fr[srt][:-1])
-                spacing = np.interp(mid, f[1:], np.diff(f)) if f.size > 1 else gap
-                close = np.flatnonzero(gap < min_separation * spacing)
-                if close.size:
-                    pair = srt[[close[0], close[0] + 1]]
-                    worst = int(pair[np.argmin(drop[pair])])
-                elif drop[worst] > thr:
-                    break
-                if lam2.size == 1:
-                    raise FitError("PolyMAX: no mode passed the significance test")
-                keep = np.arange(lam2.size) != worst
-                info = {k: [v for v, o in zip(vals, keep) if o] for k, vals in info.items()}
-                lam2 = lam2[keep]
-                changed = True
-            if not changed:
-                break
-            out, resid, info = fit_clean(lam2, info)
-            lam2 = out["lambda2"]
-        if n_modes is not None and lam2.size > n_modes:
-            keep = np.sort(np.argsort(-drop, kind="stable")[: int(n_modes)])
-            info = {k: [info[k][i] for i in keep] for k in info}
-            out, resid, info = fit_clean(lam2[keep], info)
-            lam2 = out["lambda2"]
-            drop = _chi2_drop(basis_args, f, H, lam2, sig)
-        info["delta_chi2"] = list(drop)
         table = lsfd(sub, lam2, **common, refine=False, method=method, sort=False)
         table = table.replace(f_std=out["f_std"], eta_std=out["eta_std"])
     else:

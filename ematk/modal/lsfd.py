@@ -16,7 +16,9 @@ reference) pair.  The unknowns are linear: one real least-squares problem
 once for all FRFs (normal equations of the column-scaled basis).
 
 With ``refine=True`` the poles are also updated by separable nonlinear least
-squares (variable projection, Kaufman Jacobian, Levenberg-Marquardt): the
+squares (variable projection, Kaufman Jacobian, Levenberg-Marquardt on normal
+equations accumulated without forming the Jacobian, :func:`_normal_equations`:
+O(n_f n_modes n_frf) time, O(n_f n_modes) memory beyond the data): the
 parameters ``u_r = ln omega_r^2`` and ``v_r = ln eta_r`` minimise the weighted
 residual of the model above, the residues being projected out.  This is the
 maximum-likelihood estimate for circular Gaussian noise whose level is
@@ -37,7 +39,6 @@ from typing import Any
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
-from scipy.optimize import least_squares
 
 from ..errors import DataError, FitError
 from ..frf import KIND_POWER
@@ -249,44 +250,120 @@ def _projected_jacobian(basis: _Basis, x: np.ndarray, lam2: np.ndarray, dcols, C
     return -G.transpose(0, 2, 1).reshape(n_f2 * n_c, 2 * m)
 
 
+def _normal_equations(basis: _Basis, x: np.ndarray, state, shape: tuple[int, int]):
+    """``J^T J`` and ``J^T r`` of the projected (Kaufman) Jacobian without forming it.
+
+    With ``E[:, q, k] = (I - P) dB_k/dx_q`` (the projected derivatives of the two
+    columns ``k`` of the mode of parameter ``q``, ``4 n_modes`` vectors) and the
+    mode coefficients ``C[q, k, c]`` of FRF ``c``, the Jacobian column of ``q``
+    for FRF ``c`` is ``-sum_k E[:, q, k] C[q, k, c]``, so
+    ``(J^T J)_qp = sum_kj (E_qk . E_pj) (sum_c C_qkc C_pjc)`` and
+    ``(J^T r)_q = -sum_kc C_qkc (E_qk . r_c)``: cost O(n_f n_modes n_frf), memory
+    O(n_f n_modes) beyond the data (:func:`_projected_jacobian` is the explicit
+    form, used by the Cramér-Rao bound and the tests).
+    """
+    lam2, dcols, C, resid, Q = state[:5]
+    m = lam2.size
+    eu = lam2.real
+    ev = lam2.imag / lam2.real  # d lambda2 / d v = i omega^2 eta (eta as clipped in _lam2)
+    n_f2, n_c = shape
+    D = np.concatenate([basis.mode_col_derivs(lam2, dl, dcols) for dl in (lam2, 1j * eu * ev)], axis=1)
+    Dr = np.concatenate([D.real, D.imag], axis=0)  # (2 n_f, 2 m, 2): u of all modes, then v
+    E = Q.residual(Dr.reshape(n_f2, 4 * m))  # (2 n_f, 4 m), column q * 2 + k
+    Cm = C[: 2 * m].reshape(m, 2, n_c)
+    Cq = np.concatenate([Cm, Cm], axis=0).reshape(4 * m, n_c)  # row q * 2 + k
+    M = E.T @ E
+    W = Cq @ Cq.T
+    JtJ = (M * W).reshape(2 * m, 2, 2 * m, 2).sum(axis=(1, 3))
+    Er = E.T @ resid  # (4 m, n_c)
+    Jtr = -np.sum(Cq * Er, axis=1).reshape(2 * m, 2).sum(axis=1)
+    return JtJ, Jtr
+
+
 def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 200):
-    """Variable-projection Levenberg-Marquardt on x = (ln omega_r^2, ln eta)."""
+    """Variable-projection Levenberg-Marquardt on x = (ln omega_r^2, ln eta).
+
+    Gauss-Newton steps on the normal equations of the projected (Kaufman)
+    Jacobian (:func:`_normal_equations`, the Jacobian itself is never formed), with Levenberg-Marquardt damping on the
+    column-scaled system.  Stops when every parameter step is below 1e-2 of
+    its standard deviation (further steps cannot change the estimate
+    meaningfully), the cost decreases by less than 1e-12 of itself or not at
+    all (8 rejected steps), or after ``max_nfev`` evaluations.  Returns ``(x, cov, info)`` with ``cov = s^2 (J^T J)^{-1}``,
+    ``s^2`` the residual variance with ``n_data - n_parameters`` degrees of
+    freedom, and ``info.nfev``.
+    """
+    from types import SimpleNamespace
+
     m = lam2_0.size
-    cache: dict[bytes, Any] = {}
+    n_par = 2 * m + basis.n_cols(m) * Y.shape[1]
+    dof = Y.size - n_par
+    if dof <= 0:
+        raise FitError(f"pole update has {Y.size} data for {n_par} parameters")
 
     def evaluate(x):
-        key = x.tobytes()
-        if key not in cache:
-            cache.clear()
-            lam2 = _lam2(x)
-            B, dcols = basis.build(lam2, deriv=True)
+        lam2 = _lam2(x)
+        B, dcols = basis.build(lam2, deriv=True)
+        if not (np.all(np.isfinite(B)) and all(np.all(np.isfinite(d)) for d in dcols)):
+            return None
+        try:
             C, resid, Q = _solve(B, Y)
-            cache[key] = (lam2, dcols, C, resid, Q)
-        return cache[key]
+            JtJ, Jtr = _normal_equations(basis, x, (lam2, dcols, C, resid, Q), Y.shape)
+        except (ValueError, np.linalg.LinAlgError):  # non-finite basis products
+            return None
+        if not (np.all(np.isfinite(JtJ)) and np.all(np.isfinite(resid))):
+            return None
+        return lam2, dcols, C, resid, Q, float(np.sum(resid * resid)), JtJ, Jtr
 
-    def fun(x):
-        return evaluate(x)[3].ravel()
-
-    def jac(x):
-        lam2, dcols, C, resid, Q = evaluate(x)
-        return _projected_jacobian(basis, x, lam2, dcols, C, Q, Y.shape)
-
-    x0 = _params(lam2_0)
-    sol = least_squares(fun, x0, jac=jac, method="lm", xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=max_nfev)
-    if not np.all(np.isfinite(sol.x)):
+    x = _params(lam2_0)
+    st = evaluate(x)
+    if st is None:
+        raise FitError("pole update: the model is not finite at the starting poles")
+    nfev = 1
+    mu = 1e-4
+    eye = np.eye(x.size)
+    JtJ, Jtr = st[6], st[7]
+    while nfev < max_nfev:
+        d = np.sqrt(np.diag(JtJ))
+        d[~(d > 0)] = 1.0
+        A = JtJ / np.outer(d, d)
+        g = Jtr / d
+        accepted = False
+        for _ in range(8):  # at most 8 rejected steps (mu x 10 each) per iteration
+            if nfev >= max_nfev:
+                break
+            try:
+                step = -np.linalg.solve(A + mu * eye, g) / d
+            except np.linalg.LinAlgError:
+                mu *= 10.0
+                continue
+            st_new = evaluate(x + step)
+            nfev += 1
+            if st_new is not None and st_new[5] <= st[5]:
+                accepted = True
+                break
+            mu *= 10.0
+        if not accepted:
+            break
+        decrease = st[5] - st_new[5]
+        x = x + step
+        st = st_new
+        mu = max(mu / 10.0, 1e-12)
+        JtJ, Jtr = st[6], st[7]
+        try:
+            sd = np.sqrt(np.abs(np.diag(np.linalg.inv(JtJ))) * st[5] / dof)
+        except np.linalg.LinAlgError:
+            sd = np.full(x.size, np.inf)
+        if (np.all(np.abs(step) <= 1e-2 * sd) or np.max(np.abs(step)) < 1e-13
+                or decrease <= 1e-12 * st[5]):
+            break
+    if not np.all(np.isfinite(x)):
         raise FitError("pole update diverged (non-finite parameters)")
-    J = jac(sol.x)
-    resid = fun(sol.x)
-    n_par = 2 * m + basis.n_cols(m) * Y.shape[1]
-    dof = resid.size - n_par
-    if dof <= 0:
-        raise FitError(f"pole update has {resid.size} data for {n_par} parameters")
-    s2 = float(resid @ resid) / dof
+    s2 = st[5] / dof
     try:
-        cov = s2 * np.linalg.inv(J.T @ J)
+        cov = s2 * np.linalg.inv(JtJ)
     except np.linalg.LinAlgError:
         cov = np.full((2 * m, 2 * m), np.nan)
-    return sol.x, cov, sol
+    return x, cov, SimpleNamespace(x=x, nfev=nfev)
 
 
 def _synthesis(f: np.ndarray, out: dict, kind: str, damping: str) -> np.ndarray:

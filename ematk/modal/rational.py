@@ -26,6 +26,20 @@ modes.  Any FRF kind is converted exactly to receptance; the least squares
 is weighted by ``|omega|^{2p}`` so that it minimises the residual of the
 input kind.  Grids need not start at 0 Hz nor be uniform.
 
+Automatic model order (``n_modes=None``, default, with ``refine=True``): the
+linear RFP at the number of peaks gives the starting poles of
+:func:`ematk.modal.selection.select_modes` (maximum-likelihood fit, modes
+added where the whitened residual peaks, split test for merged pairs,
+likelihood-ratio / modal-SNR test of every mode -- the rule shared with
+PolyMAX: every mode with modal SNR >= 6 is to be found, no spurious one;
+``extra``: ``found_by``, ``delta_chi2``, ``snr``, ``pair``).  Measured on
+random systems (:mod:`ematk.modal.random_systems`, 6 responses, seeds
+200-239 / 300-329 / 600-629 / 700-729): rfp on the driving point and grfp
+found every mode with SNR >= 6 at 1 %, 5 % and 10 % noise with no spurious
+mode; 95 % intervals covered the truth for 95-97 % of 240 (mode, draw)
+pairs (``benchmarks/bench_modal.py``).  With an explicit ``n_modes`` the
+fixed-order estimator below is used unchanged.
+
 With ``refine=True`` (default) the linear RFP poles are the starting point
 of the maximum-likelihood pole update of :func:`ematk.modal.lsfd.lsfd_arrays`
 (``refine=True``: variable-projection Levenberg-Marquardt on the FRFs in
@@ -520,6 +534,28 @@ def _ml_update(prep, lam2: np.ndarray, lam_out: np.ndarray, damping: str, lower:
     return new, f_std, eta_std, ""
 
 
+def _auto_select(prep, lam2: np.ndarray, damping: str, lower: bool):
+    """Automatic mode selection (:func:`ematk.modal.selection.select_modes`) from the linear RFP poles.
+
+    Runs on the FRFs in their input kind (white noise).  Returns ``(lambda2,
+    f_std, eta_std, extra)`` sorted by frequency, or None on a numerical
+    failure (then the fixed-order update is used); a FitError (no mode passes
+    the test) propagates.
+    """
+    from .selection import select_modes
+
+    k = KIND_POWER[prep.original_kind]
+    H = prep.data if k == 0 else prep.data * ((1j * prep.omega) ** k)[:, None, None]
+    try:
+        out, info = select_modes(prep.f, H, prep.original_kind, lam2, damping=damping,
+                                 lower_residual=lower, upper_residual=True)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    order = np.argsort(out["lambda2"].real)
+    extra = {key: np.asarray(info[key])[order] for key in ("found_by", "delta_chi2", "snr", "pair")}
+    return out["lambda2"][order], out["f_std"][order], out["eta_std"][order], extra
+
+
 def _rfp_table(
     frf: FRF,
     band,
@@ -543,7 +579,8 @@ def _rfp_table(
             "or use global_rfp"
         )
     H = prep.data.reshape(n_f, n_out * n_in)
-    if n_modes is None:
+    auto = n_modes is None
+    if auto:
         n_modes = _estimate_n_modes(prep)
     n_modes = int(n_modes)
     if n_modes < 1:
@@ -564,7 +601,15 @@ def _rfp_table(
     note = "refine=False"
     f_std = np.full(lam2.size, np.nan)
     eta_std = np.full(lam2.size, np.nan)
-    if refine:
+    sel_info: dict = {}
+    if refine and auto:
+        sel = _auto_select(prep, lam2, damping, lower)
+        if sel is not None:
+            lam2, f_std, eta_std, sel_info = sel
+            lam_lin = _match(lam2, lam_lin)
+            refined = True
+            note = ""
+    if refine and not refined:
         lam_ml, fs_ml, es_ml, note = _ml_update(prep, lam2, _out_of_band(lam_all, f_lo, f_hi),
                                                 damping, lower, MAX_SHIFT_STD)
         if lam_ml is not None:
@@ -620,6 +665,7 @@ def _rfp_table(
             "refine_note": note,
             "rfp_f_hz": f_eta_from_lambda2(lam_lin)[0],
             "rfp_eta": f_eta_from_lambda2(lam_lin)[1],
+            **sel_info,
         },
     )
 

@@ -1,0 +1,478 @@
+"""Automatic, deterministic mode selection shared by rfp, grfp and PolyMAX.
+
+Every estimator proposes starting poles (RFP: the poles of the rational
+model at the number of peaks; PolyMAX: the medoids of the clusters of
+stable poles over model orders).  :func:`select_modes` then decides which
+modes the data support, with one rule for all methods:
+
+1. **Maximum-likelihood fit.**  All poles are updated together with the
+   residues and residual terms (variable projection,
+   :func:`ematk.modal.lsfd.lsfd_arrays` with ``refine=True``) on the FRFs in
+   their input kind, where the noise is white.
+2. **Noise level.**  The complex noise standard deviation ``sigma_j`` of each
+   FRF is estimated from the residual with its degrees of freedom,
+   ``sigma_j^2 = sum_l |r_lj|^2 / (n_f - n_lin - n_pole / n_frf)`` (``n_lin``
+   complex residues and residual terms per FRF, ``n_pole = 2 n_modes`` real pole
+   parameters shared by the ``n_frf`` FRFs), never below ``1e-7`` of the
+   FRF's RMS (noise-free data).
+3. **Add a mode where the residual peaks.**  The whitened residual power
+   ``p_l = sum_j |r_lj|^2 / sigma_j^2`` has ``2 p_l ~ chi2(2 n_frf)`` on
+   noise; where its largest value exceeds the false-alarm level
+   ``chi2.isf(alpha / n_f, 2 n_frf)`` a mode is tried there (loss factor from
+   the best of a small grid, then all poles re-fitted by ML) and kept when
+   it passes the test of step 4 (a cheap screen first: the test with all
+   poles fixed).  Places that failed are not tried again until a mode has
+   been added.  Repeated until no line stands out, ``max_add`` modes were
+   added or ``MAX_FAILED_ADDS = 2`` candidates in a row failed (model error
+   of measured data also peaks in the residual).  This finds modes masked
+   by stronger ones.
+4. **Drop what the data do not support.**  For each mode the likelihood
+   ratio of the model with and without it (other poles fixed, residues
+   re-fitted), ``delta_chi2 = (RSS_without - RSS_with)`` of the data
+   whitened to unit variance per real component, must exceed
+   ``chi2.isf(alpha / n_f, 2 + 2 n_frf)`` (a chi-square test on the mode's
+   ``2 + 2 n_frf`` parameters with a Bonferroni correction for the ``n_f``
+   places a spurious pole could sit), and its estimated modal SNR must be at
+   least ``snr_floor = 3`` (noise std for this SNR: the smaller of the above
+   and the median estimate ``sqrt(median_l |r_lj|^2 / ln 2)``, which a mode
+   still missing from the model does not inflate).  Poles outside the band,
+   with ``eta`` outside
+   ``(0, 0.5)``, or two modes closer than one line are also removed.  The
+   least significant failing mode is dropped and the rest re-fitted until
+   every mode passes.
+
+Modal SNR (the rule the tests assert): the peak over the lines of the
+noise-whitened norm of the mode's own term, ``SNR_r = max_l sqrt(sum_j
+|term_rj(omega_l)|^2 / sigma_j^2)`` (the modal peak
+``|A_rj| omega^k / (omega_r^2 eta_r)`` where a line hits the peak, all
+responses together).  Every mode with ``SNR_r >= SNR_MIN = 6`` is to be
+found; at ``alpha = 1e-3`` a noise-only band gives a spurious mode with
+probability about ``alpha``.
+
+5. **Split test.**  Each mode is replaced by two poles half a bandwidth
+   either side (linear fit); if that lowers the whitened RSS by more than
+   the threshold of step 4, the split is fitted by ML and kept when both
+   survive step 4 (a close pair merged by the starting poles is resolved);
+   a gain above the 1 % level of ``chi2(2 + 2 n_frf)`` only flags the mode as a
+   possible unresolved pair.
+
+Pairs: modes closer than ``PAIR_BANDWIDTHS = 3`` half-power bandwidths
+(``|f_a - f_b| < 3 max(eta_a f_a, eta_b f_b)``) and modes flagged by the
+split test carry ``extra["pair"] = True``.
+
+Uncertainty: ``f_std``/``eta_std`` are ``s^2 (J^T J)^{-1}`` of the final ML
+fit (projected Jacobian: residues and residual terms are nuisance
+parameters; ``s^2`` the residual variance with the degrees of freedom of the
+fit), first-order propagated.  This is the Cramér-Rao bound
+(:func:`ematk.modal.crb.cramer_rao`) evaluated at the estimate.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy.special import chdtri
+
+from ..errors import FitError
+from ..frf import KIND_POWER
+
+__all__ = ["select_modes", "SNR_MIN", "PAIR_BANDWIDTHS", "ALPHA", "pair_flags", "modal_snr_of_fit"]
+
+#: modes whose modal SNR is at least this are to be found by every method [-]
+SNR_MIN = 6.0
+#: false-alarm probability of the add/drop tests per band [-]
+ALPHA = 1e-3
+#: modes closer than this many half-power bandwidths are flagged as a pair [-]
+PAIR_BANDWIDTHS = 3.0
+#: estimated modal SNR below which a mode is never reported [-]
+SNR_FLOOR = 3.0
+#: the search of the residual stops after this many candidates in a row failed the test
+MAX_FAILED_ADDS = 2
+#: noise std never taken below this fraction of an FRF's RMS (noise-free data) [-]
+REL_NOISE_FLOOR = 1e-7
+_ETA_GRID = np.array([0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2])
+
+
+def _f_eta(lam2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    re = lam2.real
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.sqrt(np.maximum(re, 0.0)) / (2 * np.pi), lam2.imag / re
+
+
+def pair_flags(f_hz: np.ndarray, eta: np.ndarray, bandwidths: float = PAIR_BANDWIDTHS) -> np.ndarray:
+    """Modes closer to a neighbour than ``bandwidths`` half-power bandwidths (bool per mode)."""
+    f_hz = np.asarray(f_hz, float)
+    bw = np.abs(np.asarray(eta, float)) * f_hz
+    d = np.abs(f_hz[:, None] - f_hz[None, :])
+    lim = bandwidths * np.maximum(bw[:, None], bw[None, :])
+    np.fill_diagonal(d, np.inf)
+    return np.any(d < lim, axis=1)
+
+
+class _Problem:
+    """Whitened data and basis of one band (the fixed parts of the selection)."""
+
+    def __init__(self, f, H, kind, damping, lower, upper):
+        from .lsfd import _Basis
+
+        self.f = np.asarray(f, float)
+        self.H = np.asarray(H, complex)
+        self.kind = kind
+        self.damping = damping
+        self.lower = lower
+        self.upper = upper
+        n_f = self.f.size
+        self.Yc = self.H.reshape(n_f, -1)
+        self.n_c = self.Yc.shape[1]
+        self.rms = np.sqrt(np.mean(np.abs(self.Yc) ** 2, axis=0))
+        self.basis = _Basis(2 * np.pi * self.f, KIND_POWER[kind], damping, lower, upper)
+        self.n_extra = int(lower) + int(upper)
+
+    def fit(self, lam2, sig=None, reweight: bool = True, max_nfev: int = 200):
+        """ML fit of all poles with the data whitened by ``sig`` (one pass; the
+        covariance ``s^2 (J^T J)^{-1}`` does not depend on the overall scale)."""
+        from .lsfd import _lam2, _refine, _solve
+
+        if sig is None:
+            sig = self.sigma(self.resid(lam2)[1], lam2.size)
+        x, cov, _ = _refine(self.basis, self.whitened(sig), lam2, max_nfev)
+        # iterated re-weighting from the new residual while the relative weights of
+        # the FRFs move by more than 2 % (at most 3 more passes)
+        for _ in range(3 if reweight else 0):
+            sig_new = self.sigma(self.resid(_lam2(x))[1], lam2.size)
+            ratio = sig_new / sig
+            if ratio.size < 2 or ratio.max() / ratio.min() <= 1.02:
+                break
+            sig = sig_new
+            x, cov, _ = _refine(self.basis, self.whitened(sig), _lam2(x))
+        lam2 = _lam2(x)
+        m = lam2.size
+        sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+        f_hz, eta = _f_eta(lam2)
+        Y = np.vstack([self.Yc.real, self.Yc.imag])
+        C, _, _ = _solve(self.basis.build(lam2), Y)
+        return self.pack(lam2, C, 0.5 * f_hz * sd[:m], eta * sd[m:], cov)
+
+    def pack(self, lam2, C, f_std, eta_std, cov):
+        from .lsfd import _complex_coeffs
+
+        n_out, n_in = self.H.shape[1:]
+        res, low, up = _complex_coeffs(C, lam2.size, self.basis, n_out, n_in)
+        return {"lambda2": lam2, "residues": res, "lower_residual": low, "upper_residual": up,
+                "f_std": f_std, "eta_std": eta_std, "cov": cov, "nfev": 0}
+
+    def resid(self, lam2) -> tuple[np.ndarray, np.ndarray]:
+        """Coefficients (real, unscaled) and complex residual (n_f, n_c) of the linear fit."""
+        from .lsfd import _solve
+
+        Y = np.vstack([self.Yc.real, self.Yc.imag])
+        C, r, _ = _solve(self.basis.build(lam2), Y)
+        n_f = self.f.size
+        return C, r[:n_f] + 1j * r[n_f:]
+
+    def sigma(self, resid: np.ndarray, n_modes: int) -> np.ndarray:
+        dof = self.f.size - (n_modes + self.n_extra) - 2.0 * n_modes / self.n_c
+        s = np.sqrt(np.sum(np.abs(resid) ** 2, axis=0) / max(dof, 1.0))
+        # numerical floor (noise-free data): REL_NOISE_FLOOR of each FRF's RMS
+        s = np.maximum(s, REL_NOISE_FLOOR * self.rms)
+        s[~(s > 0)] = 1.0
+        return s
+
+    def sigma_robust(self, resid: np.ndarray) -> np.ndarray:
+        """Noise std from the median of ``|r|^2`` (``E|n|^2 ln 2`` for circular Gaussian
+        noise): not inflated by the lines of a mode that is not (yet) in the model."""
+        s = np.sqrt(np.median(np.abs(resid) ** 2, axis=0) / np.log(2.0))
+        s = np.maximum(s, REL_NOISE_FLOOR * self.rms)
+        s[~(s > 0)] = 1.0
+        return s
+
+    def whitened(self, sig: np.ndarray) -> np.ndarray:
+        w = np.sqrt(2.0) / sig  # unit variance per real component
+        return np.vstack([self.Yc.real, self.Yc.imag]) * w
+
+    def delta_chi2(self, lam2: np.ndarray, sig: np.ndarray) -> np.ndarray:
+        """Increase of the whitened RSS when each mode is left out (poles fixed)."""
+        from .lsfd import _solve
+
+        Y = self.whitened(sig)
+        full = float(np.sum(_solve(self.basis.build(lam2), Y)[1] ** 2))
+        out = np.empty(lam2.size)
+        for r in range(lam2.size):  # loop over modes, not lines
+            keep = np.arange(lam2.size) != r
+            if keep.any():
+                out[r] = float(np.sum(_solve(self.basis.build(lam2[keep]), Y)[1] ** 2)) - full
+            elif self.n_extra:
+                from .lsfd import _solve as _s
+
+                B = self.basis.build(lam2)[:, 2:]
+                out[r] = float(np.sum(_s(B, Y)[1] ** 2)) - full
+            else:
+                out[r] = float(np.sum(Y**2)) - full
+        return out
+
+    def snr(self, lam2: np.ndarray, C: np.ndarray, sig: np.ndarray) -> np.ndarray:
+        """Estimated modal SNR of each mode (module docstring)."""
+        B = self.basis.build(lam2)
+        out = np.empty(lam2.size)
+        for r in range(lam2.size):  # loop over modes
+            t = B[:, 2 * r, None] * C[2 * r][None] + B[:, 2 * r + 1, None] * C[2 * r + 1][None]
+            out[r] = float(np.sqrt(np.max(np.sum(np.abs(t / sig[None]) ** 2, axis=1))))
+        return out
+
+
+def modal_snr_of_fit(f, H, kind, lam2, damping="hysteretic", lower=True, upper=True) -> np.ndarray:
+    """Estimated modal SNR of given poles on FRFs (noise from the residual), [-]."""
+    pb = _Problem(f, H, kind, damping, lower, upper)
+    lam2 = np.asarray(lam2, complex)
+    C, r = pb.resid(lam2)
+    return pb.snr(lam2, C, np.minimum(pb.sigma(r, lam2.size), pb.sigma_robust(r)))
+
+
+def select_modes(
+    f: np.ndarray,
+    H: np.ndarray,
+    kind: str,
+    lambda2: np.ndarray,
+    *,
+    damping: str = "hysteretic",
+    lower_residual: bool = True,
+    upper_residual: bool = True,
+    alpha: float = ALPHA,
+    snr_floor: float = SNR_FLOOR,
+    max_add: int = 8,
+    n_modes: int | None = None,
+    info: dict | None = None,
+) -> tuple[dict[str, Any], dict[str, list]]:
+    """Mode selection with ML poles and calibrated standard deviations (module docstring).
+
+    Parameters
+    ----------
+    f : ndarray (n_f,)
+        Lines [Hz] (> 0 with a lower residual).
+    H : ndarray (n_f, n_out, n_in)
+        FRFs in ``kind`` [SI unit].
+    kind : {"receptance", "mobility", "accelerance"}
+        FRF kind.
+    lambda2 : ndarray of complex
+        Starting poles ``omega_r^2 (1 + i eta_r)`` [rad^2/s^2].
+    damping : {"hysteretic", "viscous"}
+        Modal model.
+    lower_residual, upper_residual : bool
+        Residual terms (nuisance parameters).
+    alpha : float
+        False-alarm probability of the add/drop tests [-].
+    snr_floor : float
+        Modes with an estimated modal SNR below this are dropped [-].
+    max_add : int
+        Largest number of modes added from the residual [-].
+    n_modes : int, optional
+        Keep at most this many modes (the most significant); no modes are
+        added once this many are present.
+    info : dict of lists, optional
+        Per-start-pole diagnostics carried along (entries of added modes get
+        NaN / -1).
+
+    Returns
+    -------
+    out : dict
+        As :func:`ematk.modal.lsfd.lsfd_arrays` (``lambda2``, ``residues``, ...,
+        ``f_std``, ``eta_std``).
+    info : dict of lists
+        The carried diagnostics plus ``found_by`` ("start"/"residual"),
+        ``delta_chi2``, ``snr`` and ``pair`` per mode.
+
+    Raises
+    ------
+    FitError
+        If no mode passes.
+    """
+    from .lsfd import _solve
+
+    pb = _Problem(f, H, kind, damping, lower_residual, upper_residual)
+    n_f = pb.f.size
+    f_lo, f_hi = float(pb.f.min()), float(pb.f.max())
+    spacing = float(np.median(np.diff(pb.f))) if n_f > 1 else 1.0
+    thr_drop = float(chdtri(2 + 2 * pb.n_c, alpha / n_f))
+    thr_add = float(chdtri(2 * pb.n_c, alpha / n_f))
+    info = {k: list(v) for k, v in (info or {}).items()}
+    lam2 = np.asarray(lambda2, complex).reshape(-1)
+    # start poles: loss factor at least 1e-5 (a pole on the real axis has no finite model)
+    lam2 = lam2.real * (1 + 1j * np.maximum(lam2.imag / np.where(lam2.real > 0, lam2.real, 1.0), 1e-5))
+    info["found_by"] = ["start"] * lam2.size
+    for k in info:
+        if len(info[k]) != lam2.size:
+            info[k] = (list(info[k]) + [np.nan] * lam2.size)[: lam2.size]
+
+    def sane(l2):
+        fe, ee = _f_eta(l2)
+        return np.isfinite(fe) & (fe >= f_lo) & (fe <= f_hi) & (ee > 0) & (ee < 0.5)
+
+    def subset(d, keep):
+        return {k: [v for v, o in zip(vals, keep) if o] for k, vals in d.items()}
+
+    def fit_clean(l2, inf, sig0=None, trial: bool = False):
+        """ML fit; drop poles that leave the band or lose their damping; refit."""
+        ok = sane(l2)
+        l2, inf = l2[ok], subset(inf, ok)
+        for _ in range(l2.size + 1):
+            if l2.size == 0:
+                raise FitError("no mode left in the band after the pole update")
+            # a trial (candidate mode) keeps the weights and has a short budget: a real
+            # mode converges in a few steps from its candidate pole
+            out = pb.fit(l2, sig0, reweight=not trial, max_nfev=15 if trial else 200)
+            out["reweighted"] = not trial
+            ok = sane(out["lambda2"])
+            if np.all(ok):
+                return out, inf
+            l2, inf = out["lambda2"][ok], subset(inf, ok)
+        raise FitError("pole update did not settle")  # pragma: no cover
+
+    def linear(l2):
+        """Fixed-pole fit in the format of the ML fit (standard deviations unknown)."""
+        C, _ = pb.resid(l2)
+        nan = np.full(l2.size, np.nan)
+        return pb.pack(l2, C, nan, nan, None)
+
+    def drop_loop(out, inf, guard: int = -1, sig0=None):
+        """Drop the least significant failing mode (poles fixed) until all pass, then
+        re-fit the survivors by ML and test again; returns (out, inf, drop, snr, sig).
+        With ``guard > 0`` (a trial: the last ``guard`` modes were just added, data
+        weights ``sig0``) return None as soon as one of the new modes is the one to drop;
+        an old mode may be dropped (the new one replaces it)."""
+        for _ in range(4):
+            changed = False
+            while True:
+                l2 = out["lambda2"]
+                C, r = pb.resid(l2)
+                sig = pb.sigma(r, l2.size)
+                drop = pb.delta_chi2(l2, sig)
+                snr = pb.snr(l2, C, np.minimum(sig, pb.sigma_robust(r)))
+                fe, _ = _f_eta(l2)
+                srt = np.argsort(fe)
+                close = np.flatnonzero(np.diff(fe[srt]) < spacing)
+                score = np.minimum(drop / thr_drop, snr / snr_floor)
+                if close.size:
+                    pair = srt[[close[0], close[0] + 1]]
+                    worst = int(pair[np.argmin(score[pair])])
+                else:
+                    worst = int(np.argmin(score))
+                    if score[worst] >= 1.0:
+                        break
+                if guard > 0 and worst >= l2.size - guard:  # the trial's own mode fails
+                    return None
+                if l2.size == 1:
+                    raise FitError("no mode passed the significance test (delta chi2 "
+                                   f"{drop[0]:.1f} < {thr_drop:.1f} or SNR {snr[0]:.1f} < {snr_floor:g})")
+                keep = np.arange(l2.size) != worst
+                out, inf = linear(l2[keep]), subset(inf, keep)
+                changed = True
+            if not changed:
+                return out, inf, drop, snr, sig
+            out, inf = fit_clean(out["lambda2"], inf, sig0, trial=guard > 0)
+        return out, inf, drop, snr, sig
+
+    def rss(l2, sig_ref):
+        return float(np.sum(_solve(pb.basis.build(l2), pb.whitened(sig_ref))[1] ** 2))
+
+    def better(out_new, out_old, sig_ref) -> bool:
+        """A trial is kept when it has more modes, or as many and a significantly better fit."""
+        n_new, n_old = out_new["lambda2"].size, out_old["lambda2"].size
+        if n_new != n_old:
+            return n_new > n_old
+        return rss(out_old["lambda2"], sig_ref) - rss(out_new["lambda2"], sig_ref) > thr_drop
+
+    out, info = fit_clean(lam2, info)
+    out, info, drop, snr, sig = drop_loop(out, info)
+    tried: list[float] = []
+    failed = added = 0
+    for _ in range(2 * int(max_add) + MAX_FAILED_ADDS):
+        if failed >= MAX_FAILED_ADDS or added >= int(max_add):
+            break
+        if n_modes is not None and out["lambda2"].size >= n_modes:
+            break
+        l2 = out["lambda2"]
+        _, r = pb.resid(l2)
+        p = 2.0 * np.sum(np.abs(r / sig[None]) ** 2, axis=1)
+        for ft in tried:  # do not retry a place that failed
+            p[np.abs(pb.f - ft) <= 2 * spacing] = 0.0
+        j = int(np.argmax(p))
+        if p[j] <= thr_add:
+            break
+        fc = float(pb.f[j])
+        tried.append(fc)
+        wc2 = (2 * np.pi * fc) ** 2
+        # loss factor of the candidate: best linear fit over a small grid
+        costs = [float(np.sum(np.abs(pb.resid(np.append(l2, wc2 * (1 + 1j * e)))[1] / sig[None]) ** 2))
+                 for e in _ETA_GRID]
+        cand = wc2 * (1 + 1j * _ETA_GRID[int(np.argmin(costs))])
+        # cheap screen: the candidate must pass the test with all poles fixed
+        if pb.delta_chi2(np.append(l2, cand), sig)[-1] < thr_drop:
+            continue
+        inf_new = {k: list(v) + [np.nan] for k, v in info.items()}
+        inf_new["found_by"][-1] = "residual"
+        try:
+            out_n, inf_n = fit_clean(np.append(l2, cand), inf_new, sig, trial=True)
+            res_n = drop_loop(out_n, inf_n, guard=1, sig0=sig)
+        except (FitError, np.linalg.LinAlgError, ValueError):
+            res_n = None
+        if res_n is None or not better(res_n[0], out, sig):
+            failed += 1
+            continue  # the new mode did not survive or did not help: keep the previous model
+        out_n, inf_n, drop_n, snr_n, sig_n = res_n
+        failed = 0
+        added += 1
+        tried = []  # the model changed: places that failed before may now succeed
+        out, info, drop, snr, sig = out_n, inf_n, drop_n, snr_n, sig_n
+    # split test: could a mode be an unresolved pair?  Replace it by two poles half
+    # a bandwidth either side (linear fit); a significant gain -> ML fit of the split,
+    # kept when both survive; a gain at the lenient level -> flag as a possible pair
+    thr_flag = float(chdtri(2 + 2 * pb.n_c, 0.01))
+    suspect = np.zeros(out["lambda2"].size, bool)
+    for r in range(out["lambda2"].size):
+        if n_modes is not None and out["lambda2"].size >= n_modes:
+            break
+        l2 = out["lambda2"]
+        if r >= l2.size:
+            break
+        Y = pb.whitened(sig)
+        base = float(np.sum(_solve(pb.basis.build(l2), Y)[1] ** 2))
+        fr, er = _f_eta(l2[r : r + 1])
+        wr2 = (2 * np.pi * fr[0]) ** 2
+        two = wr2 * (1 + np.array([-0.5, 0.5]) * er[0]) ** 2 * (1 + 0.5j * er[0])
+        l2s = np.concatenate([np.delete(l2, r), two])
+        gain = base - float(np.sum(_solve(pb.basis.build(l2s), Y)[1] ** 2))
+        if gain < thr_flag:
+            continue
+        suspect[r] = True
+        if gain < thr_drop:
+            continue
+        inf_s = {k: [v for i, v in enumerate(vals) if i != r] + [vals[r], np.nan] for k, vals in info.items()}
+        inf_s["found_by"][-1] = "split"
+        try:
+            out_s, inf_s = fit_clean(l2s, inf_s, sig, trial=True)
+            res_s = drop_loop(out_s, inf_s, guard=2, sig0=sig)
+        except (FitError, np.linalg.LinAlgError, ValueError):
+            res_s = None
+        if res_s is not None and res_s[0]["lambda2"].size > l2.size:
+            out, info, drop, snr, sig = res_s
+            suspect = np.zeros(out["lambda2"].size, bool)
+    if n_modes is not None and out["lambda2"].size > n_modes:
+        suspect = np.zeros(int(n_modes), bool)
+        keep = np.sort(np.argsort(-drop, kind="stable")[: int(n_modes)])
+        out, info = fit_clean(out["lambda2"][keep], subset(info, keep))
+        C, r = pb.resid(out["lambda2"])
+        sig = pb.sigma(r, out["lambda2"].size)
+        drop = pb.delta_chi2(out["lambda2"], sig)
+        snr = pb.snr(out["lambda2"], C, np.minimum(sig, pb.sigma_robust(r)))
+    if not out.get("reweighted", True):  # final fit with the FRF weights iterated
+        out, info = fit_clean(out["lambda2"], info)
+        C, r = pb.resid(out["lambda2"])
+        sig = pb.sigma(r, out["lambda2"].size)
+        drop = pb.delta_chi2(out["lambda2"], sig)
+        snr = pb.snr(out["lambda2"], C, np.minimum(sig, pb.sigma_robust(r)))
+    fe, ee = _f_eta(out["lambda2"])
+    info["delta_chi2"] = list(drop)
+    info["snr"] = list(snr)
+    info["pair"] = list(pair_flags(fe, ee) | suspect[: fe.size])
+    return out, info
