@@ -141,7 +141,7 @@ def fit_table(frf, method: str, band=None, n_modes=None, damping: str = "hystere
     if method == "polymax":
         from ..modal.lscf import polymax
 
-        out = polymax(frf, band, n_modes=n_modes, damping=damping)
+        out = polymax(frf, band, n_modes=n_modes, damping=damping, refine=refine)
         return out[0] if isinstance(out, tuple) else out
     raise FitError(f"unknown method {method!r}; choose from {METHODS}")
 

@@ -110,6 +110,14 @@ __all__ = [
     # exponential-window correction
     "correct_table",
     "window_tau_from_metadata",
+    # automatic mode selection and the random test systems it is proven on
+    "select_modes",
+    "pair_flags",
+    "SNR_MIN",
+    "random_system",
+    "RandomSystem",
+    "modal_snr",
+    "match_modes",
 ]
 
 # PolyMAX, stabilisation and LSFD live in their own modules (imported last:
@@ -124,4 +132,6 @@ from .lscf import (  # noqa: E402
     stabilization,
 )
 from .lsfd import lsfd, lsfd_arrays  # noqa: E402
+from .random_systems import RandomSystem, match_modes, modal_snr, random_system  # noqa: E402
+from .selection import SNR_MIN, pair_flags, select_modes  # noqa: E402
 from .window import correct_table, window_tau_from_metadata  # noqa: E402
