@@ -18,6 +18,10 @@ Modules
 ``modes_api`` the :class:`Modes` interface of exact, FE and rigid-bar results (``lambda2``,
             ``f_hz``, ``eta``, ``n_modes``, ``shapes(x)`` -> ``(n_modes, n_x)`` each) and the
             count vocabulary ``n_modes=`` / ``n_elements=`` (``n=`` kept as an alias).
+``theory``  :class:`BeamTheory` (Euler / Timoshenko / shear-only / rotary-only), closed-form
+            pinned-pinned frequencies; ``timoshenko_fe`` the IIE Timoshenko element.
+``laws``    support laws ``k*(omega)`` (hysteretic, viscous, fractional, Maxwell, bands),
+            :class:`LawSupport` (frequency-dependent supports, FE model only).
 ``_harmonic`` input checks, window, directions and labels shared by the exact and FE FRFs.
 
 Conventions
@@ -103,10 +107,34 @@ from .exact import (
     wittrick_williams_count,
 )
 from .fe import FEModel, FEModes, fe_frf, fe_frf_array, fe_modes
+from .laws import (
+    BandsLaw,
+    FractionalLaw,
+    HystereticLaw,
+    LawSupport,
+    MaxwellLaw,
+    SupportLaw,
+    ViscousLaw,
+    get_law,
+    law_from_dict,
+    law_setup,
+    register_law,
+    support_matrices,
+)
 from .modes_api import Modes
 from .rigid import RigidModes, rigid_body_modes, rigid_transition_kbar
 from .sweep import ModeSweep, SweepResult, sweep_modes
 from .system import Beam, BeamSystem, Support, ideal_setup, paper_setup
+from .theory import (
+    BeamTheory,
+    euler,
+    pinned_pinned_f_hz,
+    pinned_pinned_omega,
+    rotary_only,
+    shear_only,
+    timoshenko,
+)
+from .timoshenko_fe import timoshenko_element, timoshenko_element_matrices
 
 __all__ = [
     "Beam",
@@ -145,4 +173,25 @@ __all__ = [
     "ModeSweep",
     "SweepResult",
     "sweep_modes",
+    "BeamTheory",
+    "euler",
+    "timoshenko",
+    "shear_only",
+    "rotary_only",
+    "pinned_pinned_f_hz",
+    "pinned_pinned_omega",
+    "SupportLaw",
+    "HystereticLaw",
+    "ViscousLaw",
+    "FractionalLaw",
+    "MaxwellLaw",
+    "BandsLaw",
+    "LawSupport",
+    "law_setup",
+    "support_matrices",
+    "get_law",
+    "register_law",
+    "law_from_dict",
+    "timoshenko_element",
+    "timoshenko_element_matrices",
 ]

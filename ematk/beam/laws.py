@@ -1232,6 +1232,59 @@ class LawSupport:
         return support_matrices(omega, self.transverse, self.theta_deg, self.R, self.longitudinal,
                                 self.rotational, derivative=True)
 
+    @property
+    def K(self) -> np.ndarray:
+        """Not defined: the matrix depends on frequency (use :meth:`matrix` or :meth:`at`).
+
+        Raises :class:`~ematk.errors.ModelError`: a solver that reads a constant
+        ``Support.K`` (the exact model, the rigid bar, the energies) does not
+        model frequency-dependent supports.
+        """
+        raise ModelError(
+            f"support {self.name!r} at x={self.x} m is frequency-dependent: exact model supports "
+            "theory='euler' with constant supports; use model='fe' (or freeze it with LawSupport.at(omega0))"
+        )
+
+    @property
+    def C(self) -> np.ndarray:
+        """Ideal constraint rows: none (shape (0, 3))."""
+        return np.zeros((0, 3))
+
+    @property
+    def n_constraints(self) -> int:
+        """Number of ideal constraints: 0."""
+        return 0
+
+    @property
+    def is_symmetric(self) -> bool:
+        """Whether ``matrix(omega)`` is symmetric: always (``k_l e_l e_l^T + k_t e_t e_t^T + k_r e_r e_r^T``)."""
+        return True
+
+    def terms(self) -> tuple[tuple[SupportLaw, np.ndarray], ...]:
+        """Rank-one decomposition ``matrix(omega) = sum_j law_j.k(omega) g_j g_j^T``.
+
+        Returns
+        -------
+        tuple of (SupportLaw, ndarray shape (3,))
+            ``(law, g)`` pairs on ``[u, w, rotation]``: the transverse law along
+            ``e_t``, the longitudinal law along ``e_l`` (for constant ``R`` the
+            transverse law scaled by ``sqrt(R)`` in ``g``), the rotational law
+            along ``e_r = [0, 0, 1]``.  What an FE state augmentation of
+            Maxwell laws needs.
+        """
+        th = np.deg2rad(self.theta_deg)
+        c, s = np.cos(th), np.sin(th)
+        el = np.array([c, s, 0.0])
+        et = np.array([-s, c, 0.0])
+        out = [(self.transverse, et)]
+        if self.longitudinal is not None:
+            out.append((self.longitudinal, el))
+        elif self.R != 0.0:
+            out.append((self.transverse, np.sqrt(self.R) * el))
+        if self.rotational is not None:
+            out.append((self.rotational, np.array([0.0, 0.0, 1.0])))
+        return tuple(out)
+
     def at(self, omega0: complex) -> Support:
         """Frozen :class:`~ematk.beam.system.Support` with ``K = matrix(omega0)``."""
         return Support(self.x, self.matrix(np.array([omega0]))[0], None, self.name)

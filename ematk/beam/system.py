@@ -70,6 +70,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -455,6 +456,20 @@ def _merge(a: Support, b: Support) -> Support:
     return Support(a.x, a.K + b.K, C, name)
 
 
+_EXACT_ONLY = "exact model supports theory='euler' with constant supports; use model='fe'"
+
+
+def _euler_theory() -> Any:
+    from .theory import euler  # lazy: theory.py imports this module
+
+    return euler()
+
+
+def _is_law_support(s: object) -> bool:
+    """Whether ``s`` is a frequency-dependent support (a :class:`~ematk.beam.laws.LawSupport` or alike)."""
+    return not isinstance(s, Support) and callable(getattr(s, "matrix", None)) and hasattr(s, "x")
+
+
 @dataclass(frozen=True, eq=False)
 class BeamSystem:
     """A beam on point supports.
@@ -463,40 +478,97 @@ class BeamSystem:
     ----------
     beam : Beam
         The beam.
-    supports : sequence of Support
-        Supports at positions in ``[0, L]`` [m]; supports at the same position
-        are merged (stiffness added, constraints stacked).  Sorted by ``x``.
+    supports : sequence of Support or LawSupport
+        Supports at positions in ``[0, L]`` [m]; :class:`Support` objects at
+        the same position are merged (stiffness added, constraints stacked).
+        Sorted by ``x``.  A frequency-dependent
+        :class:`~ematk.beam.laws.LawSupport` is kept as it is (the FE model
+        evaluates ``matrix(omega)`` per line); one whose laws are all
+        hysteretic (``is_constant``) is replaced by its constant
+        :class:`Support` (``at(0.0)``), so every existing path is unchanged.
+    theory : BeamTheory, optional
+        Beam theory (:mod:`ematk.beam.theory`); default Euler-Bernoulli.  The
+        FE model honours Timoshenko theory (shear and rotary-inertia flags);
+        the exact solver supports Euler only (:meth:`check_exact`).
     """
 
     beam: Beam
-    supports: tuple[Support, ...] = ()
+    supports: tuple[Any, ...] = ()
+    theory: Any = field(default_factory=_euler_theory)
 
     def __post_init__(self) -> None:
         if not isinstance(self.beam, Beam):
             raise ModelError(f"beam must be a Beam, got {type(self.beam).__name__}")
-        sup = sorted((s for s in self.supports), key=lambda s: s.x)
+        from .theory import BeamTheory
+
+        if self.theory is None:
+            object.__setattr__(self, "theory", _euler_theory())
+        if not isinstance(self.theory, BeamTheory):
+            raise ModelError(f"theory must be a BeamTheory, got {type(self.theory).__name__}")
         L = self.beam.L
         tol = 1e-12 * L
-        merged: list[Support] = []
+        items = []
+        for s in self.supports:
+            if _is_law_support(s):
+                if bool(getattr(s, "is_constant", False)):
+                    s = s.at(0.0)
+            elif not isinstance(s, Support):
+                raise ModelError(f"supports must be Support or LawSupport objects, got {type(s).__name__}")
+            items.append(s)
+        sup = sorted(items, key=lambda s: s.x)
+        merged: list[Any] = []
         for s in sup:
-            if not isinstance(s, Support):
-                raise ModelError(f"supports must be Support objects, got {type(s).__name__}")
+            name = getattr(s, "name", "")
             if s.x < -tol or s.x > L + tol:
-                raise ModelError(f"support {s.name!r} at x={s.x} m lies outside the beam [0, {L}] m")
-            if abs(s.x) <= tol:
+                raise ModelError(f"support {name!r} at x={s.x} m lies outside the beam [0, {L}] m")
+            if abs(s.x) <= tol and s.x != 0.0:
                 s = s.moved(0.0)
-            elif abs(s.x - L) <= tol:
+            elif abs(s.x - L) <= tol and s.x != L:
                 s = s.moved(L)
-            if merged and abs(merged[-1].x - s.x) <= tol:
+            if (merged and isinstance(s, Support) and isinstance(merged[-1], Support)
+                    and abs(merged[-1].x - s.x) <= tol):
                 merged[-1] = _merge(merged[-1], s)
             else:
                 merged.append(s)
         object.__setattr__(self, "supports", tuple(merged))
 
+    # --- theory and frequency dependence -----------------------------------
+    @property
+    def law_supports(self) -> tuple[Any, ...]:
+        """The frequency-dependent supports (``LawSupport``) [-]."""
+        return tuple(s for s in self.supports if _is_law_support(s))
+
+    @property
+    def is_frequency_dependent(self) -> bool:
+        """Whether any support stiffness depends on frequency."""
+        return bool(self.law_supports)
+
+    @property
+    def is_euler(self) -> bool:
+        """Whether the beam theory is Euler-Bernoulli (no shear, no rotary inertia)."""
+        return bool(self.theory.is_euler)
+
+    def check_exact(self) -> None:
+        """Raise :class:`~ematk.errors.ModelError` unless the exact solver applies.
+
+        The exact solver (:mod:`ematk.beam.exact`) models Euler theory with
+        constant support matrices; Timoshenko theory and frequency-dependent
+        supports are modelled by the FE model (``model="fe"``).
+        """
+        if not self.is_euler or self.is_frequency_dependent:
+            what = [] if self.is_euler else [f"theory={self.theory.name!r}"]
+            what += [f"frequency-dependent support {s.name!r}" for s in self.law_supports]
+            raise ModelError(f"{_EXACT_ONLY} (this system has {', '.join(what)})")
+
+    def at(self, omega0: complex) -> BeamSystem:
+        """Copy with every frequency-dependent support frozen at ``omega0`` [rad/s] (``LawSupport.at``)."""
+        return BeamSystem(self.beam, tuple(s.at(omega0) if _is_law_support(s) else s for s in self.supports),
+                          self.theory)
+
     @property
     def is_self_adjoint(self) -> bool:
         """Section 3.2: self-adjoint iff every support matrix is symmetric (``K = K^T``)."""
-        return all(s.is_symmetric for s in self.supports)
+        return all(bool(getattr(s, "is_symmetric", True)) for s in self.supports)
 
     @property
     def positions(self) -> np.ndarray:
@@ -505,7 +577,11 @@ class BeamSystem:
 
     @property
     def max_loss_factor(self) -> float:
-        """Largest ``|Im K| / |Re K|`` ratio over the support matrices [-] (0 if undamped)."""
+        """Largest ``|Im K| / |Re K|`` ratio over the support matrices [-] (0 if undamped).
+
+        Constant supports only (raises :class:`~ematk.errors.ModelError` for a
+        frequency-dependent support, whose ratio depends on frequency).
+        """
         out = 0.0
         for s in self.supports:
             re = np.abs(s.K.real).max()
@@ -514,18 +590,39 @@ class BeamSystem:
                 out = max(out, im / re if re > 0 else np.inf)
         return float(out)
 
-    def with_supports(self, supports: Iterable[Support]) -> BeamSystem:
-        """Same beam on other supports."""
-        return BeamSystem(self.beam, tuple(supports))
+    def with_supports(self, supports: Iterable[Any]) -> BeamSystem:
+        """Same beam (and theory) on other supports."""
+        return BeamSystem(self.beam, tuple(supports), self.theory)
+
+    def with_theory(self, theory: Any) -> BeamSystem:
+        """Same beam and supports with another :class:`~ematk.beam.theory.BeamTheory`."""
+        return BeamSystem(self.beam, self.supports, theory)
 
     def to_dict(self) -> dict:
-        """Plain nested dict."""
-        return {"beam": self.beam.to_dict(), "supports": [s.to_dict() for s in self.supports]}
+        """Plain nested dict (``theory`` and law supports included; old dicts without them still load)."""
+        sup = []
+        for s in self.supports:
+            d = s.to_dict()
+            if _is_law_support(s):
+                d = {"law_support": d}
+            sup.append(d)
+        return {"beam": self.beam.to_dict(), "supports": sup, "theory": self.theory.to_dict()}
 
     @classmethod
     def from_dict(cls, d: dict) -> BeamSystem:
         """Inverse of :meth:`to_dict`."""
-        return cls(Beam.from_dict(d["beam"]), tuple(Support.from_dict(s) for s in d["supports"]))
+        from .theory import BeamTheory
+
+        sup = []
+        for s in d["supports"]:
+            if "law_support" in s:
+                from .laws import LawSupport
+
+                sup.append(LawSupport.from_dict(s["law_support"]))
+            else:
+                sup.append(Support.from_dict(s))
+        theory = BeamTheory.from_dict(d["theory"]) if d.get("theory") is not None else None
+        return cls(Beam.from_dict(d["beam"]), tuple(sup), theory)
 
 
 def paper_setup(

@@ -315,3 +315,59 @@ def interpolation_matrix(x_nodes: np.ndarray, x: Any) -> np.ndarray:
     out[2, r, d2 + 1] = (6 * s - 6 * s**2) / le
     out[2, r, d2 + 2] = -2 * s + 3 * s**2
     return out
+
+
+def assemble_theory(
+    x_nodes: np.ndarray, beam: Any, theory: Any, sparse: bool = False
+) -> tuple[Any, Any, Any, Any]:
+    """Assemble the free beam's global matrices for a :class:`~ematk.beam.theory.BeamTheory`.
+
+    Euler theory is :func:`assemble` (unchanged arithmetic); otherwise the
+    interdependent-interpolation Timoshenko element
+    (:func:`ematk.beam.timoshenko_fe.timoshenko_element_matrices`) with
+    ``G = theory.G(E)``, ``theory.kappa`` and the shear / rotary-inertia
+    flags.  The third nodal DOF is then the section rotation ``psi``.
+
+    Parameters
+    ----------
+    x_nodes : ndarray, shape (n_nodes,)
+        Increasing node coordinates [m].
+    beam : Beam
+        ``E`` [Pa], ``rho`` [kg/m^3], ``A`` [m^2], ``I`` [m^4].
+    theory : BeamTheory
+        Beam theory.
+    sparse : bool
+        Return ``scipy.sparse`` CSR matrices.
+
+    Returns
+    -------
+    K_axial, K_bending, M_axial, M_bending : ndarray or sparse, shape (N, N)
+        ``K_bending`` includes the shear strain energy, ``M_bending`` the rotary inertia.
+    """
+    if theory is None or theory.is_euler:
+        return assemble(x_nodes, beam.E, beam.rho, beam.A, beam.I, sparse=sparse)
+    import scipy.sparse as sp
+
+    from ..timoshenko_fe import timoshenko_element_matrices
+
+    x = np.asarray(x_nodes, dtype=float)
+    le = np.diff(x)
+    if le.size == 0 or np.any(le <= 0):
+        raise ModelError("mesh node coordinates must be strictly increasing")
+    n_el = le.size
+    N = 3 * x.size
+    G = theory.G(beam.E)
+    # the element matrices depend on le through Phi: evaluate once per distinct length (few in a mesh)
+    uniq, inv = np.unique(np.round(le / le.max(), 13), return_inverse=True)
+    per = [timoshenko_element_matrices(beam.E, G, beam.rho, beam.A, beam.I, theory.kappa,
+                                       float(le[np.argmax(inv == j)]), theory.shear, theory.rotary_inertia)
+           for j in range(uniq.size)]
+    idx = 3 * np.arange(n_el)[:, None] + np.arange(6)[None, :]
+    rows = np.repeat(idx[:, :, None], 6, axis=2).ravel()
+    cols = np.repeat(idx[:, None, :], 6, axis=1).ravel()
+    out = []
+    for part in range(4):
+        stack = np.stack([p[part] for p in per])[inv]  # (n_el, 6, 6)
+        Gm = sp.coo_matrix((stack.ravel(), (rows, cols)), shape=(N, N)).tocsr()
+        out.append(Gm if sparse else Gm.toarray())
+    return out[0], out[1], out[2], out[3]

@@ -20,11 +20,13 @@ import scipy.linalg as sla
 from ...errors import DataError, ModelError
 from .._harmonic import _check_dir, _direction_list, _kind_factor, _window_omega, frf_units, point_labels
 from ..modes_api import _count_arguments
+from ..system import _is_law_support
 from .eigen import (
     complex_modes,
 )
 from .elements import (
     assemble,
+    assemble_theory,
     constraint_basis,
     interpolation_matrix,
     mesh_nodes,
@@ -194,7 +196,11 @@ class FEModel:
         n_nodes = self.x_nodes.size
         self.n_dof = 3 * n_nodes
         self.sparse = bool(self.n_dof > 300) if sparse is None else bool(sparse)
-        Ka, Kb, Ma, Mb = assemble(self.x_nodes, beam.E, beam.rho, beam.A, beam.I, sparse=self.sparse)
+        self.theory = getattr(system, "theory", None)
+        if self.theory is None or self.theory.is_euler:
+            Ka, Kb, Ma, Mb = assemble(self.x_nodes, beam.E, beam.rho, beam.A, beam.I, sparse=self.sparse)
+        else:
+            Ka, Kb, Ma, Mb = assemble_theory(self.x_nodes, beam, self.theory, sparse=self.sparse)
         self.K_axial = Ka
         self.K_bending = Kb
         self.M = Ma + Mb
@@ -202,9 +208,15 @@ class FEModel:
         rows, cols, vals = [], [], []
         constraints = []
         self.symmetric = True
+        self.law_supports: list[tuple[np.ndarray, Any]] = []
         for s in system.supports:
             node = self.node_index(s.x)
             d = 3 * node + np.arange(3)
+            if _is_law_support(s):
+                # frequency-dependent: kept out of K; evaluated per line (support_matrix_lines)
+                self.law_supports.append((d, s))
+                self.symmetric &= bool(getattr(s, "is_symmetric", True))
+                continue
             if np.any(s.K != 0):
                 if Ks is not None:
                     Ks[np.ix_(d, d)] += s.K
@@ -229,6 +241,56 @@ class FEModel:
         self.constraints = constraints
         self.T = constraint_basis(self.n_dof, constraints, sparse=self.sparse)
 
+    # --- frequency-dependent supports ------------------------------------
+    @property
+    def is_frequency_dependent(self) -> bool:
+        """Whether some support stiffness depends on frequency (``LawSupport``)."""
+        return bool(self.law_supports)
+
+    def law_projections(self) -> list[tuple[np.ndarray, Any]]:
+        """Per frequency-dependent support: ``(P, support)`` with ``P = T[dofs, :]`` (3, N_r) dense."""
+        T = self.T
+        out = []
+        for d, s in self.law_supports:
+            P = T[d, :]
+            P = P.toarray() if hasattr(P, "toarray") else np.asarray(P)
+            out.append((P, s))
+        return out
+
+    def reduced_at(self, omega: Any, derivative: bool = False) -> np.ndarray:
+        """Reduced stiffness ``K_r(omega) = T^T K T + sum_s P_s^T K_s(omega) P_s`` at every ``omega``.
+
+        Parameters
+        ----------
+        omega : array_like, real or complex, shape (n,)
+            Angular frequencies [rad/s] (complex: window ``omega - i/tau``, or an eigenvalue).
+        derivative : bool
+            Return ``d K_r / d omega`` instead (only the support part depends on ``omega``).
+
+        Returns
+        -------
+        ndarray, complex, shape (n, N_r, N_r)
+            Dense, all lines at once (one batched product per support).
+        """
+        w = np.atleast_1d(np.asarray(omega, dtype=complex))
+        Kr, _ = self.reduced()
+        Kr = Kr.toarray() if hasattr(Kr, "toarray") else np.asarray(Kr)
+        out = (np.zeros((w.size,) + Kr.shape, complex) if derivative
+               else np.broadcast_to(Kr, (w.size,) + Kr.shape).astype(complex))
+        for P, s in self.law_projections():
+            Ks = s.dmatrix(w) if derivative else s.matrix(w)  # (n, 3, 3)
+            out += np.einsum("ai,fab,bj->fij", P, Ks, P, optimize=True)
+        return out
+
+    def static_support_stiffness(self) -> Any:
+        """Support stiffness at ``omega = 0`` on all DOFs (constant supports plus ``k*(0)`` of the laws)."""
+        if not self.law_supports:
+            return self.K_supports
+        Ks = self.K_supports.toarray() if hasattr(self.K_supports, "toarray") else np.array(self.K_supports)
+        for d, s in self.law_supports:
+            Ks[np.ix_(d, d)] += s.matrix(np.zeros(1))[0]
+        return Ks
+
     # --- small helpers --------------------------------------------------
     def node_index(self, x: float) -> int:
         """Index of the node at ``x`` [m] (raises if ``x`` is not a node)."""
@@ -250,11 +312,16 @@ class FEModel:
 
     # --- solutions --------------------------------------------------------
     def modes(
-        self, *legacy, n_modes: int | None = None, f_max: float | None = None, n: int | None = None
+        self, *legacy, n_modes: int | None = None, f_max: float | None = None, n: int | None = None,
+        **law_options: Any,
     ) -> FEModes:
-        """Complex modes (see :func:`fe_modes`); ``n`` and the positional ``(n_modes, f_max)`` are old forms."""
+        """Complex modes (see :func:`fe_modes`); ``n`` and the positional ``(n_modes, f_max)`` are old forms.
+
+        ``law_options`` (``method``, ``omega_ref``, ``rtol``, ``max_iter``) go to
+        :func:`law_modes` for frequency-dependent supports.
+        """
         kw = _count_arguments("FEModel.modes", legacy, ("n_modes", "f_max"), {"n_modes": n_modes, "f_max": f_max}, n)
-        return _modes_of_model(self, kw["n_modes"], kw["f_max"])
+        return _modes_of_model(self, kw["n_modes"], kw["f_max"], **law_options)
 
     def frf_array(
         self,
@@ -283,9 +350,10 @@ def static_zeros(model: FEModel) -> int:
     R = rigid_motions(model)
     if R.shape[1] == 0:
         return 0
-    Ks = model.T.T @ (model.K_supports @ (model.T @ R))
+    K0 = model.static_support_stiffness() if hasattr(model, "static_support_stiffness") else model.K_supports
+    Ks = model.T.T @ (K0 @ (model.T @ R))
     Ks = np.asarray(Ks)
-    scale = float(np.abs(model.K_supports).max()) if model.K_supports.shape[0] else 0.0
+    scale = float(np.abs(K0).max()) if K0.shape[0] else 0.0
     if scale == 0.0:
         return int(R.shape[1])
     sv = np.linalg.svd(Ks, compute_uv=False)
@@ -335,7 +403,11 @@ def _select(lam2: np.ndarray, n: int | None, f_max: float | None) -> np.ndarray:
     return idx
 
 
-def _modes_of_model(model: FEModel, n: int | None, f_max: float | None) -> FEModes:
+def _modes_of_model(model: FEModel, n: int | None, f_max: float | None, **law_options: Any) -> FEModes:
+    if model.law_supports:
+        return law_modes(model, n, f_max, **law_options)
+    if law_options:
+        raise ModelError(f"{sorted(law_options)} apply to frequency-dependent supports only")
     Kr, Mr = model.reduced()
     Nr = Kr.shape[0]
     if n is None and f_max is None:
@@ -356,6 +428,248 @@ def _modes_of_model(model: FEModel, n: int | None, f_max: float | None) -> FEMod
     if psi is phi:
         psi_sel = phi_sel
     return _finish_modes(model, lam2[idx], phi_sel, psi_sel, scale, True, refined[idx])
+
+
+def _augmentation_of(law: Any) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(K_a, C_a)`` on ``[q, z_1..z_n]`` that condense exactly to ``law.k(omega)``, or None.
+
+    Maxwell: :meth:`~ematk.beam.laws.MaxwellLaw.augmented`; viscous ``k0 + i omega c``:
+    ``[[k0]]``, ``[[c]]``; hysteretic ``k0 (1 + i gamma)``: ``[[k0 (1 + i gamma)]]``, no damping
+    matrix.  Other laws (fractional, bands) have no finite augmentation.
+    """
+    from ..laws import HystereticLaw, MaxwellLaw, ViscousLaw
+
+    if isinstance(law, MaxwellLaw):
+        K, C = law.augmented()
+        return K.astype(complex), C
+    if isinstance(law, ViscousLaw):
+        return np.array([[law.k0]], complex), np.array([[law.c]], float)
+    if isinstance(law, HystereticLaw):
+        return np.array([[law.k0 * (1.0 + 1j * law.gamma)]], complex), np.zeros((1, 1))
+    return None
+
+
+def _can_augment(model: FEModel) -> bool:
+    return all(_augmentation_of(law) is not None for _, s in model.law_supports for law, _g in s.terms())
+
+
+def _law_modes_check(model: FEModel) -> None:
+    if static_zeros(model):
+        raise ModelError("rigid-body freedom with frequency-dependent supports is not supported by law_modes")
+
+
+def _augmented_modes(
+    model: FEModel, n: int | None, f_max: float | None, polish: bool = True, rtol: float = 1e-10,
+    max_iter: int = 60,
+) -> FEModes:
+    """Exact state augmentation: one massless internal DOF per Maxwell arm and support direction."""
+    Kr, Mr = model.reduced()
+    Kr = Kr.toarray() if hasattr(Kr, "toarray") else np.asarray(Kr, complex)
+    Mr = Mr.toarray() if hasattr(Mr, "toarray") else np.asarray(Mr, float)
+    Nr = Kr.shape[0]
+    blocks = []
+    for P, s in model.law_projections():
+        for law, g in s.terms():
+            Ka, Ca = _augmentation_of(law)
+            blocks.append((g @ P, Ka, Ca))
+    nz = sum(Ka.shape[0] - 1 for _, Ka, _ in blocks)
+    Na = Nr + nz
+    K = np.zeros((Na, Na), complex)
+    C = np.zeros((Na, Na), complex)
+    M = np.zeros((Na, Na))
+    K[:Nr, :Nr] = Kr
+    M[:Nr, :Nr] = Mr
+    j = Nr
+    for p, Ka, Ca in blocks:
+        m = Ka.shape[0] - 1
+        z = slice(j, j + m)
+        for A, Aa in ((K, Ka), (C, Ca)):
+            A[:Nr, :Nr] += Aa[0, 0] * np.outer(p, p)
+            A[:Nr, z] += np.outer(p, Aa[0, 1:])
+            A[z, :Nr] += np.outer(Aa[1:, 0], p)
+            A[z, z] += Aa[1:, 1:]
+        j += m
+    # (K + s C + s^2 M) x = 0 with s = i lambda (time dependence e^{+i lambda t}).  The internal
+    # DOFs are massless with damping only (C_zz = diag(k_j tau_j) > 0, no C_qz): the first-order
+    # form on [q, v = s q, z] has a nonsingular B and no infinite eigenvalues,
+    #   s [[I, 0, 0], [0, M, 0], [0, 0, C_zz]] = [[0, I, 0], [-K_qq, -C_qq, -K_qz], [-K_zq, 0, -K_zz]]
+    # Balanced first (x = D y, D = diag|K|^-1/2): unbalanced, the eigenvalues lose ~7 digits.
+    dk = np.abs(np.diag(K))
+    D = 1.0 / np.sqrt(np.where(dk > 0, dk, 1.0))
+    Ks = D[:, None] * K * D[None, :]
+    Cs = D[:, None] * C * D[None, :]
+    Ms = D[:Nr, None] * Mr * D[None, :Nr]
+    w0 = 1.0
+    q, z = slice(0, Nr), slice(Nr, Na)
+    Z0 = np.zeros
+    A = np.block([
+        [Z0((Nr, Nr)), np.eye(Nr), Z0((Nr, nz))],
+        [-Ks[q, q] / w0**2, -Cs[q, q] / w0, -Ks[q, z] / w0**2],
+        [-Ks[z, q] / w0, Z0((nz, Nr)), -Ks[z, z] / w0],
+    ])
+    B = np.block([
+        [np.eye(Nr), Z0((Nr, Nr)), Z0((Nr, nz))],
+        [Z0((Nr, Nr)), Ms, Z0((Nr, nz))],
+        [Z0((nz, Nr)), Z0((nz, Nr)), Cs[z, z]],
+    ])
+    sv, V = sla.eig(A, B)
+    ok = np.isfinite(sv)
+    lam = -1j * w0 * sv[ok]
+    V = D[:Nr, None] * V[:Nr, ok]
+    # oscillatory roots, one per +-conj pair (Re lambda > 0); drop the relaxation roots (Re lambda = 0)
+    keep = lam.real > 1e-9 * np.abs(lam)
+    lam, V = lam[keep], V[:, keep]
+    lam2 = lam**2
+    order = np.argsort(lam2.real, kind="stable")
+    lam2, V = lam2[order], V[:, order]
+    phi = V
+    phi = phi / np.sqrt(np.sum(phi * (Mr @ phi), axis=0))
+    idx = _select(lam2, n, f_max)
+    lam2, phi = lam2[idx], phi[:, idx]
+    psi = phi
+    if polish:
+        # the pencil's rounding leaves ~1e-7 relative on lambda: Newton on the condensed problem
+        lams = np.sqrt(lam2)
+        psi = np.zeros_like(phi)
+        for r in range(lams.size):
+            lams[r], phi[:, r], psi[:, r] = _newton_law(model, lams[r], Mr, rtol, max_iter, r)
+        lam2 = lams**2
+    return _finish_modes(model, lam2, phi, psi, float(np.abs(lam2).max()) if lam2.size else 1.0, True)
+
+
+def _newton_law(model: FEModel, lam: complex, Mr: np.ndarray, rtol: float, max_iter: int, r: int):
+    """Newton on ``g(lambda) = lambda^2 - mu(lambda)``, ``mu`` the eigenvalue of ``(K(lambda), M)`` nearest ``lambda^2``."""
+    for _it in range(max_iter):
+        Kl = model.reduced_at(np.array([lam]))[0]
+        dK = model.reduced_at(np.array([lam]), derivative=True)[0]
+        mu, yl, yr = _closest_eig(Kl, Mr, lam * lam)
+        dmu = (yl @ dK @ yr) / (yl @ Mr @ yr)
+        step = (lam * lam - mu) / (2.0 * lam - dmu)
+        lam = lam - step
+        if abs(step) <= rtol * abs(lam):
+            break
+    else:
+        raise ModelError(f"law_modes: mode {r} did not converge to rtol={rtol} in {max_iter} Newton steps")
+    mu, yl, yr = _closest_eig(model.reduced_at(np.array([lam]))[0], Mr, lam * lam)
+    yr = yr / np.sqrt(yr @ Mr @ yr)
+    yl = yl / (yl @ Mr @ yr)
+    return lam, yr, yl
+
+
+def _closest_eig(K: np.ndarray, M: np.ndarray, target: complex, index: int | None = None):
+    w, vl, vr = sla.eig(K, M, left=True, right=True)
+    if index is None:
+        k = int(np.argmin(np.abs(w - target)))
+    else:
+        k = int(np.argsort(w.real, kind="stable")[index])
+    return w[k], vl[:, k].conj(), vr[:, k]
+
+
+def law_modes(
+    model: FEModel,
+    n: int | None = None,
+    f_max: float | None = None,
+    method: str = "auto",
+    omega_ref: float = 0.0,
+    rtol: float = 1e-10,
+    max_iter: int = 60,
+    polish: bool = True,
+) -> FEModes:
+    """Complex modes of an FE model with frequency-dependent supports (``K(lambda) - lambda^2 M``).
+
+    Parameters
+    ----------
+    model : FEModel
+        Model whose system has :class:`~ematk.beam.laws.LawSupport` supports.
+    n : int, optional
+        Number of lowest modes [-] (by ``Re lambda^2``).
+    f_max : float, optional
+        Highest ``omega_r / 2 pi`` [Hz].
+    method : {"auto", "augment", "iterate"}
+        ``"augment"``: exact state augmentation (Maxwell, viscous and
+        hysteretic laws only: one massless DOF per Maxwell arm and support
+        direction, the problem ``(K + s C + s^2 M) x = 0``, ``s = i lambda``,
+        is linearised and solved densely; every eigenvalue returned,
+        relaxation roots with ``Re lambda = 0`` dropped; the pencil's rounding
+        leaves about ``1e-7`` relative on ``lambda``, so each root is then
+        polished by the Newton steps below unless ``polish=False``).  ``"iterate"``:
+        per mode, starting from the linear problem with the laws frozen at
+        ``omega_ref``: successive substitution ``lambda <- sqrt(mu_r(K(lambda)))``
+        (``mu_r`` the r-th eigenvalue by ``Re``) until the relative step is
+        ``< 1e-4``, then Newton on ``g(lambda) = lambda^2 - mu(lambda)`` with
+        ``dmu/dlambda = psi^T dK/domega(lambda) phi / (psi^T M phi)`` (``mu``
+        the eigenvalue of ``(K(lambda), M)`` closest to ``lambda^2``) until
+        ``|d lambda| <= rtol |lambda|``.  The law is evaluated at the complex
+        ``lambda`` (principal ``sqrt``, ``Re lambda > 0``, ``Im lambda > 0``:
+        clear of the fractional cut and the Maxwell poles on the positive
+        imaginary axis; a bands law is evaluated at ``Re lambda``).
+        ``"auto"``: augment when possible, otherwise iterate.
+    omega_ref : float
+        Frozen-law reference frequency of the start [rad/s] (default 0: static stiffness ``k*(0)``).
+    rtol : float
+        Relative convergence tolerance on ``lambda`` [-].
+    max_iter : int
+        Iterations per mode and phase [-]; not converging raises :class:`~ematk.errors.ModelError`.
+    polish : bool
+        Newton-polish the augmented roots (``method="augment"``).
+
+    Returns
+    -------
+    FEModes
+        ``lambda2 = lambda_r^2``; ``phi`` normalised ``phi^T M phi = 1`` (not the
+        modal-expansion normalisation of the nonlinear problem); ``complete``
+        True for ``"augment"`` (all discrete eigenvalues), False for ``"iterate"``
+        (modes found from the frozen problem's list, not counted).
+    """
+    _law_modes_check(model)
+    if method not in ("auto", "augment", "iterate"):
+        raise ModelError(f"method must be 'auto', 'augment' or 'iterate', got {method!r}")
+    if method == "augment" or (method == "auto" and _can_augment(model)):
+        if not _can_augment(model):
+            raise ModelError("method='augment' needs Maxwell, viscous or hysteretic laws only")
+        return _augmented_modes(model, n, f_max, polish, rtol, max_iter)
+    _, Mr = model.reduced()
+    Mr = Mr.toarray() if hasattr(Mr, "toarray") else np.asarray(Mr, float)
+    K_ref = model.reduced_at(np.array([omega_ref]))[0]
+    lam2_0, _, _ = complex_modes(K_ref, Mr, symmetric=False)
+    order = np.argsort(lam2_0.real, kind="stable")
+    lam2_0 = lam2_0[order]
+    n_try = lam2_0.size if n is None else min(int(n) + (4 if f_max is not None else 0), lam2_0.size)
+    if f_max is not None:
+        # the frozen problem may be stiffer or softer: keep a margin, select after convergence
+        n_try = min(n_try, int(np.sum(np.sqrt(np.maximum(lam2_0.real, 0)) / (2 * np.pi) <= 2.0 * f_max)) + 2)
+    lams = np.zeros(n_try, complex)
+    phis = np.zeros((Mr.shape[0], n_try), complex)
+    psis = np.zeros_like(phis)
+    for r in range(n_try):
+        lam = np.sqrt(complex(lam2_0[r]))
+        for _ in range(max_iter):  # phase 1: successive substitution, r-th eigenvalue by Re
+            mu, _, _ = _closest_eig(model.reduced_at(np.array([lam]))[0], Mr, lam * lam, index=r)
+            new = np.sqrt(complex(mu))
+            step = abs(new - lam)
+            lam = new
+            if step <= 1e-4 * abs(lam):
+                break
+        lams[r], phis[:, r], psis[:, r] = _newton_law(model, lam, Mr, rtol, max_iter, r)  # phase 2
+    lam2 = lams**2
+    order = np.argsort(lam2.real, kind="stable")
+    lam2, phis, psis = lam2[order], phis[:, order], psis[:, order]
+    idx = _select(lam2, n, f_max)
+    return _finish_modes(model, lam2[idx], phis[:, idx], psis[:, idx], float(np.abs(lam2).max()), False)
+
+
+def law_residual(model: FEModel, lambda2: Any) -> np.ndarray:
+    """``sigma_min / sigma_max`` of ``K_r(lambda) - lambda^2 M_r`` at each ``lambda = sqrt(lambda2)`` [-].
+
+    ~0 (rounding, ``1e-14``-ish) at an eigenvalue of the nonlinear problem: the determinant test.
+    """
+    lam2 = np.atleast_1d(np.asarray(lambda2, complex))
+    lam = np.sqrt(lam2)
+    _, Mr = model.reduced()
+    Mr = Mr.toarray() if hasattr(Mr, "toarray") else np.asarray(Mr, float)
+    Z = model.reduced_at(lam) - lam2[:, None, None] * Mr[None]
+    sv = np.linalg.svd(Z, compute_uv=False)
+    return sv[:, -1] / sv[:, 0]
 
 
 def rigid_motions(model: FEModel) -> np.ndarray:
@@ -496,7 +810,11 @@ def _frf_of_model(
         if model.sparse:
             Kr, Mr = Kr.toarray(), Mr.toarray()
         Nr = Kr.shape[0]
-        if exp_window_tau is None and np.any(omega == 0.0) and np.linalg.cond(Kr) > 1e-3 / np.finfo(float).eps:
+        laws = model.law_projections() if model.law_supports else []
+        # frequency-dependent supports: K_s(omega) at every line at once, (n_f, 3, 3) per support
+        Ks_lines = [(P, s.matrix(omega)) for P, s in laws]
+        K0 = Kr + sum((P.T @ s.matrix(np.zeros(1))[0] @ P for P, s in laws), np.zeros_like(Kr))
+        if exp_window_tau is None and np.any(omega == 0.0) and np.linalg.cond(K0) > 1e-3 / np.finfo(float).eps:
             raise DataError(
                 "the stiffness matrix is singular (rigid-body freedom), so the response at f = 0 Hz "
                 "is unbounded; start the frequency axis above 0 Hz"
@@ -506,6 +824,8 @@ def _frf_of_model(
         for a in range(0, f.size, chunk):  # chunks of frequency lines bound the memory
             w2 = omega[a : a + chunk] ** 2
             Z = Kr[None, :, :] - w2[:, None, None] * Mr[None, :, :]
+            for P, Ks in Ks_lines:
+                Z = Z + np.einsum("ai,fab,bj->fij", P, Ks[a : a + chunk], P, optimize=True)
             try:
                 X = np.linalg.solve(Z, np.broadcast_to(Fr, (w2.size,) + Fr.shape))
             except np.linalg.LinAlgError:
@@ -515,6 +835,11 @@ def _frf_of_model(
             out[a : a + chunk] = np.einsum("oi,fij->foj", Sr, X)
         return out * fac[:, None, None]
     if method == "modal":
+        if model.law_supports:
+            raise ModelError(
+                "method='modal' with frequency-dependent supports is not implemented (the residues of "
+                "the nonlinear eigenproblem need dK/domega); use method='direct'"
+            )
         modes = model.modes(n_modes=n_modes)
         lam2 = modes.lambda2
         A_out = S @ modes.phi  # (n_out, n)
@@ -535,6 +860,7 @@ def fe_modes(
     n_modes: int | None = None,
     f_max: float | None = None,
     n: int | None = None,
+    **law_options: Any,
 ) -> FEModes:
     """Complex modes of the FE model of ``system``.
 
@@ -552,6 +878,9 @@ def fe_modes(
         Old name of ``n_modes`` (alias).  The old positional form
         ``fe_modes(system, n_elements, n_modes, f_max)`` is accepted too
         (note: the first number is the number of *elements*).
+    **law_options
+        For frequency-dependent supports: ``method`` ("auto", "augment",
+        "iterate"), ``omega_ref`` [rad/s], ``rtol``, ``max_iter`` of :func:`law_modes`.
 
     Returns
     -------
@@ -567,7 +896,7 @@ def fe_modes(
         {"n_elements": n_elements, "n_modes": n_modes, "f_max": f_max}, n,
     )
     n_el = 18 if kw["n_elements"] is None else kw["n_elements"]
-    return FEModel(system, n_el).modes(n_modes=kw["n_modes"], f_max=kw["f_max"])
+    return FEModel(system, n_el).modes(n_modes=kw["n_modes"], f_max=kw["f_max"], **law_options)
 
 
 def fe_frf_array(
