@@ -278,8 +278,8 @@ class FEModel:
         out = (np.zeros((w.size,) + Kr.shape, complex) if derivative
                else np.broadcast_to(Kr, (w.size,) + Kr.shape).astype(complex))
         for P, s in self.law_projections():
-            Ks = s.dmatrix(w) if derivative else s.matrix(w)  # (n, 3, 3)
-            out += np.einsum("ai,fab,bj->fij", P, Ks, P, optimize=True)
+            cols, blk = _support_block(P, s.dmatrix(w) if derivative else s.matrix(w))
+            out[:, cols[:, None], cols[None, :]] += blk
         return out
 
     def static_support_stiffness(self) -> Any:
@@ -336,6 +336,17 @@ class FEModel:
     ) -> np.ndarray:
         """FRF matrix ``(n_f, n_out, n_in)`` (see :func:`fe_frf`)."""
         return _frf_of_model(self, f, x_force, x_response, force_dir, response_dir, kind, method, n_modes)
+
+
+def _support_block(P: np.ndarray, Ks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``P^T K_s P`` restricted to the reduced DOFs it touches: ``(cols, (n, k, k) block)``.
+
+    ``P = T[dofs, :]`` (3, N_r) has few non-zero columns (the node's reduced DOFs),
+    so the per-line cost is ``n k^2`` instead of ``n N_r^2``.
+    """
+    cols = np.flatnonzero(np.any(P != 0, axis=0))
+    Pc = P[:, cols]
+    return cols, np.einsum("ai,fab,bj->fij", Pc, Ks, Pc)
 
 
 def static_zeros(model: FEModel) -> int:
@@ -812,7 +823,7 @@ def _frf_of_model(
         Nr = Kr.shape[0]
         laws = model.law_projections() if model.law_supports else []
         # frequency-dependent supports: K_s(omega) at every line at once, (n_f, 3, 3) per support
-        Ks_lines = [(P, s.matrix(omega)) for P, s in laws]
+        Ks_lines = [_support_block(P, s.matrix(omega)) for P, s in laws]
         K0 = Kr + sum((P.T @ s.matrix(np.zeros(1))[0] @ P for P, s in laws), np.zeros_like(Kr))
         if exp_window_tau is None and np.any(omega == 0.0) and np.linalg.cond(K0) > 1e-3 / np.finfo(float).eps:
             raise DataError(
@@ -824,8 +835,8 @@ def _frf_of_model(
         for a in range(0, f.size, chunk):  # chunks of frequency lines bound the memory
             w2 = omega[a : a + chunk] ** 2
             Z = Kr[None, :, :] - w2[:, None, None] * Mr[None, :, :]
-            for P, Ks in Ks_lines:
-                Z = Z + np.einsum("ai,fab,bj->fij", P, Ks[a : a + chunk], P, optimize=True)
+            for cols, blk in Ks_lines:  # the few reduced DOFs a support touches
+                Z[:, cols[:, None], cols[None, :]] += blk[a : a + chunk]
             try:
                 X = np.linalg.solve(Z, np.broadcast_to(Fr, (w2.size,) + Fr.shape))
             except np.linalg.LinAlgError:
