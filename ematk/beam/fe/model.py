@@ -159,11 +159,21 @@ class FEModel:
     Holds the mesh and the (constraint-reduced) matrices; solving is done by
     the pure functions of this module (:func:`complex_modes`, ...).
 
+    With ``system.theory`` not Euler the beam is assembled from the
+    interdependent-interpolation Timoshenko element (:func:`assemble_theory`,
+    shear and rotary-inertia flags honoured); the third nodal DOF is then the
+    section rotation ``psi`` (not the slope): a support's rotational entries,
+    a moment input and a ``"slope"`` response act on ``psi``, and
+    :meth:`FEModes.shapes` interpolates ``psi`` with the Hermite functions
+    (approximate between nodes).  Frequency-dependent supports
+    (:class:`~ematk.beam.laws.LawSupport`) are kept out of ``K`` / ``K_supports``
+    (``law_supports``; :meth:`reduced_at` evaluates ``K_r(omega)``).
+
     Parameters
     ----------
     system : BeamSystem
-        Beam and supports (stiffness in the global ``[u, w, dw/dx]`` frame,
-        ideal constraints ``C q = 0``).
+        Beam, supports (stiffness in the global ``[u, w, dw/dx]`` frame,
+        ideal constraints ``C q = 0``; or laws) and theory.
     n_elements : int
         Wanted number of elements [-] (default 18, the paper's model); the
         mesh puts nodes at 0, L, every support and every point in ``points``.
@@ -972,9 +982,12 @@ def fe_frf(
         Displacement, velocity or acceleration per force.
     method : {"direct", "modal"}
         ``"direct"``: solve ``(K - omega^2 M) q = F`` at every line (batched
-        over frequency); ``"modal"``: superposition of ``n_modes`` complex
+        over frequency); frequency-dependent supports enter as
+        ``K(omega) = K_beam + sum_s P_s^T K_s(omega) P_s`` with ``K_s`` evaluated
+        at every line at once (at ``omega - i/tau`` with the window).
+        ``"modal"``: superposition of ``n_modes`` complex
         modes with the plain-transpose normalisation (all modes: equal to
-        direct to rounding).
+        direct to rounding; constant supports only).
     n_modes : int, optional
         Modes kept by ``method="modal"`` (default all of the mesh).
     exp_window_tau : float, optional
