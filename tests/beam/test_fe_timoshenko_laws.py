@@ -225,3 +225,17 @@ def test_constant_valued_law_modes_equal_constant_support_modes():
     ref = b.fe_modes(_table2(), n_modes=10)
     np.testing.assert_allclose(md.lambda2, ref.lambda2, rtol=1e-9)
     np.testing.assert_allclose(md.eta, ref.eta, atol=1e-9)
+
+
+def test_laws_with_timoshenko_theory():
+    s = _law_system(FRAC, theory=b.timoshenko())
+    H = b.fe_frf_array(s, F, 0.3, 0.6, kind="mobility")
+    i = 250
+    H0 = b.fe_frf_array(s.at(2 * np.pi * F[i]), [F[i]], 0.3, 0.6, kind="mobility")
+    np.testing.assert_allclose(H[i], H0[0], rtol=1e-11)
+    m = FEModel(s, 18)
+    md = law_modes(m, 10)
+    assert law_residual(m, md.lambda2).max() < 1e-14
+    # the Timoshenko beam on the same laws is softer at the top mode than the Euler one (shear)
+    me = law_modes(FEModel(_law_system(FRAC), 18), 10)
+    assert md.f_hz[-1] < 0.97 * me.f_hz[-1]
