@@ -560,6 +560,7 @@ def _augmented_modes(
 
 def _newton_law(model: FEModel, lam: complex, Mr: np.ndarray, rtol: float, max_iter: int, r: int):
     """Newton on ``g(lambda) = lambda^2 - mu(lambda)``, ``mu`` the eigenvalue of ``(K(lambda), M)`` nearest ``lambda^2``."""
+    prev = np.inf
     for _it in range(max_iter):
         Kl = model.reduced_at(np.array([lam]))[0]
         dK = model.reduced_at(np.array([lam]), derivative=True)[0]
@@ -569,6 +570,11 @@ def _newton_law(model: FEModel, lam: complex, Mr: np.ndarray, rtol: float, max_i
         lam = lam - step
         if abs(step) <= rtol * abs(lam):
             break
+        # rounding floor: the eigen-solve's own error (eps ||K|| / |lambda^2|, ~1e-9 for soft modes
+        # on fine meshes) stops the quadratic convergence; accept a stagnating step below 1e-6
+        if abs(step) > 0.5 * prev and abs(step) <= 1e-6 * abs(lam):
+            break
+        prev = abs(step)
     else:
         raise ModelError(f"law_modes: mode {r} did not converge to rtol={rtol} in {max_iter} Newton steps")
     mu, yl, yr = _closest_eig(model.reduced_at(np.array([lam]))[0], Mr, lam * lam)
@@ -620,7 +626,9 @@ def law_modes(
         ``< 1e-4``, then Newton on ``g(lambda) = lambda^2 - mu(lambda)`` with
         ``dmu/dlambda = psi^T dK/domega(lambda) phi / (psi^T M phi)`` (``mu``
         the eigenvalue of ``(K(lambda), M)`` closest to ``lambda^2``) until
-        ``|d lambda| <= rtol |lambda|``.  The law is evaluated at the complex
+        ``|d lambda| <= rtol |lambda|`` (or until the step stagnates below
+        ``1e-6 |lambda|``: the dense eigen-solve's rounding ``eps ||K|| / |lambda^2|``
+        is the floor, ~1e-9 for soft modes on fine meshes).  The law is evaluated at the complex
         ``lambda`` (principal ``sqrt``, ``Re lambda > 0``, ``Im lambda > 0``:
         clear of the fractional cut and the Maxwell poles on the positive
         imaginary axis; a bands law is evaluated at ``Re lambda``).
