@@ -58,6 +58,7 @@ def _orth_rows(C: np.ndarray) -> np.ndarray:
 
 
 def _layout(system: BeamSystem, extra_x: Sequence[float] = ()) -> _Layout:
+    system.check_exact()  # Euler with constant supports only (Timoshenko and laws: model="fe")
     beam = system.beam
     L = beam.L
     xs = [0.0, 1.0] + [s.x / L for s in system.supports] + [float(x) / L for x in extra_x]
@@ -120,6 +121,7 @@ _MAPS_PER_LAYOUT = 8  # fast maps kept per layout (continuation visits many supp
 
 
 def _system_key(system: BeamSystem) -> tuple:
+    system.check_exact()
     b = system.beam
     sup = tuple(
         (float(s.x), np.asarray(s.K).dtype.str, np.asarray(s.K).tobytes(), np.asarray(s.C).shape,
