@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ModelError
-from .system import Beam
+from .components import Beam
 
 __all__ = [
     "BeamTheory",
