@@ -32,6 +32,7 @@ COMMANDS: dict[str, str] = {
     "simulate": "virtual hammer test of the paper's Fig. 4 set-up",
     "update": "identify support stiffness, stiffness ratio and loss factor",
     "report": "test-versus-model comparison report (HTML, optional PDF)",
+    "batch": "identify many test files in parallel (dask.distributed), resumable, with a campaign report",
 }
 
 

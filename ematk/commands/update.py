@@ -34,18 +34,31 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 
-from ..errors import DataError, UpdateError
+from ..campaign.identify import _num  # noqa: F401  (the JSON number helper, kept importable from here)
 from ..update import FIG4_SUPPORT_INSET, FRAC_POOR_FIT
 
 HELP = "identify support stiffness, stiffness ratio and loss factor"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the ``update`` options to ``parser``."""
+    """Add the ``update`` arguments (FILE and :func:`add_update_options`) to ``parser``."""
     parser.add_argument("file", metavar="FILE", help="measured FRF file (UFF, CSV, MAT, HDF5)")
+    add_update_options(parser)
+
+
+def add_update_options(parser: argparse.ArgumentParser, *, output: bool = True) -> None:
+    """Add the identification options of ``ematk update`` to ``parser`` (``ematk batch`` reuses them).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        Parser to extend.
+    output : bool
+        Also add the output options ``--no-progress``, ``--progress`` and
+        ``--json`` of ``ematk update``.
+    """
     parser.add_argument("--response", nargs="+", metavar="DOF", help="response DOF(s), e.g. 3Z+ (default all)")
     parser.add_argument("--reference", nargs="+", metavar="DOF", help="reference DOF(s), e.g. 1Z+ (default all)")
     parser.add_argument("--band", nargs=2, type=float, metavar=("F_MIN", "F_MAX"), help="fitted band [Hz]")
@@ -81,6 +94,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     win.add_argument("--no-window", action="store_true",
                      help="ignore the file's exponential window (model FRFs unwindowed)")
     parser.add_argument("--no-coherence-weighting", action="store_true", help="ignore the coherence")
+    if not output:
+        return
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bars (the default with --json; --progress shows them on stderr)")
     parser.add_argument("--progress", action="store_true", help="progress bars on stderr, also with --json")
@@ -90,103 +105,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         f"below {FRAC_POOR_FIT:g} (poor fit); exit code 1 when not successful")
 
 
-def _num(x):
-    if x is None:
-        return None
-    x = float(x)
-    return x if math.isfinite(x) else None
-
-
 def run(args: argparse.Namespace) -> int:
     """Run the update; returns the exit code (0 = converged, 1 = finished without convergence)."""
-    import warnings
+    from ..campaign.identify import identify, options_from_args
 
-    import ematk
-
-    from ..beam import Beam
-    from ..update import (
-        PaperBeamBuilder,
-        UpdateWarning,
-        accelerometer_mass_from_metadata,
-        fig4_supports,
-        update,
-        window_tau_from_metadata,
-    )
-
-    frf = ematk.read_frf(args.file)
-    if args.response or args.reference:
-        frf = frf.select(response=args.response, reference=args.reference)
-    x_supports = tuple(args.x_supports) if args.x_supports else fig4_supports(float(Beam.paper().L))
-    kw = {"model": args.model, "n_elements": args.n_elements, "theta_deg": args.theta, "x_supports": x_supports}
-    if args.accelerometer_mass is not None and not (
-        math.isfinite(args.accelerometer_mass) and args.accelerometer_mass >= 0
-    ):
-        raise DataError(f"--accelerometer-mass {args.accelerometer_mass:g}: the mass must be >= 0 kg")
-    if args.accelerometer_mass is not None:
-        mass_source = "option"
-    elif args.no_mass_loading:
-        mass_source = "none (--no-mass-loading)"
-    else:
-        mass_source = "file" if accelerometer_mass_from_metadata(frf.metadata) is not None else "none"
-    if args.window_tau is not None and not (math.isfinite(args.window_tau) and args.window_tau > 0):
-        raise DataError(f"--window-tau {args.window_tau:g}: the window time constant must be > 0 s")
-    if args.window_tau is not None:
-        source = "option"
-    elif args.no_window:
-        source = "none (--no-window)"
-    else:
-        source = "file" if window_tau_from_metadata(frf.metadata) is not None else "none"
-    builder = PaperBeamBuilder.from_frf(
-        frf, x_response=args.x_response, x_reference=args.x_reference,
-        window_tau=args.window_tau, use_file_window=not args.no_window,
-        accelerometer_mass=args.accelerometer_mass, use_file_mass=not args.no_mass_loading, **kw,
-    )
-    vary = [v.strip() for v in str(args.vary).split(",") if v.strip()]
-    params = builder.default_params(vary=vary)
-    objective = tuple(t.strip() for t in str(args.objective).split(",") if t.strip())
-    if "modal" in objective:
-        raise UpdateError("the CLI fits FRF objectives only (complex, logmag); use the Python API for 'modal'")
-    if args.band is not None and args.band[0] >= args.band[1]:
-        raise DataError(f"--band {args.band[0]:g} {args.band[1]:g}: F_MIN must be below F_MAX")
-    with warnings.catch_warnings():
-        # the warnings are part of the report / JSON; do not print them twice
-        warnings.simplefilter("ignore", UpdateWarning)
-        result = update(
-            frf,
-            builder,
-            params,
-            objective=objective,
-            band=tuple(args.band) if args.band else None,
-            coherence_weighting=not args.no_coherence_weighting,
-            global_stage=None if args.global_stage == "none" else args.global_stage,
-            # progress bars go to stderr; with --json they are off unless asked for
-            progress=bool(args.progress) or not (args.no_progress or args.json),
-        )
-    fracs = [v for x in result.frac for v in x.ravel().tolist()]
-    frac_min = min(fracs) if fracs else float("nan")
+    # progress bars go to stderr; with --json they are off unless asked for
+    ident = identify(args.file, options_from_args(args),
+                     progress=bool(args.progress) or not (args.no_progress or args.json))
+    result, builder = ident.result, ident.builder
+    source, mass_source, frac_min = ident.window_source, ident.mass_source, ident.frac_min
     if args.json:
-        out = {
-            "success": bool(result.success),
-            "fit_ok": not bool(result.poor_fit),
-            "poor_fit": bool(result.poor_fit),
-            "nfev": int(result.nfev),
-            "wall_time": float(result.wall_time),
-            "params": {
-                n: {"value": _num(result.values[n]), "stderr": _num(result.stderr.get(n))}
-                for n in result.var_names
-            },
-            "fixed": {n: _num(v) for n, v in result.values.items() if n not in result.var_names},
-            "frac": _num(result.frac_mean),
-            "frac_min": _num(frac_min),
-            "redchi": _num(result.redchi),
-            "warnings": list(result.warnings),
-            "window_tau_s": _num(builder.window_tau),
-            "window_source": source,
-            "accelerometer_mass_kg": _num(builder.accelerometer_mass),
-            "accelerometer_mass_source": mass_source,
-            "x_supports_m": [_num(v) for v in builder.x_supports],
-        }
-        json.dump(out, sys.stdout)
+        json.dump(ident.record, sys.stdout)
         sys.stdout.write("\n")
     else:
         if builder.window_tau is None:

@@ -1,0 +1,285 @@
+"""One file + the ``ematk update`` options -> the identification and its ``--json`` object.
+
+This is the body of ``ematk update`` as a library function, so that ``ematk
+update FILE`` and every file of ``ematk batch`` go through exactly the same
+code and the same defaults: :func:`identify_file` returns the object that
+``ematk update FILE --json`` prints.
+
+The options are the destinations of the ``ematk update`` command-line options
+(``band``, ``vary``, ``global_stage``, ...; see :func:`default_options`).  A
+mapping may give only some of them; the others take the command line's
+defaults, which are read from the parser itself (one source of truth).
+
+Importing this module loads neither lmfit nor matplotlib (``ematk update
+--help`` stays fast); they are imported when an identification runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import DataError, UpdateError
+
+__all__ = [
+    "Identification",
+    "OUTPUT_OPTIONS",
+    "default_options",
+    "identify",
+    "identify_file",
+    "normalise_options",
+    "options_from_args",
+]
+
+#: Options of ``ematk update`` that change how results are shown, not the identification.
+OUTPUT_OPTIONS = ("file", "json", "progress", "no_progress")
+
+
+def _num(x) -> float | None:
+    """``float(x)``, or None for None / NaN / inf (JSON has no NaN)."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def default_options() -> dict[str, Any]:
+    """The identification options of ``ematk update`` with their command-line defaults.
+
+    Returns
+    -------
+    dict
+        ``{destination: default}`` for every ``ematk update`` option except
+        the output options :data:`OUTPUT_OPTIONS` (e.g. ``band: None``,
+        ``vary: "kbar,R,gamma"``, ``global_stage: "multistart"``).
+    """
+    from ..commands.update import add_update_options
+
+    parser = argparse.ArgumentParser(add_help=False)
+    add_update_options(parser, output=False)
+    return {k: v for k, v in vars(parser.parse_args([])).items() if k not in OUTPUT_OPTIONS}
+
+
+def _plain(v):
+    """Lists instead of tuples (a stable, JSON-like form of an option value)."""
+    if isinstance(v, tuple | list):
+        return [_plain(x) for x in v]
+    return v
+
+
+def normalise_options(options: Mapping[str, Any] | argparse.Namespace | None) -> dict[str, Any]:
+    """Complete ``options`` with the ``ematk update`` defaults; reject unknown names.
+
+    Parameters
+    ----------
+    options : mapping, argparse.Namespace or None
+        Identification options by destination name (``band``, ``vary`` ...).
+        Output options (:data:`OUTPUT_OPTIONS`) and private attributes
+        (``_run``, ``command``) of a parsed namespace are ignored.
+
+    Returns
+    -------
+    dict
+        Every identification option, in the parser's order, tuples as lists.
+
+    Raises
+    ------
+    DataError
+        For an option name that ``ematk update`` does not have.
+    """
+    out = default_options()
+    if options is None:
+        return out
+    given = vars(options) if isinstance(options, argparse.Namespace) else dict(options)
+    for k, v in given.items():
+        if k in OUTPUT_OPTIONS or k.startswith("_") or k == "command":
+            continue
+        if k not in out:
+            if isinstance(options, argparse.Namespace):
+                continue  # options of the calling command (e.g. batch's --out, --workers)
+            raise DataError(f"unknown update option {k!r} (known: {', '.join(out)})")
+        out[k] = _plain(v)
+    return out
+
+
+def options_from_args(args: argparse.Namespace) -> dict[str, Any]:
+    """The identification options of a parsed ``ematk update`` / ``ematk batch`` command line."""
+    return normalise_options(args)
+
+
+@dataclass
+class Identification:
+    """An identification of one file, as ``ematk update`` runs it.
+
+    Attributes
+    ----------
+    record : dict
+        The ``ematk update --json`` object.
+    result : ematk.update.UpdateResult
+        The full update result.
+    builder : ematk.update.PaperBeamBuilder
+        The model builder at the file's DOFs.
+    window_source, mass_source : str
+        Where the exponential window and the accelerometer mass came from.
+    frac_min : float
+        Smallest FRAC of the fitted channels in the band [-].
+    band_hz : tuple of float
+        Lowest and highest fitted frequency line [Hz].
+    """
+
+    record: dict[str, Any]
+    result: Any
+    builder: Any
+    window_source: str
+    mass_source: str
+    frac_min: float
+    band_hz: tuple[float, float]
+
+
+def identify(
+    path: str | os.PathLike,
+    options: Mapping[str, Any] | argparse.Namespace | None = None,
+    *,
+    progress: bool = False,
+) -> Identification:
+    """Identify the paper beam's support parameters from one measured FRF file.
+
+    Parameters
+    ----------
+    path : path-like
+        Measured FRF file (UFF, CSV, MAT, HDF5).
+    options : mapping or argparse.Namespace, optional
+        ``ematk update`` options by destination name (see
+        :func:`normalise_options`); missing ones take the CLI defaults.
+    progress : bool
+        Progress bars of the update stages on stderr.
+
+    Returns
+    -------
+    Identification
+
+    Raises
+    ------
+    EmatkError
+        For a file that cannot be read, an inconsistent option or an update
+        that cannot run (the message is the one ``ematk update`` prints).
+    """
+    import warnings
+
+    import numpy as np
+
+    import ematk
+
+    from ..beam import Beam
+    from ..update import (
+        PaperBeamBuilder,
+        UpdateWarning,
+        accelerometer_mass_from_metadata,
+        fig4_supports,
+        update,
+        window_tau_from_metadata,
+    )
+
+    o = normalise_options(options)
+    frf = ematk.read_frf(os.fspath(path))
+    if o["response"] or o["reference"]:
+        frf = frf.select(response=o["response"], reference=o["reference"])
+    x_supports = tuple(o["x_supports"]) if o["x_supports"] else fig4_supports(float(Beam.paper().L))
+    kw = {"model": o["model"], "n_elements": o["n_elements"], "theta_deg": o["theta"], "x_supports": x_supports}
+    acc_mass = o["accelerometer_mass"]
+    if acc_mass is not None and not (math.isfinite(acc_mass) and acc_mass >= 0):
+        raise DataError(f"--accelerometer-mass {acc_mass:g}: the mass must be >= 0 kg")
+    if acc_mass is not None:
+        mass_source = "option"
+    elif o["no_mass_loading"]:
+        mass_source = "none (--no-mass-loading)"
+    else:
+        mass_source = "file" if accelerometer_mass_from_metadata(frf.metadata) is not None else "none"
+    tau = o["window_tau"]
+    if tau is not None and not (math.isfinite(tau) and tau > 0):
+        raise DataError(f"--window-tau {tau:g}: the window time constant must be > 0 s")
+    if tau is not None:
+        source = "option"
+    elif o["no_window"]:
+        source = "none (--no-window)"
+    else:
+        source = "file" if window_tau_from_metadata(frf.metadata) is not None else "none"
+    builder = PaperBeamBuilder.from_frf(
+        frf, x_response=o["x_response"], x_reference=o["x_reference"],
+        window_tau=tau, use_file_window=not o["no_window"],
+        accelerometer_mass=acc_mass, use_file_mass=not o["no_mass_loading"], **kw,
+    )
+    vary = [v.strip() for v in str(o["vary"]).split(",") if v.strip()]
+    params = builder.default_params(vary=vary)
+    objective = tuple(t.strip() for t in str(o["objective"]).split(",") if t.strip())
+    if "modal" in objective:
+        raise UpdateError("the CLI fits FRF objectives only (complex, logmag); use the Python API for 'modal'")
+    band = o["band"]
+    if band is not None and band[0] >= band[1]:
+        raise DataError(f"--band {band[0]:g} {band[1]:g}: F_MIN must be below F_MAX")
+    with warnings.catch_warnings():
+        # the warnings are part of the report / JSON; do not print them twice
+        warnings.simplefilter("ignore", UpdateWarning)
+        result = update(
+            frf,
+            builder,
+            params,
+            objective=objective,
+            band=tuple(band) if band else None,
+            coherence_weighting=not o["no_coherence_weighting"],
+            global_stage=None if o["global_stage"] == "none" else o["global_stage"],
+            progress=bool(progress),
+        )
+    fracs = [v for x in result.frac for v in x.ravel().tolist()]
+    frac_min = min(fracs) if fracs else float("nan")
+    f = np.asarray(frf.f, dtype=float)
+    fitted = f[(f > 0) & ((f >= band[0]) & (f <= band[1]) if band else True)]
+    band_hz = (float(fitted.min()), float(fitted.max())) if fitted.size else (float("nan"), float("nan"))
+    record = {
+        "success": bool(result.success),
+        "fit_ok": not bool(result.poor_fit),
+        "poor_fit": bool(result.poor_fit),
+        "nfev": int(result.nfev),
+        "wall_time": float(result.wall_time),
+        "params": {
+            n: {"value": _num(result.values[n]), "stderr": _num(result.stderr.get(n))}
+            for n in result.var_names
+        },
+        "fixed": {n: _num(v) for n, v in result.values.items() if n not in result.var_names},
+        "frac": _num(result.frac_mean),
+        "frac_min": _num(frac_min),
+        "redchi": _num(result.redchi),
+        "warnings": list(result.warnings),
+        "window_tau_s": _num(builder.window_tau),
+        "window_source": source,
+        "accelerometer_mass_kg": _num(builder.accelerometer_mass),
+        "accelerometer_mass_source": mass_source,
+        "x_supports_m": [_num(v) for v in builder.x_supports],
+    }
+    return Identification(record, result, builder, source, mass_source, frac_min, band_hz)
+
+
+def identify_file(
+    path: str | os.PathLike, options: Mapping[str, Any] | argparse.Namespace | None = None
+) -> dict[str, Any]:
+    """The ``ematk update PATH --json`` object of one file (no progress output).
+
+    Parameters
+    ----------
+    path : path-like
+        Measured FRF file.
+    options : mapping or argparse.Namespace, optional
+        ``ematk update`` options (see :func:`identify`).
+
+    Returns
+    -------
+    dict
+        JSON-ready: ``success``, ``fit_ok``, ``poor_fit``, ``nfev``, ``params``
+        ``{name: {"value", "stderr"}}``, ``frac``, ``frac_min`` ... exactly
+        what ``ematk update --json`` prints.
+    """
+    return identify(path, options, progress=False).record

@@ -1,0 +1,366 @@
+"""Campaign report: ``summary.csv`` (one flat row per file) and a self-contained ``summary.html``.
+
+The HTML page has no external resource: the figures are PNG images inline as
+base64 ``data:`` URIs (matplotlib, Agg canvas, imported on first use), the
+style sheet is inline, and every file name and message is HTML-escaped.
+
+It shows
+
+* a table of the files (status, identified values with standard errors,
+  FRAC, warnings or the error message) with the outliers flagged;
+* the identified support curves kbar(f) = Re k_t L^3 / (E I) and eta(f) of
+  every file over its fitted band, overlaid: the paper's constant-hysteretic
+  model gives flat lines (kbar and gamma over the band); an update object
+  that carries ``support_curve`` ``{"f_hz", "kbar", "eta"}`` is drawn as that
+  curve instead;
+* a control chart per identified parameter: the value of each file with its
+  standard error, the centre line and the +-3 sigma limits.  Centre and sigma
+  are robust (median and 1.4826 x median absolute deviation of the
+  campaign's own values), so an outlier cannot widen the limits enough to
+  hide itself; values beyond the limits are outliers.
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import io
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..io._atomic import write_text
+
+__all__ = [
+    "MAD_TO_SIGMA",
+    "control_limits",
+    "find_outliers",
+    "param_names",
+    "summary_csv_text",
+    "summary_html",
+    "write_reports",
+]
+
+#: sigma = 1.4826 MAD for normally distributed values.
+MAD_TO_SIGMA = 1.482602218505602
+_KEY_FIRST = ("kbar", "R", "gamma")
+#: Smallest robust sigma relative to |median| (round-off is not scatter).
+SIGMA_FLOOR_REL = 1e-9
+#: Fewest values for which control limits are computed.
+MIN_FOR_LIMITS = 3
+
+
+def _finite(x) -> float | None:
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def param_names(rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Identified parameter names over all rows: kbar, R, gamma first, then the others in order seen."""
+    seen: dict[str, None] = {}
+    for r in rows:
+        for n in (r.get("params") or {}):
+            seen.setdefault(n, None)
+    return [n for n in _KEY_FIRST if n in seen] + [n for n in seen if n not in _KEY_FIRST]
+
+
+def _value(row: Mapping[str, Any], name: str, key: str = "value") -> float | None:
+    p = (row.get("params") or {}).get(name) or {}
+    return _finite(p.get(key))
+
+
+def control_limits(values: Sequence[float], k: float = 3.0) -> tuple[float, float, float, float] | None:
+    """Robust control limits: ``(centre, sigma, lower, upper)`` with centre = median, sigma = 1.4826 MAD.
+
+    Parameters
+    ----------
+    values : sequence of float
+        The campaign's values of one quantity (non-finite ones are ignored).
+    k : float
+        Width of the limits in sigma (default 3).
+
+    Returns
+    -------
+    tuple or None
+        None with fewer than :data:`MIN_FOR_LIMITS` finite values.  sigma is
+        at least :data:`SIGMA_FLOOR_REL` x |median|.
+    """
+    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
+    if v.size < MIN_FOR_LIMITS:
+        return None
+    centre = float(np.median(v))
+    sigma = MAD_TO_SIGMA * float(np.median(np.abs(v - centre)))
+    # relative differences below 1e-9 are round-off, not scatter (identical files give sigma = 0)
+    sigma = max(sigma, SIGMA_FLOOR_REL * abs(centre))
+    return centre, sigma, centre - k * sigma, centre + k * sigma
+
+
+def find_outliers(rows: Sequence[Mapping[str, Any]], names: Sequence[str] | None = None,
+                  k: float = 3.0) -> dict[int, list[str]]:
+    """``{row index: [parameter names outside the robust +-k sigma limits]}``.
+
+    Only rows with a result (status ``ok`` or ``inadequate``) take part.  A
+    value is an outlier when ``|value - median| > k sigma`` (see
+    :func:`control_limits`; sigma is at least 1e-9 |median|).
+    """
+    names = param_names(rows) if names is None else list(names)
+    out: dict[int, list[str]] = {}
+    for n in names:
+        idx = [i for i, r in enumerate(rows) if r.get("status") != "error" and _value(r, n) is not None]
+        lim = control_limits([_value(rows[i], n) for i in idx], k)
+        if lim is None:
+            continue
+        centre, sigma = lim[0], lim[1]
+        for i in idx:
+            if abs(_value(rows[i], n) - centre) > k * sigma:
+                out.setdefault(i, []).append(n)
+    return out
+
+
+# ----------------------------------------------------------------------------------------- CSV
+def summary_csv_text(rows: Sequence[Mapping[str, Any]], outliers: Mapping[int, Sequence[str]] | None = None) -> str:
+    """``summary.csv`` content: one flat row per file.
+
+    Columns: ``file, status, success, fit_ok, adequate, <p>, <p>_stderr`` for
+    every identified parameter ``p``, ``frac, frac_min, redchi, nfev,
+    wall_time_s, band_min_hz, band_max_hz, window_tau_s,
+    accelerometer_mass_kg, x1_m, x2_m, n_warnings, outlier, error,
+    input_sha256, options_sha256, path``.  Empty cells for missing values.
+    """
+    names = param_names(rows)
+    outliers = find_outliers(rows, names) if outliers is None else outliers
+    header = ["file", "status", "success", "fit_ok", "adequate"]
+    for n in names:
+        header += [n, f"{n}_stderr"]
+    header += ["frac", "frac_min", "redchi", "nfev", "wall_time_s", "band_min_hz", "band_max_hz",
+               "window_tau_s", "accelerometer_mass_kg", "x1_m", "x2_m", "n_warnings", "outlier", "error",
+               "input_sha256", "options_sha256", "path"]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+
+    def cell(x):
+        if x is None:
+            return ""
+        if isinstance(x, bool):
+            return "true" if x else "false"
+        if isinstance(x, float):
+            return repr(x) if math.isfinite(x) else ""
+        return x
+
+    for i, r in enumerate(rows):
+        band = r.get("band_hz") or [None, None]
+        xs = r.get("x_supports_m") or [None, None]
+        line = [r.get("file"), r.get("status"), r.get("success"), r.get("fit_ok"), r.get("adequate")]
+        for n in names:
+            line += [_value(r, n), _value(r, n, "stderr")]
+        line += [_finite(r.get("frac")), _finite(r.get("frac_min")), _finite(r.get("redchi")), r.get("nfev"),
+                 _finite(r.get("wall_time")), _finite(band[0]), _finite(band[1]), _finite(r.get("window_tau_s")),
+                 _finite(r.get("accelerometer_mass_kg")), _finite(xs[0]), _finite(xs[1]),
+                 len(r.get("warnings") or []) if r.get("status") != "error" else None,
+                 ";".join(outliers.get(i, ())), r.get("error"), r.get("input_sha256"), r.get("options_sha256"),
+                 r.get("path")]
+        w.writerow([cell(x) for x in line])
+    return buf.getvalue()
+
+
+# ---------------------------------------------------------------------------------------- figures
+def _png(fig) -> str:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=96)
+    return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def support_curve(row: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """``(f_hz, kbar, eta)`` of one row: its ``support_curve``, else kbar and gamma flat over ``band_hz``."""
+    sc = row.get("support_curve")
+    if isinstance(sc, Mapping) and sc.get("f_hz") is not None:
+        f = np.asarray(sc.get("f_hz"), dtype=float)
+        kb = np.asarray(sc.get("kbar") if sc.get("kbar") is not None else np.full(f.shape, np.nan), dtype=float)
+        eta = np.asarray(sc.get("eta") if sc.get("eta") is not None else np.full(f.shape, np.nan), dtype=float)
+        if f.ndim == 1 and f.size and kb.shape == f.shape and eta.shape == f.shape:
+            return f, kb, eta
+    band = row.get("band_hz") or []
+    kbar = _value(row, "kbar")
+    if kbar is None:
+        kbar = _finite((row.get("fixed") or {}).get("kbar"))
+    gamma = _value(row, "gamma")
+    if gamma is None:
+        gamma = _finite((row.get("fixed") or {}).get("gamma"))
+    if len(band) != 2 or _finite(band[0]) is None or _finite(band[1]) is None or kbar is None:
+        return None
+    f = np.array([float(band[0]), float(band[1])])
+    return f, np.full(2, kbar), np.full(2, np.nan if gamma is None else gamma)
+
+
+def _curves_png(rows) -> str | None:
+    from matplotlib.figure import Figure
+
+    curves = [(i, support_curve(r)) for i, r in enumerate(rows) if r.get("status") != "error"]
+    curves = [(i, c) for i, c in curves if c is not None]
+    if not curves:
+        return None
+    fig = Figure(figsize=(9, 5.5), layout="constrained")
+    ax_k, ax_e = fig.subplots(2, 1, sharex=True)
+    for i, (f, kb, eta) in curves:
+        style = {"lw": 1.5, "marker": "|" if f.size == 2 else None, "label": f"#{i + 1}"}
+        (line,) = ax_k.plot(f, kb, **style)
+        ax_e.plot(f, eta, color=line.get_color(), **style)
+    ax_k.set_ylabel(r"$\bar k(f) = \mathrm{Re}\,k_t L^3/EI$ [-]")
+    ax_e.set_ylabel(r"$\eta(f)$ [-]")
+    ax_e.set_xlabel("f [Hz]")
+    for ax in (ax_k, ax_e):
+        ax.grid(True, alpha=0.3)
+    if len(curves) <= 20:
+        ax_k.legend(fontsize=7, ncol=min(len(curves), 10), loc="best")
+    return _png(fig)
+
+
+def _control_png(rows, names, limits) -> str | None:
+    from matplotlib.figure import Figure
+
+    names = [n for n in names if any(_value(r, n) is not None for r in rows if r.get("status") != "error")]
+    if not names:
+        return None
+    fig = Figure(figsize=(9, 2.3 * len(names) + 0.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(len(names), 1, sharex=True))
+    for ax, n in zip(axes, names):
+        idx = [i for i, r in enumerate(rows) if r.get("status") != "error" and _value(r, n) is not None]
+        x = np.array([i + 1 for i in idx])
+        y = np.array([_value(rows[i], n) for i in idx])
+        se = np.array([_value(rows[i], n, "stderr") or 0.0 for i in idx])
+        ax.errorbar(x, y, yerr=se, fmt="o", ms=4, color="C0", ecolor="0.6", capsize=2)
+        lim = limits.get(n)
+        if lim is not None:
+            centre, sigma, lo, hi = lim
+            ax.axhline(centre, color="k", lw=1, label="median")
+            ax.axhline(lo, color="C3", ls="--", lw=1, label=r"median $\pm 3\sigma$")
+            ax.axhline(hi, color="C3", ls="--", lw=1)
+            bad = np.abs(y - centre) > 3 * sigma
+            if bad.any():
+                ax.plot(x[bad], y[bad], "x", color="C3", ms=10, mew=2, label="outlier")
+            ax.legend(fontsize=7, loc="best")
+        ax.set_ylabel(n)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("file #")
+    return _png(fig)
+
+
+# ------------------------------------------------------------------------------------------- HTML
+_CSS = """
+body{font-family:sans-serif;margin:1.5em;color:#222}
+table{border-collapse:collapse;font-size:0.85em}
+th,td{border:1px solid #bbb;padding:3px 6px;text-align:left;vertical-align:top}
+th{background:#eee} td.num{text-align:right;font-family:monospace}
+tr.error td{background:#fde2e2} tr.inadequate td{background:#fff3cd}
+td.outlier{background:#f8b4b4 !important;font-weight:bold}
+.small{font-size:0.8em;color:#555}
+"""
+
+
+def _fmt(x: float | None, digits: int = 6) -> str:
+    return "" if x is None else f"{x:.{digits}g}"
+
+
+def summary_html(rows: Sequence[Mapping[str, Any]], *, title: str = "ematk batch campaign",
+                 options: Mapping[str, Any] | None = None) -> str:
+    """Self-contained HTML campaign report (see the module docstring)."""
+    e = html.escape
+    names = param_names(rows)
+    outliers = find_outliers(rows, names)
+    limits = {}
+    for n in names:
+        limits[n] = control_limits([_value(r, n) for r in rows if r.get("status") != "error"])
+    counts = {s: sum(r.get("status") == s for r in rows) for s in ("ok", "inadequate", "error")}
+    parts = [
+        "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">', f"<title>{e(title)}</title>",
+        f"<style>{_CSS}</style></head><body>", f"<h1>{e(title)}</h1>",
+        f"<p>{len(rows)} files: {counts['ok']} ok, {counts['inadequate']} inadequate (fit not adequate), "
+        f"{counts['error']} error; {len(outliers)} with an outlier value.</p>",
+    ]
+    if options:
+        opt = ", ".join(f"{k}={v!r}" for k, v in options.items())
+        parts.append(f'<p class="small">update options: {e(opt)}</p>')
+    # table
+    head = ["#", "file", "status"] + [f"{n} &plusmn; stderr" for n in names] + ["FRAC min", "nfev",
+                                                                                "band [Hz]", "notes"]
+    parts.append("<h2>Files</h2><table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>")
+    for i, r in enumerate(rows):
+        status = str(r.get("status", ""))
+        flagged = set(outliers.get(i, ()))
+        cells = [f'<td class="num">{i + 1}</td>', f"<td>{e(str(r.get('file', '')))}</td>", f"<td>{e(status)}</td>"]
+        for n in names:
+            v, s = _value(r, n), _value(r, n, "stderr")
+            txt = "" if v is None else _fmt(v) + ("" if s is None else f" &plusmn; {_fmt(s, 3)}")
+            if n in flagged:
+                cells.append(f'<td class="num outlier" title="outside median &plusmn; 3 sigma">{txt} '
+                             "&#9888; outlier</td>")
+            else:
+                cells.append(f'<td class="num">{txt}</td>')
+        band = r.get("band_hz") or []
+        band_txt = f"{_fmt(_finite(band[0]), 5)}&ndash;{_fmt(_finite(band[1]), 5)}" if len(band) == 2 else ""
+        cells += [f'<td class="num">{_fmt(_finite(r.get("frac_min")), 5)}</td>',
+                  f'<td class="num">{e(str(r.get("nfev", "")))}</td>', f'<td class="num">{band_txt}</td>']
+        if status == "error":
+            notes = e(str(r.get("error", "")))
+        else:
+            notes = "<br>".join(e(str(w)) for w in (r.get("warnings") or []))
+        cells.append(f'<td class="small">{notes}</td>')
+        parts.append(f'<tr class="{e(status)}">' + "".join(cells) + "</tr>")
+    parts.append("</table>")
+    # figures
+    curves = _curves_png(rows)
+    if curves:
+        parts.append("<h2>Identified support curves</h2>"
+                     '<p class="small">kbar(f) = Re k<sub>t</sub> L<sup>3</sup>/(EI) and the loss factor '
+                     "&eta;(f) per file (labels = file #) over its fitted band; the constant-hysteretic model "
+                     "gives flat lines.</p>"
+                     f'<img alt="support curves" src="data:image/png;base64,{curves}">')
+    chart = _control_png(rows, names, limits)
+    if chart:
+        parts.append("<h2>Control chart</h2>"
+                     '<p class="small">Value &plusmn; standard error per file; centre line = median, limits = '
+                     "median &plusmn; 3&sigma; with the robust &sigma; = 1.4826 &times; median absolute deviation "
+                     "of the campaign's values (an outlier does not widen its own limits).</p>"
+                     f'<img alt="control chart" src="data:image/png;base64,{chart}">')
+        rows_lim = "".join(
+            f"<tr><td>{e(n)}</td><td class='num'>{_fmt(lim[0])}</td><td class='num'>{_fmt(lim[1], 3)}</td>"
+            f"<td class='num'>{_fmt(lim[2])}</td><td class='num'>{_fmt(lim[3])}</td></tr>"
+            for n, lim in limits.items() if lim is not None)
+        if rows_lim:
+            parts.append("<table><tr><th>parameter</th><th>median</th><th>robust &sigma;</th>"
+                         "<th>lower limit</th><th>upper limit</th></tr>" + rows_lim + "</table>")
+    parts.append("</body></html>")
+    return "\n".join(parts) + "\n"
+
+
+def write_reports(rows: Sequence[Mapping[str, Any]], out_dir: str | os.PathLike,
+                  options: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Write ``summary.csv`` and ``summary.html`` atomically into ``out_dir``.
+
+    Returns
+    -------
+    dict
+        ``summary_csv``, ``summary_html`` (paths) and ``outliers``
+        ``[{"file", "params"}]`` for the campaign summary.
+    """
+    out = Path(out_dir)
+    outliers = find_outliers(rows)
+    csv_path = write_text(out / "summary.csv", summary_csv_text(rows, outliers))
+    html_path = write_text(out / "summary.html", summary_html(rows, options=options))
+    return {
+        "summary_csv": os.fspath(csv_path),
+        "summary_html": os.fspath(html_path),
+        "outliers": [{"file": rows[i].get("file"), "params": p} for i, p in sorted(outliers.items())],
+    }
