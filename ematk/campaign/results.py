@@ -89,7 +89,8 @@ def fit_status(record: Mapping[str, Any]) -> str:
 
 
 def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
+    """The message on one line (line breaks become spaces; a one-line message is kept as it is)."""
+    return " ".join(line.strip() for line in str(text).splitlines() if line.strip())
 
 
 def make_row(file: str, path: str, record: Mapping[str, Any], *, input_sha256: str, options_hash: str,

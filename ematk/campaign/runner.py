@@ -118,7 +118,7 @@ def _start_client(workers: int, scheduler: str | None):
         raise DataError(f"--workers {workers}: need at least one worker")
     os.environ.update({k: os.environ.get(k, v) for k, v in WORKER_ENV.items()})
     cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR, env=dict(WORKER_ENV))
+                           dashboard_address=":0", silence_logs=logging.ERROR, env=dict(WORKER_ENV))
     try:
         return Client(cluster), cluster
     except BaseException:
