@@ -44,11 +44,22 @@ from ..errors import DataError, EmatkError
 from .identify import _num, identify, normalise_options
 from .results import ResultsLog, campaign_lock, error_row, make_row, options_sha256, sha256_file
 
-__all__ = ["WORKER_ENV", "expand_inputs", "run_campaign", "run_job"]
+__all__ = ["WORKER_CONFIG", "WORKER_ENV", "expand_inputs", "run_campaign", "run_job"]
 
 #: Environment of the local worker processes: one BLAS thread each (many small products; the
 #: workers already use the cores).
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+#: dask configuration of the local workers.  A task runs for seconds to minutes of pure computation:
+#: the statistical profiler (a stack sample every 10 ms), the GIL monitor and the fast event-loop ticks
+#: only take the GIL from it (measured: about 1.6x the CPU time per file with the defaults on a busy
+#: 2-core machine).  For workers started with ``dask worker`` see docs/batch.md.
+WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 def expand_inputs(patterns: Iterable[str | os.PathLike]) -> tuple[list[tuple[str, str]], list[str]]:
@@ -107,6 +118,7 @@ def run_job(file: str, path: str, options: Mapping[str, Any], options_hash: str)
 
 def _start_client(workers: int, scheduler: str | None):
     """(client, cluster or None) for a new LocalCluster or an existing scheduler."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
@@ -117,8 +129,9 @@ def _start_client(workers: int, scheduler: str | None):
     if int(workers) < 1:
         raise DataError(f"--workers {workers}: need at least one worker")
     os.environ.update({k: os.environ.get(k, v) for k, v in WORKER_ENV.items()})
-    cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=logging.ERROR, env=dict(WORKER_ENV))
+    with dask.config.set(WORKER_CONFIG):  # the nannies keep this configuration for restarted workers
+        cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
+                               dashboard_address=":0", silence_logs=logging.ERROR, env=dict(WORKER_ENV))
     try:
         return Client(cluster), cluster
     except BaseException:

@@ -29,9 +29,12 @@ EVIL = "<script>alert(1)<script>&\"q.uff"
 
 @pytest.fixture(scope="module")
 def cluster():
+    import dask
     from dask.distributed import LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
+    from ematk.campaign.runner import WORKER_CONFIG
+
+    with dask.config.set(WORKER_CONFIG), LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                       silence_logs=logging.ERROR, env={"OPENBLAS_NUM_THREADS": "1"}) as c:
         yield c
 
@@ -98,6 +101,14 @@ def test_rows_equal_update_bad_file_is_error_row_and_resume(cluster, files, upda
     # summary.csv: one flat row per file
     csv_lines = (out / "summary.csv").read_text().splitlines()
     assert len(csv_lines) == 4 and csv_lines[0].startswith("file,status,")
+    # summary.html: self-contained (no external resource), file names escaped
+    page = (out / "summary.html").read_text()
+    assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", page, flags=re.I)
+    assert "http://" not in page and "https://" not in page
+    assert "<script" not in page.lower()
+    assert "&lt;script&gt;alert(1)&lt;script&gt;&amp;&quot;q.uff" in page
+    imgs = re.findall(r'<img [^>]*src="([^"]+)"', page)
+    assert len(imgs) == 2 and all(s.startswith("data:image/png;base64,") for s in imgs)
 
     # rerun: the unchanged files are skipped (the error row is tried again)
     s2 = run_campaign([str(files / "*.uff")], out, OPTIONS, scheduler=cluster.scheduler_address, progress=False)
@@ -118,29 +129,16 @@ def test_rows_equal_update_bad_file_is_error_row_and_resume(cluster, files, upda
     assert (s4["ran"], s4["skipped"]) == (1, 0)
 
 
-def test_html_report_is_self_contained_and_escapes_names(cluster, files, tmp_path):
-    out = tmp_path / "campaign"
-    run_campaign([str(files / "a.uff"), str(files / EVIL), str(files / "bad.uff")], out, OPTIONS,
-                 scheduler=cluster.scheduler_address, progress=False)
-    page = (out / "summary.html").read_text()
-    assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", page, flags=re.I)
-    assert "http://" not in page and "https://" not in page
-    assert "<script" not in page.lower()
-    assert "&lt;script&gt;alert(1)&lt;script&gt;&amp;&quot;q.uff" in page
-    imgs = re.findall(r'<img [^>]*src="([^"]+)"', page)
-    assert len(imgs) == 2 and all(s.startswith("data:image/png;base64,") for s in imgs)
-
-
 def test_worker_killed_mid_task_file_is_rerun(cluster, files, tmp_path):
     markers = tmp_path / "markers"
     markers.mkdir()
     out = tmp_path / "campaign"
     job = functools.partial(kill_worker_once, marker_dir=str(markers), victim="a.uff")
-    s = run_campaign([str(files / "a.uff"), str(files / EVIL)], out, OPTIONS, scheduler=cluster.scheduler_address,
-                     progress=False, job=job, report=False)
+    s = run_campaign([str(files / "a.uff"), str(files / "bad.uff")], out, OPTIONS,
+                     scheduler=cluster.scheduler_address, progress=False, job=job, report=False)
     killed = list(markers.glob("killed-*"))
     assert len(killed) == 1  # the first attempt did kill its worker
-    assert (s["ok"], s["error"]) == (2, 0)
+    assert (s["ok"], s["error"]) == (1, 1)
     rows = {Path(r["file"]).name: r for r in read_results(out / "results.jsonl")}
     assert rows["a.uff"]["status"] == "ok"
     assert str(rows["a.uff"]["pid"]) != killed[0].name.split("-", 1)[1]  # done by another process
@@ -163,13 +161,13 @@ def test_task_exception_is_retried_then_recorded(cluster, files, tmp_path):
 
 def test_cli_batch_on_its_own_local_cluster(files, tmp_path, capsys):
     out = tmp_path / "campaign"
-    code = main(["batch", str(files / "a.uff"), str(files / "bad.uff"), "--out", str(out), "--workers", "2",
+    code = main(["batch", str(files / "a.uff"), str(files / "bad.uff"), "--out", str(out), "--workers", "1",
                  *OPTS, "--json"])
     s = json.loads(capsys.readouterr().out)
     assert code == 1  # one file is an error
     assert (s["files"], s["ok"], s["error"], s["skipped"]) == (2, 1, 1, 0)
     assert Path(s["summary_html"]).is_file() and Path(s["summary_csv"]).is_file()
-    code = main(["batch", str(files / "a.uff"), "--out", str(out), "--workers", "1", *OPTS, "--json"])
+    code = main(["batch", str(files / "a.uff"), "--out", str(out), *OPTS, "--json"])  # nothing to run
     s = json.loads(capsys.readouterr().out)
     assert code == 0 and (s["files"], s["skipped"], s["ran"], s["ok"]) == (1, 1, 0, 1)
 
