@@ -251,8 +251,14 @@ def _control_png(rows, names, limits) -> str | None:
             if bad.any():
                 ax.plot(x[bad], y[bad], "x", color="C3", ms=10, mew=2, label="outlier")
             ax.legend(fontsize=7, loc="best")
+        else:
+            ax.set_title(f"{n}: no control limits (fewer than {MIN_FOR_LIMITS} results)", fontsize=8)
         ax.set_ylabel(n)
         ax.grid(True, alpha=0.3)
+    from matplotlib.ticker import MaxNLocator
+
+    axes[-1].xaxis.set_major_locator(MaxNLocator(integer=True))
+    axes[-1].set_xlim(0.5, len(rows) + 0.5)
     axes[-1].set_xlabel("file #")
     return _png(fig)
 

@@ -49,11 +49,18 @@ __all__ = ["WORKER_CONFIG", "WORKER_ENV", "expand_inputs", "run_campaign", "run_
 #: Environment of the local worker processes: one BLAS thread each (many small products; the
 #: workers already use the cores).
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-#: dask configuration of the local workers.  A task runs for seconds to minutes of pure computation:
-#: the statistical profiler (a stack sample every 10 ms), the GIL monitor and the fast event-loop ticks
-#: only take the GIL from it (measured: about 1.6x the CPU time per file with the defaults on a busy
-#: 2-core machine).  For workers started with ``dask worker`` see docs/batch.md.
+#: dask configuration of the local workers.
+#:
+#: * dask's nannies start workers with ``MALLOC_TRIM_THRESHOLD_=65536``: glibc then returns freed
+#:   memory to the system at every turn, and the many short-lived numpy arrays of a model evaluation
+#:   cost an mmap/munmap and page faults each (measured: one identification 3.5 s -> 10-14 s wall,
+#:   system time x10).  The workers keep the thread limits of dask's default but not that variable.
+#: * A task runs for seconds to minutes of pure computation: the statistical profiler (a stack sample
+#:   every 10 ms), the GIL monitor and the fast event-loop ticks only take the GIL from it.
+#:
+#: For workers started with ``dask worker`` see docs/batch.md.
 WORKER_CONFIG = {
+    "distributed.nanny.pre-spawn-environ": {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1},
     "distributed.worker.profile.enabled": False,
     "distributed.admin.system-monitor.gil.enabled": False,
     "distributed.admin.system-monitor.interval": "2s",
