@@ -100,12 +100,44 @@ def expand_inputs(patterns: Iterable[str | os.PathLike]) -> tuple[list[tuple[str
     return [(name, path) for path, name in files.items()], unmatched
 
 
+_MALLOC_TUNED = False
+
+
+def _tune_malloc() -> None:
+    """Undo a small ``MALLOC_TRIM_THRESHOLD_`` in this process (glibc ``mallopt``), once.
+
+    dask's nanny starts workers with ``MALLOC_TRIM_THRESHOLD_=65536`` (unless
+    configured otherwise, see :data:`WORKER_CONFIG`).  Setting it also freezes
+    glibc's mmap threshold at 128 kiB, so every larger numpy temporary is an
+    mmap/munmap with page faults: an identification took 3-4x longer.  This
+    restores thresholds like glibc's adaptive maximum (32 MiB mmap, 64 MiB
+    trim) in a worker started with that variable, e.g. by ``dask worker``.
+    """
+    global _MALLOC_TUNED
+    if _MALLOC_TUNED:
+        return
+    _MALLOC_TUNED = True
+    if not os.environ.get("MALLOC_TRIM_THRESHOLD_") or not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        m_trim_threshold, m_mmap_threshold = -1, -3  # <malloc.h>
+        libc.mallopt(m_mmap_threshold, 32 * 1024 * 1024)
+        libc.mallopt(m_trim_threshold, 64 * 1024 * 1024)
+    except (OSError, AttributeError):  # not glibc: nothing to undo
+        pass
+
+
 def run_job(file: str, path: str, options: Mapping[str, Any], options_hash: str) -> dict[str, Any]:
     """Identify one file (the task a worker runs); returns its results row.
 
     An :class:`~ematk.errors.EmatkError` becomes an ``error`` row; any other
     exception propagates (dask retries the task).
     """
+    _tune_malloc()
     t0 = time.perf_counter()
     extra = {"host": socket.gethostname(), "pid": os.getpid()}
     try:
