@@ -20,6 +20,10 @@ Measured:
    from submit to the last row on disk (hashing, scheduling, results log;
    the report is timed apart as ``report_s``).
 3. ``ratio = serial_s / parallel_s`` (goal >= 1.7 for 8 files on 2 workers).
+4. ``cpu_per_file_ratio``: CPU time (user + system) of the files on the
+   workers over that of the serial run: about 1 when the parallel run does
+   the same work per file.  On a machine shared with other jobs the wall-time
+   ratio depends on the CPU share the run gets; this one does not.
 
 Warm-up, not timed, so that both sides are measured in the steady state of a
 campaign: one identification in this process before the serial run, and one
@@ -85,9 +89,11 @@ def main(argv=None) -> dict:
         t = time.perf_counter()
         _warm(files[0], options)
         out["warm_serial_s"] = time.perf_counter() - t
-        t = time.perf_counter()
+        t, c = time.perf_counter(), os.times()
         serial = [identify_file(p, options) for p in files]
         out["serial_s"] = time.perf_counter() - t
+        c1 = os.times()
+        out["serial_cpu_s"] = (c1.user - c.user) + (c1.system - c.system)
 
         t = time.perf_counter()
         with dask.config.set(WORKER_CONFIG), LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=":0",
@@ -113,8 +119,10 @@ def main(argv=None) -> dict:
                 got = rows[p]["params"][n]["value"]
                 assert abs(got - v["value"]) <= 1e-9 * abs(v["value"]), (p, n, got, v)
         out["pids_used"] = sorted({rows[p]["pid"] for p in files})
+        out["parallel_cpu_s"] = sum(rows[p]["cpu_s"] for p in files)
     out["ratio"] = out["serial_s"] / out["parallel_s"]
     out["per_file_serial_s"] = out["serial_s"] / args.n_files
+    out["cpu_per_file_ratio"] = out["parallel_cpu_s"] / out["serial_cpu_s"]
     out["load_average"] = {"before": load_before, "after": os.getloadavg()}
     if args.json:
         print(json.dumps(out))
@@ -125,6 +133,8 @@ def main(argv=None) -> dict:
               f"({out['per_file_serial_s']:.2f} s/file)")
         print(f"  parallel ({args.workers} LocalCluster workers, warm):  {out['parallel_s']:8.2f} s")
         print(f"  speed-up serial/parallel:              {out['ratio']:8.2f}x  (goal >= 1.7x for 8 files on 2 workers)")
+        print(f"  CPU time per file, workers / serial:   {out['cpu_per_file_ratio']:8.2f}  "
+              f"(1 = no parallel overhead; the ratio is then bounded by the CPU share this job gets)")
         print(f"  not timed: cluster start {out['cluster_start_s']:.1f} s, worker warm-up {out['warm_workers_s']:.1f} s,"
               f" serial warm-up {out['warm_serial_s']:.1f} s; report {out['report_s']:.2f} s")
     return out

@@ -138,7 +138,7 @@ def run_job(file: str, path: str, options: Mapping[str, Any], options_hash: str)
     exception propagates (dask retries the task).
     """
     _tune_malloc()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), os.times()
     extra = {"host": socket.gethostname(), "pid": os.getpid()}
     try:
         sha = sha256_file(path)
@@ -151,7 +151,9 @@ def run_job(file: str, path: str, options: Mapping[str, Any], options_hash: str)
         extra["elapsed_s"] = time.perf_counter() - t0
         return error_row(file, path, str(exc), error_type=type(exc).__name__, input_sha256=sha,
                          options_hash=options_hash, extra=extra)
-    extra.update({"band_hz": [_num(v) for v in ident.band_hz], "elapsed_s": time.perf_counter() - t0})
+    c1 = os.times()
+    extra.update({"band_hz": [_num(v) for v in ident.band_hz], "elapsed_s": time.perf_counter() - t0,
+                  "cpu_s": (c1.user - c0.user) + (c1.system - c0.system)})
     return make_row(file, path, ident.record, input_sha256=sha, options_hash=options_hash, extra=extra)
 
 
