@@ -258,12 +258,13 @@ def run_campaign(
         log = ResultsLog(out)
         order = [p for _, p in files]
         log.compact(order)  # drops a torn tail before anything is appended
-        todo, skipped = [], 0
+        todo, skipped, unreadable = [], 0, 0
         for name, path in files:
             try:
                 sha = sha256_file(path)
-            except EmatkError as exc:
+            except EmatkError as exc:  # missing or unreadable here: an error row, no task
                 log.append(error_row(name, path, str(exc), error_type=type(exc).__name__, options_hash=ohash))
+                unreadable += 1
                 continue
             prev = log.rows.get(path)
             if (not force and prev is not None and prev.get("status") in ("ok", "inadequate")
@@ -285,7 +286,7 @@ def run_campaign(
             summary = {
                 "out": os.fspath(out),
                 "files": len(files),
-                "ran": len(todo),
+                "ran": len(todo) + unreadable,
                 "skipped": skipped,
                 "ok": sum(r.get("status") == "ok" for r in rows),
                 "inadequate": sum(r.get("status") == "inadequate" for r in rows),

@@ -161,11 +161,12 @@ def test_task_exception_is_retried_then_recorded(cluster, files, tmp_path):
 
 def test_cli_batch_on_its_own_local_cluster(files, tmp_path, capsys):
     out = tmp_path / "campaign"
-    code = main(["batch", str(files / "a.uff"), str(files / "bad.uff"), "--out", str(out), "--workers", "1",
-                 *OPTS, "--json"])
+    code = main(["batch", str(files / "a.uff"), str(files / "bad.uff"), str(files / "missing.uff"), "--out", str(out),
+                 "--workers", "1", *OPTS, "--json"])
     s = json.loads(capsys.readouterr().out)
-    assert code == 1  # one file is an error
-    assert (s["files"], s["ok"], s["error"], s["skipped"]) == (2, 1, 1, 0)
+    assert code == 1  # two files are errors
+    assert (s["files"], s["ok"], s["error"], s["ran"], s["skipped"]) == (3, 1, 2, 3, 0)
+    assert "No such file" in {Path(e["file"]).name: e["error"] for e in s["errors"]}["missing.uff"]
     assert Path(s["summary_html"]).is_file() and Path(s["summary_csv"]).is_file()
     code = main(["batch", str(files / "a.uff"), "--out", str(out), *OPTS, "--json"])  # nothing to run
     s = json.loads(capsys.readouterr().out)
