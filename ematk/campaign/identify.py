@@ -57,10 +57,10 @@ def default_options() -> dict[str, Any]:
         the output options :data:`OUTPUT_OPTIONS` (e.g. ``band: None``,
         ``vary: "kbar,R,gamma"``, ``global_stage: "multistart"``).
     """
-    from ..commands.update import add_update_options
+    from .options import add_identification_options
 
     parser = argparse.ArgumentParser(add_help=False)
-    add_update_options(parser, output=False)
+    add_identification_options(parser)
     return {k: v for k, v in vars(parser.parse_args([])).items() if k not in OUTPUT_OPTIONS}
 
 

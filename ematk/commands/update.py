@@ -37,7 +37,8 @@ import json
 import sys
 
 from ..campaign.identify import _num  # noqa: F401  (the JSON number helper, kept importable from here)
-from ..update import FIG4_SUPPORT_INSET, FRAC_POOR_FIT
+from ..campaign.options import add_identification_options
+from ..update import FRAC_POOR_FIT
 
 HELP = "identify support stiffness, stiffness ratio and loss factor"
 
@@ -59,41 +60,7 @@ def add_update_options(parser: argparse.ArgumentParser, *, output: bool = True) 
         Also add the output options ``--no-progress``, ``--progress`` and
         ``--json`` of ``ematk update``.
     """
-    parser.add_argument("--response", nargs="+", metavar="DOF", help="response DOF(s), e.g. 3Z+ (default all)")
-    parser.add_argument("--reference", nargs="+", metavar="DOF", help="reference DOF(s), e.g. 1Z+ (default all)")
-    parser.add_argument("--band", nargs=2, type=float, metavar=("F_MIN", "F_MAX"), help="fitted band [Hz]")
-    parser.add_argument(
-        "--vary", default="kbar,R,gamma",
-        help="comma-separated parameters to vary (kbar,R,gamma,theta,gamma2,x1,x2,E,rho); default kbar,R,gamma",
-    )
-    parser.add_argument("--x-supports", nargs=2, type=float, metavar=("X1", "X2"),
-                        help=f"support positions along the beam [m] (default: the paper's Fig. 4 test, "
-                        f"{FIG4_SUPPORT_INSET:g} m inside each end, i.e. {FIG4_SUPPORT_INSET:g} and "
-                        f"L - {FIG4_SUPPORT_INSET:g}; 0 0.9144 puts them at the ends of the paper beam)")
-    parser.add_argument("--theta", type=float, default=45.0, help="support inclination [deg] (default 45)")
-    parser.add_argument("--x-response", nargs="+", type=float, metavar="M",
-                        help="response position(s) along the beam [m] (default from the file's geometry)")
-    parser.add_argument("--x-reference", nargs="+", type=float, metavar="M",
-                        help="reference position(s) along the beam [m] (default from the file's geometry)")
-    mass = parser.add_mutually_exclusive_group()
-    mass.add_argument("--accelerometer-mass", type=float, default=None, metavar="KG",
-                      help="roving accelerometer mass [kg] loading each response point of the model "
-                      "(default: from the file's metadata, sensor_mass_kg= in UFF 58 ID line 4, else 0)")
-    mass.add_argument("--no-mass-loading", action="store_true",
-                      help="ignore the file's accelerometer mass (model without mass loading)")
-    parser.add_argument("--model", choices=("exact", "fe"), default="exact", help="updated model (default exact)")
-    parser.add_argument("--n-elements", type=int, default=18, help="elements of the FE model (--model fe)")
-    parser.add_argument("--objective", default="complex",
-                        help="residual terms, comma-separated: complex, logmag (default complex)")
-    parser.add_argument("--global-stage", choices=("multistart", "de", "none"), default="multistart",
-                        help="global search before the least-squares polish (default multistart)")
-    win = parser.add_mutually_exclusive_group()
-    win.add_argument("--window-tau", type=float, metavar="TAU", default=None,
-                     help="exponential window time constant [s] the FRFs were estimated with; the model FRFs "
-                     "are windowed alike (default: from the file's metadata, else none)")
-    win.add_argument("--no-window", action="store_true",
-                     help="ignore the file's exponential window (model FRFs unwindowed)")
-    parser.add_argument("--no-coherence-weighting", action="store_true", help="ignore the coherence")
+    add_identification_options(parser)
     if not output:
         return
     parser.add_argument("--no-progress", action="store_true",
