@@ -102,12 +102,12 @@ _DIR_OF_DOF = {"Z": ("w", 1), "X": ("u", 1), "RY": ("slope", -1), "": ("w", 1)}
 
 
 @functools.cache
-def _beam_solvers() -> dict[str, tuple[Callable, Callable]]:
-    """``{model: (frf_array, modes)}`` of :mod:`ematk.beam`, imported once on first use."""
-    from ..beam import exact_frf_array, exact_modes, fe_modes
+def _beam_solvers() -> dict[str, tuple[Callable, ...]]:
+    """``{model: (frf_array, modes[, loaded_frf_array])}`` of :mod:`ematk.beam`, imported once on first use."""
+    from ..beam import exact_frf_array, exact_loaded_frf_array, exact_modes, fe_modes
     from ..beam.fe import fe_frf_array
 
-    return {"exact": (exact_frf_array, exact_modes), "fe": (fe_frf_array, fe_modes)}
+    return {"exact": (exact_frf_array, exact_modes, exact_loaded_frf_array), "fe": (fe_frf_array, fe_modes)}
 
 
 def accelerometer_mass_from_metadata(metadata: Mapping | None) -> float | None:
@@ -539,29 +539,40 @@ class PaperBeamBuilder:
         return type(b)(E=E, rho=rho, L=b.L, A=b.A, I=b.I)
 
     def __call__(self, values: Mapping[str, float], f: np.ndarray) -> np.ndarray:
-        """Model FRF ``(n_f, n_out, n_in)`` of ``self.kind`` at lines ``f`` [Hz]."""
-        sysm = self.system(values)
-        n_f = np.size(f)
-        out = np.empty((n_f, self.x_response.size, self.x_force.size), dtype=complex)
-        # group inputs/outputs by direction: one call per direction pair
-        for fdir in dict.fromkeys(self.force_dir):
-            ii = [i for i, d in enumerate(self.force_dir) if d == fdir]
-            for rdir in dict.fromkeys(self.response_dir):
-                oo = [o for o, d in enumerate(self.response_dir) if d == rdir]
-                h = self._solve(sysm, f, self.x_force[ii], self.x_response[oo], fdir, rdir, self.kind)
-                out[:, np.array(oo)[:, None], np.array(ii)[None, :]] = h.reshape(n_f, len(oo), len(ii))
-        if self.accelerometer_mass > 0:
-            for rdir in dict.fromkeys(self.response_dir):
-                if rdir == "slope":
-                    raise UpdateError("accelerometer mass loading applies to translational responses only")
-                oo = [o for o, d in enumerate(self.response_dir) if d == rdir]
-                xo = self.x_response[oo]
-                a_dp = self._solve(sysm, f, xo, xo, rdir, rdir, "accelerance")  # (n_f, n_o, n_o)
-                a_jj = np.diagonal(a_dp, axis1=1, axis2=2)  # driving points (n_f, n_o)
-                out[:, oo, :] = out[:, oo, :] / (1.0 + self.accelerometer_mass * a_jj)[:, :, None]
-        return out * self.response_sign[None, :, None] * self.force_sign[None, None, :]
+        """Model FRF ``(n_f, n_out, n_in)`` of ``self.kind`` at lines ``f`` [Hz].
 
-    def _solve(self, sysm, f, x_force, x_response, fdir: str, rdir: str, kind: str) -> np.ndarray:
+        One model solution for all inputs, outputs and directions (the beam
+        functions take one direction per input/output); with an accelerometer
+        mass the exact model gives the loaded FRF in the same solve
+        (:func:`ematk.beam.exact_loaded_frf_array`), the FE model adds one
+        driving-point solution.
+        """
+        sysm = self.system(values)
+        m = self.accelerometer_mass
+        if m > 0 and "slope" in self.response_dir:
+            raise UpdateError("accelerometer mass loading applies to translational responses only")
+        fns = _beam_solvers()[self.model]
+        if self.model == "exact":
+            out = fns[2](
+                sysm, f, self.x_force, self.x_response, force_dir=self.force_dir,
+                response_dir=self.response_dir, kind=self.kind, exp_window_tau=self.window_tau,
+                accelerometer_mass=m,
+            )
+        else:
+            out = self._solve(sysm, f, self.x_force, self.x_response, self.force_dir, self.response_dir, self.kind)
+            if m > 0:
+                a_dp = self._solve(sysm, f, self.x_response, self.x_response, self.response_dir,
+                                   self.response_dir, "accelerance")
+                out = out / (1.0 + m * np.diagonal(a_dp, axis1=1, axis2=2))[:, :, None]
+        return np.asarray(out) * self._sign
+
+    @property
+    def _sign(self) -> np.ndarray:
+        """DOF signs ``(1, n_out, n_in)``."""
+        return self.response_sign[None, :, None] * self.force_sign[None, None, :]
+
+    def _solve(self, sysm, f, x_force, x_response, fdir, rdir, kind: str) -> np.ndarray:
+        """Unloaded model FRF (directions: one for all, or one per input / output)."""
         frf_array = _beam_solvers()[self.model][0]
         if self.model == "exact":
             h = frf_array(
