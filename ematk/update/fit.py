@@ -21,6 +21,8 @@ import numpy as np
 
 from ..errors import UpdateError
 from ..frf import FRF
+from .adequacy import CHI2_FACTOR, CHI2_FACTOR_FALLBACK, assess, chi2_stats, mass_check, runaway
+from .adequacy import band_split as run_band_split
 from .diagnostics import (
     FRAC_POOR_FIT,
     UpdateWarning,
@@ -30,6 +32,7 @@ from .diagnostics import (
     poor_fit_warning,
     sensitivity_svd,
 )
+from .noise import averages_from_metadata, noise_floor
 from .objectives import Problem, ValuesCostJob, coherence_weights, convert_kind
 from .result import ParameterSweep, UpdateResult
 from .stages import _map, _progress, polish
@@ -89,6 +92,9 @@ def update(
     modal_f_max: float | None = None,
     modal_table: bool = True,
     frac_threshold: float = FRAC_POOR_FIT,
+    adequacy: bool = True,
+    band_split: int = 2,
+    split_max_nfev: int = 6,
 ) -> UpdateResult:
     """Fit model parameters to measured FRFs.
 
@@ -161,6 +167,16 @@ def update(
         = 0.9): when the smallest FRAC of any fitted channel in the band is
         lower, the result has ``poor_fit = True`` and ``success = False``
         and a warning is added (also issued as :class:`UpdateWarning`).
+    adequacy : bool
+        Judge the model against the noise floor (:mod:`ematk.update.adequacy`):
+        chi-square per band, band-split consistency, runaway; sets
+        ``UpdateResult.adequate`` / ``adequacy`` (and a warning per failed check).
+        The noise floor (:mod:`ematk.update.noise`) and the chi-square are
+        computed in any case.
+    band_split : int
+        Number of sub-bands of the band-split check (0 or 1: no band split).
+    split_max_nfev : int
+        Iteration limit of each sub-band refit (scipy ``least_squares`` ``max_nfev``).
 
     Returns
     -------
@@ -249,6 +265,40 @@ def update(
     poor_fit, msg = poor_fit_warning(fracs, frac_threshold)
     if msg is not None:
         wmsgs.append(msg)
+
+    # ------------------------------------------- noise floor and adequacy
+    floors = []
+    for t, d in zip(tests, d_l):
+        mask = _band_mask(t.f, band) & (t.f > 0)
+        coh = None if t.coherence is None else np.broadcast_to(np.asarray(t.coherence), t.shape)[mask]
+        floors.append(noise_floor(d, coh, averages_from_metadata(t.metadata)))
+    var_l = [np.where(np.asarray(d) != 0, fl.var, np.nan) for d, fl in zip(d_l, floors)]
+    sources = sorted({fl.source for fl in floors})
+    noise_source = sources[0] if len(sources) == 1 else "mixed"
+    chi2 = chi2_stats(f_l, model_bands, d_l, var_l, len(var_names),
+                      CHI2_FACTOR_FALLBACK if noise_source != "coherence" else CHI2_FACTOR)
+    adequate, adequacy_d = None, None
+    if adequacy:
+        split = None
+        if band_split and band_split > 1:
+            mode_f = None
+            if hasattr(builders[0], "modes"):
+                try:
+                    mode_f = np.asarray(builders[0].modes(values, float(max(f[-1] for f in f_l)))[0])
+                except (ImportError, AttributeError, TypeError, ValueError):
+                    mode_f = None
+            split = run_band_split(builders, k_l, f_l, d_l, var_l, values, best, var_names, int(band_split),
+                                   split_max_nfev, mode_f)
+            nfev_stages["adequacy"] = split["nfev"]
+        run = runaway(best, values, start_vals)
+        mass = None
+        if not all(b["ok"] for b in chi2["bands"]):
+            mass = mass_check(builders, k_l, f_l, d_l, var_l, values, chi2["chi2_reduced"])
+            if mass is not None:
+                nfev_stages["adequacy"] = nfev_stages.get("adequacy", 0) + mass["nfev"]
+        adequate, adequacy_d, msgs = assess(chi2, split, run, noise_source, mass)
+        adequacy_d["noise"] = [fl.note for fl in floors]
+        wmsgs.extend(msgs)
     nfev_total = sum(nfev_stages.values())
     time_stages["diagnostics+final"] = time.perf_counter() - t_stage
 
@@ -280,6 +330,13 @@ def update(
         sensitivity_condition=cond,
         conf_intervals=ci,
         minimizer_result=res,
+        chi2_reduced=float(chi2["chi2_reduced"]),
+        chi2_dof=int(chi2["dof"]),
+        chi2_total=float(chi2["chi2"]),
+        chi2_bands=chi2["bands"],
+        noise_source=noise_source,
+        adequate=adequate,
+        adequacy=adequacy_d,
     )
 
 

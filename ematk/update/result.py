@@ -5,6 +5,7 @@ stage counts, its text report and its HDF5 form) and :class:`ParameterSweep`
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -78,6 +79,28 @@ class UpdateResult:
         ``{name: [(probability, value), ...]}`` from :func:`lmfit.conf_interval`.
     minimizer_result : lmfit.minimizer.MinimizerResult or None
         The lmfit result of the polish (None after :meth:`from_dict`).
+    chi2_reduced : float
+        Chi-square of the complex residual in units of the noise floor
+        (:mod:`ematk.update.noise`) over ``2 n`` real values, divided by
+        ``2 n - n_params`` [-]: about 1 when the model fits to the noise.
+        (``redchi`` is lmfit's value of the relative, weighted objective,
+        divided by the number of values: not in noise units.)
+    chi2_dof : int
+        Its degrees of freedom [-].
+    chi2_total : float
+        The chi-square itself [-].
+    chi2_bands : list of dict
+        Per octave band and test FRF: ``frf``, ``f_min``, ``f_max`` [Hz],
+        ``chi2``, ``dof``, ``chi2_reduced``, ``limit``, ``ok``.
+    noise_source : str
+        ``"coherence"`` (coherence and averages of the file), ``"fallback"``
+        (estimated from the data) or ``"mixed"``.
+    adequate : bool or None
+        The model is adequate for the data (:mod:`ematk.update.adequacy`);
+        None when not judged.
+    adequacy : dict or None
+        ``adequate``, ``noise_source``, ``checks`` (``chi2``, ``band_split``,
+        ``runaway``), ``reasons`` (one line per failed check) and ``noise``.
     """
 
     params: lmfit.Parameters
@@ -104,6 +127,18 @@ class UpdateResult:
     conf_intervals: dict[str, list[tuple[float, float]]] | None = None
     minimizer_result: Any = None
     poor_fit: bool = False
+    chi2_reduced: float = float("nan")
+    chi2_dof: int = 0
+    chi2_total: float = float("nan")
+    chi2_bands: list[dict[str, Any]] = field(default_factory=list)
+    noise_source: str = ""
+    adequate: bool | None = None
+    adequacy: dict[str, Any] | None = None
+
+    @property
+    def redchi_relative(self) -> float:
+        """lmfit's reduced chi-square of the relative objective (``redchi``; not in noise units) [-]."""
+        return self.redchi
 
     @property
     def frac_mean(self) -> float:
@@ -130,7 +165,12 @@ class UpdateResult:
         )
         lines.append(f"    wall time          = {self.wall_time:.3f} s")
         lines.append(f"    chi-square         = {self.chisqr:.6g}")
-        lines.append(f"    reduced chi-square = {self.redchi:.6g}")
+        if np.isfinite(self.chi2_reduced):
+            lines.append(f"    chi-square / dof   = {self.chi2_reduced:.4g} (noise floor: {self.noise_source}, "
+                         f"dof {self.chi2_dof}; about 1 when the model fits)")
+        lines.append(f"    objective / values = {self.redchi:.6g} (lmfit redchi of the relative objective)")
+        if self.adequate is not None:
+            lines.append(f"    adequate           = {self.adequate}")
         lines.append(f"    sensitivity cond.  = {self.sensitivity_condition:.3g}")
         if self.start_values:
             sv = ", ".join(f"{k} = {v:.5g}" for k, v in self.start_values.items())
@@ -151,6 +191,17 @@ class UpdateResult:
                         f"    FRF {i} {b['f_min']:9.1f} - {b['f_max']:9.1f} Hz: {b['residual']:.4f} "
                         f"({b['n_lines']} lines)"
                     )
+        if self.chi2_bands:
+            lines.append("[[Chi-square per band (noise-floor units)]]")
+            for b in self.chi2_bands:
+                flag = "" if b["ok"] else "  <- above the floor"
+                lines.append(
+                    f"    FRF {b['frf']} {b['f_min']:9.1f} - {b['f_max']:9.1f} Hz: chi2/dof = "
+                    f"{b['chi2_reduced']:.4g} (dof {b['dof']}){flag}"
+                )
+        if self.adequacy and self.adequacy.get("reasons"):
+            lines.append("[[Adequacy]]")
+            lines.extend(f"    WARNING: {r}" for r in self.adequacy["reasons"])
         if self.conf_intervals:
             lines.append("[[Confidence intervals]]")
             for name, rows in self.conf_intervals.items():
@@ -186,6 +237,13 @@ class UpdateResult:
             "start_values": {k: float(v) for k, v in self.start_values.items()},
             "warnings": list(self.warnings),
             "sensitivity_condition": float(self.sensitivity_condition),
+            "chi2_reduced": float(self.chi2_reduced),
+            "chi2_dof": int(self.chi2_dof),
+            "chi2_total": float(self.chi2_total),
+            "chi2_bands_json": json.dumps(self.chi2_bands),
+            "noise_source": str(self.noise_source),
+            "adequate": "" if self.adequate is None else bool(self.adequate),
+            "adequacy_json": json.dumps(self.adequacy),
         }
         if self.conf_intervals is not None:
             d["conf_intervals"] = {
@@ -236,6 +294,13 @@ class UpdateResult:
             sensitivity_condition=float(d.get("sensitivity_condition", float("nan"))),
             conf_intervals=ci,
             minimizer_result=None,
+            chi2_reduced=float(d.get("chi2_reduced", float("nan"))),
+            chi2_dof=int(d.get("chi2_dof", 0)),
+            chi2_total=float(d.get("chi2_total", float("nan"))),
+            chi2_bands=json.loads(str(d.get("chi2_bands_json", "[]"))),
+            noise_source=str(d.get("noise_source", "")),
+            adequate=None if d.get("adequate", "") in ("", None) else bool(d["adequate"]),
+            adequacy=json.loads(str(d.get("adequacy_json", "null"))),
         )
 
 

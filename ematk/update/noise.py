@@ -1,0 +1,198 @@
+"""The noise floor of a measured FRF: the variance of each line's estimate.
+
+Coherence and averages (``noise_source = "coherence"``)
+--------------------------------------------------------
+For the H1 estimate ``H1 = G_xy / G_xx`` from ``n_avg`` averages with noise
+``n`` on the output only, ``H1 = H + sum(conj(X) N) / sum(|X|^2)``.  Given the
+input spectra, the error is a complex circular Gaussian with
+``E|dH|^2 = G_nn / (n_avg G_xx)``; with ``gamma^2 = |H|^2 G_xx / (|H|^2 G_xx + G_nn)``,
+``G_nn / G_xx = |H|^2 (1 - gamma^2) / gamma^2``, so
+
+* the complex value has ``E|dH|^2 = (1 - gamma^2) / (n_avg gamma^2) |H|^2``;
+* its real and imaginary parts (and its radial and tangential parts) each have
+  half of it, ``var(Re) = var(Im) = (1 - gamma^2) / (2 n_avg gamma^2) |H|^2``.
+
+This is Bendat & Piersol's normalised random error of ``|H1|``,
+``eps = sqrt(1 - gamma^2) / (|gamma| sqrt(2 n_avg))`` (the radial part), and
+their phase error ``sigma_phi = eps`` rad (the tangential part) - the same
+first-order result.  :func:`noise_floor` returns the per-component variance
+``sigma^2`` of Re and of Im; a chi-square is then ``sum |r|^2 / sigma^2`` over
+``2 n`` real values.  ``|H|`` and ``gamma^2`` are the measured ones:
+``(1 - gamma^2) / gamma^2 |H1|^2 = (G_yy - |G_xy|^2 / G_xx) / G_xx``, the
+residual output power over the input power of the same averages, which stays
+smooth through antiresonances.
+
+Because that plug-in variance comes from the same ``n_avg`` averages (its
+residual power has ``2 (n_avg - 1)`` real degrees of freedom), ``|dH|^2 /
+sigma^2`` is not chi-square but ``n_avg / (n_avg - 2)`` times an
+``F(2, 2 (n_avg - 1))`` variable: with the formula's ``n_avg`` its mean is
+``n_avg / (n_avg - 2)`` (1.33 for 8 averages), not 1.  :func:`noise_floor`
+therefore uses ``n_eff = n_avg - 2`` in place of ``n_avg`` (at least 1), which
+makes the chi-square per value 1 on average; its variance is then
+``(n_avg - 1) / (n_avg - 3)`` times the chi-square's, which the band limits of
+:mod:`ematk.update.adequacy` absorb through their factor 2.  Coherence of exactly 1 (noise-free
+simulated data) would give zero variance: the variance is floored at
+``REL_VAR_FLOOR |H|^2`` (a relative standard deviation of 1e-4 per
+component); a floored line is counted in ``n_floored``.
+
+Fallback without coherence or averages (``noise_source = "fallback"``)
+-----------------------------------------------------------------------
+With coherence but no averages, the variance is the larger of one
+proportional to ``(1 - gamma^2) / gamma^2 |H|^2`` (the shape above, its scale
+``1 / (2 n_avg)`` estimated from the data as below) and the relative level
+below (conservative: noise the coherence does not see, e.g. on the input, is
+not taken for model error).  Without coherence, the
+noise is estimated from the data themselves, per channel, as a
+*relative* level (noise proportional to ``|H|``, as with a constant
+coherence): the second difference ``d_k = H_{k-1} - 2 H_k + H_{k+1}`` of
+the complex FRF, divided by ``sqrt(w_{k-1} + 4 w_k + w_{k+1})`` with the
+variance shape ``w_k = s_k^2``, ``s_k = max(|H_k|, running median of |H|)``
+(the noise does not fall below the local level in antiresonances), removes a smooth FRF to second order
+and has unit variance per component for white noise of variance ``sigma_rel^2 w``.  Its scale is
+taken robustly (1.4826 x the median absolute value over the Re and Im parts,
+so resonances and a few outliers do not count) - an upper estimate where the
+lines are coarse against the peak widths (curvature left).  Degrees of
+freedom of the estimate: ``0.37 x 2 (n_lines - 2) / 3`` (the median's
+efficiency times the independent real second differences).  The variance is
+``sigma_rel^2 w_k`` per component.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["REL_VAR_FLOOR", "NoiseFloor", "noise_floor", "averages_from_metadata"]
+
+#: Smallest variance per real component, relative to ``|H|^2`` [-] (a relative standard deviation of 1e-4).
+REL_VAR_FLOOR = 1e-8
+
+_MAD_EFFICIENCY = 0.37  # asymptotic efficiency of the median absolute deviation (Gaussian)
+
+
+@dataclass
+class NoiseFloor:
+    """Variance of each line's FRF estimate.
+
+    Attributes
+    ----------
+    var : ndarray, float, shape (n_f, n_out, n_in)
+        Variance of the real part and (equally) of the imaginary part of each
+        value, in the FRF's units squared.
+    source : str
+        ``"coherence"`` (coherence and averages) or ``"fallback"`` (from the data).
+    n_avg : int or None
+        Number of averages used.
+    n_floored : int
+        Values whose variance was raised to :data:`REL_VAR_FLOOR` ``|H|^2``.
+    rel_sigma : ndarray or None
+        Fallback only: relative standard deviation per component, per channel (n_out, n_in) [-].
+    dof : float or None
+        Fallback only: effective degrees of freedom of each channel's estimate [-].
+    note : str
+        One line describing how the floor was obtained.
+    """
+
+    var: np.ndarray
+    source: str
+    n_avg: int | None = None
+    n_floored: int = 0
+    rel_sigma: np.ndarray | None = None
+    dof: float | None = None
+    note: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def averages_from_metadata(metadata) -> int | None:
+    """Number of averages recorded in FRF metadata (``metadata["averages"]``), or None."""
+    if not metadata or metadata.get("averages") is None:
+        return None
+    try:
+        n = int(metadata["averages"])
+    except (TypeError, ValueError):
+        return None
+    return n if n >= 1 else None
+
+
+def noise_floor(data: np.ndarray, coherence: np.ndarray | None = None, n_avg: int | None = None) -> NoiseFloor:
+    """Variance of Re and of Im of each FRF value (see the module notes).
+
+    Parameters
+    ----------
+    data : ndarray, complex, shape (n_f, n_out, n_in)
+        Measured FRF (any kind, SI units).
+    coherence : ndarray, optional
+        Ordinary coherence gamma^2 [-] with the shape of ``data``.
+    n_avg : int, optional
+        Number of averages of the estimate [-].
+
+    Returns
+    -------
+    NoiseFloor
+    """
+    data = np.asarray(data, dtype=complex)
+    mag2 = np.abs(data) ** 2
+    floor = REL_VAR_FLOOR * mag2
+    if coherence is not None and n_avg:  # the H1 variance
+        g2 = np.clip(np.nan_to_num(np.asarray(coherence, dtype=float), nan=0.0), 1e-6, 1.0)
+        g2 = np.broadcast_to(g2, data.shape)
+        n_eff = max(int(n_avg) - 2, 1)
+        var = (1.0 - g2) / (2.0 * n_eff * g2) * mag2
+        low = var < floor
+        var = np.where(low, floor, var)
+        note = (f"H1 variance (1 - coh^2) / (2 n_eff coh^2) |H|^2 per component, n_avg = {int(n_avg)}, "
+                f"n_eff = n_avg - 2 = {n_eff}")
+        if np.any(low):
+            note += f"; {int(low.sum())} values floored at {REL_VAR_FLOOR:g} |H|^2"
+        return NoiseFloor(var, "coherence", int(n_avg), int(low.sum()), note=note, extra={"n_eff": n_eff})
+    shaped = coherence is not None
+    if shaped:  # coherence without averages: the coherence gives the shape, the data the scale (1 / (2 n_avg))
+        g2 = np.broadcast_to(np.clip(np.nan_to_num(np.asarray(coherence, dtype=float), nan=0.0), 1e-6, 1.0),
+                             data.shape)
+        var_c, rel_c, dof = _scaled(data, np.maximum((1.0 - g2) / g2 * mag2, floor), floor)
+        var_r, rel, _ = _scaled(data, _local_scale(np.abs(data)) ** 2, floor)
+        var = np.maximum(var_c, var_r)
+        n_est = 1.0 / (2.0 * np.median(rel_c) ** 2)
+        note = ("coherence without averages: the larger of a variance of shape (1 - coh^2) / coh^2 |H|^2 "
+                f"(n_avg ~ {n_est:.3g}) and a relative level, both scaled from second differences of the complex "
+                f"FRF (robust MAD, ~{dof:.0f} dof per channel)")
+    else:
+        var, rel, dof = _scaled(data, _local_scale(np.abs(data)) ** 2, floor)
+        note = ("no coherence/averages: relative noise per channel from second differences of the complex FRF "
+                f"(robust MAD scale, ~{dof:.0f} dof per channel)")
+    return NoiseFloor(var, "fallback", None, int(np.sum(var <= floor)), rel_sigma=rel, dof=float(dof), note=note,
+                      extra={"coherence_shaped": bool(shaped)})
+
+
+def _scaled(data: np.ndarray, w: np.ndarray, floor: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Variance ``sigma^2 w`` with the per-channel scale ``sigma`` from second differences (robust)."""
+    n_f = data.shape[0]
+    if n_f < 5:
+        rel = np.full(data.shape[1:], 0.01)
+        dof = 0.0
+    else:
+        d2 = data[:-2] - 2.0 * data[1:-1] + data[2:]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            q = d2 / np.sqrt(w[:-2] + 4.0 * w[1:-1] + w[2:])
+        q = np.where(np.isfinite(q), q, np.nan)
+        parts = np.concatenate([q.real, q.imag], axis=0)
+        rel = 1.4826 * np.nanmedian(np.abs(parts), axis=0)
+        rel = np.where(np.isfinite(rel) & (rel > 0), rel, 0.01)
+        dof = _MAD_EFFICIENCY * 2.0 * (n_f - 2) / 3.0
+    return np.maximum(rel[None] ** 2 * w, floor), rel, float(dof)
+
+
+def _local_scale(mag: np.ndarray) -> np.ndarray:
+    """``max(|H|, running median of |H|)`` over about 1/50 of the lines (at least 5) along axis 0.
+
+    The fallback's noise is relative to this level: proportional to ``|H|`` at
+    resonances, not falling below the local level in antiresonances (where an
+    output noise floor dominates).
+    """
+    n_f = mag.shape[0]
+    k = max(2, n_f // 100)
+    pad = np.pad(mag, [(k, k)] + [(0, 0)] * (mag.ndim - 1), mode="edge")
+    win = np.lib.stride_tricks.sliding_window_view(pad, 2 * k + 1, axis=0)
+    return np.maximum(mag, np.median(win, axis=-1))
