@@ -43,6 +43,8 @@ Modules (one job each)
 ``start``        peak picking and the rigid-body start values (Section 5).
 ``stages``       global stage (multi-start / DE) and the lmfit polish.
 ``diagnostics``  FRAC, residual per band, sensitivity SVD, identifiability and poor-fit warnings.
+``noise``        the noise floor of a measured FRF (H1 variance from coherence and averages, fallbacks).
+``adequacy``     chi-square against the floor per band, band-split consistency, runaway: ``adequate``.
 ``result``       :class:`UpdateResult` (report text, HDF5 form) and :class:`ParameterSweep`.
 ``fit``          the entry points :func:`update` and :func:`sweep`.
 
@@ -86,6 +88,7 @@ from .fit import _band_mask as _band_mask
 from .fit import _modal_target as _modal_target
 from .fit import _prepare as _prepare
 from .fit import sweep, update
+from .noise import REL_VAR_FLOOR, NoiseFloor, averages_from_metadata, noise_floor
 from .objectives import (
     COHERENCE_CLIP,
     CostJob,
@@ -154,6 +157,11 @@ __all__ = [
     "polish",
     "identifiability_warnings",
     "poor_fit_warning",
+    # noise floor and model adequacy (ematk.update.noise, ematk.update.adequacy)
+    "NoiseFloor",
+    "noise_floor",
+    "averages_from_metadata",
+    "REL_VAR_FLOOR",
 ]
 
 

@@ -33,7 +33,7 @@ Three checks, each a reason in :attr:`ematk.update.UpdateResult.adequacy`:
 ``accelerometer_mass``
     When the chi-square check fails and the model has a roving-accelerometer
     mass: the chi-square with that mass scaled (0 ... 3 x, other parameters
-    kept); a drop by more than 2 names the sensor mass as the likely cause in
+    kept); a drop to near the floor names the sensor mass as the likely cause in
     the warning (a mass error biases the resonances of the loaded responses but
     barely the support parameters).
 """
@@ -56,6 +56,8 @@ CHI2_FACTOR = 2.0
 #: the local rise of the relative noise at antiresonances): only gross excesses count.
 CHI2_FACTOR_FALLBACK = 10.0
 MASS_FACTORS = (0.0, 0.5, 0.75, 1.5, 2.0, 3.0)
+MASS_SUSPECT_DROP = 0.1
+MASS_SUSPECT_LEVEL = 5.0
 SPLIT_Z = 4.0
 RUNAWAY_FACTOR = 5.0
 BOUND_TOL = 1e-3
@@ -229,7 +231,10 @@ def mass_check(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], ch
 
     The chi-square per value at the fitted parameters with the mass scaled by
     each of :data:`MASS_FACTORS` (one model evaluation each); ``suspect`` when
-    the best of them lowers it by more than a factor 2.
+    the best of them lowers it below :data:`MASS_SUSPECT_DROP` times the
+    declared mass's *and* below :data:`MASS_SUSPECT_LEVEL` (the mass alone
+    explains the data nearly to the floor: any wrong model improves a little
+    with some other mass, which names nothing).
     """
     import copy
 
@@ -250,7 +255,8 @@ def mass_check(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], ch
         rows.append((fac, tot / max(n, 1)))
     fac, best = min(rows, key=lambda r: r[1])
     return {"declared_kg": m0, "best_kg": m0 * fac, "chi2_reduced_best": best,
-            "chi2_reduced_declared": float(chi2_red), "suspect": bool(best < 0.5 * chi2_red),
+            "chi2_reduced_declared": float(chi2_red),
+            "suspect": bool(best < MASS_SUSPECT_DROP * chi2_red and best < MASS_SUSPECT_LEVEL),
             "scan": [[m0 * a, c] for a, c in rows], "nfev": len(rows) * len(builders)}
 
 

@@ -151,12 +151,14 @@ def test_frequency_dependent_mount_is_inadequate():
     assert (not checks["chi2"]["ok"]) or (not checks["band_split"]["ok"])
     assert any("inadequate" in w for w in r.warnings)
     assert "WARNING" in r.fit_report()
+    assert not r.adequacy["checks"]["accelerometer_mass"]["suspect"]  # a wrong mount law is not a sensor mass
 
 
 def test_shifted_supports_are_inadequate():
     h, g2 = _with_floor_noise(_exact(TRUTH, F, x_supports=(X_SUP[0] + 0.005, X_SUP[1] - 0.005)), 11)
     r = _fit(_frf(h, g2))
     assert r.adequate is False
+    assert not any("accelerometer mass error" in w for w in r.warnings)
 
 
 def test_wrong_accelerometer_mass_is_named():
@@ -169,3 +171,15 @@ def test_wrong_accelerometer_mass_is_named():
     m = r.adequacy["checks"]["accelerometer_mass"]
     assert m["suspect"] and m["best_kg"] == pytest.approx(0.006, rel=0.01)
     assert any("accelerometer mass error" in w for w in r.warnings)
+
+
+def test_adequacy_survives_the_store_dict():
+    h, g2 = _with_floor_noise(_exact(TRUTH, F), 21)
+    r = _fit(_frf(h, g2))
+    from ematk.update import UpdateResult
+
+    back = UpdateResult.from_dict(r.to_dict())
+    assert back.adequate is r.adequate is True
+    assert back.chi2_reduced == pytest.approx(r.chi2_reduced) and back.chi2_dof == r.chi2_dof
+    assert back.noise_source == "coherence" and len(back.chi2_bands) == len(r.chi2_bands)
+    assert back.adequacy["checks"]["band_split"]["ok"] is True
