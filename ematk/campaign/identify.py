@@ -23,6 +23,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from ..errors import DataError, UpdateError
 
 __all__ = [
@@ -45,6 +47,23 @@ def _num(x) -> float | None:
         return None
     x = float(x)
     return x if math.isfinite(x) else None
+
+
+def _json_safe(obj: Any) -> Any:
+    """``obj`` with NaN/inf as None, numpy scalars as Python numbers and tuples as lists (for JSON)."""
+    if isinstance(obj, Mapping):
+        return {str(k): _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_json_safe(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return [_json_safe(v) for v in obj.tolist()]
+    if isinstance(obj, bool | np.bool_):
+        return bool(obj)
+    if isinstance(obj, int | np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        return _num(obj)
+    return obj
 
 
 def default_options() -> dict[str, Any]:
@@ -170,8 +189,6 @@ def identify(
     """
     import warnings
 
-    import numpy as np
-
     import ematk
 
     from ..beam import Beam
@@ -259,6 +276,13 @@ def identify(
         "accelerometer_mass_kg": _num(builder.accelerometer_mass),
         "accelerometer_mass_source": mass_source,
         "x_supports_m": [_num(v) for v in builder.x_supports],
+        # model adequacy against the file's noise floor (ematk.update.adequacy)
+        "adequate": None if result.adequate is None else bool(result.adequate),
+        "noise_source": result.noise_source,
+        "chi2_reduced": _num(result.chi2_reduced),
+        "chi2_dof": None if result.chi2_dof is None else int(result.chi2_dof),
+        "chi2_bands": _json_safe(result.chi2_bands),
+        "adequacy": _json_safe(result.adequacy),
     }
     return Identification(record, result, builder, source, mass_source, frac_min, band_hz)
 
