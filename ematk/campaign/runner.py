@@ -217,7 +217,7 @@ def run_campaign(
     workers : int
         Worker processes of the LocalCluster (one thread each); ignored with ``scheduler``.
     scheduler : str, optional
-        Address of a running dask scheduler, e.g. ``tcp://10.0.0.5:8786``.
+        Address of a running dask scheduler, e.g. ``tcp://scheduler-host:8786``.
     progress : bool, optional
         Progress bar on stderr (default: when stderr is a terminal).
     retries : int

@@ -40,7 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     where.add_argument("--workers", type=int, default=2, metavar="N",
                        help="worker processes of the local cluster, one thread each (default 2)")
     where.add_argument("--scheduler", metavar="ADDRESS",
-                       help="address of a running dask scheduler, e.g. tcp://10.0.0.5:8786 (files and DIR on a "
+                       help="address of a running dask scheduler, e.g. tcp://scheduler-host:8786 (files and DIR on a "
                        "file system every worker sees under the same path)")
     parser.add_argument("--retries", type=int, default=2,
                         help="re-runs of a file whose task raised an unexpected exception (default 2); a lost "
