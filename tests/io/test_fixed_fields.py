@@ -66,8 +66,12 @@ def test_bad_tokens_raise_with_line(bad):
                                  " 9.99999E+999", "-1.00000E-999"])
 def test_garbage_after_an_unusual_first_field(first, bad):
     text = (first + bad).encode("latin-1")
-    try:
+    # Only a 13-character first field keeps the second field aligned; of the second fields only the
+    # underflow is a number (float() reads it as -0.0); garbage and overflow (inf) are refused.
+    if len(first) == 13 and bad == "-1.00000E-999":
         got = parse_fixed(text, [13] * 2, 2, _raise)
-    except FormatError:
-        return
-    assert np.all(np.isfinite(got))
+        np.testing.assert_array_equal(got, [float(first), float(bad)])
+        assert np.signbit(got[1])
+    else:
+        with pytest.raises(FormatError):
+            parse_fixed(text, [13] * 2, 2, _raise)

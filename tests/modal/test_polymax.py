@@ -217,11 +217,9 @@ def test_noise_only_gives_no_mode_or_error():
     f = np.arange(10.0, 500.0, 1.0)
     data = (rng.standard_normal((f.size, 3, 1)) + 1j * rng.standard_normal((f.size, 3, 1))) * 1e-3
     frf = FRF(f, data, ["1Z+", "2Z+", "3Z+"], ["1Z+"], kind="accelerance")
-    try:
-        table = pm.polymax(frf)
-    except pm.FitError:
-        return
-    assert table.n_modes == 0
+    # no mode is invented: white noise gives a clear FitError naming the band, every time
+    with pytest.raises(pm.FitError, match="no stable physical pole in 10..499 Hz"):
+        pm.polymax(frf)
 
 
 def test_pole_conversion_convention():
