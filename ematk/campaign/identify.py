@@ -159,6 +159,56 @@ class Identification:
     band_hz: tuple[float, float]
 
 
+#: Largest FE mesh an identification builds (``--n-elements``), as ``ematk modes``.
+MAX_N_ELEMENTS = 5000
+#: Highest frequency [Hz] an option may name.
+MAX_F_HZ = 1e6
+
+
+def _finite(value: Any, flag: str, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
+            unit: str = "") -> None:
+    """Raise DataError naming ``flag`` unless ``value`` is a finite number in [lo, hi] (lo open if asked)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise DataError(f"{flag} must be a number, got {value!r}") from None
+    u = f" {unit}" if unit else ""
+    if not math.isfinite(v):
+        raise DataError(f"{flag} must be finite, got {value!r}")
+    if lo is not None and (v <= lo if lo_open else v < lo):
+        raise DataError(f"{flag} must be {'>' if lo_open else '>='} {lo:g}{u}, got {v:g}")
+    if hi is not None and v > hi:
+        raise DataError(f"{flag} must be <= {hi:g}{u}, got {v:g}")
+
+
+def check_options(o: Mapping[str, Any]) -> None:
+    """Bounds of every identification option that sizes a model or enters it as a number.
+
+    Raises
+    ------
+    DataError
+        Naming the command-line flag (``--theta``, ``--n-elements`` ...), before
+        any file is read or model built: no giant allocation, no NaN in a model.
+    """
+    _finite(o["theta"], "--theta", 0.0, 90.0, unit="deg")
+    n_el = o["n_elements"]
+    if isinstance(n_el, bool) or not isinstance(n_el, int | np.integer) or not 1 <= int(n_el) <= MAX_N_ELEMENTS:
+        raise DataError(f"--n-elements must be an integer from 1 to {MAX_N_ELEMENTS}, got {n_el!r}")
+    if o["window_tau"] is not None:
+        _finite(o["window_tau"], "--window-tau", 0.0, lo_open=True, unit="s")
+    if o["accelerometer_mass"] is not None:
+        _finite(o["accelerometer_mass"], "--accelerometer-mass", 0.0, 100.0, unit="kg")
+    if o["band"]:
+        lo, hi = o["band"]
+        _finite(lo, "--band F_MIN", 0.0, MAX_F_HZ, unit="Hz")
+        _finite(hi, "--band F_MAX", 0.0, MAX_F_HZ, unit="Hz")
+        if not float(lo) < float(hi):
+            raise DataError(f"--band F_MIN must be below F_MAX, got {lo:g} {hi:g}")
+    for flag, key in (("--x-supports", "x_supports"), ("--x-response", "x_response"), ("--x-reference", "x_reference")):
+        for v in o[key] or ():
+            _finite(v, flag, 0.0, 1e3, unit="m")
+
+
 def identify(
     path: str | os.PathLike,
     options: Mapping[str, Any] | argparse.Namespace | None = None,
@@ -202,6 +252,7 @@ def identify(
     )
 
     o = normalise_options(options)
+    check_options(o)  # before the file is read or a model is built
     frf = ematk.read_frf(os.fspath(path))
     if o["response"] or o["reference"]:
         frf = frf.select(response=o["response"], reference=o["reference"])

@@ -64,3 +64,22 @@ def test_update_result_in_hdf5_store(tmp_path):
     assert back.band_residuals == r.band_residuals
     np.testing.assert_array_equal(back.model_frf[0].data, r.model_frf[0].data)
     assert back.params["kbar"].stderr == r.params["kbar"].stderr
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["--theta", "nan"], "--theta"),
+    (["--theta", "120"], "--theta"),
+    (["--model", "fe", "--n-elements", "100000"], "--n-elements"),
+    (["--n-elements", "0"], "--n-elements"),
+    (["--band", "5", "nan"], "--band F_MAX"),
+    (["--band", "-5", "100"], "--band F_MIN"),
+    (["--window-tau", "-1"], "--window-tau"),
+    (["--accelerometer-mass", "inf"], "--accelerometer-mass"),
+    (["--x-supports", "0", "inf"], "--x-supports"),
+])
+def test_cli_update_option_bounds_are_one_line_errors(tmp_path, args, flag, capsys):
+    """Issue 16 rows 7-8: every option that sizes a model or enters it is checked before the file is
+    read (the file here does not even exist), with a one-line error naming the flag and exit 2."""
+    assert main(["update", str(tmp_path / "absent.uff"), *args, "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and flag in err[0] and "Traceback" not in err[0]
