@@ -8,6 +8,8 @@ import math
 import os
 import sys
 
+import numpy as np
+
 from ..errors import DataError, FitError
 from ._options import MAX_EXTRA, MAX_F_HZ, MAX_FIT_MODES, check_float, check_floats, check_int
 
@@ -171,7 +173,15 @@ def run(args: argparse.Namespace) -> int:
     if tau is not None:
         from ..modal.window import correct_table
 
-        table = correct_table(table, tau)
+        with np.errstate(invalid="ignore"):  # a wrong tau gives NaN frequencies: reported below, not warned
+            table = correct_table(table, tau)
+        bad = ~(np.isfinite(table.f_hz) & (table.eta >= 0))
+        if table.n_modes and bad.any():
+            where = "--window-tau" if getattr(args, "window_tau", None) is not None else "the file's window metadata"
+            raise DataError(
+                f"{args.file}: the exponential window tau = {tau:g} s ({where}) removes more damping than the fit "
+                f"found in {int(bad.sum())} of {table.n_modes} modes (corrected loss factor < 0): these FRFs "
+                "cannot have been estimated with that window; check the value, or use --no-window-correction")
     records = table.to_records()
     if args.json:
         out = {

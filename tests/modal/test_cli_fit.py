@@ -125,3 +125,15 @@ def test_fit_error_names_the_file(capsys, recwarn):
     assert str(path) in err and "circle fit failed" in err
     # the starting values' (peak picking) resolution warnings are not leaked
     assert not [w for w in recwarn if "peak_picking" in str(w.message)]
+
+
+def test_window_tau_that_removes_all_damping_is_a_clear_error(tmp_path, capsys):
+    """Issue 16 row 14: ``fit --window-tau 1e-9`` gave exit 0 with every f_hz null; a window that
+    would have added more damping than the fit found is an error naming the value and the flag."""
+    from ematk.cli import main
+
+    path = Path(__file__).resolve().parents[2] / "measurements" / "beam_fig4_frf.uff"
+    code = main(["fit", str(path), "--method", "polymax", "--band", "20", "1000", "--window-tau", "1e-9"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert "tau = 1e-09 s (--window-tau)" in err[0] and "corrected loss factor < 0" in err[0]
