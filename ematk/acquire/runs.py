@@ -51,12 +51,30 @@ def _is_force(h: dict) -> bool:
     return "force" in str(h.get("ordinate_axis_lab") or "").lower()
 
 
+_RESPONSE_KINDS = {(1, -2, 0): "accelerance", (1, -1, 0): "mobility", (1, 0, 0): "receptance"}
+
+
+def _force_scale(h: dict, source: str, index: int) -> float:
+    """SI scale of a force record's unit label: 1 without a label, an error for a label that is no force."""
+    from ..io import resolve_unit_label
+
+    lab = str(h.get("ordinate_axis_units_lab") or "").strip()
+    if not lab or lab.upper() == "NONE":
+        return 1.0
+    res = resolve_unit_label(lab, {(0, 0, 1)}, path=source, record=index, what="force unit label")
+    return 1.0 if res is None else float(res[0])
+
+
 def _response_kind(h: dict, source: str, index: int) -> tuple[str, float]:
     lab = str(h.get("ordinate_axis_units_lab") or "").strip()
-    u = _unit(lab)
-    kinds = {(1, -2, 0): "accelerance", (1, -1, 0): "mobility", (1, 0, 0): "receptance"}
-    if u is not None and u[1] in kinds:
-        return kinds[u[1]], u[0]
+    kinds = _RESPONSE_KINDS
+    if lab and lab.upper() != "NONE":
+        # a label that is set must be a known response unit (``g's``, ``V``: an error naming it, not scale 1)
+        from ..io import resolve_unit_label
+
+        res = resolve_unit_label(lab, set(kinds), path=source, record=index, what="response unit label")
+        if res is not None:
+            return kinds[res[1]], float(res[0])
     spec = {12: "accelerance", 11: "mobility", 8: "receptance"}.get(h.get("ordinate_spec_data_type"))
     if spec is not None:
         return spec, 1.0
@@ -144,8 +162,7 @@ def records_to_runs(records: Sequence[Any], source: str = "<records>") -> list[d
                     raise DataError(f"{source}: dataset {i}: record length or sample interval differs within the run")
                 if r.y is None:
                     raise DataError(f"{source}: dataset {i}: no data values")
-            u = _unit(str(fr.header.get("ordinate_axis_units_lab") or ""))
-            f_rec.append(np.asarray(fr.y, dtype=float) * (u[0] if u is not None and u[1] == (0, 0, 1) else 1.0))
+            f_rec.append(np.asarray(fr.y, dtype=float) * _force_scale(fr.header, source, fi))
             row = []
             for i, r in rl:
                 k, scale = _response_kind(r.header, source, i)

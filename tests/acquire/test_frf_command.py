@@ -93,3 +93,21 @@ def test_cli_reads_csv_time_records(tmp_path, capsys):
     exact = example_system().accelerance(frf.f)[0]
     sel = frf.f > 20
     assert np.median(np.abs(frf.data[sel, 0, 0] - exact[sel]) / np.abs(exact[sel])) < 0.01
+
+
+@pytest.mark.parametrize("resp_label, force_label, bad", [("g's", "N", "g's"), ("V", "N", "V"), ("g", "V", "V"),
+                                                          ("g", "Pa", "Pa")])
+def test_unknown_or_wrong_unit_labels_of_time_records_are_errors(resp_label, force_label, bad):
+    """Issue 16 row 3: a response labelled ``g's`` or ``V`` (or a force in ``V``/``Pa``) was read at scale 1
+    without a word; now it is an error naming the label, the file and the dataset."""
+    force, resp, _ = impacts(example_system(), 2, np.random.default_rng(1), force_noise=1e-4, response_noise=1e-3)
+    recs = _time_records(force, resp, resp_label=resp_label, force_label=force_label)
+    with pytest.raises(DataError, match=rf"{bad!r}.*lab.txt|lab.txt.*{bad!r}") as exc:
+        records_to_runs(recs, source="lab.txt")
+    assert "dataset" in str(exc.value)
+
+
+def test_mg_response_label_is_a_thousandth_of_g():
+    force, resp, _ = impacts(example_system(), 2, np.random.default_rng(2), force_noise=1e-4, response_noise=1e-3)
+    runs = records_to_runs(_time_records(force, resp * 1e3, resp_label="mg"))
+    np.testing.assert_allclose(runs[0]["response"], resp)  # mg -> m/s^2 (the records hold resp*1e3/g0 mg)
