@@ -12,10 +12,12 @@ printed as one line on stderr without a traceback, and the exit code is 2.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import importlib.util
 import os
 import sys
+import warnings
 from collections.abc import Sequence
 
 from . import __version__
@@ -79,6 +81,31 @@ def build_parser(load: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+@contextlib.contextmanager
+def _tidy_warnings():
+    """Warnings of a command as one ``note:`` line each on stderr, each message once, control characters escaped.
+
+    Python's own format (file, line, source) is for developers; a lab engineer reads the message. Warnings that
+    a command records itself (``warnings.catch_warnings``) are not affected.
+    """
+    from .commands.info import printable
+
+    seen: set[str] = set()
+    previous = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):  # noqa: ARG001 - warnings' signature
+        text = printable(str(message))
+        if text not in seen:
+            seen.add(text)
+            print(f"note: {text}", file=sys.stderr)
+
+    warnings.showwarning = show
+    try:
+        yield
+    finally:
+        warnings.showwarning = previous
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 success, 2 input error)."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -90,7 +117,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             # no subcommand: usage on stderr, exit 2 (as for any usage error)
             parser.print_help(sys.stderr)
             return 2
-        return int(args._run(args) or 0)
+        with _tidy_warnings():
+            return int(args._run(args) or 0)
     except EmatkError as exc:
         print(f"ematk {name}: error: {exc}", file=sys.stderr)
         return 2

@@ -203,3 +203,36 @@ def test_old_and_new_count_flags_give_the_same_modes(capsys):
         assert main(["modes", *argv, "--json"]) == 0
         outs.append(json.loads(capsys.readouterr().out))
     assert outs[0] == outs[1] and len(outs[0]["modes"]) == 4 and outs[0]["n_elements"] == 12
+
+
+_MEAS = Path(__file__).resolve().parents[1] / "measurements" / "beam_fig4_frf.uff"
+
+
+@pytest.mark.parametrize("command", [["fit", "--method", "polymax"], ["update"], ["report", "--out", "OUT"]])
+def test_input_size_limit_flag_on_every_reading_command(command, tmp_path, capsys):
+    """Issue 16 item 3: the input-size limit has its override flag on fit, update and report too."""
+    argv = [a if a != "OUT" else str(tmp_path / "rep") for a in command]
+    code = main([argv[0], str(_MEAS), *argv[1:], "--max-input-size", "1K"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--max-input-size" in err[0] and "1024 bytes" in err[0]
+    assert not (tmp_path / "rep").exists()
+
+
+def test_lenient_flag_reads_a_file_with_a_wrong_unit_label(tmp_path, capsys):
+    """Issue 15 item 6: --lenient on fit: a UFF whose ordinate label is not a unit (``g's``) fails by
+    default naming the label, and is read from its specific data types with --lenient."""
+    text = _MEAS.read_text(encoding="latin-1")
+    bad = text.replace("        12    0    0    0 Accelerance          m/s^2               ",
+                       "        12    0    0    0 Accelerance          g's                 ", 1)
+    assert bad != text
+    p = tmp_path / "label.uff"
+    p.write_text(bad, encoding="latin-1")
+    args = ["fit", str(p), "--method", "polymax", "--band", "20", "500", "--json"]
+    assert main(args) == 2
+    assert "g's" in capsys.readouterr().err
+    assert main([*args, "--lenient"]) == 0
+    cap = capsys.readouterr()
+    assert json.loads(cap.out)["modes"]
+    # the reader's warning reaches the user as one tidy note line, not a Python warning with file and line
+    notes = [s for s in cap.err.splitlines() if s.startswith("note: ")]
+    assert len(notes) == 1 and "g's" in notes[0] and "UserWarning" not in cap.err

@@ -253,7 +253,11 @@ def identify(
 
     o = normalise_options(options)
     check_options(o)  # before the file is read or a model is built
-    frf = ematk.read_frf(os.fspath(path))
+    from ..io._source import parse_size
+
+    size = o["max_input_size"]
+    frf = ematk.read_frf(os.fspath(path), strict=not o["lenient"],
+                         max_bytes=None if size is None else parse_size(size))
     if o["response"] or o["reference"]:
         frf = frf.select(response=o["response"], reference=o["reference"])
     x_supports = tuple(o["x_supports"]) if o["x_supports"] else fig4_supports(float(Beam.paper().L))

@@ -21,6 +21,12 @@ def add_identification_options(parser: argparse.ArgumentParser) -> None:
     parser : argparse.ArgumentParser
         Parser to extend.
     """
+    parser.add_argument("--lenient", action="store_true",
+                        help="UFF: use the data present when a declared point/byte count or a unit label disagrees "
+                        "(a note names it) instead of failing with exit code 2 (the default)")
+    parser.add_argument("--max-input-size", metavar="SIZE", default=None,
+                        help="refuse input files larger than SIZE (bytes, or e.g. 500M, 4G; default 2G or "
+                        "$EMATK_MAX_INPUT_BYTES)")
     parser.add_argument("--response", nargs="+", metavar="DOF", help="response DOF(s), e.g. 3Z+ (default all)")
     parser.add_argument("--reference", nargs="+", metavar="DOF", help="reference DOF(s), e.g. 1Z+ (default all)")
     parser.add_argument("--band", nargs=2, type=float, metavar=("F_MIN", "F_MAX"), help="fitted band [Hz]")

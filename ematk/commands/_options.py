@@ -103,3 +103,22 @@ def check_floats(values, flag: str, lo: float | None = None, hi: float | None = 
     if values is None:
         return None
     return tuple(check_float(v, flag, lo, hi, **bounds) for v in values)
+
+
+def add_input_options(parser) -> None:
+    """``--lenient`` and ``--max-input-size``, as ``ematk info`` has them, for a command that reads a lab file."""
+    parser.add_argument("--lenient", action="store_true",
+                        help="UFF: use the data present when a declared point/byte count or a unit label disagrees "
+                        "(a note names it) instead of failing with exit code 2 (the default)")
+    parser.add_argument("--max-input-size", metavar="SIZE", default=None,
+                        help="refuse input files larger than SIZE (bytes, or e.g. 500M, 4G; default 2G or "
+                        "$EMATK_MAX_INPUT_BYTES)")
+
+
+def input_kwargs(args) -> dict:
+    """Reader keywords (``strict``, ``max_bytes``) from the options of :func:`add_input_options`."""
+    from ..io._source import parse_size
+
+    size = getattr(args, "max_input_size", None)
+    return {"strict": not getattr(args, "lenient", False),
+            "max_bytes": None if size is None else parse_size(size)}

@@ -11,7 +11,16 @@ import sys
 import numpy as np
 
 from ..errors import DataError, FitError
-from ._options import MAX_EXTRA, MAX_F_HZ, MAX_FIT_MODES, check_float, check_floats, check_int
+from ._options import (
+    MAX_EXTRA,
+    MAX_F_HZ,
+    MAX_FIT_MODES,
+    add_input_options,
+    check_float,
+    check_floats,
+    check_int,
+    input_kwargs,
+)
 
 HELP = "estimate modal parameters from measured FRFs (circle fit, RFP, global RFP, PolyMAX)"
 
@@ -22,6 +31,7 @@ _TEXT_SUFFIXES = (".txt", ".csv", ".dat", ".tsv")
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``ematk fit``."""
     parser.add_argument("file", metavar="FILE", help="FRF file (UFF 58, CSV/text, MAT, HDF5)")
+    add_input_options(parser)
     parser.add_argument("--method", choices=METHODS, default="grfp",
                         help="estimator (default grfp = global RFP over all FRFs; rfp fits one FRF: "
                              "--response/--reference, else the driving point or the largest FRF)")
@@ -79,8 +89,8 @@ def _read(args: argparse.Namespace):
         if args.f0 is not None or args.df is not None:
             kw["f0"] = 0.0 if args.f0 is None else args.f0
             kw["df"] = 1.0 if args.df is None else args.df
-        return read_csv_frf(path, **kw)
-    return read_frf(path)
+        return read_csv_frf(path, max_bytes=input_kwargs(args)["max_bytes"], **kw)
+    return read_frf(path, **input_kwargs(args))
 
 
 def _pick_single(frf, args):

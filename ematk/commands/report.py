@@ -14,7 +14,7 @@ import json
 
 from ..errors import DataError
 from ..update import FIG4_SUPPORT_INSET
-from ._options import MAX_F_HZ, check_float, check_floats
+from ._options import MAX_F_HZ, add_input_options, check_float, check_floats, input_kwargs
 
 HELP = "test-versus-model comparison report (HTML, optional PDF)"
 
@@ -22,6 +22,7 @@ HELP = "test-versus-model comparison report (HTML, optional PDF)"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``ematk report``."""
     parser.add_argument("test_file", metavar="TEST_FILE", help="lab file with measured FRFs (UFF, CSV ...)")
+    add_input_options(parser)
     parser.add_argument(
         "--model",
         default="paper",
@@ -81,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
 
     run_ = run_report(
         args.test_file,
+        read_options=input_kwargs(args),
         model=args.model,
         out_dir=args.out,
         pdf=args.pdf,

@@ -62,14 +62,17 @@ def read_frf(path: str | os.PathLike, **kwargs: Any) -> FRF:
     ``.csv``/``.txt`` (:func:`read_csv_frf`), ``.mat`` (:func:`read_mat_frf`),
     ``.h5`` (the one FRF of a project store).  Keyword arguments go to that
     reader; ``max_bytes=`` (input-size limit [bytes], default
-    ``$EMATK_MAX_INPUT_BYTES`` or 2 GiB) applies to every format.  Pipes and
+    ``$EMATK_MAX_INPUT_BYTES`` or 2 GiB) applies to every format; ``strict=False``
+    (``--lenient``) reads a UFF file whose declared counts or labels disagree with its
+    data, with a warning (other formats ignore it).  Pipes and
     FIFOs are read whole; devices are refused (:func:`ematk.io.open_input`).
     """
     max_bytes = kwargs.pop("max_bytes", None)
+    strict = kwargs.pop("strict", True)  # UFF only: the other formats have no lenient reading
     src = open_input(path, max_bytes=max_bytes)
     fmt = file_format(src)
     if fmt == "uff":
-        return read_frf_uff(src, **kwargs)
+        return read_frf_uff(src, strict=strict, **kwargs)
     if fmt == "text":
         return read_csv_frf(src, **kwargs)
     if fmt == "mat":

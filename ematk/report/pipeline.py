@@ -18,6 +18,7 @@ the test's modal table and the content (:class:`ComparisonInputs`).
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 import warnings
@@ -320,8 +321,11 @@ def run_report(
     window_tau: float | None = None,
     refine: bool = False,
     accelerometer_mass: float | None = None,
+    read_options: dict | None = None,
 ) -> ReportRun:
     """Import a lab file, fit its modes, update the model and write the report.
+
+    ``read_options`` go to :func:`ematk.io.read_frf` (``strict``, ``max_bytes``).
 
     Parameters
     ----------
@@ -401,7 +405,7 @@ def run_report(
     out = Path(out_dir) if out_dir is not None else Path.cwd() / f"ematk-report-{path.stem}"
     # before any work: no output name (HTML, PDF, any figure's PNG) may be the input file
     check_report_outputs(out, name=name, pdf=pdf, stems=FIGURE_STEMS, inputs=[path])
-    frf = _load_test(path, window_tau, read_frf)
+    frf = _load_test(path, window_tau, functools.partial(read_frf, **(read_options or {})))
     if frf.n_f < 10:
         raise DataError(f"{path}: only {frf.n_f} frequency lines")
     timings["import"] = time.perf_counter() - t0
