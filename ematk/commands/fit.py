@@ -193,6 +193,13 @@ def run(args: argparse.Namespace) -> int:
                 f"found in {int(bad.sum())} of {table.n_modes} modes (corrected loss factor < 0): these FRFs "
                 "cannot have been estimated with that window; check the value, or use --no-window-correction")
     records = table.to_records()
+    # the automatic selection's per-mode evidence (rfp/grfp/polymax without --n-modes): SNR and close-pair flag
+    snr, pair = table.extra.get("snr"), table.extra.get("pair")
+    has_sel = (snr is not None and pair is not None and len(snr) == len(records) == len(pair))
+    if has_sel:
+        for r, s_r, p_r in zip(records, snr, pair):
+            r["snr"] = float(s_r) if math.isfinite(float(s_r)) else None
+            r["pair"] = bool(p_r)
     if args.json:
         out = {
             "method": args.method,
@@ -226,12 +233,16 @@ def run(args: argparse.Namespace) -> int:
         lines.append(f"exponential window tau = {_metadata_tau(frf):g} s recorded: loss factors "
                      "NOT corrected (include 2/(omega tau))")
     lines.append(f"{'mode':>4} {'f [Hz]':>11} {'eta [-]':>10} {'zeta [-]':>10} "
-                 f"{'f_std [Hz]':>11} {'eta_std':>9} {'MPC':>6}")
+                 f"{'f_std [Hz]':>11} {'eta_std':>9} {'MPC':>6}" + (f" {'SNR':>7}  pair" if has_sel else ""))
     for i, r in enumerate(records, 1):
         lines.append(
             f"{i:>4} {_fmt(r['f_hz'], '11.4f')} {_fmt(r['eta'], '10.5f')} {_fmt(r['zeta'], '10.5f')} "
             f"{_fmt(r['f_std'], '11.4f')} {_fmt(r['eta_std'], '9.5f')} {_fmt(r['mpc'], '6.3f')}"
+            + (f" {_fmt(r['snr'], '7.1f')}  {'yes' if r['pair'] else '-'}" if has_sel else "")
         )
+    if has_sel and any(r["pair"] for r in records):
+        lines.append("pair: a close pair (within 3 half-power bandwidths, or a split the data support): "
+                     "check it with more references or finer lines")
     if math.isfinite(table.synthesis_error):
         lines.append(f"synthesis error {100 * table.synthesis_error:.2f} %")
     print("\n".join(lines))

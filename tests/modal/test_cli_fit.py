@@ -137,3 +137,29 @@ def test_window_tau_that_removes_all_damping_is_a_clear_error(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1
     assert "tau = 1e-09 s (--window-tau)" in err[0] and "corrected loss factor < 0" in err[0]
+
+
+def test_fit_shows_each_modes_snr_and_flags_the_close_pair(tmp_path, capsys):
+    """Issue 15 item 1: the automatic selection's evidence reaches the user: every mode's SNR, and the
+    close pair of a random system (2 % apart, truth known) flagged in the table and in the JSON."""
+    from ematk.cli import main
+    from ematk.frf import FRF
+    from ematk.io import write_frf
+    from ematk.modal import random_system
+
+    sys_ = random_system(3, n_out=6, noise=0.01)
+    outs = [f"{k + 2}Z+" for k in range(sys_.H.shape[1])]
+    p = tmp_path / "pair.uff"
+    write_frf(p, FRF(sys_.f, sys_.H, outs, ["1Z+"], kind=sys_.kind))
+    assert main(["fit", str(p), "--method", "polymax", "--json"]) == 0
+    modes = json.loads(capsys.readouterr().out)["modes"]
+    f_true = sys_.f_hz[list(sys_.pair)]
+    flagged = [m["f_hz"] for m in modes if m["pair"]]
+    # both members of the true pair are found and flagged; no mode far from the pair is flagged
+    for ft in f_true:
+        assert any(abs(fm / ft - 1) < 2e-3 for fm in flagged)
+    assert all(min(abs(fm / f_true - 1)) < 0.05 for fm in flagged)
+    assert all(m["snr"] is not None and m["snr"] > 3 for m in modes)
+    assert main(["fit", str(p), "--method", "polymax"]) == 0
+    text = capsys.readouterr().out
+    assert "SNR  pair" in text and "yes" in text and "pair: a close pair" in text
