@@ -102,6 +102,13 @@ def _is_law_support(s: object) -> bool:
     return not isinstance(s, Support) and callable(getattr(s, "matrix", None)) and hasattr(s, "x")
 
 
+def needs_dsm(system: BeamSystem) -> bool:
+    """Whether ``system`` is beyond the Euler exact solver (non-Euler theory, or a support that is not a
+    constant :class:`Support`): the exact model then uses the dynamic stiffness method
+    (:mod:`ematk.beam.dsm`)."""
+    return (not system.is_euler) or any(not isinstance(s, Support) for s in system.supports)
+
+
 @dataclass(frozen=True, eq=False)
 class BeamSystem:
     """A beam on point supports.

@@ -32,7 +32,7 @@ from .._harmonic import (
     frf_units,
     point_labels,
 )
-from ..system import DIRECTIONS, Beam, BeamSystem
+from ..system import DIRECTIONS, Beam, BeamSystem, needs_dsm
 from .assembly import _assemble_auto, _equilibrate
 from .basis import _basis, _kind_for
 from .counting import _static_nullity
@@ -243,7 +243,15 @@ def _inputs(L: float, x_force, x_response, force_dir, response_dir, kind: str) -
 
 def _frf_lines(system: BeamSystem, f: np.ndarray, xf, xr, idf: np.ndarray, idr: np.ndarray, kind: str, tau,
                diagonal: bool) -> np.ndarray:
-    """FRF (n_f, n_out, n_in), or with ``diagonal`` its driving points (n_f, n_out) (``xr == xf``)."""
+    """FRF (n_f, n_out, n_in), or with ``diagonal`` its driving points (n_f, n_out) (``xr == xf``).
+
+    Systems beyond Euler theory with constant supports (Timoshenko, frequency-dependent or general
+    support matrices) go to the dynamic stiffness method (:mod:`ematk.beam.dsm`).
+    """
+    if needs_dsm(system):
+        from ..dsm.nodal import frf_lines
+
+        return frf_lines(system, f, xf, xr, idf, idr, kind, tau, diagonal)
     beam = system.beam
     L = beam.L
     lay = _layout(system, extra_x=xf)

@@ -1,0 +1,505 @@
+"""Nodal dynamic stiffness model of a supported beam (exact dynamic stiffness method).
+
+Nodes at the beam ends, the supports and the requested force / response points; per segment the
+exact member dynamic stiffness of :mod:`ematk.beam.dsm.member` (bending of the system's
+:class:`~ematk.beam.theory.BeamTheory` plus the axial bar) on ``[u, w, psi]`` per node (``psi`` =
+``dw/dx`` for Euler theory, the section rotation for Timoshenko), assembled into ``D(omega)``
+``(n_f, N, N)``; supports add their 3x3 matrices (constant ``Support.K``, or ``matrix(omega)`` of a
+frequency-dependent support for all lines at once), ideal constraints border the matrix with their
+rows (Lagrange multipliers).  Everything is non-dimensional: displacements ``[u/L, w/L, psi]``,
+forces ``(L/EI) [L f_u, L f_w, M]``, ``sh = rho A omega^2 L^4 / EI``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...errors import DataError, ModelError
+from ..system import BeamSystem, _is_law_support
+from .member import axial_stiffness, bending_stiffness
+
+_TOL = 1e-12
+
+
+@dataclass(frozen=True, eq=False)
+class NodalModel:
+    """Nodes, segments and scaled supports of a system for the dynamic stiffness method."""
+
+    system: BeamSystem
+    xh: np.ndarray  # scaled node positions (n_nodes,)
+    ell: np.ndarray  # scaled segment lengths (n_seg,)
+    K_const: np.ndarray  # scaled constant support matrices per node (n_nodes, 3, 3)
+    varying: tuple  # ((node, support), ...) frequency-dependent supports
+    C_rows: np.ndarray  # scaled orthonormal constraint rows (m, N) on the nodal unknowns
+    Q: tuple  # per node: None, or (Q (3, 3) orthogonal, m): last m columns span the constraint rows
+    f_seg: np.ndarray  # shear flexibility EI F / l^2 per segment
+    rho_seg: np.ndarray  # rotary ratio I / (A l^2) per segment (0 without rotary inertia)
+    alpha: float  # A L^2 / I
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.xh.size)
+
+    @property
+    def n_dof(self) -> int:
+        return 3 * self.n_nodes
+
+    @property
+    def n_unknowns(self) -> int:
+        return self.n_dof + int(self.C_rows.shape[0])
+
+    def node(self, x: float) -> int:
+        """Index of the node at ``x`` [m]."""
+        return int(np.argmin(np.abs(self.xh - float(x) / self.system.beam.L)))
+
+    @property
+    def scale_q(self) -> np.ndarray:
+        L = self.system.beam.L
+        return np.array([L, L, 1.0])
+
+
+def _scaled_matrix(system: BeamSystem, K: np.ndarray) -> np.ndarray:
+    beam = system.beam
+    Sq = np.array([beam.L, beam.L, 1.0])
+    return (beam.L / beam.EI) * (Sq[..., :, None] * K * Sq[..., None, :])
+
+
+def nodal_model(system: BeamSystem, extra_x=()) -> NodalModel:
+    """:class:`NodalModel` of ``system`` with extra nodes at ``extra_x`` [m]."""
+    beam = system.beam
+    L = beam.L
+    xs = [0.0, 1.0] + [s.x / L for s in system.supports] + [float(x) / L for x in np.ravel(extra_x)]
+    nodes: list[float] = []
+    for x in sorted(xs):
+        if x < -_TOL or x > 1 + _TOL:
+            raise DataError(f"position {x * L} m lies outside the beam [0, {L}] m")
+        x = min(max(x, 0.0), 1.0)
+        if not nodes or x - nodes[-1] > _TOL:
+            nodes.append(x)
+    xh = np.array(nodes)
+    n = xh.size
+    Kc = np.zeros((n, 3, 3), complex)
+    varying = []
+    rows = []
+    Sq = np.array([L, L, 1.0])
+    for s in system.supports:
+        j = int(np.argmin(np.abs(xh - s.x / L)))
+        if _is_law_support(s):
+            varying.append((j, s))
+        else:
+            Kc[j] += _scaled_matrix(system, np.asarray(s.K))
+        C = np.asarray(s.C, float)
+        for c in C:
+            row = np.zeros(3 * n)
+            row[3 * j : 3 * j + 3] = c * Sq
+            rows.append(row)
+    if rows:
+        R = np.array(rows)
+        _, sv, vt = np.linalg.svd(R, full_matrices=False)
+        rank = int(np.sum(sv > 1e-12 * sv.max()))
+        C_rows = vt[:rank].copy()
+    else:
+        C_rows = np.zeros((0, 3 * n))
+    Qs = []
+    for j in range(n):
+        Cj = C_rows[:, 3 * j : 3 * j + 3] if C_rows.shape[0] else np.zeros((0, 3))
+        Cj = Cj[np.abs(Cj).max(axis=1) > 0] if Cj.shape[0] else Cj
+        if Cj.shape[0] == 0:
+            Qs.append(None)
+            continue
+        _, sv, vt = np.linalg.svd(Cj)
+        mj = int(np.sum(sv > 1e-12 * sv.max()))
+        Qs.append((np.vstack([vt[mj:], vt[:mj]]).T.copy(), mj))
+    ell = np.diff(xh)
+    th = system.theory
+    lseg = ell * L
+    f_seg = beam.EI * th.shear_flexibility(beam) / lseg**2
+    rho_seg = (beam.I / (beam.A * lseg**2)) if th.rotary_inertia else np.zeros_like(lseg)
+    return NodalModel(system, xh, ell, Kc, tuple(varying), C_rows, tuple(Qs), np.asarray(f_seg, float),
+                      np.asarray(rho_seg, float), beam.A * L * L / beam.I)
+
+
+def sh_of(system: BeamSystem, omega: np.ndarray) -> np.ndarray:
+    """``sh = rho A omega^2 L^4 / EI`` [-] for angular frequencies ``omega`` [rad/s] (complex allowed)."""
+    beam = system.beam
+    return np.asarray(omega, complex) ** 2 * (beam.mu * beam.L**4 / beam.EI)
+
+
+def member_matrices(model: NodalModel, sh: np.ndarray) -> np.ndarray:
+    """Scaled 6x6 member matrices on ``[u1, w1, psi1, u2, w2, psi2]``, shape (n_f, n_seg, 6, 6)."""
+    sh = np.asarray(sh, complex).ravel()
+    nf, ns = sh.size, model.ell.size
+    ell = model.ell
+    Om = (sh[:, None] * ell[None, :] ** 4).ravel()
+    Db = bending_stiffness(Om, np.tile(model.f_seg, nf), np.tile(model.rho_seg, nf)).reshape(nf, ns, 4, 4)
+    c = 1.0 / ell
+    rowf = np.stack([c * c, c, c * c, c], axis=1)  # (ns, 4)
+    colf = np.stack([c, np.ones_like(c), c, np.ones_like(c)], axis=1)
+    Db = Db * rowf[None, :, :, None] * colf[None, :, None, :]
+    x = np.sqrt(sh[:, None] / model.alpha) * ell[None, :]
+    a, b = axial_stiffness(x)
+    ka = model.alpha / ell[None, :]
+    out = np.zeros((nf, ns, 6, 6), complex)
+    bi = np.array([1, 2, 4, 5])
+    out[:, :, bi[:, None], bi[None, :]] = Db
+    out[:, :, 0, 0] = out[:, :, 3, 3] = ka * a
+    out[:, :, 0, 3] = out[:, :, 3, 0] = ka * b
+    return out
+
+
+def assemble(model: NodalModel, omega: np.ndarray) -> np.ndarray:
+    """Bordered scaled nodal matrix ``[[D, C^T], [C, 0]]`` at every ``omega`` [rad/s], (n_f, N + m, N + m).
+
+    Frequency-dependent supports are evaluated at the same (possibly complex) ``omega``.
+    """
+    omega = np.asarray(omega, complex).ravel()
+    nf = omega.size
+    N = model.n_dof
+    Nt = model.n_unknowns
+    D = np.zeros((nf, Nt, Nt), complex)
+    Me = member_matrices(model, sh_of(model.system, omega))
+    for k in range(model.ell.size):
+        D[:, 3 * k : 3 * k + 6, 3 * k : 3 * k + 6] += Me[:, k]
+    for j in range(model.n_nodes):
+        if np.any(model.K_const[j]):
+            D[:, 3 * j : 3 * j + 3, 3 * j : 3 * j + 3] += model.K_const[j]
+    for j, s in model.varying:
+        Ks = np.asarray(s.matrix(omega), complex).reshape(nf, 3, 3)
+        D[:, 3 * j : 3 * j + 3, 3 * j : 3 * j + 3] += _scaled_matrix(model.system, Ks)
+    m = model.C_rows.shape[0]
+    if m:
+        D[:, N:, :N] = model.C_rows
+        D[:, :N, N:] = model.C_rows.T
+    return D
+
+
+def _seg_params(system: BeamSystem, ell: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Shear flexibility ``EI F / l^2`` and rotary ratio ``I / (A l^2)`` of members of scaled lengths ``ell``."""
+    beam, th = system.beam, system.theory
+    lseg = np.asarray(ell, float) * beam.L
+    f_seg = beam.EI * th.shear_flexibility(beam) / lseg**2
+    rho_seg = (beam.I / (beam.A * lseg**2)) if th.rotary_inertia else np.zeros_like(lseg)
+    return np.asarray(f_seg, float) * np.ones_like(lseg), np.asarray(rho_seg, float)
+
+
+def member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray | None = None) -> np.ndarray:
+    """Scaled 6x6 member matrices, lines last: shape (6, 6, n_seg, n_f).
+
+    ``ell``: other scaled member lengths (default the model's segments).
+    """
+    sh = np.asarray(sh, complex).ravel()
+    if ell is None:
+        ell, f_seg, rho_seg = model.ell, model.f_seg, model.rho_seg
+    else:
+        ell = np.asarray(ell, float)
+        f_seg, rho_seg = _seg_params(model.system, ell)
+    nf, ns = sh.size, ell.size
+    Om = (ell[:, None] ** 4 * sh[None, :]).ravel()
+    Db = bending_stiffness(Om, np.repeat(f_seg, nf), np.repeat(rho_seg, nf))
+    Db = np.moveaxis(Db, 0, -1).reshape(4, 4, ns, nf)
+    c = 1.0 / ell
+    one = np.ones_like(c)
+    rowf = np.stack([c * c, c, c * c, c])  # (4, ns)
+    colf = np.stack([c, one, c, one])
+    Db = Db * (rowf[:, None, :] * colf[None, :, :])[..., None]
+    x = np.sqrt(sh[None, :] / model.alpha) * ell[:, None]
+    a, b = axial_stiffness(x)
+    ka = (model.alpha / ell)[:, None]
+    out = np.zeros((6, 6, ns, nf), complex)
+    bi = (1, 2, 4, 5)
+    for r_, i in enumerate(bi):
+        for c_, k in enumerate(bi):
+            out[i, k] = Db[r_, c_]
+    out[0, 0] = out[3, 3] = ka * a
+    out[0, 3] = out[3, 0] = ka * b
+    return out
+
+
+def interior_responses(model: NodalModel, omega: np.ndarray, X: np.ndarray, xr: np.ndarray) -> np.ndarray:
+    """Scaled ``[u, w, psi]`` at interior points ``xr`` [m] from the nodal solution, by condensation.
+
+    A point inside segment ``(a, b)`` splits it into members of lengths ``x - a`` and ``b - x``;
+    its displacement is ``q = -S^-1 (D_xa q_a + D_xb q_b)`` with ``S`` their joint stiffness
+    (no load there).  Local, so a point close to a node is as accurate as the node itself.
+
+    Parameters
+    ----------
+    X : ndarray (n_f, N, k)
+        Scaled nodal solution (``k`` load cases).
+
+    Returns
+    -------
+    ndarray (n_f, n_points, 3, k)
+    """
+    from .solve import _inv3, _mm
+
+    L = model.system.beam.L
+    xh = np.asarray(xr, float) / L
+    seg = np.clip(np.searchsorted(model.xh, xh, side="right") - 1, 0, model.ell.size - 1)
+    l1 = xh - model.xh[seg]
+    l2 = model.xh[seg + 1] - xh
+    sh = sh_of(model.system, omega)
+    Me = member_blocks(model, sh, np.concatenate([l1, l2]))
+    npt = xh.size
+    out = np.empty((omega.size, npt, 3, X.shape[-1]), complex)
+    Xl = np.moveaxis(X, 0, -1)  # (N, k, n_f)
+    for p in range(npt):
+        A, B = Me[:, :, p], Me[:, :, npt + p]
+        S = A[3:, 3:] + B[:3, :3]
+        Si, _ = _inv3(S)
+        ka, kb = 3 * seg[p], 3 * seg[p] + 3
+        r = _mm(A[3:, :3], Xl[ka : ka + 3]) + _mm(B[:3, 3:], Xl[kb : kb + 3])
+        out[:, p] = np.moveaxis(-_mm(Si, r), -1, 0)
+    return out
+
+
+def blocks(model: NodalModel, omega: np.ndarray) -> tuple[list, list]:
+    """Diagonal and upper blocks (3, 3, n_f) of the scaled nodal matrix in the constraint frames ``Q``.
+
+    Constrained coordinates (the last ``m`` of a node's ``Q`` frame) carry an identity row and
+    column (their unknowns are zero).
+    """
+    omega = np.asarray(omega, complex).ravel()
+    nf = omega.size
+    Me = member_blocks(model, sh_of(model.system, omega))
+    nn, ns = model.n_nodes, model.ell.size
+    diag = []
+    for j in range(nn):
+        Dj = np.zeros((3, 3, nf), complex)
+        if j > 0:
+            Dj += Me[3:, 3:, j - 1]
+        if j < ns:
+            Dj += Me[:3, :3, j]
+        if np.any(model.K_const[j]):
+            Dj += model.K_const[j][:, :, None]
+        diag.append(Dj)
+    for j, s in model.varying:
+        Ks = np.asarray(s.matrix(omega), complex).reshape(nf, 3, 3)
+        diag[j] = diag[j] + np.moveaxis(_scaled_matrix(model.system, Ks), 0, -1)
+    upper = [Me[:3, 3:, k].copy() for k in range(ns)]
+    for j, Qm in enumerate(model.Q):
+        if Qm is None:
+            continue
+        Q, mj = Qm
+        diag[j] = np.einsum("ai,abn,bk->ikn", Q, diag[j], Q)
+        diag[j][3 - mj:, :] = 0.0
+        diag[j][:, 3 - mj:] = 0.0
+        for c in range(3 - mj, 3):
+            diag[j][c, c] = 1.0
+        if j < ns:
+            upper[j] = np.einsum("ai,abn->ibn", Q, upper[j])
+            upper[j][3 - mj:] = 0.0
+        if j > 0:
+            upper[j - 1] = np.einsum("abn,bk->akn", upper[j - 1], Q)
+            upper[j - 1][:, 3 - mj:] = 0.0
+    return diag, upper
+
+
+def _block_receptance(model: NodalModel, omega: np.ndarray, rhs: np.ndarray, ro: np.ndarray) -> np.ndarray:
+    """Scaled nodal responses at rows ``ro`` (n_f, n_out, n_in) by the block solve (dense fallback)."""
+    from .solve import block_solve
+
+    nn = model.n_nodes
+    diag, upper = blocks(model, omega)
+    b = []
+    for j in range(nn):
+        bj = rhs[3 * j : 3 * j + 3, :]
+        if model.Q[j] is not None:
+            Q, mj = model.Q[j]
+            bj = Q.T @ bj
+            bj[3 - mj:] = 0.0
+        b.append(bj[:, :, None])
+    # meet where the adjacent members are longest (see block_solve)
+    ell = model.ell
+    adj = np.minimum(np.concatenate([[np.inf], ell]), np.concatenate([ell, [np.inf]]))
+    x, bad = block_solve(diag, upper, b, k=int(np.argmax(adj)))
+    for j in range(nn):
+        if model.Q[j] is not None:
+            x[j] = np.einsum("ia,akn->ikn", model.Q[j][0], x[j])
+    X = np.concatenate(x, axis=0)  # (N, n_in, n_f)
+    out = np.moveaxis(X[ro], -1, 0)  # (n_f, n_out, n_in)
+    if bad.any():
+        Xd = _solve(assemble(model, omega[bad]), rhs)
+        out[bad] = Xd[:, ro, :]
+    return out
+
+
+def _solve(D: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    # row equilibration (pivoting is not invariant to row scaling)
+    r = 1.0 / np.maximum(np.abs(D).max(axis=2), 1e-300)
+    try:
+        return np.linalg.solve(D * r[:, :, None], rhs[None] * r[:, :, None])
+    except np.linalg.LinAlgError as exc:
+        raise ModelError(
+            "the dynamic stiffness matrix is singular at one of the frequency lines "
+            "(undamped system excited exactly at a natural frequency?)"
+        ) from exc
+
+
+def force_rhs(model: NodalModel, xf: np.ndarray, idf: np.ndarray) -> np.ndarray:
+    """Scaled unit loads (N + m, n_in): force / moment ``idf[j]`` at node of ``xf[j]``."""
+    beam = model.system.beam
+    Sq = model.scale_q
+    rhs = np.zeros((model.n_unknowns, xf.size), complex)
+    for j, (x, d) in enumerate(zip(xf, idf)):
+        rhs[3 * model.node(x) + int(d), j] = (beam.L / beam.EI) * Sq[int(d)]
+    return rhs
+
+
+def _rows_out(model: NodalModel, xr: np.ndarray, idr: np.ndarray) -> np.ndarray:
+    return np.array([3 * model.node(x) + int(d) for x, d in zip(xr, idr)], int)
+
+
+def static_rigid(model: NodalModel) -> tuple[int, np.ndarray | None]:
+    """Static nullity and the rigid-body accelerance limit ``A0`` (N, N) on the scaled nodal DOFs.
+
+    The nullity counts eigenvalues of the symmetric real part of the constraint-reduced static
+    stiffness below ``20 eps`` of the largest (as :mod:`ematk.beam.exact`).  ``A0`` is
+    ``N_r (N_l^T M N_l)^-1 N_l^T`` with the consistent mass ``M`` (exact on rigid motions), such
+    that the physical accelerance at ``f = 0`` is ``Sq_o Sq_i A0[o, i] / (rho A L^3)``.
+    """
+    hit = model._cache.get("rigid")
+    if hit is not None:
+        return hit
+    N = model.n_dof
+    D0 = assemble(model, np.zeros(1))[0]
+    K = D0[:N, :N]
+    C = model.C_rows
+    if C.shape[0]:
+        _, sv, vt = np.linalg.svd(C)
+        T = vt[C.shape[0]:].T.conj()
+    else:
+        T = np.eye(N)
+    Kr = T.T @ K @ T
+    ev = np.linalg.eigvalsh(0.5 * (Kr + Kr.T).real)
+    tol = 20 * np.finfo(float).eps * max(np.abs(ev).max(), 1e-300)
+    n0 = int(np.sum(np.abs(ev) <= tol))
+    if n0 == 0:
+        out = (0, None)
+    else:
+        u, sv, vh = np.linalg.svd(Kr)
+        Nr = T @ vh[-n0:].conj().T  # right null vectors (N, n0)
+        Nl = T @ u[:, -n0:]  # left null vectors
+        M = mass_matrix(model)
+        G = np.linalg.inv(Nl.T @ M @ Nr)
+        out = (n0, Nr @ G @ Nl.T)
+    model._cache["rigid"] = out
+    return out
+
+
+def mass_matrix(model: NodalModel) -> np.ndarray:
+    """Scaled consistent nodal mass (N, N) (IIE / Hermite element; exact on rigid motions)."""
+    from ..timoshenko_fe import timoshenko_element
+
+    system = model.system
+    beam, th = system.beam, system.theory
+    L = beam.L
+    S = np.array([L, L, 1.0, L, L, 1.0])
+    N = model.n_dof
+    M = np.zeros((N, N))
+    for k, le in enumerate(model.ell * L):
+        _, Me = timoshenko_element(beam.E, th.G(beam.E), beam.rho, beam.A, beam.I, th.kappa, le,
+                                   th.shear, th.rotary_inertia)
+        M[3 * k : 3 * k + 6, 3 * k : 3 * k + 6] += S[:, None] * Me * S[None, :] / (beam.mu * L**3)
+    return M
+
+
+def receptance(system: BeamSystem, omega, xf, idf, xr, idr, diagonal: bool = False,
+               static_lines: bool = True, kind_at_zero: str = "receptance") -> np.ndarray:
+    """Receptance (n_f, n_out, n_in) [SI] by the dynamic stiffness method (or its diagonal (n_f, n_out)).
+
+    Nodes at the ends, the supports and the force points; response points between nodes are
+    recovered by local condensation (:func:`interior_responses`).
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Any theory; constant, frequency-dependent or general supports.
+    omega : array_like, shape (n_f,)
+        Angular frequencies [rad/s], real or complex (window ``omega - i / tau``).
+    xf, idf : ndarray
+        Force positions [m] and directions (0 axial force, 1 transverse force, 2 moment).
+    xr, idr : ndarray
+        Response positions [m] and directions (0 ``u``, 1 ``w``, 2 ``psi``).
+    diagonal : bool
+        Only output ``o`` of input ``o`` (``xr == xf``).
+    static_lines : bool
+        Treat ``omega == 0`` lines of a system with rigid-body freedom: ``NaN`` receptance, or with
+        ``kind_at_zero="accelerance"`` the rigid-body accelerance limit (then the returned value on
+        those lines already is the accelerance).
+    """
+    omega = np.asarray(omega, complex).ravel()
+    xf = np.asarray(xf, float).ravel()
+    xr = np.asarray(xr, float).ravel()
+    idf = np.broadcast_to(np.asarray(idf, int), xf.shape)
+    idr = np.broadcast_to(np.asarray(idr, int), xr.shape)
+    model = nodal_model(system, xf)
+    L = system.beam.L
+    Sq = model.scale_q
+    rhs = force_rhs(model, xf, idf)
+    at_node = np.array([np.min(np.abs(model.xh - x / L)) <= _TOL for x in xr], bool)
+    sc = Sq[idr]
+    shape = (omega.size, xr.size) if diagonal else (omega.size, xr.size, xf.size)
+    out = np.empty(shape, complex)
+    zero = omega == 0
+    n0, A0 = (0, None)
+    if static_lines and zero.any():
+        n0, A0 = static_rigid(model)
+    pos = ~zero if n0 else np.ones(omega.size, bool)
+
+    def responses(om: np.ndarray, X: np.ndarray) -> np.ndarray:
+        Y = np.empty((om.size, xr.size, xf.size), complex)
+        if at_node.any():
+            Y[:, at_node] = X[:, _rows_out(model, xr[at_node], idr[at_node]), :]
+        if (~at_node).any():
+            q = interior_responses(model, om, X[:, : model.n_dof], xr[~at_node])
+            Y[:, ~at_node] = q[:, np.arange(q.shape[1]), idr[~at_node], :]
+        Y *= sc[None, :, None]
+        return np.diagonal(Y, axis1=1, axis2=2) if diagonal else Y
+
+    if pos.any():
+        X = _block_receptance(model, omega[pos], rhs, np.arange(model.n_dof))
+        out[pos] = responses(omega[pos], X)
+    if n0:
+        if kind_at_zero == "accelerance":
+            beam = system.beam
+            ci = np.array([3 * model.node(x) + int(d) for x, d in zip(xf, idf)], int)
+            X0 = (A0[:, ci] * Sq[idf][None, :] / (beam.mu * beam.L**3))[None]
+            out[zero] = responses(np.zeros(1, complex), X0)[0]
+        else:
+            out[zero] = np.nan
+    return out
+
+
+def frf_lines(system: BeamSystem, f: np.ndarray, xf, xr, idf, idr, kind: str, tau, diagonal: bool) -> np.ndarray:
+    """FRF of ``kind`` at lines ``f`` [Hz] (window ``tau`` [s] or None), as ``exact_frf_array`` returns it.
+
+    Shape (n_f, n_out, n_in), or (n_f, n_out) with ``diagonal``.  Without a window, ``f = 0`` lines
+    of a system with rigid-body freedom give ``NaN`` receptance / mobility and the rigid-body
+    accelerance limit.
+    """
+    from .._harmonic import _apply_kind, _window_omega
+
+    f = np.asarray(f, float)
+    if tau is not None:
+        omega = _window_omega(f, tau)
+        R = receptance(system, omega, xf, idf, xr, idr, diagonal, static_lines=False)
+        return _kind(R, omega, kind, diagonal, _apply_kind)
+    omega = 2 * np.pi * f
+    R = receptance(system, omega, xf, idf, xr, idr, diagonal, static_lines=True, kind_at_zero=kind)
+    H = _kind(R, omega, kind, diagonal, _apply_kind)
+    zero = f == 0
+    if zero.any() and kind == "accelerance":
+        model = nodal_model(system, np.ravel(xf))
+        if static_rigid(model)[0]:
+            H[zero] = R[zero]
+    return H
+
+
+def _kind(R, omega, kind, diagonal, apply_kind):
+    if diagonal:
+        return apply_kind(R[:, :, None], omega, kind)[:, :, 0]
+    return apply_kind(R, omega, kind)
