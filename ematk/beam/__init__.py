@@ -121,6 +121,7 @@ from .laws import (
     register_law,
     support_matrices,
 )
+from .laws.supports import MatrixSupport
 from .modes_api import Modes
 from .rigid import RigidModes, rigid_body_modes, rigid_transition_kbar
 from .sweep import ModeSweep, SweepResult, sweep_modes
@@ -187,6 +188,7 @@ __all__ = [
     "MaxwellLaw",
     "BandsLaw",
     "LawSupport",
+    "MatrixSupport",
     "law_setup",
     "support_matrices",
     "get_law",

@@ -152,7 +152,8 @@ class BeamSystem:
                 if bool(getattr(s, "is_constant", False)):
                     s = s.at(0.0)
             elif not isinstance(s, Support):
-                raise ModelError(f"supports must be Support or LawSupport objects, got {type(s).__name__}")
+                raise ModelError(f"supports must be Support, LawSupport or MatrixSupport objects, got "
+                                 f"{type(s).__name__}")
             items.append(s)
         sup = sorted(items, key=lambda s: s.x)
         merged: list[Any] = []
@@ -242,7 +243,9 @@ class BeamSystem:
         sup = []
         for s in self.supports:
             d = s.to_dict()
-            if _is_law_support(s):
+            if type(s).__name__ == "MatrixSupport":
+                d = {"matrix_support": d}
+            elif _is_law_support(s):
                 d = {"law_support": d}
             sup.append(d)
         return {"beam": self.beam.to_dict(), "supports": sup, "theory": self.theory.to_dict()}
@@ -258,6 +261,10 @@ class BeamSystem:
                 from .laws import LawSupport
 
                 sup.append(LawSupport.from_dict(s["law_support"]))
+            elif "matrix_support" in s:
+                from .laws.supports import MatrixSupport
+
+                sup.append(MatrixSupport.from_dict(s["matrix_support"]))
             else:
                 sup.append(Support.from_dict(s))
         theory = BeamTheory.from_dict(d["theory"]) if d.get("theory") is not None else None

@@ -296,3 +296,183 @@ def law_setup(
     s2 = LawSupport(x2, t2, -float(theta_deg), R, longitudinal, None, "inclined II")
     return beam, (s1, s2)
 
+
+
+def _as_K3(K: object, what: str) -> np.ndarray:
+    arr = np.array(K, dtype=complex)
+    if arr.shape != (3, 3):
+        raise ModelError(f"{what} must be a 3x3 matrix on [u, w, rotation], got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(f"{what} has non-finite entries")
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class MatrixSupport:
+    """A general point support: a complex 3x3 matrix on ``[u, w, rotation]``, constant or frequency-dependent.
+
+    ``K(omega) = K0 + sum_j law_j.k(omega) G_j + func(omega)``: any entries (rotational stiffness,
+    elastic coupling ``K[0, 2]``, ``K[1, 2]``, ...), symmetric or not (a non-symmetric matrix makes
+    the system non-self-adjoint: ``H(K^T) = H(K)^T``).  The rotation is ``dw/dx`` for Euler theory
+    and the section rotation ``psi`` for Timoshenko (as every support matrix, see
+    :mod:`ematk.beam.timoshenko_fe`).  Support force ``-K q``, as :class:`~ematk.beam.system.Support`.
+
+    Parameters
+    ----------
+    x : float
+        Position [m].
+    K0 : array_like (3, 3), complex, optional
+        Constant part [N/m, N/rad, N m/rad by entry].
+    terms : sequence of (SupportLaw, array_like (3, 3))
+        Law-based parts: ``law.k(omega)`` [N/m] times a constant complex pattern ``G`` [-]
+        (serialisable; analytic wherever the laws are).
+    func : callable, optional
+        ``func(omega) -> omega.shape + (3, 3)`` [SI], evaluated at real or complex ``omega``
+        [rad/s] (not serialisable).
+    dfunc : callable, optional
+        Its derivative ``d func / d omega`` (default: central difference, relative step 1e-6).
+    name : str
+        Label.
+    """
+
+    x: float
+    K0: Any = None
+    terms: tuple = ()
+    func: Any = None
+    dfunc: Any = None
+    name: str = "matrix"
+
+    def __post_init__(self) -> None:
+        x = float(self.x)
+        if not np.isfinite(x):
+            raise ModelError(f"MatrixSupport: parameter x must be finite, got {self.x!r}")
+        object.__setattr__(self, "x", x)
+        K0 = np.zeros((3, 3), complex) if self.K0 is None else _as_K3(self.K0, f"MatrixSupport {self.name!r}: K0")
+        K0.setflags(write=False)
+        object.__setattr__(self, "K0", K0)
+        terms = []
+        for item in self.terms:
+            try:
+                law, G = item
+            except (TypeError, ValueError) as exc:
+                raise ModelError(f"MatrixSupport {self.name!r}: terms must be (law, 3x3 matrix) pairs") from exc
+            G = _as_K3(G, f"MatrixSupport {self.name!r}: term pattern")
+            G.setflags(write=False)
+            terms.append((as_law(law), G))
+        object.__setattr__(self, "terms", tuple(terms))
+        if self.func is not None and not callable(self.func):
+            raise ModelError(f"MatrixSupport {self.name!r}: func must be callable omega -> (..., 3, 3)")
+
+    # --- queries ------------------------------------------------------------
+    @property
+    def laws(self) -> tuple[SupportLaw, ...]:
+        """The laws of the terms."""
+        return tuple(law for law, _ in self.terms)
+
+    @property
+    def is_constant(self) -> bool:
+        """No callable and only hysteretic (frequency-independent) terms."""
+        return self.func is None and all(isinstance(la, HystereticLaw) for la in self.laws)
+
+    @property
+    def is_symmetric(self) -> bool:
+        """Whether ``K(omega) = K(omega)^T`` (a callable is sampled at three frequencies)."""
+        mats = [self.K0] + [G for _, G in self.terms]
+        if self.func is not None:
+            mats += list(np.asarray(self.func(np.array([1.0, 100.0 - 1.0j, 1e4])), complex))
+        for M in mats:
+            scale = max(float(np.abs(M).max()), 1e-300)
+            if np.abs(M - M.T).max() > 1e-12 * scale:
+                return False
+        return True
+
+    def matrix(self, omega: object) -> np.ndarray:
+        """``K(omega)``, shape ``omega.shape + (3, 3)`` (real or complex ``omega`` [rad/s])."""
+        w = _omega(omega)
+        out = np.broadcast_to(self.K0, w.shape + (3, 3)).astype(complex)
+        for law, G in self.terms:
+            out = out + np.asarray(law.k(w))[..., None, None] * G
+        if self.func is not None:
+            out = out + self._func(w)
+        return out
+
+    def _func(self, w: np.ndarray) -> np.ndarray:
+        val = np.asarray(self.func(w), complex)
+        if val.shape != w.shape + (3, 3):
+            raise ModelError(f"MatrixSupport {self.name!r}: func(omega) must have shape omega.shape + (3, 3), "
+                             f"got {val.shape}")
+        return val
+
+    def dmatrix(self, omega: object) -> np.ndarray:
+        """``d K / d omega`` [SI s], shape ``omega.shape + (3, 3)``."""
+        w = _omega(omega)
+        out = np.zeros(w.shape + (3, 3), complex)
+        for law, G in self.terms:
+            out = out + np.asarray(law.dk_domega(w))[..., None, None] * G
+        if self.func is not None:
+            if self.dfunc is not None:
+                out = out + np.asarray(self.dfunc(w), complex)
+            else:
+                h = 1e-6 * np.maximum(np.abs(w), 1.0)
+                out = out + (self._func(w + h) - self._func(w - h)) / (2 * h)[..., None, None]
+        return out
+
+    @property
+    def K(self) -> np.ndarray:
+        """The constant matrix when :attr:`is_constant`; otherwise :class:`ModelError` (use :meth:`matrix`)."""
+        if self.is_constant:
+            return self.matrix(np.zeros(1))[0]
+        raise ModelError(f"support {self.name!r} at x={self.x} m is frequency-dependent: use matrix(omega) "
+                         "or at(omega0)")
+
+    @property
+    def C(self) -> np.ndarray:
+        """Ideal constraint rows: none (shape (0, 3))."""
+        return np.zeros((0, 3))
+
+    @property
+    def n_constraints(self) -> int:
+        """0."""
+        return 0
+
+    def at(self, omega0: complex) -> Support:
+        """Frozen :class:`~ematk.beam.system.Support` with ``K = matrix(omega0)``."""
+        return Support(self.x, self.matrix(np.array([omega0]))[0], None, self.name)
+
+    def transposed(self) -> MatrixSupport:
+        """The support with ``K(omega)^T`` (the adjoint problem's support)."""
+        func = self.func
+        dfunc = self.dfunc
+        ft = None if func is None else (lambda w: np.swapaxes(np.asarray(func(w)), -1, -2))
+        dft = None if dfunc is None else (lambda w: np.swapaxes(np.asarray(dfunc(w)), -1, -2))
+        return MatrixSupport(self.x, self.K0.T, tuple((la, G.T) for la, G in self.terms), ft, dft,
+                             self.name)
+
+    def poles(self) -> np.ndarray:
+        """Poles of the laws [rad/s] (a callable's are unknown)."""
+        ps = [la.poles() for la in self.laws]
+        return np.concatenate(ps) if ps else np.zeros(0, complex)
+
+    def branch_cuts(self) -> tuple[BranchCut, ...]:
+        """Branch cuts of the laws."""
+        return tuple(c for la in self.laws for c in la.branch_cuts())
+
+    def moved(self, x: float) -> MatrixSupport:
+        """Copy at position ``x`` [m]."""
+        return MatrixSupport(x, self.K0, self.terms, self.func, self.dfunc, self.name)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict (complex arrays, laws as their dicts); a callable raises :class:`ModelError`."""
+        if self.func is not None:
+            raise ModelError(f"MatrixSupport {self.name!r}: a callable func cannot be serialised "
+                             "(use K0 and law terms)")
+        return {"x": self.x, "K0": np.array(self.K0),
+                "terms": [{"law": la.to_dict(), "G": np.array(G)} for la, G in self.terms],
+                "name": self.name}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> MatrixSupport:
+        """Inverse of :meth:`to_dict`."""
+        terms = tuple((law_from_dict(t["law"]), np.asarray(t["G"], complex)) for t in d.get("terms", ()))
+        return cls(d["x"], np.asarray(d.get("K0", np.zeros((3, 3))), complex), terms, None, None,
+                   str(d.get("name", "matrix")))
