@@ -257,35 +257,16 @@ class Support:
         return cls(x, K, None, name)
 
     @classmethod
-    def general(cls, x: float, K: object = None, terms: object = (), func: object = None, name: str = "matrix"):
-        """General 3x3 support on ``[u, w, rotation]`` (issue 13 item 3), constant or frequency-dependent.
+    def general(cls, x: float, K: object, name: str = "matrix") -> Support:
+        """General constant 3x3 support on ``[u, w, rotation]`` (issue 13 item 3).
 
-        Parameters
-        ----------
-        x : float
-            Position [m].
-        K : array_like (3, 3), complex, optional
-            Constant matrix [SI by entry]: rotational stiffness ``K[2, 2]`` [N m/rad], coupling
-            terms, symmetric or not.  The rotation is ``dw/dx`` (Euler) or the section rotation
-            ``psi`` (Timoshenko).
-        terms : sequence of (SupportLaw, array_like (3, 3))
-            Frequency-dependent parts ``law.k(omega) G`` (see :class:`ematk.beam.MatrixSupport`).
-        func : callable, optional
-            ``func(omega) -> omega.shape + (3, 3)`` [SI] added (not serialisable).
-        name : str
-            Label.
-
-        Returns
-        -------
-        Support or MatrixSupport
-            A plain :class:`Support` when constant (``terms`` and ``func`` empty), otherwise a
-            :class:`~ematk.beam.laws.supports.MatrixSupport`.
+        ``K`` [SI by entry] may hold a rotational stiffness ``K[2, 2]`` [N m/rad] and coupling
+        terms, symmetric or not (non-symmetric: the system is not self-adjoint).  The rotation is
+        ``dw/dx`` for Euler theory and the section rotation ``psi`` for Timoshenko.  For a
+        frequency-dependent general matrix use :class:`ematk.beam.MatrixSupport` (law terms or a
+        callable).
         """
-        if not terms and func is None:
-            return cls(x, np.zeros((3, 3)) if K is None else K, None, name)
-        from .laws.supports import MatrixSupport
-
-        return MatrixSupport(x, K, tuple(terms), func, None, name)
+        return cls(x, K, None, name)
 
     @classmethod
     def from_paper(cls, x: float, k: object, end: str, name: str = "paper-frame") -> Support:

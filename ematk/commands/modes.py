@@ -22,6 +22,7 @@ from ._options import MAX_F_HZ, MAX_N_ELEMENTS, MAX_N_MODES, check_float, check_
 HELP = "complex modes of the coupled beam model (Table 2 style)"
 
 _ENDS = ("free", "pinned", "pinned-roller", "clamped", "roller")
+_THEORIES = ("euler", "timoshenko", "shear", "rotary")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -64,6 +65,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        "--n is an alias of --n-modes")
     group.add_argument("--fmax", type=float, default=None,
                        help=f"all modes up to this frequency [Hz] (at most {MAX_F_HZ:g} Hz)")
+    parser.add_argument("--theory", choices=_THEORIES, default="euler",
+                        help="beam theory: euler (default: the paper's Tables 2-3), timoshenko (shear and rotary "
+                        "inertia), shear (shear only) or rotary (rotary inertia only); the exact model solves "
+                        "non-Euler theories by the dynamic stiffness method")
+    parser.add_argument("--kappa", type=float, default=None,
+                        help="shear coefficient [-] (> 0; default Cowper's rectangle 10(1+nu)/(12+11nu))")
+    parser.add_argument("--nu", type=float, default=None, help="Poisson's ratio [-] in (-1, 0.5) (default 0.3)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
 
 
@@ -75,6 +83,17 @@ def check_options(args: argparse.Namespace) -> None:
     check_int(args.n_modes, "--n-modes", 1, MAX_N_MODES)
     check_int(args.n_elements, "--n-elements", 1, MAX_N_ELEMENTS)
     check_float(args.fmax, "--fmax", 0.0, MAX_F_HZ, lo_open=True, unit="Hz")
+    check_float(getattr(args, "kappa", None), "--kappa", 0.0, lo_open=True)
+    nu = getattr(args, "nu", None)
+    check_float(nu, "--nu", -1.0, 0.5, lo_open=True, hi_open=True)
+
+
+def _theory(args: argparse.Namespace):
+    from ..beam.theory import BeamTheory
+
+    name = getattr(args, "theory", "euler") or "euler"
+    nu = 0.3 if getattr(args, "nu", None) is None else float(args.nu)
+    return BeamTheory.from_name(name, kappa=getattr(args, "kappa", None), nu=nu)
 
 
 def _system(args: argparse.Namespace):
@@ -99,6 +118,8 @@ def _system(args: argparse.Namespace):
 
 def _solve(args: argparse.Namespace, system):
     n, f_max = args.n_modes, args.fmax  # bounded by check_options
+    if args.model == "rigid" and not system.is_euler:
+        raise ModelError("--model rigid models Euler theory only; use --model exact or fe with --theory")
     if n is None and f_max is None:
         n = 10
     if args.model == "exact":
@@ -126,6 +147,8 @@ def run(args: argparse.Namespace) -> int:
     """Solve and print the modes; returns the exit code."""
     check_options(args)
     system, params = _system(args)
+    theory = _theory(args)
+    system = system.with_theory(theory)
     f_hz, eta, complete = _solve(args, system)
     if args.json:
         out = {
@@ -134,6 +157,7 @@ def run(args: argparse.Namespace) -> int:
             "beam": args.beam,
             "parameters": {k: v for k, v in params.items() if v is not None},
             "x_supports": [float(s.x) for s in system.supports],
+            "theory": theory.to_dict(),
             "modes": [{"f_hz": _clean(f), "eta": _clean(e)} for f, e in zip(f_hz, eta)],
         }
         if args.model == "fe":
@@ -144,6 +168,9 @@ def run(args: argparse.Namespace) -> int:
     label = {"exact": "analytical (exact) model", "fe": f"FE model, {args.n_elements} elements", "rigid": "rigid-body model"}
     print(f"Eigenvalues omega_r (1 + i eta_r)^(1/2) / 2 pi: {label[args.model]}; beam '{args.beam}'; {desc}")
     print(f"supports at x = {', '.join(f'{s.x:.4f}' for s in system.supports)} m")
+    if not theory.is_euler:
+        print(f"theory: {args.theory} (kappa = {theory.kappa:.4g}, nu = {theory.nu:g}; "
+              "rotation DOF = section rotation psi)")
     print(f"{'r':>3}  {'f_r [Hz]':>10}  {'eta_r [-]':>10}")
     for r, (f, e) in enumerate(zip(f_hz, eta), start=1):
         print(f"{r:>3}  {f:>10.2f}  {e:>10.4f}")

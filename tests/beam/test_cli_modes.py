@@ -75,3 +75,39 @@ def test_json_free_free_exact_table3(capsys) -> None:
     assert np.all(f[:3] == 0.0)
     assert np.all(np.abs(f[:8] - [0, 0, 0, 160, 442, 867, 1432, 2139]) <= 1.0), f
     assert abs(f[8] - 2807) <= 1.0  # longitudinal free-free column (the flexure column skips it)
+
+
+# --- --theory (issue 13) ---------------------------------------------------------------------------
+def test_theory_default_is_euler_and_timoshenko_lowers_the_upper_modes(capsys) -> None:
+    import ematk.beam as b
+
+    d_e = _json(capsys, [])
+    assert d_e["theory"]["name"] == "euler"
+    d_t = _json(capsys, ["--theory", "timoshenko"])
+    assert d_t["theory"]["name"] == "timoshenko" and d_t["theory"]["shear"] and d_t["complete"] is True
+    fe = np.array([m["f_hz"] for m in d_e["modes"]])
+    ft = np.array([m["f_hz"] for m in d_t["modes"]])
+    # against an independent model: the Timoshenko IIE FE of the same system (40 elements)
+    ref = b.fe_modes(b.paper_setup(34.0, 7.2, 0.1, 45.0).with_theory(b.timoshenko()), n_elements=40, n_modes=10)
+    np.testing.assert_allclose(ft, ref.f_hz, rtol=2e-3)
+    assert abs(ft[-1] - 2849.3) < 1.0 and abs(fe[-1] - 2997.2) < 1.0  # issue 13: 2997 -> 2849 Hz
+
+
+def test_theory_kappa_nu_and_fe_model(capsys) -> None:
+    d = _json(capsys, ["--theory", "shear", "--kappa", "0.7", "--nu", "0.25", "--n-modes", "4"])
+    assert d["theory"] == {"name": "timoshenko", "shear": True, "rotary_inertia": False, "kappa": 0.7, "nu": 0.25}
+    d_fe = _json(capsys, ["--theory", "shear", "--kappa", "0.7", "--nu", "0.25", "--n-modes", "4",
+                          "--model", "fe", "--n-elements", "40"])
+    np.testing.assert_allclose([m["f_hz"] for m in d["modes"]], [m["f_hz"] for m in d_fe["modes"]], rtol=1e-4)
+    assert main(["modes", "--theory", "timoshenko", "--n-modes", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "theory: timoshenko" in out and "psi" in out
+
+
+def test_theory_bad_input(capsys) -> None:
+    assert main(["modes", "--theory", "timoshenko", "--kappa", "0"]) != 0
+    assert "--kappa" in capsys.readouterr().err
+    assert main(["modes", "--theory", "timoshenko", "--nu", "0.5"]) != 0
+    assert "--nu" in capsys.readouterr().err
+    assert main(["modes", "--theory", "timoshenko", "--model", "rigid"]) != 0
+    assert "rigid" in capsys.readouterr().err

@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 import ematk.beam as b
-from ematk.beam.exact import exact_modes
 from ematk.beam.fe.model import FEModel, law_modes, law_residual
 from ematk.beam.timoshenko_fe import richardson
 from ematk.errors import ModelError
@@ -61,8 +60,9 @@ def test_law_supports_round_trip_and_constant_ones_are_frozen():
 
 
 def test_exact_solver_rejects_laws_and_timoshenko():
+    # the Euler exact solver's guard (the public exact_* functions route such systems to ematk.beam.dsm)
     with pytest.raises(ModelError, match="exact model supports theory='euler' with constant supports"):
-        exact_modes(_law_system(FRAC), n_modes=3)
+        _law_system(FRAC).check_exact()
     with pytest.raises(ModelError, match="use model='fe'"):
         _table2().with_theory(b.timoshenko()).check_exact()
     _table2().check_exact()  # Euler, constant: fine

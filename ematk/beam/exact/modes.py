@@ -15,7 +15,7 @@ import numpy as np
 
 from ...errors import DataError, ModelError, ModelWarning
 from ..modes_api import _count_arguments
-from ..system import BeamSystem
+from ..system import BeamSystem, needs_dsm
 from .basis import (
     _basis,
     _kind_for,
@@ -250,11 +250,20 @@ def exact_modes(
 
     Returns
     -------
-    BeamModes
-        Sorted by ``omega_r`` (zeros first), with the completeness counts.
+    BeamModes or ematk.beam.dsm.modes.DSMModes
+        Sorted by ``omega_r`` (zeros first), with the completeness counts.  A system with
+        Timoshenko (or shear-only / rotary-only) theory, law supports or general
+        (``MatrixSupport``) supports is solved by :func:`ematk.beam.dsm.modes.dsm_modes` (roots of
+        ``det D(lambda)`` seeded from the FE modes and polished by Newton; ``complete`` from the
+        FE count of two meshes; the same ``f_hz``, ``eta``, ``lambda2``, ``shapes`` interface).
     """
     kw = _count_arguments("exact_modes", legacy, ("n_modes", "f_max"), {"n_modes": n_modes, "f_max": f_max}, n)
     n, f_max = kw["n_modes"], kw["f_max"]
+    if needs_dsm(system):
+        # Timoshenko theory, frequency-dependent or general supports: the dynamic stiffness method
+        from ..dsm.modes import dsm_modes
+
+        return dsm_modes(system, n_modes=n, f_max=f_max)
     if n is None and f_max is None:
         n = 10
     if n is not None and (int(n) != n or n < 1):

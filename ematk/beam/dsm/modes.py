@@ -1,0 +1,362 @@
+"""Complex modes of the dynamic stiffness model: roots of ``det D(lambda) = 0`` (Timoshenko, laws, general supports).
+
+Seeds are the FE modes of the same system (:func:`ematk.beam.fe.fe_modes`, which handles the laws
+by state augmentation or iteration), each polished by Newton's method on ``det D`` of the exact
+nodal matrix in ``sh = rho A lambda^2 L^4 / EI``, ``d sh = -1 / tr(D^-1 dD/dsh)`` (``dD/dsh`` by a
+central difference, relative step 1e-6; the residual is exact, so the root is too).
+
+Branch choices: support laws are evaluated at ``omega = sqrt(lambda^2)`` (principal root:
+``Re omega >= 0``, and ``Im omega >= 0`` for damped modes), the branch the FE law modes use; the
+fractional law's cut (positive imaginary ``omega`` axis) and the Maxwell poles ``i / tau_j`` lie on
+the negative real ``lambda^2`` axis, away from every mode with ``Re lambda > 0``.  Bands laws are
+evaluated at ``Re omega`` (not analytic; the root is the fixed point of the frozen problem).
+
+Completeness: ``complete=True`` only when the FE count of two meshes (``n`` and ``2 n`` elements)
+agrees below the requested limit and every FE seed polished to a distinct exact root (a count
+by a converged discretisation, not an argument-principle count); otherwise ``False`` with the
+reason in ``counts["reason"]``.  Known limit of the nodal method: a mode whose shape has a node
+(all of ``u, w, psi``) exactly at an interior node of the model also zeroes the member stiffness
+denominators there (``det D`` need not vanish); supports are the only interior nodes here.
+
+Mode shapes: right null vectors ``v_r`` and left null vectors ``u_r`` (``u^T D = 0``, plain
+transpose) of ``D(lambda_r)``, normalised by ``u_r^T (-dD/dsh) v_r = 1`` (for constant supports
+``-dD/dsh`` is the mass operator: Eq. 23; for laws it includes ``-dK_s/d(lambda^2)``); then
+``H(omega) ~ sum_r Psi_r(x_o) Psi~_r(x_i) / (lambda_r^2 - omega^2)`` (exact residues at the
+``lambda_r^2``; for laws an approximation away from them, which converges where the law varies
+slowly).  Shapes between nodes by local condensation (:func:`~ematk.beam.dsm.nodal.interior_responses`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...errors import DataError, ModelError
+from ..system import BeamSystem
+from .nodal import NodalModel, assemble, interior_responses, mass_matrix, nodal_model, static_rigid
+
+_NEWTON_MAX = 40
+_NEWTON_TOL = 1e-13
+_FD_STEP = 1e-6
+
+
+def _omega_of_sh(system: BeamSystem, sh: np.ndarray) -> np.ndarray:
+    beam = system.beam
+    lam2 = np.asarray(sh, complex) * beam.EI / (beam.mu * beam.L**4)
+    return np.sqrt(lam2)  # principal: Re >= 0
+
+
+def _D_of_sh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
+    return assemble(model, _omega_of_sh(model.system, sh))
+
+
+def _dD_dsh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
+    h = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
+    D2 = _D_of_sh(model, np.concatenate([sh + h, sh - h]))
+    n = sh.size
+    return (D2[:n] - D2[n:]) / (2 * h)[:, None, None]
+
+
+def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Polish ``sh`` roots of ``det D`` by Newton's method, all roots at once.
+
+    Returns
+    -------
+    sh : ndarray, complex
+    converged : ndarray of bool
+    """
+    sh = np.asarray(sh0, complex).copy()
+    conv = np.zeros(sh.size, bool)
+    active = np.ones(sh.size, bool)
+    last = np.full(sh.size, np.inf)
+    for _ in range(_NEWTON_MAX):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        D = _D_of_sh(model, sh[idx])
+        dD = _dD_dsh(model, sh[idx])
+        try:
+            t = np.trace(np.linalg.solve(D, dD), axis1=1, axis2=2)
+        except np.linalg.LinAlgError:
+            conv[idx] = True  # exactly singular: a root
+            break
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = -1.0 / t
+        step = np.where(np.isfinite(step), step, 0.0)
+        # damp huge steps (a seed far off): at most 10 % of |sh|
+        big = np.abs(step) > 0.1 * np.abs(sh[idx])
+        step = np.where(big, step * 0.1 * np.abs(sh[idx]) / np.maximum(np.abs(step), 1e-300), step)
+        sh[idx] += step
+        last[idx] = np.abs(step) / np.abs(sh[idx])
+        done = np.abs(step) <= _NEWTON_TOL * np.abs(sh[idx])
+        conv[idx[done]] = True
+        active[idx[done]] = False
+    # stagnation at the rounding level of the finite-difference Newton step
+    conv |= last <= 1e-10
+    return sh, conv
+
+
+def _null_vectors(D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Right and left (plain transpose) null vectors and the relative smallest singular value."""
+    u, s, vh = np.linalg.svd(D)
+    v = vh[:, -1, :].conj()  # D v ~ 0
+    w = u[:, :, -1].conj()  # w^T D ~ 0 (D^T w = conj(u s ...)): left null vector for the plain transpose
+    return v, w, s[:, -1] / s[:, 0]
+
+
+@dataclass(frozen=True, eq=False)
+class DSMModes:
+    """Complex modes of the dynamic stiffness model (the :class:`~ematk.beam.Modes` interface).
+
+    Attributes
+    ----------
+    system : BeamSystem
+    lambda2 : ndarray, complex (n,)
+        ``lambda_r^2 = omega_r^2 (1 + i eta_r)`` [rad^2/s^2], rigid-body zeros first.
+    n_rigid : int
+    complete : bool
+        See the module docstring (FE count of two meshes).
+    counts : dict
+        ``{"found", "fe_counts", "n_rigid", "reason", "residual"}``.
+    """
+
+    system: BeamSystem
+    lambda2: np.ndarray
+    n_rigid: int
+    complete: bool
+    counts: dict
+    _model: NodalModel = field(repr=False)
+    _right: np.ndarray = field(repr=False)  # (n, N) scaled nodal vectors, normalised
+    _left: np.ndarray = field(repr=False)
+
+    @property
+    def omega(self) -> np.ndarray:
+        """``omega_r = sqrt(Re lambda_r^2)`` [rad/s]."""
+        return np.sqrt(np.maximum(self.lambda2.real, 0.0))
+
+    @property
+    def f_hz(self) -> np.ndarray:
+        """``omega_r / 2 pi`` [Hz]."""
+        return self.omega / (2 * np.pi)
+
+    @property
+    def eta(self) -> np.ndarray:
+        """``Im lambda_r^2 / Re lambda_r^2`` [-] (0 for zeros)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            e = np.where(self.lambda2.real > 0, self.lambda2.imag / self.lambda2.real, 0.0)
+        return e
+
+    @property
+    def n_modes(self) -> int:
+        """Number of modes held."""
+        return int(self.lambda2.size)
+
+    def __len__(self) -> int:
+        return self.n_modes
+
+    @property
+    def self_adjoint(self) -> bool:
+        """Whether every support matrix is symmetric."""
+        return bool(self.system.is_self_adjoint)
+
+    def shapes(self, x, side: str = "right", *, modes=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Mode shapes ``(U, W, S)`` at ``x`` [m], each (n_modes, n_points) [mass-normalised, m/sqrt(kg)].
+
+        ``S`` is the slope ``dw/dx`` for Euler theory and the section rotation ``psi`` for
+        Timoshenko.  ``side="left"``: the adjoint shapes (biorthogonal partners; equal to the
+        right ones for symmetric supports).
+        """
+        if side not in ("right", "left"):
+            raise DataError(f"side must be 'right' or 'left', got {side!r}")
+        x = np.atleast_1d(np.asarray(x, float))
+        L = self.system.beam.L
+        if np.any(x < -1e-12 * L) or np.any(x > L * (1 + 1e-12)):
+            raise DataError(f"positions must lie in [0, {L}] m")
+        V = self._right if side == "right" else self._left
+        idx = np.arange(self.n_modes) if modes is None else np.atleast_1d(np.asarray(modes, int))
+        model = self._model
+        Sq = model.scale_q
+        out = np.zeros((3, idx.size, x.size), complex)
+        at = np.array([np.min(np.abs(model.xh - xi / L)) <= 1e-12 for xi in x])
+        for k, r in enumerate(idx):
+            vr = V[r, : model.n_dof]
+            if at.any():
+                nodes = np.array([model.node(xi) for xi in x[at]])
+                out[:, k, at] = vr[3 * nodes[None, :] + np.arange(3)[:, None]]
+            if (~at).any():
+                om = _omega_of_sh(self.system, np.array([self._sh[r]]))
+                q = interior_responses(model, om, vr[None, :, None], x[~at])[0, :, :, 0]  # (np, 3)
+                out[:, k, ~at] = q.T
+        out *= Sq[:, None, None]
+        return out[0], out[1], out[2]
+
+    @property
+    def _sh(self) -> np.ndarray:
+        beam = self.system.beam
+        return self.lambda2 * beam.mu * beam.L**4 / beam.EI
+
+
+def _seeds(system: BeamSystem, n_elements: int, n_want: int | None, f_lim: float | None):
+    from ..fe import fe_modes
+
+    if system.is_frequency_dependent:
+        system = system.at(0.0)  # linear FE seeds: the laws frozen at their static stiffness
+    kw = {"n_modes": None if n_want is None else n_want + 4}
+    if f_lim is not None:
+        kw["f_max"] = f_lim
+    if n_want is None and f_lim is None:
+        kw["n_modes"] = 14
+    m = fe_modes(system, n_elements=n_elements, **kw)
+    return np.asarray(m.lambda2, complex)
+
+
+def dsm_modes(system: BeamSystem, n_modes: int | None = None, f_max: float | None = None,
+              n_elements: int = 24) -> DSMModes:
+    """Modes of the exact dynamic stiffness model below ``f_max`` [Hz] or the first ``n_modes``.
+
+    Parameters
+    ----------
+    system : BeamSystem
+        Any theory; constant, law or general supports.
+    n_modes : int, optional
+        Modes wanted (rigid-body zeros included).  Default 10 if neither is given.
+    f_max : float, optional
+        Upper frequency [Hz].
+    n_elements : int
+        FE mesh of the seeds (and ``2 n_elements`` for the count check).
+
+    Returns
+    -------
+    DSMModes
+    """
+    if n_modes is None and f_max is None:
+        n_modes = 10
+    if n_modes is not None and (int(n_modes) != n_modes or n_modes < 1):
+        raise ModelError(f"n_modes must be a positive integer, got {n_modes!r}")
+    if f_max is not None and not (np.isfinite(f_max) and f_max > 0):
+        raise ModelError(f"f_max must be a positive frequency [Hz], got {f_max!r}")
+    beam = system.beam
+    f_lim = None if f_max is None else 1.1 * float(f_max)
+    seeds = _seeds(system, n_elements, n_modes, f_lim)
+    seeds_all = seeds
+    model = nodal_model(system, _pole_free_nodes(system, float(np.sqrt(np.abs(seeds).max())) * 1.3))
+    n0, _ = static_rigid(model)
+    seeds = seeds[np.abs(seeds) > 1e-9 * max(np.abs(seeds).max(), 1.0)] if n0 else seeds
+    seeds = seeds[seeds.real > 0]
+    sh0 = seeds * beam.mu * beam.L**4 / beam.EI
+    sh, conv = newton_roots(model, sh0)
+    lam2 = sh * beam.EI / (beam.mu * beam.L**4)
+    # distinct roots
+    order = np.argsort(lam2.real)
+    lam2, sh, conv, sh0 = lam2[order], sh[order], conv[order], sh0[order]
+    distinct = np.ones(lam2.size, bool)
+    for i in range(1, lam2.size):
+        if np.min(np.abs(lam2[:i][distinct[:i]] - lam2[i]), initial=np.inf) <= 1e-8 * abs(lam2[i]):
+            distinct[i] = False
+    laws = system.is_frequency_dependent
+    moved = np.abs(sh - sh0) > 0.2 * np.abs(sh0)  # jumped to another root
+    if laws:
+        moved[:] = False  # the law moves the roots from the static-stiffness seeds
+    ok = conv & distinct & ~moved
+    reason = ""
+    if not np.all(ok):
+        reason = (f"{int(np.sum(~conv))} seed(s) not converged, {int(np.sum(~distinct))} duplicate(s), "
+                  f"{int(np.sum(moved))} jumped")
+    lam2, sh = lam2[ok], sh[ok]
+    # selection
+    keep = np.ones(lam2.size, bool)
+    if f_max is not None:
+        keep &= np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi) <= f_max
+    if n_modes is not None:
+        keep &= np.arange(lam2.size) < max(int(n_modes) - n0, 0)
+    nxt = lam2[~keep]
+    lam2, sh = lam2[keep], sh[keep]
+    # completeness by the FE count of two meshes, below a limit between the last root and the next
+    complete = not reason and not laws
+    fe_counts = None
+    if laws:
+        reason = (reason + "; " if reason else "") + (
+            "frequency-dependent supports: roots not counted (seeds from the laws frozen at omega = 0)")
+    if complete:
+        fr = np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi)
+        f_top = float(fr[-1]) if fr.size else 0.0
+        if f_max is not None:
+            limit = float(f_max)
+        elif nxt.size:
+            limit = float(np.sqrt(f_top * np.sqrt(max(nxt[0].real, 0)) / (2 * np.pi)))
+        else:
+            limit = 1.02 * f_top
+        c = []
+        for ne, lam_fe in ((n_elements, seeds_all), (2 * n_elements, None)):
+            if lam_fe is None or (f_max is None and nxt.size == 0):
+                lam_fe = _seeds(system, ne, None, 1.1 * limit + 1.0)
+            c.append(int(np.sum(np.sqrt(np.maximum(lam_fe.real, 0)) / (2 * np.pi) <= limit)))
+        fe_counts = c
+        n_found = int(lam2.size)
+        if c[0] != c[1]:
+            complete, reason = False, f"FE counts of {n_elements} and {2 * n_elements} elements differ ({c})"
+        elif c[0] != n_found + n0:
+            complete, reason = False, f"FE count {c[0]} below {limit:g} Hz != {n_found + n0} roots found"
+        else:
+            reason = f"FE count of {n_elements} and {2 * n_elements} elements = {c[0]} modes below {limit:g} Hz"
+    # vectors
+    N = model.n_dof
+    if sh.size:
+        D = _D_of_sh(model, sh)
+        v, w, res = _null_vectors(D)
+        dD = _dD_dsh(model, sh)
+        nrm = np.einsum("ni,nij,nj->n", w, -dD, v)
+        sq = np.sqrt(nrm)
+        v = v / sq[:, None]
+        w = w / sq[:, None]
+    else:
+        v = w = np.zeros((0, model.n_unknowns), complex)
+        res = np.zeros(0)
+    # rigid-body zeros: null vectors of the static matrix, M-biorthonormal
+    if n0:
+        Vr, Wl = _rigid_vectors(model, n0)
+        v = np.vstack([Vr, v])
+        w = np.vstack([Wl, w])
+        lam2 = np.concatenate([np.zeros(n0, complex), lam2])
+    scale = 1.0 / np.sqrt(beam.mu * beam.L**3)
+    counts = {"found": int(lam2.size), "n_rigid": int(n0), "fe_counts": fe_counts, "reason": reason,
+              "residual": [float(r) for r in res]}
+    return DSMModes(system, lam2, int(n0), bool(complete), counts, model, v[:, :N] * scale, w[:, :N] * scale)
+
+
+def _pole_free_nodes(system: BeamSystem, omega_lim: float) -> np.ndarray:
+    """Extra nodes [m] so that no member has a clamped-clamped natural frequency below ``2 omega_lim``.
+
+    The member dynamic stiffness has poles there; without them ``det D`` is analytic in the
+    search range (Newton is well behaved, and a mode cannot hide behind a member pole).  Bending:
+    ``(4.73 / l)^2 sqrt(EI / rho A)`` (the Euler value; shear and rotary inertia lower it, hence
+    the factor 2), axial ``pi c / l``.
+    """
+    beam = system.beam
+    w = 2.0 * max(omega_lim, 1.0)
+    l_b = 4.73 * (beam.EI / beam.mu) ** 0.25 / np.sqrt(w)
+    l_a = np.pi * np.sqrt(beam.E / beam.rho) / w
+    l_max = 0.9 * min(l_b, l_a)
+    xs = np.unique(np.concatenate([[0.0, beam.L], [s.x for s in system.supports]]))
+    extra = []
+    for a, c in zip(xs[:-1], xs[1:]):
+        k = int(np.ceil((c - a) / l_max))
+        if k > 1:
+            # slightly uneven (no symmetric sub-structure resonances at common frequencies)
+            t = np.linspace(0.0, 1.0, k + 1)[1:-1]
+            t = t + 0.013 * np.sin(7.0 * t) / k
+            extra.extend(a + (c - a) * t)
+    return np.array(extra)
+
+
+def _rigid_vectors(model: NodalModel, n0: int) -> tuple[np.ndarray, np.ndarray]:
+    N = model.n_dof
+    D0 = assemble(model, np.zeros(1))[0]
+    u, s, vh = np.linalg.svd(D0)
+    Vr = vh[-n0:].conj()  # (n0, Nt)
+    Wl = u[:, -n0:].T.conj()
+    M = np.zeros((model.n_unknowns, model.n_unknowns))
+    M[:N, :N] = mass_matrix(model)
+    G = Wl @ M @ Vr.T  # (n0, n0)
+    return Vr, np.linalg.solve(G, Wl)  # biorthonormal: Wl M Vr^T = I
