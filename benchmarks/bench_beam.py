@@ -47,6 +47,20 @@ Measured (median wall time of repeated runs, after one warm-up call):
    one layout, one solve per line); ``model_eval_max_rel_diff`` is the largest
    relative difference from the per-pair result.
 
+6. Issue 13 (dynamic stiffness method, ``ematk.beam.dsm``), the Fig. 4 layout (supports 0.05 m
+   inside the ends, force at 0, responses at 0, 0.1, 0.35, 0.6 (w) and L (u)), exponential window,
+   3500 lines 5..3600 Hz, accelerance:
+
+   * ``dsm_timo_frf_s`` / ``exact_euler_frf_s`` (``dsm_timo_over_euler_frf``, goal <= 1.5): the
+     Timoshenko direct FRF against today's Euler exact FRF of the same system, in alternation;
+   * ``dsm_law_frf_s`` (goal < 20 ms): the same with fractional-law supports (Timoshenko) and
+     ``dsm_law_loaded_s`` with a 4 g accelerometer (``exact_loaded_frf_array``, the updating
+     engine's call);
+   * ``dsm_timo_modes_s`` / ``exact_euler_modes_s`` (``dsm_timo_over_euler_modes``): 10 modes of
+     the Table 2 case (the dsm's eigen-solve is seeded by two FE eigen-solves: its count check);
+   * ``fe_timo_frf_by_mesh``: the Timoshenko FE direct FRF at 20, 40, 80, 160 elements, its time
+     and its largest error relative to the peak against the dsm (the FE of equal accuracy).
+
 BLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already
 set): the matrices here are small, and on a shared machine multithreaded
 BLAS made a 100x100 eigen-solve ten times slower.
@@ -267,6 +281,39 @@ def main(argv: list[str] | None = None) -> int:
         float(np.max(np.abs(h - h_p) / np.abs(h_p))) for h in (eval_joint(), eval_loaded())
     )
 
+    # 6. issue 13: the dynamic stiffness method (Timoshenko, laws)
+    import ematk.beam as eb
+
+    beam = sys4.beam
+    law = eb.FractionalLaw(34.0 * beam.flexural_stiffness_scale, 4.0, 2.0e-4, 0.45, 0.05)
+    f6 = np.linspace(5.0, 3600.0, 3500)
+    sys_t = sys4.with_theory(eb.timoshenko())
+    _, lsup = eb.law_setup(law, R=7.2, theta_deg=45.0, beam=beam, x_supports=(0.05, 0.8644))
+    sys_law = eb.BeamSystem(beam, lsup, eb.timoshenko())
+    out["dsm_timo_frf_s"], out["exact_euler_frf_s"] = _paired_median(
+        lambda: exact_frf_array(sys_t, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4),
+        lambda: exact_frf_array(sys4, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4), args.repeat)
+    out["dsm_timo_over_euler_frf"] = out["dsm_timo_frf_s"] / out["exact_euler_frf_s"]
+    out["dsm_law_frf_s"] = _median_time(
+        lambda: exact_frf_array(sys_law, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4), args.repeat)
+    out["dsm_law_loaded_s"] = _median_time(
+        lambda: exact_loaded_frf_array(sys_law, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4,
+                                       accelerometer_mass=m_acc), args.repeat)
+    t2 = paper_setup(34.0, 7.2, 0.1)
+    out["dsm_timo_modes_s"], out["exact_euler_modes_s"] = _paired_median(
+        lambda: exact_modes(t2.with_theory(eb.timoshenko()), n_modes=10), lambda: exact_modes(t2, n_modes=10),
+        max(3, args.repeat // 2))
+    out["dsm_timo_over_euler_modes"] = out["dsm_timo_modes_s"] / out["exact_euler_modes_s"]
+    h_ref = exact_frf_array(sys_t, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4)
+    rows = []
+    for ne in (20, 40, 80) if args.quick else (20, 40, 80, 160):
+        t = time.perf_counter()
+        h_fe = fe_frf_array(sys_t, f6, [0.0], x_out, ne, "w", d_out, exp_window_tau=tau4)
+        rows.append({"n_elements": ne, "s": time.perf_counter() - t,
+                     "max_err_rel_peak": float(np.max(np.abs(h_fe - h_ref) / np.max(np.abs(h_ref), axis=0)))})
+        rows[-1]["fe_over_dsm"] = rows[-1]["s"] / out["dsm_timo_frf_s"]
+    out["fe_timo_frf_by_mesh"] = rows
+
     out["goals"] = {
         "exact_vs_fe18_ratio_lt_1": out["exact_vs_fe18_ratio"] < 1,
         "exact_vs_fe18_cold_ratio_lt_1": out["exact_vs_fe18_cold_ratio"] < 1,
@@ -276,12 +323,17 @@ def main(argv: list[str] | None = None) -> int:
         "fe_reaches_tightest_target": bool(eq[-1]["reached"]),
         "exact_frf_3500_lt_20ms": out["exact_frf_3500_s"] < 0.020,
         "sweep_lt_1s": out["sweep_200x9_s"] < 1.0,
+        "dsm_timo_over_euler_frf_le_1_5": out["dsm_timo_over_euler_frf"] <= 1.5,
+        "dsm_law_frf_lt_20ms": out["dsm_law_frf_s"] < 0.020,
     }
     if args.json:
         print(json.dumps(out))
     else:
         for k, v in out.items():
-            if k == "equal_accuracy":
+            if k == "fe_timo_frf_by_mesh":
+                for row in v:
+                    print("Timoshenko FE FRF:", ", ".join(f"{a}={b:.4g}" for a, b in row.items()))
+            elif k == "equal_accuracy":
                 for row in v:
                     print("equal accuracy:", ", ".join(f"{a}={b:.4g}" if isinstance(b, float) else f"{a}={b}" for a, b in row.items()))
             else:

@@ -15,11 +15,15 @@ from __future__ import annotations
 import numpy as np
 
 _PIVOT_TOL = 1e-8
+_REFINE_TOL = 1e-3
 
 
 def _mm(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``A @ B`` for stacks ``(i, j, n) x (j, k, n) -> (i, k, n)``."""
-    return np.einsum("ijn,jkn->ikn", A, B)
+    """``A @ B`` for stacks ``(i, j, n) x (j, k, n) -> (i, k, n)`` (lines last, contiguous)."""
+    out = A[:, 0, None, :] * B[None, 0]
+    for j in range(1, A.shape[1]):
+        out += A[:, j, None, :] * B[None, j]
+    return out
 
 
 def _inv3(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -49,16 +53,16 @@ def _factor(diag: list, upper: list, k: int) -> tuple:
     n = diag[0].shape[-1]
     Si: list = [None] * nn
     X: list = [None] * nn
-    bad = np.zeros(n, bool)
+    qmin = np.ones(n)
     for j in range(k):
         S = diag[j] if j == 0 else diag[j] - _mm(np.swapaxes(upper[j - 1], 0, 1), X[j - 1])
         Si[j], q = _inv3(S)
-        bad |= ~(q > _PIVOT_TOL)
+        qmin = np.fmin(qmin, q)
         X[j] = _mm(Si[j], upper[j])  # couples to j + 1
     for j in range(nn - 1, k, -1):
         S = diag[j] if j == nn - 1 else diag[j] - _mm(upper[j], X[j + 1])
         Si[j], q = _inv3(S)
-        bad |= ~(q > _PIVOT_TOL)
+        qmin = np.fmin(qmin, q)
         X[j] = _mm(Si[j], np.swapaxes(upper[j - 1], 0, 1))  # couples to j - 1
     S = diag[k]
     if k > 0:
@@ -66,8 +70,9 @@ def _factor(diag: list, upper: list, k: int) -> tuple:
     if k < nn - 1:
         S = S - _mm(upper[k], X[k + 1])
     Si[k], q = _inv3(S)
-    bad |= ~(q > _PIVOT_TOL)
-    return Si, X, bad
+    qmin = np.fmin(qmin, q)
+    qmin = np.where(np.isfinite(qmin), qmin, 0.0)
+    return Si, X, ~(qmin > _PIVOT_TOL), qmin
 
 
 def _apply(Si: list, X: list, upper: list, rhs: list, k: int) -> list:
@@ -142,13 +147,24 @@ def block_solve(diag: list, upper: list, rhs: list, refine: int = 1, k: int | No
     """
     if k is None:
         k = len(diag) // 2
-    Si, X, bad = _factor(diag, upper, k)
-    x = _apply(Si, X, upper, rhs, k)
     n = diag[0].shape[-1]
-    for _ in range(int(refine)):
-        Ax = _matvec(diag, upper, x)
-        r = [np.broadcast_to(b, a.shape) - a for b, a in zip(rhs, Ax)]
-        dx = _apply(Si, X, upper, r, k)
-        x = [a + d for a, d in zip(x, dx)]
-    del n
+    rhs = [np.ascontiguousarray(np.broadcast_to(b, (3, b.shape[1], n))) for b in rhs]
+    Si, X, bad, qmin = _factor(diag, upper, k)
+    x = _apply(Si, X, upper, rhs, k)
+    # refine the lines with a poor pivot only (a lightly damped resonance within ~1e-4)
+    sel = np.flatnonzero(qmin < _REFINE_TOL)
+    if sel.size and refine:
+        d_s = [a[..., sel] for a in diag]
+        u_s = [a[..., sel] for a in upper]
+        Si_s = [a[..., sel] for a in Si]
+        X_s = [None if a is None else a[..., sel] for a in X]
+        x_s = [a[..., sel] for a in x]
+        b_s = [a[..., sel] for a in rhs]
+        for _ in range(int(refine)):
+            Ax = _matvec(d_s, u_s, x_s)
+            r = [b - a for b, a in zip(b_s, Ax)]
+            dx = _apply(Si_s, X_s, u_s, r, k)
+            x_s = [a + d for a, d in zip(x_s, dx)]
+        for a, v in zip(x, x_s):
+            a[..., sel] = v
     return x, bad
