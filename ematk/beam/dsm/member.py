@@ -45,17 +45,19 @@ def _roots(p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _t(s: np.ndarray) -> np.ndarray:
-    """``tanh(sqrt(s)/2) / sqrt(s)`` (entire in ``s`` up to its poles), stable at small ``s``."""
+    """``tanh(sqrt(s)/2) / sqrt(s)`` (entire in ``s`` up to its poles), stable at every ``s``.
+
+    With the principal root ``b = sqrt(s)`` (``Re b >= 0``): ``tanh(b/2) = -expm1(-b) / (2 + expm1(-b))``
+    (no overflow, no cancellation at small ``b``).
+    """
     b = np.sqrt(s)
-    small = np.abs(b) < 1e-3
-    bb = np.where(small, 1.0, b)
-    with np.errstate(over="ignore", invalid="ignore"):
-        x = 0.5 * bb
-        # tanh of a large real part: 1 (np.tanh overflows to nan for complex arguments)
-        th = np.where(x.real > 20.0, 1.0 + 0j, np.tanh(np.where(x.real > 20.0, 0.0, x)))
-        out = th / bb
-    ser = 0.5 - s / 24.0 + s * s / 240.0 - 17.0 * s**3 / 40320.0
-    return np.where(small, ser, out)
+    e = np.expm1(-b)
+    tiny = np.abs(b) < 1e-8
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = -e / ((2.0 + e) * b)
+    if tiny.any():
+        out[tiny] = 0.5 - s[tiny] / 24.0
+    return out
 
 
 def _inv2(M: np.ndarray) -> np.ndarray:
@@ -70,7 +72,7 @@ def _inv2(M: np.ndarray) -> np.ndarray:
 
 
 def _series(Om: np.ndarray, f: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Member stiffness (n, 4, 4) from the transfer-matrix series (small ``|beta|``)."""
+    """Member stiffness (4, 4, n) from the transfer-matrix series (small ``|beta|``)."""
     n = Om.shape[0]
     p = f * Om + r
     q = Om * (r * f - 1.0)
@@ -116,19 +118,19 @@ def _series(Om: np.ndarray, f: np.ndarray, r: np.ndarray) -> np.ndarray:
     b01 = T22 * X01 + T23 * X11
     b10 = T32 * X00 + T33 * X10
     b11 = T32 * X01 + T33 * X11
-    D = np.empty((n, 4, 4), complex)
-    D[:, 0, 0], D[:, 0, 1], D[:, 1, 0], D[:, 1, 1] = a00, a01, a10, a11
-    D[:, 0, 2], D[:, 0, 3], D[:, 1, 2], D[:, 1, 3] = -X00, -X01, -X10, -X11
-    D[:, 2, 0] = T20 - (b00 * T00 + b01 * T10)
-    D[:, 2, 1] = T21 - (b00 * T01 + b01 * T11)
-    D[:, 3, 0] = T30 - (b10 * T00 + b11 * T10)
-    D[:, 3, 1] = T31 - (b10 * T01 + b11 * T11)
-    D[:, 2, 2], D[:, 2, 3], D[:, 3, 2], D[:, 3, 3] = b00, b01, b10, b11
+    D = np.empty((4, 4, n), complex)
+    D[0, 0], D[0, 1], D[1, 0], D[1, 1] = a00, a01, a10, a11
+    D[0, 2], D[0, 3], D[1, 2], D[1, 3] = -X00, -X01, -X10, -X11
+    D[2, 0] = T20 - (b00 * T00 + b01 * T10)
+    D[2, 1] = T21 - (b00 * T01 + b01 * T11)
+    D[3, 0] = T30 - (b10 * T00 + b11 * T10)
+    D[3, 1] = T31 - (b10 * T01 + b11 * T11)
+    D[2, 2], D[2, 3], D[3, 2], D[3, 3] = b00, b01, b10, b11
     return D
 
 
 def _symmetric(Om: np.ndarray, f: np.ndarray, r: np.ndarray, s1: np.ndarray, s2: np.ndarray) -> np.ndarray:
-    """Member stiffness (n, 4, 4) from the symmetric / antisymmetric 2x2 problems (large ``|beta|``).
+    """Member stiffness (4, 4, n) from the symmetric / antisymmetric 2x2 problems (large ``|beta|``).
 
     Symmetric motion ``[w1, psi1]`` (end 2: ``[w1, -psi1]``) and antisymmetric motion (end 2:
     ``[-w1, psi1]``); each 2x2 stiffness ``F Disp^-1`` written out elementwise.
@@ -137,43 +139,44 @@ def _symmetric(Om: np.ndarray, f: np.ndarray, r: np.ndarray, s1: np.ndarray, s2:
     fO = f * Om
     t1, t2 = _t(s1), _t(s2)
     g1, g2 = s1 + fO, s2 + fO
-    # symmetric: Disp = [[1, 1], [-g1 t1, -g2 t2]], F = [[-Om t1, -Om t2], [-g1, -g2]]
-    a, b, c, d = -Om * t1, -Om * t2, -g1, -g2
+    # symmetric: Disp = [[1, 1], [e, h]], F = [[a, b], [c, d]] with
+    # a, b = -Om t1, -Om t2;  c, d = -g1, -g2;  e, h = -g1 t1, -g2 t2;  D_S = F Disp^-1
     e, h = -g1 * t1, -g2 * t2
-    det = h - e  # det [[1, 1], [e, h]]
-    # inv = [[h, -1], [-e, 1]] / det
-    S00 = (a * h - b * e) / det
-    S01 = (b - a) / det
-    S10 = (c * h - d * e) / det
-    S11 = (d - c) / det
-    # antisymmetric: Disp = [[-s1 t1/g1, -s2 t2/g2], [1, 1]], F = [[Om/g1, Om/g2], [s1 t1, s2 t2]]
-    u1, u2 = -s1 * t1 / g1, -s2 * t2 / g2
-    a, b, c, d = Om / g1, Om / g2, s1 * t1, s2 * t2
-    det = u1 - u2  # det [[u1, u2], [1, 1]]
-    # inv = [[1, -u2], [-1, u1]] / det
-    A00 = (a - b) / det
-    A01 = (b * u1 - a * u2) / det
-    A10 = (c - d) / det
-    A11 = (d * u1 - c * u2) / det
-    D = np.empty((n, 4, 4), complex)
-    D[:, 0, 0] = 0.5 * (S00 + A00)
-    D[:, 0, 1] = 0.5 * (S01 + A01)
-    D[:, 1, 0] = 0.5 * (S10 + A10)
-    D[:, 1, 1] = 0.5 * (S11 + A11)
+    idet = 1.0 / (h - e)
+    a, b = -Om * t1, -Om * t2
+    S00 = (a * h - b * e) * idet
+    S01 = (b - a) * idet
+    S10 = (g2 * e - g1 * h) * idet
+    S11 = (g1 - g2) * idet
+    # antisymmetric: Disp = [[u1, u2], [1, 1]], F = [[Om/g1, Om/g2], [s1 t1, s2 t2]]
+    ig1, ig2 = 1.0 / g1, 1.0 / g2
+    c, d = s1 * t1, s2 * t2
+    u1, u2 = -c * ig1, -d * ig2
+    idet = 1.0 / (u1 - u2)
+    a, b = Om * ig1, Om * ig2
+    A00 = (a - b) * idet
+    A01 = (b * u1 - a * u2) * idet
+    A10 = (c - d) * idet
+    A11 = (d * u1 - c * u2) * idet
+    D = np.empty((4, 4, n), complex)
+    D[0, 0] = 0.5 * (S00 + A00)
+    D[0, 1] = 0.5 * (S01 + A01)
+    D[1, 0] = 0.5 * (S10 + A10)
+    D[1, 1] = 0.5 * (S11 + A11)
     # D12 = (DS - DA) diag(1, -1) / 2
-    D[:, 0, 2] = 0.5 * (S00 - A00)
-    D[:, 0, 3] = -0.5 * (S01 - A01)
-    D[:, 1, 2] = 0.5 * (S10 - A10)
-    D[:, 1, 3] = -0.5 * (S11 - A11)
+    D[0, 2] = 0.5 * (S00 - A00)
+    D[0, 3] = -0.5 * (S01 - A01)
+    D[1, 2] = 0.5 * (S10 - A10)
+    D[1, 3] = -0.5 * (S11 - A11)
     # D21 = E D12 E, D22 = E D11 E
-    D[:, 2, 0] = D[:, 0, 2]
-    D[:, 2, 1] = -D[:, 0, 3]
-    D[:, 3, 0] = -D[:, 1, 2]
-    D[:, 3, 1] = D[:, 1, 3]
-    D[:, 2, 2] = D[:, 0, 0]
-    D[:, 2, 3] = -D[:, 0, 1]
-    D[:, 3, 2] = -D[:, 1, 0]
-    D[:, 3, 3] = D[:, 1, 1]
+    D[2, 0] = D[0, 2]
+    D[2, 1] = -D[0, 3]
+    D[3, 0] = -D[1, 2]
+    D[3, 1] = D[1, 3]
+    D[2, 2] = D[0, 0]
+    D[2, 3] = -D[0, 1]
+    D[3, 2] = -D[1, 0]
+    D[3, 3] = D[1, 1]
     return D
 
 
@@ -191,8 +194,8 @@ def bending_stiffness(Om, f, rho) -> np.ndarray:
 
     Returns
     -------
-    ndarray, complex, shape (n, 4, 4)
-        Nodal forces ``[V l^2/EI, M l/EI]`` per nodal displacement ``[w/l, psi]`` (both ends).
+    ndarray, complex, shape (4, 4, n)
+        (lines last) Nodal forces ``[V l^2/EI, M l/EI]`` per nodal displacement ``[w/l, psi]`` (both ends).
     """
     Om = np.asarray(Om, complex).ravel()
     f = np.broadcast_to(np.asarray(f, float), Om.shape)
@@ -203,12 +206,14 @@ def bending_stiffness(Om, f, rho) -> np.ndarray:
     s1, s2 = _roots(p, q)
     m = np.sqrt(np.maximum(np.abs(s1), np.abs(s2)))
     ser = m <= _SERIES_MAX
-    D = np.empty((Om.size, 4, 4), complex)
-    if ser.any():
-        D[ser] = _series(Om[ser], f[ser], r[ser])
-    if (~ser).any():
-        k = ~ser
-        D[k] = _symmetric(Om[k], f[k], r[k], s1[k], s2[k])
+    if ser.all():
+        return _series(Om, f, r)
+    if not ser.any():
+        return _symmetric(Om, f, r, s1, s2)
+    D = np.empty((4, 4, Om.size), complex)
+    D[:, :, ser] = _series(Om[ser], f[ser], r[ser])
+    k = ~ser
+    D[:, :, k] = _symmetric(Om[k], f[k], r[k], s1[k], s2[k])
     return D
 
 
@@ -221,7 +226,16 @@ def axial_stiffness(x) -> tuple[np.ndarray, np.ndarray]:
     x = np.asarray(x, complex)
     small = np.abs(x) < 1e-4
     xs = np.where(small, 1.0, x)
-    with np.errstate(over="ignore", invalid="ignore"):
-        a = np.where(small, 1.0 - x * x / 3.0, xs * np.cos(xs) / np.sin(xs))
-        b = np.where(small, -(1.0 + x * x / 6.0), -xs / np.sin(xs))
+    ez = np.exp(1j * xs)
+    iez = 1.0 / ez
+    sin = (ez - iez) * -0.5j
+    cos = (ez + iez) * 0.5
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        r = xs / sin
+        a = r * cos
+        b = -r
+    if small.any():
+        xx = x[small] ** 2
+        a[small] = 1.0 - xx / 3.0
+        b[small] = -(1.0 + xx / 6.0)
     return a, b

@@ -130,24 +130,7 @@ def sh_of(system: BeamSystem, omega: np.ndarray) -> np.ndarray:
 
 def member_matrices(model: NodalModel, sh: np.ndarray) -> np.ndarray:
     """Scaled 6x6 member matrices on ``[u1, w1, psi1, u2, w2, psi2]``, shape (n_f, n_seg, 6, 6)."""
-    sh = np.asarray(sh, complex).ravel()
-    nf, ns = sh.size, model.ell.size
-    ell = model.ell
-    Om = (sh[:, None] * ell[None, :] ** 4).ravel()
-    Db = bending_stiffness(Om, np.tile(model.f_seg, nf), np.tile(model.rho_seg, nf)).reshape(nf, ns, 4, 4)
-    c = 1.0 / ell
-    rowf = np.stack([c * c, c, c * c, c], axis=1)  # (ns, 4)
-    colf = np.stack([c, np.ones_like(c), c, np.ones_like(c)], axis=1)
-    Db = Db * rowf[None, :, :, None] * colf[None, :, None, :]
-    x = np.sqrt(sh[:, None] / model.alpha) * ell[None, :]
-    a, b = axial_stiffness(x)
-    ka = model.alpha / ell[None, :]
-    out = np.zeros((nf, ns, 6, 6), complex)
-    bi = np.array([1, 2, 4, 5])
-    out[:, :, bi[:, None], bi[None, :]] = Db
-    out[:, :, 0, 0] = out[:, :, 3, 3] = ka * a
-    out[:, :, 0, 3] = out[:, :, 3, 0] = ka * b
-    return out
+    return np.ascontiguousarray(np.transpose(member_blocks(model, sh), (3, 2, 0, 1)))
 
 
 def assemble(model: NodalModel, omega: np.ndarray) -> np.ndarray:
@@ -198,8 +181,7 @@ def member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray | None = No
         f_seg, rho_seg = _seg_params(model.system, ell)
     nf, ns = sh.size, ell.size
     Om = (ell[:, None] ** 4 * sh[None, :]).ravel()
-    Db = bending_stiffness(Om, np.repeat(f_seg, nf), np.repeat(rho_seg, nf))
-    Db = np.moveaxis(Db, 0, -1).reshape(4, 4, ns, nf)
+    Db = bending_stiffness(Om, np.repeat(f_seg, nf), np.repeat(rho_seg, nf)).reshape(4, 4, ns, nf)
     c = 1.0 / ell
     one = np.ones_like(c)
     rowf = np.stack([c * c, c, c * c, c])  # (4, ns)
