@@ -16,16 +16,18 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import EmatkError
 from . import plots
 from .compare import BandMetrics, coherence_summary, pair_modes, percent_difference
 from .html import FigureBlock, Paragraph, ReportData, Section, Table
 
-__all__ = ["ModeSet", "ParameterRow", "ComparisonInputs", "comparison_document", "fmt", "FIGURE_STEMS"]
+__all__ = ["ModeSet", "ParameterRow", "ComparisonInputs", "comparison_document", "fmt", "FIGURE_STEMS",
+           "ISOLATOR_KEYS", "isolator_sections"]
 
 #: Names of every figure the comparison document can hold (the PNG file stems of the report).
 FIGURE_STEMS: tuple[str, ...] = (
     "coherence", "stabilization", "frf_realimag", "frf_magphase", "frf_channels", "residuals",
-    "mode_shapes", "complex_plane",
+    "mode_shapes", "complex_plane", "support_curve", "support_magnitude",
 )
 
 
@@ -589,3 +591,298 @@ def comparison_document(inp: ComparisonInputs, title: str | None = None) -> Repo
     ]
     return ReportData(title or f"Test versus model: {inp.source}", sections,
                       subtitle=inp.model_description or inp.source)
+
+
+# ------------------------------------------------------------------ isolator (ematk update --json)
+#: Keys of the ``ematk update --json`` object the isolator sections read (issue 14); an older object
+#: without some of them still renders, and says what is missing.
+ISOLATOR_KEYS: tuple[str, ...] = (
+    "support_law", "beam_theory", "adequate", "x_supports_m", "params", "support_curve", "iso10846",
+    "adequacy", "chi2_bands", "chi2_reduced", "law_scores",
+)
+
+
+def _num(x: Any) -> float | None:
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
+
+
+def _missing(result: Any, keys: Sequence[str]) -> list[str]:
+    return [k for k in keys if not isinstance(result, dict) or result.get(k) is None]
+
+
+def _missing_note(keys: Sequence[str]) -> Paragraph:
+    return Paragraph(f"Not in this result: {', '.join(keys)} (written by an older ematk update, or not "
+                     "computed); the parts that need them are not shown.", "warn")
+
+
+def _law_text(law: Any) -> str:
+    if isinstance(law, dict):
+        name = str(law.get("law", law.get("name", "?")))
+        pars = ", ".join(f"{k} = {fmt(v) if not isinstance(v, list) else '[' + ', '.join(fmt(x) for x in v) + ']'}"
+                         for k, v in law.items() if k not in ("law", "name"))
+        return f"{name} ({pars})" if pars else name
+    return "–" if law is None else str(law)
+
+
+def _truth_curve(truth: Any, curve: Any, beam: Any) -> tuple[dict | None, str]:
+    """``({f_hz, kbar, eta, k_t_n_per_m, label}, note)`` of a truth dict (truth.json forms), or (None, why)."""
+    if not isinstance(truth, dict):
+        return None, "no truth given"
+    sup = truth.get("supports") if isinstance(truth.get("supports"), dict) else {}
+    for holder in (truth, sup):
+        for key in ("support_curve", "curve", "truth_curve"):
+            c = holder.get(key)
+            if isinstance(c, dict):
+                f = c.get("f_hz", c.get("f_centre_hz"))
+                if f is not None:
+                    return {**c, "f_hz": f, "label": "truth"}, f"truth curve ({key})"
+    if truth.get("f_hz") is not None:
+        return {**truth, "label": "truth"}, "truth curve"
+    from ..beam import Beam
+    from ..beam.laws import (
+        HystereticLaw,
+        eta_curve,
+        k_magnitude,
+        kbar_curve,
+        law_from_dict,
+        third_octave_centres,
+    )
+
+    b = beam
+    bd = truth.get("beam")
+    if b is None and isinstance(bd, dict) and all(k in bd for k in ("E_Pa", "rho_kg_m3", "L_m", "A_m2", "I_m4")):
+        b = Beam(float(bd["E_Pa"]), float(bd["rho_kg_m3"]), float(bd["L_m"]), float(bd["A_m2"]), float(bd["I_m4"]))
+    b = Beam.paper() if b is None else b
+    law = None
+    for holder in (truth, sup):
+        for key in ("law", "support_law", "transverse_law"):
+            d = holder.get(key)
+            if isinstance(d, dict) and "law" in d:
+                try:
+                    law = law_from_dict(d)
+                except EmatkError as exc:
+                    return None, f"truth law not readable: {exc}"
+                break
+        if law is not None:
+            break
+    if law is None and _num(sup.get("kbar")) is not None:
+        law = HystereticLaw.from_kbar(float(sup["kbar"]), _num(sup.get("gamma")) or 0.0, b)
+    if law is None:
+        return None, "the truth holds neither a curve nor a law"
+    f_c = np.asarray((curve or {}).get("f_hz") or [20.0, 3500.0], dtype=float)
+    f_c = f_c[np.isfinite(f_c) & (f_c > 0)]
+    lo, hi = (float(f_c.min()), float(f_c.max())) if f_c.size else (20.0, 3500.0)
+    f = third_octave_centres(lo, hi) if hi > lo else np.array([lo])
+    return ({"f_hz": f, "kbar": kbar_curve(law, f, b), "eta": eta_curve(law, f), "k_t_n_per_m": k_magnitude(law, f),
+             "label": "truth"}, f"truth law {law.name} at the one-third-octave centres")
+
+
+def _model_section(result: dict) -> Section:
+    blocks: list = []
+    miss = _missing(result, ("beam_theory", "support_law", "x_supports_m", "adequate", "chi2_reduced"))
+    if miss:
+        blocks.append(_missing_note(miss))
+    adequate = result.get("adequate")
+    adequacy = result.get("adequacy") if isinstance(result.get("adequacy"), dict) else {}
+    reasons = [str(r) for r in (adequacy.get("reasons") or [])]
+    if adequate is True:
+        blocks.append(Paragraph("Model adequate: the fit is within the noise floor in every band, the sub-band "
+                                "parameters agree within their errors and no parameter ran off (see below)."))
+    elif adequate is False:
+        blocks.append(Paragraph("WARNING: the model is NOT adequate for these data; its parameters and curves "
+                                "describe the best fit of a wrong model and their bands do not cover the error "
+                                "of the model.", "warn"))
+        blocks.extend(Paragraph(f"WARNING: {r}", "warn") for r in reasons)
+    else:
+        blocks.append(Paragraph("No adequacy verdict in this result.", "warn"))
+    xs = result.get("x_supports_m") or []
+    rows = [
+        ["beam theory", str(result.get("beam_theory") or "–")],
+        ["support law", _law_text(result.get("support_law"))],
+        ["support positions", ", ".join(f"x{i + 1} = {fmt(x, 5)} m" for i, x in enumerate(xs)) or "–"],
+        ["adequate", "–" if adequate is None else fmt(bool(adequate))],
+        ["reduced chi-square (noise-floor units, ≈ 1 when the model fits)", fmt(result.get("chi2_reduced"))],
+        ["degrees of freedom", fmt(result.get("chi2_dof"))],
+        ["noise floor", str(result.get("noise_source") or adequacy.get("noise_source") or "–")],
+    ]
+    blocks.append(Table(["item", "value"], rows, caption="Isolator model and adequacy", name="isolator_model"))
+    bands = result.get("chi2_bands")
+    if isinstance(bands, list) and bands:
+        brow = []
+        for b in bands:
+            b = b if isinstance(b, dict) else {}
+            dof = _num(b.get("dof"))
+            lim = _num(b.get("limit"))
+            brow.append([fmt(b.get("frf")), f"{fmt(b.get('f_min'))} – {fmt(b.get('f_max'))}",
+                         fmt(b.get("chi2_reduced")), fmt(b.get("dof")),
+                         fmt(None if lim is None or not dof else lim / dof),
+                         "ok" if b.get("ok") is True else ("ABOVE the floor" if b.get("ok") is False else "–")])
+        blocks.append(Table(["FRF", "band [Hz]", "chi² / dof", "dof", "limit / dof", "verdict"], brow,
+                            caption="Chi-square per band in units of the file's noise floor (the H1 variance); "
+                                    "about 1 when the model fits, above the limit = the model misses the data "
+                                    "there", name="chi2_bands"))
+    elif "chi2_bands" not in miss:
+        blocks.append(_missing_note(["chi2_bands"]))
+    params = result.get("params")
+    if isinstance(params, dict) and params:
+        prow = []
+        for n, p in params.items():
+            p = p if isinstance(p, dict) else {"value": p}
+            v, s = _num(p.get("value")), _num(p.get("stderr"))
+            rel = f"{100 * s / abs(v):.2f} %" if (v and s is not None) else "–"
+            prow.append([n, fmt(v, 5), fmt(s, 3), rel])
+        blocks.append(Table(["parameter", "value", "std. error", "rel. std. error"], prow,
+                            caption="Identified parameters (value ± standard error of the update)",
+                            name="isolator_params"))
+    return Section("Isolator identification: model and adequacy", blocks)
+
+
+def _law_section(result: dict) -> Section:
+    scores = result.get("law_scores")
+    if not isinstance(scores, list) or not scores:
+        return Section("Support law comparison", [_missing_note(["law_scores"])])
+    bics = [_num((s or {}).get("bic")) for s in scores if isinstance(s, dict)]
+    best = min((b for b in bics if b is not None), default=None)
+    rows = []
+    for s in scores:
+        s = s if isinstance(s, dict) else {}
+        bic = _num(s.get("bic"))
+        rows.append([str(s.get("law", "?")), fmt(s.get("n_params")), fmt(s.get("chi2"), 6), fmt(bic, 6),
+                     fmt(None if bic is None or best is None else bic - best, 6), "chosen" if s.get("chosen") else ""])
+    return Section("Support law comparison", [
+        Table(["law", "parameters", "chi²", "BIC", "ΔBIC", ""], rows,
+              caption="Candidate support laws fitted to the same data: chi-square against the noise floor and "
+                      "the Bayesian information criterion BIC of the identification (lower is better; ΔBIC above "
+                      "about 10 is strong evidence against a law)",
+              name="law_scores")])
+
+
+def _curve_section(result: dict, truth: Any, beam: Any) -> Section:
+    curve = result.get("support_curve")
+    if not isinstance(curve, dict) or curve.get("f_hz") is None:
+        return Section("Support curves", [_missing_note(["support_curve"])])
+    from .plots.support import curve_arrays
+
+    try:
+        c = curve_arrays(curve)
+    except EmatkError as exc:
+        return Section("Support curves", [Paragraph(f"The support curve cannot be drawn: {exc}", "warn")])
+    level = _num(curve.get("level")) or 0.95
+    tc, tnote = _truth_curve(truth, curve, beam) if truth is not None else (None, "")
+    blocks: list = []
+    miss = [k for k in ("kbar", "kbar_ci95", "eta", "eta_ci95", "k_t_n_per_m", "k_t_ci95") if k not in c]
+    if miss:
+        blocks.append(_missing_note([f"support_curve.{k}" for k in miss]))
+    f = c["f_hz"]
+    method = {"delta": "delta method", "monte_carlo": "Monte-Carlo"}.get(str(curve.get("method")), "")
+    band_txt = f"{round(100 * level)} % bands" + (f" ({method})" if method else "")
+    blocks.append(FigureBlock("support_curve", plots.plot_support_curve(
+        curve, truth=tc, level=level, title="Identified support curve").figure,
+        f"kbar(f) = Re k_t* L³/(EI) and η(f) = Im k*/Re k* from {fmt(f.min())} to {fmt(f.max())} Hz with "
+        f"{band_txt}" + (f"; circles: {tnote}" if tc else "") + "."))
+    iso = result.get("iso10846") if isinstance(result.get("iso10846"), list) else None
+    blocks.append(FigureBlock("support_magnitude", plots.plot_stiffness_magnitude(
+        curve, iso_rows=iso, truth=tc, level=level, title="Dynamic stiffness |k_t*(f)|").figure,
+        f"|k_t*(f)| [N/m] with {band_txt}" + ("; steps: one-third-octave band levels 10^(L_k/20)" if iso else "")
+        + "."))
+    if truth is not None and tc is None:
+        blocks.append(Paragraph(f"Truth not shown: {tnote}.", "warn"))
+    if tc is not None:
+        blocks.append(_truth_table(c, tc, tnote))
+    return Section("Support curves", blocks)
+
+
+def _interp_log(f: np.ndarray, fq: np.ndarray, y: np.ndarray | None) -> np.ndarray:
+    if y is None:
+        return np.full(fq.shape, np.nan)
+    ok = np.isfinite(y)
+    if np.count_nonzero(ok) < 2:
+        return np.full(fq.shape, np.nan)
+    out = np.interp(np.log(fq), np.log(f[ok]), y[ok])
+    return np.where((fq >= f[ok].min() * (1 - 1e-9)) & (fq <= f[ok].max() * (1 + 1e-9)), out, np.nan)
+
+
+def _truth_table(c: dict, tc: dict, tnote: str) -> Table:
+    f = c["f_hz"]
+    ft = np.asarray(tc["f_hz"], dtype=float)
+    cols = {}
+    for key in ("kbar", "eta"):
+        ci = c.get(f"{key}_ci95")
+        cols[key] = (_interp_log(f, ft, c.get(key)),
+                     _interp_log(f, ft, None if ci is None else ci[:, 0]),
+                     _interp_log(f, ft, None if ci is None else ci[:, 1]),
+                     np.asarray(tc.get(key), dtype=float) if tc.get(key) is not None else np.full(ft.shape, np.nan))
+    rows = []
+    for j, fj in enumerate(ft):
+        row = [fmt(fj, 4)]
+        for key in ("kbar", "eta"):
+            v, lo, hi, t = (a[j] for a in cols[key])
+            inside = "–" if not (np.isfinite(lo) and np.isfinite(hi) and np.isfinite(t)) else (
+                "yes" if lo <= t <= hi else "NO")
+            row += [fmt(v), f"[{fmt(lo)}, {fmt(hi)}]", fmt(t), inside]
+        rows.append(row)
+    return Table(["f [Hz]", "k̄ identified", "k̄ 95 % band", "k̄ truth", "in band", "η identified", "η 95 % band",
+                  "η truth", "in band"], rows,
+                 caption=f"Identified curve beside the truth ({tnote}); identified values interpolated in log f",
+                 name="truth_comparison")
+
+
+def _iso_section(result: dict) -> Section:
+    rows_in = result.get("iso10846")
+    if not isinstance(rows_in, list):
+        return Section("ISO 10846 dynamic transfer stiffness", [_missing_note(["iso10846"])])
+    if not rows_in:
+        return Section("ISO 10846 dynamic transfer stiffness", [
+            Paragraph("No one-third-octave band lies fully inside the fitted range.", "warn")])
+    rows = []
+    for r in rows_in:
+        r = r if isinstance(r, dict) else {}
+        Lci = r.get("L_k_ci95") or [None, None]
+        eci = r.get("eta_ci95") or [None, None]
+        L = _num(r.get("L_k_db"))
+        rows.append([fmt(r.get("f_nominal_hz")), f"{fmt(r.get('f_lo_hz'))} – {fmt(r.get('f_hi_hz'))}",
+                     "–" if L is None else f"{L:.2f}",
+                     "–" if _num(Lci[0]) is None or _num(Lci[1]) is None else f"[{Lci[0]:.2f}, {Lci[1]:.2f}]",
+                     fmt(r.get("k_t_n_per_m")), fmt(r.get("eta")), f"[{fmt(eci[0])}, {fmt(eci[1])}]"])
+    return Section("ISO 10846 dynamic transfer stiffness", [
+        Table(["band [Hz] (nominal)", "edges [Hz]", "L_k [dB re 1 N/m]", "L_k 95 % band [dB]", "|k_t| [N/m]",
+               "η [-]", "η 95 % band"], rows,
+              caption="Per one-third-octave band (IEC 61260-1 base-10 bands, only those fully inside the fitted "
+                      "range): dynamic transfer stiffness level L_k = 10 lg(<|k_t|²>/(1 N/m)²) over the band and "
+                      "the mean loss factor η", name="iso10846")])
+
+
+def isolator_sections(result: Any, *, truth: Any = None, beam: Any = None) -> list[Section]:
+    """Report sections of an isolator identification, rendered from the ``ematk update --json`` object.
+
+    Parameters
+    ----------
+    result : dict
+        The ``ematk update --json`` object.  Read: ``beam_theory``, ``support_law`` (name or law
+        dict), ``x_supports_m``, ``adequate``, ``adequacy`` (``reasons``), ``chi2_reduced``,
+        ``chi2_dof``, ``noise_source``, ``chi2_bands``, ``params``, ``law_scores``
+        ``[{law, n_params, chi2, bic, chosen}]``, ``support_curve`` (see
+        :func:`ematk.update.curves.support_curve`) and ``iso10846`` rows
+        (:func:`ematk.update.curves.iso10846_rows`).  Missing keys (an older object) make the
+        section say what is missing; nothing raises.
+    truth : dict, optional
+        A ``truth.json`` object: a curve (``support_curve`` / ``curve`` with ``f_hz``, ``kbar``,
+        ``eta``, ``k_t_n_per_m``, at the top level or under ``supports``), or a law dict
+        (``law``) evaluated at the one-third-octave centres, or the old ``supports``
+        ``{kbar, gamma}``; overlaid on the curves and tabulated beside them.
+    beam : ematk.beam.Beam, optional
+        Beam for a truth law's kbar (default: ``truth["beam"]``, else the paper's beam).
+
+    Returns
+    -------
+    list of Section
+        Model and adequacy; support law comparison; support curves; ISO 10846 table.
+    """
+    if not isinstance(result, dict):
+        return [Section("Isolator identification", [Paragraph(
+            f"No ematk update result to show (got {type(result).__name__}).", "warn")])]
+    return [_model_section(result), _law_section(result), _curve_section(result, truth, beam), _iso_section(result)]

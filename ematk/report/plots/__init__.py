@@ -2,7 +2,8 @@
 
 Modules: :mod:`~ematk.report.plots.frf` (FRF overlays, coherence, residuals),
 :mod:`~ematk.report.plots.modes` (stabilisation, mode shapes, complex plane),
-:mod:`~ematk.report.plots.sweep` (parameter sweeps); every name is re-exported here.
+:mod:`~ematk.report.plots.sweep` (parameter sweeps), :mod:`~ematk.report.plots.support` (support curves
+kbar(f), eta(f), |k_t|(f) with bands); every name is re-exported here.
 
 Every function follows the style of python-control's ``ctrlplot``: it takes
 an optional ``ax=`` (one :class:`matplotlib.axes.Axes` or a sequence of them,
@@ -41,6 +42,7 @@ from .modes import (  # noqa: F401
     plot_mode_shapes,
     plot_stabilization,
 )
+from .support import curve_arrays, plot_stiffness_magnitude, plot_support_curve
 from .sweep import plot_sweep, plot_sweep_panels
 
 __all__ = [
@@ -56,4 +58,7 @@ __all__ = [
     "plot_sweep",
     "plot_sweep_panels",
     "plot_residuals",
+    "plot_support_curve",
+    "plot_stiffness_magnitude",
+    "curve_arrays",
 ]
