@@ -12,12 +12,18 @@ It shows
   every file over its fitted band, overlaid: the paper's constant-hysteretic
   model gives flat lines (kbar and gamma over the band); an update object
   that carries ``support_curve`` ``{"f_hz", "kbar", "eta"}`` is drawn as that
-  curve instead;
-* a control chart per identified parameter: the value of each file with its
+  curve instead, and the 95 % bands (``kbar_ci95``, ``eta_ci95``) of the
+  median file (:func:`median_curve_index`) are shaded;
+* a control chart per identified parameter and per stiffness level ``L_k``
+  at the one-third-octave centres :data:`~ematk.campaign.results.LK_CENTRES_HZ`
+  that the files' ``iso10846`` rows hold: the value of each file with its
   standard error, the centre line and the +-3 sigma limits.  Centre and sigma
   are robust (median and 1.4826 x median absolute deviation of the
   campaign's own values), so an outlier cannot widen the limits enough to
   hide itself; values beyond the limits are outliers.
+
+``summary.csv`` has the same quantities as flat columns
+(:func:`ematk.campaign.results.flat_row`).
 """
 
 from __future__ import annotations
@@ -35,11 +41,15 @@ from typing import Any
 import numpy as np
 
 from ..io._atomic import write_text
+from .results import LK_CENTRES_HZ, flat_row, iso_levels, lk_key, quantity
 
 __all__ = [
     "MAD_TO_SIGMA",
     "control_limits",
+    "curves_figure",
     "find_outliers",
+    "lk_names",
+    "median_curve_index",
     "param_names",
     "summary_csv_text",
     "summary_html",
@@ -72,9 +82,17 @@ def param_names(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     return [n for n in _KEY_FIRST if n in seen] + [n for n in seen if n not in _KEY_FIRST]
 
 
+def lk_names(rows: Sequence[Mapping[str, Any]], centres: Sequence[float] = LK_CENTRES_HZ) -> list[str]:
+    """``L_k`` columns (:func:`~ematk.campaign.results.lk_key`) of the ``centres`` [Hz] that some row holds."""
+    have = set()
+    for r in rows:
+        if r.get("status") != "error":
+            have.update(iso_levels(r))
+    return [lk_key(c) for c in centres if any(abs(c - h) <= 1e-6 * c for h in have)]
+
+
 def _value(row: Mapping[str, Any], name: str, key: str = "value") -> float | None:
-    p = (row.get("params") or {}).get(name) or {}
-    return _finite(p.get(key))
+    return quantity(row, name, key)
 
 
 def control_limits(values: Sequence[float], k: float = 3.0) -> tuple[float, float, float, float] | None:
@@ -105,13 +123,14 @@ def control_limits(values: Sequence[float], k: float = 3.0) -> tuple[float, floa
 
 def find_outliers(rows: Sequence[Mapping[str, Any]], names: Sequence[str] | None = None,
                   k: float = 3.0) -> dict[int, list[str]]:
-    """``{row index: [parameter names outside the robust +-k sigma limits]}``.
+    """``{row index: [quantity names outside the robust +-k sigma limits]}``.
 
-    Only rows with a result (status ``ok`` or ``inadequate``) take part.  A
-    value is an outlier when ``|value - median| > k sigma`` (see
+    The quantities are the identified parameters and the ``L_k`` columns (:func:`lk_names`)
+    unless ``names`` are given.  Only rows with a result (status ``ok`` or ``inadequate``)
+    take part.  A value is an outlier when ``|value - median| > k sigma`` (see
     :func:`control_limits`; sigma is at least 1e-9 |median|).
     """
-    names = param_names(rows) if names is None else list(names)
+    names = param_names(rows) + lk_names(rows) if names is None else list(names)
     out: dict[int, list[str]] = {}
     for n in names:
         idx = [i for i, r in enumerate(rows) if r.get("status") != "error" and _value(r, n) is not None]
@@ -127,22 +146,20 @@ def find_outliers(rows: Sequence[Mapping[str, Any]], names: Sequence[str] | None
 
 # ----------------------------------------------------------------------------------------- CSV
 def summary_csv_text(rows: Sequence[Mapping[str, Any]], outliers: Mapping[int, Sequence[str]] | None = None) -> str:
-    """``summary.csv`` content: one flat row per file.
+    """``summary.csv`` content: one flat row per file (:func:`ematk.campaign.results.flat_row`).
 
     Columns: ``file, status, success, fit_ok, adequate, <p>, <p>_stderr`` for
-    every identified parameter ``p``, ``frac, frac_min, redchi, nfev,
-    wall_time_s, band_min_hz, band_max_hz, window_tau_s,
-    accelerometer_mass_kg, x1_m, x2_m, n_warnings, outlier, error,
-    input_sha256, options_sha256, path``.  Empty cells for missing values.
+    every identified parameter ``p``, ``L_k_<f>Hz_db, L_k_<f>Hz_db_stderr`` [dB re 1 N/m]
+    for the one-third-octave centres of :func:`lk_names`, ``frac, frac_min, redchi,
+    chi2_reduced, nfev, wall_time_s, band_min_hz, band_max_hz, window_tau_s,
+    accelerometer_mass_kg, x1_m, x2_m, support_law, beam_theory, n_warnings, outlier,
+    error, input_sha256, options_sha256, path``.  Empty cells for missing values.
     """
     names = param_names(rows)
-    outliers = find_outliers(rows, names) if outliers is None else outliers
-    header = ["file", "status", "success", "fit_ok", "adequate"]
-    for n in names:
-        header += [n, f"{n}_stderr"]
-    header += ["frac", "frac_min", "redchi", "nfev", "wall_time_s", "band_min_hz", "band_max_hz",
-               "window_tau_s", "accelerometer_mass_kg", "x1_m", "x2_m", "n_warnings", "outlier", "error",
-               "input_sha256", "options_sha256", "path"]
+    lks = lk_names(rows)
+    outliers = find_outliers(rows, names + lks) if outliers is None else outliers
+    flat = [flat_row(r, names, lks, outliers.get(i, ())) for i, r in enumerate(rows)]
+    header = list(flat_row({}, names, lks))
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
@@ -156,19 +173,8 @@ def summary_csv_text(rows: Sequence[Mapping[str, Any]], outliers: Mapping[int, S
             return repr(x) if math.isfinite(x) else ""
         return x
 
-    for i, r in enumerate(rows):
-        band = r.get("band_hz") or [None, None]
-        xs = r.get("x_supports_m") or [None, None]
-        line = [r.get("file"), r.get("status"), r.get("success"), r.get("fit_ok"), r.get("adequate")]
-        for n in names:
-            line += [_value(r, n), _value(r, n, "stderr")]
-        line += [_finite(r.get("frac")), _finite(r.get("frac_min")), _finite(r.get("redchi")), r.get("nfev"),
-                 _finite(r.get("wall_time")), _finite(band[0]), _finite(band[1]), _finite(r.get("window_tau_s")),
-                 _finite(r.get("accelerometer_mass_kg")), _finite(xs[0]), _finite(xs[1]),
-                 len(r.get("warnings") or []) if r.get("status") != "error" else None,
-                 ";".join(outliers.get(i, ())), r.get("error"), r.get("input_sha256"), r.get("options_sha256"),
-                 r.get("path")]
-        w.writerow([cell(x) for x in line])
+    for line in flat:
+        w.writerow([cell(line[k]) for k in header])
     return buf.getvalue()
 
 
@@ -204,27 +210,75 @@ def support_curve(row: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray, np.nd
     return f, np.full(2, kbar), np.full(2, np.nan if gamma is None else gamma)
 
 
+def _band(row: Mapping[str, Any], key: str, f: np.ndarray) -> np.ndarray | None:
+    sc = row.get("support_curve")
+    if not isinstance(sc, Mapping) or sc.get(key) is None:
+        return None
+    try:
+        b = np.array(sc.get(key), dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return b if b.shape == (f.size, 2) else None
+
+
+def median_curve_index(rows: Sequence[Mapping[str, Any]]) -> int | None:
+    """Index of the median file: the row (with a result and a ``support_curve`` with ``kbar_ci95``)
+    whose median kbar over its curve is the (lower) median of those files' medians; None if none."""
+    cand = []
+    for i, r in enumerate(rows):
+        if r.get("status") == "error":
+            continue
+        c = support_curve(r)
+        if c is None or _band(r, "kbar_ci95", c[0]) is None or not np.any(np.isfinite(c[1])):
+            continue
+        cand.append((float(np.nanmedian(c[1])), i))
+    if not cand:
+        return None
+    cand.sort()
+    return cand[(len(cand) - 1) // 2][1]
+
+
 def _curves_png(rows) -> str | None:
+    fig = curves_figure(rows)
+    return None if fig is None else _png(fig)
+
+
+def curves_figure(rows: Sequence[Mapping[str, Any]]):
+    """The support-curve overlay of the summary page (a matplotlib Figure, or None without curves).
+
+    Axes ``(kbar, eta)``: one line per file with a result (:func:`support_curve`), the median
+    file's (:func:`median_curve_index`) drawn thicker with its 95 % bands shaded.
+    """
     from matplotlib.figure import Figure
 
     curves = [(i, support_curve(r)) for i, r in enumerate(rows) if r.get("status") != "error"]
     curves = [(i, c) for i, c in curves if c is not None]
     if not curves:
         return None
+    med = median_curve_index(rows)
     fig = Figure(figsize=(9, 5.5), layout="constrained")
     ax_k, ax_e = fig.subplots(2, 1, sharex=True)
     for i, (f, kb, eta) in curves:
-        style = {"lw": 1.5, "marker": "|" if f.size == 2 else None, "label": f"#{i + 1}"}
+        style = {"lw": 2.2 if i == med else 1.2, "marker": "|" if f.size == 2 else None,
+                 "label": f"#{i + 1}" + (" (median file)" if i == med else ""), "zorder": 3 if i == med else 2}
         (line,) = ax_k.plot(f, kb, **style)
         ax_e.plot(f, eta, color=line.get_color(), **style)
+        if i == med:
+            for ax, key in ((ax_k, "kbar_ci95"), (ax_e, "eta_ci95")):
+                b = _band(rows[i], key, f)
+                if b is not None:
+                    ax.fill_between(f, b[:, 0], b[:, 1], color=line.get_color(), alpha=0.25, lw=0,
+                                    label=f"#{i + 1} 95 % band", zorder=1)
+    if any(c[0].size > 2 for _, c in curves):
+        ax_k.set_xscale("log")
     ax_k.set_ylabel(r"$\bar k(f) = \mathrm{Re}\,k_t L^3/EI$ [-]")
     ax_e.set_ylabel(r"$\eta(f)$ [-]")
     ax_e.set_xlabel("f [Hz]")
     for ax in (ax_k, ax_e):
         ax.grid(True, alpha=0.3)
     if len(curves) <= 20:
-        ax_k.legend(fontsize=7, ncol=min(len(curves), 10), loc="best")
-    return _png(fig)
+        ax_k.legend(fontsize=7, ncol=min(len(curves) + 1, 10), loc="best")
+    return fig
 
 
 def _control_png(rows, names, limits) -> str | None:
@@ -233,7 +287,7 @@ def _control_png(rows, names, limits) -> str | None:
     names = [n for n in names if any(_value(r, n) is not None for r in rows if r.get("status") != "error")]
     if not names:
         return None
-    fig = Figure(figsize=(9, 2.3 * len(names) + 0.6), layout="constrained")
+    fig = Figure(figsize=(9, (2.3 if len(names) <= 4 else 1.7) * len(names) + 0.6), layout="constrained")
     axes = np.atleast_1d(fig.subplots(len(names), 1, sharex=True))
     for ax, n in zip(axes, names):
         idx = [i for i, r in enumerate(rows) if r.get("status") != "error" and _value(r, n) is not None]
@@ -253,7 +307,7 @@ def _control_png(rows, names, limits) -> str | None:
             ax.legend(fontsize=7, loc="best")
         else:
             ax.set_title(f"{n}: no control limits (fewer than {MIN_FOR_LIMITS} results)", fontsize=8)
-        ax.set_ylabel(n)
+        ax.set_ylabel(n.replace("_db", " [dB]") if n.startswith("L_k_") else n, fontsize=8)
         ax.grid(True, alpha=0.3)
     from matplotlib.ticker import MaxNLocator
 
@@ -270,7 +324,7 @@ table{border-collapse:collapse;font-size:0.85em}
 th,td{border:1px solid #bbb;padding:3px 6px;text-align:left;vertical-align:top}
 th{background:#eee} td.num{text-align:right;font-family:monospace}
 tr.error td{background:#fde2e2} tr.inadequate td{background:#fff3cd}
-td.outlier{background:#f8b4b4 !important;font-weight:bold}
+td.outlier{background:#f8b4b4 !important;font-weight:bold} span.outlier{color:#a00;font-weight:bold}
 .small{font-size:0.8em;color:#555}
 """
 
@@ -284,9 +338,10 @@ def summary_html(rows: Sequence[Mapping[str, Any]], *, title: str = "ematk batch
     """Self-contained HTML campaign report (see the module docstring)."""
     e = html.escape
     names = param_names(rows)
-    outliers = find_outliers(rows, names)
+    charted = names + lk_names(rows)
+    outliers = find_outliers(rows, charted)
     limits = {}
-    for n in names:
+    for n in charted:
         limits[n] = control_limits([_value(r, n) for r in rows if r.get("status") != "error"])
     counts = {s: sum(r.get("status") == s for r in rows) for s in ("ok", "inadequate", "error")}
     parts = [
@@ -321,7 +376,9 @@ def summary_html(rows: Sequence[Mapping[str, Any]], *, title: str = "ematk batch
         if status == "error":
             notes = e(str(r.get("error", "")))
         else:
-            notes = "<br>".join(e(str(w)) for w in (r.get("warnings") or []))
+            other = [n for n in outliers.get(i, ()) if n not in names]  # L_k levels (not in this table)
+            notes = "<br>".join([f'<span class="outlier">&#9888; outlier: {e(n)}</span>' for n in other]
+                                + [e(str(w)) for w in (r.get("warnings") or [])])
         cells.append(f'<td class="small">{notes}</td>')
         parts.append(f'<tr class="{e(status)}">' + "".join(cells) + "</tr>")
     parts.append("</table>")
@@ -331,21 +388,23 @@ def summary_html(rows: Sequence[Mapping[str, Any]], *, title: str = "ematk batch
         parts.append("<h2>Identified support curves</h2>"
                      '<p class="small">kbar(f) = Re k<sub>t</sub> L<sup>3</sup>/(EI) and the loss factor '
                      "&eta;(f) per file (labels = file #) over its fitted band; the constant-hysteretic model "
-                     "gives flat lines.</p>"
+                     "gives flat lines; shaded: the 95 % bands of the median file (median kbar).</p>"
                      f'<img alt="support curves" src="data:image/png;base64,{curves}">')
-    chart = _control_png(rows, names, limits)
+    chart = _control_png(rows, charted, limits)
     if chart:
+        lk_txt = (" L_k_&lt;f&gt;Hz_db is the dynamic transfer stiffness level 20 lg(|k<sub>t</sub>|/1 N/m) [dB] of "
+                  "the one-third-octave band at f (ISO 10846 rows of the update)." if len(charted) > len(names) else "")
         parts.append("<h2>Control chart</h2>"
                      '<p class="small">Value &plusmn; standard error per file; centre line = median, limits = '
                      "median &plusmn; 3&sigma; with the robust &sigma; = 1.4826 &times; median absolute deviation "
-                     "of the campaign's values (an outlier does not widen its own limits).</p>"
+                     f"of the campaign's values (an outlier does not widen its own limits).{lk_txt}</p>"
                      f'<img alt="control chart" src="data:image/png;base64,{chart}">')
         rows_lim = "".join(
             f"<tr><td>{e(n)}</td><td class='num'>{_fmt(lim[0])}</td><td class='num'>{_fmt(lim[1], 3)}</td>"
             f"<td class='num'>{_fmt(lim[2])}</td><td class='num'>{_fmt(lim[3])}</td></tr>"
             for n, lim in limits.items() if lim is not None)
         if rows_lim:
-            parts.append("<table><tr><th>parameter</th><th>median</th><th>robust &sigma;</th>"
+            parts.append("<table><tr><th>quantity</th><th>median</th><th>robust &sigma;</th>"
                          "<th>lower limit</th><th>upper limit</th></tr>" + rows_lim + "</table>")
     parts.append("</body></html>")
     return "\n".join(parts) + "\n"

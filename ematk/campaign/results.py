@@ -26,21 +26,28 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 import os
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
+from statistics import NormalDist
 from typing import Any
 
 from ..errors import DataError
 from ..io._atomic import make_dir, write_text
 
 __all__ = [
+    "LK_CENTRES_HZ",
     "RESULTS_NAME",
     "STATUSES",
     "ResultsLog",
     "campaign_lock",
     "error_row",
     "fit_status",
+    "flat_row",
+    "iso_levels",
+    "lk_key",
+    "quantity",
     "make_row",
     "options_sha256",
     "read_results",
@@ -127,6 +134,99 @@ def error_row(file: str, path: str, message: str, *, error_type: str = "EmatkErr
     if extra:
         row.update(extra)
     return row
+
+
+# ------------------------------------------------------------------------ flat rows (summary.csv)
+#: Nominal one-third-octave centres [Hz] whose stiffness level L_k goes into ``summary.csv`` and the
+#: control chart (octave steps over the usual isolator range; a centre no file has is left out).
+LK_CENTRES_HZ = (63.0, 125.0, 250.0, 500.0, 1000.0, 2000.0)
+
+
+def lk_key(nominal_hz: float) -> str:
+    """Column name of the level at a nominal centre: ``L_k_1000Hz_db``, ``L_k_31.5Hz_db``."""
+    return f"L_k_{float(nominal_hz):g}Hz_db"
+
+
+def _finite(x: Any) -> float | None:
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def iso_levels(row: Mapping[str, Any]) -> dict[float, tuple[float, float | None]]:
+    """``{nominal centre [Hz]: (L_k [dB], standard error [dB] or None)}`` of a row's ``iso10846`` rows.
+
+    The standard error is the half-width of ``L_k_ci95`` divided by the normal quantile of the
+    curve's ``level`` (``support_curve["level"]``, default 0.95).  Rows without an ``iso10846``
+    list (older update objects, errors) give ``{}``.
+    """
+    rows = row.get("iso10846")
+    if not isinstance(rows, list):
+        return {}
+    sc = row.get("support_curve") if isinstance(row.get("support_curve"), Mapping) else {}
+    level = _finite(sc.get("level")) or 0.95
+    z = NormalDist().inv_cdf(0.5 + 0.5 * level) if 0 < level < 1 else NormalDist().inv_cdf(0.975)
+    out: dict[float, tuple[float, float | None]] = {}
+    for r in rows:
+        if not isinstance(r, Mapping):
+            continue
+        f, L = _finite(r.get("f_nominal_hz")), _finite(r.get("L_k_db"))
+        if f is None or L is None:
+            continue
+        ci = r.get("L_k_ci95") or [None, None]
+        lo, hi = (_finite(ci[0]), _finite(ci[1])) if len(ci) == 2 else (None, None)
+        out[f] = (L, None if lo is None or hi is None else 0.5 * (hi - lo) / z)
+    return out
+
+
+def quantity(row: Mapping[str, Any], name: str, key: str = "value") -> float | None:
+    """A row's value (``key="value"``) or standard error (``"stderr"``) of a parameter or an ``L_k`` column.
+
+    ``name`` is an identified parameter (``kbar`` ...: ``row["params"][name]``) or a level column
+    of :func:`lk_key` (from :func:`iso_levels`).  None when absent or not finite.
+    """
+    if name.startswith("L_k_") and name.endswith("Hz_db"):
+        for f, (L, se) in iso_levels(row).items():
+            if lk_key(f) == name:
+                return L if key == "value" else se
+        return None
+    p = (row.get("params") or {}).get(name) or {}
+    return _finite(p.get(key)) if isinstance(p, Mapping) else None
+
+
+def flat_row(row: Mapping[str, Any], names: Iterable[str], lk_names: Iterable[str] = (),
+             outliers: Iterable[str] = ()) -> dict[str, Any]:
+    """One ``summary.csv`` row: plain values (None = empty cell) in column order.
+
+    Columns: ``file, status, success, fit_ok, adequate, <p>, <p>_stderr`` for every ``names``,
+    ``<L_k column>, <L_k column>_stderr`` for every ``lk_names`` (:func:`lk_key`), then
+    ``frac, frac_min, redchi, chi2_reduced, nfev, wall_time_s, band_min_hz, band_max_hz,
+    window_tau_s, accelerometer_mass_kg, x1_m, x2_m, support_law, beam_theory, n_warnings,
+    outlier, error, input_sha256, options_sha256, path``.
+    """
+    band = row.get("band_hz") or [None, None]
+    xs = row.get("x_supports_m") or [None, None]
+    law = row.get("support_law")
+    out: dict[str, Any] = {k: row.get(k) for k in ("file", "status", "success", "fit_ok", "adequate")}
+    for n in list(names) + list(lk_names):
+        out[n] = quantity(row, n)
+        out[f"{n}_stderr"] = quantity(row, n, "stderr")
+    out.update({
+        "frac": _finite(row.get("frac")), "frac_min": _finite(row.get("frac_min")),
+        "redchi": _finite(row.get("redchi")), "chi2_reduced": _finite(row.get("chi2_reduced")),
+        "nfev": row.get("nfev"), "wall_time_s": _finite(row.get("wall_time")),
+        "band_min_hz": _finite(band[0]), "band_max_hz": _finite(band[1]),
+        "window_tau_s": _finite(row.get("window_tau_s")), "accelerometer_mass_kg": _finite(row.get("accelerometer_mass_kg")),
+        "x1_m": _finite(xs[0]) if len(xs) > 0 else None, "x2_m": _finite(xs[1]) if len(xs) > 1 else None,
+        "support_law": law.get("law") if isinstance(law, Mapping) else law,
+        "beam_theory": row.get("beam_theory"),
+        "n_warnings": len(row.get("warnings") or []) if row.get("status") != "error" else None,
+        "outlier": ";".join(outliers), "error": row.get("error"), "input_sha256": row.get("input_sha256"),
+        "options_sha256": row.get("options_sha256"), "path": row.get("path"),
+    })
+    return out
 
 
 def read_results(path: str | os.PathLike) -> list[dict[str, Any]]:
