@@ -496,18 +496,21 @@ class ModalTable:
     ) -> list[tuple[int, int]]:
         """Pair modes of this table with those of another.
 
-        Optimal one-to-one assignment (Hungarian) minimising
-        ``|f_a - f_b| / f_b + mac_weight * (1 - MAC)`` (the MAC term only when
-        both tables have shapes on common DOFs).
+        Optimal one-to-one assignment (:func:`ematk.modal.pairing.pair_modes`,
+        Hungarian) minimising ``|f_a - f_b| / f_b + mac_weight * (1 - MAC)``
+        (``a`` this table, ``b`` the other; the MAC term only when both tables
+        have shapes on common DOFs); pairs outside the limits are never formed
+        and a mode without an allowed partner stays unpaired.  Modes of
+        ``other`` without a finite frequency > 0 are never paired.
 
         Parameters
         ----------
         other : ModalTable
             Table to pair with (e.g. the truth or a second method).
         max_df_rel : float
-            Pairs with a relative frequency difference above this are dropped [-].
+            Largest relative frequency difference ``|f_a - f_b| / f_b`` of a pair [-].
         min_mac : float
-            Pairs with a MAC below this are dropped [-].
+            Smallest MAC of a pair [-].
         mac_weight : float
             Weight of ``1 - MAC`` in the cost [-].
 
@@ -516,29 +519,19 @@ class ModalTable:
         list of (int, int)
             ``(index in self, index in other)``, sorted by the first index.
         """
-        from scipy.optimize import linear_sum_assignment
+        from .pairing import pair_modes
 
         fa, fb = self.f_hz, other.f_hz
-        with np.errstate(invalid="ignore", divide="ignore"):
-            dfr = np.abs(fa[:, None] - fb[None, :]) / np.abs(fb[None, :])
-        dfr = np.where(np.isfinite(dfr), dfr, 1e6)
-        cost = dfr.copy()
         m = None
         try:
             if self.shapes is not None and other.shapes is not None:
                 m = self.mac(other)
-                cost = cost + mac_weight * (1.0 - m)
         except DataError:
             m = None
-        ia, ib = linear_sum_assignment(cost)
-        out = []
-        for i, j in zip(ia, ib):
-            if dfr[i, j] > max_df_rel:
-                continue
-            if m is not None and m[i, j] < min_mac:
-                continue
-            out.append((int(i), int(j)))
-        return sorted(out)
+        ok = np.flatnonzero(np.isfinite(fb) & (fb > 0))  # the distance is relative to other
+        res = pair_modes(fb[ok], fa, mac=None if m is None else m[:, ok].T, rel_tol=max_df_rel,
+                         mac_min=min_mac, mac_weight=mac_weight)
+        return sorted((int(i), int(ok[j])) for j, i in res.pairs)
 
     # ----------------------------------------------------------- synthesis
     def synthesize(
