@@ -56,12 +56,31 @@ from ._errors import InputDataError
 from ._source import DEFAULT_MAX_BYTES, MAX_BYTES_ENV, Input, max_input_bytes, open_input, parse_size
 from ._units import UnitParseError, parse_unit, resolve_unit_label
 from .formats import file_format, read_frf, write_frf
+from .geometry import (
+    Geometry,
+    geometry_from_nodes,
+    geometry_from_records,
+    read_frf_and_geometry,
+    read_geometry,
+)
 from .info import describe_file
 from .mat import read_mat_frf, read_mat_variables
 from .store import load, load_store, register_type, registered_types, save, save_store
 from .text import CSVCoherence, read_csv_coherence, read_csv_frf
 from .uff import FUNCTION_TYPES, SUPPORTED_DATASETS, UFFRecord, format_uff, read_uff, write_uff
-from .uff_frf import frf_to_records, modes_to_uff55, read_frf_uff, records_to_frf, uff_scale, write_frf_uff
+from .uff_frf import (
+    UFFModes,
+    frf_to_records,
+    modes_to_uff55,
+    modes_to_uff2414,
+    read_frf_uff,
+    read_modes_uff,
+    records_to_frf,
+    records_to_modes,
+    uff_scale,
+    write_frf_uff,
+    write_modes_uff,
+)
 
 __all__ = [
     "UFFRecord",
@@ -77,6 +96,16 @@ __all__ = [
     "records_to_frf",
     "frf_to_records",
     "modes_to_uff55",
+    "modes_to_uff2414",
+    "UFFModes",
+    "records_to_modes",
+    "read_modes_uff",
+    "write_modes_uff",
+    "Geometry",
+    "geometry_from_records",
+    "geometry_from_nodes",
+    "read_geometry",
+    "read_frf_and_geometry",
     "uff_scale",
     "read_csv_frf",
     "read_csv_coherence",

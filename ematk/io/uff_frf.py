@@ -6,6 +6,7 @@ import os
 import time
 import warnings
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -19,7 +20,8 @@ from ._errors import InputDataError, check_coherence, check_frequency_axis
 from ._units import UnitParseError, kind_from_dims, parse_unit
 from .uff import UFFRecord, read_uff, write_uff
 
-__all__ = ["read_frf_uff", "write_frf_uff", "records_to_frf", "frf_to_records", "modes_to_uff55", "uff_scale"]
+__all__ = ["read_frf_uff", "write_frf_uff", "records_to_frf", "frf_to_records", "modes_to_uff55", "uff_scale",
+           "modes_to_uff2414", "UFFModes", "records_to_modes", "read_modes_uff", "write_modes_uff"]
 
 FRF_TYPE = 4
 COHERENCE_TYPE = 6
@@ -640,4 +642,289 @@ def modes_to_uff55(
             "modal_b": 0j,
         }
         recs.append(UFFRecord(55, h, data={"node": np.array(nodes, dtype=np.int64), "values": vals}))
+    return recs
+
+
+def _modes_arrays(f_hz, eta, shapes, dofs) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[DOF]]:
+    f_hz = np.asarray(f_hz, dtype=float).reshape(-1)
+    eta = np.asarray(eta, dtype=float).reshape(-1)
+    shapes = np.asarray(shapes, dtype=complex)
+    if shapes.ndim == 1:
+        shapes = shapes[:, None]
+    dl = [DOF.parse(d) for d in dofs]
+    if shapes.shape != (len(dl), f_hz.size) or eta.size != f_hz.size:
+        raise DataError(
+            f"shapes must be (n_dof={len(dl)}, n_modes={f_hz.size}) and eta (n_modes,), "
+            f"got {shapes.shape} and {eta.shape}"
+        )
+    if not (np.all(np.isfinite(f_hz)) and np.all(f_hz > 0) and np.all(np.isfinite(eta))):
+        raise DataError("mode export needs finite frequencies > 0 Hz and finite loss factors")
+    if not np.all(np.isfinite(shapes)):
+        raise DataError("mode export needs finite mode shape values")
+    return f_hz, eta, shapes, dl
+
+
+def modes_to_uff2414(
+    f_hz: Sequence[float],
+    eta: Sequence[float],
+    shapes: Any,
+    dofs: Sequence[str | DOF],
+    *,
+    name: str = "NONE",
+    n_components: int | None = None,
+    complex_modes: bool = True,
+) -> list[UFFRecord]:
+    """Dataset-2414 records (analysis data at nodes, one per mode) for a modal table.
+
+    The layout is pyuff's (:func:`pyuff.prepare_2414`, record names of the
+    UFF 2414 specification): dataset location 1 (data at nodes), model type 1
+    (structural), result type 8 (displacement), data characteristic 2
+    (3 DOF translation, X Y Z) or 3 (6 DOF, X Y Z RX RY RZ).
+
+    Parameters
+    ----------
+    f_hz : sequence of float
+        Natural frequencies f_r [Hz].
+    eta : sequence of float
+        Loss factors eta_r [-] (``lambda_r^2 = omega_r^2 (1 + i eta_r)``).
+    shapes : array_like, shape (n_dof, n_modes)
+        Complex (or real) mode shape coefficients at ``dofs``; a DOF's sign
+        (``3Z-``) flips its value into the global +Z component.
+    dofs : sequence of str or DOF
+        DOF of each row of ``shapes``.  Scalar DOFs go to X.
+    name : str
+        ID line 1 (model identification).
+    n_components : {3, 6}, optional
+        Values per node; default 6 when a rotational DOF is present, else 3.
+    complex_modes : bool
+        True (default): analysis type 3 (complex eigenvalue, first order),
+        complex data (data type 5); record 13 holds the eigenvalue
+        ``s_r = i omega_r sqrt(1 + i eta_r)`` [rad/s] (Re < 0 for a damped
+        mode, e^{+i omega t}).  False: analysis type 2 (normal mode), real
+        data (data type 2): each shape rotated by the phase of its largest
+        value and its real part written.  Both fill record 12 with the
+        frequency [Hz], the viscous damping ratio ``zeta_r`` and the
+        hysteretic damping (loss factor ``eta_r``); the modal mass and modal
+        A/B fields are 0 (the scaling of the shapes is not known here).
+
+    Returns
+    -------
+    list of UFFRecord
+        One 2414 record per mode, node labels sorted.
+    """
+    f_hz, eta, shapes, dl = _modes_arrays(f_hz, eta, shapes, dofs)
+    rot = any(d.direction.startswith("R") for d in dl)
+    nc = (6 if rot else 3) if n_components is None else int(n_components)
+    if nc not in (3, 6):
+        raise DataError(f"n_components must be 3 or 6, got {n_components!r}")
+    if rot and nc == 3:
+        raise DataError("rotational DOFs need n_components=6")
+    col = {"": 0, "X": 0, "Y": 1, "Z": 2, "RX": 3, "RY": 4, "RZ": 5}
+    nodes = sorted({d.node for d in dl})
+    row_of = {n: i for i, n in enumerate(nodes)}
+    recs = []
+    for m in range(f_hz.size):
+        vals = np.zeros((len(nodes), nc), dtype=complex)
+        for r, d in enumerate(dl):
+            vals[row_of[d.node], col[d.direction]] = d.sign * shapes[r, m]
+        omega_p = 2 * np.pi * f_hz[m] * np.sqrt(1 + 1j * eta[m])
+        zeta = float(omega_p.imag / abs(omega_p))
+        s = 1j * omega_p
+        if not complex_modes:
+            flat = vals.reshape(-1)
+            k = int(np.argmax(np.abs(flat)))
+            phase = flat[k] / abs(flat[k]) if flat[k] != 0 else 1.0
+            vals = (vals / phase).real
+        h = {
+            "analysis_dataset_label": m + 1,
+            "analysis_dataset_name": f"mode {m + 1} f = {f_hz[m]:.6g} Hz eta = {eta[m]:.6g}",
+            "dataset_location": 1,
+            "id1": name,
+            "id2": "ematk modal identification",
+            "id3": f"mode {m + 1}",
+            "id4": "NONE",
+            "id5": f"MODE {m + 1:10d} FREQUENCY {f_hz[m]:13.5E}",
+            "model_type": 1,
+            "analysis_type": 3 if complex_modes else 2,
+            "data_characteristic": 2 if nc == 3 else 3,
+            "result_type": 8,
+            "data_type": 5 if complex_modes else 2,
+            "number_of_data_values_for_the_data_component": nc,
+            "design_set_id": 1, "iteration_number": 0, "solution_set_id": 1, "boundary_condition": 0,
+            "load_set": 1, "mode_number": m + 1, "time_step_number": 0, "frequency_number": 0,
+            "creation_option": 0, "number_retained": 0,
+            "time": 0.0, "frequency": float(f_hz[m]), "eigenvalue": 0.0 if complex_modes else float(
+                (2 * np.pi * f_hz[m]) ** 2), "modal_mass": 0.0,
+            "viscous_damping": zeta, "hysteretic_damping": float(eta[m]),
+            "complex_eigenvalue": complex(s) if complex_modes else 0j, "modal_a": 0j, "modal_b": 0j,
+        }
+        recs.append(UFFRecord(2414, h, data={"node": np.array(nodes, dtype=np.int64), "values": vals}))
+    return recs
+
+
+@dataclass
+class UFFModes:
+    """Mode shapes read from UFF 55 or 2414 datasets.
+
+    Attributes
+    ----------
+    f_hz : ndarray, shape (n_modes,)
+        Natural frequencies [Hz].
+    eta : ndarray, shape (n_modes,)
+        Loss factors [-] (NaN when the file does not tell).
+    shapes : ndarray of complex, shape (n_dof, n_modes)
+        Shape values at ``dofs`` (one row per node and non-zero direction).
+    dofs : list of str
+        DOF labels (``"3Z+"``) of the rows.
+    dataset : int
+        55 or 2414.
+    """
+
+    f_hz: Any
+    eta: Any
+    shapes: Any
+    dofs: list
+    dataset: int
+
+
+def _lambda2_from_header(number: int, h: dict) -> tuple[float, float]:
+    """(f [Hz], eta) of one 55 / 2414 mode header.
+
+    The frequency and hysteretic-damping fields (7 digits as ematk writes
+    them) when set; else the complex eigenvalue ``s = i omega_p`` (types 3
+    and 7); else the viscous damping ratio converted to a loss factor.
+    """
+    at = int(h.get("analysis_type", 0))
+    eig = h.get("eig") if number == 55 else h.get("complex_eigenvalue")
+    f_e = eta_e = np.nan
+    if at in (3, 7) and eig is not None and complex(eig) != 0:
+        lam2 = (-1j * complex(eig)) ** 2  # s = i omega_p, lambda^2 = omega_p^2
+        if lam2.real > 0:
+            f_e, eta_e = float(np.sqrt(lam2.real) / (2 * np.pi)), float(lam2.imag / lam2.real)
+    f = h.get("f_hz") if number == 55 else h.get("frequency")
+    eta = h.get("modal_damp_his") if number == 55 else h.get("hysteretic_damping")
+    zeta = h.get("modal_damp_vis") if number == 55 else h.get("viscous_damping")
+    f = float(f) if f is not None and float(f) > 0 else f_e
+    if eta is not None and float(eta) != 0.0:
+        eta = float(eta)
+    elif np.isfinite(eta_e):
+        eta = eta_e
+    elif zeta:
+        z = float(zeta)  # omega_p = omega_n (-i... ): eta = 2 z sqrt(1 - z^2) / (1 - 2 z^2)
+        eta = 2 * z * np.sqrt(1 - z * z) / (1 - 2 * z * z) if 0 <= z < np.sqrt(0.5) else np.nan
+    else:
+        eta = 0.0 if eta is not None else np.nan
+    return float(f), float(eta)
+
+
+def records_to_modes(records: Sequence[UFFRecord], *, source: str = "<records>") -> UFFModes:
+    """The modes of the 2414 (analysis types 2, 3, 5, 7, data at nodes) or else 55 records of a file.
+
+    Frequency and loss factor come from the complex eigenvalue (types 3 and
+    7, ``s_r = i omega_r sqrt(1 + i eta_r)``), else from the frequency and
+    the hysteretic (or viscous) damping fields.  Every direction that is
+    non-zero in some mode becomes a DOF row ``<node><X|Y|Z|RX|RY|RZ>+``.
+    """
+    modes = [r for r in records if r.number == 2414 and r.header.get("dataset_location") == 1
+             and r.header.get("analysis_type") in (2, 3, 5, 7) and r.data]
+    number = 2414
+    if not modes:
+        modes = [r for r in records if r.number == 55 and r.data]
+        number = 55
+    if not modes:
+        raise DataError(f"{source}: no mode shapes (dataset 2414 at nodes or dataset 55)")
+    names = ("X", "Y", "Z", "RX", "RY", "RZ")
+    nodes = sorted({int(n) for r in modes for n in np.asarray(r.data["node"]).tolist()})
+    row = {n: i for i, n in enumerate(nodes)}
+    big = np.zeros((len(nodes), 6, len(modes)), dtype=complex)
+    f, eta = [], []
+    for m, r in enumerate(modes):
+        v = np.asarray(r.data["values"])
+        v = v.reshape(v.shape[0], -1)
+        nc = min(v.shape[1], 6)
+        idx = [row[int(n)] for n in np.asarray(r.data["node"]).tolist()]
+        big[idx, :nc, m] = v[:, :nc]
+        fm, em = _lambda2_from_header(number, r.header)
+        f.append(fm)
+        eta.append(em)
+    used = np.any(big != 0, axis=2)
+    keep = np.argwhere(used)
+    dofs = [f"{nodes[i]}{names[c]}+" for i, c in keep.tolist()]
+    shapes = big[keep[:, 0], keep[:, 1], :] if keep.size else np.zeros((0, len(modes)), complex)
+    return UFFModes(np.array(f, float), np.array(eta, float), shapes, dofs, number)
+
+
+def read_modes_uff(path: str | os.PathLike, *, strict: bool = True,
+                   max_bytes: int | str | None = None) -> UFFModes:
+    """Mode shapes of a universal file (2414 or 55), see :func:`records_to_modes`."""
+    return records_to_modes(read_uff(path, strict=strict, max_bytes=max_bytes), source=os.fspath(path))
+
+
+def write_modes_uff(
+    path: str | os.PathLike,
+    f_hz: Sequence[float],
+    eta: Sequence[float],
+    shapes: Any,
+    dofs: Sequence[str | DOF],
+    *,
+    dataset: int = 2414,
+    geometry: Any = None,
+    inputs: Sequence[str | os.PathLike] = (),
+    name: str = "NONE",
+    overwrite: bool = True,
+) -> None:
+    """Write identified modes as a universal file: dataset 2414 (default) or 55, atomically.
+
+    Parameters
+    ----------
+    path : path-like
+        Output file; never one of ``inputs`` (:func:`check_not_input`).
+    f_hz, eta, shapes, dofs
+        As :func:`modes_to_uff2414`.
+    dataset : {2414, 55}
+        2414 (:func:`modes_to_uff2414`, complex modes) or 55
+        (:func:`modes_to_uff55`).
+    geometry : ematk.io.Geometry or dict, optional
+        Nodes written first as dataset 2411 (coordinates [m]; a
+        ``{node: [x, y, z]}`` dict is accepted, e.g. ``FRF.metadata["nodes"]``),
+        and with a :class:`~ematk.io.Geometry` its lines as 2412 rod
+        elements, so that other tools draw the shapes on it.
+    inputs : sequence of path-like
+        Files the modes came from.
+    name : str
+        ID line 1.
+    overwrite : bool
+        If False, an existing ``path`` raises :class:`DataError`.
+    """
+    check_not_input(path, inputs)
+    if int(dataset) == 2414:
+        recs = modes_to_uff2414(f_hz, eta, shapes, dofs, name=name)
+    elif int(dataset) == 55:
+        _modes_arrays(f_hz, eta, shapes, dofs)
+        recs = modes_to_uff55(f_hz, eta, shapes, dofs, name=name)
+    else:
+        raise DataError(f"modes can be written as dataset 55 or 2414, got {dataset!r}")
+    recs = _geometry_records(geometry) + recs
+    write_uff(path, recs, overwrite=overwrite)
+
+
+def _geometry_records(geometry: Any) -> list[UFFRecord]:
+    if geometry is None:
+        return []
+    if isinstance(geometry, dict):
+        if not geometry:
+            return []
+        items = sorted((int(k), v) for k, v in geometry.items())
+        node = np.array([k for k, _ in items], dtype=np.int64)
+        xyz = np.array([list(map(float, v)) for _, v in items], dtype=float).reshape(-1, 3)
+        lines = np.zeros((0, 2), dtype=np.int64)
+    else:
+        node, xyz, lines = geometry.node, geometry.xyz, geometry.lines
+    recs = [UFFRecord(2411, {}, data={"node": np.asarray(node, np.int64), "xyz": np.asarray(xyz, float)})]
+    if len(lines):
+        m = len(lines)
+        recs.append(UFFRecord(2412, {}, data={
+            "element": np.arange(1, m + 1, dtype=np.int64), "fe_descriptor": np.full(m, 11, np.int64),
+            "connectivity": np.asarray(lines, np.int64).reshape(-1), "offsets": np.arange(0, 2 * m + 1, 2),
+            "n_nodes": np.full(m, 2, np.int64), "beam": np.zeros((m, 3), np.int64)}))
     return recs

@@ -14,7 +14,10 @@ from .._atomic import atomic_write
 from .datasets import _55_NAMES
 from .records import _AXES, _ORD_TYPES, SUPPORTED_DATASETS, UFFRecord
 
-__all__ = ["format_uff", "write_uff"]
+__all__ = ["format_uff", "write_uff", "WRITE_DATASETS"]
+
+#: Datasets ematk writes: every read-write dataset and the elements (2412) and analysis results (2414).
+WRITE_DATASETS = (*SUPPORTED_DATASETS, 2412, 2414)
 
 def _fmt_text(value: Any, width: int, what: str) -> str:
     s = "" if value is None else str(value)
@@ -311,8 +314,12 @@ def _encode_other(rec: UFFRecord) -> bytes:
                 out.append("".join(_e(v, 25, 16) for v in d["matrix"][k][r]))
     elif n == 55:
         out += _encode_55_lines(h, d)
+    elif n == 2412:
+        out += _encode_2412_lines(d)
+    elif n == 2414:
+        out += _encode_2414_lines(h, d)
     else:
-        raise DataError(f"writing UFF dataset {n} is not supported (supported: {SUPPORTED_DATASETS})")
+        raise DataError(f"writing UFF dataset {n} is not supported (supported: {WRITE_DATASETS})")
     return _lines_block(n, out)
 
 
@@ -362,6 +369,136 @@ def _encode_55_lines(h: dict, d: dict) -> list[str]:
         for s in range(0, row.size, 6):
             out.append("".join(_e13(v) for v in row[s : s + 6]))
     return out
+
+
+def _encode_2412_lines(d: dict) -> list[str]:
+    """Dataset 2412 (elements) from the container of :mod:`ematk.io.uff.fe_datasets`."""
+    from .fe_datasets import BEAM_DESCRIPTORS
+
+    label = np.asarray(d["element"], dtype=np.int64).reshape(-1)
+    m = label.size
+    desc = np.asarray(d["fe_descriptor"], dtype=np.int64).reshape(-1)
+    conn = np.asarray(d["connectivity"], dtype=np.int64).reshape(-1)
+    off = np.asarray(d["offsets"], dtype=np.int64).reshape(-1)
+    if desc.size != m or off.size != m + 1 or off[0] != 0 or off[-1] != conn.size or np.any(np.diff(off) < 1):
+        raise DataError("dataset 2412: element, fe_descriptor and offsets (n_elements + 1, from 0 to the "
+                        "connectivity length, increasing) do not agree")
+    zeros = np.zeros(m, dtype=np.int64)
+    phys = np.asarray(d.get("phys_table", zeros + 1), dtype=np.int64).reshape(-1)
+    mat = np.asarray(d.get("mat_table", zeros + 1), dtype=np.int64).reshape(-1)
+    color = np.asarray(d.get("color", zeros + 7), dtype=np.int64).reshape(-1)
+    beam = np.asarray(d.get("beam", np.zeros((m, 3), dtype=np.int64)), dtype=np.int64).reshape(m, 3)
+    out = []
+    for k in range(m):
+        nodes = conn[off[k]:off[k + 1]]
+        out.append("".join(_i(v, 10, "dataset 2412 record 1")
+                           for v in (label[k], desc[k], phys[k], mat[k], color[k], nodes.size)))
+        if int(desc[k]) in BEAM_DESCRIPTORS:
+            out.append("".join(_i(max(int(v), 0), 10, "dataset 2412 beam record") for v in beam[k]))
+        for s in range(0, nodes.size, 8):
+            out.append("".join(_i(v, 10, "dataset 2412 node label") for v in nodes[s:s + 8]))
+    return out
+
+
+_2414_INT_KEYS = ("design_set_id", "iteration_number", "solution_set_id", "boundary_condition", "load_set",
+                  "mode_number", "time_step_number", "frequency_number", "creation_option", "number_retained")
+_2414_REAL_KEYS = ("time", "frequency", "eigenvalue", "modal_mass", "viscous_damping", "hysteretic_damping")
+
+
+def _encode_2414_lines(h: dict, d: dict) -> list[str]:
+    """Dataset 2414 (analysis data) at nodes (location 1) or on elements (2, 3).
+
+    ``header`` as :mod:`ematk.io.uff.fe_datasets` reads it; records 10-13
+    come from ``int_values`` / ``real_values`` when given, else (analysis
+    types 2, 3, 5, 7) from the named fields (``mode_number``, ``frequency``
+    [Hz], ``viscous_damping``, ``hysteretic_damping``, the complex
+    ``complex_eigenvalue``, ``modal_a``, ``modal_b`` ...).  Reals are written
+    in 13 columns (``E13.6`` where it fits, as dataset 55), 6 to a line.
+    """
+    loc = int(h.get("dataset_location", 1))
+    values = np.asarray(d["values"])
+    cplx = np.iscomplexobj(values)
+    dtype = int(h.get("data_type", 5 if cplx else 2))
+    if dtype not in (1, 2, 4, 5, 6) or (dtype in (5, 6)) != cplx:
+        raise DataError(f"dataset 2414: data type {dtype} does not fit {'complex' if cplx else 'real'} values")
+    if loc == 1:
+        if values.ndim == 1:
+            values = values[:, None]
+        nv = values.shape[1]
+    else:
+        nv = int(h.get("number_of_data_values_for_the_data_component", 1))
+    ints = h.get("int_values")
+    if ints is None:
+        ints = [int(h.get(k, 0)) for k in _2414_INT_KEYS]
+    reals = h.get("real_values")
+    if reals is None:
+        reals = [float(h.get(k, 0.0)) for k in _2414_REAL_KEYS]
+        for key in ("complex_eigenvalue", "modal_a", "modal_b"):
+            c = complex(h.get(key, 0.0))
+            reals += [c.real, c.imag]
+    ints = list(ints) + [0] * max(0, 10 - len(ints))
+    reals = list(reals) + [0.0] * max(0, 12 - len(reals))
+    data_char = int(h.get("data_characteristic", {1: 1, 3: 2, 6: 3}.get(nv, 0)))
+    out = [
+        _i(h.get("analysis_dataset_label", 1), 10, "dataset 2414 record 1"),
+        _fmt_text(h.get("analysis_dataset_name", "NONE"), 80, "analysis_dataset_name").rstrip() or "NONE",
+        _i(loc, 10, "dataset 2414 record 3"),
+    ]
+    out += [_fmt_text(h.get(f"id{i}", "NONE"), 80, f"id{i}").rstrip() or "NONE" for i in range(1, 6)]
+    out.append("".join(_i(v, 10, "dataset 2414 record 9") for v in (
+        h.get("model_type", 1), h.get("analysis_type", 0), data_char, h.get("result_type", 8), dtype, nv)))
+    out.append("".join(_i(v, 10, "dataset 2414 record 10") for v in ints[:8]))
+    out.append("".join(_i(v, 10, "dataset 2414 record 11") for v in ints[8:10]))
+    out.append("".join(_e13s(v) for v in reals[:6]))
+    out.append("".join(_e13s(v) for v in reals[6:12]))
+
+    def rows(vals) -> list[str]:
+        flat = np.ascontiguousarray(vals, dtype=complex).view(float) if cplx else np.asarray(vals, float)
+        if dtype == 1:
+            return ["".join(_i(v, 10, "dataset 2414 value") for v in flat[s:s + 8]) for s in range(0, flat.size, 8)]
+        return ["".join(_e13s(v) for v in flat[s:s + 6]) for s in range(0, flat.size, 6)]
+
+    if loc == 1:
+        nodes = np.asarray(d["node"], dtype=np.int64).reshape(-1)
+        if values.shape[0] != nodes.size:
+            raise DataError("dataset 2414: values must have one row per node")
+        for k in range(nodes.size):
+            out.append(_i(nodes[k], 10, "dataset 2414 node"))
+            out += rows(values[k])
+        return out
+    if loc not in (2, 3):
+        raise DataError(f"dataset 2414: writing dataset location {loc} is not supported (1, 2 or 3)")
+    elems = np.asarray(d["element"], dtype=np.int64).reshape(-1)
+    off = np.asarray(d["offsets"], dtype=np.int64).reshape(-1)
+    flat_vals = values.reshape(-1)
+    if off.size != elems.size + 1 or off[-1] != flat_vals.size:
+        raise DataError("dataset 2414: element values and offsets do not agree")
+    for k in range(elems.size):
+        n = int(off[k + 1] - off[k])
+        if loc == 2:
+            out.append(_i(elems[k], 10, "element") + _i(n, 10, "NDVAL"))
+            out += rows(flat_vals[off[k]:off[k + 1]])
+        else:
+            iexp = int(np.asarray(d["iexp"])[k])
+            nn, nvl = int(np.asarray(d["n_nodes"])[k]), int(np.asarray(d["n_values_per_node"])[k])
+            out.append("".join(_i(v, 10, "dataset 2414 record 14") for v in (elems[k], iexp, nn, nvl)))
+            seg = flat_vals[off[k]:off[k + 1]]
+            for s in range(0, seg.size, max(nvl, 1)):
+                out += rows(seg[s:s + nvl])
+    return out
+
+
+def _e13s(v: float) -> str:
+    """A real in 13 columns that always starts with a blank (readers that split on blanks read it).
+
+    ``E13.6`` (7 significant digits) for values >= 0, ``E13.5`` for negative ones.
+    """
+    v = float(v)
+    if np.isfinite(v) and v >= 0:
+        s = f"{v:13.6E}"
+        if len(s) == 13:
+            return s
+    return _e(v, 13, 5)
 
 
 def _e13(v: float) -> str:
