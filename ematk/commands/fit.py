@@ -62,6 +62,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                           "metadata); the added damping 2/(omega tau) is removed from f/eta/zeta")
     win.add_argument("--no-window-correction", action="store_true",
                      help="report the loss factors of the windowed FRFs as fitted (no correction)")
+    parser.add_argument("--modes-out", metavar="PATH", default=None,
+                        help="also write the identified modes (with the file's nodes) as a universal file")
+    parser.add_argument("--modes-format", choices=("2414", "55"), default="2414",
+                        help="dataset of --modes-out: 2414 (analysis data, complex eigenvalue; default) or 55")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -158,6 +162,17 @@ def fit_table(frf, method: str, band=None, n_modes=None, damping: str = "hystere
     raise FitError(f"unknown method {method!r}; choose from {METHODS}")
 
 
+def _write_modes(table, frf, args: argparse.Namespace) -> None:
+    """``--modes-out``: the table's modes as UFF 2414 or 55 (never onto the input file)."""
+    from ..io import write_modes_uff
+
+    if table.shapes is None or table.n_modes == 0:
+        raise FitError(f"{args.file}: the fit gave no mode shapes to write to --modes-out")
+    write_modes_uff(args.modes_out, table.f_hz, table.eta, table.shapes, table.dofs,
+                    dataset=int(args.modes_format), geometry=(frf.metadata or {}).get("nodes"),
+                    inputs=[args.file], name=os.path.basename(args.file)[:80])
+
+
 def _fmt(x: float, spec: str) -> str:
     return "-" if x is None or not math.isfinite(x) else format(x, spec)
 
@@ -192,6 +207,8 @@ def run(args: argparse.Namespace) -> int:
                 f"{args.file}: the exponential window tau = {tau:g} s ({where}) removes more damping than the fit "
                 f"found in {int(bad.sum())} of {table.n_modes} modes (corrected loss factor < 0): these FRFs "
                 "cannot have been estimated with that window; check the value, or use --no-window-correction")
+    if getattr(args, "modes_out", None):
+        _write_modes(table, frf, args)
     records = table.to_records()
     # the automatic selection's per-mode evidence (rfp/grfp/polymax without --n-modes): SNR and close-pair flag
     snr, pair = table.extra.get("snr"), table.extra.get("pair")

@@ -36,6 +36,7 @@ __all__ = [
     "Paragraph",
     "Table",
     "FigureBlock",
+    "Widget",
     "Section",
     "ReportData",
     "ReportFiles",
@@ -125,8 +126,38 @@ class FigureBlock:
 
 
 @dataclass
+class Widget:
+    """An interactive block made by ematk itself (e.g. the 3-D mode-shape view of :mod:`.geometry3d`).
+
+    Attributes
+    ----------
+    name : str
+        Identifier (``data-widget``).
+    html : str
+        The block's HTML with its inline script and data.  It is inserted
+        as it is: only ematk code makes it, and every text from a file in
+        it is escaped by its maker (JSON data with ``</`` escaped).  No
+        external resource may be referenced (:func:`render_html` refuses
+        ``src=``/``href=`` to another document).
+    caption : str
+        Caption under the block (escaped).
+    text : str
+        What the PDF shows instead (escaped).
+    """
+
+    name: str
+    html: str
+    caption: str = ""
+    text: str = ""
+
+    def __post_init__(self) -> None:
+        if re.search(r"""\b(?:src|href)\s*=\s*(?!["']?(?:#|data:))""", self.html, re.I):
+            raise DataError(f"widget {self.name!r}: references an external resource")
+
+
+@dataclass
 class Section:
-    """A titled section of blocks (Paragraph, Table, FigureBlock)."""
+    """A titled section of blocks (Paragraph, Table, FigureBlock, Widget)."""
 
     title: str
     blocks: list = field(default_factory=list)
@@ -211,6 +242,11 @@ figcaption{font-size:.9em;color:#444;margin-top:4px}
 p.warn{color:#8a4b00;background:#fff4e0;border-left:4px solid #f0a000;padding:6px 10px}
 p.note{color:#555;font-size:.92em}
 footer{color:#666;font-size:.85em;text-align:center;padding:12px}
+.modeview{margin:12px 0}
+.modeview canvas{border:1px solid #ccc;max-width:100%;touch-action:none;cursor:grab;background:#fff}
+.mv-controls{margin:6px 0;font-size:.92em}
+.mv-controls label{margin-right:14px}
+.mv-hint{color:#666;font-size:.88em}
 @media print{section{page-break-inside:avoid;border:none}nav{display:none}}
 """
 
@@ -259,8 +295,8 @@ def render_html(doc: ReportData) -> str:
     Returns
     -------
     str
-        HTML with inline CSS and base64-embedded PNG figures; no script, no
-        external link.
+        HTML with inline CSS and base64-embedded PNG figures; no external
+        link.  The only scripts are those of :class:`Widget` blocks (inline).
     """
     out = [
         "<!DOCTYPE html>",
@@ -288,6 +324,10 @@ def render_html(doc: ReportData) -> str:
                 out.append(_table_html(b))
             elif isinstance(b, FigureBlock):
                 out.append(_figure_html(b))
+            elif isinstance(b, Widget):
+                out.append(b.html)
+                if b.caption:
+                    out.append(f'<p class="note">{_esc(b.caption)}</p>')
             else:
                 raise DataError(f"unknown report block {type(b).__name__}")
         out.append("</section>")
@@ -351,7 +391,7 @@ def render_pdf(doc: ReportData) -> bytes:
         title = Figure(figsize=(8.27, 11.69))
         lines = [doc.title, doc.subtitle, ""]
         for s in doc.sections:
-            paras = [b.text for b in s.blocks if isinstance(b, Paragraph)]
+            paras = [b.text for b in s.blocks if isinstance(b, (Paragraph, Widget)) and b.text]
             if paras:
                 lines.append(s.title)
                 for p in paras:
