@@ -121,7 +121,7 @@ from .laws import (
     register_law,
     support_matrices,
 )
-from .laws.supports import MatrixSupport
+from .laws.supports import MatrixSupport, general_support
 from .modes_api import Modes
 from .rigid import RigidModes, rigid_body_modes, rigid_transition_kbar
 from .sweep import ModeSweep, SweepResult, sweep_modes
@@ -189,6 +189,7 @@ __all__ = [
     "BandsLaw",
     "LawSupport",
     "MatrixSupport",
+    "general_support",
     "law_setup",
     "support_matrices",
     "get_law",

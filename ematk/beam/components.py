@@ -257,8 +257,8 @@ class Support:
         return cls(x, K, None, name)
 
     @classmethod
-    def general(cls, x: float, K: object = None, terms: object = (), func: object = None, name: str = "matrix"):
-        """General 3x3 support on ``[u, w, rotation]`` (issue 13 item 3), constant or frequency-dependent.
+    def general(cls, x: float, K: object = None, name: str = "matrix") -> Support:
+        """General constant 3x3 support on ``[u, w, rotation]`` (issue 13 item 3).
 
         Parameters
         ----------
@@ -267,25 +267,18 @@ class Support:
         K : array_like (3, 3), complex, optional
             Constant matrix [SI by entry]: rotational stiffness ``K[2, 2]`` [N m/rad], coupling
             terms, symmetric or not.  The rotation is ``dw/dx`` (Euler) or the section rotation
-            ``psi`` (Timoshenko).
-        terms : sequence of (SupportLaw, array_like (3, 3))
-            Frequency-dependent parts ``law.k(omega) G`` (see :class:`ematk.beam.MatrixSupport`).
-        func : callable, optional
-            ``func(omega) -> omega.shape + (3, 3)`` [SI] added (not serialisable).
+            ``psi`` (Timoshenko).  Default zeros.
         name : str
             Label.
 
         Returns
         -------
-        Support or MatrixSupport
-            A plain :class:`Support` when constant (``terms`` and ``func`` empty), otherwise a
-            :class:`~ematk.beam.laws.supports.MatrixSupport`.
+        Support
+            Frequency-dependent matrices: :func:`ematk.beam.general_support` /
+            :class:`ematk.beam.MatrixSupport` (kept in ``beam/laws`` so that this module imports
+            no law).
         """
-        if not terms and func is None:
-            return cls(x, np.zeros((3, 3)) if K is None else K, None, name)
-        from .laws.supports import MatrixSupport
-
-        return MatrixSupport(x, K, tuple(terms), func, None, name)
+        return cls(x, np.zeros((3, 3)) if K is None else K, None, name)
 
     @classmethod
     def from_paper(cls, x: float, k: object, end: str, name: str = "paper-frame") -> Support:

@@ -42,7 +42,7 @@ def _nonsym(rng, scale):
 def test_constant_general_support_is_a_plain_support():
     s = b.Support.general(0.1, np.eye(3))
     assert isinstance(s, b.Support)
-    m = b.Support.general(0.1, terms=[(FRAC, np.eye(3))])
+    m = b.general_support(0.1, terms=[(FRAC, np.eye(3))])
     assert isinstance(m, b.MatrixSupport) and m.is_symmetric and not m.is_constant
 
 

@@ -476,3 +476,32 @@ class MatrixSupport:
         terms = tuple((law_from_dict(t["law"]), np.asarray(t["G"], complex)) for t in d.get("terms", ()))
         return cls(d["x"], np.asarray(d.get("K0", np.zeros((3, 3))), complex), terms, None, None,
                    str(d.get("name", "matrix")))
+
+
+def general_support(x: float, K: object = None, terms: object = (), func: object = None, name: str = "matrix"):
+    """General 3x3 support on ``[u, w, rotation]`` (issue 13 item 3), constant or frequency-dependent.
+
+    Parameters
+    ----------
+    x : float
+        Position [m].
+    K : array_like (3, 3), complex, optional
+        Constant part [SI by entry]: rotational stiffness ``K[2, 2]`` [N m/rad], coupling terms,
+        symmetric or not.  The rotation is ``dw/dx`` (Euler) or the section rotation ``psi``
+        (Timoshenko).
+    terms : sequence of (SupportLaw, array_like (3, 3))
+        Frequency-dependent parts ``law.k(omega) G`` (see :class:`MatrixSupport`).
+    func : callable, optional
+        ``func(omega) -> omega.shape + (3, 3)`` [SI] added (not serialisable).
+    name : str
+        Label.
+
+    Returns
+    -------
+    Support or MatrixSupport
+        A plain :class:`~ematk.beam.Support` when constant (``terms`` and ``func`` empty),
+        otherwise a :class:`MatrixSupport`.
+    """
+    if not terms and func is None:
+        return Support.general(x, K, name)
+    return MatrixSupport(x, K, tuple(terms), func, None, name)
