@@ -257,16 +257,28 @@ class Support:
         return cls(x, K, None, name)
 
     @classmethod
-    def general(cls, x: float, K: object, name: str = "matrix") -> Support:
+    def general(cls, x: float, K: object = None, name: str = "matrix") -> Support:
         """General constant 3x3 support on ``[u, w, rotation]`` (issue 13 item 3).
 
-        ``K`` [SI by entry] may hold a rotational stiffness ``K[2, 2]`` [N m/rad] and coupling
-        terms, symmetric or not (non-symmetric: the system is not self-adjoint).  The rotation is
-        ``dw/dx`` for Euler theory and the section rotation ``psi`` for Timoshenko.  For a
-        frequency-dependent general matrix use :class:`ematk.beam.MatrixSupport` (law terms or a
-        callable).
+        Parameters
+        ----------
+        x : float
+            Position [m].
+        K : array_like (3, 3), complex, optional
+            Constant matrix [SI by entry]: rotational stiffness ``K[2, 2]`` [N m/rad], coupling
+            terms, symmetric or not.  The rotation is ``dw/dx`` (Euler) or the section rotation
+            ``psi`` (Timoshenko).  Default zeros.
+        name : str
+            Label.
+
+        Returns
+        -------
+        Support
+            Frequency-dependent matrices: :func:`ematk.beam.general_support` /
+            :class:`ematk.beam.MatrixSupport` (kept in ``beam/laws`` so that this module imports
+            no law).
         """
-        return cls(x, K, None, name)
+        return cls(x, np.zeros((3, 3)) if K is None else K, None, name)
 
     @classmethod
     def from_paper(cls, x: float, k: object, end: str, name: str = "paper-frame") -> Support:
