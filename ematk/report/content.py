@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import EmatkError
 from . import plots
-from .compare import BandMetrics, coherence_summary, pair_modes, percent_difference
+from .compare import RESIDUAL_LABEL, BandMetrics, coherence_summary, pair_modes, percent_difference
 from .html import FigureBlock, Paragraph, ReportData, Section, Table
 
 __all__ = ["ModeSet", "ParameterRow", "ComparisonInputs", "comparison_document", "fmt", "FIGURE_STEMS",
@@ -518,6 +518,7 @@ def _residual_section(inp: ComparisonInputs) -> Section:
         return Section("Residuals by band", [Paragraph("No band residuals computed.", "warn")])
     rows = []
     names, vals = [], []
+    chan = f" ({inp.channel[0]}/{inp.channel[1]})" if inp.channel else ""
     for name, b0, b1 in inp.bands:
         b0 = b0 if isinstance(b0, BandMetrics) else None
         rows.append([name, b1.n_lines, fmt(None if b0 is None else b0.residual, 3), fmt(b1.residual, 3),
@@ -528,11 +529,13 @@ def _residual_section(inp: ComparisonInputs) -> Section:
     blocks: list = [
         Table(["band", "lines", "residual initial", "residual updated", "FRAC initial", "FRAC updated",
                "log|H| RMS initial [dec]", "log|H| RMS updated [dec]"], rows,
-              caption="FRF residuals by band: ||H_model − H_test|| / ||H_test||, FRAC and RMS log-magnitude error",
+              caption=f"FRF residuals by band{chan}: {RESIDUAL_LABEL} (the definition and bands of ematk "
+                      "update, ematk.update.diagnostics.band_residuals), FRAC and RMS log-magnitude error",
               name="residuals"),
         FigureBlock("residuals", plots.plot_residuals(names, vals, ["initial model", "updated model"],
+                                                      ylabel="||H_m − H_t|| / ||H_t|| [-]",
                                                       title="Normalised FRF residual by band").figure,
-                    "Normalised complex FRF residual per band, initial and updated model."),
+                    f"{RESIDUAL_LABEL[0].upper() + RESIDUAL_LABEL[1:]}{chan}, initial and updated model."),
     ]
     return Section("Residuals by band", blocks)
 

@@ -489,12 +489,12 @@ def run_report(
     L = float(beam.L)
     x = np.linspace(0.0, L, int(round(L / 0.005)) + 1)  # 5 mm resolution, as Fig. 11
     U, W, _S = _mode_shapes(m_upd, x, model_idx)
-    edges = np.unique(np.clip(np.array([fband[0], 100.0, 300.0, 1000.0, 3000.0, fband[1]]), fband[0], fband[1]))
-    bands = [(float(a), float(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
     h_t = test.get(resp, ref)
-    bm0 = band_metrics(f_t, h_t, f_t, chan_init.data[:, 0, 0], bands)
-    bm1 = band_metrics(f_t, h_t, f_t, chan_upd.data[:, 0, 0], bands)
-    band_rows = [(f"{a:.0f}–{b:.0f} Hz", x0, x1) for (a, b), x0, x1 in zip(bands, bm0, bm1)]
+    # residual per band: the update's definition, bands and lines (ematk.update.diagnostics.band_residuals)
+    ub = (f_t > 0) & (f_t >= uband[0]) & (f_t <= uband[1])
+    bm0 = band_metrics(f_t[ub], h_t[ub], f_t[ub], chan_init.data[ub, 0, 0])
+    bm1 = band_metrics(f_t[ub], h_t[ub], f_t[ub], chan_upd.data[ub, 0, 0])
+    band_rows = [(f"{b.f_min:.0f}–{b.f_max:.0f} Hz", x0, x1) for b, x0, x1 in zip(bm1, bm0, bm1)]
 
     params_rows = _param_rows(res, params, init_values, conf_interval)
     corr = None

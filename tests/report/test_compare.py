@@ -74,3 +74,34 @@ def test_coherence_summary():
     assert rows[1]["mean"] == pytest.approx((8 + 0.5 + 0.8) / 10)
     rows = coherence_summary(f, c, ["a", "b"], band=(5, 9))
     assert rows[1]["min"] == 0.8
+
+
+def test_band_residual_is_the_updates_one_definition():
+    """The report's residual per band is ematk.update's band_residuals: same number, bands and lines."""
+    from ematk.update.diagnostics import band_residuals
+
+    rng = np.random.default_rng(2)
+    f = np.linspace(3.0, 1000.0, 700)
+    t = (rng.standard_normal((f.size, 2, 1)) + 1j * rng.standard_normal((f.size, 2, 1))) * (1 + f[:, None, None])
+    m = t * (1 + 0.1 * rng.standard_normal(t.shape))
+    # default: the update's octave bands; pooled over channels as the update pools them
+    ref = band_residuals(f, m, t)
+    got = band_metrics(f, t, f, m)
+    assert [(b.f_min, b.f_max, b.n_lines) for b in got] == [(r["f_min"], r["f_max"], r["n_lines"]) for r in ref]
+    np.testing.assert_array_equal([b.residual for b in got], [r["residual"] for r in ref])
+    # one channel, given contiguous bands: [lo, hi) with the last band closed, each line counted once
+    edges = [3.0, 100.0, 300.0, 1000.0]
+    one = band_metrics(f, t[:, 0, 0], f, m[:, 0, 0], list(zip(edges[:-1], edges[1:])))
+    ref1 = band_residuals(f, m[:, :1], t[:, :1], edges)
+    np.testing.assert_array_equal([b.residual for b in one], [r["residual"] for r in ref1])
+    assert sum(b.n_lines for b in one) == f.size
+    # by hand: ||m - t|| / ||t|| over 100 <= f < 300
+    sel = (f >= 100) & (f < 300)
+    hand = np.linalg.norm(m[sel, 0, 0] - t[sel, 0, 0]) / np.linalg.norm(t[sel, 0, 0])
+    assert one[1].residual == pytest.approx(hand, rel=1e-12) and one[1].n_lines == int(sel.sum())
+    # NaN lines are left out, not propagated
+    tn = t[:, 0, 0].copy()
+    tn[5] = np.nan
+    assert np.isfinite(band_metrics(f, tn, f, m[:, 0, 0], [(3.0, 1000.0)])[0].residual)
+    with pytest.raises(DataError):
+        band_metrics(f, t, f, m, [(10.0, 5.0)])
