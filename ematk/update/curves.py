@@ -27,7 +27,8 @@ or already in ``ln`` / ``log10`` of the log-flagged parameters (``"log"``, ``"lo
   positive and asymmetric, the loss-factor band symmetric.  For the hysteretic law with a
   log-space covariance this is exact (``ln kbar = ln k0 - ln(EI/L^3)``, ``eta = gamma``).
 * ``method="mc"``: the check.  ``n_draws`` draws ``u ~ N(u_hat, C_u)`` (draws outside the
-  physical bounds rejected and counted), the curves of every draw, and the
+  physical bounds rejected and counted: the distribution is truncated there, which is where the
+  two methods part for a parameter near its bound), the curves of every draw, and the
   ``(1 -+ level) / 2`` percentiles at every frequency.  For a small covariance it agrees with
   the delta method (``tests/update/test_curves.py``).
 
@@ -274,8 +275,9 @@ def _mc_bands(law, outputs: _Outputs, R: float, Cu, var_R, theta, is_log, level,
             continue
         for k, v in outputs(lw, None if r is None else float(r)).items():
             samples[k].append(v)
-    if len(samples[next(iter(base))]) < max(10, n_draws // 2):
-        raise ModelError(f"support curve: {rejected} of {n_draws} draws fell outside the law's bounds")
+    if len(samples[next(iter(base))]) < max(10, n_draws // 10):
+        raise ModelError(f"support curve: {rejected} of {n_draws} Monte-Carlo draws fell outside the law's "
+                         "bounds (the covariance is far too wide for the law)")
     q = [50.0 * (1.0 - level), 50.0 * (1.0 + level)]
     out = {}
     for k, v in base.items():
