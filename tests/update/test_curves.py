@@ -176,3 +176,23 @@ def test_nominal_labels_and_default_axis():
     assert len(out["f_hz"]) == 30 and out["f_hz"][0] == pytest.approx(10.0)
     with pytest.raises(DataError):
         curve_frequencies(None)
+
+
+def test_names_in_any_order_and_truncation_at_a_bound():
+    law = _fractional()
+    cov, names = _frac_cov(law)
+    f = np.array([50.0, 500.0])
+    ref = support_curve(law, cov, names, BEAM, f)
+    perm = [2, 0, 3, 1]
+    got = support_curve(law, cov[np.ix_(perm, perm)], [names[i] for i in perm], BEAM, f)
+    np.testing.assert_allclose(got["kbar_ci95"], ref["kbar_ci95"], rtol=1e-12)
+    np.testing.assert_allclose(got["eta_ci95"], ref["eta_ci95"], rtol=1e-12)
+    # gamma0 = 0 sits on its bound: the Monte-Carlo check truncates (rejects about half the draws),
+    # so its eta band starts at the bound's curve, where the delta band goes below it
+    c5 = np.zeros((5, 5))
+    c5[4, 4] = 0.01**2
+    mc = support_curve(law, c5, names + ["gamma0"], BEAM, f, method="mc", n_draws=2000, seed=1)
+    dl = support_curve(law, c5, names + ["gamma0"], BEAM, f)
+    assert 800 < mc["n_rejected"] < 1200
+    lo_mc, lo_dl = np.asarray(mc["eta_ci95"])[:, 0], np.asarray(dl["eta_ci95"])[:, 0]
+    assert np.all(lo_mc >= np.asarray(mc["eta"]) - 1e-12) and np.all(lo_dl < np.asarray(dl["eta"]))
