@@ -705,7 +705,8 @@ def _model_section(result: dict) -> Section:
     xs = result.get("x_supports_m") or []
     rows = [
         ["beam theory", str(result.get("beam_theory") or "–")],
-        ["support law", _law_text(result.get("support_law"))],
+        ["support law", _law_text(result.get("law") if isinstance(result.get("law"), dict)
+                                  else result.get("support_law"))],
         ["support positions", ", ".join(f"x{i + 1} = {fmt(x, 5)} m" for i, x in enumerate(xs)) or "–"],
         ["adequate", "–" if adequate is None else fmt(bool(adequate))],
         ["reduced chi-square (noise-floor units, ≈ 1 when the model fits)", fmt(result.get("chi2_reduced"))],
@@ -738,8 +739,10 @@ def _model_section(result: dict) -> Section:
             v, s = _num(p.get("value")), _num(p.get("stderr"))
             rel = f"{100 * s / abs(v):.2f} %" if (v and s is not None) else "–"
             prow.append([n, fmt(v, 5), fmt(s, 3), rel])
+        kind = result.get("stderr_kind")
         blocks.append(Table(["parameter", "value", "std. error", "rel. std. error"], prow,
-                            caption="Identified parameters (value ± standard error of the update)",
+                            caption="Identified parameters (value ± standard error"
+                                    + (f": {kind}" if kind else " of the update") + ")",
                             name="isolator_params"))
     return Section("Isolator identification: model and adequacy", blocks)
 
@@ -754,13 +757,14 @@ def _law_section(result: dict) -> Section:
     for s in scores:
         s = s if isinstance(s, dict) else {}
         bic = _num(s.get("bic"))
-        rows.append([str(s.get("law", "?")), fmt(s.get("n_params")), fmt(s.get("chi2"), 6), fmt(bic, 6),
+        rows.append([str(s.get("law", "?")), fmt(s.get("n_params")), fmt(s.get("chi2"), 6),
+                     fmt(s.get("chi2_reduced")), fmt(bic, 6),
                      fmt(None if bic is None or best is None else bic - best, 6), "chosen" if s.get("chosen") else ""])
     return Section("Support law comparison", [
-        Table(["law", "parameters", "chi²", "BIC", "ΔBIC", ""], rows,
+        Table(["law", "parameters", "chi²", "chi² / dof", "BIC", "ΔBIC", ""], rows,
               caption="Candidate support laws fitted to the same data: chi-square against the noise floor and "
-                      "the Bayesian information criterion BIC of the identification (lower is better; ΔBIC above "
-                      "about 10 is strong evidence against a law)",
+                      "the Bayesian information criterion BIC = chi² + n_params ln(n_values) (lower is better; "
+                      "ΔBIC above about 10 is strong evidence against a law)",
               name="law_scores")])
 
 

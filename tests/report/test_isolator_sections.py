@@ -32,7 +32,8 @@ def _result():
     curve = support_curve(law, cov5, names, BEAM, band=(20.0, 3500.0), n_points=120, R=7.0)
     iso = iso10846_rows(law, cov5, names, BEAM, 20.0, 3500.0)
     result = {
-        "success": True, "beam_theory": "timoshenko", "support_law": law.to_dict(), "adequate": False,
+        "success": True, "beam_theory": "timoshenko", "support_law": "fractional", "law": law.to_dict(),
+        "adequate": False, "stderr_kind": "sandwich (cluster-robust)",
         "x_supports_m": [0.0512, 0.8631], "params": {"k0": {"value": law.k0, "stderr": sd[0]},
                                                       "R": {"value": 7.0, "stderr": 0.2}},
         "chi2_reduced": 3.21, "chi2_dof": 4000, "noise_source": "coherence",
@@ -41,8 +42,10 @@ def _result():
                        {"frf": 0, "f_min": 400.0, "f_max": 3500.0, "chi2": 9000.0, "dof": 1500, "chi2_reduced": 6.0,
                         "limit": 1600.0, "ok": False}],
         "adequacy": {"adequate": False, "reasons": ["model inadequate: chi-square above the noise floor in 1 of 2 bands"]},
-        "law_scores": [{"law": "hysteretic", "n_params": 2, "chi2": 15000.0, "bic": 15020.0, "chosen": False},
-                       {"law": "fractional", "n_params": 4, "chi2": 9410.0, "bic": 9445.5, "chosen": True}],
+        "law_scores": [{"law": "hysteretic", "n_params": 2, "chi2": 15000.0, "chi2_reduced": 3.75, "bic": 15020.0,
+                        "chosen": False},
+                       {"law": "fractional", "n_params": 4, "chi2": 9410.0, "chi2_reduced": 2.35, "bic": 9445.5,
+                        "chosen": True}],
         "support_curve": curve, "iso10846": iso,
     }
     return json.loads(json.dumps(result))  # exactly what the JSON would hold
@@ -69,11 +72,13 @@ def test_sections_render_every_table_and_figure_with_the_values():
     # 25 Hz band (22.4-28.2 Hz) is the first fully inside 20-3500 Hz, 3150 Hz (2818-3548) is not
     assert iso.rows[0][0] == "25" and iso.rows[-1][0] == "2500"
     scores = next(t for t in doc.tables() if t.name == "law_scores")
-    assert scores.rows[1][-1] == "chosen" and scores.rows[0][4] == "5574.5" and scores.rows[1][4] == "0"
+    assert scores.rows[1][-1] == "chosen" and scores.rows[0][5] == "5574.5" and scores.rows[1][5] == "0"
+    assert scores.rows[0][3] == "3.75"
     chi = next(t for t in doc.tables() if t.name == "chi2_bands")
     assert chi.rows[1][2] == "6" and chi.rows[1][5] == "ABOVE the floor" and chi.rows[0][5] == "ok"
     assert "NOT adequate" in html and "chi-square above the noise floor in 1 of 2 bands" in html
-    assert "x1 = 0.0512 m, x2 = 0.8631 m" in html and "timoshenko" in html and "fractional" in html
+    assert "x1 = 0.0512 m, x2 = 0.8631 m" in html and "timoshenko" in html and "fractional (k0 = " in html
+    assert "sandwich (cluster-robust)" in html
     # the figure draws the curve and its band from the JSON
     fig = next(f for f in doc.figures() if f.name == "support_curve")
     ax_k = fig.figure.axes[0]
