@@ -14,9 +14,9 @@ Supported datasets
 82      trace lines
 151     header
 164     units
-2412    elements (read only)
+2412    elements (read and written)
 2414    analysis results: mode shapes, responses at nodes / on elements
-        (read only; "data at points" is skipped)
+        (read and written; "data at points" is skipped)
 2467    groups (read only)
 2400    model header (read only)
 1858    dataset 58 qualifiers (read only)
