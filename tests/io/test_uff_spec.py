@@ -269,7 +269,9 @@ def test_writer_refuses_bad_records(tmp_path):
     with pytest.raises(DataError, match="longer than 80"):
         format_uff([UFFRecord(58, {**rec.header, "id1": "x" * 81}, x=rec.x, y=rec.y)])
     with pytest.raises(DataError, match="not supported"):
-        format_uff([UFFRecord(2412, {})])
+        format_uff([UFFRecord(2429, {})])
+    with pytest.raises(DataError, match="lacks"):
+        format_uff([UFFRecord(2412, {})])  # written since issue 15, but not without its elements
     p = tmp_path / "keep.uff"
     p.write_bytes(b"old")
     with pytest.raises(DataError):

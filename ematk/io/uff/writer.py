@@ -375,6 +375,9 @@ def _encode_2412_lines(d: dict) -> list[str]:
     """Dataset 2412 (elements) from the container of :mod:`ematk.io.uff.fe_datasets`."""
     from .fe_datasets import BEAM_DESCRIPTORS
 
+    missing = [k for k in ("element", "fe_descriptor", "connectivity", "offsets") if k not in d]
+    if missing:
+        raise DataError(f"dataset 2412 record lacks {missing} (see ematk.io.uff.fe_datasets)")
     label = np.asarray(d["element"], dtype=np.int64).reshape(-1)
     m = label.size
     desc = np.asarray(d["fe_descriptor"], dtype=np.int64).reshape(-1)
@@ -416,6 +419,10 @@ def _encode_2414_lines(h: dict, d: dict) -> list[str]:
     in 13 columns (``E13.6`` where it fits, as dataset 55), 6 to a line.
     """
     loc = int(h.get("dataset_location", 1))
+    need = ("node", "values") if loc == 1 else ("element", "values", "offsets")
+    missing = [k for k in need if k not in d]
+    if missing:
+        raise DataError(f"dataset 2414 record lacks {missing} (see ematk.io.uff.fe_datasets)")
     values = np.asarray(d["values"])
     cplx = np.iscomplexobj(values)
     dtype = int(h.get("data_type", 5 if cplx else 2))
