@@ -180,6 +180,10 @@ def _fmt(x: float, spec: str) -> str:
 def run(args: argparse.Namespace) -> int:
     """Read the file, fit, print the mode table (or JSON)."""
     check_options(args)
+    if getattr(args, "modes_out", None):  # before the fit: never onto the input
+        from ..io import check_not_input
+
+        check_not_input(args.modes_out, [args.file])
     frf = _read(args)
     if args.method == "rfp":
         frf = _pick_single(frf, args)

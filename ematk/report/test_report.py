@@ -212,7 +212,9 @@ def _fmt_c(z: complex) -> str:
     z = complex(z)
     if not (math.isfinite(z.real) and math.isfinite(z.imag)):
         return "–"
-    return f"{abs(z):.3g} ∠ {math.degrees(math.atan2(z.imag, z.real)):.0f}"
+    deg = round(math.degrees(math.atan2(z.imag, z.real)))
+    deg = 180 if deg == -180 else deg + 0  # (-180, 180], no "-0"
+    return f"{abs(z):.3g}\u00a0∠\u00a0{deg:d}°"
 
 
 def _fit(test: Any, band: tuple[float, float], method: str, refine: bool, n_modes: int | None):
@@ -411,8 +413,8 @@ def run_test_report(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         table, diagram = _fit(test, fband, method, refine, n_modes)
-    for w in caught:
-        notes.append(f"modal fit: {w.message}")
+    for text in dict.fromkeys(str(w.message) for w in caught):
+        notes.append(f"modal fit: {text}")
     tau = window_tau if window_tau is not None else window_tau_from_metadata(frf.metadata or {})
     table_fit = table
     if tau is not None:
