@@ -31,7 +31,7 @@ from ..dof import DOF
 from ..errors import DataError
 from .html import Widget
 
-__all__ = ["nodal_shapes", "mode_view", "encode_f32", "decode_f32"]
+__all__ = ["nodal_shapes", "mode_view", "plot_mode_shapes_3d", "encode_f32", "decode_f32"]
 
 _COL = {"X": 0, "Y": 1, "Z": 2}
 _ids = itertools.count(1)
@@ -298,3 +298,56 @@ _JS = r"""
   draw(); schedule();
 })();
 """
+
+
+def plot_mode_shapes_3d(geometry: Any, vectors: Any, measured: Any, labels: Sequence[str], *,
+                        max_modes: int = 6, scale: float = 0.12):
+    """Static 3-D wireframes of the first modes (for the PDF): undeformed grey, deformed blue.
+
+    Parameters
+    ----------
+    geometry : ematk.io.Geometry
+        Nodes [m] and lines.
+    vectors : array_like of complex, shape (n_modes, n_nodes, 3)
+        Nodal vectors (:func:`nodal_shapes`); each mode is drawn at its
+        largest real deflection, ``scale`` times the model size.
+    measured : array_like of bool, shape (n_nodes,)
+        Measured nodes (red points).
+    labels : sequence of str
+        Title of each mode.
+    max_modes : int
+        At most this many modes (the first ones).
+    scale : float
+        Largest deflection as a fraction of the model size [-].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.figure import Figure
+
+    v = _normalised(np.asarray(vectors, dtype=complex)).real
+    n = min(v.shape[0], int(max_modes))
+    ncol = min(3, max(n, 1))
+    nrow = -(-max(n, 1) // ncol)
+    fig = Figure(figsize=(3.3 * ncol, 3.0 * nrow + 0.3))
+    xyz = np.asarray(geometry.xyz, float)
+    size = float(np.max(np.ptp(xyz, axis=0))) or 1.0
+    li = geometry.line_index()
+    meas = np.asarray(measured, bool)
+    for m in range(n):
+        ax = fig.add_subplot(nrow, ncol, m + 1, projection="3d")
+        p1 = xyz + scale * size * v[m]
+        for a, b in li:
+            ax.plot(*xyz[[a, b]].T, color="0.8", linewidth=0.6)
+            ax.plot(*p1[[a, b]].T, color="#1f3b57", linewidth=1.0)
+        ax.scatter(*p1[meas].T, color="#d62728", s=4)
+        ax.scatter(*p1[~meas].T, color="0.6", s=3)
+        ax.set_title(labels[m], fontsize="small")
+        ax.set_axis_off()
+        try:
+            ax.set_box_aspect(np.maximum(np.ptp(np.vstack([xyz, p1]), axis=0), 0.05 * size))
+        except (TypeError, ValueError):
+            pass
+    fig.subplots_adjust(left=0.0, right=1.0, bottom=0.0, top=0.95, wspace=0.0, hspace=0.1)
+    return fig

@@ -46,7 +46,7 @@ from .html import (
 __all__ = ["ModalReportRun", "run_test_report", "beam_layout_problem", "TEST_FIGURE_STEMS", "MAX_OVERLAY_CHANNELS"]
 
 #: Figure names (PNG stems) of the test-side report.
-TEST_FIGURE_STEMS = ("stabilisation", "automac", "synthesis", "coherence")
+TEST_FIGURE_STEMS = ("stabilisation", "automac", "synthesis", "coherence", "mode_shapes_3d")
 #: At most this many channels are drawn in the synthesis and coherence figures (all are in the tables).
 MAX_OVERLAY_CHANNELS = 8
 _METHODS = ("polymax", "rfp", "grfp")
@@ -350,7 +350,8 @@ def run_test_report(
     n_modes : int, optional
         At most this many modes.
     pdf : bool
-        Also write the PDF (figures and tables; the 3-D view is HTML only).
+        Also write the PDF (figures and tables; the animated 3-D view is HTML
+        only, the PDF and a PNG get the first 6 shapes as static wireframes).
     name : str
         File stem of the HTML/PDF.
     geometry : str or Path, optional
@@ -380,7 +381,7 @@ def run_test_report(
     """
     from ..io import read_frf_and_geometry, read_geometry
     from ..modal.window import correct_table, window_tau_from_metadata
-    from .geometry3d import mode_view, nodal_shapes
+    from .geometry3d import mode_view, nodal_shapes, plot_mode_shapes_3d
     from .plots import plot_coherence, plot_stabilization
 
     if method not in _METHODS:
@@ -558,6 +559,11 @@ def run_test_report(
                 name="mode-shapes",
                 caption=f"Mode shapes on the geometry ({geom.n_nodes} nodes, {geom.n_lines} lines; red: the "
                         f"{int(measured.sum())} measured nodes, grey nodes have no measured DOF and stay still)."))
+            if pdf:  # the PDF cannot animate: the first modes as static wireframes
+                k = min(table.n_modes, 6)
+                sblocks.append(FigureBlock("mode_shapes_3d", plot_mode_shapes_3d(
+                    geom, vec, measured, labels), caption=f"The first {k} mode shapes on the geometry "
+                    "(largest real deflection; the HTML report animates every mode)"))
         else:
             notes.append("no measured DOF is on a node of the geometry: the 3-D view is left out")
     else:

@@ -268,6 +268,7 @@ def test_geometry_option_uses_a_second_file(tmp_path):
     d = _embedded(run.files.html.read_text(encoding="utf-8"))
     assert sorted(d["measured"]) == sorted(list(geom.node).index(k) for k in nodes)
     assert run.files.pdf is not None and run.files.pdf.read_bytes()[:4] == b"%PDF"
+    assert "mode_shapes_3d.png" in [q.name for q in run.files.pngs]  # the PDF's static shapes
 
 
 def test_outputs_never_overwrite_the_geometry_input(plate_report, tmp_path):
