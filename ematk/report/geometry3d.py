@@ -180,7 +180,8 @@ def mode_view(
         "measured": [int(i) for i in np.flatnonzero(np.asarray(measured, bool))],
     }
     uid = f"mv{next(_ids)}"
-    data = json.dumps(payload, separators=(",", ":")).replace("</", "<\\/")
+    # "<" only occurs inside JSON strings (labels): as \u003c it cannot end or open a script element
+    data = json.dumps(payload, separators=(",", ":")).replace("<", "\\u003c")
     opts = "".join(f'<option value="{k}">{_esc(s)}</option>' for k, s in enumerate(labels))
     html = (
         f'<div class="modeview" id="{uid}" data-widget="{_esc(name)}">'

@@ -289,3 +289,19 @@ def test_summary_is_text(plate_report):
     with contextlib.redirect_stdout(buf):
         text = run.summary()
     assert buf.getvalue() == "" and "modes" in text and str(run.files.html) in text
+
+
+def test_mode_view_escapes_file_text_and_refuses_external_resources():
+    from ematk.errors import DataError
+    from ematk.report.geometry3d import mode_view
+    from ematk.report.html import Widget
+
+    g = Geometry([1, 2], [[0, 0, 0], [1, 0, 0]], [[1, 2]])
+    hostile = '</script><script>alert(1)</script> <!-- "x" &'
+    w = mode_view(g, np.ones((1, 2, 3)), [True, False], [hostile])
+    assert w.html.count("<script") == 2 and "alert(1)</script>" not in w.html
+    assert _embedded(w.html)["labels"] == [hostile]
+    with pytest.raises(DataError, match="external"):
+        Widget("w", '<img src="https://example.org/x.png">')
+    with pytest.raises(DataError):
+        mode_view(g, np.ones((1, 3, 3)), [True, False], ["a"])  # 3 nodes of vectors for a 2-node geometry
