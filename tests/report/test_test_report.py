@@ -305,3 +305,16 @@ def test_mode_view_escapes_file_text_and_refuses_external_resources():
         Widget("w", '<img src="https://example.org/x.png">')
     with pytest.raises(DataError):
         mode_view(g, np.ones((1, 3, 3)), [True, False], ["a"])  # 3 nodes of vectors for a 2-node geometry
+
+
+def test_real_oros_mesh_element_edges():
+    """OROS modal geometry (../shared: 96 nodes 15, 72 quads 2412): the walls of a box without top and bottom,
+    a tube, so V - E + F = 0 (Euler characteristic of a cylinder): 96 - E + 72 = 0 gives E = 168 edges."""
+    from ematk.io import read_uff
+
+    path = SHARED / "mesh_Oros-modal_uff15_uff2412.uff"
+    geom = read_geometry(path)
+    quads = next(r for r in read_uff(path) if r.number == 2412).data
+    assert geom.n_nodes == 96 and quads["element"].size == 72 and set(quads["n_nodes"].tolist()) == {4}
+    assert geom.n_nodes - geom.n_lines + quads["element"].size == 0
+    assert set(np.unique(geom.lines).tolist()) == set(geom.node.tolist())  # every node on the wireframe
