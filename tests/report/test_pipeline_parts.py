@@ -18,7 +18,7 @@ def test_command_interface():
     cmd.add_arguments(p)
     a = p.parse_args(["file.unv", "--pdf", "--out", "d", "--band", "20", "3000", "--json"])
     assert a.test_file == "file.unv" and a.pdf and a.out == "d" and a.band == [20.0, 3000.0] and a.json
-    assert a.model == "paper" and a.method == "polymax" and a.vary == "kbar,R,gamma"
+    assert a.model == "auto" and a.method == "polymax" and a.vary == "kbar,R,gamma"  # auto: paper on a beam file
     with pytest.raises(SystemExit):
         p.parse_args(["f", "--model", "nonsense"])
 
