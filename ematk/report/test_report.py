@@ -526,7 +526,12 @@ def run_test_report(
     sections.append(Section("Modes", mblocks))
 
     # -------- AutoMAC
-    if table.shapes is not None and table.n_modes:
+    n_dof = 0 if table.shapes is None else len(table.dofs)
+    if table.shapes is not None and table.n_modes and n_dof < 2:
+        sections.append(Section("AutoMAC", [Paragraph(
+            f"The shapes have {n_dof} DOF: a MAC between them is 1 by construction, so no AutoMAC is shown "
+            "(it needs shapes at two or more DOFs).", "note")]))
+    elif table.shapes is not None and table.n_modes:
         mac = np.asarray(table.mac())
         off = mac - np.diag(np.diag(mac))
         worst = np.unravel_index(int(np.argmax(off)), off.shape) if table.n_modes > 1 else (0, 0)
@@ -536,7 +541,10 @@ def run_test_report(
                   [[str(i + 1)] + [f"{mac[i, j]:.3f}" for j in range(table.n_modes)] for i in range(table.n_modes)],
                   caption="AutoMAC", name="automac"),
             Paragraph(f"Largest off-diagonal value: {off[worst]:.3f} (modes {worst[0] + 1} and {worst[1] + 1}); "
-                      f"the shapes are {len(table.dofs)} DOFs long." if table.n_modes > 1 else "One mode."),
+                      f"the shapes are {n_dof} DOFs long"
+                      + (f", fewer than the {table.n_modes} modes: they cannot all be independent, large "
+                         "off-diagonal values are then expected" if n_dof < table.n_modes else "") + "."
+                      if table.n_modes > 1 else "One mode."),
         ]))
 
     # -------- synthesis overlay

@@ -229,6 +229,8 @@ def test_real_measured_beam_frf(tmp_path, capsys):
     strong = np.sort([m["f_hz"] for m in js["modes"] if m["snr"] > 20])
     assert strong.size == 3 and np.all(np.abs(strong - f[pk]) <= 1.0)
     assert all(m["f_std"] is not None and m["f_std"] < 1.0 for m in js["modes"])
+    # one FRF: 1-DOF shapes, for which a MAC is 1 by construction: no AutoMAC figure
+    assert "automac.png" not in [Path(q).name for q in js["pngs"]]
 
 
 def test_real_geometry_file_with_displacement_coordinate_systems(tmp_path):
