@@ -421,6 +421,12 @@ def run_test_report(
     if tau is not None:
         with np.errstate(invalid="ignore"):
             table = correct_table(table, tau)
+        bad = ~(np.isfinite(table.f_hz) & (table.eta >= 0))
+        if table.n_modes and bad.any():
+            where = "--window-tau" if window_tau is not None else "the file's window metadata"
+            raise DataError(f"{path}: the exponential window tau = {tau:g} s ({where}) removes more damping than "
+                            f"the fit found in {int(bad.sum())} of {table.n_modes} modes (corrected loss factor "
+                            "< 0): these FRFs cannot have been estimated with that window")
         notes.append(f"exponential window tau = {tau:g} s: the loss factors in the table are corrected for its "
                      "added damping 2 / (omega tau); the synthesis uses the fitted (windowed) modes")
     timings["modal fit"] = time.perf_counter() - t1

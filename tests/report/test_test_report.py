@@ -320,3 +320,11 @@ def test_real_oros_mesh_element_edges():
     assert geom.n_nodes == 96 and quads["element"].size == 72 and set(quads["n_nodes"].tolist()) == {4}
     assert geom.n_nodes - geom.n_lines + quads["element"].size == 0
     assert set(np.unique(geom.lines).tolist()) == set(geom.node.tolist())  # every node on the wireframe
+
+
+def test_impossible_window_is_a_clean_error(plate_report, tmp_path, capsys):
+    """tau = 1 ms adds 2 / (omega tau) > 0.5 to every loss factor of a plate with eta = 0.02: refused by name."""
+    _, _, d = plate_report
+    rc = main(["report", str(d / "plate.uff"), "--window-tau", "0.001", "--no-refine", "--out", str(tmp_path / "w")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and "--window-tau" in err[-1] and not (tmp_path / "w" / "report.html").exists()
