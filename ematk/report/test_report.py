@@ -46,7 +46,7 @@ from .html import (
 __all__ = ["ModalReportRun", "run_test_report", "beam_layout_problem", "TEST_FIGURE_STEMS", "MAX_OVERLAY_CHANNELS"]
 
 #: Figure names (PNG stems) of the test-side report.
-TEST_FIGURE_STEMS = ("stabilisation", "automac", "synthesis", "coherence")
+TEST_FIGURE_STEMS = ("stabilisation", "automac", "synthesis", "coherence", "mode_shapes_3d")
 #: At most this many channels are drawn in the synthesis and coherence figures (all are in the tables).
 MAX_OVERLAY_CHANNELS = 8
 _METHODS = ("polymax", "rfp", "grfp")
@@ -212,7 +212,9 @@ def _fmt_c(z: complex) -> str:
     z = complex(z)
     if not (math.isfinite(z.real) and math.isfinite(z.imag)):
         return "–"
-    return f"{abs(z):.3g} ∠ {math.degrees(math.atan2(z.imag, z.real)):.0f}"
+    deg = round(math.degrees(math.atan2(z.imag, z.real)))
+    deg = 180 if deg == -180 else deg + 0  # (-180, 180], no "-0"
+    return f"{abs(z):.3g}\u00a0∠\u00a0{deg:d}°"
 
 
 def _fit(test: Any, band: tuple[float, float], method: str, refine: bool, n_modes: int | None):
@@ -348,7 +350,8 @@ def run_test_report(
     n_modes : int, optional
         At most this many modes.
     pdf : bool
-        Also write the PDF (figures and tables; the 3-D view is HTML only).
+        Also write the PDF (figures and tables; the animated 3-D view is HTML
+        only, the PDF and a PNG get the first 6 shapes as static wireframes).
     name : str
         File stem of the HTML/PDF.
     geometry : str or Path, optional
@@ -378,7 +381,7 @@ def run_test_report(
     """
     from ..io import read_frf_and_geometry, read_geometry
     from ..modal.window import correct_table, window_tau_from_metadata
-    from .geometry3d import mode_view, nodal_shapes
+    from .geometry3d import mode_view, nodal_shapes, plot_mode_shapes_3d
     from .plots import plot_coherence, plot_stabilization
 
     if method not in _METHODS:
@@ -411,13 +414,19 @@ def run_test_report(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         table, diagram = _fit(test, fband, method, refine, n_modes)
-    for w in caught:
-        notes.append(f"modal fit: {w.message}")
+    for text in dict.fromkeys(str(w.message) for w in caught):
+        notes.append(f"modal fit: {text}")
     tau = window_tau if window_tau is not None else window_tau_from_metadata(frf.metadata or {})
     table_fit = table
     if tau is not None:
         with np.errstate(invalid="ignore"):
             table = correct_table(table, tau)
+        bad = ~(np.isfinite(table.f_hz) & (table.eta >= 0))
+        if table.n_modes and bad.any():
+            where = "--window-tau" if window_tau is not None else "the file's window metadata"
+            raise DataError(f"{path}: the exponential window tau = {tau:g} s ({where}) removes more damping than "
+                            f"the fit found in {int(bad.sum())} of {table.n_modes} modes (corrected loss factor "
+                            "< 0): these FRFs cannot have been estimated with that window")
         notes.append(f"exponential window tau = {tau:g} s: the loss factors in the table are corrected for its "
                      "added damping 2 / (omega tau); the synthesis uses the fitted (windowed) modes")
     timings["modal fit"] = time.perf_counter() - t1
@@ -523,7 +532,12 @@ def run_test_report(
     sections.append(Section("Modes", mblocks))
 
     # -------- AutoMAC
-    if table.shapes is not None and table.n_modes:
+    n_dof = 0 if table.shapes is None else len(table.dofs)
+    if table.shapes is not None and table.n_modes and n_dof < 2:
+        sections.append(Section("AutoMAC", [Paragraph(
+            f"The shapes have {n_dof} DOF: a MAC between them is 1 by construction, so no AutoMAC is shown "
+            "(it needs shapes at two or more DOFs).", "note")]))
+    elif table.shapes is not None and table.n_modes:
         mac = np.asarray(table.mac())
         off = mac - np.diag(np.diag(mac))
         worst = np.unravel_index(int(np.argmax(off)), off.shape) if table.n_modes > 1 else (0, 0)
@@ -533,7 +547,10 @@ def run_test_report(
                   [[str(i + 1)] + [f"{mac[i, j]:.3f}" for j in range(table.n_modes)] for i in range(table.n_modes)],
                   caption="AutoMAC", name="automac"),
             Paragraph(f"Largest off-diagonal value: {off[worst]:.3f} (modes {worst[0] + 1} and {worst[1] + 1}); "
-                      f"the shapes are {len(table.dofs)} DOFs long." if table.n_modes > 1 else "One mode."),
+                      f"the shapes are {n_dof} DOFs long"
+                      + (f", fewer than the {table.n_modes} modes: they cannot all be independent, large "
+                         "off-diagonal values are then expected" if n_dof < table.n_modes else "") + "."
+                      if table.n_modes > 1 else "One mode."),
         ]))
 
     # -------- synthesis overlay
@@ -556,6 +573,11 @@ def run_test_report(
                 name="mode-shapes",
                 caption=f"Mode shapes on the geometry ({geom.n_nodes} nodes, {geom.n_lines} lines; red: the "
                         f"{int(measured.sum())} measured nodes, grey nodes have no measured DOF and stay still)."))
+            if pdf:  # the PDF cannot animate: the first modes as static wireframes
+                k = min(table.n_modes, 6)
+                sblocks.append(FigureBlock("mode_shapes_3d", plot_mode_shapes_3d(
+                    geom, vec, measured, labels), caption=f"The first {k} mode shapes on the geometry "
+                    "(largest real deflection; the HTML report animates every mode)"))
         else:
             notes.append("no measured DOF is on a node of the geometry: the 3-D view is left out")
     else:
