@@ -43,8 +43,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--extra", type=int, default=2, metavar="N",
                         help=f"rfp/grfp: extra computational modes for out-of-band modes, 0..{MAX_EXTRA} (default 2)")
     parser.add_argument("--no-refine", action="store_true",
-                        help="rfp/grfp: keep the linear RFP poles (no maximum-likelihood pole update; "
-                             "jackknife standard deviations)")
+                        help="keep the estimator's own poles: polymax/rfp/grfp without the maximum-likelihood "
+                             "update and mode selection (standard deviations: ML covariance plus the distance "
+                             "to the ML poles); circle: one pass of independent circles; peak: no effect")
     parser.add_argument("--response", metavar="DOF", help="response DOF label, e.g. 3Z+")
     parser.add_argument("--reference", metavar="DOF", help="reference DOF label, e.g. 1Z+")
     parser.add_argument("--damping", choices=("hysteretic", "viscous"), default="hysteretic",
@@ -75,6 +76,25 @@ def check_options(args: argparse.Namespace) -> None:
     check_float(args.f0, "--f0", 0.0, MAX_F_HZ, unit="Hz")
     check_float(args.df, "--df", 0.0, MAX_F_HZ, lo_open=True, unit="Hz")
     check_float(args.window_tau, "--window-tau", 0.0, lo_open=True, unit="s")
+
+
+#: Python argument names in library messages -> the flags of ``ematk fit``
+_FLAG_NAMES = (
+    ("no frequency column; pass f= or f0=/df=",
+     "no frequency column; give --f0 F0 --df DF (first line and line spacing in Hz)"),
+    ("the file has a frequency column; do not pass f", "the file has a frequency column; drop --f0/--df"),
+    ("; give n_modes", "; give --n-modes N"),
+    ("response=/reference=", "--response/--reference"),
+    ("pass f_key= and data_key=", "name them f and H (ematk fit cannot choose MAT variables)"),
+    ("; pass name=", "; write the FRF to its own file (ematk fit reads one FRF per file)"),
+)
+
+
+def _cli_message(msg: str) -> str:
+    """``msg`` with Python argument names replaced by ``ematk fit`` flags."""
+    for py, flag in _FLAG_NAMES:
+        msg = msg.replace(py, flag)
+    return msg
 
 
 def _read(args: argparse.Namespace):
@@ -136,7 +156,8 @@ def fit_table(frf, method: str, band=None, n_modes=None, damping: str = "hystere
               refine: bool = True):
     """Run one estimator on an FRF and return its ModalTable (used by ``run``).
 
-    ``refine`` (rfp/grfp): maximum-likelihood pole update after the linear RFP.
+    ``refine``: polymax/rfp/grfp maximum-likelihood pole update and mode selection;
+    circle: ``n_pass=3`` (``False``: 1); peak: no effect.
     """
     from .. import modal
 
@@ -147,15 +168,25 @@ def fit_table(frf, method: str, band=None, n_modes=None, damping: str = "hystere
     if method == "grfp":
         return modal.global_rfp(frf, band, n_modes, n_extra=n_extra, damping=damping, refine=refine)
     if method == "circle":
-        return modal.circle_fit(frf, band, n_modes, damping=damping)
+        return modal.circle_fit(frf, band, n_modes, damping=damping, **({} if refine else {"n_pass": 1}))
     if method == "peak":
         return modal.peak_picking(frf, band, n_modes, damping=damping)
     if method == "polymax":
         from ..modal.lscf import polymax
 
-        out = polymax(frf, band, n_modes=n_modes, damping=damping, refine=refine)
-        return out[0] if isinstance(out, tuple) else out
+        return polymax(frf, band, n_modes=n_modes, damping=damping, refine=refine)
     raise FitError(f"unknown method {method!r}; choose from {METHODS}")
+
+
+def _refined(table, args: argparse.Namespace) -> bool | None:
+    """Whether the estimator's poles were refined (None: peak picking has no refinement)."""
+    if "refined" in table.extra:
+        return bool(table.extra["refined"])
+    if args.method == "polymax":
+        return table.method != "polymax"
+    if args.method == "circle":
+        return not getattr(args, "no_refine", False)
+    return None
 
 
 def _fmt(x: float, spec: str) -> str:
@@ -165,7 +196,13 @@ def _fmt(x: float, spec: str) -> str:
 def run(args: argparse.Namespace) -> int:
     """Read the file, fit, print the mode table (or JSON)."""
     check_options(args)
-    frf = _read(args)
+    try:
+        frf = _read(args)
+    except DataError as exc:
+        msg = _cli_message(str(exc))
+        if msg == str(exc):
+            raise
+        raise DataError(msg) from exc
     if args.method == "rfp":
         frf = _pick_single(frf, args)
     elif args.response is not None or args.reference is not None:
@@ -177,9 +214,12 @@ def run(args: argparse.Namespace) -> int:
         table = fit_table(frf, args.method, band, args.n_modes, args.damping, args.extra,
                           refine=not getattr(args, "no_refine", False))
     except FitError as exc:
-        if str(args.file) in str(exc):
-            raise
-        raise FitError(f"{args.file}: {exc}") from exc
+        msg = _cli_message(str(exc))
+        if str(args.file) in msg:
+            if msg == str(exc):
+                raise
+            raise FitError(msg) from exc
+        raise FitError(f"{args.file}: {msg}") from exc
     if tau is not None:
         from ..modal.window import correct_table
 
@@ -207,7 +247,7 @@ def run(args: argparse.Namespace) -> int:
             "band": list(table.band) if table.band else None,
             "damping": table.damping,
             "window_tau_s": tau,
-            "refined": table.extra.get("refined"),
+            "refined": _refined(table, args),
             "synthesis_error": None if not math.isfinite(table.synthesis_error) else table.synthesis_error,
             "modes": records,
         }
@@ -226,6 +266,9 @@ def run(args: argparse.Namespace) -> int:
         note = table.extra.get("refine_note", "")
         lines.append("poles: maximum-likelihood update of the RFP poles" if table.extra.get("refined")
                      else f"poles: linear RFP ({note})" if note else "poles: linear RFP")
+    elif args.method == "polymax":
+        lines.append("poles: PolyMAX (--no-refine: no maximum-likelihood update)" if table.method == "polymax"
+                     else "poles: maximum-likelihood update of the PolyMAX poles")
     if tau is not None:
         lines.append(f"exponential window tau = {tau:g} s: f/eta/zeta corrected for its added "
                      "damping 2/(omega tau) (--no-window-correction: as fitted)")

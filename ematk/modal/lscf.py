@@ -92,6 +92,8 @@ on grids that start above 0 Hz (no half-bin shift).
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
 from typing import Any
 
 import numpy as np
@@ -424,8 +426,8 @@ def polymax(
     significance: float | None = None,
     min_separation: float = 1.0,
     alpha: float | None = None,
-    return_diagram: bool = False,
-) -> ModalTable | tuple[ModalTable, StabilizationDiagram, PoleSelection]:
+    return_diagram: bool | None = None,
+) -> ModalTable:
     """Modal parameters of FRFs by PolyMAX with automatic pole selection.
 
     Steps
@@ -442,9 +444,12 @@ def polymax(
        flagged (``extra["pair"]``).  ``f_std``/``eta_std`` come from the ML
        covariance.
     3. With ``refine=False``: the PolyMAX poles of the cluster medoids are
-       kept and linear LSFD gives residues; ``f_std``/``eta_std`` are NaN
-       (a delete-a-group jackknife over lines was tried and overestimated the
-       scatter over noisy draws by up to 5x, so it is not offered).
+       kept and linear LSFD gives residues; ``f_std``/``eta_std`` combine the
+       ML covariance at the data with the distance of each PolyMAX pole to
+       the ML pole computed from it
+       (:func:`ematk.modal.selection.linear_uncertainty`), and ``snr``,
+       ``pair`` and ``delta_chi2`` are those of the PolyMAX poles (no mode is
+       added or dropped).
 
     When the data have more references than responses (e.g. a roving-hammer
     test with one accelerometer) the poles are estimated from the transposed
@@ -484,9 +489,10 @@ def polymax(
     alpha : float, optional
         False-alarm probability of the mode tests [-] (default
         :data:`ematk.modal.selection.ALPHA` = 1e-3).
-    return_diagram : bool
-        Also return the first-pass :class:`StabilizationDiagram` and
-        :class:`PoleSelection`.
+    return_diagram : bool, optional
+        Deprecated (DeprecationWarning): ``True`` returns the old tuple
+        ``(table, table.diagram, table.diagram.selection)``.  The diagram is
+        always on the table, ``table.diagram``.
 
     Returns
     -------
@@ -496,7 +502,9 @@ def polymax(
         (``polymax_order``), cluster size (NaN for modes found in the
         residual), ``found_by`` ("start" / "residual"), the likelihood-ratio
         statistic ``delta_chi2``, the estimated modal SNR ``snr`` and the
-        ``pair`` flag.  With ``return_diagram``: ``(table, diagram, selection)``.
+        ``pair`` flag.  ``table.diagram`` is the first-pass
+        :class:`StabilizationDiagram`, its :class:`PoleSelection` in
+        ``table.diagram.selection``.
 
     Raises
     ------
@@ -506,7 +514,7 @@ def polymax(
         8 x 16 bytes per line and FRF; the message says how to split).
     """
     from .lsfd import lsfd
-    from .selection import ALPHA, select_modes
+    from .selection import ALPHA, linear_uncertainty, select_modes
 
     alpha = ALPHA if alpha is None else float(alpha)
 
@@ -540,12 +548,11 @@ def polymax(
     method = "polymax+ml" if refine else "polymax"
     common = dict(damping=damping, lower_residual=lower_residual, upper_residual=upper_residual)
 
+    f = np.asarray(sub.f, float)
+    H = np.asarray(sub.data, complex)
+    keep = np.isfinite(H).all(axis=(1, 2)) & ((f > 0) | (not lower_residual))
+    f, H = f[keep], H[keep]
     if refine:
-        f = np.asarray(sub.f, float)
-        H = np.asarray(sub.data, complex)
-        keep = np.isfinite(H).all(axis=(1, 2)) & ((f > 0) | (not lower_residual))
-        f, H = f[keep], H[keep]
-
         out, info = select_modes(
             f, H, sub.kind, lam2, damping=damping, lower_residual=lower_residual,
             upper_residual=upper_residual, alpha=alpha, n_modes=n_modes, info=info,
@@ -556,10 +563,20 @@ def polymax(
         table = table.replace(f_std=out["f_std"], eta_std=out["eta_std"])
     else:
         table = lsfd(sub, lam2, **common, refine=False, method=method, sort=False)
+        lu = linear_uncertainty(f, H, sub.kind, table.lambda2, damping=damping,
+                                lower_residual=lower_residual, upper_residual=upper_residual)
+        table = table.replace(f_std=lu["f_std"], eta_std=lu["eta_std"])
+        info.update(found_by=["start"] * lam2.size, delta_chi2=list(lu["delta_chi2"]),
+                    snr=list(lu["snr"]), pair=list(lu["pair"]))
 
     order = np.argsort(np.sqrt(table.lambda2).real, kind="stable")
     extra = {k: np.asarray(v)[order] for k, v in info.items()}
-    table = table.select(order).replace(extra=extra, band=diagram.band)
-    if return_diagram:
-        return table, diagram, sel
+    diagram = dataclasses.replace(diagram, selection=sel)
+    table = table.select(order).replace(extra=extra, band=diagram.band, diagram=diagram)
+    if return_diagram is not None:
+        warnings.warn("polymax(return_diagram=...) is deprecated: polymax returns the ModalTable, "
+                      "its stabilisation diagram is table.diagram (selection: table.diagram.selection)",
+                      DeprecationWarning, stacklevel=2)
+        if return_diagram:
+            return table, diagram, sel
     return table

@@ -64,15 +64,23 @@ def _as_lambda2(poles: Any) -> np.ndarray:
 class _Basis:
     """Real-coefficient basis of the modal model and its derivatives."""
 
-    def __init__(self, omega: np.ndarray, kind_power: int, damping: str, lower: bool, upper: bool):
+    def __init__(self, omega: np.ndarray, kind_power: int, damping: str, lower: bool, upper: bool,
+                 fixed: np.ndarray | None = None):
         self.w = omega
         self.iwk = (1j * omega) ** kind_power
         self.damping = damping
         self.lower = lower
         self.upper = upper
+        # fixed poles (e.g. modes outside the band): residues free, poles not updated; their
+        # columns come last, after the residual terms
+        self.fixed = np.zeros(0, complex) if fixed is None else np.asarray(fixed, complex).reshape(-1)
+        self._fixed_cols = None
+        if self.fixed.size:
+            B = self._build(self.fixed, False)[:, : 2 * self.fixed.size]
+            self._fixed_cols = B
 
     def n_cols(self, n_modes: int) -> int:
-        return 2 * n_modes + 2 * int(self.lower) + 2 * int(self.upper)
+        return 2 * n_modes + 2 * int(self.lower) + 2 * int(self.upper) + 2 * self.fixed.size
 
     def build(self, lam2: np.ndarray, deriv: bool = False):
         """Complex basis (n_f, n_c) of real coefficients; optionally d/dlambda2 pieces."""
@@ -114,6 +122,8 @@ class _Basis:
             extra += [self.iwk, 1j * self.iwk]
         if extra:
             B = np.hstack([B, np.stack(extra, axis=1)])
+        if getattr(self, "_fixed_cols", None) is not None:
+            B = np.hstack([B, self._fixed_cols])
         return (B, dcols) if deriv else B
 
     def mode_col_derivs(self, lam2: np.ndarray, dlam2: np.ndarray, dcols) -> np.ndarray:

@@ -26,36 +26,42 @@ modes.  Any FRF kind is converted exactly to receptance; the least squares
 is weighted by ``|omega|^{2p}`` so that it minimises the residual of the
 input kind.  Grids need not start at 0 Hz nor be uniform.
 
-Automatic model order (``n_modes=None``, default, with ``refine=True``): the
-linear RFP at the number of peaks gives the starting poles of
+Mode selection (``refine=True``, default): the linear RFP at the number of
+peaks (or at an explicit ``n_modes``) gives the starting poles of
 :func:`ematk.modal.selection.select_modes` (maximum-likelihood fit, modes
 added where the whitened residual peaks, split test for merged pairs,
 likelihood-ratio / modal-SNR test of every mode -- the rule shared with
 PolyMAX: every mode with modal SNR >= 6 is to be found, no spurious one;
-``extra``: ``found_by``, ``delta_chi2``, ``snr``, ``pair``).  Measured on
+``extra``: ``found_by``, ``delta_chi2``, ``snr``, ``pair``).  An explicit
+``n_modes`` is an upper bound: the ``n_modes`` most significant modes that
+pass the test are kept (fewer when the data support fewer; modes are added
+from the residual only while fewer are present, never beyond it).  Measured on
 random systems (:mod:`ematk.modal.random_systems`, 6 responses, seeds
 200-239 / 300-329 / 600-629 / 700-729): rfp on the driving point and grfp
 found every mode with SNR >= 6 at 1 %, 5 % and 10 % noise with no spurious
 mode; 95 % intervals covered the truth for 95-97 % of 240 (mode, draw)
-pairs (``benchmarks/bench_modal.py``).  With an explicit ``n_modes`` the
-fixed-order estimator below is used unchanged.
+pairs (``benchmarks/bench_modal.py``).
 
-With ``refine=True`` (default) the linear RFP poles are the starting point
-of the maximum-likelihood pole update of :func:`ematk.modal.lsfd.lsfd_arrays`
-(``refine=True``: variable-projection Levenberg-Marquardt on the FRFs in
-their input kind, where the noise is white; residues and residual terms
-projected out, then refitted with the final poles).  The out-of-band roots
-of the rational model (``n_extra``; damped, within a factor 2 of the band
-edges) are carried along in the update as models of modes outside the band
-and dropped afterwards.  ``f_std`` and
-``eta_std`` then come from the ML covariance.  The update is rejected, and
-the linear poles kept (``extra["refined"] = False``, the reason in
-``extra["refine_note"]``), on a FitError, a pole leaving the band or losing
-its damping, or a pole moving by more than ``MAX_SHIFT_STD = 10`` of its
-standard deviations (measured: at most 4.3 on the heavy-damping system over
-30 draws).  With ``refine=False`` (the classic estimator) the standard
-deviations come from a delete-group jackknife over interleaved frequency
-lines (``n_groups`` refits).  ``extra["rfp_f_hz"]``/``extra["rfp_eta"]``
+The selection runs the maximum-likelihood pole update (variable-projection
+Levenberg-Marquardt on the FRFs in their input kind, where the noise is
+white; residues and residual terms projected out, then refitted with the
+final poles); ``f_std`` and ``eta_std`` come from the ML covariance.  On a
+numerical failure of the selection the fixed-order update of
+:func:`ematk.modal.lsfd.lsfd_arrays` is used: the out-of-band roots of the
+rational model (``n_extra``; damped, within a factor 2 of the band edges)
+are carried along as models of modes outside the band and dropped
+afterwards; that update is rejected, and the linear poles kept
+(``extra["refined"] = False``, the reason in ``extra["refine_note"]``), on a
+FitError, a pole leaving the band or losing its damping, or a pole moving by
+more than ``MAX_SHIFT_STD = 10`` of its standard deviations.
+
+With ``refine=False`` (the classic linear estimator, or a rejected update)
+the linear RFP poles are reported as they are, with standard deviations
+from :func:`ematk.modal.selection.linear_uncertainty`: the ML covariance at
+the data combined with the distance of each linear pole to the ML pole
+computed from it (``var = s^2 + d^2``), and the same ``snr``/``pair``/
+``delta_chi2`` columns (the delete-group jackknife of earlier versions is
+gone; ``n_groups`` is ignored).  ``extra["rfp_f_hz"]``/``extra["rfp_eta"]``
 hold the linear RFP poles.
 
 The refined estimator is efficient: its rms error over 30 draws is
@@ -534,7 +540,14 @@ def _ml_update(prep, lam2: np.ndarray, lam_out: np.ndarray, damping: str, lower:
     return new, f_std, eta_std, ""
 
 
-def _auto_select(prep, lam2: np.ndarray, damping: str, lower: bool):
+def _input_kind(prep) -> np.ndarray:
+    """The FRFs in their input kind (where the noise is white), (n_f, n_out, n_in)."""
+    k = KIND_POWER[prep.original_kind]
+    return prep.data if k == 0 else prep.data * ((1j * prep.omega) ** k)[:, None, None]
+
+
+def _auto_select(prep, lam2: np.ndarray, damping: str, lower: bool, n_modes: int | None = None,
+                 fixed: np.ndarray | None = None):
     """Automatic mode selection (:func:`ematk.modal.selection.select_modes`) from the linear RFP poles.
 
     Runs on the FRFs in their input kind (white noise).  Returns ``(lambda2,
@@ -544,16 +557,27 @@ def _auto_select(prep, lam2: np.ndarray, damping: str, lower: bool):
     """
     from .selection import select_modes
 
-    k = KIND_POWER[prep.original_kind]
-    H = prep.data if k == 0 else prep.data * ((1j * prep.omega) ** k)[:, None, None]
     try:
-        out, info = select_modes(prep.f, H, prep.original_kind, lam2, damping=damping,
-                                 lower_residual=lower, upper_residual=True)
+        out, info = select_modes(prep.f, _input_kind(prep), prep.original_kind, lam2, damping=damping,
+                                 lower_residual=lower, upper_residual=True, n_modes=n_modes,
+                                 fixed_lambda2=fixed)
     except (np.linalg.LinAlgError, ValueError):
         return None
     order = np.argsort(out["lambda2"].real)
     extra = {key: np.asarray(info[key])[order] for key in ("found_by", "delta_chi2", "snr", "pair")}
     return out["lambda2"][order], out["f_std"][order], out["eta_std"][order], extra
+
+
+def _linear_info(prep, lam2: np.ndarray, damping: str, lower: bool, fixed: np.ndarray | None = None):
+    """``f_std``, ``eta_std`` and the selection columns of fixed poles
+    (:func:`ematk.modal.selection.linear_uncertainty`)."""
+    from .selection import linear_uncertainty
+
+    lu = linear_uncertainty(prep.f, _input_kind(prep), prep.original_kind, lam2, damping=damping,
+                            lower_residual=lower, upper_residual=True, fixed_lambda2=fixed)
+    info = {"found_by": np.array(["start"] * lam2.size), "delta_chi2": lu["delta_chi2"],
+            "snr": lu["snr"], "pair": lu["pair"]}
+    return lu["f_std"], lu["eta_std"], info
 
 
 def _rfp_table(
@@ -602,41 +626,25 @@ def _rfp_table(
     f_std = np.full(lam2.size, np.nan)
     eta_std = np.full(lam2.size, np.nan)
     sel_info: dict = {}
-    if refine and auto:
-        sel = _auto_select(prep, lam2, damping, lower)
+    lam_out = _out_of_band(lam_all, f_lo, f_hi)  # modes outside the band (fixed nuisance poles)
+    if refine:
+        sel = _auto_select(prep, lam2, damping, lower, None if auto else n_modes, lam_out)
         if sel is not None:
             lam2, f_std, eta_std, sel_info = sel
             lam_lin = _match(lam2, lam_lin)
             refined = True
             note = ""
-    if refine and not refined:
-        lam_ml, fs_ml, es_ml, note = _ml_update(prep, lam2, _out_of_band(lam_all, f_lo, f_hi),
-                                                damping, lower, MAX_SHIFT_STD)
+    if refine and not refined:  # numerical failure of the selection: fixed-order ML update
+        lam_ml, fs_ml, es_ml, note = _ml_update(prep, lam2, lam_out, damping, lower, MAX_SHIFT_STD)
         if lam_ml is not None:
             order = np.argsort(lam_ml.real)
             lam2, f_std, eta_std = lam_ml[order], fs_ml[order], es_ml[order]
             lam_lin = lam_lin[order]
             refined = True
-    # jackknife over interleaved groups of lines (linear RFP poles only)
-    G = int(n_groups) if not refined else 0
-    if G >= 2:
-        fg, eg = [], []
-        idx = np.arange(n_f)
-        for g in range(G):
-            keep = idx % G != g
-            try:
-                lg = rfp_poles(omega[keep], H[keep], w[keep], n_model, **kw)
-            except FitError:
-                continue
-            m = _match(lam2, lg)
-            fi, ei = f_eta_from_lambda2(m)
-            fg.append(fi)
-            eg.append(ei)
-        if len(fg) >= 2:
-            fg, eg = np.array(fg), np.array(eg)
-            Gv = fg.shape[0]
-            f_std = np.sqrt((Gv - 1) / Gv * np.sum((fg - fg.mean(0)) ** 2, axis=0))
-            eta_std = np.sqrt((Gv - 1) / Gv * np.sum((eg - eg.mean(0)) ** 2, axis=0))
+            sel_info = _linear_info(prep, lam2, damping, lower, lam_out)[2]
+    if not refined:  # the linear RFP poles: ML covariance + distance to the ML poles
+        f_std, eta_std, sel_info = _linear_info(prep, lam2, damping, lower, lam_out)
+    G = 0
     res, lo, up = fit_residues(omega, H, w, lam2, damping=damping, lower=lower, upper=True)
     res = res.reshape(lam2.size, n_out, n_in)
     lo = None if lo is None else lo.reshape(n_out, n_in)
@@ -716,7 +724,9 @@ def rfp(
     band : (float, float), optional
         ``(f_min, f_max)`` [Hz] (default: whole FRF).
     n_modes : int, optional
-        Number of modes in the band (default: number of peaks of |H|).
+        Number of modes in the band (default: number of peaks of |H|); with
+        ``refine=True`` an upper bound (the most significant modes that pass
+        the selection test are kept, never more).
     n_extra : int
         Extra (computational) modes in the rational model; of the physical
         poles in the band, the ``n_modes`` whose terms carry the most
@@ -731,21 +741,20 @@ def rfp(
     n_iter : int
         Sanathanan-Koerner iterations.
     n_groups : int
-        Jackknife groups for ``f_std``/``eta_std`` of the linear estimator
-        (< 2 disables; not used when the refinement succeeds).
+        Ignored (the jackknife of earlier versions; kept for compatibility).
     response, reference : str, optional
         DOF labels selecting one FRF.
     refine : bool
         Maximum-likelihood pole update after the linear RFP (default);
-        ``False`` gives the classic linear estimator with jackknife
-        standard deviations.
+        ``False`` gives the classic linear estimator (standard deviations
+        from :func:`ematk.modal.selection.linear_uncertainty`).
 
     Returns
     -------
     ModalTable
         Physical poles in the band, sorted by frequency, with residues,
         lower/upper residuals, standard deviations (ML covariance if
-        refined, else jackknife) and the synthesis error; ``method="rfp"``;
+        refined, else the linear-estimator bound) and the synthesis error; ``method="rfp"``;
         ``extra``: ``refined`` (bool), ``refine_note`` (why the update was
         not used, "" if it was), ``rfp_f_hz``/``rfp_eta`` (linear poles)
         and the model sizes.
@@ -787,7 +796,8 @@ def global_rfp(
     band : (float, float), optional
         ``(f_min, f_max)`` [Hz].
     n_modes : int, optional
-        Number of modes in the band (default: peaks of the first CMIF).
+        Number of modes in the band (default: peaks of the first CMIF); an
+        upper bound with ``refine=True`` (as in :func:`rfp`).
     n_extra, damping, n_residual, n_iter, n_groups, refine
         As in :func:`rfp` (the ML pole update fits all FRFs together, each
         weighted by its residual level).

@@ -77,7 +77,8 @@ from scipy.special import chdtri
 from ..errors import FitError
 from ..frf import KIND_POWER
 
-__all__ = ["select_modes", "SNR_MIN", "PAIR_BANDWIDTHS", "ALPHA", "pair_flags", "modal_snr_of_fit"]
+__all__ = ["select_modes", "linear_uncertainty", "SNR_MIN", "PAIR_BANDWIDTHS", "ALPHA", "pair_flags",
+           "modal_snr_of_fit"]
 
 #: modes whose modal SNR is at least this are to be found by every method [-]
 SNR_MIN = 6.0
@@ -91,6 +92,9 @@ SNR_FLOOR = 3.0
 MAX_FAILED_ADDS = 2
 #: noise std never taken below this fraction of an FRF's RMS (noise-free data) [-]
 REL_NOISE_FLOOR = 1e-7
+#: half-power bandwidths either side of a mode over which the local lack of fit of
+#: :func:`linear_uncertainty` is measured [-]
+LOCAL_BANDWIDTHS = 2.0
 _ETA_GRID = np.array([0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2])
 
 
@@ -113,7 +117,7 @@ def pair_flags(f_hz: np.ndarray, eta: np.ndarray, bandwidths: float = PAIR_BANDW
 class _Problem:
     """Whitened data and basis of one band (the fixed parts of the selection)."""
 
-    def __init__(self, f, H, kind, damping, lower, upper):
+    def __init__(self, f, H, kind, damping, lower, upper, fixed=None):
         from .lsfd import _Basis
 
         self.f = np.asarray(f, float)
@@ -126,8 +130,8 @@ class _Problem:
         self.Yc = self.H.reshape(n_f, -1)
         self.n_c = self.Yc.shape[1]
         self.rms = np.sqrt(np.mean(np.abs(self.Yc) ** 2, axis=0))
-        self.basis = _Basis(2 * np.pi * self.f, KIND_POWER[kind], damping, lower, upper)
-        self.n_extra = int(lower) + int(upper)
+        self.basis = _Basis(2 * np.pi * self.f, KIND_POWER[kind], damping, lower, upper, fixed)
+        self.n_extra = int(lower) + int(upper) + self.basis.fixed.size
 
     def fit(self, lam2, sig=None, reweight: bool = True, max_nfev: int = 200):
         """ML fit of all poles with the data whitened by ``sig`` (one pass; the
@@ -243,6 +247,7 @@ def select_modes(
     max_add: int = 8,
     n_modes: int | None = None,
     info: dict | None = None,
+    fixed_lambda2: np.ndarray | None = None,
 ) -> tuple[dict[str, Any], dict[str, list]]:
     """Mode selection with ML poles and calibrated standard deviations (module docstring).
 
@@ -272,6 +277,10 @@ def select_modes(
     info : dict of lists, optional
         Per-start-pole diagnostics carried along (entries of added modes get
         NaN / -1).
+    fixed_lambda2 : ndarray of complex, optional
+        Poles kept fixed in every fit, with free residues, never tested nor
+        reported (e.g. the roots of a rational model outside the band, which
+        model the modes there) [rad^2/s^2].
 
     Returns
     -------
@@ -289,7 +298,7 @@ def select_modes(
     """
     from .lsfd import _solve
 
-    pb = _Problem(f, H, kind, damping, lower_residual, upper_residual)
+    pb = _Problem(f, H, kind, damping, lower_residual, upper_residual, fixed_lambda2)
     n_f = pb.f.size
     f_lo, f_hi = float(pb.f.min()), float(pb.f.max())
     spacing = float(np.median(np.diff(pb.f))) if n_f > 1 else 1.0
@@ -476,3 +485,124 @@ def select_modes(
     info["snr"] = list(snr)
     info["pair"] = list(pair_flags(fe, ee) | suspect[: fe.size])
     return out, info
+
+
+def _cov_with_null_directions(pb: "_Problem", x: np.ndarray, lam2: np.ndarray, sig: np.ndarray) -> np.ndarray:
+    """``s^2 (J^T J)^+`` with infinite variance along directions the data do not determine
+    (e.g. a spurious pole without residue, whose loss factor ran to the clip)."""
+    from .lsfd import _normal_equations, _solve
+
+    Y = pb.whitened(sig)
+    B, dcols = pb.basis.build(lam2, deriv=True)
+    C, resid, Q = _solve(B, Y)
+    JtJ, _ = _normal_equations(pb.basis, x, (lam2, dcols, C, resid, Q), Y.shape)
+    dof = max(Y.size - 2 * lam2.size - pb.basis.n_cols(lam2.size) * Y.shape[1], 1)
+    s2 = float(np.sum(resid**2)) / dof
+    d = np.sqrt(np.abs(np.diag(JtJ)))
+    d[~(d > 0)] = 1.0
+    w, V = np.linalg.eigh(JtJ / np.outer(d, d))
+    null = w <= 1e-10 * max(float(w.max()), np.finfo(float).tiny)
+    cov = s2 * (V[:, ~null] / w[~null]) @ V[:, ~null].T / np.outer(d, d)
+    bad = np.any(np.abs(V[:, null]) > 1e-3, axis=1)
+    cov[bad, :] = np.inf
+    cov[:, bad] = np.inf
+    return cov
+
+
+def linear_uncertainty(
+    f: np.ndarray,
+    H: np.ndarray,
+    kind: str,
+    lambda2: np.ndarray,
+    *,
+    damping: str = "hysteretic",
+    lower_residual: bool = True,
+    upper_residual: bool = True,
+    max_nfev: int = 30,
+    fixed_lambda2: np.ndarray | None = None,
+) -> dict[str, Any]:
+    """Standard deviations, modal SNR and pair flags of poles kept as a linear estimator gave them.
+
+    For ``refine=False`` paths (PolyMAX medoids, linear RFP poles): the
+    estimate ``x_lin = (ln omega_r^2, ln eta_r)`` is not the maximum-likelihood
+    one, so its error is ``(x_lin - x_ml) + (x_ml - x_true)``.  The first part
+    is known on each data set: the ML poles are computed here from ``x_lin``
+    (variable-projection Levenberg-Marquardt, at most ``max_nfev``
+    evaluations, data whitened by the residual level of each FRF); the second
+    has the ML covariance ``s^2 (J^T J)^{-1}`` (the Cramér-Rao bound at the
+    estimate).  The reported variance is their sum,
+    ``var(x) = diag(cov_ml) + (x_lin - x_ml)^2``, propagated to
+    ``f_std = f / 2 std(u)`` [Hz] and ``eta_std = eta std(v)`` [-].  For a
+    normal ML error independent of the (known) offset ``d`` the interval
+    ``x_lin +- 1.96 sqrt(s^2 + d^2)`` covers the truth with probability
+    >= 95 % for every ``d`` (the minimum, 95 %, at ``d = 0``).
+
+    Parameters
+    ----------
+    f : ndarray (n_f,)
+        Lines [Hz] (> 0 with a lower residual).
+    H : ndarray (n_f, n_out, n_in)
+        FRFs in ``kind`` [SI unit].
+    kind : {"receptance", "mobility", "accelerance"}
+        FRF kind (the noise is taken white in this kind).
+    lambda2 : ndarray of complex (n_modes,)
+        The estimator's poles [rad^2/s^2] (kept unchanged).
+    damping : {"hysteretic", "viscous"}
+        Modal model.
+    lower_residual, upper_residual : bool
+        Residual terms (nuisance parameters).
+    max_nfev : int
+        Evaluation budget of the ML fit [-].
+    fixed_lambda2 : ndarray of complex, optional
+        Fixed poles with free residues (as in :func:`select_modes`) [rad^2/s^2].
+
+    Returns
+    -------
+    dict
+        ``f_std`` [Hz], ``eta_std`` [-], ``snr`` [-], ``pair`` (bool),
+        ``delta_chi2`` [-] per mode (NaN standard deviations where the ML fit
+        failed or a pole has no damping), ``ml_lambda2`` (the ML poles or None).
+    """
+    from .lsfd import _params, _refine
+
+    pb = _Problem(f, H, kind, damping, lower_residual, upper_residual, fixed_lambda2)
+    lam2 = np.asarray(lambda2, complex).reshape(-1)
+    m = lam2.size
+    f_hz, eta = _f_eta(lam2)
+    C, r = pb.resid(lam2)
+    sig = pb.sigma(r, m)
+    nan = np.full(m, np.nan)
+    out = {"f_std": nan.copy(), "eta_std": nan.copy(), "ml_lambda2": None,
+           "snr": pb.snr(lam2, C, np.minimum(sig, pb.sigma_robust(r))),
+           "delta_chi2": pb.delta_chi2(lam2, sig), "pair": pair_flags(f_hz, eta)}
+    if m == 0 or not np.all((lam2.real > 0) & (eta > 0)):
+        return out
+    try:
+        x_ml, cov, _ = _refine(pb.basis, pb.whitened(sig), lam2, int(max_nfev))
+    except (FitError, np.linalg.LinAlgError, ValueError):
+        return out
+    from .lsfd import _lam2
+
+    lam_ml = _lam2(x_ml)
+    if not np.all(np.isfinite(np.diag(cov))):
+        cov = _cov_with_null_directions(pb, x_ml, lam_ml, sig)
+    # local lack of fit: the whitened residual power of the ML model within
+    # LOCAL_BANDWIDTHS half-power bandwidths of each mode over its expectation
+    # (a merged pair or a missing neighbour leaves a residual there)
+    _, r_ml = pb.resid(lam_ml)
+    p = np.sum(np.abs(r_ml / sig[None]) ** 2, axis=1)  # (n_f,), E = n_c per line on noise
+    p = p / max(float(np.mean(p)), np.finfo(float).tiny)  # relative to the band average (the s^2 of cov)
+    spacing = float(np.median(np.diff(pb.f))) if pb.f.size > 1 else 1.0
+    infl = np.ones(m)
+    for i in range(m):  # loop over modes
+        near = np.abs(pb.f - f_hz[i]) <= max(LOCAL_BANDWIDTHS * eta[i] * f_hz[i], 3 * spacing)
+        if near.any():
+            infl[i] = max(1.0, float(np.mean(p[near])))
+    var = (np.diag(cov) + (_params(lam2) - x_ml) ** 2) * np.concatenate([infl, infl])
+    var = np.where(np.isnan(var), np.inf, var)  # not determined by the data: infinite std
+    sd = np.sqrt(np.maximum(var, 0.0))
+    out["f_std"] = 0.5 * f_hz * sd[:m]
+    out["eta_std"] = eta * sd[m:]
+    out["ml_lambda2"] = lam_ml
+    out["lack_of_fit"] = infl
+    return out

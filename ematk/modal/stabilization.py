@@ -99,6 +99,9 @@ class StabilizationDiagram:
         FRF kind that was fitted.
     tol_f, tol_damping, tol_mac : float
         Stability tolerances used [-].
+    selection : PoleSelection or None
+        The automatic pole selection made on this diagram
+        (:func:`ematk.modal.polymax` sets it; None otherwise).
     """
 
     order: np.ndarray
@@ -117,6 +120,7 @@ class StabilizationDiagram:
     tol_f: float = 0.01
     tol_damping: float = 0.1
     tol_mac: float = 0.02
+    selection: PoleSelection | None = None
 
     @property
     def stable(self) -> np.ndarray:

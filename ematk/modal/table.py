@@ -167,6 +167,12 @@ class ModalTable:
     extra : dict
         Method-specific per-mode diagnostics (arrays of length n_modes or
         scalars), e.g. circle-fit pair scatter.
+    diagram : object, optional
+        The estimator's stabilisation diagram
+        (:class:`ematk.modal.stabilization.StabilizationDiagram` from
+        :func:`ematk.modal.polymax`, its pole selection in
+        ``diagram.selection``); kept by :meth:`replace` / :meth:`select`, not
+        stored by :meth:`to_dict`.
     """
 
     lambda2: Any
@@ -184,6 +190,7 @@ class ModalTable:
     method: str = ""
     band: tuple[float, float] | None = None
     extra: dict = field(default_factory=dict)
+    diagram: Any = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__

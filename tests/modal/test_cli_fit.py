@@ -163,3 +163,45 @@ def test_fit_shows_each_modes_snr_and_flags_the_close_pair(tmp_path, capsys):
     assert main(["fit", str(p), "--method", "polymax"]) == 0
     text = capsys.readouterr().out
     assert "SNR  pair" in text and "yes" in text and "pair: a close pair" in text
+
+
+@pytest.mark.parametrize("method", ["polymax", "rfp", "grfp", "circle"])
+def test_no_refine_is_honoured_by_every_method(capsys, uff_file, method):
+    """--no-refine changes the poles of polymax/rfp/grfp/circle ("refined": false) and keeps
+    finite standard deviations; polymax/rfp/grfp keep the SNR and pair columns."""
+    path, truth = uff_file
+    args = _fit_args(path, method)
+    ml = run_json(capsys, *args)
+    lin = run_json(capsys, *args, "--no-refine")
+    assert ml["refined"] is True and lin["refined"] is False
+    f_ml = np.sort([m["f_hz"] for m in ml["modes"]])
+    f_lin = np.sort([m["f_hz"] for m in lin["modes"]])
+    assert f_lin.size == 3 and not np.allclose(f_ml, f_lin, rtol=1e-9)
+    assert rel_err(f_lin, truth.f_hz).max() < 1e-3
+    assert all(m["f_std"] is not None and m["f_std"] > 0 for m in lin["modes"])
+    if method != "circle":
+        assert all(m["snr"] > 6 and m["pair"] is False for m in lin["modes"])
+    assert main(["fit", str(path), *map(str, args[1:]), "--no-refine"]) == 0
+    out = capsys.readouterr().out
+    assert "SNR" in out if method != "circle" else "f_std" in out
+    if method == "polymax":
+        assert "poles: PolyMAX (--no-refine" in out
+
+
+@pytest.mark.skipif(not MEAS[0].exists(), reason="shared pyuff data not present")
+def test_messages_name_cli_flags(capsys):
+    """A text file without a frequency column: the error names --f0/--df, not Python arguments."""
+    assert main(["fit", str(MEAS[0])]) == 2
+    err = capsys.readouterr().err
+    assert "--f0" in err and "--df" in err and "f0=" not in err and "pass f=" not in err
+
+
+def test_polymax_default_band_drops_the_0_hz_line(capsys, tmp_path):
+    """A grid from 0 Hz: polymax fits from the first line above 0 Hz (the table's band says so)."""
+    from ematk.io import write_frf
+
+    frf = synthetic_frf(np.linspace(0.0, 400.0, 801), separated(), kind="accelerance", noise=0.01, seed=3)
+    path = tmp_path / "zero.uff"
+    write_frf(path, frf)
+    out = run_json(capsys, path, "--method", "polymax")
+    assert out["band"][0] == pytest.approx(0.5) and len(out["modes"]) == 3

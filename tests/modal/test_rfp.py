@@ -284,8 +284,8 @@ def test_noise_levels(noise, f_tol, eta_tol):
 def test_std_matches_scatter_over_draws(method):
     """Reported f_std / eta_std vs the scatter over 40 draws, within a factor 2.
 
-    Refined (default): the ML covariance; linear (refine=False): the
-    jackknife over 10 line groups.  Measured ratio (median reported std /
+    Refined (default): the ML covariance; linear (refine=False): the ML
+    covariance plus the distance to the ML poles (linear_uncertainty).  Measured ratio (median reported std /
     scatter) f / eta per mode: rfp 0.83 0.97 1.00 / 0.81 0.89 1.00, grfp
     0.94 1.22 1.02 / 0.92 1.03 0.93; rfp_linear 1.01 0.91 1.07 / 1.11 0.81
     1.03, grfp_linear 1.13 1.00 1.02 / 1.04 0.92 0.89.
@@ -312,29 +312,40 @@ def test_std_matches_scatter_over_draws(method):
 
 
 def test_refinement_falls_back_to_linear_poles(monkeypatch):
-    """A failed or implausible ML update keeps the linear RFP poles (and the jackknife)."""
+    """A numerical failure of the selection falls back to the fixed-order ML update; a failed or
+    implausible update keeps the linear RFP poles (with the linear-estimator standard deviations)."""
     import importlib
 
     from ematk.modal import rational
 
     lsfd_mod = importlib.import_module("ematk.modal.lsfd")  # the package's lsfd is the function
+    sel_mod = importlib.import_module("ematk.modal.selection")
 
     truth = separated()
     frf = synthetic_frf(F_SEP, truth, kind="accelerance", noise=0.01, seed=5)
     lin = rfp(frf, n_modes=3, response="1Z+", reference="1Z+", refine=False)
     assert lin.extra["refined"] is False and lin.method == "rfp"
-    assert np.all(np.isfinite(lin.f_std))  # jackknife
+    assert np.all(np.isfinite(lin.f_std) & (lin.f_std > 0))  # linear_uncertainty
+    assert np.all(lin.extra["snr"] > 6) and not np.any(lin.extra["pair"])
     ml = rfp(frf, n_modes=3, response="1Z+", reference="1Z+")
     assert ml.extra["refined"] is True and ml.method == "rfp" and ml.extra["refine_note"] == ""
     np.testing.assert_allclose(ml.extra["rfp_f_hz"], lin.f_hz, rtol=1e-12)
     assert not np.allclose(ml.lambda2, lin.lambda2, rtol=1e-9)
+
+    def linalg_boom(*args, **kwargs):
+        raise np.linalg.LinAlgError("singular on purpose")
+
+    monkeypatch.setattr(sel_mod, "select_modes", linalg_boom)
+    fb = rfp(frf, n_modes=3, response="1Z+", reference="1Z+")  # the fixed-order update
+    assert fb.extra["refined"] is True and fb.n_modes == 3
+    np.testing.assert_allclose(fb.f_hz, ml.f_hz, rtol=1e-5)
     # a pole update that moves a pole by more than MAX_SHIFT_STD stds is rejected
     monkeypatch.setattr(rational, "MAX_SHIFT_STD", 1e-3)
     tab = rfp(frf, n_modes=3, response="1Z+", reference="1Z+")
     assert tab.extra["refined"] is False and "standard deviations" in tab.extra["refine_note"]
     np.testing.assert_allclose(tab.lambda2, lin.lambda2, rtol=1e-12)
     np.testing.assert_allclose(tab.f_std, lin.f_std, rtol=1e-12)
-    monkeypatch.undo()
+    monkeypatch.setattr(rational, "MAX_SHIFT_STD", 10.0)
 
     # a FitError of the update is reported, not raised
     def boom(*args, **kwargs):
@@ -398,10 +409,12 @@ def test_poles_within_one_line_are_merged_keeping_the_better_fit():
     frf = FRF(f, d, ["1Z+", "2Z+", "3Z+"], ["1Z+"], kind="accelerance")
     tab = global_rfp(frf, None, 3, refine=False)  # the merge acts on the linear RFP poles
     assert rel_err(np.sort(tab.f_hz), t1.f_hz).max() < 1e-5, tab.f_hz
-    # the ML update then fits one common pole to the inconsistent FRFs: 300.025 Hz
-    # (between the two, nearer to the two FRFs at 300.0 Hz); 100 and 180 Hz move < 2e-5
+    # the ML fit of the selection (n_modes=3: at most 3 modes) fits one common pole to the
+    # inconsistent FRFs; FRF 3 (300.6 Hz) has the largest residual and the least weight, so the
+    # pole is the 300.0 Hz of FRFs 1-2 (measured 299.99999995; the fixed-order update gave
+    # 300.025); 100 and 180 Hz move < 2e-5
     ml = np.sort(global_rfp(frf, None, 3).f_hz)
-    assert rel_err(ml[:2], t1.f_hz[:2]).max() < 2e-5 and 300.0 < ml[2] < 300.1, ml
+    assert ml.size == 3 and rel_err(ml[:2], t1.f_hz[:2]).max() < 2e-5 and 299.99 < ml[2] < 300.1, ml
     # the merge itself, on the known poles
     prep = prepare(frf, None, "receptance")
     H = prep.data.reshape(prep.f.size, -1)
