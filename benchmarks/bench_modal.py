@@ -9,17 +9,20 @@ Sections (all in one run, same data for both tools):
   (``pol_order_high=60``), and LSCF + ``select_closest_poles`` at the peaks of
   the summed magnitude + ``get_constants`` (LSFD).  Minimum time over
   ``--repeat`` runs, modes found, frequencies.
-* ``random``: random systems of :mod:`ematk.modal.random_systems` (5-6 modes
-  60-900 Hz, a pair 2 % apart at eta 0.01, 6 responses, complex noise
-  ``--noise`` of each FRF's RMS, kinds cycling accelerance/mobility/receptance).
-  Per method: modes with modal SNR >= 6 (the rule of
-  :mod:`ematk.modal.selection`), found / missed / spurious, largest relative
-  errors of f and eta, time.  sdypy-EMA gets its poles picked at the *true*
-  frequencies (an advantage: it has no automatic selection).
-* ``coverage``: ``--draws`` noise draws of one random system; per method the
-  fraction of modes whose 95 % intervals ``f +- 1.96 f_std`` and
-  ``eta +- 1.96 eta_std`` hold the truth, and the median ratio of ``f_std``
-  and of the rms error to the Cramér-Rao bound (:func:`ematk.modal.crb.cramer_rao`).
+* ``random``: ``--systems`` random systems of :mod:`ematk.modal.random_systems`
+  (5-6 modes 60-900 Hz, a pair 2 % apart at eta 0.01, the others eta
+  0.005-0.1, 6 responses, complex noise ``--noise`` of each FRF's RMS, kinds
+  cycling accelerance/mobility/receptance) x ``--draws`` noise draws each.
+  Per method (polymax, rfp on the driving point, grfp; each with and
+  without the refinement): modes with modal SNR >= 6 (the rule of
+  :mod:`ematk.modal.selection`) found / missed, spurious modes, close pairs
+  resolved / flagged, largest relative errors of f and eta, time; and the
+  fraction of found modes whose 95 % intervals ``f +- 1.96 f_std`` and
+  ``eta +- 1.96 eta_std`` hold the truth, with the median ratio of ``f_std``
+  and the rms error to the Cramér-Rao bound at the truth
+  (:func:`ematk.modal.crb.cramer_rao`).  sdypy-EMA (LSCF + LSFD) on the same
+  data gets its poles picked at the *true* frequencies (an advantage: it has
+  no automatic selection, and no standard deviations).
 * ``memory``: PolyMAX on 300 FRFs x 4097 lines (and with ``--big`` 2000 x
   4097): time and peak of ``tracemalloc`` against the target ``20 x data + 500 MB``.
 
@@ -58,15 +61,17 @@ pm = importlib.import_module("ematk.modal.lscf")
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "pyuff"
 BAND = (20.0, 995.0)
 KINDS = ("accelerance", "mobility", "receptance")
-METHODS = ("rfp", "grfp", "polymax")
+METHODS = ("polymax", "polymax_no_refine", "rfp", "rfp_no_refine", "grfp", "grfp_no_refine")
 
 
 def fit(method: str, frf: FRF) -> ModalTable:
-    if method == "rfp":
-        return modal.rfp(frf.select(response=["1Z+"], reference=["1Z+"]))
-    if method == "grfp":
-        return modal.global_rfp(frf)
-    return pm.polymax(frf)
+    refine = not method.endswith("_no_refine")
+    name = method.replace("_no_refine", "")
+    if name == "rfp":
+        return modal.rfp(frf.select(response=["1Z+"], reference=["1Z+"]), refine=refine)
+    if name == "grfp":
+        return modal.global_rfp(frf, refine=refine)
+    return pm.polymax(frf, refine=refine)
 
 
 def timed(fn, repeat: int = 1):
@@ -158,85 +163,92 @@ def sdypy_random(s) -> tuple[np.ndarray, np.ndarray, float]:
     return np.asarray(fr), np.asarray(eta), dt
 
 
-def random_section(n_systems: int, noise: float) -> dict:
-    out = {}
-    for method in METHODS + ("sdypy",):
-        c = dict(systems=0, clear=0, found_clear=0, missed=0, spurious=0, weak=0, found_weak=0,
-                 pairs_found_flagged=0, time_s=0.0, max_f_rel_err=0.0, max_eta_rel_err=0.0)
-        for k in range(n_systems):
-            seed = 500 + k
-            s = random_system(seed, KINDS[k % 3], noise=noise, df=1.0)
-            if method == "sdypy":
-                f_est, eta_est, dt = sdypy_random(s)
-                flag = None
-            else:
-                table, dt = timed(lambda method=method, s=s: fit(method, s.frf()))
-                f_est, eta_est, flag = table.f_hz, table.eta, table.extra.get("pair")
-            snr = (modal_snr(s.f, s.f_hz, s.eta, s.A[:, :1], s.sigma[:1], s.kind) if method == "rfp"
-                   else s.snr)
-            hit, spur = match_modes(s.f_hz, s.eta, f_est)
-            clear = snr >= SNR_MIN
-            c["systems"] += 1
-            c["clear"] += int(clear.sum())
-            c["found_clear"] += int(np.sum(hit[clear] >= 0))
-            c["missed"] += int(np.sum(hit[clear] < 0))
-            c["weak"] += int(np.sum(~clear))
-            c["found_weak"] += int(np.sum(hit[~clear] >= 0))
-            c["spurious"] += int(spur.sum())
-            c["time_s"] += dt
-            a, b = s.pair
-            if flag is not None and hit[a] >= 0 and hit[b] >= 0:
-                c["pairs_found_flagged"] += int(bool(flag[hit[a]]) and bool(flag[hit[b]]))
-            j = hit >= 0
-            if j.any():
-                c["max_f_rel_err"] = max(c["max_f_rel_err"],
-                                         float(np.max(np.abs(f_est[hit[j]] / s.f_hz[j] - 1))))
-                c["max_eta_rel_err"] = max(c["max_eta_rel_err"],
-                                           float(np.max(np.abs(eta_est[hit[j]] / s.eta[j] - 1))))
-        out[method] = c
-    return out
-
-
-# ---------------------------------------------------------------- coverage
 def truth_table(s) -> ModalTable:
     lam2 = (2 * np.pi * s.f_hz) ** 2 * (1 + 1j * s.eta)
     return ModalTable(lambda2=lam2, residues=s.A[:, :, None],
                       response=[f"{j}Z+" for j in range(1, s.A.shape[1] + 1)], reference=["1Z+"])
 
 
-def coverage_section(n_draws: int, seed: int, noise: float) -> dict:
-    base = random_system(seed, "accelerance", noise=noise, df=1.0)
-    tt = truth_table(base)
-    out = {"seed": seed, "f_hz": base.f_hz.tolist(), "eta": base.eta.tolist(), "snr": base.snr.tolist()}
-    for method in METHODS:
-        kw = dict(response=["1Z+"], reference=["1Z+"]) if method == "rfp" else {}
-        sig = base.sigma[:1, None] if method == "rfp" else base.sigma[:, None]
-        bound = cramer_rao(base.f, tt, "accelerance", sig, **kw)
-        zf, ze, ratio, err_f = [], [], [], []
-        missed = spurious = 0
+def _counter() -> dict:
+    return dict(fits=0, clear=0, found_clear=0, missed=0, spurious=0, weak=0, found_weak=0,
+                pairs=0, pairs_resolved=0, pairs_flagged=0, time_s=0.0, max_f_rel_err=0.0,
+                max_eta_rel_err=0.0, z_f=[], z_eta=[], std_over_crb=[], err_over_crb=[], n_inf=0)
+
+
+def random_section(n_systems: int, n_draws: int, noise: float) -> dict:
+    """Random systems x noise draws: detection counts, accuracy, 95 % coverage, CRB ratios.
+
+    System ``k`` is :func:`random_system` (seed ``500 + k``, kinds cycling), draw ``d`` its
+    noise redrawn with seed ``10_000 + 100 k + d``.  Counts are over modes with modal SNR >=
+    SNR_MIN ("clear"; rfp: the SNR of its one FRF); coverage over every true mode found:
+    ``|est - true| < 1.96 std``.  sdypy-EMA (LSCF + LSFD, poles picked at the *true*
+    frequencies: it has no automatic selection) on the same data.
+    """
+    out = {m: _counter() for m in METHODS + ("sdypy",)}
+    for k in range(n_systems):
+        base = random_system(500 + k, KINDS[k % 3], noise=noise, df=1.0)
+        tt = truth_table(base)
+        bounds = {"all": cramer_rao(base.f, tt, base.kind, base.sigma[:, None]),
+                  "one": cramer_rao(base.f, tt, base.kind, base.sigma[:1, None], response=["1Z+"],
+                                    reference=["1Z+"])}
+        snr_one = modal_snr(base.f, base.f_hz, base.eta, base.A[:, :1], base.sigma[:1], base.kind)
         for d in range(n_draws):
-            s = base.redraw(10_000 + d)
-            table = fit(method, s.frf())
-            hit, spur = match_modes(s.f_hz, s.eta, table.f_hz)
-            missed += int(np.sum(hit < 0))
-            spurious += int(spur.sum())
-            for i, j in enumerate(hit):
-                if j < 0:
-                    continue
-                zf.append((table.f_hz[j] - s.f_hz[i]) / table.f_std[j])
-                ze.append((table.eta[j] - s.eta[i]) / table.eta_std[j])
-                ratio.append(table.f_std[j] / bound.f_std[i])
-                err_f.append((table.f_hz[j] - s.f_hz[i]) / bound.f_std[i])
-        zf, ze = np.asarray(zf), np.asarray(ze)
-        out[method] = {
-            "intervals": int(zf.size),
-            "missed": missed,
-            "spurious": spurious,
-            "coverage_f": float(np.mean(np.abs(zf) < 1.96)),
-            "coverage_eta": float(np.mean(np.abs(ze) < 1.96)),
-            "median_f_std_over_crb": float(np.median(ratio)),
-            "rms_f_error_over_crb": float(np.sqrt(np.mean(np.square(err_f)))),
-        }
+            s = base.redraw(10_000 + 100 * k + d)
+            for method in METHODS + ("sdypy",):
+                c = out[method]
+                if method == "sdypy":
+                    f_est, eta_est, dt = sdypy_random(s)
+                    table = None
+                else:
+                    table, dt = timed(lambda method=method, s=s: fit(method, s.frf()))
+                    f_est, eta_est = table.f_hz, table.eta
+                single = method.startswith("rfp")
+                snr = snr_one if single else base.snr
+                bound = bounds["one" if single else "all"]
+                hit, spur = match_modes(s.f_hz, s.eta, f_est)
+                clear = snr >= SNR_MIN
+                c["fits"] += 1
+                c["clear"] += int(clear.sum())
+                c["found_clear"] += int(np.sum(hit[clear] >= 0))
+                c["missed"] += int(np.sum(hit[clear] < 0))
+                c["weak"] += int(np.sum(~clear))
+                c["found_weak"] += int(np.sum(hit[~clear] >= 0))
+                c["spurious"] += int(spur.sum())
+                c["time_s"] += dt
+                a, b = s.pair
+                if clear[a] and clear[b]:
+                    c["pairs"] += 1
+                    both = hit[a] >= 0 and hit[b] >= 0
+                    c["pairs_resolved"] += int(both)
+                    flag = None if table is None else table.extra.get("pair")
+                    if flag is not None and both:
+                        c["pairs_flagged"] += int(bool(flag[hit[a]]) and bool(flag[hit[b]]))
+                for i, j in enumerate(hit):
+                    if j < 0:
+                        continue
+                    c["max_f_rel_err"] = max(c["max_f_rel_err"], float(abs(f_est[j] / s.f_hz[i] - 1)))
+                    c["max_eta_rel_err"] = max(c["max_eta_rel_err"], float(abs(eta_est[j] / s.eta[i] - 1)))
+                    if table is None:
+                        continue
+                    fs, es = float(table.f_std[j]), float(table.eta_std[j])
+                    c["n_inf"] += int(not (np.isfinite(fs) and np.isfinite(es)))
+                    c["z_f"].append((f_est[j] - s.f_hz[i]) / fs)
+                    c["z_eta"].append((eta_est[j] - s.eta[i]) / es)
+                    c["std_over_crb"].append(fs / bound.f_std[i])
+                    c["err_over_crb"].append((f_est[j] - s.f_hz[i]) / bound.f_std[i])
+        # progress (and a partial record if the run is cut short)
+        part = {m: {key: (float(np.mean(np.abs(np.asarray(v)) < 1.96)) if key in ("z_f", "z_eta") and v else v)
+                    for key, v in c.items() if key not in ("std_over_crb", "err_over_crb")}
+                for m, c in out.items()}
+        print(f"random: system {k + 1}/{n_systems} done: {json.dumps(_finite(part))}", file=sys.stderr, flush=True)
+    for c in out.values():
+        zf, ze = np.asarray(c.pop("z_f")), np.asarray(c.pop("z_eta"))
+        r, e = np.asarray(c.pop("std_over_crb")), np.asarray(c.pop("err_over_crb"))
+        c["intervals"] = int(zf.size)
+        c["coverage_f"] = float(np.mean(np.abs(zf) < 1.96)) if zf.size else float("nan")
+        c["coverage_eta"] = float(np.mean(np.abs(ze) < 1.96)) if ze.size else float("nan")
+        c["median_f_std_over_crb"] = float(np.median(r)) if r.size else float("nan")
+        c["rms_f_error_over_crb"] = float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
     return out
 
 
@@ -275,23 +287,21 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--noise", type=float, default=0.01, help="noise std / FRF RMS [-]")
-    ap.add_argument("--systems", type=int, default=12, help="random systems per method")
-    ap.add_argument("--draws", type=int, default=40, help="noise draws of the coverage study")
+    ap.add_argument("--systems", type=int, default=12, help="random systems")
+    ap.add_argument("--draws", type=int, default=5, help="noise draws of each random system")
     ap.add_argument("--repeat", type=int, default=3, help="timing repeats (minimum is kept)")
-    ap.add_argument("--quick", action="store_true", help="4 systems, 10 draws, 1 repeat")
+    ap.add_argument("--quick", action="store_true", help="4 systems, 2 draws, 1 repeat")
     ap.add_argument("--big", action="store_true", help="also 2000 FRFs x 4097 lines")
-    ap.add_argument("--sections", default="measured,random,coverage,memory")
+    ap.add_argument("--sections", default="measured,random,memory")
     args = ap.parse_args(argv)
     if args.quick:
-        args.systems, args.draws, args.repeat = 4, 10, 1
+        args.systems, args.draws, args.repeat = 4, 2, 1
     sections = args.sections.split(",")
     out: dict = {"noise": args.noise}
     if "measured" in sections:
         out["measured"] = measured(args.repeat)
     if "random" in sections:
-        out["random"] = random_section(args.systems, args.noise)
-    if "coverage" in sections:
-        out["coverage"] = coverage_section(args.draws, 7, args.noise)
+        out["random"] = random_section(args.systems, args.draws, args.noise)
     if "memory" in sections:
         out["memory"] = [memory_case(300)] + ([memory_case(2000)] if args.big else [])
     if args.json:
@@ -308,23 +318,23 @@ def main(argv=None) -> int:
         w(f"  sdypy f [Hz] {np.round(m['sdypy_f_hz'], 2)}\n")
         w(f"  modes per single FRF: {m['per_frf']}\n")
     if "random" in out:
-        w(f"\nrandom systems ({args.systems}, noise {args.noise:g}; SNR rule >= {SNR_MIN:g})\n")
-        w(f"  {'method':8s} {'clear':>5s} {'found':>5s} {'missed':>6s} {'spur':>4s} {'weak':>4s} "
-          f"{'wfound':>6s} {'pairs':>5s} {'max df/f':>9s} {'max deta/eta':>12s} {'time s':>7s}\n")
+        w(f"\nrandom systems: {args.systems} systems x {args.draws} noise draws, noise {args.noise:g}; "
+          f"clear = modal SNR >= {SNR_MIN:g}\n")
+        w(f"  {'method':18s} {'clear':>5s} {'found':>5s} {'missed':>6s} {'spur':>4s} {'weak':>4s} "
+          f"{'wfound':>6s} {'pairs':>5s} {'resolv':>6s} {'flag':>4s} {'max df/f':>9s} {'max deta/eta':>12s} "
+          f"{'time s':>7s}\n")
         for k, c in out["random"].items():
-            w(f"  {k:8s} {c['clear']:5d} {c['found_clear']:5d} {c['missed']:6d} {c['spurious']:4d} "
-              f"{c['weak']:4d} {c['found_weak']:6d} {c['pairs_found_flagged']:5d} {c['max_f_rel_err']:9.2e} "
-              f"{c['max_eta_rel_err']:12.2e} {c['time_s']:7.1f}\n")
-        w("  (sdypy: poles picked at the true frequencies; no automatic selection)\n")
-    if "coverage" in out:
-        c = out["coverage"]
-        w(f"\ncoverage of 95 % intervals, {args.draws} draws of system seed {c['seed']} "
-          f"(f {np.round(c['f_hz'], 1)}, SNR {np.round(c['snr'], 0)})\n")
+            w(f"  {k:18s} {c['clear']:5d} {c['found_clear']:5d} {c['missed']:6d} {c['spurious']:4d} "
+              f"{c['weak']:4d} {c['found_weak']:6d} {c['pairs']:5d} {c['pairs_resolved']:6d} "
+              f"{c['pairs_flagged']:4d} {c['max_f_rel_err']:9.2e} {c['max_eta_rel_err']:12.2e} {c['time_s']:7.1f}\n")
+        w("  (sdypy: LSCF + LSFD with the poles picked at the true frequencies; no automatic selection)\n")
+        w("\n  95 % intervals (every true mode found), next to the Cramer-Rao bound at the truth\n")
+        w(f"  {'method':18s} {'n':>5s} {'cov f':>6s} {'cov eta':>7s} {'inf std':>7s} "
+          f"{'med f_std/CRB':>13s} {'rms f err/CRB':>13s}\n")
         for k in METHODS:
-            r = c[k]
-            w(f"  {k:8s} n={r['intervals']:4d} f {r['coverage_f']:.3f} eta {r['coverage_eta']:.3f} "
-              f"median f_std/CRB {r['median_f_std_over_crb']:.3f} rms f error/CRB {r['rms_f_error_over_crb']:.3f} "
-              f"missed {r['missed']} spurious {r['spurious']}\n")
+            c = out["random"][k]
+            w(f"  {k:18s} {c['intervals']:5d} {c['coverage_f']:6.3f} {c['coverage_eta']:7.3f} {c['n_inf']:7d} "
+              f"{c['median_f_std_over_crb']:13.3f} {c['rms_f_error_over_crb']:13.3f}\n")
     if "memory" in out:
         w("\nmemory (tracemalloc peak)\n")
         for r in out["memory"]:

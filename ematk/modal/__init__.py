@@ -23,7 +23,8 @@ Results are :class:`ModalTable` objects (conventions in
 dependence ``e^{+i omega t}``, physical omega-plane poles ``Im > 0``), with
 MAC / MPC / MPD (:mod:`ematk.modal.mac`) and FRF synthesis.  Synthetic test
 data with known modes: :func:`make_modes`, :func:`synthetic_frf`,
-:func:`frf_from_matrices`, :func:`modes_from_matrices`.  Tables identified
+:func:`frf_from_matrices`, :func:`modes_from_matrices`.  Modes of two sets
+(test/model, two estimators, sweep steps) are paired by :func:`pair_modes`.  Tables identified
 from exponentially windowed FRFs are corrected by :func:`correct_table`
 (``tau`` from :func:`window_tau_from_metadata`).
 """
@@ -118,6 +119,10 @@ __all__ = [
     "RandomSystem",
     "modal_snr",
     "match_modes",
+    "linear_uncertainty",
+    # the one mode pairing
+    "pair_modes",
+    "ModePairs",
 ]
 
 # PolyMAX, stabilisation and LSFD live in their own modules (imported last:
@@ -133,5 +138,6 @@ from .lscf import (  # noqa: E402
 )
 from .lsfd import lsfd, lsfd_arrays  # noqa: E402
 from .random_systems import RandomSystem, match_modes, modal_snr, random_system  # noqa: E402
-from .selection import SNR_MIN, pair_flags, select_modes  # noqa: E402
+from .pairing import ModePairs, pair_modes  # noqa: E402
+from .selection import SNR_MIN, linear_uncertainty, pair_flags, select_modes  # noqa: E402
 from .window import correct_table, window_tau_from_metadata  # noqa: E402
