@@ -55,8 +55,11 @@ afterwards; that update is rejected, and the linear poles kept
 FitError, a pole leaving the band or losing its damping, or a pole moving by
 more than ``MAX_SHIFT_STD = 10`` of its standard deviations.
 
-With ``refine=False`` (the classic linear estimator, or a rejected update)
-the linear RFP poles are reported as they are, with standard deviations
+With ``refine=False`` (the classic linear estimator) the physical roots of
+the rational model that pass the test of the selection with the poles fixed
+(:func:`ematk.modal.selection.fixed_pole_selection`; at most ``n_modes``) are
+kept; they, or the linear poles of a rejected update, are reported as they
+are, with standard deviations
 from :func:`ematk.modal.selection.linear_uncertainty`: the ML covariance at
 the data combined with the distance of each linear pole to the ML pole
 computed from it (``var = s^2 + d^2``), and the same ``snr``/``pair``/
@@ -613,20 +616,35 @@ def _rfp_table(
     omega = prep.omega
     f_lo, f_hi = float(prep.f[0]), float(prep.f[-1])
     kw = dict(damping=damping, n_residual=n_residual, n_iter=n_iter)
-    n_model = n_modes + int(n_extra)
+    # without refinement and without a given n_modes, twice the peak count: modes hidden in a
+    # neighbour's shoulder get a root, and the test below drops the roots the data do not support
+    n_model = (2 * n_modes if auto and not refine else n_modes) + int(n_extra)
     lam_all = rfp_poles(omega, H, w, n_model, **kw)
     lam2 = _physical(lam_all, f_lo, f_hi)
-    lam2 = _strongest(lam2, omega, H, w, n_modes, damping)
+    lower = bool(np.all(omega > 0))
+    lam_out = _out_of_band(lam_all, f_lo, f_hi)  # modes outside the band (fixed nuisance poles)
+    if refine:
+        lam2 = _strongest(lam2, omega, H, w, n_modes, damping)
+    elif lam2.size:
+        # no refinement: every physical root the data support (the test of the selection with
+        # the poles fixed), at most n_modes when given
+        from .selection import fixed_pole_selection
+
+        lam2 = _merge_close(lam2, omega, H, w, damping)
+        keep = fixed_pole_selection(prep.f, _input_kind(prep), prep.original_kind, lam2, damping=damping,
+                                    lower_residual=lower, upper_residual=True,
+                                    n_modes=None if auto else n_modes, fixed_lambda2=lam_out)
+        if keep.size == 0:
+            raise FitError(f"no RFP pole in {f_lo:g}..{f_hi:g} Hz passed the significance test")
+        lam2 = lam2[keep]
     if lam2.size == 0:
         raise FitError(f"RFP found no physical pole in {f_lo:g}..{f_hi:g} Hz")
-    lower = bool(np.all(omega > 0))
     lam_lin = lam2
     refined = False
     note = "refine=False"
     f_std = np.full(lam2.size, np.nan)
     eta_std = np.full(lam2.size, np.nan)
     sel_info: dict = {}
-    lam_out = _out_of_band(lam_all, f_lo, f_hi)  # modes outside the band (fixed nuisance poles)
     if refine:
         sel = _auto_select(prep, lam2, damping, lower, None if auto else n_modes, lam_out)
         if sel is not None:

@@ -77,7 +77,7 @@ from scipy.special import chdtri
 from ..errors import FitError
 from ..frf import KIND_POWER
 
-__all__ = ["select_modes", "linear_uncertainty", "SNR_MIN", "PAIR_BANDWIDTHS", "ALPHA", "pair_flags",
+__all__ = ["select_modes", "linear_uncertainty", "fixed_pole_selection", "SNR_MIN", "PAIR_BANDWIDTHS", "ALPHA", "pair_flags",
            "modal_snr_of_fit"]
 
 #: modes whose modal SNR is at least this are to be found by every method [-]
@@ -606,3 +606,61 @@ def linear_uncertainty(
     out["ml_lambda2"] = lam_ml
     out["lack_of_fit"] = infl
     return out
+
+
+def fixed_pole_selection(
+    f: np.ndarray,
+    H: np.ndarray,
+    kind: str,
+    lambda2: np.ndarray,
+    *,
+    damping: str = "hysteretic",
+    lower_residual: bool = True,
+    upper_residual: bool = True,
+    alpha: float = ALPHA,
+    snr_floor: float = SNR_FLOOR,
+    n_modes: int | None = None,
+    fixed_lambda2: np.ndarray | None = None,
+) -> np.ndarray:
+    """Which of a linear estimator's poles the data support, with the poles kept as they are.
+
+    The test of :func:`select_modes` (likelihood ratio of each mode with the others
+    fixed above ``chi2.isf(alpha / n_f, 2 + 2 n_frf)`` and modal SNR >= ``snr_floor``;
+    poles outside the band, without damping or closer than one line to another
+    dropped), applied to fixed poles: the least significant failing pole is dropped
+    until all pass; then at most ``n_modes`` (the most significant) are kept.  No
+    pole is moved or added (the ``refine=False`` paths).
+
+    Returns
+    -------
+    ndarray of int
+        Indices of the kept poles in ``lambda2`` (ascending).
+    """
+    pb = _Problem(f, H, kind, damping, lower_residual, upper_residual, fixed_lambda2)
+    lam2 = np.asarray(lambda2, complex).reshape(-1)
+    n_f = pb.f.size
+    thr = float(chdtri(2 + 2 * pb.n_c, alpha / n_f))
+    spacing = float(np.median(np.diff(pb.f))) if n_f > 1 else 1.0
+    fe, ee = _f_eta(lam2)
+    idx = np.flatnonzero(np.isfinite(fe) & (fe >= pb.f.min()) & (fe <= pb.f.max()) & (ee > 0) & (ee < 0.5))
+    drop = np.zeros(0)
+    while idx.size:
+        l2 = lam2[idx]
+        C, r = pb.resid(l2)
+        sig = pb.sigma(r, l2.size)
+        drop = pb.delta_chi2(l2, sig)
+        score = np.minimum(drop / thr, pb.snr(l2, C, np.minimum(sig, pb.sigma_robust(r))) / snr_floor)
+        srt = np.argsort(fe[idx])
+        close = np.flatnonzero(np.diff(fe[idx][srt]) < spacing)
+        if close.size:
+            pair = srt[[close[0], close[0] + 1]]
+            worst = int(pair[np.argmin(score[pair])])
+        else:
+            worst = int(np.argmin(score))
+            if score[worst] >= 1.0:
+                break
+        idx = np.delete(idx, worst)
+        drop = np.delete(drop, worst)
+    if n_modes is not None and idx.size > n_modes:
+        idx = np.sort(idx[np.argsort(-drop, kind="stable")[: int(n_modes)]])
+    return idx
