@@ -137,7 +137,7 @@ from .lscf import (  # noqa: E402
     stabilization,
 )
 from .lsfd import lsfd, lsfd_arrays  # noqa: E402
-from .random_systems import RandomSystem, match_modes, modal_snr, random_system  # noqa: E402
 from .pairing import ModePairs, pair_modes  # noqa: E402
+from .random_systems import RandomSystem, match_modes, modal_snr, random_system  # noqa: E402
 from .selection import SNR_MIN, linear_uncertainty, pair_flags, select_modes  # noqa: E402
 from .window import correct_table, window_tau_from_metadata  # noqa: E402
