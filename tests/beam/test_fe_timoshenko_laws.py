@@ -182,9 +182,7 @@ def test_viscous_law_frf_equals_hand_built_damping_matrix():
     np.testing.assert_allclose(H, Hh, rtol=1e-10, atol=1e-13 * np.abs(Hh).max())
 
 
-def test_modal_method_with_laws_is_refused():
-    with pytest.raises(ModelError, match="method='direct'"):
-        b.fe_frf_array(_law_system(FRAC), F[:3], 0.2, 0.2, method="modal")
+# method="modal" with laws is implemented now: tests/beam/test_fe_law_modal.py
 
 
 # --- 4. complex modes with frequency-dependent supports --------------------------------------------

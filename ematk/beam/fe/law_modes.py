@@ -47,11 +47,12 @@ def _law_modes_check(model: FEModel) -> None:
         raise ModelError("rigid-body freedom with frequency-dependent supports is not supported by law_modes")
 
 
-def _augmented_modes(
-    model: FEModel, n: int | None, f_max: float | None, polish: bool = True, rtol: float = 1e-10,
-    max_iter: int = 60,
-) -> FEModes:
-    """Exact state augmentation: one massless internal DOF per Maxwell arm and support direction."""
+def _augmented_pencil(model: FEModel, w0: float | None = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+    """First-order pencil ``(A, B)`` of the state augmentation, balanced; ``(A, B, D, M_r, N_r)``.
+
+    State ``y = [D_q^-1 q, s D_q^-1 q, D_z^-1 z]`` (``x = D y`` balancing): ``s B y = A y`` for the free
+    problem and ``(s B - A) y = [0, D_q F_r, 0]`` for a force ``F_r`` on the reduced DOFs.
+    """
     Kr, Mr = model.reduced()
     Kr = Kr.toarray() if hasattr(Kr, "toarray") else np.asarray(Kr, complex)
     Mr = Mr.toarray() if hasattr(Mr, "toarray") else np.asarray(Mr, float)
@@ -78,6 +79,8 @@ def _augmented_modes(
             A[z, :Nr] += np.outer(Aa[1:, 0], p)
             A[z, z] += Aa[1:, 1:]
         j += m
+    if np.any(C[:Nr, Nr:] != 0) or np.any(C[Nr:, :Nr] != 0):  # pragma: no cover - structure of the laws
+        raise ModelError("state augmentation: damping coupling between q and internal DOFs is not supported")
     # (K + s C + s^2 M) x = 0 with s = i lambda (time dependence e^{+i lambda t}).  The internal
     # DOFs are massless with damping only (C_zz = diag(k_j tau_j) > 0, no C_qz): the first-order
     # form on [q, v = s q, z] has a nonsingular B and no infinite eigenvalues,
@@ -88,19 +91,30 @@ def _augmented_modes(
     Ks = D[:, None] * K * D[None, :]
     Cs = D[:, None] * C * D[None, :]
     Ms = D[:Nr, None] * Mr * D[None, :Nr]
-    w0 = 1.0
+    if w0 is None:  # velocity scale v = s q / w0: the median nodal frequency of the balanced matrices
+        w0 = float(np.median(np.sqrt(np.abs(np.diag(Ks)[:Nr]) / np.maximum(np.diag(Ms), 1e-300))))
     q, z = slice(0, Nr), slice(Nr, Na)
     Z0 = np.zeros
     A = np.block([
-        [Z0((Nr, Nr)), np.eye(Nr), Z0((Nr, nz))],
-        [-Ks[q, q] / w0**2, -Cs[q, q] / w0, -Ks[q, z] / w0**2],
-        [-Ks[z, q] / w0, Z0((nz, Nr)), -Ks[z, z] / w0],
+        [Z0((Nr, Nr)), w0 * np.eye(Nr), Z0((Nr, nz))],
+        [-Ks[q, q] / w0, -Cs[q, q], -Ks[q, z] / w0],
+        [-Ks[z, q], Z0((nz, Nr)), -Ks[z, z]],
     ])
     B = np.block([
         [np.eye(Nr), Z0((Nr, Nr)), Z0((Nr, nz))],
         [Z0((Nr, Nr)), Ms, Z0((Nr, nz))],
         [Z0((nz, Nr)), Z0((nz, Nr)), Cs[z, z]],
     ])
+    return A, B, D, Mr, Nr
+
+
+def _augmented_modes(
+    model: FEModel, n: int | None, f_max: float | None, polish: bool = True, rtol: float = 1e-10,
+    max_iter: int = 60,
+) -> FEModes:
+    """Exact state augmentation: one massless internal DOF per Maxwell arm and support direction."""
+    A, B, D, Mr, Nr = _augmented_pencil(model)
+    w0 = 1.0
     sv, V = sla.eig(A, B)
     ok = np.isfinite(sv)
     lam = -1j * w0 * sv[ok]
@@ -267,3 +281,116 @@ def law_residual(model: FEModel, lambda2: Any) -> np.ndarray:
     Z = model.reduced_at(lam) - lam2[:, None, None] * Mr[None]
     sv = np.linalg.svd(Z, compute_uv=False)
     return sv[:, -1] / sv[:, 0]
+
+
+
+
+def _mode_subset(lam: np.ndarray, n_modes: int | None) -> np.ndarray:
+    """State modes kept by a truncated expansion: every relaxation root (``Re lambda = 0``) and
+    the ``2 n_modes`` oscillatory roots (both signs of ``Re lambda``) of smallest ``|lambda|``."""
+    if n_modes is None:
+        return np.arange(lam.size)
+    osc = np.abs(lam.real) > 1e-9 * np.abs(lam)
+    o = np.flatnonzero(osc)
+    o = o[np.argsort(np.abs(lam[o]), kind="stable")][: 2 * int(n_modes)]
+    return np.sort(np.concatenate([np.flatnonzero(~osc), o]))
+
+
+def augmented_modal_frf(model: FEModel, omega: np.ndarray, Fr: np.ndarray, Sr: np.ndarray,
+                        n_modes: int | None = None) -> np.ndarray:
+    """Receptance by the modal expansion of the state augmentation (Maxwell, viscous, hysteretic laws).
+
+    The augmented problem is linear in ``s = i omega``: ``(s B - A) y = [0, D_q F_r, 0]``.  With the
+    right and left eigenvectors of the pencil (``A v_r = s_r B v_r``, ``u_r^H A = s_r u_r^H B``; the
+    pencil is not symmetric)
+    ``(s B - A)^-1 = sum_r v_r u_r^H / ((s - s_r) u_r^H B v_r)``, summed over **every** state mode
+    (both members of each oscillatory pair and the relaxation roots of the Maxwell arms): exact
+    for the discrete model up to the eigen-solve's rounding.
+
+    Parameters
+    ----------
+    model : FEModel
+        Model with law supports that can be augmented.
+    omega : ndarray, shape (n_f,)
+        Angular frequencies [rad/s] (complex with a window).
+    Fr : ndarray, shape (N_r, n_in)
+        Reduced unit loads.
+    Sr : ndarray, shape (n_out, N_r)
+        Reduced response selection.
+    n_modes : int, optional
+        Oscillatory modes kept (both roots of each; relaxation roots always kept) [-]; default all.
+
+    Returns
+    -------
+    ndarray, complex, shape (n_f, n_out, n_in)
+        Receptance [m/N].
+    """
+    if not _can_augment(model):
+        raise ModelError("augmented_modal_frf needs Maxwell, viscous or hysteretic laws only")
+    _law_modes_check(model)
+    A, B, D, _, Nr = _augmented_pencil(model, None)
+    w0 = float(np.real(A[0, Nr]))
+    b = np.zeros((A.shape[0], Fr.shape[1]), complex)
+    b[Nr : 2 * Nr] = D[:Nr, None] * Fr / w0
+    # standard form B^-1 A: LAPACK's geev balances it (measured: 4e-10 of the peak against 6e-7
+    # for the QZ pencil, whose soft modes keep the rounding of the stiff ones)
+    A = np.linalg.solve(B, A)
+    b = np.linalg.solve(B, b)
+    sv, vl, vr = sla.eig(A, left=True, right=True)
+    if not np.all(np.isfinite(sv)):  # pragma: no cover - B is nonsingular by construction
+        raise ModelError("state augmentation has infinite eigenvalues")
+    keep = _mode_subset(-1j * sv, n_modes)
+    sv, vl, vr = sv[keep], vl[:, keep], vr[:, keep]
+    nrm = np.sum(vl.conj() * vr, axis=0)  # u_r^H v_r
+    out_r = (Sr * D[None, :Nr]) @ vr[:Nr]  # (n_out, n_state): x_q = D_q y_q
+    in_r = (vl.conj().T @ b) / nrm[:, None]  # (n_state, n_in)
+    s = 1j * np.asarray(omega, complex)
+    den = 1.0 / (s[:, None] - sv[None, :])
+    return np.einsum("om,fm,mi->foi", out_r, den, in_r)
+
+
+def nonlinear_modal_frf(model: FEModel, omega: np.ndarray, Fr: np.ndarray, Sr: np.ndarray,
+                        n_modes: int | None = None, **law_options: Any) -> np.ndarray:
+    """Receptance by the modal expansion of the nonlinear eigenproblem (any law): an approximation.
+
+    ``T(omega) = K_r(omega) - omega^2 M_r``; near a root ``lambda_r`` (:func:`law_modes`, right
+    ``phi_r``, left ``psi_r``), ``T^-1 ~ phi psi^T / ((omega - lambda_r) psi^T T'(lambda_r) phi)`` with
+    ``T' = dK/domega - 2 omega M``.  Each mode is taken with its mirror root in the constant-law form
+    ``H ~ sum_r phi_r psi_r^T (-2 lambda_r / n_r) / (lambda_r^2 - omega^2)``, ``n_r = psi^T T'(lambda_r) phi``
+    (equal to the standard expansion when the laws are constant).  **Not exact**: truncated to the
+    modes found, and a non-rational law (fractional: a branch cut; bands: not analytic) has a
+    non-modal part that no sum of poles carries; the error is measured in the tests.
+
+    Parameters
+    ----------
+    model : FEModel
+        Model with law supports.
+    omega : ndarray, shape (n_f,)
+        Angular frequencies [rad/s].
+    Fr, Sr : ndarray
+        Reduced loads ``(N_r, n_in)`` and response selection ``(n_out, N_r)``.
+    n_modes : int, optional
+        Modes of :func:`law_modes` summed [-] (default all of the mesh).
+    **law_options
+        Passed to :func:`law_modes` (``method``, ``omega_ref``, ``rtol``, ``max_iter``).
+
+    Returns
+    -------
+    ndarray, complex, shape (n_f, n_out, n_in)
+        Receptance [m/N].
+    """
+    modes = law_modes(model, n_modes, None, **law_options)
+    # back to reduced coordinates: T has orthonormal columns (constraint_basis), T^T T = I
+    Tt = model.T.T
+    phi = np.asarray(Tt @ modes.phi)
+    psi = np.asarray(Tt @ modes.psi)
+    lam = np.sqrt(modes.lambda2.astype(complex))
+    _, Mr = model.reduced()
+    Mr = Mr.toarray() if hasattr(Mr, "toarray") else np.asarray(Mr, float)
+    dK = model.reduced_at(lam, derivative=True)  # (n, N_r, N_r)
+    n_r = np.einsum("ir,rij,jr->r", psi, dK, phi) - 2.0 * lam * np.einsum("ir,ij,jr->r", psi, Mr, phi)
+    out_r = Sr @ phi
+    in_r = (psi.T @ Fr) * (-2.0 * lam / n_r)[:, None]
+    w2 = np.asarray(omega, complex) ** 2
+    den = 1.0 / (modes.lambda2[None, :] - w2[:, None])
+    return np.einsum("om,fm,mi->foi", out_r, den, in_r)

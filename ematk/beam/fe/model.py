@@ -29,7 +29,13 @@ from .elements import (
     constraint_basis,
     mesh_nodes,
 )
-from .law_modes import law_modes, law_residual  # noqa: F401
+from .law_modes import (  # noqa: F401
+    _can_augment,
+    augmented_modal_frf,
+    law_modes,
+    law_residual,
+    nonlinear_modal_frf,
+)
 from .modes import FEModes, _finish_modes, _select, rigid_motions, static_zeros  # noqa: F401
 
 
@@ -406,10 +412,10 @@ def _frf_of_model(
         return out * fac[:, None, None]
     if method == "modal":
         if model.law_supports:
-            raise ModelError(
-                "method='modal' with frequency-dependent supports is not implemented (the residues of "
-                "the nonlinear eigenproblem need dK/domega); use method='direct'"
-            )
+            # exact for augmentable laws (every state mode); an approximation otherwise
+            fn = augmented_modal_frf if _can_augment(model) else nonlinear_modal_frf
+            H = fn(model, omega, np.asarray(Fr, float), np.asarray(Sr, float), n_modes)
+            return H * fac[:, None, None]
         modes = model.modes(n_modes=n_modes)
         lam2 = modes.lambda2
         A_out = S @ modes.phi  # (n_out, n)
