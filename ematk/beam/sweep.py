@@ -29,6 +29,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from ..errors import ModelError
+from .system import _is_law_support
 
 __all__ = ["ModeSweep", "SweepResult", "sweep_modes", "mac_matrix"]
 
@@ -161,6 +162,21 @@ class _Sol:
     gamma: float
 
 
+def _gamma_of(system: Any) -> float:
+    """Largest support loss factor of a constant-support system; NaN with support laws (the loss
+    factor of a law depends on frequency: pass ``gamma=`` to :func:`sweep_modes` to normalise)."""
+    if any(_is_law_support(s) for s in system.supports):
+        return float("nan")
+    return float(system.max_loss_factor)
+
+
+def _beyond_euler(system: Any) -> bool:
+    """Timoshenko theory or frequency-dependent / general supports (exact model = the dsm)."""
+    from .system import needs_dsm
+
+    return bool(needs_dsm(system))
+
+
 def _energy_ratio_exact(modes: Any, beam: Any, x: np.ndarray, w: np.ndarray) -> np.ndarray:
     d = modes.derivatives(x)
     pb = 0.5 * beam.EI * (np.abs(d["d2W"]) ** 2 @ w)
@@ -178,6 +194,11 @@ def _exact_full(energies: bool, n_samples: int) -> Callable[[Any, int], _Sol]:
     def solve(system: Any, n: int) -> _Sol:
         L = system.beam.L
         xs = np.linspace(0.0, L, n_samples)
+        if energies and _beyond_euler(system):
+            raise ModelError(
+                "energies=True with the exact model needs Euler theory and constant supports "
+                "(the dsm modes have no strain energies); use model='fe'"
+            )
         m = exact_modes(system, n_modes=n)
         U, W, _ = m.shapes(xs)
         ratio = None
@@ -185,7 +206,7 @@ def _exact_full(energies: bool, n_samples: int) -> Callable[[Any, int], _Sol]:
             g, wg = np.polynomial.legendre.leggauss(96)
             xq = 0.5 * L * (g + 1)
             ratio = _energy_ratio_exact(m, system.beam, xq, 0.5 * L * wg)
-        return _Sol(np.asarray(m.lambda2), np.hstack([U, W]), ratio, bool(m.complete), system.max_loss_factor)
+        return _Sol(np.asarray(m.lambda2), np.hstack([U, W]), ratio, bool(m.complete), _gamma_of(system))
 
     return solve
 
@@ -242,8 +263,8 @@ def _exact_continuation(energies: bool, n_samples: int) -> Callable[[Any, np.nda
 
     def solve(system: Any, lam_prev: np.ndarray) -> _Sol | None:
         lam_prev = np.asarray(lam_prev, complex)
-        if not np.all(np.isfinite(lam_prev)):
-            return None
+        if not np.all(np.isfinite(lam_prev)) or _beyond_euler(system):
+            return None  # the warm start (Newton on det Theta) is Euler-only: full dsm solve
         nz = int(np.sum(lam_prev == 0))
         if nz and np.any(lam_prev[:nz] != 0):
             return None  # rigid zeros must come first
@@ -255,7 +276,7 @@ def _exact_continuation(energies: bool, n_samples: int) -> Callable[[Any, np.nda
             else:
                 if raw is None:
                     return None
-                return _Sol(raw[0], raw[1], raw[2], False, system.max_loss_factor)
+                return _Sol(raw[0], raw[1], raw[2], False, _gamma_of(system))
         m = refine_modes(system, lam_prev)
         if not m.counts.get("newton_converged", False) or m.counts.get("min_separation", 0.0) < 1e-7:
             return None
@@ -268,7 +289,7 @@ def _exact_continuation(energies: bool, n_samples: int) -> Callable[[Any, np.nda
         if energies:
             g, wg = np.polynomial.legendre.leggauss(96)
             ratio = _energy_ratio_exact(m, system.beam, 0.5 * L * (g + 1), 0.5 * L * wg)
-        return _Sol(lam, np.hstack([U, W]), ratio, False, system.max_loss_factor)
+        return _Sol(lam, np.hstack([U, W]), ratio, False, _gamma_of(system))
 
     return solve
 
@@ -281,7 +302,7 @@ def _fe_full(n_elements: int, energies: bool, n_samples: int) -> Callable[[Any, 
         m = FEModel(system, n_elements).modes(n_modes=n)
         U, W, _ = m.shapes(xs)
         ratio = m.bending_ratio if energies else None
-        return _Sol(np.asarray(m.lambda2), np.hstack([U, W]), ratio, bool(m.complete), system.max_loss_factor)
+        return _Sol(np.asarray(m.lambda2), np.hstack([U, W]), ratio, bool(m.complete), _gamma_of(system))
 
     return solve
 
@@ -340,14 +361,18 @@ def sweep_modes(
         Number of modes tracked [-]: the lowest ``n_modes`` (paper counting,
         rigid-body zeros included) at the first value.
     model : {"exact", "fe"}
-        Exact model (:func:`ematk.beam.exact.exact_modes`) or FE model.
+        Exact model (:func:`ematk.beam.exact.exact_modes`) or FE model.  Timoshenko
+        theory and support laws: ``"exact"`` goes to the dynamic stiffness method
+        (full solve at every value, no warm start, no energies); ``"fe"`` uses the
+        Timoshenko element and :func:`ematk.beam.fe.law_modes` (its
+        ``bending_ratio`` then counts the shear energy with the bending).
     n_elements : int
         FE elements (``model="fe"``) [-].
     margin : int
         Extra candidate modes solved beyond the highest tracked one [-].
     gamma : float, optional
         Loss factor that normalises ``eta`` [-]; default the largest support
-        loss factor of each system.
+        loss factor of each system (NaN, i.e. ``eta_norm`` NaN, with support laws).
     energies : bool
         Also track the bending strain-energy ratio (Eqs. 47-48).
     n_samples : int

@@ -107,3 +107,54 @@ def test_bad_arguments() -> None:
         sweep_modes(lambda k: paper_setup(k, 7.2, 0.1), [], 3, model="fe")
     with pytest.raises(ModelError):
         sweep_modes(lambda k: paper_setup(k, 7.2, 0.1), [1.0, 2.0], 3, model="magic")
+
+
+# --- sweeps beyond the paper: Timoshenko theory and support laws (issue 13) -----------------------
+def _in_per_point(tracked: np.ndarray, per_point: np.ndarray, rtol: float) -> None:
+    """Every tracked eigenvalue is one of the per-point solve's, and no two share one."""
+    d = np.abs(tracked[:, None] - per_point[None, :]) / np.abs(per_point)[None, :]
+    j = np.argmin(d, axis=1)
+    assert np.all(d[np.arange(tracked.size), j] < rtol)
+    assert np.unique(j).size == tracked.size
+
+
+def test_timoshenko_sweep_fe_and_exact_against_per_point_solves() -> None:
+    """kbar sweep of a Timoshenko system through the FE and through exact_modes (the dsm): each
+    point equals an independent per-point solve, and the two models agree (measured 1.8e-4 in f,
+    8e-6 in eta with 30 elements)."""
+    from ematk.beam import exact_modes, fe_modes, timoshenko
+
+    kbars = np.array([3.0, 30.0])
+    build = lambda k: paper_setup(k, 7.2, 0.1).with_theory(timoshenko())  # noqa: E731
+    fe = sweep_modes(build, kbars, 4, model="fe", n_elements=30)
+    ex = sweep_modes(build, kbars, 4, model="exact")
+    for i, k in enumerate(kbars):
+        _in_per_point(fe.lambda2[i], fe_modes(build(k), n_elements=30, n_modes=8).lambda2, 1e-12)
+        _in_per_point(ex.lambda2[i], exact_modes(build(k), n_modes=8).lambda2, 1e-9)
+    assert np.max(np.abs(fe.f_hz / ex.f_hz - 1)) < 5e-4
+    assert np.max(np.abs(fe.eta - ex.eta)) < 5e-4
+    np.testing.assert_allclose(fe.eta_norm, fe.eta / 0.1, rtol=1e-12)
+    with pytest.raises(ModelError, match="model='fe'"):
+        sweep_modes(build, kbars[:2], 3, model="exact", energies=True)
+
+
+def test_law_parameter_sweep_fe_against_per_point_solves() -> None:
+    """Sweep of a Maxwell law's stiffness scale on a Timoshenko beam (FE law modes, state
+    augmentation): each point equals an independent per-point solve; without ``gamma`` the
+    normalised loss factor is NaN (a law has no single loss factor)."""
+    from ematk.beam import BeamSystem, MaxwellLaw, fe_modes, law_setup, timoshenko
+
+    kt = BEAM.flexural_stiffness_scale
+
+    def build(k: float):
+        law = MaxwellLaw(k * kt, (k * kt, 0.5 * k * kt), (1e-3, 1e-4))
+        beam, sup = law_setup(law, R=7.2, theta_deg=45.0, beam=BEAM)
+        return BeamSystem(beam, sup, timoshenko())
+
+    vals = np.array([3.0, 10.0, 30.0])
+    sw = sweep_modes(build, vals, 4, model="fe", n_elements=12, energies=True)
+    for i, k in enumerate(vals):
+        _in_per_point(sw.lambda2[i], fe_modes(build(k), n_elements=12, n_modes=8).lambda2, 1e-12)
+    assert np.all(np.isnan(sw.eta_norm)) and np.all(sw.eta > 0)
+    assert np.all((sw.bending_ratio > 0.5) & (sw.bending_ratio <= 1.0))
+    assert sw.mac.min() > 0.8
