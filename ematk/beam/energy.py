@@ -27,6 +27,7 @@ __all__ = [
     "nonproportionality",
     "self_adjointness",
     "orthogonality",
+    "fe_energies",
 ]
 
 
@@ -200,3 +201,81 @@ def orthogonality(modes: BeamModes) -> tuple[np.ndarray, np.ndarray]:
         q = np.stack([U[:, 0], W[:, 0], S[:, 0]], axis=1)  # (n, 3)
         K = K + q @ s.K @ q.T
     return M, K
+
+
+def fe_energies(model, modes) -> dict:
+    """Modal energies of FE modes, any beam theory and support laws (energy method for ``eta_r``).
+
+    Per element the beam part is split from the element's end forces ``f = K_e q_e`` on
+    ``[w1, psi1, w2, psi2]`` (the Euler and the interdependent-interpolation Timoshenko elements are
+    statically exact, so the bending moment is linear and the shear force constant along the element):
+
+    * bending ``0.5 int |M|^2 / EI dx = l (|M_1|^2 + Re(M_1 conj M_2) + |M_2|^2) / (6 EI)``,
+      ``M_1 = -f_psi1``, ``M_2 = f_psi2`` (the energy of ``psi'``, ``= w''`` for Euler, Eq. 47);
+    * shear ``0.5 kappa G A int |w' - psi|^2 dx = 0.5 l |V|^2 / (kappa G A)``, ``V = -f_w1`` (0 without
+      shear);
+    * axial ``0.5 phi^H K_axial phi`` (Eq. 48).
+
+    Supports: ``U_s = 0.5 q_s^H Re K_s(omega_r) q_s`` (stored) and ``0.5 q_s^H Im K_s(omega_r) q_s``
+    (dissipated per radian), ``K_s`` the constant matrix or the law matrix at the real ``omega_r``,
+    ``q_s = [u, w, rotation]`` at the support node (``psi`` for Timoshenko).  The modal strain energy
+    estimate of the loss factor (the beam undamped) is
+    ``eta_energy = sum_s Im U_s / (U_b + U_shear + U_axial + sum_s Re U_s)``: first order in the
+    damping, equal to ``Im lambda^2 / Re lambda^2`` of the complex mode to ``O(eta^2)``.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model the modes were solved on.
+    modes : FEModes
+        Its modes (``phi`` on all DOFs, ``phi^T M phi = 1``).
+
+    Returns
+    -------
+    dict of ndarray, shape (n_modes,) unless stated
+        ``"bending"``, ``"shear"``, ``"axial"`` [J per unit modal coordinate squared];
+        ``"support_storage"``, ``"support_loss"`` (n_modes, n_supports) [J]; ``"total"`` (beam plus
+        stored support energy) [J]; ``"eta_energy"`` [-] (NaN for a zero total).
+    """
+    from .timoshenko_fe import timoshenko_beam_element
+
+    system = model.system
+    beam = system.beam
+    theory = model.theory
+    phi = np.asarray(modes.phi)
+    n = phi.shape[1]
+    x = model.x_nodes
+    le = np.diff(x)
+    if theory is None or theory.is_euler:
+        G, kappa, shear, rotary = beam.E / 2.6, 1.0, False, False  # G unused without shear
+    else:
+        G, kappa, shear, rotary = theory.G(beam.E), theory.kappa, bool(theory.shear), bool(theory.rotary_inertia)
+    bending = np.zeros(n)
+    shear_e = np.zeros(n)
+    lengths, inverse = np.unique(np.round(le, 15), return_inverse=True)
+    idx = 3 * np.arange(le.size)[:, None] + np.array([1, 2, 4, 5])[None, :]  # [w1, psi1, w2, psi2]
+    q = phi[idx]  # (n_el, 4, n)
+    for j, l_ in enumerate(lengths):
+        sel = inverse == j
+        kb, _ = timoshenko_beam_element(beam.E, G, beam.rho, beam.A, beam.I, kappa, float(l_), shear, rotary)
+        f = np.einsum("ab,ebn->ean", kb, q[sel])
+        M1, M2, V = -f[:, 1], f[:, 3], -f[:, 0]
+        bending += np.sum(l_ * (np.abs(M1) ** 2 + np.real(M1 * M2.conj()) + np.abs(M2) ** 2) / (6 * beam.EI), axis=0)
+        if shear:
+            shear_e += np.sum(0.5 * l_ * np.abs(V) ** 2 / (kappa * G * beam.A), axis=0)
+    Ka = model.K_axial
+    axial = 0.5 * np.real(np.sum(phi.conj() * (Ka @ phi), axis=0))
+    omega = np.asarray(modes.omega, float)
+    stor = np.zeros((n, len(system.supports)))
+    loss = np.zeros_like(stor)
+    for k, s in enumerate(system.supports):
+        d = 3 * model.node_index(s.x) + np.arange(3)
+        qs = phi[d]  # (3, n)
+        Ks = s.matrix(omega) if callable(getattr(s, "matrix", None)) else np.broadcast_to(s.K, (n, 3, 3))
+        stor[:, k] = 0.5 * np.real(np.einsum("an,nab,bn->n", qs.conj(), np.real(Ks), qs))
+        loss[:, k] = 0.5 * np.real(np.einsum("an,nab,bn->n", qs.conj(), np.imag(Ks), qs))
+    total = bending + shear_e + axial + stor.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        eta_e = np.where(total > 0, loss.sum(axis=1) / np.where(total > 0, total, 1.0), np.nan)
+    return {"bending": bending, "shear": shear_e, "axial": axial, "support_storage": stor,
+            "support_loss": loss, "total": total, "eta_energy": eta_e}
