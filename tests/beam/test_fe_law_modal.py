@@ -53,13 +53,15 @@ def test_augmented_truncation_converges():
 
 def test_nonlinear_expansion_fractional_law_error_is_bounded():
     """Fractional law (branch cut, no finite augmentation): the nonlinear-eigenproblem expansion
-    is an approximation.  Measured (18 elements, 800 lines): 5 modes 4.9e-3, 10 modes 2.3e-3 of the
-    peak above 50 Hz; more modes do not help further (the branch cut's non-modal part)."""
+    is an approximation.  Measured (12 elements, 400 lines, above 50 Hz, of the peak): 4.0e-3
+    (4 modes), 9.7e-4 (10 modes), 9.9e-4 (16 modes: no further gain, the branch cut's non-modal
+    part); 3.8e-3 including 5-50 Hz.  The mirror root at -conj(lambda) instead of the constant-law
+    form gave 1.6e-3 (10 modes)."""
     s = _system(FRAC)
     Hd = fe_frf_array(s, F_HZ, XF, XR, 12, kind="receptance")
     band = F_HZ > 50.0
     peak = np.abs(Hd).max()
     err = [np.abs(fe_frf_array(s, F_HZ, XF, XR, 12, kind="receptance", method="modal", n_modes=n)
                   - Hd)[band].max() / peak for n in (4, 10)]
-    assert err[1] < err[0]
-    assert err[1] < 5e-3
+    assert err[1] < 0.5 * err[0]
+    assert err[1] < 2e-3
