@@ -47,6 +47,16 @@ import numpy as np
 
 from .dof import DOF
 from .errors import DataError, ModelError
+from .simulate_signals import (
+    _range_125,
+    anti_alias_gain,
+    damped_response,
+    fit_local_pole,
+    half_sine_spectrum,
+    pole_terms,
+    transient_response,
+)
+from .simulate_truth import ENGINE_NOTE, bare_modes, support_truth
 from .windows import WINDOW_KEY, window_metadata
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -59,6 +69,9 @@ __all__ = [
     "TIP_DURATION_S",
     "MeasurementPoint",
     "HammerTestSetup",
+    "MEASUREMENT_LAW",
+    "MEASUREMENT_OFFSETS_M",
+    "measurement_setup",
     "PointRecords",
     "HammerTestData",
     "half_sine_spectrum",
@@ -66,6 +79,10 @@ __all__ = [
     "fit_local_pole",
     "pole_terms",
     "transient_response",
+    "damped_response",
+    "continuous_accelerances",
+    "support_truth",
+    "bare_modes",
     "simulate_hammer_test",
     "default_points",
     "estimate_point_frfs",
@@ -77,176 +94,14 @@ __all__ = [
 TIP_DURATION_S: dict[str, float] = {"soft": 2.0e-3, "medium": 0.6e-3, "hard": 0.2e-3}
 
 
-# --------------------------------------------------------------------------- pure helpers
-def half_sine_spectrum(f: Any, duration: float, amplitude: float = 1.0, delay: float = 0.0) -> np.ndarray:
-    """Continuous Fourier transform of a delayed half-sine force pulse.
+#: Transverse law of the committed measurement set (``measurements/``): a fractional Zener elastomer
+#: (Pritz) with kbar = 39.7 / 45.1 / 59.9 / 70.9 and eta = 0.105 / 0.160 / 0.199 / 0.177 at
+#: 20 / 100 / 1000 / 3600 Hz (loss peak 0.199 near 800 Hz), causal (gamma0 = 0).
+MEASUREMENT_LAW: dict = {"law": "fractional", "k0": 6.4e5, "d": 3.0, "tau": 6.0e-5, "alpha": 0.45, "gamma0": 0.0}
 
-    ``f(t) = amplitude sin(pi (t - delay) / duration)`` for
-    ``delay <= t <= delay + duration``, else 0; transform
-    ``F(omega) = int f(t) exp(-i omega t) dt``.
-
-    Parameters
-    ----------
-    f : array_like
-        Frequency [Hz] (real, or complex for a damped evaluation).
-    duration : float
-        Contact duration [s].
-    amplitude : float
-        Peak force [N].
-    delay : float
-        Start time of the pulse [s].
-
-    Returns
-    -------
-    ndarray, complex
-        Spectrum [N s].
-    """
-    if not duration > 0:
-        raise DataError(f"pulse duration must be > 0 s, got {duration!r}")
-    w = 2.0 * np.pi * np.asarray(f, dtype=complex)
-    a = np.pi / duration
-    near = np.abs(np.abs(w) - a) < 1e-6 * a
-    # at omega = +-a the 0/0 limit is -i amplitude duration / 2 * sign
-    w_safe = np.where(near, w + 1e-3 * a, w)
-    val = amplitude * a * (1.0 + np.exp(-1j * w_safe * duration)) / (a**2 - w_safe**2)
-    lim = -1j * amplitude * duration / 2.0 * np.sign(w.real)
-    val = np.where(near, lim, val)
-    return val * np.exp(-1j * w * delay)
-
-
-def anti_alias_gain(f: Any, f_pass: float, f_stop: float) -> np.ndarray:
-    """Zero-phase anti-aliasing gain: 1 up to ``f_pass``, raised-cosine to 0 at ``f_stop`` [-].
-
-    Applied identically to force and response (matched channels), so FRFs are
-    unaffected.  Reaching exactly 0 before Nyquist keeps the sampled pulse
-    free of the slowly decaying ringing a spectral step at Nyquist would give.
-    """
-    f = np.abs(np.asarray(f, dtype=float))
-    if not 0 < f_pass < f_stop:
-        raise DataError(f"anti-alias band needs 0 < f_pass < f_stop, got {f_pass}, {f_stop}")
-    u = np.clip((f - f_pass) / (f_stop - f_pass), 0.0, 1.0)
-    return 0.5 * (1.0 + np.cos(np.pi * u))
-
-
-def pole_terms(omega: Any, p: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Sum of causal pole pairs ``b / (p - omega) + conj(b) / (conj(p) + omega)``.
-
-    Parameters
-    ----------
-    omega : array_like, shape (n_f,)
-        Angular frequency [rad/s], real or complex.
-    p : ndarray, shape (n_poles, ...)
-        Poles (Im > 0) [rad/s].
-    b : ndarray, shape (n_poles, ...)
-        Residues, broadcastable with ``p``.
-
-    Returns
-    -------
-    ndarray, shape (n_f, ...)
-    """
-    w = np.asarray(omega)
-    wb = w.reshape(w.shape + (1,) * np.ndim(p))
-    return np.sum(b / (p - wb) + np.conj(b) / (np.conj(p) + wb), axis=w.ndim)
-
-
-def fit_local_pole(f: np.ndarray, a: np.ndarray, f0: float) -> tuple[complex, complex]:
-    """Pole and residue of one isolated resonance from exact FRF samples around it.
-
-    Model ``(p - omega) a(omega) = n0 + n1 d + n2 d^2 + n3 d^3`` with
-    ``d = (omega - omega0) / Omega`` (a smooth remainder absorbed in the
-    cubic), solved as a linear least-squares problem for ``p`` and ``n_k``;
-    the residue is ``b = n(d(p))``.
-
-    Parameters
-    ----------
-    f : ndarray, shape (n,)
-        Frequencies around the resonance [Hz] (n >= 8).
-    a : ndarray, shape (n,)
-        FRF values there.
-    f0 : float
-        Centre frequency [Hz].
-
-    Returns
-    -------
-    p, b : complex
-        Pole [rad/s] and residue (FRF units x rad/s).
-    """
-    w = 2.0 * np.pi * np.asarray(f, dtype=float)
-    w0 = 2.0 * np.pi * f0
-    scale = max(np.max(np.abs(w - w0)), 1e-12)
-    d = (w - w0) / scale
-    M = np.column_stack([a, -np.ones_like(d), -d, -(d**2), -(d**3)]).astype(complex)
-    rhs = a * w
-    col = np.linalg.norm(M, axis=0)
-    sol, *_ = np.linalg.lstsq(M / col, rhs, rcond=None)
-    sol = sol / col
-    p = complex(sol[0])
-    dp = (p - w0) / scale
-    b = complex(sol[1] + sol[2] * dp + sol[3] * dp**2 + sol[4] * dp**3)
-    return p, b
-
-
-def transient_response(
-    force_long: np.ndarray,
-    fs: float,
-    frf_grid: np.ndarray,
-    poles: np.ndarray,
-    residues: np.ndarray,
-    n_keep: int,
-    sigma: float,
-) -> np.ndarray:
-    """Causal transient response to force records from an FRF split into remainder + poles.
-
-    Parameters
-    ----------
-    force_long : ndarray, shape (n_impacts, m)
-        Force samples on the periodic simulation grid of ``m`` samples [N]
-        (the pulse near the start, zero-ish elsewhere).
-    fs : float
-        Sample rate [Hz].
-    frf_grid : ndarray, shape (m // 2 + 1,)
-        FRF on the rfft lines of the grid (e.g. [m/s^2/N]).
-    poles, residues : ndarray, shape (n_poles,)
-        Pole terms split off (see :func:`pole_terms`); may be empty.
-    n_keep : int
-        Samples returned (the record length) [-].
-    sigma : float
-        Damping of the numerical Laplace step [1/s]; ``sigma * n_keep / fs``
-        of about 8 keeps round-off (``exp(sigma t)``) and wrap-around
-        (``exp(-sigma m / fs)``) negligible for ``m >= 4 n_keep``.
-
-    Returns
-    -------
-    ndarray, shape (n_impacts, n_keep)
-    """
-    m = force_long.shape[-1]
-    f = np.fft.rfftfreq(m, 1.0 / fs)
-    w = 2.0 * np.pi * f
-    F = np.fft.rfft(force_long, axis=-1)
-    if poles.size:
-        T = pole_terms(w, poles, residues)
-        rem = frf_grid - T
-    else:
-        rem = frf_grid
-    y = np.fft.irfft(F * rem[None, :], m, axis=-1)[..., :n_keep]
-    if poles.size:
-        t = np.arange(m) / fs
-        Fw = np.fft.rfft(force_long * np.exp(-sigma * t)[None, :], axis=-1)
-        Tw = pole_terms(w - 1j * sigma, poles, residues)
-        yw = np.fft.irfft(Fw * Tw[None, :], m, axis=-1)[..., :n_keep]
-        y = y + yw * np.exp(sigma * t[:n_keep])[None, :]
-    return y
-
-
-def _range_125(x: float) -> float:
-    """Smallest value of the 1-2-5 series >= x (an input range)."""
-    if not x > 0:
-        return 1.0
-    e = np.floor(np.log10(x))
-    for m in (1.0, 2.0, 5.0, 10.0):
-        if m * 10.0**e >= x * (1 - 1e-12):
-            return float(m * 10.0**e)
-    return float(10.0 ** (e + 1))  # pragma: no cover
+#: True minus declared support positions of the measurement set [m]: the first mount 1.6 mm
+#: toward the middle, the second 1.2 mm toward the far end.
+MEASUREMENT_OFFSETS_M: tuple[float, float] = (0.0016, 0.0012)
 
 
 # --------------------------------------------------------------------------- set-up
@@ -350,6 +205,23 @@ class HammerTestSetup:
         as pole terms [-].
     date : str
         Test date written to the files (fixed, for reproducible output).
+    theory : {"euler", "timoshenko", "shear", "rotary"}
+        Beam theory of the structure (:meth:`ematk.beam.BeamTheory.from_name`;
+        Timoshenko with Cowper's ``kappa`` and ``nu = 0.3``).
+    support_law : dict, optional
+        Transverse law of both supports as :meth:`ematk.beam.laws.SupportLaw.to_dict`
+        (``k_l = R k_t(omega)``); ``None``: hysteretic ``kbar (1 + i gamma)``.
+        With a law, ``kbar`` and ``gamma`` are unused.
+    support_offsets : (float, float)
+        True minus nominal support positions [m]; the nominal positions
+        ``support_inset`` and ``L - support_inset`` are what the files declare.
+    engine : {"auto", "exact", "continuous"}
+        Structural model of the records: ``"exact"`` is ematk's exact Euler
+        solver with the split-pole transient (Euler theory and hysteretic
+        supports only); ``"continuous"`` the independent continuous-beam
+        solver :mod:`ematk.virtual_beam` (any theory and law) with the
+        numerical Laplace transient :func:`damped_response`; ``"auto"`` picks
+        ``"exact"`` when it applies.
     """
 
     kbar: float = 45.0
@@ -380,6 +252,10 @@ class HammerTestSetup:
     pad: int = 4
     light_decay: float = 30.0
     date: str = "14-Dec-26"
+    theory: str = "euler"
+    support_law: dict | None = None
+    support_offsets: tuple[float, float] = (0.0, 0.0)
+    engine: str = "auto"
 
     def __post_init__(self) -> None:
         if self.tip not in TIP_DURATION_S:
@@ -390,6 +266,58 @@ class HammerTestSetup:
             raise DataError(f"pad must be >= 4, got {self.pad}")
         if self.double_hits + self.overloads > self.n_impacts:
             raise DataError("more planted double hits and overloads than impacts")
+        from .beam import BeamTheory
+        from .beam.laws import law_from_dict
+
+        try:
+            BeamTheory.from_name(str(self.theory))
+            if self.support_law is not None:
+                law_from_dict(dict(self.support_law))
+        except ModelError as exc:
+            raise DataError(f"virtual test: {exc}") from None
+        if self.support_law is not None:
+            object.__setattr__(self, "support_law", dict(self.support_law))
+        off = tuple(float(v) for v in self.support_offsets)
+        if len(off) != 2 or not all(np.isfinite(off)) or max(abs(v) for v in off) >= self.support_inset:
+            raise DataError(f"support_offsets must be two finite offsets smaller than the inset "
+                            f"{self.support_inset} m, got {self.support_offsets!r}")
+        object.__setattr__(self, "support_offsets", off)
+        if self.engine not in ("auto", "exact", "continuous"):
+            raise DataError(f"engine must be 'auto', 'exact' or 'continuous', got {self.engine!r}")
+        if self.engine == "exact" and (self.theory != "euler" or self.support_law is not None):
+            raise DataError("engine 'exact' needs theory='euler' and hysteretic supports (support_law=None); "
+                            "use engine='continuous'")
+
+    @property
+    def resolved_engine(self) -> str:
+        """``"exact"`` or ``"continuous"`` (what ``engine="auto"`` means for these settings)."""
+        if self.engine != "auto":
+            return self.engine
+        return "exact" if self.theory == "euler" and self.support_law is None else "continuous"
+
+    def beam_theory(self):
+        """The :class:`ematk.beam.BeamTheory` of the structure."""
+        from .beam import BeamTheory
+
+        return BeamTheory.from_name(str(self.theory))
+
+    def transverse_law(self):
+        """The transverse support law (:class:`ematk.beam.laws.SupportLaw`), hysteretic without ``support_law``."""
+        from .beam.laws import HystereticLaw, law_from_dict
+
+        if self.support_law is None:
+            return HystereticLaw.from_kbar(self.kbar, self.gamma, self.make_beam())
+        return law_from_dict(dict(self.support_law))
+
+    def x_supports_nominal(self) -> tuple[float, float]:
+        """Declared support positions ``(inset, L - inset)`` [m] (written to the files)."""
+        L = self.make_beam().L
+        return (float(self.support_inset), float(L - self.support_inset))
+
+    def x_supports(self) -> tuple[float, float]:
+        """True support positions [m]: nominal plus ``support_offsets``."""
+        a, b = self.x_supports_nominal()
+        return (a + self.support_offsets[0], b + self.support_offsets[1])
 
     def make_beam(self) -> "Beam":
         """The :class:`ematk.beam.Beam` preset."""
@@ -398,17 +326,32 @@ class HammerTestSetup:
         return Beam.paper(printed=self.beam == "paper_printed")
 
     def make_system(self) -> "BeamSystem":
-        """The :class:`ematk.beam.BeamSystem` of the test."""
-        from .beam import paper_setup
+        """The :class:`ematk.beam.BeamSystem` of the test (true positions, theory, law supports)."""
+        from .beam import BeamSystem, law_setup, paper_setup
 
         beam = self.make_beam()
-        xs = (self.support_inset, beam.L - self.support_inset)
-        return paper_setup(self.kbar, self.R, self.gamma, self.theta_deg, x_supports=xs, beam=beam)
+        xs = self.x_supports()
+        if self.support_law is None and self.theory == "euler":
+            return paper_setup(self.kbar, self.R, self.gamma, self.theta_deg, x_supports=xs, beam=beam)
+        _, sups = law_setup(self.transverse_law(), self.R, self.theta_deg, beam, xs)
+        return BeamSystem(beam, list(sups), theory=self.beam_theory())
+
+    def continuous_model(self, masses: Sequence[Any] = ()) -> Any:
+        """The :class:`ematk.virtual_beam.ContinuousBeam` of the test (nodes at the hammer and every point)."""
+        from .virtual_beam import ContinuousBeam, PointSupport, inclined_support_matrix
+
+        law = self.transverse_law()
+        xs = self.x_supports()
+        sups = [PointSupport(xs[0], inclined_support_matrix(law, self.theta_deg, self.R)),
+                PointSupport(xs[1], inclined_support_matrix(law, -self.theta_deg, self.R))]
+        pts = [self.x_force] + [p.x for p in self.points]
+        return ContinuousBeam(self.make_beam(), self.beam_theory(), sups, masses, pts)
 
     def to_dict(self) -> dict:
         """Plain dict (points as lists)."""
         d = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "points"}
         d["points"] = [{"node": p.node, "x": p.x, "direction": p.direction} for p in self.points]
+        d["support_offsets"] = list(self.support_offsets)
         return d
 
     @classmethod
@@ -416,11 +359,33 @@ class HammerTestSetup:
         """Inverse of :meth:`to_dict`."""
         d = dict(d)
         pts = tuple(MeasurementPoint(int(p["node"]), float(p["x"]), str(p["direction"])) for p in d.pop("points"))
+        if "support_offsets" in d:
+            d["support_offsets"] = tuple(d["support_offsets"])
         return cls(points=pts, **d)
 
     def with_changes(self, **changes: Any) -> "HammerTestSetup":
         """Copy with some settings changed."""
         return replace(self, **changes)
+
+
+def measurement_setup(**changes: Any) -> HammerTestSetup:
+    """Settings of the committed measurement set: not the identification's model.
+
+    Timoshenko beam (Cowper's ``kappa``, ``nu = 0.3``), fractional-derivative
+    mounts :data:`MEASUREMENT_LAW` with ``R = 5`` (``k_l = 5 k_t(omega)``) at
+    45 deg, the mounts :data:`MEASUREMENT_OFFSETS_M` off the declared
+    positions, the continuous engine (:mod:`ematk.virtual_beam`); the
+    acquisition chain of :class:`HammerTestSetup` (hammer, 4 g roving
+    accelerometer, noise, ranges, planted double hits and overloads).
+
+    Parameters
+    ----------
+    **changes
+        Settings to change (:class:`HammerTestSetup` fields).
+    """
+    base = HammerTestSetup(theory="timoshenko", support_law=dict(MEASUREMENT_LAW), R=5.0,
+                           support_offsets=MEASUREMENT_OFFSETS_M, date="20-Dec-26")
+    return base.with_changes(**changes) if changes else base
 
 
 @dataclass(frozen=True)
@@ -486,18 +451,10 @@ class HammerTestData:
         return {
             "note": "true values of the simulated Fig. 4 test (ematk.simulate); not measured data",
             "seed": int(self.seed),
-            "supports": {
-                "kbar": s.kbar,
-                "R": s.R,
-                "gamma": s.gamma,
-                "theta_deg": s.theta_deg,
-                "x_supports_m": [s.support_inset, L - s.support_inset],
-                "k_t_N_per_m": s.kbar * beam.EI / L**3,
-                "k_l_N_per_m": s.R * s.kbar * beam.EI / L**3,
-                "model": "ematk.beam.paper_setup(kbar, R, gamma, theta_deg, x_supports)",
-            },
+            "engine": ENGINE_NOTE[s.resolved_engine],
+            "supports": support_truth(s),
             "beam": {"preset": s.beam, "E_Pa": beam.E, "rho_kg_m3": beam.rho, "L_m": L, "A_m2": beam.A,
-                     "I_m4": beam.I},
+                     "I_m4": beam.I, "theory": s.beam_theory().to_dict()},
             "excitation": {"x_m": s.x_force, "direction": "w", "dof": "1Z+", "tip": s.tip,
                            "contact_duration_s": TIP_DURATION_S[s.tip]},
             "accelerometer_mass_kg": s.accelerometer_mass,
@@ -513,20 +470,7 @@ class HammerTestData:
                             "response_noise_of_range": s.response_noise,
                             "anti_alias": {"pass_hz": s.aa_pass, "stop_hz": s.aa_stop}},
             "split_poles_hz": [float(v) for v in self.split_poles_hz],
-            "modes_bare_structure": self._modes(),
-        }
-
-    def _modes(self) -> dict:
-        """Exact complex modes of the bare structure (no accelerometer) up to 4 kHz."""
-        from .beam import exact_modes
-
-        modes = exact_modes(self.setup.make_system(), f_max=4000.0)
-        keep = np.asarray(modes.f_hz) > 0
-        return {
-            "f_hz": [float(v) for v in np.asarray(modes.f_hz)[keep]],
-            "eta": [float(v) for v in np.asarray(modes.eta)[keep]],
-            "note": "lambda_r^2 = omega_r^2 (1 + i eta_r), f_r = omega_r / 2 pi; FRFs in beam_fig4_frf.* "
-                    "also carry the accelerometer mass and the exponential window's 2/(omega tau)",
+            "modes_bare_structure": bare_modes(s),
         }
 
 
@@ -595,6 +539,46 @@ def _split_poles(system, setup: HammerTestSetup, point: MeasurementPoint, f_ligh
     return np.array(ps, complex), np.array(bs, complex)
 
 
+def continuous_accelerances(setup: HammerTestSetup, omega: Any, m_a: float, mask: Any = None) -> np.ndarray:
+    """Accelerances of every test point for the hammer force, on the continuous beam (n_w, n_points).
+
+    One factorisation per line serves all points: the bare accelerances
+    ``A_j0`` (point j from the hammer) and ``A_jj`` (driving point j in the
+    measurement direction), and the accelerometer's rigid mass ``m_a`` loads
+    point j as ``A_j0 / (1 + m_a A_jj)`` (exact for a point mass on one DOF;
+    tests/test_virtual_test.py checks it against the mass in the matrix).
+
+    Parameters
+    ----------
+    setup : HammerTestSetup
+    omega : array_like, shape (n_w,)
+        Angular frequencies [rad/s], real or complex (``Im <= 0``).
+    m_a : float
+        Accelerometer mass [kg] (0: bare structure).
+    mask : array_like of bool, optional
+        Lines to evaluate (others are 0).
+
+    Returns
+    -------
+    ndarray, complex, shape (n_w, n_points) [m/s^2/N]
+    """
+    omega = np.atleast_1d(np.asarray(omega, complex))
+    sel = np.ones(omega.size, bool) if mask is None else np.asarray(mask, bool)
+    w = omega[sel]
+    cb = setup.continuous_model()
+    xs = [p.x for p in setup.points]
+    dirs = [p.direction for p in setup.points]
+    X = cb.receptance(w, [setup.x_force] + xs, ["w"] + dirs, xs, dirs)
+    acc = -(w**2)[:, None, None] * X
+    a_j0 = acc[:, :, 0]
+    if m_a > 0:
+        a_jj = np.stack([acc[:, j, 1 + j] for j in range(len(xs))], axis=1)
+        a_j0 = a_j0 / (1.0 + m_a * a_jj)
+    out = np.zeros((omega.size, len(xs)), complex)
+    out[sel] = a_j0
+    return out
+
+
 def simulate_hammer_test(setup: HammerTestSetup | None = None, seed: int = 2026) -> HammerTestData:
     """Simulate the roving-accelerometer impact test.
 
@@ -618,14 +602,22 @@ def simulate_hammer_test(setup: HammerTestSetup | None = None, seed: int = 2026)
     f_grid = np.fft.rfftfreq(m, 1.0 / fs)
     aa = anti_alias_gain(f_grid, setup.aa_pass, setup.aa_stop)
     sigma = 8.0 / (n / fs)
-    p_bare = _bare_poles(system, setup)
-    f_light = _light_modes(system, setup, p_bare)
+    exact = setup.resolved_engine == "exact"
+    if exact:
+        p_bare = _bare_poles(system, setup)
+        f_light = _light_modes(system, setup, p_bare)
+    else:
+        # the accelerances at omega - i sigma on every excited line, all points from one solve
+        f_light = np.zeros(0)
+        a_damped = continuous_accelerances(setup, 2 * np.pi * f_grid - 1j * sigma, setup.accelerometer_mass,
+                                           mask=aa > 0)
     T0 = TIP_DURATION_S[setup.tip]
 
     runs = []
-    for point in setup.points:
-        a_grid = _loaded_frf(system, f_grid, setup.x_force, point, setup.accelerometer_mass)
-        poles, residues = _split_poles(system, setup, point, f_light, p_bare)
+    for j, point in enumerate(setup.points):
+        if exact:
+            a_grid = _loaded_frf(system, f_grid, setup.x_force, point, setup.accelerometer_mass)
+            poles, residues = _split_poles(system, setup, point, f_light, p_bare)
         k = setup.n_impacts
         order = rng.permutation(k)
         dh = tuple(sorted(int(i) for i in order[: setup.double_hits]))
@@ -643,7 +635,10 @@ def simulate_hammer_test(setup: HammerTestSetup | None = None, seed: int = 2026)
                 F = F + half_sine_spectrum(f_grid, dur[i], amp[i] * dh_rel[i], delay[i] + dur[i] + dh_gap[i])
             spec[i] = F
         force_long = np.fft.irfft(spec * (aa * fs)[None, :], m, axis=-1)
-        resp = transient_response(force_long, fs, a_grid, poles, residues, n, sigma)
+        if exact:
+            resp = transient_response(force_long, fs, a_grid, poles, residues, n, sigma)
+        else:
+            resp = damped_response(force_long, fs, a_damped[:, j], n, sigma)
         force = force_long[:, :n]
         # input ranges set on the clean impacts (as an operator's trial hits), then the
         # overloaded impacts hit 2-3 times harder than the force range
@@ -738,13 +733,18 @@ def model_frf(setup: HammerTestSetup, f: Any, tau: float | None = None, *, mass_
     ematk.FRF
         Accelerance (n_f, n_points, 1), reference ``1Z+``.
     """
-    from .frf import FRF
 
     f = np.asarray(f, dtype=float).reshape(-1)
-    system = setup.make_system()
     m_a = setup.accelerometer_mass if mass_loaded else 0.0
-    setup_m = setup.with_changes(accelerometer_mass=m_a)
     data = np.empty((f.size, len(setup.points), 1), complex)
+    if setup.resolved_engine == "continuous":
+        if tau is None:
+            data[:, :, 0] = continuous_accelerances(setup, 2 * np.pi * f, m_a)
+        else:
+            data[:, :, 0] = _continuous_windowed(setup, f, float(tau), m_a)
+        return _model_frf_container(setup, f, data, tau, mass_loaded)
+    system = setup.make_system()
+    setup_m = setup.with_changes(accelerometer_mass=m_a)
     if tau is None:
         for j, point in enumerate(setup.points):
             data[:, j, 0] = _loaded_frf(system, f, setup.x_force, point, m_a)
@@ -787,12 +787,55 @@ def model_frf(setup: HammerTestSetup, f: Any, tau: float | None = None, *, mass_
             with np.errstate(divide="ignore", invalid="ignore"):
                 full = np.where(aa > 0, (rem_w + Tw) / np.where(aa > 0, aa, 1.0), np.nan)
             data[:, j, 0] = full[idx]
+    return _model_frf_container(setup, f, data, tau, mass_loaded)
+
+
+def _model_frf_container(setup: HammerTestSetup, f: np.ndarray, data: np.ndarray, tau: float | None,
+                         mass_loaded: bool) -> "FRF":
+    from .frf import FRF
+
     nodes = {1: [0.0, 0.0, 0.0]}
     for p in setup.points:
         nodes[int(p.node)] = [float(p.x), 0.0, 0.0]
+    name = "exact model" if setup.resolved_engine == "exact" else "continuous model"
     return FRF(f, data, [str(p.dof) for p in setup.points], ["1Z+"], kind="accelerance",
-               metadata={"name": "exact model", WINDOW_KEY: window_metadata(tau), "mass_loaded": bool(mass_loaded),
+               metadata={"name": name, WINDOW_KEY: window_metadata(tau), "mass_loaded": bool(mass_loaded),
                          "nodes": nodes})
+
+
+def _grid_index(setup: HammerTestSetup, f: np.ndarray) -> np.ndarray:
+    fs, m = float(setup.fs), setup.pad * int(setup.n_samples)
+    idx = np.rint(f * m / fs).astype(int)
+    if np.any(np.abs(idx * fs / m - f) > 1e-9 * fs) or np.any(idx >= m // 2 + 1) or np.any(idx < 0):
+        raise DataError("with tau, f must lie on the simulation grid k fs / (pad n_samples)")
+    return idx
+
+
+def _continuous_windowed(setup: HammerTestSetup, f: np.ndarray, tau: float, m_a: float) -> np.ndarray:
+    """What noise-free windowed records of the continuous engine converge to, (n_f, n_points).
+
+    An anti-alias-filtered unit impulse at the trigger ``t0 = pre_trigger``
+    drives the structure (:func:`damped_response`, as the records); force and
+    response are windowed by ``exp(-(t - t0) / tau)`` over one record and
+    transformed on the zero-padded simulation grid: ``Y_w / F_w``.
+    """
+    idx = _grid_index(setup, f)
+    fs, n = float(setup.fs), int(setup.n_samples)
+    m = setup.pad * n
+    f_grid = np.fft.rfftfreq(m, 1.0 / fs)
+    aa = anti_alias_gain(f_grid, setup.aa_pass, setup.aa_stop)
+    sigma = 8.0 / (n / fs)
+    t0 = float(setup.pre_trigger)
+    imp = np.fft.irfft(aa * np.exp(-2j * np.pi * f_grid * t0), m)[None, :]
+    acc = continuous_accelerances(setup, 2 * np.pi * f_grid - 1j * sigma, m_a, mask=aa > 0)
+    win = np.exp(-(np.arange(n) / fs - t0) / tau)
+    F = np.fft.rfft(imp[0, :n] * win, m)
+    out = np.empty((f.size, acc.shape[1]), complex)
+    for j in range(acc.shape[1]):
+        y = damped_response(imp, fs, acc[:, j], n, sigma)[0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out[:, j] = (np.fft.rfft(y * win, m) / F)[idx]
+    return out
 
 
 def time_records(data: HammerTestData, *, name: str = "beam_fig4",

@@ -1,8 +1,15 @@
 """``ematk simulate --seed N --out DIR``: the virtual Fig. 4 hammer test as lab files.
 
-Runs :func:`ematk.simulate.simulate_hammer_test` (exact beam model, roving
-accelerometer, ten impacts per point with one double hit and one overload
-each) and writes, into ``DIR``:
+Runs :func:`ematk.simulate.simulate_hammer_test` (roving accelerometer, ten
+impacts per point with one double hit and one overload each) on the
+structure of ``--preset``: ``measurements`` (default; the committed set:
+Timoshenko beam, fractional-derivative mounts 1-2 mm off their declared
+positions, the independent continuous-beam solver, see
+:func:`ematk.simulate.measurement_setup`) or ``paper`` (the paper's model:
+Euler beam, constant hysteretic mounts kbar = 45, R = 7, gamma = 0.12 at the
+declared positions, ematk's exact solver -- the output of ``ematk simulate``
+before issue 14).  ``--theory``, ``--support-law``, ``--R`` and
+``--support-offsets`` change single settings of the preset.  Writes, into ``DIR``:
 
 * ``beam_fig4_time.uff`` -- raw time records (58b, 4-byte) with header 151,
   units 164 and geometry 15;
@@ -26,6 +33,7 @@ import os
 
 import numpy as np
 
+from ..errors import DataError
 from ._options import MAX_F_HZ, MAX_SEED, check_float, check_int
 
 HELP = "virtual hammer test of the paper's Fig. 4 set-up"
@@ -40,7 +48,61 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--tau", type=float, default=0.2,
                         help="exponential window time constant of the averaged FRFs [s] (default 0.2; 0: no window)")
     parser.add_argument("--f-max", type=float, default=3600.0, help="highest FRF line [Hz] (default 3600)")
+    parser.add_argument("--preset", choices=("measurements", "paper"), default="measurements",
+                        help="structure: 'measurements' (default: Timoshenko, fractional mounts, offset positions) "
+                        "or 'paper' (Euler, hysteretic kbar=45 R=7 gamma=0.12, declared positions)")
+    parser.add_argument("--theory", choices=("euler", "timoshenko"), default=None,
+                        help="beam theory of the virtual structure (default: the preset's)")
+    parser.add_argument("--support-law", metavar="LAW", default=None,
+                        help="transverse mount law: 'hysteretic' (kbar=45, gamma=0.12), 'fractional' (the "
+                        "measurement set's), or a JSON object as SupportLaw.to_dict() gives, e.g. "
+                        "'{\"law\": \"viscous\", \"k0\": 8e5, \"c\": 60}' (default: the preset's)")
+    parser.add_argument("--R", type=float, default=None, help="k_l / k_t of the mounts (default: the preset's)")
+    parser.add_argument("--support-offsets", metavar="DX1,DX2", default=None,
+                        help="true minus declared mount positions [m], e.g. 0.0016,0.0012 (default: the preset's)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
+
+
+def setup_from_args(args: argparse.Namespace):
+    """The :class:`ematk.simulate.HammerTestSetup` of the preset and the single-setting options."""
+    from ..simulate import MEASUREMENT_LAW, HammerTestSetup, measurement_setup
+
+    setup = measurement_setup() if getattr(args, "preset", "measurements") == "measurements" else HammerTestSetup()
+    changes: dict = {}
+    if getattr(args, "theory", None) is not None:
+        changes["theory"] = args.theory
+    law = getattr(args, "support_law", None)
+    if law is not None:
+        text = str(law).strip()
+        if text == "hysteretic":
+            changes["support_law"] = None
+        elif text == "fractional":
+            changes["support_law"] = dict(MEASUREMENT_LAW)
+        elif text.startswith("{"):
+            try:
+                value = json.loads(text)
+            except ValueError as exc:
+                raise DataError(f"--support-law: not a JSON object ({exc})") from None
+            if not isinstance(value, dict):
+                raise DataError("--support-law: the JSON must be an object with a 'law' key")
+            changes["support_law"] = value
+        else:
+            raise DataError(f"--support-law must be 'hysteretic', 'fractional' or a JSON object, got {text!r}")
+    if getattr(args, "R", None) is not None:
+        changes["R"] = check_float(args.R, "--R", 0.0, 1e6)
+    off = getattr(args, "support_offsets", None)
+    if off is not None:
+        parts = str(off).split(",")
+        if len(parts) != 2:
+            raise DataError(f"--support-offsets needs two values DX1,DX2 in m, got {off!r}")
+        try:
+            vals = tuple(float(p) for p in parts)
+        except ValueError:
+            raise DataError(f"--support-offsets needs two numbers DX1,DX2 in m, got {off!r}") from None
+        changes["support_offsets"] = tuple(check_float(v, "--support-offsets", -0.049, 0.049, unit="m") for v in vals)
+    if changes.get("support_law", setup.support_law) is not None and changes.get("theory", setup.theory) == "euler":
+        changes.setdefault("engine", "continuous")
+    return setup.with_changes(**changes) if changes else setup
 
 
 def frf_csv(frf, values: np.ndarray, what: str) -> bytes:
@@ -73,12 +135,15 @@ def _round_floats(obj, digits: int = 10):
     return obj
 
 
-def build_measurement_set(seed: int, tau: float | None, f_max: float) -> dict:
-    """Simulate and assemble every output (records, FRF, CSV bytes, truth) in memory."""
-    from ..acquire import estimate_runs, frf_output_records, records_to_runs
-    from ..simulate import HammerTestSetup, simulate_hammer_test, time_records
+def build_measurement_set(seed: int, tau: float | None, f_max: float, setup=None) -> dict:
+    """Simulate and assemble every output (records, FRF, CSV bytes, truth) in memory.
 
-    data = simulate_hammer_test(HammerTestSetup(), seed=seed)
+    ``setup`` defaults to :func:`ematk.simulate.measurement_setup` (the committed set).
+    """
+    from ..acquire import estimate_runs, frf_output_records, records_to_runs
+    from ..simulate import measurement_setup, simulate_hammer_test, time_records
+
+    data = simulate_hammer_test(measurement_setup() if setup is None else setup, seed=seed)
     trecs = time_records(data, note=f"simulated: ematk simulate --seed {seed} (not measured data)")
     runs = records_to_runs(trecs, "beam_fig4_time.uff")
     frf, results = estimate_runs(runs, tau=tau, estimator="H1", f_max=f_max, pre_trigger=None)
@@ -93,7 +158,7 @@ def build_measurement_set(seed: int, tau: float | None, f_max: float) -> dict:
     frecs = frf_output_records(frf, date=data.setup.date, name="beam_fig4")
     truth = data.truth()
     # model outputs to 9 significant digits: stable against last-bit changes of the solvers
-    for key in ("modes_bare_structure", "split_poles_hz"):
+    for key in ("modes_bare_structure", "split_poles_hz", "supports"):
         truth[key] = _round_floats(truth[key], 9)
     truth["frf_processing"] = {
         "command": f"ematk frf beam_fig4_time.uff -o beam_fig4_frf.uff --window exp:{tau:g} --f-max {f_max:g}"
@@ -125,10 +190,11 @@ def run(args: argparse.Namespace) -> int:
     check_int(args.seed, "--seed", 0, MAX_SEED)
     check_float(args.tau, "--tau", unit="s")
     check_float(args.f_max, "--f-max", 0.0, MAX_F_HZ, lo_open=True, unit="Hz")
+    setup = setup_from_args(args)
     out = os.fspath(args.out)
     make_dir(out)
     tau = None if args.tau is None or args.tau <= 0 else float(args.tau)
-    ms = build_measurement_set(int(args.seed), tau, float(args.f_max))
+    ms = build_measurement_set(int(args.seed), tau, float(args.f_max), setup)
     write_uff(os.path.join(out, FILES[0]), ms["time_records"], binary=True, byte_order="<")
     write_uff(os.path.join(out, FILES[1]), ms["frf_records"], binary=False)
     for name, key in ((FILES[2], "frf_csv"), (FILES[3], "coherence_csv"), (FILES[4], "truth")):
