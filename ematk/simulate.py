@@ -607,10 +607,10 @@ def simulate_hammer_test(setup: HammerTestSetup | None = None, seed: int = 2026)
         p_bare = _bare_poles(system, setup)
         f_light = _light_modes(system, setup, p_bare)
     else:
-        # the accelerances at omega - i sigma on every excited line, all points from one solve
+        # the accelerances at omega - i sigma on every line, all points from one solve (also above
+        # the anti-aliasing stop: the weighted force f(t) exp(-sigma t) has a little content there)
         f_light = np.zeros(0)
-        a_damped = continuous_accelerances(setup, 2 * np.pi * f_grid - 1j * sigma, setup.accelerometer_mass,
-                                           mask=aa > 0)
+        a_damped = continuous_accelerances(setup, 2 * np.pi * f_grid - 1j * sigma, setup.accelerometer_mass)
     T0 = TIP_DURATION_S[setup.tip]
 
     runs = []
@@ -827,7 +827,7 @@ def _continuous_windowed(setup: HammerTestSetup, f: np.ndarray, tau: float, m_a:
     sigma = 8.0 / (n / fs)
     t0 = float(setup.pre_trigger)
     imp = np.fft.irfft(aa * np.exp(-2j * np.pi * f_grid * t0), m)[None, :]
-    acc = continuous_accelerances(setup, 2 * np.pi * f_grid - 1j * sigma, m_a, mask=aa > 0)
+    acc = continuous_accelerances(setup, 2 * np.pi * f_grid - 1j * sigma, m_a)
     win = np.exp(-(np.arange(n) / fs - t0) / tau)
     F = np.fft.rfft(imp[0, :n] * win, m)
     out = np.empty((f.size, acc.shape[1]), complex)

@@ -1,4 +1,4 @@
-"""The committed measurement set: reproducible, lab-like, consistent with its truth."""
+"""The committed measurement set: reproducible, lab-like, consistent with its truth, not the paper's model."""
 
 from __future__ import annotations
 
@@ -179,28 +179,48 @@ def test_committed_files_have_the_lab_datasets_and_agree_with_each_other():
     assert "ematk simulate --seed 2026 --out measurements" in readme
     assert "simulated, not measured" in readme
     truth = json.loads((MEAS / "truth.json").read_text())
-    assert truth["seed"] == 2026 and truth["supports"]["x_supports_m"] == [0.05, 0.9144 - 0.05]
+    sup = truth["supports"]
+    assert truth["seed"] == 2026 and sup["x_supports_nominal_m"] == [0.05, 0.9144 - 0.05]
+    # the files declare the nominal mount positions; the true ones are 1-2 mm away
+    assert frf.metadata["nodes"][2][0] == pytest.approx(0.05) and frf.metadata["nodes"][4][0] == pytest.approx(0.8644)
+    off = np.array(sup["x_supports_m"]) - np.array(sup["x_supports_nominal_m"])
+    np.testing.assert_allclose(off, sup["support_offsets_m"], atol=1e-12)
+    assert np.all((np.abs(off) >= 1e-3) & (np.abs(off) <= 2e-3))
+    assert truth["beam"]["theory"]["name"] == "timoshenko" and sup["law"]["law"] == "fractional"
+    assert truth["engine"].startswith("continuous")
 
 
-def test_committed_frf_matches_the_exact_model_through_the_window():
-    """The Fig. 4 FRF A_31 of the file against the exact model with the true supports (same window)."""
+def test_committed_frf_matches_the_true_structure_through_the_window_and_not_the_papers_model():
+    """A_31 of the file against the true structure (continuous engine, same window); the paper's model is far off."""
     truth = json.loads((MEAS / "truth.json").read_text())
     frf = read_frf(MEAS / "beam_fig4_frf.uff").band(1.0, 3500.0)
-    setup = S.HammerTestSetup()
-    assert setup.kbar == truth["supports"]["kbar"] and setup.gamma == truth["supports"]["gamma"]
+    setup = S.measurement_setup()
+    assert setup.transverse_law().to_dict() == truth["supports"]["law"]
+    assert list(setup.x_supports()) == pytest.approx(truth["supports"]["x_supports_m"], abs=1e-12)
     one = setup.with_changes(points=(S.MeasurementPoint(3, 0.1, "w"),))
-    model = S.model_frf(one, frf.f, tau=truth["frf_processing"]["exponential_tau_s"]).data[:, 0, 0]
+    tau = truth["frf_processing"]["exponential_tau_s"]
+    model = S.model_frf(one, frf.f, tau=tau).data[:, 0, 0]
     meas = frf.get("3Z+", "1Z+")
     err = np.abs(meas - model) / np.abs(model)
     sel = frf.f > 20
-    assert np.median(err[sel]) < 0.01, np.median(err[sel])
+    assert np.median(err[sel]) < 0.012, np.median(err[sel])
     coh = frf.coherence[:, 1, 0]
     assert np.median(coh[sel]) > 0.99
-    # a wrong support stiffness is clearly worse where the supports matter (rigid-body-like and
-    # first flexural modes, 20-600 Hz)
+    # the error is the H1 noise: within 3 (median |z| of a complex Gaussian is 0.83) coherence-based
+    # standard deviations sqrt((1 - coh) / (2 n_avg coh)) |H| at most lines
+    sd = np.sqrt((1 - coh) / (2 * 8 * coh))
+    assert np.median(err[sel] / sd[sel]) < 2.0
+    # the paper's model of the same test (Euler beam, constant mounts with the true kbar and eta at
+    # 100 Hz, declared positions) is many times worse where the mounts matter (20-600 Hz)
     low = (frf.f > 20) & (frf.f < 600)
-    wrong = S.model_frf(one.with_changes(kbar=0.9 * setup.kbar), frf.f, tau=0.2).data[:, 0, 0]
+    sup = truth["supports"]
+    paper = S.HammerTestSetup(kbar=sup["kbar"], gamma=sup["gamma"], R=sup["R"], points=one.points)
+    wrong = S.model_frf(paper, frf.f, tau=tau).data[:, 0, 0]
     assert np.median(np.abs(meas - wrong)[low] / np.abs(wrong)[low]) > 5 * np.median(err[low])
+    # and a 10 % softer mount law is clearly worse too
+    law = dict(sup["law"], k0=0.9 * sup["law"]["k0"])
+    soft = S.model_frf(one.with_changes(support_law=law), frf.f, tau=tau).data[:, 0, 0]
+    assert np.median(np.abs(meas - soft)[low] / np.abs(soft)[low]) > 3 * np.median(err[low])
 
 
 def test_window_correction_recovers_true_loss_factors_from_the_committed_frf():
@@ -219,6 +239,9 @@ def test_window_correction_recovers_true_loss_factors_from_the_committed_frf():
         f_cor, eta_cor = correct_exponential_window(f_app, eta_app, tau)
         for k in range(f_app.size):
             j = int(np.argmin(np.abs(f_true - f_cor[k])))
-            assert abs(f_cor[k] / f_true[j] - 1) < 1e-3
-            assert eta_app[k] / eta_true[j] - 1 > 0.05  # the window's bias
+            # the 4 g accelerometer at 3Z+ and the fit of heavily damped modes (eta up to 0.17) move the
+            # frequency by a small share of the half-power bandwidth eta f
+            assert abs(f_cor[k] / f_true[j] - 1) < max(1e-3, 0.02 * eta_true[j]), (f_cor[k], f_true[j])
+            added = 2.0 / (2 * np.pi * f_true[j] * tau)
+            assert eta_app[k] - eta_true[j] > 0.5 * added  # the window's bias, visible
             assert abs(eta_cor[k] / eta_true[j] - 1) < 0.03, (band, f_cor[k], eta_cor[k], eta_true[j])
