@@ -273,8 +273,8 @@ class HammerTestSetup:
             BeamTheory.from_name(str(self.theory))
             if self.support_law is not None:
                 law_from_dict(dict(self.support_law))
-        except ModelError as exc:
-            raise DataError(f"virtual test: {exc}") from None
+        except (ModelError, TypeError, ValueError) as exc:
+            raise DataError(f"virtual test: support_law / theory: {exc}") from None
         if self.support_law is not None:
             object.__setattr__(self, "support_law", dict(self.support_law))
         off = tuple(float(v) for v in self.support_offsets)

@@ -127,6 +127,6 @@ def test_setup_validation_and_round_trip():
         S.HammerTestSetup(theory="timoshenko", engine="exact")
     with pytest.raises(DataError, match="support_offsets"):
         S.HammerTestSetup(support_offsets=(0.06, 0.0))
-    with pytest.raises(DataError, match="fractional"):
+    with pytest.raises(DataError, match="support_law"):
         S.HammerTestSetup(support_law={"law": "fractional", "k0": 1e5, "d": 0.5, "tau": 1e-4, "alpha": 0.5})
     assert S.measurement_setup().x_supports() == pytest.approx((0.0516, BEAM.L - 0.05 + 0.0012), abs=1e-15)

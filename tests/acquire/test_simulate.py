@@ -96,3 +96,28 @@ def test_tip_roll_off_gate_and_setup_validation():
     with pytest.raises(DataError, match="tip"):
         S.HammerTestSetup(tip="steel")
     assert S.HammerTestSetup.from_dict(SMALL.to_dict()) == SMALL
+
+
+def test_simulate_command_presets_and_options():
+    """--preset paper is the earlier set; single options change the preset; bad values are DataErrors."""
+    import argparse
+
+    from ematk.commands.simulate import add_arguments, setup_from_args
+
+    p = argparse.ArgumentParser()
+    add_arguments(p)
+
+    def setup(*argv):
+        return setup_from_args(p.parse_args(["--out", "x", *argv]))
+
+    assert setup("--preset", "paper") == S.HammerTestSetup()
+    assert setup() == S.measurement_setup()
+    s = setup("--theory", "euler", "--support-law", "hysteretic", "--support-offsets", "0,0", "--R", "7")
+    assert (s.theory, s.support_law, s.support_offsets, s.R) == ("euler", None, (0.0, 0.0), 7.0)
+    assert s.resolved_engine == "exact"
+    s = setup("--preset", "paper", "--support-law", '{"law": "viscous", "k0": 8e5, "c": 60}')
+    assert s.support_law == {"law": "viscous", "k0": 8e5, "c": 60} and s.resolved_engine == "continuous"
+    for bad in (["--support-law", "rubber"], ["--support-law", "{nope"], ["--support-offsets", "0.1"],
+                ["--support-offsets", "0.07,0"], ["--support-law", '{"law": "fractional", "k0": 1}']):
+        with pytest.raises(DataError):
+            setup(*bad)
