@@ -42,6 +42,7 @@ about 4 min on 2 idle cores (a virtual test ~5 s, an update ~8-10 s today).
 from __future__ import annotations
 
 import os
+import sys
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -142,7 +143,7 @@ def identify(path: str, options: dict) -> tuple[dict | None, float, str | None]:
     return rec, time.perf_counter() - t0, None
 
 
-def run(cases, draws: int, configs: dict, seed0: int = 100) -> dict:
+def run(cases, draws: int, configs: dict, seed0: int = 100, progress: bool = True) -> dict:
     from ematk.io import write_frf
     from ematk.virtual_test import virtual_fig4_frf
 
@@ -167,6 +168,11 @@ def run(cases, draws: int, configs: dict, seed0: int = 100) -> dict:
                     rows[cname].append({"error": err} if rec is None else
                                        {"est": estimates_of(rec), "adequate": rec.get("adequate"),
                                         "success": rec.get("success")})
+                    if progress:
+                        est = rows[cname][-1].get("est", {})
+                        brief = ", ".join(f"{q} {est[q][0]:.4g} (true {truth[q]:.4g})" for q in
+                                          ("kbar@100", "eta@100", "R") if q in est)
+                        print(f"[{case} draw {k} {cname}] {dt:.1f} s: {err or brief}", file=sys.stderr, flush=True)
             out["cases"][case] = {"truth": truth, "draws": rows}
     return out
 
