@@ -130,3 +130,25 @@ def test_setup_validation_and_round_trip():
     with pytest.raises(DataError, match="support_law"):
         S.HammerTestSetup(support_law={"law": "fractional", "k0": 1e5, "d": 0.5, "tau": 1e-4, "alpha": 0.5})
     assert S.measurement_setup().x_supports() == pytest.approx((0.0516, BEAM.L - 0.05 + 0.0012), abs=1e-15)
+
+
+@pytest.mark.slow
+def test_virtual_fig4_frf_own_model_case_matches_the_exact_engine_within_the_noise():
+    """The benchmark generator (continuous engine) on the paper's own model vs the exact engine's windowed model."""
+    from ematk.virtual_test import power_law_mount, virtual_fig4_frf
+
+    frf = virtual_fig4_frf("euler", None, seed=1, R=7.0, sensor_mass_kg=0.006, declared_sensor_mass_kg=0.004)
+    assert frf.data.shape == (3601, 5, 1) and frf.metadata["accelerometer_mass_kg"] == 0.004
+    assert frf.metadata["virtual_test"]["accelerometer_mass"] == 0.006
+    f = frf.f[20:3501]
+    exact = S.HammerTestSetup(accelerometer_mass=0.006, points=(S.MeasurementPoint(3, 0.1, "w"),))
+    ref = S.model_frf(exact, f, tau=0.2).data[:, 0, 0]
+    err = np.abs(frf.get("3Z+", "1Z+")[20:3501] - ref) / np.abs(ref)
+    assert np.median(err) < 0.012, np.median(err)
+    # the power-law mount: kbar 45 (f/100)^0.08 exactly, eta 0.12 (f/100)^0.1 to 1e-3
+    from ematk.beam.laws import eta_curve, kbar_curve
+
+    law = power_law_mount()
+    fq = np.array([20.0, 100.0, 700.0, 3000.0])
+    np.testing.assert_allclose(kbar_curve(law, fq, BEAM), 45.0 * (fq / 100) ** 0.08, rtol=1e-9)
+    np.testing.assert_allclose(eta_curve(law, fq), 0.12 * (fq / 100) ** 0.1, rtol=1e-3)
