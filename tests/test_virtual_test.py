@@ -152,3 +152,20 @@ def test_virtual_fig4_frf_own_model_case_matches_the_exact_engine_within_the_noi
     fq = np.array([20.0, 100.0, 700.0, 3000.0])
     np.testing.assert_allclose(kbar_curve(law, fq, BEAM), 45.0 * (fq / 100) ** 0.08, rtol=1e-9)
     np.testing.assert_allclose(eta_curve(law, fq), 0.12 * (fq / 100) ** 0.1, rtol=1e-3)
+
+
+@pytest.mark.slow
+def test_exact_and_continuous_engines_give_the_same_records():
+    """Euler beam on hysteretic mounts: the exact solver with split-pole transients and the continuous
+    solver with numerical Laplace transients (two solvers, two transient methods) give the same records."""
+    base = S.HammerTestSetup(points=(S.MeasurementPoint(3, 0.1, "w"), S.MeasurementPoint(7, BEAM.L, "u")),
+                             n_samples=4000, n_impacts=2, double_hits=0, overloads=0, force_noise=0.0,
+                             response_noise=0.0, adc_bits=0)
+    a = S.simulate_hammer_test(base, seed=3)
+    b = S.simulate_hammer_test(base.with_changes(engine="continuous"), seed=3)
+    for ra, rb in zip(a.runs, b.runs):
+        np.testing.assert_array_equal(ra.force, rb.force)
+        # measured 4e-5 of the peak at the end face with 0.5 s records (5.5e-6 with 1 s records, 7e-7 at
+        # 0.1 m): the exact engine's local pole fits (its own period test allows 1e-4); the continuous
+        # engine is period-independent to 2e-7.  The noise is 2e-4 of the range.
+        assert np.max(np.abs(ra.response - rb.response)) < 1e-4 * np.max(np.abs(ra.response))
