@@ -185,3 +185,20 @@ def test_loaded_and_driving_point_forms_agree_for_timoshenko_laws():
         Hl = b.exact_loaded_frf_array(system, f, [0.0], xr, "w", dirs, "accelerance", tau, m)
         np.testing.assert_allclose(Hl, H / (1.0 + m * a)[:, :, None], rtol=1e-9,
                                    atol=1e-12 * np.nanmax(np.abs(H)))
+
+
+def test_member_cache_is_keyed_by_theory_and_lines():
+    from ematk.beam.dsm import nodal
+
+    base = b.paper_setup(34.0, 7.2, 0.1, 45.0, x_supports=(0.05, L - 0.05))
+    f = np.linspace(10.0, 3000.0, 50)
+    args = ([0.0], [0.0, 0.3, L], "w", ["w", "slope", "u"], "accelerance", 0.1)
+    out = {}
+    for th in (b.timoshenko(), b.shear_only(), b.timoshenko()):
+        out.setdefault(th, []).append(b.exact_frf_array(base.with_theory(th), f, *args))
+    nodal._MEMBER_CACHE.clear()
+    for th, hs in out.items():
+        fresh = b.exact_frf_array(base.with_theory(th), f, *args)
+        for h in hs:
+            np.testing.assert_array_equal(h, fresh)
+    assert _rel(out[b.timoshenko()][0], out[b.shear_only()][0]) > 1e-4

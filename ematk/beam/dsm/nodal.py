@@ -12,6 +12,7 @@ forces ``(L/EI) [L f_u, L f_w, M]``, ``sh = rho A omega^2 L^4 / EI``.
 
 from __future__ import annotations
 
+import collections
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -168,8 +169,15 @@ def _seg_params(system: BeamSystem, ell: np.ndarray) -> tuple[np.ndarray, np.nda
     return np.asarray(f_seg, float) * np.ones_like(lseg), np.asarray(rho_seg, float)
 
 
+#: Member matrices of recent calls: they depend on the beam, the theory, the member lengths and the
+#: lines only, not on the supports, so an updating loop that varies support parameters at fixed
+#: lines reuses them (read-only arrays; a few entries of a few MB each).
+_MEMBER_CACHE: collections.OrderedDict = collections.OrderedDict()
+_MEMBER_CACHE_MAX = 6
+
+
 def member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray | None = None) -> np.ndarray:
-    """Scaled 6x6 member matrices, lines last: shape (6, 6, n_seg, n_f).
+    """Scaled 6x6 member matrices, lines last: shape (6, 6, n_seg, n_f) (read-only, cached).
 
     ``ell``: other scaled member lengths (default the model's segments).
     """
@@ -179,6 +187,22 @@ def member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray | None = No
     else:
         ell = np.asarray(ell, float)
         f_seg, rho_seg = _seg_params(model.system, ell)
+    beam = model.system.beam
+    key = (beam.E, beam.rho, beam.L, beam.A, beam.I, tuple(sorted(model.system.theory.to_dict().items())),
+           np.asarray(ell, float).tobytes(), sh.tobytes())
+    hit = _MEMBER_CACHE.get(key)
+    if hit is not None:
+        _MEMBER_CACHE.move_to_end(key)
+        return hit
+    out = _member_blocks(model, sh, ell, f_seg, rho_seg)
+    out.setflags(write=False)
+    _MEMBER_CACHE[key] = out
+    while len(_MEMBER_CACHE) > _MEMBER_CACHE_MAX:
+        _MEMBER_CACHE.popitem(last=False)
+    return out
+
+
+def _member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray, f_seg, rho_seg) -> np.ndarray:
     nf, ns = sh.size, ell.size
     Om = (ell[:, None] ** 4 * sh[None, :]).ravel()
     Db = bending_stiffness(Om, np.repeat(f_seg, nf), np.repeat(rho_seg, nf)).reshape(4, 4, ns, nf)
