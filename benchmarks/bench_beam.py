@@ -53,7 +53,9 @@ Measured (median wall time of repeated runs, after one warm-up call):
 
    * ``dsm_timo_frf_s`` / ``exact_euler_frf_s`` (``dsm_timo_over_euler_frf``, goal <= 1.5): the
      Timoshenko direct FRF against today's Euler exact FRF of the same system, in alternation;
-   * ``dsm_law_frf_s`` (goal < 20 ms): the same with fractional-law supports (Timoshenko) and
+   * ``dsm_law_frf_s`` (goal < 20 ms): the same with fractional-law supports (Timoshenko; the member
+     matrices cached from the previous call, as in an updating loop that varies the supports;
+     ``dsm_law_frf_cold_s`` without the cache) and
      ``dsm_law_loaded_s`` with a 4 g accelerometer (``exact_loaded_frf_array``, the updating
      engine's call);
    * ``dsm_timo_modes_s`` / ``exact_euler_modes_s`` (``dsm_timo_over_euler_modes``): 10 modes of
@@ -294,8 +296,16 @@ def main(argv: list[str] | None = None) -> int:
         lambda: exact_frf_array(sys_t, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4),
         lambda: exact_frf_array(sys4, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4), args.repeat)
     out["dsm_timo_over_euler_frf"] = out["dsm_timo_frf_s"] / out["exact_euler_frf_s"]
+    from ematk.beam.dsm import nodal as dsm_nodal
+
     out["dsm_law_frf_s"] = _median_time(
         lambda: exact_frf_array(sys_law, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4), args.repeat)
+
+    def law_cold():
+        dsm_nodal._MEMBER_CACHE.clear()
+        return exact_frf_array(sys_law, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4)
+
+    out["dsm_law_frf_cold_s"] = _median_time(law_cold, args.repeat)
     out["dsm_law_loaded_s"] = _median_time(
         lambda: exact_loaded_frf_array(sys_law, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4,
                                        accelerometer_mass=m_acc), args.repeat)
