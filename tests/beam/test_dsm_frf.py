@@ -202,3 +202,16 @@ def test_member_cache_is_keyed_by_theory_and_lines():
         for h in hs:
             np.testing.assert_array_equal(h, fresh)
     assert _rel(out[b.timoshenko()][0], out[b.shear_only()][0]) > 1e-4
+
+
+@pytest.mark.parametrize("ends", ["roller", "clamped", "pinned", "pinned-roller"])
+def test_ideal_constraints_euler_dsm_equals_exact(ends):
+    system = b.ideal_setup(ends, theta_deg=30.0, x_supports=(0.0, 0.8))
+    system = system.with_supports(list(system.supports) + [
+        b.Support.inclined(5.0, 2.0, theta_deg=20.0, gamma=0.2, beam=BEAM, x=0.4)])
+    f = np.concatenate([[0.0], np.linspace(3.0, 4000.0, 120)])
+    xf, xr = np.array([0.3, L]), np.array([0.0, 0.1, 0.8, L])
+    ref = b.exact_frf_array(system, f, xf, xr, ["w", "u"], ["w", "slope", "u", "w"], "accelerance", 0.1)
+    got = frf_lines(system, f, xf, xr, np.array([1, 0]), np.array([1, 2, 0, 1]), "accelerance", 0.1, False)
+    # relative to the largest response (some outputs are identically zero: constrained or decoupled)
+    assert np.max(np.abs(got - ref)) < 1e-10 * np.max(np.abs(ref))

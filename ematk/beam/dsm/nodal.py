@@ -84,7 +84,7 @@ def nodal_model(system: BeamSystem, extra_x=()) -> NodalModel:
     n = xh.size
     Kc = np.zeros((n, 3, 3), complex)
     varying = []
-    rows = []
+    rows: list[list[np.ndarray]] = [[] for _ in range(n)]
     Sq = np.array([L, L, 1.0])
     for s in system.supports:
         j = int(np.argmin(np.abs(xh - s.x / L)))
@@ -92,28 +92,23 @@ def nodal_model(system: BeamSystem, extra_x=()) -> NodalModel:
             varying.append((j, s))
         else:
             Kc[j] += _scaled_matrix(system, np.asarray(s.K))
-        C = np.asarray(s.C, float)
-        for c in C:
-            row = np.zeros(3 * n)
-            row[3 * j : 3 * j + 3] = c * Sq
-            rows.append(row)
-    if rows:
-        R = np.array(rows)
-        _, sv, vt = np.linalg.svd(R, full_matrices=False)
-        rank = int(np.sum(sv > 1e-12 * sv.max()))
-        C_rows = vt[:rank].copy()
-    else:
-        C_rows = np.zeros((0, 3 * n))
+        for c in np.asarray(s.C, float):
+            rows[j].append(c * Sq)
+    # per node: orthonormal constraint rows (scaled unknowns) and the frame Q = [T, C^T]
     Qs = []
+    C_list = []
     for j in range(n):
-        Cj = C_rows[:, 3 * j : 3 * j + 3] if C_rows.shape[0] else np.zeros((0, 3))
-        Cj = Cj[np.abs(Cj).max(axis=1) > 0] if Cj.shape[0] else Cj
-        if Cj.shape[0] == 0:
+        if not rows[j]:
             Qs.append(None)
             continue
-        _, sv, vt = np.linalg.svd(Cj)
+        _, sv, vt = np.linalg.svd(np.array(rows[j]))
         mj = int(np.sum(sv > 1e-12 * sv.max()))
         Qs.append((np.vstack([vt[mj:], vt[:mj]]).T.copy(), mj))
+        for c in vt[:mj]:
+            row = np.zeros(3 * n)
+            row[3 * j : 3 * j + 3] = c
+            C_list.append(row)
+    C_rows = np.array(C_list) if C_list else np.zeros((0, 3 * n))
     ell = np.diff(xh)
     th = system.theory
     lseg = ell * L
