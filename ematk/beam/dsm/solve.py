@@ -35,8 +35,8 @@ def _inv3(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     B = f * g - d * i
     C = d * h - e * g
     det = a * A + b * B + c * C
-    rn = np.sqrt((np.abs(S) ** 2).sum(axis=1))  # (3, n) row norms
-    qual = np.abs(det) / np.maximum(rn[0] * rn[1] * rn[2], 1e-300)
+    rn2 = (S.real**2 + S.imag**2).sum(axis=1)  # (3, n) squared row norms
+    qual = np.sqrt((det.real**2 + det.imag**2) / np.maximum(rn2[0] * rn2[1] * rn2[2], 1e-300))
     with np.errstate(divide="ignore", invalid="ignore"):
         r = 1.0 / det
         inv = np.array([
