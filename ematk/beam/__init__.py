@@ -21,7 +21,9 @@ Modules
 ``theory``  :class:`BeamTheory` (Euler / Timoshenko / shear-only / rotary-only), closed-form
             pinned-pinned frequencies; ``timoshenko_fe`` the IIE Timoshenko element.
 ``laws``    support laws ``k*(omega)`` (hysteretic, viscous, fractional, Maxwell, bands),
-            :class:`LawSupport` (frequency-dependent supports, FE model only).
+            :class:`LawSupport` (frequency-dependent supports), :class:`MatrixSupport` (general 3x3).
+``dsm``     the exact dynamic stiffness method: the exact model for Timoshenko theory, law and
+            general supports (``exact_*`` route there; Euler with constant supports keeps ``exact``).
 ``_harmonic`` input checks, window, directions and labels shared by the exact and FE FRFs.
 
 Conventions

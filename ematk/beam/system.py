@@ -127,8 +127,10 @@ class BeamSystem:
         :class:`Support` (``at(0.0)``), so every existing path is unchanged.
     theory : BeamTheory, optional
         Beam theory (:mod:`ematk.beam.theory`); default Euler-Bernoulli.  The
-        FE model honours Timoshenko theory (shear and rotary-inertia flags);
-        the exact solver supports Euler only (:meth:`check_exact`).
+        FE model and the exact model honour Timoshenko theory (shear and
+        rotary-inertia flags); the exact model solves it by the dynamic stiffness
+        method (:mod:`ematk.beam.dsm`), the original Euler solver refuses it
+        (:meth:`check_exact`).
     """
 
     beam: Beam
