@@ -169,6 +169,7 @@ def _seg_params(system: BeamSystem, ell: np.ndarray) -> tuple[np.ndarray, np.nda
 #: lines reuses them (read-only arrays; a few entries of a few MB each).
 _MEMBER_CACHE: collections.OrderedDict = collections.OrderedDict()
 _MEMBER_CACHE_MAX = 6
+_CACHE_MIN_LINES = 64
 
 
 def member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray | None = None) -> np.ndarray:
@@ -182,6 +183,8 @@ def member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray | None = No
     else:
         ell = np.asarray(ell, float)
         f_seg, rho_seg = _seg_params(model.system, ell)
+    if sh.size < _CACHE_MIN_LINES:  # few lines (Newton steps, single lines): cheap, not cached
+        return _member_blocks(model, sh, ell, f_seg, rho_seg)
     beam = model.system.beam
     key = (beam.E, beam.rho, beam.L, beam.A, beam.I, tuple(sorted(model.system.theory.to_dict().items())),
            np.asarray(ell, float).tobytes(), sh.tobytes())
