@@ -191,11 +191,13 @@ def test_member_cache_is_keyed_by_theory_and_lines():
     from ematk.beam.dsm import nodal
 
     base = b.paper_setup(34.0, 7.2, 0.1, 45.0, x_supports=(0.05, L - 0.05))
-    f = np.linspace(10.0, 3000.0, 50)
+    f = np.linspace(10.0, 3000.0, 100)  # cached from 64 lines on
     args = ([0.0], [0.0, 0.3, L], "w", ["w", "slope", "u"], "accelerance", 0.1)
+    nodal._MEMBER_CACHE.clear()
     out = {}
     for th in (b.timoshenko(), b.shear_only(), b.timoshenko()):
         out.setdefault(th, []).append(b.exact_frf_array(base.with_theory(th), f, *args))
+    assert len(nodal._MEMBER_CACHE) >= 2  # one entry per theory (and member lengths)
     nodal._MEMBER_CACHE.clear()
     for th, hs in out.items():
         fresh = b.exact_frf_array(base.with_theory(th), f, *args)
