@@ -55,8 +55,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="test-side report: draw the mode shapes on this file's geometry (UFF 15/2411 nodes, "
                         "18/2420 coordinate systems, 82 trace lines, 2412 elements) instead of the FRF file's")
     parser.add_argument("--no-refine", action="store_true",
-                        help="test-side report: keep the linear poles (faster; no standard deviations, SNR or pair "
-                        "flags); the beam report never refines unless --refine")
+                        help="test-side report: keep the linear poles, no maximum-likelihood update (faster); the beam "
+                        "report never refines unless --refine")
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="output directory (default: ./ematk-report-<file stem>)")
     parser.add_argument("--pdf", action="store_true", help="also write a PDF of the figures and tables")

@@ -168,6 +168,7 @@ class ModalReportRun:
             "kind": "test",
             "test_file": self.source,
             "method": self.method,
+            "estimator": t.method,
             "band": [num(self.band[0]), num(self.band[1])],
             "window_tau_s": num(self.window_tau),
             "n_channels": int(self.frf.n_out * self.frf.n_in),
@@ -221,8 +222,8 @@ def _fit(test: Any, band: tuple[float, float], method: str, refine: bool, n_mode
     from ..modal import global_rfp, polymax
 
     if method == "polymax":
-        table, diagram, _sel = polymax(test, band=band, n_modes=n_modes, refine=refine, return_diagram=True)
-        return table, diagram
+        table = polymax(test, band=band, n_modes=n_modes, refine=refine)
+        return table, getattr(table, "diagram", None)  # the stabilisation diagram travels with the table
     return global_rfp(test, band, n_modes, refine=refine), None
 
 
@@ -346,7 +347,8 @@ def run_test_report(
     refine : bool
         Maximum-likelihood update of the poles (default): standard
         deviations, modal SNR and close-pair flags; False keeps the linear
-        poles (f_std/eta_std are then unknown for PolyMAX).
+        poles (standard deviations only where the estimator gives them for
+        linear poles).
     n_modes : int, optional
         At most this many modes.
     pdf : bool
@@ -522,8 +524,8 @@ def run_test_report(
                             "zeta [-]", "MPC [-]", "SNR", "close pair", "found by"], mrows,
                            caption=f"Identified modes ({table.method}, {table.damping} damping)", name="modes")]
     if not np.any(np.isfinite(table.f_std)):
-        mblocks.append(Paragraph("The standard deviations are unknown without the maximum-likelihood update "
-                                 "(--no-refine).", "note"))
+        mblocks.append(Paragraph("The estimator gave no standard deviations for these poles (they come with "
+                                 "the maximum-likelihood update; --no-refine turns it off).", "note"))
     if pair is not None and np.any(np.asarray(pair, bool)):
         mblocks.append(Paragraph("close pair: two modes within 3 half-power bandwidths (or a split the data "
                                  "support): check them with more references or finer lines.", "warn"))

@@ -137,6 +137,7 @@ def test_html_sections_tables_and_self_contained(plate_report):
     # 9 channels: the synthesis error per channel is of the order of the 1 % noise
     assert run.table.synthesis_error < 0.03
     assert sorted(p.name for p in run.files.pngs) == ["automac.png", "stabilisation.png", "synthesis.png"]
+    assert run.notes == []  # no reason, no window, a clean geometry, and the fit warned of nothing
 
 
 def test_embedded_shapes_are_the_true_modes_on_the_nodes(plate_report):
@@ -171,7 +172,7 @@ def test_cli_auto_picks_the_test_side_report_with_one_note(plate_report, tmp_pat
     assert len(notes) == 1 and "test-side" in notes[0] and "not on a beam axis" in notes[0]
     js = json.loads(cap.out)
     assert js["kind"] == "test" and len(js["modes"]) == 9 and js["geometry"]["n_nodes"] == 10
-    assert all(m["f_std"] is None for m in js["modes"])  # --no-refine: unknown, not invented
+    assert js["estimator"] == "polymax"  # --no-refine honoured: the linear poles, not "polymax+ml"
     assert (tmp_path / "r" / "report.html").exists()
 
 
