@@ -12,6 +12,7 @@ forces ``(L/EI) [L f_u, L f_w, M]``, ``sh = rho A omega^2 L^4 / EI``.
 
 from __future__ import annotations
 
+import collections
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -83,7 +84,7 @@ def nodal_model(system: BeamSystem, extra_x=()) -> NodalModel:
     n = xh.size
     Kc = np.zeros((n, 3, 3), complex)
     varying = []
-    rows = []
+    rows: list[list[np.ndarray]] = [[] for _ in range(n)]
     Sq = np.array([L, L, 1.0])
     for s in system.supports:
         j = int(np.argmin(np.abs(xh - s.x / L)))
@@ -91,28 +92,23 @@ def nodal_model(system: BeamSystem, extra_x=()) -> NodalModel:
             varying.append((j, s))
         else:
             Kc[j] += _scaled_matrix(system, np.asarray(s.K))
-        C = np.asarray(s.C, float)
-        for c in C:
-            row = np.zeros(3 * n)
-            row[3 * j : 3 * j + 3] = c * Sq
-            rows.append(row)
-    if rows:
-        R = np.array(rows)
-        _, sv, vt = np.linalg.svd(R, full_matrices=False)
-        rank = int(np.sum(sv > 1e-12 * sv.max()))
-        C_rows = vt[:rank].copy()
-    else:
-        C_rows = np.zeros((0, 3 * n))
+        for c in np.asarray(s.C, float):
+            rows[j].append(c * Sq)
+    # per node: orthonormal constraint rows (scaled unknowns) and the frame Q = [T, C^T]
     Qs = []
+    C_list = []
     for j in range(n):
-        Cj = C_rows[:, 3 * j : 3 * j + 3] if C_rows.shape[0] else np.zeros((0, 3))
-        Cj = Cj[np.abs(Cj).max(axis=1) > 0] if Cj.shape[0] else Cj
-        if Cj.shape[0] == 0:
+        if not rows[j]:
             Qs.append(None)
             continue
-        _, sv, vt = np.linalg.svd(Cj)
+        _, sv, vt = np.linalg.svd(np.array(rows[j]))
         mj = int(np.sum(sv > 1e-12 * sv.max()))
         Qs.append((np.vstack([vt[mj:], vt[:mj]]).T.copy(), mj))
+        for c in vt[:mj]:
+            row = np.zeros(3 * n)
+            row[3 * j : 3 * j + 3] = c
+            C_list.append(row)
+    C_rows = np.array(C_list) if C_list else np.zeros((0, 3 * n))
     ell = np.diff(xh)
     th = system.theory
     lseg = ell * L
@@ -168,8 +164,16 @@ def _seg_params(system: BeamSystem, ell: np.ndarray) -> tuple[np.ndarray, np.nda
     return np.asarray(f_seg, float) * np.ones_like(lseg), np.asarray(rho_seg, float)
 
 
+#: Member matrices of recent calls: they depend on the beam, the theory, the member lengths and the
+#: lines only, not on the supports, so an updating loop that varies support parameters at fixed
+#: lines reuses them (read-only arrays; a few entries of a few MB each).
+_MEMBER_CACHE: collections.OrderedDict = collections.OrderedDict()
+_MEMBER_CACHE_MAX = 6
+_CACHE_MIN_LINES = 64
+
+
 def member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray | None = None) -> np.ndarray:
-    """Scaled 6x6 member matrices, lines last: shape (6, 6, n_seg, n_f).
+    """Scaled 6x6 member matrices, lines last: shape (6, 6, n_seg, n_f) (read-only, cached).
 
     ``ell``: other scaled member lengths (default the model's segments).
     """
@@ -179,6 +183,24 @@ def member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray | None = No
     else:
         ell = np.asarray(ell, float)
         f_seg, rho_seg = _seg_params(model.system, ell)
+    if sh.size < _CACHE_MIN_LINES:  # few lines (Newton steps, single lines): cheap, not cached
+        return _member_blocks(model, sh, ell, f_seg, rho_seg)
+    beam = model.system.beam
+    key = (beam.E, beam.rho, beam.L, beam.A, beam.I, tuple(sorted(model.system.theory.to_dict().items())),
+           np.asarray(ell, float).tobytes(), sh.tobytes())
+    hit = _MEMBER_CACHE.get(key)
+    if hit is not None:
+        _MEMBER_CACHE.move_to_end(key)
+        return hit
+    out = _member_blocks(model, sh, ell, f_seg, rho_seg)
+    out.setflags(write=False)
+    _MEMBER_CACHE[key] = out
+    while len(_MEMBER_CACHE) > _MEMBER_CACHE_MAX:
+        _MEMBER_CACHE.popitem(last=False)
+    return out
+
+
+def _member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray, f_seg, rho_seg) -> np.ndarray:
     nf, ns = sh.size, ell.size
     Om = (ell[:, None] ** 4 * sh[None, :]).ravel()
     Db = bending_stiffness(Om, np.repeat(f_seg, nf), np.repeat(rho_seg, nf)).reshape(4, 4, ns, nf)
