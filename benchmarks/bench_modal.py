@@ -175,7 +175,7 @@ def _counter() -> dict:
                 max_eta_rel_err=0.0, z_f=[], z_eta=[], std_over_crb=[], err_over_crb=[], n_inf=0)
 
 
-def random_section(n_systems: int, n_draws: int, noise: float) -> dict:
+def random_section(n_systems: int, n_draws: int, noise: float, methods: tuple = METHODS) -> dict:
     """Random systems x noise draws: detection counts, accuracy, 95 % coverage, CRB ratios.
 
     System ``k`` is :func:`random_system` (seed ``500 + k``, kinds cycling), draw ``d`` its
@@ -184,7 +184,8 @@ def random_section(n_systems: int, n_draws: int, noise: float) -> dict:
     ``|est - true| < 1.96 std``.  sdypy-EMA (LSCF + LSFD, poles picked at the *true*
     frequencies: it has no automatic selection) on the same data.
     """
-    out = {m: _counter() for m in METHODS + ("sdypy",)}
+    methods = tuple(m for m in methods if m != "sdypy") + (("sdypy",) if "sdypy" in methods else ())
+    out = {m: _counter() for m in methods}
     for k in range(n_systems):
         base = random_system(500 + k, KINDS[k % 3], noise=noise, df=1.0)
         tt = truth_table(base)
@@ -194,7 +195,7 @@ def random_section(n_systems: int, n_draws: int, noise: float) -> dict:
         snr_one = modal_snr(base.f, base.f_hz, base.eta, base.A[:, :1], base.sigma[:1], base.kind)
         for d in range(n_draws):
             s = base.redraw(10_000 + 100 * k + d)
-            for method in METHODS + ("sdypy",):
+            for method in methods:
                 c = out[method]
                 if method == "sdypy":
                     f_est, eta_est, dt = sdypy_random(s)
@@ -293,6 +294,8 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="4 systems, 2 draws, 1 repeat")
     ap.add_argument("--big", action="store_true", help="also 2000 FRFs x 4097 lines")
     ap.add_argument("--sections", default="measured,random,memory")
+    ap.add_argument("--methods", default=",".join(METHODS + ("sdypy",)),
+                    help="methods of the random section (sdypy = sdypy-EMA LSCF + LSFD)")
     args = ap.parse_args(argv)
     if args.quick:
         args.systems, args.draws, args.repeat = 4, 2, 1
@@ -301,7 +304,8 @@ def main(argv=None) -> int:
     if "measured" in sections:
         out["measured"] = measured(args.repeat)
     if "random" in sections:
-        out["random"] = random_section(args.systems, args.draws, args.noise)
+        out["random"] = random_section(args.systems, args.draws, args.noise,
+                                       tuple(m for m in args.methods.split(",") if m))
     if "memory" in sections:
         out["memory"] = [memory_case(300)] + ([memory_case(2000)] if args.big else [])
     if args.json:
@@ -331,7 +335,7 @@ def main(argv=None) -> int:
         w("\n  95 % intervals (every true mode found), next to the Cramer-Rao bound at the truth\n")
         w(f"  {'method':18s} {'n':>5s} {'cov f':>6s} {'cov eta':>7s} {'inf std':>7s} "
           f"{'med f_std/CRB':>13s} {'rms f err/CRB':>13s}\n")
-        for k in METHODS:
+        for k in [m for m in out["random"] if m != "sdypy"]:
             c = out["random"][k]
             w(f"  {k:18s} {c['intervals']:5d} {c['coverage_f']:6.3f} {c['coverage_eta']:7.3f} {c['n_inf']:7d} "
               f"{c['median_f_std_over_crb']:13.3f} {c['rms_f_error_over_crb']:13.3f}\n")

@@ -57,9 +57,11 @@ more than ``MAX_SHIFT_STD = 10`` of its standard deviations.
 
 With ``refine=False`` (the classic linear estimator) the physical roots of
 the rational model that pass the test of the selection with the poles fixed
-(:func:`ematk.modal.selection.fixed_pole_selection`; at most ``n_modes``) are
-kept; they, or the linear poles of a rejected update, are reported as they
-are, with standard deviations
+are kept, and poles are added at lines where the whitened residual peaks
+(a mode the RFP missed; frequency at the line, loss factor from a grid)
+when they pass the same test (:func:`ematk.modal.selection.fixed_pole_selection`;
+at most ``n_modes``); no pole is moved.  They, or the linear poles of a
+rejected update, are reported as they are, with standard deviations
 from :func:`ematk.modal.selection.linear_uncertainty`: the ML covariance at
 the data combined with the distance of each linear pole to the ML pole
 computed from it (``var = s^2 + d^2``), and the same ``snr``/``pair``/
@@ -631,12 +633,13 @@ def _rfp_table(
         from .selection import fixed_pole_selection
 
         lam2 = _merge_close(lam2, omega, H, w, damping)
-        keep = fixed_pole_selection(prep.f, _input_kind(prep), prep.original_kind, lam2, damping=damping,
-                                    lower_residual=lower, upper_residual=True,
-                                    n_modes=None if auto else n_modes, fixed_lambda2=lam_out)
-        if keep.size == 0:
+        lam2, found_by = fixed_pole_selection(prep.f, _input_kind(prep), prep.original_kind, lam2,
+                                              damping=damping, lower_residual=lower, upper_residual=True,
+                                              n_modes=None if auto else n_modes, fixed_lambda2=lam_out)
+        if lam2.size == 0:
             raise FitError(f"no RFP pole in {f_lo:g}..{f_hi:g} Hz passed the significance test")
-        lam2 = lam2[keep]
+        order = np.argsort(lam2.real)
+        lam2, found_by = lam2[order], [found_by[i] for i in order]
     if lam2.size == 0:
         raise FitError(f"RFP found no physical pole in {f_lo:g}..{f_hi:g} Hz")
     lam_lin = lam2
@@ -662,6 +665,8 @@ def _rfp_table(
             sel_info = _linear_info(prep, lam2, damping, lower, lam_out)[2]
     if not refined:  # the linear RFP poles: ML covariance + distance to the ML poles
         f_std, eta_std, sel_info = _linear_info(prep, lam2, damping, lower, lam_out)
+        if not refine:
+            sel_info["found_by"] = np.array(found_by)
     G = 0
     res, lo, up = fit_residues(omega, H, w, lam2, damping=damping, lower=lower, upper=True)
     res = res.reshape(lam2.size, n_out, n_in)

@@ -620,47 +620,115 @@ def fixed_pole_selection(
     alpha: float = ALPHA,
     snr_floor: float = SNR_FLOOR,
     n_modes: int | None = None,
+    max_add: int = 8,
     fixed_lambda2: np.ndarray | None = None,
-) -> np.ndarray:
-    """Which of a linear estimator's poles the data support, with the poles kept as they are.
+) -> tuple[np.ndarray, list]:
+    """Which poles the data support, without moving any pole (the ``refine=False`` paths).
 
-    The test of :func:`select_modes` (likelihood ratio of each mode with the others
-    fixed above ``chi2.isf(alpha / n_f, 2 + 2 n_frf)`` and modal SNR >= ``snr_floor``;
-    poles outside the band, without damping or closer than one line to another
-    dropped), applied to fixed poles: the least significant failing pole is dropped
-    until all pass; then at most ``n_modes`` (the most significant) are kept.  No
-    pole is moved or added (the ``refine=False`` paths).
+    1. The test of :func:`select_modes` (likelihood ratio of each mode with the
+       others fixed above ``chi2.isf(alpha / n_f, 2 + 2 n_frf)`` and modal SNR >=
+       ``snr_floor``; poles outside the band, without damping or closer than one
+       line to another dropped) applied to the given poles: the least significant
+       failing pole is dropped until all pass.
+    2. Where the whitened residual peaks above the false-alarm level (a mode the
+       estimator missed, e.g. in the shoulder of a stronger one), farther than
+       half a half-power bandwidth (and two lines) from every kept pole, a pole at that
+       line with the best loss factor of a small grid is added when it passes
+       the same test and the ML fit of all poles (used only for this decision)
+       keeps every mode distinct (half a half-power bandwidth apart) and
+       significant (at most ``max_add``, stopping after ``MAX_FAILED_ADDS``
+       failures); the others are not moved.  Such a pole is only as good as the
+       line spacing and the grid: :func:`linear_uncertainty` reports it with a
+       standard deviation that includes its distance to the ML pole.
+    3. At most ``n_modes`` (the most significant) are kept.
 
     Returns
     -------
-    ndarray of int
-        Indices of the kept poles in ``lambda2`` (ascending).
+    lambda2 : ndarray of complex
+        The kept poles [rad^2/s^2] (given ones first, in their order, then added ones).
+    found_by : list of str
+        "start" or "residual" per kept pole.
     """
     pb = _Problem(f, H, kind, damping, lower_residual, upper_residual, fixed_lambda2)
-    lam2 = np.asarray(lambda2, complex).reshape(-1)
     n_f = pb.f.size
     thr = float(chdtri(2 + 2 * pb.n_c, alpha / n_f))
+    thr_add = float(chdtri(2 * pb.n_c, alpha / n_f))
     spacing = float(np.median(np.diff(pb.f))) if n_f > 1 else 1.0
+    lam2 = np.asarray(lambda2, complex).reshape(-1)
     fe, ee = _f_eta(lam2)
-    idx = np.flatnonzero(np.isfinite(fe) & (fe >= pb.f.min()) & (fe <= pb.f.max()) & (ee > 0) & (ee < 0.5))
-    drop = np.zeros(0)
-    while idx.size:
-        l2 = lam2[idx]
-        C, r = pb.resid(l2)
-        sig = pb.sigma(r, l2.size)
-        drop = pb.delta_chi2(l2, sig)
-        score = np.minimum(drop / thr, pb.snr(l2, C, np.minimum(sig, pb.sigma_robust(r))) / snr_floor)
-        srt = np.argsort(fe[idx])
-        close = np.flatnonzero(np.diff(fe[idx][srt]) < spacing)
-        if close.size:
-            pair = srt[[close[0], close[0] + 1]]
-            worst = int(pair[np.argmin(score[pair])])
-        else:
-            worst = int(np.argmin(score))
-            if score[worst] >= 1.0:
-                break
-        idx = np.delete(idx, worst)
-        drop = np.delete(drop, worst)
-    if n_modes is not None and idx.size > n_modes:
-        idx = np.sort(idx[np.argsort(-drop, kind="stable")[: int(n_modes)]])
-    return idx
+    ok = np.isfinite(fe) & (fe >= pb.f.min()) & (fe <= pb.f.max()) & (ee > 0) & (ee < 0.5)
+    lam2, found = lam2[ok], ["start"] * int(ok.sum())
+
+    def drop_loop(l2, fb):
+        drop = np.zeros(0)
+        while l2.size:
+            C, r = pb.resid(l2)
+            sig = pb.sigma(r, l2.size)
+            drop = pb.delta_chi2(l2, sig)
+            score = np.minimum(drop / thr, pb.snr(l2, C, np.minimum(sig, pb.sigma_robust(r))) / snr_floor)
+            fl = _f_eta(l2)[0]
+            srt = np.argsort(fl)
+            close = np.flatnonzero(np.diff(fl[srt]) < spacing)
+            if close.size:
+                pair = srt[[close[0], close[0] + 1]]
+                worst = int(pair[np.argmin(score[pair])])
+            else:
+                worst = int(np.argmin(score))
+                if score[worst] >= 1.0:
+                    break
+            l2 = np.delete(l2, worst)
+            fb = [v for i, v in enumerate(fb) if i != worst]
+            drop = np.delete(drop, worst)
+        return l2, fb, drop
+
+    def confirmed(l2, sig) -> bool:
+        """The ML fit (used only for this decision) keeps every mode distinct and significant:
+        a pole added where the residual is the model error of a fixed neighbour is not."""
+        try:
+            ml = pb.fit(l2, sig, reweight=False, max_nfev=15)["lambda2"]
+        except (FitError, np.linalg.LinAlgError, ValueError):
+            return False
+        fm, em = _f_eta(ml)
+        if not np.all(np.isfinite(fm) & (fm >= pb.f.min()) & (fm <= pb.f.max()) & (em > 0) & (em < 0.5)):
+            return False
+        d = np.abs(fm[:, None] - fm[None, :])
+        lim = 0.5 * np.maximum((em * fm)[:, None], (em * fm)[None, :])
+        np.fill_diagonal(d, np.inf)
+        if np.any(d < np.maximum(lim, spacing)):
+            return False
+        C, r = pb.resid(ml)
+        sg = pb.sigma(r, ml.size)
+        snr = pb.snr(ml, C, np.minimum(sg, pb.sigma_robust(r)))
+        return bool(np.all(pb.delta_chi2(ml, sg) >= thr) and np.all(snr >= snr_floor))
+
+    lam2, found, drop = drop_loop(lam2, found)
+    failed = added = 0
+    tried: list[float] = []
+    while failed < MAX_FAILED_ADDS and added < int(max_add) and (n_modes is None or lam2.size < n_modes):
+        _, r = pb.resid(lam2)
+        sig = pb.sigma(r, lam2.size)
+        p = 2.0 * np.sum(np.abs(r / sig[None]) ** 2, axis=1)
+        for ft in tried:
+            p[np.abs(pb.f - ft) <= 2 * spacing] = 0.0
+        # not within half a half-power bandwidth of a kept pole: there the residual is the
+        # kept pole's own error (it is not moved), not another mode
+        fk, ek = _f_eta(lam2)
+        for fr, er in zip(fk, ek):
+            p[np.abs(pb.f - fr) < max(2 * spacing, 0.5 * er * fr)] = 0.0
+        j = int(np.argmax(p))
+        if p[j] <= thr_add:
+            break
+        tried.append(float(pb.f[j]))
+        wc2 = (2 * np.pi * pb.f[j]) ** 2
+        costs = [float(np.sum(np.abs(pb.resid(np.append(lam2, wc2 * (1 + 1j * e)))[1] / sig[None]) ** 2))
+                 for e in _ETA_GRID]
+        trial = np.append(lam2, wc2 * (1 + 1j * _ETA_GRID[int(np.argmin(costs))]))
+        l2, fb, dr = drop_loop(trial, found + ["residual"])
+        if l2.size <= lam2.size or not confirmed(l2, sig):
+            failed += 1
+            continue
+        lam2, found, drop, failed, added, tried = l2, fb, dr, 0, added + 1, []
+    if n_modes is not None and lam2.size > n_modes:
+        keep = np.sort(np.argsort(-drop, kind="stable")[: int(n_modes)])
+        lam2, found = lam2[keep], [found[i] for i in keep]
+    return lam2, found
