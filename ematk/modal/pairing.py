@@ -154,7 +154,8 @@ def pair_modes(
     ----------
     f_a : array_like, shape (n_a,)
         Natural frequencies [Hz] of set a (real, finite, > 0), or complex
-        eigenvalues ``lambda^2`` [rad^2/s^2] (distances ``|b - a| / |a|``).
+        eigenvalues ``lambda^2`` [rad^2/s^2] (finite; distances
+        ``|b - a| / max(|a|, 1e-300)``, so a rigid mode ``lambda^2 = 0`` pairs too).
         The relative distance is taken relative to ``a``.
     f_b : array_like, shape (n_b,)
         The same quantity for set b (non-finite values are never paired).
@@ -188,7 +189,7 @@ def pair_modes(
     Raises
     ------
     DataError
-        Frequencies of ``a`` not finite and > 0 (or eigenvalues 0 or not
+        Frequencies of ``a`` not finite and > 0 (or eigenvalues not
         finite), shapes or MAC of the wrong shape, an unknown metric or a
         negative tolerance/weight.
     """
@@ -212,9 +213,7 @@ def pair_modes(
         if metric == "log":
             raise DataError("metric='log' needs real frequencies > 0")
         a, b = a.astype(complex), b.astype(complex)
-        if np.any(a == 0):
-            raise DataError("f_a: eigenvalues must be non-zero to pair modes")
-        scale = np.maximum(np.abs(a), 1e-300)
+        scale = np.maximum(np.abs(a), 1e-300)  # a zero eigenvalue (rigid mode) is paired too
     else:
         if not np.all(np.isfinite(a) & (a > 0)):
             raise DataError("f_a: frequencies must be finite and > 0 Hz to pair modes")

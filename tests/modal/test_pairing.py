@@ -157,6 +157,16 @@ def test_sweep_link_equivalence():
         assert got_s.pairs == [(i, int(j)) for i, j in enumerate(got)]
 
 
+def test_sweep_rigid_mode_with_zero_eigenvalue():
+    """A tracked rigid mode (lambda^2 = 0) is paired like the sweep's floor of |lambda| did."""
+    M = np.array([[0.9, 0.1], [0.2, 0.95]])
+    lam_p = np.array([0.0 + 0j, 4e5 + 4e3j])
+    lam_c = np.array([1e-3 + 0j, 4.1e5 + 4e3j])
+    got = pair_modes(lam_p, lam_c, mac=M, f_weight=1e-3, f_cap=10.0).index_a
+    np.testing.assert_array_equal(got, _old_sweep_link(M, lam_p, lam_c))
+    np.testing.assert_array_equal(got, [0, 1])
+
+
 def test_sweep_degenerate_shapes_broken_by_eigenvalue():
     """Two candidates with the same shape: the eigenvalue closer to the prediction wins."""
     phi = np.array([[1.0, 2.0, 3.0]])
