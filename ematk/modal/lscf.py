@@ -76,6 +76,18 @@ Cramér-Rao bound at the estimate.  Over 40 noise draws of a random system
 for 94-95 % of 240 (mode, draw) pairs in f and in eta, median f_std / CRB
 1.00.
 
+``refine=False``: the PolyMAX poles with the standard deviations of
+:func:`ematk.modal.selection.linear_uncertainty` (ML covariance + distance
+to the ML pole + local lack of fit).  ``benchmarks/bench_modal.py`` (8
+random systems x 4 noise draws, 1 % noise, run of 2026-12-21, 2 cores
+heavily shared): refine=True found 184/184 modes with SNR >= 6, 0 spurious,
+coverage f 0.978 / eta 0.897 (184 intervals), median f_std / CRB 1.00;
+refine=False 160/184, 0 spurious, coverage 0.988 / 0.981 (160), median
+f_std / CRB 4.8 (the PolyMAX poles are 21x the bound off in rms: the
+standard deviations are honest, the poles are not efficient); sdypy-EMA
+LSCF + LSFD with its poles picked at the true frequencies 128/184, 56
+spurious, 2.6x the time of ematk's default polymax in the same run.
+
 Accuracy (tests in ``tests/modal/test_polymax*.py``; noise: circular complex
 Gaussian with standard deviation 1 % of each FRF's RMS, seeded): separated,
 1 %-close and heavily damped (eta up to 0.2) modes, 1-3 references, every

@@ -67,7 +67,14 @@ the data combined with the distance of each linear pole to the ML pole
 computed from it (``var = s^2 + d^2``), and the same ``snr``/``pair``/
 ``delta_chi2`` columns (the delete-group jackknife of earlier versions is
 gone; ``n_groups`` is ignored).  ``extra["rfp_f_hz"]``/``extra["rfp_eta"]``
-hold the linear RFP poles.
+hold the linear RFP poles.  ``benchmarks/bench_modal.py --methods
+rfp_no_refine,grfp_no_refine`` (8 random systems x 2 draws, 1 % noise):
+rfp found 88/92 modes with SNR >= 6 (2 spurious), coverage f 0.943 / eta
+0.977; grfp 86/92 (6 spurious), 0.988 / 1.000 (conservative: median
+f_std / CRB 10.6); without the residual additions rfp had 154/184 and
+coverage 0.83 / 0.90 (neighbours of missed modes biased).  Refined (same
+benchmark, 8 x 4 draws): rfp 184/184, 0 spurious, coverage 0.946 / 0.946;
+grfp 184/184, 0 spurious, 0.978 / 0.897.
 
 The refined estimator is efficient: its rms error over 30 draws is
 0.76-1.34 times the Cramér-Rao bound (:func:`ematk.modal.crb.cramer_rao`)
