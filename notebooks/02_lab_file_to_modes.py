@@ -99,7 +99,8 @@ t0 = time.perf_counter()
 fits["circle fit"] = modal.circle_fit(test, band=band)
 fits["RFP (3Z+/1Z+)"] = modal.rfp(test, band=band, response="3Z+", reference="1Z+")
 fits["global RFP"] = modal.global_rfp(test, band=band)
-pm_table, diagram, selection = modal.polymax(test, band=band, refine=False, return_diagram=True)
+pm_table = modal.polymax(test, band=band, refine=False)
+diagram, selection = pm_table.diagram, pm_table.diagram.selection
 fits["PolyMAX"] = pm_table
 print(f"four fits in {time.perf_counter() - t0:.1f} s")
 

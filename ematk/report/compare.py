@@ -78,7 +78,7 @@ def pair_modes(
     list of (int, int)
         ``(i_test, j_model)`` sorted by test index.
     """
-    from scipy.optimize import linear_sum_assignment
+    from ..modal.pairing import pair_modes as _pair
 
     ft = np.asarray(f_test, dtype=float).reshape(-1)
     fm = np.asarray(f_model, dtype=float).reshape(-1)
@@ -86,32 +86,12 @@ def pair_modes(
         return []
     if np.any(~np.isfinite(ft)) or np.any(ft <= 0):
         raise DataError("test frequencies must be finite and > 0 Hz to pair modes")
-    rel = np.abs(fm[None, :] - ft[:, None]) / ft[:, None]
-    rel = np.where(np.isfinite(rel), rel, 1e6)
-    cost = rel.copy()
-    m = None
-    if mac is not None:
-        m = np.asarray(mac, dtype=float)
-        if m.shape != (ft.size, fm.size):
-            raise DataError(f"MAC must have shape ({ft.size}, {fm.size}), got {m.shape}")
-        cost = cost + mac_weight * (1.0 - np.nan_to_num(m, nan=0.0))
-    allowed = rel <= max_rel_df
-    limit = max_rel_df
-    if m is not None:
-        allowed &= np.nan_to_num(m, nan=0.0) >= min_mac
-        limit = max_rel_df + mac_weight * (1.0 - min_mac)
-    # square problem with dummy partners: leaving a mode unpaired costs `limit`, so a mode is
+    if mac is not None and np.shape(mac) != (ft.size, fm.size):
+        raise DataError(f"MAC must have shape ({ft.size}, {fm.size}), got {np.shape(mac)}")
+    # the one pairing of ematk (modal/pairing.py): Hungarian with dummy partners, so a mode is
     # never forced onto a far partner just because the other set has fewer modes
-    nt, nm = cost.shape
-    big = 1e6
-    full = np.full((nt + nm, nm + nt), big)
-    full[:nt, :nm] = np.where(allowed, cost, big)
-    full[:nt, nm:] = limit
-    full[nt:, :nm] = limit
-    full[nt:, nm:] = 0.0
-    rows, cols = linear_sum_assignment(full)
-    pairs = [(int(i), int(j)) for i, j in zip(rows, cols) if i < nt and j < nm and allowed[i, j]]
-    return sorted(pairs)
+    pairs = _pair(ft, fm, mac=mac, rel_tol=max_rel_df, mac_min=min_mac, mac_weight=mac_weight).pairs
+    return sorted((int(i), int(j)) for i, j in pairs)
 
 
 def percent_difference(model: Any, test: Any) -> np.ndarray:
