@@ -185,3 +185,35 @@ def test_loaded_and_driving_point_forms_agree_for_timoshenko_laws():
         Hl = b.exact_loaded_frf_array(system, f, [0.0], xr, "w", dirs, "accelerance", tau, m)
         np.testing.assert_allclose(Hl, H / (1.0 + m * a)[:, :, None], rtol=1e-9,
                                    atol=1e-12 * np.nanmax(np.abs(H)))
+
+
+def test_member_cache_is_keyed_by_theory_and_lines():
+    from ematk.beam.dsm import nodal
+
+    base = b.paper_setup(34.0, 7.2, 0.1, 45.0, x_supports=(0.05, L - 0.05))
+    f = np.linspace(10.0, 3000.0, 100)  # cached from 64 lines on
+    args = ([0.0], [0.0, 0.3, L], "w", ["w", "slope", "u"], "accelerance", 0.1)
+    nodal._MEMBER_CACHE.clear()
+    out = {}
+    for th in (b.timoshenko(), b.shear_only(), b.timoshenko()):
+        out.setdefault(th, []).append(b.exact_frf_array(base.with_theory(th), f, *args))
+    assert len(nodal._MEMBER_CACHE) >= 2  # one entry per theory (and member lengths)
+    nodal._MEMBER_CACHE.clear()
+    for th, hs in out.items():
+        fresh = b.exact_frf_array(base.with_theory(th), f, *args)
+        for h in hs:
+            np.testing.assert_array_equal(h, fresh)
+    assert _rel(out[b.timoshenko()][0], out[b.shear_only()][0]) > 1e-4
+
+
+@pytest.mark.parametrize("ends", ["roller", "clamped", "pinned", "pinned-roller"])
+def test_ideal_constraints_euler_dsm_equals_exact(ends):
+    system = b.ideal_setup(ends, theta_deg=30.0, x_supports=(0.0, 0.8))
+    system = system.with_supports(list(system.supports) + [
+        b.Support.inclined(5.0, 2.0, theta_deg=20.0, gamma=0.2, beam=BEAM, x=0.4)])
+    f = np.concatenate([[0.0], np.linspace(3.0, 4000.0, 120)])
+    xf, xr = np.array([0.3, L]), np.array([0.0, 0.1, 0.8, L])
+    ref = b.exact_frf_array(system, f, xf, xr, ["w", "u"], ["w", "slope", "u", "w"], "accelerance", 0.1)
+    got = frf_lines(system, f, xf, xr, np.array([1, 0]), np.array([1, 2, 0, 1]), "accelerance", 0.1, False)
+    # relative to the largest response (some outputs are identically zero: constrained or decoupled)
+    assert np.max(np.abs(got - ref)) < 1e-10 * np.max(np.abs(ref))
