@@ -65,3 +65,14 @@ def test_nonlinear_expansion_fractional_law_error_is_bounded():
                   - Hd)[band].max() / peak for n in (4, 10)]
     assert err[1] < 0.5 * err[0]
     assert err[1] < 2e-3
+
+
+def test_nonlinear_expansion_bands_law_error_is_bounded():
+    """Bands law (not analytic: frozen at Re lambda): the expansion's error does not shrink with the
+    modes.  Measured (12 elements, 400 lines): 8.4e-3 (4 modes), 8.5e-3 (10 modes) of the peak."""
+    law = b.BandsLaw((10.0, 100.0, 1000.0, 10000.0), (KT, 1.5 * KT, 2 * KT, 2.5 * KT), (0.05, 0.1, 0.15, 0.1))
+    s = _system(law)
+    Hd = fe_frf_array(s, F_HZ, XF, XR, 12, kind="receptance")
+    Hm = fe_frf_array(s, F_HZ, XF, XR, 12, kind="receptance", method="modal", n_modes=10)
+    err = np.abs(Hm - Hd).max() / np.abs(Hd).max()
+    assert 1e-4 < err < 1.5e-2  # an approximation: neither exact nor wrong by more than 1.5 %
