@@ -542,7 +542,10 @@ def fe_frf(
         at every line at once (at ``omega - i/tau`` with the window).
         ``"modal"``: superposition of ``n_modes`` complex
         modes with the plain-transpose normalisation (all modes: equal to
-        direct to rounding; constant supports only).
+        direct to rounding).  With support laws: Maxwell / viscous /
+        hysteretic laws expand over every state mode of the augmentation
+        (:func:`augmented_modal_frf`, exact); other laws use the nonlinear
+        eigenproblem's residues (:func:`nonlinear_modal_frf`, an approximation).
     n_modes : int, optional
         Modes kept by ``method="modal"`` (default all of the mesh).
     exp_window_tau : float, optional
