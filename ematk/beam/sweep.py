@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from ..errors import ModelError
 from .system import _is_law_support
@@ -309,14 +308,14 @@ def _fe_full(n_elements: int, energies: bool, n_samples: int) -> Callable[[Any, 
 
 def _link(prev: np.ndarray, cand: np.ndarray, lam_pred: np.ndarray, lam_cand: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Assign tracked modes to candidates; returns (index, mac, second-best mac)."""
+    from ..modal.pairing import pair_modes
+
     M = mac_matrix(prev, cand)
-    # tie-break exact shape degeneracies with a small eigenvalue-continuity term
-    scale = np.maximum(np.abs(lam_pred), 1e-300)[:, None]
-    dist = np.abs(lam_cand[None, :] - lam_pred[:, None]) / scale
-    cost = -M + 1e-3 * np.minimum(dist, 10.0)
-    rows, cols = linear_sum_assignment(cost)
-    idx = np.empty(prev.shape[0], int)
-    idx[rows] = cols
+    # the one pairing of ematk: MAC first, exact shape degeneracies tie-broken by a small
+    # eigenvalue-continuity term (relative distance of the complex eigenvalues, capped at 10)
+    idx = pair_modes(lam_pred, lam_cand, mac=M, f_weight=1e-3, f_cap=10.0).index_a
+    if np.any(idx < 0):  # cannot happen without rel_tol/mac_min; keep the old guarantee explicit
+        raise ModelError("sweep: a tracked mode found no candidate (internal pairing error)")
     mac = M[np.arange(prev.shape[0]), idx]
     M2 = M.copy()
     M2[np.arange(prev.shape[0]), idx] = -1.0
