@@ -32,7 +32,16 @@ from .diagnostics import (
     poor_fit_warning,
     sensitivity_svd,
 )
-from .noise import averages_from_metadata, noise_floor
+from .covariance import (
+    CLUSTERS_PER_PARAM,
+    N_CLUSTERS_MIN,
+    honest_covariance,
+    jacobian,
+    line_clusters,
+    line_index,
+    sandwich_covariance,
+)
+from .noise import averages_from_metadata, leakage_relative, leakage_variance, noise_floor
 from .objectives import Problem, ValuesCostJob, coherence_weights, convert_kind
 from .result import ParameterSweep, UpdateResult
 from .stages import _map, _progress, polish
@@ -95,6 +104,9 @@ def update(
     adequacy: bool = True,
     band_split: int = 2,
     split_max_nfev: int = 6,
+    leakage_floor: bool = True,
+    lines: Sequence[np.ndarray] | np.ndarray | None = None,
+    runaway_reference: Mapping[str, float] | None = None,
 ) -> UpdateResult:
     """Fit model parameters to measured FRFs.
 
@@ -110,9 +122,11 @@ def update(
         Parameters with bounds/vary/expressions; default
         ``model_builder.default_params()``.  Not modified.
     objective : str or sequence of str
-        ``"complex"`` (default), ``"logmag"``, ``"modal"`` or several.
-        The FRF terms are relative: the complex difference is divided by the
-        measured magnitude at each line.
+        ``"complex"`` (default), ``"noise"``, ``"logmag"``, ``"modal"`` or several.
+        ``"complex"`` and ``"logmag"`` are relative: the complex difference is
+        divided by the measured magnitude at each line.  ``"noise"`` divides it by
+        the noise floor's standard deviation (the chi-square; see
+        :mod:`ematk.update.noise`).
     band : (f_min, f_max) or sequence of them, optional
         Frequency band(s) [Hz] fitted (union); default all lines above 0 Hz
         (a 0 Hz line is never fitted).
@@ -177,6 +191,17 @@ def update(
         Number of sub-bands of the band-split check (0 or 1: no band split).
     split_max_nfev : int
         Iteration limit of each sub-band refit (scipy ``least_squares`` ``max_nfev``).
+    leakage_floor : bool
+        Add the finite-record bias of a windowed estimate to the noise floor
+        (:func:`ematk.update.noise.leakage_relative`: ``exp(-T / tau)`` relative,
+        ``T = 1 / df``, when the builder has an exponential window ``window_tau``).
+    lines : ndarray of bool or sequence of them, optional
+        Mask over the band-limited lines of each test FRF (after ``band``): only
+        these lines are fitted (e.g. :func:`ematk.update.select_lines`, to
+        bound the cost); the chi-square and adequacy use the same lines.
+    runaway_reference : mapping, optional
+        Start values the runaway check compares with (default the start values
+        taken here), e.g. the rigid-body start of an earlier stage.
 
     Returns
     -------
@@ -193,11 +218,39 @@ def update(
         test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights
     )
 
+    # ------------------------------------------------------------ noise floor
+    floors = []
+    for t, d, b in zip(tests, d_l, builders):
+        mask = _band_mask(t.f, band) & (t.f > 0)
+        coh = None if t.coherence is None else np.broadcast_to(np.asarray(t.coherence), t.shape)[mask]
+        fl = noise_floor(d, coh, averages_from_metadata(t.metadata))
+        eps = leakage_relative(t.f, getattr(b, "window_tau", None)) if leakage_floor else 0.0
+        if eps > 0:
+            fl.var = fl.var + leakage_variance(d, eps)
+            fl.note += (f"; plus the finite-record bias of the exponential window, exp(-T/tau) = {eps:.3g} "
+                        "relative (T = 1/df), as eps^2 |H|^2 / 2 per component")
+            fl.extra["leakage_relative"] = eps
+        floors.append(fl)
+    var_l = [np.where(np.asarray(d) != 0, fl.var, np.nan) for d, fl in zip(d_l, floors)]
+    if lines is not None:
+        sel_l = [np.asarray(m, dtype=bool) for m in _as_list(lines)] if not isinstance(lines, np.ndarray) \
+            else [np.asarray(lines, dtype=bool)]
+        if len(sel_l) != len(f_l) or any(m.shape != f.shape for m, f in zip(sel_l, f_l)):
+            raise UpdateError("lines must be one boolean mask per test FRF over its band-limited lines")
+        if not all(np.count_nonzero(m) >= 3 for m in sel_l):
+            raise UpdateError("lines selects fewer than 3 lines of a test FRF")
+        f_l = [f[m] for f, m in zip(f_l, sel_l)]
+        d_l = [d[m] for d, m in zip(d_l, sel_l)]
+        w_l = [w[m] for w, m in zip(w_l, sel_l)]
+        var_l = [v[m] for v, m in zip(var_l, sel_l)]
+    else:
+        sel_l = None
+
     # ---------------------------------------------------------- start values
     t_stage = time.perf_counter()
     start_vals = apply_start(start, builders[0], f_l[0], d_l[0], w_l[0], params)
 
-    problem = Problem(builders, f_l, d_l, w_l, k_l, objective, params, modal)
+    problem = Problem(builders, f_l, d_l, w_l, k_l, objective, params, modal, noise_var=var_l)
     var_names = [n for n, p in params.items() if p.vary and not p.expr]
     if not var_names:
         raise UpdateError("no parameter varies: set vary=True on at least one parameter")
@@ -232,11 +285,35 @@ def update(
     t_stage = time.perf_counter()
 
     # ----------------------------------------------------------- diagnostics
-    s, Vt, n_d = sensitivity_svd(problem.residual, values, var_names)
+    cov = cov_f = cov_s = None
+    stderr_kind = "lmfit (scaled by the reduced chi-square of the objective)"
+    if problem.objective == ("noise",):
+        # one Jacobian for the sensitivity SVD and the sandwich covariance
+        point = {n: values[n] for n in var_names}
+        steps = {n: 1e-7 for n in ("x1", "x2") if n in var_names}
+        J, r0, n_d = jacobian(problem.residual, problem.values, point, var_names, abs_steps=steps)
+        scale = np.array([abs(values[n]) if values[n] != 0 else 1.0 for n in var_names])
+        _, s, Vt = np.linalg.svd(J * scale[None, :], full_matrices=False)
+        f_all = np.concatenate(f_l)
+        g = max(N_CLUSTERS_MIN, CLUSTERS_PER_PARAM * len(var_names))
+        rows = line_index([d.shape for d in d_l])
+        cov_s, cov_f = sandwich_covariance(J, r0, line_clusters(f_all, g)[rows])
+        cov = honest_covariance(cov_s, cov_f)
+        stderr_kind = (f"sandwich (cluster-robust over {min(g, f_all.size)} blocks of contiguous lines), "
+                       "each variance at least the noise-floor (Fisher) one")
+    else:
+        s, Vt, n_d = sensitivity_svd(problem.residual, values, var_names)
     nfev_stages["diagnostics"] = n_d
     cond, correl, stderr, msgs = identifiability_warnings(
         s, Vt, var_names, best, res, corr_threshold, cond_threshold
     )
+    if cov is not None:
+        sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        stderr = {n: float(v) for n, v in zip(var_names, sd)}
+        with np.errstate(divide="ignore", invalid="ignore"):
+            correl = cov / np.outer(sd, sd)
+        for n in var_names:
+            best[n].stderr = stderr[n]
     wmsgs.extend(msgs)
 
     # ----------------------------------------------------- goodness of fit
@@ -248,7 +325,8 @@ def update(
         h[pos] = convert_kind(np.asarray(b(values, t.f[pos]), dtype=complex), t.f[pos],
                               getattr(b, "kind", t.kind), t.kind)
         nfev_stages["final"] += 1
-        model_bands.append(h[_band_mask(t.f, band) & pos])
+        hb = h[_band_mask(t.f, band) & pos]
+        model_bands.append(hb if sel_l is None else hb[sel_l[len(model_bands)]])
         meta = {"source": "ematk.update", "model": repr(b), "params": {k: float(v) for k, v in values.items()}}
         nodes = t.metadata.get("nodes")
         if nodes is not None:
@@ -266,13 +344,7 @@ def update(
     if msg is not None:
         wmsgs.append(msg)
 
-    # ------------------------------------------- noise floor and adequacy
-    floors = []
-    for t, d in zip(tests, d_l):
-        mask = _band_mask(t.f, band) & (t.f > 0)
-        coh = None if t.coherence is None else np.broadcast_to(np.asarray(t.coherence), t.shape)[mask]
-        floors.append(noise_floor(d, coh, averages_from_metadata(t.metadata)))
-    var_l = [np.where(np.asarray(d) != 0, fl.var, np.nan) for d, fl in zip(d_l, floors)]
+    # ------------------------------------------------------------ adequacy
     sources = sorted({fl.source for fl in floors})
     noise_source = sources[0] if len(sources) == 1 else "mixed"
     chi2 = chi2_stats(f_l, model_bands, d_l, var_l, len(var_names),
@@ -290,7 +362,7 @@ def update(
             split = run_band_split(builders, k_l, f_l, d_l, var_l, values, best, var_names, int(band_split),
                                    split_max_nfev, mode_f)
             nfev_stages["adequacy"] = split["nfev"]
-        run = runaway(best, values, start_vals)
+        run = runaway(best, values, start_vals if runaway_reference is None else runaway_reference)
         mass = None
         if not all(b["ok"] for b in chi2["bands"]):
             mass = mass_check(builders, k_l, f_l, d_l, var_l, values, chi2["chi2_reduced"])
@@ -337,6 +409,10 @@ def update(
         noise_source=noise_source,
         adequate=adequate,
         adequacy=adequacy_d,
+        covariance=cov,
+        covariance_fisher=cov_f,
+        covariance_sandwich=cov_s,
+        stderr_kind=stderr_kind,
     )
 
 
@@ -359,9 +435,9 @@ def _prepare(test, model_builder, params, objective, band, weights, coherence_we
         params = builders[0].default_params()
     params = copy.deepcopy(params)
     objective = (objective,) if isinstance(objective, str) else tuple(objective)
-    bad = set(objective) - {"complex", "logmag", "modal"}
+    bad = set(objective) - {"complex", "noise", "logmag", "modal"}
     if bad or not objective:
-        raise UpdateError(f"objective terms must be 'complex', 'logmag' or 'modal', got {objective}")
+        raise UpdateError(f"objective terms must be 'complex', 'noise', 'logmag' or 'modal', got {objective}")
     user_w = _as_list(weights) if weights is not None else [None] * len(tests)
     if len(user_w) == 1 and len(tests) > 1:
         user_w = user_w * len(tests)

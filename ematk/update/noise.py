@@ -64,7 +64,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["REL_VAR_FLOOR", "NoiseFloor", "noise_floor", "averages_from_metadata"]
+__all__ = ["REL_VAR_FLOOR", "NoiseFloor", "noise_floor", "averages_from_metadata", "leakage_relative",
+           "leakage_variance"]
 
 #: Smallest variance per real component, relative to ``|H|^2`` [-] (a relative standard deviation of 1e-4).
 REL_VAR_FLOOR = 1e-8
@@ -196,3 +197,51 @@ def _local_scale(mag: np.ndarray) -> np.ndarray:
     pad = np.pad(mag, [(k, k)] + [(0, 0)] * (mag.ndim - 1), mode="edge")
     win = np.lib.stride_tricks.sliding_window_view(pad, 2 * k + 1, axis=0)
     return np.maximum(mag, np.median(win, axis=-1))
+
+
+def leakage_relative(f: np.ndarray, window_tau: float | None) -> float:
+    """Relative bias [-] of a windowed FRF estimate from the finite record: ``exp(-T / tau)``, ``T = 1 / df``.
+
+    The exponential window ``exp(-t / tau)`` makes the response decay at least
+    at the rate ``1 / tau``; the record of length ``T`` (the line spacing of the
+    FRF is ``df = 1 / T``) cuts the windowed response where its envelope is at
+    most ``exp(-T / tau)`` of its start.  The spectrum of the cut-off tail of a
+    decaying mode is, relative to the mode's full spectrum, at most that factor
+    (exactly that at the resonance of a mode whose own damping is negligible
+    against the window's): a bias of the H1 estimate that no coherence sees
+    (it is the same in every average) and that the model, which windows
+    ``H(omega - i / tau)`` over an infinite record, does not have.  It matters
+    at lightly damped resonances, where the random error is smallest.
+
+    Parameters
+    ----------
+    f : ndarray
+        Frequency lines [Hz] (equally spaced; the median spacing is used).
+    window_tau : float or None
+        Exponential window time constant [s]; None: no window, no such floor (0).
+
+    Returns
+    -------
+    float
+        ``exp(-1 / (df tau))`` [-], 0 without a window or with fewer than 2 lines.
+    """
+    f = np.asarray(f, dtype=float)
+    if window_tau is None or f.size < 2:
+        return 0.0
+    df = float(np.median(np.diff(f)))
+    if not (np.isfinite(df) and df > 0):
+        return 0.0
+    return float(np.exp(-1.0 / (df * float(window_tau))))
+
+
+def leakage_variance(data: np.ndarray, eps: float) -> np.ndarray:
+    """Variance per Re/Im component of a complex bias of magnitude ``eps |H|``: ``eps^2 |H|^2 / 2``.
+
+    Parameters
+    ----------
+    data : ndarray, complex
+        Measured FRF values.
+    eps : float
+        Relative bias [-] (:func:`leakage_relative`).
+    """
+    return 0.5 * float(eps) ** 2 * np.abs(np.asarray(data)) ** 2

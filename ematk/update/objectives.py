@@ -293,16 +293,21 @@ class Problem:
     kinds : list of str
         Kind of each test FRF.
     objective : tuple of str
-        Residual terms: ``"complex"``, ``"logmag"`` and/or ``"modal"``.
+        Residual terms: ``"complex"``, ``"noise"``, ``"logmag"`` and/or ``"modal"``.
+        ``"noise"`` is the complex difference divided by the noise floor's
+        standard deviation per Re/Im component (``noise_var``): its sum of
+        squares is the chi-square (no per-FRF normalisation).
     params : lmfit.Parameters
         Parameter template (fixed values, expressions).
     modal : dict or None
         Modal target for the ``"modal"`` term: ``f_hz``, ``eta``, optional
         ``shapes`` (n_modes, n_dof) and ``weights`` (w_f, w_eta, w_mac), and
         ``builder`` (index of the builder whose ``modes`` are compared).
+    noise_var : list of ndarray, optional
+        Variance of Re and of Im of each value (same shapes as ``data``), for ``"noise"``.
     """
 
-    def __init__(self, builders, f, data, weights, kinds, objective, params, modal=None) -> None:
+    def __init__(self, builders, f, data, weights, kinds, objective, params, modal=None, noise_var=None) -> None:
         self.builders = list(builders)
         self.f = [np.asarray(x, dtype=float) for x in f]
         self.data = [np.asarray(x, dtype=complex) for x in data]
@@ -313,11 +318,16 @@ class Problem:
         self.modal = modal
         self.scales = [relative_scale(d) for d in self.data]
         self._all_values = _AllValues(params)
+        #: variance of Re and of Im of each value (:func:`ematk.update.noise.noise_floor`), for the ``"noise"`` term
+        self.noise_var = None if noise_var is None else [np.asarray(v, dtype=float) for v in noise_var]
+        self._noise_w = None if noise_var is None else [
+            np.where(np.isfinite(v) & (v > 0), 1.0 / np.sqrt(np.where(v > 0, v, 1.0)), 0.0) for v in self.noise_var
+        ]
 
     def decimated(self, n_lines: int) -> "Problem":
         """Same problem on at most ``n_lines`` lines per FRF (log-spaced selection)."""
-        f_new, d_new, w_new = [], [], []
-        for f, d, w in zip(self.f, self.data, self.weights):
+        f_new, d_new, w_new, v_new = [], [], [], []
+        for i, (f, d, w) in enumerate(zip(self.f, self.data, self.weights)):
             if f.size > n_lines:
                 target = np.geomspace(max(f[0], 1e-6), f[-1], n_lines)
                 idx = np.unique(np.clip(np.searchsorted(f, target), 0, f.size - 1))
@@ -326,12 +336,16 @@ class Problem:
             f_new.append(f[idx])
             d_new.append(d[idx])
             w_new.append(w[idx])
-        return Problem(self.builders, f_new, d_new, w_new, self.kinds, self.objective, self.params, self.modal)
+            if self.noise_var is not None:
+                v_new.append(self.noise_var[i][idx])
+        return Problem(self.builders, f_new, d_new, w_new, self.kinds, self.objective, self.params, self.modal,
+                       v_new if self.noise_var is not None else None)
 
     def with_objective(self, objective: Sequence[str]) -> "Problem":
         """Same data with other residual terms."""
         return Problem(
-            self.builders, self.f, self.data, self.weights, self.kinds, tuple(objective), self.params, self.modal
+            self.builders, self.f, self.data, self.weights, self.kinds, tuple(objective), self.params, self.modal,
+            self.noise_var,
         )
 
     def values(self, vary_values: Mapping[str, float]) -> dict[str, float]:
@@ -351,13 +365,19 @@ class Problem:
     def residual(self, values: Mapping[str, float]) -> np.ndarray:
         """Stacked residual vector for all parameter ``values`` (one model evaluation)."""
         parts = []
-        need_frf = any(t in ("complex", "logmag") for t in self.objective)
+        need_frf = any(t in ("complex", "logmag", "noise") for t in self.objective)
         models = self.model(values) if need_frf else None
         for term in self.objective:
             if term == "complex":
                 for m, d, w, s in zip(models, self.data, self.weights, self.scales):
                     # per-FRF normalisation by sqrt(n) keeps several FRFs comparable
                     parts.append(complex_residual(m, d, w * s) / np.sqrt(d.size))
+            elif term == "noise":
+                # the chi-square itself: (H_m - H_t) / sigma per Re/Im component, sigma from the noise floor
+                if self._noise_w is None:
+                    raise UpdateError("objective 'noise' needs the noise floor (noise_var)")
+                for m, d, wn in zip(models, self.data, self._noise_w):
+                    parts.append(complex_residual(m, d, wn))
             elif term == "logmag":
                 for m, d, w in zip(models, self.data, self.weights):
                     parts.append(logmag_residual(m, d, w) / np.sqrt(d.size))

@@ -101,6 +101,16 @@ class UpdateResult:
     adequacy : dict or None
         ``adequate``, ``noise_source``, ``checks`` (``chi2``, ``band_split``,
         ``runaway``), ``reasons`` (one line per failed check) and ``noise``.
+    covariance : ndarray or None
+        Stated covariance of ``var_names`` (objective ``"noise"``): the
+        cluster-robust sandwich with variances at least the noise-floor
+        (Fisher) ones (:func:`ematk.update.covariance.honest_covariance`);
+        ``stderr`` is its diagonal's square root.  None for other objectives
+        (``stderr`` is then lmfit's).
+    covariance_fisher, covariance_sandwich : ndarray or None
+        The noise-floor (inverse Fisher) and the raw sandwich covariances.
+    stderr_kind : str
+        Which standard error ``stderr`` is.
     """
 
     params: lmfit.Parameters
@@ -134,6 +144,10 @@ class UpdateResult:
     noise_source: str = ""
     adequate: bool | None = None
     adequacy: dict[str, Any] | None = None
+    covariance: np.ndarray | None = None
+    covariance_fisher: np.ndarray | None = None
+    covariance_sandwich: np.ndarray | None = None
+    stderr_kind: str = "lmfit"
 
     @property
     def redchi_relative(self) -> float:
@@ -245,6 +259,10 @@ class UpdateResult:
             "adequate": "" if self.adequate is None else bool(self.adequate),
             "adequacy_json": json.dumps(self.adequacy),
         }
+        d["stderr_kind"] = str(self.stderr_kind)
+        for key in ("covariance", "covariance_fisher", "covariance_sandwich"):
+            if getattr(self, key) is not None:
+                d[key] = np.asarray(getattr(self, key), dtype=float)
         if self.conf_intervals is not None:
             d["conf_intervals"] = {
                 k: np.asarray(v, dtype=float).reshape(-1, 2) for k, v in self.conf_intervals.items()
@@ -301,6 +319,11 @@ class UpdateResult:
             noise_source=str(d.get("noise_source", "")),
             adequate=None if d.get("adequate", "") in ("", None) else bool(d["adequate"]),
             adequacy=json.loads(str(d.get("adequacy_json", "null"))),
+            covariance=None if "covariance" not in d else np.asarray(d["covariance"], dtype=float),
+            covariance_fisher=None if "covariance_fisher" not in d else np.asarray(d["covariance_fisher"], dtype=float),
+            covariance_sandwich=(None if "covariance_sandwich" not in d
+                                 else np.asarray(d["covariance_sandwich"], dtype=float)),
+            stderr_kind=str(d.get("stderr_kind", "lmfit")),
         )
 
 

@@ -63,8 +63,8 @@ def global_stage(
         raise UpdateError(f"global_stage must be 'multistart', 'de' or None, got {method!r}")
     objective = problem.objective
     space = ParameterSpace(params)
-    cheap_terms = tuple(t for t in objective if t != "complex") or ("logmag",)
-    if "complex" in objective and "logmag" not in cheap_terms:
+    cheap_terms = tuple(t for t in objective if t not in ("complex", "noise")) or ("logmag",)
+    if ("complex" in objective or "noise" in objective) and "logmag" not in cheap_terms:
         cheap_terms = ("logmag",) + tuple(t for t in cheap_terms if t != "logmag")
     cheap = problem.decimated(n_lines_global).with_objective(cheap_terms)
     x_start = space.from_values({n: params[n].value for n in space.names})

@@ -1,0 +1,154 @@
+"""Parameter covariance that stays honest when the model is imperfect.
+
+The fit minimises the chi-square ``r^T r`` of the noise-whitened complex
+residual ``r = (H_m - H_t) / sigma`` (objective ``"noise"``, see
+:mod:`ematk.update.noise`).  With a correct model and a correct floor the
+residuals are independent with unit variance and the covariance is the
+inverse Fisher matrix ``A^-1``, ``A = J^T J`` (``J = dr/dp`` at the optimum).
+A model error leaves a *structured* residual: a mismatched resonance gives
+residuals of one sign over its half-power band, on every channel, so the
+lines are neither independent nor of unit variance and ``A^-1`` is far too
+small (issue 14: stated errors of 0.1 % for biases of 14 %).
+
+:func:`sandwich_covariance` is the cluster-robust (sandwich) estimator
+``A^-1 B A^-1``, ``B = sum_g s_g s_g^T``, ``s_g = J_g^T r_g`` the score of a
+cluster ``g`` of *contiguous frequency lines* (all channels and the Re/Im
+parts of a line together), with the small-sample factor
+``G / (G - 1) (n - 1) / (n - p)``.  Contiguous blocks absorb the correlation
+of the residual along frequency (a HAC estimator with a block kernel), and
+the outer product takes the size of the residual from the data instead of
+assuming the floor.  The stated covariance (:func:`honest_covariance`) is
+the sandwich with every variance at least the Fisher one (a residual below
+the floor does not make a parameter better known than the noise allows).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+__all__ = ["jacobian", "line_index", "line_clusters", "sandwich_covariance", "honest_covariance",
+           "N_CLUSTERS_MIN", "CLUSTERS_PER_PARAM"]
+
+#: Least number of line clusters of the sandwich, and clusters per fitted parameter.
+N_CLUSTERS_MIN = 24
+CLUSTERS_PER_PARAM = 6
+
+
+def jacobian(residual: Callable[[Mapping[str, float]], np.ndarray], values_of: Callable[[dict], dict],
+             point: Mapping[str, float], names: Sequence[str], r0: np.ndarray | None = None,
+             rel_step: float = 1e-6, abs_steps: Mapping[str, float] | None = None
+             ) -> tuple[np.ndarray, np.ndarray, int]:
+    """Forward-difference Jacobian ``dr/dp`` of a residual in the parameters' own units.
+
+    Parameters
+    ----------
+    residual : callable
+        ``all values -> residual vector``.
+    values_of : callable
+        ``{varied name: value} -> all values`` (constraints re-evaluated), e.g.
+        :meth:`ematk.update.Problem.values`.
+    point : mapping
+        Varied parameter values at which to linearise.
+    names : sequence of str
+        Varied parameters (columns).
+    r0 : ndarray, optional
+        Residual at ``point``.
+    rel_step : float
+        Relative step [-] (absolute ``rel_step`` for a zero value).
+    abs_steps : mapping, optional
+        Absolute steps for some names (e.g. positions [m]).
+
+    Returns
+    -------
+    J : ndarray, shape (n_res, n_par)
+    r0 : ndarray, shape (n_res,)
+    n_evals : int
+    """
+    n_evals = 0
+    base = {n: float(point[n]) for n in names}
+    if r0 is None:
+        r0 = residual(values_of(base))
+        n_evals += 1
+    cols = []
+    for n in names:
+        p = base[n]
+        h = (abs_steps or {}).get(n) or (rel_step * abs(p) if p != 0 else rel_step)
+        v = dict(base)
+        v[n] = p + h
+        cols.append((residual(values_of(v)) - r0) / h)
+        n_evals += 1
+    return np.stack(cols, axis=1), np.asarray(r0), n_evals
+
+
+def line_index(shapes: Sequence[tuple[int, ...]]) -> np.ndarray:
+    """Line number (0 .. total lines - 1, FRF after FRF) of every row of a stacked complex residual.
+
+    Rows follow :func:`ematk.update.complex_residual`: per FRF, the real parts
+    of ``data.ravel()`` (line-major) then the imaginary parts.
+    """
+    out, offset = [], 0
+    for shp in shapes:
+        n_f = int(shp[0])
+        per = int(np.prod(shp[1:])) if len(shp) > 1 else 1
+        idx = offset + np.repeat(np.arange(n_f), per)
+        out.extend([idx, idx])
+        offset += n_f
+    return np.concatenate(out) if out else np.zeros(0, int)
+
+
+def line_clusters(f_lines: np.ndarray, n_clusters: int) -> np.ndarray:
+    """Cluster label of each line: ``n_clusters`` contiguous blocks of equal line count, in frequency order."""
+    f_lines = np.asarray(f_lines, dtype=float)
+    n = f_lines.size
+    g = max(1, min(int(n_clusters), n))
+    order = np.argsort(f_lines, kind="stable")
+    lab = np.empty(n, dtype=int)
+    lab[order] = (np.arange(n) * g) // n
+    return lab
+
+
+def sandwich_covariance(J: np.ndarray, r: np.ndarray, clusters: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cluster-robust covariance ``A^-1 B A^-1`` and the Fisher covariance ``A^-1`` of whitened residuals.
+
+    Parameters
+    ----------
+    J : ndarray, shape (n_res, n_par)
+        Jacobian of the whitened residual.
+    r : ndarray, shape (n_res,)
+        Whitened residual at the optimum.
+    clusters : ndarray of int, shape (n_res,)
+        Cluster label of each row.
+
+    Returns
+    -------
+    cov_sandwich, cov_fisher : ndarray, shape (n_par, n_par)
+    """
+    J = np.asarray(J, dtype=float)
+    r = np.asarray(r, dtype=float)
+    n, p = J.shape
+    A = J.T @ J
+    Ainv = np.linalg.pinv(A)
+    labels, inv = np.unique(np.asarray(clusters), return_inverse=True)
+    G = labels.size
+    S = np.zeros((G, p))
+    np.add.at(S, inv, J * r[:, None])
+    B = S.T @ S
+    if G > 1 and n > p:
+        B *= G / (G - 1.0) * (n - 1.0) / (n - p)
+    return Ainv @ B @ Ainv, Ainv
+
+
+def honest_covariance(cov_sandwich: np.ndarray, cov_fisher: np.ndarray) -> np.ndarray:
+    """The sandwich's correlations with every variance at least the Fisher (noise-floor) variance."""
+    vs = np.maximum(np.diag(cov_sandwich), 0.0)
+    vf = np.maximum(np.diag(cov_fisher), 0.0)
+    v = np.maximum(vs, vf)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = np.sqrt(vs)
+        corr = cov_sandwich / np.outer(d, d)
+    corr = np.where(np.isfinite(corr), corr, 0.0)
+    np.fill_diagonal(corr, 1.0)
+    s = np.sqrt(v)
+    return corr * np.outer(s, s)

@@ -1,0 +1,428 @@
+"""Isolator identification as a careful user runs it: :func:`identify_supports`.
+
+One measured FRF in, an :class:`IsolatorResult` out: the support law chosen
+from the data, its parameters with honest errors, the support curve and the
+ISO 10846-style table, the adequacy verdict.  ``ematk update``, ``ematk
+batch``, ``ematk report`` and the benchmark all call this function.
+
+Defaults (issue 14): Timoshenko beam, support law ``"auto"``, positions
+fitted within +-5 mm (:data:`~ematk.update.isolator.POSITION_RANGE_M`) of the
+declared ones.  ``theory="euler", support_law="hysteretic",
+fixed_positions=True`` is the paper's model.
+
+Objective (why): the complex residual weighted by the noise floor
+(objective ``"noise"``: ``(H_m - H_t) / sigma`` per Re/Im component, the
+chi-square itself, :mod:`ematk.update.noise` plus the window's finite-record
+bias).  It is the likelihood of the data, so the optimum is the maximum
+likelihood estimate, chi-squares of different laws compare directly (the
+law choice) and the covariance follows from the same residual.  The
+*runaway* (a stiff-mount optimum with kbar in the thousands that fitted
+Timoshenko data better than the truth under the relative objective) is kept
+out by the search box: the multi-start searches kbar within a factor
+:data:`BASIN_FACTOR` of the rigid-body start (:mod:`ematk.update.start`),
+the basin of the physical solution; an optimum at that box's edge is
+reported as a runaway by the adequacy check.  Log-magnitude + phase was not
+chosen: it discards the noise scale (the chi-square no longer measures
+adequacy) and is singular at antiresonances.
+
+Law choice: every candidate is fitted on the same lines; its score is the
+Bayesian information criterion ``BIC = chi2 + n_params ln(n_values)`` on the
+floor-weighted chi-square; the smallest wins (every score is reported).
+
+Errors: the cluster-robust sandwich covariance over blocks of contiguous
+lines (:mod:`ematk.update.covariance`), never below the noise-floor one;
+propagated to the support curve.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import UpdateError
+from ..frf import FRF
+from .diagnostics import UpdateWarning
+from .fit import _band_mask, update
+from .isolator import LAW_NAMES, LAW_PARAMS, POSITION_RANGE_M, THEORY_NAMES, IsolatorBuilder, select_lines
+
+__all__ = ["identify_supports", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES"]
+
+#: The multi-start searches kbar within this factor of the rigid-body start (the physical basin).
+BASIN_FACTOR = 10.0
+#: Default line budget of the fit (:func:`ematk.update.isolator.select_lines`).
+N_FIT_LINES = 600
+#: Values of ``support_law``.
+SUPPORT_LAW_CHOICES = ("auto",) + LAW_NAMES
+
+
+@dataclass
+class IsolatorResult:
+    """Outcome of :func:`identify_supports`.
+
+    Attributes
+    ----------
+    update : ematk.update.UpdateResult
+        The update of the chosen law (chi-square, adequacy, model FRFs ...).
+    builder : IsolatorBuilder
+        Its model.
+    support_law, beam_theory : str
+        Names of the chosen law and of the beam theory.
+    law : ematk.beam.laws.SupportLaw
+        The identified transverse law (both supports).
+    law_cov : ndarray
+        Covariance of ``law.to_vector()`` (names ``law_vector_names``).
+    x_supports_m : list of float
+        Support positions [m] (fitted or declared).
+    params : dict
+        ``{name: {"value", "stderr"}}`` of the varied parameters.
+    stderr_kind : str
+        Which standard error ``params`` carries.
+    law_scores : list of dict
+        Every candidate: ``law``, ``n_params``, ``chi2``, ``chi2_reduced``, ``bic``, ``chosen``.
+    support_curve : dict
+        ``f_hz``, ``kbar``, ``kbar_ci95``, ``eta``, ``eta_ci95``, ``k_t_n_per_m``.
+    iso10846 : list of dict
+        One-third-octave rows.
+    adequate : bool or None
+    adequacy : dict or None
+    fit_lines : int
+        Lines fitted.
+    wall_time : float
+        [s]
+    """
+
+    update: Any
+    builder: Any
+    support_law: str
+    beam_theory: str
+    law: Any
+    law_cov: np.ndarray
+    law_vector_names: list[str]
+    x_supports_m: list[float]
+    params: dict[str, dict[str, float | None]]
+    stderr_kind: str
+    law_scores: list[dict[str, Any]]
+    support_curve: dict[str, Any]
+    iso10846: list[dict[str, Any]]
+    adequate: bool | None
+    adequacy: dict[str, Any] | None
+    fit_lines: int
+    wall_time: float
+    warnings: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The identification keys of the ``ematk update --json`` object (JSON-ready apart from NaN)."""
+        return {
+            "support_law": self.support_law,
+            "beam_theory": self.beam_theory,
+            "adequate": self.adequate,
+            "adequacy": self.adequacy,
+            "x_supports_m": [float(x) for x in self.x_supports_m],
+            "params": self.params,
+            "stderr_kind": self.stderr_kind,
+            "law": self.law.to_dict(),
+            "law_vector_names": list(self.law_vector_names),
+            "law_cov": np.asarray(self.law_cov, float).tolist(),
+            "law_scores": self.law_scores,
+            "support_curve": self.support_curve,
+            "iso10846": self.iso10846,
+            "fit_lines": int(self.fit_lines),
+        }
+
+    def report(self) -> str:
+        """Plain-text summary: warning line, law comparison, chosen law, positions, parameters."""
+        lines = []
+        if self.adequate is False:
+            reasons = (self.adequacy or {}).get("reasons") or []
+            lines.append("WARNING: model not adequate for these data" + (f": {reasons[0]}" if reasons else ""))
+        lines.append(f"beam theory: {self.beam_theory}; support law: {self.support_law}")
+        if len(self.law_scores) > 1:
+            lines.append("law comparison (BIC = chi2 + n_params ln n_values; smallest chosen):")
+            for s in self.law_scores:
+                mark = " <- chosen" if s["chosen"] else ""
+                lines.append(f"  {s['law']:<11s} n_params {s['n_params']:2d}  chi2/dof {s['chi2_reduced']:9.4g}  "
+                             f"BIC {s['bic']:.6g}{mark}")
+        lines.append(f"supports: x1 = {self.x_supports_m[0]:.5f} m, x2 = {self.x_supports_m[1]:.5f} m")
+        lines.append(f"parameters ({self.stderr_kind}):")
+        for n, p in self.params.items():
+            se = p["stderr"]
+            lines.append(f"  {n:<6s} = {p['value']:.6g}" + ("" if se is None else f" +- {se:.3g}"))
+        return "\n".join(lines)
+
+
+def _curves(builder, law, law_cov, vec_names, f_lo, f_hi):
+    """``support_curve`` and ``iso10846`` from :mod:`ematk.update.curves` (engineer "curves"), else a fallback."""
+    try:
+        from .curves import iso10846_rows, support_curve  # type: ignore[attr-defined]
+    except ImportError:
+        return _fallback_curves(builder, law, law_cov, vec_names, f_lo, f_hi)
+    f_hz = np.geomspace(max(f_lo, 1.0), f_hi, 64)
+    curve = support_curve(law, law_cov, vec_names, builder.beam, f_hz)
+    rows = iso10846_rows(law, law_cov, vec_names, builder.beam, f_lo, f_hi)
+    return curve, rows
+
+
+def _fallback_curves(builder, law, law_cov, vec_names, f_lo, f_hi):
+    """Delta-method curves (temporary, until ``ematk.update.curves`` is on main)."""
+    from ..beam.laws.curves import third_octave_centres
+
+    scale = float(builder.beam.flexural_stiffness_scale)
+    f_hz = np.geomspace(max(f_lo, 1.0), f_hi, 64)
+    v0 = law.to_vector()
+
+    def ev(vec, f):
+        kk = law.with_vector(vec).k(2 * np.pi * f)
+        return np.stack([kk.real / scale, kk.imag / kk.real, np.abs(kk)])
+
+    def with_ci(f):
+        y0 = ev(v0, f)
+        Jc = []
+        for i in range(v0.size):
+            h = 1e-6 * abs(v0[i]) if v0[i] != 0 else 1e-9
+            v = v0.copy()
+            v[i] += h
+            try:
+                Jc.append((ev(v, f) - y0) / h)
+            except Exception:  # noqa: BLE001 - a step out of a law's range (e.g. gamma0 < 0): no sensitivity
+                Jc.append(np.zeros_like(y0))
+        Jc = np.stack(Jc, axis=-1)  # (3, n_f, n_vec)
+        var = np.einsum("cfi,ij,cfj->cf", Jc, law_cov, Jc)
+        sd = np.sqrt(np.maximum(var, 0.0))
+        return y0, sd
+
+    y, sd = with_ci(f_hz)
+    curve = {
+        "f_hz": f_hz.tolist(),
+        "kbar": y[0].tolist(),
+        "kbar_ci95": np.stack([y[0] - 1.96 * sd[0], y[0] + 1.96 * sd[0]], axis=1).tolist(),
+        "eta": y[1].tolist(),
+        "eta_ci95": np.stack([y[1] - 1.96 * sd[1], y[1] + 1.96 * sd[1]], axis=1).tolist(),
+        "k_t_n_per_m": y[2].tolist(),
+        "k_t_ci95": np.stack([y[2] - 1.96 * sd[2], y[2] + 1.96 * sd[2]], axis=1).tolist(),
+        "source": "ematk.update.identification (delta method; temporary until ematk.update.curves)",
+    }
+    fc = third_octave_centres(f_lo, f_hi)
+    rows = []
+    if fc.size:
+        yc, sdc = with_ci(fc)
+        for i, fm in enumerate(fc):
+            k = yc[2, i]
+            rows.append({"f_centre_hz": float(fm), "L_k_db": float(20 * np.log10(k)),
+                         "L_k_ci95_db": [float(20 * np.log10(max(k - 1.96 * sdc[2, i], 1e-300))),
+                                         float(20 * np.log10(k + 1.96 * sdc[2, i]))],
+                         "k_t_n_per_m": float(k), "eta": float(yc[1, i]),
+                         "eta_ci95": [float(yc[1, i] - 1.96 * sdc[1, i]), float(yc[1, i] + 1.96 * sdc[1, i])]})
+    return curve, rows
+
+
+def _law_start(law: str, base: Mapping[str, float], builder: IsolatorBuilder, f1: float) -> dict[str, float]:
+    """Start of a law from the hysteretic fit ``base`` (kbar, gamma, R, x1, x2)."""
+    out = {k: base[k] for k in ("kbar", "R", "x1", "x2") if k in base}
+    gamma = float(np.clip(base.get("gamma", 0.1), 0.01, 0.5))
+    k0 = float(base["kbar"]) * float(builder.beam.flexural_stiffness_scale)
+    if law == "viscous":
+        out["c"] = gamma * k0 / (2 * np.pi * f1)
+    elif law == "fractional":
+        from ..beam.laws import FractionalLaw, fractional_eta_max
+
+        alpha = 0.5
+        # d giving the hysteretic loss factor as the loss peak, the peak at f1, storage kbar there
+        ds = np.geomspace(1.001, 100.0, 400)
+        em = np.array([fractional_eta_max(d, alpha, 1.0)[0] for d in ds])
+        d = float(ds[np.argmin(np.abs(em - gamma))])
+        tau = d ** (-1.0 / (2 * alpha)) / (2 * np.pi * f1)
+        kr = float(FractionalLaw(1.0, d, tau, alpha).k(2 * np.pi * f1).real)
+        out.update({"kbar": float(base["kbar"]) / kr, "d": d, "tau": tau, "alpha": alpha})
+    else:
+        out["gamma"] = gamma
+    return out
+
+
+def identify_supports(
+    frf: FRF,
+    *,
+    theory: str = "timoshenko",
+    support_law: str = "auto",
+    candidates: Sequence[str] = LAW_NAMES,
+    fixed_positions: bool = False,
+    position_range: float = POSITION_RANGE_M,
+    x_supports: Sequence[float] | None = None,
+    theta_deg: float = 45.0,
+    band: Sequence[float] | None = None,
+    n_fit_lines: int = N_FIT_LINES,
+    x_response: Sequence[float] | None = None,
+    x_reference: Sequence[float] | None = None,
+    window_tau: float | None = None,
+    use_file_window: bool = True,
+    accelerometer_mass: float | None = None,
+    use_file_mass: bool = True,
+    n_elements: int | None = None,
+    global_stage: str | None = "multistart",
+    n_starts: int = 8,
+    objective: str = "noise",
+    adequacy: bool = True,
+    band_split: int = 2,
+    coherence_weighting: bool = True,
+    progress: bool = False,
+) -> IsolatorResult:
+    """Identify the supports of the beam from one measured FRF (see the module notes).
+
+    Parameters
+    ----------
+    frf : ematk.FRF
+        Measured FRF with the file's geometry (``metadata["nodes"]``), window and sensor mass.
+    theory : {"timoshenko", "euler"}
+        Beam theory of the model (default Timoshenko).
+    support_law : {"auto", "hysteretic", "viscous", "fractional"}
+        Transverse support law; ``"auto"`` fits every one of ``candidates`` and
+        keeps the smallest BIC.
+    candidates : sequence of str
+        Laws compared by ``"auto"``.
+    fixed_positions : bool
+        Keep the supports at ``x_supports`` (default: fitted within ``position_range``).
+    position_range : float
+        Half-width [m] of the fitted position range (default 0.005 m).
+    x_supports : (float, float), optional
+        Declared support positions [m] (default the Fig. 4 test, 0.05 m inside each end).
+    theta_deg : float
+        Support inclination [deg] (fixed).
+    band : (float, float), optional
+        Fitted band [Hz] (default every line above 0 Hz).
+    n_fit_lines : int
+        Line budget of the fit (:func:`~ematk.update.isolator.select_lines`; 0: all lines).
+    x_response, x_reference, window_tau, use_file_window, accelerometer_mass, use_file_mass
+        As for :meth:`ematk.update.PaperBeamBuilder.from_frf`.
+    n_elements : int, optional
+        Elements of the FE fallback (default 40 with Timoshenko, 18 with Euler).
+    global_stage : {"multistart", "de", None}
+        Global search of the first law (the others start from its optimum).
+    n_starts : int
+        Multi-start candidates.
+    objective : str
+        ``"noise"`` (default, see the module notes) or ``"complex"`` (today's
+        relative objective; comma-separated terms allowed).
+    adequacy : bool
+        Judge the chosen model (:mod:`ematk.update.adequacy`).
+    band_split : int
+        Sub-bands of the band-split check.
+    coherence_weighting : bool
+        Coherence weights of the relative objectives.
+    progress : bool
+        Progress bars.
+
+    Returns
+    -------
+    IsolatorResult
+    """
+    from ..beam import Beam
+    from .builder import fig4_supports
+
+    t0 = time.perf_counter()
+    if theory not in THEORY_NAMES:
+        raise UpdateError(f"theory must be one of {', '.join(THEORY_NAMES)}, got {theory!r}")
+    if support_law not in SUPPORT_LAW_CHOICES:
+        raise UpdateError(f"support_law must be one of {', '.join(SUPPORT_LAW_CHOICES)}, got {support_law!r}")
+    laws = list(candidates) if support_law == "auto" else [support_law]
+    bad = [c for c in laws if c not in LAW_NAMES]
+    if bad or not laws:
+        raise UpdateError(f"candidate laws must be among {', '.join(LAW_NAMES)}, got {list(candidates)}")
+    if "hysteretic" in laws:  # the hysteretic fit starts the others
+        laws = ["hysteretic"] + [c for c in laws if c != "hysteretic"]
+    xs = tuple(x_supports) if x_supports is not None else fig4_supports(float(Beam.paper().L))
+    kw: dict[str, Any] = {"theta_deg": theta_deg, "x_supports": xs, "theory": theory, "law": laws[0],
+                          "position_range": 0.0 if fixed_positions else position_range}
+    if n_elements is not None:
+        kw["n_elements"] = int(n_elements)
+    builder = IsolatorBuilder.from_frf(frf, x_response=x_response, x_reference=x_reference, window_tau=window_tau,
+                                       use_file_window=use_file_window, accelerometer_mass=accelerometer_mass,
+                                       use_file_mass=use_file_mass, **kw)
+    objective_t = tuple(t.strip() for t in str(objective).split(",") if t.strip())
+    bmask = _band_mask(frf.f, band) & (frf.f > 0)
+    if not np.any(bmask):
+        raise UpdateError(f"band {band} holds no line of the FRF")
+    f_b = np.asarray(frf.f)[bmask]
+    d_b = np.asarray(frf.data)[bmask]
+    lines = select_lines(f_b, d_b, int(n_fit_lines))
+    weight = None
+    if frf.coherence is not None:
+        from .objectives import coherence_weights
+
+        weight = coherence_weights(np.broadcast_to(frf.coherence, frf.shape)[bmask], d_b.shape)
+    sv = builder.start_values(f_b, d_b, weight)
+    f1 = builder.f_ref
+    common = dict(objective=objective_t, band=tuple(band) if band is not None else None, lines=lines,
+                  coherence_weighting=coherence_weighting, progress=progress, modal_table=False)
+    fits: dict[str, Any] = {}
+    builders: dict[str, IsolatorBuilder] = {}
+    wmsgs: list[str] = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UpdateWarning)
+        for i, law in enumerate(laws):
+            b = builder.with_law(law)
+            b.f_ref = f1
+            params = b.default_params(fixed_positions=fixed_positions)
+            if i == 0 or "hysteretic" not in fits:
+                start = dict(sv) if law == "hysteretic" else b.start_values(f_b, d_b, weight)
+                if start.get("kbar"):
+                    kb = float(start["kbar"])
+                    params["kbar"].set(min=max(params["kbar"].min, kb / BASIN_FACTOR),
+                                       max=min(params["kbar"].max, kb * BASIN_FACTOR))
+                gs = global_stage
+            else:
+                start = _law_start(law, fits["hysteretic"].values, b, f1)
+                gs = None
+            res = update(frf, b, params, start=start, global_stage=gs, n_starts=n_starts, adequacy=False,
+                         band_split=0, **common)
+            fits[law] = res
+            builders[law] = b
+        n_values = None
+        scores = []
+        for law in laws:
+            r = fits[law]
+            k = len(r.var_names)
+            n_values = r.chi2_dof + k
+            bic = float(r.chi2_total + k * math.log(max(n_values, 2)))
+            scores.append({"law": law, "n_params": k, "chi2": float(r.chi2_total),
+                           "chi2_reduced": float(r.chi2_reduced), "bic": bic, "chosen": False})
+        best = min(scores, key=lambda s: s["bic"] if np.isfinite(s["bic"]) else np.inf)
+        best["chosen"] = True
+        law = best["law"]
+        b = builders[law]
+        r = fits[law]
+        if adequacy:
+            p2 = r.params.copy()
+            r2 = update(frf, b, p2, start=None, global_stage=None, adequacy=True, band_split=band_split,
+                        max_nfev=4 * (len(r.var_names) + 1), runaway_reference=dict(sv), **common)
+            r2.start_values = dict(r.start_values) or dict(sv)
+            if r2.chi2_total <= r.chi2_total * (1 + 1e-9):
+                r = r2
+            else:  # keep the optimum; take the verdict
+                r.adequate, r.adequacy = r2.adequate, r2.adequacy
+                r.warnings = list(r.warnings) + [w for w in r2.warnings if w not in r.warnings]
+    wmsgs.extend(r.warnings)
+    names = list(r.var_names)
+    cov = r.covariance if r.covariance is not None else np.diag(
+        [(r.stderr.get(n) or 0.0) ** 2 for n in names])
+    lawobj = b.law(r.values)
+    Jl, vec_names = b.law_jacobian(names)
+    law_cov = Jl @ cov @ Jl.T
+    x_sup = [float(r.values.get("x1", b.x_supports[0])), float(r.values.get("x2", b.x_supports[1]))]
+    params = {n: {"value": float(r.values[n]), "stderr": (None if r.stderr.get(n) is None else float(r.stderr[n]))}
+              for n in names}
+    f_fit = f_b[lines]
+    curve, rows = _curves(b, lawobj, law_cov, vec_names, float(f_fit[0]), float(f_fit[-1]))
+    return IsolatorResult(
+        update=r, builder=b, support_law=law, beam_theory=theory, law=lawobj, law_cov=law_cov,
+        law_vector_names=list(vec_names), x_supports_m=x_sup, params=params, stderr_kind=r.stderr_kind,
+        law_scores=scores, support_curve=curve, iso10846=rows, adequate=r.adequate, adequacy=r.adequacy,
+        fit_lines=int(lines.sum()), wall_time=time.perf_counter() - t0, warnings=wmsgs,
+    )
+
+
+_ = LAW_PARAMS  # re-exported names used by the docs
