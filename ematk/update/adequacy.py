@@ -8,7 +8,8 @@ Three checks, each a reason in :attr:`ematk.update.UpdateResult.adequacy`:
     (:mod:`ematk.update.noise`), ``sum |H_m - H_t|^2 / sigma^2`` over ``2 n``
     real values, overall (``dof = 2 n - n_params``) and per octave band (the
     bands of :func:`~ematk.update.diagnostics.band_residuals`, ``dof = 2 n``
-    of the band).  A band fails when its chi-square exceeds both the 0.999
+    of the band; the lowest octaves merged until a band holds
+    :data:`MIN_BAND_LINES` lines).  A band fails when its chi-square exceeds both the 0.999
     quantile of the chi-square distribution for its dof *and*
     :data:`CHI2_FACTOR` times its dof: the floor is itself an estimate
     (coherence from ``n_avg`` averages, biased high for few averages; the
@@ -72,6 +73,26 @@ def _octave_edges(f: np.ndarray) -> np.ndarray:
     return np.asarray(edges, dtype=float)
 
 
+#: Least number of lines of a chi-square band: the lowest octaves (a few lines each) are merged upwards
+#: until they hold this many (a test on a handful of lines judges the floor's own estimation error).
+MIN_BAND_LINES = 16
+
+
+def _merged_edges(f: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """Octave edges with bands of fewer than :data:`MIN_BAND_LINES` lines merged into their upper neighbour."""
+    counts = np.histogram(f, bins=edges)[0]
+    keep = [edges[0]]
+    acc = 0
+    for k in range(len(counts)):
+        acc += counts[k]
+        if acc >= MIN_BAND_LINES or k == len(counts) - 1:
+            keep.append(edges[k + 1])
+            acc = 0
+    if len(keep) > 2 and np.count_nonzero((f >= keep[-2]) & (f <= keep[-1])) < MIN_BAND_LINES:
+        keep.pop(-2)  # a short top band joins the one below
+    return np.asarray(keep, dtype=float)
+
+
 def chi2_stats(f_l: Sequence[np.ndarray], model_l: Sequence[np.ndarray], data_l: Sequence[np.ndarray],
                var_l: Sequence[np.ndarray], n_params: int, factor: float = CHI2_FACTOR) -> dict[str, Any]:
     """Chi-square of the complex residual in units of the noise floor, overall and per octave band.
@@ -108,7 +129,7 @@ def chi2_stats(f_l: Sequence[np.ndarray], model_l: Sequence[np.ndarray], data_l:
         n_values += 2 * int(ok.sum())
         per_line = np.sum(np.where(ok, z, 0.0), axis=(1, 2))
         n_line = 2 * np.sum(ok, axis=(1, 2))
-        edges = _octave_edges(f)
+        edges = _merged_edges(f, _octave_edges(f))
         for a, b in zip(edges[:-1], edges[1:]):
             sel = (f >= a) & ((f < b) | ((b == edges[-1]) & (f <= b)))
             dof = int(n_line[sel].sum())

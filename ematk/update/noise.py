@@ -22,6 +22,12 @@ first-order result.  :func:`noise_floor` returns the per-component variance
 residual output power over the input power of the same averages, which stays
 smooth through antiresonances.
 
+Where the coherence is not significantly above that of noise alone (below
+the 95 % point ``1 - 0.05^(1 / (n_avg - 1))`` of the coherence estimate of an
+output that is noise only; 0.35 for 8 averages), the measured value may be all
+noise and the first-order formula no longer holds: its variance is at least
+``|H|^2 / 2`` per component (the value's own size).
+
 Because that plug-in variance comes from the same ``n_avg`` averages (its
 residual power has ``2 (n_avg - 1)`` real degrees of freedom), ``|dH|^2 /
 sigma^2`` is not chi-square but ``n_avg / (n_avg - 2)`` times an
@@ -141,10 +147,18 @@ def noise_floor(data: np.ndarray, coherence: np.ndarray | None = None, n_avg: in
         g2 = np.broadcast_to(g2, data.shape)
         n_eff = max(int(n_avg) - 2, 1)
         var = (1.0 - g2) / (2.0 * n_eff * g2) * mag2
+        # a coherence not significantly above that of noise alone (95 % point of the noise-only coherence
+        # estimate, 1 - 0.05^(1 / (n_avg - 1))): the value may be all noise, its own size is its scale
+        g2_noise = 1.0 - 0.05 ** (1.0 / max(int(n_avg) - 1, 1))
+        insig = g2 < g2_noise
+        var = np.where(insig, np.maximum(var, 0.5 * mag2), var)
         low = var < floor
         var = np.where(low, floor, var)
         note = (f"H1 variance (1 - coh^2) / (2 n_eff coh^2) |H|^2 per component, n_avg = {int(n_avg)}, "
                 f"n_eff = n_avg - 2 = {n_eff}")
+        if np.any(insig):
+            note += (f"; {int(insig.sum())} values with coherence below the noise-only level {g2_noise:.3g} "
+                     "at least |H|^2 / 2")
         if np.any(low):
             note += f"; {int(low.sum())} values floored at {REL_VAR_FLOOR:g} |H|^2"
         return NoiseFloor(var, "coherence", int(n_avg), int(low.sum()), note=note, extra={"n_eff": n_eff})
