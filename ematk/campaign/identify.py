@@ -157,6 +157,7 @@ class Identification:
     mass_source: str
     frac_min: float
     band_hz: tuple[float, float]
+    isolator: Any = None
 
 
 #: Largest FE mesh an identification builds (``--n-elements``), as ``ematk modes``.
@@ -192,8 +193,13 @@ def check_options(o: Mapping[str, Any]) -> None:
     """
     _finite(o["theta"], "--theta", 0.0, 90.0, unit="deg")
     n_el = o["n_elements"]
-    if isinstance(n_el, bool) or not isinstance(n_el, int | np.integer) or not 1 <= int(n_el) <= MAX_N_ELEMENTS:
+    if n_el is not None and (isinstance(n_el, bool) or not isinstance(n_el, int | np.integer)
+                             or not 1 <= int(n_el) <= MAX_N_ELEMENTS):
         raise DataError(f"--n-elements must be an integer from 1 to {MAX_N_ELEMENTS}, got {n_el!r}")
+    _finite(o["position_range"], "--position-range", 0.0, 0.1, unit="m")
+    n_fl = o["fit_lines"]
+    if isinstance(n_fl, bool) or not isinstance(n_fl, int | np.integer) or not 0 <= int(n_fl) <= 10**7:
+        raise DataError(f"--fit-lines must be an integer >= 0 (0: all lines), got {n_fl!r}")
     if o["window_tau"] is not None:
         _finite(o["window_tau"], "--window-tau", 0.0, lo_open=True, unit="s")
     if o["accelerometer_mass"] is not None:
@@ -243,13 +249,12 @@ def identify(
 
     from ..beam import Beam
     from ..update import (
-        PaperBeamBuilder,
         UpdateWarning,
         accelerometer_mass_from_metadata,
         fig4_supports,
-        update,
         window_tau_from_metadata,
     )
+    from ..update.identification import identify_supports
 
     o = normalise_options(options)
     check_options(o)  # before the file is read or a model is built
@@ -261,7 +266,6 @@ def identify(
     if o["response"] or o["reference"]:
         frf = frf.select(response=o["response"], reference=o["reference"])
     x_supports = tuple(o["x_supports"]) if o["x_supports"] else fig4_supports(float(Beam.paper().L))
-    kw = {"model": o["model"], "n_elements": o["n_elements"], "theta_deg": o["theta"], "x_supports": x_supports}
     acc_mass = o["accelerometer_mass"]
     if acc_mass is not None and not (math.isfinite(acc_mass) and acc_mass >= 0):
         raise DataError(f"--accelerometer-mass {acc_mass:g}: the mass must be >= 0 kg")
@@ -280,32 +284,26 @@ def identify(
         source = "none (--no-window)"
     else:
         source = "file" if window_tau_from_metadata(frf.metadata) is not None else "none"
-    builder = PaperBeamBuilder.from_frf(
-        frf, x_response=o["x_response"], x_reference=o["x_reference"],
-        window_tau=tau, use_file_window=not o["no_window"],
-        accelerometer_mass=acc_mass, use_file_mass=not o["no_mass_loading"], **kw,
-    )
-    vary = [v.strip() for v in str(o["vary"]).split(",") if v.strip()]
-    params = builder.default_params(vary=vary)
-    objective = tuple(t.strip() for t in str(o["objective"]).split(",") if t.strip())
+    objective = ",".join(t.strip() for t in str(o["objective"]).split(",") if t.strip())
     if "modal" in objective:
-        raise UpdateError("the CLI fits FRF objectives only (complex, logmag); use the Python API for 'modal'")
+        raise UpdateError("the CLI fits FRF objectives only (noise, complex, logmag); use the Python API for 'modal'")
     band = o["band"]
     if band is not None and band[0] >= band[1]:
         raise DataError(f"--band {band[0]:g} {band[1]:g}: F_MIN must be below F_MAX")
+    vary = None if o["vary"] is None else [v.strip() for v in str(o["vary"]).split(",") if v.strip()]
     with warnings.catch_warnings():
         # the warnings are part of the report / JSON; do not print them twice
         warnings.simplefilter("ignore", UpdateWarning)
-        result = update(
-            frf,
-            builder,
-            params,
-            objective=objective,
-            band=tuple(band) if band else None,
-            coherence_weighting=not o["no_coherence_weighting"],
-            global_stage=None if o["global_stage"] == "none" else o["global_stage"],
-            progress=bool(progress),
+        iso = identify_supports(
+            frf, theory=o["theory"], support_law=o["support_law"], fixed_positions=bool(o["fixed_positions"]),
+            position_range=float(o["position_range"]), x_supports=x_supports, theta_deg=float(o["theta"]),
+            band=tuple(band) if band else None, n_fit_lines=int(o["fit_lines"]), x_response=o["x_response"],
+            x_reference=o["x_reference"], window_tau=tau, use_file_window=not o["no_window"],
+            accelerometer_mass=acc_mass, use_file_mass=not o["no_mass_loading"], n_elements=o["n_elements"],
+            global_stage=None if o["global_stage"] == "none" else o["global_stage"], objective=objective,
+            coherence_weighting=not o["no_coherence_weighting"], progress=bool(progress), vary=vary,
         )
+    result, builder = iso.update, iso.builder
     fracs = [v for x in result.frac for v in x.ravel().tolist()]
     frac_min = min(fracs) if fracs else float("nan")
     f = np.asarray(frf.f, dtype=float)
@@ -330,7 +328,8 @@ def identify(
         "window_source": source,
         "accelerometer_mass_kg": _num(builder.accelerometer_mass),
         "accelerometer_mass_source": mass_source,
-        "x_supports_m": [_num(v) for v in builder.x_supports],
+        "x_supports_m": [_num(v) for v in iso.x_supports_m],
+        "x_supports_declared_m": [_num(v) for v in builder.x_supports],
         # model adequacy against the file's noise floor (ematk.update.adequacy)
         "adequate": None if result.adequate is None else bool(result.adequate),
         "noise_source": result.noise_source,
@@ -338,8 +337,18 @@ def identify(
         "chi2_dof": None if result.chi2_dof is None else int(result.chi2_dof),
         "chi2_bands": _json_safe(result.chi2_bands),
         "adequacy": _json_safe(result.adequacy),
+        "support_law": iso.support_law,
+        "beam_theory": iso.beam_theory,
+        "stderr_kind": iso.stderr_kind,
+        "law": _json_safe(iso.law.to_dict()),
+        "law_vector_names": list(iso.law_vector_names),
+        "law_cov": _json_safe(np.asarray(iso.law_cov, dtype=float)),
+        "law_scores": _json_safe(iso.law_scores),
+        "support_curve": _json_safe(iso.support_curve),
+        "iso10846": _json_safe(iso.iso10846),
+        "fit_lines": int(iso.fit_lines),
     }
-    return Identification(record, result, builder, source, mass_source, frac_min, band_hz)
+    return Identification(record, result, builder, source, mass_source, frac_min, band_hz, iso)
 
 
 def identify_file(

@@ -9,6 +9,8 @@ from __future__ import annotations
 import argparse
 
 from ..update import FIG4_SUPPORT_INSET
+from ..update.identification import N_FIT_LINES, SUPPORT_LAW_CHOICES
+from ..update.isolator import POSITION_RANGE_M, THEORY_NAMES
 
 __all__ = ["add_identification_options"]
 
@@ -31,8 +33,9 @@ def add_identification_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--reference", nargs="+", metavar="DOF", help="reference DOF(s), e.g. 1Z+ (default all)")
     parser.add_argument("--band", nargs=2, type=float, metavar=("F_MIN", "F_MAX"), help="fitted band [Hz]")
     parser.add_argument(
-        "--vary", default="kbar,R,gamma",
-        help="comma-separated parameters to vary (kbar,R,gamma,theta,gamma2,x1,x2,E,rho); default kbar,R,gamma",
+        "--vary", default=None,
+        help="comma-separated parameters to vary (kbar, R, theta, x1, x2 and the law's: gamma | c | d,tau,alpha); "
+        "default the law's, R and the positions (unless --fixed-positions)",
     )
     parser.add_argument("--x-supports", nargs=2, type=float, metavar=("X1", "X2"),
                         help=f"support positions along the beam [m] (default: the paper's Fig. 4 test, "
@@ -49,10 +52,26 @@ def add_identification_options(parser: argparse.ArgumentParser) -> None:
                       "(default: from the file's metadata, sensor_mass_kg= in UFF 58 ID line 4, else 0)")
     mass.add_argument("--no-mass-loading", action="store_true",
                       help="ignore the file's accelerometer mass (model without mass loading)")
-    parser.add_argument("--model", choices=("exact", "fe"), default="exact", help="updated model (default exact)")
-    parser.add_argument("--n-elements", type=int, default=18, help="elements of the FE model (--model fe)")
-    parser.add_argument("--objective", default="complex",
-                        help="residual terms, comma-separated: complex, logmag (default complex)")
+    parser.add_argument("--theory", choices=THEORY_NAMES, default="timoshenko",
+                        help="beam theory of the model (default timoshenko; euler is the paper's)")
+    parser.add_argument("--support-law", choices=SUPPORT_LAW_CHOICES, default="auto",
+                        help="transverse support law: auto (default: hysteretic, viscous and fractional fitted, the "
+                        "smallest BIC against the noise floor kept), or one law (hysteretic is the paper's)")
+    parser.add_argument("--fixed-positions", action="store_true",
+                        help="keep the supports at --x-supports (default: fitted within --position-range)")
+    parser.add_argument("--position-range", type=float, default=POSITION_RANGE_M, metavar="M",
+                        help=f"half-width [m] of the fitted range of each support position around the declared one "
+                        f"(default {POSITION_RANGE_M:g} m)")
+    parser.add_argument("--fit-lines", type=int, default=N_FIT_LINES, metavar="N",
+                        help=f"line budget of the fit: every resonance's neighbourhood plus log-spaced lines "
+                        f"(default {N_FIT_LINES}; 0: all lines)")
+    parser.add_argument("--model", choices=("exact", "fe"), default="exact",
+                        help="solver (ignored: the exact solver whenever it takes the model, else FE)")
+    parser.add_argument("--n-elements", type=int, default=None,
+                        help="elements of the FE fallback (default 40 with Timoshenko, 18 with Euler)")
+    parser.add_argument("--objective", default="noise",
+                        help="residual terms, comma-separated: noise (default: the complex residual over the noise "
+                        "floor, the chi-square), complex (relative), logmag")
     parser.add_argument("--global-stage", choices=("multistart", "de", "none"), default="multistart",
                         help="global search before the least-squares polish (default multistart)")
     win = parser.add_mutually_exclusive_group()

@@ -95,7 +95,9 @@ def run(args: argparse.Namespace) -> int:
                   "at each response point")
         else:
             print(f"accelerometer mass: none ({mass_source}); model without mass loading")
-        print(f"supports: x1 = {builder.x_supports[0]:.4f} m, x2 = {builder.x_supports[1]:.4f} m")
+        iso = ident.isolator
+        if iso is not None:
+            print(iso.report())
         if result.poor_fit:
             print(f"POOR FIT: smallest FRAC {frac_min:.3g} in the fitted band; see the warnings")
         print(result.fit_report())

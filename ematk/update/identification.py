@@ -270,6 +270,7 @@ def identify_supports(
     band_split: int = 2,
     coherence_weighting: bool = True,
     progress: bool = False,
+    vary: Sequence[str] | None = None,
 ) -> IsolatorResult:
     """Identify the supports of the beam from one measured FRF (see the module notes).
 
@@ -315,6 +316,10 @@ def identify_supports(
         Coherence weights of the relative objectives.
     progress : bool
         Progress bars.
+    vary : sequence of str, optional
+        Parameters to vary (default: the law's, ``R`` and the positions unless
+        fixed); names of other laws are ignored, and a law none of whose own
+        parameters is named varies all of them.
 
     Returns
     -------
@@ -366,7 +371,14 @@ def identify_supports(
         for i, law in enumerate(laws):
             b = builder.with_law(law)
             b.f_ref = f1
-            params = b.default_params(fixed_positions=fixed_positions)
+            v_law = None
+            if vary is not None:
+                v_law = [n for n in vary if n in set(b.law_param_names) | {"R", "theta", "x1", "x2"}]
+                if not set(v_law) & set(LAW_PARAMS[law]):
+                    v_law += list(LAW_PARAMS[law])
+                if "kbar" not in v_law and "kbar" in vary:
+                    v_law.append("kbar")
+            params = b.default_params(vary=v_law, fixed_positions=fixed_positions)
             if i == 0 or "hysteretic" not in fits:
                 start = dict(sv) if law == "hysteretic" else b.start_values(f_b, d_b, weight)
                 if start.get("kbar"):
