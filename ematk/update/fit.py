@@ -23,15 +23,6 @@ from ..errors import UpdateError
 from ..frf import FRF
 from .adequacy import CHI2_FACTOR, CHI2_FACTOR_FALLBACK, assess, chi2_stats, mass_check, runaway
 from .adequacy import band_split as run_band_split
-from .diagnostics import (
-    FRAC_POOR_FIT,
-    UpdateWarning,
-    band_residuals,
-    frac,
-    identifiability_warnings,
-    poor_fit_warning,
-    sensitivity_svd,
-)
 from .covariance import (
     CLUSTERS_PER_PARAM,
     N_CLUSTERS_MIN,
@@ -40,6 +31,15 @@ from .covariance import (
     line_clusters,
     line_index,
     sandwich_covariance,
+)
+from .diagnostics import (
+    FRAC_POOR_FIT,
+    UpdateWarning,
+    band_residuals,
+    frac,
+    identifiability_warnings,
+    poor_fit_warning,
+    sensitivity_svd,
 )
 from .noise import averages_from_metadata, leakage_relative, leakage_variance, noise_floor
 from .objectives import Problem, ValuesCostJob, coherence_weights, convert_kind
@@ -104,7 +104,7 @@ def update(
     adequacy: bool = True,
     band_split: int = 2,
     split_max_nfev: int = 6,
-    leakage_floor: bool = True,
+    leakage_floor: bool = False,
     lines: Sequence[np.ndarray] | np.ndarray | None = None,
     runaway_reference: Mapping[str, float] | None = None,
 ) -> UpdateResult:
@@ -195,6 +195,8 @@ def update(
         Add the finite-record bias of a windowed estimate to the noise floor
         (:func:`ematk.update.noise.leakage_relative`: ``exp(-T / tau)`` relative,
         ``T = 1 / df``, when the builder has an exponential window ``window_tau``).
+        Default False here (the FRFs of a model have no finite record);
+        :func:`ematk.update.identify_supports` (measured data) turns it on.
     lines : ndarray of bool or sequence of them, optional
         Mask over the band-limited lines of each test FRF (after ``band``): only
         these lines are fitted (e.g. :func:`ematk.update.select_lines`, to
@@ -224,7 +226,9 @@ def update(
         mask = _band_mask(t.f, band) & (t.f > 0)
         coh = None if t.coherence is None else np.broadcast_to(np.asarray(t.coherence), t.shape)[mask]
         fl = noise_floor(d, coh, averages_from_metadata(t.metadata))
-        eps = leakage_relative(t.f, getattr(b, "window_tau", None)) if leakage_floor else 0.0
+        # the uniform bound exp(-T / tau): the per-resonance decay rate from the peaks' widths is not reliable
+        # where lightly damped peaks are a few lines wide (measured on measurements/: it under-floors 2-4 kHz)
+        eps = leakage_relative(t.f[mask], getattr(b, "window_tau", None)) if leakage_floor else 0.0
         if eps > 0:
             fl.var = fl.var + leakage_variance(d, eps)
             fl.note += (f"; plus the finite-record bias of the exponential window, exp(-T/tau) = {eps:.3g} "

@@ -362,7 +362,8 @@ def identify_supports(
     sv = builder.start_values(f_b, d_b, weight)
     f1 = builder.f_ref
     common = dict(objective=objective_t, band=tuple(band) if band is not None else None, lines=lines,
-                  coherence_weighting=coherence_weighting, progress=progress, modal_table=False)
+                  coherence_weighting=coherence_weighting, progress=progress, modal_table=False,
+                  leakage_floor=True)
     fits: dict[str, Any] = {}
     builders: dict[str, IsolatorBuilder] = {}
     wmsgs: list[str] = []

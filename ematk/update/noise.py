@@ -213,7 +213,7 @@ def _local_scale(mag: np.ndarray) -> np.ndarray:
     return np.maximum(mag, np.median(win, axis=-1))
 
 
-def leakage_relative(f: np.ndarray, window_tau: float | None) -> float:
+def leakage_relative(f: np.ndarray, window_tau: float | None, data: np.ndarray | None = None):
     """Relative bias [-] of a windowed FRF estimate from the finite record: ``exp(-T / tau)``, ``T = 1 / df``.
 
     The exponential window ``exp(-t / tau)`` makes the response decay at least
@@ -234,10 +234,20 @@ def leakage_relative(f: np.ndarray, window_tau: float | None) -> float:
     window_tau : float or None
         Exponential window time constant [s]; None: no window, no such floor (0).
 
+    data : ndarray, complex, (n_f, ...), optional
+        The measured FRF at ``f``: the decay rate of each line is then that of
+        its nearest resonance (in log f), ``sigma = max(1 / tau, pi eta_p f_p)``
+        from the peak's half-power loss factor ``eta_p``
+        (:func:`ematk.update.pick_peaks`, which contains the window's
+        ``2 / (omega tau)``; a half-power band narrower than 3 lines counts as
+        unresolved, ``sigma = 1 / tau``), and the factor is ``exp(-sigma T)`` per
+        line: a well-damped mode has decayed long before the record ends.
+
     Returns
     -------
-    float
-        ``exp(-1 / (df tau))`` [-], 0 without a window or with fewer than 2 lines.
+    float or ndarray
+        ``exp(-1 / (df tau))`` [-] (0 without a window or with fewer than 2
+        lines), or per line ``(n_f,)`` with ``data``.
     """
     f = np.asarray(f, dtype=float)
     if window_tau is None or f.size < 2:
@@ -245,7 +255,24 @@ def leakage_relative(f: np.ndarray, window_tau: float | None) -> float:
     df = float(np.median(np.diff(f)))
     if not (np.isfinite(df) and df > 0):
         return 0.0
-    return float(np.exp(-1.0 / (df * float(window_tau))))
+    T = 1.0 / df
+    if data is None:
+        return float(np.exp(-T / float(window_tau)))
+    from .start import pick_peaks
+
+    sigma = np.full(f.size, 1.0 / float(window_tau))
+    pos = f > 0
+    fp, eta = pick_peaks(f[pos], np.asarray(data)[pos], n_max=60)
+    if fp.size:
+        # a half-power band within 3 lines is not resolved (it cannot look narrower than ~2 lines):
+        # such a peak decays at least at 1 / tau, no faster is known
+        resolved = np.isfinite(eta) & (eta > 0) & (eta * fp >= 3.0 * df)
+        s_p = np.where(resolved, np.pi * np.where(resolved, eta, 0.0) * fp, 0.0)
+        s_p = np.maximum(s_p, 1.0 / float(window_tau))
+        lf = np.log(np.where(pos, f, fp[0]))
+        near = np.argmin(np.abs(lf[:, None] - np.log(fp)[None, :]), axis=1)
+        sigma = s_p[near]
+    return np.exp(-sigma * T)
 
 
 def leakage_variance(data: np.ndarray, eps: float) -> np.ndarray:
@@ -258,4 +285,8 @@ def leakage_variance(data: np.ndarray, eps: float) -> np.ndarray:
     eps : float
         Relative bias [-] (:func:`leakage_relative`).
     """
-    return 0.5 * float(eps) ** 2 * np.abs(np.asarray(data)) ** 2
+    data = np.asarray(data)
+    e = np.asarray(eps, dtype=float)
+    if e.ndim:
+        e = e.reshape((-1,) + (1,) * (data.ndim - 1))
+    return 0.5 * e**2 * np.abs(data) ** 2

@@ -1,0 +1,164 @@
+"""Isolator identification on data of another model (issue 14): builder choices, law choice,
+adequacy on Timoshenko/fractional data, the window's finite-record floor, the sandwich covariance.
+
+The test data come from the FE model with Timoshenko theory and a fractional law on a fine mesh
+(48 elements) with the supports 1 mm off the declared positions; the identification model is the
+exact Euler solver (paper mode) or the FE fallback on a coarser mesh (16 elements).  A short band
+(30-500 Hz, 4 Hz lines, two channels) keeps every fit to a few seconds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ematk import FRF
+from ematk.beam import BeamSystem, FractionalLaw, law_setup, timoshenko
+from ematk.beam.components import Beam
+from ematk.beam.fe import fe_frf_array
+from ematk.update.covariance import honest_covariance, line_clusters, sandwich_covariance
+from ematk.update.identification import identify_supports
+from ematk.update.isolator import IsolatorBuilder, select_lines
+from ematk.update.noise import leakage_relative, leakage_variance
+
+L = 0.9144
+X_DECL = (0.05, L - 0.05)
+X_TRUE = (0.051, L - 0.051)
+X_FORCE = 0.0
+X_RESP = (0.1, 0.6)
+F = np.arange(30.0, 500.0, 4.0)
+N_AVG = 8
+BEAM = Beam.paper()
+K0 = 40.0 * BEAM.flexural_stiffness_scale
+TRUE_LAW = FractionalLaw(K0, 1.6, 2.0e-4, 0.45)
+
+
+def _truth(f=F):
+    _, sup = law_setup(TRUE_LAW, 7.0, 45.0, BEAM, X_TRUE)
+    sysm = BeamSystem(BEAM, sup, theory=timoshenko())
+    return np.asarray(fe_frf_array(sysm, f, [X_FORCE], list(X_RESP), n_elements=48, kind="accelerance"))
+
+
+def _noisy(h, seed, rel=0.004):
+    """FRF with complex noise of the H1 floor for coherence g2 (``rel`` per component)."""
+    rng = np.random.default_rng(seed)
+    n_eff = N_AVG - 2
+    g2 = 1.0 / (1.0 + 2 * n_eff * rel**2)
+    noise = rel * np.abs(h) * (rng.standard_normal(h.shape) + 1j * rng.standard_normal(h.shape))
+    return h + noise, np.full(h.shape, g2)
+
+
+def _frf(data, coh):
+    nodes = {1: [X_FORCE, 0, 0], 3: [X_RESP[0], 0, 0], 6: [X_RESP[1], 0, 0]}
+    return FRF(F, data, ["3Z+", "6Z+"], ["1Z+"], kind="accelerance", coherence=coh,
+               metadata={"averages": N_AVG, "nodes": nodes})
+
+
+@pytest.fixture(scope="module")
+def data():
+    h = _truth()
+    d, coh = _noisy(h, 3)
+    return _frf(d, coh)
+
+
+def test_paper_model_on_timoshenko_fractional_data_is_not_adequate(data):
+    res = identify_supports(data, theory="euler", support_law="hysteretic", fixed_positions=True,
+                            x_supports=X_DECL, n_starts=4)
+    assert res.support_law == "hysteretic" and res.beam_theory == "euler"
+    assert res.adequate is False
+    assert res.update.chi2_reduced > 3.0
+    assert res.report().startswith("WARNING: model not adequate")
+
+
+def test_sound_model_recovers_the_curve_and_positions(data):
+    res = identify_supports(data, theory="timoshenko", support_law="fractional", x_supports=X_DECL, n_elements=16,
+                            n_starts=4)
+    assert res.adequate is True, res.adequacy["reasons"]
+    # the positions move from the declared ones towards the true ones (1 mm inward)
+    assert abs(res.x_supports_m[0] - X_TRUE[0]) < 0.5e-3
+    assert abs(res.x_supports_m[1] - X_TRUE[1]) < 0.5e-3
+    # the identified storage stiffness covers the truth's within its 95 % band at the curve's frequencies
+    curve = res.support_curve
+    f_c = np.asarray(curve["f_hz"])
+    kb_true = TRUE_LAW.k(2 * np.pi * f_c).real / BEAM.flexural_stiffness_scale
+    lo, hi = np.asarray(curve["kbar_ci95"]).T
+    inside = (kb_true >= lo - 1e-9) & (kb_true <= hi + 1e-9)
+    assert inside.mean() >= 0.9
+    rel = np.abs(np.asarray(curve["kbar"]) - kb_true) / kb_true
+    assert rel.max() < 0.03
+
+
+def test_auto_prefers_a_frequency_dependent_law_on_fractional_data(data):
+    res = identify_supports(data, theory="timoshenko", support_law="auto", candidates=("hysteretic", "fractional"),
+                            x_supports=X_DECL, n_elements=16, n_starts=4, adequacy=False)
+    scores = {s["law"]: s for s in res.law_scores}
+    assert set(scores) == {"hysteretic", "fractional"}
+    assert scores["fractional"]["bic"] < scores["hysteretic"]["bic"]
+    assert res.support_law == "fractional" and scores["fractional"]["chosen"]
+    d = res.to_dict()
+    for key in ("support_law", "beam_theory", "adequate", "adequacy", "x_supports_m", "params", "law_scores",
+                "support_curve", "iso10846"):
+        assert key in d
+
+
+def test_builder_matches_the_fe_truth_at_the_true_values():
+    b = IsolatorBuilder(x_force=[X_FORCE], x_response=list(X_RESP), theory="timoshenko", law="fractional",
+                        x_supports=X_DECL, n_elements=48)
+    vals = {"kbar": 40.0, "d": 1.6, "tau": 2.0e-4, "alpha": 0.45, "R": 7.0, "theta": 45.0,
+            "x1": X_TRUE[0], "x2": X_TRUE[1]}
+    h = b(vals, F)
+    ref = _truth()
+    assert np.max(np.abs(h - ref) / np.abs(ref)) < 1e-9
+    J, names = b.law_jacobian(["kbar", "d", "tau", "alpha", "R"])
+    assert names == ["k0", "d", "tau", "alpha", "gamma0"]
+    assert J[0, 0] == pytest.approx(BEAM.flexural_stiffness_scale)
+    assert np.all(J[4] == 0)
+
+
+def test_select_lines_keeps_every_peak():
+    h = _truth(np.arange(30.0, 500.0, 0.5))
+    f = np.arange(30.0, 500.0, 0.5)
+    m = select_lines(f, h, 200)
+    assert m.sum() < 0.6 * f.size
+    mag = np.abs(h).sum(axis=(1, 2))
+    from scipy.signal import find_peaks
+
+    peaks, _ = find_peaks(20 * np.log10(mag), prominence=3.0)
+    assert np.all(m[peaks])
+
+
+def test_leakage_floor_is_the_window_envelope_at_the_record_end():
+    f = np.arange(0.0, 100.0, 1.0)  # T = 1 s
+    assert leakage_relative(f, 0.2) == pytest.approx(np.exp(-5.0))
+    assert leakage_relative(f, None) == 0.0
+    v = leakage_variance(np.array([3 + 4j]), 0.01)
+    assert v[0] == pytest.approx(0.5 * 1e-4 * 25)
+
+
+def test_sandwich_covers_correlated_errors_where_fisher_does_not():
+    """Straight-line fit with AR(1) errors along 'frequency': 95 % intervals over 400 draws.
+
+    The sandwich is not exact with clusters only ~2 correlation lengths long (the blocks' edges cut
+    correlated neighbours), but it is much nearer the nominal level than the Fisher covariance.
+    """
+    rng = np.random.default_rng(0)
+    n = 400
+    x = np.linspace(-1, 1, n)
+    J = np.stack([np.ones(n), x], axis=1)
+    lab = line_clusters(x, 24)
+    cover_s = cover_f = 0
+    n_draw = 400
+    for _ in range(n_draw):
+        e = np.empty(n)
+        e[0] = rng.standard_normal()
+        for i in range(1, n):  # AR(1), rho = 0.9: unit-variance whitening assumed, but correlated
+            e[i] = 0.9 * e[i - 1] + np.sqrt(1 - 0.81) * rng.standard_normal()
+        beta, *_ = np.linalg.lstsq(J, e, rcond=None)
+        r = e - J @ beta
+        cs, cf = sandwich_covariance(J, r, lab)
+        ch = honest_covariance(cs, cf)
+        cover_s += abs(beta[1]) <= 1.96 * np.sqrt(ch[1, 1])
+        cover_f += abs(beta[1]) <= 1.96 * np.sqrt(cf[1, 1])
+    # measured: 78 % (blocks of 17 lines against a correlation length of ~10 lines) against 17 % for Fisher
+    assert cover_s / n_draw >= 0.72
+    assert cover_f / n_draw < 0.3
