@@ -88,6 +88,8 @@ from .fit import _band_mask as _band_mask
 from .fit import _modal_target as _modal_target
 from .fit import _prepare as _prepare
 from .fit import sweep, update
+from .identification import IsolatorResult, identify_supports
+from .isolator import IsolatorBuilder, select_lines
 from .noise import REL_VAR_FLOOR, NoiseFloor, averages_from_metadata, noise_floor
 from .objectives import (
     COHERENCE_CLIP,
@@ -115,6 +117,10 @@ from .start import apply_start, pick_peaks, rigid_body_start
 
 # private names of the single-module ematk.update (above) stay importable from the package
 __all__ = [
+    "identify_supports",
+    "IsolatorResult",
+    "IsolatorBuilder",
+    "select_lines",
     "update",
     "sweep",
     "ParameterSweep",
