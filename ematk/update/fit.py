@@ -107,6 +107,7 @@ def update(
     leakage_floor: bool = False,
     lines: Sequence[np.ndarray] | np.ndarray | None = None,
     runaway_reference: Mapping[str, float] | None = None,
+    model_frf_lines: str = "all",
 ) -> UpdateResult:
     """Fit model parameters to measured FRFs.
 
@@ -201,6 +202,9 @@ def update(
         Mask over the band-limited lines of each test FRF (after ``band``): only
         these lines are fitted (e.g. :func:`ematk.update.select_lines`, to
         bound the cost); the chi-square and adequacy use the same lines.
+    model_frf_lines : {"all", "fit"}
+        Lines of the result's model FRFs: every line above 0 Hz (default), or
+        the fitted lines only (NaN elsewhere; one cheap evaluation).
     runaway_reference : mapping, optional
         Start values the runaway check compares with (default the start values
         taken here), e.g. the rigid-body start of an earlier stage.
@@ -216,6 +220,8 @@ def update(
         target, non-finite model output ...).
     """
     t0 = time.perf_counter()
+    if model_frf_lines not in ("all", "fit"):
+        raise UpdateError(f"model_frf_lines must be 'all' or 'fit', got {model_frf_lines!r}")
     tests, builders, params, objective, f_l, d_l, w_l, k_l, modal = _prepare(
         test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights
     )
@@ -323,14 +329,23 @@ def update(
     # ----------------------------------------------------- goodness of fit
     model_frfs = []
     model_bands = []
-    for t, b in zip(tests, builders):
-        pos = t.f > 0
+    for i_t, (t, b) in enumerate(zip(tests, builders)):
+        if model_frf_lines == "fit":  # the model at the fitted lines only (NaN elsewhere): one cheap evaluation
+            pos = _band_mask(t.f, band) & (t.f > 0)
+            if sel_l is not None:
+                pos[np.flatnonzero(pos)[~sel_l[i_t]]] = False
+        else:
+            pos = t.f > 0
         h = np.full(t.shape, np.nan + 0j)
         h[pos] = convert_kind(np.asarray(b(values, t.f[pos]), dtype=complex), t.f[pos],
                               getattr(b, "kind", t.kind), t.kind)
         nfev_stages["final"] += 1
-        hb = h[_band_mask(t.f, band) & pos]
-        model_bands.append(hb if sel_l is None else hb[sel_l[len(model_bands)]])
+        if model_frf_lines == "fit":
+            hb = h[pos]
+        else:
+            hb = h[_band_mask(t.f, band) & pos]
+            hb = hb if sel_l is None else hb[sel_l[i_t]]
+        model_bands.append(hb)
         meta = {"source": "ematk.update", "model": repr(b), "params": {k: float(v) for k, v in values.items()}}
         nodes = t.metadata.get("nodes")
         if nodes is not None:

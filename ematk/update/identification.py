@@ -156,15 +156,22 @@ class IsolatorResult:
         return "\n".join(lines)
 
 
-def _curves(builder, law, law_cov, vec_names, f_lo, f_hi):
-    """``support_curve`` and ``iso10846`` from :mod:`ematk.update.curves` (engineer "curves"), else a fallback."""
+def _curves(builder, law, law_cov, vec_names, f_lo, f_hi, R=None, var_R=None):
+    """``support_curve`` and ``iso10846`` from :mod:`ematk.update.curves`, else a delta-method fallback."""
     try:
-        from .curves import iso10846_rows, support_curve  # type: ignore[attr-defined]
-    except ImportError:
+        from .curves import iso10846_rows, support_curve
+    except ImportError:  # pragma: no cover - before ematk.update.curves existed
         return _fallback_curves(builder, law, law_cov, vec_names, f_lo, f_hi)
-    f_hz = np.geomspace(max(f_lo, 1.0), f_hi, 64)
-    curve = support_curve(law, law_cov, vec_names, builder.beam, f_hz)
-    rows = iso10846_rows(law, law_cov, vec_names, builder.beam, f_lo, f_hi)
+    names = list(vec_names)
+    cov = np.asarray(law_cov, float)
+    if R is not None and var_R is not None:
+        n = len(names)
+        c2 = np.zeros((n + 1, n + 1))
+        c2[:n, :n] = cov
+        c2[n, n] = float(var_R)
+        cov, names = c2, names + ["R"]
+    curve = support_curve(law, cov, names, builder.beam, band=(f_lo, f_hi), R=R)
+    rows = iso10846_rows(law, cov, names, builder.beam, f_lo, f_hi)
     return curve, rows
 
 
@@ -271,6 +278,7 @@ def identify_supports(
     coherence_weighting: bool = True,
     progress: bool = False,
     vary: Sequence[str] | None = None,
+    max_nfev_per_param: int = 25,
 ) -> IsolatorResult:
     """Identify the supports of the beam from one measured FRF (see the module notes).
 
@@ -320,6 +328,8 @@ def identify_supports(
         Parameters to vary (default: the law's, ``R`` and the positions unless
         fixed); names of other laws are ignored, and a law none of whose own
         parameters is named varies all of them.
+    max_nfev_per_param : int
+        Evaluation limit of each law's polish, per parameter (+1).
 
     Returns
     -------
@@ -391,7 +401,8 @@ def identify_supports(
                 start = _law_start(law, fits["hysteretic"].values, b, f1)
                 gs = None
             res = update(frf, b, params, start=start, global_stage=gs, n_starts=n_starts, adequacy=False,
-                         band_split=0, **common)
+                         band_split=0, model_frf_lines="fit", max_nfev=max_nfev_per_param * (len(params) + 1),
+                         **common)
             fits[law] = res
             builders[law] = b
         n_values = None
@@ -429,7 +440,11 @@ def identify_supports(
     params = {n: {"value": float(r.values[n]), "stderr": (None if r.stderr.get(n) is None else float(r.stderr[n]))}
               for n in names}
     f_fit = f_b[lines]
-    curve, rows = _curves(b, lawobj, law_cov, vec_names, float(f_fit[0]), float(f_fit[-1]))
+    var_R = None
+    if "R" in names:
+        var_R = float(cov[names.index("R"), names.index("R")])
+    curve, rows = _curves(b, lawobj, law_cov, vec_names, float(f_fit[0]), float(f_fit[-1]),
+                          R=float(r.values["R"]), var_R=var_R)
     return IsolatorResult(
         update=r, builder=b, support_law=law, beam_theory=theory, law=lawobj, law_cov=law_cov,
         law_vector_names=list(vec_names), x_supports_m=x_sup, params=params, stderr_kind=r.stderr_kind,
