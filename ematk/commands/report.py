@@ -79,8 +79,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--x-supports", nargs=2, type=float, metavar=("X1", "X2"), default=None,
                         help=f"support positions [m] (default from --model: {FIG4_SUPPORT_INSET:g} and "
                         f"L - {FIG4_SUPPORT_INSET:g} for paper and paper-printed, 0 and L for paper-ends)")
-    parser.add_argument("--vary", default="kbar,R,gamma",
-                        help="comma-separated parameters to identify (default kbar,R,gamma)")
+    parser.add_argument("--vary", default=None,
+                        help="comma-separated parameters to identify (default as ematk update: the support law's, "
+                        "R and the support positions)")
     parser.add_argument("--response", default=None, help="response DOF of the overlay plots, e.g. 3Z+")
     parser.add_argument("--reference", default=None, help="reference DOF of the overlay plots, e.g. 1Z+")
     parser.add_argument("--conf-interval", action="store_true",
@@ -194,7 +195,7 @@ def _run_beam(args: argparse.Namespace, model: str, run_report):
         method="rfp" if args.method == "grfp" else args.method,
         band=None if args.band is None else tuple(args.band),
         x_supports=None if args.x_supports is None else tuple(args.x_supports),
-        vary=[v.strip() for v in args.vary.split(",") if v.strip()],
+        vary=None if args.vary is None else [v.strip() for v in args.vary.split(",") if v.strip()],
         response=args.response,
         reference=args.reference,
         conf_interval=args.conf_interval,

@@ -94,6 +94,7 @@ class ReportRun:
     timings: dict = field(default_factory=dict)
     accelerometer_mass: float = 0.0
     accelerometer_mass_source: str = "none"
+    isolator: dict | None = None
 
     def to_dict(self) -> dict:
         """JSON-friendly summary (NaN -> None)."""
@@ -131,6 +132,8 @@ class ReportRun:
             "accelerometer_mass_kg": num(self.accelerometer_mass),
             "accelerometer_mass_source": self.accelerometer_mass_source,
             "timings_s": {k: num(v) for k, v in self.timings.items()},
+            # the isolator identification, as ematk update --json gives it (issue 14)
+            **({} if self.isolator is None else {"isolator": self.isolator}),
         }
 
     def summary(self) -> str:
@@ -311,7 +314,10 @@ def run_report(
     method: str = "polymax",
     band: tuple[float, float] | None = None,
     x_supports: Sequence[float] | None = None,
-    vary: Sequence[str] = ("kbar", "R", "gamma"),
+    vary: Sequence[str] | None = None,
+    theory: str = "timoshenko",
+    support_law: str = "auto",
+    fixed_positions: bool = False,
     response: str | None = None,
     reference: str | None = None,
     conf_interval: bool = False,
@@ -345,8 +351,11 @@ def run_report(
     x_supports : (float, float), optional
         Support positions [m]; default from the file's metadata
         (``"x_supports"``) or the model (0.05 m inside each end for "paper").
-    vary : sequence of str
-        Parameters to identify.
+    vary : sequence of str, optional
+        Parameters to identify (default as ``ematk update``: the law's, R and the positions).
+    theory, support_law, fixed_positions
+        As ``ematk update`` (:func:`ematk.update.identify_supports`): Timoshenko, ``auto``, fitted
+        positions by default.
     response, reference : str, optional
         Channel of the FRF overlays (default: transverse response nearest
         x = 0.1 m, the paper's Fig. 4 point 3, and the first reference).
@@ -358,9 +367,7 @@ def run_report(
     name : str
         File stem of the HTML/PDF.
     update_band : (float, float), optional
-        Band [Hz] of the model update; default the fit band capped at
-        :data:`UPDATE_F_MAX` (the supports govern the low modes, and the
-        cost grows with the number of lines).
+        Band [Hz] of the model update; default the fit band (as ``ematk update``).
     window_tau : float, optional
         Time constant [s] of the exponential window the test FRFs were
         estimated with (default: from the file's metadata, else none).  The
@@ -386,10 +393,8 @@ def run_report(
     from .. import beam as bm
     from ..io import read_frf
     from ..update import (
-        PaperBeamBuilder,
         UpdateWarning,
         accelerometer_mass_from_metadata,
-        update,
         window_tau_from_metadata,
     )
 
@@ -434,21 +439,29 @@ def run_report(
     else:
         m_file = accelerometer_mass_from_metadata(frf.metadata or {})
         m_a, mass_source = (0.0, "none") if m_file is None else (m_file, "file")
-    builder = PaperBeamBuilder.from_frf(test, beam=beam, x_supports=xs, window_tau=tau, use_file_window=False,
-                                        accelerometer_mass=m_a, use_file_mass=False)
-    base_builder = builder.with_window(None)  # modes and systems: the structure's own
-    params = base_builder.default_params(vary=tuple(vary))
     if update_band is None:
-        uband = (fband[0], min(fband[1], UPDATE_F_MAX))
+        uband = fband  # as ematk update: the whole band
     else:
         uband = (max(fband[0], float(update_band[0])), min(fband[1], float(update_band[1])))
     if uband[0] >= uband[1]:
         raise DataError(f"update band {update_band} does not overlap the fit band {fband}")
+    from ..update.identification import identify_supports
+
     with warnings.catch_warnings():
         # the update's warnings are returned in res.warnings and shown in the report and summary
         warnings.simplefilter("ignore", UpdateWarning)
-        res = update(test, builder, params, band=uband, progress=progress, conf_interval=conf_interval,
-                     modal_f_max=uband[1])
+        # the identification of ematk update (same function, same defaults)
+        iso = identify_supports(
+            test, theory=theory, support_law=support_law, fixed_positions=fixed_positions, x_supports=xs,
+            band=uband, window_tau=tau, use_file_window=False, accelerometer_mass=m_a, use_file_mass=False,
+            vary=None if vary is None else list(vary), progress=progress, beam=beam,
+        )
+    res = iso.update
+    builder = iso.builder
+    base_builder = builder.with_window(None)  # modes and systems: the structure's own
+    params = res.params
+    xs = tuple(iso.x_supports_m)
+    iso_record = iso.to_json_dict()
     timings["update"] = time.perf_counter() - t2
 
     # ---- comparison
@@ -475,8 +488,8 @@ def run_report(
         f_c, eta_c = correct_exponential_window(test_modes.f_hz, test_modes.eta, tau)
         test_modes.f_hz, test_modes.eta = np.asarray(f_c), np.asarray(eta_c)
     f_max = fband[1]
-    m_upd = bm.exact_modes(base_builder.system(values), f_max=f_max * 1.2)
-    m_init = bm.exact_modes(base_builder.system(init_values), f_max=f_max * 1.2)
+    m_upd = base_builder._modes(values, f_max * 1.2)  # laws frozen at f_ref; exact if it applies, else FE
+    m_init = base_builder._modes(init_values, f_max * 1.2)
     model_modes, model_idx = _model_modes(m_upd, base_builder, f_max * 1.2)
     initial_modes, _ = _model_modes(m_init, base_builder, f_max * 1.2)
     mac = None
@@ -554,11 +567,17 @@ def run_report(
         all_initial=init_frf, all_updated=upd_frf, update_band=uband,
     )
     doc = comparison_document(inputs)
+    try:
+        from .content import isolator_sections
+    except ImportError:  # pragma: no cover
+        isolator_sections = None
+    if isolator_sections is not None:
+        doc.sections.extend(isolator_sections(iso_record))
     timings["comparison"] = time.perf_counter() - t3
     t4 = time.perf_counter()
     files = build_report(doc, out, name=name, pdf=pdf, inputs=[path])
     timings["write"] = time.perf_counter() - t4
-    return ReportRun(files=files, inputs=inputs, update=res, test_table=table, timings=timings,
+    return ReportRun(files=files, inputs=inputs, update=res, test_table=table, timings=timings, isolator=iso_record,
                      accelerometer_mass=m_a, accelerometer_mass_source=mass_source)
 
 

@@ -133,7 +133,15 @@ class IsolatorResult:
             "support_curve": self.support_curve,
             "iso10846": self.iso10846,
             "fit_lines": int(self.fit_lines),
+            "noise_source": self.update.noise_source,
+            "chi2_reduced": float(self.update.chi2_reduced),
+            "chi2_dof": int(self.update.chi2_dof),
+            "chi2_bands": self.update.chi2_bands,
         }
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """:meth:`to_dict` with NaN/inf as None, numpy numbers as Python ones (``json.dumps``-ready)."""
+        return _json_safe(self.to_dict())
 
     def report(self) -> str:
         """Plain-text summary: warning line, law comparison, chosen law, positions, parameters."""
@@ -154,6 +162,22 @@ class IsolatorResult:
             se = p["stderr"]
             lines.append(f"  {n:<6s} = {p['value']:.6g}" + ("" if se is None else f" +- {se:.3g}"))
         return "\n".join(lines)
+
+
+def _json_safe(obj: Any) -> Any:
+    if isinstance(obj, Mapping):
+        return {str(k): _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_json_safe(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return [_json_safe(v) for v in obj.tolist()]
+    if isinstance(obj, bool | np.bool_):
+        return bool(obj)
+    if isinstance(obj, int | np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        return float(obj) if math.isfinite(float(obj)) else None
+    return obj
 
 
 def _curves(builder, law, law_cov, vec_names, f_lo, f_hi, R=None, var_R=None):
@@ -279,6 +303,7 @@ def identify_supports(
     progress: bool = False,
     vary: Sequence[str] | None = None,
     max_nfev_per_param: int = 25,
+    beam: Any = None,
 ) -> IsolatorResult:
     """Identify the supports of the beam from one measured FRF (see the module notes).
 
@@ -330,6 +355,8 @@ def identify_supports(
         parameters is named varies all of them.
     max_nfev_per_param : int
         Evaluation limit of each law's polish, per parameter (+1).
+    beam : ematk.beam.Beam, optional
+        The beam (default :meth:`ematk.beam.Beam.paper`).
 
     Returns
     -------
@@ -354,6 +381,8 @@ def identify_supports(
                           "position_range": 0.0 if fixed_positions else position_range}
     if n_elements is not None:
         kw["n_elements"] = int(n_elements)
+    if beam is not None:
+        kw["beam"] = beam
     builder = IsolatorBuilder.from_frf(frf, x_response=x_response, x_reference=x_reference, window_tau=window_tau,
                                        use_file_window=use_file_window, accelerometer_mass=accelerometer_mass,
                                        use_file_mass=use_file_mass, **kw)
@@ -423,12 +452,10 @@ def identify_supports(
             p2 = r.params.copy()
             r2 = update(frf, b, p2, start=None, global_stage=None, adequacy=True, band_split=band_split,
                         max_nfev=4 * (len(r.var_names) + 1), runaway_reference=dict(sv), **common)
+            # the polish from the optimum cannot end worse than it started: r2 is the chosen law's result,
+            # with the adequacy verdict and the model FRFs at every line
             r2.start_values = dict(r.start_values) or dict(sv)
-            if r2.chi2_total <= r.chi2_total * (1 + 1e-9):
-                r = r2
-            else:  # keep the optimum; take the verdict
-                r.adequate, r.adequacy = r2.adequate, r2.adequacy
-                r.warnings = list(r.warnings) + [w for w in r2.warnings if w not in r.warnings]
+            r = r2
     wmsgs.extend(r.warnings)
     names = list(r.var_names)
     cov = r.covariance if r.covariance is not None else np.diag(

@@ -40,6 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import ModelError, UpdateError
+from ._blas import single_blas_thread
 from .builder import PaperBeamBuilder
 from .objectives import _lmfit, convert_kind
 from .start import pick_peaks
@@ -96,18 +97,21 @@ def model_frf(system, f: np.ndarray, x_force: np.ndarray, x_response: np.ndarray
 
     m = float(accelerometer_mass)
     if exact_applies(system):
-        return np.asarray(exact_loaded_frf_array(
-            system, f, x_force, x_response, force_dir=list(force_dir), response_dir=list(response_dir), kind=kind,
-            exp_window_tau=window_tau, accelerometer_mass=m,
-        ))
+        with single_blas_thread():
+            return np.asarray(exact_loaded_frf_array(
+                system, f, x_force, x_response, force_dir=list(force_dir), response_dir=list(response_dir),
+                kind=kind, exp_window_tau=window_tau, accelerometer_mass=m,
+            ))
     n_in = len(x_force)
     if m > 0:
         xf = np.concatenate([np.asarray(x_force, float), np.asarray(x_response, float)])
         fd = list(force_dir) + list(response_dir)
     else:
         xf, fd = np.asarray(x_force, float), list(force_dir)
-    h = np.asarray(fe_frf_array(system, f, xf, x_response, n_elements=n_elements, force_dir=fd,
-                                response_dir=list(response_dir), kind="accelerance", exp_window_tau=window_tau))
+    with single_blas_thread():  # batched tiny solves: BLAS threads only thrash (see ematk.update._blas)
+        h = np.asarray(fe_frf_array(system, f, xf, x_response, n_elements=n_elements, force_dir=fd,
+                                    response_dir=list(response_dir), kind="accelerance",
+                                    exp_window_tau=window_tau))
     out = h[:, :, :n_in]
     if m > 0:
         a_dp = np.diagonal(h[:, :, n_in:], axis1=1, axis2=2)  # (n_f, n_out)
