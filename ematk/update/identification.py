@@ -48,7 +48,7 @@ import numpy as np
 from ..errors import UpdateError
 from ..frf import FRF
 from .diagnostics import UpdateWarning
-from .fit import _band_mask, update
+from .fit import _band_mask
 from .isolator import LAW_NAMES, LAW_PARAMS, POSITION_RANGE_M, THEORY_NAMES, IsolatorBuilder, select_lines
 
 __all__ = ["identify_supports", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES"]
@@ -362,8 +362,11 @@ def identify_supports(
     -------
     IsolatorResult
     """
+    from .. import update as _pkg  # ematk.update.update, looked up at call time (patchable)
     from ..beam import Beam
     from .builder import fig4_supports
+
+    update = _pkg.update
 
     t0 = time.perf_counter()
     if theory not in THEORY_NAMES:
@@ -374,6 +377,11 @@ def identify_supports(
     bad = [c for c in laws if c not in LAW_NAMES]
     if bad or not laws:
         raise UpdateError(f"candidate laws must be among {', '.join(LAW_NAMES)}, got {list(candidates)}")
+    if vary is not None:
+        known = {"kbar", "R", "theta", "x1", "x2"} | {n for names in LAW_PARAMS.values() for n in names}
+        unknown = sorted(set(vary) - known)
+        if unknown:
+            raise UpdateError(f"unknown parameter(s) {unknown} to vary (known: {', '.join(sorted(known))})")
     if "hysteretic" in laws:  # the hysteretic fit starts the others
         laws = ["hysteretic"] + [c for c in laws if c != "hysteretic"]
     xs = tuple(x_supports) if x_supports is not None else fig4_supports(float(Beam.paper().L))

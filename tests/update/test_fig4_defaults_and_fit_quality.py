@@ -32,8 +32,12 @@ FRF_FILE = MEAS / "beam_fig4_frf.uff"
 TRUTH = json.loads((MEAS / "truth.json").read_text())
 
 
+#: the paper's model (the defaults are Timoshenko, an automatic law and fitted positions)
+PAPER = ["--theory", "euler", "--support-law", "hysteretic", "--fixed-positions"]
+
+
 def _json_update(capsys, *args):
-    code = main(["update", str(FRF_FILE), *args, "--json"])
+    code = main(["update", str(FRF_FILE), *PAPER, *args, "--json"])
     captured = capsys.readouterr()
     return code, json.loads(captured.out), captured.err
 
@@ -62,7 +66,7 @@ def fig4_update():
 
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        code = main(["update", str(FRF_FILE), "--band", "1", "1000", "--json"])
+        code = main(["update", str(FRF_FILE), *PAPER, "--band", "1", "1000", "--json"])
     return code, json.loads(buf.getvalue())
 
 
@@ -183,7 +187,7 @@ def test_cli_mass_options_and_json_progress_default(monkeypatch, extra, mass, so
 
     monkeypatch.setattr(ematk.update, "update", fake_update)
     with pytest.raises(_Captured):
-        main(["update", str(FRF_FILE), "--response", "3Z+", "--reference", "1Z+", "--json", *extra])
+        main(["update", str(FRF_FILE), *PAPER, "--response", "3Z+", "--reference", "1Z+", "--json", *extra])
     assert seen["builder"].accelerometer_mass == mass
     assert seen["progress"] is progress  # --json: no progress bars unless --progress
     assert seen["builder"].x_supports == pytest.approx(fig4_supports(float(Beam.paper().L)))

@@ -13,6 +13,8 @@ from ematk.io import load_store, save_store, write_frf
 from ematk.update import PaperBeamBuilder, UpdateResult, update
 
 TRUTH = {"kbar": 34.0, "R": 7.2, "gamma": 0.1}  # the paper's Table 2 case
+#: the paper's model (the defaults are Timoshenko, an automatic law and fitted positions)
+PAPER = ["--theory", "euler", "--support-law", "hysteretic", "--fixed-positions"]
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +26,7 @@ def uff_file(tmp_path_factory):
 
 
 def test_cli_update_json_from_file_geometry(uff_file, capsys):
-    code = main(["update", str(uff_file), "--response", "3Z+", "--reference", "1Z+",
+    code = main(["update", str(uff_file), *PAPER, "--response", "3Z+", "--reference", "1Z+",
                  "--x-supports", str(X_SUPPORTS[0]), str(X_SUPPORTS[1]), "--band", "2", "3500",
                  "--no-progress", "--json"])
     out = capsys.readouterr().out
@@ -38,7 +40,7 @@ def test_cli_update_json_from_file_geometry(uff_file, capsys):
 
 
 def test_cli_update_report_with_positions_given(uff_file, capsys):
-    code = main(["update", str(uff_file), "--x-response", "0.1", "--x-reference", "0.0",
+    code = main(["update", str(uff_file), *PAPER, "--x-response", "0.1", "--x-reference", "0.0",
                  "--x-supports", str(X_SUPPORTS[0]), str(X_SUPPORTS[1]), "--vary", "kbar,R,gamma",
                  "--no-progress"])
     out = capsys.readouterr().out
