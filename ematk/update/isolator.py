@@ -33,6 +33,8 @@ Timoshenko theory and laws, the switch happens there, without a change here.
 
 from __future__ import annotations
 
+import functools
+import importlib
 import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
@@ -73,8 +75,21 @@ def _theory(name: str):
     raise UpdateError(f"beam theory must be one of {', '.join(THEORY_NAMES)}, got {name!r}")
 
 
+@functools.cache
+def _exact_is_general() -> bool:
+    """Whether the exact solver routes Timoshenko theory and laws to the dynamic stiffness method (``ematk.beam.dsm``)."""
+    try:
+        importlib.import_module("ematk.beam.dsm")
+    except ImportError:
+        return False
+    return True
+
+
 def exact_applies(system) -> bool:
-    """Whether the exact solver takes ``system`` (:meth:`~ematk.beam.BeamSystem.check_exact` passes)."""
+    """Whether the exact solver takes ``system``: always with :mod:`ematk.beam.dsm`, else when
+    :meth:`~ematk.beam.BeamSystem.check_exact` passes (Euler, constant supports)."""
+    if _exact_is_general():
+        return True
     try:
         system.check_exact()
     except ModelError:
