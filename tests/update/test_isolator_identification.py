@@ -18,7 +18,7 @@ from ematk.beam.components import Beam
 from ematk.beam.fe import fe_frf_array
 from ematk.update.covariance import honest_covariance, line_clusters, sandwich_covariance
 from ematk.update.identification import identify_supports
-from ematk.update.isolator import IsolatorBuilder, select_lines
+from ematk.update.isolator import IsolatorBuilder, _exact_is_general, select_lines
 from ematk.update.noise import leakage_relative, leakage_variance
 
 L = 0.9144
@@ -108,7 +108,10 @@ def test_builder_matches_the_fe_truth_at_the_true_values():
             "x1": X_TRUE[0], "x2": X_TRUE[1]}
     h = b(vals, F)
     ref = _truth()
-    assert np.max(np.abs(h - ref) / np.abs(ref)) < 1e-9
+    # the same FE mesh (FE fallback) to rounding, or the exact (dynamic stiffness) solver to the 48-element
+    # mesh's discretisation error below 500 Hz
+    tol = 2e-3 if _exact_is_general() else 1e-9
+    assert np.max(np.abs(h - ref) / np.abs(ref)) < tol
     J, names = b.law_jacobian(["kbar", "d", "tau", "alpha", "R"])
     assert names == ["k0", "d", "tau", "alpha", "gamma0"]
     assert J[0, 0] == pytest.approx(BEAM.flexural_stiffness_scale)
@@ -163,3 +166,25 @@ def test_sandwich_covers_correlated_errors_where_fisher_does_not():
     assert cover_s / n_draw >= 0.72
     assert cover_f / n_draw < 0.5
     assert cover_s - cover_f > 0.3 * n_draw
+
+
+def test_own_model_through_the_acquisition_chain_is_adequate():
+    """measurements/: ematk's own (Euler, hysteretic) model through the time-domain hammer chain.
+
+    Before the window's finite-record floor this was a false alarm (chi2/dof 5.0, 8.5 in 2-4 kHz,
+    band-split gamma z = 6.7) with parameters 0.02 % from the truth.
+    """
+    from pathlib import Path
+
+    import ematk
+
+    meas = Path(__file__).resolve().parents[2] / "measurements"
+    frf = ematk.read_frf(meas / "beam_fig4_frf.uff")
+    res = identify_supports(frf, theory="euler", support_law="hysteretic", fixed_positions=True, n_fit_lines=300,
+                            global_stage=None)
+    assert res.adequate is True, res.adequacy["reasons"]
+    assert res.update.noise_source == "coherence"
+    assert 0.3 < res.update.chi2_reduced < 2.0
+    for name, truth in (("kbar", 45.0), ("R", 7.0), ("gamma", 0.12)):
+        p = res.params[name]
+        assert abs(p["value"] - truth) < 4 * p["stderr"], name
