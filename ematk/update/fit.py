@@ -378,7 +378,10 @@ def update(
                     mode_f = np.asarray(builders[0].modes(values, float(max(f[-1] for f in f_l)))[0])
                 except (ImportError, AttributeError, TypeError, ValueError):
                     mode_f = None
-            split = run_band_split(builders, k_l, f_l, d_l, var_l, values, best, var_names, int(band_split),
+            # the support positions are geometry, not a property that could depend on frequency: held at the
+            # full-band optimum in the sub-band refits (fewer columns, and no ill-posed sub-band positions)
+            split_names = [n for n in var_names if n not in ("x1", "x2")] or list(var_names)
+            split = run_band_split(builders, k_l, f_l, d_l, var_l, values, best, split_names, int(band_split),
                                    split_max_nfev, mode_f)
             nfev_stages["adequacy"] = split["nfev"]
         run = runaway(best, values, start_vals if runaway_reference is None else runaway_reference)
