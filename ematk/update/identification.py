@@ -37,6 +37,7 @@ propagated to the support curve.
 from __future__ import annotations
 
 import math
+import sys
 import time
 import warnings
 from collections.abc import Mapping, Sequence
@@ -49,6 +50,7 @@ from ..errors import UpdateError
 from ..frf import FRF
 from .diagnostics import UpdateWarning
 from .fit import _band_mask
+from .fit import update as _fit_update
 from .isolator import LAW_NAMES, LAW_PARAMS, POSITION_RANGE_M, THEORY_NAMES, IsolatorBuilder, select_lines
 
 __all__ = ["identify_supports", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES"]
@@ -362,11 +364,12 @@ def identify_supports(
     -------
     IsolatorResult
     """
-    from .. import update as _pkg  # ematk.update.update, looked up at call time (patchable)
     from ..beam import Beam
     from .builder import fig4_supports
 
-    update = _pkg.update
+    # ematk.update.update, looked up at call time (the package is loaded: it imports this module), so a
+    # replaced ematk.update.update (tests) is the one called
+    update = getattr(sys.modules[__package__], "update", _fit_update)
 
     t0 = time.perf_counter()
     if theory not in THEORY_NAMES:
