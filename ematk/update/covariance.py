@@ -18,8 +18,8 @@ parts of a line together), with the small-sample factor
 of the residual along frequency (a HAC estimator with a block kernel), and
 the outer product takes the size of the residual from the data instead of
 assuming the floor.  The stated covariance (:func:`honest_covariance`) is
-the sandwich with every variance at least the Fisher one (a residual below
-the floor does not make a parameter better known than the noise allows).
+the larger of the two in every direction of parameter space (a residual
+below the floor does not make a parameter better known than the noise allows).
 """
 
 from __future__ import annotations
@@ -141,14 +141,31 @@ def sandwich_covariance(J: np.ndarray, r: np.ndarray, clusters: np.ndarray) -> t
 
 
 def honest_covariance(cov_sandwich: np.ndarray, cov_fisher: np.ndarray) -> np.ndarray:
-    """The sandwich's correlations with every variance at least the Fisher (noise-floor) variance."""
-    vs = np.maximum(np.diag(cov_sandwich), 0.0)
-    vf = np.maximum(np.diag(cov_fisher), 0.0)
-    v = np.maximum(vs, vf)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = np.sqrt(vs)
-        corr = cov_sandwich / np.outer(d, d)
-    corr = np.where(np.isfinite(corr), corr, 0.0)
-    np.fill_diagonal(corr, 1.0)
-    s = np.sqrt(v)
-    return corr * np.outer(s, s)
+    """The larger of the sandwich and the Fisher covariance in every direction of parameter space.
+
+    With ``C_f = G G^T`` (Cholesky), the sandwich in the Fisher's whitened frame,
+    ``G^-1 C_s G^-T = U diag(l) U^T``, has its eigenvalues raised to at least 1:
+    ``C = G U diag(max(l, 1)) U^T G^T``.  Every linear combination ``a^T p`` (a
+    point of a support curve) then has a variance at least its Fisher (noise
+    floor) one and at least the sandwich's along the eigen-directions; mixing the
+    diagonal of one with the correlations of the other would not (the best
+    determined combinations of strongly correlated parameters lose their
+    cancellation and can come out far too narrow).
+    """
+    cf = np.asarray(cov_fisher, dtype=float)
+    cs = np.asarray(cov_sandwich, dtype=float)
+    cf = 0.5 * (cf + cf.T)
+    cs = 0.5 * (cs + cs.T)
+    try:
+        G = np.linalg.cholesky(cf + 1e-300 * np.eye(cf.shape[0]))
+    except np.linalg.LinAlgError:  # singular Fisher matrix: elementwise fallback
+        v = np.maximum(np.diag(cs), np.diag(cf))
+        d = np.sqrt(np.maximum(np.diag(cs), 1e-300))
+        corr = np.clip(cs / np.outer(d, d), -1.0, 1.0)
+        np.fill_diagonal(corr, 1.0)
+        return corr * np.outer(np.sqrt(v), np.sqrt(v))
+    Gi = np.linalg.inv(G)
+    W = Gi @ cs @ Gi.T
+    lam, U = np.linalg.eigh(0.5 * (W + W.T))
+    C = G @ (U * np.maximum(lam, 1.0)) @ U.T @ G.T
+    return 0.5 * (C + C.T)

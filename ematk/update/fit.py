@@ -310,7 +310,7 @@ def update(
         cov_s, cov_f = sandwich_covariance(J, r0, line_clusters(f_all, g)[rows])
         cov = honest_covariance(cov_s, cov_f)
         stderr_kind = (f"sandwich (cluster-robust over {min(g, f_all.size)} blocks of contiguous lines), "
-                       "each variance at least the noise-floor (Fisher) one")
+                       "at least the noise-floor (Fisher) covariance in every direction")
     else:
         s, Vt, n_d = sensitivity_svd(problem.residual, values, var_names)
     nfev_stages["diagnostics"] = n_d

@@ -77,15 +77,17 @@ def test_sound_model_recovers_the_curve_and_positions(data):
     # the positions move from the declared ones towards the true ones (1 mm inward)
     assert abs(res.x_supports_m[0] - X_TRUE[0]) < 0.5e-3
     assert abs(res.x_supports_m[1] - X_TRUE[1]) < 0.5e-3
-    # the identified storage stiffness covers the truth's within its 95 % band at the curve's frequencies
+    # the identified storage stiffness is within 3 of its stated standard deviations of the truth along the
+    # whole curve (one draw; a simultaneous statement).  Measured with the exact solver: |z| <= 2.0, relative
+    # error 3e-4; with the diagonal-only covariance combination of before: |z| up to 5.4.
     curve = res.support_curve
     f_c = np.asarray(curve["f_hz"])
     kb_true = TRUE_LAW.k(2 * np.pi * f_c).real / BEAM.flexural_stiffness_scale
     lo, hi = np.asarray(curve["kbar_ci95"]).T
-    inside = (kb_true >= lo - 1e-9) & (kb_true <= hi + 1e-9)
-    assert inside.mean() >= 0.9
+    z = (np.asarray(curve["kbar"]) - kb_true) / ((hi - lo) / (2 * 1.959964))
+    assert np.max(np.abs(z)) < 3.0
     rel = np.abs(np.asarray(curve["kbar"]) - kb_true) / kb_true
-    assert rel.max() < 0.03
+    assert rel.max() < 3e-3
 
 
 def test_auto_prefers_a_frequency_dependent_law_on_fractional_data(data):
