@@ -102,6 +102,13 @@ def _is_law_support(s: object) -> bool:
     return not isinstance(s, Support) and callable(getattr(s, "matrix", None)) and hasattr(s, "x")
 
 
+def needs_dsm(system: BeamSystem) -> bool:
+    """Whether ``system`` is beyond the Euler exact solver (non-Euler theory, or a support that is not a
+    constant :class:`Support`): the exact model then uses the dynamic stiffness method
+    (:mod:`ematk.beam.dsm`)."""
+    return (not system.is_euler) or any(not isinstance(s, Support) for s in system.supports)
+
+
 @dataclass(frozen=True, eq=False)
 class BeamSystem:
     """A beam on point supports.
@@ -120,8 +127,10 @@ class BeamSystem:
         :class:`Support` (``at(0.0)``), so every existing path is unchanged.
     theory : BeamTheory, optional
         Beam theory (:mod:`ematk.beam.theory`); default Euler-Bernoulli.  The
-        FE model honours Timoshenko theory (shear and rotary-inertia flags);
-        the exact solver supports Euler only (:meth:`check_exact`).
+        FE model and the exact model honour Timoshenko theory (shear and
+        rotary-inertia flags); the exact model solves it by the dynamic stiffness
+        method (:mod:`ematk.beam.dsm`), the original Euler solver refuses it
+        (:meth:`check_exact`).
     """
 
     beam: Beam
@@ -145,7 +154,8 @@ class BeamSystem:
                 if bool(getattr(s, "is_constant", False)):
                     s = s.at(0.0)
             elif not isinstance(s, Support):
-                raise ModelError(f"supports must be Support or LawSupport objects, got {type(s).__name__}")
+                raise ModelError(f"supports must be Support, LawSupport or MatrixSupport objects, got "
+                                 f"{type(s).__name__}")
             items.append(s)
         sup = sorted(items, key=lambda s: s.x)
         merged: list[Any] = []
@@ -235,7 +245,9 @@ class BeamSystem:
         sup = []
         for s in self.supports:
             d = s.to_dict()
-            if _is_law_support(s):
+            if type(s).__name__ == "MatrixSupport":
+                d = {"matrix_support": d}
+            elif _is_law_support(s):
                 d = {"law_support": d}
             sup.append(d)
         return {"beam": self.beam.to_dict(), "supports": sup, "theory": self.theory.to_dict()}
@@ -251,6 +263,10 @@ class BeamSystem:
                 from .laws import LawSupport
 
                 sup.append(LawSupport.from_dict(s["law_support"]))
+            elif "matrix_support" in s:
+                from .laws.supports import MatrixSupport
+
+                sup.append(MatrixSupport.from_dict(s["matrix_support"]))
             else:
                 sup.append(Support.from_dict(s))
         theory = BeamTheory.from_dict(d["theory"]) if d.get("theory") is not None else None
