@@ -46,6 +46,15 @@ from typing import Any
 
 import numpy as np
 
+from .covariance import (
+    CLUSTERS_PER_PARAM,
+    N_CLUSTERS_MIN,
+    bias_covariance,
+    honest_covariance,
+    line_clusters,
+    line_index,
+    sandwich_covariance,
+)
 from .objectives import ParameterSpace, convert_kind
 
 __all__ = ["CHI2_QUANTILE", "CHI2_FACTOR", "CHI2_FACTOR_FALLBACK", "SPLIT_Z", "RUNAWAY_FACTOR", "chi2_stats",
@@ -156,7 +165,8 @@ def _split_edges(f_lo: float, f_hi: float, mode_f: np.ndarray | None, n_split: i
 
 
 def band_split(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], params, var_names: Sequence[str],
-               n_split: int = 2, max_nfev: int = 25, mode_f: np.ndarray | None = None) -> dict[str, Any]:
+               n_split: int = 2, max_nfev: int = 25, mode_f: np.ndarray | None = None,
+               leak_eps: float = 0.0) -> dict[str, Any]:
     """Refit the varied parameters on ``n_split`` sub-bands and compare them.
 
     Noise-weighted least squares (:func:`scipy.optimize.least_squares`) on
@@ -208,7 +218,18 @@ def band_split(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], pa
         red = float(np.sum(sol.fun**2) / dof)
         J = sol.jac
         try:
-            cov = np.linalg.inv(J.T @ J) * max(1.0, red)
+            # the same stated covariance as the full-band fit: cluster-robust over blocks of contiguous lines,
+            # at least the noise-floor one in every direction (a bias correlated along frequency, e.g. the
+            # window's finite record, moves a sub-band's parameters more than independent noise would)
+            shapes = [d[s].shape for d, s in zip(d_l, sel_l) if np.any(s)]
+            f_sub = np.concatenate([f[s] for f, s in zip(f_l, sel_l) if np.any(s)])
+            g = max(N_CLUSTERS_MIN, CLUSTERS_PER_PARAM * len(var_names))
+            cs, cf = sandwich_covariance(J, sol.fun, line_clusters(f_sub, g)[line_index(shapes)])
+            cov = honest_covariance(cs, cf)
+            if leak_eps > 0:  # the window's finite-record bias, coherent over each block of lines
+                bias = [leak_eps * d[s] / np.sqrt(v[s]) for d, v, s in zip(d_l, var_l, sel_l) if np.any(s)]
+                brow = np.concatenate([np.concatenate([b.real.ravel(), b.imag.ravel()]) for b in bias])
+                cov = cov + bias_covariance(J, np.nan_to_num(brow), line_clusters(f_sub, g)[line_index(shapes)])
             se = np.sqrt(np.maximum(np.diag(cov), 0.0)) * scale
         except np.linalg.LinAlgError:
             se = np.full(len(var_names), np.nan)

@@ -28,7 +28,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["jacobian", "line_index", "line_clusters", "sandwich_covariance", "honest_covariance",
+__all__ = ["bias_covariance", "jacobian", "line_index", "line_clusters", "sandwich_covariance", "honest_covariance",
            "N_CLUSTERS_MIN", "CLUSTERS_PER_PARAM"]
 
 #: Least number of line clusters of the sandwich, and clusters per fitted parameter.
@@ -169,3 +169,23 @@ def honest_covariance(cov_sandwich: np.ndarray, cov_fisher: np.ndarray) -> np.nd
     lam, U = np.linalg.eigh(0.5 * (W + W.T))
     C = G @ (U * np.maximum(lam, 1.0)) @ U.T @ G.T
     return 0.5 * (C + C.T)
+
+
+def bias_covariance(J: np.ndarray, bias: np.ndarray, clusters: np.ndarray) -> np.ndarray:
+    """Covariance of the parameters from a bias that is coherent within each cluster of lines.
+
+    The window's finite-record bias of a resonance is proportional to the
+    mode's own response over its lines (:func:`ematk.update.noise.leakage_relative`:
+    ``-eps H`` near the mode), so it does not average out over the lines of a
+    peak the way independent noise does.  With the whitened bias rows ``b``
+    (same layout as the residual), fully correlated within a cluster and of
+    unknown sign between clusters: ``A^-1 (sum_g s_g s_g^T) A^-1``,
+    ``s_g = J_g^T b_g``.
+    """
+    J = np.asarray(J, dtype=float)
+    b = np.asarray(bias, dtype=float)
+    Ainv = np.linalg.pinv(J.T @ J)
+    labels, inv = np.unique(np.asarray(clusters), return_inverse=True)
+    S = np.zeros((labels.size, J.shape[1]))
+    np.add.at(S, inv, J * b[:, None])
+    return Ainv @ (S.T @ S) @ Ainv

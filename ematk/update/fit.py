@@ -26,6 +26,7 @@ from .adequacy import band_split as run_band_split
 from .covariance import (
     CLUSTERS_PER_PARAM,
     N_CLUSTERS_MIN,
+    bias_covariance,
     honest_covariance,
     jacobian,
     line_clusters,
@@ -307,8 +308,14 @@ def update(
         f_all = np.concatenate(f_l)
         g = max(N_CLUSTERS_MIN, CLUSTERS_PER_PARAM * len(var_names))
         rows = line_index([d.shape for d in d_l])
-        cov_s, cov_f = sandwich_covariance(J, r0, line_clusters(f_all, g)[rows])
+        clus = line_clusters(f_all, g)[rows]
+        cov_s, cov_f = sandwich_covariance(J, r0, clus)
         cov = honest_covariance(cov_s, cov_f)
+        eps = float(floors[0].extra.get("leakage_relative", 0.0))
+        if eps > 0:  # the window's finite-record bias is coherent over a peak's lines: its own term
+            bias = [eps * d / np.sqrt(v) for d, v in zip(d_l, var_l)]
+            brow = np.concatenate([np.concatenate([b.real.ravel(), b.imag.ravel()]) for b in bias])
+            cov = cov + bias_covariance(J, np.nan_to_num(brow), clus)
         stderr_kind = (f"sandwich (cluster-robust over {min(g, f_all.size)} blocks of contiguous lines), "
                        "at least the noise-floor (Fisher) covariance in every direction")
     else:
@@ -382,7 +389,8 @@ def update(
             # full-band optimum in the sub-band refits (fewer columns, and no ill-posed sub-band positions)
             split_names = [n for n in var_names if n not in ("x1", "x2")] or list(var_names)
             split = run_band_split(builders, k_l, f_l, d_l, var_l, values, best, split_names, int(band_split),
-                                   split_max_nfev, mode_f)
+                                   split_max_nfev, mode_f,
+                                   leak_eps=float(floors[0].extra.get("leakage_relative", 0.0)))
             nfev_stages["adequacy"] = split["nfev"]
         run = runaway(best, values, start_vals if runaway_reference is None else runaway_reference)
         mass = None
