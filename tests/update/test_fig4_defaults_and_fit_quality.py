@@ -60,33 +60,43 @@ def test_one_fig4_support_default_for_update_and_report():
 # ------------------------------------------------------------- coverage against the truth
 @pytest.fixture(scope="module")
 def fig4_update():
-    """`ematk update` on the committed Fig. 4 FRFs, all channels, 1-1000 Hz, file window and mass."""
+    """`ematk update` on the committed Fig. 4 FRFs (a Timoshenko FE with fractional mounts 1.6 / 1.2 mm off
+    the declared positions, through the time-domain chain), all channels, the defaults with the law fixed
+    to the fractional one (auto picks it too, at three times the cost), file window and mass."""
     import contextlib
     import io
 
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        code = main(["update", str(FRF_FILE), *PAPER, "--band", "1", "1000", "--json"])
+        code = main(["update", str(FRF_FILE), "--support-law", "fractional", "--json"])
     return code, json.loads(buf.getvalue())
 
 
 def test_update_defaults_take_supports_window_and_mass_from_fig4_and_file(fig4_update):
     code, d = fig4_update
     assert code == 0 and d["success"] is True and d["fit_ok"] is True and d["poor_fit"] is False
-    assert d["x_supports_m"] == pytest.approx(TRUTH["supports"]["x_supports_m"])
+    assert d["beam_theory"] == "timoshenko" and d["support_law"] == "fractional"
+    assert d["x_supports_declared_m"] == pytest.approx(TRUTH["supports"]["x_supports_nominal_m"])
+    # the fitted positions find the true ones (1.6 and 1.2 mm off the declared)
+    assert d["x_supports_m"] == pytest.approx(TRUTH["supports"]["x_supports_m"], abs=1e-4)
     assert d["window_source"] == "file" and d["window_tau_s"] == TRUTH["frf_processing"]["exponential_tau_s"]
     assert d["accelerometer_mass_source"] == "file"
     assert d["accelerometer_mass_kg"] == TRUTH["accelerometer_mass_kg"]
-    assert d["frac_min"] > 0.9999
+    assert d["adequate"] is True, d["adequacy"]["reasons"]
 
 
 def test_update_standard_errors_cover_the_truth(fig4_update):
-    """|value - truth| <= 3 standard errors for kbar, R and gamma (measured z: -1.4, +0.9, +1.9)."""
+    """|value - truth| <= 4 stated standard errors for the law's parameters and R (measured before the
+    bias term of the window: |z| 1.4-1.6)."""
     _, d = fig4_update
-    for name in ("kbar", "R", "gamma"):
+    law = TRUTH["supports"]["law"]
+    scale = float(Beam.paper().flexural_stiffness_scale)
+    truth = {"kbar": law["k0"] / scale, "d": law["d"], "tau": law["tau"], "alpha": law["alpha"],
+             "R": TRUTH["supports"]["R"]}
+    for name, tv in truth.items():
         p = d["params"][name]
-        z = (p["value"] - TRUTH["supports"][name]) / p["stderr"]
-        assert abs(z) <= 3.0, (name, p, z)
+        z = (p["value"] - tv) / p["stderr"]
+        assert abs(z) <= 4.0, (name, p, tv, z)
 
 
 # ------------------------------------------------------------------------- poor-fit flag

@@ -170,12 +170,9 @@ def test_sandwich_covers_correlated_errors_where_fisher_does_not():
     assert cover_s - cover_f > 0.3 * n_draw
 
 
-def test_own_model_through_the_acquisition_chain_is_adequate():
-    """measurements/: ematk's own (Euler, hysteretic) model through the time-domain hammer chain.
-
-    Before the window's finite-record floor this was a false alarm (chi2/dof 5.0, 8.5 in 2-4 kHz,
-    band-split gamma z = 6.7) with parameters 0.02 % from the truth.
-    """
+def test_paper_model_on_the_committed_measurements_is_not_adequate():
+    """measurements/: a Timoshenko FE with fractional mounts off the declared positions, through the
+    time-domain hammer chain (engineer vtest).  The paper's model must not pass."""
     from pathlib import Path
 
     import ematk
@@ -183,10 +180,6 @@ def test_own_model_through_the_acquisition_chain_is_adequate():
     meas = Path(__file__).resolve().parents[2] / "measurements"
     frf = ematk.read_frf(meas / "beam_fig4_frf.uff")
     res = identify_supports(frf, theory="euler", support_law="hysteretic", fixed_positions=True, n_fit_lines=300,
-                            global_stage=None)
-    assert res.adequate is True, res.adequacy["reasons"]
-    assert res.update.noise_source == "coherence"
-    assert 0.3 < res.update.chi2_reduced < 2.0
-    for name, truth in (("kbar", 45.0), ("R", 7.0), ("gamma", 0.12)):
-        p = res.params[name]
-        assert abs(p["value"] - truth) < 4 * p["stderr"], name
+                            global_stage=None, band_split=0)
+    assert res.adequate is False
+    assert res.update.chi2_reduced > 5.0
