@@ -36,5 +36,24 @@ def main(path: str | None = None) -> None:
         print(f"{label}: {dt / base:.2f} x the paper model's time")
 
 
+def own_model_chain(n_draws: int = 3) -> None:
+    """The false-alarm case: ematk's own Euler/hysteretic model through the time-domain chain
+    (:func:`ematk.virtual_test.virtual_fig4_frf`), fitted with the paper's model: adequate, truth covered."""
+    from ematk.virtual_test import virtual_fig4_frf
+
+    n_ok = 0
+    for seed in range(n_draws):
+        frf = virtual_fig4_frf(theory="euler", seed=seed)
+        r = identify_supports(frf, theory="euler", support_law="hysteretic", fixed_positions=True,
+                              n_fit_lines=300, global_stage=None)
+        z = {n: (r.params[n]["value"] - t) / r.params[n]["stderr"] for n, t in (("kbar", 45.0), ("R", 5.0),
+                                                                                ("gamma", 0.12))}
+        n_ok += bool(r.adequate)
+        print(f"own model, seed {seed}: adequate {r.adequate}, chi2/dof {r.update.chi2_reduced:.3g}, "
+              + ", ".join(f"z({n}) {v:+.2f}" for n, v in z.items()))
+    print(f"own model through the chain: adequate in {n_ok} of {n_draws} draws")
+
+
 if __name__ == "__main__":
     main(sys.argv[1] if len(sys.argv) > 1 else None)
+    own_model_chain()
