@@ -47,8 +47,8 @@ def test_one_fig4_support_default_for_update_and_report():
     L = float(Beam.paper().L)
     assert FIG4_SUPPORT_INSET == 0.05
     assert fig4_supports(L) == pytest.approx((0.05, L - 0.05))
-    # the simulated test has exactly these supports
-    assert fig4_supports(L) == pytest.approx(tuple(TRUTH["supports"]["x_supports_m"]), abs=1e-12)
+    # the simulated test declares these supports (its mounts sit 1.6 and 1.2 mm off them)
+    assert fig4_supports(L) == pytest.approx(tuple(TRUTH["supports"]["x_supports_nominal_m"]), abs=1e-12)
     # ematk report (--model paper) and ematk update use the same default
     assert _x_supports("paper", L, {}, None) == fig4_supports(L)
     for cmd in (update_cmd, report_cmd):
