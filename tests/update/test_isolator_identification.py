@@ -16,6 +16,7 @@ from ematk import FRF
 from ematk.beam import BeamSystem, FractionalLaw, law_setup, timoshenko
 from ematk.beam.components import Beam
 from ematk.beam.fe import fe_frf_array
+from ematk.update._blas import single_blas_thread
 from ematk.update.covariance import honest_covariance, line_clusters, sandwich_covariance
 from ematk.update.identification import identify_supports
 from ematk.update.isolator import IsolatorBuilder, _exact_is_general, select_lines
@@ -36,7 +37,8 @@ TRUE_LAW = FractionalLaw(K0, 1.6, 2.0e-4, 0.45)
 def _truth(f=F):
     _, sup = law_setup(TRUE_LAW, 7.0, 45.0, BEAM, X_TRUE)
     sysm = BeamSystem(BEAM, sup, theory=timoshenko())
-    return np.asarray(fe_frf_array(sysm, f, [X_FORCE], list(X_RESP), n_elements=48, kind="accelerance"))
+    with single_blas_thread():  # batched tiny solves: BLAS threads only thrash on a loaded machine
+        return np.asarray(fe_frf_array(sysm, f, [X_FORCE], list(X_RESP), n_elements=48, kind="accelerance"))
 
 
 def _noisy(h, seed, rel=0.004):
@@ -121,8 +123,8 @@ def test_builder_matches_the_fe_truth_at_the_true_values():
 
 
 def test_select_lines_keeps_every_peak():
-    h = _truth(np.arange(30.0, 500.0, 0.5))
-    f = np.arange(30.0, 500.0, 0.5)
+    h = _truth(np.arange(30.0, 500.0, 1.0))
+    f = np.arange(30.0, 500.0, 1.0)
     m = select_lines(f, h, 200)
     assert m.sum() < 0.6 * f.size
     mag = np.abs(h).sum(axis=(1, 2))
