@@ -316,6 +316,7 @@ def update(
             bias = [eps * d / np.sqrt(v) for d, v in zip(d_l, var_l)]
             brow = np.concatenate([np.concatenate([b.real.ravel(), b.imag.ravel()]) for b in bias])
             cov = cov + bias_covariance(J, np.nan_to_num(brow), clus)
+        cov = 0.5 * (cov + cov.T)
         stderr_kind = (f"sandwich (cluster-robust over {min(g, f_all.size)} blocks of contiguous lines), "
                        "at least the noise-floor (Fisher) covariance in every direction")
     else:

@@ -474,10 +474,12 @@ def identify_supports(
     lawobj = b.law(r.values)
     Jl, vec_names = b.law_jacobian(names)
     law_cov = Jl @ cov @ Jl.T
+    law_cov = 0.5 * (law_cov + law_cov.T)
     x_sup = [float(r.values.get("x1", b.x_supports[0])), float(r.values.get("x2", b.x_supports[1]))]
     params = {n: {"value": float(r.values[n]), "stderr": (None if r.stderr.get(n) is None else float(r.stderr[n]))}
               for n in names}
     f_fit = f_b[lines]
+    cov = 0.5 * (np.asarray(cov, float) + np.asarray(cov, float).T)
     var_R = None
     if "R" in names:
         var_R = float(cov[names.index("R"), names.index("R")])

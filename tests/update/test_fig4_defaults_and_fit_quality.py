@@ -127,7 +127,8 @@ def test_poor_fit_is_warned_and_flagged_by_the_api():
     # the same data with the right supports: a good fit, no flag (threshold at its default 0.9)
     good = update(frf, PaperBeamBuilder.from_frf(frf, x_supports=fig4_supports(float(Beam.paper().L))),
                   progress=False, n_starts=8, modal_table=False)
-    assert not good.poor_fit and good.success and float(np.min(good.frac[0])) > 0.999
+    # (the committed data come from a Timoshenko beam on fractional mounts: the paper's model is close, not exact)
+    assert not good.poor_fit and good.success and float(np.min(good.frac[0])) > 0.99
     assert not any("poor fit" in w for w in good.warnings)
     # a stricter threshold than the achieved FRAC flags it
     strict = update(frf, PaperBeamBuilder.from_frf(frf, x_supports=fig4_supports(float(Beam.paper().L))),
@@ -168,9 +169,12 @@ def test_mass_loading_matches_the_simulators_model():
 
     frf = read_frf(FRF_FILE).select(["3Z+"], ["1Z+"]).band(5.0, 2000.0)
     b = PaperBeamBuilder.from_frf(frf, x_supports=fig4_supports(float(Beam.paper().L))).with_window(None)
-    vals = {k: TRUTH["supports"][k] for k in ("kbar", "R", "gamma")}
+    vals = {"kbar": 45.0, "R": 5.0, "gamma": 0.12}
     h = b(vals, frf.f)[:, 0, 0]
-    setup = S.HammerTestSetup()
+    # the simulator's own Euler / hysteretic model at the declared positions (the committed set uses a
+    # Timoshenko FE with fractional mounts; this checks the mass loading, not that set)
+    setup = S.HammerTestSetup(kbar=45.0, gamma=0.12, R=5.0, theory="euler", support_law=None,
+                              support_offsets=(0.0, 0.0))
     one = setup.with_changes(points=(S.MeasurementPoint(3, 0.1, "w"),))
     ref = S.model_frf(one, frf.f).data[:, 0, 0]
     np.testing.assert_allclose(h, ref, rtol=1e-8)
