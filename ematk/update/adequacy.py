@@ -8,7 +8,8 @@ Three checks, each a reason in :attr:`ematk.update.UpdateResult.adequacy`:
     (:mod:`ematk.update.noise`), ``sum |H_m - H_t|^2 / sigma^2`` over ``2 n``
     real values, overall (``dof = 2 n - n_params``) and per octave band (the
     bands of :func:`~ematk.update.diagnostics.band_residuals`, ``dof = 2 n``
-    of the band).  A band fails when its chi-square exceeds both the 0.999
+    of the band; the lowest octaves merged until a band holds
+    :data:`MIN_BAND_LINES` lines).  A band fails when its chi-square exceeds both the 0.999
     quantile of the chi-square distribution for its dof *and*
     :data:`CHI2_FACTOR` times its dof: the floor is itself an estimate
     (coherence from ``n_avg`` averages, biased high for few averages; the
@@ -45,6 +46,15 @@ from typing import Any
 
 import numpy as np
 
+from .covariance import (
+    CLUSTERS_PER_PARAM,
+    N_CLUSTERS_MIN,
+    bias_covariance,
+    honest_covariance,
+    line_clusters,
+    line_index,
+    sandwich_covariance,
+)
 from .objectives import ParameterSpace, convert_kind
 
 __all__ = ["CHI2_QUANTILE", "CHI2_FACTOR", "CHI2_FACTOR_FALLBACK", "SPLIT_Z", "RUNAWAY_FACTOR", "chi2_stats",
@@ -70,6 +80,26 @@ def _octave_edges(f: np.ndarray) -> np.ndarray:
     edges = [2.0**k for k in range(k0, k1 + 1)]
     edges[0] = min(edges[0], float(f[0]))
     return np.asarray(edges, dtype=float)
+
+
+#: Least number of lines of a chi-square band: the lowest octaves (a few lines each) are merged upwards
+#: until they hold this many (a test on a handful of lines judges the floor's own estimation error).
+MIN_BAND_LINES = 16
+
+
+def _merged_edges(f: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """Octave edges with bands of fewer than :data:`MIN_BAND_LINES` lines merged into their upper neighbour."""
+    counts = np.histogram(f, bins=edges)[0]
+    keep = [edges[0]]
+    acc = 0
+    for k in range(len(counts)):
+        acc += counts[k]
+        if acc >= MIN_BAND_LINES or k == len(counts) - 1:
+            keep.append(edges[k + 1])
+            acc = 0
+    if len(keep) > 2 and np.count_nonzero((f >= keep[-2]) & (f <= keep[-1])) < MIN_BAND_LINES:
+        keep.pop(-2)  # a short top band joins the one below
+    return np.asarray(keep, dtype=float)
 
 
 def chi2_stats(f_l: Sequence[np.ndarray], model_l: Sequence[np.ndarray], data_l: Sequence[np.ndarray],
@@ -108,7 +138,7 @@ def chi2_stats(f_l: Sequence[np.ndarray], model_l: Sequence[np.ndarray], data_l:
         n_values += 2 * int(ok.sum())
         per_line = np.sum(np.where(ok, z, 0.0), axis=(1, 2))
         n_line = 2 * np.sum(ok, axis=(1, 2))
-        edges = _octave_edges(f)
+        edges = _merged_edges(f, _octave_edges(f))
         for a, b in zip(edges[:-1], edges[1:]):
             sel = (f >= a) & ((f < b) | ((b == edges[-1]) & (f <= b)))
             dof = int(n_line[sel].sum())
@@ -135,7 +165,8 @@ def _split_edges(f_lo: float, f_hi: float, mode_f: np.ndarray | None, n_split: i
 
 
 def band_split(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], params, var_names: Sequence[str],
-               n_split: int = 2, max_nfev: int = 25, mode_f: np.ndarray | None = None) -> dict[str, Any]:
+               n_split: int = 2, max_nfev: int = 25, mode_f: np.ndarray | None = None,
+               leak_eps: float = 0.0) -> dict[str, Any]:
     """Refit the varied parameters on ``n_split`` sub-bands and compare them.
 
     Noise-weighted least squares (:func:`scipy.optimize.least_squares`) on
@@ -187,7 +218,18 @@ def band_split(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], pa
         red = float(np.sum(sol.fun**2) / dof)
         J = sol.jac
         try:
-            cov = np.linalg.inv(J.T @ J) * max(1.0, red)
+            # the same stated covariance as the full-band fit: cluster-robust over blocks of contiguous lines,
+            # at least the noise-floor one in every direction (a bias correlated along frequency, e.g. the
+            # window's finite record, moves a sub-band's parameters more than independent noise would)
+            shapes = [d[s].shape for d, s in zip(d_l, sel_l) if np.any(s)]
+            f_sub = np.concatenate([f[s] for f, s in zip(f_l, sel_l) if np.any(s)])
+            g = max(N_CLUSTERS_MIN, CLUSTERS_PER_PARAM * len(var_names))
+            cs, cf = sandwich_covariance(J, sol.fun, line_clusters(f_sub, g)[line_index(shapes)])
+            cov = honest_covariance(cs, cf)
+            if leak_eps > 0:  # the window's finite-record bias, coherent over each block of lines
+                bias = [leak_eps * d[s] / np.sqrt(v[s]) for d, v, s in zip(d_l, var_l, sel_l) if np.any(s)]
+                brow = np.concatenate([np.concatenate([b.real.ravel(), b.imag.ravel()]) for b in bias])
+                cov = cov + bias_covariance(J, np.nan_to_num(brow), line_clusters(f_sub, g)[line_index(shapes)])
             se = np.sqrt(np.maximum(np.diag(cov), 0.0)) * scale
         except np.linalg.LinAlgError:
             se = np.full(len(var_names), np.nan)

@@ -22,6 +22,12 @@ first-order result.  :func:`noise_floor` returns the per-component variance
 residual output power over the input power of the same averages, which stays
 smooth through antiresonances.
 
+Where the coherence is not significantly above that of noise alone (below
+the 95 % point ``1 - 0.05^(1 / (n_avg - 1))`` of the coherence estimate of an
+output that is noise only; 0.35 for 8 averages), the measured value may be all
+noise and the first-order formula no longer holds: its variance is at least
+``|H|^2 / 2`` per component (the value's own size).
+
 Because that plug-in variance comes from the same ``n_avg`` averages (its
 residual power has ``2 (n_avg - 1)`` real degrees of freedom), ``|dH|^2 /
 sigma^2`` is not chi-square but ``n_avg / (n_avg - 2)`` times an
@@ -64,7 +70,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["REL_VAR_FLOOR", "NoiseFloor", "noise_floor", "averages_from_metadata"]
+__all__ = ["REL_VAR_FLOOR", "NoiseFloor", "noise_floor", "averages_from_metadata", "leakage_relative",
+           "leakage_variance"]
 
 #: Smallest variance per real component, relative to ``|H|^2`` [-] (a relative standard deviation of 1e-4).
 REL_VAR_FLOOR = 1e-8
@@ -140,10 +147,18 @@ def noise_floor(data: np.ndarray, coherence: np.ndarray | None = None, n_avg: in
         g2 = np.broadcast_to(g2, data.shape)
         n_eff = max(int(n_avg) - 2, 1)
         var = (1.0 - g2) / (2.0 * n_eff * g2) * mag2
+        # a coherence not significantly above that of noise alone (95 % point of the noise-only coherence
+        # estimate, 1 - 0.05^(1 / (n_avg - 1))): the value may be all noise, its own size is its scale
+        g2_noise = 1.0 - 0.05 ** (1.0 / max(int(n_avg) - 1, 1))
+        insig = g2 < g2_noise
+        var = np.where(insig, np.maximum(var, 0.5 * mag2), var)
         low = var < floor
         var = np.where(low, floor, var)
         note = (f"H1 variance (1 - coh^2) / (2 n_eff coh^2) |H|^2 per component, n_avg = {int(n_avg)}, "
                 f"n_eff = n_avg - 2 = {n_eff}")
+        if np.any(insig):
+            note += (f"; {int(insig.sum())} values with coherence below the noise-only level {g2_noise:.3g} "
+                     "at least |H|^2 / 2")
         if np.any(low):
             note += f"; {int(low.sum())} values floored at {REL_VAR_FLOOR:g} |H|^2"
         return NoiseFloor(var, "coherence", int(n_avg), int(low.sum()), note=note, extra={"n_eff": n_eff})
@@ -196,3 +211,82 @@ def _local_scale(mag: np.ndarray) -> np.ndarray:
     pad = np.pad(mag, [(k, k)] + [(0, 0)] * (mag.ndim - 1), mode="edge")
     win = np.lib.stride_tricks.sliding_window_view(pad, 2 * k + 1, axis=0)
     return np.maximum(mag, np.median(win, axis=-1))
+
+
+def leakage_relative(f: np.ndarray, window_tau: float | None, data: np.ndarray | None = None):
+    """Relative bias [-] of a windowed FRF estimate from the finite record: ``exp(-T / tau)``, ``T = 1 / df``.
+
+    The exponential window ``exp(-t / tau)`` makes the response decay at least
+    at the rate ``1 / tau``; the record of length ``T`` (the line spacing of the
+    FRF is ``df = 1 / T``) cuts the windowed response where its envelope is at
+    most ``exp(-T / tau)`` of its start.  The spectrum of the cut-off tail of a
+    decaying mode is, relative to the mode's full spectrum, at most that factor
+    (exactly that at the resonance of a mode whose own damping is negligible
+    against the window's): a bias of the H1 estimate that no coherence sees
+    (it is the same in every average) and that the model, which windows
+    ``H(omega - i / tau)`` over an infinite record, does not have.  It matters
+    at lightly damped resonances, where the random error is smallest.
+
+    Parameters
+    ----------
+    f : ndarray
+        Frequency lines [Hz] (equally spaced; the median spacing is used).
+    window_tau : float or None
+        Exponential window time constant [s]; None: no window, no such floor (0).
+
+    data : ndarray, complex, (n_f, ...), optional
+        The measured FRF at ``f``: the decay rate of each line is then that of
+        its nearest resonance (in log f), ``sigma = max(1 / tau, pi eta_p f_p)``
+        from the peak's half-power loss factor ``eta_p``
+        (:func:`ematk.update.pick_peaks`, which contains the window's
+        ``2 / (omega tau)``; a half-power band narrower than 3 lines counts as
+        unresolved, ``sigma = 1 / tau``), and the factor is ``exp(-sigma T)`` per
+        line: a well-damped mode has decayed long before the record ends.
+
+    Returns
+    -------
+    float or ndarray
+        ``exp(-1 / (df tau))`` [-] (0 without a window or with fewer than 2
+        lines), or per line ``(n_f,)`` with ``data``.
+    """
+    f = np.asarray(f, dtype=float)
+    if window_tau is None or f.size < 2:
+        return 0.0
+    df = float(np.median(np.diff(f)))
+    if not (np.isfinite(df) and df > 0):
+        return 0.0
+    T = 1.0 / df
+    if data is None:
+        return float(np.exp(-T / float(window_tau)))
+    from .start import pick_peaks
+
+    sigma = np.full(f.size, 1.0 / float(window_tau))
+    pos = f > 0
+    fp, eta = pick_peaks(f[pos], np.asarray(data)[pos], n_max=60)
+    if fp.size:
+        # a half-power band within 3 lines is not resolved (it cannot look narrower than ~2 lines):
+        # such a peak decays at least at 1 / tau, no faster is known
+        resolved = np.isfinite(eta) & (eta > 0) & (eta * fp >= 3.0 * df)
+        s_p = np.where(resolved, np.pi * np.where(resolved, eta, 0.0) * fp, 0.0)
+        s_p = np.maximum(s_p, 1.0 / float(window_tau))
+        lf = np.log(np.where(pos, f, fp[0]))
+        near = np.argmin(np.abs(lf[:, None] - np.log(fp)[None, :]), axis=1)
+        sigma = s_p[near]
+    return np.exp(-sigma * T)
+
+
+def leakage_variance(data: np.ndarray, eps: float) -> np.ndarray:
+    """Variance per Re/Im component of a complex bias of magnitude ``eps |H|``: ``eps^2 |H|^2 / 2``.
+
+    Parameters
+    ----------
+    data : ndarray, complex
+        Measured FRF values.
+    eps : float
+        Relative bias [-] (:func:`leakage_relative`).
+    """
+    data = np.asarray(data)
+    e = np.asarray(eps, dtype=float)
+    if e.ndim:
+        e = e.reshape((-1,) + (1,) * (data.ndim - 1))
+    return 0.5 * e**2 * np.abs(data) ** 2
