@@ -53,6 +53,8 @@ __all__ = [
     "param_names",
     "summary_csv_text",
     "summary_html",
+    "joint_html",
+    "write_joint",
     "write_reports",
 ]
 
@@ -334,7 +336,7 @@ def _fmt(x: float | None, digits: int = 6) -> str:
 
 
 def summary_html(rows: Sequence[Mapping[str, Any]], *, title: str = "ematk batch campaign",
-                 options: Mapping[str, Any] | None = None) -> str:
+                 options: Mapping[str, Any] | None = None, joint: Mapping[str, Any] | None = None) -> str:
     """Self-contained HTML campaign report (see the module docstring)."""
     e = html.escape
     names = param_names(rows)
@@ -406,12 +408,85 @@ def summary_html(rows: Sequence[Mapping[str, Any]], *, title: str = "ematk batch
         if rows_lim:
             parts.append("<table><tr><th>quantity</th><th>median</th><th>robust &sigma;</th>"
                          "<th>lower limit</th><th>upper limit</th></tr>" + rows_lim + "</table>")
+    if joint is not None:
+        parts.append(joint_html(joint))
     parts.append("</body></html>")
     return "\n".join(parts) + "\n"
 
 
+def joint_html(joint: Mapping[str, Any]) -> str:
+    """The "Joint identification" section of the summary page (:func:`ematk.campaign.joint.joint_estimate`)."""
+    e = html.escape
+    parts = ["<h2>Joint identification</h2>",
+             '<p class="small">Two-stage random-effects model (as in meta-analysis): test i gives '
+             "&theta;<sub>i</sub> = &mu; + b<sub>i</sub> + e<sub>i</sub>, mount-to-mount offsets b<sub>i</sub> ~ "
+             "N(0, T), measurement error e<sub>i</sub> ~ N(0, C<sub>i</sub>); &mu; and T by REML, offsets = BLUPs. "
+             "Q = Cochran's test of T = 0 (p-value), I&sup2; = share of the scatter between tests that is not "
+             "measurement noise.</p>"]
+    if joint.get("error"):
+        parts.append(f"<p>{e(str(joint['error']))}</p>")
+    else:
+        names = list(joint.get("names") or [])
+        space = joint.get("space") or {}
+        parts.append(f"<p>{joint.get('n_tests')} tests pooled ({e(str(joint.get('source')))}, support law "
+                     f"{e(str(joint.get('support_law')))}); multivariate Q = {_fmt(joint['Q_multivariate']['Q'], 4)} "
+                     f"on {joint['Q_multivariate']['df']} dof, p = {_fmt(joint['Q_multivariate']['p'], 3)}.</p>")
+        head = ["parameter", "space", "&mu; &plusmn; stderr", "95 % interval", "between-test SD (REML)",
+                "between-test SD (DL)", "median within-test SD", "Q", "p (T = 0)", "I&sup2;"]
+        parts.append("<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>")
+        for n in names:
+            lo, hi = joint["mu_ci95"][n]
+            sp = str(space.get(n, "natural"))
+            mu_txt = f"{_fmt(joint['mu'][n])} &plusmn; {_fmt(joint['mu_stderr'][n], 3)}"
+            if n in (joint.get("mu_natural") or {}):
+                mu_txt += f" (exp: {_fmt(joint['mu_natural'][n])})"
+            cells = [e(n), e("ln" if sp == "log" else sp), mu_txt, f"{_fmt(lo)} &ndash; {_fmt(hi)}",
+                     _fmt(joint["between_sd"][n], 3), _fmt(joint["between_sd_dl"][n], 3),
+                     _fmt(joint["within_sd_median"][n], 3), _fmt(joint["Q"][n], 4),
+                     _fmt(joint["p_homogeneity"][n], 3), f"{100 * joint['I2'][n]:.0f} %"]
+            parts.append("<tr>" + "".join(f'<td class="num">{c}</td>' for c in cells) + "</tr>")
+        parts.append("</table><h3>Per-test offsets (BLUP &plusmn; prediction SD)</h3><table><tr><th>file</th>"
+                     + "".join(f"<th>{e(n)}: estimate</th><th>{e(n)}: offset</th>" for n in names) + "</tr>")
+        for o in joint.get("offsets") or []:
+            cells = [f"<td>{e(str(o['file']))}</td>"]
+            for n in names:
+                cells.append(f'<td class="num">{_fmt(o["estimate"][n])} &plusmn; {_fmt(o["estimate_stderr"][n], 3)}</td>')
+                cells.append(f'<td class="num">{_fmt(o["offset"][n], 4)} &plusmn; {_fmt(o["offset_stderr"][n], 3)}</td>')
+            parts.append("<tr>" + "".join(cells) + "</tr>")
+        parts.append("</table>")
+    excl = joint.get("excluded") or []
+    if excl:
+        parts.append('<p class="small">Not pooled: ' + "; ".join(
+            f"{e(str(x['file']))} ({e(str(x['reason']))})" for x in excl) + "</p>")
+    return "\n".join(parts)
+
+
+def _json_clean(x: Any) -> Any:
+    if isinstance(x, Mapping):
+        return {str(k): _json_clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_clean(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def write_joint(rows: Sequence[Mapping[str, Any]], out_dir: str | os.PathLike, **kwargs: Any) -> dict[str, Any]:
+    """Joint identification of the rows (:func:`ematk.campaign.joint.joint_estimate`), written atomically
+    to ``out_dir/joint.json``; returns the result with its path under ``joint_json`` (non-finite numbers
+    become null)."""
+    import json
+
+    from .joint import joint_estimate
+
+    result = _json_clean(joint_estimate(rows, **kwargs))
+    path = write_text(Path(out_dir) / "joint.json", json.dumps(result, indent=1, allow_nan=False) + "\n")
+    result["joint_json"] = os.fspath(path)
+    return result
+
+
 def write_reports(rows: Sequence[Mapping[str, Any]], out_dir: str | os.PathLike,
-                  options: Mapping[str, Any] | None = None) -> dict[str, Any]:
+                  options: Mapping[str, Any] | None = None, joint: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Write ``summary.csv`` and ``summary.html`` atomically into ``out_dir``.
 
     Returns
@@ -423,7 +498,7 @@ def write_reports(rows: Sequence[Mapping[str, Any]], out_dir: str | os.PathLike,
     out = Path(out_dir)
     outliers = find_outliers(rows)
     csv_path = write_text(out / "summary.csv", summary_csv_text(rows, outliers))
-    html_path = write_text(out / "summary.html", summary_html(rows, options=options))
+    html_path = write_text(out / "summary.html", summary_html(rows, options=options, joint=joint))
     return {
         "summary_csv": os.fspath(csv_path),
         "summary_html": os.fspath(html_path),

@@ -203,6 +203,7 @@ def run_campaign(
     force: bool = False,
     job: Callable[..., dict] | None = None,
     report: bool = True,
+    joint: bool = False,
 ) -> dict[str, Any]:
     """Identify every input file on dask.distributed; write results and the campaign report.
 
@@ -228,6 +229,9 @@ def run_campaign(
         Task function with the signature of :func:`run_job` (tests inject faults with it).
     report : bool
         Write ``summary.csv`` and ``summary.html``.
+    joint : bool
+        Also the joint identification across the tests (:func:`ematk.campaign.joint.joint_estimate`):
+        ``DIR/joint.json``, a section of ``summary.html`` and the summary's ``joint`` key.
 
     Returns
     -------
@@ -296,10 +300,16 @@ def run_campaign(
                 "results": os.fspath(log.path),
                 "options_sha256": ohash,
             }
+            joint_result = None
+            if joint:
+                from .report import write_joint
+
+                joint_result = write_joint(rows, out)
+                summary["joint"] = joint_result
             if report:
                 from .report import write_reports
 
-                summary.update(write_reports(rows, out, options=opts))
+                summary.update(write_reports(rows, out, options=opts, joint=joint_result))
             summary["wall_time_s"] = time.perf_counter() - t0
     return summary
 

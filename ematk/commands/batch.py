@@ -9,7 +9,9 @@ Outputs in DIR: ``results.jsonl`` (one ``ematk update --json`` object per
 file plus ``file``, ``status`` ok / inadequate / error, ``input_sha256``,
 ``options_sha256``), ``summary.csv`` (one flat row per file) and the
 self-contained ``summary.html`` (table, support curves, control chart with
-robust +-3 sigma limits, outliers flagged).
+robust +-3 sigma limits, outliers flagged); with ``--joint`` also
+``joint.json``, the joint identification across the tests
+(:mod:`ematk.campaign.joint`: shared values, between-test scatter, offsets).
 
 A bad file gives an ``error`` row and the others go on; a lost worker's file
 is re-run; a rerun skips the files whose bytes and options did not change
@@ -50,6 +52,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar (it is shown on stderr when stderr is a terminal)")
     parser.add_argument("--json", action="store_true", help="print the campaign summary as one JSON object")
+    parser.add_argument("--joint", action="store_true",
+                        help="joint identification across the tests (random-effects REML): shared values, "
+                        "between-test scatter vs measurement noise, per-test offsets -> DIR/joint.json and a "
+                        "section of summary.html")
     group = parser.add_argument_group("identification options (as ematk update)")
     add_update_options(group, output=False)
 
@@ -61,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
     summary = run_campaign(
         args.files, args.out, options_from_args(args),
         workers=args.workers, scheduler=args.scheduler, retries=args.retries, force=args.force,
-        progress=False if args.no_progress else None,
+        progress=False if args.no_progress else None, joint=bool(getattr(args, "joint", False)),
     )
     if args.json:
         json.dump(summary, sys.stdout)
@@ -76,6 +82,15 @@ def run(args: argparse.Namespace) -> int:
             print(f"  outlier: {o['file']}: {', '.join(o['params'])}")
         for pat in summary["unmatched_patterns"]:
             print(f"  no file matched {pat!r}")
+        j = summary.get("joint")
+        if j is not None:
+            if j.get("error"):
+                print(f"joint: {j['error']}")
+            else:
+                print(f"joint ({j['n_tests']} tests, {j['support_law'] or 'params'}): " + ", ".join(
+                    f"{n} = {j['mu'][n]:.6g} +- {j['mu_stderr'][n]:.3g} (between-test SD {j['between_sd'][n]:.3g}, "
+                    f"I2 {100 * j['I2'][n]:.0f} %)" for n in j["names"]))
+            print(f"joint:   {j['joint_json']}")
         print(f"results: {summary['results']}")
         if "summary_html" in summary:
             print(f"report:  {summary['summary_html']} and {summary['summary_csv']}")
