@@ -172,3 +172,36 @@ def test_write_joint_and_report_section(tmp_path):
     page = summary_html(rows, joint=res)
     assert "<h2>Joint identification</h2>" in page and "x&lt;bad&gt;.uff (status error: boom)" in page
     assert list(tmp_path.iterdir()) == [tmp_path / "joint.json"]  # no temporary left behind
+
+
+def test_cli_batch_joint_on_a_finished_campaign(tmp_path, capsys):
+    """``ematk batch ... --joint --json`` on files already identified (all skipped: no cluster starts)."""
+    from ematk.campaign import normalise_options, options_from_args, options_sha256, sha256_file
+    from ematk.campaign.results import RESULTS_NAME
+    from ematk.cli import main
+    from ematk.commands.batch import add_arguments
+
+    out = tmp_path / "campaign"
+    out.mkdir()
+    names = [tmp_path / f"m{i}.uff" for i in range(3)]
+    p = argparse.ArgumentParser()
+    add_arguments(p)
+    args = p.parse_args([*map(str, names), "--out", str(out), "--joint"])
+    ohash = options_sha256(normalise_options(options_from_args(args)))
+    lines = []
+    for i, (f, v) in enumerate(zip(names, (100.0, 112.0, 93.0))):
+        f.write_text(f"dummy test {i}\n")
+        lines.append(json.dumps({"file": str(f), "path": str(f.resolve()), "status": "ok", "support_law": "hysteretic",
+                                 "params": {"kbar": {"value": v, "stderr": 3.0}},
+                                 "input_sha256": sha256_file(f), "options_sha256": ohash}))
+    (out / RESULTS_NAME).write_text("\n".join(lines) + "\n")
+    code = main(["batch", *map(str, names), "--out", str(out), "--joint", "--json", "--no-progress"])
+    s = json.loads(capsys.readouterr().out)
+    assert code == 0 and (s["skipped"], s["ran"]) == (3, 0)
+    j = s["joint"]
+    assert j["n_tests"] == 3 and j["mu"]["kbar"] == pytest.approx(305.0 / 3, rel=1e-9)
+    assert json.loads((out / "joint.json").read_text())["mu"] == j["mu"]
+    assert "<h2>Joint identification</h2>" in (out / "summary.html").read_text()
+    assert main(["batch", *map(str, names), "--out", str(out), "--joint", "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    assert "joint (3 tests, hysteretic): kbar = 101.667 +-" in text and "joint.json" in text
