@@ -274,6 +274,20 @@ def _param_names(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     return common or []
 
 
+def _law_names(rows: Sequence[Mapping[str, Any]]) -> list[str] | None:
+    """The law-vector names with a positive variance in every readable row (a parameter the
+    identification held fixed, e.g. the fractional law's gamma0, has a zero row in law_cov)."""
+    keep = None
+    for r in rows:
+        got = _law_vector(r)
+        if isinstance(got, str):
+            continue
+        vnames, _, C, _ = got
+        ok = [n for n, v in zip(vnames, np.diag(C)) if math.isfinite(v) and v > 0]
+        keep = ok if keep is None else [n for n in keep if n in ok]
+    return keep
+
+
 # ------------------------------------------------------------------------------------- the estimate
 def joint_estimate(results: Sequence[Mapping[str, Any]], names: Sequence[str] | None = None, *,
                    source: str = "auto", log: Iterable[str] = (), law: str | None = None) -> dict[str, Any]:
@@ -285,8 +299,9 @@ def joint_estimate(results: Sequence[Mapping[str, Any]], names: Sequence[str] | 
         ``results.jsonl`` rows (``file``, ``status``, ``params`` ``{name: {value, stderr}}``,
         optionally ``support_law``, ``law``, ``law_vector_names``, ``law_cov``).
     names : sequence of str, optional
-        Parameters to pool (default: every parameter common to the included rows,
-        or the whole law vector with ``source="law"``).
+        Parameters to pool (default: every parameter common to the included rows;
+        with ``source="law"`` the law-vector entries with a positive variance in
+        every row -- one the identification held fixed is left out).
     source : {"auto", "params", "law"}
         ``"params"``: the identified ``params`` with their standard errors (no
         correlations); ``"law"``: the support law's vector with the full
@@ -350,6 +365,8 @@ def joint_estimate(results: Sequence[Mapping[str, Any]], names: Sequence[str] | 
         source = "law" if same and all(r.get("law_cov") is not None for r in same) else "params"
     if source == "params" and names is None:
         names = _param_names(same)
+    if source == "law" and names is None:
+        names = _law_names(same)
     if source == "params" and same:
         known = set().union(*[set(r.get("params") or {}) for r in same])
         bad = [n for n in names if n not in known]

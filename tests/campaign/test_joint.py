@@ -205,3 +205,18 @@ def test_cli_batch_joint_on_a_finished_campaign(tmp_path, capsys):
     assert main(["batch", *map(str, names), "--out", str(out), "--joint", "--no-progress"]) == 0
     text = capsys.readouterr().out
     assert "joint (3 tests, hysteretic): kbar = 101.667 +-" in text and "joint.json" in text
+
+
+def test_law_vector_entry_held_fixed_is_not_pooled():
+    """A law-vector entry with zero variance in law_cov (held fixed by the fit) is left out, not a reason to exclude."""
+    rng = np.random.default_rng(5)
+    rows = []
+    for i in range(6):
+        k0 = 2e5 * math.exp(rng.normal(0, 0.05))
+        rows.append({"file": f"f{i}", "status": "ok", "support_law": "hysteretic",
+                     "law": {"law": "hysteretic", "k0": k0, "gamma": 0.0},
+                     "law_vector_names": ["k0", "gamma"], "law_cov": [[(0.03 * k0) ** 2, 0.0], [0.0, 0.0]]})
+    j = joint_estimate(rows)
+    assert j["names"] == ["k0"] and j["n_tests"] == 6 and not j["excluded"]
+    lk = np.log([r["law"]["k0"] for r in rows])
+    assert j["mu"]["k0"] == pytest.approx(lk.mean(), rel=1e-9)  # equal within variances in log space
