@@ -164,6 +164,13 @@ def reml(Y: np.ndarray, C: np.ndarray) -> dict[str, np.ndarray]:
             x0[list(zip(*_tri(p))).index((j, j))] = math.log(min(max(s, 1e-6), 1e2))
         starts.append(x0)
     best = None
+    if p == 1:  # one parameter: a bounded scalar search over ln(sd) (several times faster)
+        from scipy.optimize import minimize_scalar
+
+        best = minimize_scalar(lambda a: fun(np.array([a])), bounds=(_LOG_SD_MIN, _LOG_SD_MAX), method="bounded",
+                               options={"xatol": 1e-6})
+        best.x = np.array([best.x])
+        starts = []
     for x0 in starts:
         res = minimize(fun, x0, method="L-BFGS-B", bounds=bounds)
         if best is None or res.fun < best.fun:
