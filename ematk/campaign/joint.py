@@ -354,9 +354,11 @@ def joint_estimate(results: Sequence[Mapping[str, Any]], names: Sequence[str] | 
     cand = []
     for r in rows:
         st = r.get("status")
-        if st != "ok" or r.get("adequate") is False:
+        if st != "ok":
             excluded.append({"file": str(r.get("file")), "reason": f"status {st}"
                              + (f": {r.get('error')}" if st == "error" and r.get("error") else "")})
+        elif r.get("adequate") is False:
+            excluded.append({"file": str(r.get("file")), "reason": "fit not adequate (adequate: false)"})
         else:
             cand.append(r)
     laws = Counter(_row_law(r) for r in cand)

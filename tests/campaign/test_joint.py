@@ -127,11 +127,14 @@ def test_excluded_rows_and_reasons():
         {"file": "visc.uff", "status": "ok", "support_law": "viscous", "params": {"kbar": {"value": 90.0, "stderr": 1.0}}},
         {"file": "nose.uff", "status": "ok", "support_law": "hysteretic",
          "params": {"kbar": {"value": 90.0, "stderr": None}}},
+        {"file": "inad.uff", "status": "ok", "adequate": False, "support_law": "hysteretic",
+         "params": {"kbar": {"value": 90.0, "stderr": 1.0}}},
     ]
     j = joint_estimate(rows, names=["kbar"])
     assert j["included"] == [f"t{i}.uff" for i in range(4)]
     reasons = {x["file"]: x["reason"] for x in j["excluded"]}
-    assert set(reasons) == {"bad.uff", "poor.uff", "visc.uff", "nose.uff"}
+    assert set(reasons) == {"bad.uff", "poor.uff", "visc.uff", "nose.uff", "inad.uff"}
+    assert "not adequate" in reasons["inad.uff"]
     assert "error" in reasons["bad.uff"] and "cannot read" in reasons["bad.uff"]
     assert "inadequate" in reasons["poor.uff"]
     assert "viscous" in reasons["visc.uff"]
