@@ -119,7 +119,7 @@ def _profile(Y: np.ndarray, C: np.ndarray, T: np.ndarray):
     return float(nll), mu, S, W
 
 
-def reml(Y: np.ndarray, C: np.ndarray) -> dict[str, np.ndarray]:
+def reml(Y: np.ndarray, C: np.ndarray, *, diagonal: bool = False) -> dict[str, np.ndarray]:
     """Multivariate random-effects REML estimate of ``mu`` and the between-test covariance ``T``.
 
     Parameters
@@ -128,6 +128,11 @@ def reml(Y: np.ndarray, C: np.ndarray) -> dict[str, np.ndarray]:
         Per-test estimates (k tests, p parameters) [units of the parameters].
     C : ndarray, shape (k, p, p)
         Their within-test covariances, symmetric positive definite.
+    diagonal : bool
+        Diagonal ``T`` (independent mount-to-mount offsets per parameter) instead of
+        the unstructured one.  With few tests and several parameters an unstructured
+        ``T`` often ends on the edge of the positive semi-definite cone (rank-deficient,
+        correlations +-1); the diagonal one does not.
 
     Returns
     -------
@@ -147,7 +152,8 @@ def reml(Y: np.ndarray, C: np.ndarray) -> dict[str, np.ndarray]:
     Cs = C / (scale[:, None] * scale[None, :])[None]
     ntri = p * (p + 1) // 2
     diag_pos = np.array([i == j for i, j in zip(*_tri(p))])
-    bounds = [(_LOG_SD_MIN, _LOG_SD_MAX) if dp else (None, None) for dp in diag_pos]
+    off = (0.0, 0.0) if diagonal else (None, None)  # equal bounds: L-BFGS-B holds the entry fixed
+    bounds = [(_LOG_SD_MIN, _LOG_SD_MAX) if dp else off for dp in diag_pos]
 
     def fun(x):
         return _profile(Ys, Cs, _T_from(x, p))[0]
@@ -297,7 +303,8 @@ def _law_names(rows: Sequence[Mapping[str, Any]]) -> list[str] | None:
 
 # ------------------------------------------------------------------------------------- the estimate
 def joint_estimate(results: Sequence[Mapping[str, Any]], names: Sequence[str] | None = None, *,
-                   source: str = "auto", log: Iterable[str] = (), law: str | None = None) -> dict[str, Any]:
+                   source: str = "auto", log: Iterable[str] = (), law: str | None = None,
+                   between: str = "full") -> dict[str, Any]:
     """Joint identification of a campaign's tests: shared parameters, mount scatter, per-test offsets.
 
     Parameters
@@ -321,6 +328,8 @@ def joint_estimate(results: Sequence[Mapping[str, Any]], names: Sequence[str] | 
     law : str, optional
         The support law whose tests are pooled (default: the most frequent among
         the ``ok`` rows).
+    between : {"full", "diagonal"}
+        Structure of the between-test covariance ``T`` (see :func:`reml`).
 
     Returns
     -------
@@ -348,6 +357,8 @@ def joint_estimate(results: Sequence[Mapping[str, Any]], names: Sequence[str] | 
 
     if source not in ("auto", "params", "law"):
         raise DataError(f"joint: source must be 'auto', 'params' or 'law', got {source!r}")
+    if between not in ("full", "diagonal"):
+        raise DataError(f"joint: between must be 'full' or 'diagonal', got {between!r}")
     log = set(log)
     rows = list(results)
     excluded: list[dict[str, str]] = []
@@ -395,7 +406,7 @@ def joint_estimate(results: Sequence[Mapping[str, Any]], names: Sequence[str] | 
         Ys.append(y)
         Cs.append(C)
         files.append(str(r.get("file")))
-    out: dict[str, Any] = {"method": "REML", "source": source, "support_law": target, "names": used or list(names or []),
+    out: dict[str, Any] = {"method": "REML", "between": between, "source": source, "support_law": target, "names": used or list(names or []),
                            "space": dict(zip(used, space)) if used else {}, "n_tests": len(files),
                            "included": files, "excluded": excluded, "error": None}
     k = len(files)
@@ -404,7 +415,7 @@ def joint_estimate(results: Sequence[Mapping[str, Any]], names: Sequence[str] | 
         return out
     Y, C = np.array(Ys), np.array(Cs)
     p = Y.shape[1]
-    fit = reml(Y, C)
+    fit = reml(Y, C, diagonal=between == "diagonal")
     mu, Vmu, T, W = fit["mu"], fit["mu_cov"], fit["T"], fit["W"]
     se_mu = np.sqrt(np.diag(Vmu))
     tq = float(student_t.ppf(0.975, k - 1))

@@ -17,6 +17,7 @@ from scipy import stats
 
 from ematk.campaign.joint import dersimonian_laird, joint_estimate
 from ematk.campaign.report import summary_html, write_joint
+from ematk.errors import DataError
 
 
 def _rows_1d(rng, k, tau, mu=100.0, rel_se=(0.02, 0.1)):
@@ -223,3 +224,25 @@ def test_law_vector_entry_held_fixed_is_not_pooled():
     assert j["names"] == ["k0"] and j["n_tests"] == 6 and not j["excluded"]
     lk = np.log([r["law"]["k0"] for r in rows])
     assert j["mu"]["k0"] == pytest.approx(lk.mean(), rel=1e-9)  # equal within variances in log space
+
+
+def test_diagonal_T_factorises_into_univariate_reml():
+    """Diagonal C_i and a diagonal T: the multivariate REML is the univariate one per parameter."""
+    rng = np.random.default_rng(6)
+    mu, tau = np.array([100.0, 2.0, 0.05]), np.array([8.0, 0.0, 0.005])
+    rows = []
+    for i in range(15):
+        se = mu * rng.uniform(0.02, 0.1, 3)
+        y = mu + rng.normal(0, 1, 3) * tau + rng.normal(0, 1, 3) * se
+        rows.append({"file": f"t{i}", "status": "ok",
+                     "params": {n: {"value": float(v), "stderr": float(s)} for n, v, s in zip(["kbar", "R", "gamma"], y, se)}})
+    j = joint_estimate(rows, between="diagonal")
+    T = np.array(j["between_cov"])
+    assert np.all(T[~np.eye(3, dtype=bool)] == 0.0)
+    for n in ("kbar", "R", "gamma"):
+        u = joint_estimate(rows, names=[n])
+        assert j["between_sd"][n] == pytest.approx(u["between_sd"][n], rel=2e-3, abs=1e-6 * abs(j["mu"][n]))
+        assert j["mu"][n] == pytest.approx(u["mu"][n], rel=1e-5)
+    assert j["between_sd"]["kbar"] > 0
+    with pytest.raises(DataError, match="between"):
+        joint_estimate(rows, between="banded")
