@@ -18,6 +18,11 @@ Printed:
    Cochran's Q p-values against uniform (goal: not small);
 3. the REML / DerSimonian-Laird ratio of the median between-test SDs (the
    two estimators of the same quantity, in the same run).
+
+Measured (200 campaigns of 15 tests, seed 2026; kbar / R / gamma): coverage
+0.965 / 0.940 / 0.950; median SD / truth 0.96 / 0.98 / 0.94 (full T), REML/DL
+1.04 / 1.07 / 0.98; no scatter: KS p 0.32 / 0.57 / 0.38, SD exactly 0 in
+12 / 10 / 11 % of campaigns (full T) and 62 / 58 / 64 % (``--between diagonal``).
 """
 
 from __future__ import annotations
