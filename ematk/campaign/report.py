@@ -429,7 +429,7 @@ def joint_html(joint: Mapping[str, Any]) -> str:
         names = list(joint.get("names") or [])
         space = joint.get("space") or {}
         parts.append(f"<p>{joint.get('n_tests')} tests pooled ({e(str(joint.get('source')))}, support law "
-                     f"{e(str(joint.get('support_law')))}); multivariate Q = {_fmt(joint['Q_multivariate']['Q'], 4)} "
+                     f"{e(str(joint.get('support_law') or 'not given'))}); multivariate Q = {_fmt(joint['Q_multivariate']['Q'], 4)} "
                      f"on {joint['Q_multivariate']['df']} dof, p = {_fmt(joint['Q_multivariate']['p'], 3)}.</p>")
         head = ["parameter", "space", "&mu; &plusmn; stderr", "95 % interval", "between-test SD (REML)",
                 "between-test SD (DL)", "median within-test SD", "Q", "p (T = 0)", "I&sup2;"]
