@@ -429,7 +429,8 @@ def pair_modes(f_test: np.ndarray, f_model: np.ndarray, mac_tm: np.ndarray | Non
     ``mac_tm`` is given); each model mode is used once, and every test mode
     is paired while model modes remain.  Unlike
     :meth:`ematk.modal.ModalTable.pair` and :func:`ematk.report.compare.pair_modes`
-    no pair is dropped: the modal residual penalises a poor pair itself.
+    no pair is dropped: the modal residual penalises a poor pair itself.  It is
+    :func:`ematk.modal.pair_modes` with ``metric="log"`` and no tolerance.
 
     Parameters
     ----------
@@ -445,17 +446,14 @@ def pair_modes(f_test: np.ndarray, f_model: np.ndarray, mac_tm: np.ndarray | Non
     ndarray of int, shape (n_t,)
         Model mode index per test mode, -1 where none is left.
     """
-    f_t = np.asarray(f_test, dtype=float)
-    f_m = np.asarray(f_model, dtype=float)
-    cost = np.abs(np.log(f_m[None, :] / f_t[:, None]))
-    if mac_tm is not None:
-        cost = cost + (1.0 - np.asarray(mac_tm, dtype=float))
-    from scipy.optimize import linear_sum_assignment
+    from ..modal.pairing import pair_modes as _pair
 
-    rows, cols = linear_sum_assignment(cost)
-    pair = np.full(f_t.size, -1, dtype=int)
-    pair[rows] = cols
-    return pair
+    f_t = np.asarray(f_test, dtype=float).reshape(-1)
+    f_m = np.asarray(f_model, dtype=float).reshape(-1)
+    if f_t.size == 0 or f_m.size == 0:
+        return np.full(f_t.size, -1, dtype=int)
+    # the one pairing of ematk (modal/pairing.py), with no tolerance: no pair is dropped
+    return np.asarray(_pair(f_t, f_m, mac=mac_tm, metric="log").index_a, dtype=int)
 
 
 # ------------------------------------------------- picklable global-stage jobs
