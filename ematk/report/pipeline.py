@@ -265,7 +265,8 @@ def fit_test_modes(
     if method == "polymax":
         from ..modal import polymax
 
-        table, diagram, _selection = polymax(frf, band=band, refine=refine, return_diagram=True)
+        table = polymax(frf, band=band, refine=refine)
+        diagram = table.diagram
         return table, diagram
     if method == "rfp":
         from ..modal import global_rfp
