@@ -79,6 +79,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--x-supports", nargs=2, type=float, metavar=("X1", "X2"), default=None,
                         help=f"support positions [m] (default from --model: {FIG4_SUPPORT_INSET:g} and "
                         f"L - {FIG4_SUPPORT_INSET:g} for paper and paper-printed, 0 and L for paper-ends)")
+    from ..update.identification import SUPPORT_LAW_CHOICES
+    from ..update.isolator import THEORY_NAMES
+
+    parser.add_argument("--theory", choices=THEORY_NAMES, default="timoshenko",
+                        help="beam theory of the model, as ematk update (default timoshenko; euler is the paper's)")
+    parser.add_argument("--support-law", choices=SUPPORT_LAW_CHOICES, default="auto",
+                        help="transverse support law, as ematk update (default auto: chosen by BIC against the "
+                        "noise floor; hysteretic is the paper's)")
+    parser.add_argument("--fixed-positions", action="store_true",
+                        help="keep the supports at --x-supports / the file's (default: fitted, as ematk update)")
     parser.add_argument("--vary", default=None,
                         help="comma-separated parameters to identify (default as ematk update: the support law's, "
                         "R and the support positions)")
@@ -196,6 +206,9 @@ def _run_beam(args: argparse.Namespace, model: str, run_report):
         band=None if args.band is None else tuple(args.band),
         x_supports=None if args.x_supports is None else tuple(args.x_supports),
         vary=None if args.vary is None else [v.strip() for v in args.vary.split(",") if v.strip()],
+        theory=args.theory,
+        support_law=args.support_law,
+        fixed_positions=args.fixed_positions,
         response=args.response,
         reference=args.reference,
         conf_interval=args.conf_interval,

@@ -19,8 +19,13 @@ def test_command_interface():
     a = p.parse_args(["file.unv", "--pdf", "--out", "d", "--band", "20", "3000", "--json"])
     assert a.test_file == "file.unv" and a.pdf and a.out == "d" and a.band == [20.0, 3000.0] and a.json
     assert a.model == "auto" and a.method == "polymax" and a.vary is None  # auto: paper on a beam file
+    assert a.theory == "timoshenko" and a.support_law == "auto" and not a.fixed_positions  # as ematk update
+    b = p.parse_args(["f.uff", "--theory", "euler", "--support-law", "hysteretic", "--fixed-positions"])
+    assert (b.theory, b.support_law, b.fixed_positions) == ("euler", "hysteretic", True)
     with pytest.raises(SystemExit):
         p.parse_args(["f", "--model", "nonsense"])
+    with pytest.raises(SystemExit):
+        p.parse_args(["f", "--theory", "bernoulli"])
 
 
 def test_rejected_impacts_forms():
