@@ -489,8 +489,9 @@ def run_report(
         f_c, eta_c = correct_exponential_window(test_modes.f_hz, test_modes.eta, tau)
         test_modes.f_hz, test_modes.eta = np.asarray(f_c), np.asarray(eta_c)
     f_max = fband[1]
-    m_upd = base_builder._modes(values, f_max * 1.2)  # laws frozen at f_ref; exact if it applies, else FE
-    m_init = base_builder._modes(init_values, f_max * 1.2)
+    # the structure's own modes (laws at the complex eigenvalue), comparable with the test's modal fit
+    m_upd = base_builder.structure_modes(values, f_max * 1.2)
+    m_init = base_builder._modes(init_values, f_max * 1.2)  # the start model: laws frozen at f_ref (cheap)
     model_modes, model_idx = _model_modes(m_upd, base_builder, f_max * 1.2)
     initial_modes, _ = _model_modes(m_init, base_builder, f_max * 1.2)
     mac = None
@@ -546,14 +547,20 @@ def run_report(
                      "corrected for it; the model FRFs in the overlays, residuals and the update are computed "
                      "as the same window sees them (exactly, at the complex frequency omega - i/tau), the model "
                      "modes are those of the structure.")
-    for label, m in (("updated", m_upd), ("initial", m_init)):
-        if m.complete:
-            continue
-        notes.append(f"WARNING: the completeness count of the {label} model's exact eigen-solution did not "
-                     "agree (roots may be missing or duplicated); treat its mode table with care.")
-    if all(m.complete for m in (m_upd, m_init)):
-        notes.append("Model modes: exact eigen-solution, complete below the table's upper frequency "
-                     "(Wittrick-Williams and argument-principle counts agree).")
+    if base_builder.system(values).is_frequency_dependent:
+        notes.append("Model modes: roots of the nonlinear eigenproblem with the support laws evaluated at the "
+                     "complex eigenvalue, from the Timoshenko FE model "
+                     f"({base_builder.STRUCTURE_MODES_N_ELEMENTS} elements: about 0.1 % high at 1.4 kHz, 0.2 % at "
+                     "2.1 kHz); their completeness is not counted.  The initial model's modes have the laws "
+                     "frozen at the lowest resonance.")
+    else:
+        for label, m in (("updated", m_upd), ("initial", m_init)):
+            if not m.complete:
+                notes.append(f"WARNING: the completeness count of the {label} model's exact eigen-solution did "
+                             "not agree (roots may be missing or duplicated); treat its mode table with care.")
+        if all(m.complete for m in (m_upd, m_init)):
+            notes.append("Model modes: exact eigen-solution, complete below the table's upper frequency "
+                         "(Wittrick-Williams and argument-principle counts agree).")
     if meta.get("simulated") or "simulat" in str(meta.get("description", "")).lower():
         notes.append("These data are simulated (virtual hammer test), not a physical measurement.")
     inputs = ComparisonInputs(

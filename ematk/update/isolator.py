@@ -351,6 +351,29 @@ class IsolatorBuilder(PaperBeamBuilder):
             return exact_modes(sysm, f_max=f_max)
         return fe_modes(sysm, n_elements=self.n_elements, f_max=f_max)
 
+    #: FE elements of :meth:`structure_modes` with frequency-dependent laws (Timoshenko IIE on the
+    #: Fig. 4 beam with the mounts of measurements/: 1.3 s for the modes to 4.3 kHz, frequency error
+    #: against 60 elements 1e-4 at 470 Hz, 0.09 % at 1.4 kHz, 0.19 % at 2.1 kHz; 60 elements take 35 s).
+    STRUCTURE_MODES_N_ELEMENTS = 20
+
+    def structure_modes(self, values: Mapping[str, float], f_max: float):
+        """Modes of the structure itself: the roots of the nonlinear problem with ``k*(lambda)``.
+
+        Unlike :meth:`_modes` (laws frozen at ``f_ref``, for the modal residual term), the laws are
+        evaluated at the complex eigenvalue, so the table is comparable with the test's modal fit
+        (heavily damped modes of a fractional mount move by several per cent between the two).
+        Constant supports: the exact eigen-solution; frequency-dependent ones: the FE law modes
+        (:func:`ematk.beam.fe.law_modes`, :attr:`STRUCTURE_MODES_N_ELEMENTS` elements), whose
+        completeness is not counted (``complete`` False, said in the report).
+        """
+        from ..beam import exact_modes, fe_modes
+
+        sysm = self.system(values)
+        if not sysm.is_frequency_dependent and exact_applies(sysm):
+            return exact_modes(sysm, f_max=f_max)
+        return fe_modes(sysm, n_elements=max(int(self.n_elements or 0), self.STRUCTURE_MODES_N_ELEMENTS),
+                        f_max=f_max)
+
     def start_values(self, f: np.ndarray, data: np.ndarray, weight: np.ndarray | None = None) -> dict[str, float]:
         """Rigid-body start of ``kbar``, ``R`` and a loss factor; the law's parameters from them.
 
