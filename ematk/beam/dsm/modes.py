@@ -88,8 +88,10 @@ def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.nda
         big = np.abs(step) > 0.1 * np.abs(sh[idx])
         step = np.where(big, step * 0.1 * np.abs(sh[idx]) / np.maximum(np.abs(step), 1e-300), step)
         sh[idx] += step
-        last[idx] = np.abs(step) / np.abs(sh[idx])
-        done = np.abs(step) <= _NEWTON_TOL * np.abs(sh[idx])
+        rel = np.abs(step) / np.abs(sh[idx])
+        # done: below the tolerance, or at the rounding floor (tiny and no longer decreasing quadratically)
+        done = (rel <= _NEWTON_TOL) | ((rel <= 1e-10) & (rel >= 0.25 * last[idx]))
+        last[idx] = rel
         conv[idx[done]] = True
         active[idx[done]] = False
     # stagnation at the rounding level of the finite-difference Newton step
@@ -98,11 +100,30 @@ def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.nda
 
 
 def _null_vectors(D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Right and left (plain transpose) null vectors and the relative smallest singular value."""
-    u, s, vh = np.linalg.svd(D)
-    v = vh[:, -1, :].conj()  # D v ~ 0
-    w = u[:, :, -1].conj()  # w^T D ~ 0 (D^T w = conj(u s ...)): left null vector for the plain transpose
-    return v, w, s[:, -1] / s[:, 0]
+    """Right and left (plain transpose) null vectors and the relative residual ``|D v| / (|D| |v|)``.
+
+    Inverse iteration (two batched LU solves per side from a fixed start; the root makes ``D``
+    singular to rounding, so one step already lands on the null vector); the SVD where a solve fails.
+    """
+    n = D.shape[-1]
+    b = np.cos(np.arange(1, n + 1) * 0.7)[None, :, None] * np.ones((D.shape[0], 1, 1))
+    try:
+        v, w = b, b
+        for _ in range(2):
+            v = np.linalg.solve(D, v)
+            v /= np.linalg.norm(v, axis=1, keepdims=True)
+            w = np.linalg.solve(np.swapaxes(D, 1, 2), w)
+            w /= np.linalg.norm(w, axis=1, keepdims=True)
+        v, w = v[..., 0], w[..., 0]
+        ok = np.all(np.isfinite(v)) and np.all(np.isfinite(w))
+    except np.linalg.LinAlgError:
+        ok = False
+    if not ok:
+        u, s, vh = np.linalg.svd(D)
+        return vh[:, -1, :].conj(), u[:, :, -1].conj(), s[:, -1] / s[:, 0]
+    nrm = np.linalg.norm(D, axis=(1, 2), ord=2) if n <= 0 else np.sqrt(np.sum(np.abs(D) ** 2, axis=(1, 2)))
+    res = np.linalg.norm(np.einsum("nij,nj->ni", D, v), axis=1) / nrm
+    return v, w, res
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,6 +258,10 @@ def dsm_modes(system: BeamSystem, n_modes: int | None = None, f_max: float | Non
     if f_max is not None and not (np.isfinite(f_max) and f_max > 0):
         raise ModelError(f"f_max must be a positive frequency [Hz], got {f_max!r}")
     beam = system.beam
+    if not system.is_frequency_dependent and system.is_self_adjoint:
+        hit = _counted_modes(system, n_modes, f_max)
+        if hit is not None:
+            return hit
     f_lim = None if f_max is None else 1.1 * float(f_max)
     seeds = _seeds(system, n_elements, n_modes, f_lim)
     seeds_all = seeds
@@ -300,7 +325,13 @@ def dsm_modes(system: BeamSystem, n_modes: int | None = None, f_max: float | Non
             complete, reason = False, f"FE count {c[0]} below {limit:g} Hz != {n_found + n0} roots found"
         else:
             reason = f"FE count of {n_elements} and {2 * n_elements} elements = {c[0]} modes below {limit:g} Hz"
-    # vectors
+    counts = {"found": None, "n_rigid": int(n0), "fe_counts": fe_counts, "reason": reason}
+    return _finish(system, model, n0, lam2, sh, complete, counts)
+
+
+def _finish(system, model, n0, lam2, sh, complete, counts) -> DSMModes:
+    """Null vectors, normalisation and rigid-body zeros of the roots ``sh``."""
+    beam = system.beam
     N = model.n_dof
     if sh.size:
         D = _D_of_sh(model, sh)
@@ -320,9 +351,92 @@ def dsm_modes(system: BeamSystem, n_modes: int | None = None, f_max: float | Non
         w = np.vstack([Wl, w])
         lam2 = np.concatenate([np.zeros(n0, complex), lam2])
     scale = 1.0 / np.sqrt(beam.mu * beam.L**3)
-    counts = {"found": int(lam2.size), "n_rigid": int(n0), "fe_counts": fe_counts, "reason": reason,
-              "residual": [float(r) for r in res]}
+    counts = dict(counts, found=int(lam2.size), residual=[float(r) for r in res])
     return DSMModes(system, lam2, int(n0), bool(complete), counts, model, v[:, :N] * scale, w[:, :N] * scale)
+
+
+def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None) -> DSMModes | None:
+    """Roots isolated by the Wittrick-Williams count (:mod:`ematk.beam.dsm.count`), no FE.
+
+    Undamped roots (real part of the supports) bracketed by the count and polished by Newton,
+    then continued in the damping ``Re K + i t Im K``.  ``complete`` is True when every counted
+    root was isolated, converged inside its bracket and stayed distinct along the continuation.
+    Returns None (FE path) when the count cannot be set up.
+    """
+    from .count import bracket_roots, counting_nodes, damped_model, undamped_model
+
+    beam = system.beam
+    c0 = np.sqrt(beam.EI / beam.mu) / beam.L**2
+    if f_max is not None:
+        omega_hi = 2 * np.pi * float(f_max) * 1.1
+        n_want = None
+    else:
+        n_want = int(n_modes)
+        omega_hi = ((n_want + 0.5) * np.pi) ** 2 * c0
+    for _ in range(12):
+        try:
+            extra = counting_nodes(system, 1.25 * omega_hi, _pole_free_nodes(system, 0.6 * omega_hi))
+        except RuntimeError:
+            return None
+        model = nodal_model(system, extra)
+        n0, _ = static_rigid(model)
+        m_u = undamped_model(model)
+        lo, hi, iso, n_total = bracket_roots(m_u, omega_hi, n0)
+        if n_want is None or n_total >= n_want + 1:
+            break
+        omega_hi *= 1.5
+    else:
+        return None
+    if n_want is not None:  # the wanted roots and the next one (the count's limit)
+        keep = np.arange(lo.size) < max(n_want - n0, 0)
+        lo, hi, iso = lo[keep], hi[keep], iso[keep]
+    sh_of = beam.mu * beam.L**4 / beam.EI
+    mid = 0.5 * (lo + hi)
+    sh, conv = newton_roots(m_u, (mid**2 * sh_of).astype(complex))
+    w = np.sqrt(np.abs(sh) / sh_of)
+    inside = (w >= lo * (1 - 1e-9)) & (w <= hi * (1 + 1e-9)) & (np.abs(sh.imag) <= 1e-8 * np.abs(sh))
+    sh = sh.real.astype(complex)
+    ok = iso & conv & inside
+    reason = ""
+    if not ok.all():
+        reason = (f"{int(np.sum(~iso))} root(s) not isolated by the count, {int(np.sum(~conv))} not converged, "
+                  f"{int(np.sum(~inside))} outside their bracket")
+    n_steps = 0
+    if np.any(model.K_const.imag) and sh.size:
+        for n_steps in (1, 4, 16):
+            r = sh.copy()
+            okk = np.ones(r.size, bool)
+            for step in range(1, n_steps + 1):
+                r, c = newton_roots(damped_model(model, step / n_steps), r)
+                okk &= c
+            sep = _min_sep(r)
+            if okk.all() and sep > 1e-7:
+                break
+        if not (okk.all() and sep > 1e-7):
+            reason = (reason + "; " if reason else "") + "damping continuation did not converge to distinct roots"
+            ok &= okk
+        sh = r
+    lam2 = sh / sh_of
+    order = np.argsort(lam2.real)
+    lam2, sh = lam2[order], sh[order]
+    if f_max is not None:
+        sel = np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi) <= f_max
+        lam2, sh = lam2[sel], sh[sel]
+    complete = not reason
+    if complete:
+        lim = f"{f_max:g} Hz" if f_max is not None else f"{hi[-1] / (2 * np.pi) if hi.size else 0:g} Hz"
+        reason = (f"Wittrick-Williams count: {int(lam2.size) + n0} undamped roots below {lim}"
+                  + (f", continued in the damping ({n_steps} step(s))" if n_steps else ""))
+    counts = {"found": None, "n_rigid": int(n0), "fe_counts": None, "ww_count": int(n_total), "reason": reason}
+    return _finish(system, model, n0, lam2, sh, complete, counts)
+
+
+def _min_sep(r: np.ndarray) -> float:
+    if r.size < 2:
+        return np.inf
+    d = np.abs(r[:, None] - r[None, :]) / np.maximum(np.abs(r[:, None]), 1e-300)
+    np.fill_diagonal(d, np.inf)
+    return float(d.min())
 
 
 def _pole_free_nodes(system: BeamSystem, omega_lim: float) -> np.ndarray:

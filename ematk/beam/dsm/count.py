@@ -1,0 +1,160 @@
+"""Wittrick-Williams count of the dynamic stiffness model and counted seeds (no FE).
+
+For the undamped problem (real member stiffness at real ``omega``, the real part of constant
+support matrices, symmetric) the number of natural frequencies below ``omega`` is (Wittrick and
+Williams 1971)::
+
+    J(omega) = J0(omega) + s{D(omega)},
+
+``s`` the number of negative eigenvalues of the real nodal dynamic stiffness and ``J0`` the sum of
+the members' clamped-clamped natural frequencies below ``omega``.  Here
+
+* ``J0 = 0`` by construction: the nodal model has extra nodes such that every member's
+  *pinned-pinned* bending fundamental (closed form for every theory:
+  ``rho f Om^2 - Om ((f + rho) pi^2 + 1) + pi^4 = 0``, Euler ``Om = pi^4``) and its clamped-clamped
+  bar fundamental ``x = pi`` lie above the highest ``omega`` counted.  Clamping the end rotations
+  of a pinned-pinned member only raises its frequencies (Rayleigh's constraint theorem), so the
+  clamped-clamped fundamental is above too: no member frequency below ``omega`` (checked by
+  :func:`j0_is_zero`, which refuses otherwise).
+* ideal constraints border the matrix with ``m`` rows; the bordered matrix has the inertia of the
+  constrained one plus ``m`` positive and ``m`` negative eigenvalues, so ``s = n_neg - m``.
+
+Roots are isolated by the count (one batched grid, then bisection of every bracket at once) and
+polished by Newton on ``det D`` (:func:`ematk.beam.dsm.modes.newton_roots`); damping (imaginary
+part of constant support matrices) is switched on by continuation ``K_re + i t K_im``, ``t: 0 -> 1``
+(as :mod:`ematk.beam.exact.roots`).  The count applies to symmetric constant supports only;
+frequency-dependent or non-symmetric supports take the FE-seeded path.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..system import BeamSystem
+from .nodal import NodalModel, assemble, nodal_model
+
+_GRID = 96
+_BISECT_RTOL = 2e-4
+_BISECT_MAX = 60
+
+
+def member_pp_om(model: NodalModel) -> np.ndarray:
+    """Pinned-pinned bending fundamental ``Om = rho A omega^2 l^4 / EI`` of every member (closed form)."""
+    f, rho = model.f_seg, model.rho_seg
+    pi2 = np.pi**2
+    B = (f + rho) * pi2 + 1.0
+    c = rho * f
+    disc = np.sqrt(np.maximum(B * B - 4.0 * c * pi2 * pi2, 0.0))
+    return 2.0 * pi2 * pi2 / (B + disc)
+
+
+def j0_is_zero(model: NodalModel, omega_max: float) -> bool:
+    """Whether no member has a clamped-clamped natural frequency below ``omega_max`` [rad/s]."""
+    beam = model.system.beam
+    sh = omega_max**2 * beam.mu * beam.L**4 / beam.EI
+    bend = sh * model.ell**4 < member_pp_om(model)
+    bar = omega_max * model.ell * beam.L * np.sqrt(beam.rho / beam.E) < np.pi
+    return bool(np.all(bend) and np.all(bar))
+
+
+def counting_nodes(system: BeamSystem, omega_lim: float, base_nodes) -> np.ndarray:
+    """Extra nodes [m]: ``base_nodes`` refined until :func:`j0_is_zero` holds at ``omega_lim``."""
+    beam = system.beam
+    extra = np.asarray(base_nodes, float)
+    for _ in range(12):
+        model = nodal_model(system, extra)
+        if j0_is_zero(model, omega_lim):
+            return extra
+        sh = omega_lim**2 * beam.mu * beam.L**4 / beam.EI
+        bad = (sh * model.ell**4 >= 0.95 * member_pp_om(model)) | (
+            omega_lim * model.ell * beam.L * np.sqrt(beam.rho / beam.E) >= 0.95 * np.pi)
+        xs = model.xh * beam.L
+        mids = 0.5 * (xs[:-1] + xs[1:])[bad]
+        extra = np.concatenate([extra, mids + 0.007 * (xs[1:] - xs[:-1])[bad]])
+    raise RuntimeError("could not subdivide the members below their clamped-clamped frequencies")
+
+
+def undamped_model(model: NodalModel) -> NodalModel:
+    """The same model with the real part of the constant support matrices (undamped problem)."""
+    return dataclasses.replace(model, K_const=model.K_const.real.astype(complex))
+
+
+def damped_model(model: NodalModel, t: float) -> NodalModel:
+    """Support matrices ``Re K + i t Im K`` (continuation parameter ``t`` in [0, 1])."""
+    K = model.K_const
+    return dataclasses.replace(model, K_const=K.real + 1j * t * K.imag)
+
+
+def ww_count(model: NodalModel, omega: np.ndarray) -> np.ndarray:
+    """Wittrick-Williams count ``J(omega)`` (int array) of the undamped model at real ``omega`` [rad/s].
+
+    ``model`` must hold real symmetric constant supports (:func:`undamped_model`) and satisfy
+    :func:`j0_is_zero` up to ``max(omega)``.
+    """
+    omega = np.asarray(omega, float).ravel()
+    D = assemble(model, omega).real
+    D = 0.5 * (D + np.swapaxes(D, 1, 2))
+    ev = np.linalg.eigvalsh(D)
+    scale = np.abs(ev).max(axis=1, keepdims=True)
+    neg = np.sum(ev < -1e-14 * scale, axis=1)
+    return neg - model.C_rows.shape[0]
+
+
+def bracket_roots(model: NodalModel, omega_hi: float, n0: int, omega_lo: float = 0.0):
+    """Isolate the undamped natural frequencies in ``(0, omega_hi)`` by the count.
+
+    Returns
+    -------
+    lo, hi : ndarray (n,)
+        Brackets [rad/s] of the roots ``k = n0 + 1 ... J(omega_hi)`` (one root each when isolated).
+    isolated : ndarray of bool
+        Whether the bracket holds exactly that one root (False: a multiple or unresolved root).
+    n_total : int
+        ``J(omega_hi)`` (rigid-body zeros included).
+    """
+    grid = np.linspace(0.0, omega_hi, _GRID + 1)[1:]
+    Jg = ww_count(model, grid)
+    Jg = np.maximum.accumulate(np.maximum(Jg, n0))  # J is non-decreasing (guards rounding at a root)
+    n_total = int(Jg[-1])
+    k = np.arange(n0 + 1, n_total + 1)
+    if k.size == 0:
+        z = np.zeros(0)
+        return z, z, np.zeros(0, bool), n_total
+    gp = np.concatenate([[0.0], grid])
+    Jp = np.concatenate([[n0], Jg])
+    i_hi = np.searchsorted(Jp, k, side="left")  # first grid point with J >= k
+    hi = gp[i_hi]
+    lo = gp[i_hi - 1]
+    Jlo = Jp[i_hi - 1].astype(int)
+    Jhi = Jp[i_hi].astype(int)
+    for _ in range(_BISECT_MAX):
+        todo = ((Jlo != k - 1) | (Jhi != k) | (hi - lo > _BISECT_RTOL * hi)) & (hi - lo > 1e-13 * hi)
+        if not todo.any():
+            break
+        idx = np.flatnonzero(todo)
+        mid = 0.5 * (lo[idx] + hi[idx])
+        Jm = ww_count(model, mid)
+        up = Jm >= k[idx]
+        hi[idx[up]], Jhi[idx[up]] = mid[up], Jm[up]
+        lo[idx[~up]], Jlo[idx[~up]] = mid[~up], Jm[~up]
+    isolated = (Jlo == k - 1) & (Jhi == k)
+    return lo, hi, isolated, n_total
+
+
+def count_below(system: BeamSystem, omega) -> np.ndarray:
+    """Natural frequencies of the undamped ``system`` below each ``omega`` [rad/s] (Wittrick-Williams).
+
+    Undamped: the real part of constant, symmetric support matrices.  Raises
+    :class:`~ematk.errors.ModelError` for frequency-dependent or non-symmetric supports.
+    """
+    from ...errors import ModelError
+
+    if system.is_frequency_dependent or not system.is_self_adjoint:
+        raise ModelError("count_below: the count needs constant symmetric supports (system)")
+    omega = np.atleast_1d(np.asarray(omega, float))
+    if np.any(~np.isfinite(omega)) or np.any(omega <= 0):
+        raise ModelError("count_below: omega must be positive finite angular frequencies [rad/s]")
+    model = undamped_model(nodal_model(system, counting_nodes(system, float(omega.max()), ())))
+    return ww_count(model, omega)
