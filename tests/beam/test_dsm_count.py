@@ -89,3 +89,33 @@ def test_count_refuses_laws():
     sysl = b.BeamSystem(beam, sup)
     with pytest.raises(ModelError):
         count_below(sysl, [100.0])
+
+
+def _one_member_model(theory):
+    from ematk.beam.dsm.nodal import nodal_model
+
+    return nodal_model(b.BeamSystem(BEAM, (), theory))  # nodes at the ends only: one member, the beam
+
+
+def test_member_j0_equals_euler_closed_form():
+    from ematk.beam.dsm.count import member_j0
+
+    model = _one_member_model(b.euler())
+    omega = np.random.default_rng(7).uniform(10.0, 2 * np.pi * 6000.0, 40)
+    nu = (omega**2 * BEAM.mu * L**4 / BEAM.EI) ** 0.25
+    i = np.floor(nu / np.pi)
+    bend = i - (1 - (-1) ** i * np.sign(1 - np.cosh(nu) * np.cos(nu))) / 2
+    bar = np.floor(omega * L * np.sqrt(BEAM.rho / BEAM.E) / np.pi)
+    np.testing.assert_array_equal(member_j0(model, omega), (bend + bar).astype(int))
+    assert bend.max() >= 6
+
+
+def test_member_j0_timoshenko_equals_clamped_clamped_fe():
+    from ematk.beam.dsm.count import member_j0
+
+    th = b.timoshenko()
+    fe = b.fe_modes(b.ideal_setup("clamped").with_theory(th), n_elements=80, n_modes=14)
+    w_fe = np.sqrt(np.maximum(fe.lambda2.real, 0.0))
+    omega = _away(np.random.default_rng(8).uniform(0.02, 0.97, 30) * w_fe[-1], w_fe, rtol=1e-2)
+    want = np.array([np.sum(w_fe < w) for w in omega])
+    np.testing.assert_array_equal(member_j0(_one_member_model(th), omega), want)

@@ -33,7 +33,8 @@ import dataclasses
 import numpy as np
 
 from ..system import BeamSystem
-from .nodal import NodalModel, assemble, nodal_model
+from .member import bending_stiffness
+from .nodal import NodalModel, member_blocks, nodal_model
 
 _GRID = 96
 _BISECT_RTOL = 2e-4
@@ -87,19 +88,95 @@ def damped_model(model: NodalModel, t: float) -> NodalModel:
     return dataclasses.replace(model, K_const=K.real + 1j * t * K.imag)
 
 
+def member_j0(model: NodalModel, omega: np.ndarray) -> np.ndarray:
+    """Clamped-clamped natural frequencies of every member below ``omega`` [rad/s], summed (int (n_f,)).
+
+    Bar: ``floor(x / pi)``, ``x = omega l sqrt(rho / E)``.  Bending (any theory): the member split
+    into ``k`` equal sub-members each below its pinned-pinned fundamental (so their own ``J0`` is 0),
+    and the Wittrick-Williams count of the ``k - 1`` interior nodes with clamped ends (block
+    ``LDL^T`` pivots of the Toeplitz block-tridiagonal matrix).  Euler members: equals the closed form
+    ``i - (1 - (-1)^i sgn(1 - cosh nu cos nu)) / 2`` (tested).
+    """
+    omega = np.asarray(omega, float).ravel()
+    beam = model.system.beam
+    sh = omega**2 * beam.mu * beam.L**4 / beam.EI
+    x = np.abs(omega)[None, :] * (model.ell * beam.L * np.sqrt(beam.rho / beam.E))[:, None]
+    j0 = np.floor(x / np.pi).astype(int).sum(axis=0)
+    sh_max = float(sh.max()) if sh.size else 0.0
+    for ell, f, rho in zip(model.ell, model.f_seg, model.rho_seg):
+        k = 1
+        while True:
+            om_sub = sh_max * (ell / k) ** 4
+            pp = member_pp_om(_Seg(f * k * k, rho * k * k))
+            if om_sub < 0.9 * pp:
+                break
+            k += 1
+        if k == 1:
+            continue
+        D = bending_stiffness(sh * (ell / k) ** 4, f * k * k, rho * k * k).real  # (4, 4, n_f)
+        A = np.moveaxis(D[:2, :2] + D[2:, 2:], -1, 0)
+        B = np.moveaxis(D[2:, :2], -1, 0)  # coupling of node i (dofs 2:) to node i + 1 (dofs :2)
+        S = A
+        neg = _neg2(S)
+        for _ in range(k - 2):
+            S = A - np.swapaxes(B, 1, 2) @ np.linalg.solve(S, B)
+            neg += _neg2(S)
+        j0 += neg
+    return j0
+
+
+class _Seg:
+    def __init__(self, f, rho):
+        self.f_seg, self.rho_seg = np.asarray(f, float), np.asarray(rho, float)
+
+
+def _neg2(S: np.ndarray) -> np.ndarray:
+    return np.sum(np.linalg.eigvalsh(0.5 * (S + np.swapaxes(S, 1, 2))) < 0, axis=1)
+
+
+def ldl_count(model: NodalModel, omega: np.ndarray) -> np.ndarray:
+    """Negative eigenvalues ``s{D}`` of the real constraint-reduced nodal matrix (block ``LDL^T``, int (n_f,)).
+
+    Per node the unknowns in the null space of its constraint rows (the frame ``Q = [T, C^T]``);
+    the block-tridiagonal matrix is eliminated node by node, all lines at once, and the negative
+    eigenvalues of the pivots counted (Sylvester's law of inertia).
+    """
+    omega = np.asarray(omega, float).ravel()
+    nf = omega.size
+    sys_ = model.system
+    beam = sys_.beam
+    sh = (omega**2 * beam.mu * beam.L**4 / beam.EI).astype(complex)
+    Me = np.moveaxis(member_blocks(model, sh).real, -1, 0)  # (nf, 6, 6, n_seg)
+    n = model.n_nodes
+    A = [np.broadcast_to(model.K_const[j].real, (nf, 3, 3)).copy() for j in range(n)]
+    B = []
+    for k in range(model.ell.size):
+        M = Me[..., k]
+        A[k] += M[:, :3, :3]
+        A[k + 1] += M[:, 3:, 3:]
+        B.append(M[:, :3, 3:])
+    T = [np.eye(3) if q is None else q[0][:, : 3 - q[1]] for q in model.Q]
+    neg = np.zeros(nf, int)
+    S = None
+    for j in range(n):
+        Aj = T[j].T @ A[j] @ T[j]
+        if S is not None and S.shape[-1] and Aj.shape[-1]:
+            Bj = T[j - 1].T @ B[j - 1] @ T[j]
+            Aj = Aj - np.swapaxes(Bj, 1, 2) @ np.linalg.solve(S, Bj)
+        S = Aj
+        if S.shape[-1]:
+            neg += np.sum(np.linalg.eigvalsh(0.5 * (S + np.swapaxes(S, 1, 2))) < 0, axis=1)
+    return neg
+
+
 def ww_count(model: NodalModel, omega: np.ndarray) -> np.ndarray:
     """Wittrick-Williams count ``J(omega)`` (int array) of the undamped model at real ``omega`` [rad/s].
 
-    ``model`` must hold real symmetric constant supports (:func:`undamped_model`) and satisfy
-    :func:`j0_is_zero` up to ``max(omega)``.
+    ``J = J0 + s{D}``: :func:`member_j0` plus :func:`ldl_count`.  ``model`` must hold real
+    symmetric constant supports (:func:`undamped_model`).
     """
     omega = np.asarray(omega, float).ravel()
-    D = assemble(model, omega).real
-    D = 0.5 * (D + np.swapaxes(D, 1, 2))
-    ev = np.linalg.eigvalsh(D)
-    scale = np.abs(ev).max(axis=1, keepdims=True)
-    neg = np.sum(ev < -1e-14 * scale, axis=1)
-    return neg - model.C_rows.shape[0]
+    return member_j0(model, omega) + ldl_count(model, omega)
 
 
 def bracket_roots(model: NodalModel, omega_hi: float, n0: int, omega_lo: float = 0.0):
@@ -156,5 +233,5 @@ def count_below(system: BeamSystem, omega) -> np.ndarray:
     omega = np.atleast_1d(np.asarray(omega, float))
     if np.any(~np.isfinite(omega)) or np.any(omega <= 0):
         raise ModelError("count_below: omega must be positive finite angular frequencies [rad/s]")
-    model = undamped_model(nodal_model(system, counting_nodes(system, float(omega.max()), ())))
+    model = undamped_model(nodal_model(system))
     return ww_count(model, omega)

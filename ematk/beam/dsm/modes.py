@@ -39,6 +39,7 @@ from .nodal import NodalModel, assemble, interior_responses, mass_matrix, nodal_
 _NEWTON_MAX = 40
 _NEWTON_TOL = 1e-13
 _FD_STEP = 1e-6
+_POLE_FREE = 0.0  # extra nodes of the counted path: members pole-free up to this x the band (0: none)
 
 
 def _omega_of_sh(system: BeamSystem, sh: np.ndarray) -> np.ndarray:
@@ -363,7 +364,7 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     root was isolated, converged inside its bracket and stayed distinct along the continuation.
     Returns None (FE path) when the count cannot be set up.
     """
-    from .count import bracket_roots, counting_nodes, damped_model, undamped_model
+    from .count import bracket_roots, damped_model, undamped_model
 
     beam = system.beam
     c0 = np.sqrt(beam.EI / beam.mu) / beam.L**2
@@ -374,11 +375,7 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
         n_want = int(n_modes)
         omega_hi = ((n_want + 0.5) * np.pi) ** 2 * c0
     for _ in range(12):
-        try:
-            extra = counting_nodes(system, 1.25 * omega_hi, _pole_free_nodes(system, 0.6 * omega_hi))
-        except RuntimeError:
-            return None
-        model = nodal_model(system, extra)
+        model = nodal_model(system, _pole_free_nodes(system, _POLE_FREE * omega_hi))
         n0, _ = static_rigid(model)
         m_u = undamped_model(model)
         lo, hi, iso, n_total = bracket_roots(m_u, omega_hi, n0)
