@@ -34,10 +34,10 @@ import numpy as np
 
 from ..system import BeamSystem
 from .member import bending_stiffness
-from .nodal import NodalModel, member_blocks, nodal_model
+from .nodal import NodalModel, _member_blocks, nodal_model
 
-_GRID = 96
-_BISECT_RTOL = 2e-4
+_GRID = 128
+_BISECT_RTOL = 2e-2
 _BISECT_MAX = 60
 
 
@@ -146,7 +146,8 @@ def ldl_count(model: NodalModel, omega: np.ndarray) -> np.ndarray:
     sys_ = model.system
     beam = sys_.beam
     sh = (omega**2 * beam.mu * beam.L**4 / beam.EI).astype(complex)
-    Me = np.moveaxis(member_blocks(model, sh).real, -1, 0)  # (nf, 6, 6, n_seg)
+    # uncached (the count's lines must not evict the FRF's member matrices)
+    Me = np.moveaxis(_member_blocks(model, sh, model.ell, model.f_seg, model.rho_seg).real, -1, 0)
     n = model.n_nodes
     A = [np.broadcast_to(model.K_const[j].real, (nf, 3, 3)).copy() for j in range(n)]
     B = []
@@ -179,7 +180,7 @@ def ww_count(model: NodalModel, omega: np.ndarray) -> np.ndarray:
     return member_j0(model, omega) + ldl_count(model, omega)
 
 
-def bracket_roots(model: NodalModel, omega_hi: float, n0: int, omega_lo: float = 0.0):
+def bracket_roots(model: NodalModel, omega_hi: float, n0: int, rtol: float = _BISECT_RTOL):
     """Isolate the undamped natural frequencies in ``(0, omega_hi)`` by the count.
 
     Returns
@@ -207,7 +208,7 @@ def bracket_roots(model: NodalModel, omega_hi: float, n0: int, omega_lo: float =
     Jlo = Jp[i_hi - 1].astype(int)
     Jhi = Jp[i_hi].astype(int)
     for _ in range(_BISECT_MAX):
-        todo = ((Jlo != k - 1) | (Jhi != k) | (hi - lo > _BISECT_RTOL * hi)) & (hi - lo > 1e-13 * hi)
+        todo = ((Jlo != k - 1) | (Jhi != k) | (hi - lo > rtol * hi)) & (hi - lo > 1e-13 * hi)
         if not todo.any():
             break
         idx = np.flatnonzero(todo)
@@ -218,6 +219,20 @@ def bracket_roots(model: NodalModel, omega_hi: float, n0: int, omega_lo: float =
         lo[idx[~up]], Jlo[idx[~up]] = mid[~up], Jm[~up]
     isolated = (Jlo == k - 1) & (Jhi == k)
     return lo, hi, isolated, n_total
+
+
+def refine_brackets(model: NodalModel, lo: np.ndarray, hi: np.ndarray, k: np.ndarray, rtol: float):
+    """Bisect the brackets ``[lo, hi]`` of roots number ``k`` (``J(lo) < k <= J(hi)``) to ``rtol``."""
+    lo, hi = lo.copy(), hi.copy()
+    for _ in range(_BISECT_MAX):
+        idx = np.flatnonzero(hi - lo > rtol * hi)
+        if idx.size == 0:
+            break
+        mid = 0.5 * (lo[idx] + hi[idx])
+        up = ww_count(model, mid) >= k[idx]
+        hi[idx[up]] = mid[up]
+        lo[idx[~up]] = mid[~up]
+    return lo, hi
 
 
 def count_below(system: BeamSystem, omega) -> np.ndarray:

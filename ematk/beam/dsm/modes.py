@@ -59,6 +59,12 @@ def _dD_dsh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
     return (D2[:n] - D2[n:]) / (2 * h)[:, None, None]
 
 
+def _dD_dsh_forward(model: NodalModel, sh: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """Forward difference from ``D(sh)`` (one assembly; Newton's rate only, the residual stays exact)."""
+    h = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
+    return (_D_of_sh(model, sh + h) - D) / h[:, None, None]
+
+
 def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Polish ``sh`` roots of ``det D`` by Newton's method, all roots at once.
 
@@ -76,7 +82,7 @@ def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.nda
         if idx.size == 0:
             break
         D = _D_of_sh(model, sh[idx])
-        dD = _dD_dsh(model, sh[idx])
+        dD = _dD_dsh_forward(model, sh[idx], D)
         try:
             t = np.trace(np.linalg.solve(D, dD), axis1=1, axis2=2)
         except np.linalg.LinAlgError:
@@ -364,7 +370,7 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     root was isolated, converged inside its bracket and stayed distinct along the continuation.
     Returns None (FE path) when the count cannot be set up.
     """
-    from .count import bracket_roots, damped_model, undamped_model
+    from .count import bracket_roots, damped_model, refine_brackets, undamped_model
 
     beam = system.beam
     c0 = np.sqrt(beam.EI / beam.mu) / beam.L**2
@@ -388,10 +394,18 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
         keep = np.arange(lo.size) < max(n_want - n0, 0)
         lo, hi, iso = lo[keep], hi[keep], iso[keep]
     sh_of = beam.mu * beam.L**4 / beam.EI
-    mid = 0.5 * (lo + hi)
-    sh, conv = newton_roots(m_u, (mid**2 * sh_of).astype(complex))
-    w = np.sqrt(np.abs(sh) / sh_of)
-    inside = (w >= lo * (1 - 1e-9)) & (w <= hi * (1 + 1e-9)) & (np.abs(sh.imag) <= 1e-8 * np.abs(sh))
+
+    def polish(lo, hi):
+        sh, conv = newton_roots(m_u, ((0.5 * (lo + hi))**2 * sh_of).astype(complex))
+        w = np.sqrt(np.abs(sh) / sh_of)
+        inside = (w >= lo * (1 - 1e-9)) & (w <= hi * (1 + 1e-9)) & (np.abs(sh.imag) <= 1e-8 * np.abs(sh))
+        return sh, conv, inside
+
+    sh, conv, inside = polish(lo, hi)
+    bad = np.flatnonzero(~(conv & inside) & iso)
+    if bad.size:  # Newton left a wide bracket: bisect it further and polish again
+        lo2, hi2 = refine_brackets(m_u, lo[bad], hi[bad], n0 + 1 + bad, 1e-5)
+        sh[bad], conv[bad], inside[bad] = polish(lo2, hi2)
     sh = sh.real.astype(complex)
     ok = iso & conv & inside
     reason = ""
