@@ -192,7 +192,7 @@ def bracket_roots(model: NodalModel, omega_hi: float, n0: int, rtol: float = _BI
     n_total : int
         ``J(omega_hi)`` (rigid-body zeros included).
     """
-    grid = np.linspace(0.0, omega_hi, _GRID + 1)[1:]
+    grid = omega_hi * (np.arange(1, _GRID + 1) / _GRID) ** 2  # uniform in sqrt(omega): roots ~ n^2
     Jg = ww_count(model, grid)
     Jg = np.maximum.accumulate(np.maximum(Jg, n0))  # J is non-decreasing (guards rounding at a root)
     n_total = int(Jg[-1])

@@ -401,6 +401,12 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
         inside = (w >= lo * (1 - 1e-9)) & (w <= hi * (1 + 1e-9)) & (np.abs(sh.imag) <= 1e-8 * np.abs(sh))
         return sh, conv, inside
 
+    damped = bool(np.any(model.K_const.imag)) and lo.size > 0
+    if damped and iso.all():
+        fast = _fast_damped(model, lo, hi, sh_of)
+        if fast is not None:
+            return _finish_counted(system, model, n0, fast / sh_of, fast, f_max, n_total, hi,
+                                   "Newton on the damped system from the counted brackets")
     sh, conv, inside = polish(lo, hi)
     bad = np.flatnonzero(~(conv & inside) & iso)
     if bad.size:  # Newton left a wide bracket: bisect it further and polish again
@@ -427,7 +433,28 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
             reason = (reason + "; " if reason else "") + "damping continuation did not converge to distinct roots"
             ok &= okk
         sh = r
-    lam2 = sh / sh_of
+    how = f"continued in the damping ({n_steps} step(s))" if n_steps else ""
+    return _finish_counted(system, model, n0, sh / sh_of, sh, f_max, n_total, hi, how, reason)
+
+
+def _fast_damped(model: NodalModel, lo: np.ndarray, hi: np.ndarray, sh_of: float) -> np.ndarray | None:
+    """Newton on the damped system straight from the bracket midpoints; None if anything looks doubtful.
+
+    Accepted when every root converged, the roots are distinct, keep the order of their brackets and
+    none lies in another root's bracket (the continuation path ``t: 0 -> 1`` did not cross).
+    """
+    r, c = newton_roots(model, ((0.5 * (lo + hi)) ** 2 * sh_of).astype(complex))
+    if not c.all() or not np.all(np.isfinite(r)) or _min_sep(r) <= 1e-7:
+        return None
+    w = np.sqrt(np.maximum(r.real, 0.0) / sh_of)
+    if np.any(np.diff(w) <= 0):
+        return None
+    if w.size > 1 and (np.any(w[1:] <= hi[:-1]) or np.any(w[:-1] >= lo[1:])):
+        return None
+    return r
+
+
+def _finish_counted(system, model, n0, lam2, sh, f_max, n_total, hi, how, reason="") -> DSMModes:
     order = np.argsort(lam2.real)
     lam2, sh = lam2[order], sh[order]
     if f_max is not None:
@@ -436,8 +463,8 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     complete = not reason
     if complete:
         lim = f"{f_max:g} Hz" if f_max is not None else f"{hi[-1] / (2 * np.pi) if hi.size else 0:g} Hz"
-        reason = (f"Wittrick-Williams count: {int(lam2.size) + n0} undamped roots below {lim}"
-                  + (f", continued in the damping ({n_steps} step(s))" if n_steps else ""))
+        reason = f"Wittrick-Williams count: {int(lam2.size) + n0} undamped roots below {lim}" + (
+            f", {how}" if how else "")
     counts = {"found": None, "n_rigid": int(n0), "fe_counts": None, "ww_count": int(n_total), "reason": reason}
     return _finish(system, model, n0, lam2, sh, complete, counts)
 
