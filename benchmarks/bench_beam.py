@@ -55,11 +55,14 @@ Measured (median wall time of repeated runs, after one warm-up call):
      Timoshenko direct FRF against today's Euler exact FRF of the same system, in alternation;
    * ``dsm_law_frf_s`` (goal < 20 ms): the same with fractional-law supports (Timoshenko; the member
      matrices cached from the previous call, as in an updating loop that varies the supports;
-     ``dsm_law_frf_cold_s`` without the cache) and
+     ``dsm_law_frf_cold_s`` without the cache; ``dsm_law_over_euler_frf``: against the Euler exact
+     FRF in alternation, the ratio that survives the machine's load) and
      ``dsm_law_loaded_s`` with a 4 g accelerometer (``exact_loaded_frf_array``, the updating
      engine's call);
-   * ``dsm_timo_modes_s`` / ``exact_euler_modes_s`` (``dsm_timo_over_euler_modes``): 10 modes of
-     the Table 2 case (the dsm's eigen-solve is seeded by two FE eigen-solves: its count check);
+   * ``dsm_timo_modes_s`` / ``exact_euler_modes_s`` (``dsm_timo_over_euler_modes``, goal <= 1.5):
+     10 modes of the Table 2 case (the dsm's eigen-solve is seeded and counted by the
+     Wittrick-Williams count, :mod:`ematk.beam.dsm.count`: no FE); ``dsm_timo_modes_fe_seeded_s``
+     the former FE-seeded path (24 + 48 elements) for comparison;
    * ``fe_timo_frf_by_mesh``: the Timoshenko FE direct FRF at 20, 40, 80, 160 elements, its time
      and its largest error relative to the peak against the dsm (the FE of equal accuracy).
 
@@ -306,6 +309,10 @@ def main(argv: list[str] | None = None) -> int:
         return exact_frf_array(sys_law, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4)
 
     out["dsm_law_frf_cold_s"] = _median_time(law_cold, args.repeat)
+    out["dsm_law_frf_paired_s"], out["exact_euler_frf_paired_s"] = _paired_median(
+        lambda: exact_frf_array(sys_law, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4),
+        lambda: exact_frf_array(sys4, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4), args.repeat)
+    out["dsm_law_over_euler_frf"] = out["dsm_law_frf_paired_s"] / out["exact_euler_frf_paired_s"]
     out["dsm_law_loaded_s"] = _median_time(
         lambda: exact_loaded_frf_array(sys_law, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4,
                                        accelerometer_mass=m_acc), args.repeat)
@@ -314,6 +321,17 @@ def main(argv: list[str] | None = None) -> int:
         lambda: exact_modes(t2.with_theory(eb.timoshenko()), n_modes=10), lambda: exact_modes(t2, n_modes=10),
         max(3, args.repeat // 2))
     out["dsm_timo_over_euler_modes"] = out["dsm_timo_modes_s"] / out["exact_euler_modes_s"]
+    from ematk.beam.dsm import modes as dsm_modes_mod
+
+    def fe_seeded():
+        saved = dsm_modes_mod._counted_modes
+        dsm_modes_mod._counted_modes = lambda *a: None  # the fallback path (FE seeds and FE count)
+        try:
+            return exact_modes(t2.with_theory(eb.timoshenko()), n_modes=10)
+        finally:
+            dsm_modes_mod._counted_modes = saved
+
+    out["dsm_timo_modes_fe_seeded_s"] = _median_time(fe_seeded, max(3, args.repeat // 2))
     h_ref = exact_frf_array(sys_t, f6, [0.0], x_out, "w", d_out, exp_window_tau=tau4)
     rows = []
     for ne in (20, 40, 80) if args.quick else (20, 40, 80, 160):
@@ -335,6 +353,7 @@ def main(argv: list[str] | None = None) -> int:
         "sweep_lt_1s": out["sweep_200x9_s"] < 1.0,
         "dsm_timo_over_euler_frf_le_1_5": out["dsm_timo_over_euler_frf"] <= 1.5,
         "dsm_law_frf_lt_20ms": out["dsm_law_frf_s"] < 0.020,
+        "dsm_timo_over_euler_modes_le_1_5": out["dsm_timo_over_euler_modes"] <= 1.5,
     }
     if args.json:
         print(json.dumps(out))
