@@ -39,7 +39,7 @@ from .nodal import NodalModel, assemble, interior_responses, mass_matrix, nodal_
 _NEWTON_MAX = 40
 _NEWTON_TOL = 1e-13
 _FD_STEP = 1e-6
-_POLE_FREE = 0.0  # extra nodes of the counted path: members pole-free up to this x the band (0: none)
+_POLE_FREE = 0.5  # extra nodes of the counted path: members pole-free up to this x the band (0: none)
 
 
 def _omega_of_sh(system: BeamSystem, sh: np.ndarray) -> np.ndarray:
