@@ -131,7 +131,27 @@ class _Seg:
 
 
 def _neg2(S: np.ndarray) -> np.ndarray:
-    return np.sum(np.linalg.eigvalsh(0.5 * (S + np.swapaxes(S, 1, 2))) < 0, axis=1)
+    return _neg_sym(S)
+
+
+def _neg_sym(S: np.ndarray) -> np.ndarray:
+    """Negative eigenvalues of stacked real symmetric blocks ``(n, r, r)``, ``r <= 3`` (int (n,)).
+
+    Sign changes of the leading principal minors ``1, D1, D2, D3`` (Jacobi; the pivots of ``LDL^T``
+    without pivoting, exact in exact arithmetic when no minor vanishes, a set of measure zero).
+    """
+    r = S.shape[-1]
+    if r > 3:
+        return np.sum(np.linalg.eigvalsh(0.5 * (S + np.swapaxes(S, 1, 2))) < 0, axis=1)
+    m = [np.ones(S.shape[0]), S[:, 0, 0]]
+    if r >= 2:
+        m.append(S[:, 0, 0] * S[:, 1, 1] - S[:, 0, 1] * S[:, 1, 0])
+    if r == 3:
+        m.append(np.linalg.det(S))
+    neg = np.zeros(S.shape[0], int)
+    for a, b in zip(m[:-1], m[1:]):
+        neg += (a * b) < 0
+    return neg
 
 
 def ldl_count(model: NodalModel, omega: np.ndarray) -> np.ndarray:
@@ -166,7 +186,7 @@ def ldl_count(model: NodalModel, omega: np.ndarray) -> np.ndarray:
             Aj = Aj - np.swapaxes(Bj, 1, 2) @ np.linalg.solve(S, Bj)
         S = Aj
         if S.shape[-1]:
-            neg += np.sum(np.linalg.eigvalsh(0.5 * (S + np.swapaxes(S, 1, 2))) < 0, axis=1)
+            neg += _neg_sym(S)
     return neg
 
 
