@@ -64,7 +64,7 @@ def test_count_equals_euler_exact_roots_random_supports(seed):
 @pytest.mark.parametrize("seed", [4])
 def test_count_equals_timoshenko_fe_roots_random_supports(seed):
     system = _random_undamped(seed).with_theory(b.timoshenko())
-    fe = b.fe_modes(system, n_elements=80, n_modes=12)
+    fe = b.fe_modes(system, n_elements=60, n_modes=12)
     w_fe = np.sqrt(np.maximum(fe.lambda2.real, 0.0))
     w_top = float(w_fe[-1])
     omega = _away(np.random.default_rng(seed).uniform(0.01, 0.97, 25) * w_top, w_fe, rtol=1e-2)
