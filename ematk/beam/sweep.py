@@ -26,9 +26,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from ..errors import ModelError
+from .system import _is_law_support
 
 __all__ = ["ModeSweep", "SweepResult", "sweep_modes", "mac_matrix"]
 
@@ -161,6 +161,21 @@ class _Sol:
     gamma: float
 
 
+def _gamma_of(system: Any) -> float:
+    """Largest support loss factor of a constant-support system; NaN with support laws (the loss
+    factor of a law depends on frequency: pass ``gamma=`` to :func:`sweep_modes` to normalise)."""
+    if any(_is_law_support(s) for s in system.supports):
+        return float("nan")
+    return float(system.max_loss_factor)
+
+
+def _beyond_euler(system: Any) -> bool:
+    """Timoshenko theory or frequency-dependent / general supports (exact model = the dsm)."""
+    from .system import needs_dsm
+
+    return bool(needs_dsm(system))
+
+
 def _energy_ratio_exact(modes: Any, beam: Any, x: np.ndarray, w: np.ndarray) -> np.ndarray:
     d = modes.derivatives(x)
     pb = 0.5 * beam.EI * (np.abs(d["d2W"]) ** 2 @ w)
@@ -178,6 +193,11 @@ def _exact_full(energies: bool, n_samples: int) -> Callable[[Any, int], _Sol]:
     def solve(system: Any, n: int) -> _Sol:
         L = system.beam.L
         xs = np.linspace(0.0, L, n_samples)
+        if energies and _beyond_euler(system):
+            raise ModelError(
+                "energies=True with the exact model needs Euler theory and constant supports "
+                "(the dsm modes have no strain energies); use model='fe'"
+            )
         m = exact_modes(system, n_modes=n)
         U, W, _ = m.shapes(xs)
         ratio = None
@@ -185,7 +205,7 @@ def _exact_full(energies: bool, n_samples: int) -> Callable[[Any, int], _Sol]:
             g, wg = np.polynomial.legendre.leggauss(96)
             xq = 0.5 * L * (g + 1)
             ratio = _energy_ratio_exact(m, system.beam, xq, 0.5 * L * wg)
-        return _Sol(np.asarray(m.lambda2), np.hstack([U, W]), ratio, bool(m.complete), system.max_loss_factor)
+        return _Sol(np.asarray(m.lambda2), np.hstack([U, W]), ratio, bool(m.complete), _gamma_of(system))
 
     return solve
 
@@ -242,8 +262,8 @@ def _exact_continuation(energies: bool, n_samples: int) -> Callable[[Any, np.nda
 
     def solve(system: Any, lam_prev: np.ndarray) -> _Sol | None:
         lam_prev = np.asarray(lam_prev, complex)
-        if not np.all(np.isfinite(lam_prev)):
-            return None
+        if not np.all(np.isfinite(lam_prev)) or _beyond_euler(system):
+            return None  # the warm start (Newton on det Theta) is Euler-only: full dsm solve
         nz = int(np.sum(lam_prev == 0))
         if nz and np.any(lam_prev[:nz] != 0):
             return None  # rigid zeros must come first
@@ -255,7 +275,7 @@ def _exact_continuation(energies: bool, n_samples: int) -> Callable[[Any, np.nda
             else:
                 if raw is None:
                     return None
-                return _Sol(raw[0], raw[1], raw[2], False, system.max_loss_factor)
+                return _Sol(raw[0], raw[1], raw[2], False, _gamma_of(system))
         m = refine_modes(system, lam_prev)
         if not m.counts.get("newton_converged", False) or m.counts.get("min_separation", 0.0) < 1e-7:
             return None
@@ -268,7 +288,7 @@ def _exact_continuation(energies: bool, n_samples: int) -> Callable[[Any, np.nda
         if energies:
             g, wg = np.polynomial.legendre.leggauss(96)
             ratio = _energy_ratio_exact(m, system.beam, 0.5 * L * (g + 1), 0.5 * L * wg)
-        return _Sol(lam, np.hstack([U, W]), ratio, False, system.max_loss_factor)
+        return _Sol(lam, np.hstack([U, W]), ratio, False, _gamma_of(system))
 
     return solve
 
@@ -281,21 +301,21 @@ def _fe_full(n_elements: int, energies: bool, n_samples: int) -> Callable[[Any, 
         m = FEModel(system, n_elements).modes(n_modes=n)
         U, W, _ = m.shapes(xs)
         ratio = m.bending_ratio if energies else None
-        return _Sol(np.asarray(m.lambda2), np.hstack([U, W]), ratio, bool(m.complete), system.max_loss_factor)
+        return _Sol(np.asarray(m.lambda2), np.hstack([U, W]), ratio, bool(m.complete), _gamma_of(system))
 
     return solve
 
 
 def _link(prev: np.ndarray, cand: np.ndarray, lam_pred: np.ndarray, lam_cand: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Assign tracked modes to candidates; returns (index, mac, second-best mac)."""
+    from ..modal.pairing import pair_modes
+
     M = mac_matrix(prev, cand)
-    # tie-break exact shape degeneracies with a small eigenvalue-continuity term
-    scale = np.maximum(np.abs(lam_pred), 1e-300)[:, None]
-    dist = np.abs(lam_cand[None, :] - lam_pred[:, None]) / scale
-    cost = -M + 1e-3 * np.minimum(dist, 10.0)
-    rows, cols = linear_sum_assignment(cost)
-    idx = np.empty(prev.shape[0], int)
-    idx[rows] = cols
+    # the one pairing of ematk: MAC first, exact shape degeneracies tie-broken by a small
+    # eigenvalue-continuity term (relative distance of the complex eigenvalues, capped at 10)
+    idx = pair_modes(lam_pred, lam_cand, mac=M, f_weight=1e-3, f_cap=10.0).index_a
+    if np.any(idx < 0):  # cannot happen without rel_tol/mac_min; keep the old guarantee explicit
+        raise ModelError("sweep: a tracked mode found no candidate (internal pairing error)")
     mac = M[np.arange(prev.shape[0]), idx]
     M2 = M.copy()
     M2[np.arange(prev.shape[0]), idx] = -1.0
@@ -340,14 +360,18 @@ def sweep_modes(
         Number of modes tracked [-]: the lowest ``n_modes`` (paper counting,
         rigid-body zeros included) at the first value.
     model : {"exact", "fe"}
-        Exact model (:func:`ematk.beam.exact.exact_modes`) or FE model.
+        Exact model (:func:`ematk.beam.exact.exact_modes`) or FE model.  Timoshenko
+        theory and support laws: ``"exact"`` goes to the dynamic stiffness method
+        (full solve at every value, no warm start, no energies); ``"fe"`` uses the
+        Timoshenko element and :func:`ematk.beam.fe.law_modes` (its
+        ``bending_ratio`` then counts the shear energy with the bending).
     n_elements : int
         FE elements (``model="fe"``) [-].
     margin : int
         Extra candidate modes solved beyond the highest tracked one [-].
     gamma : float, optional
         Loss factor that normalises ``eta`` [-]; default the largest support
-        loss factor of each system.
+        loss factor of each system (NaN, i.e. ``eta_norm`` NaN, with support laws).
     energies : bool
         Also track the bending strain-energy ratio (Eqs. 47-48).
     n_samples : int

@@ -32,8 +32,12 @@ FRF_FILE = MEAS / "beam_fig4_frf.uff"
 TRUTH = json.loads((MEAS / "truth.json").read_text())
 
 
+#: the paper's model (the defaults are Timoshenko, an automatic law and fitted positions)
+PAPER = ["--theory", "euler", "--support-law", "hysteretic", "--fixed-positions"]
+
+
 def _json_update(capsys, *args):
-    code = main(["update", str(FRF_FILE), *args, "--json"])
+    code = main(["update", str(FRF_FILE), *PAPER, *args, "--json"])
     captured = capsys.readouterr()
     return code, json.loads(captured.out), captured.err
 
@@ -43,8 +47,8 @@ def test_one_fig4_support_default_for_update_and_report():
     L = float(Beam.paper().L)
     assert FIG4_SUPPORT_INSET == 0.05
     assert fig4_supports(L) == pytest.approx((0.05, L - 0.05))
-    # the simulated test has exactly these supports
-    assert fig4_supports(L) == pytest.approx(tuple(TRUTH["supports"]["x_supports_m"]), abs=1e-12)
+    # the simulated test declares these supports (its mounts sit 1.6 and 1.2 mm off them)
+    assert fig4_supports(L) == pytest.approx(tuple(TRUTH["supports"]["x_supports_nominal_m"]), abs=1e-12)
     # ematk report (--model paper) and ematk update use the same default
     assert _x_supports("paper", L, {}, None) == fig4_supports(L)
     for cmd in (update_cmd, report_cmd):
@@ -56,33 +60,43 @@ def test_one_fig4_support_default_for_update_and_report():
 # ------------------------------------------------------------- coverage against the truth
 @pytest.fixture(scope="module")
 def fig4_update():
-    """`ematk update` on the committed Fig. 4 FRFs, all channels, 1-1000 Hz, file window and mass."""
+    """`ematk update` on the committed Fig. 4 FRFs (a Timoshenko FE with fractional mounts 1.6 / 1.2 mm off
+    the declared positions, through the time-domain chain), all channels, the defaults with the law fixed
+    to the fractional one (auto picks it too, at three times the cost), file window and mass."""
     import contextlib
     import io
 
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        code = main(["update", str(FRF_FILE), "--band", "1", "1000", "--json"])
+        code = main(["update", str(FRF_FILE), "--support-law", "fractional", "--json"])
     return code, json.loads(buf.getvalue())
 
 
 def test_update_defaults_take_supports_window_and_mass_from_fig4_and_file(fig4_update):
     code, d = fig4_update
     assert code == 0 and d["success"] is True and d["fit_ok"] is True and d["poor_fit"] is False
-    assert d["x_supports_m"] == pytest.approx(TRUTH["supports"]["x_supports_m"])
+    assert d["beam_theory"] == "timoshenko" and d["support_law"] == "fractional"
+    assert d["x_supports_declared_m"] == pytest.approx(TRUTH["supports"]["x_supports_nominal_m"])
+    # the fitted positions find the true ones (1.6 and 1.2 mm off the declared)
+    assert d["x_supports_m"] == pytest.approx(TRUTH["supports"]["x_supports_m"], abs=1e-4)
     assert d["window_source"] == "file" and d["window_tau_s"] == TRUTH["frf_processing"]["exponential_tau_s"]
     assert d["accelerometer_mass_source"] == "file"
     assert d["accelerometer_mass_kg"] == TRUTH["accelerometer_mass_kg"]
-    assert d["frac_min"] > 0.9999
+    assert d["adequate"] is True, d["adequacy"]["reasons"]
 
 
 def test_update_standard_errors_cover_the_truth(fig4_update):
-    """|value - truth| <= 3 standard errors for kbar, R and gamma (measured z: -1.4, +0.9, +1.9)."""
+    """|value - truth| <= 4 stated standard errors for the law's parameters and R (measured before the
+    bias term of the window: |z| 1.4-1.6)."""
     _, d = fig4_update
-    for name in ("kbar", "R", "gamma"):
+    law = TRUTH["supports"]["law"]
+    scale = float(Beam.paper().flexural_stiffness_scale)
+    truth = {"kbar": law["k0"] / scale, "d": law["d"], "tau": law["tau"], "alpha": law["alpha"],
+             "R": TRUTH["supports"]["R"]}
+    for name, tv in truth.items():
         p = d["params"][name]
-        z = (p["value"] - TRUTH["supports"][name]) / p["stderr"]
-        assert abs(z) <= 3.0, (name, p, z)
+        z = (p["value"] - tv) / p["stderr"]
+        assert abs(z) <= 4.0, (name, p, tv, z)
 
 
 # ------------------------------------------------------------------------- poor-fit flag
@@ -113,7 +127,8 @@ def test_poor_fit_is_warned_and_flagged_by_the_api():
     # the same data with the right supports: a good fit, no flag (threshold at its default 0.9)
     good = update(frf, PaperBeamBuilder.from_frf(frf, x_supports=fig4_supports(float(Beam.paper().L))),
                   progress=False, n_starts=8, modal_table=False)
-    assert not good.poor_fit and good.success and float(np.min(good.frac[0])) > 0.999
+    # (the committed data come from a Timoshenko beam on fractional mounts: the paper's model is close, not exact)
+    assert not good.poor_fit and good.success and float(np.min(good.frac[0])) > 0.99
     assert not any("poor fit" in w for w in good.warnings)
     # a stricter threshold than the achieved FRAC flags it
     strict = update(frf, PaperBeamBuilder.from_frf(frf, x_supports=fig4_supports(float(Beam.paper().L))),
@@ -154,9 +169,12 @@ def test_mass_loading_matches_the_simulators_model():
 
     frf = read_frf(FRF_FILE).select(["3Z+"], ["1Z+"]).band(5.0, 2000.0)
     b = PaperBeamBuilder.from_frf(frf, x_supports=fig4_supports(float(Beam.paper().L))).with_window(None)
-    vals = {k: TRUTH["supports"][k] for k in ("kbar", "R", "gamma")}
+    vals = {"kbar": 45.0, "R": 5.0, "gamma": 0.12}
     h = b(vals, frf.f)[:, 0, 0]
-    setup = S.HammerTestSetup()
+    # the simulator's own Euler / hysteretic model at the declared positions (the committed set uses a
+    # Timoshenko FE with fractional mounts; this checks the mass loading, not that set)
+    setup = S.HammerTestSetup(kbar=45.0, gamma=0.12, R=5.0, theory="euler", support_law=None,
+                              support_offsets=(0.0, 0.0))
     one = setup.with_changes(points=(S.MeasurementPoint(3, 0.1, "w"),))
     ref = S.model_frf(one, frf.f).data[:, 0, 0]
     np.testing.assert_allclose(h, ref, rtol=1e-8)
@@ -183,7 +201,7 @@ def test_cli_mass_options_and_json_progress_default(monkeypatch, extra, mass, so
 
     monkeypatch.setattr(ematk.update, "update", fake_update)
     with pytest.raises(_Captured):
-        main(["update", str(FRF_FILE), "--response", "3Z+", "--reference", "1Z+", "--json", *extra])
+        main(["update", str(FRF_FILE), *PAPER, "--response", "3Z+", "--reference", "1Z+", "--json", *extra])
     assert seen["builder"].accelerometer_mass == mass
     assert seen["progress"] is progress  # --json: no progress bars unless --progress
     assert seen["builder"].x_supports == pytest.approx(fig4_supports(float(Beam.paper().L)))
