@@ -9,15 +9,14 @@ Williams 1971)::
 ``s`` the number of negative eigenvalues of the real nodal dynamic stiffness and ``J0`` the sum of
 the members' clamped-clamped natural frequencies below ``omega``.  Here
 
-* ``J0 = 0`` by construction: the nodal model has extra nodes such that every member's
-  *pinned-pinned* bending fundamental (closed form for every theory:
-  ``rho f Om^2 - Om ((f + rho) pi^2 + 1) + pi^4 = 0``, Euler ``Om = pi^4``) and its clamped-clamped
-  bar fundamental ``x = pi`` lie above the highest ``omega`` counted.  Clamping the end rotations
-  of a pinned-pinned member only raises its frequencies (Rayleigh's constraint theorem), so the
-  clamped-clamped fundamental is above too: no member frequency below ``omega`` (checked by
-  :func:`j0_is_zero`, which refuses otherwise).
-* ideal constraints border the matrix with ``m`` rows; the bordered matrix has the inertia of the
-  constrained one plus ``m`` positive and ``m`` negative eigenvalues, so ``s = n_neg - m``.
+* ``J0`` (:func:`member_j0`): bar ``floor(x / pi)``; bending (any theory) by splitting the
+  member into sub-members each below its *pinned-pinned* fundamental (closed form for every
+  theory: ``rho f Om^2 - Om ((f + rho) pi^2 + 1) + pi^4 = 0``, Euler ``Om = pi^4``; clamping the end
+  rotations only raises the frequencies, Rayleigh's constraint theorem, so a sub-member has no
+  clamped-clamped frequency below it) and counting the clamped interior nodes by the same
+  ``LDL^T`` pivots;
+* ``s{D}`` (:func:`ldl_count`): block ``LDL^T`` of the block-tridiagonal nodal matrix, per node on
+  the null space of its constraint rows (so the constraints need no bordering);
 
 Roots are isolated by the count (one batched grid, then bisection of every bracket at once) and
 polished by Newton on ``det D`` (:func:`ematk.beam.dsm.modes.newton_roots`); damping (imaginary
@@ -49,32 +48,6 @@ def member_pp_om(model: NodalModel) -> np.ndarray:
     c = rho * f
     disc = np.sqrt(np.maximum(B * B - 4.0 * c * pi2 * pi2, 0.0))
     return 2.0 * pi2 * pi2 / (B + disc)
-
-
-def j0_is_zero(model: NodalModel, omega_max: float) -> bool:
-    """Whether no member has a clamped-clamped natural frequency below ``omega_max`` [rad/s]."""
-    beam = model.system.beam
-    sh = omega_max**2 * beam.mu * beam.L**4 / beam.EI
-    bend = sh * model.ell**4 < member_pp_om(model)
-    bar = omega_max * model.ell * beam.L * np.sqrt(beam.rho / beam.E) < np.pi
-    return bool(np.all(bend) and np.all(bar))
-
-
-def counting_nodes(system: BeamSystem, omega_lim: float, base_nodes) -> np.ndarray:
-    """Extra nodes [m]: ``base_nodes`` refined until :func:`j0_is_zero` holds at ``omega_lim``."""
-    beam = system.beam
-    extra = np.asarray(base_nodes, float)
-    for _ in range(12):
-        model = nodal_model(system, extra)
-        if j0_is_zero(model, omega_lim):
-            return extra
-        sh = omega_lim**2 * beam.mu * beam.L**4 / beam.EI
-        bad = (sh * model.ell**4 >= 0.95 * member_pp_om(model)) | (
-            omega_lim * model.ell * beam.L * np.sqrt(beam.rho / beam.E) >= 0.95 * np.pi)
-        xs = model.xh * beam.L
-        mids = 0.5 * (xs[:-1] + xs[1:])[bad]
-        extra = np.concatenate([extra, mids + 0.007 * (xs[1:] - xs[:-1])[bad]])
-    raise RuntimeError("could not subdivide the members below their clamped-clamped frequencies")
 
 
 def undamped_model(model: NodalModel) -> NodalModel:
