@@ -1,7 +1,9 @@
 """Complex modes of the dynamic stiffness model: roots of ``det D(lambda) = 0`` (Timoshenko, laws, general supports).
 
-Seeds are the FE modes of the same system (:func:`ematk.beam.fe.fe_modes`, which handles the laws
-by state augmentation or iteration), each polished by Newton's method on ``det D`` of the exact
+Constant symmetric supports (any theory): roots isolated by the Wittrick-Williams count
+(:mod:`ematk.beam.dsm.count`, no FE), ``complete`` by the count (:func:`_counted_modes`).
+Otherwise (laws, non-symmetric supports) seeds are the FE modes of the same system
+(:func:`ematk.beam.fe.fe_modes`, which handles the laws by state augmentation or iteration), each polished by Newton's method on ``det D`` of the exact
 nodal matrix in ``sh = rho A lambda^2 L^4 / EI``, ``d sh = -1 / tr(D^-1 dD/dsh)`` (``dD/dsh`` by a
 central difference, relative step 1e-6; the residual is exact, so the root is too).
 
@@ -11,7 +13,7 @@ fractional law's cut (positive imaginary ``omega`` axis) and the Maxwell poles `
 the negative real ``lambda^2`` axis, away from every mode with ``Re lambda > 0``.  Bands laws are
 evaluated at ``Re omega`` (not analytic; the root is the fixed point of the frozen problem).
 
-Completeness: ``complete=True`` only when the FE count of two meshes (``n`` and ``2 n`` elements)
+Completeness on the FE-seeded path: ``complete=True`` only when the FE count of two meshes (``n`` and ``2 n`` elements)
 agrees below the requested limit and every FE seed polished to a distinct exact root (a count
 by a converged discretisation, not an argument-principle count); otherwise ``False`` with the
 reason in ``counts["reason"]``.  Known limit of the nodal method: a mode whose shape has a node
