@@ -22,8 +22,8 @@ pytest.importorskip("distributed")
 MEAS = Path(__file__).resolve().parents[2] / "measurements"
 SRC = MEAS / "beam_fig4_frf.uff"
 # a cheap identification (one channel, 300 lines, no global stage): ~1 s of CPU per file
-OPTS = ["--band", "100", "400", "--global-stage", "none", "--response", "3Z+", "--reference", "1Z+"]
-OPTIONS = {"band": [100.0, 400.0], "global_stage": "none", "response": ["3Z+"], "reference": ["1Z+"]}
+OPTS = ["--band", "20", "1000", "--global-stage", "none", "--response", "3Z+", "--reference", "1Z+"]
+OPTIONS = {"band": [20.0, 1000.0], "global_stage": "none", "response": ["3Z+"], "reference": ["1Z+"]}
 EVIL = "<script>alert(1)<script>&\"q.uff"
 
 
@@ -90,7 +90,7 @@ def test_rows_equal_update_bad_file_is_error_row_and_resume(cluster, files, upda
     for name in ("a.uff", EVIL):
         assert rows[name]["status"] == "ok"
         _same_as_update(rows[name], update_json)
-        assert rows[name]["band_hz"] == [100.0, 400.0]
+        assert rows[name]["band_hz"] == [20.0, 1000.0]
         assert len(rows[name]["input_sha256"]) == 64 and rows[name]["options_sha256"] == s["options_sha256"]
     # the error row carries the one-line message that `ematk update` prints for the same file
     assert main(["update", str(files / "bad.uff"), *OPTS, "--json"]) == 2

@@ -429,7 +429,7 @@ def test_poles_within_one_line_are_merged_keeping_the_better_fit():
 
 
 def test_grfp_measured_fig4_no_split_pair():
-    """Simulated Fig. 4 set, 20-1000 Hz, 3 modes: one pole per mode (was 872.85 + 873.65 Hz)."""
+    """Simulated Fig. 4 set, 20-1000 Hz, 3 modes: one pole per mode (once split into 872.85 + 873.65 Hz)."""
     from pathlib import Path
 
     from ematk.io import read_frf
@@ -439,4 +439,9 @@ def test_grfp_measured_fig4_no_split_pair():
     f = np.sort(tab.f_hz)
     assert f.size == 3
     assert np.all(np.diff(f) > 1.0), f  # 1 Hz lines
-    assert np.sum(np.abs(f - 873.67) < 2.0) == 1, f
+    import json
+
+    truth = json.loads((Path(__file__).resolve().parents[2] / "measurements" / "truth.json").read_text())
+    f_true = np.asarray(truth["modes_bare_structure"]["f_hz"])
+    f_860 = f_true[np.argmin(np.abs(f_true - 870.0))]  # the well-separated mode below 1 kHz (860.2 Hz)
+    assert np.sum(np.abs(f - f_860) < 2.0) == 1, (f, f_860)

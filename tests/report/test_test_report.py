@@ -205,8 +205,12 @@ def test_model_none_on_a_beam_file_gives_the_test_side_report(tmp_path, capsys):
     f_found = np.array([m["f_hz"] for m in js["modes"]])
     eta_found = np.array([m["eta"] for m in js["modes"]])
     assert f_found.size == sel.sum() == 3
-    # the 4 g accelerometer of the simulated test shifts the frequencies by well under 0.2 %
-    assert np.allclose(np.sort(f_found), f_t[sel], rtol=2e-3)
+    # the mounts of measurements/ are fractional (loss factor rising with frequency): the modes are roots
+    # of a non-rational problem and a rational modal model fitted over the band places the heavily
+    # damped ones slightly off (measured 0.28 % at 197 Hz, eta 0.17; 0.03 % at 468 Hz, eta 0.03); the
+    # 4 g roving accelerometer adds well under 0.1 %.  These biases are not in f_std (statistical).
+    rtol = np.where(eta_t[sel] > 0.1, 5e-3, 1e-3)
+    assert np.all(np.abs(np.sort(f_found) - f_t[sel]) <= rtol * f_t[sel]), (np.sort(f_found), f_t[sel])
     assert np.allclose(eta_found[np.argsort(f_found)], eta_t[sel], rtol=0.05)
 
 

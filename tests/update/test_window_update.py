@@ -128,7 +128,9 @@ def test_from_frf_override_and_uff_round_trip(windowed_test, tmp_path):
 def test_cli_update_uses_the_files_window(windowed_test, tmp_path, capsys):
     path = tmp_path / "windowed.uff"
     write_frf(path, windowed_test)
-    common = ["update", str(path), "--x-supports", str(X_SUPPORTS[0]), str(X_SUPPORTS[1]), "--no-progress"]
+    # the paper's model (the data's own family): this test is about where the window comes from
+    common = ["update", str(path), "--x-supports", str(X_SUPPORTS[0]), str(X_SUPPORTS[1]), "--no-progress",
+              "--theory", "euler", "--support-law", "hysteretic", "--fixed-positions"]
     code = main(common + ["--json"])
     d = json.loads(capsys.readouterr().out)
     assert code == 0
