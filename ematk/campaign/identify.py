@@ -50,20 +50,14 @@ def _num(x) -> float | None:
 
 
 def _json_safe(obj: Any) -> Any:
-    """``obj`` with NaN/inf as None, numpy scalars as Python numbers and tuples as lists (for JSON)."""
-    if isinstance(obj, Mapping):
-        return {str(k): _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_json_safe(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return [_json_safe(v) for v in obj.tolist()]
-    if isinstance(obj, bool | np.bool_):
-        return bool(obj)
-    if isinstance(obj, int | np.integer):
-        return int(obj)
-    if isinstance(obj, float | np.floating):
-        return _num(obj)
-    return obj
+    """``obj`` with NaN/inf as None, numpy scalars as Python numbers and tuples as lists (for JSON).
+
+    The one copy is :func:`ematk.update.identification._json_safe` (imported here at call time, so
+    importing this module stays light).
+    """
+    from ..update.identification import _json_safe as json_safe
+
+    return json_safe(obj)
 
 
 def default_options() -> dict[str, Any]:

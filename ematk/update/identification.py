@@ -167,6 +167,7 @@ class IsolatorResult:
 
 
 def _json_safe(obj: Any) -> Any:
+    """``obj`` with NaN/inf as None, numpy scalars as Python numbers and tuples as lists (for JSON)."""
     if isinstance(obj, Mapping):
         return {str(k): _json_safe(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
