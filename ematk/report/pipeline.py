@@ -306,6 +306,29 @@ def _overlay_channel(frf: Any, response: str | None, reference: str | None) -> t
     return (min(cand)[1] if cand else resp[0]), str(ref)
 
 
+def fit_band(frf: Any, band: Sequence[float] | None) -> tuple[tuple[float, float], Any]:
+    """The band [Hz] of a report's modal fit and the FRF cut to it.
+
+    Parameters
+    ----------
+    frf : FRF
+        The test.
+    band : (float, float), optional
+        Requested band [Hz]; default every line above 0 Hz (clipped to the file's lines).
+
+    Returns
+    -------
+    ((float, float), FRF)
+        The band actually used and ``frf.band(*band)``.
+    """
+    f = np.asarray(frf.f)
+    lo = float(f[f > 0][0]) if np.any(f > 0) else float(f[0])
+    fband = (max(lo, float(band[0])), min(float(f[-1]), float(band[1]))) if band else (lo, float(f[-1]))
+    if fband[0] >= fband[1]:
+        raise DataError(f"band {band} does not overlap the file's {f[0]:g}..{f[-1]:g} Hz")
+    return fband, frf.band(*fband)
+
+
 def run_report(
     test_file: str | Path,
     *,
@@ -416,12 +439,7 @@ def run_report(
         raise DataError(f"{path}: only {frf.n_f} frequency lines")
     timings["import"] = time.perf_counter() - t0
 
-    f = np.asarray(frf.f)
-    lo = float(f[f > 0][0]) if np.any(f > 0) else float(f[0])
-    fband = (max(lo, float(band[0])), min(float(f[-1]), float(band[1]))) if band else (lo, float(f[-1]))
-    if fband[0] >= fband[1]:
-        raise DataError(f"band {band} does not overlap the file's {f[0]:g}..{f[-1]:g} Hz")
-    test = frf.band(*fband)
+    fband, test = fit_band(frf, band)
 
     # ---- modal fit of the test
     t1 = time.perf_counter()

@@ -405,12 +405,10 @@ def run_test_report(
         raise DataError(f"{path}: only {frf.n_f} frequency lines; a modal fit needs at least 10")
     timings["import"] = time.perf_counter() - t0
 
+    from .pipeline import fit_band
+
     f = np.asarray(frf.f)
-    lo = float(f[f > 0][0]) if np.any(f > 0) else float(f[0])
-    fband = (max(lo, float(band[0])), min(float(f[-1]), float(band[1]))) if band else (lo, float(f[-1]))
-    if fband[0] >= fband[1]:
-        raise DataError(f"band {band} does not overlap the file's {f[0]:g}..{f[-1]:g} Hz")
-    test = frf.band(*fband)
+    fband, test = fit_band(frf, band)
 
     t1 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
