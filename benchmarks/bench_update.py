@@ -56,25 +56,46 @@ import warnings  # noqa: E402
 import numpy as np  # noqa: E402
 
 F_REF = (100.0, 300.0, 1000.0)
-CASES = ("own", "power", "fractional", "offsets", "mass")
-#: ematk update's options for the paper's model; empty while that is the default.
-OLD_OPTIONS: dict = {}
-#: The new defaults of issue 14 by their expected option names (override with --new-options).
-NEW_OPTIONS: dict = {"theory": "timoshenko", "support_law": "auto", "fit_positions": True}
+CASES = ("euler", "own", "power", "fractional", "offsets", "mass")
+#: Cases on a Timoshenko beam (a real beam): the coverage study of the new defaults.
+COVERAGE_CASES = ("own", "power", "fractional", "offsets", "mass")
+#: ematk update's options for the paper's model (the defaults before issue 14).
+OLD_OPTIONS: dict = {"theory": "euler", "support_law": "hysteretic", "fixed_positions": True}
+#: The new defaults of issue 14 (``ematk update``'s defaults: Timoshenko, auto law, fitted positions).
+NEW_OPTIONS: dict = {}
 
 
-def case_setup(name: str) -> dict:
-    """Keywords of :func:`ematk.virtual_test.virtual_fig4_frf` of one case."""
+def case_setup(name: str, rng: np.random.Generator | None = None) -> dict:
+    """Keywords of :func:`ematk.virtual_test.virtual_fig4_frf` of one case.
+
+    With ``rng`` the physics of the draw is random too (:data:`RANDOM_RANGES`):
+    mount parameters, ``R`` and the true minus declared positions, so that the
+    coverage is over draws of the physics, not only of the noise.
+    """
     from ematk.simulate import MEASUREMENT_LAW
     from ematk.virtual_test import power_law_mount
 
-    own = {"theory": "euler", "law": None, "R": 7.0, "kbar": 45.0, "gamma": 0.12}
+    def u(lo, hi, fixed):
+        return float(fixed if rng is None else rng.uniform(lo, hi))
+
+    off_small = 0.0 if rng is None else 1e-3
+    kbar, gamma, R = u(30.0, 60.0, 45.0), u(0.08, 0.16, 0.12), u(4.0, 8.0, 7.0)
+    offs = (u(-off_small, off_small, 0.0), u(-off_small, off_small, 0.0))
+    hyst = {"theory": "timoshenko", "law": None, "R": R, "kbar": kbar, "gamma": gamma, "offsets_m": offs}
+    frac = dict(MEASUREMENT_LAW)
+    if rng is not None:
+        frac.update(k0=MEASUREMENT_LAW["k0"] * rng.uniform(0.7, 1.4), d=rng.uniform(2.0, 4.0),
+                    tau=MEASUREMENT_LAW["tau"] * np.exp(rng.uniform(-1.0, 1.0)), alpha=rng.uniform(0.35, 0.6))
+    offs2 = (0.002, -0.002) if rng is None else tuple(float(v) for v in rng.choice([-1, 1], 2) * rng.uniform(
+        0.0015, 0.0025, 2))
     table = {
-        "own": own,
-        "power": dict(own, law=power_law_mount()),
-        "fractional": {"theory": "timoshenko", "law": dict(MEASUREMENT_LAW), "R": 5.0},
-        "offsets": dict(own, offsets_m=(0.002, -0.002)),
-        "mass": dict(own, sensor_mass_kg=0.006, declared_sensor_mass_kg=0.004),
+        "euler": {"theory": "euler", "law": None, "R": R, "kbar": kbar, "gamma": gamma, "offsets_m": offs},
+        "own": hyst,
+        "power": dict(hyst, law=power_law_mount(kbar_100=kbar, kbar_exp=u(0.04, 0.12, 0.08), eta_100=gamma,
+                                                 eta_exp=u(0.05, 0.15, 0.1))),
+        "fractional": {"theory": "timoshenko", "law": frac, "R": u(4.0, 8.0, 5.0), "offsets_m": offs},
+        "offsets": dict(hyst, offsets_m=offs2),
+        "mass": dict(hyst, sensor_mass_kg=0.006, declared_sensor_mass_kg=0.004),
     }
     if name not in table:
         raise SystemExit(f"unknown case {name!r}; known: {', '.join(table)}")
@@ -143,17 +164,20 @@ def identify(path: str, options: dict) -> tuple[dict | None, float, str | None]:
     return rec, time.perf_counter() - t0, None
 
 
-def run(cases, draws: int, configs: dict, seed0: int = 100, progress: bool = True) -> dict:
+def run(cases, draws: int, configs: dict, seed0: int = 100, progress: bool = True, save: str | None = None,
+        randomise: bool = False) -> dict:
     from ematk.io import write_frf
     from ematk.virtual_test import virtual_fig4_frf
 
     out: dict = {"cases": {}, "time_s": {c: [] for c in configs}, "errors": {}}
     with tempfile.TemporaryDirectory() as tmp:
         for case in cases:
-            kw = case_setup(case)
-            truth = truth_of(kw)
             rows: dict = {c: [] for c in configs}
+            truths = []
             for k in range(draws):
+                kw = case_setup(case, np.random.default_rng([seed0 + k, CASES.index(case)]) if randomise else None)
+                truth = truth_of(kw)
+                truths.append(truth)
                 frf = virtual_fig4_frf(seed=seed0 + k, **kw)
                 path = os.path.join(tmp, f"{case}_{k}.uff")
                 write_frf(path, frf)
@@ -165,15 +189,25 @@ def run(cases, draws: int, configs: dict, seed0: int = 100, progress: bool = Tru
                         out["errors"][cname] = err
                         continue
                     out["time_s"][cname].append(dt)
+                    if save:
+                        keep = {"case": case, "draw": k, "seed": seed0 + k, "config": cname, "seconds": dt,
+                                "error": err, "truth": truth}
+                        if rec is not None:
+                            keep.update({q: rec.get(q) for q in ("support_law", "adequate", "adequacy", "params",
+                                                                 "law_scores", "chi2_reduced", "x_supports_m",
+                                                                 "stderr_kind")})
+                            keep["est"] = estimates_of(rec)
+                        with open(save, "a", encoding="utf-8") as fh:
+                            fh.write(json.dumps(keep, default=float) + "\n")
                     rows[cname].append({"error": err} if rec is None else
                                        {"est": estimates_of(rec), "adequate": rec.get("adequate"),
-                                        "success": rec.get("success")})
+                                        "success": rec.get("success"), "support_law": rec.get("support_law")})
                     if progress:
                         est = rows[cname][-1].get("est", {})
                         brief = ", ".join(f"{q} {est[q][0]:.4g} (true {truth[q]:.4g})" for q in
                                           ("kbar@100", "eta@100", "R") if q in est)
                         print(f"[{case} draw {k} {cname}] {dt:.1f} s: {err or brief}", file=sys.stderr, flush=True)
-            out["cases"][case] = {"truth": truth, "draws": rows}
+            out["cases"][case] = {"truths": truths, "draws": rows}
     return out
 
 
@@ -181,22 +215,25 @@ def summarise(res: dict) -> dict:
     """Bias, rms error, stated error and coverage per case / configuration / quantity."""
     summ: dict = {}
     for case, cd in res["cases"].items():
-        truth = cd["truth"]
+        truths = cd["truths"]
         for cname, rows in cd["draws"].items():
-            ok = [r for r in rows if "est" in r]
+            ok = [(r, t) for r, t in zip(rows, truths) if "est" in r]
             entry = {"n_draws": len(rows), "n_failed": len(rows) - len(ok),
-                     "adequate": [r.get("adequate") for r in ok]}
-            for q, tv in truth.items():
-                vals = [r["est"][q] for r in ok if q in r["est"]]
-                if not vals:
+                     "adequate": [r.get("adequate") for r, _ in ok],
+                     "laws": [r.get("support_law") for r, _ in ok]}
+            for q in truths[0]:
+                pairs = [(r["est"][q], t[q]) for r, t in ok if q in r["est"]]
+                if not pairs:
                     continue
-                v = np.array([x[0] for x in vals])
-                lo = np.array([x[1] for x in vals])
-                hi = np.array([x[2] for x in vals])
+                v = np.array([x[0][0] for x in pairs])
+                lo = np.array([x[0][1] for x in pairs])
+                hi = np.array([x[0][2] for x in pairs])
+                tv = np.array([x[1] for x in pairs])
                 rel = v / tv - 1
                 entry[q] = {"bias": float(np.mean(rel)), "rms": float(np.sqrt(np.mean(rel**2))),
                             "stated": float(np.nanmean((hi - lo) / 2 / 1.96 / abs(tv))),
-                            "covered": int(np.sum((lo <= tv) & (tv <= hi))), "n": int(v.size)}
+                            "covered": int(np.sum((lo <= tv) & (tv <= hi))), "n": int(v.size),
+                            "z_rms": float(np.sqrt(np.nanmean(((v - tv) / ((hi - lo) / 2 / 1.96)) ** 2)))}
             summ.setdefault(case, {})[cname] = entry
     return summ
 
@@ -206,40 +243,49 @@ def main(argv=None) -> int:
     p.add_argument("--draws", type=int, default=2, help="draws (seeds) per case (default 2)")
     p.add_argument("--cases", default=",".join(CASES), help=f"comma-separated subset of {','.join(CASES)}")
     p.add_argument("--old-options", default=json.dumps(OLD_OPTIONS),
-                   help="JSON of ematk update options for today's model (default {}: today's defaults)")
+                   help="JSON of ematk update options for today's model (default: %(default)s)")
     p.add_argument("--new-options", default=json.dumps(NEW_OPTIONS),
                    help="JSON of ematk update options of the new defaults (default: %(default)s)")
     p.add_argument("--seed", type=int, default=100, help="seed of the first draw")
+    p.add_argument("--randomise", action="store_true",
+                   help="draw the physics per draw too (mount parameters, R, position offsets; see case_setup)")
+    p.add_argument("--configs", default="today,new", help="comma-separated configurations to run (today, new)")
+    p.add_argument("--save", default=None, metavar="PATH",
+                   help="append one JSON line per draw and configuration (record essentials) to PATH")
     p.add_argument("--json", action="store_true", help="one JSON object")
     a = p.parse_args(argv)
     cases = [c.strip() for c in a.cases.split(",") if c.strip()]
     for c in cases:
         case_setup(c)
-    configs = {"today": json.loads(a.old_options), "new": json.loads(a.new_options)}
+    all_configs = {"today": json.loads(a.old_options), "new": json.loads(a.new_options)}
+    configs = {c.strip(): all_configs[c.strip()] for c in a.configs.split(",") if c.strip()}
     t0 = time.perf_counter()
-    res = run(cases, int(a.draws), configs, a.seed)
+    res = run(cases, int(a.draws), configs, a.seed, save=a.save, randomise=a.randomise)
     summ = summarise(res)
     med = {c: (float(np.median(v)) if v else None) for c, v in res["time_s"].items()}
-    result = {"summary": summ, "median_update_s": med, "errors": res["errors"], "draws": int(a.draws),
+    result = {"randomise": bool(a.randomise), "summary": summ, "median_update_s": med, "errors": res["errors"], "draws": int(a.draws),
               "configs": configs, "total_s": time.perf_counter() - t0,
               "load_average": os.getloadavg() if hasattr(os, "getloadavg") else None}
     if a.json:
         print(json.dumps(result, default=float))
         return 0
-    print(f"identification benchmark: {a.draws} draw(s) per case, configs {json.dumps(configs)}")
+    print(f"identification benchmark: {a.draws} draw(s) per case, configs {json.dumps(configs)}, "
+          f"physics {'random per draw' if a.randomise else 'fixed'}")
     for cname, err in res["errors"].items():
         print(f"  [{cname}] not run: {err}")
     print(f"{'case':11s} {'config':6s} {'quantity':10s} {'bias %':>9s} {'rms %':>9s} {'stated %':>9s} "
-          f"{'coverage':>9s}  adequate")
+          f"{'coverage':>9s} {'z rms':>6s}  adequate / law")
     for case, per in summ.items():
         for cname, e in per.items():
-            adequate = ",".join(str(x) for x in e["adequate"]) or "-"
+            adequate = ",".join(str(x)[0] for x in e["adequate"]) or "-"
+            adequate += " " + ",".join(str(x)[:4] for x in e["laws"])
             first = True
             for q, m in e.items():
                 if not isinstance(m, dict):
                     continue
                 print(f"{case:11s} {cname:6s} {q:10s} {100 * m['bias']:9.2f} {100 * m['rms']:9.2f} "
-                      f"{100 * m['stated']:9.3f} {m['covered']:>4d}/{m['n']:<4d}  {adequate if first else ''}")
+                      f"{100 * m['stated']:9.3f} {m['covered']:>4d}/{m['n']:<4d} {m['z_rms']:6.2f}  "
+                      f"{adequate if first else ''}")
                 first = False
             if e["n_failed"]:
                 print(f"{case:11s} {cname:6s} {e['n_failed']} of {e['n_draws']} update(s) failed")

@@ -759,7 +759,8 @@ def _law_section(result: dict) -> Section:
         bic = _num(s.get("bic"))
         rows.append([str(s.get("law", "?")), fmt(s.get("n_params")), fmt(s.get("chi2"), 6),
                      fmt(s.get("chi2_reduced")), fmt(bic, 6),
-                     fmt(None if bic is None or best is None else bic - best, 6), "chosen" if s.get("chosen") else ""])
+                     fmt(None if bic is None or best is None else bic - best, 6),
+                     "chosen" if s.get("chosen") else (f"dropped: {s['dropped']}" if s.get("dropped") else "")])
     return Section("Support law comparison", [
         Table(["law", "parameters", "chi²", "chi² / dof", "BIC", "ΔBIC", ""], rows,
               caption="Candidate support laws fitted to the same data: chi-square against the noise floor and "

@@ -53,7 +53,7 @@ from .fit import _band_mask
 from .fit import update as _fit_update
 from .isolator import LAW_NAMES, LAW_PARAMS, POSITION_RANGE_M, THEORY_NAMES, IsolatorBuilder, select_lines
 
-__all__ = ["identify_supports", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES"]
+__all__ = ["identify_supports", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES"]
 
 #: The multi-start searches kbar within this factor of the rigid-body start (the physical basin).
 BASIN_FACTOR = 10.0
@@ -86,7 +86,8 @@ class IsolatorResult:
     stderr_kind : str
         Which standard error ``params`` carries.
     law_scores : list of dict
-        Every candidate: ``law``, ``n_params``, ``chi2``, ``chi2_reduced``, ``bic``, ``chosen``.
+        Every candidate: ``law``, ``n_params``, ``chi2``, ``chi2_reduced``, ``bic``, ``chosen`` and
+        ``dropped`` (None, or why the candidate was left out of the choice: :func:`candidate_problem`).
     support_curve : dict
         ``f_hz``, ``kbar``, ``kbar_ci95``, ``eta``, ``eta_ci95``, ``k_t_n_per_m``.
     iso10846 : list of dict
@@ -155,7 +156,7 @@ class IsolatorResult:
         if len(self.law_scores) > 1:
             lines.append("law comparison (BIC = chi2 + n_params ln n_values; smallest chosen):")
             for s in self.law_scores:
-                mark = " <- chosen" if s["chosen"] else ""
+                mark = " <- chosen" if s["chosen"] else (f" (dropped: {s['dropped']})" if s.get("dropped") else "")
                 lines.append(f"  {s['law']:<11s} n_params {s['n_params']:2d}  chi2/dof {s['chi2_reduced']:9.4g}  "
                              f"BIC {s['bic']:.6g}{mark}")
         lines.append(f"supports: x1 = {self.x_supports_m[0]:.5f} m, x2 = {self.x_supports_m[1]:.5f} m")
@@ -255,13 +256,50 @@ def _fallback_curves(builder, law, law_cov, vec_names, f_lo, f_hi):
     return curve, rows
 
 
-def _law_start(law: str, base: Mapping[str, float], builder: IsolatorBuilder, f1: float) -> dict[str, float]:
-    """Start of a law from the hysteretic fit ``base`` (kbar, gamma, R, x1, x2)."""
+def band_centre(f: np.ndarray, data: np.ndarray) -> float:
+    """Geometric centre [Hz] of the resonances of a measured FRF (of its band without peaks).
+
+    Parameters
+    ----------
+    f : ndarray, shape (n_f,)
+        Lines [Hz], > 0.
+    data : ndarray, complex, shape (n_f, n_out, n_in)
+        Measured FRF.
+
+    Returns
+    -------
+    float
+        ``exp(mean(ln f_peak))`` of the picked resonances, else ``sqrt(f_min f_max)`` [Hz].
+    """
+    from .start import pick_peaks
+
+    f = np.asarray(f, dtype=float)
+    try:
+        fp, _ = pick_peaks(f, np.asarray(data), n_max=40)
+    except Exception:  # noqa: BLE001 - no peak picking possible (too few lines): the band's centre
+        fp = np.zeros(0)
+    fp = np.asarray(fp, dtype=float)
+    fp = fp[np.isfinite(fp) & (fp > 0)]
+    if fp.size:
+        return float(np.exp(np.mean(np.log(fp))))
+    return float(np.sqrt(max(f[0], 1e-3) * f[-1]))
+
+
+def _law_start(law: str, base: Mapping[str, float], builder: IsolatorBuilder, f1: float,
+               f_centre: float | None = None) -> dict[str, float]:
+    """Start of a law from the hysteretic fit ``base`` (kbar, gamma, R, x1, x2).
+
+    Viscous: ``c = gamma k0 / omega_c`` at the band centre ``f_centre`` [Hz]
+    (:func:`band_centre`, default ``f1``), the damping coefficient with the
+    hysteretic loss factor there (``eta = omega c / k0``), so the viscous
+    loss factor runs through the hysteretic one in the middle of the
+    resonances that carry the chi-square.
+    """
     out = {k: base[k] for k in ("kbar", "R", "x1", "x2") if k in base}
     gamma = float(np.clip(base.get("gamma", 0.1), 0.01, 0.5))
     k0 = float(base["kbar"]) * float(builder.beam.flexural_stiffness_scale)
     if law == "viscous":
-        out["c"] = gamma * k0 / (2 * np.pi * f1)
+        out["c"] = gamma * k0 / (2 * np.pi * float(f_centre if f_centre else f1))
     elif law == "fractional":
         from ..beam.laws import FractionalLaw, fractional_eta_max
 
@@ -276,6 +314,47 @@ def _law_start(law: str, base: Mapping[str, float], builder: IsolatorBuilder, f1
     else:
         out["gamma"] = gamma
     return out
+
+
+#: A law parameter (or kbar) whose standard error exceeds this fraction of its value is not determined by
+#: the data: a candidate law with one is dropped from the law choice (``law_scores[i]["dropped"]``).
+REL_STDERR_MAX = 0.5
+
+
+def candidate_problem(r: Any, law: str) -> str | None:
+    """Why a fitted candidate law cannot be the identified one (``None``: it can).
+
+    Parameters
+    ----------
+    r : ematk.update.UpdateResult
+        The candidate's fit.
+    law : str
+        Its law name (:data:`~ematk.update.isolator.LAW_PARAMS`).
+
+    Returns
+    -------
+    str or None
+        ``"no convergence: ..."`` when the least-squares polish did not converge
+        or could not estimate its error bars (a singular or ill-conditioned
+        curvature: the data do not fix the parameters); ``"not identifiable:
+        ..."`` when a law parameter or kbar has no finite standard error or
+        one above :data:`REL_STDERR_MAX` of its value.
+    """
+    mr = getattr(r, "minimizer_result", None)
+    if mr is not None and not (bool(getattr(mr, "success", True)) and bool(getattr(mr, "errorbars", True))):
+        if bool(getattr(mr, "aborted", False)) or getattr(mr, "ier", None) == -1:
+            return f"no convergence: the polish reached its evaluation limit ({getattr(mr, 'nfev', '?')} evaluations)"
+        return f"no convergence: {getattr(r, 'message', '') or 'the polish did not converge'}"
+    for n in ("kbar",) + tuple(LAW_PARAMS.get(law, ())):
+        if n not in getattr(r, "var_names", ()):
+            continue
+        v, se = float(r.values[n]), r.stderr.get(n)
+        if se is None or not np.isfinite(se):
+            return f"not identifiable: no finite standard error of {n}"
+        if abs(v) > 0 and float(se) > REL_STDERR_MAX * abs(v):
+            return (f"not identifiable: {n} = {v:.4g} +- {float(se):.2g} "
+                    f"({100 * float(se) / abs(v):.0f} % > {100 * REL_STDERR_MAX:.0f} %)")
+    return None
 
 
 def identify_supports(
@@ -412,6 +491,7 @@ def identify_supports(
         weight = coherence_weights(np.broadcast_to(frf.coherence, frf.shape)[bmask], d_b.shape)
     sv = builder.start_values(f_b, d_b, weight)
     f1 = builder.f_ref
+    f_centre = band_centre(f_b, d_b)
     common = dict(objective=objective_t, band=tuple(band) if band is not None else None, lines=lines,
                   coherence_weighting=coherence_weighting, progress=progress, modal_table=False,
                   leakage_floor=True)
@@ -439,7 +519,7 @@ def identify_supports(
                                        max=min(params["kbar"].max, kb * BASIN_FACTOR))
                 gs = global_stage
             else:
-                start = _law_start(law, fits["hysteretic"].values, b, f1)
+                start = _law_start(law, fits["hysteretic"].values, b, f1, f_centre)
                 gs = None
             res = update(frf, b, params, start=start, global_stage=gs, n_starts=n_starts, adequacy=False,
                          band_split=0, model_frf_lines="fit", max_nfev=max_nfev_per_param * (len(params) + 1),
@@ -454,20 +534,34 @@ def identify_supports(
             n_values = r.chi2_dof + k
             bic = float(r.chi2_total + k * math.log(max(n_values, 2)))
             scores.append({"law": law, "n_params": k, "chi2": float(r.chi2_total),
-                           "chi2_reduced": float(r.chi2_reduced), "bic": bic, "chosen": False})
-        best = min(scores, key=lambda s: s["bic"] if np.isfinite(s["bic"]) else np.inf)
-        best["chosen"] = True
-        law = best["law"]
-        b = builders[law]
-        r = fits[law]
-        if adequacy:
+                           "chi2_reduced": float(r.chi2_reduced), "bic": bic, "chosen": False,
+                           "dropped": candidate_problem(r, law) if len(laws) > 1 else None})
+        # the smallest BIC among the candidates whose parameters the data determine; a candidate that fails
+        # (no convergence, parameters not identifiable) is dropped with the reason in law_scores and the
+        # next one tried; when every one fails, the smallest BIC is kept (and the result says it failed)
+        order = sorted(scores, key=lambda s: s["bic"] if np.isfinite(s["bic"]) else np.inf)
+        viable = [s for s in order if not s["dropped"]]
+        best = viable[0] if viable else order[0]
+        while True:
+            law = best["law"]
+            b = builders[law]
+            r = fits[law]
+            if not adequacy:
+                break
             p2 = r.params.copy()
             r2 = update(frf, b, p2, start=None, global_stage=None, adequacy=True, band_split=band_split,
                         max_nfev=4 * (len(r.var_names) + 1), runaway_reference=dict(sv), **common)
-            # the polish from the optimum cannot end worse than it started: r2 is the chosen law's result,
-            # with the adequacy verdict and the model FRFs at every line
+            # the polish from the optimum: r2 is the chosen law's result, with the adequacy verdict and the
+            # model FRFs at every line
             r2.start_values = dict(r.start_values) or dict(sv)
             r = r2
+            why = candidate_problem(r2, law) if len(laws) > 1 and viable else None
+            rest = [s for s in viable if s is not best and not s["dropped"]]
+            if why is None or not rest:
+                break
+            best["dropped"] = why
+            best = rest[0]
+        best["chosen"] = True
     wmsgs.extend(r.warnings)
     names = list(r.var_names)
     cov = r.covariance if r.covariance is not None else np.diag(
