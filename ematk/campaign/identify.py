@@ -309,10 +309,11 @@ def identify(
         "poor_fit": bool(result.poor_fit),
         "nfev": int(result.nfev),
         "wall_time": float(result.wall_time),
-        "params": {
-            n: {"value": _num(result.values[n]), "stderr": _num(result.stderr.get(n))}
+        "params": {  # the identification's stated errors (with the model-error term when there is one)
+            n: {"value": _num(result.values[n]), "stderr": _num((iso.params.get(n) or {}).get("stderr"))}
             for n in result.var_names
         },
+        "model_error_stderr": _json_safe(iso.model_error_stderr),
         "fixed": {n: _num(v) for n, v in result.values.items() if n not in result.var_names},
         "frac": _num(result.frac_mean),
         "frac_min": _num(frac_min),

@@ -177,7 +177,7 @@ def band_split(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], pa
     -------
     dict
         ``edges_hz``, ``sub_bands`` (per sub-band: ``values``, ``stderr``,
-        ``chi2_reduced``, ``nfev``), ``z`` (``{name: largest |d| / sqrt(s1^2 + s2^2)}``
+        ``names`` and ``cov`` (their covariance, natural units, or None), ``chi2_reduced``, ``nfev``), ``z`` (``{name: largest |d| / sqrt(s1^2 + s2^2)}``
         over sub-band pairs), ``ok`` and ``nfev`` (total evaluations).
     """
     from scipy.optimize import least_squares
@@ -231,11 +231,14 @@ def band_split(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], pa
                 brow = np.concatenate([np.concatenate([b.real.ravel(), b.imag.ravel()]) for b in bias])
                 cov = cov + bias_covariance(J, np.nan_to_num(brow), line_clusters(f_sub, g)[line_index(shapes)])
             se = np.sqrt(np.maximum(np.diag(cov), 0.0)) * scale
+            cov_nat = (cov * np.outer(scale, scale)).tolist()
         except np.linalg.LinAlgError:
             se = np.full(len(var_names), np.nan)
+            cov_nat = None
         subs.append({"f_min": float(a), "f_max": float(b),
                      "values": {n: float(v) for n, v in zip(var_names, sol.x * scale)},
                      "stderr": {n: float(s) for n, s in zip(var_names, se)},
+                     "names": list(var_names), "cov": cov_nat,
                      "chi2_reduced": red, "nfev": int(counter[0])})
     z = {}
     for n in var_names:

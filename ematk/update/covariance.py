@@ -28,9 +28,11 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["bias_covariance", "jacobian", "line_index", "line_clusters", "sandwich_covariance", "honest_covariance",
+__all__ = ["bias_covariance", "model_error_covariance", "MODEL_ERROR_QUANTILE", "jacobian", "line_index", "line_clusters", "sandwich_covariance", "honest_covariance",
            "N_CLUSTERS_MIN", "CLUSTERS_PER_PARAM"]
 
+#: Quantile of the band-split spread test of :func:`model_error_covariance`.
+MODEL_ERROR_QUANTILE = 0.99
 #: Least number of line clusters of the sandwich, and clusters per fitted parameter.
 N_CLUSTERS_MIN = 24
 CLUSTERS_PER_PARAM = 6
@@ -189,3 +191,95 @@ def bias_covariance(J: np.ndarray, bias: np.ndarray, clusters: np.ndarray) -> np
     S = np.zeros((labels.size, J.shape[1]))
     np.add.at(S, inv, J * b[:, None])
     return Ainv @ (S.T @ S) @ Ainv
+
+
+def model_error_covariance(sub_bands: Sequence[Mapping], names: Sequence[str], values: Mapping[str, float],
+                           cov: np.ndarray) -> np.ndarray:
+    """Covariance of the model error from the band-split inconsistency (a Hausman-type estimate).
+
+    ``model_error_covariance(sub_bands, names, values, cov)``
+
+    A model that is the data's gives sub-band estimates ``p_k`` that differ from
+    the full-band one ``p`` by noise only: ``E[d_k d_k^T] = C_k - C`` for
+    ``d_k = p_k - p`` (the full-band estimate is the more efficient, nested
+    one).  A law that cannot follow the data's frequency dependence moves the
+    sub-band optima further; the excess, averaged over the sub-bands,
+
+        ``M = V^(1/2) U diag(lam_i - 1) U^T V^(1/2)`` over the directions where
+        ``lam_i`` (the eigenvalues of ``V^(-1/2) mean_k(d_k d_k^T) V^(-1/2)``,
+        ``V = mean_k (C_k - C)``, about 1 for noise alone) exceeds the 0.99
+        quantile of chi-square with ``K - 1`` dof over ``K - 1``
+        (:data:`MODEL_ERROR_QUANTILE`; a significance test per direction, so
+        that the noisy estimate from a few sub-bands adds nothing where the
+        spread is noise), computed in the frame whitened by ``C`` (the
+        parameters' units do not mix),
+
+    estimates the spread of the parameters that the choice of band alone makes:
+    the part of the error that the noise-based (sandwich) covariance ignores,
+    because it measures the scatter about the model's best approximation, not
+    about the truth.  With an adequate model ``M`` is about zero.
+
+    Parameters
+    ----------
+    sub_bands : sequence of dict
+        :func:`ematk.update.adequacy.band_split` ``sub_bands`` (``values``,
+        ``names``, ``cov`` in natural units).
+    names : sequence of str
+        Parameters of ``cov`` (rows of the result); names absent from the
+        sub-band fits (e.g. positions held there) get zero rows.
+    values : mapping
+        Full-band estimates.
+    cov : ndarray, shape (n, n)
+        Full-band (stated) covariance of ``names``.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        ``M`` (zeros with fewer than two usable sub-bands).
+    """
+    from scipy.stats import chi2 as chi2_dist
+
+    names = list(names)
+    n = len(names)
+    out = np.zeros((n, n))
+    subs = [s for s in sub_bands if s.get("cov") is not None and s.get("names")]
+    if len(subs) < 2:
+        return out
+    sn = [m for m in subs[0]["names"] if m in names]
+    if not sn or any([m for m in s["names"] if m in names] != sn for s in subs):
+        return out
+    idx = [names.index(m) for m in sn]
+    C = np.asarray(cov, dtype=float)[np.ix_(idx, idx)]
+    D = np.zeros((len(sn), len(sn)))
+    V = np.zeros((len(sn), len(sn)))
+    for s in subs:
+        pos = [list(s["names"]).index(m) for m in sn]
+        Ck = np.asarray(s["cov"], dtype=float)[np.ix_(pos, pos)]
+        d = np.array([float(s["values"][m]) - float(values[m]) for m in sn])
+        if not (np.all(np.isfinite(d)) and np.all(np.isfinite(Ck))):
+            return out
+        D += np.outer(d, d)
+        V += Ck - C
+    D /= len(subs)
+    V /= len(subs)
+    # unit-free: the frame whitened by C (the parameters' units do not mix)
+    try:
+        G = np.linalg.cholesky(0.5 * (C + C.T))
+    except np.linalg.LinAlgError:
+        G = np.diag(np.sqrt(np.maximum(np.diag(C), 1e-300)))
+    Gi = np.linalg.inv(G)
+    Dw = Gi @ D @ Gi.T
+    lv, Uv = np.linalg.eigh(0.5 * (Gi @ V @ Gi.T + (Gi @ V @ Gi.T).T))
+    lv = np.maximum(lv, 1e-6 * max(float(lv.max()), 1.0))  # the noise of d, at least a trace of C
+    Vh = (Uv * np.sqrt(lv)) @ Uv.T
+    Vhi = (Uv / np.sqrt(lv)) @ Uv.T
+    T = Vhi @ Dw @ Vhi
+    lam, U = np.linalg.eigh(0.5 * (T + T.T))
+    # directions where the sub-band spread is significant against its noise (chi-square, K - 1 dof, 0.99):
+    # there the excess (lam - 1) V is the model error; elsewhere the spread is noise and adds nothing
+    k = max(len(subs) - 1, 1)
+    thr = float(chi2_dist.ppf(MODEL_ERROR_QUANTILE, k)) / k
+    keep = np.where(lam > thr, lam - 1.0, 0.0)
+    Mk = G @ (Vh @ (U * keep) @ U.T @ Vh) @ G.T
+    out[np.ix_(idx, idx)] = 0.5 * (Mk + Mk.T)
+    return out

@@ -48,6 +48,7 @@ import numpy as np
 
 from ..errors import UpdateError
 from ..frf import FRF
+from .covariance import model_error_covariance
 from .diagnostics import UpdateWarning
 from .fit import _band_mask
 from .fit import update as _fit_update
@@ -96,6 +97,9 @@ class IsolatorResult:
     adequacy : dict or None
     fit_lines : int
         Lines fitted.
+    model_error_stderr : dict or None
+        ``{name: sqrt(M_ii)}`` of the band-split model-error term included in
+        ``params``' errors and the curve bands (None when it is zero or not estimated).
     wall_time : float
         [s]
     """
@@ -118,6 +122,7 @@ class IsolatorResult:
     fit_lines: int
     wall_time: float
     warnings: list[str] = field(default_factory=list)
+    model_error_stderr: dict[str, float] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The identification keys of the ``ematk update --json`` object (JSON-ready apart from NaN)."""
@@ -129,6 +134,7 @@ class IsolatorResult:
             "x_supports_m": [float(x) for x in self.x_supports_m],
             "params": self.params,
             "stderr_kind": self.stderr_kind,
+            "model_error_stderr": self.model_error_stderr,
             "law": self.law.to_dict(),
             "law_vector_names": list(self.law_vector_names),
             "law_cov": np.asarray(self.law_cov, float).tolist(),
@@ -386,6 +392,7 @@ def identify_supports(
     vary: Sequence[str] | None = None,
     max_nfev_per_param: int = 25,
     beam: Any = None,
+    model_error_term: bool = True,
 ) -> IsolatorResult:
     """Identify the supports of the beam from one measured FRF (see the module notes).
 
@@ -439,6 +446,10 @@ def identify_supports(
         Evaluation limit of each law's polish, per parameter (+1).
     beam : ematk.beam.Beam, optional
         The beam (default :meth:`ematk.beam.Beam.paper`).
+    model_error_term : bool
+        Add the band-split model-error covariance
+        (:func:`~ematk.update.covariance.model_error_covariance`) to the stated
+        one (needs ``adequacy`` and ``band_split >= 2``).
 
     Returns
     -------
@@ -566,12 +577,25 @@ def identify_supports(
     names = list(r.var_names)
     cov = r.covariance if r.covariance is not None else np.diag(
         [(r.stderr.get(n) or 0.0) ** 2 for n in names])
+    cov = 0.5 * (np.asarray(cov, float) + np.asarray(cov, float).T)
+    stderr_kind = r.stderr_kind
+    stderr = {n: r.stderr.get(n) for n in names}
+    model_error = None
+    split = ((r.adequacy or {}).get("checks") or {}).get("band_split") if r.adequacy else None
+    if model_error_term and split and split.get("sub_bands"):
+        M = model_error_covariance(split["sub_bands"], names, r.values, cov)
+        if np.any(M > 0):
+            cov = cov + M
+            sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
+            stderr = {n: (None if stderr.get(n) is None else float(v)) for n, v in zip(names, sd)}
+            model_error = {n: float(np.sqrt(max(M[i, i], 0.0))) for i, n in enumerate(names)}
+            stderr_kind += "; plus the band-split model-error term (sub-band spread beyond noise)"
     lawobj = b.law(r.values)
     Jl, vec_names = b.law_jacobian(names)
     law_cov = Jl @ cov @ Jl.T
     law_cov = 0.5 * (law_cov + law_cov.T)
     x_sup = [float(r.values.get("x1", b.x_supports[0])), float(r.values.get("x2", b.x_supports[1]))]
-    params = {n: {"value": float(r.values[n]), "stderr": (None if r.stderr.get(n) is None else float(r.stderr[n]))}
+    params = {n: {"value": float(r.values[n]), "stderr": (None if stderr.get(n) is None else float(stderr[n]))}
               for n in names}
     f_fit = f_b[lines]
     cov = 0.5 * (np.asarray(cov, float) + np.asarray(cov, float).T)
@@ -582,9 +606,10 @@ def identify_supports(
                           R=float(r.values["R"]), var_R=var_R)
     return IsolatorResult(
         update=r, builder=b, support_law=law, beam_theory=theory, law=lawobj, law_cov=law_cov,
-        law_vector_names=list(vec_names), x_supports_m=x_sup, params=params, stderr_kind=r.stderr_kind,
+        law_vector_names=list(vec_names), x_supports_m=x_sup, params=params, stderr_kind=stderr_kind,
         law_scores=scores, support_curve=curve, iso10846=rows, adequate=r.adequate, adequacy=r.adequacy,
         fit_lines=int(lines.sum()), wall_time=time.perf_counter() - t0, warnings=wmsgs,
+        model_error_stderr=model_error,
     )
 
 
