@@ -211,6 +211,32 @@ def run(cases, draws: int, configs: dict, seed0: int = 100, progress: bool = Tru
     return out
 
 
+def load_saved(paths) -> dict:
+    """The :func:`run` structure from the lines of earlier ``--save`` runs (one line per draw and config)."""
+    out: dict = {"cases": {}, "time_s": {}, "errors": {}}
+    seen = set()
+    for path in paths:
+        with open(path, encoding="utf-8") as fh:
+            for line in fh:
+                d = json.loads(line)
+                key = (d["case"], d["seed"], d["config"])
+                if key in seen:
+                    continue
+                seen.add(key)
+                cd = out["cases"].setdefault(d["case"], {"truths": {}, "draws": {}})
+                cd["truths"][d["seed"]] = d["truth"]
+                row = {"error": d["error"]} if d.get("error") else {
+                    "est": {q: tuple(v) for q, v in d["est"].items()}, "adequate": d.get("adequate"),
+                    "support_law": d.get("support_law")}
+                cd["draws"].setdefault(d["config"], {})[d["seed"]] = row
+                out["time_s"].setdefault(d["config"], []).append(d["seconds"])
+    for cd in out["cases"].values():
+        seeds = sorted(cd["truths"])
+        cd["truths"] = [cd["truths"][k] for k in seeds]
+        cd["draws"] = {c: [rows.get(k, {"error": "not run"}) for k in seeds] for c, rows in cd["draws"].items()}
+    return out
+
+
 def summarise(res: dict) -> dict:
     """Bias, rms error, stated error and coverage per case / configuration / quantity."""
     summ: dict = {}
@@ -252,6 +278,8 @@ def main(argv=None) -> int:
     p.add_argument("--configs", default="today,new", help="comma-separated configurations to run (today, new)")
     p.add_argument("--save", default=None, metavar="PATH",
                    help="append one JSON line per draw and configuration (record essentials) to PATH")
+    p.add_argument("--from-saved", nargs="+", default=None, metavar="PATH",
+                   help="summarise the lines of earlier --save runs instead of running (e.g. runs per case in parallel)")
     p.add_argument("--json", action="store_true", help="one JSON object")
     a = p.parse_args(argv)
     cases = [c.strip() for c in a.cases.split(",") if c.strip()]
@@ -260,25 +288,30 @@ def main(argv=None) -> int:
     all_configs = {"today": json.loads(a.old_options), "new": json.loads(a.new_options)}
     configs = {c.strip(): all_configs[c.strip()] for c in a.configs.split(",") if c.strip()}
     t0 = time.perf_counter()
-    res = run(cases, int(a.draws), configs, a.seed, save=a.save, randomise=a.randomise)
+    if a.from_saved:
+        res = load_saved(a.from_saved)
+        configs = {c: all_configs.get(c, {}) for c in res["time_s"]}
+    else:
+        res = run(cases, int(a.draws), configs, a.seed, save=a.save, randomise=a.randomise)
     summ = summarise(res)
     med = {c: (float(np.median(v)) if v else None) for c, v in res["time_s"].items()}
-    result = {"randomise": bool(a.randomise), "summary": summ, "median_update_s": med, "errors": res["errors"], "draws": int(a.draws),
-              "configs": configs, "total_s": time.perf_counter() - t0,
+    result = {"randomise": bool(a.randomise), "summary": summ, "median_update_s": med, "errors": res["errors"],
+              "draws": int(a.draws), "configs": configs, "total_s": time.perf_counter() - t0,
               "load_average": os.getloadavg() if hasattr(os, "getloadavg") else None}
     if a.json:
         print(json.dumps(result, default=float))
         return 0
-    print(f"identification benchmark: {a.draws} draw(s) per case, configs {json.dumps(configs)}, "
-          f"physics {'random per draw' if a.randomise else 'fixed'}")
+    print(f"identification benchmark: {a.draws if not a.from_saved else 'saved'} draw(s) per case, configs "
+          f"{json.dumps(configs)}, physics {'random per draw' if a.randomise else 'fixed'}")
     for cname, err in res["errors"].items():
         print(f"  [{cname}] not run: {err}")
     print(f"{'case':11s} {'config':6s} {'quantity':10s} {'bias %':>9s} {'rms %':>9s} {'stated %':>9s} "
           f"{'coverage':>9s} {'z rms':>6s}  adequate / law")
     for case, per in summ.items():
         for cname, e in per.items():
-            adequate = ",".join(str(x)[0] for x in e["adequate"]) or "-"
-            adequate += " " + ",".join(str(x)[:4] for x in e["laws"])
+            adequate = "".join(str(x)[0] for x in e["adequate"]) or "-"
+            laws = [str(x)[:4] for x in e["laws"]]
+            adequate += " " + ", ".join(f"{lw} {laws.count(lw)}" for lw in sorted(set(laws)))
             first = True
             for q, m in e.items():
                 if not isinstance(m, dict):

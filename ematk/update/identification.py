@@ -340,16 +340,19 @@ def candidate_problem(r: Any, law: str) -> str | None:
     Returns
     -------
     str or None
-        ``"no convergence: ..."`` when the least-squares polish did not converge
-        or could not estimate its error bars (a singular or ill-conditioned
-        curvature: the data do not fix the parameters); ``"not identifiable:
-        ..."`` when a law parameter or kbar has no finite standard error or
-        one above :data:`REL_STDERR_MAX` of its value.
+        ``"no convergence: ..."`` when the least-squares polish failed or
+        could not estimate its error bars (a singular or ill-conditioned
+        curvature: the data do not fix the parameters) other than by reaching
+        its evaluation limit; ``"not identifiable: ..."`` when a law parameter
+        or kbar has no finite standard error (the stated, sandwich one) or one
+        above :data:`REL_STDERR_MAX` of its value.
     """
     mr = getattr(r, "minimizer_result", None)
-    if mr is not None and not (bool(getattr(mr, "success", True)) and bool(getattr(mr, "errorbars", True))):
-        if bool(getattr(mr, "aborted", False)) or getattr(mr, "ier", None) == -1:
-            return f"no convergence: the polish reached its evaluation limit ({getattr(mr, 'nfev', '?')} evaluations)"
+    aborted = mr is not None and (bool(getattr(mr, "aborted", False)) or getattr(mr, "ier", None) == -1)
+    # a polish stopped at its evaluation limit is judged by its parameters' errors (below): its chi-square
+    # only overstates the optimum's, so a candidate that wins the BIC choice that way would win it converged
+    if mr is not None and not aborted and not (bool(getattr(mr, "success", True))
+                                               and bool(getattr(mr, "errorbars", True))):
         return f"no convergence: {getattr(r, 'message', '') or 'the polish did not converge'}"
     for n in ("kbar",) + tuple(LAW_PARAMS.get(law, ())):
         if n not in getattr(r, "var_names", ()):

@@ -31,6 +31,12 @@ def test_candidate_problem_names_the_reason():
     why = candidate_problem(_result(errorbars=False, message="Could not estimate error-bars."), "fractional")
     assert why.startswith("no convergence") and "error-bars" in why
     assert candidate_problem(_result(success=False), "hysteretic").startswith("no convergence")
+    # stopped at the evaluation limit (lmfit: aborted, ier -1, no error bars): judged by the stated errors
+    stopped = _result(success=False, errorbars=False, message="Fit aborted")
+    stopped.minimizer_result.aborted = True
+    assert candidate_problem(stopped, "fractional") is None
+    stopped.stderr = dict(stopped.stderr, tau=2 * stopped.values["tau"])
+    assert candidate_problem(stopped, "fractional").startswith("not identifiable")
     vals = {"kbar": 34.0, "d": 3.0, "tau": 6e-5, "alpha": 0.45, "R": 5.0}
     se = {n: 0.01 * abs(v) for n, v in vals.items()}
     se["tau"] = 1.01 * REL_STDERR_MAX * vals["tau"]
