@@ -3,36 +3,50 @@
 Usage::
 
     ./run python benchmarks/bench_update.py                 # 2 draws per case, both configurations
-    ./run python benchmarks/bench_update.py --draws 10      # the coverage study
+    ./run python benchmarks/bench_update.py --configs new --randomise --draws 10 \
+        --cases own,power,fractional,offsets,mass --save runs.jsonl          # the coverage study
+    ./run python benchmarks/bench_update.py --from-saved a.jsonl b.jsonl     # summarise saved runs
     ./run python benchmarks/bench_update.py --cases own,fractional --json
-    ./run python benchmarks/bench_update.py --new-options '{"theory": "timoshenko", "support_law": "auto"}'
+    ./run python benchmarks/bench_update.py --new-options '{"support_law": "fractional"}'
 
 Data: :func:`ematk.virtual_test.virtual_fig4_frf` (the whole virtual test:
 time records, hammer pulses, noise, 4 g roving accelerometer, exponential
 window tau = 0.2 s, H1 of 8 impacts, Fig. 4 channels, 1-3600 Hz), solved by
-the independent continuous-beam solver, one seed per draw.  Cases:
+the independent continuous-beam solver (:mod:`ematk.virtual_beam`), one seed
+per draw.  Cases (all on a Timoshenko beam, a real beam, except ``euler``):
 
 =========== =============================================================
-own         Euler beam, hysteretic kbar=45 R=7 gamma=0.12, declared positions (the model's own)
-power       power-law mount kbar = 45 (f/100)^0.08, eta = 0.12 (f/100)^0.1, Euler, R=7
-fractional  fractional Zener mounts (the measurement set's law), Timoshenko beam, R=5
+euler       Euler beam, hysteretic mounts (the paper model's own data)
+own         hysteretic mounts kbar=45 R=7 gamma=0.12 (the new defaults' own family)
+power       power-law mount kbar = 45 (f/100)^0.08, eta = 0.12 (f/100)^0.1 (a bands law that
+            follows none of the candidate laws)
+fractional  fractional Zener mounts (the measurement set's law), R=5
 offsets     as ``own`` with the mounts +2 mm / -2 mm off the declared positions
 mass        as ``own`` with a 6 g accelerometer while the file says 4 g
 =========== =============================================================
 
+``--randomise`` draws the physics per draw as well (:func:`case_setup`): kbar
+U(30, 60), gamma U(0.08, 0.16), R U(4, 8), offsets U(-1, 1) mm (``offsets``:
+1.5-2.5 mm of random sign), power-law exponents U(0.04, 0.12) / U(0.05, 0.15),
+fractional k0 x U(0.7, 1.4), d U(2, 4), tau x e^U(-1, 1), alpha U(0.35, 0.6):
+the coverage is then over draws of the physics, not only of the noise.
+
 Each case is identified with two option sets, side by side: ``today``
-(Euler, hysteretic, fixed positions: ``ematk update``'s options before issue
-14, ``--old-options``) and ``new`` (``--new-options``, default the issue's
-new defaults by the option names of ``ematk update --help``; until
-``ematk.update`` has them the configuration reports the error and is
-skipped).  Compared quantities: kbar and eta at 100, 300 and 1000 Hz (from
-the JSON ``support_curve`` with its ``kbar_ci95`` / ``eta_ci95`` when present,
-else the constant ``params`` kbar, gamma with +-1.96 stderr) and R (constant
-laws).  Printed per case, configuration and quantity: the bias (mean
-relative error over draws), the rms relative error, the stated error (mean
-relative half-width of the 95 % interval / 1.96), the coverage (draws whose
-95 % interval holds the truth) and ``adequate``; and per configuration the
-median time per update [s] (its ratio to ``today``'s in the same run).
+(``--theory euler --support-law hysteretic --fixed-positions``: ``ematk
+update``'s model before issue 14, ``--old-options``) and ``new`` (``ematk
+update``'s defaults: Timoshenko, law by BIC, positions fitted;
+``--new-options``).  Compared quantities: kbar and eta at 100, 300 and 1000 Hz
+(from the JSON ``support_curve`` with its ``kbar_ci95`` / ``eta_ci95``) and R.
+Printed per case, configuration and quantity: the bias (mean relative error
+over draws), the rms relative error, the stated error (mean relative
+half-width of the 95 % interval / 1.96), the coverage (draws whose 95 %
+interval holds the truth), ``z rms`` (rms of error / stated error: 1 for
+calibrated intervals, below 1 for conservative ones), ``adequate`` per draw
+and the chosen laws; and per configuration the median time per update [s].
+
+Measured (2026-12-21, branch h-cover, load average 10-12 on the shared 2-core
+machine; a draw = virtual test + update took 35-60 s wall), new defaults,
+``--randomise``: see the table in ``docs/identification.md`` ("Coverage").
 
 BLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1``): small matrices,
 shared machine.  The default run (2 draws x 5 cases x 2 configurations) takes
