@@ -245,9 +245,10 @@ def load_saved(paths) -> dict:
                 cd["draws"].setdefault(d["config"], {})[d["seed"]] = row
                 out["time_s"].setdefault(d["config"], []).append(d["seconds"])
     for cd in out["cases"].values():
-        seeds = sorted(cd["truths"])
-        cd["truths"] = [cd["truths"][k] for k in seeds]
-        cd["draws"] = {c: [rows.get(k, {"error": "not run"}) for k in seeds] for c, rows in cd["draws"].items()}
+        # per configuration its own draws (a configuration run on fewer seeds is not counted as failing)
+        cd["truths_by_config"] = {c: [cd["truths"][k] for k in sorted(rows)] for c, rows in cd["draws"].items()}
+        cd["draws"] = {c: [rows[k] for k in sorted(rows)] for c, rows in cd["draws"].items()}
+        cd["truths"] = [cd["truths"][k] for k in sorted(cd["truths"])]
     return out
 
 
@@ -255,8 +256,8 @@ def summarise(res: dict) -> dict:
     """Bias, rms error, stated error and coverage per case / configuration / quantity."""
     summ: dict = {}
     for case, cd in res["cases"].items():
-        truths = cd["truths"]
         for cname, rows in cd["draws"].items():
+            truths = cd.get("truths_by_config", {}).get(cname, cd["truths"])
             ok = [(r, t) for r, t in zip(rows, truths) if "est" in r]
             entry = {"n_draws": len(rows), "n_failed": len(rows) - len(ok),
                      "adequate": [r.get("adequate") for r, _ in ok],
