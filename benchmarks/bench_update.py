@@ -44,9 +44,26 @@ interval holds the truth), ``z rms`` (rms of error / stated error: 1 for
 calibrated intervals, below 1 for conservative ones), ``adequate`` per draw
 and the chosen laws; and per configuration the median time per update [s].
 
-Measured (2026-12-21, branch h-cover, load average 10-12 on the shared 2-core
-machine; a draw = virtual test + update took 35-60 s wall), new defaults,
-``--randomise``: see the table in ``docs/identification.md`` ("Coverage").
+Measured 2026-12-21 (branch h-cover, load average 10-14 on the shared 2-core
+machine, one process per case; a draw = virtual test + update took 1-3 min
+wall), new defaults, ``--randomise``, 16 draws per case (seeds 110-117,
+120-127); coverage of the 95 % intervals of kbar@100/300/1000, eta@100/300/1000
+and R, z rms in brackets:
+
+=========== ========== ==================================================== ==========
+case        adequate   coverage                                             z rms
+=========== ========== ==================================================== ==========
+own         16/16 true 16/16 every quantity                                 0.18-0.51
+fractional  16/16 true 16/16 every quantity                                 0.21-0.30
+offsets     16/16 true 16/16 every quantity                                 0.13-0.29
+mass        16/16 false 16/16 every quantity (the warning names the mass)   0.04-0.48
+power       16/16 false kbar 9, 4, 3; eta 9, 14, 2; R 5 (of 16)             1.2-27
+=========== ========== ==================================================== ==========
+
+``power`` (a mount none of the candidate laws follows) is not covered: the
+bias of the law family, see ``docs/identification.md`` ("Coverage").
+``today`` on the same data (2 draws per case): errors 2-430 %, stated
+20-24000 %, ``adequate: false`` in every draw.
 
 BLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1``): small matrices,
 shared machine.  The default run (2 draws x 5 cases x 2 configurations) takes
