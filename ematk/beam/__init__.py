@@ -16,8 +16,9 @@ Modules
 ``fe``      finite-element model (Eqs. 38-41); ``rigid`` Section 5; ``sweep`` mode tracking
             (:class:`ModeSweep`, old name ``SweepResult``).
 ``modes_api`` the :class:`Modes` interface of exact, FE and rigid-bar results (``lambda2``,
-            ``f_hz``, ``eta``, ``n_modes``, ``shapes(x)`` -> ``(n_modes, n_x)`` each) and the
-            count vocabulary ``n_modes=`` / ``n_elements=`` (``n=`` kept as an alias).
+            ``f_hz``, ``eta``, ``n_modes``, ``shapes(x)`` -> :class:`ModeShapes` ``(u, w, slope)``,
+            ``(n_modes, n_x)`` each) and the count vocabulary ``n_modes=`` / ``n_elements=``
+            (``n=`` kept as an alias).
 ``theory``  :class:`BeamTheory` (Euler / Timoshenko / shear-only / rotary-only), closed-form
             pinned-pinned frequencies; ``timoshenko_fe`` the IIE Timoshenko element.
 ``laws``    support laws ``k*(omega)`` (hysteretic, viscous, fractional, Maxwell, bands),
@@ -124,7 +125,7 @@ from .laws import (
     support_matrices,
 )
 from .laws.supports import MatrixSupport, general_support
-from .modes_api import Modes
+from .modes_api import Modes, ModeShapes
 from .rigid import RigidModes, rigid_body_modes, rigid_transition_kbar
 from .sweep import ModeSweep, SweepResult, sweep_modes
 from .system import Beam, BeamSystem, Support, ideal_setup, paper_setup
@@ -165,6 +166,7 @@ __all__ = [
     "self_adjointness",
     "orthogonality",
     "Modes",
+    "ModeShapes",
     "FEModel",
     "FEModes",
     "fe_frf",

@@ -9,8 +9,10 @@
 * ``f_hz`` (n_modes,) ``sqrt(Re lambda_r^2) / 2 pi`` [Hz] and ``eta`` (n_modes,) ``Im / Re``
   [-] (0 for a zero eigenvalue);
 * ``n_modes`` [-] (also ``len(modes)``; ``n`` is its old name, kept as an alias);
-* ``shapes(x)`` -> ``(U, W, slope)``, each of shape ``(n_modes, n_x)``: axial and
-  transverse displacement and slope at the positions ``x`` [m] (one row per mode).
+* ``shapes(x)`` -> :class:`ModeShapes` ``(u, w, slope)``, each of shape ``(n_modes, n_x)``:
+  axial and transverse displacement and slope at the positions ``x`` [m], one row per mode
+  (ematk's one mode-shape layout ``(n_modes, n_points)``).  It is a named tuple, so
+  ``U, W, S = modes.shapes(x)`` and ``modes.shapes(x).w`` both work.
 
 The solvers take the counts by keyword: ``exact_modes(system, n_modes=..., f_max=...)``,
 ``fe_modes(system, n_elements=18, n_modes=..., f_max=...)``,
@@ -21,13 +23,34 @@ number of *elements* first) remain as aliases: :func:`_count_arguments` maps the
 
 from __future__ import annotations
 
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
 from ..errors import ModelError
 
-__all__ = ["Modes"]
+__all__ = ["Modes", "ModeShapes"]
+
+
+class ModeShapes(NamedTuple):
+    """Mode shapes of a beam model at positions ``x``: one ``(n_modes, n_x)`` array per component.
+
+    A tuple ``(u, w, slope)``: unpack it (``U, W, S = modes.shapes(x)``) or take a component
+    by name (``modes.shapes(x).w``).  Row ``r`` is mode ``r``, column ``j`` the position ``x[j]``.
+
+    Attributes
+    ----------
+    u : ndarray, shape (n_modes, n_x)
+        Axial displacement ``U_r(x)`` per unit modal amplitude (mass-normalised) [kg^-1/2].
+    w : ndarray, shape (n_modes, n_x)
+        Transverse displacement ``W_r(x)`` [kg^-1/2].
+    slope : ndarray, shape (n_modes, n_x)
+        Slope ``dW_r/dx`` (Euler) or section rotation ``psi_r`` (Timoshenko) [kg^-1/2 m^-1].
+    """
+
+    u: np.ndarray
+    w: np.ndarray
+    slope: np.ndarray
 
 
 @runtime_checkable
@@ -45,7 +68,7 @@ class Modes(Protocol):
     @property
     def n_modes(self) -> int: ...  # pragma: no cover - protocol
 
-    def shapes(self, x: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...  # pragma: no cover - protocol
+    def shapes(self, x: Any) -> ModeShapes: ...  # pragma: no cover - protocol
 
 
 def _count_arguments(

@@ -27,7 +27,7 @@ import scipy.linalg as sla
 
 from ..errors import ModelError
 from .fe import complex_modes
-from .modes_api import _select_modes
+from .modes_api import ModeShapes, _select_modes
 
 __all__ = [
     "RigidModes",
@@ -148,12 +148,14 @@ class RigidModes:
             bool(d["complete"]),
         )
 
-    def shapes(self, x: Any, modes: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def shapes(self, x: Any, modes: Any = None) -> ModeShapes:
         """Rigid mode shapes ``U(x)``, ``W(x)``, ``dW/dx`` at points ``x`` [m].
 
         Returns
         -------
-        U, W, slope : ndarray, shape (n_modes, len(x))
+        ModeShapes
+            Named tuple ``(u, w, slope)`` (unpacks as ``U, W, slope``), each
+            ``(n_modes, len(x))``, one row per mode:
             Axial and transverse displacement and slope per unit modal
             amplitude (layout of :meth:`ematk.beam.exact.BeamModes.shapes`).
         """
@@ -162,7 +164,7 @@ class RigidModes:
         U = np.broadcast_to(P[0][:, None], (P.shape[1], x.size)).copy()
         W = P[1][:, None] + P[2][:, None] * (x - 0.5 * self.L)[None, :]
         S = np.broadcast_to(P[2][:, None], (P.shape[1], x.size)).copy()
-        return U, W, S
+        return ModeShapes(U, W, S)
 
 
 def rigid_body_modes(system: Any, *, n_modes: int | None = None, f_max: float | None = None) -> RigidModes:

@@ -36,8 +36,9 @@ __all__ = ["ModeSweep", "SweepResult", "sweep_modes", "mac_matrix"]
 def mac_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """Complex modal assurance criterion between the rows of ``A`` and ``B``.
 
-    :func:`ematk.modal.mac.mac` (the one MAC of ematk) with one shape per row
-    instead of per column: ``mac_matrix(A, B) == mac(A.T, B.T)``.
+    :func:`ematk.modal.mac.mac` (the one MAC of ematk), kept under its old name:
+    ``mac_matrix(A, B) == mac(A, B, layout="modes_points")`` (one shape per row, ematk's
+    mode-shape layout; no layout warning, the rows are modes by definition here).
 
     Parameters
     ----------
@@ -55,7 +56,7 @@ def mac_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     # need not pay (no cycle: ematk.modal never imports ematk.beam)
     from ..modal.mac import mac
 
-    return mac(np.asarray(A).T, np.asarray(B).T)
+    return mac(A, B, layout="modes_points")
 
 
 @dataclass(frozen=True)

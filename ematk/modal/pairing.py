@@ -131,7 +131,7 @@ def _mac_matrix(shapes_a, shapes_b, mac, n_a: int, n_b: int) -> np.ndarray | Non
                         f"got {sa.shape} / {sb.shape}")
     if sa.shape[1] != sb.shape[1]:
         raise DataError(f"shapes_a and shapes_b must be on the same points: {sa.shape[1]} vs {sb.shape[1]}")
-    return np.nan_to_num(_mac(sa.T, sb.T), nan=0.0)
+    return np.nan_to_num(_mac(sa, sb, layout="modes_points"), nan=0.0)
 
 
 def pair_modes(

@@ -24,6 +24,7 @@ from .mac import mpc as _mpc
 from .mac import mpd as _mpd
 from .modal_model import modal_frf_array
 from .poles import f_eta_from_lambda2, fn_from_lambda2, omega_pole_from_lambda2, zeta_from_lambda2
+from .shape_layout import mode_rows
 
 __all__ = ["ModalTable", "shapes_from_residues", "synthesis_error", "hysteretic_constants"]
 
@@ -298,14 +299,14 @@ class ModalTable:
         """Modal phase collinearity of each shape [-] (NaN without shapes)."""
         if self.shapes is None:
             return np.full(self.n_modes, np.nan)
-        return _mpc(self.shapes)
+        return _mpc(self.shapes, layout="points_modes")
 
     @property
     def mpd(self) -> np.ndarray:
         """Mean phase deviation of each shape [deg] (NaN without shapes)."""
         if self.shapes is None:
             return np.full(self.n_modes, np.nan)
-        return _mpd(self.shapes)
+        return _mpd(self.shapes, layout="points_modes")
 
     @property
     def modal_constants(self) -> np.ndarray | None:
@@ -463,7 +464,8 @@ class ModalTable:
         return _io.write_uff(path, records)
 
     # ----------------------------------------------------------- comparison
-    def _common_shapes(self, other: "ModalTable | ArrayLike") -> tuple[np.ndarray, np.ndarray]:
+    def _common_shapes(self, other: "ModalTable | ArrayLike", layout: str | None = None
+                       ) -> tuple[np.ndarray, np.ndarray]:
         if self.shapes is None:
             raise DataError("ModalTable has no mode shapes for a MAC")
         if isinstance(other, ModalTable):
@@ -476,22 +478,27 @@ class ModalTable:
                 )
             ia = [self.dofs.index(d) for d in common]
             ib = [other.dofs.index(d) for d in common]
-            return self.shapes[ia], other.shapes[ib]
-        b = np.asarray(other)
-        if b.ndim == 1:
-            b = b[:, None]
-        return self.shapes, b
+            return self.shapes[ia].T, other.shapes[ib].T
+        b = mode_rows(other, "other", layout=layout, n_points=self.shapes.shape[0], func="ModalTable.mac")
+        return self.shapes.T, b
 
-    def mac(self, other: "ModalTable | ArrayLike | None" = None) -> np.ndarray:
+    def mac(self, other: "ModalTable | ArrayLike | None" = None, *, layout: str | None = None) -> np.ndarray:
         """MAC matrix (n_modes, n_other) against another table or shape array.
 
         DOFs are matched by label between tables; ``other=None`` gives the
-        auto-MAC.
+        auto-MAC.  An array ``other`` is ``(n_other, n_dof)`` on this table's
+        DOFs, one row per mode (ematk's mode-shape layout; 1-D: one mode).  An
+        array that fits only the old ``(n_dof, n_other)`` is read that way with a
+        :class:`DeprecationWarning`; a square one (n_other = n_dof) is read as
+        ``(n_other, n_dof)`` with a :class:`FutureWarning` unless ``layout`` says
+        (``"modes_points"``, or ``"points_modes"`` for ``(n_dof, n_other)``, e.g. the
+        ``shapes`` of another table; :mod:`ematk.modal.shape_layout`).
+        ``self.shapes`` itself stays ``(n_dof, n_modes)``.
         """
         if other is None:
             other = self
-        a, b = self._common_shapes(other)
-        return _mac(a, b)
+        a, b = self._common_shapes(other, layout)
+        return _mac(a, b, layout="modes_points")
 
     def pair(
         self,

@@ -68,12 +68,17 @@ class ModeSet:
         Viscous damping ratios [-].
     mpc : ndarray, optional
         Modal phase collinearity [-].
-    shapes : ndarray, shape (n_dof, n), optional
-        Complex shapes at ``dofs`` (used for MAC pairing).
+    shapes : ndarray, shape (n, n_dof), optional
+        Complex shapes at ``dofs``, one row per mode (ematk's mode-shape layout; used for
+        MAC pairing).  An array that fits only (n_dof, n) (the layout before issue 12) is
+        read that way with a :class:`DeprecationWarning`; a square one as (n, n_dof) with a
+        :class:`FutureWarning` (:func:`ematk.modal.shape_layout.mode_rows`).
     dofs : sequence of str, optional
         Labels of the shape rows.
     label : str
         Name used in table headers ("test", "updated model").
+    layout : {None, "modes_points", "points_modes"}
+        Layout of ``shapes`` (None: see ``shapes``; ``"points_modes"``: (n_dof, n), transposed).
     """
 
     f_hz: Any
@@ -85,6 +90,7 @@ class ModeSet:
     shapes: Any = None
     dofs: Sequence[str] | None = None
     label: str = ""
+    layout: str | None = None
 
     def __post_init__(self) -> None:
         self.f_hz = np.asarray(self.f_hz, dtype=float).reshape(-1)
@@ -93,6 +99,11 @@ class ModeSet:
         for name in ("f_std", "eta_std", "zeta", "mpc"):
             v = getattr(self, name)
             setattr(self, name, np.full(n, np.nan) if v is None else np.asarray(v, dtype=float).reshape(-1))
+        if self.shapes is not None:
+            from ..modal.shape_layout import mode_rows
+
+            self.shapes = mode_rows(self.shapes, "shapes", layout=self.layout, n_modes=n,
+                                    n_points=None if self.dofs is None else len(self.dofs), func="ModeSet")
 
     @property
     def n(self) -> int:
@@ -117,9 +128,11 @@ class ModeSet:
             eta_std=opt("eta_std"),
             zeta=opt("zeta"),
             mpc=opt("mpc"),
-            shapes=opt("shapes"),
+            # a ModalTable's shapes are (n_dof, n_modes): one row per mode here
+            shapes=None if opt("shapes") is None else opt("shapes").T,
             dofs=None if getattr(table, "dofs", None) is None else [str(d) for d in table.dofs],
             label=label,
+            layout="modes_points",
         )
 
 
@@ -199,8 +212,11 @@ class ComparisonInputs:
         Stabilization-diagram data (see :func:`plots.plot_stabilization`).
     shape_x : ndarray or None
         Positions [m] of the model mode shapes.
-    shape_u, shape_w : ndarray (n_x, n_model) or None
-        Model eigenfunctions U_r(x), W_r(x) [-] of every model mode.
+    shape_u, shape_w : ndarray (n_model, n_x) or None
+        Model eigenfunctions U_r(x), W_r(x) [-] of every model mode, one row per mode
+        (``Modes.shapes(x)``'s layout; an array that fits only (n_x, n_model) is read that
+        way with a :class:`DeprecationWarning`, a square one as (n_model, n_x) with a
+        :class:`FutureWarning`).
     rejected_impacts : list of dict
         Impacts excluded from the averages (keys: point, impact, reason).
     method : str
@@ -222,6 +238,8 @@ class ComparisonInputs:
         Model FRFs at every test channel (for the all-channel overview).
     update_band : (float, float) or None
         Band of the update [Hz]; the real/imaginary overlay is drawn over it.
+    shape_layout : {None, "modes_points", "points_modes"}
+        Layout of ``shape_u`` / ``shape_w`` (None: see ``shape_u``).
     """
 
     test: Any
@@ -250,6 +268,19 @@ class ComparisonInputs:
     all_initial: Any = None
     all_updated: Any = None
     update_band: tuple[float, float] | None = None
+    shape_layout: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.shape_x is None:
+            return
+        from ..modal.shape_layout import mode_rows
+
+        n_x = np.asarray(self.shape_x).size
+        for name in ("shape_u", "shape_w"):
+            v = getattr(self, name)
+            if v is not None:
+                setattr(self, name, mode_rows(v, name, layout=self.shape_layout, n_points=n_x,
+                                              func="ComparisonInputs"))
 
 
 # ------------------------------------------------------------------ sections
@@ -546,19 +577,19 @@ def _shapes_section(inp: ComparisonInputs) -> Section:
     m = inp.model_modes
     t = inp.test_modes
     pairs = pair_modes(t.f_hz, m.f_hz, inp.mac) if (t is not None and m is not None and t.n and m.n) else []
-    modes = sorted({j for _, j in pairs}) or list(range(min(6, np.asarray(inp.shape_w).shape[1])))
+    modes = sorted({j for _, j in pairs}) or list(range(min(6, np.asarray(inp.shape_w).shape[0])))
     modes = modes[:9]
     x = np.asarray(inp.shape_x)
     labels = [f"r = {j + 1}" + (f", {m.f_hz[j]:.1f} Hz" if m is not None else "") for j in modes]
-    shapes = {"U": np.asarray(inp.shape_u)[:, modes], "W": np.asarray(inp.shape_w)[:, modes]}
+    shapes = {"U": np.asarray(inp.shape_u)[modes], "W": np.asarray(inp.shape_w)[modes]}  # (n, n_x)
     blocks: list = [
         Paragraph("Updated model's eigenfunctions of the paired modes, normalised by Eq. 23 and then rotated "
                   "so that each mode's largest entry is real and 1 (Fig. 8 style; real parts shown)."),
-        FigureBlock("mode_shapes", plots.plot_mode_shapes(x, shapes, labels, normalize=True,
+        FigureBlock("mode_shapes", plots.plot_mode_shapes(x, shapes, labels, normalize=True, layout="modes_points",
                                                           title="Model mode shapes U(x), W(x)").figure,
                     "Axial U(x) and transverse W(x) eigenfunctions of the updated model."),
         FigureBlock("complex_plane", plots.plot_complex_plane(
-            {"w": shapes["W"], "u": shapes["U"]}, labels,
+            {"w": shapes["W"], "u": shapes["U"]}, labels, layout="modes_points",
             title="Eigenfunction values in the complex plane (Fig. 11 style)").figure,
             "Imaginary against real part of W (o) and U (+) along the beam: a straight line is a normal "
             "mode, an ellipse a complex mode."),

@@ -518,7 +518,7 @@ def run_report(
         if ts is not None:
             from ..modal import mac as _mac
 
-            mac = _mac(ts, model_modes.shapes)
+            mac = _mac(ts, model_modes.shapes, layout="modes_points")
     L = float(beam.L)
     x = np.linspace(0.0, L, int(round(L / 0.005)) + 1)  # 5 mm resolution, as Fig. 11
     U, W, _S = _mode_shapes(m_upd, x, model_idx)
@@ -585,7 +585,7 @@ def run_report(
         test=test, source=str(path), channel=(resp, ref), initial=chan_init, updated=chan_upd,
         test_modes=test_modes, model_modes=model_modes, initial_modes=initial_modes, mac=mac,
         params=params_rows, correlation=corr, bands=band_rows, stabilization=diagram,
-        shape_x=x, shape_u=np.asarray(U), shape_w=np.asarray(W),
+        shape_x=x, shape_u=np.asarray(U), shape_w=np.asarray(W), shape_layout="modes_points",
         rejected_impacts=rejected_impacts_from_metadata(meta),
         method={"polymax": "PolyMAX", "rfp": "RFP"}[method],
         model_description=MODELS[model]["text"], fit_summary=fit_summary,
@@ -611,27 +611,28 @@ def _model_modes(md: Any, builder: Any, f_max: float) -> tuple[ModeSet, np.ndarr
     """Elastic and rigid-body modes with f > 0 up to f_max, shapes at the builder's response DOFs."""
     f_hz = np.asarray(md.f_hz, dtype=float)
     idx = np.flatnonzero((f_hz > 0) & (f_hz <= f_max))
-    U, W, S = _mode_shapes(md, builder.x_response, idx)  # (n_x, n_modes)
+    U, W, S = _mode_shapes(md, builder.x_response, idx)  # (n_modes, n_x)
     comp = {"u": U, "w": W, "slope": S}
-    shp = np.stack([comp[d][o] for o, d in enumerate(builder.response_dir)], axis=0)
-    shp = shp * builder.response_sign[:, None]
-    return ModeSet(f_hz[idx], np.asarray(md.eta, dtype=float)[idx], shapes=shp, label="model"), idx
+    shp = np.stack([comp[d][:, o] for o, d in enumerate(builder.response_dir)], axis=1)  # (n_modes, n_out)
+    shp = shp * builder.response_sign[None, :]
+    return ModeSet(f_hz[idx], np.asarray(md.eta, dtype=float)[idx], shapes=shp, label="model",
+                   layout="modes_points"), idx
 
 
 def _mode_shapes(md: Any, x: Any, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """U, W, slope of modes ``idx`` at positions x [m], each (n_x, n_modes)."""
-    U, W, S = md.shapes(np.atleast_1d(np.asarray(x, dtype=float)))  # (n_modes, n_x)
-    return tuple(np.asarray(a)[idx].T for a in (U, W, S))
+    """U, W, slope of modes ``idx`` at positions x [m], each (n_modes, n_x)."""
+    U, W, S = md.shapes(np.atleast_1d(np.asarray(x, dtype=float)))
+    return tuple(np.asarray(a)[idx] for a in (U, W, S))
 
 
 def _shapes_on(modes: ModeSet, dofs: list[str]) -> np.ndarray | None:
-    shapes = np.asarray(modes.shapes)
+    shapes = np.asarray(modes.shapes)  # (n_modes, n_dof)
     if modes.dofs is None:
-        return shapes if shapes.shape[0] == len(dofs) else None
+        return shapes if shapes.shape[1] == len(dofs) else None
     have = [str(d) for d in modes.dofs]
     if not all(d in have for d in dofs):
         return None
-    return shapes[[have.index(d) for d in dofs]]
+    return shapes[:, [have.index(d) for d in dofs]]
 
 
 def _param_rows(res: Any, params: Any, init_values: dict, conf_interval: bool) -> list[ParameterRow]:

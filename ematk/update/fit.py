@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import UpdateError
+from ..errors import DataError, UpdateError
 from ..frf import FRF
 from .adequacy import CHI2_FACTOR, CHI2_FACTOR_FALLBACK, assess, chi2_stats, mass_check, runaway
 from .adequacy import band_split as run_band_split
@@ -139,8 +139,14 @@ def update(
         coherence.
     modal_test : ModalTable or mapping, optional
         Modal target for ``"modal"``: attributes/keys ``f_hz`` [Hz], ``eta``
-        [-] and optionally ``shapes`` (n_dof, n_modes) at the first test's
-        response DOFs.
+        [-] and optionally ``shapes`` at the first test's response DOFs.  A
+        mapping (or any object but a :class:`~ematk.modal.ModalTable`) gives
+        ``shapes`` as (n_modes, n_dof), one row per mode (ematk's mode-shape
+        layout), or with the key ``layout="points_modes"`` as (n_dof, n_modes);
+        without that key, shapes that fit only (n_dof, n_modes) are read that way
+        with a :class:`DeprecationWarning` (the layout before issue 12), square ones
+        (n_modes = n_dof) as (n_modes, n_dof) with a :class:`FutureWarning`.  A
+        ``ModalTable``'s ``shapes`` are its own (n_dof, n_modes) and are read so.
     modal_weights : (float, float, float)
         Weights of the frequency, loss-factor and 1-MAC residuals [-].
     start : "auto", mapping or None
@@ -499,7 +505,7 @@ def _prepare(test, model_builder, params, objective, band, weights, coherence_we
     if "modal" in objective:
         if modal_test is None:
             raise UpdateError("objective 'modal' needs modal_test (a ModalTable with f_hz and eta)")
-        modal = _modal_target(modal_test, modal_weights)
+        modal = _modal_target(modal_test, modal_weights, len(tests[0].response))
 
     return tests, builders, params, objective, f_l, d_l, w_l, k_l, modal
 
@@ -563,7 +569,11 @@ def sweep(
     return ParameterSweep(names, axes, np.array(costs).reshape(mesh[0].shape), len(points), time.perf_counter() - t0)
 
 
-def _modal_target(modal_test: Any, modal_weights) -> dict[str, Any]:
+def _modal_target(modal_test: Any, modal_weights, n_response: int) -> dict[str, Any]:
+    """The modal target: f_hz, eta and shapes (n_modes, n_response) or None (see ``update(modal_test=)``)."""
+    from ..modal import ModalTable
+    from ..modal.shape_layout import mode_rows
+
     def get(name):
         if isinstance(modal_test, Mapping):
             return modal_test.get(name)
@@ -576,9 +586,16 @@ def _modal_target(modal_test: Any, modal_weights) -> dict[str, Any]:
     shapes = get("shapes")
     if shapes is not None:
         shapes = np.asarray(shapes)
-        if shapes.ndim != 2 or shapes.shape[1] != np.size(f_hz):
-            raise UpdateError(f"modal_test shapes must be (n_dof, n_modes={np.size(f_hz)}), got {shapes.shape}")
-        shapes = shapes.T  # (n_dof, n_modes) -> (n_modes, n_dof)
+        # a ModalTable documents its own layout, (n_dof, n_modes); anything else follows ematk's
+        layout = "points_modes" if isinstance(modal_test, ModalTable) else get("layout")
+        if shapes.ndim != 2:
+            raise UpdateError(f"modal_test shapes must be (n_modes={np.size(f_hz)}, n_dof={n_response}), "
+                              f"got {shapes.shape}")
+        try:
+            shapes = mode_rows(shapes, "modal_test shapes", layout=layout, n_modes=np.size(f_hz),
+                               n_points=n_response, func="update")
+        except DataError as exc:
+            raise UpdateError(str(exc)) from exc
     return {
         "f_hz": np.asarray(f_hz, dtype=float),
         "eta": np.asarray(eta, dtype=float),

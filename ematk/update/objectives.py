@@ -407,8 +407,8 @@ class Problem:
             return np.full(3 * f_t.size, 10.0)
         shp_t = tgt.get("shapes")
         with_shapes = shp_t is not None and shp_m is not None and np.shape(shp_t)[1] > 1
-        # MAC between all test and model shapes (ematk.modal.mac takes (n_dof, n_modes))
-        mac_tm = mac(np.asarray(shp_t).T, np.asarray(shp_m).T) if with_shapes else None
+        # MAC between all test and model shapes, both (n_modes, n_dof)
+        mac_tm = mac(shp_t, shp_m, layout="modes_points") if with_shapes else None
         pair = pair_modes(f_t, f_m, mac_tm)
         r_f = np.where(pair >= 0, (f_m[np.maximum(pair, 0)] - f_t) / f_t, 1.0)
         eta_scale = np.maximum(np.abs(eta_t), 1e-3)

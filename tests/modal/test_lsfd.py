@@ -57,7 +57,7 @@ def test_driving_point_scaled_shapes_and_mpc():
         assert np.allclose(phi, sign * PHI[:, r], atol=0.03 * np.abs(PHI[:, r]).max())
     assert np.all(est.mpc > 0.999)
     assert np.all(est.mpd < 2.0)
-    mac = est.mac(PHI)
+    mac = est.mac(PHI, layout="points_modes")  # PHI: one column per mode, as ModalTable.shapes
     assert np.all(np.diag(mac) > 0.999)
 
 

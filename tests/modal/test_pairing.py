@@ -148,7 +148,7 @@ def test_sweep_link_equivalence():
         shapes_c[perm[:n_p]] = shapes_p + 0.3 * rng.standard_normal((n_p, 12))
         lam_p = (2 * np.pi * rng.uniform(10, 300, n_p)) ** 2 * (1 + 0.01j)
         lam_c = (2 * np.pi * rng.uniform(10, 300, n_c)) ** 2 * (1 + 0.02j)
-        M = mac(shapes_p.T, shapes_c.T)
+        M = mac(shapes_p, shapes_c, layout="modes_points")
         got = pair_modes(lam_p, lam_c, mac=M, f_weight=1e-3, f_cap=10.0).index_a
         np.testing.assert_array_equal(got, _old_sweep_link(M, lam_p, lam_c))
         # the same through shapes (n_modes, n_points)

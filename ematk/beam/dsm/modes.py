@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...errors import DataError, ModelError
+from ..modes_api import ModeShapes
 from ..system import BeamSystem
 from .nodal import NodalModel, assemble, interior_responses, mass_matrix, nodal_model, static_rigid
 
@@ -190,8 +191,10 @@ class DSMModes:
         """Whether every support matrix is symmetric."""
         return bool(self.system.is_self_adjoint)
 
-    def shapes(self, x, side: str = "right", *, modes=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Mode shapes ``(U, W, S)`` at ``x`` [m], each (n_modes, n_points) [mass-normalised, m/sqrt(kg)].
+    def shapes(self, x, side: str = "right", *, modes=None) -> ModeShapes:
+        """Mode shapes at ``x`` [m]: :class:`~ematk.beam.modes_api.ModeShapes` ``(u, w, slope)``.
+
+        Each component is (n_modes, n_x), one row per mode, mass-normalised [kg^-1/2].
 
         ``S`` is the slope ``dw/dx`` for Euler theory and the section rotation ``psi`` for
         Timoshenko.  ``side="left"``: the adjoint shapes (biorthogonal partners; equal to the
@@ -219,7 +222,7 @@ class DSMModes:
                 q = interior_responses(model, om, vr[None, :, None], x[~at])[0, :, :, 0]  # (np, 3)
                 out[:, k, ~at] = q.T
         out *= Sq[:, None, None]
-        return out[0], out[1], out[2]
+        return ModeShapes(out[0], out[1], out[2])
 
     @property
     def _sh(self) -> np.ndarray:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...errors import DataError, ModelError, ModelWarning
-from ..modes_api import _count_arguments
+from ..modes_api import ModeShapes, _count_arguments
 from ..system import BeamSystem, needs_dsm
 from .basis import (
     _basis,
@@ -124,7 +124,7 @@ class BeamModes:
         """Whether left and right eigenfunctions coincide (symmetric supports)."""
         return self._coef_left is None
 
-    def shapes(self, x, side: str = "right", *, modes=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def shapes(self, x, side: str = "right", *, modes=None) -> ModeShapes:
         """Eigenfunctions at positions ``x`` (the :class:`~ematk.beam.modes_api.Modes` interface).
 
         Parameters
@@ -140,7 +140,9 @@ class BeamModes:
 
         Returns
         -------
-        U, W, slope : ndarray, complex, shape (n_modes, n_x)
+        ModeShapes
+            Named tuple ``(u, w, slope)`` (unpacks as ``U, W, slope``), each complex
+            ``(n_modes, n_x)``, one row per mode:
             ``U_r(x)`` [m], ``W_r(x)`` [m] and ``dW_r/dx`` [rad], scaled so that
             ``int mu (W_r^2 + U_r^2) dx = 1`` (plain transpose, Eq. 23), i.e. in
             units of m per sqrt(kg)... times sqrt(kg): ``U, W`` [kg^-1/2].
@@ -149,7 +151,7 @@ class BeamModes:
         if modes is not None:
             R = R[np.asarray(modes)]
         L = self.system.beam.L
-        return L * R[..., 0], L * R[..., 2], R[..., 3]
+        return ModeShapes(L * R[..., 0], L * R[..., 2], R[..., 3])
 
     def derivatives(self, x, side: str = "right") -> dict:
         """``U, U', W, W', W'', W'''`` at ``x`` [m] as a dict of (n_modes, n_x) arrays (SI)."""

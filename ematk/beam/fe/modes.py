@@ -9,6 +9,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ...errors import ModelError
+from ..modes_api import ModeShapes
 from .elements import (
     interpolation_matrix,
 )
@@ -114,7 +115,7 @@ class FEModes:
             np.asarray(d["strain_energy_axial"], float),
         )
 
-    def shapes(self, x: Any, modes: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def shapes(self, x: Any, modes: Any = None) -> ModeShapes:
         """Mode shapes interpolated with the element shape functions.
 
         Parameters
@@ -126,7 +127,9 @@ class FEModes:
 
         Returns
         -------
-        U, W, slope : ndarray, complex, shape (n_modes, len(x))
+        ModeShapes
+            Named tuple ``(u, w, slope)`` (unpacks as ``U, W, slope``), each complex
+            ``(n_modes, len(x))``, one row per mode:
             Axial and transverse displacement and slope per unit modal
             amplitude (mass-normalised, ``phi^T M phi = 1``), same layout as
             :meth:`ematk.beam.exact.BeamModes.shapes`.
@@ -134,7 +137,7 @@ class FEModes:
         sel = slice(None) if modes is None else np.asarray(modes)
         N = interpolation_matrix(self.x_nodes, x)
         ph = self.phi[:, sel]
-        return (N[0] @ ph).T, (N[1] @ ph).T, (N[2] @ ph).T
+        return ModeShapes((N[0] @ ph).T, (N[1] @ ph).T, (N[2] @ ph).T)
 
 
 

@@ -165,26 +165,33 @@ def plot_stabilization(
     return PlotResult(fig, axs, (tuple(lines),), artists)
 
 
-def _shape_arrays(x: Any, shapes: Any) -> tuple[np.ndarray, list[str], list[np.ndarray]]:
-    x = np.asarray(x, dtype=float).reshape(-1)
+def _shape_arrays(
+    x: Any, shapes: Any, layout: str | None, func: str, n_modes: int | None = None
+) -> tuple[np.ndarray | None, list[str], list[np.ndarray]]:
+    """Components of ``shapes`` as ``(n_modes, n_x)`` arrays (ematk's mode-shape layout).
+
+    The sizes known here (``x``: the number of points; ``labels``: the number of modes) tell
+    the old layout ``(n_x, n_modes)`` from the new one (:func:`ematk.modal.shape_layout.mode_rows`);
+    when they do not (``x`` None and no labels, or ``n_modes == n_x``), the components are read
+    as ``(n_modes, n_x)`` with a :class:`FutureWarning` unless ``layout`` is given.
+    """
+    from ...modal.shape_layout import mode_rows
+
+    x = None if x is None else np.asarray(x, dtype=float).reshape(-1)
     if isinstance(shapes, Mapping):
         names = [str(k) for k in shapes]
         arrs = [np.asarray(v) for v in shapes.values()]
     else:
         names = ["W"]
-        arrs = [np.asarray(shapes)]
-    out = []
-    for name, arr in zip(names, arrs):
-        if arr.ndim == 1:
-            arr = arr[:, None]
-        if arr.ndim != 2 or arr.shape[0] != x.size:
-            raise DataError(
-                f"shape component {name!r} must be (n_x={x.size},) or (n_x, n_modes), got {arr.shape}"
-            )
-        out.append(arr.astype(complex))
-    n_modes = {a.shape[1] for a in out}
-    if len(n_modes) != 1:
-        raise DataError("all shape components need the same number of modes")
+        arrs = [np.asarray(v) for v in (shapes,)]
+    if not arrs:
+        raise DataError(f"{func}: no shape component given")
+    n_x = None if x is None else x.size
+    out = [mode_rows(arr, f"shape component {name!r}", layout=layout, n_modes=n_modes, n_points=n_x, func=func)
+           for name, arr in zip(names, arrs)]
+    if len({a.shape for a in out}) != 1:
+        raise DataError(f"{func}: all shape components need the same (n_modes, n_x), got "
+                        f"{[a.shape for a in out]}")
     return x, names, out
 
 
@@ -198,6 +205,7 @@ def plot_mode_shapes(
     x_unit: str = "m",
     title: str | None = None,
     ax: Any = None,
+    layout: str | None = None,
 ) -> PlotResult:
     """Mode shapes along the beam, one axes per component (Fig. 8 style).
 
@@ -206,8 +214,9 @@ def plot_mode_shapes(
     x : array_like, shape (n_x,)
         Positions along the beam [m] (or normalised, see ``x_unit``).
     shapes : mapping of str to array, or array
-        Components, e.g. ``{"U": U, "W": W}``, each (n_x,) or (n_x, n_modes),
-        complex eigenfunction values [-]; a bare array is taken as "W".
+        Components, e.g. ``{"U": U, "W": W}``, each (n_modes, n_x), one row per mode
+        (ematk's mode-shape layout, as returned by ``Modes.shapes(x)``), or (n_x,) for
+        one mode; complex eigenfunction values [-]; a bare array is taken as "W".
     labels : sequence of str, optional
         Label of each mode (default ``"r = 1"``, ...).
     part : {"real", "imag", "abs"}
@@ -222,6 +231,12 @@ def plot_mode_shapes(
         Title of the top axes.
     ax : sequence of Axes, optional
         One axes per component, in the order of ``shapes``.
+    layout : {None, "modes_points", "points_modes"}
+        Layout of the components: ``"modes_points"`` (n_modes, n_x), ``"points_modes"``
+        (n_x, n_modes) (the layout before issue 12).  None: (n_modes, n_x); components
+        that fit only (n_x, n_modes) given ``x`` (and ``labels``) are read that way with
+        a :class:`DeprecationWarning`; square ones (n_modes = n_x) are read as
+        (n_modes, n_x) with a :class:`FutureWarning` (never guessed).
 
     Returns
     -------
@@ -231,14 +246,15 @@ def plot_mode_shapes(
     """
     if part not in ("real", "imag", "abs"):
         raise DataError(f"part must be 'real', 'imag' or 'abs', got {part!r}")
-    x, names, arrs = _shape_arrays(x, shapes)
-    n_modes = arrs[0].shape[1]
+    x, names, arrs = _shape_arrays(x, shapes, layout, "plot_mode_shapes",
+                                   None if labels is None else len(labels))
+    n_modes = arrs[0].shape[0]
     if normalize:
-        stacked = np.concatenate(arrs, axis=0)
-        idx = np.argmax(np.abs(stacked), axis=0)
-        peak = stacked[idx, np.arange(n_modes)]
+        stacked = np.concatenate(arrs, axis=1)  # (n_modes, n_components * n_x)
+        idx = np.argmax(np.abs(stacked), axis=1)
+        peak = stacked[np.arange(n_modes), idx]
         scale = np.where(peak == 0, 1.0, peak)
-        arrs = [a / scale[None, :] for a in arrs]
+        arrs = [a / scale[:, None] for a in arrs]
     labels = list(labels) if labels is not None else [f"r = {r + 1}" for r in range(n_modes)]
     if len(labels) != n_modes:
         raise DataError(f"{n_modes} modes but {len(labels)} labels")
@@ -251,7 +267,7 @@ def plot_mode_shapes(
             tuple(
                 a.plot(
                     x,
-                    fn(arr[:, r]),
+                    fn(arr[r]),
                     color=_COLORS[r % len(_COLORS)],
                     linestyle=_DASHES[(r // len(_COLORS)) % len(_DASHES)],
                     label=labels[r],
@@ -275,6 +291,7 @@ def plot_complex_plane(
     *,
     title: str | None = None,
     ax: Any = None,
+    layout: str | None = None,
 ) -> PlotResult:
     """Eigenfunction values in the complex plane, one axes per mode (Fig. 11).
 
@@ -286,14 +303,20 @@ def plot_complex_plane(
     Parameters
     ----------
     shapes : mapping of str to array, or array
-        Components, e.g. ``{"w": W, "u": U}``, each (n_x,) or (n_x, n_modes)
-        complex values [-] sampled along the beam; a bare array is "w".
+        Components, e.g. ``{"w": W, "u": U}``, each (n_modes, n_x), one row per mode
+        (ematk's mode-shape layout), or (n_x,) for one mode; complex values [-] sampled
+        along the beam; a bare array is "w".
     labels : sequence of str, optional
-        Title of each mode's axes (default ``"r = 1"``, ...).
+        Title of each mode's axes (default ``"r = 1"``, ...); their number is the
+        number of modes, which tells the old layout (n_x, n_modes) from the new one.
     title : str, optional
         Figure title.
     ax : sequence of Axes, optional
         One axes per mode.
+    layout : {None, "modes_points", "points_modes"}
+        As for :func:`plot_mode_shapes`.  Without ``x`` only ``labels`` tell the two
+        layouts apart: a 2-D component without ``labels`` and without ``layout`` is read
+        as (n_modes, n_x) with a :class:`FutureWarning`.
 
     Returns
     -------
@@ -301,13 +324,9 @@ def plot_complex_plane(
         ``lines[r][c]`` is component c of mode r; its (xdata, ydata) are the
         real and imaginary parts of the values.
     """
-    if isinstance(shapes, Mapping):
-        first = np.asarray(next(iter(shapes.values())))
-    else:
-        first = np.asarray(shapes)
-    n_x = first.shape[0]
-    _, names, arrs = _shape_arrays(np.zeros(n_x), shapes)
-    n_modes = arrs[0].shape[1]
+    _, names, arrs = _shape_arrays(None, shapes, layout, "plot_complex_plane",
+                                   None if labels is None else len(labels))
+    n_modes = arrs[0].shape[0]
     labels = list(labels) if labels is not None else [f"r = {r + 1}" for r in range(n_modes)]
     if len(labels) != n_modes:
         raise DataError(f"{n_modes} modes but {len(labels)} labels")
@@ -338,7 +357,7 @@ def plot_complex_plane(
             }
             if fmt["marker"] in "os":
                 fmt["markerfacecolor"] = "none"
-            row.append(a.plot(arr[:, r].real, arr[:, r].imag, **fmt)[0])
+            row.append(a.plot(arr[r].real, arr[r].imag, **fmt)[0])
         lines.append(tuple(row))
         a.axhline(0.0, color="0.6", linewidth=0.5)
         a.axvline(0.0, color="0.6", linewidth=0.5)
