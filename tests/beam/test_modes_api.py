@@ -203,3 +203,22 @@ def test_fe_directions_per_input_and_output_equal_separate_calls():
             np.testing.assert_allclose(H[:, o, i], h[:, o, i], rtol=1e-13, atol=0)
     with pytest.raises(DataError, match="one per position"):
         fe_frf_array(system, f, xf, xr, 24, force_dir=["w", "w", "w"])
+
+
+def test_shapes_is_a_named_tuple_of_rows_on_every_container():
+    """shapes(x) -> ModeShapes(u, w, slope): unpacks as before, each component by name, one row per mode
+    (the dsm container too, on the Euler system where it equals the exact one)."""
+    from ematk.beam.dsm.modes import dsm_modes
+
+    x = np.linspace(0.0, SOFT.beam.L, 7)  # 7 positions, 3 modes: rows and columns cannot be mixed up
+    conts = dict(_containers(), dsm=dsm_modes(SOFT, n_modes=3))
+    ref = conts["exact"].shapes(x)
+    for name, m in conts.items():
+        sh = m.shapes(x)
+        assert isinstance(sh, bm.ModeShapes) and isinstance(sh, tuple) and sh._fields == ("u", "w", "slope")
+        U, W, S = sh
+        assert U is sh.u and W is sh.w and S is sh.slope
+        assert sh.u.shape == sh.w.shape == sh.slope.shape == (3, x.size)
+        if name in ("fe", "dsm"):  # same Euler model: the same shapes up to the sign of each mode
+            sign = np.sign((sh.w * ref.w.conj()).sum(axis=1).real)[:, None]
+            np.testing.assert_allclose(sign * sh.w, ref.w, rtol=0, atol=2e-4 * np.abs(ref.w).max())

@@ -52,7 +52,7 @@ def test_mac_matrix_equals_explicit_sum_and_modal_mac() -> None:
     M = mac_matrix(A, B)
     np.testing.assert_allclose(M, ref, rtol=1e-12)
     assert 0 < M.min() and M.max() < 0.5  # random shapes: neither the trivial 0 nor 1
-    np.testing.assert_array_equal(M, mac(A.T, B.T))
+    np.testing.assert_array_equal(M, mac(A, B))  # (3, 20) vs (4, 20): rows are modes, no layout question
 
 
 def test_uncoupled_axial_mode_tracked_through_crossings() -> None:
