@@ -15,8 +15,8 @@ def _inputs(synthetic_frfs):
     test, model, modes = synthetic_frfs
     x = np.linspace(0, 0.9144, 50)
     n_model = 4
-    W = np.stack([np.sin((r + 1) * np.pi * x / x[-1]) * (1 + 0.05j * r) for r in range(n_model)], 1)
-    U = 0.1 * np.stack([np.cos((r + 1) * np.pi * x / x[-1]) for r in range(n_model)], 1)
+    W = np.stack([np.sin((r + 1) * np.pi * x / x[-1]) * (1 + 0.05j * r) for r in range(n_model)])  # (n_model, n_x)
+    U = 0.1 * np.stack([np.cos((r + 1) * np.pi * x / x[-1]) for r in range(n_model)])
     test_modes = ModeSet([62.2, 239.0, 531.0], [0.031, 0.021, 0.016], f_std=[0.1, 0.2, 0.3],
                          eta_std=[1e-3, 1e-3, 2e-3], label="test")
     model_modes = ModeSet([61.0, 243.0, 525.0, 900.0], [0.03, 0.02, 0.015, 0.01], label="model")
@@ -157,3 +157,25 @@ def test_test_modes_missing_std_shown_as_na_with_footnote(synthetic_frfs):
     # all uncertainties present: no footnote
     inp.test_modes = ModeSet([62.2], [0.031], f_std=[0.1], eta_std=[1e-3], zeta=[0.0155], mpc=[0.99])
     assert not any(p.startswith("n/a") for p in _paragraphs(comparison_document(inp)))
+
+
+def test_mode_sets_and_model_shapes_are_rows_with_the_old_layout_recognised():
+    """ModeSet.shapes (n, n_dof) and ComparisonInputs.shape_u/shape_w (n_model, n_x): rows are modes."""
+    import pytest
+
+    from ematk.modal import ModalTable, lambda2_from_f_eta
+
+    phi = np.array([[1.0, 0.3], [0.5, -1.0], [0.2, 0.8]])  # a table's (n_dof = 3, n_modes = 2)
+    t = ModalTable(lambda2=lambda2_from_f_eta([10.0, 30.0], 0.01), shapes=phi, dofs=["1Z+", "2Z+", "3Z+"])
+    ms = ModeSet.from_table(t)
+    np.testing.assert_array_equal(ms.shapes, phi.T)
+    np.testing.assert_array_equal(ModeSet([10.0, 30.0], [0.01, 0.01], shapes=phi.T).shapes, phi.T)
+    with pytest.warns(DeprecationWarning):  # (3, 2) for 2 modes: only the old layout fits
+        np.testing.assert_array_equal(ModeSet([10.0, 30.0], [0.01, 0.01], shapes=phi).shapes, phi.T)
+    x = np.linspace(0.0, 1.0, 9)
+    W = np.stack([np.sin((r + 1) * np.pi * x) for r in range(2)])  # (2, 9)
+    with pytest.warns(DeprecationWarning):
+        inp = ComparisonInputs(test=None, shape_x=x, shape_u=0.1 * W.T, shape_w=W.T)
+    np.testing.assert_array_equal(inp.shape_w, W)
+    inp = ComparisonInputs(test=None, shape_x=x, shape_u=0.1 * W, shape_w=W)
+    np.testing.assert_array_equal(inp.shape_u, 0.1 * W)

@@ -112,30 +112,67 @@ def test_stabilization_classes():
 
 
 def test_mode_shapes_and_normalisation():
+    """Components (n_modes, n_x), one row per mode, as Modes.shapes(x) returns them."""
     x = np.linspace(0, 1, 21)
-    W = np.stack([np.sin(np.pi * x), np.sin(2 * np.pi * x)], axis=1) * np.exp(1j * 0.7)
-    U = 0.2 * np.stack([np.cos(np.pi * x), np.cos(2 * np.pi * x)], axis=1) * np.exp(1j * 0.7)
+    W = np.stack([np.sin(np.pi * x), np.sin(2 * np.pi * x)]) * np.exp(1j * 0.7)  # (2 modes, 21 points)
+    U = 0.2 * np.stack([np.cos(np.pi * x), np.cos(2 * np.pi * x)]) * np.exp(1j * 0.7)
     res = plots.plot_mode_shapes(x, {"U": U, "W": W}, part="imag")
     assert len(res.axes) == 2 and len(res.lines[1]) == 2
-    np.testing.assert_array_equal(res.lines[1][0].get_ydata(), W[:, 0].imag)
+    np.testing.assert_array_equal(res.lines[1][0].get_ydata(), W[0].imag)
+    np.testing.assert_array_equal(res.lines[1][1].get_ydata(), W[1].imag)
     res = plots.plot_mode_shapes(x, {"U": U, "W": W}, normalize=True)
-    # rotated back to real, unit peak
+    # rotated back to real, unit peak (each mode by its own largest entry)
     np.testing.assert_allclose(res.lines[1][0].get_ydata(), np.sin(np.pi * x), atol=1e-12)
     np.testing.assert_allclose(res.lines[0][1].get_ydata(), 0.2 * np.cos(2 * np.pi * x), atol=1e-12)
     with pytest.raises(DataError):
         plots.plot_mode_shapes(x[:-1], {"W": W})
+    with pytest.raises(DataError):  # 3 labels for 2 modes
+        plots.plot_mode_shapes(x, {"W": W}, ["a", "b", "c"])
+
+
+def test_mode_shapes_of_a_beam_model_and_the_old_layout():
+    """Fed straight from Modes.shapes(x); the old (n_x, n_modes) is read with a DeprecationWarning."""
+    from ematk.beam import exact_modes, paper_setup
+
+    sysm = paper_setup(34.0, 7.2, 0.05)
+    x = np.linspace(0.0, sysm.beam.L, 31)
+    sh = exact_modes(sysm, n_modes=4).shapes(x)
+    res = plots.plot_mode_shapes(x, {"U": sh.u, "W": sh.w})
+    assert len(res.lines[1]) == 4
+    for r in range(4):
+        np.testing.assert_array_equal(res.lines[1][r].get_ydata(), sh.w[r].real)
+    with pytest.warns(DeprecationWarning, match="old layout"):
+        old = plots.plot_mode_shapes(x, {"U": sh.u.T, "W": sh.w.T})
+    np.testing.assert_array_equal(old.lines[1][2].get_ydata(), sh.w[2].real)
+    # square (3 modes on 3 points): both layouts fit; read as rows, with a FutureWarning, never guessed
+    x3 = x[[0, 15, 30]]
+    w3 = exact_modes(sysm, n_modes=3).shapes(x3).w
+    with pytest.warns(FutureWarning, match="modes_points"):
+        sq = plots.plot_mode_shapes(x3, {"W": w3})
+    np.testing.assert_array_equal(sq.lines[0][1].get_ydata(), w3[1].real)
+    cols = plots.plot_mode_shapes(x3, {"W": w3}, layout="points_modes")
+    np.testing.assert_array_equal(cols.lines[0][1].get_ydata(), w3[:, 1].real)
 
 
 def test_complex_plane():
     n = 40
     w = np.exp(1j * 0.3) * np.linspace(-1, 1, n)  # a normal mode: a line
     u = 0.5 * np.exp(1j * np.linspace(0, 2 * np.pi, n))  # a complex one: a circle
-    res = plots.plot_complex_plane({"w": np.stack([w, u], 1), "u": np.stack([u, w], 1)}, ["r = 4", "r = 5"])
+    comps = {"w": np.stack([w, u]), "u": np.stack([u, w])}  # (2 modes, 40 points)
+    res = plots.plot_complex_plane(comps, ["r = 4", "r = 5"])
     assert len(res.axes) == 2 and [len(r) for r in res.lines] == [2, 2]
     np.testing.assert_array_equal(res.lines[0][0].get_xdata(), w.real)
     np.testing.assert_array_equal(res.lines[0][0].get_ydata(), w.imag)
     np.testing.assert_array_equal(res.lines[1][1].get_ydata(), w.imag)
     assert res.axes[1].get_title() == "r = 5"
+    # the labels give the number of modes: the old (n_x, n_modes) is told apart and read with a warning
+    with pytest.warns(DeprecationWarning):
+        old = plots.plot_complex_plane({k: v.T for k, v in comps.items()}, ["r = 4", "r = 5"])
+    np.testing.assert_array_equal(old.lines[1][0].get_xdata(), u.real)
+    # without labels nothing tells the layouts apart: rows, and a FutureWarning (or layout=)
+    with pytest.warns(FutureWarning):
+        plots.plot_complex_plane(comps)
+    assert len(plots.plot_complex_plane(comps, layout="modes_points").axes) == 2
 
 
 def test_sweep_and_reference():
@@ -186,7 +223,7 @@ def test_complex_plane_equal_aspect():
     # line would fill the axes like an ellipse; equal scales keep it a line
     x = np.linspace(0.0, 1.0, 50)
     w = np.sin(np.pi * x) * (1 + 1e-3j)
-    res = plots.plot_complex_plane({"w": w[:, None]}, ["r = 1"])
+    res = plots.plot_complex_plane({"w": w}, ["r = 1"])
     a = res.axes[0]
     assert a.get_aspect() == 1.0 and a.get_adjustable() == "datalim"
     plots.figure_png(res.figure, dpi=res.figure.dpi)  # draws: "datalim" widens the limits, not the box

@@ -135,8 +135,8 @@ def test_modal_objective_recovers_supports():
     xr = np.array([0.1, 0.3, 0.6])
     md = fe_modes(paper_setup(**truth, x_supports=X_SUPPORTS), n_elements=40, f_max=3000.0)
     keep = md.f_hz > 0
-    _, W, _ = md.shapes(xr)
-    target = ModalTable(lambda2=md.lambda2[keep], shapes=W[keep].T, dofs=["3Z+", "4Z+", "5Z+"])
+    W = md.shapes(xr).w  # (n_modes, 3)
+    target = ModalTable(lambda2=md.lambda2[keep], shapes=W[keep].T, dofs=["3Z+", "4Z+", "5Z+"])  # (n_dof, n_modes)
     frf = noisy_test(truth, 0, f=np.geomspace(2, 3500, 400), x_response=tuple(xr))
     b = PaperBeamBuilder.from_frf(frf, x_supports=X_SUPPORTS)
     with warnings.catch_warnings():

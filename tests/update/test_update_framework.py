@@ -172,7 +172,9 @@ def test_update_modal_objective():
     M = np.diag([b.m1, b.m2])
     lam, vec = np.linalg.eig(np.linalg.solve(M, K))
     o = np.argsort(lam.real)
-    target = {"f_hz": np.sqrt(lam.real[o]) / (2 * np.pi), "eta": np.full(2, TRUTH["gamma"]), "shapes": vec[:, o]}
+    # shapes one row per mode; 2 modes on 2 DOFs is square, so the layout is said (never guessed)
+    target = {"f_hz": np.sqrt(lam.real[o]) / (2 * np.pi), "eta": np.full(2, TRUTH["gamma"]), "shapes": vec[:, o].T,
+              "layout": "modes_points"}
 
     class Modal(TwoDofBuilder):
         def modes(self, values, f_max):
@@ -186,6 +188,35 @@ def test_update_modal_objective():
         assert r.values[k] == pytest.approx(TRUTH[k], rel=1e-5), k
     with pytest.raises(UpdateError):
         update(_test_frf(seed=6), Modal(), objective="modal", progress=False)
+
+
+def test_modal_target_shapes_are_rows_and_the_old_layout_is_recognised():
+    """update(modal_test=) reads shapes (n_modes, n_dof); (n_dof, n_modes) only where nothing else fits."""
+    from ematk.modal import ModalTable, lambda2_from_f_eta
+    from ematk.update.fit import _modal_target
+
+    f_hz, eta = np.array([10.0, 20.0, 30.0]), np.full(3, 0.02)
+    rows = np.array([[1.0, 0.5], [0.4, -1.0], [0.9, 0.2]])  # 3 modes on the 2 response DOFs
+    w = (1.0, 1.0, 1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = _modal_target({"f_hz": f_hz, "eta": eta, "shapes": rows}, w, 2)["shapes"]
+        np.testing.assert_array_equal(got, rows)
+        table = ModalTable(lambda2=lambda2_from_f_eta(f_hz, eta), shapes=rows.T)  # a table: (n_dof, n_modes)
+        np.testing.assert_allclose(_modal_target(table, w, 2)["shapes"], rows)
+    with pytest.warns(DeprecationWarning, match="old layout"):
+        got = _modal_target({"f_hz": f_hz, "eta": eta, "shapes": rows.T}, w, 2)["shapes"]
+    np.testing.assert_array_equal(got, rows)
+    sq = rows[:2]
+    with pytest.warns(FutureWarning):  # 2 modes on 2 DOFs: both layouts fit, read as rows
+        got = _modal_target({"f_hz": f_hz[:2], "eta": eta[:2], "shapes": sq}, w, 2)["shapes"]
+    np.testing.assert_array_equal(got, sq)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = _modal_target({"f_hz": f_hz[:2], "eta": eta[:2], "shapes": sq, "layout": "points_modes"}, w, 2)
+    np.testing.assert_array_equal(got["shapes"], sq.T)
+    with pytest.raises(UpdateError, match="n_modes=3"):
+        _modal_target({"f_hz": f_hz, "eta": eta, "shapes": np.ones((3, 3))}, w, 2)
 
 
 def test_unidentifiable_product_warns():
