@@ -134,9 +134,8 @@ def uncoupled(system):
 x = np.linspace(0.0, L, 101)
 sys_c = bm.paper_setup(1.0, 10.0, 0.0)
 rb_c, rb_u = bm.rigid_body_modes(sys_c), bm.rigid_body_modes(uncoupled(sys_c))
-Uc, Wc, _ = rb_c.shapes(x)
-Uu, Wu, _ = rb_u.shapes(x)
-fig2 = plot_mode_shapes(x / L, {"U": np.concatenate([Uu, Uc]).T, "W": np.concatenate([Wu, Wc]).T},
+sh_c, sh_u = rb_c.shapes(x), rb_u.shapes(x)  # ModeShapes (u, w, slope), each (n_modes, n_x)
+fig2 = plot_mode_shapes(x / L, {"U": np.concatenate([sh_u.u, sh_c.u]), "W": np.concatenate([sh_u.w, sh_c.w])},
                         [f"uncoupled r={r + 1}" for r in range(3)] + [f"coupled r={r + 1}" for r in range(3)],
                         normalize=True, x_unit="-", title="Fig. 2: rigid-body modes (kbar = 1, R = 10)")
 fig2.figure
@@ -196,7 +195,7 @@ shapes_d = {}
 for r, kt in zip((1, 2, 3), transition):
     m_lo = bm.exact_modes(bm.paper_setup(1e-3, 10.0, 0.0), n_modes=3)
     m_tr = bm.exact_modes(bm.paper_setup(kt, 10.0, 0.0), n_modes=3)
-    shapes_d[f"r={r}"] = np.stack([m_lo.shapes(x)[1][r - 1], m_tr.shapes(x)[1][r - 1]], axis=1)
+    shapes_d[f"r={r}"] = np.stack([m_lo.shapes(x).w[r - 1], m_tr.shapes(x).w[r - 1]])  # (2 cases, n_x)
 fig6d = plot_mode_shapes(x / L, shapes_d, ["kbar = 1e-3", "kbar at transition"], normalize=True, x_unit="-",
                          title="Fig. 6d-f: W_r at kbar = 1e-3 and at the transition point")
 fig6d.figure
@@ -208,7 +207,7 @@ fig6d.figure
 U8, W8, _ = roller.shapes(x)
 el = roller.f_hz > 0
 labels8 = [f"r = {r + 1}, {roller.f_hz[r]:.0f} Hz" for r in np.flatnonzero(el)[:5]]
-fig8 = plot_mode_shapes(x / L, {"U": U8[el][:5].T, "W": W8[el][:5].T}, labels8, normalize=True, x_unit="-",
+fig8 = plot_mode_shapes(x / L, {"U": U8[el][:5], "W": W8[el][:5]}, labels8, normalize=True, x_unit="-",
                         title="Fig. 8: angled roller eigenfunctions")
 fig8.figure
 
@@ -311,7 +310,7 @@ for i, k in enumerate(k9):
         raise RuntimeError(f"kbar = {k:g}: tracked eigenvalues not found among the solved modes")
     for p in phases:
         delta[p][i] = bm.nonproportionality(m, phase=p, x=x10)[j]
-    W_abs = np.abs(m.shapes(x10)[1])
+    W_abs = np.abs(m.shapes(x10).w)
     w0_ratio[i] = (W_abs[:, 0] / W_abs.max(axis=1))[j]
 
 fig10 = plot_sweep_panels(k9, delta["max_real"], groups9, labels9, panel_titles=panels9, markers=True,
@@ -354,7 +353,7 @@ rot11 = np.exp(-1j * np.angle(V11[np.arange(V11.shape[0]), np.argmax(np.abs(V11)
 d11 = bm.nonproportionality(m11, phase="max_real", x=x11)
 rank11 = np.argsort(d11)
 sel = sorted({int(rank11[0]), int(rank11[d11.size // 2]), int(rank11[-1])})  # least, median, most complex
-fig11 = plot_complex_plane({"w": (W11 * rot11[:, None])[sel].T, "u": (U11 * rot11[:, None])[sel].T},
+fig11 = plot_complex_plane({"w": (W11 * rot11[:, None])[sel], "u": (U11 * rot11[:, None])[sel]},
                            [f"r = {r + 1}, {m11.f_hz[r]:.0f} Hz, delta = {d11[r]:.3f}" for r in sel],
                            title="Fig. 11: Im against Re of the eigenfunctions, kbar = 500")
 fig11.figure

@@ -34,10 +34,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import DataError
+from ..frf import KIND_POWER
 
 __all__ = ["RandomSystem", "random_system", "modal_snr", "match_modes"]
 
-_KIND_POWER = {"receptance": 0, "mobility": 1, "accelerance": 2}
+_KIND_POWER = KIND_POWER  # the one kind table (ematk.frf)
 
 
 @dataclass(frozen=True)
