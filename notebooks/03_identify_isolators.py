@@ -12,140 +12,124 @@
 # ---
 
 # %% [markdown]
-# # 03 — Identify the isolators: model update and the comparison report
+# # 03 — Identify the isolators: support law, curves with bands, model adequacy
 #
-# The support stiffness `kbar = k_t L^3 / (EI)`, stiffness ratio `R = k_l / k_t`
-# and loss factor `gamma` of the two inclined isolators are identified from the
-# (simulated) Fig. 4 hammer test in `../measurements/` by updating the exact
-# beam model, then the test-versus-model report is written.  The true values
-# of the simulation are in `truth.json`; they are used only to check the
-# result at the end.
+# The two inclined isolators of the (simulated) Fig. 4 hammer test in
+# `../measurements/` are identified from its FRF file with `ematk`'s defaults:
+# Timoshenko beam, the support law chosen from the data (BIC against the
+# noise floor of the file's coherence), support positions fitted within
+# ±5 mm of the declared ones, a band-split adequacy check and cluster-robust
+# uncertainties.  The data come from an independent model (continuous
+# Timoshenko solver, fractional Zener mounts, supports 1.6 / 1.2 mm off the
+# positions the file declares, full time-domain acquisition chain), so this is
+# not the identification model fitting its own output.  `truth.json` is used
+# only to check the result.
+#
+# The same identification is `ematk update measurements/beam_fig4_frf.uff`;
+# `ematk report` adds it to the HTML report.
 
 # %%
 import json
-import tempfile
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from ematk import beam as bm
 from ematk.io import read_frf
-from ematk.report import plot_frf_overlay, run_report
-from ematk.update import PaperBeamBuilder, UpdateWarning, update
+from ematk.report.plots.support import plot_support_curve
+from ematk.update import identify_supports
 
 t_start = time.perf_counter()
 MEAS = Path("..") / "measurements"
 truth = json.loads((MEAS / "truth.json").read_text())
-TAU = truth["frf_processing"]["exponential_tau_s"]  # exponential window the FRFs were estimated with, s
-test = read_frf(MEAS / "beam_fig4_frf.uff").band(5.0, 3600.0)
+test = read_frf(MEAS / "beam_fig4_frf.uff")
 print(test)
-print("node x [m]:", {n: xyz[0] for n, xyz in test.metadata["nodes"].items()})
+print("declared support positions [m]:", truth["supports"]["x_supports_nominal_m"],
+      "(the truth is", truth["supports"]["x_supports_m"], ")")
 
 # %% [markdown]
-# ## The model
+# ## Identification with the defaults
 #
-# The paper's beam on two opposing inclined supports 0.05 m inside each end
-# (Fig. 4a), exact direct solution, at the test's DOFs (positions from the
-# file's geometry: Z transverse, X axial).  The test FRFs carry the
-# exponential window (`tau` = 0.2 s, recorded in the file's metadata), so the
-# model FRFs are windowed alike: `PaperBeamBuilder.from_frf` takes `tau` from
-# the file and evaluates the exact model at the complex frequency
-# `omega - i / tau` (the transform of `h(t) exp(-t / tau)`).  For the
-# comparison, `use_file_window=False` gives the same model without the window.
+# Every candidate law is fitted; the table shows their chi-square against the
+# noise floor and the BIC that chooses among them.
 
 # %%
-L = bm.Beam.paper().L
-windowed = PaperBeamBuilder.from_frf(test, x_supports=(0.05, L - 0.05), window_tau=TAU)
-base = PaperBeamBuilder.from_frf(test, x_supports=(0.05, L - 0.05), use_file_window=False)
-print("window of the file:", PaperBeamBuilder.from_frf(test).window_tau, "s")
-params = base.default_params(vary=("kbar", "R", "gamma"))
-band = (5.0, 1000.0)
-
-with warnings.catch_warnings():
-    warnings.simplefilter("ignore", UpdateWarning)
-    t0 = time.perf_counter()
-    res = update(test, windowed, params, band=band, progress=False)
-    t_win = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    res_plain = update(test, base, params, band=band, progress=False)
-    t_plain = time.perf_counter() - t0
-print(res.fit_report())
-
-# %% [markdown]
-# ## Identified values against the truth of the simulation
-#
-# The second column shows what happens when the window is ignored: the extra
-# decay it adds is attributed to the isolators.
-
-# %%
-rows = []
-for name in ("kbar", "R", "gamma"):
-    true = truth["supports"][name]
-    rows.append({
-        "parameter": name, "true": true,
-        "identified (window modelled)": res.values[name], "std. error": res.stderr[name],
-        "error [%]": 100 * (res.values[name] - true) / true,
-        "identified (window ignored)": res_plain.values[name],
-        "error ignored [%]": 100 * (res_plain.values[name] - true) / true,
-    })
-print(f"update wall time: {t_win:.1f} s (window modelled), {t_plain:.1f} s (ignored); "
-      f"model evaluations {res.nfev} / {res_plain.nfev}")
-pd.DataFrame(rows).set_index("parameter").round(4)
-
-# %%
-print("correlation of the varied parameters", res.var_names)
-print(np.round(res.correl, 3))
-print("warnings:", res.warnings or "none")
-
-# %%
-f = test.f
-chan = test.select(["3Z+"], ["1Z+"])
-init_values = {k: params[k].value for k in params}
-init_values.update(res.start_values)
-init_values["gamma2"] = init_values["gamma"]
-h_init = test.replace(data=windowed(init_values, f), coherence=None).select(["3Z+"], ["1Z+"])
-h_upd = res.model_frf[0].select(["3Z+"], ["1Z+"])
-fig = plot_frf_overlay([chan, h_init, h_upd], ["test", "initial model", "updated model"], f_range=(5, 1000),
-                       title="A_ww,31: test against the initial and updated model (Fig. 4b,c style)")
-fig.figure
-
-# %% [markdown]
-# ## The report
-#
-# `run_report` is what `ematk report` runs: import, PolyMAX fit of the test,
-# this update, comparison, and a self-contained HTML file (figures embedded,
-# PNGs next to it; `pdf=True` adds a PDF).  Here it runs on the raw impact
-# records, so the rejected impacts are listed too.
-
-# %%
-out = Path(tempfile.mkdtemp(prefix="ematk-report-"))
 t0 = time.perf_counter()
-run = run_report(MEAS / "beam_fig4_time.uff", window_tau=TAU, out_dir=out, pdf=True)
-print(f"report chain: {time.perf_counter() - t0:.1f} s")
-print(run.summary())
-print("stages [s]:", {k: round(v, 2) for k, v in run.timings.items()})
+res = identify_supports(test)
+t_id = time.perf_counter() - t0
+print(f"identification: {t_id:.1f} s, law {res.support_law}, theory {res.beam_theory}, "
+      f"adequate {res.adequate}")
+pd.DataFrame(res.law_scores).set_index("law")
+
+# %%
+pd.DataFrame({
+    "identified": {**{k: v["value"] for k, v in res.params.items()}},
+    "std. error": {**{k: v["stderr"] for k, v in res.params.items()}},
+})
+
+# %%
+x_true = np.asarray(truth["supports"]["x_supports_m"])
+x_id = np.asarray(res.x_supports_m)
+print("support positions identified [m]:", np.round(x_id, 5), " error [mm]:", np.round(1e3 * (x_id - x_true), 3))
 
 # %% [markdown]
-# The Table 2-style comparison of the report: test modes (loss factors
-# corrected for the window) beside the updated model's, paired by MAC and
-# frequency.
+# ## The support curve against the truth
+#
+# `kbar(f) = Re k_t*(2 pi f) L^3 / (EI)` and `eta(f) = Im k* / Re k*` with
+# their 95 % bands, at the one-third-octave centres of `truth.json`.
 
 # %%
-from ematk.report.compare import pair_modes, percent_difference
-
-t_m, m_m, mac = run.inputs.test_modes, run.inputs.model_modes, run.inputs.mac
-pd.DataFrame([
-    {"test f [Hz]": t_m.f_hz[i], "model f [Hz]": m_m.f_hz[j],
-     "df [%]": float(percent_difference(m_m.f_hz[j], t_m.f_hz[i])),
-     "test eta": t_m.eta[i], "model eta": m_m.eta[j], "MAC": mac[i, j]}
-    for i, j in pair_modes(t_m.f_hz, m_m.f_hz, mac)
-]).round(4)
+curve = res.support_curve
+true_curve = truth["supports"]["curve"]
+fc = np.asarray(true_curve["f_hz"], float)
+fs = np.asarray(curve["f_hz"], float)
+inside = (fc >= fs[0]) & (fc <= fs[-1])
+rows = []
+for key in ("kbar", "eta"):
+    v = np.interp(np.log(fc), np.log(fs), np.asarray(curve[key], float))
+    ci = np.asarray(curve[f"{key}_ci95"], float)
+    lo = np.interp(np.log(fc), np.log(fs), ci[:, 0])
+    hi = np.interp(np.log(fc), np.log(fs), ci[:, 1])
+    t = np.asarray(true_curve[key], float)
+    rows.append(pd.DataFrame({"f [Hz]": fc, f"{key} true": t, f"{key} identified": v,
+                              f"{key} 95 % lo": lo, f"{key} 95 % hi": hi,
+                              f"{key} inside": (lo <= t) & (t <= hi)})[inside].set_index("f [Hz]"))
+table = pd.concat(rows, axis=1)
+n_in = int(table["kbar inside"].sum()), int(table["eta inside"].sum())
+print(f"truth inside the 95 % band at {n_in[0]} (kbar) and {n_in[1]} (eta) of {len(table)} centres")
+table.round(4)
 
 # %%
-print("files:", run.files.html, run.files.pdf, f"and {len(run.files.pngs)} PNGs")
+plot = plot_support_curve(curve, truth=true_curve, title="identified mount curve against the truth")
+plot.figure
+
+# %% [markdown]
+# ## The paper's model on the same file
+#
+# Euler beam, constant hysteretic supports, declared positions: the model of
+# the paper, which these data do not follow.  The adequacy verdict must say so
+# (chi-square above the noise floor, sub-band parameters that disagree).
+
+# %%
+t0 = time.perf_counter()
+paper = identify_supports(test, theory="euler", support_law="hysteretic", fixed_positions=True)
+t_paper = time.perf_counter() - t0
+print(f"paper model: {t_paper:.1f} s, adequate {paper.adequate}")
+for reason in paper.adequacy["reasons"]:
+    print(" -", reason)
+print("chi2/dof against the noise floor: paper model "
+      f"{paper.adequacy['checks']['chi2']['chi2_reduced']:.3g}, defaults "
+      f"{res.adequacy['checks']['chi2']['chi2_reduced']:.3g}")
+
+# %% [markdown]
+# The ISO 10846-style rows (dynamic transfer stiffness level `L_k` and loss
+# factor per one-third octave, with their 95 % intervals) are `res.iso10846`;
+# `ematk report measurements/beam_fig4_frf.uff --out report` writes the whole
+# report (curves, ISO table, adequacy, law comparison, test-against-model modes).
+
+# %%
+pd.DataFrame(res.iso10846).head(8)
 
 # %%
 print(f"notebook ran in {time.perf_counter() - t_start:.1f} s")
