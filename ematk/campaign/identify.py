@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import check_number
 from ..errors import DataError, UpdateError
 
 __all__ = [
@@ -163,17 +164,7 @@ MAX_F_HZ = 1e6
 def _finite(value: Any, flag: str, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
             unit: str = "") -> None:
     """Raise DataError naming ``flag`` unless ``value`` is a finite number in [lo, hi] (lo open if asked)."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise DataError(f"{flag} must be a number, got {value!r}") from None
-    u = f" {unit}" if unit else ""
-    if not math.isfinite(v):
-        raise DataError(f"{flag} must be finite, got {value!r}")
-    if lo is not None and (v <= lo if lo_open else v < lo):
-        raise DataError(f"{flag} must be {'>' if lo_open else '>='} {lo:g}{u}, got {v:g}")
-    if hi is not None and v > hi:
-        raise DataError(f"{flag} must be <= {hi:g}{u}, got {v:g}")
+    check_number(value, flag, lo, hi, lo_open=lo_open, unit=unit)
 
 
 def check_options(o: Mapping[str, Any]) -> None:

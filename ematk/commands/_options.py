@@ -10,8 +10,7 @@ line on stderr and exit 2, never a traceback or a giant allocation.
 
 from __future__ import annotations
 
-import math
-
+from .._checks import check_number
 from ..errors import DataError
 
 __all__ = [
@@ -64,37 +63,9 @@ def check_float(value: float | None, flag: str, lo: float | None = None, hi: flo
                 lo_open: bool = False, hi_open: bool = False, unit: str = "") -> float | None:
     """``value`` when it is finite and in range (None passes through), else :class:`DataError`.
 
-    Parameters
-    ----------
-    value : float or None
-        Parsed option value.
-    flag : str
-        Option name for the message.
-    lo, hi : float, optional
-        Bounds (None: unbounded on that side, but always finite).
-    lo_open, hi_open : bool
-        Exclude the bound itself.
-    unit : str
-        Unit shown in the message, e.g. ``"s"``.
+    The one range check of :func:`ematk._checks.check_number` (the library's checks use it too).
     """
-    if value is None:
-        return None
-    v = float(value)
-    ok = math.isfinite(v)
-    if ok and lo is not None:
-        ok = v > lo if lo_open else v >= lo
-    if ok and hi is not None:
-        ok = v < hi if hi_open else v <= hi
-    if not ok:
-        u = f" {unit}" if unit else ""
-        parts = []
-        if lo is not None:
-            parts.append(f"{'>' if lo_open else '>='} {lo:g}{u}")
-        if hi is not None:
-            parts.append(f"{'<' if hi_open else '<='} {hi:g}{u}")
-        want = "a finite number" + (" " + " and ".join(parts) if parts else "")
-        raise DataError(f"{flag} must be {want}, got {value!r}")
-    return v
+    return check_number(value, flag, lo, hi, lo_open=lo_open, hi_open=hi_open, unit=unit)
 
 
 def check_floats(values, flag: str, lo: float | None = None, hi: float | None = None,
