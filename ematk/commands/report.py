@@ -144,7 +144,7 @@ def _test_side(args: argparse.Namespace, reason: str, frf=None, geometry=None):
 
 
 def _choose(args: argparse.Namespace):
-    """``--model auto``: (None, None, None) for the beam report, else (reason, frf, geometry) of the test side."""
+    """``--model auto``: (reason, frf, geometry); reason None for the beam report (frf None for raw records)."""
     from ..io import read_frf_and_geometry
     from ..report.test_report import beam_layout_problem
 
@@ -154,10 +154,7 @@ def _choose(args: argparse.Namespace):
         if "function type" in str(exc):  # raw impact records: the beam chain averages them (as before)
             return None, None, None
         raise
-    problem = beam_layout_problem(frf)
-    if problem is None:
-        return None, None, None
-    return problem, frf, geom
+    return beam_layout_problem(frf), frf, geom
 
 
 def run(args: argparse.Namespace) -> int:
@@ -181,8 +178,10 @@ def run(args: argparse.Namespace) -> int:
             print(json.dumps(run_.to_dict(), allow_nan=False, default=str) if args.json else run_.summary())
             return 0
         model = "paper"
+    else:
+        frf = None
     try:
-        run_ = _run_beam(args, model, run_report)
+        run_ = _run_beam(args, model, run_report, frf)
     except DataError as exc:
         if "give --x-" not in str(exc):
             raise
@@ -195,9 +194,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_beam(args: argparse.Namespace, model: str, run_report):
+def _run_beam(args: argparse.Namespace, model: str, run_report, frf=None):
     return run_report(
         args.test_file,
+        frf=frf,
         read_options=_read_options(args),
         model=model,
         out_dir=args.out,

@@ -352,6 +352,7 @@ def run_report(
     refine: bool = False,
     accelerometer_mass: float | None = None,
     read_options: dict | None = None,
+    frf: Any = None,
 ) -> ReportRun:
     """Import a lab file, fit its modes, update the model and write the report.
 
@@ -409,6 +410,9 @@ def run_report(
         ``accelerometer_mass``); default: from the file's metadata
         (``accelerometer_mass_kg``, UFF 58 ID line 4 ``sensor_mass_kg=``),
         else 0 (no loading).
+    frf : ematk.FRF, optional
+        The FRFs of ``test_file`` when the caller has already read them (``ematk report
+        --model auto`` reads the file once to choose the report); default: read ``test_file``.
 
     Returns
     -------
@@ -434,7 +438,8 @@ def run_report(
     out = Path(out_dir) if out_dir is not None else Path.cwd() / f"ematk-report-{path.stem}"
     # before any work: no output name (HTML, PDF, any figure's PNG) may be the input file
     check_report_outputs(out, name=name, pdf=pdf, stems=FIGURE_STEMS, inputs=[path])
-    frf = _load_test(path, window_tau, functools.partial(read_frf, **(read_options or {})))
+    if frf is None:
+        frf = _load_test(path, window_tau, functools.partial(read_frf, **(read_options or {})))
     if frf.n_f < 10:
         raise DataError(f"{path}: only {frf.n_f} frequency lines")
     timings["import"] = time.perf_counter() - t0
