@@ -15,7 +15,8 @@ Rules:
 * ``ematk/report/`` never imports ``ematk/commands/``;
 * ``ematk/io/`` imports no package above it (beam, modal, update, report,
   commands, acquire, simulate, cli);
-* nothing but ``ematk/commands/`` and ``ematk/cli.py`` imports ``ematk/commands/``.
+* nothing but ``ematk/commands/`` and ``ematk/cli.py`` imports ``ematk/commands/``;
+* no module is over 1000 lines.
 """
 
 from __future__ import annotations
@@ -238,3 +239,12 @@ def test_only_the_cli_imports_commands():
                  if not (_in(a, "ematk.commands") or a == "ematk.cli")
                  for b in bs if _in(b, "ematk.commands"))
     assert not bad, bad
+
+
+def test_no_module_over_1000_lines():
+    """Issue 12: one job per file; a module that grows past 1000 lines is split, not extended."""
+    sizes = {str(p.relative_to(ROOT.parent)): len(p.read_text(encoding="utf-8").splitlines())
+             for p in ROOT.rglob("*.py")}
+    assert len(sizes) > 100  # the walk found the package
+    big = {k: v for k, v in sizes.items() if v > 1000}
+    assert not big, big
