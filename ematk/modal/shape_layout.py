@@ -23,6 +23,8 @@ the mode-shape plots of :mod:`ematk.report.plots`) took ``(n_points, n_modes)``.
 
 from __future__ import annotations
 
+import os
+import sys
 import warnings
 
 import numpy as np
@@ -46,13 +48,25 @@ def _fits(shape: tuple[int, int], n_modes: int | None, n_points: int | None) -> 
     return (n_modes is None or shape[0] == n_modes) and (n_points is None or shape[1] == n_points)
 
 
+_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # .../ematk
+
+
+def _user_stacklevel() -> int:
+    """``stacklevel`` of the first frame outside ematk: the warning points at the caller's line."""
+    level, frame = 1, sys._getframe(1)
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(_PACKAGE + os.sep):
+        frame = frame.f_back
+        level += 1
+    return level
+
+
 def _old_layout_warning(name: str, func: str, shape: str) -> None:
     warnings.warn(
         f"mode-shape layout ({func}): {name} of shape {shape} fits only the old layout (n_points, n_modes); "
         f"it is read that way now, but ematk takes mode shapes as (n_modes, n_points): pass {name}.T "
         f"(or layout='points_modes')",
         DeprecationWarning,
-        stacklevel=4,
+        stacklevel=_user_stacklevel(),
     )
 
 
@@ -62,7 +76,7 @@ def _ambiguous_warning(name: str, func: str, shape: str) -> None:
         f"(one row per mode); the old layout (n_points, n_modes) fits it as well and would give a "
         f"different result. Pass layout='modes_points' to confirm (or layout='points_modes')",
         FutureWarning,
-        stacklevel=4,
+        stacklevel=_user_stacklevel(),
     )
 
 

@@ -63,8 +63,9 @@ def test_mac_same_shape_read_by_rows_with_explicit_layout():
 
 def test_mac_old_layout_detected_with_deprecation_warning():
     """(5, 3) against (5, 4) fits only (n_points, n_modes): read that way, with a warning."""
-    with pytest.warns(DeprecationWarning, match=r"old layout \(n_points, n_modes\)"):
+    with pytest.warns(DeprecationWarning, match=r"old layout \(n_points, n_modes\)") as rec:
         M = mac(A.T, B.T)
+    assert rec[0].filename == __file__  # the warning points at the caller's line, not into ematk
     np.testing.assert_allclose(M, _mac_by_hand(A, B), rtol=1e-12)
     with pytest.warns(DeprecationWarning):  # one 1-D mode against an old (n_points, n_modes) set
         m1 = mac(A[0], B.T)

@@ -183,7 +183,7 @@ def _shape_arrays(
         arrs = [np.asarray(v) for v in shapes.values()]
     else:
         names = ["W"]
-        arrs = [np.asarray(v) for v in (shapes,)]
+        arrs = [np.asarray(shapes)]
     if not arrs:
         raise DataError(f"{func}: no shape component given")
     n_x = None if x is None else x.size
