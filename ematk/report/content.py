@@ -78,7 +78,8 @@ class ModeSet:
     label : str
         Name used in table headers ("test", "updated model").
     layout : {None, "modes_points", "points_modes"}
-        Layout of ``shapes`` (None: see ``shapes``; ``"points_modes"``: (n_dof, n), transposed).
+        Layout of the ``shapes`` given (None: see ``shapes``; ``"points_modes"``: (n_dof, n),
+        transposed); ``"modes_points"`` after construction (the stored rows).
     """
 
     f_hz: Any
@@ -104,6 +105,7 @@ class ModeSet:
 
             self.shapes = mode_rows(self.shapes, "shapes", layout=self.layout, n_modes=n,
                                     n_points=None if self.dofs is None else len(self.dofs), func="ModeSet")
+            self.layout = "modes_points"  # what the stored array is now
 
     @property
     def n(self) -> int:
@@ -281,6 +283,7 @@ class ComparisonInputs:
             if v is not None:
                 setattr(self, name, mode_rows(v, name, layout=self.shape_layout, n_points=n_x,
                                               func="ComparisonInputs"))
+        self.shape_layout = "modes_points"  # what the stored arrays are now
 
 
 # ------------------------------------------------------------------ sections
