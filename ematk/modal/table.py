@@ -295,6 +295,16 @@ class ModalTable:
         return np.abs(dz) * self.eta_std
 
     @property
+    def shape_rows(self) -> np.ndarray | None:
+        """The shapes in ematk's mode-shape layout, ``(n_modes, n_dof)``, one row per mode.
+
+        ``shapes`` itself is stored ``(n_dof, n_modes)`` (the layout of the files and stores
+        already written); this is its transpose, the form :func:`ematk.modal.mac`, the plots
+        and ``update(modal_test=)`` take.  None without shapes.
+        """
+        return None if self.shapes is None else self.shapes.T
+
+    @property
     def mpc(self) -> np.ndarray:
         """Modal phase collinearity of each shape [-] (NaN without shapes)."""
         if self.shapes is None:

@@ -140,3 +140,5 @@ def test_modal_table_mac_takes_rows_and_warns_on_the_old_layout():
         np.testing.assert_allclose(t.mac(other), _mac_by_hand(phi.T, other), rtol=1e-12)
     np.testing.assert_allclose(np.diag(t.mac()), 1.0)
     np.testing.assert_allclose(t.mpc, 1.0)
+    np.testing.assert_array_equal(t.shape_rows, phi.T)  # the table's shapes in the (n_modes, n_dof) layout
+    np.testing.assert_allclose(mac(t.shape_rows, other[:2], layout="modes_points"), M, rtol=1e-12)
