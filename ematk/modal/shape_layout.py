@@ -60,21 +60,23 @@ def _user_stacklevel() -> int:
     return level
 
 
-def _old_layout_warning(name: str, func: str, shape: str) -> None:
+def _old_layout_warning(names: tuple[str, ...], func: str, shapes: tuple[tuple[int, ...], ...]) -> None:
+    given = ", ".join(f"{n} {sh}" for n, sh in zip(names, shapes))
+    fix = ", ".join(f"{n}.T" for n in names)
     warnings.warn(
-        f"mode-shape layout ({func}): {name} of shape {shape} fits only the old layout (n_points, n_modes); "
-        f"it is read that way now, but ematk takes mode shapes as (n_modes, n_points): pass {name}.T "
-        f"(or layout='points_modes')",
+        f"mode-shape layout ({func}): {given}: only the old layout (n_points, n_modes) fits; read that "
+        f"way now, but ematk takes mode shapes as (n_modes, n_points): pass {fix} (or layout='points_modes')",
         DeprecationWarning,
         stacklevel=_user_stacklevel(),
     )
 
 
-def _ambiguous_warning(name: str, func: str, shape: str) -> None:
+def _ambiguous_warning(names: tuple[str, ...], func: str, shapes: tuple[tuple[int, ...], ...]) -> None:
+    given = ", ".join(f"{n} {sh}" for n, sh in zip(names, shapes))
     warnings.warn(
-        f"mode-shape layout ({func}): {name} of shape {shape} is read as (n_modes, n_points) "
-        f"(one row per mode); the old layout (n_points, n_modes) fits it as well and would give a "
-        f"different result. Pass layout='modes_points' to confirm (or layout='points_modes')",
+        f"mode-shape layout ({func}): {given}: read as (n_modes, n_points), one row per mode; the old "
+        f"layout (n_points, n_modes) fits as well and would give a different result. Pass "
+        f"layout='modes_points' to confirm (or layout='points_modes')",
         FutureWarning,
         stacklevel=_user_stacklevel(),
     )
@@ -130,10 +132,10 @@ def mode_rows(
     elif layout is None:
         new, old = _fits(a.shape, n_modes, n_points), _fits(a.shape[::-1], n_modes, n_points)
         if old and not new:
-            _old_layout_warning(name, func, str(a.shape))
+            _old_layout_warning((name,), func, (a.shape,))
             a = a.T
         elif new and old:
-            _ambiguous_warning(name, func, str(a.shape))
+            _ambiguous_warning((name,), func, (a.shape,))
     if not _fits(a.shape, n_modes, n_points):
         want = f"(n_modes={'n_modes' if n_modes is None else n_modes}, " \
                f"n_points={'n_points' if n_points is None else n_points})"
@@ -181,10 +183,10 @@ def mode_rows_pair(
     if layout is None and a.ndim == 2 and b.ndim == 2:
         new, old = a.shape[1] == b.shape[1], a.shape[0] == b.shape[0]
         if old and not new:
-            _old_layout_warning(f"{names[0]} and {names[1]}", func, f"{a.shape} and {b.shape}")
+            _old_layout_warning(names, func, (a.shape, b.shape))
             layout = "points_modes"
         elif new and old:
-            _ambiguous_warning(f"{names[0]} and {names[1]}", func, f"{a.shape} and {b.shape}")
+            _ambiguous_warning(names, func, (a.shape, b.shape))
             layout = "modes_points"
         elif new:
             layout = "modes_points"
