@@ -327,6 +327,12 @@ def _law_start(law: str, base: Mapping[str, float], builder: IsolatorBuilder, f1
 REL_STDERR_MAX = 0.5
 
 
+def _stopped(r: Any) -> bool:
+    """Whether the polish of an update result stopped at its evaluation limit (lmfit: aborted, ier -1)."""
+    mr = getattr(r, "minimizer_result", None)
+    return mr is not None and (bool(getattr(mr, "aborted", False)) or getattr(mr, "ier", None) == -1)
+
+
 def candidate_problem(r: Any, law: str) -> str | None:
     """Why a fitted candidate law cannot be the identified one (``None``: it can).
 
@@ -348,7 +354,7 @@ def candidate_problem(r: Any, law: str) -> str | None:
         above :data:`REL_STDERR_MAX` of its value.
     """
     mr = getattr(r, "minimizer_result", None)
-    aborted = mr is not None and (bool(getattr(mr, "aborted", False)) or getattr(mr, "ier", None) == -1)
+    aborted = _stopped(r)
     # a polish stopped at its evaluation limit is judged by its parameters' errors (below): its chi-square
     # only overstates the optimum's, so a candidate that wins the BIC choice that way would win it converged
     if mr is not None and not aborted and not (bool(getattr(mr, "success", True))
@@ -565,6 +571,13 @@ def identify_supports(
             p2 = r.params.copy()
             r2 = update(frf, b, p2, start=None, global_stage=None, adequacy=True, band_split=band_split,
                         max_nfev=4 * (len(r.var_names) + 1), runaway_reference=dict(sv), **common)
+            if _stopped(r2) and not _stopped(r) and bool(getattr(r.minimizer_result, "success", False)):
+                # the candidate converged but the short re-run from its optimum stopped at its small evaluation
+                # limit (tolerance not met again): once more with the candidate's own budget, so that a converged
+                # law is not reported as a failed update (measured: 100-400 Hz of 3Z+ on measurements/, exit 1)
+                r2 = update(frf, b, r2.params.copy(), start=None, global_stage=None, adequacy=True,
+                            band_split=band_split, max_nfev=max_nfev_per_param * (len(r.var_names) + 1),
+                            runaway_reference=dict(sv), **common)
             # the polish from the optimum: r2 is the chosen law's result, with the adequacy verdict and the
             # model FRFs at every line
             r2.start_values = dict(r.start_values) or dict(sv)

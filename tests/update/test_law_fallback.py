@@ -10,6 +10,7 @@ resonance pair) the three fractional parameters are not determined by the data.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -71,8 +72,15 @@ def vt_file(tmp_path_factory):
     return str(path)
 
 
-def test_narrow_band_drops_the_unidentifiable_fractional_law_and_succeeds(vt_file, capsys):
-    rc = main(["update", vt_file, "--band", "100", "400", "--response", "3Z+", "--reference", "1Z+",
+MEASUREMENTS = str(Path(__file__).resolve().parents[2] / "measurements" / "beam_fig4_frf.uff")
+
+
+@pytest.mark.parametrize("which", ["virtual_test", "measurements"])
+def test_narrow_band_drops_the_unidentifiable_fractional_law_and_succeeds(which, request, capsys):
+    # measurements/ is a virtual test too (independent continuous-beam solver, fractional mounts); on it the
+    # chosen law's short adequacy re-run used to stop at its evaluation limit (exit 1)
+    path = request.getfixturevalue("vt_file") if which == "virtual_test" else MEASUREMENTS
+    rc = main(["update", path, "--band", "100", "400", "--response", "3Z+", "--reference", "1Z+",
                "--json", "--no-progress"])
     out = json.loads(capsys.readouterr().out)
     scores = {s["law"]: s for s in out["law_scores"]}
