@@ -66,8 +66,8 @@ def test_law_roots_are_eigenvalues_of_the_frozen_system():
     beam, sup = b.law_setup(FRAC, R=7.2, theta_deg=45.0, beam=BEAM, x_supports=(0.05, L - 0.05))
     system = b.BeamSystem(beam, sup)
     m = b.exact_modes(system, n_modes=5)
-    assert m.n_rigid == 0 and m.n_modes == 5 and not m.complete  # honest: not counted
-    assert "not counted" in m.counts["reason"]
+    assert m.n_rigid == 0 and m.n_modes == 5 and m.complete  # argument-principle count
+    assert "argument principle" in m.counts["reason"]
     for lam2 in m.lambda2[[0, 2, 4]]:
         frozen = system.at(np.sqrt(lam2))  # constant supports: the Euler exact solver
         ref = b.exact_modes(frozen, n_modes=6).lambda2

@@ -19,10 +19,12 @@ the members' clamped-clamped natural frequencies below ``omega``.  Here
   the null space of its constraint rows (so the constraints need no bordering);
 
 Roots are isolated by the count (one batched grid, then bisection of every bracket at once) and
-polished by Newton on ``det D`` (:func:`ematk.beam.dsm.modes.newton_roots`); damping (imaginary
+polished by Newton on ``det D`` (:func:`ematk.beam.dsm.newton.newton_roots`); damping (imaginary
 part of constant support matrices) is switched on by continuation ``K_re + i t K_im``, ``t: 0 -> 1``
 (as :mod:`ematk.beam.exact.roots`).  The count applies to symmetric constant supports only;
-frequency-dependent or non-symmetric supports take the FE-seeded path.
+frequency-dependent symmetric supports are counted by the argument principle
+(:mod:`ematk.beam.dsm.lawroots`, seeded by this count of the laws frozen at a real frequency),
+non-symmetric ones take the FE-seeded path.
 """
 
 from __future__ import annotations

@@ -2,10 +2,12 @@
 
 Constant symmetric supports (any theory): roots isolated by the Wittrick-Williams count
 (:mod:`ematk.beam.dsm.count`, no FE), ``complete`` by the count (:func:`_counted_modes`).
-Otherwise (laws, non-symmetric supports) seeds are the FE modes of the same system
-(:func:`ematk.beam.fe.fe_modes`, which handles the laws by state augmentation or iteration), each polished by Newton's method on ``det D`` of the exact
-nodal matrix in ``sh = rho A lambda^2 L^4 / EI``, ``d sh = -1 / tr(D^-1 dD/dsh)`` (``dD/dsh`` by a
-central difference, relative step 1e-6; the residual is exact, so the root is too).
+Frequency-dependent symmetric supports (laws): homotopy from the counted frozen-law problem to the
+law problem, verified by an argument-principle count of ``det D`` (:mod:`ematk.beam.dsm.lawroots`,
+:func:`_law_modes`).  Non-symmetric supports: seeds are the FE modes of the same system
+(:func:`ematk.beam.fe.fe_modes`), each polished by Newton's method on ``det D`` of the exact
+nodal matrix in ``sh = rho A lambda^2 L^4 / EI``, ``d sh = -1 / tr(D^-1 dD/dsh)``
+(:mod:`ematk.beam.dsm.newton`; the residual is exact, so the root is too).
 
 Branch choices: support laws are evaluated at ``omega = sqrt(lambda^2)`` (principal root:
 ``Re omega >= 0``, and ``Im omega >= 0`` for damped modes), the branch the FE law modes use; the
@@ -36,76 +38,10 @@ import numpy as np
 
 from ...errors import DataError, ModelError
 from ..system import BeamSystem
+from .newton import _D_of_sh, _dD_dsh, _omega_of_sh, _pole_free_nodes, newton_roots
 from .nodal import NodalModel, assemble, interior_responses, mass_matrix, nodal_model, static_rigid
 
-_NEWTON_MAX = 40
-_NEWTON_TOL = 1e-13
-_FD_STEP = 1e-6
 _POLE_FREE = 0.5  # extra nodes of the counted path: members pole-free up to this x the band (0: none)
-
-
-def _omega_of_sh(system: BeamSystem, sh: np.ndarray) -> np.ndarray:
-    beam = system.beam
-    lam2 = np.asarray(sh, complex) * beam.EI / (beam.mu * beam.L**4)
-    return np.sqrt(lam2)  # principal: Re >= 0
-
-
-def _D_of_sh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
-    return assemble(model, _omega_of_sh(model.system, sh))
-
-
-def _dD_dsh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
-    h = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
-    D2 = _D_of_sh(model, np.concatenate([sh + h, sh - h]))
-    n = sh.size
-    return (D2[:n] - D2[n:]) / (2 * h)[:, None, None]
-
-
-def _dD_dsh_forward(model: NodalModel, sh: np.ndarray, D: np.ndarray) -> np.ndarray:
-    """Forward difference from ``D(sh)`` (one assembly; Newton's rate only, the residual stays exact)."""
-    h = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
-    return (_D_of_sh(model, sh + h) - D) / h[:, None, None]
-
-
-def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Polish ``sh`` roots of ``det D`` by Newton's method, all roots at once.
-
-    Returns
-    -------
-    sh : ndarray, complex
-    converged : ndarray of bool
-    """
-    sh = np.asarray(sh0, complex).copy()
-    conv = np.zeros(sh.size, bool)
-    active = np.ones(sh.size, bool)
-    last = np.full(sh.size, np.inf)
-    for _ in range(_NEWTON_MAX):
-        idx = np.flatnonzero(active)
-        if idx.size == 0:
-            break
-        D = _D_of_sh(model, sh[idx])
-        dD = _dD_dsh_forward(model, sh[idx], D)
-        try:
-            t = np.trace(np.linalg.solve(D, dD), axis1=1, axis2=2)
-        except np.linalg.LinAlgError:
-            conv[idx] = True  # exactly singular: a root
-            break
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = -1.0 / t
-        step = np.where(np.isfinite(step), step, 0.0)
-        # damp huge steps (a seed far off): at most 10 % of |sh|
-        big = np.abs(step) > 0.1 * np.abs(sh[idx])
-        step = np.where(big, step * 0.1 * np.abs(sh[idx]) / np.maximum(np.abs(step), 1e-300), step)
-        sh[idx] += step
-        rel = np.abs(step) / np.abs(sh[idx])
-        # done: below the tolerance, or at the rounding floor (tiny and no longer decreasing quadratically)
-        done = (rel <= _NEWTON_TOL) | ((rel <= 1e-10) & (rel >= 0.25 * last[idx]))
-        last[idx] = rel
-        conv[idx[done]] = True
-        active[idx[done]] = False
-    # stagnation at the rounding level of the finite-difference Newton step
-    conv |= last <= 1e-10
-    return sh, conv
 
 
 def _null_vectors(D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -269,6 +205,10 @@ def dsm_modes(system: BeamSystem, n_modes: int | None = None, f_max: float | Non
     beam = system.beam
     if not system.is_frequency_dependent and system.is_self_adjoint:
         hit = _counted_modes(system, n_modes, f_max)
+        if hit is not None:
+            return hit
+    if system.is_frequency_dependent and system.is_self_adjoint:
+        hit = _law_modes(system, n_modes, f_max)
         if hit is not None:
             return hit
     f_lim = None if f_max is None else 1.1 * float(f_max)
@@ -439,6 +379,27 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     return _finish_counted(system, model, n0, sh / sh_of, sh, f_max, n_total, hi, how, reason)
 
 
+def _law_modes(system: BeamSystem, n_modes: int | None, f_max: float | None) -> DSMModes | None:
+    """Frequency-dependent symmetric supports: homotopy from the counted frozen-law problem, verified by
+    the argument principle (:mod:`ematk.beam.dsm.lawroots`).  None when the frozen problem is not counted."""
+    from .lawroots import law_roots
+
+    out = law_roots(system, n_modes, f_max, _counted_modes)
+    if out is None:
+        return None
+    model, n0, sh, complete, info = out
+    beam = system.beam
+    lam2 = sh * beam.EI / (beam.mu * beam.L**4)
+    keep = np.ones(lam2.size, bool)
+    if f_max is not None:
+        keep &= np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi) <= f_max
+    if n_modes is not None:
+        keep &= np.arange(lam2.size) < max(int(n_modes) - n0, 0)
+    counts = {"found": None, "n_rigid": int(n0), "fe_counts": None, "argument_count": info.get("count"),
+              **{k: v for k, v in info.items() if k != "count"}}
+    return _finish(system, model, n0, lam2[keep], sh[keep], complete, counts)
+
+
 def _fast_damped(model: NodalModel, lo: np.ndarray, hi: np.ndarray, sh_of: float) -> np.ndarray | None:
     """Newton on the damped system straight from the bracket midpoints; None if anything looks doubtful.
 
@@ -477,31 +438,6 @@ def _min_sep(r: np.ndarray) -> float:
     d = np.abs(r[:, None] - r[None, :]) / np.maximum(np.abs(r[:, None]), 1e-300)
     np.fill_diagonal(d, np.inf)
     return float(d.min())
-
-
-def _pole_free_nodes(system: BeamSystem, omega_lim: float) -> np.ndarray:
-    """Extra nodes [m] so that no member has a clamped-clamped natural frequency below ``2 omega_lim``.
-
-    The member dynamic stiffness has poles there; without them ``det D`` is analytic in the
-    search range (Newton is well behaved, and a mode cannot hide behind a member pole).  Bending:
-    ``(4.73 / l)^2 sqrt(EI / rho A)`` (the Euler value; shear and rotary inertia lower it, hence
-    the factor 2), axial ``pi c / l``.
-    """
-    beam = system.beam
-    w = 2.0 * max(omega_lim, 1.0)
-    l_b = 4.73 * (beam.EI / beam.mu) ** 0.25 / np.sqrt(w)
-    l_a = np.pi * np.sqrt(beam.E / beam.rho) / w
-    l_max = 0.9 * min(l_b, l_a)
-    xs = np.unique(np.concatenate([[0.0, beam.L], [s.x for s in system.supports]]))
-    extra = []
-    for a, c in zip(xs[:-1], xs[1:]):
-        k = int(np.ceil((c - a) / l_max))
-        if k > 1:
-            # slightly uneven (no symmetric sub-structure resonances at common frequencies)
-            t = np.linspace(0.0, 1.0, k + 1)[1:-1]
-            t = t + 0.013 * np.sin(7.0 * t) / k
-            extra.extend(a + (c - a) * t)
-    return np.array(extra)
 
 
 def _rigid_vectors(model: NodalModel, n0: int) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,106 @@
+"""Newton's method on ``det D(sh)`` of the nodal dynamic stiffness model, and pole-free extra nodes.
+
+Shared by :mod:`ematk.beam.dsm.modes` (counted and FE-seeded roots) and :mod:`ematk.beam.dsm.lawroots`
+(law roots).  ``sh = rho A lambda^2 L^4 / EI``; the supports are evaluated at ``omega = sqrt(lambda^2)``
+(principal root).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..system import BeamSystem
+from .nodal import NodalModel, assemble
+
+_NEWTON_MAX = 40
+_NEWTON_TOL = 1e-13
+_FD_STEP = 1e-6
+
+
+def _omega_of_sh(system: BeamSystem, sh: np.ndarray) -> np.ndarray:
+    beam = system.beam
+    lam2 = np.asarray(sh, complex) * beam.EI / (beam.mu * beam.L**4)
+    return np.sqrt(lam2)  # principal: Re >= 0
+
+
+def _D_of_sh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
+    return assemble(model, _omega_of_sh(model.system, sh))
+
+
+def _dD_dsh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
+    h = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
+    D2 = _D_of_sh(model, np.concatenate([sh + h, sh - h]))
+    n = sh.size
+    return (D2[:n] - D2[n:]) / (2 * h)[:, None, None]
+
+
+def _dD_dsh_forward(model: NodalModel, sh: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """Forward difference from ``D(sh)`` (one assembly; Newton's rate only, the residual stays exact)."""
+    h = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
+    return (_D_of_sh(model, sh + h) - D) / h[:, None, None]
+
+
+def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Polish ``sh`` roots of ``det D`` by Newton's method, all roots at once.
+
+    Returns
+    -------
+    sh : ndarray, complex
+    converged : ndarray of bool
+    """
+    sh = np.asarray(sh0, complex).copy()
+    conv = np.zeros(sh.size, bool)
+    active = np.ones(sh.size, bool)
+    last = np.full(sh.size, np.inf)
+    for _ in range(_NEWTON_MAX):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        D = _D_of_sh(model, sh[idx])
+        dD = _dD_dsh_forward(model, sh[idx], D)
+        try:
+            t = np.trace(np.linalg.solve(D, dD), axis1=1, axis2=2)
+        except np.linalg.LinAlgError:
+            conv[idx] = True  # exactly singular: a root
+            break
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = -1.0 / t
+        step = np.where(np.isfinite(step), step, 0.0)
+        # damp huge steps (a seed far off): at most 10 % of |sh|
+        big = np.abs(step) > 0.1 * np.abs(sh[idx])
+        step = np.where(big, step * 0.1 * np.abs(sh[idx]) / np.maximum(np.abs(step), 1e-300), step)
+        sh[idx] += step
+        rel = np.abs(step) / np.abs(sh[idx])
+        # done: below the tolerance, or at the rounding floor (tiny and no longer decreasing quadratically)
+        done = (rel <= _NEWTON_TOL) | ((rel <= 1e-10) & (rel >= 0.25 * last[idx]))
+        last[idx] = rel
+        conv[idx[done]] = True
+        active[idx[done]] = False
+    # stagnation at the rounding level of the finite-difference Newton step
+    conv |= last <= 1e-10
+    return sh, conv
+
+
+def _pole_free_nodes(system: BeamSystem, omega_lim: float) -> np.ndarray:
+    """Extra nodes [m] so that no member has a clamped-clamped natural frequency below ``2 omega_lim``.
+
+    The member dynamic stiffness has poles there; without them ``det D`` is analytic in the
+    search range (Newton is well behaved, and a mode cannot hide behind a member pole).  Bending:
+    ``(4.73 / l)^2 sqrt(EI / rho A)`` (the Euler value; shear and rotary inertia lower it, hence
+    the factor 2), axial ``pi c / l``.
+    """
+    beam = system.beam
+    w = 2.0 * max(omega_lim, 1.0)
+    l_b = 4.73 * (beam.EI / beam.mu) ** 0.25 / np.sqrt(w)
+    l_a = np.pi * np.sqrt(beam.E / beam.rho) / w
+    l_max = 0.9 * min(l_b, l_a)
+    xs = np.unique(np.concatenate([[0.0, beam.L], [s.x for s in system.supports]]))
+    extra = []
+    for a, c in zip(xs[:-1], xs[1:]):
+        k = int(np.ceil((c - a) / l_max))
+        if k > 1:
+            # slightly uneven (no symmetric sub-structure resonances at common frequencies)
+            t = np.linspace(0.0, 1.0, k + 1)[1:-1]
+            t = t + 0.013 * np.sin(7.0 * t) / k
+            extra.extend(a + (c - a) * t)
+    return np.array(extra)
