@@ -78,6 +78,8 @@ def member_j0(model: NodalModel, omega: np.ndarray) -> np.ndarray:
     x = np.abs(omega)[None, :] * (model.ell * beam.L * np.sqrt(beam.rho / beam.E))[:, None]
     j0 = np.floor(x / np.pi).astype(int).sum(axis=0)
     sh_max = float(sh.max()) if sh.size else 0.0
+    if np.all(sh_max * model.ell**4 < 0.9 * member_pp_om(model)):
+        return j0  # every member below its pinned-pinned fundamental: no bending J0 (the usual case)
     for ell, f, rho in zip(model.ell, model.f_seg, model.rho_seg):
         k = 1
         while True:
@@ -129,12 +131,86 @@ def _neg_sym(S: np.ndarray) -> np.ndarray:
     return neg
 
 
+def _inv_small(S: np.ndarray) -> np.ndarray:
+    """Inverse of stacked real blocks ``(r, r, n)``, ``r <= 3``, lines last (explicit cofactors)."""
+    r = S.shape[0]
+    if r == 1:
+        return 1.0 / S
+    if r == 2:
+        a, b, c, d = S[0, 0], S[0, 1], S[1, 0], S[1, 1]
+        idet = 1.0 / (a * d - b * c)
+        return np.array([[d, -b], [-c, a]]) * idet
+    a, b, c = S[0, 0], S[0, 1], S[0, 2]
+    d, e, f = S[1, 0], S[1, 1], S[1, 2]
+    g, h, i = S[2, 0], S[2, 1], S[2, 2]
+    A = e * i - f * h
+    B = f * g - d * i
+    C = d * h - e * g
+    idet = 1.0 / (a * A + b * B + c * C)
+    return np.array([[A, c * h - b * i, b * f - c * e],
+                     [B, a * i - c * g, c * d - a * f],
+                     [C, b * g - a * h, a * e - b * d]]) * idet
+
+
+def _neg_small(S: np.ndarray) -> np.ndarray:
+    """Negative eigenvalues of stacked real symmetric blocks ``(r, r, n)``, ``r <= 3``, lines last.
+
+    Sign changes of the leading principal minors ``1, D1, D2, D3`` (as :func:`_neg_sym`).
+    """
+    r = S.shape[0]
+    m = [np.ones(S.shape[-1]), S[0, 0]]
+    if r >= 2:
+        m.append(S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0])
+    if r == 3:
+        m.append(S[0, 0] * (S[1, 1] * S[2, 2] - S[1, 2] * S[2, 1])
+                 - S[0, 1] * (S[1, 0] * S[2, 2] - S[1, 2] * S[2, 0])
+                 + S[0, 2] * (S[1, 0] * S[2, 1] - S[1, 1] * S[2, 0]))
+    neg = np.zeros(S.shape[-1], int)
+    for a, b in zip(m[:-1], m[1:]):
+        neg += (a * b) < 0
+    return neg
+
+
+def _mm_real(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A @ B`` for stacks ``(i, j, n) x (j, k, n)``, lines last."""
+    out = A[:, 0, None, :] * B[None, 0]
+    for j in range(1, A.shape[1]):
+        out += A[:, j, None, :] * B[None, j]
+    return out
+
+
 def ldl_count(model: NodalModel, omega: np.ndarray) -> np.ndarray:
+    """Negative eigenvalues ``s{D}`` of the real constraint-reduced nodal matrix (int (n_f,)).
+
+    The compiled per-line kernel :func:`ematk.beam.dsm.eigkernels.ldl_count_lines` (the arithmetic of
+    :func:`ldl_count_numpy`, equal counts tested).
+    """
+    from .eigkernels import ldl_count_lines
+
+    omega = np.asarray(omega, float).ravel()
+    beam = model.system.beam
+    sh = omega**2 * beam.mu * beam.L**4 / beam.EI
+    T, rd = _frames(model)
+    return ldl_count_lines(sh, model.ell, model.f_seg, model.rho_seg, float(model.alpha),
+                           np.ascontiguousarray(model.K_const.real), T, rd)
+
+
+def _frames(model: NodalModel) -> tuple[np.ndarray, np.ndarray]:
+    hit = model._cache.get("ldl_frames")
+    if hit is None:
+        T = np.stack([np.eye(3) if q is None else np.asarray(q[0], float) for q in model.Q])
+        rd = np.array([3 if q is None else 3 - q[1] for q in model.Q], np.int64)
+        hit = model._cache["ldl_frames"] = (np.ascontiguousarray(T), rd)
+    return hit
+
+
+def ldl_count_numpy(model: NodalModel, omega: np.ndarray) -> np.ndarray:
     """Negative eigenvalues ``s{D}`` of the real constraint-reduced nodal matrix (block ``LDL^T``, int (n_f,)).
 
     Per node the unknowns in the null space of its constraint rows (the frame ``Q = [T, C^T]``);
-    the block-tridiagonal matrix is eliminated node by node, all lines at once, and the negative
-    eigenvalues of the pivots counted (Sylvester's law of inertia).
+    the block-tridiagonal matrix is eliminated node by node, all lines at once (lines-last arrays,
+    explicit 3x3 cofactor inverses: no per-node LAPACK call), and the negative eigenvalues of the
+    pivots counted by their leading principal minors (Sylvester's law of inertia).
     """
     omega = np.asarray(omega, float).ravel()
     nf = omega.size
@@ -142,26 +218,34 @@ def ldl_count(model: NodalModel, omega: np.ndarray) -> np.ndarray:
     beam = sys_.beam
     sh = (omega**2 * beam.mu * beam.L**4 / beam.EI).astype(complex)
     # uncached (the count's lines must not evict the FRF's member matrices)
-    Me = np.moveaxis(_member_blocks(model, sh, model.ell, model.f_seg, model.rho_seg).real, -1, 0)
+    Me = _member_blocks(model, sh, model.ell, model.f_seg, model.rho_seg).real  # (6, 6, n_seg, n_f)
     n = model.n_nodes
-    A = [np.broadcast_to(model.K_const[j].real, (nf, 3, 3)).copy() for j in range(n)]
-    B = []
-    for k in range(model.ell.size):
-        M = Me[..., k]
-        A[k] += M[:, :3, :3]
-        A[k + 1] += M[:, 3:, 3:]
-        B.append(M[:, :3, 3:])
-    T = [np.eye(3) if q is None else q[0][:, : 3 - q[1]] for q in model.Q]
+    ns = model.ell.size
+    T = [None if q is None else q[0][:, : 3 - q[1]] for q in model.Q]
     neg = np.zeros(nf, int)
-    S = None
+    S_inv = None
     for j in range(n):
-        Aj = T[j].T @ A[j] @ T[j]
-        if S is not None and S.shape[-1] and Aj.shape[-1]:
-            Bj = T[j - 1].T @ B[j - 1] @ T[j]
-            Aj = Aj - np.swapaxes(Bj, 1, 2) @ np.linalg.solve(S, Bj)
-        S = Aj
-        if S.shape[-1]:
-            neg += _neg_sym(S)
+        A = np.zeros((3, 3, nf))
+        if np.any(model.K_const[j]):
+            A += model.K_const[j].real[:, :, None]
+        if j < ns:
+            A += Me[:3, :3, j]
+        if j > 0:
+            A += Me[3:, 3:, j - 1]
+        B = Me[:3, 3:, j - 1] if j > 0 else None  # couples node j - 1 (rows) to node j (columns)
+        if T[j] is not None:
+            A = np.einsum("ai,abn,bk->ikn", T[j], A, T[j])
+            if B is not None:
+                B = np.einsum("abn,bk->akn", B, T[j])
+        if B is not None and T[j - 1] is not None:
+            B = np.einsum("ai,abn->ibn", T[j - 1], B)
+        if S_inv is not None and S_inv.shape[0] and A.shape[0]:
+            A = A - _mm_real(np.swapaxes(B, 0, 1), _mm_real(S_inv, B))
+        if A.shape[0]:
+            neg += _neg_small(A)
+            S_inv = _inv_small(A)
+        else:
+            S_inv = A
     return neg
 
 

@@ -42,7 +42,7 @@ import dataclasses
 import numpy as np
 
 from ..system import BeamSystem
-from .newton import _D_of_sh, _dD_dsh_forward, _pole_free_nodes, newton_roots
+from .newton import _D_and_dD, _D_of_sh, _pole_free_nodes, newton_roots
 from .nodal import NodalModel, _scaled_matrix, nodal_model, static_rigid
 
 _PHASE_STEP = 0.3  # max phase change [rad] between neighbouring contour points
@@ -236,8 +236,7 @@ def deflated_newton(model: NodalModel, seeds: np.ndarray, known: np.ndarray, max
         idx = np.flatnonzero(active)
         if idx.size == 0:
             break
-        D = _D_of_sh(model, sh[idx])
-        dD = _dD_dsh_forward(model, sh[idx], D)
+        D, dD = _D_and_dD(model, sh[idx])
         try:
             g = np.trace(np.linalg.solve(D, dD), axis1=1, axis2=2)
         except np.linalg.LinAlgError:

@@ -38,10 +38,12 @@ import numpy as np
 
 from ...errors import DataError, ModelError
 from ..system import BeamSystem
-from .newton import _D_of_sh, _dD_dsh, _omega_of_sh, _pole_free_nodes, newton_roots
+from .newton import _FD_STEP, _D_of_sh, _omega_of_sh, _pole_free_nodes, newton_roots
 from .nodal import NodalModel, assemble, interior_responses, mass_matrix, nodal_model, static_rigid
 
-_POLE_FREE = 0.5  # extra nodes of the counted path: members pole-free up to this x the band (0: none)
+_POLE_FREE = 1.3  # extra nodes of the counted path: members below their pinned-pinned fundamental up to the band
+# (then the members' J0 is 0 without sub-division; 0.5 kept them clamped-clamped pole-free only: 10x the Euler time)
+_POLE_FREE_NEWTON = 0.5  # Newton's model: members clamped-clamped pole-free up to the band
 
 
 def _null_vectors(D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -283,9 +285,12 @@ def _finish(system, model, n0, lam2, sh, complete, counts) -> DSMModes:
     beam = system.beam
     N = model.n_dof
     if sh.size:
-        D = _D_of_sh(model, sh)
+        hd = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
+        n = sh.size
+        D3 = _D_of_sh(model, np.concatenate([sh, sh + hd, sh - hd]))  # one assembly call
+        D = D3[:n]
         v, w, res = _null_vectors(D)
-        dD = _dD_dsh(model, sh)
+        dD = (D3[n:2 * n] - D3[2 * n:]) / (2 * hd)[:, None, None]
         nrm = np.einsum("ni,nij,nj->n", w, -dD, v)
         sq = np.sqrt(nrm)
         v = v / sq[:, None]
@@ -322,16 +327,20 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     else:
         n_want = int(n_modes)
         omega_hi = ((n_want + 0.5) * np.pi) ** 2 * c0
+    n0, _ = static_rigid(nodal_model(system))  # static nullity: the same with or without extra nodes
     for _ in range(12):
-        model = nodal_model(system, _pole_free_nodes(system, _POLE_FREE * omega_hi))
-        n0, _ = static_rigid(model)
-        m_u = undamped_model(model)
-        lo, hi, iso, n_total = bracket_roots(m_u, omega_hi, n0)
+        model_c = nodal_model(system, _pole_free_nodes(system, _POLE_FREE * omega_hi))
+        m_c = undamped_model(model_c)
+        lo, hi, iso, n_total = bracket_roots(m_c, omega_hi, n0)
         if n_want is None or n_total >= n_want + 1:
             break
         omega_hi *= 1.5
     else:
         return None
+    # Newton on fewer nodes (members clamped-clamped pole-free up to the band): the dense solves of
+    # Newton cost N^3, the count's nodes are only needed by the count
+    model = nodal_model(system, _pole_free_nodes(system, _POLE_FREE_NEWTON * omega_hi))
+    m_u = undamped_model(model)
     if n_want is not None:  # the wanted roots and the next one (the count's limit)
         keep = np.arange(lo.size) < max(n_want - n0, 0)
         lo, hi, iso = lo[keep], hi[keep], iso[keep]
@@ -352,7 +361,7 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     sh, conv, inside = polish(lo, hi)
     bad = np.flatnonzero(~(conv & inside) & iso)
     if bad.size:  # Newton left a wide bracket: bisect it further and polish again
-        lo2, hi2 = refine_brackets(m_u, lo[bad], hi[bad], n0 + 1 + bad, 1e-5)
+        lo2, hi2 = refine_brackets(m_c, lo[bad], hi[bad], n0 + 1 + bad, 1e-5)
         sh[bad], conv[bad], inside[bad] = polish(lo2, hi2)
     sh = sh.real.astype(complex)
     ok = iso & conv & inside

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..system import BeamSystem
-from .nodal import NodalModel, assemble
+from .nodal import NodalModel
 
 _NEWTON_MAX = 40
 _NEWTON_TOL = 1e-13
@@ -24,7 +24,24 @@ def _omega_of_sh(system: BeamSystem, sh: np.ndarray) -> np.ndarray:
 
 
 def _D_of_sh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
-    return assemble(model, _omega_of_sh(model.system, sh))
+    """Bordered scaled nodal matrix at ``sh`` (as :func:`~ematk.beam.dsm.nodal.assemble`).
+
+    Members and constant supports by the compiled kernel
+    (:func:`ematk.beam.dsm.eigkernels.assemble_lines`), frequency-dependent supports added here at
+    ``omega = sqrt(lambda^2)``.
+    """
+    from .eigkernels import assemble_lines
+    from .nodal import _scaled_matrix
+
+    sh = np.asarray(sh, complex).ravel()
+    D = assemble_lines(sh, model.ell, model.f_seg, model.rho_seg, float(model.alpha),
+                       np.ascontiguousarray(model.K_const), np.ascontiguousarray(model.C_rows, float))
+    if model.varying:
+        omega = _omega_of_sh(model.system, sh)
+        for j, s in model.varying:
+            Ks = np.asarray(s.matrix(omega), complex).reshape(sh.size, 3, 3)
+            D[:, 3 * j : 3 * j + 3, 3 * j : 3 * j + 3] += _scaled_matrix(model.system, Ks)
+    return D
 
 
 def _dD_dsh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
@@ -38,6 +55,14 @@ def _dD_dsh_forward(model: NodalModel, sh: np.ndarray, D: np.ndarray) -> np.ndar
     """Forward difference from ``D(sh)`` (one assembly; Newton's rate only, the residual stays exact)."""
     h = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
     return (_D_of_sh(model, sh + h) - D) / h[:, None, None]
+
+
+def _D_and_dD(model: NodalModel, sh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``D(sh)`` and its forward difference in one assembly call (the per-call cost dominates for few roots)."""
+    h = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
+    n = sh.size
+    D2 = _D_of_sh(model, np.concatenate([sh, sh + h]))
+    return D2[:n], (D2[n:] - D2[:n]) / h[:, None, None]
 
 
 def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -56,8 +81,7 @@ def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.nda
         idx = np.flatnonzero(active)
         if idx.size == 0:
             break
-        D = _D_of_sh(model, sh[idx])
-        dD = _dD_dsh_forward(model, sh[idx], D)
+        D, dD = _D_and_dD(model, sh[idx])
         try:
             t = np.trace(np.linalg.solve(D, dD), axis1=1, axis2=2)
         except np.linalg.LinAlgError:
