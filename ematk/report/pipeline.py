@@ -571,10 +571,10 @@ def run_report(
                      "as the same window sees them (exactly, at the complex frequency omega - i/tau), the model "
                      "modes are those of the structure.")
     if base_builder.system(values).is_frequency_dependent:
+        how = ("complete below the table's upper frequency (argument-principle count)" if getattr(m_upd, "complete", False)
+               else "their completeness is not verified")
         notes.append("Model modes: roots of the nonlinear eigenproblem with the support laws evaluated at the "
-                     "complex eigenvalue, from the Timoshenko FE model "
-                     f"({base_builder.STRUCTURE_MODES_N_ELEMENTS} elements: about 0.1 % high at 1.4 kHz, 0.2 % at "
-                     "2.1 kHz); their completeness is not counted.  The initial model's modes have the laws "
+                     f"complex eigenvalue, exact eigen-solution; {how}.  The initial model's modes have the laws "
                      "frozen at the lowest resonance.")
     else:
         for label, m in (("updated", m_upd), ("initial", m_init)):
