@@ -99,18 +99,18 @@ def _median_time(fn, repeat: int) -> float:
     return float(np.median(ts))
 
 
-def _paired_median(fa, fb, repeat: int) -> tuple[float, float]:
-    """Median wall times of ``fa`` and ``fb`` [s], called in alternation (same machine load)."""
+def _paired_median(fa, fb, repeat: int, clock=time.perf_counter) -> tuple[float, float]:
+    """Median times of ``fa`` and ``fb`` [s] by ``clock`` (wall time), called in alternation (same machine load)."""
     fa()
     fb()
     ta, tb = [], []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = clock()
         fa()
-        ta.append(time.perf_counter() - t)
-        t = time.perf_counter()
+        ta.append(clock() - t)
+        t = clock()
         fb()
-        tb.append(time.perf_counter() - t)
+        tb.append(clock() - t)
     return float(np.median(ta)), float(np.median(tb))
 
 
@@ -136,6 +136,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--repeat", type=int, default=7, help="timed repetitions per item")
     parser.add_argument("--quick", action="store_true", help="skip the large equal-accuracy meshes")
+    parser.add_argument("--dsm-only", action="store_true", help="only section 6 (issue 13, the dsm)")
     args = parser.parse_args(argv)
 
     from ematk.beam import paper_setup
@@ -148,8 +149,11 @@ def main(argv: list[str] | None = None) -> int:
     from ematk.beam.fe import FEModel, fe_frf_array, fe_modes
     from ematk.beam.sweep import sweep_modes
 
-    out: dict = {"blas_threads": os.environ.get("OPENBLAS_NUM_THREADS")}
+    out: dict = {"blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"), "load_avg_start": os.getloadavg()[0]}
     system = paper_setup(34.0, 7.2, 0.1)
+    if args.dsm_only:
+        _dsm_section(args, out)
+        return _print(args, out)
 
     # 1. exact vs 18-element FE eigen-solve, warm and cold
     ex10 = exact_modes(system, n_modes=10)
@@ -286,8 +290,32 @@ def main(argv: list[str] | None = None) -> int:
         float(np.max(np.abs(h - h_p) / np.abs(h_p))) for h in (eval_joint(), eval_loaded())
     )
 
-    # 6. issue 13: the dynamic stiffness method (Timoshenko, laws)
+    _dsm_section(args, out)
+
+    out.setdefault("goals", {}).update({
+        "exact_vs_fe18_ratio_lt_1": out["exact_vs_fe18_ratio"] < 1,
+        "exact_vs_fe18_cold_ratio_lt_1": out["exact_vs_fe18_cold_ratio"] < 1,
+        # at every accuracy an FE mesh actually reaches, is the FE >= 100x slower than exact?
+        "equal_accuracy_ge_100x": bool(all(r["fe_over_exact"] >= 100 for r in eq if r["reached"])),
+        # can any FE mesh reach the tightest target (the exact model is more accurate still)?
+        "fe_reaches_tightest_target": bool(eq[-1]["reached"]),
+        "exact_frf_3500_lt_20ms": out["exact_frf_3500_s"] < 0.020,
+        "sweep_lt_1s": out["sweep_200x9_s"] < 1.0,
+    })
+    return _print(args, out)
+
+
+def _dsm_section(args, out: dict) -> None:
+    """Section 6 (issue 13): the dynamic stiffness method, Timoshenko and laws, ratios in this run."""
     import ematk.beam as eb
+    from ematk.beam import paper_setup
+    from ematk.beam.exact import exact_frf_array, exact_loaded_frf_array, exact_modes
+    from ematk.beam.fe import fe_frf_array, fe_modes
+
+    sys4 = paper_setup(34.0, 7.2, 0.1, x_supports=(0.05, 0.8644))
+    x_out = np.array([0.0, 0.1, 0.35, 0.6, 0.9144])
+    d_out = ["w", "w", "w", "w", "u"]
+    m_acc, tau4 = 0.004, 0.25
 
     beam = sys4.beam
     law = eb.FractionalLaw(34.0 * beam.flexural_stiffness_scale, 4.0, 2.0e-4, 0.45, 0.05)
@@ -342,32 +370,69 @@ def main(argv: list[str] | None = None) -> int:
         rows[-1]["fe_over_dsm"] = rows[-1]["s"] / out["dsm_timo_frf_s"]
     out["fe_timo_frf_by_mesh"] = rows
 
-    out["goals"] = {
-        "exact_vs_fe18_ratio_lt_1": out["exact_vs_fe18_ratio"] < 1,
-        "exact_vs_fe18_cold_ratio_lt_1": out["exact_vs_fe18_cold_ratio"] < 1,
-        # at every accuracy an FE mesh actually reaches, is the FE >= 100x slower than exact?
-        "equal_accuracy_ge_100x": bool(all(r["fe_over_exact"] >= 100 for r in eq if r["reached"])),
-        # can any FE mesh reach the tightest target (the exact model is more accurate still)?
-        "fe_reaches_tightest_target": bool(eq[-1]["reached"]),
-        "exact_frf_3500_lt_20ms": out["exact_frf_3500_s"] < 0.020,
-        "sweep_lt_1s": out["sweep_200x9_s"] < 1.0,
+    # eigen-solve: the same ratio by CPU time (the shared machine's load hits wall time unevenly)
+    out["dsm_timo_modes_cpu_s"], out["exact_euler_modes_cpu_s"] = _paired_median(
+        lambda: exact_modes(t2.with_theory(eb.timoshenko()), n_modes=10), lambda: exact_modes(t2, n_modes=10),
+        max(5, args.repeat), clock=time.process_time)
+    out["dsm_timo_over_euler_modes_cpu"] = out["dsm_timo_modes_cpu_s"] / out["exact_euler_modes_cpu_s"]
+    # the paper system's modes to 3500 Hz
+    t2t = t2.with_theory(eb.timoshenko())
+    out["dsm_timo_modes_3500_s"], out["exact_euler_modes_3500_s"] = _paired_median(
+        lambda: exact_modes(t2t, f_max=3500.0), lambda: exact_modes(t2, f_max=3500.0), max(3, args.repeat // 2))
+    out["dsm_timo_over_euler_modes_3500"] = out["dsm_timo_modes_3500_s"] / out["exact_euler_modes_3500_s"]
+    m_ref = exact_modes(t2t, f_max=3500.0)
+    out["dsm_timo_modes_3500_complete"] = bool(m_ref.complete)
+    rows = []
+    for ne in (20, 40, 80) if args.quick else (20, 40, 80, 160):
+        t = time.perf_counter()
+        fm = fe_modes(t2t, n_elements=ne, n_modes=m_ref.n_modes)
+        dt = time.perf_counter() - t
+        rows.append({"n_elements": ne, "s": dt, "fe_over_dsm": dt / out["dsm_timo_modes_3500_s"],
+                     "max_rel_f_err": float(np.max(np.abs(np.asarray(fm.f_hz) / m_ref.f_hz - 1)))})
+    out["fe_timo_modes_by_mesh"] = rows
+    # law modes (laws at the complex eigenvalue): the measurements/ system, dsm (counted) vs FE law modes
+    law_m = eb.FractionalLaw(640e3, 3.0, 60e-6, 0.45, 0.0)
+    _, lsup_m = eb.law_setup(law_m, R=5.0, theta_deg=45.0, beam=t2.beam, x_supports=(0.0516, 0.8656))
+    sys_m = eb.BeamSystem(t2.beam, lsup_m, eb.timoshenko())
+    out["dsm_law_modes_s"] = _median_time(lambda: exact_modes(sys_m, f_max=4000.0), 3)
+    ml = exact_modes(sys_m, f_max=4000.0)
+    out["dsm_law_modes_complete"] = bool(ml.complete)
+    out["dsm_law_modes_n"] = int(ml.n_modes)
+    rows = []
+    for ne in (12, 20):
+        t = time.perf_counter()
+        fm = fe_modes(sys_m, n_elements=ne, f_max=4000.0)
+        dt = time.perf_counter() - t
+        n = min(fm.n_modes, ml.n_modes)
+        rows.append({"n_elements": ne, "s": dt, "fe_over_dsm": dt / out["dsm_law_modes_s"], "n_modes": int(fm.n_modes),
+                     "max_rel_f_err": float(np.max(np.abs(np.asarray(fm.f_hz)[:n] / ml.f_hz[:n] - 1))),
+                     "max_abs_eta_err": float(np.max(np.abs(np.asarray(fm.eta)[:n] - ml.eta[:n])))})
+    out["fe_law_modes_by_mesh"] = rows
+    out["load_avg_end"] = os.getloadavg()[0]
+    out.setdefault("goals", {}).update({
         "dsm_timo_over_euler_frf_le_1_5": out["dsm_timo_over_euler_frf"] <= 1.5,
         "dsm_law_frf_lt_20ms": out["dsm_law_frf_s"] < 0.020,
         "dsm_timo_over_euler_modes_le_1_5": out["dsm_timo_over_euler_modes"] <= 1.5,
-    }
+        "dsm_law_modes_faster_than_fe20": out["dsm_law_modes_s"] < rows[-1]["s"],
+    })
+
+
+def _print(args, out: dict) -> int:
     if args.json:
         print(json.dumps(out))
     else:
         for k, v in out.items():
-            if k == "fe_timo_frf_by_mesh":
+            if k in ("fe_timo_frf_by_mesh", "fe_timo_modes_by_mesh", "fe_law_modes_by_mesh"):
                 for row in v:
-                    print("Timoshenko FE FRF:", ", ".join(f"{a}={b:.4g}" for a, b in row.items()))
+                    print(k + ":", ", ".join(f"{a}={b:.4g}" for a, b in row.items()))
             elif k == "equal_accuracy":
                 for row in v:
                     print("equal accuracy:", ", ".join(f"{a}={b:.4g}" if isinstance(b, float) else f"{a}={b}" for a, b in row.items()))
             else:
                 print(f"{k}: {v:.4g}" if isinstance(v, float) else f"{k}: {v}")
     return 0
+
+
 
 
 if __name__ == "__main__":

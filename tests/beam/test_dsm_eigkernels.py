@@ -44,3 +44,16 @@ def test_nodal_matrix_and_count_equal_numpy():
         assert np.max(np.abs(Dn - Dk)) <= 1e-11 * np.max(np.abs(Dn))  # rounding of the member forms
         mu = count.undamped_model(model)
         np.testing.assert_array_equal(count.ldl_count(mu, w), count.ldl_count_numpy(mu, w))
+
+
+def test_trace_kernel_equals_dense_solve_away_from_roots():
+    from ematk.beam.dsm.newton import _D_and_dD, _trace
+
+    for system in _systems():
+        model = nodal.nodal_model(system, _pole_free_nodes(system, 2 * np.pi * 1500))
+        L = system.beam.L
+        sh = (np.linspace(10.0, 2 * np.pi * 3000, 40) ** 2 * system.beam.mu * L**4 / system.beam.EI) * (1 + 0.02j)
+        D, dD = _D_and_dD(model, sh.astype(complex))
+        ref = np.trace(np.linalg.solve(D, dD), axis1=1, axis2=2)
+        t = _trace(model, D, dD, far=np.ones(sh.size, bool))
+        np.testing.assert_allclose(t, ref, rtol=1e-9)

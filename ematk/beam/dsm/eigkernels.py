@@ -320,3 +320,134 @@ def ldl_count_lines(sh, ell, f_seg, rho_seg, alpha, Kc_re, T, rdim):
             rprev = r
         out[n] = neg
     return out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _cinv(S, r, Si):
+    """Inverse of the complex ``S[:r, :r]`` (``r <= 3``) into ``Si``; returns the determinant."""
+    if r == 1:
+        Si[0, 0] = 1.0 / S[0, 0]
+        return S[0, 0]
+    if r == 2:
+        det = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
+        Si[0, 0] = S[1, 1] / det
+        Si[0, 1] = -S[0, 1] / det
+        Si[1, 0] = -S[1, 0] / det
+        Si[1, 1] = S[0, 0] / det
+        return det
+    a, b, c = S[0, 0], S[0, 1], S[0, 2]
+    d, e, f = S[1, 0], S[1, 1], S[1, 2]
+    g, h, i = S[2, 0], S[2, 1], S[2, 2]
+    A = e * i - f * h
+    B = f * g - d * i
+    C = d * h - e * g
+    det = a * A + b * B + c * C
+    Si[0, 0], Si[0, 1], Si[0, 2] = A / det, (c * h - b * i) / det, (b * f - c * e) / det
+    Si[1, 0], Si[1, 1], Si[1, 2] = B / det, (a * i - c * g) / det, (c * d - a * f) / det
+    Si[2, 0], Si[2, 1], Si[2, 2] = C / det, (b * g - a * h) / det, (a * e - b * d) / det
+    return det
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _proj(X, Ta, ra, Tb, rb, j0, k0, out):
+    """``out[:ra, :rb] = Ta[:, :ra]^T X[j0:j0+3, k0:k0+3] Tb[:, :rb]``."""
+    for a in range(ra):
+        for b in range(rb):
+            s = 0.0 + 0.0j
+            for u in range(3):
+                for v in range(3):
+                    s += Ta[u, a] * X[j0 + u, k0 + v] * Tb[v, b]
+            out[a, b] = s
+
+
+@nb.njit(cache=True, error_model="numpy")
+def trace_lines(D, dD, T, rdim):
+    """``d log det D = tr(D_r^-1 dD_r)`` per line by block elimination of the block-tridiagonal matrix.
+
+    ``D``, ``dD``: (n_f, Nt, Nt) bordered nodal matrices and their derivative; the constraints are
+    eliminated per node by the frames ``T`` (first ``rdim[j]`` columns free), so the determinant is
+    that of the reduced matrix (the bordered one's up to a constant factor).  Forward-mode
+    derivative of ``S_j = A_j - L_j S_{j-1}^-1 U_j``: ``dS_j = dA_j - dL X - Y dU + Y dS_{j-1} X``
+    (``X = S^-1 U``, ``Y = L S^-1``).  No pivoting between nodes: NaN where an intermediate pivot
+    block is poor (``|det| < 1e-8`` of the product of its row norms; a sub-structure resonance within
+    about 1e-8 of the line), for the caller's dense solve.  The last pivot may be singular (the root).
+    """
+    nf = D.shape[0]
+    nn = T.shape[0]
+    out = np.zeros(nf, np.complex128)
+    S = np.zeros((3, 3), np.complex128)
+    dS = np.zeros((3, 3), np.complex128)
+    Si = np.zeros((3, 3), np.complex128)
+    A = np.zeros((3, 3), np.complex128)
+    dA = np.zeros((3, 3), np.complex128)
+    U = np.zeros((3, 3), np.complex128)
+    dU = np.zeros((3, 3), np.complex128)
+    Lb = np.zeros((3, 3), np.complex128)
+    dL = np.zeros((3, 3), np.complex128)
+    X = np.zeros((3, 3), np.complex128)
+    Y = np.zeros((3, 3), np.complex128)
+    W = np.zeros((3, 3), np.complex128)
+    for n in range(nf):
+        tr = 0.0 + 0.0j
+        rp = 0
+        for j in range(nn):
+            r = rdim[j]
+            if r == 0:
+                rp = 0
+                continue
+            _proj(D[n], T[j], r, T[j], r, 3 * j, 3 * j, A)
+            _proj(dD[n], T[j], r, T[j], r, 3 * j, 3 * j, dA)
+            if j > 0 and rp > 0:
+                # previous pivot inverse is in Si (rp x rp), its derivative in dS
+                _proj(D[n], T[j - 1], rp, T[j], r, 3 * (j - 1), 3 * j, U)
+                _proj(dD[n], T[j - 1], rp, T[j], r, 3 * (j - 1), 3 * j, dU)
+                _proj(D[n], T[j], r, T[j - 1], rp, 3 * j, 3 * (j - 1), Lb)
+                _proj(dD[n], T[j], r, T[j - 1], rp, 3 * j, 3 * (j - 1), dL)
+                for a in range(rp):  # X = Si U (rp x r)
+                    for b in range(r):
+                        s = 0.0 + 0.0j
+                        for u in range(rp):
+                            s += Si[a, u] * U[u, b]
+                        X[a, b] = s
+                for a in range(r):  # Y = L Si (r x rp)
+                    for b in range(rp):
+                        s = 0.0 + 0.0j
+                        for u in range(rp):
+                            s += Lb[a, u] * Si[u, b]
+                        Y[a, b] = s
+                for a in range(rp):  # W = dS_prev X (rp x r)
+                    for b in range(r):
+                        s = 0.0 + 0.0j
+                        for u in range(rp):
+                            s += dS[a, u] * X[u, b]
+                        W[a, b] = s
+                for a in range(r):
+                    for b in range(r):
+                        s = 0.0 + 0.0j
+                        ds = 0.0 + 0.0j
+                        for u in range(rp):
+                            s += Lb[a, u] * X[u, b]
+                            ds += dL[a, u] * X[u, b] + Y[a, u] * dU[u, b] - Y[a, u] * W[u, b]
+                        S[a, b] = A[a, b] - s
+                        dS[a, b] = dA[a, b] - ds
+            else:
+                for a in range(r):
+                    for b in range(r):
+                        S[a, b] = A[a, b]
+                        dS[a, b] = dA[a, b]
+            qual = 1.0
+            for a in range(r):
+                rn = 0.0
+                for b in range(r):
+                    rn += abs(S[a, b]) ** 2
+                qual *= math.sqrt(rn)
+            det = _cinv(S, r, Si)
+            if j < nn - 1 and not abs(det) > 1e-8 * qual:
+                tr = np.nan + 0.0j  # a poor intermediate pivot: the caller's dense solve
+                break
+            for a in range(r):
+                for b in range(r):
+                    tr += Si[a, b] * dS[b, a]
+            rp = r
+        out[n] = tr
+    return out

@@ -42,7 +42,7 @@ import dataclasses
 import numpy as np
 
 from ..system import BeamSystem
-from .newton import _D_and_dD, _D_of_sh, _pole_free_nodes, newton_roots
+from .newton import _D_and_dD, _D_of_sh, _pole_free_nodes, _trace, newton_roots
 from .nodal import NodalModel, _scaled_matrix, nodal_model, static_rigid
 
 _PHASE_STEP = 0.3  # max phase change [rad] between neighbouring contour points
@@ -237,9 +237,8 @@ def deflated_newton(model: NodalModel, seeds: np.ndarray, known: np.ndarray, max
         if idx.size == 0:
             break
         D, dD = _D_and_dD(model, sh[idx])
-        try:
-            g = np.trace(np.linalg.solve(D, dD), axis1=1, axis2=2)
-        except np.linalg.LinAlgError:
+        g = _trace(model, D, dD)
+        if g is None:
             break
         if known.size:
             g = g - np.sum(1.0 / (sh[idx, None] - known[None, :]), axis=1)

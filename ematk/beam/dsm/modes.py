@@ -327,7 +327,7 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     else:
         n_want = int(n_modes)
         omega_hi = ((n_want + 0.5) * np.pi) ** 2 * c0
-    n0, _ = static_rigid(nodal_model(system))  # static nullity: the same with or without extra nodes
+    n0 = _static_nullity(nodal_model(system))  # the same with or without extra nodes
     for _ in range(12):
         model_c = nodal_model(system, _pole_free_nodes(system, _POLE_FREE * omega_hi))
         m_c = undamped_model(model_c)
@@ -447,6 +447,20 @@ def _min_sep(r: np.ndarray) -> float:
     d = np.abs(r[:, None] - r[None, :]) / np.maximum(np.abs(r[:, None]), 1e-300)
     np.fill_diagonal(d, np.inf)
     return float(d.min())
+
+
+def _static_nullity(model: NodalModel) -> int:
+    """Static nullity (as :func:`~ematk.beam.dsm.nodal.static_rigid`, the static matrix from the kernel)."""
+    N = model.n_dof
+    K = _D_of_sh(model, np.zeros(1, complex))[0][:N, :N]
+    C = model.C_rows
+    if C.shape[0]:
+        _, _, vt = np.linalg.svd(C)
+        T = vt[C.shape[0]:].T.conj()
+        K = T.T @ K @ T
+    ev = np.linalg.eigvalsh(0.5 * (K + K.T).real)
+    tol = 20 * np.finfo(float).eps * max(np.abs(ev).max(), 1e-300)
+    return int(np.sum(np.abs(ev) <= tol))
 
 
 def _rigid_vectors(model: NodalModel, n0: int) -> tuple[np.ndarray, np.ndarray]:

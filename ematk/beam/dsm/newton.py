@@ -65,6 +65,35 @@ def _D_and_dD(model: NodalModel, sh: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return D2[:n], (D2[n:] - D2[:n]) / h[:, None, None]
 
 
+def _trace(model: NodalModel, D: np.ndarray, dD: np.ndarray, far: np.ndarray | None = None) -> np.ndarray | None:
+    """``tr(D^-1 dD)`` per line.
+
+    Lines ``far`` from a root: block elimination in compiled code
+    (:func:`ematk.beam.dsm.eigkernels.trace_lines`, no pivoting between nodes); the others, and
+    lines where an intermediate pivot was poor, by the pivoted dense solve.  Near a root the
+    unpivoted elimination loses the small last pivot to cancellation (measured: the trace 1e4
+    instead of 1e10 at a converged root), so Newton's last steps use the dense solve.  None when
+    ``D`` itself is exactly singular.
+    """
+    from .eigkernels import trace_lines
+
+    t = np.full(D.shape[0], np.nan, complex)
+    if far is not None and far.any():
+        fr = model._cache.get("trace_frames")
+        if fr is None:
+            T = np.stack([np.eye(3) if q is None else np.asarray(q[0], float) for q in model.Q]).astype(complex)
+            rd = np.array([3 if q is None else 3 - q[1] for q in model.Q], np.int64)
+            fr = model._cache["trace_frames"] = (np.ascontiguousarray(T), rd)
+        t[far] = trace_lines(np.ascontiguousarray(D[far]), np.ascontiguousarray(dD[far]), fr[0], fr[1])
+    bad = ~np.isfinite(t)
+    if bad.any():
+        try:
+            t[bad] = np.trace(np.linalg.solve(D[bad], dD[bad]), axis1=1, axis2=2)
+        except np.linalg.LinAlgError:
+            return None
+    return t
+
+
 def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Polish ``sh`` roots of ``det D`` by Newton's method, all roots at once.
 
@@ -82,9 +111,8 @@ def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.nda
         if idx.size == 0:
             break
         D, dD = _D_and_dD(model, sh[idx])
-        try:
-            t = np.trace(np.linalg.solve(D, dD), axis1=1, axis2=2)
-        except np.linalg.LinAlgError:
+        t = _trace(model, D, dD, far=last[idx] > 1e-4)
+        if t is None:
             conv[idx] = True  # exactly singular: a root
             break
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -96,7 +124,10 @@ def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.nda
         sh[idx] += step
         rel = np.abs(step) / np.abs(sh[idx])
         # done: below the tolerance, or at the rounding floor (tiny and no longer decreasing quadratically)
-        done = (rel <= _NEWTON_TOL) | ((rel <= 1e-10) & (rel >= 0.25 * last[idx]))
+        # or converging quadratically (the step shrank 1000x) with a step so small that the next one,
+        # ~ rel^2, and the forward difference's error, ~ 1e-6 rel, are both below the tolerance
+        done = ((rel <= _NEWTON_TOL) | ((rel <= 1e-10) & (rel >= 0.25 * last[idx]))
+                | ((rel <= 3e-8) & (rel <= 1e-3 * last[idx])))
         last[idx] = rel
         conv[idx[done]] = True
         active[idx[done]] = False
