@@ -64,7 +64,17 @@ Measured (median wall time of repeated runs, after one warm-up call):
      Wittrick-Williams count, :mod:`ematk.beam.dsm.count`: no FE); ``dsm_timo_modes_fe_seeded_s``
      the former FE-seeded path (24 + 48 elements) for comparison;
    * ``fe_timo_frf_by_mesh``: the Timoshenko FE direct FRF at 20, 40, 80, 160 elements, its time
-     and its largest error relative to the peak against the dsm (the FE of equal accuracy).
+     and its largest error relative to the peak against the dsm (the FE of equal accuracy);
+   * ``dsm_timo_over_euler_modes_cpu``: the same eigen-solve ratio by CPU time (``process_time``;
+     on the shared machine wall time is hit unevenly by the load);
+     ``dsm_timo_over_euler_modes_3500``: the Table 2 case's modes to 3500 Hz (``f_max``);
+     ``fe_timo_modes_by_mesh``: Timoshenko FE modes at 20, 40, 80 (160) elements, time and largest
+     frequency error against the dsm (the FE of equal accuracy for the eigen-solve);
+   * ``dsm_law_modes_s``: the modes to 4 kHz of the measurements/ system (fractional mounts, laws at
+     the complex eigenvalue; counted by the argument principle, ``dsm_law_modes_complete``) against
+     ``fe_law_modes_by_mesh`` (the FE law modes at 12 and 20 elements, the report's former engine).
+
+``--dsm-only`` runs section 6 alone; ``load_avg_start`` / ``load_avg_end`` are the 1-minute load averages.
 
 BLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already
 set): the matrices here are small, and on a shared machine multithreaded

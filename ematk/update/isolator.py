@@ -367,8 +367,8 @@ class IsolatorBuilder(PaperBeamBuilder):
         (:mod:`ematk.beam.dsm.lawroots`: homotopy from the counted frozen-law problem, completeness by
         an argument-principle count of ``det D``, ``complete`` / ``counts["reason"]`` say whether it
         verified).  On the Fig. 4 beam with the mounts of measurements/ this equals the independent
-        continuous-beam roots of ``truth.json`` to 1e-8 and takes about 1 s (the former 20-element FE
-        law modes: 6-11 s at the same load, 0.1 % high at 1.4 kHz).  The FE law modes
+        continuous-beam roots of ``truth.json`` to 1e-8 and takes 0.24 s (11 modes to 4 kHz, load 10.5;
+        the former 20-element FE law modes: 2.2 s in the same run, 0.67 % off).  The FE law modes
         (:attr:`STRUCTURE_MODES_N_ELEMENTS` elements) remain the fallback where the exact solver does not apply.
         """
         from ..beam import exact_modes, fe_modes

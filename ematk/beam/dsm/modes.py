@@ -84,9 +84,12 @@ class DSMModes:
         ``lambda_r^2 = omega_r^2 (1 + i eta_r)`` [rad^2/s^2], rigid-body zeros first.
     n_rigid : int
     complete : bool
-        See the module docstring (FE count of two meshes).
+        Whether the roots are verified complete (Wittrick-Williams count, argument-principle count
+        for laws, FE count of two meshes for non-symmetric supports; see the module docstring).
     counts : dict
-        ``{"found", "fe_counts", "n_rigid", "reason", "residual"}``.
+        ``{"found", "fe_counts", "n_rigid", "reason", "residual"}``; counted path ``"ww_count"``;
+        law path ``"argument_count", "winding", "n_evals", "sh_edge_hz", "f_min_hz", "eta_max",
+        "homotopy_steps", "omega_ref"`` (and ``"added_by_search"`` when the deflated search ran).
     """
 
     system: BeamSystem
