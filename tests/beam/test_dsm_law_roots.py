@@ -16,7 +16,7 @@ import pytest
 
 import ematk.beam as b
 from ematk.beam.dsm import lawroots
-from ematk.beam.laws import BandsLaw, FractionalLaw
+from ematk.beam.laws import BandsLaw, FractionalLaw, MaxwellLaw
 from ematk.virtual_beam import ContinuousBeam, PointSupport, inclined_support_matrix
 
 MEAS = Path(__file__).resolve().parents[2] / "measurements"
@@ -134,3 +134,21 @@ def test_bands_law_is_not_called_complete():
     m = b.exact_modes(b.BeamSystem(beam, sup, theory=b.timoshenko()), f_max=300.0)
     assert not m.complete
     assert "not analytic" in m.counts["reason"]
+
+
+def test_maxwell_law_with_heavily_damped_modes_is_counted_against_fe():
+    """Two Maxwell arms (poles at i / tau on the negative real lambda^2 axis, outside the region),
+    eta up to ~0.26: the frozen problem's damping continuation fails here, the deflated search
+    supplies the roots and the count verifies them."""
+    ks = BEAM.flexural_stiffness_scale
+    law = MaxwellLaw(30 * ks, (20 * ks, 10 * ks), (1e-3, 1e-4))
+    beam, sup = b.law_setup(law, 6.0, 45.0, BEAM, (0.03, L - 0.04))
+    system = b.BeamSystem(beam, sup, theory=b.timoshenko())
+    m = b.exact_modes(system, f_max=800.0)
+    assert m.complete, m.counts["reason"]
+    fe = b.fe_modes(system, n_elements=10, f_max=900.0)
+    n = m.n_modes
+    assert n == int(np.sum(np.asarray(fe.f_hz) <= 800.0 * 1.003))
+    np.testing.assert_allclose(m.f_hz, np.asarray(fe.f_hz)[:n], rtol=3e-3)
+    assert np.max(np.abs(m.eta - np.asarray(fe.eta)[:n])) < 1e-3
+    assert m.eta.max() > 0.2

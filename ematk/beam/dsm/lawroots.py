@@ -26,13 +26,16 @@ zeros there are exactly the eigenvalues, with multiplicity.
    ``{r0 <= |sh|, -phi_lo <= arg sh <= phi_hi, Re sh <= sh_edge}`` is
    ``(1 / 2 pi) [arg det D]`` around it, sampled adaptively until the phase changes by less than
    0.3 rad between neighbouring points (a zero close to the contour makes a jump of about pi and
-   forces refinement).  ``sh_edge`` is placed in the widest gap between roots just above the band.
+   forces refinement; the rays are sampled geometrically in ``|sh|``), then summed again with every
+   interval halved once more (an aliased ``2 pi``, e.g. a close pair passing within one interval,
+   would change it).  ``sh_edge`` is placed in the widest gap between roots just above the band.
 4. if the count exceeds the roots found inside, Newton with deflation of the known roots from a
    grid of seeds over the region, then the comparison again.
 
 ``complete`` is True only when the count equals the number of distinct converged roots found in the
-region (and every law is analytic: a ``bands`` law or a ``MatrixSupport`` with a callable is not,
-and is never called complete).
+region, however they were found (a frozen problem or a homotopy that did not converge is noted in
+``info["notes"]``, the deflated search then supplies the roots), and every law is analytic (a
+``bands`` law or a ``MatrixSupport`` with a callable is not, and is never called complete).
 """
 
 from __future__ import annotations
@@ -90,6 +93,16 @@ def _min_sep(r: np.ndarray) -> np.ndarray:
     d = np.abs(r[:, None] - r[None, :])
     np.fill_diagonal(d, np.inf)
     return d.min(axis=1)
+
+
+def _distinct(sh: np.ndarray) -> np.ndarray:
+    """Roots sorted by ``Re``, duplicates (within 1e-8 relative: two seeds on one root) removed."""
+    sh = sh[np.argsort(sh.real)]
+    keep: list = []
+    for z in sh:
+        if all(abs(z - y) > 1e-8 * abs(z) for y in keep):
+            keep.append(z)
+    return np.array(keep, complex)
 
 
 def continue_roots(model: NodalModel, omega_ref: float, sh0: np.ndarray, max_steps: int = 64):
@@ -308,14 +321,15 @@ def law_roots(system: BeamSystem, n_modes: int | None, f_max: float | None, coun
     sh, ok, n_steps = continue_roots(model, omega_ref, lamf * sh_of)
     info["homotopy_steps"] = n_steps
     reasons = []
+    notes = []  # how the roots were found (the verification below does not depend on it)
     if not frozen_ok:
-        reasons.append("frozen problem: " + frozen.counts.get("reason", "not complete"))
+        notes.append("frozen problem: " + frozen.counts.get("reason", "not complete"))
     if not ok:
-        reasons.append("homotopy did not converge to distinct roots")
+        notes.append("homotopy did not converge to distinct roots (Newton from the frozen roots instead)")
         # keep what converged at t = 1 from the frozen roots directly
         sh, c = newton_roots(model, lamf * sh_of)
         sh = sh[c]
-    sh = sh[np.argsort(sh.real)]
+    sh = _distinct(sh[np.isfinite(sh)])
     # 3. region and count
     f_r = np.sqrt(np.maximum(sh.real, 0.0) / sh_of) / (2 * np.pi)
     if f_max is not None:
@@ -353,8 +367,7 @@ def law_roots(system: BeamSystem, n_modes: int | None, f_max: float | None, coun
                 add.append(z)
         if add:
             r, c = newton_roots(model, np.array(add, complex))
-            sh = np.sort_complex(np.concatenate([sh, r[c]]))
-            sh = sh[np.argsort(sh.real)]
+            sh = _distinct(np.concatenate([sh, r[c]]))
             inside = _in_region(sh, sh_edge, r0, _PHI_LO, eta_max)
             n_in = int(inside.sum())
             distinct = bool(np.all(_min_sep(sh) > 1e-8 * np.abs(sh)))
@@ -369,11 +382,15 @@ def law_roots(system: BeamSystem, n_modes: int | None, f_max: float | None, coun
     if not distinct:
         reasons.append("two roots coincide")
     complete = not reasons
+    if notes:
+        info["notes"] = "; ".join(notes)
     if complete:
         info["reason"] = (f"argument principle: {count} roots of det D with {f0:g} Hz <= |lambda| / 2 pi, "
                           f"Re lambda^2 <= (2 pi {f_edge:g} Hz)^2, eta <= {eta_max:g} (contour of {n_ev} "
                           f"points), all found (laws frozen at {omega_ref / (2 * np.pi):.4g} Hz: "
-                          f"Wittrick-Williams count, {n_steps} homotopy step(s))")
+                          f"Wittrick-Williams count, {n_steps} homotopy step(s))"
+                          + (f"; {info['added_by_search']} found by the deflated search" if info.get("added_by_search")
+                             else ""))
     else:
-        info["reason"] = "; ".join(reasons)
+        info["reason"] = "; ".join(reasons + notes)
     return model, int(n0), sh, complete, info
