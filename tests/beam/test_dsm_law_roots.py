@@ -152,3 +152,19 @@ def test_maxwell_law_with_heavily_damped_modes_is_counted_against_fe():
     np.testing.assert_allclose(m.f_hz, np.asarray(fe.f_hz)[:n], rtol=3e-3)
     assert np.max(np.abs(m.eta - np.asarray(fe.eta)[:n])) < 1e-3
     assert m.eta.max() > 0.2
+
+
+def test_refine_modes_on_the_dsm_equals_a_full_solve_of_the_moved_system():
+    """Warm start (sweep): Newton from the roots of a neighbouring system, laws and Timoshenko."""
+    s0, _ = _system()
+    s1, _ = _system(k0=640e3 * 1.02, xs=(0.0516 + 2e-3, 0.8656))
+    m0 = b.exact_modes(s0, f_max=1000.0)
+    m1 = b.exact_modes(s1, f_max=1000.0)
+    r = b.refine_modes(s1, m0.lambda2)
+    assert r.counts["newton_converged"] and not r.complete
+    np.testing.assert_allclose(r.lambda2, m1.lambda2, rtol=1e-10)
+    # constant supports, Timoshenko
+    t0 = b.paper_setup(34.0, 7.2, 0.1).with_theory(b.timoshenko())
+    t1 = b.paper_setup(34.5, 7.2, 0.1).with_theory(b.timoshenko())
+    r = b.refine_modes(t1, b.exact_modes(t0, n_modes=8).lambda2)
+    np.testing.assert_allclose(r.lambda2, b.exact_modes(t1, n_modes=8).lambda2, rtol=1e-10)

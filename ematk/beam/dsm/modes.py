@@ -286,6 +286,31 @@ def dsm_modes(system: BeamSystem, n_modes: int | None = None, f_max: float | Non
     return _finish(system, model, n0, lam2, sh, complete, counts)
 
 
+def dsm_refine(system: BeamSystem, lambda2_guess) -> DSMModes:
+    """Newton-refine eigenvalue guesses [rad^2/s^2] on the exact dsm model (a sweep's warm start).
+
+    As :func:`ematk.beam.exact.refine_modes` for the Euler solver: no counting (``complete=False``),
+    zeros in ``lambda2_guess`` kept as rigid-body zeros; ``counts["newton_converged"]`` tells whether
+    every root converged and ``counts["min_separation"]`` the smallest relative distance between two
+    roots (two guesses on one root show as ~0).  Laws at ``omega = sqrt(lambda^2)``.
+    """
+    lam = np.asarray(lambda2_guess, complex).ravel()
+    if lam.size == 0 or not np.all(np.isfinite(lam)):
+        raise ModelError("lambda2_guess must be a non-empty array of finite values [rad^2/s^2]")
+    beam = system.beam
+    n_rigid = int(np.sum(lam == 0))
+    lam = lam[lam != 0]
+    sh_of = beam.mu * beam.L**4 / beam.EI
+    w_top = float(np.sqrt(np.abs(lam).max())) if lam.size else 1.0
+    model = nodal_model(system, _pole_free_nodes(system, 1.3 * w_top))
+    sh, conv = newton_roots(model, lam * sh_of)
+    order = np.argsort(sh.real)
+    sh, conv = sh[order], conv[order]
+    counts = {"found": None, "n_rigid": n_rigid, "fe_counts": None, "newton_converged": bool(conv.all()),
+              "min_separation": _min_sep(sh), "reason": "refined from guesses: not counted"}
+    return _finish(system, model, n_rigid, sh / sh_of, sh, False, counts)
+
+
 def _finish(system, model, n0, lam2, sh, complete, counts) -> DSMModes:
     """Null vectors, normalisation and rigid-body zeros of the roots ``sh``."""
     beam = system.beam

@@ -256,8 +256,10 @@ def exact_modes(
         Sorted by ``omega_r`` (zeros first), with the completeness counts.  A system with
         Timoshenko (or shear-only / rotary-only) theory, law supports or general
         (``MatrixSupport``) supports is solved by :func:`ematk.beam.dsm.modes.dsm_modes` (roots of
-        ``det D(lambda)`` seeded from the FE modes and polished by Newton; ``complete`` from the
-        FE count of two meshes; the same ``f_hz``, ``eta``, ``lambda2``, ``shapes`` interface).
+        ``det D(lambda)``: constant symmetric supports isolated by the Wittrick-Williams count,
+        frequency-dependent symmetric supports counted by the argument principle
+        (:mod:`ematk.beam.dsm.lawroots`), non-symmetric ones from FE seeds with the FE count of two
+        meshes; the same ``f_hz``, ``eta``, ``lambda2``, ``shapes`` interface).
     """
     kw = _count_arguments("exact_modes", legacy, ("n_modes", "f_max"), {"n_modes": n_modes, "f_max": f_max}, n)
     n, f_max = kw["n_modes"], kw["f_max"]
@@ -396,7 +398,9 @@ def refine_modes(system: BeamSystem, lambda2_guess) -> BeamModes:
     """Newton-refine eigenvalue guesses (e.g. from a neighbouring sweep point).
 
     A warm start for parameter sweeps: no counting is done, so the result has
-    ``complete=False``; zeros in ``lambda2_guess`` are kept as rigid-body zeros.
+    ``complete=False``; zeros in ``lambda2_guess`` are kept as rigid-body zeros.  Systems that need
+    the dynamic stiffness method (non-Euler theory, law or general supports) are refined on it
+    (:func:`ematk.beam.dsm.modes.dsm_refine`, a ``DSMModes``).
 
     Parameters
     ----------
@@ -410,6 +414,10 @@ def refine_modes(system: BeamSystem, lambda2_guess) -> BeamModes:
     BeamModes
         With ``counts["newton_converged"]`` telling whether every root converged.
     """
+    if needs_dsm(system):  # Timoshenko, laws, general supports: Newton on the dsm's det D
+        from ..dsm.modes import dsm_refine
+
+        return dsm_refine(system, lambda2_guess)
     lay = _layout(system)
     lam = np.asarray(lambda2_guess, complex)
     n_rigid = int(np.sum(lam == 0))
