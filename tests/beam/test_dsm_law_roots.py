@@ -168,3 +168,24 @@ def test_refine_modes_on_the_dsm_equals_a_full_solve_of_the_moved_system():
     t1 = b.paper_setup(34.5, 7.2, 0.1).with_theory(b.timoshenko())
     r = b.refine_modes(t1, b.exact_modes(t0, n_modes=8).lambda2)
     np.testing.assert_allclose(r.lambda2, b.exact_modes(t1, n_modes=8).lambda2, rtol=1e-10)
+
+
+def test_heavily_damped_constant_supports_verified_by_the_count_when_the_continuation_fails():
+    """Table 2 law-free supports inset (0.03, 0.88), gamma 0.3: the damping continuation of the counted
+    path does not converge to distinct roots (a close pair); the argument-principle count verifies the
+    roots the deflated search completes.  Reference: the Timoshenko FE (40 elements) and the
+    continuous beam."""
+    s = b.paper_setup(34.0, 7.2, 0.3, x_supports=(0.03, 0.88)).with_theory(b.timoshenko())
+    m = b.exact_modes(s, f_max=1500.0)
+    assert m.complete, m.counts["reason"]
+    assert "argument principle" in m.counts["reason"]
+    fe = b.fe_modes(s, n_elements=40, f_max=1600.0)
+    n = m.n_modes
+    assert n == int(np.sum(np.asarray(fe.f_hz) <= 1500.0))
+    np.testing.assert_allclose(m.f_hz, np.asarray(fe.f_hz)[:n], rtol=1e-3)
+    assert np.max(np.abs(m.eta - np.asarray(fe.eta)[:n])) < 1e-3
+    K = [sup.K for sup in s.supports]
+    cb = ContinuousBeam(s.beam, s.theory, [PointSupport(sup.x, (lambda w, K=Ki: np.broadcast_to(K, (np.size(w), 3, 3))))
+                                           for sup, Ki in zip(s.supports, K)])
+    lam = np.sqrt(m.lambda2)
+    np.testing.assert_allclose(cb.eigenvalues(lam * (1 + 2e-3), tol=1e-12), lam, rtol=1e-8)

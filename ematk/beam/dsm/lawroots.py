@@ -269,6 +269,76 @@ def deflated_newton(model: NodalModel, seeds: np.ndarray, known: np.ndarray, max
     return sh, conv
 
 
+def count_and_search(model: NodalModel, sh: np.ndarray, n0: int, n_modes: int | None, f_max: float | None,
+                     eta_max: float = _ETA_MAX) -> tuple[np.ndarray, int, int, bool, dict]:
+    """Steps 3 and 4 of the module docstring: the argument-principle count of ``det D`` over the band's
+    region, and the deflated search when roots are missing.
+
+    Parameters
+    ----------
+    model : NodalModel
+        Members pole-free beyond the region (``det D`` analytic inside).
+    sh : ndarray, complex
+        Roots found so far (distinct, sorted by ``Re``), those beyond the band included.
+    n0 : int
+        Rigid-body zeros (excluded by the inner arc).
+    n_modes, f_max : int or None, float or None
+        The band: below ``f_max`` [Hz] or the first ``n_modes`` (zeros included).
+
+    Returns
+    -------
+    sh : ndarray, complex
+        The roots, with those the search added.
+    count, n_in : int
+        The argument-principle count and the roots found inside the region.
+    resolved : bool
+    info : dict
+        ``count``, ``winding``, ``n_evals``, ``sh_edge_hz``, ``f_min_hz``, ``eta_max``, ``added_by_search``.
+    """
+    beam = model.system.beam
+    sh_of = beam.mu * beam.L**4 / beam.EI
+    info: dict = {"eta_max": float(eta_max)}
+    f_r = np.sqrt(np.maximum(sh.real, 0.0) / sh_of) / (2 * np.pi)
+    if f_max is not None:
+        f_band = float(f_max)
+    else:
+        k = max(int(n_modes) - n0, 0)
+        f_band = float(f_r[k - 1]) if 0 < k <= f_r.size else float(f_r[-1] if f_r.size else 1.0)
+    cand = f_band * np.linspace(1.0, 1.12, 49)
+    if f_max is None and k < f_r.size:
+        cand = np.linspace(f_r[k - 1], f_r[k], 51)[1:-1] if k > 0 else cand
+    gap = np.min(np.abs(np.log(cand[:, None] / np.maximum(f_r[None, :], 1e-300))), axis=1) if f_r.size else cand
+    f_edge = float(cand[int(np.argmax(gap))])
+    sh_edge = (2 * np.pi * f_edge) ** 2 * sh_of
+    f0 = min(1.0, 0.2 * float(f_r[0])) if f_r.size else 1.0
+    r0 = (2 * np.pi * f0) ** 2 * sh_of
+    info["sh_edge_hz"] = f_edge
+    info["f_min_hz"] = f0
+    count, wind, n_ev, resolved = argument_count(model, sh_edge, r0, _PHI_LO, eta_max)
+    info.update(count=int(count), winding=float(wind), n_evals=int(n_ev))
+    inside = _in_region(sh, sh_edge, r0, _PHI_LO, eta_max)
+    n_in = int(inside.sum())
+    if resolved and count > n_in:
+        # 4. look for the missing roots
+        fs = np.geomspace(max(f0, 0.5 * f_r[0] if f_r.size else f0), f_edge, 16)
+        etas = np.array([0.05, 0.3, 0.7])
+        seeds = ((2 * np.pi * fs[:, None]) ** 2 * (1 + 1j * etas[None, :])).ravel() * sh_of
+        new, c = deflated_newton(model, seeds, sh)
+        new = new[c & np.isfinite(new)]
+        new = new[_in_region(new, sh_edge, r0, _PHI_LO, eta_max)]
+        add: list = []
+        for z in new:
+            if np.min(np.abs(np.concatenate([sh, np.array(add, complex)]) - z), initial=np.inf) > 1e-7 * abs(z):
+                add.append(z)
+        if add:
+            r, c = newton_roots(model, np.array(add, complex))
+            sh = _distinct(np.concatenate([sh, r[c]]))
+            inside = _in_region(sh, sh_edge, r0, _PHI_LO, eta_max)
+            n_in = int(inside.sum())
+        info["added_by_search"] = len(add)
+    return sh, int(count), n_in, bool(resolved), info
+
+
 def law_roots(system: BeamSystem, n_modes: int | None, f_max: float | None, counted, eta_max: float = _ETA_MAX):
     """Roots ``sh`` of the law problem and their verification (see the module docstring).
 
@@ -330,48 +400,12 @@ def law_roots(system: BeamSystem, n_modes: int | None, f_max: float | None, coun
         sh, c = newton_roots(model, lamf * sh_of)
         sh = sh[c]
     sh = _distinct(sh[np.isfinite(sh)])
-    # 3. region and count
-    f_r = np.sqrt(np.maximum(sh.real, 0.0) / sh_of) / (2 * np.pi)
-    if f_max is not None:
-        f_band = float(f_max)
-    else:
-        k = max(int(n_modes) - n0, 0)
-        f_band = float(f_r[k - 1]) if 0 < k <= f_r.size else float(f_r[-1] if f_r.size else 1.0)
-    cand = f_band * np.linspace(1.0, 1.12, 49)
-    if f_max is None and k < f_r.size:
-        cand = np.linspace(f_r[k - 1], f_r[k], 51)[1:-1] if k > 0 else cand
-    gap = np.min(np.abs(np.log(cand[:, None] / np.maximum(f_r[None, :], 1e-300))), axis=1) if f_r.size else cand
-    f_edge = float(cand[int(np.argmax(gap))])
-    sh_edge = (2 * np.pi * f_edge) ** 2 * sh_of
-    f0 = min(1.0, 0.2 * float(f_r[0])) if f_r.size else 1.0
-    r0 = (2 * np.pi * f0) ** 2 * sh_of
-    info["sh_edge_hz"] = f_edge
-    info["f_min_hz"] = f0
-    analytic = analytic_supports(system)
-    count, wind, n_ev, resolved = argument_count(model, sh_edge, r0, _PHI_LO, eta_max)
-    info.update(count=int(count), winding=float(wind), n_evals=int(n_ev))
-    inside = _in_region(sh, sh_edge, r0, _PHI_LO, eta_max)
-    n_in = int(inside.sum())
+    # 3. region and count, 4. search
+    sh, count, n_in, resolved, cinfo = count_and_search(model, sh, int(n0), n_modes, f_max, eta_max)
+    info.update(cinfo)
+    wind, n_ev, f0, f_edge = info["winding"], info["n_evals"], info["f_min_hz"], info["sh_edge_hz"]
     distinct = bool(np.all(_min_sep(sh) > 1e-8 * np.abs(sh)))
-    if resolved and count > n_in:
-        # 4. look for the missing roots
-        fs = np.geomspace(max(f0, 0.5 * f_r[0] if f_r.size else f0), f_edge, 16)
-        etas = np.array([0.05, 0.3, 0.7])
-        seeds = ((2 * np.pi * fs[:, None]) ** 2 * (1 + 1j * etas[None, :])).ravel() * sh_of
-        new, c = deflated_newton(model, seeds, sh)
-        new = new[c & np.isfinite(new)]
-        new = new[_in_region(new, sh_edge, r0, _PHI_LO, eta_max)]
-        add: list = []
-        for z in new:
-            if np.min(np.abs(np.concatenate([sh, np.array(add, complex)]) - z), initial=np.inf) > 1e-7 * abs(z):
-                add.append(z)
-        if add:
-            r, c = newton_roots(model, np.array(add, complex))
-            sh = _distinct(np.concatenate([sh, r[c]]))
-            inside = _in_region(sh, sh_edge, r0, _PHI_LO, eta_max)
-            n_in = int(inside.sum())
-            distinct = bool(np.all(_min_sep(sh) > 1e-8 * np.abs(sh)))
-        info["added_by_search"] = len(add)
+    analytic = analytic_supports(system)
     if not analytic:
         reasons.append("a support matrix is not analytic (bands law or callable): the argument principle "
                        "does not apply")

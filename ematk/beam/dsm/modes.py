@@ -1,7 +1,8 @@
 """Complex modes of the dynamic stiffness model: roots of ``det D(lambda) = 0`` (Timoshenko, laws, general supports).
 
 Constant symmetric supports (any theory): roots isolated by the Wittrick-Williams count
-(:mod:`ematk.beam.dsm.count`, no FE), ``complete`` by the count (:func:`_counted_modes`).
+(:mod:`ematk.beam.dsm.count`, no FE), ``complete`` by the count (:func:`_counted_modes`); where the
+damping continuation fails, verified by the argument-principle count (:func:`_argument_fallback`).
 Frequency-dependent symmetric supports (laws): homotopy from the counted frozen-law problem to the
 law problem, verified by an argument-principle count of ``det D`` (:mod:`ematk.beam.dsm.lawroots`,
 :func:`_law_modes`).  Non-symmetric supports: seeds are the FE modes of the same system
@@ -416,7 +417,32 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
             ok &= okk
         sh = r
     how = f"continued in the damping ({n_steps} step(s))" if n_steps else ""
+    if reason and np.any(model.K_const.imag) and system.is_self_adjoint:
+        hit = _argument_fallback(model_c, sh, n0, n_want, f_max)
+        if hit is not None:
+            sh, how = hit
+            reason = ""
+            n_total = n0 + int(sh.size)
     return _finish_counted(system, model, n0, sh / sh_of, sh, f_max, n_total, hi, how, reason)
+
+
+def _argument_fallback(model_c: NodalModel, sh: np.ndarray, n0: int, n_want: int | None, f_max: float | None):
+    """Damped constant supports whose damping continuation failed: the roots verified (and completed by
+    the deflated search) by the argument-principle count of :mod:`ematk.beam.dsm.lawroots` on the
+    count's model (members pole-free beyond the region).  ``(sh, how)`` or None if it does not verify.
+    """
+    from .lawroots import _distinct, count_and_search
+
+    sh = _distinct(sh[np.isfinite(sh)])
+    sh, cnt, n_in, resolved, info = count_and_search(model_c, sh, n0, n_want, f_max)
+    if not (resolved and cnt == n_in) or _min_sep(sh) <= 1e-8:
+        return None
+    if n_want is not None:
+        sh = sh[: max(n_want - n0, 0)]
+    how = (f"damping continuation did not converge; argument principle: {cnt} roots of det D below "
+           f"{info['sh_edge_hz']:g} Hz with eta <= {info['eta_max']:g}, all found"
+           + (f" ({info['added_by_search']} by the deflated search)" if info.get("added_by_search") else ""))
+    return sh, how
 
 
 def _law_modes(system: BeamSystem, n_modes: int | None, f_max: float | None) -> DSMModes | None:
