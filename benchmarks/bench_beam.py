@@ -443,7 +443,5 @@ def _print(args, out: dict) -> int:
     return 0
 
 
-
-
 if __name__ == "__main__":
     sys.exit(main())
