@@ -1,11 +1,14 @@
 """Complex modes of the dynamic stiffness model: roots of ``det D(lambda) = 0`` (Timoshenko, laws, general supports).
 
 Constant symmetric supports (any theory): roots isolated by the Wittrick-Williams count
-(:mod:`ematk.beam.dsm.count`, no FE), ``complete`` by the count (:func:`_counted_modes`).
-Otherwise (laws, non-symmetric supports) seeds are the FE modes of the same system
-(:func:`ematk.beam.fe.fe_modes`, which handles the laws by state augmentation or iteration), each polished by Newton's method on ``det D`` of the exact
-nodal matrix in ``sh = rho A lambda^2 L^4 / EI``, ``d sh = -1 / tr(D^-1 dD/dsh)`` (``dD/dsh`` by a
-central difference, relative step 1e-6; the residual is exact, so the root is too).
+(:mod:`ematk.beam.dsm.count`, no FE), ``complete`` by the count (:func:`_counted_modes`); where the
+damping continuation fails, verified by the argument-principle count (:func:`_argument_fallback`).
+Frequency-dependent symmetric supports (laws): homotopy from the counted frozen-law problem to the
+law problem, verified by an argument-principle count of ``det D`` (:mod:`ematk.beam.dsm.lawroots`,
+:func:`_law_modes`).  Non-symmetric supports: seeds are the FE modes of the same system
+(:func:`ematk.beam.fe.fe_modes`), each polished by Newton's method on ``det D`` of the exact
+nodal matrix in ``sh = rho A lambda^2 L^4 / EI``, ``d sh = -1 / tr(D^-1 dD/dsh)``
+(:mod:`ematk.beam.dsm.newton`; the residual is exact, so the root is too).
 
 Branch choices: support laws are evaluated at ``omega = sqrt(lambda^2)`` (principal root:
 ``Re omega >= 0``, and ``Im omega >= 0`` for damped modes), the branch the FE law modes use; the
@@ -37,76 +40,12 @@ import numpy as np
 from ...errors import DataError, ModelError
 from ..modes_api import ModeShapes
 from ..system import BeamSystem
+from .newton import _FD_STEP, _D_of_sh, _omega_of_sh, _pole_free_nodes, newton_roots
 from .nodal import NodalModel, assemble, interior_responses, mass_matrix, nodal_model, static_rigid
 
-_NEWTON_MAX = 40
-_NEWTON_TOL = 1e-13
-_FD_STEP = 1e-6
-_POLE_FREE = 0.5  # extra nodes of the counted path: members pole-free up to this x the band (0: none)
-
-
-def _omega_of_sh(system: BeamSystem, sh: np.ndarray) -> np.ndarray:
-    beam = system.beam
-    lam2 = np.asarray(sh, complex) * beam.EI / (beam.mu * beam.L**4)
-    return np.sqrt(lam2)  # principal: Re >= 0
-
-
-def _D_of_sh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
-    return assemble(model, _omega_of_sh(model.system, sh))
-
-
-def _dD_dsh(model: NodalModel, sh: np.ndarray) -> np.ndarray:
-    h = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
-    D2 = _D_of_sh(model, np.concatenate([sh + h, sh - h]))
-    n = sh.size
-    return (D2[:n] - D2[n:]) / (2 * h)[:, None, None]
-
-
-def _dD_dsh_forward(model: NodalModel, sh: np.ndarray, D: np.ndarray) -> np.ndarray:
-    """Forward difference from ``D(sh)`` (one assembly; Newton's rate only, the residual stays exact)."""
-    h = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
-    return (_D_of_sh(model, sh + h) - D) / h[:, None, None]
-
-
-def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Polish ``sh`` roots of ``det D`` by Newton's method, all roots at once.
-
-    Returns
-    -------
-    sh : ndarray, complex
-    converged : ndarray of bool
-    """
-    sh = np.asarray(sh0, complex).copy()
-    conv = np.zeros(sh.size, bool)
-    active = np.ones(sh.size, bool)
-    last = np.full(sh.size, np.inf)
-    for _ in range(_NEWTON_MAX):
-        idx = np.flatnonzero(active)
-        if idx.size == 0:
-            break
-        D = _D_of_sh(model, sh[idx])
-        dD = _dD_dsh_forward(model, sh[idx], D)
-        try:
-            t = np.trace(np.linalg.solve(D, dD), axis1=1, axis2=2)
-        except np.linalg.LinAlgError:
-            conv[idx] = True  # exactly singular: a root
-            break
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = -1.0 / t
-        step = np.where(np.isfinite(step), step, 0.0)
-        # damp huge steps (a seed far off): at most 10 % of |sh|
-        big = np.abs(step) > 0.1 * np.abs(sh[idx])
-        step = np.where(big, step * 0.1 * np.abs(sh[idx]) / np.maximum(np.abs(step), 1e-300), step)
-        sh[idx] += step
-        rel = np.abs(step) / np.abs(sh[idx])
-        # done: below the tolerance, or at the rounding floor (tiny and no longer decreasing quadratically)
-        done = (rel <= _NEWTON_TOL) | ((rel <= 1e-10) & (rel >= 0.25 * last[idx]))
-        last[idx] = rel
-        conv[idx[done]] = True
-        active[idx[done]] = False
-    # stagnation at the rounding level of the finite-difference Newton step
-    conv |= last <= 1e-10
-    return sh, conv
+_POLE_FREE = 1.3  # extra nodes of the counted path: members below their pinned-pinned fundamental up to the band
+# (then the members' J0 is 0 without sub-division; 0.5 kept them clamped-clamped pole-free only: 10x the Euler time)
+_POLE_FREE_NEWTON = 0.5  # Newton's model: members clamped-clamped pole-free up to the band
 
 
 def _null_vectors(D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -147,9 +86,12 @@ class DSMModes:
         ``lambda_r^2 = omega_r^2 (1 + i eta_r)`` [rad^2/s^2], rigid-body zeros first.
     n_rigid : int
     complete : bool
-        See the module docstring (FE count of two meshes).
+        Whether the roots are verified complete (Wittrick-Williams count, argument-principle count
+        for laws, FE count of two meshes for non-symmetric supports; see the module docstring).
     counts : dict
-        ``{"found", "fe_counts", "n_rigid", "reason", "residual"}``.
+        ``{"found", "fe_counts", "n_rigid", "reason", "residual"}``; counted path ``"ww_count"``;
+        law path ``"argument_count", "winding", "n_evals", "sh_edge_hz", "f_min_hz", "eta_max",
+        "homotopy_steps", "omega_ref"`` (and ``"added_by_search"`` when the deflated search ran).
     """
 
     system: BeamSystem
@@ -274,6 +216,10 @@ def dsm_modes(system: BeamSystem, n_modes: int | None = None, f_max: float | Non
         hit = _counted_modes(system, n_modes, f_max)
         if hit is not None:
             return hit
+    if system.is_frequency_dependent and system.is_self_adjoint:
+        hit = _law_modes(system, n_modes, f_max)
+        if hit is not None:
+            return hit
     f_lim = None if f_max is None else 1.1 * float(f_max)
     seeds = _seeds(system, n_elements, n_modes, f_lim)
     seeds_all = seeds
@@ -341,14 +287,42 @@ def dsm_modes(system: BeamSystem, n_modes: int | None = None, f_max: float | Non
     return _finish(system, model, n0, lam2, sh, complete, counts)
 
 
+def dsm_refine(system: BeamSystem, lambda2_guess) -> DSMModes:
+    """Newton-refine eigenvalue guesses [rad^2/s^2] on the exact dsm model (a sweep's warm start).
+
+    As :func:`ematk.beam.exact.refine_modes` for the Euler solver: no counting (``complete=False``),
+    zeros in ``lambda2_guess`` kept as rigid-body zeros; ``counts["newton_converged"]`` tells whether
+    every root converged and ``counts["min_separation"]`` the smallest relative distance between two
+    roots (two guesses on one root show as ~0).  Laws at ``omega = sqrt(lambda^2)``.
+    """
+    lam = np.asarray(lambda2_guess, complex).ravel()
+    if lam.size == 0 or not np.all(np.isfinite(lam)):
+        raise ModelError("lambda2_guess must be a non-empty array of finite values [rad^2/s^2]")
+    beam = system.beam
+    n_rigid = int(np.sum(lam == 0))
+    lam = lam[lam != 0]
+    sh_of = beam.mu * beam.L**4 / beam.EI
+    w_top = float(np.sqrt(np.abs(lam).max())) if lam.size else 1.0
+    model = nodal_model(system, _pole_free_nodes(system, 1.3 * w_top))
+    sh, conv = newton_roots(model, lam * sh_of)
+    order = np.argsort(sh.real)
+    sh, conv = sh[order], conv[order]
+    counts = {"found": None, "n_rigid": n_rigid, "fe_counts": None, "newton_converged": bool(conv.all()),
+              "min_separation": _min_sep(sh), "reason": "refined from guesses: not counted"}
+    return _finish(system, model, n_rigid, sh / sh_of, sh, False, counts)
+
+
 def _finish(system, model, n0, lam2, sh, complete, counts) -> DSMModes:
     """Null vectors, normalisation and rigid-body zeros of the roots ``sh``."""
     beam = system.beam
     N = model.n_dof
     if sh.size:
-        D = _D_of_sh(model, sh)
+        hd = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
+        n = sh.size
+        D3 = _D_of_sh(model, np.concatenate([sh, sh + hd, sh - hd]))  # one assembly call
+        D = D3[:n]
         v, w, res = _null_vectors(D)
-        dD = _dD_dsh(model, sh)
+        dD = (D3[n:2 * n] - D3[2 * n:]) / (2 * hd)[:, None, None]
         nrm = np.einsum("ni,nij,nj->n", w, -dD, v)
         sq = np.sqrt(nrm)
         v = v / sq[:, None]
@@ -385,16 +359,20 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     else:
         n_want = int(n_modes)
         omega_hi = ((n_want + 0.5) * np.pi) ** 2 * c0
+    n0 = _static_nullity(nodal_model(system))  # the same with or without extra nodes
     for _ in range(12):
-        model = nodal_model(system, _pole_free_nodes(system, _POLE_FREE * omega_hi))
-        n0, _ = static_rigid(model)
-        m_u = undamped_model(model)
-        lo, hi, iso, n_total = bracket_roots(m_u, omega_hi, n0)
+        model_c = nodal_model(system, _pole_free_nodes(system, _POLE_FREE * omega_hi))
+        m_c = undamped_model(model_c)
+        lo, hi, iso, n_total = bracket_roots(m_c, omega_hi, n0)
         if n_want is None or n_total >= n_want + 1:
             break
         omega_hi *= 1.5
     else:
         return None
+    # Newton on fewer nodes (members clamped-clamped pole-free up to the band): the dense solves of
+    # Newton cost N^3, the count's nodes are only needed by the count
+    model = nodal_model(system, _pole_free_nodes(system, _POLE_FREE_NEWTON * omega_hi))
+    m_u = undamped_model(model)
     if n_want is not None:  # the wanted roots and the next one (the count's limit)
         keep = np.arange(lo.size) < max(n_want - n0, 0)
         lo, hi, iso = lo[keep], hi[keep], iso[keep]
@@ -415,7 +393,7 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     sh, conv, inside = polish(lo, hi)
     bad = np.flatnonzero(~(conv & inside) & iso)
     if bad.size:  # Newton left a wide bracket: bisect it further and polish again
-        lo2, hi2 = refine_brackets(m_u, lo[bad], hi[bad], n0 + 1 + bad, 1e-5)
+        lo2, hi2 = refine_brackets(m_c, lo[bad], hi[bad], n0 + 1 + bad, 1e-5)
         sh[bad], conv[bad], inside[bad] = polish(lo2, hi2)
     sh = sh.real.astype(complex)
     ok = iso & conv & inside
@@ -439,7 +417,53 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
             ok &= okk
         sh = r
     how = f"continued in the damping ({n_steps} step(s))" if n_steps else ""
+    if reason and np.any(model.K_const.imag) and system.is_self_adjoint:
+        hit = _argument_fallback(model_c, sh, n0, n_want, f_max)
+        if hit is not None:
+            sh, how = hit
+            reason = ""
+            n_total = n0 + int(sh.size)
     return _finish_counted(system, model, n0, sh / sh_of, sh, f_max, n_total, hi, how, reason)
+
+
+def _argument_fallback(model_c: NodalModel, sh: np.ndarray, n0: int, n_want: int | None, f_max: float | None):
+    """Damped constant supports whose damping continuation failed: the roots verified (and completed by
+    the deflated search) by the argument-principle count of :mod:`ematk.beam.dsm.lawroots` on the
+    count's model (members pole-free beyond the region).  ``(sh, how)`` or None if it does not verify.
+    """
+    from .lawroots import _distinct, count_and_search
+
+    sh = _distinct(sh[np.isfinite(sh)])
+    sh, cnt, n_in, resolved, info = count_and_search(model_c, sh, n0, n_want, f_max)
+    if not (resolved and cnt == n_in) or _min_sep(sh) <= 1e-8:
+        return None
+    if n_want is not None:
+        sh = sh[: max(n_want - n0, 0)]
+    how = (f"damping continuation did not converge; argument principle: {cnt} roots of det D below "
+           f"{info['sh_edge_hz']:g} Hz with eta <= {info['eta_max']:g}, all found"
+           + (f" ({info['added_by_search']} by the deflated search)" if info.get("added_by_search") else ""))
+    return sh, how
+
+
+def _law_modes(system: BeamSystem, n_modes: int | None, f_max: float | None) -> DSMModes | None:
+    """Frequency-dependent symmetric supports: homotopy from the counted frozen-law problem, verified by
+    the argument principle (:mod:`ematk.beam.dsm.lawroots`).  None when the frozen problem is not counted."""
+    from .lawroots import law_roots
+
+    out = law_roots(system, n_modes, f_max, _counted_modes)
+    if out is None:
+        return None
+    model, n0, sh, complete, info = out
+    beam = system.beam
+    lam2 = sh * beam.EI / (beam.mu * beam.L**4)
+    keep = np.ones(lam2.size, bool)
+    if f_max is not None:
+        keep &= np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi) <= f_max
+    if n_modes is not None:
+        keep &= np.arange(lam2.size) < max(int(n_modes) - n0, 0)
+    counts = {"found": None, "n_rigid": int(n0), "fe_counts": None, "argument_count": info.get("count"),
+              **{k: v for k, v in info.items() if k != "count"}}
+    return _finish(system, model, n0, lam2[keep], sh[keep], complete, counts)
 
 
 def _fast_damped(model: NodalModel, lo: np.ndarray, hi: np.ndarray, sh_of: float) -> np.ndarray | None:
@@ -482,29 +506,18 @@ def _min_sep(r: np.ndarray) -> float:
     return float(d.min())
 
 
-def _pole_free_nodes(system: BeamSystem, omega_lim: float) -> np.ndarray:
-    """Extra nodes [m] so that no member has a clamped-clamped natural frequency below ``2 omega_lim``.
-
-    The member dynamic stiffness has poles there; without them ``det D`` is analytic in the
-    search range (Newton is well behaved, and a mode cannot hide behind a member pole).  Bending:
-    ``(4.73 / l)^2 sqrt(EI / rho A)`` (the Euler value; shear and rotary inertia lower it, hence
-    the factor 2), axial ``pi c / l``.
-    """
-    beam = system.beam
-    w = 2.0 * max(omega_lim, 1.0)
-    l_b = 4.73 * (beam.EI / beam.mu) ** 0.25 / np.sqrt(w)
-    l_a = np.pi * np.sqrt(beam.E / beam.rho) / w
-    l_max = 0.9 * min(l_b, l_a)
-    xs = np.unique(np.concatenate([[0.0, beam.L], [s.x for s in system.supports]]))
-    extra = []
-    for a, c in zip(xs[:-1], xs[1:]):
-        k = int(np.ceil((c - a) / l_max))
-        if k > 1:
-            # slightly uneven (no symmetric sub-structure resonances at common frequencies)
-            t = np.linspace(0.0, 1.0, k + 1)[1:-1]
-            t = t + 0.013 * np.sin(7.0 * t) / k
-            extra.extend(a + (c - a) * t)
-    return np.array(extra)
+def _static_nullity(model: NodalModel) -> int:
+    """Static nullity (as :func:`~ematk.beam.dsm.nodal.static_rigid`, the static matrix from the kernel)."""
+    N = model.n_dof
+    K = _D_of_sh(model, np.zeros(1, complex))[0][:N, :N]
+    C = model.C_rows
+    if C.shape[0]:
+        _, _, vt = np.linalg.svd(C)
+        T = vt[C.shape[0]:].T.conj()
+        K = T.T @ K @ T
+    ev = np.linalg.eigvalsh(0.5 * (K + K.T).real)
+    tol = 20 * np.finfo(float).eps * max(np.abs(ev).max(), 1e-300)
+    return int(np.sum(np.abs(ev) <= tol))
 
 
 def _rigid_vectors(model: NodalModel, n0: int) -> tuple[np.ndarray, np.ndarray]:
