@@ -66,7 +66,7 @@ from scipy.optimize import least_squares
 
 from ..errors import FitError
 from ..frf import FRF
-from .peaks import peak_picking, prepare
+from .peaks import peak_picking, prepare, snr_and_pairs
 from .poles import (
     f_eta_from_lambda2,
     hysteretic_to_viscous,
@@ -299,7 +299,10 @@ def circle_fit(
         ``method="circle"``; residues per FRF; ``synthesis_error`` over the
         band without residual terms; ``extra``: ``eta_pair_scatter``
         (std of the pair estimates of eta or zeta), ``n_pairs``, ``offset``
-        (n_modes, n_out, n_in) and ``diameter`` (n_modes, n_out, n_in).
+        (n_modes, n_out, n_in), ``diameter`` (n_modes, n_out, n_in),
+        ``lines_per_bandwidth``, and the estimated modal SNR ``snr`` [-]
+        and pair flag ``pair`` with the meaning they have for rfp, grfp and
+        polymax (:func:`ematk.modal.peaks.snr_and_pairs`).
     """
     if damping not in ("hysteretic", "viscous"):
         raise FitError(f"damping must be 'hysteretic' or 'viscous', got {damping!r}")
@@ -449,5 +452,6 @@ def circle_fit(
             "offset": offs[ok],
             "diameter": diams[ok],
             "lines_per_bandwidth": lines_bw[ok],
+            **snr_and_pairs(prep, lam2[ok], damping),
         },
     )

@@ -25,7 +25,7 @@ from .synth import modal_receptance
 from .table import ModalTable, synthesis_error
 
 __all__ = ["cmif", "find_peaks", "detect_modes", "noise_level", "peak_picking", "prepare", "Prepared",
-           "MIN_LINES_PER_BANDWIDTH"]
+           "MIN_LINES_PER_BANDWIDTH", "snr_and_pairs"]
 
 #: fewer measured lines than this in a half-power bandwidth: peak_picking warns (eta overestimated)
 MIN_LINES_PER_BANDWIDTH = 3.0
@@ -114,6 +114,62 @@ def prepare(
         f, omega, data, weight, [str(d) for d in frf.response], [str(d) for d in frf.reference],
         kind, frf.kind,
     )
+
+
+def snr_and_pairs(prep: Prepared, lambda2: np.ndarray, damping: str = "hysteretic") -> dict[str, np.ndarray]:
+    """Modal SNR and pair flags of given poles, as rfp, grfp and polymax report them.
+
+    ``snr`` is the modal SNR of :mod:`ematk.modal.selection` (the peak over
+    the lines of the noise-whitened norm of each mode's own term, all FRFs
+    together) [-]: the FRFs of ``prep`` in their *original* kind (where the
+    noise is white), residues, lower and upper residual fitted by linear
+    LSFD at the given poles.  The noise std of each FRF is the smallest of
+    the residual level, its median estimate (as for rfp/grfp/polymax) and the
+    model-free estimate from the second differences of adjacent lines
+    (``median |H_{l-1} - 2 H_l + H_{l+1}| = sigma sqrt(6 ln 2)`` for white
+    circular noise): peak picking and circle fit do not model every mode
+    (a missed mode or an inexact pole would otherwise inflate the residual
+    and hide the SNR of the modes they did find).  ``pair`` is
+    :func:`ematk.modal.selection.pair_flags` (closer than
+    ``PAIR_BANDWIDTHS`` half-power bandwidths to a neighbour).  Poles the
+    linear fit cannot use (non-finite, ``Re lambda^2 <= 0``) get ``snr`` NaN.
+
+    Parameters
+    ----------
+    prep : Prepared
+        Band data (converted form; converted back here).
+    lambda2 : ndarray of complex (n_modes,)
+        Poles [rad^2/s^2].
+    damping : {"hysteretic", "viscous"}
+        Modal model of the residues.
+
+    Returns
+    -------
+    dict
+        ``snr`` [-] and ``pair`` (bool), each (n_modes,).
+    """
+    from .selection import _Problem, pair_flags
+
+    lam2 = np.asarray(lambda2, complex).reshape(-1)
+    f_r, eta_r = f_eta_from_lambda2(lam2)
+    snr = np.full(lam2.size, np.nan)
+    good = np.isfinite(lam2) & (lam2.real > 0)
+    p = KIND_POWER[prep.kind] - KIND_POWER[prep.original_kind]
+    keep = prep.f > 0
+    data = prep.data[keep] / ((1j * prep.omega[keep]) ** p)[:, None, None]
+    if np.any(good) and keep.sum() > 2 * (int(good.sum()) + 2):
+        try:
+            with np.errstate(all="ignore"):
+                pb = _Problem(prep.f[keep], data, prep.original_kind, damping, True, True)
+                C, r = pb.resid(lam2[good])
+                d2 = np.abs(pb.Yc[2:] - 2 * pb.Yc[1:-1] + pb.Yc[:-2])
+                sig_d = np.median(d2, axis=0) / np.sqrt(6 * np.log(2.0))
+                sig = np.minimum(np.minimum(pb.sigma(r, int(good.sum())), pb.sigma_robust(r)),
+                                 np.where(sig_d > 0, sig_d, np.inf))
+                snr[good] = pb.snr(lam2[good], C, sig)
+        except (FitError, np.linalg.LinAlgError, ValueError):
+            pass
+    return {"snr": snr, "pair": pair_flags(f_r, eta_r)}
 
 
 def cmif(frf: FRF | np.ndarray) -> np.ndarray:
@@ -385,5 +441,5 @@ def peak_picking(
         damping=damping,
         method="peak",
         band=(float(prep.f[0]), float(prep.f[-1])),
-        extra={"lines_per_bandwidth": n_lines, "under_resolved": under},
+        extra={"lines_per_bandwidth": n_lines, "under_resolved": under, **snr_and_pairs(prep, lam2[ok], damping)},
     )
