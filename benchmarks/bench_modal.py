@@ -61,7 +61,7 @@ pm = importlib.import_module("ematk.modal.lscf")
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "pyuff"
 BAND = (20.0, 995.0)
 KINDS = ("accelerance", "mobility", "receptance")
-METHODS = ("polymax", "polymax_no_refine", "rfp", "rfp_no_refine", "grfp", "grfp_no_refine")
+METHODS = ("polymax", "polymax_no_refine", "rfp", "rfp_no_refine", "grfp", "grfp_no_refine", "circle", "peak")
 
 
 def fit(method: str, frf: FRF) -> ModalTable:
@@ -71,6 +71,10 @@ def fit(method: str, frf: FRF) -> ModalTable:
         return modal.rfp(frf.select(response=["1Z+"], reference=["1Z+"]), refine=refine)
     if name == "grfp":
         return modal.global_rfp(frf, refine=refine)
+    if name in ("circle", "peak"):
+        with warnings.catch_warnings():  # under-resolved bandwidths (peak picking)
+            warnings.simplefilter("ignore", UserWarning)
+            return (modal.circle_fit if name == "circle" else modal.peak_picking)(frf)
     return pm.polymax(frf, refine=refine)
 
 
@@ -172,7 +176,8 @@ def truth_table(s) -> ModalTable:
 def _counter() -> dict:
     return dict(fits=0, clear=0, found_clear=0, missed=0, spurious=0, weak=0, found_weak=0,
                 pairs=0, pairs_resolved=0, pairs_flagged=0, time_s=0.0, max_f_rel_err=0.0,
-                max_eta_rel_err=0.0, z_f=[], z_eta=[], std_over_crb=[], err_over_crb=[], n_inf=0)
+                max_eta_rel_err=0.0, z_f=[], z_eta=[], std_over_crb=[], err_over_crb=[], eta_std_over_crb=[],
+                eta_err_over_crb=[], z_eta_pair=[], n_inf=0)
 
 
 def random_section(n_systems: int, n_draws: int, noise: float, methods: tuple = METHODS) -> dict:
@@ -231,26 +236,50 @@ def random_section(n_systems: int, n_draws: int, noise: float, methods: tuple = 
                     c["max_eta_rel_err"] = max(c["max_eta_rel_err"], float(abs(eta_est[j] / s.eta[i] - 1)))
                     if table is None:
                         continue
+                    c["err_over_crb"].append((f_est[j] - s.f_hz[i]) / bound.f_std[i])
+                    c["eta_err_over_crb"].append((eta_est[j] - s.eta[i]) / bound.eta_std[i])
                     fs, es = float(table.f_std[j]), float(table.eta_std[j])
-                    c["n_inf"] += int(not (np.isfinite(fs) and np.isfinite(es)))
+                    if not (np.isfinite(fs) and np.isfinite(es) and fs > 0 and es > 0):
+                        c["n_inf"] += 1  # no interval (peak picking: no uncertainty model)
+                        continue
                     c["z_f"].append((f_est[j] - s.f_hz[i]) / fs)
                     c["z_eta"].append((eta_est[j] - s.eta[i]) / es)
+                    if i in (a, b):
+                        c["z_eta_pair"].append(c["z_eta"][-1])
                     c["std_over_crb"].append(fs / bound.f_std[i])
-                    c["err_over_crb"].append((f_est[j] - s.f_hz[i]) / bound.f_std[i])
+                    c["eta_std_over_crb"].append(es / bound.eta_std[i])
         # progress (and a partial record if the run is cut short)
         part = {m: {key: (float(np.mean(np.abs(np.asarray(v)) < 1.96)) if key in ("z_f", "z_eta") and v else v)
-                    for key, v in c.items() if key not in ("std_over_crb", "err_over_crb")}
+                    for key, v in c.items() if key in _SCALARS + ("z_f", "z_eta")}
                 for m, c in out.items()}
         print(f"random: system {k + 1}/{n_systems} done: {json.dumps(_finite(part))}", file=sys.stderr, flush=True)
     for c in out.values():
-        zf, ze = np.asarray(c.pop("z_f")), np.asarray(c.pop("z_eta"))
+        zf, ze, zp = (np.asarray(c.pop(k)) for k in ("z_f", "z_eta", "z_eta_pair"))
         r, e = np.asarray(c.pop("std_over_crb")), np.asarray(c.pop("err_over_crb"))
+        re, ee = np.asarray(c.pop("eta_std_over_crb")), np.asarray(c.pop("eta_err_over_crb"))
         c["intervals"] = int(zf.size)
-        c["coverage_f"] = float(np.mean(np.abs(zf) < 1.96)) if zf.size else float("nan")
-        c["coverage_eta"] = float(np.mean(np.abs(ze) < 1.96)) if ze.size else float("nan")
+        c["coverage_f"] = _cover(zf)
+        c["coverage_eta"] = _cover(ze)
+        # binomial standard error of a 95 % coverage measured on this many intervals
+        c["coverage_se"] = float(np.sqrt(0.95 * 0.05 / zf.size)) if zf.size else float("nan")
+        c["pair_intervals"] = int(zp.size)
+        c["coverage_eta_pair"] = _cover(zp)
+        c["sd_z_f"] = float(np.std(zf)) if zf.size else float("nan")
+        c["sd_z_eta"] = float(np.std(ze)) if ze.size else float("nan")
         c["median_f_std_over_crb"] = float(np.median(r)) if r.size else float("nan")
         c["rms_f_error_over_crb"] = float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
+        c["median_eta_std_over_crb"] = float(np.median(re)) if re.size else float("nan")
+        c["rms_eta_error_over_crb"] = float(np.sqrt(np.mean(ee**2))) if ee.size else float("nan")
     return out
+
+
+_SCALARS = ("fits", "clear", "found_clear", "missed", "spurious", "weak", "found_weak", "pairs",
+            "pairs_resolved", "pairs_flagged", "time_s", "max_f_rel_err", "max_eta_rel_err", "n_inf")
+
+
+def _cover(z: np.ndarray) -> float:
+    """Fraction of intervals ``est +- 1.96 std`` that hold the truth (z = error / std)."""
+    return float(np.mean(np.abs(z) < 1.96)) if z.size else float("nan")
 
 
 # ------------------------------------------------------------------ memory
@@ -333,12 +362,20 @@ def main(argv=None) -> int:
               f"{c['pairs_flagged']:4d} {c['max_f_rel_err']:9.2e} {c['max_eta_rel_err']:12.2e} {c['time_s']:7.1f}\n")
         w("  (sdypy: LSCF + LSFD with the poles picked at the true frequencies; no automatic selection)\n")
         w("\n  95 % intervals (every true mode found), next to the Cramer-Rao bound at the truth\n")
-        w(f"  {'method':18s} {'n':>5s} {'cov f':>6s} {'cov eta':>7s} {'inf std':>7s} "
-          f"{'med f_std/CRB':>13s} {'rms f err/CRB':>13s}\n")
+        w("  (n: intervals; no std: modes found without a finite std; se: binomial standard error of a\n"
+          "  95 % coverage on n intervals; sd z: std of error / stated std, 1 if calibrated; CRB of the\n"
+          "  data each method fits: rfp the driving point, the others all responses)\n")
+        w(f"  {'method':18s} {'n':>5s} {'no std':>6s} {'cov f':>6s} {'cov eta':>7s} {'se':>6s} {'eta pair':>8s} "
+          f"{'sd z f':>6s} {'sd z eta':>8s} {'f_std/CRB':>9s} {'f err/CRB':>9s} {'eta_std/CRB':>11s} "
+          f"{'eta err/CRB':>11s}\n")
+        w(f"  {'':18s} {'':5s} {'':6s} {'':6s} {'':7s} {'':6s} {'':8s} {'':6s} {'':8s} {'median':>9s} "
+          f"{'rms':>9s} {'median':>11s} {'rms':>11s}\n")
         for k in [m for m in out["random"] if m != "sdypy"]:
             c = out["random"][k]
-            w(f"  {k:18s} {c['intervals']:5d} {c['coverage_f']:6.3f} {c['coverage_eta']:7.3f} {c['n_inf']:7d} "
-              f"{c['median_f_std_over_crb']:13.3f} {c['rms_f_error_over_crb']:13.3f}\n")
+            w(f"  {k:18s} {c['intervals']:5d} {c['n_inf']:6d} {c['coverage_f']:6.3f} {c['coverage_eta']:7.3f} "
+              f"{c['coverage_se']:6.3f} {c['coverage_eta_pair']:8.3f} {c['sd_z_f']:6.2f} {c['sd_z_eta']:8.2f} "
+              f"{c['median_f_std_over_crb']:9.2f} {c['rms_f_error_over_crb']:9.2f} "
+              f"{c['median_eta_std_over_crb']:11.2f} {c['rms_eta_error_over_crb']:11.2f}\n")
     if "memory" in out:
         w("\nmemory (tracemalloc peak)\n")
         for r in out["memory"]:

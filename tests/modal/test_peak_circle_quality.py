@@ -47,3 +47,18 @@ def test_circle_flags_a_resolved_close_pair():
     assert tab.n_modes == 3
     assert list(tab.extra["pair"]) == [True, True, False]
     assert np.all(tab.extra["snr"] > 20)
+
+
+def test_peak_picking_on_the_measured_beam_has_snr_and_pair():
+    # the three measured accelerances (1 Hz lines): the six modes of test_measured_selection,
+    # none a close pair (>= 30 % apart), every one far above the SNR rule (measured 1.1e3-2.4e4)
+    from test_measured import combined, read_points
+    from test_measured_selection import BAND, F_REF
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # 1-2 lines per half-power bandwidth
+        tab = peak_picking(combined(read_points()), BAND)
+    assert tab.n_modes == F_REF.size
+    assert np.all(np.abs(tab.f_hz / F_REF - 1) < 5e-4)
+    assert np.all(tab.extra["snr"] > 100)
+    assert not np.any(tab.extra["pair"])
