@@ -23,6 +23,10 @@ Sections (all in one run, same data for both tools):
   (:func:`ematk.modal.crb.cramer_rao`).  sdypy-EMA (LSCF + LSFD) on the same
   data gets its poles picked at the *true* frequencies (an advantage: it has
   no automatic selection, and no standard deviations).
+* ``ml``: the maximum-likelihood estimator that polymax and grfp end at
+  (:func:`ematk.modal.lsfd.lsfd_arrays`, ``refine=True``), started at the true
+  poles, on ``--ml-systems`` x ``--ml-draws`` further draws: the coverage of
+  its intervals with many more intervals than the random section affords.
 * ``memory``: PolyMAX on 300 FRFs x 4097 lines (and with ``--big`` 2000 x
   4097): time and peak of ``tracemalloc`` against the target ``20 x data + 500 MB``.
 
@@ -282,6 +286,49 @@ def _cover(z: np.ndarray) -> float:
     return float(np.mean(np.abs(z) < 1.96)) if z.size else float("nan")
 
 
+# ---------------------------------------------------------------------- ml
+def ml_section(n_systems: int, n_draws: int, noise: float) -> dict:
+    """Coverage of the ML estimator itself over many draws (no selection: started at the truth).
+
+    The automatic selection of polymax and grfp ends at the maximum-likelihood poles of
+    :func:`ematk.modal.lsfd.lsfd_arrays` (``refine=True``) with their covariance; this section
+    runs that estimator alone from the *true* poles (cheap: 0.1-0.4 s per fit) on many more
+    draws than the random section can afford, to separate the calibration of ``s^2 (J^T J)^-1``
+    from the sampling error of a small benchmark.  System ``k`` as in the random section, draw
+    ``d`` with noise seed ``20_000 + 100 k + d`` (other draws than the random section's).
+    Coverage overall, for the close-pair modes and the others, the std of
+    ``z = error / stated std`` and the median stated eta_std / CRB.
+    """
+    from ematk.modal.lsfd import lsfd_arrays
+
+    z = {"f": [], "eta": [], "pair": [], "ratio_eta": [], "ratio_f": []}
+    t0 = time.perf_counter()
+    for k in range(n_systems):
+        base = random_system(500 + k, KINDS[k % 3], noise=noise, df=1.0)
+        bound = cramer_rao(base.f, truth_table(base), base.kind, base.sigma[:, None])
+        lam2 = (2 * np.pi * base.f_hz) ** 2 * (1 + 1j * base.eta)
+        for d in range(n_draws):
+            s = base.redraw(20_000 + 100 * k + d)
+            out = lsfd_arrays(s.f, s.H, lam2, s.kind, refine=True)
+            f_est = np.sqrt(out["lambda2"].real) / (2 * np.pi)
+            eta_est = out["lambda2"].imag / out["lambda2"].real
+            z["f"] += list((f_est - s.f_hz) / out["f_std"])
+            z["eta"] += list((eta_est - s.eta) / out["eta_std"])
+            z["pair"] += [i in s.pair for i in range(s.f_hz.size)]
+            z["ratio_eta"] += list(out["eta_std"] / bound.eta_std)
+            z["ratio_f"] += list(out["f_std"] / bound.f_std)
+    zf, ze, pr = np.asarray(z["f"]), np.asarray(z["eta"]), np.asarray(z["pair"], bool)
+    return {"systems": n_systems, "draws": n_draws, "intervals": int(zf.size),
+            "coverage_f": _cover(zf), "coverage_eta": _cover(ze),
+            "coverage_se": float(np.sqrt(0.95 * 0.05 / max(zf.size, 1))),
+            "pair_intervals": int(pr.sum()), "coverage_eta_pair": _cover(ze[pr]),
+            "coverage_eta_other": _cover(ze[~pr]), "sd_z_f": float(np.std(zf)), "sd_z_eta": float(np.std(ze)),
+            "sd_z_eta_pair": float(np.std(ze[pr])), "sd_z_eta_other": float(np.std(ze[~pr])),
+            "median_f_std_over_crb": float(np.median(z["ratio_f"])),
+            "median_eta_std_over_crb": float(np.median(z["ratio_eta"])),
+            "time_s": time.perf_counter() - t0}
+
+
 # ------------------------------------------------------------------ memory
 def memory_case(n_out: int) -> dict:
     s = random_system(3, "accelerance", n_out=n_out, f_min=20.0, f_max=1000.0, df=980.0 / 4096)
@@ -322,7 +369,9 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="timing repeats (minimum is kept)")
     ap.add_argument("--quick", action="store_true", help="4 systems, 2 draws, 1 repeat")
     ap.add_argument("--big", action="store_true", help="also 2000 FRFs x 4097 lines")
-    ap.add_argument("--sections", default="measured,random,memory")
+    ap.add_argument("--sections", default="measured,random,ml,memory")
+    ap.add_argument("--ml-systems", type=int, default=16, help="systems of the ml section")
+    ap.add_argument("--ml-draws", type=int, default=25, help="noise draws per system of the ml section")
     ap.add_argument("--methods", default=",".join(METHODS + ("sdypy",)),
                     help="methods of the random section (sdypy = sdypy-EMA LSCF + LSFD)")
     args = ap.parse_args(argv)
@@ -335,6 +384,8 @@ def main(argv=None) -> int:
     if "random" in sections:
         out["random"] = random_section(args.systems, args.draws, args.noise,
                                        tuple(m for m in args.methods.split(",") if m))
+    if "ml" in sections:
+        out["ml"] = ml_section(args.ml_systems, args.ml_draws, args.noise)
     if "memory" in sections:
         out["memory"] = [memory_case(300)] + ([memory_case(2000)] if args.big else [])
     if args.json:
@@ -376,6 +427,15 @@ def main(argv=None) -> int:
               f"{c['coverage_se']:6.3f} {c['coverage_eta_pair']:8.3f} {c['sd_z_f']:6.2f} {c['sd_z_eta']:8.2f} "
               f"{c['median_f_std_over_crb']:9.2f} {c['rms_f_error_over_crb']:9.2f} "
               f"{c['median_eta_std_over_crb']:11.2f} {c['rms_eta_error_over_crb']:11.2f}\n")
+    if "ml" in out:
+        c = out["ml"]
+        w(f"\nML estimator alone (started at the true poles): {c['systems']} systems x {c['draws']} draws, "
+          f"{c['intervals']} intervals ({c['pair_intervals']} close-pair modes), {c['time_s']:.0f} s\n")
+        w(f"  coverage f {c['coverage_f']:.3f}, eta {c['coverage_eta']:.3f} (se {c['coverage_se']:.3f}); "
+          f"eta pair modes {c['coverage_eta_pair']:.3f}, others {c['coverage_eta_other']:.3f}\n")
+        w(f"  sd z f {c['sd_z_f']:.3f}, eta {c['sd_z_eta']:.3f} (pair {c['sd_z_eta_pair']:.3f}, others "
+          f"{c['sd_z_eta_other']:.3f}); median f_std/CRB {c['median_f_std_over_crb']:.3f}, "
+          f"eta_std/CRB {c['median_eta_std_over_crb']:.3f}\n")
     if "memory" in out:
         w("\nmemory (tracemalloc peak)\n")
         for r in out["memory"]:
