@@ -17,7 +17,9 @@ modes the data support, with one rule for all methods:
    FRF's RMS (noise-free data).
 3. **Add a mode where the residual peaks.**  The whitened residual power
    ``p_l = sum_j |r_lj|^2 / sigma_j^2`` has ``2 p_l ~ chi2(2 n_frf)`` on
-   noise; where its largest value exceeds the false-alarm level
+   noise (``sigma_j`` here the smaller of the estimate above and the median
+   estimate of step 4, which a missing broad mode does not inflate); where
+   its largest value exceeds the false-alarm level
    ``chi2.isf(alpha / n_f, 2 n_frf)`` a mode is tried there (loss factor from
    the best of a small grid, then all poles re-fitted by ML) and kept when
    it passes the test of step 4 (a cheap screen first: the test with all
@@ -404,7 +406,13 @@ def select_modes(
             break
         l2 = out["lambda2"]
         _, r = pb.resid(l2)
-        p = 2.0 * np.sum(np.abs(r / sig[None]) ** 2, axis=1)
+        # the search whitens with the smaller of the residual level and its median estimate: a
+        # broad mode still missing from the model inflates the mean residual power over many
+        # lines (measured: 16x the noise for a mode with eta = 0.084 and driving-point SNR 60,
+        # which then never stood out), not its median; keeping the mode is still decided by the
+        # tests of the drop loop with the residual level of the model that holds it
+        sig_s = np.minimum(sig, pb.sigma_robust(r))
+        p = 2.0 * np.sum(np.abs(r / sig_s[None]) ** 2, axis=1)
         for ft in tried:  # do not retry a place that failed
             p[np.abs(pb.f - ft) <= 2 * spacing] = 0.0
         j = int(np.argmax(p))
@@ -414,11 +422,11 @@ def select_modes(
         tried.append(fc)
         wc2 = (2 * np.pi * fc) ** 2
         # loss factor of the candidate: best linear fit over a small grid
-        costs = [float(np.sum(np.abs(pb.resid(np.append(l2, wc2 * (1 + 1j * e)))[1] / sig[None]) ** 2))
+        costs = [float(np.sum(np.abs(pb.resid(np.append(l2, wc2 * (1 + 1j * e)))[1] / sig_s[None]) ** 2))
                  for e in _ETA_GRID]
         cand = wc2 * (1 + 1j * _ETA_GRID[int(np.argmin(costs))])
         # cheap screen: the candidate must pass the test with all poles fixed
-        if pb.delta_chi2(np.append(l2, cand), sig)[-1] < thr_drop:
+        if pb.delta_chi2(np.append(l2, cand), sig_s)[-1] < thr_drop:
             continue
         inf_new = {k: list(v) + [np.nan] for k, v in info.items()}
         inf_new["found_by"][-1] = "residual"

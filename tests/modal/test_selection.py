@@ -148,3 +148,17 @@ def test_too_large_stops_early_with_how_to_split(monkeypatch):
     frf = FRF(s.f, np.repeat(s.H, 10, axis=1), [f"{j}Z+" for j in range(60)], ["1Z+"], kind="accelerance")
     with pytest.raises(FitError, match=r"split the FRFs into groups of at most \d+"):
         lscf.polymax(frf)
+
+
+def test_broad_mode_missing_from_the_start_is_found_in_the_residual():
+    # benchmark system 15, draw 1 (bench_modal seeds): rfp on the driving point starts from four
+    # poles and misses the heavily damped mode at 792 Hz (eta 0.084, driving-point SNR 60); its
+    # residual inflated the mean-square noise estimate 16x, so the whitened residual never stood
+    # out.  The search now whitens with the median noise estimate and finds it.
+    s = random_system(515, "accelerance", noise=0.01, df=1.0).redraw(11_501)
+    snr = modal_snr(s.f, s.f_hz, s.eta, s.A[:, :1], s.sigma[:1], s.kind)
+    assert snr.min() > 50
+    t = modal.rfp(s.frf().select(response=["1Z+"], reference=["1Z+"]))
+    hit, spurious = match_modes(s.f_hz, s.eta, t.f_hz)
+    assert np.all(hit >= 0) and not spurious.any(), np.round(t.f_hz, 1)
+    assert abs(t.f_hz[hit[-1]] / s.f_hz[-1] - 1) < 3 * t.f_std[hit[-1]] / s.f_hz[-1] + 1e-4
