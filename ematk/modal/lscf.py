@@ -59,11 +59,17 @@ modal-SNR test of every mode (the rule shared with rfp and grfp).
 Speed and memory: the reduced normal matrices of every order come from one
 Cholesky factor (:class:`_Reduced`), the pole update accumulates its normal
 equations without forming the Jacobian
-(:func:`ematk.modal.lsfd._normal_equations`).  Measured (2 shared cores,
-other jobs running): the three measured beam FRFs 20-995 Hz in 0.6 s
-against 0.34 s for sdypy-EMA's LSCF poles and 0.99 s for its LSCF + LSFD;
-300 FRFs x 4097 lines in 17 s with a tracemalloc peak of 123 MB (data 20 MB);
-2000 x 4097 in 57 s, peak 793 MB (data 131 MB).  Beyond
+(:func:`ematk.modal.lsfd._normal_equations`), with one OpenBLAS thread for
+data below 2^18 values (:mod:`ematk.modal._blas`: the many tall thin products
+thrash with threads on a loaded machine).  Measured in one run of
+``benchmarks/bench_modal.py --sections measured`` (2 cores, load 10-11 from
+other jobs, 2026-12-21): the three measured beam FRFs 20-995 Hz in 1.24 s
+against 5.42 s for sdypy-EMA's LSCF poles and 3.43 s for its LSCF + LSFD
+(the same run with ``OPENBLAS_NUM_THREADS=1`` for both: 1.46 s against
+1.12 s / 3.23 s, ratio 1.30); before the thread limit, at load 12,
+24.8 s against 11.4 s.  Earlier: 300 FRFs x 4097 lines in 17 s with a
+tracemalloc peak of 123 MB (data 20 MB); 2000 x 4097 in 57 s, peak 793 MB
+(data 131 MB).  Beyond
 ``MAX_WORKING_BYTES`` (4 GB planned, 8x the data) :func:`polymax` stops at
 once with a FitError that says how to split the FRFs.
 
@@ -71,22 +77,31 @@ Uncertainty: ``f_std`` and ``eta_std`` are the first-order standard
 deviations of the ML estimate, ``s^2 (J^T J)^{-1}`` of the projected
 Jacobian (residues and residual terms as nuisance parameters, ``s^2`` with
 the degrees of freedom of the fit) propagated to f and eta -- the
-Cramér-Rao bound at the estimate.  Over 40 noise draws of a random system
-(``tests/modal/test_uncertainty.py``) the 95 % intervals cover the truth
-for 94-95 % of 240 (mode, draw) pairs in f and in eta, median f_std / CRB
-1.00.
+Cramér-Rao bound at the estimate.  ``benchmarks/bench_modal.py`` (run of
+2026-12-21, 1 % noise):
+
+* ``ml`` section, the ML estimator alone from the true poles, 16 random
+  systems x 50 draws = 4550 intervals: coverage f 0.952, eta 0.956
+  (binomial se 0.003), close-pair modes 0.949, others 0.959; std of
+  error / stated std 1.00 (f and eta); median stated / CRB 1.000.
+* ``random`` section, 16 systems x 4 draws (364 modes with SNR >= 6):
+  polymax and grfp found 364/364, 0 spurious, 64/64 pairs resolved and
+  flagged; coverage f 0.962, eta 0.926 (se 0.011); median f_std / CRB and
+  eta_std / CRB 0.999, rms error / CRB 0.93 (f), 1.03 (eta).  On the same
+  draws the automatic selection ends at the ML poles started from the truth
+  to within 0.024 std, with the same std (ratio 0.998-1.010): the eta
+  coverage of these draws (0.897 on the first 8 systems, the draws of the
+  earlier 8 x 4 run; 0.955 on the other 8) is the sampling scatter of 364
+  intervals (two modes of a pair share their errors), not a miscalibration.
+  No dependence of the misses on SNR (26-2900), lines per bandwidth
+  (0.8-24), kind or band position was found.
 
 ``refine=False``: the PolyMAX poles with the standard deviations of
 :func:`ematk.modal.selection.linear_uncertainty` (ML covariance + distance
-to the ML pole + local lack of fit).  ``benchmarks/bench_modal.py`` (8
-random systems x 4 noise draws, 1 % noise, run of 2026-12-21, 2 cores
-heavily shared): refine=True found 184/184 modes with SNR >= 6, 0 spurious,
-coverage f 0.978 / eta 0.897 (184 intervals), median f_std / CRB 1.00;
-refine=False 160/184, 0 spurious, coverage 0.988 / 0.981 (160), median
-f_std / CRB 4.8 (the PolyMAX poles are 21x the bound off in rms: the
-standard deviations are honest, the poles are not efficient); sdypy-EMA
-LSCF + LSFD with its poles picked at the true frequencies 128/184, 56
-spurious, 2.6x the time of ematk's default polymax in the same run.
+to the ML pole + local lack of fit): in the earlier 8 x 4 run 160/184
+found, 0 spurious, coverage f 0.988 / eta 0.981, median f_std / CRB 4.8
+(the PolyMAX poles are 21x the bound off in rms: the standard deviations
+are honest, the poles are not efficient).
 
 Accuracy (tests in ``tests/modal/test_polymax*.py``; noise: circular complex
 Gaussian with standard deviation 1 % of each FRF's RMS, seeded): separated,
