@@ -59,16 +59,17 @@ modal-SNR test of every mode (the rule shared with rfp and grfp).
 Speed and memory: the reduced normal matrices of every order come from one
 Cholesky factor (:class:`_Reduced`), the pole update accumulates its normal
 equations without forming the Jacobian
-(:func:`ematk.modal.lsfd._normal_equations`), with one OpenBLAS thread for
-data below 2^18 values (:mod:`ematk.modal._blas`: the many tall thin products
-thrash with threads on a loaded machine).  Measured in one run of
-``benchmarks/bench_modal.py --sections measured`` (2 cores, load 10-11 from
-other jobs, 2026-12-21): the three measured beam FRFs 20-995 Hz in 1.24 s
-against 5.42 s for sdypy-EMA's LSCF poles and 3.43 s for its LSCF + LSFD
-(the same run with ``OPENBLAS_NUM_THREADS=1`` for both: 1.46 s against
-1.12 s / 3.23 s, ratio 1.30); before the thread limit, at load 12,
-24.8 s against 11.4 s.  Earlier: 300 FRFs x 4097 lines in 17 s with a
-tracemalloc peak of 123 MB (data 20 MB); 2000 x 4097 in 57 s, peak 793 MB
+(:func:`ematk.modal.lsfd._normal_equations`), with one OpenBLAS thread
+(:mod:`ematk.modal._blas`: the many tall thin products thrash with threads
+on a loaded machine; numpy's and scipy's OpenBLAS both).  Measured with
+``benchmarks/bench_modal.py`` (2 cores shared with other jobs, 2026-12-21):
+the three measured beam FRFs 20-995 Hz in 0.37 s against 1.01 s for
+sdypy-EMA's LSCF poles and 2.24 s for its LSCF + LSFD in the same run
+(load 4.7, ratio 0.36); with ``OPENBLAS_NUM_THREADS=1`` for both tools at
+load 10-11: 1.46 s against 1.12 s (ratio 1.30); before the thread limit,
+at load 12: 24.8 s against 11.4 s.  300 FRFs x 4097 lines in 5.4 s (load
+5.5; 168 s with numpy's threads at load 12), tracemalloc peak 123 MB (data
+20 MB).  Earlier (with threads): 2000 x 4097 in 57 s, peak 793 MB
 (data 131 MB).  Beyond
 ``MAX_WORKING_BYTES`` (4 GB planned, 8x the data) :func:`polymax` stops at
 once with a FitError that says how to split the FRFs.
@@ -126,6 +127,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DataError, FitError
+from ._blas import one_thread
 from .stabilization import (
     PoleSelection,
     StabilizationDiagram,
@@ -432,6 +434,7 @@ def _transposed(frf: Any) -> Any:
     )
 
 
+@one_thread
 def polymax(
     frf: Any,
     band: tuple[float, float] | None = None,

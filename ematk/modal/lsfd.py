@@ -42,7 +42,7 @@ from scipy.linalg import cho_factor, cho_solve
 
 from ..errors import DataError, FitError
 from ..frf import KIND_POWER
-from ._blas import small_blas
+from ._blas import one_thread
 from .synth import modal_frf_array
 from .table import ModalTable, synthesis_error
 
@@ -291,7 +291,7 @@ def _normal_equations(basis: _Basis, x: np.ndarray, state, shape: tuple[int, int
     return JtJ, Jtr
 
 
-@small_blas
+@one_thread
 def _refine(basis: _Basis, Y: np.ndarray, lam2_0: np.ndarray, max_nfev: int = 200):
     """Variable-projection Levenberg-Marquardt on x = (ln omega_r^2, ln eta).
 

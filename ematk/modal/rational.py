@@ -129,6 +129,7 @@ import numpy as np
 
 from ..errors import FitError
 from ..frf import FRF, KIND_POWER
+from ._blas import one_thread
 from .peaks import detect_modes, prepare
 from .poles import f_eta_from_lambda2
 from .synth import modal_receptance
@@ -708,6 +709,7 @@ def _rfp_table(
     )
 
 
+@one_thread
 def rfp(
     frf: FRF,
     band: Sequence[float] | None = None,
@@ -793,6 +795,7 @@ def rfp(
                       response, reference, common=False, method="rfp", refine=refine)
 
 
+@one_thread
 def global_rfp(
     frf: FRF,
     band: Sequence[float] | None = None,

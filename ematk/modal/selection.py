@@ -78,7 +78,7 @@ from scipy.special import chdtri
 
 from ..errors import FitError
 from ..frf import KIND_POWER
-from ._blas import small_blas
+from ._blas import one_thread
 
 __all__ = ["select_modes", "linear_uncertainty", "fixed_pole_selection", "SNR_MIN", "PAIR_BANDWIDTHS", "ALPHA", "pair_flags",
            "modal_snr_of_fit"]
@@ -236,7 +236,7 @@ def modal_snr_of_fit(f, H, kind, lam2, damping="hysteretic", lower=True, upper=T
     return pb.snr(lam2, C, np.minimum(pb.sigma(r, lam2.size), pb.sigma_robust(r)))
 
 
-@small_blas
+@one_thread
 def select_modes(
     f: np.ndarray,
     H: np.ndarray,
@@ -519,7 +519,7 @@ def _cov_with_null_directions(pb: "_Problem", x: np.ndarray, lam2: np.ndarray, s
     return cov
 
 
-@small_blas
+@one_thread
 def linear_uncertainty(
     f: np.ndarray,
     H: np.ndarray,
@@ -619,7 +619,7 @@ def linear_uncertainty(
     return out
 
 
-@small_blas
+@one_thread
 def fixed_pole_selection(
     f: np.ndarray,
     H: np.ndarray,

@@ -1,4 +1,4 @@
-"""modal._blas: one OpenBLAS thread inside the ML pole update of small data, restored after."""
+"""modal._blas: the estimators run with one OpenBLAS thread, and the count is restored after."""
 
 from __future__ import annotations
 
@@ -8,31 +8,34 @@ import pytest
 from ematk.modal import _blas
 
 
-def test_small_data_run_with_one_thread_and_the_count_is_restored():
+def test_one_thread_inside_and_the_count_is_restored():
     fns = _blas._openblas()
     if fns is None:
         pytest.skip("numpy is not linked to a bundled OpenBLAS (nothing to limit)")
-    set_n, get_n = fns
+    _, get_n = fns
     before = int(get_n())
-    seen = {}
+    seen = []
 
-    @_blas.small_blas
-    def probe(_, data):
-        seen[data.size] = int(get_n())
+    @_blas.one_thread
+    def probe(data):
+        seen.append(int(get_n()))
         return data.sum()
 
-    small = np.ones(10)
-    big = np.ones(_blas.SMALL_BLAS_ELEMENTS)
-    assert probe(None, small) == 10.0
-    probe(None, big)
-    assert seen[small.size] == 1
-    assert seen[big.size] == before  # large problems keep numpy's threads
+    assert probe(np.ones(10)) == 10.0
+    assert seen == [1]
     assert int(get_n()) == before
 
-    @_blas.small_blas
-    def fails(_, data):
+    @_blas.one_thread
+    def fails():
         raise ValueError("boom")
 
     with pytest.raises(ValueError, match="boom"):
-        fails(None, small)
+        fails()
     assert int(get_n()) == before
+
+
+def test_estimators_are_wrapped():
+    from ematk.modal import global_rfp, lscf, rfp, selection
+
+    for fn in (lscf.polymax, rfp, global_rfp, selection.select_modes, selection.linear_uncertainty):
+        assert getattr(fn, "__wrapped__", None) is not None, fn.__name__
