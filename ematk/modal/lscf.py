@@ -99,10 +99,11 @@ Cramér-Rao bound at the estimate.  ``benchmarks/bench_modal.py`` (run of
 
 ``refine=False``: the PolyMAX poles with the standard deviations of
 :func:`ematk.modal.selection.linear_uncertainty` (ML covariance + distance
-to the ML pole + local lack of fit): in the earlier 8 x 4 run 160/184
-found, 0 spurious, coverage f 0.988 / eta 0.981, median f_std / CRB 4.8
-(the PolyMAX poles are 21x the bound off in rms: the standard deviations
-are honest, the poles are not efficient).
+to the ML pole + local lack of fit): in the same 16 x 4 run 316/364
+found, 0 spurious, 31/64 pairs resolved, coverage f 0.991 / eta 0.987
+(316 intervals), median f_std / CRB 5.3, eta_std / CRB 10.2 (the PolyMAX
+poles are ~100x the bound off in rms: the standard deviations are honest,
+the poles are not efficient).
 
 Accuracy (tests in ``tests/modal/test_polymax*.py``; noise: circular complex
 Gaussian with standard deviation 1 % of each FRF's RMS, seeded): separated,
