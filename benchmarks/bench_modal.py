@@ -14,13 +14,17 @@ Sections (all in one run, same data for both tools):
   0.005-0.1, 6 responses, complex noise ``--noise`` of each FRF's RMS, kinds
   cycling accelerance/mobility/receptance) x ``--draws`` noise draws each.
   Per method (polymax, rfp on the driving point, grfp; each with and
-  without the refinement): modes with modal SNR >= 6 (the rule of
+  without the refinement; circle fit and peak picking on all responses):
+  modes with modal SNR >= 6 (the rule of
   :mod:`ematk.modal.selection`) found / missed, spurious modes, close pairs
   resolved / flagged, largest relative errors of f and eta, time; and the
   fraction of found modes whose 95 % intervals ``f +- 1.96 f_std`` and
-  ``eta +- 1.96 eta_std`` hold the truth, with the median ratio of ``f_std``
-  and the rms error to the Cramér-Rao bound at the truth
-  (:func:`ematk.modal.crb.cramer_rao`).  sdypy-EMA (LSCF + LSFD) on the same
+  ``eta +- 1.96 eta_std`` hold the truth (with its binomial standard error,
+  and for the close-pair modes alone), the std of ``error / stated std``,
+  and the median ratio of the stated ``f_std`` and ``eta_std`` and the rms
+  errors to the Cramér-Rao bound at the truth
+  (:func:`ematk.modal.crb.cramer_rao`).  Peak picking states no standard
+  deviations (its modes are counted under "no std").  sdypy-EMA (LSCF + LSFD) on the same
   data gets its poles picked at the *true* frequencies (an advantage: it has
   no automatic selection, and no standard deviations).
 * ``ml``: the maximum-likelihood estimator that polymax and grfp end at
