@@ -63,12 +63,12 @@ equations without forming the Jacobian
 (:mod:`ematk.modal._blas`: the many tall thin products thrash with threads
 on a loaded machine; numpy's and scipy's OpenBLAS both).  Measured with
 ``benchmarks/bench_modal.py`` (2 cores shared with other jobs, 2026-12-21):
-the three measured beam FRFs 20-995 Hz in 0.37 s against 1.01 s for
-sdypy-EMA's LSCF poles and 2.24 s for its LSCF + LSFD in the same run
-(load 4.7, ratio 0.36); with ``OPENBLAS_NUM_THREADS=1`` for both tools at
+the three measured beam FRFs 20-995 Hz in 0.44 s against 1.43 s for
+sdypy-EMA's LSCF poles and 2.10 s for its LSCF + LSFD in the same run
+(load 3-4, ratio 0.31; another run at load 4.7: 0.37 s against 1.01 s); with ``OPENBLAS_NUM_THREADS=1`` for both tools at
 load 10-11: 1.46 s against 1.12 s (ratio 1.30); before the thread limit,
-at load 12: 24.8 s against 11.4 s.  300 FRFs x 4097 lines in 5.4 s (load
-5.5; 168 s with numpy's threads at load 12), tracemalloc peak 123 MB (data
+at load 12: 24.8 s against 11.4 s.  300 FRFs x 4097 lines in 4.1 s (load
+3-4; 168 s with numpy's threads at load 12), tracemalloc peak 123 MB (data
 20 MB).  Earlier (with threads): 2000 x 4097 in 57 s, peak 793 MB
 (data 131 MB).  Beyond
 ``MAX_WORKING_BYTES`` (4 GB planned, 8x the data) :func:`polymax` stops at
