@@ -14,15 +14,23 @@ Sections (all in one run, same data for both tools):
   0.005-0.1, 6 responses, complex noise ``--noise`` of each FRF's RMS, kinds
   cycling accelerance/mobility/receptance) x ``--draws`` noise draws each.
   Per method (polymax, rfp on the driving point, grfp; each with and
-  without the refinement): modes with modal SNR >= 6 (the rule of
+  without the refinement; circle fit and peak picking on all responses):
+  modes with modal SNR >= 6 (the rule of
   :mod:`ematk.modal.selection`) found / missed, spurious modes, close pairs
   resolved / flagged, largest relative errors of f and eta, time; and the
   fraction of found modes whose 95 % intervals ``f +- 1.96 f_std`` and
-  ``eta +- 1.96 eta_std`` hold the truth, with the median ratio of ``f_std``
-  and the rms error to the Cramér-Rao bound at the truth
-  (:func:`ematk.modal.crb.cramer_rao`).  sdypy-EMA (LSCF + LSFD) on the same
+  ``eta +- 1.96 eta_std`` hold the truth (with its binomial standard error,
+  and for the close-pair modes alone), the std of ``error / stated std``,
+  and the median ratio of the stated ``f_std`` and ``eta_std`` and the rms
+  errors to the Cramér-Rao bound at the truth
+  (:func:`ematk.modal.crb.cramer_rao`).  Peak picking states no standard
+  deviations (its modes are counted under "no std").  sdypy-EMA (LSCF + LSFD) on the same
   data gets its poles picked at the *true* frequencies (an advantage: it has
   no automatic selection, and no standard deviations).
+* ``ml``: the maximum-likelihood estimator that polymax and grfp end at
+  (:func:`ematk.modal.lsfd.lsfd_arrays`, ``refine=True``), started at the true
+  poles, on ``--ml-systems`` x ``--ml-draws`` further draws: the coverage of
+  its intervals with many more intervals than the random section affords.
 * ``memory``: PolyMAX on 300 FRFs x 4097 lines (and with ``--big`` 2000 x
   4097): time and peak of ``tracemalloc`` against the target ``20 x data + 500 MB``.
 
@@ -61,7 +69,7 @@ pm = importlib.import_module("ematk.modal.lscf")
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "pyuff"
 BAND = (20.0, 995.0)
 KINDS = ("accelerance", "mobility", "receptance")
-METHODS = ("polymax", "polymax_no_refine", "rfp", "rfp_no_refine", "grfp", "grfp_no_refine")
+METHODS = ("polymax", "polymax_no_refine", "rfp", "rfp_no_refine", "grfp", "grfp_no_refine", "circle", "peak")
 
 
 def fit(method: str, frf: FRF) -> ModalTable:
@@ -71,6 +79,10 @@ def fit(method: str, frf: FRF) -> ModalTable:
         return modal.rfp(frf.select(response=["1Z+"], reference=["1Z+"]), refine=refine)
     if name == "grfp":
         return modal.global_rfp(frf, refine=refine)
+    if name in ("circle", "peak"):
+        with warnings.catch_warnings():  # under-resolved bandwidths (peak picking)
+            warnings.simplefilter("ignore", UserWarning)
+            return (modal.circle_fit if name == "circle" else modal.peak_picking)(frf)
     return pm.polymax(frf, refine=refine)
 
 
@@ -172,7 +184,8 @@ def truth_table(s) -> ModalTable:
 def _counter() -> dict:
     return dict(fits=0, clear=0, found_clear=0, missed=0, spurious=0, weak=0, found_weak=0,
                 pairs=0, pairs_resolved=0, pairs_flagged=0, time_s=0.0, max_f_rel_err=0.0,
-                max_eta_rel_err=0.0, z_f=[], z_eta=[], std_over_crb=[], err_over_crb=[], n_inf=0)
+                max_eta_rel_err=0.0, z_f=[], z_eta=[], std_over_crb=[], err_over_crb=[], eta_std_over_crb=[],
+                eta_err_over_crb=[], z_eta_pair=[], n_inf=0)
 
 
 def random_section(n_systems: int, n_draws: int, noise: float, methods: tuple = METHODS) -> dict:
@@ -231,26 +244,93 @@ def random_section(n_systems: int, n_draws: int, noise: float, methods: tuple = 
                     c["max_eta_rel_err"] = max(c["max_eta_rel_err"], float(abs(eta_est[j] / s.eta[i] - 1)))
                     if table is None:
                         continue
+                    c["err_over_crb"].append((f_est[j] - s.f_hz[i]) / bound.f_std[i])
+                    c["eta_err_over_crb"].append((eta_est[j] - s.eta[i]) / bound.eta_std[i])
                     fs, es = float(table.f_std[j]), float(table.eta_std[j])
-                    c["n_inf"] += int(not (np.isfinite(fs) and np.isfinite(es)))
+                    if not (np.isfinite(fs) and np.isfinite(es) and fs > 0 and es > 0):
+                        c["n_inf"] += 1  # no interval (peak picking: no uncertainty model)
+                        continue
                     c["z_f"].append((f_est[j] - s.f_hz[i]) / fs)
                     c["z_eta"].append((eta_est[j] - s.eta[i]) / es)
+                    if i in (a, b):
+                        c["z_eta_pair"].append(c["z_eta"][-1])
                     c["std_over_crb"].append(fs / bound.f_std[i])
-                    c["err_over_crb"].append((f_est[j] - s.f_hz[i]) / bound.f_std[i])
+                    c["eta_std_over_crb"].append(es / bound.eta_std[i])
         # progress (and a partial record if the run is cut short)
         part = {m: {key: (float(np.mean(np.abs(np.asarray(v)) < 1.96)) if key in ("z_f", "z_eta") and v else v)
-                    for key, v in c.items() if key not in ("std_over_crb", "err_over_crb")}
+                    for key, v in c.items() if key in _SCALARS + ("z_f", "z_eta")}
                 for m, c in out.items()}
         print(f"random: system {k + 1}/{n_systems} done: {json.dumps(_finite(part))}", file=sys.stderr, flush=True)
     for c in out.values():
-        zf, ze = np.asarray(c.pop("z_f")), np.asarray(c.pop("z_eta"))
+        zf, ze, zp = (np.asarray(c.pop(k)) for k in ("z_f", "z_eta", "z_eta_pair"))
         r, e = np.asarray(c.pop("std_over_crb")), np.asarray(c.pop("err_over_crb"))
+        re, ee = np.asarray(c.pop("eta_std_over_crb")), np.asarray(c.pop("eta_err_over_crb"))
         c["intervals"] = int(zf.size)
-        c["coverage_f"] = float(np.mean(np.abs(zf) < 1.96)) if zf.size else float("nan")
-        c["coverage_eta"] = float(np.mean(np.abs(ze) < 1.96)) if ze.size else float("nan")
+        c["coverage_f"] = _cover(zf)
+        c["coverage_eta"] = _cover(ze)
+        # binomial standard error of a 95 % coverage measured on this many intervals
+        c["coverage_se"] = float(np.sqrt(0.95 * 0.05 / zf.size)) if zf.size else float("nan")
+        c["pair_intervals"] = int(zp.size)
+        c["coverage_eta_pair"] = _cover(zp)
+        c["sd_z_f"] = float(np.std(zf)) if zf.size else float("nan")
+        c["sd_z_eta"] = float(np.std(ze)) if ze.size else float("nan")
         c["median_f_std_over_crb"] = float(np.median(r)) if r.size else float("nan")
         c["rms_f_error_over_crb"] = float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
+        c["median_eta_std_over_crb"] = float(np.median(re)) if re.size else float("nan")
+        c["rms_eta_error_over_crb"] = float(np.sqrt(np.mean(ee**2))) if ee.size else float("nan")
     return out
+
+
+_SCALARS = ("fits", "clear", "found_clear", "missed", "spurious", "weak", "found_weak", "pairs",
+            "pairs_resolved", "pairs_flagged", "time_s", "max_f_rel_err", "max_eta_rel_err", "n_inf")
+
+
+def _cover(z: np.ndarray) -> float:
+    """Fraction of intervals ``est +- 1.96 std`` that hold the truth (z = error / std)."""
+    return float(np.mean(np.abs(z) < 1.96)) if z.size else float("nan")
+
+
+# ---------------------------------------------------------------------- ml
+def ml_section(n_systems: int, n_draws: int, noise: float) -> dict:
+    """Coverage of the ML estimator itself over many draws (no selection: started at the truth).
+
+    The automatic selection of polymax and grfp ends at the maximum-likelihood poles of
+    :func:`ematk.modal.lsfd.lsfd_arrays` (``refine=True``) with their covariance; this section
+    runs that estimator alone from the *true* poles (cheap: 0.1-0.4 s per fit) on many more
+    draws than the random section can afford, to separate the calibration of ``s^2 (J^T J)^-1``
+    from the sampling error of a small benchmark.  System ``k`` as in the random section, draw
+    ``d`` with noise seed ``20_000 + 100 k + d`` (other draws than the random section's).
+    Coverage overall, for the close-pair modes and the others, the std of
+    ``z = error / stated std`` and the median stated eta_std / CRB.
+    """
+    from ematk.modal.lsfd import lsfd_arrays
+
+    z = {"f": [], "eta": [], "pair": [], "ratio_eta": [], "ratio_f": []}
+    t0 = time.perf_counter()
+    for k in range(n_systems):
+        base = random_system(500 + k, KINDS[k % 3], noise=noise, df=1.0)
+        bound = cramer_rao(base.f, truth_table(base), base.kind, base.sigma[:, None])
+        lam2 = (2 * np.pi * base.f_hz) ** 2 * (1 + 1j * base.eta)
+        for d in range(n_draws):
+            s = base.redraw(20_000 + 100 * k + d)
+            out = lsfd_arrays(s.f, s.H, lam2, s.kind, refine=True)
+            f_est = np.sqrt(out["lambda2"].real) / (2 * np.pi)
+            eta_est = out["lambda2"].imag / out["lambda2"].real
+            z["f"] += list((f_est - s.f_hz) / out["f_std"])
+            z["eta"] += list((eta_est - s.eta) / out["eta_std"])
+            z["pair"] += [i in s.pair for i in range(s.f_hz.size)]
+            z["ratio_eta"] += list(out["eta_std"] / bound.eta_std)
+            z["ratio_f"] += list(out["f_std"] / bound.f_std)
+    zf, ze, pr = np.asarray(z["f"]), np.asarray(z["eta"]), np.asarray(z["pair"], bool)
+    return {"systems": n_systems, "draws": n_draws, "intervals": int(zf.size),
+            "coverage_f": _cover(zf), "coverage_eta": _cover(ze),
+            "coverage_se": float(np.sqrt(0.95 * 0.05 / max(zf.size, 1))),
+            "pair_intervals": int(pr.sum()), "coverage_eta_pair": _cover(ze[pr]),
+            "coverage_eta_other": _cover(ze[~pr]), "sd_z_f": float(np.std(zf)), "sd_z_eta": float(np.std(ze)),
+            "sd_z_eta_pair": float(np.std(ze[pr])), "sd_z_eta_other": float(np.std(ze[~pr])),
+            "median_f_std_over_crb": float(np.median(z["ratio_f"])),
+            "median_eta_std_over_crb": float(np.median(z["ratio_eta"])),
+            "time_s": time.perf_counter() - t0}
 
 
 # ------------------------------------------------------------------ memory
@@ -293,7 +373,9 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="timing repeats (minimum is kept)")
     ap.add_argument("--quick", action="store_true", help="4 systems, 2 draws, 1 repeat")
     ap.add_argument("--big", action="store_true", help="also 2000 FRFs x 4097 lines")
-    ap.add_argument("--sections", default="measured,random,memory")
+    ap.add_argument("--sections", default="measured,random,ml,memory")
+    ap.add_argument("--ml-systems", type=int, default=16, help="systems of the ml section")
+    ap.add_argument("--ml-draws", type=int, default=25, help="noise draws per system of the ml section")
     ap.add_argument("--methods", default=",".join(METHODS + ("sdypy",)),
                     help="methods of the random section (sdypy = sdypy-EMA LSCF + LSFD)")
     args = ap.parse_args(argv)
@@ -306,6 +388,8 @@ def main(argv=None) -> int:
     if "random" in sections:
         out["random"] = random_section(args.systems, args.draws, args.noise,
                                        tuple(m for m in args.methods.split(",") if m))
+    if "ml" in sections:
+        out["ml"] = ml_section(args.ml_systems, args.ml_draws, args.noise)
     if "memory" in sections:
         out["memory"] = [memory_case(300)] + ([memory_case(2000)] if args.big else [])
     if args.json:
@@ -333,12 +417,29 @@ def main(argv=None) -> int:
               f"{c['pairs_flagged']:4d} {c['max_f_rel_err']:9.2e} {c['max_eta_rel_err']:12.2e} {c['time_s']:7.1f}\n")
         w("  (sdypy: LSCF + LSFD with the poles picked at the true frequencies; no automatic selection)\n")
         w("\n  95 % intervals (every true mode found), next to the Cramer-Rao bound at the truth\n")
-        w(f"  {'method':18s} {'n':>5s} {'cov f':>6s} {'cov eta':>7s} {'inf std':>7s} "
-          f"{'med f_std/CRB':>13s} {'rms f err/CRB':>13s}\n")
+        w("  (n: intervals; no std: modes found without a finite std; se: binomial standard error of a\n"
+          "  95 % coverage on n intervals; sd z: std of error / stated std, 1 if calibrated; CRB of the\n"
+          "  data each method fits: rfp the driving point, the others all responses)\n")
+        w(f"  {'method':18s} {'n':>5s} {'no std':>6s} {'cov f':>6s} {'cov eta':>7s} {'se':>6s} {'eta pair':>8s} "
+          f"{'sd z f':>6s} {'sd z eta':>8s} {'f_std/CRB':>9s} {'f err/CRB':>9s} {'eta_std/CRB':>11s} "
+          f"{'eta err/CRB':>11s}\n")
+        w(f"  {'':18s} {'':5s} {'':6s} {'':6s} {'':7s} {'':6s} {'':8s} {'':6s} {'':8s} {'median':>9s} "
+          f"{'rms':>9s} {'median':>11s} {'rms':>11s}\n")
         for k in [m for m in out["random"] if m != "sdypy"]:
             c = out["random"][k]
-            w(f"  {k:18s} {c['intervals']:5d} {c['coverage_f']:6.3f} {c['coverage_eta']:7.3f} {c['n_inf']:7d} "
-              f"{c['median_f_std_over_crb']:13.3f} {c['rms_f_error_over_crb']:13.3f}\n")
+            w(f"  {k:18s} {c['intervals']:5d} {c['n_inf']:6d} {c['coverage_f']:6.3f} {c['coverage_eta']:7.3f} "
+              f"{c['coverage_se']:6.3f} {c['coverage_eta_pair']:8.3f} {c['sd_z_f']:6.2f} {c['sd_z_eta']:8.2f} "
+              f"{c['median_f_std_over_crb']:9.2f} {c['rms_f_error_over_crb']:9.2f} "
+              f"{c['median_eta_std_over_crb']:11.2f} {c['rms_eta_error_over_crb']:11.2f}\n")
+    if "ml" in out:
+        c = out["ml"]
+        w(f"\nML estimator alone (started at the true poles): {c['systems']} systems x {c['draws']} draws, "
+          f"{c['intervals']} intervals ({c['pair_intervals']} close-pair modes), {c['time_s']:.0f} s\n")
+        w(f"  coverage f {c['coverage_f']:.3f}, eta {c['coverage_eta']:.3f} (se {c['coverage_se']:.3f}); "
+          f"eta pair modes {c['coverage_eta_pair']:.3f}, others {c['coverage_eta_other']:.3f}\n")
+        w(f"  sd z f {c['sd_z_f']:.3f}, eta {c['sd_z_eta']:.3f} (pair {c['sd_z_eta_pair']:.3f}, others "
+          f"{c['sd_z_eta_other']:.3f}); median f_std/CRB {c['median_f_std_over_crb']:.3f}, "
+          f"eta_std/CRB {c['median_eta_std_over_crb']:.3f}\n")
     if "memory" in out:
         w("\nmemory (tracemalloc peak)\n")
         for r in out["memory"]:
