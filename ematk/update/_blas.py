@@ -1,61 +1,7 @@
-"""One BLAS thread around the many tiny batched solves of the model FRFs.
-
-``numpy.linalg.solve`` on a stack of small matrices (one per frequency line) gains
-nothing from OpenBLAS threads, and on a shared, loaded machine the threads thrash:
-measured on the 2-core build machine under load 11, one FE Timoshenko evaluation
-at 460 lines took 150 s with the default threads and 4.4 s with one.
-:func:`single_blas_thread` sets numpy's bundled OpenBLAS to one thread for the
-duration of a block (through its exported ``*_set_num_threads*`` symbol, found
-with :mod:`ctypes`; the same mechanism as ``threadpoolctl``) and restores it.
-Without such a library it does nothing.
-"""
+"""One BLAS thread around the model FRFs' batched tiny solves: the one implementation is :mod:`ematk._blas`."""
 
 from __future__ import annotations
 
-import contextlib
-import ctypes
-import functools
-import glob
-import os
-from collections.abc import Iterator
+from .._blas import single_blas_thread
 
 __all__ = ["single_blas_thread"]
-
-
-@functools.cache
-def _openblas():
-    """``(set, get)`` of numpy's OpenBLAS, or None."""
-    import numpy as np
-
-    base = os.path.dirname(os.path.dirname(np.__file__))
-    for path in glob.glob(os.path.join(base, "numpy.libs", "*openblas*")):
-        try:
-            lib = ctypes.CDLL(path)
-        except OSError:
-            continue
-        for set_name, get_name in (("scipy_openblas_set_num_threads64_", "scipy_openblas_get_num_threads64_"),
-                                   ("openblas_set_num_threads", "openblas_get_num_threads")):
-            if hasattr(lib, set_name) and hasattr(lib, get_name):
-                s, g = getattr(lib, set_name), getattr(lib, get_name)
-                s.argtypes, s.restype, g.restype = [ctypes.c_int], None, ctypes.c_int
-                return s, g
-    return None
-
-
-@contextlib.contextmanager
-def single_blas_thread() -> Iterator[None]:
-    """Run the block with one OpenBLAS thread (numpy's), restoring the previous count."""
-    fns = _openblas()
-    if fns is None:
-        yield
-        return
-    s, g = fns
-    n = int(g())
-    if n <= 1:
-        yield
-        return
-    s(1)
-    try:
-        yield
-    finally:
-        s(n)
