@@ -186,7 +186,7 @@ def _seeds(system: BeamSystem, n_elements: int, n_want: int | None, f_lim: float
     return np.asarray(m.lambda2, complex)
 
 
-def dsm_modes(system: BeamSystem, n_modes: int | None = None, f_max: float | None = None,
+def dsm_modes(system: BeamSystem, *, n_modes: int | None = None, f_max: float | None = None,
               n_elements: int = 24) -> DSMModes:
     """Modes of the exact dynamic stiffness model below ``f_max`` [Hz] or the first ``n_modes``.
 
