@@ -8,14 +8,32 @@ singular (``|det S| < 1e-8`` of the product of its row norms: a sub-structure re
 about 1e-8 of the line) is solved again by the pivoted dense solve (:func:`numpy.linalg.solve`).
 Ideal constraints are eliminated per node by the orthogonal split ``Q = [T, C^T]`` of the node's
 constraint rows.
+
+:func:`block_solve` runs the compiled per-line kernel :func:`ematk.beam.dsm.fast.block_solve_lines`
+(numba, imported at the first solve) unless ``_USE_KERNEL`` is False; :func:`block_solve_numpy`
+is the numpy reference it is tested against (same formulas, to round-off).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+import functools
+
 _PIVOT_TOL = 1e-8
 _REFINE_TOL = 1e-3
+
+#: Solve in the compiled kernel of :mod:`.fast` (True) or in the numpy reference (False); read at
+#: call time.
+_USE_KERNEL = True
+
+
+@functools.cache
+def _kern():
+    """The kernel module :mod:`.fast` (imports numba on the first call)."""
+    from . import fast
+
+    return fast
 
 
 def _mm(A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -117,6 +135,23 @@ def _matvec(diag: list, upper: list, x: list) -> list:
 
 
 def block_solve(diag: list, upper: list, rhs: list, refine: int = 1, k: int | None = None) -> tuple[list, np.ndarray]:
+    """:func:`block_solve_numpy` in the compiled kernel (``_USE_KERNEL``), same arguments and results."""
+    if not _USE_KERNEL:
+        return block_solve_numpy(diag, upper, rhs, refine, k)
+    if k is None:
+        k = len(diag) // 2
+    n = diag[0].shape[-1]
+    D = np.ascontiguousarray(np.stack(diag), dtype=complex)
+    U = np.ascontiguousarray(np.stack(upper), dtype=complex) if upper else np.zeros((1, 3, 3, n), complex)
+    nb = max(b.shape[-1] for b in rhs)
+    nr = rhs[0].shape[1]
+    B = np.ascontiguousarray(np.stack([np.broadcast_to(b, (3, nr, nb)) for b in rhs]), dtype=complex)
+    X, qmin = _kern().block_solve_lines(D, U, B, int(k), int(refine), _REFINE_TOL)
+    return list(X), ~(qmin > _PIVOT_TOL)
+
+
+def block_solve_numpy(diag: list, upper: list, rhs: list, refine: int = 1,
+                      k: int | None = None) -> tuple[list, np.ndarray]:
     """Solve the block-tridiagonal system with symmetric off-diagonal coupling ``L_{j+1} = U_j^T``.
 
     Parameters

@@ -1,0 +1,103 @@
+"""The compiled block-tridiagonal solve (``ematk.beam.dsm.fast``) against its numpy reference.
+
+Per kernel: :func:`ematk.beam.dsm.fast.block_solve_lines` (through
+:func:`ematk.beam.dsm.solve.block_solve`) gives the solution of ``block_solve_numpy`` to
+round-off and flags the same lines as singular; both agree with a dense pivoted solve of the
+assembled matrix (an independent reference).  At the system level, receptances of Timoshenko
+beams with law supports and ideal constraints are the same with the kernel switched off.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ematk.beam as b
+from ematk.beam.dsm import solve
+from ematk.beam.dsm.nodal import frf_lines
+
+
+def _random_blocks(rng, nn, n, nr, per_line):
+    def cplx(*shape):
+        return rng.standard_normal(shape) + 1j * rng.standard_normal(shape)
+
+    diag = [cplx(3, 3, n) + 4.0 * np.eye(3)[:, :, None] for _ in range(nn)]
+    upper = [cplx(3, 3, n) for _ in range(nn - 1)]
+    # line 1: a nearly dependent pivot block (poor quality: the refinement runs), line 2: singular
+    diag[0][2, :, 1] = diag[0][0, :, 1] + 1e-3 * cplx(3)
+    k = nn // 2
+    if nn > 1:
+        upper[min(k, nn - 2)][:, :, 2] = 0.0
+        if k > 0:
+            upper[k - 1][:, :, 2] = 0.0
+    diag[k][:, :, 2] = 0.0
+    rhs = [cplx(3, nr, n if per_line else 1) for _ in range(nn)]
+    return diag, upper, rhs
+
+
+def _dense(diag, upper, rhs):
+    nn, n = len(diag), diag[0].shape[-1]
+    A = np.zeros((n, 3 * nn, 3 * nn), complex)
+    for j in range(nn):
+        A[:, 3 * j:3 * j + 3, 3 * j:3 * j + 3] = np.moveaxis(diag[j], -1, 0)
+        if j < nn - 1:
+            A[:, 3 * j:3 * j + 3, 3 * j + 3:3 * j + 6] = np.moveaxis(upper[j], -1, 0)
+            A[:, 3 * j + 3:3 * j + 6, 3 * j:3 * j + 3] = np.moveaxis(np.swapaxes(upper[j], 0, 1), -1, 0)
+    nr = rhs[0].shape[1]
+    B = np.concatenate([np.broadcast_to(r, (3, nr, n)) for r in rhs], axis=0)
+    return A, np.moveaxis(B, -1, 0)
+
+
+@pytest.mark.parametrize("nn, k, per_line", [(2, None, False), (5, 0, True), (7, None, False), (8, 7, True),
+                                             (1, None, True)])
+def test_kernel_equals_numpy_reference_and_dense_solve(nn, k, per_line):
+    rng = np.random.default_rng(nn)
+    n, nr = 40, 3
+    diag, upper, rhs = _random_blocks(rng, nn, n, nr, per_line)
+    x0, bad0 = solve.block_solve_numpy(diag, upper, rhs, k=k)
+    x1, bad1 = solve.block_solve(diag, upper, rhs, k=k)
+    np.testing.assert_array_equal(bad1, bad0)
+    if nn > 1:
+        assert bad0[2] and not bad0[0] and not bad0[1]
+    ok = ~bad0
+    X0 = np.concatenate(x0, axis=0)[..., ok]
+    X1 = np.concatenate(x1, axis=0)[..., ok]
+    scale = np.abs(X0).max(axis=0, keepdims=True)
+    assert np.max(np.abs(X1 - X0) / scale) < 1e-12
+    # both solve the system: a dense pivoted solve of the assembled matrix
+    A, B = _dense(diag, upper, rhs)
+    Xd = np.moveaxis(np.linalg.solve(A[ok], B[ok]), 0, -1)
+    assert np.max(np.abs(X1 - Xd) / scale) < 1e-10
+    # without the refinement step, the poorly conditioned line is only as accurate as its pivots
+    # allow: the kernel no worse than the reference
+    x_nr, _ = solve.block_solve_numpy(diag, upper, rhs, k=k, refine=0)
+    x_kr, _ = solve.block_solve(diag, upper, rhs, k=k, refine=0)
+    e_n = np.max(np.abs(np.concatenate(x_nr, axis=0)[..., ok] - Xd) / scale)
+    e_k = np.max(np.abs(np.concatenate(x_kr, axis=0)[..., ok] - Xd) / scale)
+    assert e_k <= 10.0 * e_n + 1e-13
+
+
+def _law_system(theory):
+    law = b.FractionalLaw(34.0 * b.Beam.paper().flexural_stiffness_scale, 4.0, 2.0e-4, 0.45, 0.05)
+    beam, sup = b.law_setup(law, 6.0, 45.0, b.Beam.paper(), (0.05, 0.87))
+    return b.BeamSystem(beam, sup, theory=theory)
+
+
+@pytest.mark.parametrize("case", ["law_timoshenko", "constrained"])
+def test_receptance_with_and_without_kernel(case, monkeypatch):
+    if case == "law_timoshenko":
+        system = _law_system(b.timoshenko())
+    else:
+        system = b.ideal_setup("pinned", theta_deg=30.0, x_supports=(0.0, 0.8)).with_theory(b.timoshenko())
+        system = system.with_supports(list(system.supports) + [
+            b.Support.inclined(5.0, 2.0, theta_deg=20.0, gamma=0.2, beam=system.beam, x=0.4)])
+    L = system.beam.L
+    f = np.linspace(5.0, 4000.0, 300)
+    xf, xr = np.array([0.0, 0.3 * L]), np.array([0.0, 0.1, 0.35, L])
+    args = (system, f, xf, xr, np.array([1, 0]), np.array([1, 1, 2, 0]), "accelerance")
+    got = frf_lines(*args, None, False)
+    monkeypatch.setattr(solve, "_USE_KERNEL", False)
+    ref = frf_lines(*args, None, False)
+    scale = np.abs(ref).max(axis=0, keepdims=True)
+    assert np.max(np.abs(got - ref)) < 1e-9 * np.max(scale)
+    assert np.max(np.abs(got - ref) / np.where(scale > 0, scale, 1.0)) < 1e-9
