@@ -238,3 +238,30 @@ def test_only_the_cli_imports_commands():
                  if not (_in(a, "ematk.commands") or a == "ematk.cli")
                  for b in bs if _in(b, "ematk.commands"))
     assert not bad, bad
+
+
+def test_update_path_imports_heavy_modules_lazily():
+    # `ematk update` pays for every module it imports (speed, issue 14 item 8): the CLI and the
+    # identification modules import no estimator package (ematk.modal), plotting, scipy.signal
+    # (1 s), numba or lmfit at import; the line selection and a model FRF load neither
+    # scipy.signal nor ematk.modal nor matplotlib (numba comes with the first block solve).
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "import ematk.cli, ematk.commands.update, ematk.campaign.identify, ematk.update.identification\n"
+        "import ematk.update.isolator as iso\n"
+        "heavy = ['scipy.signal', 'ematk.modal', 'matplotlib', 'numba', 'lmfit', 'pandas']\n"
+        "print(sorted(m for m in heavy if m in sys.modules))\n"
+        "import numpy as np\n"
+        "f = np.linspace(1.0, 2000.0, 4000)\n"
+        "h = (1.0 / (300.0**2 - f**2 + 30j * f))[:, None, None]\n"
+        "assert iso.select_lines(f, h, 600).sum() < 4000\n"
+        "b = iso.IsolatorBuilder(law='fractional')\n"
+        "v = dict(kbar=30.0, d=1.5, tau=1e-3, alpha=0.5, R=5.0, x1=b.x_supports[0], x2=b.x_supports[1])\n"
+        "assert np.all(np.isfinite(b(v, f[:100])))\n"
+        "print(sorted(m for m in heavy[:3] if m in sys.modules))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert r.stdout.split("\n")[:2] == ["[]", "[]"], r.stdout + r.stderr

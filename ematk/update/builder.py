@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import DataError, UpdateError
 from ..frf import FRF
-from ..modal.window import window_tau_from_metadata
+from ..windows import window_tau_from_metadata
 from .objectives import _lmfit, convert_kind
 from .start import pick_peaks, rigid_body_start
 

@@ -22,7 +22,6 @@ import numpy as np
 
 from ..errors import UpdateError
 from ..frf import KIND_POWER
-from ..modal.mac import mac
 
 __all__ = [
     "complex_residual",
@@ -392,6 +391,8 @@ class Problem:
 
     def modal_residual(self, values: Mapping[str, float]) -> np.ndarray:
         """Relative frequency, loss-factor and (1 - MAC) residual against the modal target."""
+        from ..modal.mac import mac  # (ematk.modal imports every estimator: not on the FRF objectives' path)
+
         if self.modal is None:
             raise UpdateError("objective 'modal' needs a modal target (modal_test=ModalTable)")
         tgt = self.modal

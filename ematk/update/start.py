@@ -16,7 +16,50 @@ import numpy as np
 
 from ..errors import UpdateError
 
-__all__ = ["pick_peaks", "rigid_body_start", "apply_start"]
+__all__ = ["pick_peaks", "find_peaks_prominence", "rigid_body_start", "apply_start"]
+
+
+def find_peaks_prominence(x: np.ndarray, prominence: float) -> np.ndarray:
+    """Indices of the peaks of ``x`` of prominence ``>= prominence``: ``scipy.signal.find_peaks(x, prominence=...)[0]``.
+
+    The same definitions as scipy's (a peak is a sample or the middle of a flat run, left index on
+    ties, higher than both neighbours; its prominence is its height over the higher of the lowest
+    points on either side before a higher sample or the end), in numpy: importing
+    :mod:`scipy.signal` costs about a second, more than the rest of the peak picking.
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        Real samples (any unit, no NaN).
+    prominence : float
+        Least prominence (unit of ``x``).
+
+    Returns
+    -------
+    ndarray of int
+        Peak indices, increasing.
+    """
+    x = np.asarray(x, dtype=float).ravel()
+    n = x.size
+    if n < 3:
+        return np.zeros(0, dtype=np.intp)
+    # runs of equal samples: a peak is a run higher than the runs on both sides
+    start = np.flatnonzero(np.concatenate([[True], x[1:] != x[:-1]]))
+    end = np.concatenate([start[1:] - 1, [n - 1]])
+    v = x[start]
+    inner = np.arange(1, start.size - 1)
+    is_peak = (v[inner - 1] < v[inner]) & (v[inner + 1] < v[inner])
+    r = inner[is_peak]
+    peaks = (start[r] + end[r]) // 2
+    keep = np.zeros(peaks.size, dtype=bool)
+    for j, p in enumerate(peaks):  # a loop over the peaks, not the lines
+        hp = x[p]
+        hi_l = np.flatnonzero(x[:p] > hp)
+        hi_r = np.flatnonzero(x[p + 1:] > hp)
+        lo = hi_l[-1] + 1 if hi_l.size else 0
+        up = p + 1 + hi_r[0] if hi_r.size else n
+        keep[j] = hp - max(x[lo:p + 1].min(), x[p:up].min()) >= prominence
+    return peaks[keep]
 
 
 def pick_peaks(
@@ -50,8 +93,6 @@ def pick_peaks(
     eta : ndarray
         Half-power loss-factor estimates [-] (NaN where undetermined).
     """
-    from scipy.signal import find_peaks
-
     f = np.asarray(f, dtype=float)
     mag = np.abs(np.asarray(data)).reshape(f.size, -1).sum(axis=1)
     mag = np.maximum(mag, np.finfo(float).tiny)
@@ -63,7 +104,7 @@ def pick_peaks(
             mag = np.exp(np.interp(f, f[good], np.log(mag[good])))
     db = 20 * np.log10(mag)
     db = np.convolve(np.pad(db, 1, mode="edge"), np.ones(3) / 3, mode="valid")  # 3-line smoothing
-    idx, props = find_peaks(db, prominence=prominence_db)
+    idx = find_peaks_prominence(db, prominence_db)
     idx = np.sort(idx)[:n_max]
     if idx.size == 0:
         return np.zeros(0), np.zeros(0)

@@ -101,3 +101,24 @@ def test_receptance_with_and_without_kernel(case, monkeypatch):
     scale = np.abs(ref).max(axis=0, keepdims=True)
     assert np.max(np.abs(got - ref)) < 1e-9 * np.max(scale)
     assert np.max(np.abs(got - ref) / np.where(scale > 0, scale, 1.0)) < 1e-9
+
+
+def test_member_blocks_per_segment_cache_equals_a_fresh_computation():
+    from ematk.beam.dsm import nodal
+
+    f = np.linspace(10.0, 3000.0, 100)  # cached from 64 lines on
+    omega = 2 * np.pi * f
+    nodal._MEMBER_CACHE.clear()
+    nodal._SEGMENT_CACHE.clear()
+    for th in (b.timoshenko(), b.shear_only()):
+        for x1 in (0.05, 0.052, 0.05):  # the support moves: its two members change, the others are reused
+            system = _law_system(th)
+            beam, sup = b.law_setup(b.HystereticLaw(1e5, 0.1), 6.0, 45.0, system.beam, (x1, 0.87))
+            system = b.BeamSystem(beam, sup, theory=th)
+            model = nodal.nodal_model(system, [0.0, 0.3, 0.6])
+            sh = nodal.sh_of(system, omega)
+            got = nodal.member_blocks(model, sh)
+            ref = nodal._member_blocks(model, sh, model.ell, model.f_seg, model.rho_seg)
+            np.testing.assert_allclose(got, ref, rtol=1e-13, atol=0)
+            assert not got.flags.writeable
+    assert len(nodal._SEGMENT_CACHE) == 2 * (5 + 2)  # per theory: 5 members, then the 2 moved ones

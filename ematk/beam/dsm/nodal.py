@@ -170,6 +170,10 @@ def _seg_params(system: BeamSystem, ell: np.ndarray) -> tuple[np.ndarray, np.nda
 _MEMBER_CACHE: collections.OrderedDict = collections.OrderedDict()
 _MEMBER_CACHE_MAX = 6
 _CACHE_MIN_LINES = 64
+#: The same per member (6, 6, n_f): a fit that moves the supports changes the members next to them
+#: only; the others (between fixed force / response points) are reused.
+_SEGMENT_CACHE: collections.OrderedDict = collections.OrderedDict()
+_SEGMENT_CACHE_MAX = 48
 
 
 def member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray | None = None) -> np.ndarray:
@@ -186,13 +190,32 @@ def member_blocks(model: NodalModel, sh: np.ndarray, ell: np.ndarray | None = No
     if sh.size < _CACHE_MIN_LINES:  # few lines (Newton steps, single lines): cheap, not cached
         return _member_blocks(model, sh, ell, f_seg, rho_seg)
     beam = model.system.beam
-    key = (beam.E, beam.rho, beam.L, beam.A, beam.I, tuple(sorted(model.system.theory.to_dict().items())),
-           np.asarray(ell, float).tobytes(), sh.tobytes())
+    base = (beam.E, beam.rho, beam.L, beam.A, beam.I, tuple(sorted(model.system.theory.to_dict().items())))
+    shb = sh.tobytes()
+    ell = np.asarray(ell, float)
+    key = (base, ell.tobytes(), shb)
     hit = _MEMBER_CACHE.get(key)
     if hit is not None:
         _MEMBER_CACHE.move_to_end(key)
         return hit
-    out = _member_blocks(model, sh, ell, f_seg, rho_seg)
+    f_seg = np.broadcast_to(np.asarray(f_seg, float), ell.shape)
+    rho_seg = np.broadcast_to(np.asarray(rho_seg, float), ell.shape)
+    keys = [(base, float(v), float(fs), float(rs), shb) for v, fs, rs in zip(ell, f_seg, rho_seg)]
+    parts: list = [_SEGMENT_CACHE.get(k) for k in keys]
+    miss = [j for j, p in enumerate(parts) if p is None]
+    if miss:
+        new = _member_blocks(model, sh, ell[miss], f_seg[miss], rho_seg[miss])
+        for i, j in enumerate(miss):
+            blk = np.ascontiguousarray(new[:, :, i])
+            blk.setflags(write=False)
+            parts[j] = blk
+            _SEGMENT_CACHE[keys[j]] = blk
+        while len(_SEGMENT_CACHE) > _SEGMENT_CACHE_MAX:
+            _SEGMENT_CACHE.popitem(last=False)
+    for k in keys:
+        if k in _SEGMENT_CACHE:
+            _SEGMENT_CACHE.move_to_end(k)
+    out = np.stack(parts, axis=2) if parts else np.zeros((6, 6, 0, sh.size), complex)
     out.setflags(write=False)
     _MEMBER_CACHE[key] = out
     while len(_MEMBER_CACHE) > _MEMBER_CACHE_MAX:

@@ -16,9 +16,9 @@ is the numpy reference it is tested against (same formulas, to round-off).
 
 from __future__ import annotations
 
-import numpy as np
-
 import functools
+
+import numpy as np
 
 _PIVOT_TOL = 1e-8
 _REFINE_TOL = 1e-3
