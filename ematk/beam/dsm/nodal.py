@@ -289,64 +289,71 @@ def blocks(model: NodalModel, omega: np.ndarray) -> tuple[list, list]:
     Constrained coordinates (the last ``m`` of a node's ``Q`` frame) carry an identity row and
     column (their unknowns are zero).
     """
+    D, U = block_arrays(model, omega)
+    return list(D), list(U)
+
+
+def block_arrays(model: NodalModel, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`blocks` as two stacked arrays: diagonal (n_nodes, 3, 3, n_f), upper (n_nodes - 1, 3, 3, n_f)."""
     omega = np.asarray(omega, complex).ravel()
     nf = omega.size
     Me = member_blocks(model, sh_of(model.system, omega))
     nn, ns = model.n_nodes, model.ell.size
-    diag = []
-    for j in range(nn):
-        Dj = np.zeros((3, 3, nf), complex)
-        if j > 0:
-            Dj += Me[3:, 3:, j - 1]
-        if j < ns:
-            Dj += Me[:3, :3, j]
-        if np.any(model.K_const[j]):
-            Dj += model.K_const[j][:, :, None]
-        diag.append(Dj)
+    D = np.zeros((nn, 3, 3, nf), complex)
+    D[1:] += np.moveaxis(Me[3:, 3:], 2, 0)  # member j - 1 ends at node j
+    D[:ns] += np.moveaxis(Me[:3, :3], 2, 0)  # member j starts at node j
+    kc = model._cache.get("k_nodes")
+    if kc is None:
+        kc = model._cache["k_nodes"] = np.flatnonzero(np.any(model.K_const != 0, axis=(1, 2)))
+    if kc.size:
+        D[kc] += model.K_const[kc][..., None]
     for j, s in model.varying:
         Ks = np.asarray(s.matrix(omega), complex).reshape(nf, 3, 3)
-        diag[j] = diag[j] + np.moveaxis(_scaled_matrix(model.system, Ks), 0, -1)
-    upper = [Me[:3, 3:, k].copy() for k in range(ns)]
+        D[j] += np.moveaxis(_scaled_matrix(model.system, Ks), 0, -1)
+    U = np.ascontiguousarray(np.moveaxis(Me[:3, 3:], 2, 0))
     for j, Qm in enumerate(model.Q):
         if Qm is None:
             continue
         Q, mj = Qm
-        diag[j] = np.einsum("ai,abn,bk->ikn", Q, diag[j], Q)
-        diag[j][3 - mj:, :] = 0.0
-        diag[j][:, 3 - mj:] = 0.0
+        D[j] = np.einsum("ai,abn,bk->ikn", Q, D[j], Q)
+        D[j, 3 - mj:, :] = 0.0
+        D[j, :, 3 - mj:] = 0.0
         for c in range(3 - mj, 3):
-            diag[j][c, c] = 1.0
+            D[j, c, c] = 1.0
         if j < ns:
-            upper[j] = np.einsum("ai,abn->ibn", Q, upper[j])
-            upper[j][3 - mj:] = 0.0
+            U[j] = np.einsum("ai,abn->ibn", Q, U[j])
+            U[j, 3 - mj:] = 0.0
         if j > 0:
-            upper[j - 1] = np.einsum("abn,bk->akn", upper[j - 1], Q)
-            upper[j - 1][:, 3 - mj:] = 0.0
-    return diag, upper
+            U[j - 1] = np.einsum("abn,bk->akn", U[j - 1], Q)
+            U[j - 1][:, 3 - mj:] = 0.0
+    return D, U
 
 
 def _block_receptance(model: NodalModel, omega: np.ndarray, rhs: np.ndarray, ro: np.ndarray) -> np.ndarray:
     """Scaled nodal responses at rows ``ro`` (n_f, n_out, n_in) by the block solve (dense fallback)."""
-    from .solve import block_solve
+    from . import solve
 
     nn = model.n_nodes
-    diag, upper = blocks(model, omega)
-    b = []
+    D, U = block_arrays(model, omega)
+    B = rhs[: 3 * nn].reshape(nn, 3, rhs.shape[1]).copy()
     for j in range(nn):
-        bj = rhs[3 * j : 3 * j + 3, :]
         if model.Q[j] is not None:
             Q, mj = model.Q[j]
-            bj = Q.T @ bj
-            bj[3 - mj:] = 0.0
-        b.append(bj[:, :, None])
+            B[j] = Q.T @ B[j]
+            B[j, 3 - mj:] = 0.0
     # meet where the adjacent members are longest (see block_solve)
     ell = model.ell
     adj = np.minimum(np.concatenate([[np.inf], ell]), np.concatenate([ell, [np.inf]]))
-    x, bad = block_solve(diag, upper, b, k=int(np.argmax(adj)))
+    k = int(np.argmax(adj))
+    if solve._USE_KERNEL:
+        Xn, bad = solve.block_solve_arrays(D, U, B[..., None], k=k)  # (nn, 3, n_in, n_f)
+    else:
+        x, bad = solve.block_solve_numpy(list(D), list(U), list(B[..., None]), k=k)
+        Xn = np.stack(x)
     for j in range(nn):
         if model.Q[j] is not None:
-            x[j] = np.einsum("ia,akn->ikn", model.Q[j][0], x[j])
-    X = np.concatenate(x, axis=0)  # (N, n_in, n_f)
+            Xn[j] = np.einsum("ia,akn->ikn", model.Q[j][0], Xn[j])
+    X = Xn.reshape(3 * nn, Xn.shape[2], Xn.shape[3])  # (N, n_in, n_f)
     out = np.moveaxis(X[ro], -1, 0)  # (n_f, n_out, n_in)
     if bad.any():
         Xd = _solve(assemble(model, omega[bad]), rhs)
@@ -371,13 +378,19 @@ def force_rhs(model: NodalModel, xf: np.ndarray, idf: np.ndarray) -> np.ndarray:
     beam = model.system.beam
     Sq = model.scale_q
     rhs = np.zeros((model.n_unknowns, xf.size), complex)
-    for j, (x, d) in enumerate(zip(xf, idf)):
-        rhs[3 * model.node(x) + int(d), j] = (beam.L / beam.EI) * Sq[int(d)]
+    idf = np.asarray(idf, int)
+    rhs[3 * _nodes_of(model, xf) + idf, np.arange(xf.size)] = (beam.L / beam.EI) * Sq[idf]
     return rhs
 
 
+def _nodes_of(model: NodalModel, x: np.ndarray) -> np.ndarray:
+    """:meth:`NodalModel.node` of every position of ``x`` [m] (n,)."""
+    x = np.asarray(x, float).ravel()
+    return np.argmin(np.abs(model.xh[None, :] - x[:, None] / model.system.beam.L), axis=1)
+
+
 def _rows_out(model: NodalModel, xr: np.ndarray, idr: np.ndarray) -> np.ndarray:
-    return np.array([3 * model.node(x) + int(d) for x, d in zip(xr, idr)], int)
+    return (3 * _nodes_of(model, xr) + np.asarray(idr, int)).astype(int)
 
 
 def static_rigid(model: NodalModel) -> tuple[int, np.ndarray | None]:
@@ -467,7 +480,7 @@ def receptance(system: BeamSystem, omega, xf, idf, xr, idr, diagonal: bool = Fal
     L = system.beam.L
     Sq = model.scale_q
     rhs = force_rhs(model, xf, idf)
-    at_node = np.array([np.min(np.abs(model.xh - x / L)) <= _TOL for x in xr], bool)
+    at_node = np.min(np.abs(model.xh[None, :] - xr[:, None] / L), axis=1) <= _TOL
     sc = Sq[idr]
     shape = (omega.size, xr.size) if diagonal else (omega.size, xr.size, xf.size)
     out = np.empty(shape, complex)
@@ -493,7 +506,7 @@ def receptance(system: BeamSystem, omega, xf, idf, xr, idr, diagonal: bool = Fal
     if n0:
         if kind_at_zero == "accelerance":
             beam = system.beam
-            ci = np.array([3 * model.node(x) + int(d) for x, d in zip(xf, idf)], int)
+            ci = _rows_out(model, xf, idf)
             X0 = (A0[:, ci] * Sq[idf][None, :] / (beam.mu * beam.L**3))[None]
             out[zero] = responses(np.zeros(1, complex), X0)[0]
         else:

@@ -138,16 +138,43 @@ def block_solve(diag: list, upper: list, rhs: list, refine: int = 1, k: int | No
     """:func:`block_solve_numpy` in the compiled kernel (``_USE_KERNEL``), same arguments and results."""
     if not _USE_KERNEL:
         return block_solve_numpy(diag, upper, rhs, refine, k)
-    if k is None:
-        k = len(diag) // 2
     n = diag[0].shape[-1]
-    D = np.ascontiguousarray(np.stack(diag), dtype=complex)
-    U = np.ascontiguousarray(np.stack(upper), dtype=complex) if upper else np.zeros((1, 3, 3, n), complex)
+    U = np.stack(upper) if upper else np.zeros((1, 3, 3, n), complex)
     nb = max(b.shape[-1] for b in rhs)
     nr = rhs[0].shape[1]
-    B = np.ascontiguousarray(np.stack([np.broadcast_to(b, (3, nr, nb)) for b in rhs]), dtype=complex)
+    B = np.stack([np.broadcast_to(b, (3, nr, nb)) for b in rhs])
+    X, bad = block_solve_arrays(np.stack(diag), U, B, refine, k)
+    return list(X), bad
+
+
+def block_solve_arrays(D: np.ndarray, U: np.ndarray, B: np.ndarray, refine: int = 1,
+                       k: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`block_solve` on stacked arrays, in the compiled kernel.
+
+    Parameters
+    ----------
+    D : ndarray (n_nodes, 3, 3, n)
+        Diagonal blocks.
+    U : ndarray (n_nodes - 1, 3, 3, n)
+        Upper blocks (any first size >= 1 for a single node).
+    B : ndarray (n_nodes, 3, k, 1 or n)
+        Right-hand sides.
+
+    Returns
+    -------
+    X : ndarray (n_nodes, 3, k, n)
+    bad : ndarray of bool (n,)
+    """
+    if k is None:
+        k = D.shape[0] // 2
+    n = D.shape[-1]
+    if U.shape[0] == 0:
+        U = np.zeros((1, 3, 3, n), complex)
+    D = np.ascontiguousarray(D, dtype=complex)
+    U = np.ascontiguousarray(U, dtype=complex)
+    B = np.ascontiguousarray(B, dtype=complex)
     X, qmin = _kern().block_solve_lines(D, U, B, int(k), int(refine), _REFINE_TOL)
-    return list(X), ~(qmin > _PIVOT_TOL)
+    return X, ~(qmin > _PIVOT_TOL)
 
 
 def block_solve_numpy(diag: list, upper: list, rhs: list, refine: int = 1,
