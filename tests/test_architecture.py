@@ -15,7 +15,8 @@ Rules:
 * ``ematk/report/`` never imports ``ematk/commands/``;
 * ``ematk/io/`` imports no package above it (beam, modal, update, report,
   commands, acquire, simulate, cli);
-* nothing but ``ematk/commands/`` and ``ematk/cli.py`` imports ``ematk/commands/``.
+* nothing but ``ematk/commands/`` and ``ematk/cli.py`` imports ``ematk/commands/``;
+* no module is over 1000 lines.
 """
 
 from __future__ import annotations
@@ -265,3 +266,12 @@ def test_update_path_imports_heavy_modules_lazily():
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert r.stdout.split("\n")[:2] == ["[]", "[]"], r.stdout + r.stderr
+
+
+def test_no_module_over_1000_lines():
+    """Issue 12: one job per file; a module that grows past 1000 lines is split, not extended."""
+    sizes = {str(p.relative_to(ROOT.parent)): len(p.read_text(encoding="utf-8").splitlines())
+             for p in ROOT.rglob("*.py")}
+    assert len(sizes) > 100  # the walk found the package
+    big = {k: v for k, v in sizes.items() if v > 1000}
+    assert not big, big
