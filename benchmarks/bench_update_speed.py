@@ -18,7 +18,11 @@ refit, sandwich covariance) on ``measurements/beam_fig4_frf.uff``, measured in o
    and no per-member cache (``reference``, the code path before item 8): wall and CPU time,
    model evaluations, and the ratio; the identified values of both (they agree to round-off
    of the optimiser's path).
-3. ``solve_ms``: one block solve of the Fig. 4 isolator beam (7 nodes, 6 load cases) at
+   ``warm_cpu_s``: the same two paths in one process after a first run (imports and numba's
+   cache loaded; member caches cleared before each run), best of two each: the evaluation path.
+3. ``import_cpu_s``: CPU time of importing the CLI's modules, lmfit (which imports scipy.stats
+   and pandas), scipy.stats alone and numba, each in a fresh process: the floor of item 1.
+4. ``solve_ms``: one block solve of the Fig. 4 isolator beam (7 nodes, 6 load cases) at
    460 lines, kernel vs numpy reference, and the ratio.
 
 The machine may be shared: ``load_average`` is printed with every timing, and each ratio is
@@ -71,6 +75,26 @@ print(json.dumps({"import_read_s": t1 - t0, "wall_s": t2 - t1, "cpu_s": c2 - c1,
                   "load": os.getloadavg()[0]}))
 """
 
+_WARM = """
+import json, os, sys, time
+from ematk.beam.dsm import nodal, solve
+from ematk.io import read_frf
+from ematk.update import identify_supports
+frf = read_frf(sys.argv[1])
+identify_supports(frf)  # imports (lmfit, numba) and numba's cache loaded once
+out = {"fast": [], "reference": []}
+for mode in ("reference", "fast", "reference", "fast"):
+    solve._USE_KERNEL = mode == "fast"
+    nodal._SEGMENT_CACHE_MAX = 48 if mode == "fast" else 0
+    nodal._MEMBER_CACHE.clear()
+    nodal._SEGMENT_CACHE.clear()
+    c = time.process_time()
+    identify_supports(frf)
+    out[mode].append(time.process_time() - c)
+out["load"] = os.getloadavg()[0]
+print(json.dumps(out))
+"""
+
 
 def _load() -> float:
     try:
@@ -104,7 +128,30 @@ def _fig4(repeat: int) -> dict:
     out["identify_cpu_ratio"] = ref["cpu_s"] / fast["cpu_s"]
     out["identify_max_rel_value_change"] = max(abs(fast["values"][k] / ref["values"][k] - 1)
                                                for k in ref["values"] if ref["values"][k])
+    r = subprocess.run([sys.executable, "-c", _WARM, str(_FILE)], check=True, capture_output=True, text=True,
+                       env=env, cwd=str(_ROOT))
+    warm = json.loads(r.stdout.strip().splitlines()[-1])
+    out["warm_cpu_s"] = {"reference": min(warm["reference"]), "fast": min(warm["fast"]), "load": warm["load"]}
+    out["warm_cpu_ratio"] = out["warm_cpu_s"]["reference"] / out["warm_cpu_s"]["fast"]
+    out["import_cpu_s"] = _import_costs(env)
     out.update(_solve_times())
+    return out
+
+
+def _import_costs(env: dict) -> dict:
+    """CPU time [s] of importing each group of modules in a fresh process (the fixed cost of the CLI)."""
+    import subprocess
+
+    code = ("import importlib, sys, time; c = time.process_time(); "
+            "[importlib.import_module(m) for m in sys.argv[1].split(',')]; print(time.process_time() - c)")
+    groups = {"ematk CLI + update path": "ematk.cli,ematk.commands.update,ematk.campaign.identify,"
+                                         "ematk.update.identification,ematk.io",
+              "lmfit (with scipy.stats, pandas)": "lmfit", "scipy.stats": "scipy.stats", "numba": "numba"}
+    out = {}
+    for name, mods in groups.items():
+        r = subprocess.run([sys.executable, "-c", code, mods], check=True, capture_output=True, text=True, env=env,
+                           cwd=str(_ROOT))
+        out[name] = float(r.stdout.strip().splitlines()[-1])
     return out
 
 
@@ -249,6 +296,11 @@ def _report_fig4(out: dict, as_json: bool) -> int:
               f"evaluations, law {r['law']} (load {r['load']:.1f})")
     print(f"  ratio reference / fast: wall {out['identify_wall_ratio']:.2f}x, CPU {out['identify_cpu_ratio']:.2f}x;"
           f" largest relative change of an identified value {out['identify_max_rel_value_change']:.1e}")
+    w = out["warm_cpu_s"]
+    print(f"  warm (imports done, caches cleared), CPU of identify_supports: reference {w['reference']:.2f} s, "
+          f"fast {w['fast']:.2f} s, ratio {out['warm_cpu_ratio']:.2f}x (best of 2 each, load {w['load']:.1f})")
+    print("  import CPU in a fresh process (fixed cost of every run): "
+          + ", ".join(f"{k} {v:.2f} s" for k, v in out["import_cpu_s"].items()))
     print(f"  block solve ({out['solve_nodes']} nodes, {out['solve_loads']} loads, {out['solve_lines']} lines): numpy "
           f"{out['solve_numpy_ms']:.2f} ms, kernel {out['solve_kernel_ms']:.2f} ms, {out['solve_ratio']:.1f}x "
           f"(load {out['solve_load_average']:.1f})")
