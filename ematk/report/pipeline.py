@@ -513,8 +513,11 @@ def run_report(
         test_modes.f_hz, test_modes.eta = np.asarray(f_c), np.asarray(eta_c)
     f_max = fband[1]
     # the structure's own modes (laws at the complex eigenvalue), comparable with the test's modal fit
-    m_upd = base_builder.structure_modes(values, f_max * 1.2)
-    m_init = base_builder._modes(init_values, f_max * 1.2)  # the start model: laws frozen at f_ref (cheap)
+    from ..update._blas import single_blas_thread
+
+    with single_blas_thread():  # small dense eigenproblems: BLAS threads only thrash (7.2 s vs 11.1 s, load 1.9)
+        m_upd = base_builder.structure_modes(values, f_max * 1.2)
+        m_init = base_builder._modes(init_values, f_max * 1.2)  # the start model: laws frozen at f_ref (cheap)
     model_modes, model_idx = _model_modes(m_upd, base_builder, f_max * 1.2)
     initial_modes, _ = _model_modes(m_init, base_builder, f_max * 1.2)
     mac = None

@@ -25,37 +25,50 @@ __all__ = ["single_blas_thread"]
 @functools.cache
 def _openblas():
     """``(set, get)`` of numpy's OpenBLAS, or None."""
+    libs = _openblas_libs()
+    return libs[0] if libs else None
+
+
+@functools.cache
+def _openblas_libs() -> tuple:
+    """``(set, get)`` of every bundled OpenBLAS: numpy's (``numpy.linalg``) and scipy's (``scipy.linalg``)."""
     import numpy as np
 
     base = os.path.dirname(os.path.dirname(np.__file__))
-    for path in glob.glob(os.path.join(base, "numpy.libs", "*openblas*")):
-        try:
-            lib = ctypes.CDLL(path)
-        except OSError:
-            continue
-        for set_name, get_name in (("scipy_openblas_set_num_threads64_", "scipy_openblas_get_num_threads64_"),
-                                   ("openblas_set_num_threads", "openblas_get_num_threads")):
-            if hasattr(lib, set_name) and hasattr(lib, get_name):
-                s, g = getattr(lib, set_name), getattr(lib, get_name)
-                s.argtypes, s.restype, g.restype = [ctypes.c_int], None, ctypes.c_int
-                return s, g
-    return None
+    out = []
+    for folder in ("numpy.libs", "scipy.libs"):
+        for path in glob.glob(os.path.join(base, folder, "*openblas*")):
+            try:
+                lib = ctypes.CDLL(path)
+            except OSError:
+                continue
+            for set_name, get_name in (("scipy_openblas_set_num_threads64_", "scipy_openblas_get_num_threads64_"),
+                                       ("scipy_openblas_set_num_threads", "scipy_openblas_get_num_threads"),
+                                       ("openblas_set_num_threads", "openblas_get_num_threads")):
+                if hasattr(lib, set_name) and hasattr(lib, get_name):
+                    s, g = getattr(lib, set_name), getattr(lib, get_name)
+                    s.argtypes, s.restype, g.restype = [ctypes.c_int], None, ctypes.c_int
+                    out.append((s, g))
+                    break
+    return tuple(out)
 
 
 @contextlib.contextmanager
 def single_blas_thread() -> Iterator[None]:
-    """Run the block with one OpenBLAS thread (numpy's), restoring the previous count."""
-    fns = _openblas()
-    if fns is None:
-        yield
-        return
-    s, g = fns
-    n = int(g())
-    if n <= 1:
-        yield
-        return
-    s(1)
+    """Run the block with one OpenBLAS thread (numpy's and scipy's), restoring the previous counts.
+
+    scipy's own OpenBLAS (``scipy.linalg``: the FE law modes' generalised eigenproblems) thrashes
+    as numpy's does: the report's structure modes of measurements/ took 11.1 s wall (21.8 s CPU)
+    with two threads and 7.2 s with one (load 1.9).
+    """
+    libs = _openblas_libs()
+    saved = [(s, int(g())) for s, g in libs]
+    for s, n in saved:
+        if n > 1:
+            s(1)
     try:
         yield
     finally:
-        s(n)
+        for s, n in saved:
+            if n > 1:
+                s(n)
