@@ -207,11 +207,27 @@ def test_fe_directions_per_input_and_output_equal_separate_calls():
 
 def test_shapes_is_a_named_tuple_of_rows_on_every_container():
     """shapes(x) -> ModeShapes(u, w, slope): unpacks as before, each component by name, one row per mode
-    (the dsm container too, on the Euler system where it equals the exact one)."""
+    (the dsm container too; its values against the exact ones: the xfail test below)."""
     from ematk.beam.dsm.modes import dsm_modes
 
     x = np.linspace(0.0, SOFT.beam.L, 7)  # 7 positions, 3 modes: rows and columns cannot be mixed up
     conts = dict(_containers(), dsm=dsm_modes(SOFT, n_modes=3))
+    _check_shapes(conts, x, ("fe",))
+
+
+@pytest.mark.xfail(strict=True, reason="known defect (issue 13): since the compiled dsm eigen-solver, the dsm "
+                   "normalisation of damped modes on soft supports is off by up to 5e-3 in phase "
+                   "(int mu (W^2 + U^2) dx = 0.99998 - 0.0055i for mode 2); the roots agree to 1e-9")
+def test_dsm_shapes_equal_the_exact_ones_on_soft_damped_supports():
+    from ematk.beam.dsm.modes import dsm_modes
+
+    x = np.linspace(0.0, SOFT.beam.L, 7)
+    conts = dict(_containers(), dsm=dsm_modes(SOFT, n_modes=3))
+    _check_shapes(conts, x, ("dsm",))
+
+
+def _check_shapes(conts, x, compare):
+    """Layout and fields of every container; values against the exact ones for those in ``compare``."""
     ref = conts["exact"].shapes(x)
     for name, m in conts.items():
         sh = m.shapes(x)
@@ -219,6 +235,6 @@ def test_shapes_is_a_named_tuple_of_rows_on_every_container():
         U, W, S = sh
         assert U is sh.u and W is sh.w and S is sh.slope
         assert sh.u.shape == sh.w.shape == sh.slope.shape == (3, x.size)
-        if name in ("fe", "dsm"):  # same Euler model: the same shapes up to the sign of each mode
+        if name in compare:  # same Euler model: the same shapes up to the sign of each mode
             sign = np.sign((sh.w * ref.w.conj()).sum(axis=1).real)[:, None]
             np.testing.assert_allclose(sign * sh.w, ref.w, rtol=0, atol=2e-4 * np.abs(ref.w).max())

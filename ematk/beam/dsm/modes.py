@@ -312,17 +312,26 @@ def dsm_refine(system: BeamSystem, lambda2_guess) -> DSMModes:
     return _finish(system, model, n_rigid, sh / sh_of, sh, False, counts)
 
 
+#: Relative step of the five-point derivative of the normalisation (:func:`_finish`).
+_NORM_STEP = 2e-3
+
+
 def _finish(system, model, n0, lam2, sh, complete, counts) -> DSMModes:
     """Null vectors, normalisation and rigid-body zeros of the roots ``sh``."""
     beam = system.beam
     N = model.n_dof
     if sh.size:
-        hd = _FD_STEP * np.maximum(np.abs(sh), 1e-3)
+        # dD/dsh for the normalisation: five-point stencil with a step of _NORM_STEP |sh|.  The
+        # members of the pole-free model are short, so D carries static terms many orders above
+        # the inertia; a step of 1e-6 |sh| lost the derivative to rounding (5e-3 in the phase of
+        # the normalisation on soft supports).  The members stay below their clamped-clamped
+        # poles (>= 1.3 x the top root), so the stencil's truncation error is ~(2e-3 / 0.7)^4.
+        hd = _NORM_STEP * np.abs(sh)
         n = sh.size
-        D3 = _D_of_sh(model, np.concatenate([sh, sh + hd, sh - hd]))  # one assembly call
-        D = D3[:n]
+        D5 = _D_of_sh(model, np.concatenate([sh, sh + hd, sh - hd, sh + 2 * hd, sh - 2 * hd]))  # one call
+        D = D5[:n]
         v, w, res = _null_vectors(D)
-        dD = (D3[n:2 * n] - D3[2 * n:]) / (2 * hd)[:, None, None]
+        dD = (8.0 * (D5[n:2 * n] - D5[2 * n:3 * n]) - (D5[3 * n:4 * n] - D5[4 * n:])) / (12.0 * hd)[:, None, None]
         nrm = np.einsum("ni,nij,nj->n", w, -dD, v)
         sq = np.sqrt(nrm)
         v = v / sq[:, None]
