@@ -40,7 +40,7 @@ import numpy as np
 from ...errors import DataError, ModelError
 from ..modes_api import ModeShapes
 from ..system import BeamSystem
-from .newton import _FD_STEP, _D_of_sh, _omega_of_sh, _pole_free_nodes, newton_roots
+from .newton import _D_of_sh, _omega_of_sh, _pole_free_nodes, newton_roots
 from .nodal import NodalModel, assemble, interior_responses, mass_matrix, nodal_model, static_rigid
 
 _POLE_FREE = 1.3  # extra nodes of the counted path: members below their pinned-pinned fundamental up to the band
