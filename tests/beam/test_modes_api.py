@@ -207,7 +207,7 @@ def test_fe_directions_per_input_and_output_equal_separate_calls():
 
 def test_shapes_is_a_named_tuple_of_rows_on_every_container():
     """shapes(x) -> ModeShapes(u, w, slope): unpacks as before, each component by name, one row per mode
-    (the dsm container too; its values against the exact ones: the xfail test below)."""
+    (the dsm container too; its values against the exact ones: the next test)."""
     from ematk.beam.dsm.modes import dsm_modes
 
     x = np.linspace(0.0, SOFT.beam.L, 7)  # 7 positions, 3 modes: rows and columns cannot be mixed up
@@ -215,10 +215,9 @@ def test_shapes_is_a_named_tuple_of_rows_on_every_container():
     _check_shapes(conts, x, ("fe",))
 
 
-@pytest.mark.xfail(strict=True, reason="known defect (issue 13): since the compiled dsm eigen-solver, the dsm "
-                   "normalisation of damped modes on soft supports is off by up to 5e-3 in phase "
-                   "(int mu (W^2 + U^2) dx = 0.99998 - 0.0055i for mode 2); the roots agree to 1e-9")
 def test_dsm_shapes_equal_the_exact_ones_on_soft_damped_supports():
+    """The dsm normalisation of damped modes on soft supports (a derivative that cancels badly:
+    it was 5e-3 off in phase with the compiled D) equals the exact solver's."""
     from ematk.beam.dsm.modes import dsm_modes
 
     x = np.linspace(0.0, SOFT.beam.L, 7)

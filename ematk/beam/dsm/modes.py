@@ -321,14 +321,17 @@ def _finish(system, model, n0, lam2, sh, complete, counts) -> DSMModes:
     beam = system.beam
     N = model.n_dof
     if sh.size:
-        # dD/dsh for the normalisation: five-point stencil with a step of _NORM_STEP |sh|.  The
-        # members of the pole-free model are short, so D carries static terms many orders above
-        # the inertia; a step of 1e-6 |sh| lost the derivative to rounding (5e-3 in the phase of
-        # the normalisation on soft supports).  The members stay below their clamped-clamped
-        # poles (>= 1.3 x the top root), so the stencil's truncation error is ~(2e-3 / 0.7)^4.
+        # dD/dsh for the normalisation: five-point stencil with a step of _NORM_STEP |sh|, on the
+        # numpy assembly (nodal.assemble).  The compiled D (newton._D_of_sh) gives the roots, but
+        # its derivative, projected on the null vectors, cancels badly on the short members of the
+        # pole-free model: on soft damped supports int mu (W^2 + U^2) dx came out 0.99998 - 0.0055i
+        # (now 1 - 8e-5i); a step of 1e-6 |sh| also lost mode 1 to rounding (2.5e-4, now 1e-8).  The
+        # members stay below their clamped-clamped poles (>= 1.3 x the top root): the stencil's
+        # truncation error is ~(2e-3 / 0.7)^4.
         hd = _NORM_STEP * np.abs(sh)
         n = sh.size
-        D5 = _D_of_sh(model, np.concatenate([sh, sh + hd, sh - hd, sh + 2 * hd, sh - 2 * hd]))  # one call
+        sh5 = np.concatenate([sh, sh + hd, sh - hd, sh + 2 * hd, sh - 2 * hd])
+        D5 = assemble(model, _omega_of_sh(system, sh5))  # one call
         D = D5[:n]
         v, w, res = _null_vectors(D)
         dD = (8.0 * (D5[n:2 * n] - D5[2 * n:3 * n]) - (D5[3 * n:4 * n] - D5[4 * n:])) / (12.0 * hd)[:, None, None]
