@@ -36,7 +36,10 @@ weights ``D^2``; residues are per FRF.  From the second pass on
 (``n_pass``), the terms of the other fitted modes are subtracted before
 each circle is fitted, which removes most of the bias that neighbouring
 modes put on an SDOF circle.  ``f_std``/``eta_std`` come from a
-delete-group jackknife over the points of each circle.
+delete-group jackknife over the points of each circle, combined over the
+FRFs with the weights and scaled by the Birge ratio ``sqrt(chi2 / (n - 1))``
+of the FRFs' estimates when it exceeds 1 (a circle biased differently on
+each FRF makes them disagree by more than their own stds).
 
 Accuracy (measured; tests/modal/test_circle.py, systems of
 tests/modal/conftest.py, max over modes and 5 seeds):
@@ -209,6 +212,17 @@ def _lines_per_bandwidth(f: np.ndarray, f0: np.ndarray, halfw: np.ndarray) -> np
     lo = f0 * np.sqrt(np.clip(1 - halfw, 0, None))
     hi = f0 * np.sqrt(1 + halfw)
     return np.searchsorted(f, hi) - np.searchsorted(f, lo)
+
+
+def _birge(values, stds, mean) -> float:
+    """Birge ratio ``max(1, sqrt(chi2 / (n - 1)))`` of estimates ``values`` with ``stds`` about ``mean``."""
+    x = np.asarray(values, float)
+    s = np.asarray(stds, float)
+    ok = np.isfinite(x) & np.isfinite(s) & (s > 0)
+    if ok.sum() < 2:
+        return 1.0
+    chi2 = float(np.sum(((x[ok] - mean) / s[ok]) ** 2))
+    return max(1.0, float(np.sqrt(chi2 / (ok.sum() - 1))))
 
 
 def _jackknife(omega, z, nu0, d0, viscous, full, n_groups):
@@ -405,6 +419,12 @@ def circle_fit(
             dmp = float(np.sum(wts * [ft["damp"] for _, _, ft in fits]))
             nstd = np.sqrt(np.sum(wts**2 * np.array([ft["nu_std"] for _, _, ft in fits]) ** 2))
             dstd = np.sqrt(np.sum(wts**2 * np.array([ft["damp_std"] for _, _, ft in fits]) ** 2))
+            # the FRFs' estimates of one mode scatter by more than their own stds when an SDOF
+            # circle is biased differently on each (neighbour leakage, residual terms): scale the
+            # combined std by the Birge ratio sqrt(chi2 / (n - 1)) when it exceeds 1 (the PDG scale
+            # factor for inconsistent measurements of one quantity)
+            nstd *= _birge([ft["nu_r"] for _, _, ft in fits], [ft["nu_std"] for _, _, ft in fits], nur)
+            dstd *= _birge([ft["damp"] for _, _, ft in fits], [ft["damp_std"] for _, _, ft in fits], dmp)
             scat[r] = float(np.sum(wts * [ft["scatter"] for _, _, ft in fits]))
             npairs[r] = int(sum(ft["n_pairs"] for _, _, ft in fits))
             if viscous:

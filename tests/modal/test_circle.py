@@ -125,3 +125,15 @@ def test_given_frequencies_and_band():
     tab = circle_fit(frf, band=(150.0, 220.0), f_hz=[181.0])
     assert tab.n_modes == 1 and abs(tab.f_hz[0] / 180.0 - 1) < 1e-3
     assert isinstance(frf, FRF)
+
+
+def test_birge_ratio_scales_only_inconsistent_estimates():
+    """The FRFs' estimates of one mode are combined with the PDG scale factor: 1 when they agree
+    within their stds, sqrt(chi2 / (n - 1)) when they scatter more (hand-computed)."""
+    from ematk.modal.circle import _birge
+
+    assert _birge([1.0, 1.1, 0.9], [0.2, 0.2, 0.2], 1.0) == 1.0  # chi2 = 0.5 < n - 1
+    # chi2 = (1^2 + 1^2 + 0) / ... : values 0, 2, 1 with std 0.5 about 1 -> chi2 = 4 + 4 + 0 = 8, n - 1 = 2
+    assert abs(_birge([0.0, 2.0, 1.0], [0.5, 0.5, 0.5], 1.0) - 2.0) < 1e-12
+    assert _birge([1.0], [0.1], 1.0) == 1.0  # one estimate: nothing to compare
+    assert _birge([1.0, np.nan, 3.0], [1.0, 1.0, np.inf], 1.0) == 1.0  # non-finite ones are left out
