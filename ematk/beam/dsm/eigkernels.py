@@ -214,30 +214,14 @@ def _neg_and_inv(S, r, Si):
     m1 = S[0, 0]
     if m1 < 0:
         neg += 1
-    if r == 1:
-        Si[0, 0] = 1.0 / m1
-        return neg
-    m2 = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
-    if m1 * m2 < 0:
+    m2 = m1
+    if r >= 2:
+        m2 = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
+        if m1 * m2 < 0:
+            neg += 1
+    det = _cinv(S, r, Si)  # the same cofactor inverse; its determinant is the last leading minor
+    if r == 3 and m2 * det < 0:
         neg += 1
-    if r == 2:
-        Si[0, 0] = S[1, 1] / m2
-        Si[0, 1] = -S[0, 1] / m2
-        Si[1, 0] = -S[1, 0] / m2
-        Si[1, 1] = S[0, 0] / m2
-        return neg
-    a, b, c = S[0, 0], S[0, 1], S[0, 2]
-    d, e, f = S[1, 0], S[1, 1], S[1, 2]
-    g, h, i = S[2, 0], S[2, 1], S[2, 2]
-    A = e * i - f * h
-    B = f * g - d * i
-    C = d * h - e * g
-    m3 = a * A + b * B + c * C
-    if m2 * m3 < 0:
-        neg += 1
-    Si[0, 0], Si[0, 1], Si[0, 2] = A / m3, (c * h - b * i) / m3, (b * f - c * e) / m3
-    Si[1, 0], Si[1, 1], Si[1, 2] = B / m3, (a * i - c * g) / m3, (c * d - a * f) / m3
-    Si[2, 0], Si[2, 1], Si[2, 2] = C / m3, (b * g - a * h) / m3, (a * e - b * d) / m3
     return neg
 
 
