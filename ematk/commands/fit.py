@@ -24,6 +24,8 @@ from ._options import (
 
 HELP = "estimate modal parameters from measured FRFs (circle fit, RFP, global RFP, PolyMAX)"
 
+#: ``--method`` choices: :data:`ematk.modal.estimate.ESTIMATORS` (written out: importing ematk.modal loads scipy,
+#: 3 s, for every command; tests/commands check the two are equal)
 METHODS = ("circle", "rfp", "grfp", "polymax", "peak")
 _TEXT_SUFFIXES = (".txt", ".csv", ".dat", ".tsv")
 
@@ -158,28 +160,10 @@ def _window_tau(frf, args: argparse.Namespace) -> float | None:
 
 def fit_table(frf, method: str, band=None, n_modes=None, damping: str = "hysteretic", n_extra: int = 2,
               refine: bool = True):
-    """Run one estimator on an FRF and return its ModalTable (used by ``run``).
+    """The command's estimator call: :func:`ematk.modal.estimate.estimate_modes` (kept for callers of ``fit_table``)."""
+    from ..modal.estimate import estimate_modes
 
-    ``refine``: polymax/rfp/grfp maximum-likelihood pole update and mode selection;
-    circle: ``n_pass=3`` (``False``: 1); peak: no effect.
-    """
-    from .. import modal
-
-    if method == "rfp":
-        if frf.n_out * frf.n_in != 1:
-            raise FitError("rfp fits one FRF: give --response and --reference, or use --method grfp")
-        return modal.rfp(frf, band, n_modes, n_extra=n_extra, damping=damping, refine=refine)
-    if method == "grfp":
-        return modal.global_rfp(frf, band, n_modes, n_extra=n_extra, damping=damping, refine=refine)
-    if method == "circle":
-        return modal.circle_fit(frf, band, n_modes, damping=damping, **({} if refine else {"n_pass": 1}))
-    if method == "peak":
-        return modal.peak_picking(frf, band, n_modes, damping=damping)
-    if method == "polymax":
-        from ..modal.lscf import polymax
-
-        return polymax(frf, band, n_modes=n_modes, damping=damping, refine=refine)
-    raise FitError(f"unknown method {method!r}; choose from {METHODS}")
+    return estimate_modes(frf, method, band, n_modes, damping=damping, n_extra=n_extra, refine=refine)
 
 
 def _write_modes(table, frf, args: argparse.Namespace) -> None:

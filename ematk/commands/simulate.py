@@ -31,8 +31,6 @@ import argparse
 import json
 import os
 
-import numpy as np
-
 from ..errors import DataError
 from ._options import MAX_F_HZ, MAX_SEED, check_float, check_int
 
@@ -105,84 +103,6 @@ def setup_from_args(args: argparse.Namespace):
     return setup.with_changes(**changes) if changes else setup
 
 
-def frf_csv(frf, values: np.ndarray, what: str) -> bytes:
-    """CSV text: ``f_hz`` then per (response, reference) pair either re/im columns or one column."""
-    cols = ["f_hz"]
-    blocks = [frf.f[:, None]]
-    for j, rf in enumerate(frf.reference):
-        for i, rs in enumerate(frf.response):
-            v = values[:, i, j]
-            if np.iscomplexobj(v):
-                cols += [f"{what} {rs}/{rf} re", f"{what} {rs}/{rf} im"]
-                blocks.append(np.column_stack([v.real, v.imag]))
-            else:
-                cols.append(f"{what} {rs}/{rf}")
-                blocks.append(v[:, None])
-    table = np.concatenate(blocks, axis=1)
-    fmt = ",".join(["%.6f"] + ["%.6e"] * (table.shape[1] - 1))
-    body = "\n".join(fmt % tuple(row) for row in table.tolist())
-    return (",".join(cols) + "\n" + body + "\n").encode("ascii")
-
-
-def _round_floats(obj, digits: int = 10):
-    """Round every float of a nested structure to ``digits`` significant digits (stable JSON)."""
-    if isinstance(obj, float):
-        return float(f"{obj:.{digits}g}")
-    if isinstance(obj, dict):
-        return {k: _round_floats(v, digits) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_round_floats(v, digits) for v in obj]
-    return obj
-
-
-def build_measurement_set(seed: int, tau: float | None, f_max: float, setup=None) -> dict:
-    """Simulate and assemble every output (records, FRF, CSV bytes, truth) in memory.
-
-    ``setup`` defaults to :func:`ematk.simulate.measurement_setup` (the committed set).
-    """
-    from ..acquire import estimate_runs, frf_output_records, records_to_runs
-    from ..simulate import measurement_setup, simulate_hammer_test, time_records
-
-    data = simulate_hammer_test(measurement_setup() if setup is None else setup, seed=seed)
-    trecs = time_records(data, note=f"simulated: ematk simulate --seed {seed} (not measured data)")
-    runs = records_to_runs(trecs, "beam_fig4_time.uff")
-    frf, results = estimate_runs(runs, tau=tau, estimator="H1", f_max=f_max, pre_trigger=None)
-    meta = dict(frf.metadata)
-    meta["name"] = "beam_fig4"
-    meta["source"] = "beam_fig4_time.uff"
-    meta["nodes"] = data.nodes
-    # the roving accelerometer loads every response point: a model of the test needs its mass
-    # (written to UFF 58 ID line 4 as sensor_mass_kg=..., read back by ematk.io)
-    meta["accelerometer_mass_kg"] = float(data.setup.accelerometer_mass)
-    frf = frf.replace(metadata=meta)
-    frecs = frf_output_records(frf, date=data.setup.date, name="beam_fig4")
-    truth = data.truth()
-    # model outputs to 9 significant digits: stable against last-bit changes of the solvers
-    for key in ("modes_bare_structure", "split_poles_hz", "supports"):
-        truth[key] = _round_floats(truth[key], 9)
-    truth["frf_processing"] = {
-        "command": f"ematk frf beam_fig4_time.uff -o beam_fig4_frf.uff --window exp:{tau:g} --f-max {f_max:g}"
-        if tau is not None else f"ematk frf beam_fig4_time.uff -o beam_fig4_frf.uff --f-max {f_max:g}",
-        "estimator": "H1",
-        "exponential_tau_s": tau,
-        "added_loss_factor": "2 / (omega_r tau): correct fitted loss factors with "
-        "ematk.acquire.correct_exponential_window(f_hz, eta, tau)",
-        "averages": [r.n_averages for r in results],
-        "rejected": [{"dof": m["responses"][0], "impacts": [d["index"] for d in m["rejected_impacts"]],
-                      "codes": [d["codes"] for d in m["rejected_impacts"]]} for m in meta["runs"]],
-    }
-    return {
-        "data": data,
-        "time_records": trecs,
-        "frf": frf,
-        "frf_records": frecs,
-        "frf_csv": frf_csv(frf, frf.data, "A"),
-        "coherence_csv": frf_csv(frf, frf.coherence, "coherence"),
-        "truth": (json.dumps(truth, indent=2, sort_keys=True) + "\n").encode("utf-8"),
-        "results": results,
-    }
-
-
 def run(args: argparse.Namespace) -> int:
     """Write the measurement set; print a summary (or JSON); return 0."""
     from ..io import atomic_write, file_size, make_dir, write_uff
@@ -194,6 +114,8 @@ def run(args: argparse.Namespace) -> int:
     out = os.fspath(args.out)
     make_dir(out)
     tau = None if args.tau is None or args.tau <= 0 else float(args.tau)
+    from ..simulate_set import build_measurement_set
+
     ms = build_measurement_set(int(args.seed), tau, float(args.f_max), setup)
     write_uff(os.path.join(out, FILES[0]), ms["time_records"], binary=True, byte_order="<")
     write_uff(os.path.join(out, FILES[1]), ms["frf_records"], binary=False)

@@ -66,7 +66,7 @@ from .geometry import (
 from .info import describe_file
 from .mat import read_mat_frf, read_mat_variables
 from .store import load, load_store, register_type, registered_types, save, save_store
-from .text import CSVCoherence, read_csv_coherence, read_csv_frf
+from .text import CSVCoherence, format_csv_frf, read_csv_coherence, read_csv_frf
 from .uff import FUNCTION_TYPES, SUPPORTED_DATASETS, UFFRecord, format_uff, read_uff, write_uff
 from .uff_frf import (
     UFFModes,
@@ -110,6 +110,7 @@ __all__ = [
     "read_csv_frf",
     "read_csv_coherence",
     "CSVCoherence",
+    "format_csv_frf",
     "read_mat_frf",
     "read_mat_variables",
     "save_store",

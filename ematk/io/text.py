@@ -47,7 +47,7 @@ from ..frf import FRF
 from ._errors import InputDataError, check_coherence, check_frequency_axis
 from ._source import open_input
 
-__all__ = ["read_csv_frf", "read_csv_coherence", "CSVCoherence"]
+__all__ = ["read_csv_frf", "read_csv_coherence", "CSVCoherence", "format_csv_frf"]
 
 _NUM = re.compile(r"^\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\s*$")
 _COMPLEX = re.compile(
@@ -511,3 +511,38 @@ def read_csv_coherence(
 
 def _as_list(x) -> list:
     return [x] if isinstance(x, str) else list(x)
+
+
+def format_csv_frf(frf, values: np.ndarray, what: str) -> bytes:
+    """CSV bytes that :func:`read_csv_frf` / :func:`read_csv_coherence` read back.
+
+    Parameters
+    ----------
+    frf : ematk.FRF
+        Gives the frequency axis [Hz] and the DOF labels.
+    values : ndarray, shape (n_f, n_out, n_in)
+        Complex values (an FRF, in the FRF's unit) or real ones (coherence [-]).
+    what : str
+        Column label prefix (``"A"``, ``"coherence"``).
+
+    Returns
+    -------
+    bytes
+        ASCII: a header ``f_hz, WHAT RESP/REF re, WHAT RESP/REF im, ...`` (one
+        column per pair for real values), then one row per line.
+    """
+    cols = ["f_hz"]
+    blocks = [frf.f[:, None]]
+    for j, rf in enumerate(frf.reference):
+        for i, rs in enumerate(frf.response):
+            v = values[:, i, j]
+            if np.iscomplexobj(v):
+                cols += [f"{what} {rs}/{rf} re", f"{what} {rs}/{rf} im"]
+                blocks.append(np.column_stack([v.real, v.imag]))
+            else:
+                cols.append(f"{what} {rs}/{rf}")
+                blocks.append(v[:, None])
+    table = np.concatenate(blocks, axis=1)
+    fmt = ",".join(["%.6f"] + ["%.6e"] * (table.shape[1] - 1))
+    body = "\n".join(fmt % tuple(row) for row in table.tolist())
+    return (",".join(cols) + "\n" + body + "\n").encode("ascii")

@@ -262,16 +262,13 @@ def fit_test_modes(
     refine : bool
         PolyMAX only: nonlinear LSFD refinement and residual passes.
     """
+    from ..modal.estimate import estimate_modes
+
     if method == "polymax":
-        from ..modal import polymax
-
-        table = polymax(frf, band=band, refine=refine)
-        diagram = table.diagram
-        return table, diagram
+        table = estimate_modes(frf, "polymax", band, refine=refine)
+        return table, table.diagram
     if method == "rfp":
-        from ..modal import global_rfp
-
-        return global_rfp(frf, band=band), None
+        return estimate_modes(frf, "grfp", band), None
     raise FitError(f"unknown modal method {method!r} (polymax or rfp)")
 
 

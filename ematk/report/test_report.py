@@ -219,12 +219,11 @@ def _fmt_c(z: complex) -> str:
 
 
 def _fit(test: Any, band: tuple[float, float], method: str, refine: bool, n_modes: int | None):
-    from ..modal import global_rfp, polymax
+    from ..modal.estimate import estimate_modes
 
-    if method == "polymax":
-        table = polymax(test, band=band, n_modes=n_modes, refine=refine)
-        return table, getattr(table, "diagram", None)  # the stabilisation diagram travels with the table
-    return global_rfp(test, band, n_modes, refine=refine), None
+    table = estimate_modes(test, method, band, n_modes, refine=refine)
+    # polymax: the stabilisation diagram travels with the table
+    return table, (getattr(table, "diagram", None) if method == "polymax" else None)
 
 
 def _channel_errors(test: Any, synth: Any) -> np.ndarray:

@@ -11,7 +11,6 @@ import pytest
 
 from ematk import FRF
 from ematk.cli import main
-from ematk.commands.simulate import frf_csv
 from ematk.dof import DOF
 from ematk.errors import DataError, FormatError
 from ematk.io import (
@@ -27,6 +26,7 @@ from ematk.io import (
     write_bytes,
     write_uff,
 )
+from ematk.io import format_csv_frf as frf_csv
 
 F = np.arange(0.0, 40.0, 2.5)
 RESP = ["1Z+", "3Z-", "7X+"]
