@@ -491,6 +491,41 @@ def _estimate_n_modes(prep) -> int:
     return int(n)
 
 
+#: loss factors tried for a start pole seeded at a resonance peak the rational model missed [-]
+_SEED_ETA_GRID = np.array([0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2])
+
+
+def _seed_missed_peaks(prep, lam2: np.ndarray, H: np.ndarray, damping: str) -> np.ndarray:
+    """Start poles at the detected resonance peaks that no pole of the rational model explains.
+
+    The linear RFP at the number of peaks spends its order where the common-pole model
+    fits worst: on measured data each response row is a slightly different system
+    (roving-sensor mass, per-channel pole shifts of a fraction of a bandwidth), and the
+    sharp, high-SNR modes take two roots each (``measurements/beam_fig4_frf.uff``,
+    300-3600 Hz: roots 2059.8/2060.9 and 2837.6/2839.1 Hz, none at the clear peaks at
+    468 and 860 Hz).  A peak of the first CMIF (:func:`ematk.modal.peaks.detect_modes`)
+    with no pole within its half-power bandwidth (or two lines) gets a start pole at the
+    peak line with the loss factor of the best fixed-pole fit over a small grid; the
+    selection's test then decides, as for every start pole.
+    """
+    idx = detect_modes(prep)
+    if idx.size == 0:
+        return lam2
+    spacing = float(np.median(np.diff(prep.f))) if prep.f.size > 1 else 1.0
+    omega, w = prep.omega, prep.weight
+    for k in idx:  # loop over peaks
+        fk = float(prep.f[k])
+        if lam2.size:
+            fr, er = f_eta_from_lambda2(lam2)
+            if np.any(np.abs(fr - fk) <= np.maximum(2 * spacing, np.abs(er) * fr)):
+                continue
+        wk2 = (2 * np.pi * fk) ** 2
+        cands = wk2 * (1 + 1j * _SEED_ETA_GRID)
+        costs = [_fit_cost(np.append(lam2, c), omega, H, w, damping) for c in cands]
+        lam2 = np.append(lam2, cands[int(np.argmin(costs))])
+    return lam2[np.argsort(lam2.real)]
+
+
 #: a refined pole farther than this many of its own (ML) standard deviations from the
 #: linear RFP pole is rejected (the update jumped to another solution); see _ml_update
 MAX_SHIFT_STD = 10.0
@@ -635,6 +670,8 @@ def _rfp_table(
     lam_out = _out_of_band(lam_all, f_lo, f_hi)  # modes outside the band (fixed nuisance poles)
     if refine:
         lam2 = _strongest(lam2, omega, H, w, n_modes, damping)
+        if auto:  # resonance peaks the rational model spent no root on
+            lam2 = _seed_missed_peaks(prep, lam2, H, damping)
     elif lam2.size:
         # no refinement: every physical root the data support (the test of the selection with
         # the poles fixed), at most n_modes when given

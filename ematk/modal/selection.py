@@ -93,6 +93,9 @@ PAIR_BANDWIDTHS = 3.0
 SNR_FLOOR = 3.0
 #: the search of the residual stops after this many candidates in a row failed the test
 MAX_FAILED_ADDS = 2
+#: a residual peak within this many half-power bandwidths of a mode of the model is taken as
+#: that mode's model error when its candidate fails (the failure does not stop the search) [-]
+NEAR_BANDWIDTHS = 10.0
 #: noise std never taken below this fraction of an FRF's RMS (noise-free data) [-]
 REL_NOISE_FLOOR = 1e-7
 #: half-power bandwidths either side of a mode over which the local lack of fit of
@@ -397,9 +400,10 @@ def select_modes(
 
     out, info = fit_clean(lam2, info)
     out, info, drop, snr, sig = drop_loop(out, info)
-    tried: list[float] = []
+    excluded = np.zeros(n_f, bool)  # places whose candidate failed (not tried again until a mode is added)
     failed = added = 0
-    for _ in range(2 * int(max_add) + MAX_FAILED_ADDS):
+    n_trials = 2 * int(max_add) + MAX_FAILED_ADDS + out["lambda2"].size  # one near-mode failure per mode
+    for _ in range(n_trials):
         if failed >= MAX_FAILED_ADDS or added >= int(max_add):
             break
         if n_modes is not None and out["lambda2"].size >= n_modes:
@@ -413,13 +417,29 @@ def select_modes(
         # tests of the drop loop with the residual level of the model that holds it
         sig_s = np.minimum(sig, pb.sigma_robust(r))
         p = 2.0 * np.sum(np.abs(r / sig_s[None]) ** 2, axis=1)
-        for ft in tried:  # do not retry a place that failed
-            p[np.abs(pb.f - ft) <= 2 * spacing] = 0.0
+        p[excluded] = 0.0  # do not retry a place that failed
         j = int(np.argmax(p))
         if p[j] <= thr_add:
             break
         fc = float(pb.f[j])
-        tried.append(fc)
+        # the residual feature the candidate stands for: the run of lines around it within a
+        # decade of its peak power (and above the search level), at least two lines either side
+        hi = (p > max(thr_add, 0.1 * p[j])).astype(np.int8)
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], hi, [0]])))
+        run_lo, run_hi = edges[::2], edges[1::2]
+        k = int(np.searchsorted(run_hi, j, side="right"))
+        place = np.abs(pb.f - fc) <= 2 * spacing
+        if k < run_lo.size and run_lo[k] <= j < run_hi[k]:
+            place[run_lo[k]:run_hi[k]] = True
+        excluded |= place
+        fm, em = _f_eta(l2)
+        # within NEAR_BANDWIDTHS half-power bandwidths of a mode of the model, a residual peak is
+        # most often that mode's own model error (measured data: per-response pole shifts of a
+        # roving sensor leave several lobes of high-SNR residual around a sharp mode); a failure
+        # there gives up that mode's neighbourhood (one trial per mode) and is no evidence that
+        # the residual elsewhere holds no further mode (it does not count towards MAX_FAILED_ADDS)
+        zone = np.maximum(NEAR_BANDWIDTHS * em * fm, 2 * spacing)
+        near_m = np.flatnonzero(np.abs(fm - fc) <= zone)
         wc2 = (2 * np.pi * fc) ** 2
         # loss factor of the candidate: best linear fit over a small grid
         costs = [float(np.sum(np.abs(pb.resid(np.append(l2, wc2 * (1 + 1j * e)))[1] / sig_s[None]) ** 2))
@@ -436,12 +456,17 @@ def select_modes(
         except (FitError, np.linalg.LinAlgError, ValueError):
             res_n = None
         if res_n is None or not better(res_n[0], out, sig):
-            failed += 1
+            if near_m.size:
+                m_n = int(near_m[np.argmin(np.abs(fm[near_m] - fc))])
+                excluded |= np.abs(pb.f - fm[m_n]) <= zone[m_n]
+            else:
+                failed += 1
             continue  # the new mode did not survive or did not help: keep the previous model
         out_n, inf_n, drop_n, snr_n, sig_n = res_n
         failed = 0
-        added += 1
-        tried = []  # the model changed: places that failed before may now succeed
+        if out_n["lambda2"].size > l2.size:
+            added += 1
+            excluded[:] = False  # the model changed: places that failed before may now succeed
         out, info, drop, snr, sig = out_n, inf_n, drop_n, snr_n, sig_n
     # split test: could a mode be an unresolved pair?  Replace it by two poles half
     # a bandwidth either side (linear fit); a significant gain -> ML fit of the split,
