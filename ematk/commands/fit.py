@@ -226,15 +226,19 @@ def run(args: argparse.Namespace) -> int:
     if tau is not None:
         from ..modal.window import correct_table
 
+        table_w = table
         with np.errstate(invalid="ignore"):  # a wrong tau gives NaN frequencies: reported below, not warned
             table = correct_table(table, tau)
         bad = ~(np.isfinite(table.f_hz) & (table.eta >= 0))
         if table.n_modes and bad.any():
+            from ..modal.window import overcorrected_modes
+
             where = "--window-tau" if getattr(args, "window_tau", None) is not None else "the file's window metadata"
             raise DataError(
                 f"{args.file}: the exponential window tau = {tau:g} s ({where}) removes more damping than the fit "
-                f"found in {int(bad.sum())} of {table.n_modes} modes (corrected loss factor < 0): these FRFs "
-                "cannot have been estimated with that window; check the value, or use --no-window-correction")
+                f"found in {int(bad.sum())} of {table.n_modes} modes (corrected loss factor < 0: "
+                f"{overcorrected_modes(table_w, tau)}): a split or invented pole (try the default refined fit), "
+                "or FRFs not estimated with that window (check the value, or use --no-window-correction)")
     if getattr(args, "modes_out", None):
         _write_modes(table, frf, args)
     records = table.to_records()

@@ -595,7 +595,7 @@ def _input_kind(prep) -> np.ndarray:
 
 
 def _auto_select(prep, lam2: np.ndarray, damping: str, lower: bool, n_modes: int | None = None,
-                 fixed: np.ndarray | None = None):
+                 fixed: np.ndarray | None = None, peak_hz: np.ndarray | None = None):
     """Automatic mode selection (:func:`ematk.modal.selection.select_modes`) from the linear RFP poles.
 
     Runs on the FRFs in their input kind (white noise).  Returns ``(lambda2,
@@ -608,7 +608,7 @@ def _auto_select(prep, lam2: np.ndarray, damping: str, lower: bool, n_modes: int
     try:
         out, info = select_modes(prep.f, _input_kind(prep), prep.original_kind, lam2, damping=damping,
                                  lower_residual=lower, upper_residual=True, n_modes=n_modes,
-                                 fixed_lambda2=fixed)
+                                 fixed_lambda2=fixed, peak_hz=peak_hz)
     except (np.linalg.LinAlgError, ValueError):
         return None
     order = np.argsort(out["lambda2"].real)
@@ -694,7 +694,8 @@ def _rfp_table(
     eta_std = np.full(lam2.size, np.nan)
     sel_info: dict = {}
     if refine:
-        sel = _auto_select(prep, lam2, damping, lower, None if auto else n_modes, lam_out)
+        peak_hz = prep.f[detect_modes(prep)] if auto else None
+        sel = _auto_select(prep, lam2, damping, lower, None if auto else n_modes, lam_out, peak_hz)
         if sel is not None:
             lam2, f_std, eta_std, sel_info = sel
             lam_lin = _match(lam2, lam_lin)

@@ -255,6 +255,7 @@ def select_modes(
     n_modes: int | None = None,
     info: dict | None = None,
     fixed_lambda2: np.ndarray | None = None,
+    peak_hz: np.ndarray | None = None,
 ) -> tuple[dict[str, Any], dict[str, list]]:
     """Mode selection with ML poles and calibrated standard deviations (module docstring).
 
@@ -288,6 +289,10 @@ def select_modes(
         Poles kept fixed in every fit, with free residues, never tested nor
         reported (e.g. the roots of a rational model outside the band, which
         model the modes there) [rad^2/s^2].
+    peak_hz : ndarray, optional
+        Lines of detected resonance peaks [Hz] (e.g. of the CMIF): a peak that no
+        pole of the model explains (none within its half-power bandwidth or two
+        lines) is tried as a candidate before the largest residual.
 
     Returns
     -------
@@ -400,9 +405,10 @@ def select_modes(
 
     out, info = fit_clean(lam2, info)
     out, info, drop, snr, sig = drop_loop(out, info)
+    peaks = np.sort(np.asarray([] if peak_hz is None else peak_hz, float).reshape(-1))
     excluded = np.zeros(n_f, bool)  # places whose candidate failed (not tried again until a mode is added)
     failed = added = 0
-    n_trials = 2 * int(max_add) + MAX_FAILED_ADDS + out["lambda2"].size  # one near-mode failure per mode
+    n_trials = 2 * int(max_add) + MAX_FAILED_ADDS + peaks.size
     for _ in range(n_trials):
         if failed >= MAX_FAILED_ADDS or added >= int(max_add):
             break
@@ -419,8 +425,19 @@ def select_modes(
         p = 2.0 * np.sum(np.abs(r / sig_s[None]) ** 2, axis=1)
         p[excluded] = 0.0  # do not retry a place that failed
         j = int(np.argmax(p))
-        if p[j] <= thr_add:
+        # a detected resonance peak that no pole explains (e.g. its start pole moved to a
+        # neighbour in the ML fit) is tried first: it is evidence of a mode wherever the
+        # residual level (model error elsewhere) leaves it
+        fm, em = _f_eta(l2)
+        for fk in peaks:
+            k = int(np.argmin(np.abs(pb.f - fk)))
+            if excluded[k] or np.any(np.abs(fm - fk) <= np.maximum(2 * spacing, em * fm)):
+                continue
+            j = k
             break
+        else:
+            if p[j] <= thr_add:
+                break
         fc = float(pb.f[j])
         # the residual feature the candidate stands for: the run of lines around it within a
         # decade of its peak power (and above the search level), at least two lines either side
@@ -459,8 +476,7 @@ def select_modes(
             if near_m.size:
                 m_n = int(near_m[np.argmin(np.abs(fm[near_m] - fc))])
                 excluded |= np.abs(pb.f - fm[m_n]) <= zone[m_n]
-            else:
-                failed += 1
+            failed += 1
             continue  # the new mode did not survive or did not help: keep the previous model
         out_n, inf_n, drop_n, snr_n, sig_n = res_n
         failed = 0

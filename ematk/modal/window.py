@@ -22,7 +22,7 @@ from ..windows import check_tau, correct_exponential_window, window_tau_from_met
 from .poles import omega_pole_from_lambda2
 from .table import ModalTable
 
-__all__ = ["window_tau_from_metadata", "correct_table"]
+__all__ = ["window_tau_from_metadata", "correct_table", "overcorrected_modes"]
 
 # window_tau_from_metadata and the tau check live in ematk.windows (shared with acquire, the models and io)
 
@@ -94,3 +94,39 @@ def correct_table(table: ModalTable, tau: float) -> ModalTable:
         shapes=table.shapes,
         extra=extra,
     )
+
+
+def overcorrected_modes(table: ModalTable, tau: float) -> str:
+    """Which modes of a windowed fit have less damping than the window adds, and why (text).
+
+    For each mode whose corrected loss factor (:func:`correct_table`) is negative or NaN:
+    its frequency, the fitted loss factor against the window's ``2 / (omega_r tau)`` (with
+    the fitted ``eta_std``), and, when another mode lies within one half-power bandwidth,
+    that neighbour: two poles that close with high SNR are most often one mode the fit
+    split in two (model error, e.g. per-response pole shifts of a roving sensor), the
+    damping shared between them.  Empty when every mode corrects to ``eta >= 0``.
+
+    Parameters
+    ----------
+    table : ModalTable
+        Table identified from exponentially windowed FRFs.
+    tau : float
+        Window time constant [s].
+    """
+    tau = check_tau(tau, "tau")
+    f_w, eta_w, eta_sd = np.asarray(table.f_hz), np.asarray(table.eta), np.asarray(table.eta_std)
+    with np.errstate(invalid="ignore"):
+        _, eta_c = correct_exponential_window(f_w, eta_w, tau)
+    bad = np.flatnonzero(~(np.isfinite(eta_c) & (eta_c >= 0)))
+    parts = []
+    for i in bad:  # loop over the few failing modes
+        eta_win = 2.0 / (2 * np.pi * f_w[i] * tau)
+        txt = f"{f_w[i]:.2f} Hz: fitted eta {eta_w[i]:.3g} (std {eta_sd[i]:.2g}) < the window's {eta_win:.3g}"
+        d = np.abs(f_w - f_w[i])
+        d[i] = np.inf
+        j = int(np.argmin(d)) if f_w.size > 1 else -1
+        if j >= 0 and d[j] < max(eta_w[i] * f_w[i], eta_w[j] * f_w[j]):
+            txt += (f", {d[j]:.2f} Hz from the mode at {f_w[j]:.2f} Hz (within one half-power bandwidth: "
+                    "probably one mode split in two by the fit)")
+        parts.append(txt)
+    return "; ".join(parts)
