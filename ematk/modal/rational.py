@@ -27,7 +27,9 @@ is weighted by ``|omega|^{2p}`` so that it minimises the residual of the
 input kind.  Grids need not start at 0 Hz nor be uniform.
 
 Mode selection (``refine=True``, default): the linear RFP at the number of
-peaks (or at an explicit ``n_modes``) gives the starting poles of
+peaks (or at an explicit ``n_modes``), plus a start pole at every detected
+peak that no root of it explains (:func:`_seed_missed_peaks`; on measured
+data the linear RFP spends roots on the model error of sharp modes), gives the starting poles of
 :func:`ematk.modal.selection.select_modes` (maximum-likelihood fit, modes
 added where the whitened residual peaks, split test for merged pairs,
 likelihood-ratio / modal-SNR test of every mode -- the rule shared with

@@ -24,10 +24,32 @@ modes the data support, with one rule for all methods:
    the best of a small grid, then all poles re-fitted by ML) and kept when
    it passes the test of step 4 (a cheap screen first: the test with all
    poles fixed).  Places that failed are not tried again until a mode has
-   been added.  Repeated until no line stands out, ``max_add`` modes were
-   added or ``MAX_FAILED_ADDS = 2`` candidates in a row failed (model error
-   of measured data also peaks in the residual).  This finds modes masked
-   by stronger ones.
+   been added: the run of lines around the candidate within a decade of its
+   residual power, and, when the candidate lies within ``NEAR_BANDWIDTHS =
+   10`` half-power bandwidths of a mode of the model, that mode's whole
+   neighbourhood (there the residual is most often the mode's own model
+   error: on measured data with a roving sensor each response is a slightly
+   different system, and a sharp high-SNR mode leaves several lobes of
+   residual that would otherwise be tried one after the other).  Detected
+   resonance peaks (``peak_hz``, e.g. the CMIF peaks of rfp/grfp) that no
+   pole explains (none within its half-power bandwidth or two lines) are
+   tried before the largest residual.  A candidate whose fit leaves two
+   modes closer than half a half-power bandwidth (of the wider) failed: a
+   split of one mode by model error (measured: PolyMAX on beam_fig4 1-1000 Hz
+   added 465.6 Hz next to 468.1 Hz, eta 0.034), the rule of
+   :func:`fixed_pole_selection`.  Repeated until no line stands out
+   and no peak is left, ``max_add`` modes were added or ``MAX_FAILED_ADDS =
+   2`` candidates in a row failed (model error of measured data also peaks
+   in the residual).  This finds modes masked by stronger ones.
+
+   Measured on ``measurements/beam_fig4_frf.uff`` (5 accelerances, 4 g roving
+   sensor): the residual level ``sigma_j`` of the driving point is 4.4 (300-3600
+   Hz fit) against a median estimate of 0.65 and an H1 coherence floor of
+   0.03 (rms, complex std): the model error of the common-pole model, not the
+   noise.  The true modes the search had not reached still passed the test of
+   step 4 with that level by far (468 / 860 Hz: ``delta_chi2`` 175 / 819 times
+   the threshold, SNR 77 / 206): what lost them were the start poles and the
+   stop rule, not the test.
 4. **Drop what the data do not support.**  For each mode the likelihood
    ratio of the model with and without it (other poles fixed, residues
    re-fitted), ``delta_chi2 = (RSS_without - RSS_with)`` of the data
@@ -396,6 +418,13 @@ def select_modes(
     def rss(l2, sig_ref):
         return float(np.sum(_solve(pb.basis.build(l2), pb.whitened(sig_ref))[1] ** 2))
 
+    def distinct(l2) -> bool:
+        """Every two modes at least half a half-power bandwidth apart (of the wider one)."""
+        fm, em = _f_eta(l2)
+        d = np.abs(fm[:, None] - fm[None, :])
+        np.fill_diagonal(d, np.inf)
+        return not np.any(d < 0.5 * np.maximum((em * fm)[:, None], (em * fm)[None, :]))
+
     def better(out_new, out_old, sig_ref) -> bool:
         """A trial is kept when it has more modes, or as many and a significantly better fit."""
         n_new, n_old = out_new["lambda2"].size, out_old["lambda2"].size
@@ -472,6 +501,8 @@ def select_modes(
             res_n = drop_loop(out_n, inf_n, guard=1, sig0=sig)
         except (FitError, np.linalg.LinAlgError, ValueError):
             res_n = None
+        if res_n is not None and not distinct(res_n[0]["lambda2"]):
+            res_n = None  # the new mode split an old one (model error), as in fixed_pole_selection
         if res_n is None or not better(res_n[0], out, sig):
             if near_m.size:
                 m_n = int(near_m[np.argmin(np.abs(fm[near_m] - fc))])

@@ -14,11 +14,12 @@ and 3723 Hz (outside the band).
 
 Tolerances:
 
-* f within 1 %: the 4 g sensor lowers the frequencies by at most ~0.1 % (measured -0.03 to
-  -0.06 % at the sharp modes); the heavily damped, overlapping 197.5 / 261.9 Hz pair
-  (half-power bandwidths 33 and 35 Hz, 64 Hz apart) moves up to 0.7 % between estimators.
-* eta within 15 % of ``eta_true + 2 / (omega tau)`` (the window's added damping, exact): the
-  per-response model error biases the loss factors of the overlapping pair by up to 6 %.
+* f within 1 %: the 4 g sensor (0.04 % of the beam's 9.3 kg) shifts the frequencies by about
+  0.1 % at most (measured on this file: -0.16 to +0.04 %); the heavily damped, overlapping
+  197.5 / 261.9 Hz pair (half-power bandwidths 33 and 35 Hz, 64 Hz apart) is biased by up to
+  0.7 % (measured +0.66 % at 263.6 Hz, as PolyMAX).
+* eta within 15 % of ``eta_true + 2 / (omega tau)`` (the window's added damping, exact):
+  measured -5.3 to +5.8 % (per-response model error of the common-pole model).
 * No reported mode that is not a true mode (each within 1 % of a distinct true mode), and the
   window correction leaves every loss factor positive (``ematk fit`` refuses the table otherwise).
 """
