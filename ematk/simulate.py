@@ -222,6 +222,12 @@ class HammerTestSetup:
         solver :mod:`ematk.virtual_beam` (any theory and law) with the
         numerical Laplace transient :func:`damped_response`; ``"auto"`` picks
         ``"exact"`` when it applies.
+    accelerometer_dofs : {"measured", "translational"}
+        How the roving accelerometer's mass loads its point: ``"measured"``
+        (default) in the measured direction only; ``"translational"`` as the
+        rigid body it is, in ``u`` and ``w`` (2x2 driving-point block; the
+        continuous engine only).  An accelerometer on the beam's end face
+        measuring ``X`` then also loads the tip in bending.
     """
 
     kbar: float = 45.0
@@ -256,6 +262,7 @@ class HammerTestSetup:
     support_law: dict | None = None
     support_offsets: tuple[float, float] = (0.0, 0.0)
     engine: str = "auto"
+    accelerometer_dofs: str = "measured"
 
     def __post_init__(self) -> None:
         if self.tip not in TIP_DURATION_S:
@@ -284,6 +291,10 @@ class HammerTestSetup:
         object.__setattr__(self, "support_offsets", off)
         if self.engine not in ("auto", "exact", "continuous"):
             raise DataError(f"engine must be 'auto', 'exact' or 'continuous', got {self.engine!r}")
+        if self.accelerometer_dofs not in ("measured", "translational"):
+            raise DataError(f"accelerometer_dofs must be 'measured' or 'translational', got {self.accelerometer_dofs!r}")
+        if self.accelerometer_dofs == "translational" and self.resolved_engine == "exact":
+            raise DataError("accelerometer_dofs='translational' needs the continuous engine (engine='continuous')")
         if self.engine == "exact" and (self.theory != "euler" or self.support_law is not None):
             raise DataError("engine 'exact' needs theory='euler' and hysteretic supports (support_law=None); "
                             "use engine='continuous'")
@@ -568,12 +579,26 @@ def continuous_accelerances(setup: HammerTestSetup, omega: Any, m_a: float, mask
     cb = setup.continuous_model()
     xs = [p.x for p in setup.points]
     dirs = [p.direction for p in setup.points]
-    X = cb.receptance(w, [setup.x_force] + xs, ["w"] + dirs, xs, dirs)
-    acc = -(w**2)[:, None, None] * X
-    a_j0 = acc[:, :, 0]
-    if m_a > 0:
-        a_jj = np.stack([acc[:, j, 1 + j] for j in range(len(xs))], axis=1)
-        a_j0 = a_j0 / (1.0 + m_a * a_jj)
+    if m_a > 0 and setup.accelerometer_dofs == "translational":
+        # the rigid mass loads u and w of its point: a_p = (I + m A_pp)^-1 A_p0 per point (2x2 per line)
+        n = len(xs)
+        X = cb.receptance(w, [setup.x_force] + xs + xs, ["w"] + ["u"] * n + ["w"] * n, xs + xs, ["u"] * n + ["w"] * n)
+        acc = -(w**2)[:, None, None] * X
+        j = np.arange(n)
+        A0 = np.stack([acc[:, j, 0], acc[:, n + j, 0]], axis=-1)  # (n_w, n, 2) [u, w]
+        App = np.empty((w.size, n, 2, 2), complex)
+        for a in range(2):
+            for b in range(2):
+                App[:, :, a, b] = acc[:, a * n + j, 1 + b * n + j]
+        ap = np.linalg.solve(np.eye(2) + m_a * App, A0[..., None])[..., 0]
+        a_j0 = np.where(np.array(dirs) == "u", ap[..., 0], ap[..., 1])
+    else:
+        X = cb.receptance(w, [setup.x_force] + xs, ["w"] + dirs, xs, dirs)
+        acc = -(w**2)[:, None, None] * X
+        a_j0 = acc[:, :, 0]
+        if m_a > 0:
+            a_jj = np.stack([acc[:, j, 1 + j] for j in range(len(xs))], axis=1)
+            a_j0 = a_j0 / (1.0 + m_a * a_jj)
     out = np.zeros((omega.size, len(xs)), complex)
     out[sel] = a_j0
     return out

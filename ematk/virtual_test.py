@@ -88,6 +88,7 @@ def virtual_fig4_frf(
     tau: float = 0.2,
     f_max: float = 3600.0,
     faults: bool = False,
+    accelerometer_dofs: str = "measured",
 ) -> Any:
     """The averaged Fig. 4 FRF (5 channels, 0-``f_max`` Hz in 1 Hz lines) of one virtual test.
 
@@ -120,6 +121,9 @@ def virtual_fig4_frf(
     faults : bool
         Plant a double hit and an overload per point (the gates reject
         them; 8 averages either way).
+    accelerometer_dofs : {"measured", "translational"}
+        The sensor mass loads the measured direction only, or ``u`` and ``w``
+        of its point (a rigid body; :class:`ematk.simulate.HammerTestSetup`).
 
     Returns
     -------
@@ -140,7 +144,7 @@ def virtual_fig4_frf(
         support_offsets=tuple(float(v) for v in offsets_m), accelerometer_mass=float(sensor_mass_kg),
         force_noise=1e-4 * noise, response_noise=2e-4 * noise, n_impacts=n_impacts,
         double_hits=1 if faults else 0, overloads=1 if faults else 0,
-        engine="continuous")
+        engine="continuous", accelerometer_dofs=str(accelerometer_dofs))
     data = simulate_hammer_test(setup, seed=int(seed))
     runs = records_to_runs(time_records(data), "virtual_fig4")
     frf, _ = estimate_runs(runs, tau=tau, estimator="H1", f_max=f_max, pre_trigger=None)

@@ -29,6 +29,18 @@ Law choice: every candidate is fitted on the same lines; its score is the
 Bayesian information criterion ``BIC = chi2 + n_params ln(n_values)`` on the
 floor-weighted chi-square; the smallest wins (every score is reported).
 
+Accelerometer loading: the roving sensor's mass loads its point in the
+measured direction (the usual model) or, being a rigid body, in ``u`` and
+``w``.  The two differ by order one on an axial channel at the beam's end
+above 1 kHz (7X+ of Fig. 4: its sensor also loads the tip in bending) and
+by < 0.05 % rms on the bending channels.  ``accelerometer_dofs="auto"``
+evaluates both at the chosen law's optimum (two model evaluations) and keeps
+the measured-direction one unless the other lowers the chi-square by more
+than :data:`LOADING_DELTA_CHI2`; the polish refits with the one chosen.
+Measured on the continuous-beam virtual test: rigid-body data gave chi2
+9.2e5 (measured-direction) against 6.2e5 at the candidate optimum and an
+adequate fit after the polish; measured-direction data 2.7e3 against 1.2e6.
+
 Errors: the cluster-robust sandwich covariance over blocks of contiguous
 lines (:mod:`ematk.update.covariance`), never below the noise-floor one;
 propagated to the support curve.
@@ -52,14 +64,26 @@ from .covariance import model_error_covariance
 from .diagnostics import UpdateWarning
 from .fit import _band_mask
 from .fit import update as _fit_update
-from .isolator import LAW_NAMES, LAW_PARAMS, POSITION_RANGE_M, THEORY_NAMES, IsolatorBuilder, select_lines
+from .isolator import (
+    ACCELEROMETER_DOFS,
+    LAW_NAMES,
+    LAW_PARAMS,
+    POSITION_RANGE_M,
+    THEORY_NAMES,
+    IsolatorBuilder,
+    select_lines,
+)
 
-__all__ = ["identify_supports", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES"]
+__all__ = ["identify_supports", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES", "LOADING_DELTA_CHI2"]
 
 #: The multi-start searches kbar within this factor of the rigid-body start (the physical basin).
 BASIN_FACTOR = 10.0
 #: Default line budget of the fit (:func:`ematk.update.isolator.select_lines`).
 N_FIT_LINES = 600
+#: ``accelerometer_dofs="auto"`` switches from the measured-direction loading to the rigid-body one only
+#: when that lowers the floor-weighted chi-square by more than this (same number of parameters: a
+#: likelihood ratio of e^5, strong evidence).
+LOADING_DELTA_CHI2 = 10.0
 #: Values of ``support_law``.
 SUPPORT_LAW_CHOICES = ("auto",) + LAW_NAMES
 
@@ -100,6 +124,11 @@ class IsolatorResult:
     model_error_stderr : dict or None
         ``{name: sqrt(M_ii)}`` of the band-split model-error term included in
         ``params``' errors and the curve bands (None when it is zero or not estimated).
+    accelerometer_dofs : str
+        How the model's accelerometer mass loads its point (``"measured"`` or ``"translational"``).
+    accelerometer_check : dict or None
+        ``accelerometer_dofs="auto"``: the chi-square of each loading at the chosen law's optimum
+        (``{"measured": chi2, "translational": chi2, "chosen": name}``).
     wall_time : float
         [s]
     """
@@ -123,6 +152,8 @@ class IsolatorResult:
     wall_time: float
     warnings: list[str] = field(default_factory=list)
     model_error_stderr: dict[str, float] | None = None
+    accelerometer_dofs: str = "measured"
+    accelerometer_check: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The identification keys of the ``ematk update --json`` object (JSON-ready apart from NaN)."""
@@ -146,6 +177,8 @@ class IsolatorResult:
             "chi2_reduced": float(self.update.chi2_reduced),
             "chi2_dof": int(self.update.chi2_dof),
             "chi2_bands": self.update.chi2_bands,
+            "accelerometer_dofs": self.accelerometer_dofs,
+            "accelerometer_check": self.accelerometer_check,
         }
 
     def to_json_dict(self) -> dict[str, Any]:
@@ -159,6 +192,10 @@ class IsolatorResult:
             reasons = (self.adequacy or {}).get("reasons") or []
             lines.append("WARNING: model not adequate for these data" + (f": {reasons[0]}" if reasons else ""))
         lines.append(f"beam theory: {self.beam_theory}; support law: {self.support_law}")
+        chk = self.accelerometer_check
+        if chk and chk.get("chosen") == "translational":
+            lines.append(f"accelerometer mass: a rigid body on u and w (chi2 {chk['translational']:.6g}, against "
+                         f"{chk['measured']:.6g} with the measured direction only)")
         if len(self.law_scores) > 1:
             lines.append("law comparison (BIC = chi2 + n_params ln n_values; smallest chosen):")
             for s in self.law_scores:
@@ -260,6 +297,34 @@ def _fallback_curves(builder, law, law_cov, vec_names, f_lo, f_hi):
                          "k_t_n_per_m": float(k), "eta": float(yc[1, i]),
                          "eta_ci95": [float(yc[1, i] - 1.96 * sdc[1, i]), float(yc[1, i] + 1.96 * sdc[1, i])]})
     return curve, rows
+
+
+def _loading_check(b: IsolatorBuilder, values: Mapping[str, float], frf: FRF, bmask: np.ndarray,
+                   lines: np.ndarray, leakage: bool) -> dict[str, Any]:
+    """Chi-square of both accelerometer loadings at ``values`` on the fitted lines, and the one chosen.
+
+    The floor of the fit (:func:`~ematk.update.noise.noise_floor`, plus the window's finite-record
+    bias when ``leakage``); one model evaluation per loading.
+    """
+    from .noise import averages_from_metadata, leakage_relative, leakage_variance, noise_floor
+
+    d = np.asarray(frf.data)[bmask]
+    coh = None if frf.coherence is None else np.broadcast_to(np.asarray(frf.coherence), frf.shape)[bmask]
+    var = noise_floor(d, coh, averages_from_metadata(frf.metadata)).var
+    if leakage:
+        eps = leakage_relative(np.asarray(frf.f)[bmask], b.window_tau)
+        if eps > 0:
+            var = var + leakage_variance(d, eps)
+    f_fit = np.asarray(frf.f)[bmask][lines]
+    d_fit, v_fit = d[lines], np.broadcast_to(var, d.shape)[lines]
+    out: dict[str, Any] = {}
+    for dofs in ACCELEROMETER_DOFS:
+        h = b.with_accelerometer_dofs(dofs)(values, f_fit)
+        r2 = np.abs(h - d_fit) ** 2 / v_fit  # Re and Im components, each of variance v
+        out[dofs] = float(np.sum(r2[np.isfinite(r2)]))
+    out["chosen"] = ("translational" if out["translational"] < out["measured"] - LOADING_DELTA_CHI2
+                     else "measured")
+    return out
 
 
 def band_centre(f: np.ndarray, data: np.ndarray) -> float:
@@ -402,6 +467,7 @@ def identify_supports(
     max_nfev_per_param: int = 25,
     beam: Any = None,
     model_error_term: bool = True,
+    accelerometer_dofs: str = "auto",
 ) -> IsolatorResult:
     """Identify the supports of the beam from one measured FRF (see the module notes).
 
@@ -455,6 +521,14 @@ def identify_supports(
         Evaluation limit of each law's polish, per parameter (+1).
     beam : ematk.beam.Beam, optional
         The beam (default :meth:`ematk.beam.Beam.paper`).
+    accelerometer_dofs : {"auto", "measured", "translational"}
+        How the roving accelerometer's mass loads its point in the model: the
+        measured direction only, or ``u`` and ``w`` (the rigid body it is;
+        it matters for an axial channel at the beam's end, whose sensor also
+        loads the tip in bending).  ``"auto"`` (default): the measured
+        direction, switched to ``"translational"`` when that lowers the
+        chi-square at the chosen law's optimum by more than
+        :data:`LOADING_DELTA_CHI2` (the polish then refits with it).
     model_error_term : bool
         Add the band-split model-error covariance
         (:func:`~ematk.update.covariance.model_error_covariance`) to the stated
@@ -485,11 +559,15 @@ def identify_supports(
         unknown = sorted(set(vary) - known)
         if unknown:
             raise UpdateError(f"unknown parameter(s) {unknown} to vary (known: {', '.join(sorted(known))})")
+    if accelerometer_dofs not in ("auto",) + ACCELEROMETER_DOFS:
+        raise UpdateError(f"accelerometer_dofs must be one of auto, {', '.join(ACCELEROMETER_DOFS)}, "
+                          f"got {accelerometer_dofs!r}")
     if "hysteretic" in laws:  # the hysteretic fit starts the others
         laws = ["hysteretic"] + [c for c in laws if c != "hysteretic"]
     xs = tuple(x_supports) if x_supports is not None else fig4_supports(float(Beam.paper().L))
     kw: dict[str, Any] = {"theta_deg": theta_deg, "x_supports": xs, "theory": theory, "law": laws[0],
-                          "position_range": 0.0 if fixed_positions else position_range}
+                          "position_range": 0.0 if fixed_positions else position_range,
+                          "accelerometer_dofs": "measured" if accelerometer_dofs == "auto" else accelerometer_dofs}
     if n_elements is not None:
         kw["n_elements"] = int(n_elements)
     if beam is not None:
@@ -562,6 +640,12 @@ def identify_supports(
         order = sorted(scores, key=lambda s: s["bic"] if np.isfinite(s["bic"]) else np.inf)
         viable = [s for s in order if not s["dropped"]]
         best = viable[0] if viable else order[0]
+        loading = None
+        if accelerometer_dofs == "auto" and builder.accelerometer_mass > 0:
+            loading = _loading_check(builders[best["law"]], fits[best["law"]].values, frf, bmask, lines,
+                                     leakage=bool(common.get("leakage_floor")))
+            if loading["chosen"] != "measured":
+                builders = {k: v.with_accelerometer_dofs(loading["chosen"]) for k, v in builders.items()}
         while True:
             law = best["law"]
             b = builders[law]
@@ -625,7 +709,7 @@ def identify_supports(
         law_vector_names=list(vec_names), x_supports_m=x_sup, params=params, stderr_kind=stderr_kind,
         law_scores=scores, support_curve=curve, iso10846=rows, adequate=r.adequate, adequacy=r.adequacy,
         fit_lines=int(lines.sum()), wall_time=time.perf_counter() - t0, warnings=wmsgs,
-        model_error_stderr=model_error,
+        model_error_stderr=model_error, accelerometer_dofs=b.accelerometer_dofs, accelerometer_check=loading,
     )
 
 

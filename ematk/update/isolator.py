@@ -51,12 +51,16 @@ if TYPE_CHECKING:  # pragma: no cover
     import lmfit
 
 __all__ = ["IsolatorBuilder", "LAW_NAMES", "THEORY_NAMES", "POSITION_RANGE_M", "LAW_PARAMS", "model_frf",
+           "ACCELEROMETER_DOFS",
            "exact_applies", "select_lines", "FE_ELEMENTS_TIMOSHENKO"]
 
 #: Support laws the builder fits (the ``auto`` candidates of :func:`ematk.update.identify_supports`).
 LAW_NAMES = ("hysteretic", "viscous", "fractional")
 #: Beam theories.
 THEORY_NAMES = ("timoshenko", "euler")
+#: How the roving accelerometer's mass loads its point (:func:`ematk.beam.exact_loaded_frf_array`):
+#: the measured direction only, or ``u`` and ``w`` (the rigid body it is).
+ACCELEROMETER_DOFS = ("measured", "translational")
 #: Default half-width [m] of the fitted range of each support position around the declared one.
 POSITION_RANGE_M = 0.005
 #: FE elements of the FE fallback with Timoshenko theory (the IIE element converges as h^2 in shear).
@@ -99,13 +103,15 @@ def exact_applies(system) -> bool:
 
 def model_frf(system, f: np.ndarray, x_force: np.ndarray, x_response: np.ndarray, force_dir: Sequence[str],
               response_dir: Sequence[str], kind: str, window_tau: float | None, accelerometer_mass: float,
-              n_elements: int) -> np.ndarray:
+              n_elements: int, accelerometer_dofs: str = "measured") -> np.ndarray:
     """Model FRF ``(n_f, n_out, n_in)`` with the roving-accelerometer mass at each response point.
 
     The one place that chooses the solver: exact when it accepts ``system``,
     else FE with ``n_elements`` elements (one solve for the FRF and the
     driving points of the mass loading: the response points are added as
-    inputs, and only the diagonal of that block is used).
+    inputs, and only the diagonal of that block is used).  ``accelerometer_dofs``
+    (:data:`ACCELEROMETER_DOFS`): the mass in the measured direction only, or in
+    ``u`` and ``w`` of its point (exact solver only).
     """
     from ..beam import exact_loaded_frf_array
     from ..beam.fe import fe_frf_array
@@ -115,8 +121,10 @@ def model_frf(system, f: np.ndarray, x_force: np.ndarray, x_response: np.ndarray
         with single_blas_thread():
             return np.asarray(exact_loaded_frf_array(
                 system, f, x_force, x_response, force_dir=list(force_dir), response_dir=list(response_dir),
-                kind=kind, exp_window_tau=window_tau, accelerometer_mass=m,
+                kind=kind, exp_window_tau=window_tau, accelerometer_mass=m, accelerometer_dofs=accelerometer_dofs,
             ))
+    if m > 0 and accelerometer_dofs != "measured":
+        raise UpdateError("the FE fallback loads the accelerometer mass in its measured direction only")
     n_in = len(x_force)
     if m > 0:
         xf = np.concatenate([np.asarray(x_force, float), np.asarray(x_response, float)])
@@ -201,7 +209,8 @@ class IsolatorBuilder(PaperBeamBuilder):
     """
 
     def __init__(self, *args: Any, theory: str = "timoshenko", law: str = "hysteretic",
-                 position_range: float = POSITION_RANGE_M, f_ref: float | None = None, **kwargs: Any) -> None:
+                 position_range: float = POSITION_RANGE_M, f_ref: float | None = None,
+                 accelerometer_dofs: str = "measured", **kwargs: Any) -> None:
         kwargs.pop("model", None)
         if "n_elements" not in kwargs and theory != "euler":
             kwargs["n_elements"] = FE_ELEMENTS_TIMOSHENKO
@@ -216,17 +225,31 @@ class IsolatorBuilder(PaperBeamBuilder):
             raise UpdateError(f"position_range must be 0 .. 0.1 m, got {position_range!r}")
         self.position_range = pr
         self.f_ref = 300.0 if f_ref is None else float(f_ref)
+        if accelerometer_dofs not in ACCELEROMETER_DOFS:
+            raise UpdateError(f"accelerometer_dofs must be one of {', '.join(ACCELEROMETER_DOFS)}, "
+                              f"got {accelerometer_dofs!r}")
+        self.accelerometer_dofs = accelerometer_dofs
 
     def __repr__(self) -> str:
         return (f"IsolatorBuilder(theory={self.theory_name!r}, law={self.law_name!r}, "
                 f"x_force={self.x_force.tolist()}, x_response={self.x_response.tolist()}, "
                 f"x_supports={self.x_supports}, kind={self.kind!r}, window_tau={self.window_tau}, "
-                f"accelerometer_mass={self.accelerometer_mass:g})")
+                f"accelerometer_mass={self.accelerometer_mass:g}, accelerometer_dofs={self.accelerometer_dofs!r})")
 
     @classmethod
     def from_frf(cls, frf, **kwargs: Any) -> "IsolatorBuilder":  # type: ignore[override]
         """Builder at the DOFs of a measured FRF (as :meth:`PaperBeamBuilder.from_frf`)."""
         return super().from_frf(frf, **kwargs)  # type: ignore[return-value]
+
+    def with_accelerometer_dofs(self, dofs: str) -> "IsolatorBuilder":
+        """A copy whose accelerometer mass loads ``dofs`` (:data:`ACCELEROMETER_DOFS`)."""
+        import copy
+
+        if dofs not in ACCELEROMETER_DOFS:
+            raise UpdateError(f"accelerometer_dofs must be one of {', '.join(ACCELEROMETER_DOFS)}, got {dofs!r}")
+        out = copy.copy(self)
+        out.accelerometer_dofs = dofs
+        return out
 
     def with_law(self, law: str) -> "IsolatorBuilder":
         """A copy with another support law."""
@@ -339,7 +362,8 @@ class IsolatorBuilder(PaperBeamBuilder):
         if m > 0 and "slope" in self.response_dir:
             raise UpdateError("accelerometer mass loading applies to translational responses only")
         out = model_frf(self.system(values), np.asarray(f, float), self.x_force, self.x_response, self.force_dir,
-                        self.response_dir, self.kind, self.window_tau, m, self.n_elements)
+                        self.response_dir, self.kind, self.window_tau, m, self.n_elements,
+                        getattr(self, "accelerometer_dofs", "measured"))
         return out * self._sign
 
     def _modes(self, values: Mapping[str, float], f_max: float):

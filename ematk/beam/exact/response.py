@@ -165,6 +165,7 @@ def exact_loaded_frf_array(
     kind: str = "accelerance",
     exp_window_tau: float | None = None,
     accelerometer_mass: float = 0.0,
+    accelerometer_dofs: str = "measured",
 ) -> np.ndarray:
     """Exact FRF with a roving accelerometer's mass at each response point, in one solve per line.
 
@@ -183,6 +184,14 @@ def exact_loaded_frf_array(
     accelerometer_mass : float
         Mass ``m`` [kg] (>= 0; 0: :func:`exact_frf_array`).  Translational
         responses (``"w"``, ``"u"``) only.
+    accelerometer_dofs : {"measured", "translational"}
+        ``"measured"`` (default): the mass loads its measured direction only
+        (above).  ``"translational"``: the rigid body it is, in ``u`` and
+        ``w`` of its point: ``h_p = (I + m A_pp)^-1 h0_p`` with the 2x2
+        driving-point accelerance block ``A_pp`` on ``[u, w]`` and the bare
+        FRFs ``h0_p`` of both directions, the measured one kept (an
+        accelerometer on the end face measuring ``X`` also loads the tip in
+        bending).  No rotary inertia of the sensor.
 
     Returns
     -------
@@ -201,6 +210,18 @@ def exact_loaded_frf_array(
         return _frf_lines(system, f, xf, xr, idf, idr, kind, exp_window_tau, diagonal=False)
     if np.any(idr == 2):
         raise DataError("accelerometer mass loading applies to translational responses only (w, u)")
+    if accelerometer_dofs not in ("measured", "translational"):
+        raise DataError(f"accelerometer_dofs must be 'measured' or 'translational', got {accelerometer_dofs!r}")
+    if accelerometer_dofs == "translational":
+        if exp_window_tau is not None or not np.any(f == 0):
+            return _rigid_mass_frf(system, f, xf, xr, idf, idr, kind, exp_window_tau, m)
+        # the static line: a mass adds no force at 0 Hz (the bare rigid-body limit, as exact_frf_array)
+        pos = f > 0
+        out = np.empty((f.size, xr.size, xf.size), complex)
+        out[~pos] = _frf_lines(system, f[~pos], xf, xr, idf, idr, kind, None, diagonal=False)
+        if np.any(pos):
+            out[pos] = _rigid_mass_frf(system, f[pos], xf, xr, idf, idr, kind, None, m)
+        return out
     if exp_window_tau is None and np.any(f == 0):  # the static line: rigid-body limits as exact_frf_array
         h = _frf_lines(system, f, xf, xr, idf, idr, kind, None, diagonal=False)
         a_jj = _frf_lines(system, f, xr, xr, idr, idr, "accelerance", None, diagonal=True)
@@ -212,6 +233,27 @@ def exact_loaded_frf_array(
         h = _apply_kind(R[:, :, :n_in], omega, kind)
         a_jj = _kind_lines(np.diagonal(R[:, :, n_in:], axis1=1, axis2=2), omega, "accelerance", True)
     return h / (1.0 + m * a_jj)[:, :, None]
+
+
+def _rigid_mass_frf(system, f, xf, xr, idf, idr, kind, tau, m) -> np.ndarray:
+    """FRF (n_f, n_out, n_in) with a rigid point mass ``m`` on ``u`` and ``w`` of each response point."""
+    n_in, n = xf.size, xr.size
+    U = np.full(n, DIRECTIONS["u"])
+    W = np.full(n, DIRECTIONS["w"])
+    # one solve per line: forces at the inputs and at both directions of every response point
+    R = _frf_lines(system, f, np.concatenate([xf, xr, xr]), np.concatenate([xr, xr]),
+                   np.concatenate([idf, U, W]), np.concatenate([U, W]), "receptance", tau, diagonal=False)
+    omega = 2 * np.pi * f if tau is None else _window_omega(f, tau)
+    A = _apply_kind(R[:, :, n_in:], omega, "accelerance")  # (n_f, 2n, 2n)
+    j = np.arange(n)
+    App = np.empty((f.size, n, 2, 2), complex)
+    for a in range(2):
+        for b in range(2):
+            App[:, :, a, b] = A[:, a * n + j, b * n + j]
+    H0 = _apply_kind(R[:, :, :n_in], omega, kind)  # (n_f, 2n, n_in): [u rows, w rows]
+    H0p = np.stack([H0[:, :n, :], H0[:, n:, :]], axis=2)  # (n_f, n, 2, n_in)
+    Hp = np.linalg.solve(np.eye(2) + m * App, H0p)
+    return np.where((np.asarray(idr) == DIRECTIONS["w"])[None, :, None], Hp[:, :, 1, :], Hp[:, :, 0, :])
 
 
 def _check_lines(f) -> np.ndarray:
