@@ -36,7 +36,9 @@ above 1 kHz (7X+ of Fig. 4: its sensor also loads the tip in bending) and
 by < 0.05 % rms on the bending channels.  ``accelerometer_dofs="auto"``
 evaluates both at the chosen law's optimum (two model evaluations) and keeps
 the measured-direction one unless the other lowers the chi-square by more
-than :data:`LOADING_DELTA_CHI2`; the polish refits with the one chosen.
+than :data:`LOADING_DELTA_CHI2` and by 1 % (an inadequate model's chi-square
+moves by more than that for any small change of the model); the polish
+refits with the one chosen.
 Measured on the continuous-beam virtual test: rigid-body data gave chi2
 9.2e5 (measured-direction) against 6.2e5 at the candidate optimum and an
 adequate fit after the polish; measured-direction data 2.7e3 against 1.2e6.
@@ -322,8 +324,10 @@ def _loading_check(b: IsolatorBuilder, values: Mapping[str, float], frf: FRF, bm
         h = b.with_accelerometer_dofs(dofs)(values, f_fit)
         r2 = np.abs(h - d_fit) ** 2 / v_fit  # Re and Im components, each of variance v
         out[dofs] = float(np.sum(r2[np.isfinite(r2)]))
-    out["chosen"] = ("translational" if out["translational"] < out["measured"] - LOADING_DELTA_CHI2
-                     else "measured")
+    # an inadequate model's chi-square moves by more than LOADING_DELTA_CHI2 for any small change of the model
+    # (there the difference is no likelihood ratio): the switch also needs 1 % of the chi-square
+    margin = max(LOADING_DELTA_CHI2, 0.01 * out["measured"])
+    out["chosen"] = "translational" if out["translational"] < out["measured"] - margin else "measured"
     return out
 
 
@@ -528,7 +532,7 @@ def identify_supports(
         loads the tip in bending).  ``"auto"`` (default): the measured
         direction, switched to ``"translational"`` when that lowers the
         chi-square at the chosen law's optimum by more than
-        :data:`LOADING_DELTA_CHI2` (the polish then refits with it).
+        :data:`LOADING_DELTA_CHI2` and by 1 % (the polish then refits with it).
     model_error_term : bool
         Add the band-split model-error covariance
         (:func:`~ematk.update.covariance.model_error_covariance`) to the stated
