@@ -28,7 +28,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["bias_covariance", "model_error_covariance", "MODEL_ERROR_QUANTILE", "jacobian", "line_index", "line_clusters", "sandwich_covariance", "honest_covariance",
+__all__ = ["effective_dof", "bias_covariance", "model_error_covariance", "MODEL_ERROR_QUANTILE", "jacobian", "line_index", "line_clusters", "sandwich_covariance", "honest_covariance",
            "N_CLUSTERS_MIN", "CLUSTERS_PER_PARAM"]
 
 #: Quantile of the band-split spread test of :func:`model_error_covariance`.
@@ -111,7 +111,8 @@ def line_clusters(f_lines: np.ndarray, n_clusters: int) -> np.ndarray:
     return lab
 
 
-def sandwich_covariance(J: np.ndarray, r: np.ndarray, clusters: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def sandwich_covariance(J: np.ndarray, r: np.ndarray, clusters: np.ndarray,
+                        prior: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Cluster-robust covariance ``A^-1 B A^-1`` and the Fisher covariance ``A^-1`` of whitened residuals.
 
     Parameters
@@ -122,6 +123,13 @@ def sandwich_covariance(J: np.ndarray, r: np.ndarray, clusters: np.ndarray) -> t
         Whitened residual at the optimum.
     clusters : ndarray of int, shape (n_res,)
         Cluster label of each row.
+    prior : ndarray, shape (n_par, n_par), optional
+        Curvature ``P^T P`` of a Gaussian prior (the roughness penalty rows ``P``
+        of a regularised law, :meth:`ematk.update.IsolatorBuilder.penalty_matrix`):
+        ``A = J^T J + P^T P``, so the "Fisher" covariance is the posterior one
+        (Wahba's Bayesian bands of a smoothing spline: they include the
+        smoothing bias on average) and the sandwich ``A^-1 B A^-1`` the
+        frequentist one about the penalised optimum (``B`` from the data only).
 
     Returns
     -------
@@ -131,6 +139,8 @@ def sandwich_covariance(J: np.ndarray, r: np.ndarray, clusters: np.ndarray) -> t
     r = np.asarray(r, dtype=float)
     n, p = J.shape
     A = J.T @ J
+    if prior is not None:
+        A = A + np.asarray(prior, dtype=float)
     Ainv = np.linalg.pinv(A)
     labels, inv = np.unique(np.asarray(clusters), return_inverse=True)
     G = labels.size
@@ -283,3 +293,17 @@ def model_error_covariance(sub_bands: Sequence[Mapping], names: Sequence[str], v
     Mk = G @ (Vh @ (U * keep) @ U.T @ Vh) @ G.T
     out[np.ix_(idx, idx)] = 0.5 * (Mk + Mk.T)
     return out
+
+
+def effective_dof(cov_fisher: np.ndarray, prior: np.ndarray) -> float:
+    """Effective number of parameters of a penalised fit: the trace of its hat matrix.
+
+    ``tr(J (J^T J + P^T P)^-1 J^T) = tr(J^T J C) = n_par - tr(P^T P C)`` with
+    ``C = (J^T J + P^T P)^-1`` the posterior covariance (``cov_fisher`` of
+    :func:`sandwich_covariance` with ``prior = P^T P``).  Equals ``n_par``
+    without a penalty and tends to the unpenalised null space's dimension as the
+    penalty grows.
+    """
+    C = np.asarray(cov_fisher, dtype=float)
+    Pm = np.asarray(prior, dtype=float)
+    return float(C.shape[0] - np.trace(Pm @ C))

@@ -315,7 +315,10 @@ def update(
         g = max(N_CLUSTERS_MIN, CLUSTERS_PER_PARAM * len(var_names))
         rows = line_index([d.shape for d in d_l])
         clus = line_clusters(f_all, g)[rows]
-        cov_s, cov_f = sandwich_covariance(J, r0, clus)
+        # rows after the data are a regularised law's prior (bands): curvature of the posterior, not data scores
+        Jp = J[rows.size:]
+        J, r0 = J[:rows.size], r0[:rows.size]
+        cov_s, cov_f = sandwich_covariance(J, r0, clus, prior=Jp.T @ Jp if Jp.size else None)
         cov = honest_covariance(cov_s, cov_f)
         eps = float(floors[0].extra.get("leakage_relative", 0.0))
         if eps > 0:  # the window's finite-record bias is coherent over a peak's lines: its own term

@@ -48,13 +48,22 @@ import numpy as np
 
 from ..errors import UpdateError
 from ..frf import FRF
-from .covariance import model_error_covariance
+from .covariance import effective_dof, model_error_covariance
 from .diagnostics import UpdateWarning
 from .fit import _band_mask
 from .fit import update as _fit_update
-from .isolator import LAW_NAMES, LAW_PARAMS, POSITION_RANGE_M, THEORY_NAMES, IsolatorBuilder, select_lines
+from .isolator import (
+    LAW_NAMES,
+    LAW_PARAMS,
+    PARAMETRIC_LAWS,
+    POSITION_RANGE_M,
+    THEORY_NAMES,
+    IsolatorBuilder,
+    bands_knots,
+    select_lines,
+)
 
-__all__ = ["identify_supports", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES"]
+__all__ = ["identify_supports", "BANDS_CHOICES", "default_bands_knots", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES"]
 
 #: The multi-start searches kbar within this factor of the rigid-body start (the physical basin).
 BASIN_FACTOR = 10.0
@@ -62,6 +71,13 @@ BASIN_FACTOR = 10.0
 N_FIT_LINES = 600
 #: Values of ``support_law``.
 SUPPORT_LAW_CHOICES = ("auto",) + LAW_NAMES
+#: Values of ``bands`` (when ``support_law="auto"`` fits the non-parametric law).
+BANDS_CHOICES = ("auto", "always", "never")
+#: Lowest knot of the ``bands`` law: the lowest resonance (loss factor below :data:`BANDS_PEAK_ETA_MAX`) over
+#: this factor, within the fitted band; below it the law is held at that knot's value.
+BANDS_LOW_FACTOR = 1.5
+#: Peaks with a larger half-power loss factor are not taken as the lowest resonance (an overdamped low bump).
+BANDS_PEAK_ETA_MAX = 0.3
 
 
 @dataclass
@@ -160,10 +176,11 @@ class IsolatorResult:
             lines.append("WARNING: model not adequate for these data" + (f": {reasons[0]}" if reasons else ""))
         lines.append(f"beam theory: {self.beam_theory}; support law: {self.support_law}")
         if len(self.law_scores) > 1:
-            lines.append("law comparison (BIC = chi2 + n_params ln n_values; smallest chosen):")
+            lines.append("law comparison (BIC = chi2 + n_params ln n_values, n_params of bands its effective "
+                         "number, the hat matrix's trace; smallest chosen):")
             for s in self.law_scores:
                 mark = " <- chosen" if s["chosen"] else (f" (dropped: {s['dropped']})" if s.get("dropped") else "")
-                lines.append(f"  {s['law']:<11s} n_params {s['n_params']:2d}  chi2/dof {s['chi2_reduced']:9.4g}  "
+                lines.append(f"  {s['law']:<11s} n_params {s['n_params']:5.4g}  chi2/dof {s['chi2_reduced']:9.4g}  "
                              f"BIC {s['bic']:.6g}{mark}")
         lines.append(f"supports: x1 = {self.x_supports_m[0]:.5f} m, x2 = {self.x_supports_m[1]:.5f} m")
         lines.append(f"parameters ({self.stderr_kind}):")
@@ -372,12 +389,60 @@ def candidate_problem(r: Any, law: str) -> str | None:
     return None
 
 
+def default_bands_knots(f: np.ndarray, data: np.ndarray, per_decade: float | None = None) -> np.ndarray:
+    """Knots [Hz] of the ``bands`` law over the fitted lines ``f``: from the lowest resonance to the top line.
+
+    The lowest picked resonance (:func:`ematk.update.pick_peaks`, half-power
+    loss factor below :data:`BANDS_PEAK_ETA_MAX`) over :data:`BANDS_LOW_FACTOR`,
+    at least ``f[0]`` and at most ``f[-1] / 10``, to ``f[-1]``, log-spaced with
+    ``per_decade`` knots a decade (default
+    :data:`~ematk.update.isolator.BANDS_PER_DECADE`; :func:`~ematk.update.isolator.bands_knots`).
+    Below the lowest knot the law is held at its value: the lines there carry
+    little of the support (quasi-static, below the rigid-body modes on the mounts).
+
+    Parameters
+    ----------
+    f : ndarray, shape (n_f,)
+        Fitted lines [Hz], increasing, > 0.
+    data : ndarray, complex, shape (n_f, n_out, n_in)
+        Measured FRF at those lines.
+    per_decade : float, optional
+        Knots per decade.
+    """
+    from .isolator import BANDS_PER_DECADE
+    from .start import pick_peaks
+
+    f = np.asarray(f, dtype=float)
+    try:
+        fp, eta = pick_peaks(f, np.asarray(data), n_max=40)
+    except Exception:  # noqa: BLE001 - no peak picking possible: the band's top two decades
+        fp, eta = np.zeros(0), np.zeros(0)
+    fp, eta = np.asarray(fp, float), np.asarray(eta, float)
+    ok = np.isfinite(fp) & (fp > 0) & np.isfinite(eta) & (eta < BANDS_PEAK_ETA_MAX)
+    lo = float(fp[ok].min()) / BANDS_LOW_FACTOR if np.any(ok) else float(f[-1]) / 100.0
+    lo = float(np.clip(lo, f[0], f[-1] / 10.0))
+    return bands_knots(lo, float(f[-1]), BANDS_PER_DECADE if per_decade is None else float(per_decade))
+
+
+def _check_user_knots(f_knots: Sequence[float], f_fit: np.ndarray) -> np.ndarray:
+    """User knots [Hz] of the bands law: at least 3, increasing, within the fitted lines (else UpdateError)."""
+    from .isolator import _check_knots
+
+    fk = np.asarray(_check_knots(f_knots), float)
+    lo, hi = float(f_fit[0]), float(f_fit[-1])
+    if fk[0] < lo * (1 - 1e-9) or fk[-1] > hi * (1 + 1e-9):
+        raise UpdateError(f"f_knots {fk[0]:g}..{fk[-1]:g} Hz reach outside the fitted lines {lo:g}..{hi:g} Hz")
+    return fk
+
+
 def identify_supports(
     frf: FRF,
     *,
     theory: str = "timoshenko",
     support_law: str = "auto",
-    candidates: Sequence[str] = LAW_NAMES,
+    candidates: Sequence[str] = PARAMETRIC_LAWS,
+    bands: str = "auto",
+    f_knots: Sequence[float] | None = None,
     fixed_positions: bool = False,
     position_range: float = POSITION_RANGE_M,
     x_supports: Sequence[float] | None = None,
@@ -411,11 +476,20 @@ def identify_supports(
         Measured FRF with the file's geometry (``metadata["nodes"]``), window and sensor mass.
     theory : {"timoshenko", "euler"}
         Beam theory of the model (default Timoshenko).
-    support_law : {"auto", "hysteretic", "viscous", "fractional"}
+    support_law : {"auto", "hysteretic", "viscous", "fractional", "bands"}
         Transverse support law; ``"auto"`` fits every one of ``candidates`` and
-        keeps the smallest BIC.
+        keeps the smallest BIC, then (``bands``) the non-parametric law.
+        ``"bands"``: the non-parametric law, started from a hysteretic fit.
     candidates : sequence of str
-        Laws compared by ``"auto"``.
+        Parametric laws compared by ``"auto"``.
+    bands : {"auto", "always", "never"}
+        With ``support_law="auto"``: fit the ``bands`` law from the best
+        parametric law's curve when that law is not adequate (``"auto"``), in
+        every case (``"always"``) or never; it is chosen when its BIC (with its
+        effective number of parameters) is the smallest.
+    f_knots : sequence of float, optional
+        Knots [Hz] of the ``bands`` law, within the fitted lines (default
+        :func:`default_bands_knots`).
     fixed_positions : bool
         Keep the supports at ``x_supports`` (default: fitted within ``position_range``).
     position_range : float
@@ -476,10 +550,18 @@ def identify_supports(
         raise UpdateError(f"theory must be one of {', '.join(THEORY_NAMES)}, got {theory!r}")
     if support_law not in SUPPORT_LAW_CHOICES:
         raise UpdateError(f"support_law must be one of {', '.join(SUPPORT_LAW_CHOICES)}, got {support_law!r}")
-    laws = list(candidates) if support_law == "auto" else [support_law]
-    bad = [c for c in laws if c not in LAW_NAMES]
+    if bands not in BANDS_CHOICES:
+        raise UpdateError(f"bands must be one of {', '.join(BANDS_CHOICES)}, got {bands!r}")
+    if support_law == "auto":
+        laws = list(candidates)
+    elif support_law == "bands":
+        laws = ["hysteretic"]  # the start of the bands fit
+    else:
+        laws = [support_law]
+    bad = [c for c in laws if c not in PARAMETRIC_LAWS]
     if bad or not laws:
-        raise UpdateError(f"candidate laws must be among {', '.join(LAW_NAMES)}, got {list(candidates)}")
+        raise UpdateError(f"candidate laws must be among {', '.join(PARAMETRIC_LAWS)}, got {list(candidates)}")
+    bands_mode = "always" if support_law == "bands" else (bands if support_law == "auto" else "never")
     if vary is not None:
         known = {"kbar", "R", "theta", "x1", "x2"} | {n for names in LAW_PARAMS.values() for n in names}
         unknown = sorted(set(vary) - known)
@@ -566,7 +648,7 @@ def identify_supports(
             law = best["law"]
             b = builders[law]
             r = fits[law]
-            if not adequacy:
+            if not adequacy or support_law == "bands":  # (explicit bands: the parametric fit is only its start)
                 break
             p2 = r.params.copy()
             r2 = update(frf, b, p2, start=None, global_stage=None, adequacy=True, band_split=band_split,
@@ -588,7 +670,33 @@ def identify_supports(
                 break
             best["dropped"] = why
             best = rest[0]
+        if bands_mode == "always" or (bands_mode == "auto" and adequacy and r.adequate is False):
+            # the non-parametric law from the best parametric law's curve; chosen by the same score
+            fk = _check_user_knots(f_knots, f_b[lines]) if f_knots is not None else \
+                default_bands_knots(f_b[lines], d_b[lines])
+            bb = builder.with_law("bands", f_knots=fk)
+            bb.f_ref = f1
+            pb = bb.default_params(fixed_positions=fixed_positions)
+            n_var_b = sum(1 for p_ in pb.values() if p_.vary)
+            start_b = bb.bands_start(b.law(r.values), r.values)
+            rb = update(frf, bb, pb, start=start_b, global_stage=None, adequacy=adequacy, band_split=0,
+                        max_nfev=max_nfev_per_param * (n_var_b + 1), runaway_reference=dict(sv), **common)
+            rb.start_values = dict(start_b)
+            nb = list(rb.var_names)
+            P = bb.penalty_matrix(nb)
+            edf = (effective_dof(rb.covariance_fisher, P.T @ P) if rb.covariance_fisher is not None
+                   else float(len(nb)))
+            n_values = rb.chi2_dof + len(nb)
+            sb = {"law": "bands", "n_params": edf, "n_knots": len(fk), "n_params_raw": len(nb),
+                  "chi2": float(rb.chi2_total), "chi2_reduced": float(rb.chi2_reduced),
+                  "bic": float(rb.chi2_total + edf * math.log(max(n_values, 2))), "chosen": False,
+                  "dropped": candidate_problem(rb, "bands") if support_law != "bands" else None}
+            scores.append(sb)
+            fits["bands"], builders["bands"] = rb, bb
+            if support_law == "bands" or (not sb["dropped"] and sb["bic"] < best["bic"]):
+                best, b, r = sb, bb, rb
         best["chosen"] = True
+    law = best["law"]
     wmsgs.extend(r.warnings)
     names = list(r.var_names)
     cov = r.covariance if r.covariance is not None else np.diag(
@@ -607,7 +715,7 @@ def identify_supports(
             model_error = {n: float(np.sqrt(max(M[i, i], 0.0))) for i, n in enumerate(names)}
             stderr_kind += "; plus the band-split model-error term (sub-band spread beyond noise)"
     lawobj = b.law(r.values)
-    Jl, vec_names = b.law_jacobian(names)
+    Jl, vec_names = b.law_jacobian(names, r.values)
     law_cov = Jl @ cov @ Jl.T
     law_cov = 0.5 * (law_cov + law_cov.T)
     x_sup = [float(r.values.get("x1", b.x_supports[0])), float(r.values.get("x2", b.x_supports[1]))]

@@ -50,11 +50,21 @@ from .start import pick_peaks
 if TYPE_CHECKING:  # pragma: no cover
     import lmfit
 
-__all__ = ["IsolatorBuilder", "LAW_NAMES", "THEORY_NAMES", "POSITION_RANGE_M", "LAW_PARAMS", "model_frf",
+__all__ = ["IsolatorBuilder", "LAW_NAMES", "PARAMETRIC_LAWS", "bands_knots", "BANDS_PER_DECADE",
+           "BANDS_CURVATURE_SD", "BANDS_MIN_KNOTS", "THEORY_NAMES", "POSITION_RANGE_M", "LAW_PARAMS", "model_frf",
            "exact_applies", "select_lines", "FE_ELEMENTS_TIMOSHENKO"]
 
-#: Support laws the builder fits (the ``auto`` candidates of :func:`ematk.update.identify_supports`).
-LAW_NAMES = ("hysteretic", "viscous", "fractional")
+#: Parametric support laws the builder fits (the ``auto`` candidates of :func:`ematk.update.identify_supports`).
+PARAMETRIC_LAWS = ("hysteretic", "viscous", "fractional")
+#: Every law the builder fits: the parametric ones and the non-parametric ``"bands"``.
+LAW_NAMES = PARAMETRIC_LAWS + ("bands",)
+#: Knots per decade of the ``bands`` law (:func:`bands_knots`).
+BANDS_PER_DECADE = 3.0
+#: Least number of knots of the ``bands`` law.
+BANDS_MIN_KNOTS = 3
+#: Prior standard deviations of the second derivatives of ``ln kbar`` and of ``eta`` in ``log10 f``
+#: [1/decade^2] of the ``bands`` law's roughness penalty (:meth:`IsolatorBuilder.penalty_residual`).
+BANDS_CURVATURE_SD = {"kb": 1.0, "eb": 0.5}
 #: Beam theories.
 THEORY_NAMES = ("timoshenko", "euler")
 #: Default half-width [m] of the fitted range of each support position around the declared one.
@@ -62,7 +72,29 @@ POSITION_RANGE_M = 0.005
 #: FE elements of the FE fallback with Timoshenko theory (the IIE element converges as h^2 in shear).
 FE_ELEMENTS_TIMOSHENKO = 40
 #: Law parameters among the fit values (besides ``kbar``), per law.
-LAW_PARAMS = {"hysteretic": ("gamma",), "viscous": ("c",), "fractional": ("d", "tau", "alpha")}
+LAW_PARAMS = {"hysteretic": ("gamma",), "viscous": ("c",), "fractional": ("d", "tau", "alpha"), "bands": ()}
+
+
+def bands_knots(f_lo: float, f_hi: float, per_decade: float = BANDS_PER_DECADE) -> np.ndarray:
+    """Knot frequencies [Hz] of the ``bands`` law: log-spaced, ``per_decade`` a decade, from ``f_lo`` to ``f_hi``.
+
+    At least :data:`BANDS_MIN_KNOTS` knots (:func:`ematk.beam.laws.log_knots`).
+
+    Raises
+    ------
+    UpdateError
+        ``f_lo``, ``f_hi`` not ``0 < f_lo < f_hi`` or ``per_decade <= 0``.
+    """
+    from ..beam.laws.library import log_knots
+
+    if not (math.isfinite(f_lo) and math.isfinite(f_hi) and 0 < f_lo < f_hi):
+        raise UpdateError(f"bands knots: need 0 < f_lo < f_hi [Hz], got {f_lo!r}, {f_hi!r}")
+    if not (per_decade > 0):
+        raise UpdateError(f"bands knots: per_decade must be > 0, got {per_decade!r}")
+    fk = log_knots(float(f_lo), float(f_hi), float(per_decade))
+    if fk.size < BANDS_MIN_KNOTS:
+        fk = np.geomspace(float(f_lo), float(f_hi), BANDS_MIN_KNOTS)
+    return fk
 
 
 def _theory(name: str):
@@ -201,7 +233,8 @@ class IsolatorBuilder(PaperBeamBuilder):
     """
 
     def __init__(self, *args: Any, theory: str = "timoshenko", law: str = "hysteretic",
-                 position_range: float = POSITION_RANGE_M, f_ref: float | None = None, **kwargs: Any) -> None:
+                 position_range: float = POSITION_RANGE_M, f_ref: float | None = None,
+                 f_knots: Sequence[float] | None = None, **kwargs: Any) -> None:
         kwargs.pop("model", None)
         if "n_elements" not in kwargs and theory != "euler":
             kwargs["n_elements"] = FE_ELEMENTS_TIMOSHENKO
@@ -216,6 +249,7 @@ class IsolatorBuilder(PaperBeamBuilder):
             raise UpdateError(f"position_range must be 0 .. 0.1 m, got {position_range!r}")
         self.position_range = pr
         self.f_ref = 300.0 if f_ref is None else float(f_ref)
+        self.f_knots: tuple[float, ...] | None = None if f_knots is None else _check_knots(f_knots)
 
     def __repr__(self) -> str:
         return (f"IsolatorBuilder(theory={self.theory_name!r}, law={self.law_name!r}, "
@@ -228,20 +262,73 @@ class IsolatorBuilder(PaperBeamBuilder):
         """Builder at the DOFs of a measured FRF (as :meth:`PaperBeamBuilder.from_frf`)."""
         return super().from_frf(frf, **kwargs)  # type: ignore[return-value]
 
-    def with_law(self, law: str) -> "IsolatorBuilder":
-        """A copy with another support law."""
+    def with_law(self, law: str, f_knots: Sequence[float] | None = None) -> "IsolatorBuilder":
+        """A copy with another support law (``f_knots`` [Hz]: the knots of ``"bands"``)."""
         import copy
 
         out = copy.copy(self)
         if law not in LAW_NAMES:
             raise UpdateError(f"support law must be one of {', '.join(LAW_NAMES)}, got {law!r}")
         out.law_name = law
+        if f_knots is not None:
+            out.f_knots = _check_knots(f_knots)
         return out
+
+    def _knots(self) -> tuple[float, ...]:
+        if self.f_knots is None:
+            raise UpdateError("the bands law needs its knots: IsolatorBuilder(f_knots=...) or "
+                              "with_law('bands', f_knots=...) (see bands_knots)")
+        return self.f_knots
+
+    @property
+    def bands_names(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """Fit names of the ``bands`` law: ``(kb_0 .., eb_0 ..)`` (``ln kbar`` and ``eta`` at the knots)."""
+        n = len(self._knots())
+        return tuple(f"kb_{i}" for i in range(n)), tuple(f"eb_{i}" for i in range(n))
+
+    def penalty_matrix(self, names: Sequence[str]) -> np.ndarray:
+        """Rows of the roughness penalty of the ``bands`` law in the fit parameters ``names``.
+
+        ``D ln kbar / s_kb`` and ``D eta / s_eb`` with ``D`` the second divided
+        differences in ``log10 f`` (:func:`ematk.beam.laws.library.second_difference_penalty`)
+        and ``s`` of :data:`BANDS_CURVATURE_SD`: each row is one unit-variance
+        Gaussian prior on a curvature, so a curvature of ``s`` costs one
+        chi-square unit per interior knot.  Shape ``(2 (n_knots - 2), len(names))``;
+        zero rows for knots not among ``names``; empty for the other laws.
+        """
+        names = list(names)
+        if self.law_name != "bands":
+            return np.zeros((0, len(names)))
+        from ..beam.laws.library import second_difference_penalty
+
+        D = second_difference_penalty(np.log10(np.asarray(self._knots(), float)))
+        out = np.zeros((2 * D.shape[0], len(names)))
+        for block, (key, nm) in enumerate(zip(("kb", "eb"), self.bands_names)):
+            rows = slice(block * D.shape[0], (block + 1) * D.shape[0])
+            for j, n in enumerate(nm):
+                if n in names:
+                    out[rows, names.index(n)] = D[:, j] / BANDS_CURVATURE_SD[key]
+        return out
+
+    def penalty_residual(self, values: Mapping[str, float]) -> np.ndarray:
+        """The penalty rows at ``values`` (:meth:`penalty_matrix` times the knot values; empty for other laws).
+
+        :class:`ematk.update.objectives.Problem` appends them to the residual (regularised least squares).
+        """
+        if self.law_name != "bands":
+            return np.zeros(0)
+        kb, eb = self.bands_names
+        names = list(kb) + list(eb)
+        P = self.penalty_matrix(names)
+        return P @ np.array([float(values[n]) for n in names])
 
     # ----------------------------------------------------------- parameters
     @property
     def law_param_names(self) -> tuple[str, ...]:
-        """Fit names of the law: ``("kbar", ...)``."""
+        """Fit names of the law: ``("kbar", ...)``; ``kb_i``, ``eb_i`` for ``"bands"``."""
+        if self.law_name == "bands":
+            kb, eb = self.bands_names
+            return kb + eb
         return ("kbar",) + LAW_PARAMS[self.law_name]
 
     def default_params(self, vary: Sequence[str] | None = None, fixed_positions: bool = False) -> lmfit.Parameters:
@@ -275,13 +362,19 @@ class IsolatorBuilder(PaperBeamBuilder):
             raise UpdateError(f"unknown parameter(s) {sorted(unknown)} for the {self.law_name} law "
                               f"(known: {', '.join(sorted(known))})")
         p = _lmfit().Parameters()
-        p.add("kbar", value=30.0, min=0.1, max=1e4, vary="kbar" in vary)
+        if self.law_name == "bands":
+            for n in self.bands_names[0]:
+                p.add(n, value=math.log(30.0), min=math.log(0.1), max=math.log(1e4), vary=n in vary)
+            for n in self.bands_names[1]:
+                p.add(n, value=0.1, min=0.0, max=2.0, vary=n in vary)
+        else:
+            p.add("kbar", value=30.0, min=0.1, max=1e4, vary="kbar" in vary)
         if self.law_name == "hysteretic":
             p.add("gamma", value=0.1, min=1e-3, max=1.0, vary="gamma" in vary)
         elif self.law_name == "viscous":
             c0 = 0.1 * 30.0 * float(self.beam.flexural_stiffness_scale) / (2 * np.pi * self.f_ref)
             p.add("c", value=c0, min=1e-3, max=1e5, vary="c" in vary)
-        else:
+        elif self.law_name == "fractional":
             p.add("d", value=1.5, min=1.001, max=100.0, vary="d" in vary)
             p.add("tau", value=1e-3, min=1e-7, max=10.0, vary="tau" in vary)
             p.add("alpha", value=0.5, min=0.05, max=0.95, vary="alpha" in vary)
@@ -300,19 +393,51 @@ class IsolatorBuilder(PaperBeamBuilder):
         """The :class:`~ematk.beam.laws.SupportLaw` of ``values`` (``k0 = kbar EI / L^3``)."""
         from ..beam.laws import FractionalLaw, HystereticLaw, ViscousLaw
 
-        k0 = float(values["kbar"]) * float(self.beam.flexural_stiffness_scale)
+        scale = float(self.beam.flexural_stiffness_scale)
+        if self.law_name == "bands":
+            from ..beam.laws import BandsLaw
+
+            kb, eb = self.bands_names
+            return BandsLaw(self._knots(), tuple(math.exp(float(values[n])) * scale for n in kb),
+                            tuple(max(float(values[n]), 0.0) for n in eb))
+        k0 = float(values["kbar"]) * scale
         if self.law_name == "hysteretic":
             return HystereticLaw(k0, float(values["gamma"]))
         if self.law_name == "viscous":
             return ViscousLaw(k0, float(values["c"]))
         return FractionalLaw(k0, float(values["d"]), float(values["tau"]), float(values["alpha"]), 0.0)
 
-    def law_jacobian(self, names: Sequence[str]) -> tuple[np.ndarray, list[str]]:
+    def law_jacobian(self, names: Sequence[str], values: Mapping[str, float] | None = None
+                     ) -> tuple[np.ndarray, list[str]]:
         """``d law.to_vector() / d (fit parameters names)``: ``(J (n_vec, n_names), vector names)``.
 
         Linear: ``k0 = kbar EI / L^3``, the other law parameters are themselves
-        (``gamma0`` of the fractional law is fixed at 0: a zero row).
+        (``gamma0`` of the fractional law is fixed at 0: a zero row).  ``bands``:
+        ``k_knots[i] = exp(kb_i) EI / L^3`` (``d k_i / d kb_i = k_i``, exact at ``values``),
+        ``eta_knots[i] = eb_i``.
+
+        Parameters
+        ----------
+        names : sequence of str
+            Fit parameters (columns).
+        values : mapping, optional
+            Fit values (needed by ``bands``: the log map is not linear).
         """
+        if self.law_name == "bands":
+            if values is None:
+                raise UpdateError("law_jacobian of the bands law needs the fit values (the log map is not linear)")
+            law = self.law(values)
+            vec_names = law.vector_names()
+            kb, eb = self.bands_names
+            n = len(kb)
+            J = np.zeros((2 * n, len(names)))
+            k = np.asarray(law.k_knots, float)
+            for i in range(n):
+                if kb[i] in names:
+                    J[i, list(names).index(kb[i])] = k[i]
+                if eb[i] in names:
+                    J[n + i, list(names).index(eb[i])] = 1.0
+            return J, vec_names
         law = self.law({"kbar": 1.0, "gamma": 0.1, "c": 1.0, "d": 2.0, "tau": 1e-3, "alpha": 0.5})
         vec_names = law.vector_names()
         J = np.zeros((len(vec_names), len(names)))
@@ -411,4 +536,46 @@ class IsolatorBuilder(PaperBeamBuilder):
             kr = float(law.k(2 * np.pi * f1).real)
             out.update({"kbar": out["kbar"] / kr, "d": d, "tau": tau, "alpha": alpha})
             del out["gamma"]
+        elif self.law_name == "bands":
+            from ..beam.laws import HystereticLaw
+
+            out.update(self.bands_start(HystereticLaw(k0, gamma)))
+            del out["gamma"], out["kbar"]
         return out
+
+    def bands_start(self, law, values: Mapping[str, float] | None = None) -> dict[str, float]:
+        """Start values of the ``bands`` law: another law's curve sampled at the knots.
+
+        ``kb_i = ln(Re k*(2 pi f_i) L^3 / (EI))``, ``eb_i = Im k* / Re k*`` (at
+        least 1e-3); ``R``, ``x1``, ``x2`` (and ``theta``) copied from ``values``.
+
+        Parameters
+        ----------
+        law : ematk.beam.laws.SupportLaw
+            The law to sample (e.g. the best parametric fit's).
+        values : mapping, optional
+            That fit's values.
+        """
+        fk = np.asarray(self._knots(), float)
+        kk = np.asarray(law.k(2 * np.pi * fk), dtype=complex)
+        kbar = np.clip(kk.real / float(self.beam.flexural_stiffness_scale), 0.11, 0.9e4)
+        eta = np.clip(kk.imag / kk.real, 1e-3, 1.9)
+        kb, eb = self.bands_names
+        out = {n: float(math.log(v)) for n, v in zip(kb, kbar)}
+        out.update({n: float(v) for n, v in zip(eb, eta)})
+        for n in ("R", "x1", "x2", "theta"):
+            if values is not None and n in values:
+                out[n] = float(values[n])
+        return out
+
+
+def _check_knots(f_knots: Sequence[float]) -> tuple[float, ...]:
+    """Validated knot frequencies [Hz] of the ``bands`` law (finite, > 0, increasing, at least 3)."""
+    fk = np.asarray(f_knots, dtype=float).ravel()
+    if fk.size < BANDS_MIN_KNOTS:
+        raise UpdateError(f"bands law: f_knots needs at least {BANDS_MIN_KNOTS} knots, got {fk.size}")
+    if not np.all(np.isfinite(fk)) or np.any(fk <= 0):
+        raise UpdateError(f"bands law: f_knots must be finite and > 0 Hz, got {fk.tolist()}")
+    if np.any(np.diff(fk) <= 0):
+        raise UpdateError(f"bands law: f_knots must be strictly increasing, got {fk.tolist()}")
+    return tuple(float(v) for v in fk)

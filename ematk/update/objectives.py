@@ -384,6 +384,10 @@ class Problem:
                 parts.append(self.modal_residual(values))
             else:
                 raise UpdateError(f"unknown objective term {term!r}")
+        if "noise" in self.objective:  # a regularised law's prior rows (bands), in chi-square units, after the data
+            pen = getattr(self.builders[0], "penalty_residual", None)
+            if pen is not None:
+                parts.append(np.asarray(pen(values), dtype=float))
         r = np.concatenate(parts)
         if not np.all(np.isfinite(r)):
             raise UpdateError(f"model returned non-finite values at {dict(values)}")
