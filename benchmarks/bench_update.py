@@ -232,11 +232,15 @@ def run(cases, draws: int, configs: dict, seed0: int = 100, progress: bool = Tru
                             fh.write(json.dumps(keep, default=float) + "\n")
                     rows[cname].append({"error": err} if rec is None else
                                        {"est": estimates_of(rec), "adequate": rec.get("adequate"),
-                                        "success": rec.get("success"), "support_law": rec.get("support_law")})
+                                        "success": rec.get("success"), "support_law": rec.get("support_law"),
+                                        "law_scores": rec.get("law_scores")})
                     if progress:
                         est = rows[cname][-1].get("est", {})
                         brief = ", ".join(f"{q} {est[q][0]:.4g} (true {truth[q]:.4g})" for q in
                                           ("kbar@100", "eta@100", "R") if q in est)
+                        if rec is not None:
+                            brief += f"; law {rec.get('support_law')}, adequate {rec.get('adequate')}; " + ", ".join(
+                                f"{s['law']} chi2/dof {s['chi2_reduced']:.3g}" for s in rec.get("law_scores") or [])
                         print(f"[{case} draw {k} {cname}] {dt:.1f} s: {err or brief}", file=sys.stderr, flush=True)
             out["cases"][case] = {"truths": truths, "draws": rows}
     return out
@@ -258,7 +262,7 @@ def load_saved(paths) -> dict:
                 cd["truths"][d["seed"]] = d["truth"]
                 row = {"error": d["error"]} if d.get("error") else {
                     "est": {q: tuple(v) for q, v in d["est"].items()}, "adequate": d.get("adequate"),
-                    "support_law": d.get("support_law")}
+                    "support_law": d.get("support_law"), "law_scores": d.get("law_scores")}
                 cd["draws"].setdefault(d["config"], {})[d["seed"]] = row
                 out["time_s"].setdefault(d["config"], []).append(d["seconds"])
     for cd in out["cases"].values():
@@ -278,7 +282,12 @@ def summarise(res: dict) -> dict:
             ok = [(r, t) for r, t in zip(rows, truths) if "est" in r]
             entry = {"n_draws": len(rows), "n_failed": len(rows) - len(ok),
                      "adequate": [r.get("adequate") for r, _ in ok],
-                     "laws": [r.get("support_law") for r, _ in ok]}
+                     "laws": [r.get("support_law") for r, _ in ok],
+                     # the non-parametric candidate: draws where it was fitted, and its chi2/dof there
+                     "bands_fitted": sum(1 for r, _ in ok if any(s.get("law") == "bands"
+                                                                 for s in r.get("law_scores") or [])),
+                     "bands_chi2_reduced": [s["chi2_reduced"] for r, _ in ok for s in r.get("law_scores") or []
+                                            if s.get("law") == "bands"]}
             for q in truths[0]:
                 pairs = [(r["est"][q], t[q]) for r, t in ok if q in r["est"]]
                 if not pairs:
@@ -352,6 +361,10 @@ def main(argv=None) -> int:
                       f"{100 * m['stated']:9.3f} {m['covered']:>4d}/{m['n']:<4d} {m['z_rms']:6.2f}  "
                       f"{adequate if first else ''}")
                 first = False
+            if e["bands_fitted"]:
+                bc = np.asarray(e["bands_chi2_reduced"], float)
+                print(f"{case:11s} {cname:6s} bands fitted in {e['bands_fitted']} of {len(e['laws'])} draws, "
+                      f"chosen in {e['laws'].count('bands')}; its chi2/dof {np.nanmin(bc):.3g}..{np.nanmax(bc):.3g}")
             if e["n_failed"]:
                 print(f"{case:11s} {cname:6s} {e['n_failed']} of {e['n_draws']} update(s) failed")
     base = med.get("today")

@@ -287,6 +287,7 @@ def identify(
             accelerometer_mass=acc_mass, use_file_mass=not o["no_mass_loading"], n_elements=o["n_elements"],
             global_stage=None if o["global_stage"] == "none" else o["global_stage"], objective=objective,
             coherence_weighting=not o["no_coherence_weighting"], progress=bool(progress), vary=vary,
+            bands=o.get("bands", "auto"),
         )
     result, builder = iso.update, iso.builder
     fracs = [v for x in result.frac for v in x.ravel().tolist()]

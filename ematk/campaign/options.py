@@ -56,7 +56,11 @@ def add_identification_options(parser: argparse.ArgumentParser) -> None:
                         help="beam theory of the model (default timoshenko; euler is the paper's)")
     parser.add_argument("--support-law", choices=SUPPORT_LAW_CHOICES, default="auto",
                         help="transverse support law: auto (default: hysteretic, viscous and fractional fitted, the "
-                        "smallest BIC against the noise floor kept), or one law (hysteretic is the paper's)")
+                        "smallest BIC against the noise floor kept; then bands, see --bands), or one law (hysteretic "
+                        "is the paper's; bands: non-parametric, kbar and eta smooth in log f)")
+    parser.add_argument("--bands", choices=("auto", "always", "never"), default="auto",
+                        help="with --support-law auto: fit the non-parametric bands law when the best parametric law "
+                        "is not adequate (auto, default), always, or never; kept when its BIC is the smallest")
     parser.add_argument("--fixed-positions", action="store_true",
                         help="keep the supports at --x-supports (default: fitted within --position-range)")
     parser.add_argument("--position-range", type=float, default=POSITION_RANGE_M, metavar="M",

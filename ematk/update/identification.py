@@ -397,8 +397,10 @@ def default_bands_knots(f: np.ndarray, data: np.ndarray, per_decade: float | Non
     at least ``f[0]`` and at most ``f[-1] / 10``, to ``f[-1]``, log-spaced with
     ``per_decade`` knots a decade (default
     :data:`~ematk.update.isolator.BANDS_PER_DECADE`; :func:`~ematk.update.isolator.bands_knots`).
-    Below the lowest knot the law is held at its value: the lines there carry
-    little of the support (quasi-static, below the rigid-body modes on the mounts).
+    One more knot at ``f[0]`` when that range starts above it: the
+    quasi-static lines below the rigid-body modes on the mounts carry the
+    support's low-frequency stiffness with little resolution (measured: held
+    constant below 52 Hz, the power-law mount left chi2/dof = 2.4 at 1-32 Hz).
 
     Parameters
     ----------
@@ -421,7 +423,10 @@ def default_bands_knots(f: np.ndarray, data: np.ndarray, per_decade: float | Non
     ok = np.isfinite(fp) & (fp > 0) & np.isfinite(eta) & (eta < BANDS_PEAK_ETA_MAX)
     lo = float(fp[ok].min()) / BANDS_LOW_FACTOR if np.any(ok) else float(f[-1]) / 100.0
     lo = float(np.clip(lo, f[0], f[-1] / 10.0))
-    return bands_knots(lo, float(f[-1]), BANDS_PER_DECADE if per_decade is None else float(per_decade))
+    fk = bands_knots(lo, float(f[-1]), BANDS_PER_DECADE if per_decade is None else float(per_decade))
+    if lo > BANDS_LOW_FACTOR * float(f[0]):  # one knot at the lowest line: the quasi-static lines follow the law too
+        fk = np.concatenate([[float(f[0])], fk])
+    return fk
 
 
 def _check_user_knots(f_knots: Sequence[float], f_fit: np.ndarray) -> np.ndarray:
