@@ -591,6 +591,7 @@ def identify_supports(
     f_b = np.asarray(frf.f)[bmask]
     d_b = np.asarray(frf.data)[bmask]
     lines = select_lines(f_b, d_b, int(n_fit_lines))
+    fk_user = None if f_knots is None else _check_user_knots(f_knots, f_b[lines])
     weight = None
     if frf.coherence is not None:
         from .objectives import coherence_weights
@@ -677,8 +678,7 @@ def identify_supports(
             best = rest[0]
         if bands_mode == "always" or (bands_mode == "auto" and adequacy and r.adequate is False):
             # the non-parametric law from the best parametric law's curve; chosen by the same score
-            fk = _check_user_knots(f_knots, f_b[lines]) if f_knots is not None else \
-                default_bands_knots(f_b[lines], d_b[lines])
+            fk = fk_user if fk_user is not None else default_bands_knots(f_b[lines], d_b[lines])
             bb = builder.with_law("bands", f_knots=fk)
             bb.f_ref = f1
             pb = bb.default_params(fixed_positions=fixed_positions)

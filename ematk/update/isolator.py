@@ -59,7 +59,7 @@ PARAMETRIC_LAWS = ("hysteretic", "viscous", "fractional")
 #: Every law the builder fits: the parametric ones and the non-parametric ``"bands"``.
 LAW_NAMES = PARAMETRIC_LAWS + ("bands",)
 #: Knots per decade of the ``bands`` law (:func:`bands_knots`).
-BANDS_PER_DECADE = 3.0
+BANDS_PER_DECADE = 5.0
 #: Least number of knots of the ``bands`` law.
 BANDS_MIN_KNOTS = 3
 #: Prior standard deviations of the second derivatives of ``ln kbar`` and of ``eta`` in ``log10 f``
