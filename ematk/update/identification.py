@@ -25,9 +25,29 @@ reported as a runaway by the adequacy check.  Log-magnitude + phase was not
 chosen: it discards the noise scale (the chi-square no longer measures
 adequacy) and is singular at antiresonances.
 
-Law choice: every candidate is fitted on the same lines; its score is the
-Bayesian information criterion ``BIC = chi2 + n_params ln(n_values)`` on the
-floor-weighted chi-square; the smallest wins (every score is reported).
+Law choice: every parametric candidate (hysteretic, viscous, fractional) is
+fitted on the same lines; its score is the Bayesian information criterion
+``BIC = chi2 + n_params ln(n_values)`` on the floor-weighted chi-square; the
+smallest wins (every score is reported).  When the winner is not adequate
+(``bands="auto"``; ``"always"``: in every case), the non-parametric ``bands``
+law (``ln kbar`` and ``eta`` natural cubic splines in ``log10 f``, 5 knots a
+decade from the lowest resonance / 1.5 to the top line plus one at the lowest
+line: :func:`default_bands_knots`) is fitted from the winner's curve sampled
+at the knots, by the same noise-weighted residual plus its roughness rows (a
+Gaussian prior on the second derivatives in ``log10 f``, sd 1 for ``ln kbar``
+and 0.5 for ``eta`` per decade^2, :data:`~ematk.update.isolator.BANDS_CURVATURE_SD`:
+the curvature of an elastomer's relaxation, so that the prior does not bend a
+physical mount but holds knots the data do not see to a straight trend; fixed,
+not tuned on the data, because with floor-weighted data of 0.1-1 % the data
+determine every knot near a resonance and GCV / L-curve would need a fit per
+trial weight).  Its score uses the effective number of parameters, the trace
+of the hat matrix ``tr(J (J^T J + P^T P)^-1 J^T)``
+(:func:`~ematk.update.covariance.effective_dof`), and it is chosen when that
+BIC is the smallest.  Its covariance is the posterior one (``A = J^T J + P^T
+P`` in the sandwich and the Fisher term); no band-split check or model-error
+term (the spline follows the frequency dependence by construction; sub-band
+refits of knots outside a sub-band are prior-only), so its adequacy is the
+chi-square per band against the floor and the runaway check.
 
 Errors: the cluster-robust sandwich covariance over blocks of contiguous
 lines (:mod:`ematk.update.covariance`), never below the noise-floor one;

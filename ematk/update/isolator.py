@@ -9,15 +9,18 @@ explicit:
 * ``law``: the transverse support law ``k_t*(omega)`` of both supports
   (:mod:`ematk.beam.laws`): ``"hysteretic"`` ``k0 (1 + i gamma)`` (the paper's),
   ``"viscous"`` ``k0 + i omega c`` or ``"fractional"`` (Pritz's four-parameter
-  fractional Zener law, ``gamma0 = 0``: causal), with a constant ratio
-  ``R = k_l / k_t``;
+  fractional Zener law, ``gamma0 = 0``: causal) or ``"bands"`` (non-parametric,
+  :class:`~ematk.beam.laws.BandsLaw` on the knots ``f_knots``: ``kb_i = ln kbar``
+  and ``eb_i = eta`` at the knots, a roughness prior
+  :meth:`IsolatorBuilder.penalty_residual` appended to the noise residual),
+  with a constant ratio ``R = k_l / k_t``;
 * ``x1``, ``x2``: the support positions, fitted within ``position_range``
   (default :data:`POSITION_RANGE_M` = +-5 mm) around the declared ones.
 
 Fit parameters (``values`` names): ``kbar`` (the static / storage stiffness
 ``k0 L^3 / (EI)`` [-]), ``R`` [-], ``theta`` [deg] (fixed), ``x1``, ``x2`` [m] and
 the law's own: ``gamma`` [-] (hysteretic), ``c`` [N s/m] (viscous), ``d`` [-],
-``tau`` [s], ``alpha`` [-] (fractional).  :meth:`IsolatorBuilder.law` turns
+``tau`` [s], ``alpha`` [-] (fractional), ``kb_0 ..``, ``eb_0 ..`` [-] (bands: no ``kbar``).  :meth:`IsolatorBuilder.law` turns
 values into the :class:`~ematk.beam.laws.SupportLaw`, and
 :meth:`IsolatorBuilder.law_jacobian` maps a covariance of the fit
 parameters to the law's vector (:meth:`SupportLaw.to_vector`).
