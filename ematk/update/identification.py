@@ -25,9 +25,29 @@ reported as a runaway by the adequacy check.  Log-magnitude + phase was not
 chosen: it discards the noise scale (the chi-square no longer measures
 adequacy) and is singular at antiresonances.
 
-Law choice: every candidate is fitted on the same lines; its score is the
-Bayesian information criterion ``BIC = chi2 + n_params ln(n_values)`` on the
-floor-weighted chi-square; the smallest wins (every score is reported).
+Law choice: every parametric candidate (hysteretic, viscous, fractional) is
+fitted on the same lines; its score is the Bayesian information criterion
+``BIC = chi2 + n_params ln(n_values)`` on the floor-weighted chi-square; the
+smallest wins (every score is reported).  When the winner is not adequate
+(``bands="auto"``; ``"always"``: in every case), the non-parametric ``bands``
+law (``ln kbar`` and ``eta`` natural cubic splines in ``log10 f``, 5 knots a
+decade from the lowest resonance / 1.5 to the top line plus one at the lowest
+line: :func:`default_bands_knots`) is fitted from the winner's curve sampled
+at the knots, by the same noise-weighted residual plus its roughness rows (a
+Gaussian prior on the second derivatives in ``log10 f``, sd 1 for ``ln kbar``
+and 0.5 for ``eta`` per decade^2, :data:`~ematk.update.isolator.BANDS_CURVATURE_SD`:
+the curvature of an elastomer's relaxation, so that the prior does not bend a
+physical mount but holds knots the data do not see to a straight trend; fixed,
+not tuned on the data, because with floor-weighted data of 0.1-1 % the data
+determine every knot near a resonance and GCV / L-curve would need a fit per
+trial weight).  Its score uses the effective number of parameters, the trace
+of the hat matrix ``tr(J (J^T J + P^T P)^-1 J^T)``
+(:func:`~ematk.update.covariance.effective_dof`), and it is chosen when that
+BIC is the smallest.  Its covariance is the posterior one (``A = J^T J + P^T
+P`` in the sandwich and the Fisher term); no band-split check or model-error
+term (the spline follows the frequency dependence by construction; sub-band
+refits of knots outside a sub-band are prior-only), so its adequacy is the
+chi-square per band against the floor and the runaway check.
 
 Accelerometer loading: the roving sensor's mass loads its point in the
 measured direction (the usual model) or, being a rigid body, in ``u`` and
@@ -62,7 +82,7 @@ import numpy as np
 
 from ..errors import UpdateError
 from ..frf import FRF
-from .covariance import model_error_covariance
+from .covariance import effective_dof, model_error_covariance
 from .diagnostics import UpdateWarning
 from .fit import _band_mask
 from .fit import update as _fit_update
@@ -70,13 +90,16 @@ from .isolator import (
     ACCELEROMETER_DOFS,
     LAW_NAMES,
     LAW_PARAMS,
+    PARAMETRIC_LAWS,
     POSITION_RANGE_M,
     THEORY_NAMES,
     IsolatorBuilder,
+    bands_knots,
     select_lines,
 )
+from .positions import refit_positions, widen_position_bounds
 
-__all__ = ["identify_supports", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES", "LOADING_DELTA_CHI2"]
+__all__ = ["identify_supports", "BANDS_CHOICES", "default_bands_knots", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES", "LOADING_DELTA_CHI2"]
 
 #: The multi-start searches kbar within this factor of the rigid-body start (the physical basin).
 BASIN_FACTOR = 10.0
@@ -88,6 +111,13 @@ N_FIT_LINES = 600
 LOADING_DELTA_CHI2 = 10.0
 #: Values of ``support_law``.
 SUPPORT_LAW_CHOICES = ("auto",) + LAW_NAMES
+#: Values of ``bands`` (when ``support_law="auto"`` fits the non-parametric law).
+BANDS_CHOICES = ("auto", "always", "never")
+#: Lowest knot of the ``bands`` law: the lowest resonance (loss factor below :data:`BANDS_PEAK_ETA_MAX`) over
+#: this factor, within the fitted band; below it the law is held at that knot's value.
+BANDS_LOW_FACTOR = 1.5
+#: Peaks with a larger half-power loss factor are not taken as the lowest resonance (an overdamped low bump).
+BANDS_PEAK_ETA_MAX = 0.3
 
 
 @dataclass
@@ -199,10 +229,11 @@ class IsolatorResult:
             lines.append(f"accelerometer mass: a rigid body on u and w (chi2 {chk['translational']:.6g}, against "
                          f"{chk['measured']:.6g} with the measured direction only)")
         if len(self.law_scores) > 1:
-            lines.append("law comparison (BIC = chi2 + n_params ln n_values; smallest chosen):")
+            lines.append("law comparison (BIC = chi2 + n_params ln n_values, n_params of bands its effective "
+                         "number, the hat matrix's trace; smallest chosen):")
             for s in self.law_scores:
                 mark = " <- chosen" if s["chosen"] else (f" (dropped: {s['dropped']})" if s.get("dropped") else "")
-                lines.append(f"  {s['law']:<11s} n_params {s['n_params']:2d}  chi2/dof {s['chi2_reduced']:9.4g}  "
+                lines.append(f"  {s['law']:<11s} n_params {s['n_params']:5.4g}  chi2/dof {s['chi2_reduced']:9.4g}  "
                              f"BIC {s['bic']:.6g}{mark}")
         lines.append(f"supports: x1 = {self.x_supports_m[0]:.5f} m, x2 = {self.x_supports_m[1]:.5f} m")
         lines.append(f"parameters ({self.stderr_kind}):")
@@ -441,12 +472,65 @@ def candidate_problem(r: Any, law: str) -> str | None:
     return None
 
 
+def default_bands_knots(f: np.ndarray, data: np.ndarray, per_decade: float | None = None) -> np.ndarray:
+    """Knots [Hz] of the ``bands`` law over the fitted lines ``f``: from the lowest resonance to the top line.
+
+    The lowest picked resonance (:func:`ematk.update.pick_peaks`, half-power
+    loss factor below :data:`BANDS_PEAK_ETA_MAX`) over :data:`BANDS_LOW_FACTOR`,
+    at least ``f[0]`` and at most ``f[-1] / 10``, to ``f[-1]``, log-spaced with
+    ``per_decade`` knots a decade (default
+    :data:`~ematk.update.isolator.BANDS_PER_DECADE`; :func:`~ematk.update.isolator.bands_knots`).
+    One more knot at ``f[0]`` when that range starts above it: the
+    quasi-static lines below the rigid-body modes on the mounts carry the
+    support's low-frequency stiffness with little resolution (measured: held
+    constant below 52 Hz, the power-law mount left chi2/dof = 2.4 at 1-32 Hz).
+
+    Parameters
+    ----------
+    f : ndarray, shape (n_f,)
+        Fitted lines [Hz], increasing, > 0.
+    data : ndarray, complex, shape (n_f, n_out, n_in)
+        Measured FRF at those lines.
+    per_decade : float, optional
+        Knots per decade.
+    """
+    from .isolator import BANDS_PER_DECADE
+    from .start import pick_peaks
+
+    f = np.asarray(f, dtype=float)
+    try:
+        fp, eta = pick_peaks(f, np.asarray(data), n_max=40)
+    except Exception:  # noqa: BLE001 - no peak picking possible: the band's top two decades
+        fp, eta = np.zeros(0), np.zeros(0)
+    fp, eta = np.asarray(fp, float), np.asarray(eta, float)
+    ok = np.isfinite(fp) & (fp > 0) & np.isfinite(eta) & (eta < BANDS_PEAK_ETA_MAX)
+    lo = float(fp[ok].min()) / BANDS_LOW_FACTOR if np.any(ok) else float(f[-1]) / 100.0
+    lo = float(np.clip(lo, f[0], f[-1] / 10.0))
+    fk = bands_knots(lo, float(f[-1]), BANDS_PER_DECADE if per_decade is None else float(per_decade))
+    if lo > BANDS_LOW_FACTOR * float(f[0]):  # one knot at the lowest line: the quasi-static lines follow the law too
+        fk = np.concatenate([[float(f[0])], fk])
+    return fk
+
+
+def _check_user_knots(f_knots: Sequence[float], f_fit: np.ndarray) -> np.ndarray:
+    """User knots [Hz] of the bands law: at least 3, increasing, within the fitted lines (else UpdateError)."""
+    from .isolator import _check_knots
+
+    fk = np.asarray(_check_knots(f_knots), float)
+    lo, hi = float(f_fit[0]), float(f_fit[-1])
+    if fk[0] < lo * (1 - 1e-9) or fk[-1] > hi * (1 + 1e-9):
+        raise UpdateError(f"f_knots {fk[0]:g}..{fk[-1]:g} Hz reach outside the fitted lines {lo:g}..{hi:g} Hz")
+    return fk
+
+
 def identify_supports(
     frf: FRF,
     *,
     theory: str = "timoshenko",
     support_law: str = "auto",
-    candidates: Sequence[str] = LAW_NAMES,
+    candidates: Sequence[str] = PARAMETRIC_LAWS,
+    bands: str = "auto",
+    f_knots: Sequence[float] | None = None,
     fixed_positions: bool = False,
     position_range: float = POSITION_RANGE_M,
     x_supports: Sequence[float] | None = None,
@@ -481,15 +565,26 @@ def identify_supports(
         Measured FRF with the file's geometry (``metadata["nodes"]``), window and sensor mass.
     theory : {"timoshenko", "euler"}
         Beam theory of the model (default Timoshenko).
-    support_law : {"auto", "hysteretic", "viscous", "fractional"}
+    support_law : {"auto", "hysteretic", "viscous", "fractional", "bands"}
         Transverse support law; ``"auto"`` fits every one of ``candidates`` and
-        keeps the smallest BIC.
+        keeps the smallest BIC, then (``bands``) the non-parametric law.
+        ``"bands"``: the non-parametric law, started from a hysteretic fit.
     candidates : sequence of str
-        Laws compared by ``"auto"``.
+        Parametric laws compared by ``"auto"``.
+    bands : {"auto", "always", "never"}
+        With ``support_law="auto"``: fit the ``bands`` law from the best
+        parametric law's curve when that law is not adequate (``"auto"``), in
+        every case (``"always"``) or never; it is chosen when its BIC (with its
+        effective number of parameters) is the smallest.
+    f_knots : sequence of float, optional
+        Knots [Hz] of the ``bands`` law, within the fitted lines (default
+        :func:`default_bands_knots`).
     fixed_positions : bool
         Keep the supports at ``x_supports`` (default: fitted within ``position_range``).
     position_range : float
-        Half-width [m] of the fitted position range (default 0.005 m).
+        Half-width [m] of the fitted position range (default 0.005 m); doubled,
+        up to 0.02 m, while an optimum sits on its edge
+        (:func:`~ematk.update.positions.refit_positions`).
     x_supports : (float, float), optional
         Declared support positions [m] (default the Fig. 4 test, 0.05 m inside each end).
     theta_deg : float
@@ -554,10 +649,18 @@ def identify_supports(
         raise UpdateError(f"theory must be one of {', '.join(THEORY_NAMES)}, got {theory!r}")
     if support_law not in SUPPORT_LAW_CHOICES:
         raise UpdateError(f"support_law must be one of {', '.join(SUPPORT_LAW_CHOICES)}, got {support_law!r}")
-    laws = list(candidates) if support_law == "auto" else [support_law]
-    bad = [c for c in laws if c not in LAW_NAMES]
+    if bands not in BANDS_CHOICES:
+        raise UpdateError(f"bands must be one of {', '.join(BANDS_CHOICES)}, got {bands!r}")
+    if support_law == "auto":
+        laws = list(candidates)
+    elif support_law == "bands":
+        laws = ["hysteretic"]  # the start of the bands fit
+    else:
+        laws = [support_law]
+    bad = [c for c in laws if c not in PARAMETRIC_LAWS]
     if bad or not laws:
-        raise UpdateError(f"candidate laws must be among {', '.join(LAW_NAMES)}, got {list(candidates)}")
+        raise UpdateError(f"candidate laws must be among {', '.join(PARAMETRIC_LAWS)}, got {list(candidates)}")
+    bands_mode = "always" if support_law == "bands" else (bands if support_law == "auto" else "never")
     if vary is not None:
         known = {"kbar", "R", "theta", "x1", "x2"} | {n for names in LAW_PARAMS.values() for n in names}
         unknown = sorted(set(vary) - known)
@@ -586,6 +689,7 @@ def identify_supports(
     f_b = np.asarray(frf.f)[bmask]
     d_b = np.asarray(frf.data)[bmask]
     lines = select_lines(f_b, d_b, int(n_fit_lines))
+    fk_user = None if f_knots is None else _check_user_knots(f_knots, f_b[lines])
     weight = None
     if frf.coherence is not None:
         from .objectives import coherence_weights
@@ -600,6 +704,8 @@ def identify_supports(
     fits: dict[str, Any] = {}
     builders: dict[str, IsolatorBuilder] = {}
     wmsgs: list[str] = []
+    L_beam = float(builder.beam.L)
+    pos_hw = 0.0 if fixed_positions else float(builder.position_range)  # half-width [m] of the position range
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UpdateWarning)
         for i, law in enumerate(laws):
@@ -613,6 +719,8 @@ def identify_supports(
                 if "kbar" not in v_law and "kbar" in vary:
                     v_law.append("kbar")
             params = b.default_params(vary=v_law, fixed_positions=fixed_positions)
+            if pos_hw > b.position_range:  # an earlier candidate widened the position range
+                params = widen_position_bounds(params, b.x_supports, pos_hw, L_beam)
             if i == 0 or "hysteretic" not in fits:
                 start = dict(sv) if law == "hysteretic" else b.start_values(f_b, d_b, weight)
                 if start.get("kbar"):
@@ -626,6 +734,12 @@ def identify_supports(
             res = update(frf, b, params, start=start, global_stage=gs, n_starts=n_starts, adequacy=False,
                          band_split=0, model_frf_lines="fit", max_nfev=max_nfev_per_param * (len(params) + 1),
                          **common)
+            if pos_hw > 0:  # a support on its range's edge: refit with a wider range (ematk.update.positions)
+                def _refit(p_, st_, b=b):
+                    return update(frf, b, p_, start=st_, global_stage=None, adequacy=False, band_split=0,
+                                  model_frf_lines="fit", max_nfev=max_nfev_per_param * (len(p_) + 1), **common)
+
+                res, params, pos_hw = refit_positions(_refit, params, res, b.x_supports, L_beam, pos_hw)
             fits[law] = res
             builders[law] = b
         n_values = None
@@ -654,7 +768,7 @@ def identify_supports(
             law = best["law"]
             b = builders[law]
             r = fits[law]
-            if not adequacy:
+            if not adequacy or support_law == "bands":  # (explicit bands: the parametric fit is only its start)
                 break
             p2 = r.params.copy()
             r2 = update(frf, b, p2, start=None, global_stage=None, adequacy=True, band_split=band_split,
@@ -676,7 +790,34 @@ def identify_supports(
                 break
             best["dropped"] = why
             best = rest[0]
+        if bands_mode == "always" or (bands_mode == "auto" and adequacy and r.adequate is False):
+            # the non-parametric law from the best parametric law's curve; chosen by the same score
+            fk = fk_user if fk_user is not None else default_bands_knots(f_b[lines], d_b[lines])
+            bb = b.with_law("bands", f_knots=fk)  # b: the chosen law's builder (its accelerometer loading)
+            bb.f_ref = f1
+            pb = bb.default_params(fixed_positions=fixed_positions)
+            if pos_hw > bb.position_range:
+                pb = widen_position_bounds(pb, bb.x_supports, pos_hw, L_beam)
+            n_var_b = sum(1 for p_ in pb.values() if p_.vary)
+            start_b = bb.bands_start(b.law(r.values), r.values)
+            rb = update(frf, bb, pb, start=start_b, global_stage=None, adequacy=adequacy, band_split=0,
+                        max_nfev=max_nfev_per_param * (n_var_b + 1), runaway_reference=dict(sv), **common)
+            rb.start_values = dict(start_b)
+            nb = list(rb.var_names)
+            P = bb.penalty_matrix(nb)
+            edf = (effective_dof(rb.covariance_fisher, P.T @ P) if rb.covariance_fisher is not None
+                   else float(len(nb)))
+            n_values = rb.chi2_dof + len(nb)
+            sb = {"law": "bands", "n_params": edf, "n_knots": len(fk), "n_params_raw": len(nb),
+                  "chi2": float(rb.chi2_total), "chi2_reduced": float(rb.chi2_reduced),
+                  "bic": float(rb.chi2_total + edf * math.log(max(n_values, 2))), "chosen": False,
+                  "dropped": candidate_problem(rb, "bands") if support_law != "bands" else None}
+            scores.append(sb)
+            fits["bands"], builders["bands"] = rb, bb
+            if support_law == "bands" or (not sb["dropped"] and sb["bic"] < best["bic"]):
+                best, b, r = sb, bb, rb
         best["chosen"] = True
+    law = best["law"]
     wmsgs.extend(r.warnings)
     names = list(r.var_names)
     cov = r.covariance if r.covariance is not None else np.diag(
@@ -695,7 +836,7 @@ def identify_supports(
             model_error = {n: float(np.sqrt(max(M[i, i], 0.0))) for i, n in enumerate(names)}
             stderr_kind += "; plus the band-split model-error term (sub-band spread beyond noise)"
     lawobj = b.law(r.values)
-    Jl, vec_names = b.law_jacobian(names)
+    Jl, vec_names = b.law_jacobian(names, r.values)
     law_cov = Jl @ cov @ Jl.T
     law_cov = 0.5 * (law_cov + law_cov.T)
     x_sup = [float(r.values.get("x1", b.x_supports[0])), float(r.values.get("x2", b.x_supports[1]))]
