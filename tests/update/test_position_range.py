@@ -60,3 +60,16 @@ def test_a_position_beyond_the_largest_range_stays_on_the_edge():
     res, p2, hw = refit_positions(fit, p, fit(p, {"x1": XS[0], "x2": XS[1]}), XS, L, 0.005)
     assert hw == POSITION_RANGE_MAX_M
     assert positions_at_edge(p2, res.values, XS, L) == ["x1"]  # still a runaway for the adequacy check
+
+
+def test_mounts_beyond_the_default_range_are_found_end_to_end():
+    # independent continuous-beam virtual test; the mounts 8 / -7 mm off (the default range is +-5 mm)
+    from ematk.simulate import MEASUREMENT_LAW
+    from ematk.update import identify_supports
+    from ematk.virtual_test import virtual_fig4_frf
+
+    frf = virtual_fig4_frf(law=dict(MEASUREMENT_LAW), offsets_m=(0.008, -0.007), seed=3)
+    r = identify_supports(frf, support_law="fractional", n_fit_lines=400)
+    assert abs(r.x_supports_m[0] - (XS[0] + 0.008)) < 2e-5
+    assert abs(r.x_supports_m[1] - (XS[1] - 0.007)) < 2e-5
+    assert r.adequate is True
