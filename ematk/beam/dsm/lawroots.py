@@ -17,7 +17,10 @@ zeros there are exactly the eigenvalues, with multiplicity.
 
 1. the laws frozen at a real ``omega_ref`` (the structure's lowest mode with the laws frozen at
    ``omega = 0``) give constant complex symmetric supports, whose roots are complete by the
-   Wittrick-Williams count (:func:`ematk.beam.dsm.modes._counted_modes`);
+   Wittrick-Williams count (:func:`ematk.beam.dsm.modes._counted_modes`); non-symmetric support
+   matrices (not self-adjoint: no inertia count) give constant non-symmetric supports, whose roots
+   (FE seeds, Newton) are complete by the argument principle of step 3 on the frozen model
+   (:func:`ematk.beam.dsm.general.frozen_counted`);
 2. homotopy ``K(t; omega) = (1 - t) K(omega_ref) + t K(omega)`` from ``t = 0`` to ``1``, all roots at
    once, Newton at each step from a linear predictor; a step is accepted when every root converged,
    the roots stay distinct and none moved more than a third of the way to its nearest neighbour
@@ -345,12 +348,13 @@ def law_roots(system: BeamSystem, n_modes: int | None, f_max: float | None, coun
     Parameters
     ----------
     system : BeamSystem
-        Frequency-dependent symmetric supports, any theory.
+        Frequency-dependent supports (symmetric or not), any theory.
     n_modes, f_max : int or None, float or None
         Modes wanted (rigid-body zeros included) or the band [Hz].
     counted : callable
         ``counted(constant_system, n_modes, f_max) -> DSMModes | None``: the Wittrick-Williams
-        counted solver of :mod:`ematk.beam.dsm.modes` (passed in: no import cycle).
+        counted solver of :mod:`ematk.beam.dsm.modes` (passed in: no import cycle), or for
+        non-symmetric supports :func:`ematk.beam.dsm.general.frozen_counted`.
     eta_max : float
         Loss-factor limit of the counted region [-].
 
@@ -416,13 +420,14 @@ def law_roots(system: BeamSystem, n_modes: int | None, f_max: float | None, coun
     if not distinct:
         reasons.append("two roots coincide")
     complete = not reasons
+    frozen_how = "Wittrick-Williams count" if system.is_self_adjoint else "argument-principle count"
     if notes:
         info["notes"] = "; ".join(notes)
     if complete:
         info["reason"] = (f"argument principle: {count} roots of det D with {f0:g} Hz <= |lambda| / 2 pi, "
                           f"Re lambda^2 <= (2 pi {f_edge:g} Hz)^2, eta <= {eta_max:g} (contour of {n_ev} "
                           f"points), all found (laws frozen at {omega_ref / (2 * np.pi):.4g} Hz: "
-                          f"Wittrick-Williams count, {n_steps} homotopy step(s))"
+                          f"{frozen_how}, {n_steps} homotopy step(s))"
                           + (f"; {info['added_by_search']} found by the deflated search" if info.get("added_by_search")
                              else ""))
     else:

@@ -5,7 +5,8 @@ Constant symmetric supports (any theory): roots isolated by the Wittrick-William
 damping continuation fails, verified by the argument-principle count (:func:`_argument_fallback`).
 Frequency-dependent symmetric supports (laws): homotopy from the counted frozen-law problem to the
 law problem, verified by an argument-principle count of ``det D`` (:mod:`ematk.beam.dsm.lawroots`,
-:func:`_law_modes`).  Non-symmetric supports: seeds are the FE modes of the same system
+:func:`_law_modes`); non-symmetric laws the same, the frozen problem counted by the argument principle
+too (:mod:`ematk.beam.dsm.general`).  Constant non-symmetric supports: seeds are the FE modes of the same system
 (:func:`ematk.beam.fe.fe_modes`), each polished by Newton's method on ``det D`` of the exact
 nodal matrix in ``sh = rho A lambda^2 L^4 / EI``, ``d sh = -1 / tr(D^-1 dD/dsh)``
 (:mod:`ematk.beam.dsm.newton`; the residual is exact, so the root is too).
@@ -216,7 +217,7 @@ def dsm_modes(system: BeamSystem, *, n_modes: int | None = None, f_max: float | 
         hit = _counted_modes(system, n_modes, f_max)
         if hit is not None:
             return hit
-    if system.is_frequency_dependent and system.is_self_adjoint:
+    if system.is_frequency_dependent:
         hit = _law_modes(system, n_modes, f_max)
         if hit is not None:
             return hit
@@ -462,7 +463,10 @@ def _law_modes(system: BeamSystem, n_modes: int | None, f_max: float | None) -> 
     the argument principle (:mod:`ematk.beam.dsm.lawroots`).  None when the frozen problem is not counted."""
     from .lawroots import law_roots
 
-    out = law_roots(system, n_modes, f_max, _counted_modes)
+    counted = _counted_modes
+    if not system.is_self_adjoint:  # non-symmetric laws: frozen roots counted by the argument principle
+        from .general import frozen_counted as counted
+    out = law_roots(system, n_modes, f_max, counted)
     if out is None:
         return None
     model, n0, sh, complete, info = out
