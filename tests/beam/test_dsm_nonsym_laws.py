@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import ematk.beam as b
-from ematk.beam.dsm.general import argument_modes, general_modes
+from ematk.beam.dsm.general import argument_modes
+from ematk.beam.dsm.general_modes import general_modes
 from ematk.beam.dsm.nodal import receptance
 from ematk.virtual_beam import ContinuousBeam, PointSupport
 

@@ -69,6 +69,20 @@ class CountedRoots:
     counts: dict
 
 
+def _seeds(system: BeamSystem, n_elements: int, n_want: int | None, f_lim: float | None) -> np.ndarray:
+    """FE eigenvalues [rad^2/s^2] of the same system (laws frozen at ``omega = 0``): Newton's seeds."""
+    from ..fe import fe_modes
+
+    if system.is_frequency_dependent:
+        system = system.at(0.0)
+    if n_want is None and f_lim is None:
+        n_want = 10
+    kw = {"n_modes": None if n_want is None else n_want + 4}
+    if f_lim is not None:
+        kw["f_max"] = f_lim
+    return np.asarray(fe_modes(system, n_elements=n_elements, **kw).lambda2, complex)
+
+
 def argument_modes(system: BeamSystem, n_modes: int | None, f_max: float | None, n_elements: int = 24,
                    eta_max: float = _ETA_MAX) -> CountedRoots:
     """Roots of ``det D = 0`` for constant supports of any symmetry, verified by the argument principle.
@@ -88,8 +102,6 @@ def argument_modes(system: BeamSystem, n_modes: int | None, f_max: float | None,
     -------
     CountedRoots
     """
-    from .modes import _seeds
-
     beam = system.beam
     sh_of = beam.mu * beam.L**4 / beam.EI
     f_lim = None if f_max is None else 1.1 * float(f_max)
@@ -141,26 +153,3 @@ def frozen_counted(system: BeamSystem, n_modes: int | None, f_max: float | None)
     """
     return argument_modes(system, n_modes, f_max)
 
-
-def _select(lam2: np.ndarray, sh: np.ndarray, n0: int, n_modes: int | None, f_max: float | None):
-    keep = np.ones(lam2.size, bool)
-    if f_max is not None:
-        keep &= np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi) <= f_max
-    if n_modes is not None:
-        keep &= np.arange(lam2.size) < max(int(n_modes) - n0, 0)
-    return lam2[keep], sh[keep]
-
-
-def general_modes(system: BeamSystem, n_modes: int | None, f_max: float | None):
-    """:class:`~ematk.beam.dsm.modes.DSMModes` of constant non-symmetric supports (:func:`argument_modes`).
-
-    ``counts`` as the law path's: ``"argument_count", "winding", "n_evals", "sh_edge_hz", "f_min_hz",
-    "eta_max", "n_in_region"`` (``"added_by_search"`` when the deflated search ran), ``"reason"``.
-    """
-    from .modes import _finish
-
-    r = argument_modes(system, n_modes, f_max)
-    n0 = r.n_rigid
-    lam2, sh = _select(r.lambda2[n0:], r.sh, n0, n_modes, f_max)
-    counts = {"found": None, "n_rigid": n0, "fe_counts": None, **r.counts}
-    return _finish(system, r.model, n0, lam2, sh, r.complete, counts)
