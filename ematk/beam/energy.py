@@ -5,6 +5,8 @@
 * normalised modal loss factor ``eta_r / gamma`` (Fig. 9);
 * non-proportionality index ``delta_r`` (Eqs. 49-51, Fig. 10) with an explicit
   phase convention;
+* modal energies of the FE modes (:func:`fe_energies`) and of the exact dsm modes
+  (:func:`dsm_energies`): bending, shear, axial, supports; their shares (:func:`energy_fractions`);
 * the self-adjointness check of Section 3.2 and the bilinear orthogonality
   matrices ``int Psi_m^T M Psi_n dx`` and ``int Psi_m^T K Psi_n dx``.
 
@@ -28,6 +30,8 @@ __all__ = [
     "self_adjointness",
     "orthogonality",
     "fe_energies",
+    "dsm_energies",
+    "energy_fractions",
 ]
 
 
@@ -279,3 +283,34 @@ def fe_energies(model, modes) -> dict:
         eta_e = np.where(total > 0, loss.sum(axis=1) / np.where(total > 0, total, 1.0), np.nan)
     return {"bending": bending, "shear": shear_e, "axial": axial, "support_storage": stor,
             "support_loss": loss, "total": total, "eta_energy": eta_e}
+
+
+def dsm_energies(modes, n_gauss: int = 10) -> dict:
+    """Modal energies of the exact dsm modes (:func:`ematk.beam.dsm.energy.dsm_energies`): the keys of
+    :func:`fe_energies` and ``"kinetic"``, from the exact shapes and section forces."""
+    from .dsm.energy import dsm_energies as _dsm
+
+    return _dsm(modes, n_gauss)
+
+
+def energy_fractions(energies: dict) -> dict:
+    """Shares of the modal strain energy, from :func:`fe_energies` or :func:`dsm_energies`.
+
+    Parameters
+    ----------
+    energies : dict
+        ``"bending"``, ``"shear"``, ``"axial"``, ``"support_storage"`` (n_modes, n_supports) [J].
+
+    Returns
+    -------
+    dict of ndarray, shape (n_modes,) unless stated
+        ``"bending"``, ``"shear"``, ``"axial"`` (beam), ``"supports"`` (all supports) and
+        ``"per_support"`` (n_modes, n_supports): fractions of ``total`` [-], NaN where the total is 0.
+    """
+    tot = np.asarray(energies["total"], float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        inv = np.where(tot > 0, 1.0 / np.where(tot > 0, tot, 1.0), np.nan)
+    stor = np.asarray(energies["support_storage"], float)
+    return {"bending": energies["bending"] * inv, "shear": energies["shear"] * inv,
+            "axial": energies["axial"] * inv, "supports": stor.sum(axis=1) * inv,
+            "per_support": stor * inv[:, None]}
