@@ -188,18 +188,38 @@ def _energy_ratio_exact(modes: Any, beam: Any, x: np.ndarray, w: np.ndarray) -> 
     return r
 
 
+def _dsm_ratio(m: Any) -> np.ndarray:
+    """``(bending + shear) / (bending + shear + axial)`` of dsm modes (the FE's ``bending_ratio``:
+    beam energies only, shear counted with bending), from :func:`ematk.beam.energy.dsm_energies`."""
+    from .energy import dsm_energies
+
+    e = dsm_energies(m)
+    pb = e["bending"] + e["shear"]
+    tot = pb + e["axial"]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = np.where(tot > 0, pb / np.where(tot > 0, tot, 1.0), np.nan)
+    r[np.asarray(m.lambda2) == 0] = np.nan
+    return r
+
+
+def _dsm_sol(m: Any, system: Any, n_samples: int, energies: bool, complete: bool) -> _Sol:
+    """A sweep solution from :class:`~ematk.beam.dsm.modes.DSMModes` (shapes batched over the modes)."""
+    from .dsm.shapes import batched_shapes
+
+    U, W, _ = batched_shapes(m, np.linspace(0.0, system.beam.L, n_samples))
+    ratio = _dsm_ratio(m) if energies else None
+    return _Sol(np.asarray(m.lambda2), np.hstack([U, W]), ratio, bool(complete), _gamma_of(system))
+
+
 def _exact_full(energies: bool, n_samples: int) -> Callable[[Any, int], _Sol]:
     from .exact import exact_modes
 
     def solve(system: Any, n: int) -> _Sol:
         L = system.beam.L
         xs = np.linspace(0.0, L, n_samples)
-        if energies and _beyond_euler(system):
-            raise ModelError(
-                "energies=True with the exact model needs Euler theory and constant supports "
-                "(the dsm modes have no strain energies); use model='fe'"
-            )
         m = exact_modes(system, n_modes=n)
+        if _beyond_euler(system):  # DSMModes
+            return _dsm_sol(m, system, n_samples, energies, m.complete)
         U, W, _ = m.shapes(xs)
         ratio = None
         if energies:
@@ -245,7 +265,26 @@ def _exact_raw_refine(system: Any, lam_prev: np.ndarray, n_samples: int, energie
     return np.asarray(ex._lambda2_from_sh(beam, sh)), np.hstack([R[..., 0], R[..., 2]]), ratio
 
 
-def _exact_continuation(energies: bool, n_samples: int) -> Callable[[Any, np.ndarray], _Sol | None] | None:
+def _dsm_continue(system: Any, lam_prev: np.ndarray, n_samples: int, energies: bool) -> _Sol | None:
+    """Warm start on the dsm: Newton from the previous roots (:func:`ematk.beam.dsm.modes.dsm_refine`).
+
+    None (a full counted solve follows) when a root did not converge, two roots merged or a rigid-body
+    zero is present; ``complete=False`` (continued, not counted).
+    """
+    from .dsm.modes import dsm_refine
+
+    if np.any(lam_prev == 0):
+        return None
+    m = dsm_refine(system, lam_prev)
+    if not m.counts.get("newton_converged", False) or m.counts.get("min_separation", 0.0) < 1e-7:
+        return None
+    if not np.all(np.isfinite(m.lambda2)) or np.any(m.lambda2.real <= 0):
+        return None
+    return _dsm_sol(m, system, n_samples, energies, False)
+
+
+def _exact_continuation(energies: bool, n_samples: int,
+                        dsm_warm: bool = True) -> Callable[[Any, np.ndarray], _Sol | None] | None:
     """Warm-started exact solve: Newton on det Theta from the previous roots.
 
     Fast path: :func:`_exact_raw_refine` (private frequency-matrix helpers of
@@ -263,11 +302,15 @@ def _exact_continuation(energies: bool, n_samples: int) -> Callable[[Any, np.nda
 
     def solve(system: Any, lam_prev: np.ndarray) -> _Sol | None:
         lam_prev = np.asarray(lam_prev, complex)
-        if not np.all(np.isfinite(lam_prev)) or _beyond_euler(system):
-            return None  # the warm start (Newton on det Theta) is Euler-only: full dsm solve
+        if not np.all(np.isfinite(lam_prev)):
+            return None
         nz = int(np.sum(lam_prev == 0))
         if nz and np.any(lam_prev[:nz] != 0):
             return None  # rigid zeros must come first
+        if _beyond_euler(system):
+            if not dsm_warm:
+                return None
+            return _dsm_continue(system, lam_prev, n_samples, energies)
         if use_raw[0] and nz == 0:
             try:
                 raw = _exact_raw_refine(system, lam_prev, n_samples, energies)
@@ -362,10 +405,11 @@ def sweep_modes(
         rigid-body zeros included) at the first value.
     model : {"exact", "fe"}
         Exact model (:func:`ematk.beam.exact.exact_modes`) or FE model.  Timoshenko
-        theory and support laws: ``"exact"`` goes to the dynamic stiffness method
-        (full solve at every value, no warm start, no energies); ``"fe"`` uses the
-        Timoshenko element and :func:`ematk.beam.fe.law_modes` (its
-        ``bending_ratio`` then counts the shear energy with the bending).
+        theory, support laws and general supports: ``"exact"`` goes to the dynamic
+        stiffness method (warm starts by :func:`ematk.beam.dsm.modes.dsm_refine`, shapes
+        batched over the modes, energies by :func:`ematk.beam.energy.dsm_energies`);
+        ``"fe"`` uses the Timoshenko element and :func:`ematk.beam.fe.law_modes`.  On
+        both, ``bending_ratio`` counts the shear energy with the bending.
     n_elements : int
         FE elements (``model="fe"``) [-].
     margin : int
@@ -392,7 +436,8 @@ def sweep_modes(
         span more than a factor 100).
     warm_start : bool
         Exact model: continue the previous roots by Newton's method on the
-        frequency-matrix determinant instead of a full counted solve at every
+        frequency-matrix determinant (Euler) or on ``det D`` (dsm) from a secant
+        prediction in ``log lambda^2``, instead of a full counted solve at every
         value (the full solve is the fallback whenever Newton fails, two
         branches merge, or a rigid-body zero is present).
     verify_every : int
@@ -503,7 +548,9 @@ def sweep_modes(
         degenerate = np.abs(lam_second - chosen) <= degenerate_rtol * np.maximum(np.abs(chosen), 1e-300)
         ok = bool(np.all(m >= mac_min) and np.all((m - second >= mac_margin) | degenerate))
         if ok or depth >= max_depth:
-            prev = st[2] if continued else None
+            # the secant predictor's previous candidates: those of a continued step (same branches), or
+            # of a full solve of the same size (branches matched by their order in Re lambda^2)
+            prev = st[2] if (continued or st[2].size == s_.lambda2.size) else None
             return (s_.shapes[idx], s_.lambda2[idx], s_.lambda2.copy(), prev, v_a), s_, idx, m
         vm = mid(v_a, v_b)
         st_m, _, _, _ = advance(v_a, vm, st, depth + 1, False)

@@ -134,8 +134,10 @@ def test_timoshenko_sweep_fe_and_exact_against_per_point_solves() -> None:
     assert np.max(np.abs(fe.f_hz / ex.f_hz - 1)) < 5e-4
     assert np.max(np.abs(fe.eta - ex.eta)) < 5e-4
     np.testing.assert_allclose(fe.eta_norm, fe.eta / 0.1, rtol=1e-12)
-    with pytest.raises(ModelError, match="model='fe'"):
-        sweep_modes(build, kbars[:2], 3, model="exact", energies=True)
+    # energies on the dsm (dsm_energies, shear counted with bending as the FE's bending_ratio)
+    fe_e = sweep_modes(build, kbars, 4, model="fe", n_elements=30, energies=True)
+    ex_e = sweep_modes(build, kbars, 4, model="exact", energies=True)
+    assert np.max(np.abs(ex_e.bending_ratio - fe_e.bending_ratio)) < 1e-3
 
 
 def test_law_parameter_sweep_fe_against_per_point_solves() -> None:
