@@ -147,3 +147,28 @@ def test_callable_nonsymmetric_support_is_not_called_complete():
     # the roots are still those of the law system (the callable is the same law)
     ref = b.exact_modes(_system(), f_max=600.0)
     np.testing.assert_allclose(m.lambda2, ref.lambda2, rtol=1e-8)
+
+
+def test_a_root_missed_by_the_seeds_is_found_by_the_count(monkeypatch):
+    """Non-symmetric frozen problem: drop one FE seed; the argument-principle count exceeds the roots
+    found, the deflated search supplies the missing one, and the result equals the full set."""
+    from ematk.beam.dsm import general
+
+    system = _system(b.timoshenko()).at(2 * np.pi * 300.0)
+    full = argument_modes(system, None, 1500.0)
+    real = general._seeds
+
+    def lossy(*args):
+        lam = real(*args)
+        return np.delete(lam, 2)
+
+    monkeypatch.setattr(general, "_seeds", lossy)
+    r = argument_modes(system, None, 1500.0)
+    assert r.complete, r.counts["reason"]
+    assert r.counts["added_by_search"] >= 1
+
+    def band(lam):
+        return lam[np.sqrt(np.maximum(lam.real, 0)) / (2 * np.pi) <= 1500.0]
+
+    assert full.complete and band(full.lambda2).size == 7
+    np.testing.assert_allclose(band(r.lambda2), band(full.lambda2), rtol=1e-9)
