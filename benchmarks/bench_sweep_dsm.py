@@ -14,7 +14,9 @@ kbar 1 ... 1000), timed in alternation (median and min of ``--repeat`` runs afte
 * ``warm``: Newton from the previous roots (``dsm_refine``, secant predictor in ``log lambda^2``),
   a full counted solve where Newton fails and at every ``verify_every``-th value.
 
-Ratios are against ``full`` of the same run.
+Ratios are against ``full`` of the same run.  Second section: a law sweep (fractional mounts, the
+stiffness scale ``k0`` swept over 10 values, 10 ... 100 ``EI / L^3``, 5 modes), full law solves
+(frozen counted problem, homotopy, argument-principle count at every value) against warm starts.
 """
 
 from __future__ import annotations
@@ -30,6 +32,13 @@ from ematk.beam.sweep import sweep_modes
 
 def _build(k: float):
     return b.paper_setup(k, 7.2, 0.1).with_theory(b.timoshenko())
+
+
+def _build_law(k: float):
+    kt = b.Beam.paper().flexural_stiffness_scale
+    law = b.FractionalLaw(k * kt, 3.0, 2e-4, 0.45, 0.0)
+    beam, sup = b.law_setup(law, R=7.2, theta_deg=45.0, beam=b.Beam.paper())
+    return b.BeamSystem(beam, sup, b.timoshenko())
 
 
 def _old_shapes(m, x, side="right"):
@@ -71,6 +80,22 @@ def main() -> None:
         print(f"  {k:9s} {med[k]:7.3f} s / {mn[k]:7.3f} s   ratio to full {med[k] / med['full']:5.2f} / "
               f"{mn[k] / mn['full']:5.2f}   solves {r.n_solves}, full {r.n_full}")
     print(f"  warm vs full: max |lambda2 ratio - 1| = {err:.1e}")
+    lv = np.geomspace(10.0, 100.0, 10)
+    lt: dict = {False: [], True: []}
+    lr = {}
+    for i in range(args.repeat + 1):
+        for warm in (False, True):
+            t = time.perf_counter()
+            lr[warm] = sweep_modes(_build_law, lv, 5, warm_start=warm)
+            if i:  # the first round warms up
+                lt[warm].append(time.perf_counter() - t)
+    lerr = float(np.max(np.abs(lr[True].lambda2 / lr[False].lambda2 - 1)))
+    print(f"law sweep (fractional k0, 10 values, 5 modes), median / min of {args.repeat}:")
+    for warm in (False, True):
+        print(f"  {'warm' if warm else 'full':9s} {np.median(lt[warm]):7.3f} s / {np.min(lt[warm]):7.3f} s   ratio to "
+              f"full {np.median(lt[warm]) / np.median(lt[False]):5.2f} / {np.min(lt[warm]) / np.min(lt[False]):5.2f}   "
+              f"full solves {lr[warm].n_full}")
+    print(f"  warm vs full: max |lambda2 ratio - 1| = {lerr:.1e}")
 
 
 if __name__ == "__main__":

@@ -66,3 +66,21 @@ def test_batched_shapes_equal_the_mode_by_mode_shapes():
             c = np.asarray(batched_shapes(m, x, side=side))
             assert np.abs(a - c).max() <= 1e-12 * np.abs(a).max()
     assert m.n_rigid == 3
+
+
+def test_law_sweep_warm_start_equals_full_argument_counted_solves():
+    """Fractional mounts, stiffness scale swept: Newton from the previous law roots = the full law
+    solve (frozen counted problem, homotopy, argument-principle count) at every value."""
+    kt = BEAM.flexural_stiffness_scale
+
+    def build(k):
+        law = b.FractionalLaw(k * kt, 3.0, 2e-4, 0.45, 0.0)
+        beam, sup = b.law_setup(law, R=7.2, theta_deg=45.0, beam=BEAM)
+        return b.BeamSystem(beam, sup, b.timoshenko())
+
+    vals = np.geomspace(10.0, 100.0, 6)
+    warm = sweep_modes(build, vals, 5, warm_start=True)
+    cold = sweep_modes(build, vals, 5, warm_start=False)
+    np.testing.assert_allclose(warm.lambda2, cold.lambda2, rtol=1e-9)
+    assert cold.complete.all() and warm.n_full <= 3 < cold.n_full  # first, second (no predictor yet), last
+    assert np.all(np.isnan(warm.eta_norm)) and warm.eta.max() > 0.1
