@@ -17,6 +17,7 @@ from ematk.beam.dsm.modes import dsm_modes
 from ematk.beam.energy import dsm_energies, energy_fractions, fe_energies, strain_energies
 from ematk.beam.fe.model import FEModel
 from ematk.beam.timoshenko_fe import richardson
+from ematk.errors import DataError
 
 BEAM = b.Beam.paper()
 L = BEAM.L
@@ -105,3 +106,15 @@ def test_law_supports_fractions_against_fe_law_modes():
     e = dsm_energies(m)
     assert np.abs(e["eta_energy"] - m.eta).max() < 0.6 * m.eta.max() ** 2
     assert m.eta.max() > 0.15
+
+
+def test_free_free_rigid_zeros_have_no_strain_energy():
+    m = b.exact_modes(b.BeamSystem(BEAM, (), b.timoshenko()), n_modes=6)
+    assert m.n_rigid == 3
+    e = dsm_energies(m)
+    fr = energy_fractions(e)
+    assert np.all(e["total"][:3] == 0.0) and np.all(np.isnan(fr["bending"][:3]))
+    np.testing.assert_allclose(e["total"][3:], e["kinetic"][3:], rtol=1e-10)
+    assert np.all(fr["bending"][3:] + fr["shear"][3:] > 0.999)  # no supports, no axial strain
+    with pytest.raises(DataError, match="DSMModes"):
+        dsm_energies(b.exact_modes(b.paper_setup(34, 7.2, 0.1), n_modes=3))  # old Euler BeamModes
