@@ -172,3 +172,18 @@ def test_a_root_missed_by_the_seeds_is_found_by_the_count(monkeypatch):
 
     assert full.complete and band(full.lambda2).size == 7
     np.testing.assert_allclose(band(r.lambda2), band(full.lambda2), rtol=1e-9)
+
+
+def test_exact_modes_counts_constant_nonsymmetric_timoshenko_against_fe():
+    """``exact_modes`` on constant non-symmetric supports: counted by the argument principle (up to 24
+    modes), equal to the Timoshenko FE (Richardson 16/32) and above the band to the FE path's roots."""
+    from ematk.beam.timoshenko_fe import richardson
+
+    system = _system(b.timoshenko()).at(2 * np.pi * 300.0)
+    m = b.exact_modes(system, n_modes=8)
+    assert m.complete and "argument principle" in m.counts["reason"], m.counts["reason"]
+    fe = [np.asarray(b.fe_modes(system, n_elements=ne, n_modes=10).lambda2)[:8] for ne in (16, 32)]
+    ref = richardson(fe[0], fe[1], 2.0)
+    err = np.abs(m.lambda2 / ref - 1)
+    assert err.max() < 5e-4, err.max()  # measured 3e-7 (mode 1) ... 3.6e-4 (mode 8)
+    assert err.max() < 0.5 * np.abs(m.lambda2 / fe[1] - 1).max()  # the FE converges towards it

@@ -84,7 +84,7 @@ def _seeds(system: BeamSystem, n_elements: int, n_want: int | None, f_lim: float
 
 
 def argument_modes(system: BeamSystem, n_modes: int | None, f_max: float | None, n_elements: int = 24,
-                   eta_max: float = _ETA_MAX) -> CountedRoots:
+                   eta_max: float = _ETA_MAX, max_roots: int | None = None) -> CountedRoots | None:
     """Roots of ``det D = 0`` for constant supports of any symmetry, verified by the argument principle.
 
     Parameters
@@ -97,10 +97,13 @@ def argument_modes(system: BeamSystem, n_modes: int | None, f_max: float | None,
         FE mesh of the seeds.
     eta_max : float
         Loss-factor limit of the counted region [-].
+    max_roots : int, optional
+        Return None when the band holds more FE seeds than this (the contour's cost grows with the
+        band: 5.8 s for 20 modes, unresolved after 91 s for 40).
 
     Returns
     -------
-    CountedRoots
+    CountedRoots, or None (``max_roots`` exceeded)
     """
     beam = system.beam
     sh_of = beam.mu * beam.L**4 / beam.EI
@@ -109,6 +112,11 @@ def argument_modes(system: BeamSystem, n_modes: int | None, f_max: float | None,
     if n_want is not None:  # the FE seeds resolve about n_elements / 2 modes well
         n_elements = max(int(n_elements), 2 * n_want)
     seeds = _seeds(system, n_elements, n_want, f_lim)
+    if max_roots is not None:
+        n_band = int(n_modes) if n_modes is not None else int(
+            np.sum(np.sqrt(np.maximum(seeds.real, 0)) / (2 * np.pi) <= float(f_max)))
+        if n_band > int(max_roots):
+            return None
     w_top = float(np.sqrt(max(np.abs(seeds).max(), 1.0))) if seeds.size else 2 * np.pi * float(f_max or 1.0)
     model = nodal_model(system, _pole_free_nodes(system, _POLE_FREE * w_top))
     n0, _ = static_rigid(model)

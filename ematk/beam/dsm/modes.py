@@ -6,7 +6,9 @@ damping continuation fails, verified by the argument-principle count (:func:`_ar
 Frequency-dependent symmetric supports (laws): homotopy from the counted frozen-law problem to the
 law problem, verified by an argument-principle count of ``det D`` (:mod:`ematk.beam.dsm.lawroots`,
 :func:`_law_modes`); non-symmetric laws the same, the frozen problem counted by the argument principle
-too (:mod:`ematk.beam.dsm.general`).  Constant non-symmetric supports: seeds are the FE modes of the same system
+too (:mod:`ematk.beam.dsm.general`).  Constant non-symmetric supports: FE seeds, Newton and the
+argument-principle count (:mod:`ematk.beam.dsm.general_modes`, up to 24 modes in the band); beyond,
+or if that count does not verify the roots, seeds are the FE modes of the same system
 (:func:`ematk.beam.fe.fe_modes`), each polished by Newton's method on ``det D`` of the exact
 nodal matrix in ``sh = rho A lambda^2 L^4 / EI``, ``d sh = -1 / tr(D^-1 dD/dsh)``
 (:mod:`ematk.beam.dsm.newton`; the residual is exact, so the root is too).
@@ -220,6 +222,12 @@ def dsm_modes(system: BeamSystem, *, n_modes: int | None = None, f_max: float | 
     if system.is_frequency_dependent:
         hit = _law_modes(system, n_modes, f_max)
         if hit is not None:
+            return hit
+    elif not system.is_self_adjoint:  # constant non-symmetric: argument principle (dsm/general_modes.py)
+        from .general_modes import MAX_ROOTS, general_modes
+
+        hit = general_modes(system, n_modes, f_max, max_roots=MAX_ROOTS)
+        if hit is not None and hit.complete:
             return hit
     f_lim = None if f_max is None else 1.1 * float(f_max)
     seeds = _seeds(system, n_elements, n_modes, f_lim)
