@@ -39,6 +39,8 @@ from .lawroots import _ETA_MAX, _distinct, _min_sep, analytic_supports, count_an
 from .newton import _pole_free_nodes, newton_roots
 from .nodal import NodalModel, nodal_model, static_rigid
 
+#: Largest band (modes) for which dsm_modes counts constant non-symmetric supports this way.
+MAX_ROOTS = 24
 _POLE_FREE = 1.3  # members pole-free (clamped-clamped) beyond 1.3 x the top seed: det D analytic in the region
 
 
@@ -161,3 +163,20 @@ def frozen_counted(system: BeamSystem, n_modes: int | None, f_max: float | None)
     """
     return argument_modes(system, n_modes, f_max)
 
+
+
+def selected_roots(system: BeamSystem, n_modes: int | None, f_max: float | None, max_roots: int | None = None):
+    """:func:`argument_modes` and the band's selection: ``(model, n_rigid, lambda2, sh, complete, counts)``
+    (the arguments of :func:`ematk.beam.dsm.modes._finish`), or None (``max_roots`` exceeded)."""
+    r = argument_modes(system, n_modes, f_max, max_roots=max_roots)
+    if r is None:
+        return None
+    n0 = r.n_rigid
+    lam2 = r.lambda2[n0:]
+    keep = np.ones(lam2.size, bool)
+    if f_max is not None:
+        keep &= np.sqrt(np.maximum(lam2.real, 0)) / (2 * np.pi) <= f_max
+    if n_modes is not None:
+        keep &= np.arange(lam2.size) < max(int(n_modes) - n0, 0)
+    counts = {"found": None, "n_rigid": n0, "fe_counts": None, **r.counts}
+    return r.model, n0, lam2[keep], r.sh[keep], r.complete, counts

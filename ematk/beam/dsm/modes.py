@@ -7,7 +7,7 @@ Frequency-dependent symmetric supports (laws): homotopy from the counted frozen-
 law problem, verified by an argument-principle count of ``det D`` (:mod:`ematk.beam.dsm.lawroots`,
 :func:`_law_modes`); non-symmetric laws the same, the frozen problem counted by the argument principle
 too (:mod:`ematk.beam.dsm.general`).  Constant non-symmetric supports: FE seeds, Newton and the
-argument-principle count (:mod:`ematk.beam.dsm.general_modes`, up to 24 modes in the band); beyond,
+argument-principle count (:func:`ematk.beam.dsm.general.selected_roots`, up to 24 modes in the band); beyond,
 or if that count does not verify the roots, seeds are the FE modes of the same system
 (:func:`ematk.beam.fe.fe_modes`), each polished by Newton's method on ``det D`` of the exact
 nodal matrix in ``sh = rho A lambda^2 L^4 / EI``, ``d sh = -1 / tr(D^-1 dD/dsh)``
@@ -223,12 +223,12 @@ def dsm_modes(system: BeamSystem, *, n_modes: int | None = None, f_max: float | 
         hit = _law_modes(system, n_modes, f_max)
         if hit is not None:
             return hit
-    elif not system.is_self_adjoint:  # constant non-symmetric: argument principle (dsm/general_modes.py)
-        from .general_modes import MAX_ROOTS, general_modes
+    elif not system.is_self_adjoint:  # constant non-symmetric: argument principle (dsm/general.py)
+        from .general import MAX_ROOTS, selected_roots
 
-        hit = general_modes(system, n_modes, f_max, max_roots=MAX_ROOTS)
-        if hit is not None and hit.complete:
-            return hit
+        hit = selected_roots(system, n_modes, f_max, MAX_ROOTS)
+        if hit is not None and hit[4]:
+            return _finish(system, *hit)
     f_lim = None if f_max is None else 1.1 * float(f_max)
     seeds = _seeds(system, n_elements, n_modes, f_lim)
     seeds_all = seeds
