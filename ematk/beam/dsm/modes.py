@@ -90,7 +90,8 @@ class DSMModes:
     n_rigid : int
     complete : bool
         Whether the roots are verified complete (Wittrick-Williams count, argument-principle count
-        for laws, FE count of two meshes for non-symmetric supports; see the module docstring).
+        for laws and non-symmetric supports, FE count of two meshes for constant non-symmetric
+        supports beyond 24 modes; see the module docstring).
     counts : dict
         ``{"found", "fe_counts", "n_rigid", "reason", "residual"}``; counted path ``"ww_count"``;
         law path ``"argument_count", "winding", "n_evals", "sh_edge_hz", "f_min_hz", "eta_max",
