@@ -187,3 +187,13 @@ def test_exact_modes_counts_constant_nonsymmetric_timoshenko_against_fe():
     err = np.abs(m.lambda2 / ref - 1)
     assert err.max() < 5e-4, err.max()  # measured 3e-7 (mode 1) ... 3.6e-4 (mode 8)
     assert err.max() < 0.5 * np.abs(m.lambda2 / fe[1] - 1).max()  # the FE converges towards it
+
+
+
+def test_fe_law_modes_auto_method_takes_matrix_supports():
+    # MatrixSupport.terms is an attribute (LawSupport.terms a method): method="auto" raised AttributeError
+    system = _system(b.euler())
+    auto = b.fe_modes(system, n_elements=6, f_max=600.0)
+    it = b.fe_modes(system, n_elements=6, f_max=600.0, method="iterate")
+    assert auto.n_modes == it.n_modes >= 2
+    np.testing.assert_allclose(auto.lambda2, it.lambda2, rtol=1e-10)

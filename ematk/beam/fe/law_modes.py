@@ -39,7 +39,17 @@ def _augmentation_of(law: Any) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 def _can_augment(model: FEModel) -> bool:
-    return all(_augmentation_of(law) is not None for _, s in model.law_supports for law, _g in s.terms())
+    """Whether every law support is a LawSupport of Maxwell/viscous/hysteretic laws (the augmented pencil).
+
+    A general :class:`~ematk.beam.laws.MatrixSupport` (``terms`` an attribute, a constant ``K0`` or a
+    callable part) goes to the iteration (``method="auto"`` raised AttributeError on it before).
+    """
+    for _, s in model.law_supports:
+        if not callable(getattr(s, "terms", None)):
+            return False
+        if any(_augmentation_of(law) is None for law, _g in s.terms()):
+            return False
+    return True
 
 
 def _law_modes_check(model: FEModel) -> None:
