@@ -414,7 +414,7 @@ def default_bands_knots(f: np.ndarray, data: np.ndarray, per_decade: float | Non
 
     The lowest picked resonance (:func:`ematk.update.pick_peaks`, half-power
     loss factor below :data:`BANDS_PEAK_ETA_MAX`) over :data:`BANDS_LOW_FACTOR`,
-    at least ``f[0]`` and at most ``f[-1] / 10``, to ``f[-1]``, log-spaced with
+    at most ``f[-1] / 10`` and at least ``f[0]`` (every knot within the lines), to ``f[-1]``, log-spaced with
     ``per_decade`` knots a decade (default
     :data:`~ematk.update.isolator.BANDS_PER_DECADE`; :func:`~ematk.update.isolator.bands_knots`).
     One more knot at ``f[0]`` when that range starts above it: the
@@ -442,7 +442,7 @@ def default_bands_knots(f: np.ndarray, data: np.ndarray, per_decade: float | Non
     fp, eta = np.asarray(fp, float), np.asarray(eta, float)
     ok = np.isfinite(fp) & (fp > 0) & np.isfinite(eta) & (eta < BANDS_PEAK_ETA_MAX)
     lo = float(fp[ok].min()) / BANDS_LOW_FACTOR if np.any(ok) else float(f[-1]) / 100.0
-    lo = float(np.clip(lo, f[0], f[-1] / 10.0))
+    lo = max(min(lo, float(f[-1]) / 10.0), float(f[0]))  # within the lines (a band under a decade: from f[0])
     fk = bands_knots(lo, float(f[-1]), BANDS_PER_DECADE if per_decade is None else float(per_decade))
     if lo > BANDS_LOW_FACTOR * float(f[0]):  # one knot at the lowest line: the quasi-static lines follow the law too
         fk = np.concatenate([[float(f[0])], fk])

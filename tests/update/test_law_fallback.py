@@ -87,7 +87,8 @@ def test_narrow_band_drops_the_unidentifiable_fractional_law_and_succeeds(which,
     assert scores["fractional"]["dropped"] and not scores["fractional"]["chosen"]
     assert scores["fractional"]["dropped"].startswith(("no convergence", "not identifiable"))
     chosen = [s for s in out["law_scores"] if s["chosen"]]
-    assert len(chosen) == 1 and chosen[0]["dropped"] is None and chosen[0]["law"] in ("hysteretic", "viscous")
+    # the non-parametric bands law is fitted when the remaining parametric winner is not adequate (hysteretic here)
+    assert len(chosen) == 1 and chosen[0]["dropped"] is None and chosen[0]["law"] in ("hysteretic", "viscous", "bands")
     assert out["support_law"] == chosen[0]["law"]
     assert out["success"] is True and rc == 0
     # the chosen law's parameters are determined: finite errors below the identifiability limit
