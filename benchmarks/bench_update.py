@@ -23,6 +23,9 @@ power       power-law mount kbar = 45 (f/100)^0.08, eta = 0.12 (f/100)^0.1 (a ba
 fractional  fractional Zener mounts (the measurement set's law), R=5
 offsets     as ``own`` with the mounts +2 mm / -2 mm off the declared positions
 mass        as ``own`` with a 6 g accelerometer while the file says 4 g
+maxwell     two-arm generalised Maxwell mount (loss peaks near 80-200 and 600-1500 Hz): a smooth
+            curve that no parametric candidate follows and that is not a spline (the ``bands``
+            candidate's test)
 =========== =============================================================
 
 ``--randomise`` draws the physics per draw as well (:func:`case_setup`): kbar
@@ -87,7 +90,7 @@ import warnings  # noqa: E402
 import numpy as np  # noqa: E402
 
 F_REF = (100.0, 300.0, 1000.0)
-CASES = ("euler", "own", "power", "fractional", "offsets", "mass")
+CASES = ("euler", "own", "power", "fractional", "offsets", "mass", "maxwell")
 #: Cases on a Timoshenko beam (a real beam): the coverage study of the new defaults.
 COVERAGE_CASES = ("own", "power", "fractional", "offsets", "mass")
 #: ematk update's options for the paper's model (the defaults before issue 14).
@@ -127,10 +130,24 @@ def case_setup(name: str, rng: np.random.Generator | None = None) -> dict:
         "fractional": {"theory": "timoshenko", "law": frac, "R": u(4.0, 8.0, 5.0), "offsets_m": offs},
         "offsets": dict(hyst, offsets_m=offs2),
         "mass": dict(hyst, sensor_mass_kg=0.006, declared_sensor_mass_kg=0.004),
+        "maxwell": dict(hyst, law=_maxwell_mount(kbar, rng)),
     }
     if name not in table:
         raise SystemExit(f"unknown case {name!r}; known: {', '.join(table)}")
     return table[name]
+
+
+def _maxwell_mount(kbar: float, rng: np.random.Generator | None) -> dict:
+    """A two-arm generalised Maxwell mount (no parametric candidate's family, not a spline): static ``kbar``,
+    arms of ``a_j kbar`` with loss peaks at ``f_j`` (a U(0.15, 0.35), f_1 U(80, 200) Hz, f_2 U(600, 1500) Hz)."""
+    from ematk.beam import Beam
+    from ematk.beam.laws import MaxwellLaw
+
+    s = float(Beam.paper().flexural_stiffness_scale)
+    a = (0.25, 0.25) if rng is None else tuple(rng.uniform(0.15, 0.35, 2))
+    fj = (120.0, 900.0) if rng is None else (rng.uniform(80.0, 200.0), rng.uniform(600.0, 1500.0))
+    return MaxwellLaw(kbar * s, tuple(float(x * kbar * s) for x in a),
+                      tuple(float(1.0 / (2 * np.pi * f)) for f in fj)).to_dict()
 
 
 def truth_of(kw: dict) -> dict:
