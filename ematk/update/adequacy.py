@@ -71,6 +71,10 @@ MASS_SUSPECT_LEVEL = 5.0
 SPLIT_Z = 4.0
 RUNAWAY_FACTOR = 5.0
 BOUND_TOL = 1e-3
+#: Parameters whose lower bound 0 is a physical value, not an edge of the search box (the bands law's loss
+#: factor at a knot: a mount whose loss vanishes at low frequency, e.g. a Maxwell arm, reaches it): at that
+#: bound they are not a runaway.
+PHYSICAL_ZERO_PREFIXES = ("eb_",)
 
 
 def _octave_edges(f: np.ndarray) -> np.ndarray:
@@ -260,7 +264,8 @@ def runaway(params, values: Mapping[str, float], start_values: Mapping[str, floa
     try:
         space = ParameterSpace(params)
         x = space.from_values(values)
-        at_bound = [n for n, xi in zip(space.names, x) if xi < BOUND_TOL or xi > 1.0 - BOUND_TOL]
+        at_bound = [n for n, xi in zip(space.names, x) if (xi < BOUND_TOL and not n.startswith(PHYSICAL_ZERO_PREFIXES))
+                    or xi > 1.0 - BOUND_TOL]
     except Exception:  # noqa: BLE001 - parameters without finite bounds: no box to be at
         at_bound = []
     ratio = None

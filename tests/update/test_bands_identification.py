@@ -197,3 +197,15 @@ def test_default_knots_start_below_the_lowest_resonance_and_cover_the_band(maxwe
 
     fp, eta = pick_peaks(f, np.asarray(maxwell_data.data), n_max=40)
     assert fk[1] <= fp[eta < 0.3].min()
+
+
+def test_a_loss_factor_knot_at_zero_is_not_a_runaway():
+    from ematk.update.adequacy import runaway
+
+    b = _builder(bands_knots(30.0, 3000.0, 3.0))
+    p = b.default_params()
+    vals = {n: q.value for n, q in p.items()}
+    vals["eb_0"] = 0.0  # a Maxwell arm's loss vanishes at low frequency: the physical value 0
+    assert runaway(p, vals, None)["ok"]
+    vals["kb_0"] = p["kb_0"].max  # the storage stiffness at the edge of its box is one
+    assert runaway(p, vals, None)["at_bound"] == ["kb_0"]
