@@ -49,6 +49,20 @@ term (the spline follows the frequency dependence by construction; sub-band
 refits of knots outside a sub-band are prior-only), so its adequacy is the
 chi-square per band against the floor and the runaway check.
 
+Accelerometer loading: the roving sensor's mass loads its point in the
+measured direction (the usual model) or, being a rigid body, in ``u`` and
+``w``.  The two differ by order one on an axial channel at the beam's end
+above 1 kHz (7X+ of Fig. 4: its sensor also loads the tip in bending) and
+by < 0.05 % rms on the bending channels.  ``accelerometer_dofs="auto"``
+evaluates both at the chosen law's optimum (two model evaluations) and keeps
+the measured-direction one unless the other lowers the chi-square by more
+than :data:`LOADING_DELTA_CHI2` and by 1 % (an inadequate model's chi-square
+moves by more than that for any small change of the model); the polish
+refits with the one chosen.
+Measured on the continuous-beam virtual test: rigid-body data gave chi2
+9.2e5 (measured-direction) against 6.2e5 at the candidate optimum and an
+adequate fit after the polish; measured-direction data 2.7e3 against 1.2e6.
+
 Errors: the cluster-robust sandwich covariance over blocks of contiguous
 lines (:mod:`ematk.update.covariance`), never below the noise-floor one;
 propagated to the support curve.
@@ -73,6 +87,7 @@ from .diagnostics import UpdateWarning
 from .fit import _band_mask
 from .fit import update as _fit_update
 from .isolator import (
+    ACCELEROMETER_DOFS,
     LAW_NAMES,
     LAW_PARAMS,
     PARAMETRIC_LAWS,
@@ -82,13 +97,18 @@ from .isolator import (
     bands_knots,
     select_lines,
 )
+from .positions import refit_positions, widen_position_bounds
 
-__all__ = ["identify_supports", "BANDS_CHOICES", "default_bands_knots", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES"]
+__all__ = ["identify_supports", "BANDS_CHOICES", "default_bands_knots", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES", "LOADING_DELTA_CHI2"]
 
 #: The multi-start searches kbar within this factor of the rigid-body start (the physical basin).
 BASIN_FACTOR = 10.0
 #: Default line budget of the fit (:func:`ematk.update.isolator.select_lines`).
 N_FIT_LINES = 600
+#: ``accelerometer_dofs="auto"`` switches from the measured-direction loading to the rigid-body one only
+#: when that lowers the floor-weighted chi-square by more than this (same number of parameters: a
+#: likelihood ratio of e^5, strong evidence).
+LOADING_DELTA_CHI2 = 10.0
 #: Values of ``support_law``.
 SUPPORT_LAW_CHOICES = ("auto",) + LAW_NAMES
 #: Values of ``bands`` (when ``support_law="auto"`` fits the non-parametric law).
@@ -136,6 +156,11 @@ class IsolatorResult:
     model_error_stderr : dict or None
         ``{name: sqrt(M_ii)}`` of the band-split model-error term included in
         ``params``' errors and the curve bands (None when it is zero or not estimated).
+    accelerometer_dofs : str
+        How the model's accelerometer mass loads its point (``"measured"`` or ``"translational"``).
+    accelerometer_check : dict or None
+        ``accelerometer_dofs="auto"``: the chi-square of each loading at the chosen law's optimum
+        (``{"measured": chi2, "translational": chi2, "chosen": name}``).
     wall_time : float
         [s]
     """
@@ -159,6 +184,8 @@ class IsolatorResult:
     wall_time: float
     warnings: list[str] = field(default_factory=list)
     model_error_stderr: dict[str, float] | None = None
+    accelerometer_dofs: str = "measured"
+    accelerometer_check: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The identification keys of the ``ematk update --json`` object (JSON-ready apart from NaN)."""
@@ -182,6 +209,8 @@ class IsolatorResult:
             "chi2_reduced": float(self.update.chi2_reduced),
             "chi2_dof": int(self.update.chi2_dof),
             "chi2_bands": self.update.chi2_bands,
+            "accelerometer_dofs": self.accelerometer_dofs,
+            "accelerometer_check": self.accelerometer_check,
         }
 
     def to_json_dict(self) -> dict[str, Any]:
@@ -195,6 +224,10 @@ class IsolatorResult:
             reasons = (self.adequacy or {}).get("reasons") or []
             lines.append("WARNING: model not adequate for these data" + (f": {reasons[0]}" if reasons else ""))
         lines.append(f"beam theory: {self.beam_theory}; support law: {self.support_law}")
+        chk = self.accelerometer_check
+        if chk and chk.get("chosen") == "translational":
+            lines.append(f"accelerometer mass: a rigid body on u and w (chi2 {chk['translational']:.6g}, against "
+                         f"{chk['measured']:.6g} with the measured direction only)")
         if len(self.law_scores) > 1:
             lines.append("law comparison (BIC = chi2 + n_params ln n_values, n_params of bands its effective "
                          "number, the hat matrix's trace; smallest chosen):")
@@ -297,6 +330,36 @@ def _fallback_curves(builder, law, law_cov, vec_names, f_lo, f_hi):
                          "k_t_n_per_m": float(k), "eta": float(yc[1, i]),
                          "eta_ci95": [float(yc[1, i] - 1.96 * sdc[1, i]), float(yc[1, i] + 1.96 * sdc[1, i])]})
     return curve, rows
+
+
+def _loading_check(b: IsolatorBuilder, values: Mapping[str, float], frf: FRF, bmask: np.ndarray,
+                   lines: np.ndarray, leakage: bool) -> dict[str, Any]:
+    """Chi-square of both accelerometer loadings at ``values`` on the fitted lines, and the one chosen.
+
+    The floor of the fit (:func:`~ematk.update.noise.noise_floor`, plus the window's finite-record
+    bias when ``leakage``); one model evaluation per loading.
+    """
+    from .noise import averages_from_metadata, leakage_relative, leakage_variance, noise_floor
+
+    d = np.asarray(frf.data)[bmask]
+    coh = None if frf.coherence is None else np.broadcast_to(np.asarray(frf.coherence), frf.shape)[bmask]
+    var = noise_floor(d, coh, averages_from_metadata(frf.metadata)).var
+    if leakage:
+        eps = leakage_relative(np.asarray(frf.f)[bmask], b.window_tau)
+        if eps > 0:
+            var = var + leakage_variance(d, eps)
+    f_fit = np.asarray(frf.f)[bmask][lines]
+    d_fit, v_fit = d[lines], np.broadcast_to(var, d.shape)[lines]
+    out: dict[str, Any] = {}
+    for dofs in ACCELEROMETER_DOFS:
+        h = b.with_accelerometer_dofs(dofs)(values, f_fit)
+        r2 = np.abs(h - d_fit) ** 2 / v_fit  # Re and Im components, each of variance v
+        out[dofs] = float(np.sum(r2[np.isfinite(r2)]))
+    # an inadequate model's chi-square moves by more than LOADING_DELTA_CHI2 for any small change of the model
+    # (there the difference is no likelihood ratio): the switch also needs 1 % of the chi-square
+    margin = max(LOADING_DELTA_CHI2, 0.01 * out["measured"])
+    out["chosen"] = "translational" if out["translational"] < out["measured"] - margin else "measured"
+    return out
 
 
 def band_centre(f: np.ndarray, data: np.ndarray) -> float:
@@ -492,6 +555,7 @@ def identify_supports(
     max_nfev_per_param: int = 25,
     beam: Any = None,
     model_error_term: bool = True,
+    accelerometer_dofs: str = "auto",
 ) -> IsolatorResult:
     """Identify the supports of the beam from one measured FRF (see the module notes).
 
@@ -518,7 +582,9 @@ def identify_supports(
     fixed_positions : bool
         Keep the supports at ``x_supports`` (default: fitted within ``position_range``).
     position_range : float
-        Half-width [m] of the fitted position range (default 0.005 m).
+        Half-width [m] of the fitted position range (default 0.005 m); doubled,
+        up to 0.02 m, while an optimum sits on its edge
+        (:func:`~ematk.update.positions.refit_positions`).
     x_supports : (float, float), optional
         Declared support positions [m] (default the Fig. 4 test, 0.05 m inside each end).
     theta_deg : float
@@ -554,6 +620,14 @@ def identify_supports(
         Evaluation limit of each law's polish, per parameter (+1).
     beam : ematk.beam.Beam, optional
         The beam (default :meth:`ematk.beam.Beam.paper`).
+    accelerometer_dofs : {"auto", "measured", "translational"}
+        How the roving accelerometer's mass loads its point in the model: the
+        measured direction only, or ``u`` and ``w`` (the rigid body it is;
+        it matters for an axial channel at the beam's end, whose sensor also
+        loads the tip in bending).  ``"auto"`` (default): the measured
+        direction, switched to ``"translational"`` when that lowers the
+        chi-square at the chosen law's optimum by more than
+        :data:`LOADING_DELTA_CHI2` and by 1 % (the polish then refits with it).
     model_error_term : bool
         Add the band-split model-error covariance
         (:func:`~ematk.update.covariance.model_error_covariance`) to the stated
@@ -592,11 +666,15 @@ def identify_supports(
         unknown = sorted(set(vary) - known)
         if unknown:
             raise UpdateError(f"unknown parameter(s) {unknown} to vary (known: {', '.join(sorted(known))})")
+    if accelerometer_dofs not in ("auto",) + ACCELEROMETER_DOFS:
+        raise UpdateError(f"accelerometer_dofs must be one of auto, {', '.join(ACCELEROMETER_DOFS)}, "
+                          f"got {accelerometer_dofs!r}")
     if "hysteretic" in laws:  # the hysteretic fit starts the others
         laws = ["hysteretic"] + [c for c in laws if c != "hysteretic"]
     xs = tuple(x_supports) if x_supports is not None else fig4_supports(float(Beam.paper().L))
     kw: dict[str, Any] = {"theta_deg": theta_deg, "x_supports": xs, "theory": theory, "law": laws[0],
-                          "position_range": 0.0 if fixed_positions else position_range}
+                          "position_range": 0.0 if fixed_positions else position_range,
+                          "accelerometer_dofs": "measured" if accelerometer_dofs == "auto" else accelerometer_dofs}
     if n_elements is not None:
         kw["n_elements"] = int(n_elements)
     if beam is not None:
@@ -626,6 +704,8 @@ def identify_supports(
     fits: dict[str, Any] = {}
     builders: dict[str, IsolatorBuilder] = {}
     wmsgs: list[str] = []
+    L_beam = float(builder.beam.L)
+    pos_hw = 0.0 if fixed_positions else float(builder.position_range)  # half-width [m] of the position range
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UpdateWarning)
         for i, law in enumerate(laws):
@@ -639,6 +719,8 @@ def identify_supports(
                 if "kbar" not in v_law and "kbar" in vary:
                     v_law.append("kbar")
             params = b.default_params(vary=v_law, fixed_positions=fixed_positions)
+            if pos_hw > b.position_range:  # an earlier candidate widened the position range
+                params = widen_position_bounds(params, b.x_supports, pos_hw, L_beam)
             if i == 0 or "hysteretic" not in fits:
                 start = dict(sv) if law == "hysteretic" else b.start_values(f_b, d_b, weight)
                 if start.get("kbar"):
@@ -652,6 +734,12 @@ def identify_supports(
             res = update(frf, b, params, start=start, global_stage=gs, n_starts=n_starts, adequacy=False,
                          band_split=0, model_frf_lines="fit", max_nfev=max_nfev_per_param * (len(params) + 1),
                          **common)
+            if pos_hw > 0:  # a support on its range's edge: refit with a wider range (ematk.update.positions)
+                def _refit(p_, st_, b=b):
+                    return update(frf, b, p_, start=st_, global_stage=None, adequacy=False, band_split=0,
+                                  model_frf_lines="fit", max_nfev=max_nfev_per_param * (len(p_) + 1), **common)
+
+                res, params, pos_hw = refit_positions(_refit, params, res, b.x_supports, L_beam, pos_hw)
             fits[law] = res
             builders[law] = b
         n_values = None
@@ -670,6 +758,12 @@ def identify_supports(
         order = sorted(scores, key=lambda s: s["bic"] if np.isfinite(s["bic"]) else np.inf)
         viable = [s for s in order if not s["dropped"]]
         best = viable[0] if viable else order[0]
+        loading = None
+        if accelerometer_dofs == "auto" and builder.accelerometer_mass > 0:
+            loading = _loading_check(builders[best["law"]], fits[best["law"]].values, frf, bmask, lines,
+                                     leakage=bool(common.get("leakage_floor")))
+            if loading["chosen"] != "measured":
+                builders = {k: v.with_accelerometer_dofs(loading["chosen"]) for k, v in builders.items()}
         while True:
             law = best["law"]
             b = builders[law]
@@ -699,9 +793,11 @@ def identify_supports(
         if bands_mode == "always" or (bands_mode == "auto" and adequacy and r.adequate is False):
             # the non-parametric law from the best parametric law's curve; chosen by the same score
             fk = fk_user if fk_user is not None else default_bands_knots(f_b[lines], d_b[lines])
-            bb = builder.with_law("bands", f_knots=fk)
+            bb = b.with_law("bands", f_knots=fk)  # b: the chosen law's builder (its accelerometer loading)
             bb.f_ref = f1
             pb = bb.default_params(fixed_positions=fixed_positions)
+            if pos_hw > bb.position_range:
+                pb = widen_position_bounds(pb, bb.x_supports, pos_hw, L_beam)
             n_var_b = sum(1 for p_ in pb.values() if p_.vary)
             start_b = bb.bands_start(b.law(r.values), r.values)
             rb = update(frf, bb, pb, start=start_b, global_stage=None, adequacy=adequacy, band_split=0,
@@ -758,7 +854,7 @@ def identify_supports(
         law_vector_names=list(vec_names), x_supports_m=x_sup, params=params, stderr_kind=stderr_kind,
         law_scores=scores, support_curve=curve, iso10846=rows, adequate=r.adequate, adequacy=r.adequacy,
         fit_lines=int(lines.sum()), wall_time=time.perf_counter() - t0, warnings=wmsgs,
-        model_error_stderr=model_error,
+        model_error_stderr=model_error, accelerometer_dofs=b.accelerometer_dofs, accelerometer_check=loading,
     )
 
 
