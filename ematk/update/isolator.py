@@ -421,10 +421,10 @@ class IsolatorBuilder(PaperBeamBuilder):
 
         scale = float(self.beam.flexural_stiffness_scale)
         if self.law_name == "bands":
-            from ..beam.laws import BandsLaw
+            from ..beam.laws.library import ContinuedBandsLaw
 
             kb, eb = self.bands_names
-            return BandsLaw(self._knots(), tuple(math.exp(float(values[n])) * scale for n in kb),
+            return ContinuedBandsLaw(self._knots(), tuple(math.exp(float(values[n])) * scale for n in kb),
                             tuple(max(float(values[n]), 0.0) for n in eb))
         k0 = float(values["kbar"]) * scale
         if self.law_name == "hysteretic":

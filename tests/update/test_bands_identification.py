@@ -209,3 +209,27 @@ def test_a_loss_factor_knot_at_zero_is_not_a_runaway():
     assert runaway(p, vals, None)["ok"]
     vals["kb_0"] = p["kb_0"].max  # the storage stiffness at the edge of its box is one
     assert runaway(p, vals, None)["at_bound"] == ["kb_0"]
+
+
+def test_the_identification_bands_law_follows_an_analytic_mount_at_the_window_frequency():
+    # the windowed data see k(omega - i/tau_w); a bands curve sampled from an analytic (Maxwell) mount,
+    # continued to first order, matches it there to second order; the frozen continuation k(Re omega) misses
+    # -(i/tau_w) dk/domega (about -(1/(omega tau_w)) d ln k'/d ln omega in the loss factor)
+    from ematk.beam.laws import BandsLaw
+    from ematk.beam.laws.library import ContinuedBandsLaw
+
+    fk = np.geomspace(20.0, 5000.0, 60)
+    frozen = BandsLaw.from_law(TRUE_LAW, fk)
+    cont = ContinuedBandsLaw(frozen.f_knots, frozen.k_knots, frozen.eta_knots)
+    f = np.geomspace(60.0, 2000.0, 50)
+    w = 2 * np.pi * f - 1j / 0.2
+    exact = TRUE_LAW.k(w)
+    err_c = np.abs(cont.k(w) - exact) / np.abs(exact)
+    err_f = np.abs(frozen.k(w) - exact) / np.abs(exact)
+    assert err_f.max() > 3e-4
+    assert err_c.max() < 0.1 * err_f.max()
+    # on the real axis it is the bands law itself, and it serialises as one
+    np.testing.assert_allclose(cont.k(2 * np.pi * f), frozen.k(2 * np.pi * f), rtol=1e-15)
+    assert cont.to_dict()["law"] == "bands"
+    b = _builder(bands_knots(30.0, 3000.0, 3.0))
+    assert isinstance(b.law(b.bands_start(TRUE_LAW)), ContinuedBandsLaw)

@@ -556,6 +556,36 @@ class BandsLaw(SupportLaw):
         return (self.k(w + h) - self.k(w - h)) / (2 * h)
 
 
+@dataclass(frozen=True)
+class ContinuedBandsLaw(BandsLaw):
+    """A :class:`BandsLaw` continued off the real axis to first order: ``k(omega) = k_b(Re omega) + i Im(omega) k_b'(Re omega)``.
+
+    ``k_b`` is the bands curve on the real axis and ``k_b'`` its derivative
+    there (central difference).  For ``omega = omega_r - i/tau_w`` (an
+    exponential window's complex frequency) this is the Taylor expansion of an
+    analytic (causal) mount's ``k(omega_r - i/tau_w)`` to first order in
+    ``1/(omega_r tau_w)``: the frozen continuation ``k_b(Re omega)`` of
+    :class:`BandsLaw` misses ``-(i/tau_w) k_b'``, whose imaginary part shifts
+    the loss factor the windowed data show by ``-(1/(omega tau_w)) d ln k'/d ln omega``
+    (measured: about -1 % of eta at 100 Hz for a Maxwell mount with tau_w = 0.2 s, which
+    took the 95 % intervals of eta at 100 Hz to 9 of 14 draws).  Same name, parameters,
+    knots and real-axis values as :class:`BandsLaw` (it serialises as ``"bands"``; the
+    identification model, :class:`ematk.update.IsolatorBuilder`, uses it); still not
+    analytic beyond first order.
+    """
+
+    def k(self, omega: object) -> np.ndarray:
+        w = _omega(omega)
+        re = np.ascontiguousarray(w.real)
+        k0 = BandsLaw.k(self, re)
+        im = w.imag
+        if not np.any(im):
+            return k0.reshape(w.shape)
+        h = 1e-6 * np.maximum(np.abs(re), 1.0)
+        dk = (BandsLaw.k(self, re + h) - BandsLaw.k(self, re - h)) / (2 * h)
+        return (k0 + 1j * im * dk).reshape(w.shape)
+
+
 # ---------------------------------------------------------------------------
 # User-facing curves
 # ---------------------------------------------------------------------------
