@@ -63,8 +63,22 @@ mass        16/16 false 16/16 every quantity (the warning names the mass)   0.04
 power       16/16 false kbar 9, 4, 3; eta 9, 14, 2; R 5 (of 16)             1.2-27
 =========== ========== ==================================================== ==========
 
-``power`` (a mount none of the candidate laws follows) is not covered: the
-bias of the law family, see ``docs/identification.md`` ("Coverage").
+``power`` (a mount none of the candidate laws follows) was not covered: the
+bias of the law family, see ``docs/identification.md`` ("Coverage").  With the
+non-parametric ``bands`` candidate (branch h-bands, same seeds, one process at a
+time, load 6-12, median update 14-15 s):
+
+=========== ========== ==================================================== ==========
+case        adequate   coverage                                             z rms
+=========== ========== ==================================================== ==========
+power       16/16 true kbar 16, 16, 16; eta 12, 15, 16; R 16 (bands 16)     0.25-1.58
+maxwell     16/16 true kbar 16, 16, 16; eta 16, 16, 16; R 15 (bands 16)     0.28-1.01
+own         4/4 true   4/4 every quantity (``--bands always``: hyst. 4)     0.22-0.41
+fractional  4/4 true   4/4 every quantity (``--bands always``: frac. 4)     0.17-0.43
+=========== ========== ==================================================== ==========
+
+(power's eta@100 misses: its mount is a non-causal bands law, whose windowed
+"measurement" depends on the simulator's Laplace shift; see the docs.)
 ``today`` on the same data (2 draws per case): errors 2-430 %, stated
 20-24000 %, ``adequate: false`` in every draw.
 
