@@ -25,8 +25,10 @@ Stages (no hand-tuned start values are needed):
    :class:`concurrent.futures.Executor` (threads, processes, a
    ``dask.distributed`` client's executor ...); the model builder must then
    be picklable.
-3. *Polish* with :func:`lmfit.minimize` (Levenberg-Marquardt) on the full
-   objective, which also gives standard errors and correlations.
+3. *Polish* by Levenberg-Marquardt (lmfit's ``leastsq``, reproduced by
+   :mod:`ematk.update.leastsq` so that ``ematk update`` does not import
+   lmfit) on the full objective, which also gives standard errors and
+   correlations.
 
 Objectives (``objective=``): ``"complex"`` (real and imaginary parts of the
 relative complex difference stacked explicitly), ``"logmag"`` (log-magnitude
@@ -41,7 +43,10 @@ Modules (one job each)
 ``objectives``   residuals, weights, kind conversion, :class:`~objectives.ParameterSpace`,
                  the picklable :class:`~objectives.Problem` and its cost jobs.
 ``start``        peak picking and the rigid-body start values (Section 5).
-``stages``       global stage (multi-start / DE) and the lmfit polish.
+``stages``       global stage (multi-start / DE) and the polish.
+``parameters``   :class:`Parameters`: lmfit.Parameters' interface without lmfit (either kind is accepted).
+``leastsq``      lmfit's bounded Levenberg-Marquardt (``leastsq``) step for step, without lmfit.
+``sobol``        scipy's scrambled Sobol' points without scipy.stats.
 ``diagnostics``  FRAC, residual per band, sensitivity SVD, identifiability and poor-fit warnings.
 ``noise``        the noise floor of a measured FRF (H1 variance from coherence and averages, fallbacks).
 ``adequacy``     chi-square against the floor per band, band-split consistency, runaway: ``adequate``.
@@ -107,6 +112,7 @@ from .objectives import (
     relative_scale,
 )
 from .objectives import _lmfit as _lmfit
+from .parameters import Parameter, Parameters
 from .result import ParameterSweep, SweepResult, UpdateResult
 from .stages import _de as _de
 from .stages import _map as _map
@@ -123,6 +129,8 @@ __all__ = [
     "select_lines",
     "update",
     "sweep",
+    "Parameters",
+    "Parameter",
     "ParameterSweep",
     "SweepResult",
     "UpdateResult",

@@ -128,7 +128,7 @@ def chi2_stats(f_l: Sequence[np.ndarray], model_l: Sequence[np.ndarray], data_l:
         test FRF with ``frf``, ``f_min``, ``f_max`` [Hz], ``chi2``, ``dof``,
         ``chi2_reduced``, ``limit`` (the band's chi-square limit) and ``ok``.
     """
-    from scipy.stats import chi2 as chi2_dist
+    from scipy.special import gammaincinv  # scipy.stats.chi2.ppf without importing scipy.stats (1 s)
 
     total, n_values, bands = 0.0, 0, []
     for i, (f, m, d, v) in enumerate(zip(f_l, model_l, data_l, var_l)):
@@ -145,7 +145,7 @@ def chi2_stats(f_l: Sequence[np.ndarray], model_l: Sequence[np.ndarray], data_l:
             if dof == 0:
                 continue
             c = float(per_line[sel].sum())
-            limit = max(float(chi2_dist.ppf(CHI2_QUANTILE, dof)), factor * dof)
+            limit = max(float(2 * gammaincinv(dof / 2, CHI2_QUANTILE)), factor * dof)
             bands.append({"frf": i, "f_min": float(a), "f_max": float(b), "chi2": c, "dof": dof,
                           "chi2_reduced": c / dof, "limit": limit, "ok": bool(c <= limit)})
     dof = max(n_values - int(n_params), 1)

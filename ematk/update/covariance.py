@@ -237,7 +237,7 @@ def model_error_covariance(sub_bands: Sequence[Mapping], names: Sequence[str], v
     ndarray, shape (n, n)
         ``M`` (zeros with fewer than two usable sub-bands).
     """
-    from scipy.stats import chi2 as chi2_dist
+    from scipy.special import gammaincinv  # scipy.stats.chi2.ppf without importing scipy.stats (1 s)
 
     names = list(names)
     n = len(names)
@@ -278,7 +278,7 @@ def model_error_covariance(sub_bands: Sequence[Mapping], names: Sequence[str], v
     # directions where the sub-band spread is significant against its noise (chi-square, K - 1 dof, 0.99):
     # there the excess (lam - 1) V is the model error; elsewhere the spread is noise and adds nothing
     k = max(len(subs) - 1, 1)
-    thr = float(chi2_dist.ppf(MODEL_ERROR_QUANTILE, k)) / k
+    thr = float(2 * gammaincinv(k / 2, MODEL_ERROR_QUANTILE)) / k
     keep = np.where(lam > thr, lam - 1.0, 0.0)
     Mk = G @ (Vh @ (U * keep) @ U.T @ Vh) @ G.T
     out[np.ix_(idx, idx)] = 0.5 * (Mk + Mk.T)

@@ -203,12 +203,12 @@ _Outputs = Callable[[SupportLaw, float], dict[str, np.ndarray]]
 
 
 def _z(level: float) -> float:
-    from scipy.stats import norm
+    from scipy.special import ndtri  # scipy.stats.norm.ppf without importing scipy.stats (1 s)
 
     level = float(level)
     if not 0 < level < 1:
         raise DataError(f"support curve: level must lie in (0, 1), got {level!r}")
-    return float(norm.ppf(0.5 + 0.5 * level))
+    return float(ndtri(0.5 + 0.5 * level))
 
 
 def _safe_law(law: SupportLaw, theta: np.ndarray) -> SupportLaw | None:

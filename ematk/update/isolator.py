@@ -44,7 +44,8 @@ import numpy as np
 from ..errors import ModelError, UpdateError
 from ._blas import single_blas_thread
 from .builder import PaperBeamBuilder
-from .objectives import _lmfit, convert_kind
+from .objectives import convert_kind
+from .parameters import Parameters
 from .start import pick_peaks
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -274,7 +275,7 @@ class IsolatorBuilder(PaperBeamBuilder):
         if unknown:
             raise UpdateError(f"unknown parameter(s) {sorted(unknown)} for the {self.law_name} law "
                               f"(known: {', '.join(sorted(known))})")
-        p = _lmfit().Parameters()
+        p = Parameters()  # ematk's light set (lmfit.Parameters' interface; importing lmfit costs ~2 s)
         p.add("kbar", value=30.0, min=0.1, max=1e4, vary="kbar" in vary)
         if self.law_name == "hysteretic":
             p.add("gamma", value=0.1, min=1e-3, max=1.0, vary="gamma" in vary)

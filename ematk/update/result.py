@@ -191,12 +191,7 @@ class UpdateResult:
             lines.append(f"    start values       = {sv}")
         for i, fr in enumerate(self.frac):
             lines.append(f"    FRAC (FRF {i})       = " + " ".join(f"{v:.5f}" for v in np.ravel(fr)))
-        if self.minimizer_result is not None:
-            body = _lmfit().fit_report(self.minimizer_result, min_correl=min_correl, show_correl=True)
-            keep = body.split("[[Variables]]", 1)
-            lines.append("[[Variables]]" + keep[1] if len(keep) == 2 else body)
-        else:
-            lines.append(_lmfit().fit_report(self.params, min_correl=min_correl))
+        lines.extend(variables_report(self.params, min_correl))
         if self.band_residuals:
             lines.append("[[Normalised residual per band]]")
             for i, bands in enumerate(self.band_residuals):
@@ -388,3 +383,51 @@ ParameterSweep.__module__ = "ematk.update"
 #: The name of :class:`ParameterSweep` before ematk.update became a package (HDF5 stores
 #: written then carry the tag ``ematk.update:SweepResult``, which resolves to this alias).
 SweepResult = ParameterSweep
+
+
+def variables_report(params: Any, min_correl: float = 0.1) -> list[str]:
+    """lmfit-style ``[[Variables]]`` and ``[[Correlations]]`` lines of a parameter set (without lmfit).
+
+    Parameters
+    ----------
+    params : ematk.update.Parameters or lmfit.Parameters
+        Values, ``stderr``, ``init_value``, ``correl``.
+    min_correl : float
+        Smallest |correlation| listed [-].
+
+    Returns
+    -------
+    list of str
+    """
+    lines = ["[[Variables]]"]
+    width = max((len(n) for n in params), default=0) + 1
+    for name, p in params.items():
+        head = f"    {name + ':':<{width}s} "
+        if p.expr:
+            lines.append(f"{head}{p.value:.10g} == '{p.expr}'")
+        elif not p.vary:
+            lines.append(f"{head}{p.value:.10g} (fixed)")
+        else:
+            se = p.stderr
+            txt = f"{head}{p.value:.10g}"
+            if se is not None and np.isfinite(se):
+                txt += f" +/- {se:.8g}"
+                if p.value != 0:
+                    txt += f" ({100 * abs(se / p.value):.2f}%)"
+            else:
+                txt += " +/- (not estimated)"
+            if getattr(p, "init_value", None) is not None:
+                txt += f" (init = {p.init_value:.10g})"
+            lines.append(txt)
+    pairs = {}
+    names = [n for n, p in params.items() if p.vary and not p.expr]
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            c = (params[a].correl or {}).get(b)
+            if c is not None and np.isfinite(c) and abs(c) >= min_correl:
+                pairs[(a, b)] = float(c)
+    if pairs:
+        lines.append(f"[[Correlations]] (unreported correlations are < {min_correl:.3f})")
+        for (a, b), c in sorted(pairs.items(), key=lambda kv: -abs(kv[1])):
+            lines.append(f"    C({a}, {b}) = {c:+.4f}")
+    return lines

@@ -1,6 +1,8 @@
 """The search stages of :func:`ematk.update.update`: the global stage on a cheap
 objective (scrambled-Sobol multi-start + local least squares, or differential
-evolution) and the Levenberg-Marquardt polish with lmfit.
+evolution) and the Levenberg-Marquardt polish (lmfit's ``leastsq`` as
+:mod:`ematk.update.leastsq`, without importing lmfit; lmfit itself only for
+profile-likelihood confidence intervals).
 
 Every stage takes a :class:`~ematk.update.objectives.Problem` and returns the
 best point and the number of model evaluations it used; candidates go through
@@ -16,7 +18,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import UpdateError
+from .leastsq import leastsq_fit
 from .objectives import CostJob, LocalJob, ParameterSpace, Problem, ScalarCost, _lmfit
+from .parameters import is_lmfit_parameters
 
 if TYPE_CHECKING:  # pragma: no cover
     import lmfit
@@ -91,7 +95,7 @@ def polish(
     conf_interval: bool = False,
     conf_sigmas: Sequence[float] = (1.0, 2.0),
 ) -> tuple[Any, dict[str, list[tuple[float, float]]] | None, dict[str, int], list[str]]:
-    """Levenberg-Marquardt polish (:func:`lmfit.minimize`) of the full objective.
+    """Levenberg-Marquardt polish of the full objective (:func:`ematk.update.leastsq.leastsq_fit`).
 
     Parameters
     ----------
@@ -106,8 +110,8 @@ def polish(
 
     Returns
     -------
-    res : lmfit.minimizer.MinimizerResult
-        The polish (best parameters, standard errors, correlations).
+    res : ematk.update.leastsq.LeastSqResult or lmfit.minimizer.MinimizerResult
+        The polish (best parameters, standard errors, correlations); lmfit's result with ``conf_interval``.
     ci : dict or None
         ``{name: [(probability, value), ...]}`` of :func:`lmfit.conf_interval`.
     nfev : dict
@@ -128,15 +132,20 @@ def polish(
             bar.update(1)
         return problem.residual(p.valuesdict())
 
-    lmfit = _lmfit()
-    mini = lmfit.Minimizer(fcn, params, nan_policy="raise")
     ci = None
     wmsgs: list[str] = []
     nfev: dict[str, int] = {}
     try:
-        res = mini.minimize(method="leastsq", max_nfev=max_nfev or 200 * (n_var + 1))
-        nfev["polish"] = counter["n"]
-        if conf_interval:
+        if not conf_interval:
+            # lmfit's leastsq step for step (ematk.update.leastsq), without importing lmfit
+            res = leastsq_fit(fcn, params, max_nfev=max_nfev or 200 * (n_var + 1))
+            nfev["polish"] = counter["n"]
+        else:
+            lmfit = _lmfit()
+            lp = params if is_lmfit_parameters(params) else params.to_lmfit()
+            mini = lmfit.Minimizer(fcn, lp, nan_policy="raise")
+            res = mini.minimize(method="leastsq", max_nfev=max_nfev or 200 * (n_var + 1))
+            nfev["polish"] = counter["n"]
             if bar is not None:
                 bar.set_description("update confidence intervals")
             try:
@@ -153,13 +162,13 @@ def polish(
 
 def _multistart(cheap, space, x_start, n_starts, n_local, executor, seed, progress):
     """Quasi-random candidates -> best ``n_local`` -> local least squares; returns (x, n_global, n_local)."""
-    from scipy.stats import qmc
+    from .sobol import sobol_points
 
     n_sobol = max(int(n_starts), 0)
     cand = [np.asarray(x_start, dtype=float)]
     if n_sobol:
         m = int(np.ceil(np.log2(max(n_sobol, 2))))
-        sob = qmc.Sobol(d=space.n, scramble=True, seed=seed).random_base2(m)[:n_sobol]
+        sob = sobol_points(space.n, m, seed)[:n_sobol]  # = scipy.stats.qmc.Sobol(...).random_base2(m)
         cand.extend(list(sob))
     job = CostJob(cheap, space)
     costs = []
