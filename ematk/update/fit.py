@@ -21,6 +21,7 @@ import numpy as np
 
 from ..errors import DataError, UpdateError
 from ..frf import FRF
+from . import stages as _stages
 from .adequacy import CHI2_FACTOR, CHI2_FACTOR_FALLBACK, assess, chi2_stats, mass_check, runaway
 from .adequacy import band_split as run_band_split
 from .covariance import (
@@ -44,6 +45,7 @@ from .diagnostics import (
 )
 from .noise import averages_from_metadata, leakage_relative, leakage_variance, noise_floor
 from .objectives import Problem, ValuesCostJob, coherence_weights, convert_kind
+from .parallel import ForkWorker
 from .result import ParameterSweep, UpdateResult
 from .stages import _map, _progress, polish
 from .stages import global_stage as run_global_stage
@@ -289,14 +291,22 @@ def update(
     t_stage = time.perf_counter()
 
     # ---------------------------------------------------------------- polish
-    res, ci, n_polish, msgs = polish(
-        problem, params, len(var_names), max_nfev=max_nfev, progress=progress,
-        conf_interval=conf_interval, conf_sigmas=conf_sigmas,
-    )
+    worker = ForkWorker(problem.residual)  # the second core for the polish's and the covariance's Jacobians
+    try:
+        res, ci, n_polish, msgs = polish(
+            problem, params, len(var_names), max_nfev=max_nfev, progress=progress,
+            conf_interval=conf_interval, conf_sigmas=conf_sigmas, worker=worker,
+        )
+        best = res.params
+        values = {n: float(p.value) for n, p in best.items()}
+        if problem.objective == ("noise",):
+            point = {n: values[n] for n in var_names}
+            steps = {n: 1e-7 for n in ("x1", "x2") if n in var_names}
+            J, r0, n_d = _jacobian_on(worker, problem, point, var_names, abs_steps=steps)
+    finally:
+        worker.close()
     nfev_stages.update(n_polish)
     wmsgs.extend(msgs)
-    best = res.params
-    values = {n: float(p.value) for n, p in best.items()}
 
     time_stages["polish"] = time.perf_counter() - t_stage
     t_stage = time.perf_counter()
@@ -305,10 +315,7 @@ def update(
     cov = cov_f = cov_s = None
     stderr_kind = "lmfit (scaled by the reduced chi-square of the objective)"
     if problem.objective == ("noise",):
-        # one Jacobian for the sensitivity SVD and the sandwich covariance
-        point = {n: values[n] for n in var_names}
-        steps = {n: 1e-7 for n in ("x1", "x2") if n in var_names}
-        J, r0, n_d = jacobian(problem.residual, problem.values, point, var_names, abs_steps=steps)
+        # one Jacobian for the sensitivity SVD and the sandwich covariance (computed above, with the polish's worker)
         scale = np.array([abs(values[n]) if values[n] != 0 else 1.0 for n in var_names])
         _, s, Vt = np.linalg.svd(J * scale[None, :], full_matrices=False)
         f_all = np.concatenate(f_l)
@@ -451,6 +458,27 @@ def update(
         covariance_sandwich=cov_s,
         stderr_kind=stderr_kind,
     )
+
+
+def _jacobian_on(worker: ForkWorker, problem: Problem, point: Mapping[str, float], names: Sequence[str],
+                 rel_step: float = 1e-6, abs_steps: Mapping[str, float] | None = None):
+    """:func:`ematk.update.covariance.jacobian` of ``problem.residual`` (the same steps and arithmetic), its
+    ``n + 1`` evaluations on ``worker`` (two cores)."""
+    base = {n: float(point[n]) for n in names}
+    pts, hs = [base], []
+    for n in names:
+        p = base[n]
+        h = (abs_steps or {}).get(n) or (rel_step * abs(p) if p != 0 else rel_step)
+        v = dict(base)
+        v[n] = p + h
+        pts.append(v)
+        hs.append(h)
+    if not _stages.JACOBIAN_WORKERS:  # the reference: one after the other
+        return jacobian(problem.residual, problem.values, point, names, rel_step=rel_step, abs_steps=abs_steps)
+    out = worker.map([problem.values(v) for v in pts])
+    r0 = np.asarray(out[0])
+    cols = [(np.asarray(r) - r0) / h for r, h in zip(out[1:], hs)]
+    return np.stack(cols, axis=1), r0, len(pts)
 
 
 def _prepare(test, model_builder, params, objective, band, weights, coherence_weighting, modal_test, modal_weights):

@@ -35,6 +35,8 @@ import numpy as np
 __all__ = ["LeastSqResult", "leastsq_fit", "to_internal", "from_internal", "scale_gradient"]
 
 _TINY = 1.0e-15
+#: lmfit's ``epsfcn`` of ``leastsq``: forward-difference step ``sqrt(epsfcn) |u|`` in the internal coordinates.
+_EPSFCN = 1.0e-10
 
 
 def to_internal(value: float, lo: float, hi: float) -> float:
@@ -124,7 +126,8 @@ class LeastSqResult:
     method: str = "leastsq"
 
 
-def leastsq_fit(fcn: Callable[[Any], np.ndarray], params: Any, max_nfev: int | None = None) -> LeastSqResult:
+def leastsq_fit(fcn: Callable[[Any], np.ndarray], params: Any, max_nfev: int | None = None,
+                batch: Callable[[list[dict[str, float]]], list[np.ndarray]] | None = None) -> LeastSqResult:
     """Minimise ``sum(fcn(params)**2)`` over the varied, unconstrained parameters within their bounds.
 
     Parameters
@@ -135,6 +138,12 @@ def leastsq_fit(fcn: Callable[[Any], np.ndarray], params: Any, max_nfev: int | N
         Start point and bounds (not modified).
     max_nfev : int, optional
         Evaluation limit (default ``2000 (n_var + 1)``, as lmfit).
+    batch : callable, optional
+        ``[values dict, ...] -> [residual, ...]``, the same residual as ``fcn`` for several points at
+        once (e.g. on two cores, :class:`ematk.update.parallel.ForkWorker`).  Given, the forward-difference
+        Jacobian is formed here, exactly as MINPACK's ``fdjac2`` forms it inside ``lmdif`` (step
+        ``sqrt(epsfcn) |u_j|``, ``(r(u + h e_j) - r(u)) / h``), its ``n`` columns in one call, and
+        passed to ``lmder``: the same iterates as without it.
 
     Returns
     -------
@@ -180,12 +189,66 @@ def leastsq_fit(fcn: Callable[[Any], np.ndarray], params: Any, max_nfev: int | N
 
     res = LeastSqResult(params=work, var_names=var_names, nvarys=nvar, init_vals=init,
                         init_values=dict(zip(var_names, init)))
+    recent: dict[bytes, np.ndarray] = {}
+    eps = float(np.sqrt(max(_EPSFCN, np.finfo(float).eps)))
+
+    def residual_kept(u: np.ndarray) -> np.ndarray:
+        out = residual(u)
+        if len(recent) > 8:
+            recent.clear()
+        recent[np.atleast_1d(u).tobytes()] = out
+        return out
+
+    def jacobian(u: np.ndarray) -> np.ndarray:
+        u = np.array(np.atleast_1d(u), dtype=float)
+        if not state.get("checked"):
+            # scipy's leastsq calls Dfun once before MINPACK starts, only to check its shape: no evaluation
+            state["checked"] = True
+            r_chk = recent.get(u.tobytes())
+            return np.zeros((0 if r_chk is None else r_chk.size, nvar))
+        r0 = recent.get(u.tobytes())
+        if r0 is None:  # pragma: no cover - MINPACK evaluates every point it differentiates at first
+            r0 = residual_kept(u)
+        points, steps = [], []
+        for j in range(nvar):
+            temp = u[j]
+            h = eps * abs(temp)
+            if h == 0.0:
+                h = eps
+            uj = u.copy()
+            uj[j] = temp + h
+            steps.append(h)
+            points.append(uj)
+        # lmfit's evaluation limit, counted column by column: the column that exceeds it aborts the fit
+        k_abort = limit - state["nfev"] + 1
+        if k_abort <= nvar:
+            state["nfev"] = limit + 1
+            state["last"] = points[k_abort - 1]
+            state["aborted"] = True
+            raise _Abort
+        vals = []
+        for uj in points:
+            set_values(uj)
+            vals.append(work.valuesdict())
+        state["nfev"] += nvar
+        state["last"] = points[-1]
+        cols = batch(vals)
+        set_values(u)
+        J = np.empty((r0.size, nvar))
+        for j, (rj, h) in enumerate(zip(cols, steps)):
+            rj = np.asarray(rj, dtype=np.float64).ravel()
+            if not np.all(np.isfinite(rj)):
+                raise ValueError("the residual has NaN or infinite values")
+            J[:, j] = (rj - r0) / h
+        return J
+
     fvec = None
     with np.errstate(all="ignore"):
         try:
             best, cov_int, info, errmsg, ier = leastsq(
-                residual, np.asarray(u0, dtype=float), Dfun=None, full_output=1, col_deriv=0, ftol=1.5e-8,
-                xtol=1.5e-8, gtol=0.0, maxfev=2 * limit, epsfcn=1.0e-10, factor=100, diag=None)
+                residual_kept if batch is not None else residual, np.asarray(u0, dtype=float),
+                Dfun=jacobian if batch is not None else None, full_output=1, col_deriv=0, ftol=1.5e-8,
+                xtol=1.5e-8, gtol=0.0, maxfev=2 * limit, epsfcn=_EPSFCN, factor=100, diag=None)
             fvec = np.asarray(info["fvec"], dtype=np.float64)
         except _Abort:
             best, cov_int, ier, errmsg = state["last"], None, -1, "Fit aborted."

@@ -20,12 +20,19 @@ import numpy as np
 from ..errors import UpdateError
 from .leastsq import leastsq_fit
 from .objectives import CostJob, LocalJob, ParameterSpace, Problem, ScalarCost, _lmfit
+from .parallel import ForkWorker
 from .parameters import is_lmfit_parameters
 
 if TYPE_CHECKING:  # pragma: no cover
     import lmfit
 
-__all__ = ["global_stage", "polish"]
+__all__ = ["global_stage", "polish", "JACOBIAN_BATCH", "JACOBIAN_WORKERS"]
+
+#: The polish forms its forward-difference Jacobian itself (MINPACK's ``fdjac2`` step for step, passed to
+#: ``lmder``) instead of inside ``lmdif``: the same iterates, and the columns can be evaluated together.
+JACOBIAN_BATCH = True
+#: ... on two cores (:class:`ematk.update.parallel.ForkWorker`; sequential without fork or with one CPU).
+JACOBIAN_WORKERS = True
 
 
 def global_stage(
@@ -94,6 +101,7 @@ def polish(
     progress: bool = True,
     conf_interval: bool = False,
     conf_sigmas: Sequence[float] = (1.0, 2.0),
+    worker: ForkWorker | None = None,
 ) -> tuple[Any, dict[str, list[tuple[float, float]]] | None, dict[str, int], list[str]]:
     """Levenberg-Marquardt polish of the full objective (:func:`ematk.update.leastsq.leastsq_fit`).
 
@@ -107,6 +115,8 @@ def polish(
         Number of varied parameters (default evaluation limit ``200 (n_var + 1)``).
     max_nfev, progress, conf_interval, conf_sigmas
         As for :func:`ematk.update.update`.
+    worker : ForkWorker, optional
+        Evaluates ``problem.residual`` on the second core (default: one made here).
 
     Returns
     -------
@@ -137,8 +147,22 @@ def polish(
     nfev: dict[str, int] = {}
     try:
         if not conf_interval:
-            # lmfit's leastsq step for step (ematk.update.leastsq), without importing lmfit
-            res = leastsq_fit(fcn, params, max_nfev=max_nfev or 200 * (n_var + 1))
+            # lmfit's leastsq step for step (ematk.update.leastsq), without importing lmfit; the Jacobian's
+            # columns on two cores (ematk.update.parallel: the same numbers as one after the other)
+            own = worker is None
+            wk = ForkWorker(problem.residual) if own else worker
+            try:
+                def batch(vals: list[dict[str, float]]) -> list[np.ndarray]:
+                    counter["n"] += len(vals)
+                    if bar is not None:
+                        bar.update(len(vals))
+                    return wk.map(vals) if JACOBIAN_WORKERS else [problem.residual(v) for v in vals]
+
+                res = leastsq_fit(fcn, params, max_nfev=max_nfev or 200 * (n_var + 1),
+                                  batch=batch if JACOBIAN_BATCH else None)
+            finally:
+                if own:
+                    wk.close()
             nfev["polish"] = counter["n"]
         else:
             lmfit = _lmfit()
@@ -205,7 +229,12 @@ def _de(cheap, space, x_start, de_options, executor, seed):
 
 
 def _map(executor: Executor | None, fn, items):
+    """``map(fn, items)`` on ``executor``; without one, on two cores (:class:`~ematk.update.parallel.ForkWorker`)."""
     if executor is None:
+        items = list(items)
+        if JACOBIAN_WORKERS and len(items) > 1:
+            with ForkWorker(fn) as worker:
+                return worker.map(items)
         return map(fn, items)
     return executor.map(fn, items)
 

@@ -1,0 +1,180 @@
+"""A second core for independent model evaluations: :class:`ForkWorker`.
+
+The finite-difference Jacobian of the polish evaluates the model at ``n``
+parameter vectors that do not depend on each other, and so do the
+multi-start candidates.  On a 2-core machine (the goal of issue 14 item 8)
+half of them run in a forked child process while the parent runs the other
+half.  The child is forked once per worker (after the model, its compiled
+kernels and caches are loaded: nothing is pickled but the inputs and the
+results), so the cost of a map is two pipe messages.
+
+Each value is computed by the same function on the same input as in the
+sequential loop, so the results are the same numbers (no reduction across
+items, results returned in input order).  Without ``os.fork`` (Windows),
+outside the main thread (a dask worker's task, a thread pool), in a daemonic
+process (no children allowed), with one CPU, when ``EMATK_WORKERS=1``, or
+when the child fails, :meth:`ForkWorker.map` runs sequentially in the parent.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import traceback
+from collections.abc import Callable, Sequence
+from typing import Any
+
+__all__ = ["ForkWorker", "parallel_available"]
+
+
+def _n_cpus() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def parallel_available() -> bool:
+    """Whether :class:`ForkWorker` forks a child (fork, >= 2 CPUs, main thread, not daemonic, ``EMATK_WORKERS`` != 1)."""
+    if os.environ.get("EMATK_WORKERS", "").strip() == "1":
+        return False
+    if not hasattr(os, "fork") or _n_cpus() < 2:
+        return False
+    import multiprocessing
+    import threading
+
+    # only from the main thread (a task of a dask worker or of a thread pool runs in another thread: forking a
+    # process whose other threads may hold locks is not safe) and not in a daemonic process (no children)
+    return threading.current_thread() is threading.main_thread() and not multiprocessing.current_process().daemon
+
+
+def _child_loop(conn, fn) -> None:  # pragma: no cover - runs in the forked child
+    while True:
+        try:
+            msg = conn.recv()
+        except (EOFError, OSError):
+            break
+        if msg is None:
+            break
+        out = []
+        try:
+            for x in msg:
+                try:
+                    out.append(("ok", fn(x)))
+                except Exception as exc:  # noqa: BLE001 - sent back and raised in the parent
+                    try:
+                        pickle.dumps(exc)
+                        out.append(("err", exc))
+                    except Exception:  # noqa: BLE001 - an exception that does not pickle
+                        out.append(("err", RuntimeError(traceback.format_exc())))
+            conn.send(out)
+        except (BrokenPipeError, OSError):
+            break
+
+
+class ForkWorker:
+    """Evaluate ``fn`` over lists of inputs, the second half in a forked child.
+
+    Parameters
+    ----------
+    fn : callable
+        ``input -> result``; inputs and results must pickle (dicts of floats, arrays).
+
+    Notes
+    -----
+    Use as a context manager (or call :meth:`close`): the child exits when the
+    worker closes or the parent exits.
+    """
+
+    def __init__(self, fn: Callable[[Any], Any]) -> None:
+        self.fn = fn
+        self._conn = None
+        self._pid = None
+        self._broken = not parallel_available()
+
+    def __enter__(self) -> "ForkWorker":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def _start(self) -> bool:
+        if self._broken:
+            return False
+        if self._conn is not None:
+            return True
+        import multiprocessing
+
+        try:
+            parent, child = multiprocessing.get_context("fork").Pipe()
+            pid = os.fork()
+        except (OSError, ValueError):  # pragma: no cover - no fork possible now
+            self._broken = True
+            return False
+        if pid == 0:  # pragma: no cover - the child
+            code = 0
+            try:
+                parent.close()
+                _child_loop(child, self.fn)
+            except BaseException:  # noqa: BLE001 - the child never returns into the parent's code
+                code = 1
+            finally:
+                os._exit(code)
+        child.close()
+        self._conn, self._pid = parent, pid
+        return True
+
+    def map(self, items: Sequence[Any]) -> list[Any]:
+        """``[fn(x) for x in items]``, the last ``len(items) // 2`` computed by the child."""
+        items = list(items)
+        n_child = len(items) // 2
+        if n_child == 0 or not self._start():
+            return [self.fn(x) for x in items]
+        n_parent = len(items) - n_child
+        try:
+            self._conn.send(items[n_parent:])
+        except (BrokenPipeError, OSError, pickle.PicklingError, TypeError, AttributeError):
+            self._fail()
+            return [self.fn(x) for x in items]
+        try:
+            first = [self.fn(x) for x in items[:n_parent]]
+        finally:  # the child's answer is always read (an error here must not leave it in the pipe)
+            try:
+                rest = self._conn.recv()
+            except (EOFError, OSError):
+                self._fail()
+                rest = None
+        if rest is None:
+            rest = [("ok", self.fn(x)) for x in items[n_parent:]]
+        out = list(first)
+        for kind, val in rest:
+            if kind == "err":
+                raise val
+            out.append(val)
+        return out
+
+    def _fail(self) -> None:
+        self.close()
+        self._broken = True
+
+    def close(self) -> None:
+        """Stop the child (idempotent)."""
+        conn, pid = self._conn, self._pid
+        self._conn = self._pid = None
+        if conn is not None:
+            try:
+                conn.send(None)
+            except (BrokenPipeError, OSError):
+                pass
+            conn.close()
+        if pid is not None:
+            try:
+                os.waitpid(pid, 0)
+            except ChildProcessError:  # pragma: no cover
+                pass
+
+    def __del__(self) -> None:  # pragma: no cover - safety net
+        try:
+            self.close()
+        except Exception:  # noqa: BLE001 - interpreter shutdown
+            pass
