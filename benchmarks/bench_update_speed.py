@@ -10,9 +10,14 @@ Issue 14 item 8 (default).  With the defaults of ``ematk update`` (Timoshenko be
 ``auto`` = BIC over hysteretic / viscous / fractional, fitted positions, band-split adequacy
 refit, sandwich covariance) on ``measurements/beam_fig4_frf.uff``, measured in one run:
 
-1. ``cli_wall_s``: wall time of ``ematk update FILE --json`` in a fresh process, the second
-   (warm: numba's on-disk cache and the OS file cache filled) of ``--repeat`` runs, median;
-   goal <= 3 s on a quiet 2-core machine.
+1. ``cli_wall_s``, ``cli_cpu_s``: wall and CPU time (the process and its forked worker) of
+   ``ematk update FILE --json`` in a fresh process, warm (after one run that fills numba's
+   on-disk cache and the OS file cache), median of ``--repeat`` runs; goal <= 3 s wall on a
+   quiet 2-core machine.  ``cli_wall_old_s``, ``cli_cpu_old_s``: the same command on the path
+   before the speed work of issue 14 item 8 (lmfit's Parameters and ``Minimizer.leastsq`` for
+   the polish, scipy.stats for the Sobol points, everything on one core), run alternately
+   with the new one so both see the same load; their ratios, and ``cli_same_result`` (law,
+   verdict, largest parameter change in units of its standard error).
 2. ``identify_*``: :func:`ematk.update.identify_supports` in a fresh process each, with the
    compiled block solve and the per-member cache (``fast``) and with the numpy reference solve
    and no per-member cache (``reference``, the code path before item 8): wall and CPU time,
@@ -75,6 +80,31 @@ print(json.dumps({"import_read_s": t1 - t0, "wall_s": t2 - t1, "cpu_s": c2 - c1,
                   "load": os.getloadavg()[0]}))
 """
 
+# ``ematk update FILE --json`` as the CLI runs it ("new"), or on the path before this speed work ("old":
+# lmfit's Parameters and Minimizer.leastsq for the polish, scipy.stats.qmc for the multi-start, one core),
+# measured alternately in the same run
+_CLI = """
+import sys
+if sys.argv[1] == "old":
+    import lmfit
+    import scipy.stats  # noqa: F401  (the old path imported it for the Sobol points and chi2.ppf)
+    import ematk.update.isolator as iso
+    import ematk.update.sobol as sob
+    import ematk.update.stages as st
+    from scipy.stats import qmc
+
+    iso.Parameters = lmfit.Parameters
+    st.JACOBIAN_BATCH = st.JACOBIAN_WORKERS = False
+    sob.sobol_points = lambda d, m, seed: qmc.Sobol(d=d, scramble=True, seed=seed).random_base2(m)
+
+    def _lmfit_polish(fcn, params, max_nfev=None, batch=None):
+        return lmfit.Minimizer(fcn, params, nan_policy="raise").minimize(method="leastsq", max_nfev=max_nfev)
+
+    st.leastsq_fit = _lmfit_polish
+from ematk.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
 _WARM = """
 import json, os, sys, time
 from ematk.beam.dsm import nodal, solve
@@ -107,18 +137,41 @@ def _fig4(repeat: int) -> dict:
     import subprocess
 
     env = dict(os.environ, PYTHONPATH=str(_ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    import resource
+
     out: dict = {"file": str(_FILE.relative_to(_ROOT))}
-    cli = [sys.executable, "-c", "import sys; from ematk.cli import main; sys.exit(main(sys.argv[1:]))",
-           "update", str(_FILE), "--json", "--no-progress"]
-    walls, loads = [], []
-    for _ in range(max(2, repeat)):
-        t = time.perf_counter()
-        subprocess.run(cli, check=True, capture_output=True, env=env, cwd=str(_ROOT))
-        walls.append(time.perf_counter() - t)
-        loads.append(_load())
-    out["cli_wall_all_s"] = walls
-    out["cli_wall_s"] = float(np.median(walls[1:]))
-    out["cli_load_average"] = loads
+    runs: dict = {"new": {"wall": [], "cpu": [], "load": []}, "old": {"wall": [], "cpu": [], "load": []}}
+    records = {}
+    subprocess.run([sys.executable, "-c", _CLI, "new", "update", str(_FILE), "--json", "--no-progress"],
+                   check=True, capture_output=True, env=env, cwd=str(_ROOT))  # warm-up: numba's cache, OS file cache
+    for _ in range(max(1, repeat)):
+        for path in ("new", "old"):  # alternately: both see the same load
+            cli = [sys.executable, "-c", _CLI, path, "update", str(_FILE), "--json", "--no-progress"]
+            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            t = time.perf_counter()
+            r = subprocess.run(cli, check=True, capture_output=True, text=True, env=env, cwd=str(_ROOT))
+            runs[path]["wall"].append(time.perf_counter() - t)
+            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)  # the CLI and its forked worker
+            runs[path]["cpu"].append((r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime))
+            runs[path]["load"].append(_load())
+            records[path] = json.loads(r.stdout)
+    out["cli_runs"] = runs
+    out["cli_wall_s"] = float(np.median(runs["new"]["wall"]))
+    out["cli_wall_old_s"] = float(np.median(runs["old"]["wall"]))
+    out["cli_cpu_s"] = float(np.median(runs["new"]["cpu"]))
+    out["cli_cpu_old_s"] = float(np.median(runs["old"]["cpu"]))
+    out["cli_wall_ratio_old_over_new"] = out["cli_wall_old_s"] / out["cli_wall_s"]
+    out["cli_cpu_ratio_old_over_new"] = out["cli_cpu_old_s"] / out["cli_cpu_s"]
+    out["cli_load_average"] = runs["new"]["load"] + runs["old"]["load"]
+    a, b = records["old"], records["new"]
+    out["cli_same_result"] = {
+        "support_law": [a["support_law"], b["support_law"]], "adequate": [a["adequate"], b["adequate"]],
+        "max_abs_change_over_stderr": max(abs(b["params"][n]["value"] - a["params"][n]["value"])
+                                          / a["params"][n]["stderr"] for n in a["params"]),
+        "max_rel_stderr_change": max(abs(b["params"][n]["stderr"] / a["params"][n]["stderr"] - 1)
+                                     for n in a["params"]),
+        "nfev": [a["nfev"], b["nfev"]],
+    }
     for mode in ("reference", "fast"):
         r = subprocess.run([sys.executable, "-c", _IDENTIFY, mode, str(_FILE)], check=True, capture_output=True,
                            text=True, env=env, cwd=str(_ROOT))
@@ -286,10 +339,20 @@ def _report_fig4(out: dict, as_json: bool) -> int:
     if as_json:
         print(json.dumps(out))
         return 0
-    print(f"ematk update {out['file']} (defaults), fresh process each:")
-    print(f"  CLI wall: {out['cli_wall_s']:.2f} s warm (runs {', '.join(f'{t:.2f}' for t in out['cli_wall_all_s'])} s;"
-          f" load {', '.join(f'{v:.1f}' for v in out['cli_load_average'])}); goal <= 3 s on a quiet machine:"
-          f" {'met' if out['cli_wall_s'] <= 3.0 else 'NOT met'}")
+    print(f"ematk update {out['file']} --json (defaults), fresh process each, warm, new and old path alternately:")
+    rn, ro = out["cli_runs"]["new"], out["cli_runs"]["old"]
+    print(f"  new: wall {out['cli_wall_s']:.2f} s, CPU {out['cli_cpu_s']:.2f} s (process + worker; median of "
+          f"{len(rn['wall'])}: wall {', '.join(f'{t:.2f}' for t in rn['wall'])}; load "
+          f"{', '.join(f'{v:.1f}' for v in rn['load'])}); goal <= 3 s wall on a quiet 2-core machine: "
+          f"{'met' if out['cli_wall_s'] <= 3.0 else 'NOT met'} here")
+    print(f"  old (lmfit polish, scipy.stats, one core): wall {out['cli_wall_old_s']:.2f} s, CPU "
+          f"{out['cli_cpu_old_s']:.2f} s (wall {', '.join(f'{t:.2f}' for t in ro['wall'])}; load "
+          f"{', '.join(f'{v:.1f}' for v in ro['load'])})")
+    same = out["cli_same_result"]
+    print(f"  ratio old / new: wall {out['cli_wall_ratio_old_over_new']:.2f}x, CPU "
+          f"{out['cli_cpu_ratio_old_over_new']:.2f}x; same result: law {same['support_law']}, adequate "
+          f"{same['adequate']}, largest |change| / stderr {same['max_abs_change_over_stderr']:.1e}, largest "
+          f"stderr change {same['max_rel_stderr_change']:.1e}, evaluations {same['nfev']}")
     ref, fast = out["identify_reference"], out["identify_fast"]
     for name, r in (("numpy reference", ref), ("compiled + member cache", fast)):
         print(f"  identify_supports, {name}: {r['wall_s']:.2f} s wall, {r['cpu_s']:.2f} s CPU, {r['nfev']} "

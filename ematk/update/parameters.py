@@ -200,6 +200,11 @@ class Parameters(dict):
             return
         self[str(name)] = Parameter(name, value=value, vary=True if vary is None else vary, min=min, max=max,
                                     expr=expr, brute_step=brute_step, user_data=user_data)
+        if expr:
+            try:  # the value of the expression now, when the names it uses are already there (as lmfit)
+                self.update_constraints()
+            except UpdateError:
+                pass
 
     def add_many(self, *pars: Parameter | Iterable[Any]) -> None:
         """Add several parameters (``Parameter`` objects or ``(name, value, vary, min, max, expr)`` tuples)."""
@@ -227,7 +232,8 @@ class Parameters(dict):
                             for n, p in self.items()],))
 
     def valuesdict(self) -> dict[str, float]:
-        """``{name: value}`` of every parameter."""
+        """``{name: value}`` of every parameter (constraint expressions evaluated first)."""
+        self.update_constraints()
         return {n: p.value for n, p in self.items()}
 
     def update_constraints(self) -> None:
