@@ -12,8 +12,9 @@ Each value is computed by the same function on the same input as in the
 sequential loop, so the results are the same numbers (no reduction across
 items, results returned in input order).  Without ``os.fork`` (Windows),
 outside the main thread (a dask worker's task, a thread pool), in a daemonic
-process (no children allowed), with one CPU, when ``EMATK_WORKERS=1``, or
-when the child fails, :meth:`ForkWorker.map` runs sequentially in the parent.
+process (no children allowed), with one CPU, on a busy machine (no idle
+core: :data:`LOAD_MARGIN`), when ``EMATK_WORKERS=1``, or when the child
+fails, :meth:`ForkWorker.map` runs sequentially in the parent.
 """
 
 from __future__ import annotations
@@ -34,12 +35,27 @@ def _n_cpus() -> int:
         return os.cpu_count() or 1
 
 
+#: A child is forked only while the 1-minute load average is below the number of CPUs minus this (the
+#: running process itself counts about 1): on a busy machine there is no idle core, and the child's
+#: evaluations cost more CPU than the parent's (its model caches miss: measured on measurements/, the child
+#: spent 1.7-1.9 s CPU on what saved the parent 0.7-1.0 s).  ``EMATK_WORKERS=2`` forks regardless.
+LOAD_MARGIN = 0.5
+
+
 def parallel_available() -> bool:
-    """Whether :class:`ForkWorker` forks a child (fork, >= 2 CPUs, main thread, not daemonic, ``EMATK_WORKERS`` != 1)."""
-    if os.environ.get("EMATK_WORKERS", "").strip() == "1":
+    """Whether :class:`ForkWorker` forks a child: fork, >= 2 CPUs, an idle one (:data:`LOAD_MARGIN`), the main
+    thread, not a daemonic process; ``EMATK_WORKERS=1`` never, ``EMATK_WORKERS=2`` regardless of the load."""
+    env = os.environ.get("EMATK_WORKERS", "").strip()
+    if env == "1":
         return False
     if not hasattr(os, "fork") or _n_cpus() < 2:
         return False
+    if env != "2":
+        try:
+            if os.getloadavg()[0] > _n_cpus() - LOAD_MARGIN:
+                return False
+        except OSError:  # pragma: no cover - no load average: assume idle
+            pass
     import multiprocessing
     import threading
 

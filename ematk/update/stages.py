@@ -26,13 +26,15 @@ from .parameters import is_lmfit_parameters
 if TYPE_CHECKING:  # pragma: no cover
     import lmfit
 
-__all__ = ["global_stage", "polish", "JACOBIAN_BATCH", "JACOBIAN_WORKERS"]
+__all__ = ["global_stage", "polish", "JACOBIAN_BATCH", "JACOBIAN_WORKERS", "MAP_WORKERS"]
 
 #: The polish forms its forward-difference Jacobian itself (MINPACK's ``fdjac2`` step for step, passed to
 #: ``lmder``) instead of inside ``lmdif``: the same iterates, and the columns can be evaluated together.
 JACOBIAN_BATCH = True
 #: ... on two cores (:class:`ematk.update.parallel.ForkWorker`; sequential without fork or with one CPU).
 JACOBIAN_WORKERS = True
+#: Independent jobs without an executor (multi-start candidates and local fits, sweep points) on two cores.
+MAP_WORKERS = True
 
 
 def global_stage(
@@ -232,7 +234,7 @@ def _map(executor: Executor | None, fn, items):
     """``map(fn, items)`` on ``executor``; without one, on two cores (:class:`~ematk.update.parallel.ForkWorker`)."""
     if executor is None:
         items = list(items)
-        if JACOBIAN_WORKERS and len(items) > 1:
+        if MAP_WORKERS and len(items) > 1:
             with ForkWorker(fn) as worker:
                 return worker.map(items)
         return map(fn, items)

@@ -39,7 +39,8 @@ def _lmfit_fit(max_nfev=None):
 
 
 @pytest.mark.parametrize("batch", [None, "sequential", "fork"])
-def test_same_optimum_errors_and_covariance_as_lmfit(batch):
+def test_same_optimum_errors_and_covariance_as_lmfit(batch, monkeypatch):
+    monkeypatch.setenv("EMATK_WORKERS", "2")  # the forked case forks even on a busy machine
     ref = _lmfit_fit()
     fn = None
     worker = ForkWorker(_model) if batch == "fork" else None

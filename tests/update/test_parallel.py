@@ -16,7 +16,8 @@ def _f(x):
     return np.sin(np.arange(50) * x), os.getpid()
 
 
-def test_same_values_in_order_and_second_process():
+def test_same_values_in_order_and_second_process(monkeypatch):
+    monkeypatch.setenv("EMATK_WORKERS", "2")  # fork even on a busy machine
     items = [0.1 * k for k in range(9)]
     with ForkWorker(_f) as w:
         got = w.map(items)
@@ -31,7 +32,8 @@ def test_same_values_in_order_and_second_process():
         assert pids == {os.getpid()}
 
 
-def test_child_error_is_raised_and_worker_stays_usable():
+def test_child_error_is_raised_and_worker_stays_usable(monkeypatch):
+    monkeypatch.setenv("EMATK_WORKERS", "2")
     with ForkWorker(_f) as w:
         with pytest.raises(UpdateError, match="thirteen"):
             w.map([1.0, 2.0, 13, 4.0])  # 13 and 4.0 go to the child
