@@ -35,27 +35,36 @@ def _n_cpus() -> int:
         return os.cpu_count() or 1
 
 
-#: A child is forked only while the 1-minute load average is below the number of CPUs minus this (the
-#: running process itself counts about 1): on a busy machine there is no idle core, and the child's
-#: evaluations cost more CPU than the parent's (its model caches miss: measured on measurements/, the child
-#: spent 1.7-1.9 s CPU on what saved the parent 0.7-1.0 s).  ``EMATK_WORKERS=2`` forks regardless.
+#: A child is forked only while fewer than this many other tasks are running (Linux: the runnable count
+#: of ``/proc/loadavg`` minus this process, at the moment of the fork; elsewhere the 1-minute load average
+#: minus 1) per spare CPU: on a busy machine there is no idle core, and the child's evaluations cost more
+#: CPU than the parent's (its model caches miss: measured on measurements/, the child spent 1.7-1.9 s CPU on
+#: what saved the parent 0.7-1.0 s).  ``EMATK_WORKERS=2`` forks regardless.
 LOAD_MARGIN = 0.5
 
 
+def _others_running() -> float:
+    """Tasks running now besides this one (``/proc/loadavg``'s runnable count - 1; else the load average - 1)."""
+    try:
+        with open("/proc/loadavg", encoding="ascii") as fh:
+            return float(fh.read().split()[3].split("/")[0]) - 1.0
+    except (OSError, IndexError, ValueError):
+        try:
+            return os.getloadavg()[0] - 1.0
+        except OSError:  # pragma: no cover - no load figure: assume idle
+            return 0.0
+
+
 def parallel_available() -> bool:
-    """Whether :class:`ForkWorker` forks a child: fork, >= 2 CPUs, an idle one (:data:`LOAD_MARGIN`), the main
+    """Whether :class:`ForkWorker` forks a child: fork, >= 2 CPUs, an idle one now (:data:`LOAD_MARGIN`), the main
     thread, not a daemonic process; ``EMATK_WORKERS=1`` never, ``EMATK_WORKERS=2`` regardless of the load."""
     env = os.environ.get("EMATK_WORKERS", "").strip()
     if env == "1":
         return False
     if not hasattr(os, "fork") or _n_cpus() < 2:
         return False
-    if env != "2":
-        try:
-            if os.getloadavg()[0] > _n_cpus() - LOAD_MARGIN:
-                return False
-        except OSError:  # pragma: no cover - no load average: assume idle
-            pass
+    if env != "2" and _others_running() > _n_cpus() - 1 - LOAD_MARGIN:
+        return False
     import multiprocessing
     import threading
 
