@@ -47,7 +47,8 @@ import numpy as np
 from ..errors import ModelError, UpdateError
 from ._blas import single_blas_thread
 from .builder import PaperBeamBuilder
-from .objectives import _lmfit, convert_kind
+from .objectives import convert_kind
+from .parameters import Parameters
 from .start import pick_peaks
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -387,7 +388,7 @@ class IsolatorBuilder(PaperBeamBuilder):
         if unknown:
             raise UpdateError(f"unknown parameter(s) {sorted(unknown)} for the {self.law_name} law "
                               f"(known: {', '.join(sorted(known))})")
-        p = _lmfit().Parameters()
+        p = Parameters()  # ematk's light set (lmfit.Parameters' interface; importing lmfit costs ~2 s)
         if self.law_name == "bands":
             for n in self.bands_names[0]:
                 p.add(n, value=math.log(30.0), min=math.log(0.1), max=math.log(1e4), vary=n in vary)
