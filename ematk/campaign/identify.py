@@ -287,7 +287,7 @@ def identify(
             accelerometer_mass=acc_mass, use_file_mass=not o["no_mass_loading"], n_elements=o["n_elements"],
             global_stage=None if o["global_stage"] == "none" else o["global_stage"], objective=objective,
             coherence_weighting=not o["no_coherence_weighting"], progress=bool(progress), vary=vary,
-            bands=o.get("bands", "auto"),
+            bands=o.get("bands", "auto"), accelerometer_dofs=o.get("accelerometer_dofs", "auto"),
         )
     result, builder = iso.update, iso.builder
     fracs = [v for x in result.frac for v in x.ravel().tolist()]
@@ -315,6 +315,8 @@ def identify(
         "window_source": source,
         "accelerometer_mass_kg": _num(builder.accelerometer_mass),
         "accelerometer_mass_source": mass_source,
+        "accelerometer_dofs": iso.accelerometer_dofs,
+        "accelerometer_check": _json_safe(iso.accelerometer_check),
         "x_supports_m": [_num(v) for v in iso.x_supports_m],
         "x_supports_declared_m": [_num(v) for v in builder.x_supports],
         # model adequacy against the file's noise floor (ematk.update.adequacy)

@@ -61,11 +61,15 @@ def add_identification_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--bands", choices=("auto", "always", "never"), default="auto",
                         help="with --support-law auto: fit the non-parametric bands law when the best parametric law "
                         "is not adequate (auto, default), always, or never; kept when its BIC is the smallest")
+    parser.add_argument("--accelerometer-dofs", choices=("auto", "measured", "translational"), default="auto",
+                        help="how the roving accelerometer's mass loads its point in the model: the measured "
+                        "direction, or u and w (a rigid body: an end sensor measuring X also loads the tip in "
+                        "bending); auto (default): the measured direction unless the other fits clearly better")
     parser.add_argument("--fixed-positions", action="store_true",
                         help="keep the supports at --x-supports (default: fitted within --position-range)")
     parser.add_argument("--position-range", type=float, default=POSITION_RANGE_M, metavar="M",
                         help=f"half-width [m] of the fitted range of each support position around the declared one "
-                        f"(default {POSITION_RANGE_M:g} m)")
+                        f"(default {POSITION_RANGE_M:g} m; doubled, up to 0.02 m, while an optimum sits on its edge)")
     parser.add_argument("--fit-lines", type=int, default=N_FIT_LINES, metavar="N",
                         help=f"line budget of the fit: every resonance's neighbourhood plus log-spaced lines "
                         f"(default {N_FIT_LINES}; 0: all lines)")
