@@ -300,6 +300,35 @@ def bracket_roots(model: NodalModel, omega_hi: float, n0: int, rtol: float = _BI
     return lo, hi, isolated, n_total
 
 
+def bracket_roots_fast(model: NodalModel, omega_hi: float, n0: int, n_roots: int | None = None,
+                       rtol: float = _BISECT_RTOL):
+    """:func:`bracket_roots` in one compiled call (:func:`ematk.beam.dsm.rootkernels.isolate_roots`).
+
+    Adaptive instead of the 128-line grid: per root the bracket between the nearest counted
+    points, split until it holds that one root and is ``rtol`` wide (the same criterion, so
+    about a third of the count evaluations).  ``n_roots``: only the first ``n_roots`` brackets
+    (``n_total`` is still ``J(omega_hi)``).  None when a member of ``model`` is not below its
+    pinned-pinned fundamental at ``omega_hi`` (its bending ``J0`` would need the sub-division of
+    :func:`member_j0`): then :func:`bracket_roots`.
+    """
+    from .rootkernels import isolate_roots
+
+    beam = model.system.beam
+    sh_w2 = beam.mu * beam.L**4 / beam.EI
+    sh_max = omega_hi**2 * sh_w2
+    if not np.all(sh_max * model.ell**4 < 0.9 * member_pp_om(model)):
+        return None
+    T, rd = _frames(model)
+    x_ax = np.ascontiguousarray(model.ell * beam.L * np.sqrt(beam.rho / beam.E))
+    k = -1 if n_roots is None else int(n_roots)
+    lo, hi, Jlo, Jhi, n_total, _ = isolate_roots(
+        float(omega_hi), int(n0), k, float(rtol), float(sh_w2), x_ax, model.ell, model.f_seg, model.rho_seg,
+        float(model.alpha), np.ascontiguousarray(model.K_const.real), T, rd, 4000)
+    kk = np.arange(n0 + 1, n0 + 1 + lo.size)
+    isolated = (Jlo == kk - 1) & (Jhi == kk)
+    return lo, hi, isolated, int(n_total)
+
+
 def refine_brackets(model: NodalModel, lo: np.ndarray, hi: np.ndarray, k: np.ndarray, rtol: float):
     """Bisect the brackets ``[lo, hi]`` of roots number ``k`` (``J(lo) < k <= J(hi)``) to ``rtol``."""
     lo, hi = lo.copy(), hi.copy()

@@ -44,6 +44,29 @@ def _tfun(s):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _phi_series(k, p, q):
+    """``phi_k(1) = sum_n a_n / n!`` (``a_j = delta_jk`` for ``j < 4``, ``a_{n+4} = -p a_{n+2} - q a_n``)."""
+    w0 = 1.0 + 0.0j if k == 0 else 0.0 + 0.0j  # a[m - 4] ... a[m - 1]
+    w1 = 1.0 + 0.0j if k == 1 else 0.0 + 0.0j
+    w2 = 1.0 + 0.0j if k == 2 else 0.0 + 0.0j
+    w3 = 1.0 + 0.0j if k == 3 else 0.0 + 0.0j
+    acc = w0
+    fact = 1.0
+    fact *= 1.0
+    acc += w1 / fact
+    fact *= 2.0
+    acc += w2 / fact
+    fact *= 3.0
+    acc += w3 / fact
+    for mm in range(4, _N_TERMS):
+        fact *= mm
+        an = -p * w2 - q * w0
+        acc += an / fact
+        w0, w1, w2, w3 = w1, w2, w3, an
+    return acc
+
+
+@nb.njit(cache=True, error_model="numpy")
 def member_bending(Om, f, rho, D):
     """Fill ``D`` (4, 4) complex with the member bending stiffness at ``Om`` (complex), ``f``, ``rho``."""
     r = rho * Om
@@ -56,20 +79,12 @@ def member_bending(Om, f, rho, D):
     s2 = q / s1 if s1 != 0 else 0.0 + 0.0j
     m = math.sqrt(max(abs(s1), abs(s2)))
     if m <= _SERIES_MAX:
-        # phi_k(1) = sum_n a_n / n!, a_{n+4} = -p a_{n+2} - q a_n, a_j = delta_jk (j < 4)
-        phi = np.zeros(4, np.complex128)
-        for k in range(4):
-            a = np.zeros(_N_TERMS, np.complex128)
-            a[k] = 1.0
-            fact = 1.0
-            acc = a[0]
-            for mm in range(1, _N_TERMS):
-                fact *= mm
-                if mm >= 4:
-                    a[mm] = -p * a[mm - 2] - q * a[mm - 4]
-                acc += a[mm] / fact
-            phi[k] = acc
-        f0, f1, f2, f3 = phi[0], phi[1], phi[2], phi[3]
+        # phi_k(1) = sum_n a_n / n!, a_{n+4} = -p a_{n+2} - q a_n, a_j = delta_jk (j < 4); the same
+        # sums as the numpy reference, the last four terms held in scalars (no allocation per call)
+        f0 = _phi_series(0, p, q)
+        f1 = _phi_series(1, p, q)
+        f2 = _phi_series(2, p, q)
+        f3 = _phi_series(3, p, q)
         fO = f * Om
         T00 = f0 - fO * f2
         T01 = f1 - (fO + r) * f3
@@ -232,8 +247,6 @@ def ldl_count_lines(sh, ell, f_seg, rho_seg, alpha, Kc_re, T, rdim):
     ``T[j]`` (3, 3): the first ``rdim[j]`` columns span node ``j``'s free unknowns.
     """
     nf = sh.size
-    nn = Kc_re.shape[0]
-    ns = ell.size
     out = np.zeros(nf, np.int64)
     M = np.zeros((6, 6), np.complex128)
     Db = np.zeros((4, 4), np.complex128)
@@ -246,64 +259,72 @@ def ldl_count_lines(sh, ell, f_seg, rho_seg, alpha, Kc_re, T, rdim):
     Si = np.zeros((3, 3))
     W = np.zeros((3, 3))
     for n in range(nf):
-        neg = 0
-        rprev = 0
-        for j in range(nn):
+        out[n] = _ldl_neg_line(sh[n], ell, f_seg, rho_seg, alpha, Kc_re, T, rdim, M, Db, Mp, A, B, Ar, Br, S, Si, W)
+    return out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _ldl_neg_line(shn, ell, f_seg, rho_seg, alpha, Kc_re, T, rdim, M, Db, Mp, A, B, Ar, Br, S, Si, W):
+    """Negative pivots at one real ``shn`` (the line of :func:`ldl_count_lines`; work arrays passed in)."""
+    nn = Kc_re.shape[0]
+    ns = ell.size
+    neg = 0
+    rprev = 0
+    for j in range(nn):
+        for a in range(3):
+            for b in range(3):
+                A[a, b] = Kc_re[j, a, b]
+        if j > 0:
             for a in range(3):
                 for b in range(3):
-                    A[a, b] = Kc_re[j, a, b]
-            if j > 0:
-                for a in range(3):
-                    for b in range(3):
-                        A[a, b] += Mp[3 + a, 3 + b]
-                        B[a, b] = Mp[a, 3 + b]  # node j - 1 rows, node j columns
-            if j < ns:
-                _member6(complex(sh[n]), ell[j], f_seg[j], rho_seg[j], alpha, M, Db)
-                for a in range(6):
-                    for b in range(6):
-                        Mp[a, b] = M[a, b].real
-                for a in range(3):
-                    for b in range(3):
-                        A[a, b] += Mp[a, b]
-            r = rdim[j]
-            # Ar = T^T A T, Br = T_prev^T B T (first r / rprev columns)
-            for a in range(r):
+                    A[a, b] += Mp[3 + a, 3 + b]
+                    B[a, b] = Mp[a, 3 + b]  # node j - 1 rows, node j columns
+        if j < ns:
+            _member6(complex(shn), ell[j], f_seg[j], rho_seg[j], alpha, M, Db)
+            for a in range(6):
+                for b in range(6):
+                    Mp[a, b] = M[a, b].real
+            for a in range(3):
+                for b in range(3):
+                    A[a, b] += Mp[a, b]
+        r = rdim[j]
+        # Ar = T^T A T, Br = T_prev^T B T (first r / rprev columns)
+        for a in range(r):
+            for b in range(r):
+                s = 0.0
+                for u in range(3):
+                    for v in range(3):
+                        s += T[j, u, a] * A[u, v] * T[j, v, b]
+                Ar[a, b] = s
+        if j > 0 and rprev > 0 and r > 0:
+            for a in range(rprev):
                 for b in range(r):
                     s = 0.0
                     for u in range(3):
                         for v in range(3):
-                            s += T[j, u, a] * A[u, v] * T[j, v, b]
-                    Ar[a, b] = s
-            if j > 0 and rprev > 0 and r > 0:
-                for a in range(rprev):
-                    for b in range(r):
-                        s = 0.0
-                        for u in range(3):
-                            for v in range(3):
-                                s += T[j - 1, u, a] * B[u, v] * T[j, v, b]
-                        Br[a, b] = s
-                # S = Ar - Br^T Si Br
-                for a in range(rprev):
-                    for b in range(r):
-                        s = 0.0
-                        for u in range(rprev):
-                            s += Si[a, u] * Br[u, b]
-                        W[a, b] = s
-                for a in range(r):
-                    for b in range(r):
-                        s = 0.0
-                        for u in range(rprev):
-                            s += Br[u, a] * W[u, b]
-                        S[a, b] = Ar[a, b] - s
-            else:
-                for a in range(r):
-                    for b in range(r):
-                        S[a, b] = Ar[a, b]
-            if r > 0:
-                neg += _neg_and_inv(S, r, Si)
-            rprev = r
-        out[n] = neg
-    return out
+                            s += T[j - 1, u, a] * B[u, v] * T[j, v, b]
+                    Br[a, b] = s
+            # S = Ar - Br^T Si Br
+            for a in range(rprev):
+                for b in range(r):
+                    s = 0.0
+                    for u in range(rprev):
+                        s += Si[a, u] * Br[u, b]
+                    W[a, b] = s
+            for a in range(r):
+                for b in range(r):
+                    s = 0.0
+                    for u in range(rprev):
+                        s += Br[u, a] * W[u, b]
+                    S[a, b] = Ar[a, b] - s
+        else:
+            for a in range(r):
+                for b in range(r):
+                    S[a, b] = Ar[a, b]
+        if r > 0:
+            neg += _neg_and_inv(S, r, Si)
+        rprev = r
+    return neg
 
 
 @nb.njit(cache=True, error_model="numpy")

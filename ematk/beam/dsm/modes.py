@@ -33,6 +33,7 @@ slowly).  Shapes between nodes by local condensation (:func:`~ematk.beam.dsm.nod
 
 from __future__ import annotations
 
+import collections
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,8 +41,16 @@ import numpy as np
 from ...errors import DataError, ModelError
 from ..modes_api import ModeShapes
 from ..system import BeamSystem
-from .newton import _D_of_sh, _omega_of_sh, _pole_free_nodes, newton_roots
+from .newton import _D_of_sh, _omega_of_sh, _pole_free_nodes, newton_roots, newton_roots_fast
 from .nodal import NodalModel, assemble, interior_responses, mass_matrix, nodal_model, static_rigid
+
+#: The counted path's compiled stages (:mod:`ematk.beam.dsm.rootkernels`: adaptive count, Newton per
+#: root; the normalisation's assembly by the kernel) and the nodal models reused for a system of
+#: equal content.  False: the numpy reference path (the same roots to ~1e-13, tested).
+_FAST = True
+#: A root is accepted when the Newton correction from its pivoted dense null vectors,
+#: ``|u^T D v / u^T dD v|``, is below this fraction of ``|sh|`` (else the reference path reruns).
+_ROOT_CHECK = 1e-9
 
 _POLE_FREE = 1.3  # extra nodes of the counted path: members below their pinned-pinned fundamental up to the band
 # (then the members' J0 is 0 without sub-division; 0.5 kept them clamped-clamped pole-free only: 10x the Euler time)
@@ -214,6 +223,8 @@ def dsm_modes(system: BeamSystem, *, n_modes: int | None = None, f_max: float | 
     beam = system.beam
     if not system.is_frequency_dependent and system.is_self_adjoint:
         hit = _counted_modes(system, n_modes, f_max)
+        if hit is not None and _FAST and not hit.counts.get("root_check", 0.0) <= _ROOT_CHECK:
+            hit = _counted_modes(system, n_modes, f_max, fast=False)  # a root not verified: the reference path
         if hit is not None:
             return hit
     if system.is_frequency_dependent and system.is_self_adjoint:
@@ -316,8 +327,13 @@ def dsm_refine(system: BeamSystem, lambda2_guess) -> DSMModes:
 _NORM_STEP = 2e-3
 
 
-def _finish(system, model, n0, lam2, sh, complete, counts) -> DSMModes:
-    """Null vectors, normalisation and rigid-body zeros of the roots ``sh``."""
+def _finish(system, model, n0, lam2, sh, complete, counts, fast: bool = False) -> DSMModes:
+    """Null vectors, normalisation and rigid-body zeros of the roots ``sh``.
+
+    ``fast``: the compiled assembly.  ``counts["root_check"]``: the largest Newton correction
+    ``|u^T D v / u^T dD v| / |sh|`` from the pivoted dense null vectors (a root's distance from
+    ``det D = 0``, independent of the block elimination the roots came from).
+    """
     beam = system.beam
     N = model.n_dof
     if sh.size:
@@ -330,18 +346,28 @@ def _finish(system, model, n0, lam2, sh, complete, counts) -> DSMModes:
         # truncation error is ~(2e-3 / 0.7)^4.
         hd = _NORM_STEP * np.abs(sh)
         n = sh.size
-        sh5 = np.concatenate([sh, sh + hd, sh - hd, sh + 2 * hd, sh - 2 * hd])
-        D5 = assemble(model, _omega_of_sh(system, sh5))  # one call
-        D = D5[:n]
-        v, w, res = _null_vectors(D)
-        dD = (8.0 * (D5[n:2 * n] - D5[2 * n:3 * n]) - (D5[3 * n:4 * n] - D5[4 * n:])) / (12.0 * hd)[:, None, None]
-        nrm = np.einsum("ni,nij,nj->n", w, -dD, v)
+        got = _finish_kernel(model, sh, hd) if fast and not model.varying else None
+        if got is not None:
+            v, w, res, nrm, chk = got
+        else:
+            sh5 = np.concatenate([sh, sh + hd, sh - hd, sh + 2 * hd, sh - 2 * hd])
+            D5 = assemble(model, _omega_of_sh(system, sh5))  # one call
+            D = D5[:n]
+            v, w, res = _null_vectors(D)
+            if system.is_self_adjoint:
+                w = v  # D^T = D: the left null vector is the right one (no rounding phase between them)
+            dD = (8.0 * (D5[n:2 * n] - D5[2 * n:3 * n]) - (D5[3 * n:4 * n] - D5[4 * n:])) / (12.0 * hd)[:, None, None]
+            nrm = np.einsum("ni,nij,nj->n", w, -dD, v)
+            # Newton correction from the pivoted null vectors: how far each root is from det D = 0
+            chk = np.abs(np.einsum("ni,nij,nj->n", w, D, v) / nrm) / np.abs(sh)
+        check = float(np.max(chk))
         sq = np.sqrt(nrm)
         v = v / sq[:, None]
         w = w / sq[:, None]
     else:
         v = w = np.zeros((0, model.n_unknowns), complex)
         res = np.zeros(0)
+        check = 0.0
     # rigid-body zeros: null vectors of the static matrix, M-biorthonormal
     if n0:
         Vr, Wl = _rigid_vectors(model, n0)
@@ -349,11 +375,27 @@ def _finish(system, model, n0, lam2, sh, complete, counts) -> DSMModes:
         w = np.vstack([Wl, w])
         lam2 = np.concatenate([np.zeros(n0, complex), lam2])
     scale = 1.0 / np.sqrt(beam.mu * beam.L**3)
-    counts = dict(counts, found=int(lam2.size), residual=[float(r) for r in res])
+    counts = dict(counts, found=int(lam2.size), residual=[float(r) for r in res], root_check=check)
     return DSMModes(system, lam2, int(n0), bool(complete), counts, model, v[:, :N] * scale, w[:, :N] * scale)
 
 
-def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None) -> DSMModes | None:
+def _finish_kernel(model: NodalModel, sh: np.ndarray, hd: np.ndarray):
+    """Null vectors, residuals, normalisation and root check by the compiled
+    :func:`ematk.beam.dsm.rootkernels.null_vectors_norm` (member-wise stencil); None if any root
+    needs the numpy path (exactly singular pivot, non-finite vector)."""
+    from .rootkernels import null_vectors_norm
+
+    v, w, res, nrm, chk, ok = null_vectors_norm(
+        np.ascontiguousarray(sh, complex), np.ascontiguousarray(hd, float), model.ell, model.f_seg, model.rho_seg,
+        float(model.alpha), np.ascontiguousarray(model.K_const), np.ascontiguousarray(model.C_rows, float),
+        bool(model.system.is_self_adjoint))
+    if not ok.all():
+        return None
+    return v, w, res, nrm, chk
+
+
+def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None,
+                   fast: bool | None = None) -> DSMModes | None:
     """Roots isolated by the Wittrick-Williams count (:mod:`ematk.beam.dsm.count`), no FE.
 
     Undamped roots (real part of the supports) bracketed by the count and polished by Newton,
@@ -361,8 +403,11 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     root was isolated, converged inside its bracket and stayed distinct along the continuation.
     Returns None (FE path) when the count cannot be set up.
     """
-    from .count import bracket_roots, damped_model, refine_brackets, undamped_model
+    from .count import bracket_roots, bracket_roots_fast, damped_model, refine_brackets, undamped_model
 
+    fast = _FAST if fast is None else bool(fast)
+    newton = newton_roots_fast if fast else newton_roots
+    model_of = _model_cached if fast else (lambda system, w: nodal_model(system, _pole_free_nodes(system, w)))
     beam = system.beam
     c0 = np.sqrt(beam.EI / beam.mu) / beam.L**2
     if f_max is not None:
@@ -371,11 +416,14 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
     else:
         n_want = int(n_modes)
         omega_hi = ((n_want + 0.5) * np.pi) ** 2 * c0
-    n0 = _static_nullity(nodal_model(system))  # the same with or without extra nodes
+    n0 = _static_nullity_cached(system) if fast else _static_nullity(nodal_model(system))
     for _ in range(12):
-        model_c = nodal_model(system, _pole_free_nodes(system, _POLE_FREE * omega_hi))
-        m_c = undamped_model(model_c)
-        lo, hi, iso, n_total = bracket_roots(m_c, omega_hi, n0)
+        model_c = model_of(system, _POLE_FREE * omega_hi)
+        m_c = _undamped_cached(model_c) if fast else undamped_model(model_c)
+        got = None
+        if fast:
+            got = bracket_roots_fast(m_c, omega_hi, n0, None if n_want is None else max(n_want - n0, 0))
+        lo, hi, iso, n_total = got if got is not None else bracket_roots(m_c, omega_hi, n0)
         if n_want is None or n_total >= n_want + 1:
             break
         omega_hi *= 1.5
@@ -383,25 +431,25 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
         return None
     # Newton on fewer nodes (members clamped-clamped pole-free up to the band): the dense solves of
     # Newton cost N^3, the count's nodes are only needed by the count
-    model = nodal_model(system, _pole_free_nodes(system, _POLE_FREE_NEWTON * omega_hi))
-    m_u = undamped_model(model)
+    model = model_of(system, _POLE_FREE_NEWTON * omega_hi)
+    m_u = _undamped_cached(model) if fast else undamped_model(model)
     if n_want is not None:  # the wanted roots and the next one (the count's limit)
         keep = np.arange(lo.size) < max(n_want - n0, 0)
         lo, hi, iso = lo[keep], hi[keep], iso[keep]
     sh_of = beam.mu * beam.L**4 / beam.EI
 
     def polish(lo, hi):
-        sh, conv = newton_roots(m_u, ((0.5 * (lo + hi))**2 * sh_of).astype(complex))
+        sh, conv = newton(m_u, ((0.5 * (lo + hi))**2 * sh_of).astype(complex))
         w = np.sqrt(np.abs(sh) / sh_of)
         inside = (w >= lo * (1 - 1e-9)) & (w <= hi * (1 + 1e-9)) & (np.abs(sh.imag) <= 1e-8 * np.abs(sh))
         return sh, conv, inside
 
     damped = bool(np.any(model.K_const.imag)) and lo.size > 0
     if damped and iso.all():
-        fast = _fast_damped(model, lo, hi, sh_of)
-        if fast is not None:
-            return _finish_counted(system, model, n0, fast / sh_of, fast, f_max, n_total, hi,
-                                   "Newton on the damped system from the counted brackets")
+        direct = _fast_damped(model, lo, hi, sh_of, newton)
+        if direct is not None:
+            return _finish_counted(system, model, n0, direct / sh_of, direct, f_max, n_total, hi,
+                                   "Newton on the damped system from the counted brackets", fast=fast)
     sh, conv, inside = polish(lo, hi)
     bad = np.flatnonzero(~(conv & inside) & iso)
     if bad.size:  # Newton left a wide bracket: bisect it further and polish again
@@ -419,7 +467,7 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
             r = sh.copy()
             okk = np.ones(r.size, bool)
             for step in range(1, n_steps + 1):
-                r, c = newton_roots(damped_model(model, step / n_steps), r)
+                r, c = newton(damped_model(model, step / n_steps), r)
                 okk &= c
             sep = _min_sep(r)
             if okk.all() and sep > 1e-7:
@@ -435,7 +483,7 @@ def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None)
             sh, how = hit
             reason = ""
             n_total = n0 + int(sh.size)
-    return _finish_counted(system, model, n0, sh / sh_of, sh, f_max, n_total, hi, how, reason)
+    return _finish_counted(system, model, n0, sh / sh_of, sh, f_max, n_total, hi, how, reason, fast=fast)
 
 
 def _argument_fallback(model_c: NodalModel, sh: np.ndarray, n0: int, n_want: int | None, f_max: float | None):
@@ -478,13 +526,14 @@ def _law_modes(system: BeamSystem, n_modes: int | None, f_max: float | None) -> 
     return _finish(system, model, n0, lam2[keep], sh[keep], complete, counts)
 
 
-def _fast_damped(model: NodalModel, lo: np.ndarray, hi: np.ndarray, sh_of: float) -> np.ndarray | None:
+def _fast_damped(model: NodalModel, lo: np.ndarray, hi: np.ndarray, sh_of: float,
+                 newton=newton_roots) -> np.ndarray | None:
     """Newton on the damped system straight from the bracket midpoints; None if anything looks doubtful.
 
     Accepted when every root converged, the roots are distinct, keep the order of their brackets and
     none lies in another root's bracket (the continuation path ``t: 0 -> 1`` did not cross).
     """
-    r, c = newton_roots(model, ((0.5 * (lo + hi)) ** 2 * sh_of).astype(complex))
+    r, c = newton(model, ((0.5 * (lo + hi)) ** 2 * sh_of).astype(complex))
     if not c.all() or not np.all(np.isfinite(r)) or _min_sep(r) <= 1e-7:
         return None
     w = np.sqrt(np.maximum(r.real, 0.0) / sh_of)
@@ -495,7 +544,7 @@ def _fast_damped(model: NodalModel, lo: np.ndarray, hi: np.ndarray, sh_of: float
     return r
 
 
-def _finish_counted(system, model, n0, lam2, sh, f_max, n_total, hi, how, reason="") -> DSMModes:
+def _finish_counted(system, model, n0, lam2, sh, f_max, n_total, hi, how, reason="", fast=False) -> DSMModes:
     order = np.argsort(lam2.real)
     lam2, sh = lam2[order], sh[order]
     if f_max is not None:
@@ -507,7 +556,7 @@ def _finish_counted(system, model, n0, lam2, sh, f_max, n_total, hi, how, reason
         reason = f"Wittrick-Williams count: {int(lam2.size) + n0} undamped roots below {lim}" + (
             f", {how}" if how else "")
     counts = {"found": None, "n_rigid": int(n0), "fe_counts": None, "ww_count": int(n_total), "reason": reason}
-    return _finish(system, model, n0, lam2, sh, complete, counts)
+    return _finish(system, model, n0, lam2, sh, complete, counts, fast=fast)
 
 
 def _min_sep(r: np.ndarray) -> float:
@@ -516,6 +565,65 @@ def _min_sep(r: np.ndarray) -> float:
     d = np.abs(r[:, None] - r[None, :]) / np.maximum(np.abs(r[:, None]), 1e-300)
     np.fill_diagonal(d, np.inf)
     return float(d.min())
+
+
+#: Nodal models of recently solved systems, keyed by content and band (as the Euler solver's
+#: layouts, :func:`ematk.beam.exact.layout._layout_cached`): nodes, frames and scaled supports
+#: depend on the system and the pole-free band only.
+_MODELS: collections.OrderedDict = collections.OrderedDict()
+_MODELS_MAX = 24
+
+
+def _system_key(system: BeamSystem) -> tuple | None:
+    """Content key of a system with constant supports (None: not cached)."""
+    from ..system import _is_law_support
+
+    if any(_is_law_support(s) for s in system.supports):
+        return None
+    b = system.beam
+    sup = tuple((type(s).__name__, float(s.x), np.asarray(s.K).dtype.str, np.asarray(s.K).tobytes(),
+                 np.asarray(s.C).shape, np.asarray(s.C, float).tobytes()) for s in system.supports)
+    th = tuple(sorted(system.theory.to_dict().items()))
+    return (float(b.E), float(b.rho), float(b.L), float(b.A), float(b.I), th) + sup
+
+
+def _cache_get(key, make):
+    hit = _MODELS.get(key)
+    if hit is not None and hit[0] == key:
+        _MODELS.move_to_end(key)
+        return hit[1]
+    val = make()
+    _MODELS[key] = (key, val)
+    while len(_MODELS) > _MODELS_MAX:
+        _MODELS.popitem(last=False)
+    return val
+
+
+def _model_cached(system: BeamSystem, omega_lim: float) -> NodalModel:
+    """``nodal_model(system, _pole_free_nodes(system, omega_lim))``, reused for a system of equal content."""
+    key = _system_key(system)
+    make = lambda: nodal_model(system, _pole_free_nodes(system, omega_lim))  # noqa: E731
+    if key is None:
+        return make()
+    model = _cache_get(("model", float(omega_lim)) + key, make)
+    return model if model.system.beam == system.beam else make()
+
+
+def _undamped_cached(model: NodalModel) -> NodalModel:
+    """:func:`~ematk.beam.dsm.count.undamped_model`, kept in the model's cache (with its frames)."""
+    from .count import undamped_model
+
+    hit = model._cache.get("undamped")
+    if hit is None:
+        hit = model._cache["undamped"] = undamped_model(model)
+    return hit
+
+
+def _static_nullity_cached(system: BeamSystem) -> int:
+    """:func:`_static_nullity` of the system's nodal model, reused for a system of equal content."""
+    key = _system_key(system)
+    make = lambda: _static_nullity(nodal_model(system))  # noqa: E731
+    return make() if key is None else _cache_get(("n0",) + key, make)
 
 
 def _static_nullity(model: NodalModel) -> int:

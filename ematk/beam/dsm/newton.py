@@ -136,6 +136,30 @@ def newton_roots(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.nda
     return sh, conv
 
 
+def newton_roots_fast(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`newton_roots` in one compiled call (:func:`ematk.beam.dsm.rootkernels.newton_block_roots`).
+
+    The same iteration and stopping rules per root, the trace by block elimination throughout;
+    roots that meet a poor intermediate pivot, and models with frequency-dependent supports, go to
+    :func:`newton_roots` (the pivoted dense solve near the root).
+    """
+    from .rootkernels import newton_block_roots
+
+    sh0 = np.asarray(sh0, complex).ravel()
+    if model.varying or sh0.size == 0:
+        return newton_roots(model, sh0)
+    fr = model._cache.get("ldl_frames")
+    if fr is None:
+        T = np.stack([np.eye(3) if q is None else np.asarray(q[0], float) for q in model.Q])
+        rd = np.array([3 if q is None else 3 - q[1] for q in model.Q], np.int64)
+        fr = model._cache["ldl_frames"] = (np.ascontiguousarray(T), rd)
+    sh, conv, poor = newton_block_roots(sh0, model.ell, model.f_seg, model.rho_seg, float(model.alpha),
+                                        np.ascontiguousarray(model.K_const), fr[0], fr[1], _NEWTON_TOL)
+    if poor.any():
+        sh[poor], conv[poor] = newton_roots(model, sh0[poor])
+    return sh, conv
+
+
 def _pole_free_nodes(system: BeamSystem, omega_lim: float) -> np.ndarray:
     """Extra nodes [m] so that no member has a clamped-clamped natural frequency below ``2 omega_lim``.
 
