@@ -66,7 +66,10 @@ Measured (median wall time of repeated runs, after one warm-up call):
    * ``fe_timo_frf_by_mesh``: the Timoshenko FE direct FRF at 20, 40, 80, 160 elements, its time
      and its largest error relative to the peak against the dsm (the FE of equal accuracy);
    * ``dsm_timo_over_euler_modes_cpu``: the same eigen-solve ratio by CPU time (``process_time``;
-     on the shared machine wall time is hit unevenly by the load);
+     on the shared machine wall time is hit unevenly by the load); ``..._cold_cpu``: a new system
+     on every call (neither the Euler layout cache nor the dsm nodal-model cache hits);
+     ``dsm_reference_over_fast_modes_cpu``: the numpy reference path of the counted solve
+     (``dsm.modes._FAST = False``) over the compiled one;
      ``dsm_timo_over_euler_modes_3500``: the Table 2 case's modes to 3500 Hz (``f_max``);
      ``fe_timo_modes_by_mesh``: Timoshenko FE modes at 20, 40, 80 (160) elements, time and largest
      frequency error against the dsm (the FE of equal accuracy for the eigen-solve);
@@ -385,6 +388,25 @@ def _dsm_section(args, out: dict) -> None:
         lambda: exact_modes(t2.with_theory(eb.timoshenko()), n_modes=10), lambda: exact_modes(t2, n_modes=10),
         max(5, args.repeat), clock=time.process_time)
     out["dsm_timo_over_euler_modes_cpu"] = out["dsm_timo_modes_cpu_s"] / out["exact_euler_modes_cpu_s"]
+    # cold: a new system on every call (kbar scaled by 1 + 1e-7), so neither solver reuses its cached
+    # layout / nodal models; CPU time
+    new_t, new_e = _Perturbed(34.0, 7.2, 0.1), _Perturbed(34.0, 7.2, 0.1)
+    out["dsm_timo_modes_cold_cpu_s"], out["exact_euler_modes_cold_cpu_s"] = _paired_median(
+        lambda: exact_modes(new_t().with_theory(eb.timoshenko()), n_modes=10), lambda: exact_modes(new_e(), n_modes=10),
+        max(5, args.repeat), clock=time.process_time)
+    out["dsm_timo_over_euler_modes_cold_cpu"] = out["dsm_timo_modes_cold_cpu_s"] / out["exact_euler_modes_cold_cpu_s"]
+
+    # the numpy reference path of the counted solve (dsm.modes._FAST = False), same run, CPU time
+    def reference_path():
+        dsm_modes_mod._FAST = False
+        try:
+            return exact_modes(t2.with_theory(eb.timoshenko()), n_modes=10)
+        finally:
+            dsm_modes_mod._FAST = True
+
+    out["dsm_timo_modes_reference_cpu_s"], _ = _paired_median(
+        reference_path, lambda: exact_modes(t2, n_modes=10), max(5, args.repeat), clock=time.process_time)
+    out["dsm_reference_over_fast_modes_cpu"] = out["dsm_timo_modes_reference_cpu_s"] / out["dsm_timo_modes_cpu_s"]
     # the paper system's modes to 3500 Hz
     t2t = t2.with_theory(eb.timoshenko())
     out["dsm_timo_modes_3500_s"], out["exact_euler_modes_3500_s"] = _paired_median(
@@ -423,6 +445,8 @@ def _dsm_section(args, out: dict) -> None:
         "dsm_timo_over_euler_frf_le_1_5": out["dsm_timo_over_euler_frf"] <= 1.5,
         "dsm_law_frf_lt_20ms": out["dsm_law_frf_s"] < 0.020,
         "dsm_timo_over_euler_modes_le_1_5": out["dsm_timo_over_euler_modes"] <= 1.5,
+        "dsm_timo_over_euler_modes_cpu_le_1_5": out["dsm_timo_over_euler_modes_cpu"] <= 1.5,
+        "dsm_timo_over_euler_modes_3500_le_1_5": out["dsm_timo_over_euler_modes_3500"] <= 1.5,
         "dsm_law_modes_faster_than_fe20": out["dsm_law_modes_s"] < rows[-1]["s"],
     })
 

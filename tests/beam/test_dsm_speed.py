@@ -76,9 +76,11 @@ def test_fast_counted_path_equals_the_reference_path(seed):
     assert fast.counts["root_check"] <= dsm_modes_mod._ROOT_CHECK
 
 
-@pytest.mark.parametrize("ends", ["pinned", "free", "roller"])
-def test_fast_path_on_ideal_ends(ends):
-    system = b.ideal_setup(ends, x_supports=(0.05, 0.86)).with_theory(b.timoshenko())
+@pytest.mark.parametrize("ends, xs", [("pinned", (0.05, 0.86)), ("free", (0.05, 0.86)), ("roller", (0.05, 0.86)),
+                                      ("clamped", None)])
+def test_fast_path_on_ideal_ends(ends, xs):
+    # clamped at both ends: no free unknown at the end nodes (the static nullity of an empty matrix is 0)
+    system = b.ideal_setup(ends, x_supports=xs).with_theory(b.timoshenko())
     _assert_same(_solve(system, {"f_max": 3500.0}, True), _solve(system, {"f_max": 3500.0}, False))
 
 

@@ -23,8 +23,17 @@ reason in ``counts["reason"]``.  Known limit of the nodal method: a mode whose s
 (all of ``u, w, psi``) exactly at an interior node of the model also zeroes the member stiffness
 denominators there (``det D`` need not vanish); supports are the only interior nodes here.
 
+Speed (the counted path): by default each stage is one compiled call of
+:mod:`ematk.beam.dsm.rootkernels` (adaptive count isolation, Newton per root, null vectors and
+normalisation), the nodal models are reused for a system of equal content, and every root must
+pass a check independent of the block elimination Newton used (the Newton correction from the
+pivoted dense null vectors, ``counts["root_check"] <= _ROOT_CHECK``; else the numpy reference
+path reruns).  ``_FAST = False``: the numpy reference path throughout (the same roots to ~1e-11,
+``tests/beam/test_dsm_speed.py``).
+
 Mode shapes: right null vectors ``v_r`` and left null vectors ``u_r`` (``u^T D = 0``, plain
-transpose) of ``D(lambda_r)``, normalised by ``u_r^T (-dD/dsh) v_r = 1`` (for constant supports
+transpose; for symmetric supports ``u_r = v_r``, which leaves the normalised vector unique up to
+its sign) of ``D(lambda_r)``, normalised by ``u_r^T (-dD/dsh) v_r = 1`` (for constant supports
 ``-dD/dsh`` is the mass operator: Eq. 23; for laws it includes ``-dK_s/d(lambda^2)``); then
 ``H(omega) ~ sum_r Psi_r(x_o) Psi~_r(x_i) / (lambda_r^2 - omega^2)`` (exact residues at the
 ``lambda_r^2``; for laws an approximation away from them, which converges where the law varies
@@ -636,7 +645,7 @@ def _static_nullity(model: NodalModel) -> int:
         T = vt[C.shape[0]:].T.conj()
         K = T.T @ K @ T
     ev = np.linalg.eigvalsh(0.5 * (K + K.T).real)
-    tol = 20 * np.finfo(float).eps * max(np.abs(ev).max(), 1e-300)
+    tol = 20 * np.finfo(float).eps * max(np.abs(ev).max(initial=0.0), 1e-300)
     return int(np.sum(np.abs(ev) <= tol))
 
 

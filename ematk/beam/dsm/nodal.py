@@ -415,7 +415,7 @@ def static_rigid(model: NodalModel) -> tuple[int, np.ndarray | None]:
         T = np.eye(N)
     Kr = T.T @ K @ T
     ev = np.linalg.eigvalsh(0.5 * (Kr + Kr.T).real)
-    tol = 20 * np.finfo(float).eps * max(np.abs(ev).max(), 1e-300)
+    tol = 20 * np.finfo(float).eps * max(np.abs(ev).max(initial=0.0), 1e-300)
     n0 = int(np.sum(np.abs(ev) <= tol))
     if n0 == 0:
         out = (0, None)
