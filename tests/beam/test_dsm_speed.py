@@ -73,7 +73,7 @@ def test_fast_counted_path_equals_the_reference_path(seed):
     assert ref.complete, ref.counts
     assert "Wittrick-Williams" in fast.counts["reason"]
     _assert_same(fast, ref)
-    assert fast.counts["root_check"] <= dsm_modes_mod._ROOT_CHECK
+    assert fast.counts["root_check_ok"]
 
 
 @pytest.mark.parametrize("ends, xs", [("pinned", (0.05, 0.86)), ("free", (0.05, 0.86)), ("roller", (0.05, 0.86)),
@@ -130,6 +130,7 @@ def test_a_root_failing_the_check_reruns_the_reference_path(monkeypatch):
 
     monkeypatch.setattr(dsm_modes_mod, "_counted_modes", spy)
     monkeypatch.setattr(dsm_modes_mod, "_ROOT_CHECK", -1.0)  # no root passes
+    monkeypatch.setattr(dsm_modes_mod, "_ROOT_CHECK_FLOOR", -1.0)
     got = _solve(system, kw, True)
     assert calls == [None, False]
     _assert_same(got, ref)

@@ -27,8 +27,8 @@ Speed (the counted path): by default each stage is one compiled call of
 :mod:`ematk.beam.dsm.rootkernels` (adaptive count isolation, Newton per root, null vectors and
 normalisation), the nodal models are reused for a system of equal content, and every root must
 pass a check independent of the block elimination Newton used (the Newton correction from the
-pivoted dense null vectors, ``counts["root_check"] <= _ROOT_CHECK``; else the numpy reference
-path reruns).  ``_FAST = False``: the numpy reference path throughout (the same roots to ~1e-11,
+pivoted dense null vectors, ``counts["root_check"]``, below ``_ROOT_CHECK`` or within 10x its
+rounding floor: ``counts["root_check_ok"]``; else the numpy reference path reruns).  ``_FAST = False``: the numpy reference path throughout (the same roots to ~1e-11,
 ``tests/beam/test_dsm_speed.py``).
 
 Mode shapes: right null vectors ``v_r`` and left null vectors ``u_r`` (``u^T D = 0``, plain
@@ -60,6 +60,8 @@ _FAST = True
 #: A root is accepted when the Newton correction from its pivoted dense null vectors,
 #: ``|u^T D v / u^T dD v|``, is below this fraction of ``|sh|`` (else the reference path reruns).
 _ROOT_CHECK = 1e-9
+#: ... or within this multiple of its rounding floor ``eps |D|_F / |u^T dD v| / |sh|``.
+_ROOT_CHECK_FLOOR = 10.0
 
 _POLE_FREE = 1.3  # extra nodes of the counted path: members below their pinned-pinned fundamental up to the band
 # (then the members' J0 is 0 without sub-division; 0.5 kept them clamped-clamped pole-free only: 10x the Euler time)
@@ -232,7 +234,7 @@ def dsm_modes(system: BeamSystem, *, n_modes: int | None = None, f_max: float | 
     beam = system.beam
     if not system.is_frequency_dependent and system.is_self_adjoint:
         hit = _counted_modes(system, n_modes, f_max)
-        if hit is not None and _FAST and not hit.counts.get("root_check", 0.0) <= _ROOT_CHECK:
+        if hit is not None and _FAST and not hit.counts.get("root_check_ok", True):
             hit = _counted_modes(system, n_modes, f_max, fast=False)  # a root not verified: the reference path
         if hit is not None:
             return hit
@@ -341,7 +343,9 @@ def _finish(system, model, n0, lam2, sh, complete, counts, fast: bool = False) -
 
     ``fast``: the compiled assembly.  ``counts["root_check"]``: the largest Newton correction
     ``|u^T D v / u^T dD v| / |sh|`` from the pivoted dense null vectors (a root's distance from
-    ``det D = 0``, independent of the block elimination the roots came from).
+    ``det D = 0``, independent of the block elimination the roots came from);
+    ``counts["root_check_ok"]``: every root's correction below ``_ROOT_CHECK`` or within 10x its
+    rounding floor ``eps |D|_F / |u^T dD v| / |sh|``.
     """
     beam = system.beam
     N = model.n_dof
@@ -357,7 +361,7 @@ def _finish(system, model, n0, lam2, sh, complete, counts, fast: bool = False) -
         n = sh.size
         got = _finish_kernel(model, sh, hd) if fast and not model.varying else None
         if got is not None:
-            v, w, res, nrm, chk = got
+            v, w, res, nrm, chk, flo = got
         else:
             sh5 = np.concatenate([sh, sh + hd, sh - hd, sh + 2 * hd, sh - 2 * hd])
             D5 = assemble(model, _omega_of_sh(system, sh5))  # one call
@@ -369,14 +373,18 @@ def _finish(system, model, n0, lam2, sh, complete, counts, fast: bool = False) -
             nrm = np.einsum("ni,nij,nj->n", w, -dD, v)
             # Newton correction from the pivoted null vectors: how far each root is from det D = 0
             chk = np.abs(np.einsum("ni,nij,nj->n", w, D, v) / nrm) / np.abs(sh)
+            flo = np.finfo(float).eps * np.sqrt(np.sum(np.abs(D) ** 2, axis=(1, 2))) / np.abs(nrm) / np.abs(sh)
         check = float(np.max(chk))
+        # accepted: the correction below _ROOT_CHECK or within 10x its own rounding floor (stiff
+        # supports make |D|_F large: measured check / floor <= 0.4 on both paths)
+        check_ok = bool(np.all(chk <= np.maximum(_ROOT_CHECK, _ROOT_CHECK_FLOOR * flo)))
         sq = np.sqrt(nrm)
         v = v / sq[:, None]
         w = w / sq[:, None]
     else:
         v = w = np.zeros((0, model.n_unknowns), complex)
         res = np.zeros(0)
-        check = 0.0
+        check, check_ok = 0.0, True
     # rigid-body zeros: null vectors of the static matrix, M-biorthonormal
     if n0:
         Vr, Wl = _rigid_vectors(model, n0)
@@ -384,7 +392,8 @@ def _finish(system, model, n0, lam2, sh, complete, counts, fast: bool = False) -
         w = np.vstack([Wl, w])
         lam2 = np.concatenate([np.zeros(n0, complex), lam2])
     scale = 1.0 / np.sqrt(beam.mu * beam.L**3)
-    counts = dict(counts, found=int(lam2.size), residual=[float(r) for r in res], root_check=check)
+    counts = dict(counts, found=int(lam2.size), residual=[float(r) for r in res], root_check=check,
+                  root_check_ok=check_ok)
     return DSMModes(system, lam2, int(n0), bool(complete), counts, model, v[:, :N] * scale, w[:, :N] * scale)
 
 
@@ -394,13 +403,13 @@ def _finish_kernel(model: NodalModel, sh: np.ndarray, hd: np.ndarray):
     needs the numpy path (exactly singular pivot, non-finite vector)."""
     from .rootkernels import null_vectors_norm
 
-    v, w, res, nrm, chk, ok = null_vectors_norm(
+    v, w, res, nrm, chk, flo, ok = null_vectors_norm(
         np.ascontiguousarray(sh, complex), np.ascontiguousarray(hd, float), model.ell, model.f_seg, model.rho_seg,
         float(model.alpha), np.ascontiguousarray(model.K_const), np.ascontiguousarray(model.C_rows, float),
         bool(model.system.is_self_adjoint))
     if not ok.all():
         return None
-    return v, w, res, nrm, chk
+    return v, w, res, nrm, chk, flo
 
 
 def _counted_modes(system: BeamSystem, n_modes: int | None, f_max: float | None,

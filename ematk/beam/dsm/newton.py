@@ -140,8 +140,9 @@ def newton_roots_fast(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, n
     """:func:`newton_roots` in one compiled call (:func:`ematk.beam.dsm.rootkernels.newton_block_roots`).
 
     The same iteration and stopping rules per root, the trace by block elimination throughout;
-    roots that meet a poor intermediate pivot, and models with frequency-dependent supports, go to
-    :func:`newton_roots` (the pivoted dense solve near the root).
+    roots that meet a poor intermediate pivot or do not converge, and models with
+    frequency-dependent supports, go to :func:`newton_roots` from their start (the pivoted dense
+    solve near the root).
     """
     from .rootkernels import newton_block_roots
 
@@ -155,8 +156,9 @@ def newton_roots_fast(model: NodalModel, sh0: np.ndarray) -> tuple[np.ndarray, n
         fr = model._cache["ldl_frames"] = (np.ascontiguousarray(T), rd)
     sh, conv, poor = newton_block_roots(sh0, model.ell, model.f_seg, model.rho_seg, float(model.alpha),
                                         np.ascontiguousarray(model.K_const), fr[0], fr[1], _NEWTON_TOL)
-    if poor.any():
-        sh[poor], conv[poor] = newton_roots(model, sh0[poor])
+    redo = poor | ~conv  # also the unconverged: the unpivoted trace can stall an ill-conditioned root
+    if redo.any():  # (a near-rigid mode on soft supports) above the tolerance, the dense solve does not
+        sh[redo], conv[redo] = newton_roots(model, sh0[redo])
     return sh, conv
 
 

@@ -361,10 +361,10 @@ def null_vectors_norm(sh, hd, ell, f_seg, rho_seg, alpha, Kc, C_rows, sym):
     ``D v``, left ``D^T w``; one pivoted LU), the relative residual ``|D v| / |D|_F``, the
     normalisation ``w^T (-dD/dsh) v`` with the five-point stencil of step ``hd`` applied member by
     member (the constant supports and constraint rows have no derivative), and the Newton
-    correction ``|w^T D v / w^T dD v| / |sh|``.  ``sym`` (symmetric supports: ``D^T = D``): ``w = v``,
+    correction ``|w^T D v / w^T dD v| / |sh|`` and its rounding floor ``eps |D|_F / |w^T dD v| / |sh|``.  ``sym`` (symmetric supports: ``D^T = D``): ``w = v``,
     so that the normalised ``v`` is unique up to its sign (two solves would leave the phase
     ``sqrt(c / c')`` of their rounding-dominated scalars ``c, c'`` in it).  Returns ``v, w`` (unit, not yet scaled), ``res,
-    nrm, check, ok`` (``ok`` False: exactly singular pivot or non-finite vector, for the numpy path).
+    nrm, check, floor, ok`` (``ok`` False: exactly singular pivot or non-finite vector, for the numpy path).
     """
     n = sh.size
     nn = Kc.shape[0]
@@ -374,6 +374,7 @@ def null_vectors_norm(sh, hd, ell, f_seg, rho_seg, alpha, Kc, C_rows, sym):
     res = np.zeros(n)
     nrm = np.zeros(n, np.complex128)
     chk = np.zeros(n)
+    flo = np.zeros(n)
     ok = np.ones(n, np.bool_)
     b = np.zeros(Nt, np.complex128)
     for k in range(Nt):
@@ -428,6 +429,7 @@ def null_vectors_norm(sh, hd, ell, f_seg, rho_seg, alpha, Kc, C_rows, sym):
                     acc += w[o + a] * (dM[a, c] / (12.0 * h)) * v[o + c]
         nrm[i] = -acc
         chk[i] = abs(wDv / nrm[i]) / abs(sh[i])
+        flo[i] = 2.220446049250313e-16 * math.sqrt(np.sum(np.abs(D) ** 2)) / abs(nrm[i]) / abs(sh[i])
         V[i] = v
         Wl[i] = w
-    return V, Wl, res, nrm, chk, ok
+    return V, Wl, res, nrm, chk, flo, ok
