@@ -135,8 +135,22 @@ def _blocks(sh, ell, f_seg, rho_seg, alpha, Kc, Ad, Uu, Ll, M, Db):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _is_eye(T):
+    for a in range(3):
+        for b in range(3):
+            if T[a, b] != (1.0 if a == b else 0.0):
+                return False
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy")
 def _pr(X, Ta, ra, Tb, rb, out):
     """``out[:ra, :rb] = Ta[:, :ra]^T X Tb[:, :rb]`` (X 3x3 complex, frames real)."""
+    if ra == 3 and rb == 3 and _is_eye(Ta) and _is_eye(Tb):  # unconstrained nodes: the same numbers
+        for a in range(3):
+            for b in range(3):
+                out[a, b] = X[a, b]
+        return
     for a in range(ra):
         for b in range(rb):
             s = 0.0 + 0.0j
