@@ -7,7 +7,11 @@ random systems (frequencies and loss factors to 1e-10, the residues ``Psi_r(x) P
 modal expansion, ``complete``), and, independently of both, the closed-form pinned-pinned
 Timoshenko frequencies (the fast path is the default, so ``test_dsm_modes.py`` checks it against
 the Timoshenko IIE FE extrapolated in the mesh too).  No timing here
-(``benchmarks/bench_beam.py --dsm-only``).
+(``benchmarks/bench_beam.py --dsm-only``).  The random supports here have ``kbar >= 1``: on very
+soft supports (``kbar`` ~ 0.05-1) the near-rigid modes below ~15 Hz are determined by ``det D = 0``
+only to ~1e-9..4e-8 relative (the reference path's own Newton, restarted 1e-7 away, lands that far
+from its answer), and the two paths differ by as much (measured worst 1.5e-8 in f on 200 random
+systems with ``kbar`` in 0.1-1e5; 182 of them within 1e-10).
 """
 
 from __future__ import annotations
