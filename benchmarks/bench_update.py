@@ -23,6 +23,9 @@ power       power-law mount kbar = 45 (f/100)^0.08, eta = 0.12 (f/100)^0.1 (a ba
 fractional  fractional Zener mounts (the measurement set's law), R=5
 offsets     as ``own`` with the mounts +2 mm / -2 mm off the declared positions
 mass        as ``own`` with a 6 g accelerometer while the file says 4 g
+maxwell     two-arm generalised Maxwell mount (loss peaks near 80-200 and 600-1500 Hz): a smooth
+            curve that no parametric candidate follows and that is not a spline (the ``bands``
+            candidate's test)
 =========== =============================================================
 
 ``--randomise`` draws the physics per draw as well (:func:`case_setup`): kbar
@@ -60,8 +63,22 @@ mass        16/16 false 16/16 every quantity (the warning names the mass)   0.04
 power       16/16 false kbar 9, 4, 3; eta 9, 14, 2; R 5 (of 16)             1.2-27
 =========== ========== ==================================================== ==========
 
-``power`` (a mount none of the candidate laws follows) is not covered: the
-bias of the law family, see ``docs/identification.md`` ("Coverage").
+``power`` (a mount none of the candidate laws follows) was not covered: the
+bias of the law family, see ``docs/identification.md`` ("Coverage").  With the
+non-parametric ``bands`` candidate (branch h-bands, same seeds, one process at a
+time, load 6-12, median update 14-15 s):
+
+=========== ========== ==================================================== ==========
+case        adequate   coverage                                             z rms
+=========== ========== ==================================================== ==========
+power       16/16 true kbar 16, 16, 16; eta 12, 15, 16; R 16 (bands 16)     0.25-1.58
+maxwell     16/16 true kbar 16, 16, 16; eta 16, 16, 16; R 15 (bands 16)     0.28-1.01
+own         4/4 true   4/4 every quantity (``--bands always``: hyst. 4)     0.22-0.41
+fractional  4/4 true   4/4 every quantity (``--bands always``: frac. 4)     0.17-0.43
+=========== ========== ==================================================== ==========
+
+(power's eta@100 misses: its mount is a non-causal bands law, whose windowed
+"measurement" depends on the simulator's Laplace shift; see the docs.)
 ``today`` on the same data (2 draws per case): errors 2-430 %, stated
 20-24000 %, ``adequate: false`` in every draw.
 
@@ -87,7 +104,7 @@ import warnings  # noqa: E402
 import numpy as np  # noqa: E402
 
 F_REF = (100.0, 300.0, 1000.0)
-CASES = ("euler", "own", "power", "fractional", "offsets", "mass")
+CASES = ("euler", "own", "power", "fractional", "offsets", "mass", "maxwell")
 #: Cases on a Timoshenko beam (a real beam): the coverage study of the new defaults.
 COVERAGE_CASES = ("own", "power", "fractional", "offsets", "mass")
 #: ematk update's options for the paper's model (the defaults before issue 14).
@@ -127,10 +144,24 @@ def case_setup(name: str, rng: np.random.Generator | None = None) -> dict:
         "fractional": {"theory": "timoshenko", "law": frac, "R": u(4.0, 8.0, 5.0), "offsets_m": offs},
         "offsets": dict(hyst, offsets_m=offs2),
         "mass": dict(hyst, sensor_mass_kg=0.006, declared_sensor_mass_kg=0.004),
+        "maxwell": dict(hyst, law=_maxwell_mount(kbar, rng)),
     }
     if name not in table:
         raise SystemExit(f"unknown case {name!r}; known: {', '.join(table)}")
     return table[name]
+
+
+def _maxwell_mount(kbar: float, rng: np.random.Generator | None) -> dict:
+    """A two-arm generalised Maxwell mount (no parametric candidate's family, not a spline): static ``kbar``,
+    arms of ``a_j kbar`` with loss peaks at ``f_j`` (a U(0.15, 0.35), f_1 U(80, 200) Hz, f_2 U(600, 1500) Hz)."""
+    from ematk.beam import Beam
+    from ematk.beam.laws import MaxwellLaw
+
+    s = float(Beam.paper().flexural_stiffness_scale)
+    a = (0.25, 0.25) if rng is None else tuple(rng.uniform(0.15, 0.35, 2))
+    fj = (120.0, 900.0) if rng is None else (rng.uniform(80.0, 200.0), rng.uniform(600.0, 1500.0))
+    return MaxwellLaw(kbar * s, tuple(float(x * kbar * s) for x in a),
+                      tuple(float(1.0 / (2 * np.pi * f)) for f in fj)).to_dict()
 
 
 def truth_of(kw: dict) -> dict:
@@ -232,11 +263,15 @@ def run(cases, draws: int, configs: dict, seed0: int = 100, progress: bool = Tru
                             fh.write(json.dumps(keep, default=float) + "\n")
                     rows[cname].append({"error": err} if rec is None else
                                        {"est": estimates_of(rec), "adequate": rec.get("adequate"),
-                                        "success": rec.get("success"), "support_law": rec.get("support_law")})
+                                        "success": rec.get("success"), "support_law": rec.get("support_law"),
+                                        "law_scores": rec.get("law_scores")})
                     if progress:
                         est = rows[cname][-1].get("est", {})
                         brief = ", ".join(f"{q} {est[q][0]:.4g} (true {truth[q]:.4g})" for q in
                                           ("kbar@100", "eta@100", "R") if q in est)
+                        if rec is not None:
+                            brief += f"; law {rec.get('support_law')}, adequate {rec.get('adequate')}; " + ", ".join(
+                                f"{s['law']} chi2/dof {s['chi2_reduced']:.3g}" for s in rec.get("law_scores") or [])
                         print(f"[{case} draw {k} {cname}] {dt:.1f} s: {err or brief}", file=sys.stderr, flush=True)
             out["cases"][case] = {"truths": truths, "draws": rows}
     return out
@@ -258,7 +293,7 @@ def load_saved(paths) -> dict:
                 cd["truths"][d["seed"]] = d["truth"]
                 row = {"error": d["error"]} if d.get("error") else {
                     "est": {q: tuple(v) for q, v in d["est"].items()}, "adequate": d.get("adequate"),
-                    "support_law": d.get("support_law")}
+                    "support_law": d.get("support_law"), "law_scores": d.get("law_scores")}
                 cd["draws"].setdefault(d["config"], {})[d["seed"]] = row
                 out["time_s"].setdefault(d["config"], []).append(d["seconds"])
     for cd in out["cases"].values():
@@ -278,7 +313,12 @@ def summarise(res: dict) -> dict:
             ok = [(r, t) for r, t in zip(rows, truths) if "est" in r]
             entry = {"n_draws": len(rows), "n_failed": len(rows) - len(ok),
                      "adequate": [r.get("adequate") for r, _ in ok],
-                     "laws": [r.get("support_law") for r, _ in ok]}
+                     "laws": [r.get("support_law") for r, _ in ok],
+                     # the non-parametric candidate: draws where it was fitted, and its chi2/dof there
+                     "bands_fitted": sum(1 for r, _ in ok if any(s.get("law") == "bands"
+                                                                 for s in r.get("law_scores") or [])),
+                     "bands_chi2_reduced": [s["chi2_reduced"] for r, _ in ok for s in r.get("law_scores") or []
+                                            if s.get("law") == "bands"]}
             for q in truths[0]:
                 pairs = [(r["est"][q], t[q]) for r, t in ok if q in r["est"]]
                 if not pairs:
@@ -352,6 +392,10 @@ def main(argv=None) -> int:
                       f"{100 * m['stated']:9.3f} {m['covered']:>4d}/{m['n']:<4d} {m['z_rms']:6.2f}  "
                       f"{adequate if first else ''}")
                 first = False
+            if e["bands_fitted"]:
+                bc = np.asarray(e["bands_chi2_reduced"], float)
+                print(f"{case:11s} {cname:6s} bands fitted in {e['bands_fitted']} of {len(e['laws'])} draws, "
+                      f"chosen in {e['laws'].count('bands')}; its chi2/dof {np.nanmin(bc):.3g}..{np.nanmax(bc):.3g}")
             if e["n_failed"]:
                 print(f"{case:11s} {cname:6s} {e['n_failed']} of {e['n_draws']} update(s) failed")
     base = med.get("today")

@@ -24,10 +24,32 @@ modes the data support, with one rule for all methods:
    the best of a small grid, then all poles re-fitted by ML) and kept when
    it passes the test of step 4 (a cheap screen first: the test with all
    poles fixed).  Places that failed are not tried again until a mode has
-   been added.  Repeated until no line stands out, ``max_add`` modes were
-   added or ``MAX_FAILED_ADDS = 2`` candidates in a row failed (model error
-   of measured data also peaks in the residual).  This finds modes masked
-   by stronger ones.
+   been added: the run of lines around the candidate within a decade of its
+   residual power, and, when the candidate lies within ``NEAR_BANDWIDTHS =
+   10`` half-power bandwidths of a mode of the model, that mode's whole
+   neighbourhood (there the residual is most often the mode's own model
+   error: on measured data with a roving sensor each response is a slightly
+   different system, and a sharp high-SNR mode leaves several lobes of
+   residual that would otherwise be tried one after the other).  Detected
+   resonance peaks (``peak_hz``, e.g. the CMIF peaks of rfp/grfp) that no
+   pole explains (none within its half-power bandwidth or two lines) are
+   tried before the largest residual.  A candidate whose fit leaves two
+   modes closer than half a half-power bandwidth (of the wider) failed: a
+   split of one mode by model error (measured: PolyMAX on beam_fig4 1-1000 Hz
+   added 465.6 Hz next to 468.1 Hz, eta 0.034), the rule of
+   :func:`fixed_pole_selection`.  Repeated until no line stands out
+   and no peak is left, ``max_add`` modes were added or ``MAX_FAILED_ADDS =
+   2`` candidates in a row failed (model error of measured data also peaks
+   in the residual).  This finds modes masked by stronger ones.
+
+   Measured on ``measurements/beam_fig4_frf.uff`` (5 accelerances, 4 g roving
+   sensor): the residual level ``sigma_j`` of the driving point is 4.4 (300-3600
+   Hz fit) against a median estimate of 0.65 and an H1 coherence floor of
+   0.03 (rms, complex std): the model error of the common-pole model, not the
+   noise.  The true modes the search had not reached still passed the test of
+   step 4 with that level by far (468 / 860 Hz: ``delta_chi2`` 175 / 819 times
+   the threshold, SNR 77 / 206): what lost them were the start poles and the
+   stop rule, not the test.
 4. **Drop what the data do not support.**  For each mode the likelihood
    ratio of the model with and without it (other poles fixed, residues
    re-fitted), ``delta_chi2 = (RSS_without - RSS_with)`` of the data
@@ -93,6 +115,9 @@ PAIR_BANDWIDTHS = 3.0
 SNR_FLOOR = 3.0
 #: the search of the residual stops after this many candidates in a row failed the test
 MAX_FAILED_ADDS = 2
+#: a residual peak within this many half-power bandwidths of a mode of the model is taken as
+#: that mode's model error when its candidate fails (the failure does not stop the search) [-]
+NEAR_BANDWIDTHS = 10.0
 #: noise std never taken below this fraction of an FRF's RMS (noise-free data) [-]
 REL_NOISE_FLOOR = 1e-7
 #: half-power bandwidths either side of a mode over which the local lack of fit of
@@ -252,6 +277,7 @@ def select_modes(
     n_modes: int | None = None,
     info: dict | None = None,
     fixed_lambda2: np.ndarray | None = None,
+    peak_hz: np.ndarray | None = None,
 ) -> tuple[dict[str, Any], dict[str, list]]:
     """Mode selection with ML poles and calibrated standard deviations (module docstring).
 
@@ -285,6 +311,10 @@ def select_modes(
         Poles kept fixed in every fit, with free residues, never tested nor
         reported (e.g. the roots of a rational model outside the band, which
         model the modes there) [rad^2/s^2].
+    peak_hz : ndarray, optional
+        Lines of detected resonance peaks [Hz] (e.g. of the CMIF): a peak that no
+        pole of the model explains (none within its half-power bandwidth or two
+        lines) is tried as a candidate before the largest residual.
 
     Returns
     -------
@@ -388,6 +418,13 @@ def select_modes(
     def rss(l2, sig_ref):
         return float(np.sum(_solve(pb.basis.build(l2), pb.whitened(sig_ref))[1] ** 2))
 
+    def distinct(l2) -> bool:
+        """Every two modes at least half a half-power bandwidth apart (of the wider one)."""
+        fm, em = _f_eta(l2)
+        d = np.abs(fm[:, None] - fm[None, :])
+        np.fill_diagonal(d, np.inf)
+        return not np.any(d < 0.5 * np.maximum((em * fm)[:, None], (em * fm)[None, :]))
+
     def better(out_new, out_old, sig_ref) -> bool:
         """A trial is kept when it has more modes, or as many and a significantly better fit."""
         n_new, n_old = out_new["lambda2"].size, out_old["lambda2"].size
@@ -397,9 +434,11 @@ def select_modes(
 
     out, info = fit_clean(lam2, info)
     out, info, drop, snr, sig = drop_loop(out, info)
-    tried: list[float] = []
+    peaks = np.sort(np.asarray([] if peak_hz is None else peak_hz, float).reshape(-1))
+    excluded = np.zeros(n_f, bool)  # places whose candidate failed (not tried again until a mode is added)
     failed = added = 0
-    for _ in range(2 * int(max_add) + MAX_FAILED_ADDS):
+    n_trials = 2 * int(max_add) + MAX_FAILED_ADDS + peaks.size
+    for _ in range(n_trials):
         if failed >= MAX_FAILED_ADDS or added >= int(max_add):
             break
         if n_modes is not None and out["lambda2"].size >= n_modes:
@@ -413,13 +452,40 @@ def select_modes(
         # tests of the drop loop with the residual level of the model that holds it
         sig_s = np.minimum(sig, pb.sigma_robust(r))
         p = 2.0 * np.sum(np.abs(r / sig_s[None]) ** 2, axis=1)
-        for ft in tried:  # do not retry a place that failed
-            p[np.abs(pb.f - ft) <= 2 * spacing] = 0.0
+        p[excluded] = 0.0  # do not retry a place that failed
         j = int(np.argmax(p))
-        if p[j] <= thr_add:
+        # a detected resonance peak that no pole explains (e.g. its start pole moved to a
+        # neighbour in the ML fit) is tried first: it is evidence of a mode wherever the
+        # residual level (model error elsewhere) leaves it
+        fm, em = _f_eta(l2)
+        for fk in peaks:
+            k = int(np.argmin(np.abs(pb.f - fk)))
+            if excluded[k] or np.any(np.abs(fm - fk) <= np.maximum(2 * spacing, em * fm)):
+                continue
+            j = k
             break
+        else:
+            if p[j] <= thr_add:
+                break
         fc = float(pb.f[j])
-        tried.append(fc)
+        # the residual feature the candidate stands for: the run of lines around it within a
+        # decade of its peak power (and above the search level), at least two lines either side
+        hi = (p > max(thr_add, 0.1 * p[j])).astype(np.int8)
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], hi, [0]])))
+        run_lo, run_hi = edges[::2], edges[1::2]
+        k = int(np.searchsorted(run_hi, j, side="right"))
+        place = np.abs(pb.f - fc) <= 2 * spacing
+        if k < run_lo.size and run_lo[k] <= j < run_hi[k]:
+            place[run_lo[k]:run_hi[k]] = True
+        excluded |= place
+        fm, em = _f_eta(l2)
+        # within NEAR_BANDWIDTHS half-power bandwidths of a mode of the model, a residual peak is
+        # most often that mode's own model error (measured data: per-response pole shifts of a
+        # roving sensor leave several lobes of high-SNR residual around a sharp mode); a failure
+        # there gives up that mode's neighbourhood (one trial per mode) and is no evidence that
+        # the residual elsewhere holds no further mode (it does not count towards MAX_FAILED_ADDS)
+        zone = np.maximum(NEAR_BANDWIDTHS * em * fm, 2 * spacing)
+        near_m = np.flatnonzero(np.abs(fm - fc) <= zone)
         wc2 = (2 * np.pi * fc) ** 2
         # loss factor of the candidate: best linear fit over a small grid
         costs = [float(np.sum(np.abs(pb.resid(np.append(l2, wc2 * (1 + 1j * e)))[1] / sig_s[None]) ** 2))
@@ -435,13 +501,19 @@ def select_modes(
             res_n = drop_loop(out_n, inf_n, guard=1, sig0=sig)
         except (FitError, np.linalg.LinAlgError, ValueError):
             res_n = None
+        if res_n is not None and not distinct(res_n[0]["lambda2"]):
+            res_n = None  # the new mode split an old one (model error), as in fixed_pole_selection
         if res_n is None or not better(res_n[0], out, sig):
+            if near_m.size:
+                m_n = int(near_m[np.argmin(np.abs(fm[near_m] - fc))])
+                excluded |= np.abs(pb.f - fm[m_n]) <= zone[m_n]
             failed += 1
             continue  # the new mode did not survive or did not help: keep the previous model
         out_n, inf_n, drop_n, snr_n, sig_n = res_n
         failed = 0
-        added += 1
-        tried = []  # the model changed: places that failed before may now succeed
+        if out_n["lambda2"].size > l2.size:
+            added += 1
+            excluded[:] = False  # the model changed: places that failed before may now succeed
         out, info, drop, snr, sig = out_n, inf_n, drop_n, snr_n, sig_n
     # split test: could a mode be an unresolved pair?  Replace it by two poles half
     # a bandwidth either side (linear fit); a significant gain -> ML fit of the split,

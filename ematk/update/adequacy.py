@@ -71,6 +71,10 @@ MASS_SUSPECT_LEVEL = 5.0
 SPLIT_Z = 4.0
 RUNAWAY_FACTOR = 5.0
 BOUND_TOL = 1e-3
+#: Parameters whose lower bound 0 is a physical value, not an edge of the search box (the bands law's loss
+#: factor at a knot: a mount whose loss vanishes at low frequency, e.g. a Maxwell arm, reaches it): at that
+#: bound they are not a runaway.
+PHYSICAL_ZERO_PREFIXES = ("eb_",)
 
 
 def _octave_edges(f: np.ndarray) -> np.ndarray:
@@ -128,7 +132,7 @@ def chi2_stats(f_l: Sequence[np.ndarray], model_l: Sequence[np.ndarray], data_l:
         test FRF with ``frf``, ``f_min``, ``f_max`` [Hz], ``chi2``, ``dof``,
         ``chi2_reduced``, ``limit`` (the band's chi-square limit) and ``ok``.
     """
-    from scipy.stats import chi2 as chi2_dist
+    from scipy.special import gammaincinv  # scipy.stats.chi2.ppf without importing scipy.stats (1 s)
 
     total, n_values, bands = 0.0, 0, []
     for i, (f, m, d, v) in enumerate(zip(f_l, model_l, data_l, var_l)):
@@ -145,7 +149,7 @@ def chi2_stats(f_l: Sequence[np.ndarray], model_l: Sequence[np.ndarray], data_l:
             if dof == 0:
                 continue
             c = float(per_line[sel].sum())
-            limit = max(float(chi2_dist.ppf(CHI2_QUANTILE, dof)), factor * dof)
+            limit = max(float(2 * gammaincinv(dof / 2, CHI2_QUANTILE)), factor * dof)
             bands.append({"frf": i, "f_min": float(a), "f_max": float(b), "chi2": c, "dof": dof,
                           "chi2_reduced": c / dof, "limit": limit, "ok": bool(c <= limit)})
     dof = max(n_values - int(n_params), 1)
@@ -260,7 +264,8 @@ def runaway(params, values: Mapping[str, float], start_values: Mapping[str, floa
     try:
         space = ParameterSpace(params)
         x = space.from_values(values)
-        at_bound = [n for n, xi in zip(space.names, x) if xi < BOUND_TOL or xi > 1.0 - BOUND_TOL]
+        at_bound = [n for n, xi in zip(space.names, x) if (xi < BOUND_TOL and not n.startswith(PHYSICAL_ZERO_PREFIXES))
+                    or xi > 1.0 - BOUND_TOL]
     except Exception:  # noqa: BLE001 - parameters without finite bounds: no box to be at
         at_bound = []
     ratio = None

@@ -25,9 +25,43 @@ reported as a runaway by the adequacy check.  Log-magnitude + phase was not
 chosen: it discards the noise scale (the chi-square no longer measures
 adequacy) and is singular at antiresonances.
 
-Law choice: every candidate is fitted on the same lines; its score is the
-Bayesian information criterion ``BIC = chi2 + n_params ln(n_values)`` on the
-floor-weighted chi-square; the smallest wins (every score is reported).
+Law choice: every parametric candidate (hysteretic, viscous, fractional) is
+fitted on the same lines; its score is the Bayesian information criterion
+``BIC = chi2 + n_params ln(n_values)`` on the floor-weighted chi-square; the
+smallest wins (every score is reported).  When the winner is not adequate
+(``bands="auto"``; ``"always"``: in every case), the non-parametric ``bands``
+law (``ln kbar`` and ``eta`` natural cubic splines in ``log10 f``, 5 knots a
+decade from the lowest resonance / 1.5 to the top line plus one at the lowest
+line: :func:`default_bands_knots`) is fitted from the winner's curve sampled
+at the knots, by the same noise-weighted residual plus its roughness rows (a
+Gaussian prior on the second derivatives in ``log10 f``, sd 1 for ``ln kbar``
+and 0.5 for ``eta`` per decade^2, :data:`~ematk.update.isolator.BANDS_CURVATURE_SD`:
+the curvature of an elastomer's relaxation, so that the prior does not bend a
+physical mount but holds knots the data do not see to a straight trend; fixed,
+not tuned on the data, because with floor-weighted data of 0.1-1 % the data
+determine every knot near a resonance and GCV / L-curve would need a fit per
+trial weight).  Its score uses the effective number of parameters, the trace
+of the hat matrix ``tr(J (J^T J + P^T P)^-1 J^T)``
+(:func:`~ematk.update.covariance.effective_dof`), and it is chosen when that
+BIC is the smallest.  Its covariance is the posterior one (``A = J^T J + P^T
+P`` in the sandwich and the Fisher term); no band-split check or model-error
+term (the spline follows the frequency dependence by construction; sub-band
+refits of knots outside a sub-band are prior-only), so its adequacy is the
+chi-square per band against the floor and the runaway check.
+
+Accelerometer loading: the roving sensor's mass loads its point in the
+measured direction (the usual model) or, being a rigid body, in ``u`` and
+``w``.  The two differ by order one on an axial channel at the beam's end
+above 1 kHz (7X+ of Fig. 4: its sensor also loads the tip in bending) and
+by < 0.05 % rms on the bending channels.  ``accelerometer_dofs="auto"``
+evaluates both at the chosen law's optimum (two model evaluations) and keeps
+the measured-direction one unless the other lowers the chi-square by more
+than :data:`LOADING_DELTA_CHI2` and by 1 % (an inadequate model's chi-square
+moves by more than that for any small change of the model); the polish
+refits with the one chosen.
+Measured on the continuous-beam virtual test: rigid-body data gave chi2
+9.2e5 (measured-direction) against 6.2e5 at the candidate optimum and an
+adequate fit after the polish; measured-direction data 2.7e3 against 1.2e6.
 
 Errors: the cluster-robust sandwich covariance over blocks of contiguous
 lines (:mod:`ematk.update.covariance`), never below the noise-floor one;
@@ -48,20 +82,42 @@ import numpy as np
 
 from ..errors import UpdateError
 from ..frf import FRF
-from .covariance import model_error_covariance
+from .covariance import effective_dof, model_error_covariance
 from .diagnostics import UpdateWarning
 from .fit import _band_mask
 from .fit import update as _fit_update
-from .isolator import LAW_NAMES, LAW_PARAMS, POSITION_RANGE_M, THEORY_NAMES, IsolatorBuilder, select_lines
+from .isolator import (
+    ACCELEROMETER_DOFS,
+    LAW_NAMES,
+    LAW_PARAMS,
+    PARAMETRIC_LAWS,
+    POSITION_RANGE_M,
+    THEORY_NAMES,
+    IsolatorBuilder,
+    bands_knots,
+    select_lines,
+)
+from .positions import refit_positions, widen_position_bounds
 
-__all__ = ["identify_supports", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES"]
+__all__ = ["identify_supports", "BANDS_CHOICES", "default_bands_knots", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES", "LOADING_DELTA_CHI2"]
 
 #: The multi-start searches kbar within this factor of the rigid-body start (the physical basin).
 BASIN_FACTOR = 10.0
 #: Default line budget of the fit (:func:`ematk.update.isolator.select_lines`).
 N_FIT_LINES = 600
+#: ``accelerometer_dofs="auto"`` switches from the measured-direction loading to the rigid-body one only
+#: when that lowers the floor-weighted chi-square by more than this (same number of parameters: a
+#: likelihood ratio of e^5, strong evidence).
+LOADING_DELTA_CHI2 = 10.0
 #: Values of ``support_law``.
 SUPPORT_LAW_CHOICES = ("auto",) + LAW_NAMES
+#: Values of ``bands`` (when ``support_law="auto"`` fits the non-parametric law).
+BANDS_CHOICES = ("auto", "always", "never")
+#: Lowest knot of the ``bands`` law: the lowest resonance (loss factor below :data:`BANDS_PEAK_ETA_MAX`) over
+#: this factor, within the fitted band; below it the law is held at that knot's value.
+BANDS_LOW_FACTOR = 1.5
+#: Peaks with a larger half-power loss factor are not taken as the lowest resonance (an overdamped low bump).
+BANDS_PEAK_ETA_MAX = 0.3
 
 
 @dataclass
@@ -100,6 +156,11 @@ class IsolatorResult:
     model_error_stderr : dict or None
         ``{name: sqrt(M_ii)}`` of the band-split model-error term included in
         ``params``' errors and the curve bands (None when it is zero or not estimated).
+    accelerometer_dofs : str
+        How the model's accelerometer mass loads its point (``"measured"`` or ``"translational"``).
+    accelerometer_check : dict or None
+        ``accelerometer_dofs="auto"``: the chi-square of each loading at the chosen law's optimum
+        (``{"measured": chi2, "translational": chi2, "chosen": name}``).
     wall_time : float
         [s]
     """
@@ -123,6 +184,8 @@ class IsolatorResult:
     wall_time: float
     warnings: list[str] = field(default_factory=list)
     model_error_stderr: dict[str, float] | None = None
+    accelerometer_dofs: str = "measured"
+    accelerometer_check: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The identification keys of the ``ematk update --json`` object (JSON-ready apart from NaN)."""
@@ -146,6 +209,8 @@ class IsolatorResult:
             "chi2_reduced": float(self.update.chi2_reduced),
             "chi2_dof": int(self.update.chi2_dof),
             "chi2_bands": self.update.chi2_bands,
+            "accelerometer_dofs": self.accelerometer_dofs,
+            "accelerometer_check": self.accelerometer_check,
         }
 
     def to_json_dict(self) -> dict[str, Any]:
@@ -159,11 +224,16 @@ class IsolatorResult:
             reasons = (self.adequacy or {}).get("reasons") or []
             lines.append("WARNING: model not adequate for these data" + (f": {reasons[0]}" if reasons else ""))
         lines.append(f"beam theory: {self.beam_theory}; support law: {self.support_law}")
+        chk = self.accelerometer_check
+        if chk and chk.get("chosen") == "translational":
+            lines.append(f"accelerometer mass: a rigid body on u and w (chi2 {chk['translational']:.6g}, against "
+                         f"{chk['measured']:.6g} with the measured direction only)")
         if len(self.law_scores) > 1:
-            lines.append("law comparison (BIC = chi2 + n_params ln n_values; smallest chosen):")
+            lines.append("law comparison (BIC = chi2 + n_params ln n_values, n_params of bands its effective "
+                         "number, the hat matrix's trace; smallest chosen):")
             for s in self.law_scores:
                 mark = " <- chosen" if s["chosen"] else (f" (dropped: {s['dropped']})" if s.get("dropped") else "")
-                lines.append(f"  {s['law']:<11s} n_params {s['n_params']:2d}  chi2/dof {s['chi2_reduced']:9.4g}  "
+                lines.append(f"  {s['law']:<11s} n_params {s['n_params']:5.4g}  chi2/dof {s['chi2_reduced']:9.4g}  "
                              f"BIC {s['bic']:.6g}{mark}")
         lines.append(f"supports: x1 = {self.x_supports_m[0]:.5f} m, x2 = {self.x_supports_m[1]:.5f} m")
         lines.append(f"parameters ({self.stderr_kind}):")
@@ -260,6 +330,36 @@ def _fallback_curves(builder, law, law_cov, vec_names, f_lo, f_hi):
                          "k_t_n_per_m": float(k), "eta": float(yc[1, i]),
                          "eta_ci95": [float(yc[1, i] - 1.96 * sdc[1, i]), float(yc[1, i] + 1.96 * sdc[1, i])]})
     return curve, rows
+
+
+def _loading_check(b: IsolatorBuilder, values: Mapping[str, float], frf: FRF, bmask: np.ndarray,
+                   lines: np.ndarray, leakage: bool) -> dict[str, Any]:
+    """Chi-square of both accelerometer loadings at ``values`` on the fitted lines, and the one chosen.
+
+    The floor of the fit (:func:`~ematk.update.noise.noise_floor`, plus the window's finite-record
+    bias when ``leakage``); one model evaluation per loading.
+    """
+    from .noise import averages_from_metadata, leakage_relative, leakage_variance, noise_floor
+
+    d = np.asarray(frf.data)[bmask]
+    coh = None if frf.coherence is None else np.broadcast_to(np.asarray(frf.coherence), frf.shape)[bmask]
+    var = noise_floor(d, coh, averages_from_metadata(frf.metadata)).var
+    if leakage:
+        eps = leakage_relative(np.asarray(frf.f)[bmask], b.window_tau)
+        if eps > 0:
+            var = var + leakage_variance(d, eps)
+    f_fit = np.asarray(frf.f)[bmask][lines]
+    d_fit, v_fit = d[lines], np.broadcast_to(var, d.shape)[lines]
+    out: dict[str, Any] = {}
+    for dofs in ACCELEROMETER_DOFS:
+        h = b.with_accelerometer_dofs(dofs)(values, f_fit)
+        r2 = np.abs(h - d_fit) ** 2 / v_fit  # Re and Im components, each of variance v
+        out[dofs] = float(np.sum(r2[np.isfinite(r2)]))
+    # an inadequate model's chi-square moves by more than LOADING_DELTA_CHI2 for any small change of the model
+    # (there the difference is no likelihood ratio): the switch also needs 1 % of the chi-square
+    margin = max(LOADING_DELTA_CHI2, 0.01 * out["measured"])
+    out["chosen"] = "translational" if out["translational"] < out["measured"] - margin else "measured"
+    return out
 
 
 def band_centre(f: np.ndarray, data: np.ndarray) -> float:
@@ -372,12 +472,65 @@ def candidate_problem(r: Any, law: str) -> str | None:
     return None
 
 
+def default_bands_knots(f: np.ndarray, data: np.ndarray, per_decade: float | None = None) -> np.ndarray:
+    """Knots [Hz] of the ``bands`` law over the fitted lines ``f``: from the lowest resonance to the top line.
+
+    The lowest picked resonance (:func:`ematk.update.pick_peaks`, half-power
+    loss factor below :data:`BANDS_PEAK_ETA_MAX`) over :data:`BANDS_LOW_FACTOR`,
+    at most ``f[-1] / 10`` and at least ``f[0]`` (every knot within the lines), to ``f[-1]``, log-spaced with
+    ``per_decade`` knots a decade (default
+    :data:`~ematk.update.isolator.BANDS_PER_DECADE`; :func:`~ematk.update.isolator.bands_knots`).
+    One more knot at ``f[0]`` when that range starts above it: the
+    quasi-static lines below the rigid-body modes on the mounts carry the
+    support's low-frequency stiffness with little resolution (measured: held
+    constant below 52 Hz, the power-law mount left chi2/dof = 2.4 at 1-32 Hz).
+
+    Parameters
+    ----------
+    f : ndarray, shape (n_f,)
+        Fitted lines [Hz], increasing, > 0.
+    data : ndarray, complex, shape (n_f, n_out, n_in)
+        Measured FRF at those lines.
+    per_decade : float, optional
+        Knots per decade.
+    """
+    from .isolator import BANDS_PER_DECADE
+    from .start import pick_peaks
+
+    f = np.asarray(f, dtype=float)
+    try:
+        fp, eta = pick_peaks(f, np.asarray(data), n_max=40)
+    except Exception:  # noqa: BLE001 - no peak picking possible: the band's top two decades
+        fp, eta = np.zeros(0), np.zeros(0)
+    fp, eta = np.asarray(fp, float), np.asarray(eta, float)
+    ok = np.isfinite(fp) & (fp > 0) & np.isfinite(eta) & (eta < BANDS_PEAK_ETA_MAX)
+    lo = float(fp[ok].min()) / BANDS_LOW_FACTOR if np.any(ok) else float(f[-1]) / 100.0
+    lo = max(min(lo, float(f[-1]) / 10.0), float(f[0]))  # within the lines (a band under a decade: from f[0])
+    fk = bands_knots(lo, float(f[-1]), BANDS_PER_DECADE if per_decade is None else float(per_decade))
+    if lo > BANDS_LOW_FACTOR * float(f[0]):  # one knot at the lowest line: the quasi-static lines follow the law too
+        fk = np.concatenate([[float(f[0])], fk])
+    return fk
+
+
+def _check_user_knots(f_knots: Sequence[float], f_fit: np.ndarray) -> np.ndarray:
+    """User knots [Hz] of the bands law: at least 3, increasing, within the fitted lines (else UpdateError)."""
+    from .isolator import _check_knots
+
+    fk = np.asarray(_check_knots(f_knots), float)
+    lo, hi = float(f_fit[0]), float(f_fit[-1])
+    if fk[0] < lo * (1 - 1e-9) or fk[-1] > hi * (1 + 1e-9):
+        raise UpdateError(f"f_knots {fk[0]:g}..{fk[-1]:g} Hz reach outside the fitted lines {lo:g}..{hi:g} Hz")
+    return fk
+
+
 def identify_supports(
     frf: FRF,
     *,
     theory: str = "timoshenko",
     support_law: str = "auto",
-    candidates: Sequence[str] = LAW_NAMES,
+    candidates: Sequence[str] = PARAMETRIC_LAWS,
+    bands: str = "auto",
+    f_knots: Sequence[float] | None = None,
     fixed_positions: bool = False,
     position_range: float = POSITION_RANGE_M,
     x_supports: Sequence[float] | None = None,
@@ -402,6 +555,7 @@ def identify_supports(
     max_nfev_per_param: int = 25,
     beam: Any = None,
     model_error_term: bool = True,
+    accelerometer_dofs: str = "auto",
 ) -> IsolatorResult:
     """Identify the supports of the beam from one measured FRF (see the module notes).
 
@@ -411,15 +565,26 @@ def identify_supports(
         Measured FRF with the file's geometry (``metadata["nodes"]``), window and sensor mass.
     theory : {"timoshenko", "euler"}
         Beam theory of the model (default Timoshenko).
-    support_law : {"auto", "hysteretic", "viscous", "fractional"}
+    support_law : {"auto", "hysteretic", "viscous", "fractional", "bands"}
         Transverse support law; ``"auto"`` fits every one of ``candidates`` and
-        keeps the smallest BIC.
+        keeps the smallest BIC, then (``bands``) the non-parametric law.
+        ``"bands"``: the non-parametric law, started from a hysteretic fit.
     candidates : sequence of str
-        Laws compared by ``"auto"``.
+        Parametric laws compared by ``"auto"``.
+    bands : {"auto", "always", "never"}
+        With ``support_law="auto"``: fit the ``bands`` law from the best
+        parametric law's curve when that law is not adequate (``"auto"``), in
+        every case (``"always"``) or never; it is chosen when its BIC (with its
+        effective number of parameters) is the smallest.
+    f_knots : sequence of float, optional
+        Knots [Hz] of the ``bands`` law, within the fitted lines (default
+        :func:`default_bands_knots`).
     fixed_positions : bool
         Keep the supports at ``x_supports`` (default: fitted within ``position_range``).
     position_range : float
-        Half-width [m] of the fitted position range (default 0.005 m).
+        Half-width [m] of the fitted position range (default 0.005 m); doubled,
+        up to 0.02 m, while an optimum sits on its edge
+        (:func:`~ematk.update.positions.refit_positions`).
     x_supports : (float, float), optional
         Declared support positions [m] (default the Fig. 4 test, 0.05 m inside each end).
     theta_deg : float
@@ -455,6 +620,14 @@ def identify_supports(
         Evaluation limit of each law's polish, per parameter (+1).
     beam : ematk.beam.Beam, optional
         The beam (default :meth:`ematk.beam.Beam.paper`).
+    accelerometer_dofs : {"auto", "measured", "translational"}
+        How the roving accelerometer's mass loads its point in the model: the
+        measured direction only, or ``u`` and ``w`` (the rigid body it is;
+        it matters for an axial channel at the beam's end, whose sensor also
+        loads the tip in bending).  ``"auto"`` (default): the measured
+        direction, switched to ``"translational"`` when that lowers the
+        chi-square at the chosen law's optimum by more than
+        :data:`LOADING_DELTA_CHI2` and by 1 % (the polish then refits with it).
     model_error_term : bool
         Add the band-split model-error covariance
         (:func:`~ematk.update.covariance.model_error_covariance`) to the stated
@@ -476,20 +649,32 @@ def identify_supports(
         raise UpdateError(f"theory must be one of {', '.join(THEORY_NAMES)}, got {theory!r}")
     if support_law not in SUPPORT_LAW_CHOICES:
         raise UpdateError(f"support_law must be one of {', '.join(SUPPORT_LAW_CHOICES)}, got {support_law!r}")
-    laws = list(candidates) if support_law == "auto" else [support_law]
-    bad = [c for c in laws if c not in LAW_NAMES]
+    if bands not in BANDS_CHOICES:
+        raise UpdateError(f"bands must be one of {', '.join(BANDS_CHOICES)}, got {bands!r}")
+    if support_law == "auto":
+        laws = list(candidates)
+    elif support_law == "bands":
+        laws = ["hysteretic"]  # the start of the bands fit
+    else:
+        laws = [support_law]
+    bad = [c for c in laws if c not in PARAMETRIC_LAWS]
     if bad or not laws:
-        raise UpdateError(f"candidate laws must be among {', '.join(LAW_NAMES)}, got {list(candidates)}")
+        raise UpdateError(f"candidate laws must be among {', '.join(PARAMETRIC_LAWS)}, got {list(candidates)}")
+    bands_mode = "always" if support_law == "bands" else (bands if support_law == "auto" else "never")
     if vary is not None:
         known = {"kbar", "R", "theta", "x1", "x2"} | {n for names in LAW_PARAMS.values() for n in names}
         unknown = sorted(set(vary) - known)
         if unknown:
             raise UpdateError(f"unknown parameter(s) {unknown} to vary (known: {', '.join(sorted(known))})")
+    if accelerometer_dofs not in ("auto",) + ACCELEROMETER_DOFS:
+        raise UpdateError(f"accelerometer_dofs must be one of auto, {', '.join(ACCELEROMETER_DOFS)}, "
+                          f"got {accelerometer_dofs!r}")
     if "hysteretic" in laws:  # the hysteretic fit starts the others
         laws = ["hysteretic"] + [c for c in laws if c != "hysteretic"]
     xs = tuple(x_supports) if x_supports is not None else fig4_supports(float(Beam.paper().L))
     kw: dict[str, Any] = {"theta_deg": theta_deg, "x_supports": xs, "theory": theory, "law": laws[0],
-                          "position_range": 0.0 if fixed_positions else position_range}
+                          "position_range": 0.0 if fixed_positions else position_range,
+                          "accelerometer_dofs": "measured" if accelerometer_dofs == "auto" else accelerometer_dofs}
     if n_elements is not None:
         kw["n_elements"] = int(n_elements)
     if beam is not None:
@@ -504,6 +689,7 @@ def identify_supports(
     f_b = np.asarray(frf.f)[bmask]
     d_b = np.asarray(frf.data)[bmask]
     lines = select_lines(f_b, d_b, int(n_fit_lines))
+    fk_user = None if f_knots is None else _check_user_knots(f_knots, f_b[lines])
     weight = None
     if frf.coherence is not None:
         from .objectives import coherence_weights
@@ -518,6 +704,8 @@ def identify_supports(
     fits: dict[str, Any] = {}
     builders: dict[str, IsolatorBuilder] = {}
     wmsgs: list[str] = []
+    L_beam = float(builder.beam.L)
+    pos_hw = 0.0 if fixed_positions else float(builder.position_range)  # half-width [m] of the position range
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UpdateWarning)
         for i, law in enumerate(laws):
@@ -531,6 +719,8 @@ def identify_supports(
                 if "kbar" not in v_law and "kbar" in vary:
                     v_law.append("kbar")
             params = b.default_params(vary=v_law, fixed_positions=fixed_positions)
+            if pos_hw > b.position_range:  # an earlier candidate widened the position range
+                params = widen_position_bounds(params, b.x_supports, pos_hw, L_beam)
             if i == 0 or "hysteretic" not in fits:
                 start = dict(sv) if law == "hysteretic" else b.start_values(f_b, d_b, weight)
                 if start.get("kbar"):
@@ -544,6 +734,12 @@ def identify_supports(
             res = update(frf, b, params, start=start, global_stage=gs, n_starts=n_starts, adequacy=False,
                          band_split=0, model_frf_lines="fit", max_nfev=max_nfev_per_param * (len(params) + 1),
                          **common)
+            if pos_hw > 0:  # a support on its range's edge: refit with a wider range (ematk.update.positions)
+                def _refit(p_, st_, b=b):
+                    return update(frf, b, p_, start=st_, global_stage=None, adequacy=False, band_split=0,
+                                  model_frf_lines="fit", max_nfev=max_nfev_per_param * (len(p_) + 1), **common)
+
+                res, params, pos_hw = refit_positions(_refit, params, res, b.x_supports, L_beam, pos_hw)
             fits[law] = res
             builders[law] = b
         n_values = None
@@ -562,11 +758,17 @@ def identify_supports(
         order = sorted(scores, key=lambda s: s["bic"] if np.isfinite(s["bic"]) else np.inf)
         viable = [s for s in order if not s["dropped"]]
         best = viable[0] if viable else order[0]
+        loading = None
+        if accelerometer_dofs == "auto" and builder.accelerometer_mass > 0:
+            loading = _loading_check(builders[best["law"]], fits[best["law"]].values, frf, bmask, lines,
+                                     leakage=bool(common.get("leakage_floor")))
+            if loading["chosen"] != "measured":
+                builders = {k: v.with_accelerometer_dofs(loading["chosen"]) for k, v in builders.items()}
         while True:
             law = best["law"]
             b = builders[law]
             r = fits[law]
-            if not adequacy:
+            if not adequacy or support_law == "bands":  # (explicit bands: the parametric fit is only its start)
                 break
             p2 = r.params.copy()
             r2 = update(frf, b, p2, start=None, global_stage=None, adequacy=True, band_split=band_split,
@@ -588,7 +790,34 @@ def identify_supports(
                 break
             best["dropped"] = why
             best = rest[0]
+        if bands_mode == "always" or (bands_mode == "auto" and adequacy and r.adequate is False):
+            # the non-parametric law from the best parametric law's curve; chosen by the same score
+            fk = fk_user if fk_user is not None else default_bands_knots(f_b[lines], d_b[lines])
+            bb = b.with_law("bands", f_knots=fk)  # b: the chosen law's builder (its accelerometer loading)
+            bb.f_ref = f1
+            pb = bb.default_params(fixed_positions=fixed_positions)
+            if pos_hw > bb.position_range:
+                pb = widen_position_bounds(pb, bb.x_supports, pos_hw, L_beam)
+            n_var_b = sum(1 for p_ in pb.values() if p_.vary)
+            start_b = bb.bands_start(b.law(r.values), r.values)
+            rb = update(frf, bb, pb, start=start_b, global_stage=None, adequacy=adequacy, band_split=0,
+                        max_nfev=max_nfev_per_param * (n_var_b + 1), runaway_reference=dict(sv), **common)
+            rb.start_values = dict(start_b)
+            nb = list(rb.var_names)
+            P = bb.penalty_matrix(nb)
+            edf = (effective_dof(rb.covariance_fisher, P.T @ P) if rb.covariance_fisher is not None
+                   else float(len(nb)))
+            n_values = rb.chi2_dof + len(nb)
+            sb = {"law": "bands", "n_params": edf, "n_knots": len(fk), "n_params_raw": len(nb),
+                  "chi2": float(rb.chi2_total), "chi2_reduced": float(rb.chi2_reduced),
+                  "bic": float(rb.chi2_total + edf * math.log(max(n_values, 2))), "chosen": False,
+                  "dropped": candidate_problem(rb, "bands") if support_law != "bands" else None}
+            scores.append(sb)
+            fits["bands"], builders["bands"] = rb, bb
+            if support_law == "bands" or (not sb["dropped"] and sb["bic"] < best["bic"]):
+                best, b, r = sb, bb, rb
         best["chosen"] = True
+    law = best["law"]
     wmsgs.extend(r.warnings)
     names = list(r.var_names)
     cov = r.covariance if r.covariance is not None else np.diag(
@@ -607,7 +836,7 @@ def identify_supports(
             model_error = {n: float(np.sqrt(max(M[i, i], 0.0))) for i, n in enumerate(names)}
             stderr_kind += "; plus the band-split model-error term (sub-band spread beyond noise)"
     lawobj = b.law(r.values)
-    Jl, vec_names = b.law_jacobian(names)
+    Jl, vec_names = b.law_jacobian(names, r.values)
     law_cov = Jl @ cov @ Jl.T
     law_cov = 0.5 * (law_cov + law_cov.T)
     x_sup = [float(r.values.get("x1", b.x_supports[0])), float(r.values.get("x2", b.x_supports[1]))]
@@ -625,7 +854,7 @@ def identify_supports(
         law_vector_names=list(vec_names), x_supports_m=x_sup, params=params, stderr_kind=stderr_kind,
         law_scores=scores, support_curve=curve, iso10846=rows, adequate=r.adequate, adequacy=r.adequacy,
         fit_lines=int(lines.sum()), wall_time=time.perf_counter() - t0, warnings=wmsgs,
-        model_error_stderr=model_error,
+        model_error_stderr=model_error, accelerometer_dofs=b.accelerometer_dofs, accelerometer_check=loading,
     )
 
 

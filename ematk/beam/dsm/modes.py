@@ -5,7 +5,10 @@ Constant symmetric supports (any theory): roots isolated by the Wittrick-William
 damping continuation fails, verified by the argument-principle count (:func:`_argument_fallback`).
 Frequency-dependent symmetric supports (laws): homotopy from the counted frozen-law problem to the
 law problem, verified by an argument-principle count of ``det D`` (:mod:`ematk.beam.dsm.lawroots`,
-:func:`_law_modes`).  Non-symmetric supports: seeds are the FE modes of the same system
+:func:`_law_modes`); non-symmetric laws the same, the frozen problem counted by the argument principle
+too (:mod:`ematk.beam.dsm.general`).  Constant non-symmetric supports: FE seeds, Newton and the
+argument-principle count (:func:`ematk.beam.dsm.general.selected_roots`, up to 24 modes in the band); beyond,
+or if that count does not verify the roots, seeds are the FE modes of the same system
 (:func:`ematk.beam.fe.fe_modes`), each polished by Newton's method on ``det D`` of the exact
 nodal matrix in ``sh = rho A lambda^2 L^4 / EI``, ``d sh = -1 / tr(D^-1 dD/dsh)``
 (:mod:`ematk.beam.dsm.newton`; the residual is exact, so the root is too).
@@ -28,8 +31,9 @@ Speed (the counted path): by default each stage is one compiled call of
 normalisation), the nodal models are reused for a system of equal content, and every root must
 pass a check independent of the block elimination Newton used (the Newton correction from the
 pivoted dense null vectors, ``counts["root_check"]``, below ``_ROOT_CHECK`` or within 10x its
-rounding floor: ``counts["root_check_ok"]``; else the numpy reference path reruns).  ``_FAST = False``: the numpy reference path throughout (the same roots to ~1e-11,
-``tests/beam/test_dsm_speed.py``).
+rounding floor: ``counts["root_check_ok"]``; else the numpy reference path reruns).
+``_FAST = False``: the numpy reference path throughout (the same roots to ~1e-10, and to the
+rounding-limited ~1e-8 of near-rigid modes on very soft supports, ``tests/beam/test_dsm_speed.py``).
 
 Mode shapes: right null vectors ``v_r`` and left null vectors ``u_r`` (``u^T D = 0``, plain
 transpose; for symmetric supports ``u_r = v_r``, which leaves the normalised vector unique up to
@@ -55,7 +59,7 @@ from .nodal import NodalModel, assemble, interior_responses, mass_matrix, nodal_
 
 #: The counted path's compiled stages (:mod:`ematk.beam.dsm.rootkernels`: adaptive count, Newton per
 #: root; the normalisation's assembly by the kernel) and the nodal models reused for a system of
-#: equal content.  False: the numpy reference path (the same roots to ~1e-13, tested).
+#: equal content.  False: the numpy reference path (the same roots, tested).
 _FAST = True
 #: A root is accepted when the Newton correction from its pivoted dense null vectors,
 #: ``|u^T D v / u^T dD v|``, is below this fraction of ``|sh|`` (else the reference path reruns).
@@ -107,7 +111,8 @@ class DSMModes:
     n_rigid : int
     complete : bool
         Whether the roots are verified complete (Wittrick-Williams count, argument-principle count
-        for laws, FE count of two meshes for non-symmetric supports; see the module docstring).
+        for laws and non-symmetric supports, FE count of two meshes for constant non-symmetric
+        supports beyond 24 modes; see the module docstring).
     counts : dict
         ``{"found", "fe_counts", "n_rigid", "reason", "residual"}``; counted path ``"ww_count"``;
         law path ``"argument_count", "winding", "n_evals", "sh_edge_hz", "f_min_hz", "eta_max",
@@ -238,10 +243,16 @@ def dsm_modes(system: BeamSystem, *, n_modes: int | None = None, f_max: float | 
             hit = _counted_modes(system, n_modes, f_max, fast=False)  # a root not verified: the reference path
         if hit is not None:
             return hit
-    if system.is_frequency_dependent and system.is_self_adjoint:
+    if system.is_frequency_dependent:
         hit = _law_modes(system, n_modes, f_max)
         if hit is not None:
             return hit
+    elif not system.is_self_adjoint:  # constant non-symmetric: argument principle (dsm/general.py)
+        from .general import MAX_ROOTS, selected_roots
+
+        hit = selected_roots(system, n_modes, f_max, MAX_ROOTS)
+        if hit is not None and hit[4]:
+            return _finish(system, *hit)
     f_lim = None if f_max is None else 1.1 * float(f_max)
     seeds = _seeds(system, n_elements, n_modes, f_lim)
     seeds_all = seeds
@@ -528,7 +539,10 @@ def _law_modes(system: BeamSystem, n_modes: int | None, f_max: float | None) -> 
     the argument principle (:mod:`ematk.beam.dsm.lawroots`).  None when the frozen problem is not counted."""
     from .lawroots import law_roots
 
-    out = law_roots(system, n_modes, f_max, _counted_modes)
+    counted = _counted_modes
+    if not system.is_self_adjoint:  # non-symmetric laws: frozen roots counted by the argument principle
+        from .general import frozen_counted as counted
+    out = law_roots(system, n_modes, f_max, counted)
     if out is None:
         return None
     model, n0, sh, complete, info = out
