@@ -13,8 +13,9 @@ sequential loop, so the results are the same numbers (no reduction across
 items, results returned in input order).  Without ``os.fork`` (Windows),
 outside the main thread (a dask worker's task, a thread pool), in a daemonic
 process (no children allowed), with one CPU, on a busy machine (no idle
-core: :data:`LOAD_MARGIN`), when ``EMATK_WORKERS=1``, or when the child
-fails, :meth:`ForkWorker.map` runs sequentially in the parent.
+core: :data:`LOAD_MARGIN`), unless ``EMATK_WORKERS=2`` asks for it (the default is sequential:
+:func:`parallel_available`), or when the child fails, :meth:`ForkWorker.map` runs sequentially in the
+parent.
 """
 
 from __future__ import annotations
@@ -56,10 +57,15 @@ def _others_running() -> float:
 
 
 def parallel_available() -> bool:
-    """Whether :class:`ForkWorker` forks a child: fork, >= 2 CPUs, an idle one now (:data:`LOAD_MARGIN`), the main
-    thread, not a daemonic process; ``EMATK_WORKERS=1`` never, ``EMATK_WORKERS=2`` regardless of the load."""
+    """Whether :class:`ForkWorker` forks a child: only with ``EMATK_WORKERS=2`` (opt-in), fork, >= 2 CPUs, the
+    main thread, not a daemonic process.
+
+    Opt-in because it did not pay: on the quiet 2-core machine (load 1-2) ``ematk update
+    measurements/beam_fig4_frf.uff`` took 6.8 s wall / 8.6 s CPU forked against 5.9-6.4 s wall / 6.0-6.4 s CPU
+    sequential (the child's model caches miss, so its half of the evaluations costs about twice the parent's).
+    """
     env = os.environ.get("EMATK_WORKERS", "").strip()
-    if env == "1":
+    if env != "2":
         return False
     if not hasattr(os, "fork") or _n_cpus() < 2:
         return False

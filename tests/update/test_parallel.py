@@ -48,3 +48,9 @@ def test_sequential_when_asked(monkeypatch):
     assert not parallel.parallel_available()
     with ForkWorker(_f) as w:
         assert {pid for _, pid in w.map([1.0, 2.0, 3.0])} == {os.getpid()}
+
+
+def test_sequential_by_default(monkeypatch):
+    # forking did not pay on the quiet 2-core machine (parallel_available's notes): opt-in only
+    monkeypatch.delenv("EMATK_WORKERS", raising=False)
+    assert not parallel.parallel_available()
