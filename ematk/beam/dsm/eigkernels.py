@@ -366,6 +366,43 @@ def _proj(X, Ta, ra, Tb, rb, j0, k0, out):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _schur_step(A, dA, U, dU, Lb, dL, Si, rp, r, X, Y, W, S, dS):
+    """One block-LDL pivot and its derivative: ``S = A - L Si U``, ``dS = dA - d(L Si U)``.
+
+    ``Si`` (rp x rp) is the previous pivot's inverse and ``dS`` holds the previous pivot's
+    derivative on entry (``d Si = -Si dS Si``); ``X``, ``Y``, ``W`` are work arrays.  Shared by
+    :func:`trace_lines` and :func:`ematk.beam.dsm.rootkernels._trace_blocks`.
+    """
+    for a in range(rp):  # X = Si U (rp x r)
+        for b in range(r):
+            s = 0.0 + 0.0j
+            for u in range(rp):
+                s += Si[a, u] * U[u, b]
+            X[a, b] = s
+    for a in range(r):  # Y = L Si (r x rp)
+        for b in range(rp):
+            s = 0.0 + 0.0j
+            for u in range(rp):
+                s += Lb[a, u] * Si[u, b]
+            Y[a, b] = s
+    for a in range(rp):  # W = dS_prev X (rp x r)
+        for b in range(r):
+            s = 0.0 + 0.0j
+            for u in range(rp):
+                s += dS[a, u] * X[u, b]
+            W[a, b] = s
+    for a in range(r):
+        for b in range(r):
+            s = 0.0 + 0.0j
+            ds = 0.0 + 0.0j
+            for u in range(rp):
+                s += Lb[a, u] * X[u, b]
+                ds += dL[a, u] * X[u, b] + Y[a, u] * dU[u, b] - Y[a, u] * W[u, b]
+            S[a, b] = A[a, b] - s
+            dS[a, b] = dA[a, b] - ds
+
+
+@nb.njit(cache=True, error_model="numpy")
 def trace_lines(D, dD, T, rdim):
     """``d log det D = tr(D_r^-1 dD_r)`` per line by block elimination of the block-tridiagonal matrix.
 
@@ -408,33 +445,7 @@ def trace_lines(D, dD, T, rdim):
                 _proj(dD[n], T[j - 1], rp, T[j], r, 3 * (j - 1), 3 * j, dU)
                 _proj(D[n], T[j], r, T[j - 1], rp, 3 * j, 3 * (j - 1), Lb)
                 _proj(dD[n], T[j], r, T[j - 1], rp, 3 * j, 3 * (j - 1), dL)
-                for a in range(rp):  # X = Si U (rp x r)
-                    for b in range(r):
-                        s = 0.0 + 0.0j
-                        for u in range(rp):
-                            s += Si[a, u] * U[u, b]
-                        X[a, b] = s
-                for a in range(r):  # Y = L Si (r x rp)
-                    for b in range(rp):
-                        s = 0.0 + 0.0j
-                        for u in range(rp):
-                            s += Lb[a, u] * Si[u, b]
-                        Y[a, b] = s
-                for a in range(rp):  # W = dS_prev X (rp x r)
-                    for b in range(r):
-                        s = 0.0 + 0.0j
-                        for u in range(rp):
-                            s += dS[a, u] * X[u, b]
-                        W[a, b] = s
-                for a in range(r):
-                    for b in range(r):
-                        s = 0.0 + 0.0j
-                        ds = 0.0 + 0.0j
-                        for u in range(rp):
-                            s += Lb[a, u] * X[u, b]
-                            ds += dL[a, u] * X[u, b] + Y[a, u] * dU[u, b] - Y[a, u] * W[u, b]
-                        S[a, b] = A[a, b] - s
-                        dS[a, b] = dA[a, b] - ds
+                _schur_step(A, dA, U, dU, Lb, dL, Si, rp, r, X, Y, W, S, dS)
             else:
                 for a in range(r):
                     for b in range(r):

@@ -30,7 +30,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .eigkernels import _cinv, _ldl_neg_line, _member6
+from .eigkernels import _cinv, _ldl_neg_line, _member6, _schur_step
 from .eigkernels import assemble_lines as _assemble
 
 _NEWTON_MAX = 40
@@ -182,33 +182,7 @@ def _trace_blocks(Ad, Uu, Ll, dAd, dUu, dLl, T, rdim, S, dS, Si, A, dA, U, dU, L
             _pr(dUu[j - 1], T[j - 1], rp, T[j], r, dU)
             _pr(Ll[j - 1], T[j], r, T[j - 1], rp, Lb)
             _pr(dLl[j - 1], T[j], r, T[j - 1], rp, dL)
-            for a in range(rp):  # X = Si U (rp x r)
-                for b in range(r):
-                    s = 0.0 + 0.0j
-                    for u in range(rp):
-                        s += Si[a, u] * U[u, b]
-                    X[a, b] = s
-            for a in range(r):  # Y = L Si (r x rp)
-                for b in range(rp):
-                    s = 0.0 + 0.0j
-                    for u in range(rp):
-                        s += Lb[a, u] * Si[u, b]
-                    Y[a, b] = s
-            for a in range(rp):  # W = dS_prev X (rp x r)
-                for b in range(r):
-                    s = 0.0 + 0.0j
-                    for u in range(rp):
-                        s += dS[a, u] * X[u, b]
-                    W[a, b] = s
-            for a in range(r):
-                for b in range(r):
-                    s = 0.0 + 0.0j
-                    ds = 0.0 + 0.0j
-                    for u in range(rp):
-                        s += Lb[a, u] * X[u, b]
-                        ds += dL[a, u] * X[u, b] + Y[a, u] * dU[u, b] - Y[a, u] * W[u, b]
-                    S[a, b] = A[a, b] - s
-                    dS[a, b] = dA[a, b] - ds
+            _schur_step(A, dA, U, dU, Lb, dL, Si, rp, r, X, Y, W, S, dS)
         else:
             for a in range(r):
                 for b in range(r):
