@@ -46,8 +46,13 @@ _PROBE = r"""
     var out = {views: views.length, options: sel.options.length, pixels: cv.width * cv.height};
     setTimeout(function () {
       out.a = snap(cv);
-      setTimeout(function () {
-        out.b = snap(cv);                                    // the same mode, later in the cycle
+      var tries = 0;
+      (function later() {
+        // the same mode, later in the cycle: wait (up to 60 x 50 ms) for animation frames past the first
+        // snapshot; a fixed delay saw no new frame once on a loaded machine (frames 4 and 4)
+        var now = snap(cv);
+        if (now.frames <= out.a.frames + 1 && ++tries < 60) { setTimeout(later, 50); return; }
+        out.b = now;
         root.querySelector('.mv-pause').click();             // freeze the phase for the comparisons
         setTimeout(function () {
           out.paused = snap(cv);
@@ -60,7 +65,7 @@ _PROBE = r"""
           out.dragged = snap(cv);
           report(out);
         }, 300);
-      }, 433);
+      })();
     }, 700);
   });
 })();
