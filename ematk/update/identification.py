@@ -99,7 +99,8 @@ from .isolator import (
 )
 from .positions import refit_positions, widen_position_bounds
 
-__all__ = ["identify_supports", "BANDS_CHOICES", "default_bands_knots", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES", "LOADING_DELTA_CHI2"]
+__all__ = ["identify_supports", "BANDS_CHOICES", "default_bands_knots", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES", "LOADING_DELTA_CHI2",
+           "continuation_covariance"]
 
 #: The multi-start searches kbar within this factor of the rigid-body start (the physical basin).
 BASIN_FACTOR = 10.0
@@ -360,6 +361,50 @@ def _loading_check(b: IsolatorBuilder, values: Mapping[str, float], frf: FRF, bm
     margin = max(LOADING_DELTA_CHI2, 0.01 * out["measured"])
     out["chosen"] = "translational" if out["translational"] < out["measured"] - margin else "measured"
     return out
+
+
+def continuation_covariance(law: Any, vec_names: Sequence[str], sigma: float) -> np.ndarray:
+    """Model-form covariance of a ``bands`` law's knots: the causal or the frozen reading of windowed data.
+
+    An exponential window shows the mount at ``omega - i sigma`` (``sigma = 1/tau_w`` [1/s]).  The
+    identification continues the ``bands`` curve there to first order as a causal mount would be
+    (:class:`~ematk.beam.laws.library.ContinuedBandsLaw`); a mount that follows no causal law (e.g. a
+    power law in f for stiffness and loss factor) is seen at its real-axis value instead.  The data
+    cannot tell the two apart, and the fitted curves differ by ``delta k = i sigma dk/domega``:
+    ``delta k' = Re delta k`` and ``delta eta = (Im delta k - eta Re delta k) / k'`` at each knot.
+    That difference is added as one fully correlated standard deviation, ``delta delta^T``, on the
+    law's vector (``k_knots[i]`` [N/m], ``eta_knots[i]`` [-]), so the curve and the ISO rows carry it.
+    Measured (bench_update power case, 8 draws): eta at 100 Hz biased +0.9 % against a stated 0.51 %;
+    the term is 0.53 % there (sigma = 5 1/s, slope d ln k'/d ln f = 0.08).
+
+    Parameters
+    ----------
+    law : BandsLaw
+        The identified curve.
+    vec_names : sequence of str
+        Names of the law vector (``k_knots[i]``, ``eta_knots[i]``).
+    sigma : float
+        Decay rate of the window [1/s].
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+    """
+    names = list(vec_names)
+    fk = np.asarray(law.f_knots, float)
+    w = 2 * np.pi * fk
+    k = np.asarray(law.k(w), complex)
+    dk = 1j * float(sigma) * np.asarray(law.dk_domega(w), complex)
+    ks = k.real
+    eta = k.imag / ks
+    d_ks = dk.real
+    d_eta = (dk.imag - eta * dk.real) / ks
+    delta = np.zeros(len(names))
+    for i in range(fk.size):
+        for name, val in ((f"k_knots[{i}]", d_ks[i]), (f"eta_knots[{i}]", d_eta[i])):
+            if name in names:
+                delta[names.index(name)] = val
+    return np.outer(delta, delta)
 
 
 def band_centre(f: np.ndarray, data: np.ndarray) -> float:
@@ -839,6 +884,10 @@ def identify_supports(
     Jl, vec_names = b.law_jacobian(names, r.values)
     law_cov = Jl @ cov @ Jl.T
     law_cov = 0.5 * (law_cov + law_cov.T)
+    if law == "bands" and getattr(b, "window_tau", None):
+        law_cov = law_cov + continuation_covariance(lawobj, vec_names, 1.0 / float(b.window_tau))
+        stderr_kind += ("; the curve also carries the bands law's continuation term (causal or frozen "
+                        "reading of the windowed data)")
     x_sup = [float(r.values.get("x1", b.x_supports[0])), float(r.values.get("x2", b.x_supports[1]))]
     params = {n: {"value": float(r.values[n]), "stderr": (None if stderr.get(n) is None else float(stderr[n]))}
               for n in names}

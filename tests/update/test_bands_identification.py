@@ -233,3 +233,25 @@ def test_the_identification_bands_law_follows_an_analytic_mount_at_the_window_fr
     assert cont.to_dict()["law"] == "bands"
     b = _builder(bands_knots(30.0, 3000.0, 3.0))
     assert isinstance(b.law(b.bands_start(TRUE_LAW)), ContinuedBandsLaw)
+
+
+def test_continuation_term_is_the_causal_minus_frozen_reading():
+    # a storage power law k' ~ f^s with constant eta: delta eta = sigma s (1 + eta^2) / omega and
+    # delta k' / k' = -sigma s eta / omega at each knot (first order in sigma / omega)
+    from ematk.beam.laws.library import BandsLaw
+    from ematk.update.identification import continuation_covariance
+
+    s, eta0, sigma = 0.08, 0.12, 5.0
+    fk = np.geomspace(20.0, 2000.0, 11)
+    law = BandsLaw(tuple(fk), tuple(1e5 * (fk / 100.0) ** s), tuple(np.full(fk.size, eta0)))
+    names = law.vector_names()
+    M = continuation_covariance(law, names, sigma)
+    d = np.sqrt(np.diag(M))
+    w = 2 * np.pi * fk
+    i_eta = [names.index(f"eta_knots[{i}]") for i in range(fk.size)]
+    i_k = [names.index(f"k_knots[{i}]") for i in range(fk.size)]
+    np.testing.assert_allclose(d[i_eta][1:-1], sigma * s * (1 + eta0**2) / w[1:-1], rtol=1e-3)
+    np.testing.assert_allclose(d[i_k][1:-1] / np.asarray(law.k_knots)[1:-1], sigma * s * eta0 / w[1:-1], rtol=1e-3)
+    # one fully correlated direction (the reading is one unknown, not one per knot)
+    assert np.linalg.matrix_rank(M, tol=1e-12 * np.max(np.abs(M))) == 1
+    assert np.all(continuation_covariance(law, names, 0.0) == 0.0)
