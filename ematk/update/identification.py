@@ -857,6 +857,13 @@ def identify_supports(
                   "chi2": float(rb.chi2_total), "chi2_reduced": float(rb.chi2_reduced),
                   "bic": float(rb.chi2_total + edf * math.log(max(n_values, 2))), "chosen": False,
                   "dropped": candidate_problem(rb, "bands") if support_law != "bands" else None}
+            if support_law != "bands" and adequacy and not sb["dropped"] and rb.adequate is False:
+                # a curve that follows any mount does not reach the floor either: the model error is not the
+                # mount law's (measured: a 6 g sensor declared as 4 g; bands chosen by BIC at chi2/dof 91-102
+                # bent eta@1000 by +7.6 %, 0/4 covered, where the parametric law with its model-error term
+                # covers), so the flexible curve would absorb it
+                sb["dropped"] = ("not adequate either (chi-square above the floor): the model error is not the "
+                                 "mount law's")
             scores.append(sb)
             fits["bands"], builders["bands"] = rb, bb
             if support_law == "bands" or (not sb["dropped"] and sb["bic"] < best["bic"]):

@@ -255,3 +255,17 @@ def test_continuation_term_is_the_causal_minus_frozen_reading():
     # one fully correlated direction (the reading is one unknown, not one per knot)
     assert np.linalg.matrix_rank(M, tol=1e-12 * np.max(np.abs(M))) == 1
     assert np.all(continuation_covariance(law, names, 0.0) == 0.0)
+
+
+def test_bands_is_not_chosen_when_it_does_not_reach_the_floor_either():
+    # a 6 g sensor declared as 4 g: no mount curve explains that; the flexible curve must not absorb it
+    from ematk.update import identify_supports
+    from ematk.virtual_test import virtual_fig4_frf
+
+    frf = virtual_fig4_frf(theory="timoshenko", sensor_mass_kg=0.006, declared_sensor_mass_kg=0.004, seed=261)
+    r = identify_supports(frf, candidates=("hysteretic",), n_fit_lines=400)
+    sb = [s for s in r.law_scores if s["law"] == "bands"]
+    assert sb and sb[0]["dropped"] and "not adequate" in sb[0]["dropped"]
+    assert r.support_law == "hysteretic" and r.adequate is False
+    kb = r.params["kbar"]
+    assert abs(kb["value"] - 45.0) < 1.96 * kb["stderr"]  # virtual_fig4_frf's default mounts: kbar 45
