@@ -403,6 +403,18 @@ def _schur_step(A, dA, U, dU, Lb, dL, Si, rp, r, X, Y, W, S, dS):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _pivot_inverse(S, r, Si):
+    """``Si = S^-1`` (r x r) and ``(det, prod of S's row norms)``: a pivot is poor when ``|det| <= 1e-8`` of it."""
+    qual = 1.0
+    for a in range(r):
+        rn = 0.0
+        for b in range(r):
+            rn += abs(S[a, b]) ** 2
+        qual *= math.sqrt(rn)
+    return _cinv(S, r, Si), qual
+
+
+@nb.njit(cache=True, error_model="numpy")
 def trace_lines(D, dD, T, rdim):
     """``d log det D = tr(D_r^-1 dD_r)`` per line by block elimination of the block-tridiagonal matrix.
 
@@ -447,17 +459,8 @@ def trace_lines(D, dD, T, rdim):
                 _proj(dD[n], T[j], r, T[j - 1], rp, 3 * j, 3 * (j - 1), dL)
                 _schur_step(A, dA, U, dU, Lb, dL, Si, rp, r, X, Y, W, S, dS)
             else:
-                for a in range(r):
-                    for b in range(r):
-                        S[a, b] = A[a, b]
-                        dS[a, b] = dA[a, b]
-            qual = 1.0
-            for a in range(r):
-                rn = 0.0
-                for b in range(r):
-                    rn += abs(S[a, b]) ** 2
-                qual *= math.sqrt(rn)
-            det = _cinv(S, r, Si)
+                _schur_step(A, dA, U, dU, Lb, dL, Si, 0, r, X, Y, W, S, dS)  # the first pivot: S = A
+            det, qual = _pivot_inverse(S, r, Si)
             if j < nn - 1 and not abs(det) > 1e-8 * qual:
                 tr = np.nan + 0.0j  # a poor intermediate pivot: the caller's dense solve
                 break

@@ -30,7 +30,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .eigkernels import _cinv, _ldl_neg_line, _member6, _schur_step
+from .eigkernels import _ldl_neg_line, _member6, _pivot_inverse, _schur_step
 from .eigkernels import assemble_lines as _assemble
 
 _NEWTON_MAX = 40
@@ -184,17 +184,8 @@ def _trace_blocks(Ad, Uu, Ll, dAd, dUu, dLl, T, rdim, S, dS, Si, A, dA, U, dU, L
             _pr(dLl[j - 1], T[j], r, T[j - 1], rp, dL)
             _schur_step(A, dA, U, dU, Lb, dL, Si, rp, r, X, Y, W, S, dS)
         else:
-            for a in range(r):
-                for b in range(r):
-                    S[a, b] = A[a, b]
-                    dS[a, b] = dA[a, b]
-        qual = 1.0
-        for a in range(r):
-            rn = 0.0
-            for b in range(r):
-                rn += abs(S[a, b]) ** 2
-            qual *= math.sqrt(rn)
-        det = _cinv(S, r, Si)
+            _schur_step(A, dA, U, dU, Lb, dL, Si, 0, r, X, Y, W, S, dS)  # the first pivot: S = A
+        det, qual = _pivot_inverse(S, r, Si)
         if j < nn - 1 and not abs(det) > 1e-8 * qual:
             return tr, True
         for a in range(r):
