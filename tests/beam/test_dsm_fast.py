@@ -122,3 +122,74 @@ def test_member_blocks_per_segment_cache_equals_a_fresh_computation():
             np.testing.assert_allclose(got, ref, rtol=1e-13, atol=0)
             assert not got.flags.writeable
     assert len(nodal._SEGMENT_CACHE) == 2 * (5 + 2)  # per theory: 5 members, then the 2 moved ones
+
+
+def _systems_for_fused():
+    law = b.FractionalLaw(34.0 * b.Beam.paper().flexural_stiffness_scale, 4.0, 2.0e-4, 0.45, 0.05)
+    L = b.Beam.paper().L
+    for th in (b.timoshenko(), b.euler()):
+        beam, sup = b.law_setup(law, 6.0, 45.0, b.Beam.paper(), (0.05, 0.87))
+        yield b.BeamSystem(beam, sup, theory=th)  # frequency-dependent supports
+        yield b.paper_setup(34.0, 7.2, 0.1, 45.0, x_supports=(0.05, L - 0.05)).with_theory(th)  # constant
+        s = b.ideal_setup("pinned", theta_deg=30.0, x_supports=(0.0, 0.8)).with_theory(th)  # constraints + spring
+        yield s.with_supports(list(s.supports) + [
+            b.Support.inclined(5.0, 2.0, theta_deg=20.0, gamma=0.2, beam=s.beam, x=0.4)])
+        yield b.ideal_setup("clamped", x_supports=(0.0, L)).with_theory(th)
+        yield b.ideal_setup("roller", theta_deg=25.0, x_supports=(0.1, 0.8)).with_theory(th)
+
+
+@pytest.mark.parametrize("case", range(10))
+def test_fused_kernel_equals_the_block_path_and_the_numpy_reference(case, monkeypatch):
+    """The fused kernel (members, assembly, solve per line) against the path of ``block_arrays`` +
+    ``block_solve_arrays`` and the numpy reference solve, on windowed and plain lines with
+    interior response points (condensation) and every direction; the members from the numpy
+    code in the fused kernel give the block path's solution to round-off of the solve (the
+    support matrices are formed in another order).  Measured: <= 2e-11 of each FRF's largest
+    value (the block path vs the numpy reference: the same size)."""
+    from ematk.beam.dsm import nodal
+
+    system = list(_systems_for_fused())[case]
+    L = system.beam.L
+    xf, xr = np.array([0.0, 0.3 * L]), np.array([0.0, 0.1, 0.35, 0.33 * L, L])
+    for f, tau in ((np.geomspace(1.0, 3600.0, 120), 0.2), (np.linspace(0.0, 4000.0, 90), None)):
+        args = (system, f, xf, xr, np.array([1, 0]), np.array([1, 1, 2, 0, 1]), "accelerance", tau, False)
+        nodal._MEMBER_CACHE.clear()
+        got = frf_lines(*args)
+        monkeypatch.setattr(nodal, "_FUSED", False)
+        block = frf_lines(*args)
+        monkeypatch.setattr(solve, "_USE_KERNEL", False)
+        ref = frf_lines(*args)
+        monkeypatch.setattr(solve, "_USE_KERNEL", True)
+
+        def np_members(model, sh, f_seg, rho_seg):
+            Me = nodal._member_blocks(model, sh, model.ell, model.f_seg, model.rho_seg)
+            return np.ascontiguousarray(np.transpose(Me, (2, 3, 0, 1))), np.zeros(model.ell.size, bool), None, None
+
+        monkeypatch.setattr(nodal, "_FUSED", True)
+        monkeypatch.setattr(nodal, "_members_lines_first", np_members)
+        same_members = frf_lines(*args)
+        monkeypatch.undo()
+        fin = np.isfinite(ref)
+        np.testing.assert_array_equal(np.isfinite(got), fin)
+        scale = np.nanmax(np.abs(np.where(fin, ref, np.nan)), axis=0, keepdims=True)
+        scale = np.where(scale > 0, scale, 1.0)  # a response at a clamped point: zero
+        for a, tol in ((got, 1e-10), (block, 1e-10), (same_members, 1e-10)):
+            assert np.nanmax(np.abs(a - ref) / scale) < tol
+        assert np.nanmax(np.abs(same_members - block) / scale) < 1e-12
+
+
+def test_fused_kernel_loaded_frf_translational_mass():
+    """``exact_loaded_frf_array`` with the rigid sensor mass (u and w of every response point) on the
+    fused kernel equals the numpy reference solve."""
+    system = _law_system(b.timoshenko())
+    L = system.beam.L
+    f = np.geomspace(2.0, 3500.0, 200)
+    args = (system, f, [0.0], [0.0, 0.1, 0.35, 0.6, L], "w", ["w", "w", "u", "w", "u"], "accelerance", 0.2)
+    got = b.exact_loaded_frf_array(*args, accelerometer_mass=0.004, accelerometer_dofs="translational")
+    solve._USE_KERNEL = False
+    try:
+        ref = b.exact_loaded_frf_array(*args, accelerometer_mass=0.004, accelerometer_dofs="translational")
+    finally:
+        solve._USE_KERNEL = True
+    scale = np.abs(ref).max(axis=0, keepdims=True)
+    assert np.max(np.abs(got - ref) / scale) < 1e-10

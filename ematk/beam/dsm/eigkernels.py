@@ -28,7 +28,7 @@ def _expm1c(z):
         term = z
         s = z
         for k in range(2, 20):
-            term = term * z / k
+            term = term * z * (1.0 / k)  # a real reciprocal: complex / real is a full complex division
             s += term
         return s
     return cmath.exp(z) - 1.0
@@ -53,15 +53,15 @@ def _phi_series(k, p, q):
     acc = w0
     fact = 1.0
     fact *= 1.0
-    acc += w1 / fact
+    acc += w1 * (1.0 / fact)  # real reciprocals: complex / real is a full complex division
     fact *= 2.0
-    acc += w2 / fact
+    acc += w2 * (1.0 / fact)
     fact *= 3.0
-    acc += w3 / fact
+    acc += w3 * (1.0 / fact)
     for mm in range(4, _N_TERMS):
         fact *= mm
         an = -p * w2 - q * w0
-        acc += an / fact
+        acc += an * (1.0 / fact)
         w0, w1, w2, w3 = w1, w2, w3, an
     return acc
 

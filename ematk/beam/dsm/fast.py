@@ -8,7 +8,17 @@ operations per solve, whose per-call overheads dominate (measured on the Fig. 4 
 elimination per line in one compiled loop: the same formulas in the same order (the 3x3
 cofactor inverse and pivot quality of ``_inv3``, the twisted factorisation, the solve and one
 step of iterative refinement on the lines of poor pivot quality), so it agrees with the
-reference to round-off (``tests/beam/test_dsm_fast.py``).
+reference to round-off (``tests/beam/test_dsm_fast.py``).  The forward sweeps start at each
+load case's first loaded node (the terms before it are exact zeros; the Fig. 4 loads sit at 5 of
+7 nodes).
+
+:func:`nodal_solve_lines` is the receptance path of :mod:`.nodal` in one loop over the lines:
+the member matrices that are not cached (:func:`ematk.beam.dsm.eigkernels._member6`, the
+compiled :mod:`.member`), the assembly of the nodal blocks with the support matrices and the
+constraint frames, and the same per-line solve (``_line_solve``), lines first.  It replaces
+``nodal.block_arrays`` (numpy: zeros, moveaxis, stacking of the members) and the numpy member
+matrices of a moved support: measured on the Fig. 4 isolator beam (464 lines, a support moved
+each evaluation) 1.7 ms against 2.8 ms for the numpy members, the assembly and the solve.
 
 Compiled on first use and cached on disk (numba ``cache=True``); nothing is compiled at import,
 and :mod:`.solve` imports this module (and numba) only at the first solve.
@@ -19,7 +29,9 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["block_solve_lines"]
+from .eigkernels import _member6
+
+__all__ = ["block_solve_lines", "nodal_solve_lines"]
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -67,48 +79,79 @@ def _fmin(a, b):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _apply(D, U, Si, Xc, b, y, x, nn, k, t, nr):  # pragma: no cover - compiled
-    """Solve with the factors of line ``t`` (``Si``, ``Xc``) for ``b`` (nn, 3, nr) into ``x``."""
+def _load_range(b, nn, k, lo, hi):  # pragma: no cover - compiled
+    """Per column of ``b`` (nn, 3, nr): the first node ``lo`` < k and the last ``hi`` > k with a load
+    (``k`` if none): the sweeps' intermediate results before them are exactly zero."""
+    for c in range(b.shape[2]):
+        lo[c] = k
+        for j in range(k):
+            if b[j, 0, c] != 0 or b[j, 1, c] != 0 or b[j, 2, c] != 0:
+                lo[c] = j
+                break
+        hi[c] = k
+        for j in range(nn - 1, k, -1):
+            if b[j, 0, c] != 0 or b[j, 1, c] != 0 or b[j, 2, c] != 0:
+                hi[c] = j
+                break
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _apply(U, Si, Xc, b, y, x, nn, k, nr, lo, hi):  # pragma: no cover - compiled
+    """Solve with the factors of one line (``Si``, ``Xc``) for ``b`` (nn, 3, nr) into ``x``.
+
+    Column ``c`` has no load before node ``lo[c]`` (left sweep) and after ``hi[c]`` (right sweep):
+    the forward sweeps start there (the skipped terms are exact zeros).
+    """
     for j in range(k):
         for c in range(nr):
+            if j < lo[c]:
+                y[j, 0, c] = 0.0
+                y[j, 1, c] = 0.0
+                y[j, 2, c] = 0.0
+                continue
             v0, v1, v2 = b[j, 0, c], b[j, 1, c], b[j, 2, c]
-            if j > 0:  # b - U_{j-1}^T y_{j-1}
-                v0 = v0 - (U[j - 1, 0, 0, t] * y[j - 1, 0, c] + U[j - 1, 1, 0, t] * y[j - 1, 1, c]
-                           + U[j - 1, 2, 0, t] * y[j - 1, 2, c])
-                v1 = v1 - (U[j - 1, 0, 1, t] * y[j - 1, 0, c] + U[j - 1, 1, 1, t] * y[j - 1, 1, c]
-                           + U[j - 1, 2, 1, t] * y[j - 1, 2, c])
-                v2 = v2 - (U[j - 1, 0, 2, t] * y[j - 1, 0, c] + U[j - 1, 1, 2, t] * y[j - 1, 1, c]
-                           + U[j - 1, 2, 2, t] * y[j - 1, 2, c])
+            if j > lo[c]:  # b - U_{j-1}^T y_{j-1}
+                v0 = v0 - (U[j - 1, 0, 0] * y[j - 1, 0, c] + U[j - 1, 1, 0] * y[j - 1, 1, c]
+                           + U[j - 1, 2, 0] * y[j - 1, 2, c])
+                v1 = v1 - (U[j - 1, 0, 1] * y[j - 1, 0, c] + U[j - 1, 1, 1] * y[j - 1, 1, c]
+                           + U[j - 1, 2, 1] * y[j - 1, 2, c])
+                v2 = v2 - (U[j - 1, 0, 2] * y[j - 1, 0, c] + U[j - 1, 1, 2] * y[j - 1, 1, c]
+                           + U[j - 1, 2, 2] * y[j - 1, 2, c])
             for i in range(3):
                 y[j, i, c] = Si[j, i, 0] * v0 + Si[j, i, 1] * v1 + Si[j, i, 2] * v2
     for j in range(nn - 1, k, -1):
         for c in range(nr):
+            if j > hi[c]:
+                y[j, 0, c] = 0.0
+                y[j, 1, c] = 0.0
+                y[j, 2, c] = 0.0
+                continue
             v0, v1, v2 = b[j, 0, c], b[j, 1, c], b[j, 2, c]
-            if j < nn - 1:  # b - U_j y_{j+1}
-                v0 = v0 - (U[j, 0, 0, t] * y[j + 1, 0, c] + U[j, 0, 1, t] * y[j + 1, 1, c]
-                           + U[j, 0, 2, t] * y[j + 1, 2, c])
-                v1 = v1 - (U[j, 1, 0, t] * y[j + 1, 0, c] + U[j, 1, 1, t] * y[j + 1, 1, c]
-                           + U[j, 1, 2, t] * y[j + 1, 2, c])
-                v2 = v2 - (U[j, 2, 0, t] * y[j + 1, 0, c] + U[j, 2, 1, t] * y[j + 1, 1, c]
-                           + U[j, 2, 2, t] * y[j + 1, 2, c])
+            if j < hi[c]:  # b - U_j y_{j+1}
+                v0 = v0 - (U[j, 0, 0] * y[j + 1, 0, c] + U[j, 0, 1] * y[j + 1, 1, c]
+                           + U[j, 0, 2] * y[j + 1, 2, c])
+                v1 = v1 - (U[j, 1, 0] * y[j + 1, 0, c] + U[j, 1, 1] * y[j + 1, 1, c]
+                           + U[j, 1, 2] * y[j + 1, 2, c])
+                v2 = v2 - (U[j, 2, 0] * y[j + 1, 0, c] + U[j, 2, 1] * y[j + 1, 1, c]
+                           + U[j, 2, 2] * y[j + 1, 2, c])
             for i in range(3):
                 y[j, i, c] = Si[j, i, 0] * v0 + Si[j, i, 1] * v1 + Si[j, i, 2] * v2
     for c in range(nr):
         v0, v1, v2 = b[k, 0, c], b[k, 1, c], b[k, 2, c]
-        if k > 0:
-            v0 = v0 - (U[k - 1, 0, 0, t] * y[k - 1, 0, c] + U[k - 1, 1, 0, t] * y[k - 1, 1, c]
-                       + U[k - 1, 2, 0, t] * y[k - 1, 2, c])
-            v1 = v1 - (U[k - 1, 0, 1, t] * y[k - 1, 0, c] + U[k - 1, 1, 1, t] * y[k - 1, 1, c]
-                       + U[k - 1, 2, 1, t] * y[k - 1, 2, c])
-            v2 = v2 - (U[k - 1, 0, 2, t] * y[k - 1, 0, c] + U[k - 1, 1, 2, t] * y[k - 1, 1, c]
-                       + U[k - 1, 2, 2, t] * y[k - 1, 2, c])
-        if k < nn - 1:
-            v0 = v0 - (U[k, 0, 0, t] * y[k + 1, 0, c] + U[k, 0, 1, t] * y[k + 1, 1, c]
-                       + U[k, 0, 2, t] * y[k + 1, 2, c])
-            v1 = v1 - (U[k, 1, 0, t] * y[k + 1, 0, c] + U[k, 1, 1, t] * y[k + 1, 1, c]
-                       + U[k, 1, 2, t] * y[k + 1, 2, c])
-            v2 = v2 - (U[k, 2, 0, t] * y[k + 1, 0, c] + U[k, 2, 1, t] * y[k + 1, 1, c]
-                       + U[k, 2, 2, t] * y[k + 1, 2, c])
+        if k > 0 and lo[c] < k:
+            v0 = v0 - (U[k - 1, 0, 0] * y[k - 1, 0, c] + U[k - 1, 1, 0] * y[k - 1, 1, c]
+                       + U[k - 1, 2, 0] * y[k - 1, 2, c])
+            v1 = v1 - (U[k - 1, 0, 1] * y[k - 1, 0, c] + U[k - 1, 1, 1] * y[k - 1, 1, c]
+                       + U[k - 1, 2, 1] * y[k - 1, 2, c])
+            v2 = v2 - (U[k - 1, 0, 2] * y[k - 1, 0, c] + U[k - 1, 1, 2] * y[k - 1, 1, c]
+                       + U[k - 1, 2, 2] * y[k - 1, 2, c])
+        if k < nn - 1 and hi[c] > k:
+            v0 = v0 - (U[k, 0, 0] * y[k + 1, 0, c] + U[k, 0, 1] * y[k + 1, 1, c]
+                       + U[k, 0, 2] * y[k + 1, 2, c])
+            v1 = v1 - (U[k, 1, 0] * y[k + 1, 0, c] + U[k, 1, 1] * y[k + 1, 1, c]
+                       + U[k, 1, 2] * y[k + 1, 2, c])
+            v2 = v2 - (U[k, 2, 0] * y[k + 1, 0, c] + U[k, 2, 1] * y[k + 1, 1, c]
+                       + U[k, 2, 2] * y[k + 1, 2, c])
         for i in range(3):
             x[k, i, c] = Si[k, i, 0] * v0 + Si[k, i, 1] * v1 + Si[k, i, 2] * v2
     for j in range(k - 1, -1, -1):
@@ -121,6 +164,80 @@ def _apply(D, U, Si, Xc, b, y, x, nn, k, t, nr):  # pragma: no cover - compiled
             for i in range(3):
                 x[j, i, c] = y[j, i, c] - (Xc[j, i, 0] * x[j - 1, 0, c] + Xc[j, i, 1] * x[j - 1, 1, c]
                                            + Xc[j, i, 2] * x[j - 1, 2, c])
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _line_solve(D, U, b, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, hi, lo0, hi0):  # pragma: no cover - compiled
+    """Twisted block factorisation and solve of one line: ``D`` (nn, 3, 3), ``U`` (>= nn - 1, 3, 3),
+    ``b`` (nn, 3, nr) -> ``x``; returns the smallest pivot quality (non-finite -> 0).
+
+    ``lo``, ``hi``: the load range of ``b`` (:func:`_load_range`); ``lo0 = 0``, ``hi0 = nn - 1``
+    (per column) for the residual of the refinement.
+    """
+    nr = b.shape[2]
+    q = 1.0
+    # left sweep: nodes 0 .. k-1
+    for j in range(k):
+        for i in range(3):
+            for m in range(3):
+                s = D[j, i, m]
+                if j > 0:  # - U_{j-1}^T X_{j-1}
+                    s = s - (U[j - 1, 0, i] * Xc[j - 1, 0, m] + U[j - 1, 1, i] * Xc[j - 1, 1, m]
+                             + U[j - 1, 2, i] * Xc[j - 1, 2, m])
+                S[i, m] = s
+        q = _fmin(q, _inv3(S, Si[j]))
+        for i in range(3):  # X_j = S_j^-1 U_j
+            for m in range(3):
+                Xc[j, i, m] = Si[j, i, 0] * U[j, 0, m] + Si[j, i, 1] * U[j, 1, m] + Si[j, i, 2] * U[j, 2, m]
+    # right sweep: nodes nn-1 .. k+1
+    for j in range(nn - 1, k, -1):
+        for i in range(3):
+            for m in range(3):
+                s = D[j, i, m]
+                if j < nn - 1:  # - U_j X_{j+1}
+                    s = s - (U[j, i, 0] * Xc[j + 1, 0, m] + U[j, i, 1] * Xc[j + 1, 1, m]
+                             + U[j, i, 2] * Xc[j + 1, 2, m])
+                S[i, m] = s
+        q = _fmin(q, _inv3(S, Si[j]))
+        for i in range(3):  # X_j = S_j^-1 U_{j-1}^T
+            for m in range(3):
+                Xc[j, i, m] = (Si[j, i, 0] * U[j - 1, m, 0] + Si[j, i, 1] * U[j - 1, m, 1]
+                               + Si[j, i, 2] * U[j - 1, m, 2])
+    # the meeting node
+    for i in range(3):
+        for m in range(3):
+            s = D[k, i, m]
+            if k > 0:
+                s = s - (U[k - 1, 0, i] * Xc[k - 1, 0, m] + U[k - 1, 1, i] * Xc[k - 1, 1, m]
+                         + U[k - 1, 2, i] * Xc[k - 1, 2, m])
+            if k < nn - 1:
+                s = s - (U[k, i, 0] * Xc[k + 1, 0, m] + U[k, i, 1] * Xc[k + 1, 1, m]
+                         + U[k, i, 2] * Xc[k + 1, 2, m])
+            S[i, m] = s
+    q = _fmin(q, _inv3(S, Si[k]))
+    if not np.isfinite(q):
+        q = 0.0
+    _apply(U, Si, Xc, b, y, x, nn, k, nr, lo, hi)
+    if q < refine_tol:
+        for _ in range(refine):
+            # residual r = b - A x (A: D_j on the diagonal, U_j above, U_{j-1}^T below)
+            for j in range(nn):
+                for c in range(nr):
+                    for i in range(3):
+                        s = D[j, i, 0] * x[j, 0, c] + D[j, i, 1] * x[j, 1, c] + D[j, i, 2] * x[j, 2, c]
+                        if j < nn - 1:
+                            s = s + (U[j, i, 0] * x[j + 1, 0, c] + U[j, i, 1] * x[j + 1, 1, c]
+                                     + U[j, i, 2] * x[j + 1, 2, c])
+                        if j > 0:
+                            s = s + (U[j - 1, 0, i] * x[j - 1, 0, c] + U[j - 1, 1, i] * x[j - 1, 1, c]
+                                     + U[j - 1, 2, i] * x[j - 1, 2, c])
+                        r[j, i, c] = b[j, i, c] - s
+            _apply(U, Si, Xc, r, y, dx, nn, k, nr, lo0, hi0)
+            for j in range(nn):
+                for i in range(3):
+                    for c in range(nr):
+                        x[j, i, c] += dx[j, i, c]
+    return q
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -147,11 +264,14 @@ def block_solve_lines(D, U, B, k, refine, refine_tol):  # pragma: no cover - com
         Smallest pivot quality per line (non-finite -> 0).
     """
     nn = D.shape[0]
+    nu = U.shape[0]
     n = D.shape[3]
     nr = B.shape[2]
     per_line = B.shape[3] > 1
     X = np.empty((nn, 3, nr, n), D.dtype)
     qmin = np.empty(n)
+    Dl = np.empty((nn, 3, 3), D.dtype)
+    Ul = np.empty((nu, 3, 3), D.dtype)
     Si = np.empty((nn, 3, 3), D.dtype)
     Xc = np.zeros((nn, 3, 3), D.dtype)
     S = np.empty((3, 3), D.dtype)
@@ -160,77 +280,166 @@ def block_solve_lines(D, U, B, k, refine, refine_tol):  # pragma: no cover - com
     x = np.empty((nn, 3, nr), D.dtype)
     r = np.empty((nn, 3, nr), D.dtype)
     dx = np.empty((nn, 3, nr), D.dtype)
+    lo = np.zeros(nr, np.int64)
+    hi = np.zeros(nr, np.int64)
+    lo0 = np.zeros(nr, np.int64)
+    hi0 = np.full(nr, nn - 1, np.int64)
     for t in range(n):
         tb = t if per_line else 0
-        q = 1.0
-        # left sweep: nodes 0 .. k-1
-        for j in range(k):
+        for j in range(nn):
             for i in range(3):
                 for m in range(3):
-                    s = D[j, i, m, t]
-                    if j > 0:  # - U_{j-1}^T X_{j-1}
-                        s = s - (U[j - 1, 0, i, t] * Xc[j - 1, 0, m] + U[j - 1, 1, i, t] * Xc[j - 1, 1, m]
-                                 + U[j - 1, 2, i, t] * Xc[j - 1, 2, m])
-                    S[i, m] = s
-            q = _fmin(q, _inv3(S, Si[j]))
-            for i in range(3):  # X_j = S_j^-1 U_j
-                for m in range(3):
-                    Xc[j, i, m] = Si[j, i, 0] * U[j, 0, m, t] + Si[j, i, 1] * U[j, 1, m, t] + Si[j, i, 2] * U[j, 2, m, t]
-        # right sweep: nodes nn-1 .. k+1
-        for j in range(nn - 1, k, -1):
+                    Dl[j, i, m] = D[j, i, m, t]
+        for j in range(nu):
             for i in range(3):
                 for m in range(3):
-                    s = D[j, i, m, t]
-                    if j < nn - 1:  # - U_j X_{j+1}
-                        s = s - (U[j, i, 0, t] * Xc[j + 1, 0, m] + U[j, i, 1, t] * Xc[j + 1, 1, m]
-                                 + U[j, i, 2, t] * Xc[j + 1, 2, m])
-                    S[i, m] = s
-            q = _fmin(q, _inv3(S, Si[j]))
-            for i in range(3):  # X_j = S_j^-1 U_{j-1}^T
-                for m in range(3):
-                    Xc[j, i, m] = (Si[j, i, 0] * U[j - 1, m, 0, t] + Si[j, i, 1] * U[j - 1, m, 1, t]
-                                   + Si[j, i, 2] * U[j - 1, m, 2, t])
-        # the meeting node
-        for i in range(3):
-            for m in range(3):
-                s = D[k, i, m, t]
-                if k > 0:
-                    s = s - (U[k - 1, 0, i, t] * Xc[k - 1, 0, m] + U[k - 1, 1, i, t] * Xc[k - 1, 1, m]
-                             + U[k - 1, 2, i, t] * Xc[k - 1, 2, m])
-                if k < nn - 1:
-                    s = s - (U[k, i, 0, t] * Xc[k + 1, 0, m] + U[k, i, 1, t] * Xc[k + 1, 1, m]
-                             + U[k, i, 2, t] * Xc[k + 1, 2, m])
-                S[i, m] = s
-        q = _fmin(q, _inv3(S, Si[k]))
-        if not np.isfinite(q):
-            q = 0.0
-        qmin[t] = q
+                    Ul[j, i, m] = U[j, i, m, t]
         for j in range(nn):
             for i in range(3):
                 for c in range(nr):
                     b[j, i, c] = B[j, i, c, tb]
-        _apply(D, U, Si, Xc, b, y, x, nn, k, t, nr)
-        if q < refine_tol:
-            for _ in range(refine):
-                # residual r = b - A x (A: D_j on the diagonal, U_j above, U_{j-1}^T below)
-                for j in range(nn):
-                    for c in range(nr):
-                        for i in range(3):
-                            s = D[j, i, 0, t] * x[j, 0, c] + D[j, i, 1, t] * x[j, 1, c] + D[j, i, 2, t] * x[j, 2, c]
-                            if j < nn - 1:
-                                s = s + (U[j, i, 0, t] * x[j + 1, 0, c] + U[j, i, 1, t] * x[j + 1, 1, c]
-                                         + U[j, i, 2, t] * x[j + 1, 2, c])
-                            if j > 0:
-                                s = s + (U[j - 1, 0, i, t] * x[j - 1, 0, c] + U[j - 1, 1, i, t] * x[j - 1, 1, c]
-                                         + U[j - 1, 2, i, t] * x[j - 1, 2, c])
-                            r[j, i, c] = b[j, i, c] - s
-                _apply(D, U, Si, Xc, r, y, dx, nn, k, t, nr)
-                for j in range(nn):
-                    for i in range(3):
-                        for c in range(nr):
-                            x[j, i, c] += dx[j, i, c]
+        if t == 0 or per_line:
+            _load_range(b, nn, k, lo, hi)
+        qmin[t] = _line_solve(Dl, Ul, b, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, hi, lo0, hi0)
         for j in range(nn):
             for i in range(3):
                 for c in range(nr):
                     X[j, i, c, t] = x[j, i, c]
+    return X, qmin
+
+
+@nb.njit(cache=True, error_model="numpy")
+def nodal_solve_lines(Me, todo, sh, ell, f_seg, rho_seg, alpha, Kc, Kv, vnode, Q, mq, B, k, refine,
+                      refine_tol):  # pragma: no cover - compiled
+    """Member matrices, assembly and block solve of the nodal equations of a beam, per line.
+
+    The path of ``nodal.block_arrays`` + ``solve.block_solve_arrays`` in one loop over the lines
+    (lines first: every line's data contiguous), the same formulas: members ``s`` with ``todo[s]``
+    are computed (:func:`ematk.beam.dsm.eigkernels._member6`) into ``Me[s]`` first, the others
+    are read from it; the diagonal blocks sum the member end blocks, the constant supports ``Kc``
+    and the frequency-dependent ones ``Kv[v]`` at nodes ``vnode[v]``; constrained nodes
+    (``mq[j] > 0``) are rotated into their frames ``Q[j]`` with identity rows and columns on the
+    ``mq[j]`` constrained coordinates; the solution is rotated back.
+
+    Parameters
+    ----------
+    Me : ndarray, complex, (n_seg, n, 6, 6)
+        Scaled member matrices on ``[u1, w1, psi1, u2, w2, psi2]`` (rows ``todo``: output).
+    todo : ndarray of bool (n_seg,)
+    sh : ndarray, complex (n,)
+        ``rho A omega^2 L^4 / EI``.
+    ell, f_seg, rho_seg : ndarray (n_seg,)
+        Scaled member lengths, shear flexibilities, rotary ratios.
+    alpha : float
+        ``A L^2 / I``.
+    Kc : ndarray, complex, (n_nodes, 3, 3)
+        Scaled constant support matrices.
+    Kv : ndarray, complex, (n_var, n, 3, 3)
+        Scaled frequency-dependent support matrices at nodes ``vnode`` (n_var,).
+    Q : ndarray, float, (n_nodes, 3, 3)
+        Constraint frames (any where ``mq == 0``).
+    mq : ndarray of int (n_nodes,)
+        Constrained coordinates per node.
+    B : ndarray, complex, (n_nodes, 3, n_rhs)
+        Right-hand sides in the constraint frames.
+
+    Returns
+    -------
+    X : ndarray, complex, (n, n_nodes, 3, n_rhs)
+        Nodal solution (global coordinates).
+    qmin : ndarray (n,)
+        Smallest pivot quality per line (non-finite -> 0).
+    """
+    ns = ell.size
+    n = sh.size
+    nn = Kc.shape[0]
+    nr = B.shape[2]
+    nv = vnode.size
+    nu = max(ns, 1)
+    X = np.empty((n, nn, 3, nr), np.complex128)
+    qmin = np.empty(n)
+    Dl = np.empty((nn, 3, 3), np.complex128)
+    Ul = np.zeros((nu, 3, 3), np.complex128)
+    T = np.empty((3, 3), np.complex128)
+    Db = np.zeros((4, 4), np.complex128)
+    Si = np.empty((nn, 3, 3), np.complex128)
+    Xc = np.zeros((nn, 3, 3), np.complex128)
+    S = np.empty((3, 3), np.complex128)
+    y = np.empty((nn, 3, nr), np.complex128)
+    x = np.empty((nn, 3, nr), np.complex128)
+    r = np.empty((nn, 3, nr), np.complex128)
+    dx = np.empty((nn, 3, nr), np.complex128)
+    lo = np.zeros(nr, np.int64)
+    hi = np.zeros(nr, np.int64)
+    _load_range(B, nn, k, lo, hi)
+    lo0 = np.zeros(nr, np.int64)
+    hi0 = np.full(nr, nn - 1, np.int64)
+    anyq = False
+    for j in range(nn):
+        if mq[j] > 0:
+            anyq = True
+    for t in range(n):
+        for s in range(ns):
+            if todo[s]:
+                _member6(sh[t], ell[s], f_seg[s], rho_seg[s], alpha, Me[s, t], Db)
+        # diagonal: member ends (j - 1 ends at j, then j starts at j), supports; upper blocks
+        for i in range(3):
+            for m in range(3):
+                Dl[0, i, m] = 0.0
+        for s in range(ns):
+            M = Me[s, t]
+            for i in range(3):
+                for m in range(3):
+                    Dl[s + 1, i, m] = M[3 + i, 3 + m]
+                    Ul[s, i, m] = M[i, 3 + m]
+        for s in range(ns):
+            M = Me[s, t]
+            for i in range(3):
+                for m in range(3):
+                    Dl[s, i, m] += M[i, m]
+        for j in range(nn):
+            for i in range(3):
+                for m in range(3):
+                    Dl[j, i, m] += Kc[j, i, m]
+        for v in range(nv):
+            j = vnode[v]
+            for i in range(3):
+                for m in range(3):
+                    Dl[j, i, m] += Kv[v, t, i, m]
+        if anyq:
+            for j in range(nn):
+                c0 = 3 - mq[j]
+                if mq[j] == 0:
+                    continue
+                # D_j <- Q^T D_j Q, identity on the constrained coordinates
+                for i in range(3):
+                    for m in range(3):
+                        T[i, m] = Dl[j, i, 0] * Q[j, 0, m] + Dl[j, i, 1] * Q[j, 1, m] + Dl[j, i, 2] * Q[j, 2, m]
+                for i in range(3):
+                    for m in range(3):
+                        if i >= c0 or m >= c0:
+                            Dl[j, i, m] = 1.0 if i == m else 0.0
+                        else:
+                            Dl[j, i, m] = Q[j, 0, i] * T[0, m] + Q[j, 1, i] * T[1, m] + Q[j, 2, i] * T[2, m]
+                if j < ns:  # U_j <- Q_j^T U_j, constrained rows zero
+                    for m in range(3):
+                        a0, a1, a2 = Ul[j, 0, m], Ul[j, 1, m], Ul[j, 2, m]
+                        for i in range(3):
+                            Ul[j, i, m] = 0.0 if i >= c0 else Q[j, 0, i] * a0 + Q[j, 1, i] * a1 + Q[j, 2, i] * a2
+                if j > 0:  # U_{j-1} <- U_{j-1} Q_j, constrained columns zero
+                    for i in range(3):
+                        a0, a1, a2 = Ul[j - 1, i, 0], Ul[j - 1, i, 1], Ul[j - 1, i, 2]
+                        for m in range(3):
+                            Ul[j - 1, i, m] = 0.0 if m >= c0 else a0 * Q[j, 0, m] + a1 * Q[j, 1, m] + a2 * Q[j, 2, m]
+        qmin[t] = _line_solve(Dl, Ul, B, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, hi, lo0, hi0)
+        for j in range(nn):
+            if mq[j] > 0:
+                for c in range(nr):
+                    a0, a1, a2 = x[j, 0, c], x[j, 1, c], x[j, 2, c]
+                    for i in range(3):
+                        X[t, j, i, c] = Q[j, i, 0] * a0 + Q[j, i, 1] * a1 + Q[j, i, 2] * a2
+            else:
+                for i in range(3):
+                    for c in range(nr):
+                        X[t, j, i, c] = x[j, i, c]
     return X, qmin

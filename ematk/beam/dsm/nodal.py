@@ -329,22 +329,23 @@ def block_arrays(model: NodalModel, omega: np.ndarray) -> tuple[np.ndarray, np.n
     return D, U
 
 
+#: Solve the nodal equations in the fused compiled kernel :func:`ematk.beam.dsm.fast.nodal_solve_lines`
+#: (member matrices, assembly and block solve per line, lines first) when the kernel is on
+#: (``solve._USE_KERNEL``); False: :func:`block_arrays` and :func:`.solve.block_solve_arrays` (the
+#: path before it, kept for comparison).  Read at call time.
+_FUSED = True
+
+
 def _block_receptance(model: NodalModel, omega: np.ndarray, rhs: np.ndarray, ro: np.ndarray) -> np.ndarray:
     """Scaled nodal responses at rows ``ro`` (n_f, n_out, n_in) by the block solve (dense fallback)."""
     from . import solve
 
+    if solve._USE_KERNEL and _FUSED:
+        return _fused_receptance(model, omega, rhs, ro)
     nn = model.n_nodes
     D, U = block_arrays(model, omega)
-    B = rhs[: 3 * nn].reshape(nn, 3, rhs.shape[1]).copy()
-    for j in range(nn):
-        if model.Q[j] is not None:
-            Q, mj = model.Q[j]
-            B[j] = Q.T @ B[j]
-            B[j, 3 - mj:] = 0.0
-    # meet where the adjacent members are longest (see block_solve)
-    ell = model.ell
-    adj = np.minimum(np.concatenate([[np.inf], ell]), np.concatenate([ell, [np.inf]]))
-    k = int(np.argmax(adj))
+    B = _frame_rhs(model, rhs)
+    k = _meeting_node(model)
     if solve._USE_KERNEL:
         Xn, bad = solve.block_solve_arrays(D, U, B[..., None], k=k)  # (nn, 3, n_in, n_f)
     else:
@@ -355,6 +356,155 @@ def _block_receptance(model: NodalModel, omega: np.ndarray, rhs: np.ndarray, ro:
             Xn[j] = np.einsum("ia,akn->ikn", model.Q[j][0], Xn[j])
     X = Xn.reshape(3 * nn, Xn.shape[2], Xn.shape[3])  # (N, n_in, n_f)
     out = np.moveaxis(X[ro], -1, 0)  # (n_f, n_out, n_in)
+    if bad.any():
+        Xd = _solve(assemble(model, omega[bad]), rhs)
+        out[bad] = Xd[:, ro, :]
+    return out
+
+
+def _frame_rhs(model: NodalModel, rhs: np.ndarray) -> np.ndarray:
+    """Right-hand sides per node in the constraint frames (n_nodes, 3, n_in) (constrained rows zero)."""
+    nn = model.n_nodes
+    B = rhs[: 3 * nn].reshape(nn, 3, rhs.shape[1]).copy()
+    for j in range(nn):
+        if model.Q[j] is not None:
+            Q, mj = model.Q[j]
+            B[j] = Q.T @ B[j]
+            B[j, 3 - mj:] = 0.0
+    return B
+
+
+def _meeting_node(model: NodalModel) -> int:
+    """Where the two elimination sweeps meet: where the adjacent members are longest (see block_solve)."""
+    ell = model.ell
+    adj = np.minimum(np.concatenate([[np.inf], ell]), np.concatenate([ell, [np.inf]]))
+    return int(np.argmax(adj))
+
+
+def _fused_setup(model: NodalModel) -> tuple:
+    """Per-model inputs of :func:`ematk.beam.dsm.fast.nodal_solve_lines` (cached on the model)."""
+    hit = model._cache.get("fused")
+    if hit is not None:
+        return hit
+    nn = model.n_nodes
+    Q = np.zeros((nn, 3, 3))
+    mq = np.zeros(nn, np.int64)
+    for j, Qm in enumerate(model.Q):
+        if Qm is not None:
+            Q[j], mq[j] = Qm[0], Qm[1]
+    vnode = np.array([j for j, _ in model.varying], np.int64)
+    out = (np.ascontiguousarray(model.K_const, complex), vnode, Q, mq, _meeting_node(model),
+           np.ascontiguousarray(model.f_seg * np.ones_like(model.ell), float),
+           np.ascontiguousarray(model.rho_seg * np.ones_like(model.ell), float))
+    model._cache["fused"] = out
+    return out
+
+
+def _members_lines_first(model: NodalModel, sh: np.ndarray, f_seg: np.ndarray, rho_seg: np.ndarray
+                         ) -> tuple[np.ndarray, np.ndarray, list | None, list | None]:
+    """Member matrices (n_seg, n_f, 6, 6) for the fused kernel and the members it must compute.
+
+    Returns ``(Me, todo, keys, slots)``: ``todo`` marks the members the kernel fills in; ``keys``
+    their per-member cache keys and ``slots`` the list recording which member each row of ``Me``
+    holds (``None`` below ``_CACHE_MIN_LINES`` lines: nothing cached).  ``Me`` is a workspace per
+    beam, theory, member count and lines (in ``_MEMBER_CACHE``, tagged ``"lf"``): rows whose
+    member is unchanged are reused in place, others come from ``_SEGMENT_CACHE`` (copies) or
+    are computed; so a fit moving one support computes its two members and copies nothing else.
+    """
+    nf, ns = sh.size, model.ell.size
+    if nf < _CACHE_MIN_LINES:
+        return np.empty((ns, nf, 6, 6), complex), np.ones(ns, bool), None, None
+    beam = model.system.beam
+    base = ("lf", beam.E, beam.rho, beam.L, beam.A, beam.I, tuple(sorted(model.system.theory.to_dict().items())))
+    shb = sh.tobytes()
+    wkey = (base, ns, shb)
+    ws = _MEMBER_CACHE.get(wkey)
+    if ws is None:
+        ws = _MEMBER_CACHE[wkey] = (np.empty((ns, nf, 6, 6), complex), [None] * ns)
+        while len(_MEMBER_CACHE) > _MEMBER_CACHE_MAX:
+            _MEMBER_CACHE.popitem(last=False)
+    else:
+        _MEMBER_CACHE.move_to_end(wkey)
+    Me, slots = ws
+    todo = np.zeros(ns, bool)
+    keys = [(base, float(v), float(fs), float(rs), shb) for v, fs, rs in zip(model.ell, f_seg, rho_seg)]
+    for j, kj in enumerate(keys):
+        if slots[j] == kj:
+            continue
+        part = _SEGMENT_CACHE.get(kj)
+        if part is None:
+            todo[j] = True
+            slots[j] = None  # filled by the kernel
+        else:
+            _SEGMENT_CACHE.move_to_end(kj)
+            Me[j] = part
+            slots[j] = kj
+    return Me, todo, keys, slots
+
+
+def _support_lines(model: NodalModel, omega: np.ndarray) -> np.ndarray:
+    """Scaled matrices (n_var, n_f, 3, 3) of the frequency-dependent supports at ``omega`` [rad/s].
+
+    A :class:`~ematk.beam.laws.LawSupport` with one transverse law and constant ``R`` is
+    ``k_t(omega)`` times a constant matrix (:func:`ematk.beam.laws.support_matrices`); supports
+    sharing a law (the opposing pair of :func:`ematk.beam.laws.law_setup`) evaluate it once.
+    """
+    from ..laws.supports import LawSupport
+
+    nf = omega.size
+    out = np.empty((len(model.varying), nf, 3, 3), complex)
+    kt_of: dict = {}
+    for v, (_, s) in enumerate(model.varying):
+        if type(s) is LawSupport and s.longitudinal is None and s.rotational is None:
+            kt = kt_of.get(id(s.transverse))
+            if kt is None:
+                kt = kt_of[id(s.transverse)] = np.asarray(s.transverse.k(omega), complex).reshape(nf)
+            unit = _scaled_matrix(model.system, _law_unit(s.theta_deg, s.R))
+            np.multiply(unit[None], kt[:, None, None], out=out[v])
+        else:
+            out[v] = _scaled_matrix(model.system, np.asarray(s.matrix(omega), complex).reshape(nf, 3, 3))
+    return out
+
+
+def _law_unit(theta_deg: float, R: float) -> np.ndarray:
+    """``support_matrices(omega, law, theta_deg, R) / k_t(omega)`` (3, 3) (the same arithmetic)."""
+    th = np.deg2rad(float(theta_deg))
+    c, s = np.cos(th), np.sin(th)
+    R = float(R)
+    unit = np.zeros((3, 3), complex)
+    unit[0, 0] = R * c * c + s * s
+    unit[1, 1] = R * s * s + c * c
+    unit[0, 1] = unit[1, 0] = (R - 1.0) * s * c
+    return unit
+
+
+def _fused_receptance(model: NodalModel, omega: np.ndarray, rhs: np.ndarray, ro: np.ndarray) -> np.ndarray:
+    """:func:`_block_receptance` in the fused kernel (members, assembly, solve per line)."""
+    from . import solve
+
+    omega = np.asarray(omega, complex).ravel()
+    nf = omega.size
+    Kc, vnode, Q, mq, k, f_seg, rho_seg = _fused_setup(model)
+    sh = sh_of(model.system, omega)
+    Me, todo, keys, slots = _members_lines_first(model, sh, f_seg, rho_seg)
+    Kv = _support_lines(model, omega)
+    B = _frame_rhs(model, rhs)
+    X, qmin = solve._kern().nodal_solve_lines(Me, todo, sh, model.ell, f_seg, rho_seg, float(model.alpha), Kc, Kv,
+                                              vnode, Q, mq, B, k, 1, solve._REFINE_TOL)
+    if keys is not None and todo.any():
+        for j in np.flatnonzero(todo):
+            slots[j] = keys[j]
+            if _SEGMENT_CACHE_MAX > 0:
+                part = Me[j].copy()
+                part.setflags(write=False)
+                _SEGMENT_CACHE[keys[j]] = part
+        while len(_SEGMENT_CACHE) > _SEGMENT_CACHE_MAX:
+            _SEGMENT_CACHE.popitem(last=False)
+    out = X.reshape(nf, 3 * model.n_nodes, X.shape[-1])
+    ro = np.asarray(ro)
+    if not (ro.size == out.shape[1] and np.array_equal(ro, np.arange(ro.size))):
+        out = out[:, ro, :]
+    bad = ~(qmin > solve._PIVOT_TOL)
     if bad.any():
         Xd = _solve(assemble(model, omega[bad]), rhs)
         out[bad] = Xd[:, ro, :]
