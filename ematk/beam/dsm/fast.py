@@ -95,12 +95,53 @@ def _load_range(b, nn, k, lo, hi):  # pragma: no cover - compiled
                 break
 
 
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _utx(U, j, X, jx, i, m, bu):  # pragma: no cover - compiled
+    """``(U_j^T X_jx)[i, m]``.  ``bu``: ``U_j`` couples ``u`` to ``u`` and ``(w, psi)`` to ``(w, psi)``
+    only (a member's coupling block): its zero terms are left out (the same sum: they are exact zeros)."""
+    if bu:
+        if i == 0:
+            return U[j, 0, 0] * X[jx, 0, m]
+        return U[j, 1, i] * X[jx, 1, m] + U[j, 2, i] * X[jx, 2, m]
+    return U[j, 0, i] * X[jx, 0, m] + U[j, 1, i] * X[jx, 1, m] + U[j, 2, i] * X[jx, 2, m]
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _ux(U, j, X, jx, i, m, bu):  # pragma: no cover - compiled
+    """``(U_j X_jx)[i, m]`` (``bu``: as :func:`_utx`)."""
+    if bu:
+        if i == 0:
+            return U[j, 0, 0] * X[jx, 0, m]
+        return U[j, i, 1] * X[jx, 1, m] + U[j, i, 2] * X[jx, 2, m]
+    return U[j, i, 0] * X[jx, 0, m] + U[j, i, 1] * X[jx, 1, m] + U[j, i, 2] * X[jx, 2, m]
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _su(Si, j, U, ju, i, m, bu):  # pragma: no cover - compiled
+    """``(Si_j U_ju)[i, m]`` (``bu``: as :func:`_utx`)."""
+    if bu:
+        if m == 0:
+            return Si[j, i, 0] * U[ju, 0, 0]
+        return Si[j, i, 1] * U[ju, 1, m] + Si[j, i, 2] * U[ju, 2, m]
+    return Si[j, i, 0] * U[ju, 0, m] + Si[j, i, 1] * U[ju, 1, m] + Si[j, i, 2] * U[ju, 2, m]
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _sut(Si, j, U, ju, i, m, bu):  # pragma: no cover - compiled
+    """``(Si_j U_ju^T)[i, m]`` (``bu``: as :func:`_utx`)."""
+    if bu:
+        if m == 0:
+            return Si[j, i, 0] * U[ju, 0, 0]
+        return Si[j, i, 1] * U[ju, m, 1] + Si[j, i, 2] * U[ju, m, 2]
+    return Si[j, i, 0] * U[ju, m, 0] + Si[j, i, 1] * U[ju, m, 1] + Si[j, i, 2] * U[ju, m, 2]
+
+
 @nb.njit(cache=True, error_model="numpy")
-def _apply(U, Si, Xc, b, y, x, nn, k, nr, lo, hi):  # pragma: no cover - compiled
+def _apply(U, Si, Xc, b, y, x, nn, k, nr, lo, hi, bu):  # pragma: no cover - compiled
     """Solve with the factors of one line (``Si``, ``Xc``) for ``b`` (nn, 3, nr) into ``x``.
 
     Column ``c`` has no load before node ``lo[c]`` (left sweep) and after ``hi[c]`` (right sweep):
-    the forward sweeps start there (the skipped terms are exact zeros).
+    the forward sweeps start there (the skipped terms are exact zeros).  ``bu``: see :func:`_utx`.
     """
     for j in range(k):
         for c in range(nr):
@@ -111,12 +152,9 @@ def _apply(U, Si, Xc, b, y, x, nn, k, nr, lo, hi):  # pragma: no cover - compile
                 continue
             v0, v1, v2 = b[j, 0, c], b[j, 1, c], b[j, 2, c]
             if j > lo[c]:  # b - U_{j-1}^T y_{j-1}
-                v0 = v0 - (U[j - 1, 0, 0] * y[j - 1, 0, c] + U[j - 1, 1, 0] * y[j - 1, 1, c]
-                           + U[j - 1, 2, 0] * y[j - 1, 2, c])
-                v1 = v1 - (U[j - 1, 0, 1] * y[j - 1, 0, c] + U[j - 1, 1, 1] * y[j - 1, 1, c]
-                           + U[j - 1, 2, 1] * y[j - 1, 2, c])
-                v2 = v2 - (U[j - 1, 0, 2] * y[j - 1, 0, c] + U[j - 1, 1, 2] * y[j - 1, 1, c]
-                           + U[j - 1, 2, 2] * y[j - 1, 2, c])
+                v0 = v0 - _utx(U, j - 1, y, j - 1, 0, c, bu)
+                v1 = v1 - _utx(U, j - 1, y, j - 1, 1, c, bu)
+                v2 = v2 - _utx(U, j - 1, y, j - 1, 2, c, bu)
             for i in range(3):
                 y[j, i, c] = Si[j, i, 0] * v0 + Si[j, i, 1] * v1 + Si[j, i, 2] * v2
     for j in range(nn - 1, k, -1):
@@ -128,30 +166,21 @@ def _apply(U, Si, Xc, b, y, x, nn, k, nr, lo, hi):  # pragma: no cover - compile
                 continue
             v0, v1, v2 = b[j, 0, c], b[j, 1, c], b[j, 2, c]
             if j < hi[c]:  # b - U_j y_{j+1}
-                v0 = v0 - (U[j, 0, 0] * y[j + 1, 0, c] + U[j, 0, 1] * y[j + 1, 1, c]
-                           + U[j, 0, 2] * y[j + 1, 2, c])
-                v1 = v1 - (U[j, 1, 0] * y[j + 1, 0, c] + U[j, 1, 1] * y[j + 1, 1, c]
-                           + U[j, 1, 2] * y[j + 1, 2, c])
-                v2 = v2 - (U[j, 2, 0] * y[j + 1, 0, c] + U[j, 2, 1] * y[j + 1, 1, c]
-                           + U[j, 2, 2] * y[j + 1, 2, c])
+                v0 = v0 - _ux(U, j, y, j + 1, 0, c, bu)
+                v1 = v1 - _ux(U, j, y, j + 1, 1, c, bu)
+                v2 = v2 - _ux(U, j, y, j + 1, 2, c, bu)
             for i in range(3):
                 y[j, i, c] = Si[j, i, 0] * v0 + Si[j, i, 1] * v1 + Si[j, i, 2] * v2
     for c in range(nr):
         v0, v1, v2 = b[k, 0, c], b[k, 1, c], b[k, 2, c]
         if k > 0 and lo[c] < k:
-            v0 = v0 - (U[k - 1, 0, 0] * y[k - 1, 0, c] + U[k - 1, 1, 0] * y[k - 1, 1, c]
-                       + U[k - 1, 2, 0] * y[k - 1, 2, c])
-            v1 = v1 - (U[k - 1, 0, 1] * y[k - 1, 0, c] + U[k - 1, 1, 1] * y[k - 1, 1, c]
-                       + U[k - 1, 2, 1] * y[k - 1, 2, c])
-            v2 = v2 - (U[k - 1, 0, 2] * y[k - 1, 0, c] + U[k - 1, 1, 2] * y[k - 1, 1, c]
-                       + U[k - 1, 2, 2] * y[k - 1, 2, c])
+            v0 = v0 - _utx(U, k - 1, y, k - 1, 0, c, bu)
+            v1 = v1 - _utx(U, k - 1, y, k - 1, 1, c, bu)
+            v2 = v2 - _utx(U, k - 1, y, k - 1, 2, c, bu)
         if k < nn - 1 and hi[c] > k:
-            v0 = v0 - (U[k, 0, 0] * y[k + 1, 0, c] + U[k, 0, 1] * y[k + 1, 1, c]
-                       + U[k, 0, 2] * y[k + 1, 2, c])
-            v1 = v1 - (U[k, 1, 0] * y[k + 1, 0, c] + U[k, 1, 1] * y[k + 1, 1, c]
-                       + U[k, 1, 2] * y[k + 1, 2, c])
-            v2 = v2 - (U[k, 2, 0] * y[k + 1, 0, c] + U[k, 2, 1] * y[k + 1, 1, c]
-                       + U[k, 2, 2] * y[k + 1, 2, c])
+            v0 = v0 - _ux(U, k, y, k + 1, 0, c, bu)
+            v1 = v1 - _ux(U, k, y, k + 1, 1, c, bu)
+            v2 = v2 - _ux(U, k, y, k + 1, 2, c, bu)
         for i in range(3):
             x[k, i, c] = Si[k, i, 0] * v0 + Si[k, i, 1] * v1 + Si[k, i, 2] * v2
     for j in range(k - 1, -1, -1):
@@ -167,12 +196,14 @@ def _apply(U, Si, Xc, b, y, x, nn, k, nr, lo, hi):  # pragma: no cover - compile
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _line_solve(D, U, b, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, hi, lo0, hi0):  # pragma: no cover - compiled
+def _line_solve(D, U, b, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, hi, lo0, hi0,
+                bu):  # pragma: no cover - compiled
     """Twisted block factorisation and solve of one line: ``D`` (nn, 3, 3), ``U`` (>= nn - 1, 3, 3),
     ``b`` (nn, 3, nr) -> ``x``; returns the smallest pivot quality (non-finite -> 0).
 
     ``lo``, ``hi``: the load range of ``b`` (:func:`_load_range`); ``lo0 = 0``, ``hi0 = nn - 1``
-    (per column) for the residual of the refinement.
+    (per column) for the residual of the refinement.  ``bu``: every ``U_j`` has the zero pattern
+    of a member's coupling block (:func:`_utx`; no constraint frames).
     """
     nr = b.shape[2]
     q = 1.0
@@ -182,42 +213,37 @@ def _line_solve(D, U, b, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, 
             for m in range(3):
                 s = D[j, i, m]
                 if j > 0:  # - U_{j-1}^T X_{j-1}
-                    s = s - (U[j - 1, 0, i] * Xc[j - 1, 0, m] + U[j - 1, 1, i] * Xc[j - 1, 1, m]
-                             + U[j - 1, 2, i] * Xc[j - 1, 2, m])
+                    s = s - _utx(U, j - 1, Xc, j - 1, i, m, bu)
                 S[i, m] = s
         q = _fmin(q, _inv3(S, Si[j]))
         for i in range(3):  # X_j = S_j^-1 U_j
             for m in range(3):
-                Xc[j, i, m] = Si[j, i, 0] * U[j, 0, m] + Si[j, i, 1] * U[j, 1, m] + Si[j, i, 2] * U[j, 2, m]
+                Xc[j, i, m] = _su(Si, j, U, j, i, m, bu)
     # right sweep: nodes nn-1 .. k+1
     for j in range(nn - 1, k, -1):
         for i in range(3):
             for m in range(3):
                 s = D[j, i, m]
                 if j < nn - 1:  # - U_j X_{j+1}
-                    s = s - (U[j, i, 0] * Xc[j + 1, 0, m] + U[j, i, 1] * Xc[j + 1, 1, m]
-                             + U[j, i, 2] * Xc[j + 1, 2, m])
+                    s = s - _ux(U, j, Xc, j + 1, i, m, bu)
                 S[i, m] = s
         q = _fmin(q, _inv3(S, Si[j]))
         for i in range(3):  # X_j = S_j^-1 U_{j-1}^T
             for m in range(3):
-                Xc[j, i, m] = (Si[j, i, 0] * U[j - 1, m, 0] + Si[j, i, 1] * U[j - 1, m, 1]
-                               + Si[j, i, 2] * U[j - 1, m, 2])
+                Xc[j, i, m] = _sut(Si, j, U, j - 1, i, m, bu)
     # the meeting node
     for i in range(3):
         for m in range(3):
             s = D[k, i, m]
             if k > 0:
-                s = s - (U[k - 1, 0, i] * Xc[k - 1, 0, m] + U[k - 1, 1, i] * Xc[k - 1, 1, m]
-                         + U[k - 1, 2, i] * Xc[k - 1, 2, m])
+                s = s - _utx(U, k - 1, Xc, k - 1, i, m, bu)
             if k < nn - 1:
-                s = s - (U[k, i, 0] * Xc[k + 1, 0, m] + U[k, i, 1] * Xc[k + 1, 1, m]
-                         + U[k, i, 2] * Xc[k + 1, 2, m])
+                s = s - _ux(U, k, Xc, k + 1, i, m, bu)
             S[i, m] = s
     q = _fmin(q, _inv3(S, Si[k]))
     if not np.isfinite(q):
         q = 0.0
-    _apply(U, Si, Xc, b, y, x, nn, k, nr, lo, hi)
+    _apply(U, Si, Xc, b, y, x, nn, k, nr, lo, hi, bu)
     if q < refine_tol:
         for _ in range(refine):
             # residual r = b - A x (A: D_j on the diagonal, U_j above, U_{j-1}^T below)
@@ -226,13 +252,11 @@ def _line_solve(D, U, b, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, 
                     for i in range(3):
                         s = D[j, i, 0] * x[j, 0, c] + D[j, i, 1] * x[j, 1, c] + D[j, i, 2] * x[j, 2, c]
                         if j < nn - 1:
-                            s = s + (U[j, i, 0] * x[j + 1, 0, c] + U[j, i, 1] * x[j + 1, 1, c]
-                                     + U[j, i, 2] * x[j + 1, 2, c])
+                            s = s + _ux(U, j, x, j + 1, i, c, bu)
                         if j > 0:
-                            s = s + (U[j - 1, 0, i] * x[j - 1, 0, c] + U[j - 1, 1, i] * x[j - 1, 1, c]
-                                     + U[j - 1, 2, i] * x[j - 1, 2, c])
+                            s = s + _utx(U, j - 1, x, j - 1, i, c, bu)
                         r[j, i, c] = b[j, i, c] - s
-            _apply(U, Si, Xc, r, y, dx, nn, k, nr, lo0, hi0)
+            _apply(U, Si, Xc, r, y, dx, nn, k, nr, lo0, hi0, bu)
             for j in range(nn):
                 for i in range(3):
                     for c in range(nr):
@@ -300,7 +324,7 @@ def block_solve_lines(D, U, B, k, refine, refine_tol):  # pragma: no cover - com
                     b[j, i, c] = B[j, i, c, tb]
         if t == 0 or per_line:
             _load_range(b, nn, k, lo, hi)
-        qmin[t] = _line_solve(Dl, Ul, b, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, hi, lo0, hi0)
+        qmin[t] = _line_solve(Dl, Ul, b, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, hi, lo0, hi0, False)
         for j in range(nn):
             for i in range(3):
                 for c in range(nr):
@@ -431,7 +455,8 @@ def nodal_solve_lines(Me, todo, sh, ell, f_seg, rho_seg, alpha, Kc, Kv, vnode, Q
                         a0, a1, a2 = Ul[j - 1, i, 0], Ul[j - 1, i, 1], Ul[j - 1, i, 2]
                         for m in range(3):
                             Ul[j - 1, i, m] = 0.0 if m >= c0 else a0 * Q[j, 0, m] + a1 * Q[j, 1, m] + a2 * Q[j, 2, m]
-        qmin[t] = _line_solve(Dl, Ul, B, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, hi, lo0, hi0)
+        qmin[t] = _line_solve(Dl, Ul, B, nn, k, refine, refine_tol, Si, Xc, S, y, x, r, dx, lo, hi, lo0, hi0,
+                              not anyq)
         for j in range(nn):
             if mq[j] > 0:
                 for c in range(nr):

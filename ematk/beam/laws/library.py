@@ -108,8 +108,10 @@ class ViscousLaw(SupportLaw):
 def _frac_power(omega: np.ndarray, tau: float, alpha: float) -> np.ndarray:
     """``(i omega tau)^alpha`` on the principal branch (0 at omega = 0)."""
     s = 1j * omega * tau
-    out = np.zeros(s.shape, complex)
     nz = s != 0
+    if nz.all():  # the usual case (no static line): no masked copies
+        return np.exp(alpha * np.log(s))
+    out = np.zeros(s.shape, complex)
     out[nz] = np.exp(alpha * np.log(s[nz]))
     return out
 
