@@ -29,6 +29,14 @@ refit, sandwich covariance) on ``measurements/beam_fig4_frf.uff``, measured in o
    and pandas), scipy.stats alone and numba, each in a fresh process: the floor of item 1.
 4. ``solve_ms``: one block solve of the Fig. 4 isolator beam (7 nodes, 6 load cases) at
    460 lines, kernel vs numpy reference, and the ratio.
+5. ``eval_ms``: one model evaluation of the update (``IsolatorBuilder.__call__``, fractional
+   law, the fit's 464 lines) when the support moves (``x1`` by 1e-6 m each time: a new system,
+   its two members recomputed) and when only the law changes (``kbar``), on the fused kernel
+   (:func:`ematk.beam.dsm.fast.nodal_solve_lines`) and on the path before it (numpy member
+   matrices, ``nodal.block_arrays``, the block kernel: ``nodal._FUSED = False``), alternately
+   in one process; CPU time, median per block of evaluations, median over blocks; the ratio and
+   the largest FRF difference (relative to each FRF's largest value).  ``--eval-only`` runs
+   only this part.
 
 The machine may be shared: ``load_average`` is printed with every timing, and each ratio is
 of two measurements of the same run.
@@ -188,6 +196,7 @@ def _fig4(repeat: int) -> dict:
     out["warm_cpu_ratio"] = out["warm_cpu_s"]["reference"] / out["warm_cpu_s"]["fast"]
     out["import_cpu_s"] = _import_costs(env)
     out.update(_solve_times())
+    out.update(_eval_times())
     return out
 
 
@@ -241,6 +250,60 @@ def _solve_times() -> dict:
             "solve_numpy_ms": t_np, "solve_kernel_ms": t_k, "solve_ratio": t_np / t_k, "solve_load_average": _load()}
 
 
+def _eval_times(n_eval: int = 40, n_blocks: int = 5) -> dict:
+    """Per-evaluation CPU time [ms] of the update's model, fused kernel vs the block path (item 5)."""
+    from ematk.beam.dsm import nodal
+    from ematk.io import read_frf
+    from ematk.update.isolator import IsolatorBuilder, select_lines
+
+    frf = read_frf(_FILE)
+    b = IsolatorBuilder.from_frf(frf, law="fractional")
+    f = np.asarray(frf.f)
+    pos = f > 0
+    fl = f[pos][select_lines(f[pos], np.asarray(frf.data)[pos], 600)]
+    base = {"kbar": 40.0, "R": 7.0, "d": 1.5, "tau": 1e-3, "alpha": 0.5, "theta": 45.0, "x1": 0.05, "x2": 0.865}
+    times: dict = {}
+    frf_of = {}
+    try:
+        for fused in (True, False):  # warm-up (numba's cache) and the FRFs compared
+            nodal._FUSED = fused
+            frf_of[fused] = b(dict(base), fl)
+        for blk in range(n_blocks):
+            for fused in (False, True):
+                nodal._FUSED = fused
+                for mode in ("position", "law"):
+                    v = dict(base)
+                    ts = []
+                    for i in range(n_eval):
+                        if mode == "position":  # a new system each time: the two members next to x1 change
+                            v["x1"] = 0.05 + 1e-3 * blk + (5e-4 if fused else 0.0) + 1e-6 * (i + 1)
+                        else:
+                            v["kbar"] = 40.0 + 1e-3 * (i + 1)
+                        c = time.process_time()
+                        b(v, fl)
+                        ts.append(time.process_time() - c)
+                    times.setdefault((fused, mode), []).append(1e3 * float(np.median(ts)))
+    finally:
+        nodal._FUSED = True
+    ref, new = frf_of[False], frf_of[True]
+    out = {"eval_lines": int(fl.size), "eval_n": n_eval, "eval_blocks": n_blocks, "eval_load_average": _load(),
+           "eval_max_rel_frf_change": float(np.max(np.abs(new - ref) / np.abs(ref).max(axis=0, keepdims=True)))}
+    for mode in ("position", "law"):
+        old_ms, new_ms = float(np.median(times[(False, mode)])), float(np.median(times[(True, mode)]))
+        out[f"eval_{mode}_old_ms"], out[f"eval_{mode}_new_ms"] = old_ms, new_ms
+        out[f"eval_{mode}_ratio"] = old_ms / new_ms
+    return out
+
+
+def _report_eval(out: dict) -> None:
+    print(f"  model evaluation ({out['eval_lines']} lines; CPU, median of {out['eval_blocks']} blocks of "
+          f"{out['eval_n']}; load {out['eval_load_average']:.1f}):")
+    for mode, what in (("position", "support moved (x1)"), ("law", "law only (kbar)")):
+        print(f"    {what}: block path {out[f'eval_{mode}_old_ms']:.2f} ms, fused kernel "
+              f"{out[f'eval_{mode}_new_ms']:.2f} ms, {out[f'eval_{mode}_ratio']:.2f}x")
+    print(f"    largest FRF change / FRF maximum: {out['eval_max_rel_frf_change']:.1e}")
+
+
 def _data(seed: int | None, n_lines: int):
     sys.path.insert(0, str(_TESTS))
     from _beam_data import X_SUPPORTS, draw_truth, noisy_test  # noqa: PLC0415
@@ -269,7 +332,15 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=None, help="random truth as in the tests (default Table 2 case)")
     ap.add_argument("--n-lines", type=int, default=1500, help="frequency lines of the synthetic test")
     ap.add_argument("--no-fe", action="store_true", help="skip the (slow) FE-model update")
+    ap.add_argument("--eval-only", action="store_true", help="item 5 only: per-evaluation times of the model")
     args = ap.parse_args(argv)
+    if args.eval_only:
+        out = _eval_times()
+        if args.json:
+            print(json.dumps(out))
+        else:
+            _report_eval(out)
+        return 0
     if not args.synthetic:
         return _report_fig4(_fig4(args.repeat), args.json)
 
@@ -367,6 +438,7 @@ def _report_fig4(out: dict, as_json: bool) -> int:
     print(f"  block solve ({out['solve_nodes']} nodes, {out['solve_loads']} loads, {out['solve_lines']} lines): numpy "
           f"{out['solve_numpy_ms']:.2f} ms, kernel {out['solve_kernel_ms']:.2f} ms, {out['solve_ratio']:.1f}x "
           f"(load {out['solve_load_average']:.1f})")
+    _report_eval(out)
     return 0
 
 
