@@ -17,8 +17,9 @@ the member matrices that are not cached (:func:`ematk.beam.dsm.eigkernels._membe
 compiled :mod:`.member`), the assembly of the nodal blocks with the support matrices and the
 constraint frames, and the same per-line solve (``_line_solve``), lines first.  It replaces
 ``nodal.block_arrays`` (numpy: zeros, moveaxis, stacking of the members) and the numpy member
-matrices of a moved support: measured on the Fig. 4 isolator beam (464 lines, a support moved
-each evaluation) 1.7 ms against 2.8 ms for the numpy members, the assembly and the solve.
+matrices of a moved support: measured on the Fig. 4 isolator beam (464 lines, 6 loads, the two
+members of a moved support computed) 1.4 ms against 2.9 ms for the numpy members (1.1 ms),
+``block_arrays`` (0.6 ms) and ``block_solve_lines`` (1.1 ms); with every member cached 0.9 ms.
 
 Compiled on first use and cached on disk (numba ``cache=True``); nothing is compiled at import,
 and :mod:`.solve` imports this module (and numba) only at the first solve.

@@ -8,6 +8,12 @@ exact member dynamic stiffness of :mod:`ematk.beam.dsm.member` (bending of the s
 frequency-dependent support for all lines at once), ideal constraints border the matrix with their
 rows (Lagrange multipliers).  Everything is non-dimensional: displacements ``[u/L, w/L, psi]``,
 forces ``(L/EI) [L f_u, L f_w, M]``, ``sh = rho A omega^2 L^4 / EI``.
+
+The receptance (:func:`receptance`, through ``_block_receptance``) is solved in the fused compiled
+kernel :func:`ematk.beam.dsm.fast.nodal_solve_lines` (member matrices of the members not cached,
+assembly, constraint frames and the twisted block solve per line; ``_FUSED``); with
+``solve._USE_KERNEL = False`` the numpy path (:func:`block_arrays`,
+:func:`ematk.beam.dsm.solve.block_solve_numpy`) is the reference.
 """
 
 from __future__ import annotations
