@@ -19,25 +19,22 @@ import numba as nb
 import numpy as np
 
 _SERIES_MAX = 0.3
+_SERIES_MAX4 = _SERIES_MAX**4
 _N_TERMS = 16
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _expm1c(z):
-    if abs(z) < 0.5:
-        term = z
-        s = z
-        for k in range(2, 20):
-            term = term * z * (1.0 / k)  # a real reciprocal: complex / real is a full complex division
-            s += term
-        return s
-    return cmath.exp(z) - 1.0
+    """``exp(z) - 1`` without cancellation: numpy's formula (real ``expm1``, ``exp``, ``sin``, ``cos``)."""
+    x, y = z.real, z.imag
+    h = math.sin(0.5 * y)
+    return complex(math.expm1(x) * math.cos(y) - 2.0 * h * h, math.exp(x) * math.sin(y))
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _tfun(s):
     b = cmath.sqrt(s)
-    if abs(b) < 1e-8:
+    if b.real * b.real + b.imag * b.imag < 1e-16:  # |b| < 1e-8
         return 0.5 - s / 24.0
     e = _expm1c(-b)
     return -e / ((2.0 + e) * b)
@@ -45,24 +42,30 @@ def _tfun(s):
 
 @nb.njit(cache=True, error_model="numpy")
 def _phi_series(k, p, q):
-    """``phi_k(1) = sum_n a_n / n!`` (``a_j = delta_jk`` for ``j < 4``, ``a_{n+4} = -p a_{n+2} - q a_n``)."""
-    w0 = 1.0 + 0.0j if k == 0 else 0.0 + 0.0j  # a[m - 4] ... a[m - 1]
-    w1 = 1.0 + 0.0j if k == 1 else 0.0 + 0.0j
-    w2 = 1.0 + 0.0j if k == 2 else 0.0 + 0.0j
-    w3 = 1.0 + 0.0j if k == 3 else 0.0 + 0.0j
-    acc = w0
+    """``phi_k(1) = sum_n a_n / n!`` (``a_j = delta_jk`` for ``j < 4``, ``a_{n+4} = -p a_{n+2} - q a_n``).
+
+    The recurrence keeps the parity of ``n``: only ``a_k, a_{k+2}, ..`` can be non-zero, and only
+    they are summed (the same sum as over every ``n < _N_TERMS``: the others are exact zeros).
+    Real reciprocals of the factorials (complex / real is a full complex division).
+    """
+    acc = 1.0 + 0.0j  # a_k / k!
     fact = 1.0
-    fact *= 1.0
-    acc += w1 * (1.0 / fact)  # real reciprocals: complex / real is a full complex division
-    fact *= 2.0
-    acc += w2 * (1.0 / fact)
-    fact *= 3.0
-    acc += w3 * (1.0 / fact)
-    for mm in range(4, _N_TERMS):
-        fact *= mm
-        an = -p * w2 - q * w0
+    for j in range(2, k + 1):
+        fact *= j
+    acc = acc * (1.0 / fact)
+    if k < 2:  # a_{k+2} = 0: continue from (a_k, a_{k+2})
+        bm2, bm1 = 1.0 + 0.0j, 0.0 + 0.0j
+        n = k + 2
+        fact *= (k + 1) * (k + 2)
+    else:  # from (a_{k-2}, a_k)
+        bm2, bm1 = 0.0 + 0.0j, 1.0 + 0.0j
+        n = k
+    while n + 2 < _N_TERMS:
+        n += 2
+        fact *= (n - 1) * n
+        an = -p * bm1 - q * bm2
         acc += an * (1.0 / fact)
-        w0, w1, w2, w3 = w1, w2, w3, an
+        bm2, bm1 = bm1, an
     return acc
 
 
@@ -73,12 +76,13 @@ def member_bending(Om, f, rho, D):
     p = f * Om + r
     q = Om * (r * f - 1.0)
     d = cmath.sqrt(p * p - 4.0 * q)
-    if abs(-p - d) < abs(-p + d):
+    u1, u2 = -p - d, -p + d
+    if u1.real * u1.real + u1.imag * u1.imag < u2.real * u2.real + u2.imag * u2.imag:  # |-p-d| < |-p+d|
         d = -d
     s1 = 0.5 * (-p - d)
     s2 = q / s1 if s1 != 0 else 0.0 + 0.0j
-    m = math.sqrt(max(abs(s1), abs(s2)))
-    if m <= _SERIES_MAX:
+    m2 = max(s1.real * s1.real + s1.imag * s1.imag, s2.real * s2.real + s2.imag * s2.imag)
+    if m2 <= _SERIES_MAX4:  # max |beta| = sqrt(max |s|) <= _SERIES_MAX (squared magnitudes: no hypot)
         # phi_k(1) = sum_n a_n / n!, a_{n+4} = -p a_{n+2} - q a_n, a_j = delta_jk (j < 4); the same
         # sums as the numpy reference, the last four terms held in scalars (no allocation per call)
         f0 = _phi_series(0, p, q)
@@ -160,7 +164,7 @@ def member_bending(Om, f, rho, D):
 @nb.njit(cache=True, error_model="numpy")
 def member_axial(x):
     """Bar factors ``(a, b)``: ``a = x cot x``, ``b = -x / sin x`` (complex ``x``)."""
-    if abs(x) < 1e-4:
+    if x.real * x.real + x.imag * x.imag < 1e-8:  # |x| < 1e-4
         xx = x * x
         return 1.0 - xx / 3.0, -(1.0 + xx / 6.0)
     ez = cmath.exp(1j * x)
@@ -185,7 +189,7 @@ def _member6(sh, ell, f, rho, alpha, M, Db):
     for r_ in range(4):
         for c_ in range(4):
             M[bi[r_], bi[c_]] = Db[r_, c_] * (rowf[r_] * colf[c_])
-    x = cmath.sqrt(sh / alpha) * ell
+    x = cmath.sqrt(sh * (1.0 / alpha)) * ell
     a, b = member_axial(x)
     ka = alpha / ell
     M[0, 0] = ka * a
