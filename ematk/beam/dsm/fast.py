@@ -399,6 +399,13 @@ def nodal_solve_lines(Me, todo, sh, ell, f_seg, rho_seg, alpha, Kc, Kv, vnode, Q
     _load_range(B, nn, k, lo, hi)
     lo0 = np.zeros(nr, np.int64)
     hi0 = np.full(nr, nn - 1, np.int64)
+    nzk = np.zeros(nn, np.bool_)  # nodes with a constant support
+    for j in range(nn):
+        for i in range(3):
+            for m in range(3):
+                if Kc[j, i, m] != 0:
+                    nzk[j] = True
+    kcn = np.flatnonzero(nzk)
     anyq = False
     for j in range(nn):
         if mq[j] > 0:
@@ -422,7 +429,7 @@ def nodal_solve_lines(Me, todo, sh, ell, f_seg, rho_seg, alpha, Kc, Kv, vnode, Q
             for i in range(3):
                 for m in range(3):
                     Dl[s, i, m] += M[i, m]
-        for j in range(nn):
+        for j in kcn:  # nodes with a constant support
             for i in range(3):
                 for m in range(3):
                     Dl[j, i, m] += Kc[j, i, m]
