@@ -151,7 +151,9 @@ def test_fused_kernel_equals_the_block_path_and_the_numpy_reference(case, monkey
     system = list(_systems_for_fused())[case]
     L = system.beam.L
     xf, xr = np.array([0.0, 0.3 * L]), np.array([0.0, 0.1, 0.35, 0.33 * L, L])
-    for f, tau in ((np.geomspace(1.0, 3600.0, 120), 0.2), (np.linspace(0.0, 4000.0, 90), None)):
+    # windowed lines, plain lines from 0 Hz, and fewer lines than the member cache takes (not cached)
+    for f, tau in ((np.geomspace(1.0, 3600.0, 120), 0.2), (np.linspace(0.0, 4000.0, 90), None),
+                   (np.linspace(7.0, 2500.0, 30), 0.1)):
         args = (system, f, xf, xr, np.array([1, 0]), np.array([1, 1, 2, 0, 1]), "accelerance", tau, False)
         nodal._MEMBER_CACHE.clear()
         got = frf_lines(*args)
@@ -193,3 +195,51 @@ def test_fused_kernel_loaded_frf_translational_mass():
         solve._USE_KERNEL = True
     scale = np.abs(ref).max(axis=0, keepdims=True)
     assert np.max(np.abs(got - ref) / scale) < 1e-10
+
+
+def test_support_lines_equal_the_support_matrices():
+    """The fused kernel's frequency-dependent support matrices (a shared law evaluated once) are the
+    supports' ``matrix(omega)``, for the opposing pair, a second longitudinal and a rotational law,
+    and a general frequency-dependent matrix (the fallback)."""
+    from ematk.beam.dsm import nodal
+
+    beam = b.Beam.paper()
+    kt = 34.0 * beam.flexural_stiffness_scale
+    frac = b.FractionalLaw(kt, 4.0, 2.0e-4, 0.45, 0.05)
+    _, pair = b.law_setup(frac, 6.0, 45.0, beam, (0.05, 0.87))
+    other = b.LawSupport(0.3, frac, 20.0, 2.0, longitudinal=b.ViscousLaw(2 * kt, 30.0),
+                         rotational=b.HystereticLaw(50.0, 0.1))
+    general = b.general_support(0.6, np.diag([0.0, kt, 10.0]), terms=[(frac, np.ones((3, 3)))])
+    system = b.BeamSystem(beam, list(pair) + [other, general], theory=b.timoshenko())
+    model = nodal.nodal_model(system, [0.0])
+    omega = 2 * np.pi * np.geomspace(1.0, 3000.0, 50) - 5j
+    got = nodal._support_lines(model, omega)
+    assert got.shape == (4, omega.size, 3, 3)
+    for v, (_, s) in enumerate(model.varying):
+        ref = nodal._scaled_matrix(system, np.asarray(s.matrix(omega), complex))
+        np.testing.assert_allclose(got[v], ref, rtol=1e-14, atol=1e-15 * np.abs(ref).max())
+
+
+def test_fused_member_workspace_moving_support_equals_fresh():
+    """A fit moving a support back and forth (the members next to it from the workspace, the
+    per-member cache or computed) gives the FRF of a computation with the caches cleared."""
+    from ematk.beam.dsm import nodal
+
+    law = b.FractionalLaw(34.0 * b.Beam.paper().flexural_stiffness_scale, 4.0, 2.0e-4, 0.45, 0.05)
+    f = np.geomspace(5.0, 3000.0, 100)  # cached from 64 lines on
+    xr = [0.0, 0.1, 0.35, 0.6]
+
+    def frf(x1, x2):
+        beam, sup = b.law_setup(law, 6.0, 45.0, b.Beam.paper(), (x1, x2))
+        system = b.BeamSystem(beam, sup, theory=b.timoshenko())
+        return b.exact_loaded_frf_array(system, f, [0.0], xr, "w", "w", "accelerance", 0.2, accelerometer_mass=0.004)
+
+    nodal._MEMBER_CACHE.clear()
+    nodal._SEGMENT_CACHE.clear()
+    steps = [(0.05, 0.87), (0.0501, 0.87), (0.05, 0.87), (0.05, 0.8701), (0.0501, 0.8701), (0.05, 0.87)]
+    got = [frf(*x) for x in steps]
+    for x, g in zip(steps, got):
+        nodal._MEMBER_CACHE.clear()
+        nodal._SEGMENT_CACHE.clear()
+        np.testing.assert_array_equal(g, frf(*x))
+    assert np.max(np.abs(got[1] - got[0])) > 0  # the moved support changes the FRF
