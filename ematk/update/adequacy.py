@@ -56,6 +56,7 @@ from .covariance import (
     sandwich_covariance,
 )
 from .objectives import ParameterSpace, convert_kind
+from .parallel import ForkedCall
 
 __all__ = ["CHI2_QUANTILE", "CHI2_FACTOR", "CHI2_FACTOR_FALLBACK", "SPLIT_Z", "RUNAWAY_FACTOR", "chi2_stats",
            "band_split", "runaway", "mass_check", "assess"]
@@ -170,7 +171,7 @@ def _split_edges(f_lo: float, f_hi: float, mode_f: np.ndarray | None, n_split: i
 
 def band_split(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], params, var_names: Sequence[str],
                n_split: int = 2, max_nfev: int = 25, mode_f: np.ndarray | None = None,
-               leak_eps: float = 0.0) -> dict[str, Any]:
+               leak_eps: float = 0.0, parallel: bool = True) -> dict[str, Any]:
     """Refit the varied parameters on ``n_split`` sub-bands and compare them.
 
     Noise-weighted least squares (:func:`scipy.optimize.least_squares`) on
@@ -193,12 +194,13 @@ def band_split(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], pa
     lo = np.array([params[n].min for n in var_names], dtype=float) / scale
     hi = np.array([params[n].max for n in var_names], dtype=float) / scale
     x0 = np.clip(p0 / scale, lo + 1e-12 * np.abs(lo), hi - 1e-12 * np.abs(hi))
-    subs, nfev_total = [], 0
-    for k in range(n_split):
+
+    def sub_fit(k: int) -> dict[str, Any] | None:
+        """The refit on sub-band ``k`` (None: too few lines in it)."""
         a, b = edges[k], edges[k + 1]
         sel_l = [(f >= a) & ((f < b) | (k == n_split - 1)) for f in f_l]
         if not all(np.count_nonzero(s) >= 3 for s in sel_l if s.size):
-            continue
+            return None
         counter = [0]
 
         def res(x, sel_l=sel_l, counter=counter):
@@ -217,7 +219,6 @@ def band_split(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], pa
             return np.concatenate(out)
 
         sol = least_squares(res, x0, bounds=(lo, hi), max_nfev=max_nfev, x_scale="jac")
-        nfev_total += counter[0]
         dof = max(sol.fun.size - len(var_names), 1)
         red = float(np.sum(sol.fun**2) / dof)
         J = sol.jac
@@ -239,11 +240,24 @@ def band_split(builders, kinds, f_l, d_l, var_l, values: Mapping[str, float], pa
         except np.linalg.LinAlgError:
             se = np.full(len(var_names), np.nan)
             cov_nat = None
-        subs.append({"f_min": float(a), "f_max": float(b),
-                     "values": {n: float(v) for n, v in zip(var_names, sol.x * scale)},
-                     "stderr": {n: float(s) for n, s in zip(var_names, se)},
-                     "names": list(var_names), "cov": cov_nat,
-                     "chi2_reduced": red, "nfev": int(counter[0])})
+        return {"f_min": float(a), "f_max": float(b),
+                "values": {n: float(v) for n, v in zip(var_names, sol.x * scale)},
+                "stderr": {n: float(s) for n, s in zip(var_names, se)},
+                "names": list(var_names), "cov": cov_nat,
+                "chi2_reduced": red, "nfev": int(counter[0])}
+
+    # the sub-bands are independent refits: the first half in a forked child on an idle second core
+    # (:class:`~ematk.update.parallel.ForkedCall`; one after the other without one), the same values
+    n_child = n_split // 2 if parallel else 0
+    theirs: list = []
+    if n_child:
+        with ForkedCall(lambda: [sub_fit(k) for k in range(n_child)]) as child:
+            mine = [sub_fit(k) for k in range(n_child, n_split)]
+            theirs = child.result()
+    else:
+        mine = [sub_fit(k) for k in range(n_split)]
+    subs = [sb for sb in theirs + mine if sb is not None]
+    nfev_total = sum(sb["nfev"] for sb in subs)
     z = {}
     for n in var_names:
         zmax = 0.0

@@ -97,6 +97,7 @@ from .isolator import (
     bands_knots,
     select_lines,
 )
+from .parallel import ForkedCall
 from .positions import refit_positions, widen_position_bounds
 
 __all__ = ["identify_supports", "BANDS_CHOICES", "default_bands_knots", "band_centre", "candidate_problem", "REL_STDERR_MAX", "IsolatorResult", "BASIN_FACTOR", "N_FIT_LINES", "SUPPORT_LAW_CHOICES", "LOADING_DELTA_CHI2",
@@ -601,6 +602,7 @@ def identify_supports(
     beam: Any = None,
     model_error_term: bool = True,
     accelerometer_dofs: str = "auto",
+    parallel_candidates: bool = True,
 ) -> IsolatorResult:
     """Identify the supports of the beam from one measured FRF (see the module notes).
 
@@ -673,6 +675,9 @@ def identify_supports(
         direction, switched to ``"translational"`` when that lowers the
         chi-square at the chosen law's optimum by more than
         :data:`LOADING_DELTA_CHI2` and by 1 % (the polish then refits with it).
+    parallel_candidates : bool
+        Fit the candidate laws after the first one on two cores when one is idle
+        (:class:`~ematk.update.parallel.ForkedCall`; the same results as one after the other).
     model_error_term : bool
         Add the band-split model-error covariance
         (:func:`~ematk.update.covariance.model_error_covariance`) to the stated
@@ -753,7 +758,8 @@ def identify_supports(
     pos_hw = 0.0 if fixed_positions else float(builder.position_range)  # half-width [m] of the position range
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UpdateWarning)
-        for i, law in enumerate(laws):
+        def fit_law(i: int, law: str, pos_hw: float) -> tuple:
+            """Candidate ``law`` (the ``i``-th): its fit, builder and position half-width [m] after it."""
             b = builder.with_law(law)
             b.f_ref = f1
             v_law = None
@@ -785,8 +791,27 @@ def identify_supports(
                                   model_frf_lines="fit", max_nfev=max_nfev_per_param * (len(p_) + 1), **common)
 
                 res, params, pos_hw = refit_positions(_refit, params, res, b.x_supports, L_beam, pos_hw)
-            fits[law] = res
-            builders[law] = b
+            return res, b, pos_hw
+
+        # the first candidate starts the others (from its optimum, within the position range it ended with);
+        # the others are independent of each other: their first half in a forked child on the second core
+        # while this process fits the second half (:class:`~ematk.update.parallel.ForkedCall`; the same fits
+        # one after the other without an idle core)
+        res, b, pos_hw = fit_law(0, laws[0], pos_hw)
+        fits[laws[0]], builders[laws[0]] = res, b
+        rest = list(enumerate(laws))[1:]
+        hw_first = pos_hw
+        n_child = len(rest) // 2 if parallel_candidates else 0
+        theirs: list = []
+        if n_child:
+            with ForkedCall(lambda: [fit_law(i, law, hw_first) for i, law in rest[:n_child]]) as child:
+                mine = [fit_law(i, law, hw_first) for i, law in rest[n_child:]]
+                theirs = child.result()
+        else:
+            mine = [fit_law(i, law, hw_first) for i, law in rest]
+        for (_i, law), (res, b, hw) in zip(rest, theirs + mine):
+            fits[law], builders[law] = res, b
+            pos_hw = max(pos_hw, hw)
         n_values = None
         scores = []
         for law in laws:

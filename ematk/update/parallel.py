@@ -26,7 +26,7 @@ import traceback
 from collections.abc import Callable, Sequence
 from typing import Any
 
-__all__ = ["ForkWorker", "parallel_available"]
+__all__ = ["ForkWorker", "ForkedCall", "parallel_available", "task_fork_available"]
 
 
 def _n_cpus() -> int:
@@ -79,6 +79,134 @@ def parallel_available() -> bool:
     return threading.current_thread() is threading.main_thread() and not multiprocessing.current_process().daemon
 
 
+def task_fork_available() -> bool:
+    """Whether :class:`ForkedCall` forks: fork, >= 2 CPUs, an idle core now, the main thread, not a daemonic process.
+
+    For whole tasks (a candidate law's fit, 0.5-1 s; a sub-band refit), unlike :class:`ForkWorker`'s
+    single model evaluations (milliseconds, opt-in): the child starts with every cache of the parent
+    at the moment of the fork, and one pipe message each way costs about 1 ms against the task's
+    hundreds.  ``EMATK_WORKERS=1`` never forks, ``EMATK_WORKERS=2`` forks without the idle-core test
+    (:data:`LOAD_MARGIN`).
+    """
+    env = os.environ.get("EMATK_WORKERS", "").strip()
+    if env == "1" or not hasattr(os, "fork") or _n_cpus() < 2:
+        return False
+    if env != "2" and _others_running() > _n_cpus() - 1 - LOAD_MARGIN:
+        return False
+    import multiprocessing
+    import threading
+
+    return threading.current_thread() is threading.main_thread() and not multiprocessing.current_process().daemon
+
+
+class ForkedCall:
+    """``fn()`` in a forked child while the caller goes on; :meth:`result` waits for it.
+
+    Without an idle core (:func:`task_fork_available`), or when the fork or the child fails before it
+    answers, :meth:`result` calls ``fn()`` in the caller: the same value either way (``fn`` is run on the
+    parent's state at the moment of the fork; nothing it changes in the child reaches the parent but
+    its return value, which must pickle).  An exception of ``fn`` in the child is raised by
+    :meth:`result`.  Use as a context manager, or call :meth:`result` (or :meth:`close`) exactly once.
+
+    Parameters
+    ----------
+    fn : callable
+        ``() -> result``.
+    """
+
+    def __init__(self, fn: Callable[[], Any]) -> None:
+        self.fn = fn
+        self._conn = None
+        self._pid = None
+        self._done = False
+        self._value: Any = None
+        if task_fork_available():
+            self._start()
+
+    def __enter__(self) -> "ForkedCall":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    @property
+    def forked(self) -> bool:
+        """Whether a child is computing ``fn()``."""
+        return self._conn is not None
+
+    def _start(self) -> None:
+        import multiprocessing
+
+        try:
+            parent, child = multiprocessing.get_context("fork").Pipe(duplex=False)
+            pid = os.fork()
+        except (OSError, ValueError):  # pragma: no cover - no fork possible now
+            return
+        if pid == 0:  # pragma: no cover - the child
+            code = 0
+            try:
+                parent.close()
+                try:
+                    msg = ("ok", self.fn())
+                except Exception as exc:  # noqa: BLE001 - sent back and raised in the parent
+                    msg = ("err", exc)
+                try:
+                    data = pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
+                except Exception:  # noqa: BLE001 - a value or an exception that does not pickle
+                    data = pickle.dumps(("err", RuntimeError(traceback.format_exc())))
+                child.send_bytes(data)
+            except BaseException:  # noqa: BLE001 - the child never returns into the parent's code
+                code = 1
+            finally:
+                os._exit(code)
+        # the parent: its own end of the pipe only (the child's closed here, so a dead child reads as EOF)
+        child.close()
+        self._conn, self._pid = parent, pid
+
+    def result(self) -> Any:
+        """``fn()``'s value (from the child, or computed now); raises what ``fn`` raised."""
+        if self._done:
+            return self._value
+        msg = None
+        if self._conn is not None:
+            try:
+                # the parent's own pickle of the child's answer (our process, our code): not file data
+                msg = pickle.loads(self._conn.recv_bytes())
+            except (EOFError, OSError, pickle.UnpicklingError):
+                msg = None
+            self.close()
+        if msg is None:
+            msg = ("ok", self.fn())
+        self._done = True
+        kind, val = msg
+        if kind == "err":
+            raise val
+        self._value = val
+        return val
+
+    def close(self) -> None:
+        """Stop waiting: close the pipe, end and reap the child (idempotent)."""
+        conn, pid = self._conn, self._pid
+        self._conn = self._pid = None
+        if conn is not None:
+            conn.close()
+        if pid is not None:
+            try:
+                os.kill(pid, 9)
+            except (ProcessLookupError, PermissionError):
+                pass
+            try:
+                os.waitpid(pid, 0)
+            except ChildProcessError:  # pragma: no cover
+                pass
+
+    def __del__(self) -> None:  # pragma: no cover - safety net
+        try:
+            self.close()
+        except Exception:  # noqa: BLE001 - interpreter shutdown
+            pass
+
+
 def _child_loop(conn, fn) -> None:  # pragma: no cover - runs in the forked child
     while True:
         try:
@@ -110,6 +238,9 @@ class ForkWorker:
     ----------
     fn : callable
         ``input -> result``; inputs and results must pickle (dicts of floats, arrays).
+    tasks : bool
+        The inputs are whole tasks (local fits): fork when a core is idle (:func:`task_fork_available`)
+        instead of only on ``EMATK_WORKERS=2`` (:func:`parallel_available`, for single evaluations).
 
     Notes
     -----
@@ -117,11 +248,11 @@ class ForkWorker:
     worker closes or the parent exits.
     """
 
-    def __init__(self, fn: Callable[[Any], Any]) -> None:
+    def __init__(self, fn: Callable[[Any], Any], tasks: bool = False) -> None:
         self.fn = fn
         self._conn = None
         self._pid = None
-        self._broken = not parallel_available()
+        self._broken = not (task_fork_available() if tasks else parallel_available())
 
     def __enter__(self) -> "ForkWorker":
         return self

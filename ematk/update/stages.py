@@ -209,7 +209,7 @@ def _multistart(cheap, space, x_start, n_starts, n_local, executor, seed, progre
     if 0 not in order[: max(1, int(n_local))]:
         picks.append(cand[0])  # always refine the data-driven start as well
     local = LocalJob(cheap, space)
-    outs = list(_progress(_map(executor, local, picks), len(picks), "update local", progress))
+    outs = list(_progress(_map(executor, local, picks, tasks=True), len(picks), "update local", progress))
     n_l = sum(o[2] for o in outs)
     best = min(outs, key=lambda o: o[1])
     return best[0], n_g, n_l
@@ -230,12 +230,17 @@ def _de(cheap, space, x_start, de_options, executor, seed):
     return sol.x, int(sol.nfev)
 
 
-def _map(executor: Executor | None, fn, items):
-    """``map(fn, items)`` on ``executor``; without one, on two cores (:class:`~ematk.update.parallel.ForkWorker`)."""
+def _map(executor: Executor | None, fn, items, tasks: bool = False):
+    """``map(fn, items)`` on ``executor``; without one, on two cores (:class:`~ematk.update.parallel.ForkWorker`).
+
+    ``tasks``: the items are whole local fits (hundreds of milliseconds each), forked whenever a core is
+    idle (:func:`~ematk.update.parallel.task_fork_available`); single evaluations only with
+    ``EMATK_WORKERS=2`` (:func:`~ematk.update.parallel.parallel_available`).
+    """
     if executor is None:
         items = list(items)
         if MAP_WORKERS and len(items) > 1:
-            with ForkWorker(fn) as worker:
+            with ForkWorker(fn, tasks=tasks) as worker:
                 return worker.map(items)
         return map(fn, items)
     return executor.map(fn, items)

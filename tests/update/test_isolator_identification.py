@@ -185,3 +185,42 @@ def test_paper_model_on_the_committed_measurements_is_not_adequate():
                             global_stage=None, band_split=0)
     assert res.adequate is False
     assert res.update.chi2_reduced > 5.0
+
+
+def test_candidates_and_sub_bands_on_two_cores_give_the_same_result(data, monkeypatch):
+    """The candidate laws after the first and the band-split refits in a forked child: the same numbers."""
+    import os
+
+    from ematk.update import parallel
+
+    kw = dict(theory="timoshenko", support_law="auto", candidates=("hysteretic", "viscous", "fractional"),
+              x_supports=X_DECL, n_elements=16, n_starts=2, bands="never")
+    monkeypatch.setenv("EMATK_WORKERS", "1")
+    one = identify_supports(data, parallel_candidates=False, **kw)
+    monkeypatch.delenv("EMATK_WORKERS")
+    monkeypatch.setattr(parallel, "_others_running", lambda: 0.0)  # an idle core, whatever the load
+    forks = []
+    orig = parallel.ForkedCall._start
+
+    def start(self):
+        orig(self)
+        forks.append(self.forked)
+
+    monkeypatch.setattr(parallel.ForkedCall, "_start", start)
+    two = identify_supports(data, parallel_candidates=True, **kw)
+    if hasattr(os, "fork") and parallel._n_cpus() >= 2:
+        assert len(forks) == 2 and all(forks)  # the candidates, and the chosen law's band split
+    assert [s["law"] for s in two.law_scores] == [s["law"] for s in one.law_scores]
+    for a, b in zip(one.law_scores, two.law_scores):
+        assert b["chi2"] == pytest.approx(a["chi2"], rel=1e-12)
+    assert two.support_law == one.support_law and two.adequate == one.adequate
+    for n, p in one.params.items():
+        assert two.params[n]["value"] == pytest.approx(p["value"], rel=1e-12)
+        assert two.params[n]["stderr"] == pytest.approx(p["stderr"], rel=1e-9)
+    subs1 = one.adequacy["checks"]["band_split"]["sub_bands"]
+    subs2 = two.adequacy["checks"]["band_split"]["sub_bands"]
+    assert len(subs2) == len(subs1) == 2
+    for s1, s2 in zip(subs1, subs2):
+        assert (s2["f_min"], s2["f_max"]) == (s1["f_min"], s1["f_max"])
+        for k, v in s1["values"].items():
+            assert s2["values"][k] == pytest.approx(v, rel=1e-12)

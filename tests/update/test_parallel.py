@@ -54,3 +54,58 @@ def test_sequential_by_default(monkeypatch):
     # forking did not pay on the quiet 2-core machine (parallel_available's notes): opt-in only
     monkeypatch.delenv("EMATK_WORKERS", raising=False)
     assert not parallel.parallel_available()
+
+
+# ----------------------------------------------------------------------------------------- ForkedCall
+def _task(x):
+    if x == 13:
+        raise UpdateError("thirteen")
+    return np.cos(np.arange(200) * x), os.getpid()
+
+
+def test_forked_call_value_pid_and_errors(monkeypatch):
+    monkeypatch.setenv("EMATK_WORKERS", "2")  # fork without the idle-core test
+    assert parallel.task_fork_available() == (hasattr(os, "fork") and parallel._n_cpus() >= 2)
+    with parallel.ForkedCall(lambda: _task(0.3)) as call:
+        mine = _task(0.7)  # the caller goes on meanwhile
+        value, pid = call.result()
+        assert call.result()[1] == pid  # a second call returns the same value
+    np.testing.assert_array_equal(value, _task(0.3)[0])
+    assert mine[1] == os.getpid()
+    if parallel.task_fork_available():
+        assert pid != os.getpid()
+    with parallel.ForkedCall(lambda: _task(13)) as call, pytest.raises(UpdateError, match="thirteen"):
+        call.result()
+
+
+def test_forked_call_sequential_when_asked_and_child_death(monkeypatch):
+    monkeypatch.setenv("EMATK_WORKERS", "1")
+    assert not parallel.task_fork_available()
+    with parallel.ForkedCall(lambda: _task(0.5)) as call:
+        assert not call.forked
+        assert call.result()[1] == os.getpid()
+    # a child that dies before it answers: the value is computed in the caller
+    monkeypatch.setenv("EMATK_WORKERS", "2")
+    if not parallel.task_fork_available():
+        pytest.skip("no fork on this platform")  # pragma: no cover
+    calls = []
+
+    def dies():
+        calls.append(os.getpid())
+        if len(calls) == 1 and os.getpid() != parent:
+            os._exit(3)
+        return "done"
+
+    parent = os.getpid()
+    with parallel.ForkedCall(dies) as call:
+        assert call.forked
+        assert call.result() == "done"
+    assert calls == [parent]  # the child's call happened in the child; the parent's own here
+
+
+def test_forked_call_no_idle_core(monkeypatch):
+    monkeypatch.delenv("EMATK_WORKERS", raising=False)
+    monkeypatch.setattr(parallel, "_others_running", lambda: 5.0)  # a busy machine
+    assert not parallel.task_fork_available()
+    monkeypatch.setattr(parallel, "_others_running", lambda: 0.0)
+    assert parallel.task_fork_available() == (hasattr(os, "fork") and parallel._n_cpus() >= 2)
