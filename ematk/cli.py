@@ -135,5 +135,30 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
 
 
+def console_main() -> None:
+    """The ``ematk`` console script: :func:`main`, then the process ends without Python's teardown.
+
+    The interpreter's finalisation (collecting every module, numba's and LLVM's objects) took
+    0.2-0.3 s of every command (measured: start + exit 0.23-0.28 s against 0.05 s this way).  The
+    outputs are already closed (atomic writes); the standard streams are flushed and the ``atexit``
+    handlers run (logging, dask, multiprocessing), then ``os._exit``.  With another Python thread
+    still alive (its work would be cut off) the normal exit is kept.
+    """
+    code = main()
+    import threading
+
+    if threading.active_count() != 1:
+        sys.exit(code)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a reader that left (BrokenPipeError), a closed stream
+            pass
+    import atexit
+
+    atexit._run_exitfuncs()
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console_main()

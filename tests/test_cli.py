@@ -86,6 +86,23 @@ def test_console_script_runs():
     assert r.returncode == 0 and r.stdout.startswith("ematk ")
 
 
+def test_console_main_quick_exit_flushes_output_runs_atexit_and_keeps_the_code(tmp_path):
+    """console_main ends the process by os._exit: the whole JSON arrives, atexit handlers ran, codes 0 and 2."""
+    path = Path(__file__).resolve().parents[1] / "measurements" / "beam_fig4_frf.uff"
+    code = ("import atexit, sys; from ematk.cli import console_main; "
+            "atexit.register(lambda: print('atexit ran', file=sys.stderr)); "
+            "sys.argv = ['ematk'] + sys.argv[1:]; console_main(); print('not reached')")
+    r = subprocess.run([sys.executable, "-c", code, "info", str(path), "--json"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)  # complete: the buffered stdout was flushed before os._exit
+    assert any(d["number"] == 58 for d in doc["datasets"])
+    assert "atexit ran" in r.stderr and "not reached" not in r.stdout
+    bad = tmp_path / "broken.uff"
+    bad.write_bytes(b"    -1\n    58\nonly a header line\n")
+    r = subprocess.run([sys.executable, "-c", code, "info", str(bad)], capture_output=True, text=True)
+    assert r.returncode == 2 and "broken.uff" in r.stderr and "atexit ran" in r.stderr
+
+
 # --------------------------------------------------------------------------- issue 16 item 4: bounded options
 MEAS = Path(__file__).resolve().parents[1] / "measurements"
 FRF_FILE = str(MEAS / "beam_fig4_frf.uff")

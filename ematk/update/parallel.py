@@ -96,14 +96,24 @@ def task_fork_available() -> bool:
     import multiprocessing
     import threading
 
-    return threading.current_thread() is threading.main_thread() and not multiprocessing.current_process().daemon
+    # only with no other Python thread alive (a lock held by another thread at the fork stays held in the
+    # child: a progress bar's monitor, a dask thread), from the main thread, not in a daemonic process
+    return (threading.active_count() == 1 and threading.current_thread() is threading.main_thread()
+            and not multiprocessing.current_process().daemon)
+
+
+#: :meth:`ForkedCall.result` waits for the child at most this factor times the time since the fork (and at
+#: least :data:`CHILD_WAIT_MIN_S`); then the child is ended and the value computed in the caller.
+CHILD_WAIT_FACTOR = 10.0
+CHILD_WAIT_MIN_S = 60.0
 
 
 class ForkedCall:
     """``fn()`` in a forked child while the caller goes on; :meth:`result` waits for it.
 
     Without an idle core (:func:`task_fork_available`), or when the fork or the child fails before it
-    answers, :meth:`result` calls ``fn()`` in the caller: the same value either way (``fn`` is run on the
+    answers (or does not answer within :data:`CHILD_WAIT_FACTOR` times the time since the fork),
+    :meth:`result` calls ``fn()`` in the caller: the same value either way (``fn`` is run on the
     parent's state at the moment of the fork; nothing it changes in the child reaches the parent but
     its return value, which must pickle).  An exception of ``fn`` in the child is raised by
     :meth:`result`.  Use as a context manager, or call :meth:`result` (or :meth:`close`) exactly once.
@@ -118,6 +128,7 @@ class ForkedCall:
         self.fn = fn
         self._conn = None
         self._pid = None
+        self._t0 = 0.0
         self._done = False
         self._value: Any = None
         if task_fork_available():
@@ -146,6 +157,7 @@ class ForkedCall:
             code = 0
             try:
                 parent.close()
+                os.environ["TQDM_DISABLE"] = "1"  # the caller's progress bars only (no two bars on one terminal)
                 try:
                     msg = ("ok", self.fn())
                 except Exception as exc:  # noqa: BLE001 - sent back and raised in the parent
@@ -162,6 +174,9 @@ class ForkedCall:
         # the parent: its own end of the pipe only (the child's closed here, so a dead child reads as EOF)
         child.close()
         self._conn, self._pid = parent, pid
+        import time
+
+        self._t0 = time.monotonic()
 
     def result(self) -> Any:
         """``fn()``'s value (from the child, or computed now); raises what ``fn`` raised."""
@@ -169,9 +184,13 @@ class ForkedCall:
             return self._value
         msg = None
         if self._conn is not None:
+            import time
+
+            wait = max(CHILD_WAIT_MIN_S, CHILD_WAIT_FACTOR * (time.monotonic() - self._t0))
             try:
-                # the parent's own pickle of the child's answer (our process, our code): not file data
-                msg = pickle.loads(self._conn.recv_bytes())
+                if self._conn.poll(wait):  # a child that hangs (a lock it inherited) is not waited for forever
+                    # the parent's own pickle of the child's answer (our process, our code): not file data
+                    msg = pickle.loads(self._conn.recv_bytes())
             except (EOFError, OSError, pickle.UnpicklingError):
                 msg = None
             self.close()

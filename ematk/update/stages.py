@@ -134,9 +134,7 @@ def polish(
     counter = {"n": 0}
     bar = None
     if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(desc="update polish", unit="eval", delay=1.0, leave=False)
+        bar = _bar(desc="update polish", unit="eval", delay=1.0, leave=False)
 
     def fcn(p: lmfit.Parameters) -> np.ndarray:
         counter["n"] += 1
@@ -249,6 +247,13 @@ def _map(executor: Executor | None, fn, items, tasks: bool = False):
 def _progress(iterable, total: int, desc: str, enabled: bool):
     if not enabled:
         return iterable
+    return _bar(iterable, total=total, desc=desc, delay=1.0, leave=False)
+
+
+def _bar(*args, **kwargs):
+    """A tqdm bar without tqdm's monitor thread (a live thread keeps :class:`~ematk.update.parallel.ForkedCall`
+    from forking; the bars here are updated at every evaluation, the monitor has nothing to do)."""
     from tqdm.auto import tqdm
 
-    return tqdm(iterable, total=total, desc=desc, delay=1.0, leave=False)
+    tqdm.monitor_interval = 0
+    return tqdm(*args, **kwargs)

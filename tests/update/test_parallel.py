@@ -109,3 +109,37 @@ def test_forked_call_no_idle_core(monkeypatch):
     assert not parallel.task_fork_available()
     monkeypatch.setattr(parallel, "_others_running", lambda: 0.0)
     assert parallel.task_fork_available() == (hasattr(os, "fork") and parallel._n_cpus() >= 2)
+
+
+def test_forked_call_hung_child_and_other_threads(monkeypatch):
+    import threading
+    import time
+
+    monkeypatch.setenv("EMATK_WORKERS", "2")
+    if not parallel.task_fork_available():
+        pytest.skip("no fork on this platform")  # pragma: no cover
+    parent = os.getpid()
+
+    def hangs_in_child():
+        if os.getpid() != parent:
+            time.sleep(60)  # e.g. a lock inherited from another thread
+        return "computed by the caller"
+
+    monkeypatch.setattr(parallel, "CHILD_WAIT_MIN_S", 0.5)
+    monkeypatch.setattr(parallel, "CHILD_WAIT_FACTOR", 1.0)
+    t0 = time.monotonic()
+    with parallel.ForkedCall(hangs_in_child) as call:
+        assert call.forked
+        assert call.result() == "computed by the caller"
+    assert time.monotonic() - t0 < 30.0  # not the child's 60 s
+    # another Python thread alive: no fork (its locks would stay held in the child)
+    stop = threading.Event()
+    th = threading.Thread(target=stop.wait)
+    th.start()
+    try:
+        assert not parallel.task_fork_available()
+        with parallel.ForkedCall(lambda: os.getpid()) as call:
+            assert not call.forked and call.result() == parent
+    finally:
+        stop.set()
+        th.join()
