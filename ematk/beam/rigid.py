@@ -23,7 +23,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..errors import ModelError
 from .fe import complex_modes
@@ -64,6 +63,7 @@ def rigid_matrices(system: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         Orthonormal basis of the rigid motions allowed by the ideal
         constraints (``np.eye(3)`` if there are none).
     """
+    import scipy.linalg as sla  # lazy: importing scipy.linalg takes 0.25 s
     beam = system.beam
     L = beam.L
     m = beam.mass

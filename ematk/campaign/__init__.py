@@ -7,8 +7,13 @@
 * :mod:`.runner` -- :func:`run_campaign` on a LocalCluster or an existing cluster.
 * :mod:`.report` -- ``summary.csv`` and the self-contained ``summary.html``.
 
-Importing this package imports neither dask, lmfit nor matplotlib.
+Importing this package imports neither dask, lmfit nor matplotlib, and of its modules only the light
+:mod:`.identify` (eagerly: its function ``identify`` shadows the submodule's name); the names of the
+other modules load their module on first use, so ``ematk update`` does not import the results log,
+the runner or the summary pages.
 """
+
+from typing import Any
 
 from .identify import (
     Identification,
@@ -18,17 +23,6 @@ from .identify import (
     normalise_options,
     options_from_args,
 )
-from .report import control_limits, find_outliers, summary_csv_text, summary_html, write_reports
-from .results import (
-    RESULTS_NAME,
-    STATUSES,
-    ResultsLog,
-    fit_status,
-    options_sha256,
-    read_results,
-    sha256_file,
-)
-from .runner import expand_inputs, run_campaign, run_job
 
 __all__ = [
     "Identification",
@@ -53,3 +47,36 @@ __all__ = [
     "summary_html",
     "write_reports",
 ]
+
+#: Public name -> the submodule that defines it (imported on first access).
+_LAZY = {
+    "control_limits": ".report",
+    "find_outliers": ".report",
+    "summary_csv_text": ".report",
+    "summary_html": ".report",
+    "write_reports": ".report",
+    "RESULTS_NAME": ".results",
+    "STATUSES": ".results",
+    "ResultsLog": ".results",
+    "fit_status": ".results",
+    "options_sha256": ".results",
+    "read_results": ".results",
+    "sha256_file": ".results",
+    "expand_inputs": ".runner",
+    "run_campaign": ".runner",
+    "run_job": ".runner",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value  # once: later lookups skip this function
+        return value
+    raise AttributeError(f"module 'ematk.campaign' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

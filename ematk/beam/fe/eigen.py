@@ -8,7 +8,6 @@ in the bilinear form within repeated eigenvalues.
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg as sla
 
 from ...errors import ModelError
 
@@ -42,6 +41,7 @@ def complex_modes(
         Left eigenvectors with ``psi^T M phi = I`` (equal to ``phi`` for
         symmetric K).
     """
+    import scipy.linalg as sla  # lazy: importing scipy.linalg takes 0.25 s
     K = np.asarray(K, dtype=complex)
     if symmetric is None:
         symmetric = bool(np.allclose(K, K.T, rtol=1e-12, atol=1e-14 * np.abs(K).max()))

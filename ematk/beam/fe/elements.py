@@ -12,7 +12,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import scipy.linalg as sla
 
 from ...errors import DataError, ModelError
 
@@ -237,6 +236,7 @@ def constraint_basis(n_dof: int, constraints: Sequence[tuple[int, np.ndarray]], 
         constraint exactly.  Columns follow the DOF order (banded structure
         is kept).
     """
+    import scipy.linalg as sla  # lazy: importing scipy.linalg takes 0.25 s
     import scipy.sparse as sp
 
     rows = []

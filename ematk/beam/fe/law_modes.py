@@ -7,7 +7,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.linalg as sla
 
 from ...errors import ModelError
 from .eigen import (
@@ -123,6 +122,7 @@ def _augmented_modes(
     max_iter: int = 60,
 ) -> FEModes:
     """Exact state augmentation: one massless internal DOF per Maxwell arm and support direction."""
+    import scipy.linalg as sla  # lazy: importing scipy.linalg takes 0.25 s
     A, B, D, Mr, Nr = _augmented_pencil(model)
     w0 = 1.0
     sv, V = sla.eig(A, B)
@@ -176,6 +176,7 @@ def _newton_law(model: FEModel, lam: complex, Mr: np.ndarray, rtol: float, max_i
 
 
 def _closest_eig(K: np.ndarray, M: np.ndarray, target: complex, index: int | None = None):
+    import scipy.linalg as sla  # lazy: importing scipy.linalg takes 0.25 s
     w, vl, vr = sla.eig(K, M, left=True, right=True)
     if index is None:
         k = int(np.argmin(np.abs(w - target)))
@@ -335,6 +336,7 @@ def augmented_modal_frf(model: FEModel, omega: np.ndarray, Fr: np.ndarray, Sr: n
     ndarray, complex, shape (n_f, n_out, n_in)
         Receptance [m/N].
     """
+    import scipy.linalg as sla  # lazy: importing scipy.linalg takes 0.25 s
     if not _can_augment(model):
         raise ModelError("augmented_modal_frf needs Maxwell, viscous or hysteretic laws only")
     _law_modes_check(model)

@@ -14,7 +14,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import scipy.linalg as sla
 
 from ...errors import DataError, ModelError
 from .._harmonic import _check_dir, _direction_list, _kind_factor, _window_omega, frf_units, point_labels
@@ -291,6 +290,7 @@ def _refine_rigid(model: FEModel, Kr: np.ndarray, Mr: np.ndarray, lam2: np.ndarr
     Applied only when the rigid eigenvalues lie far (factor 100) below the
     elastic ones; otherwise the dense result is kept.
     """
+    import scipy.linalg as sla  # lazy: importing scipy.linalg takes 0.25 s
     R = rigid_motions(model)
     n_rb = R.shape[1]
     none = np.zeros(lam2.size, bool)

@@ -6,7 +6,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.linalg as sla
 
 from ...errors import ModelError
 from ..modes_api import ModeShapes
@@ -218,6 +217,7 @@ def rigid_motions(model: FEModel) -> np.ndarray:
     ndarray, shape (N_r, n_rb)
         Columns in the constraint-reduced coordinates ``q_r`` (``n_rb`` = 0..3).
     """
+    import scipy.linalg as sla  # lazy: importing scipy.linalg takes 0.25 s
     x = model.x_nodes
     N = model.n_dof
     Rf = np.zeros((N, 3))
