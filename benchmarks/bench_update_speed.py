@@ -12,7 +12,8 @@ refit, sandwich covariance) on ``measurements/beam_fig4_frf.uff``, measured in o
 
 1. ``cli_wall_s``, ``cli_cpu_s``: wall and CPU time (the process and its forked worker) of
    ``ematk update FILE --json`` in a fresh process, warm (after one run that fills numba's
-   on-disk cache and the OS file cache), median of ``--repeat`` runs; goal <= 3 s wall on a
+   on-disk cache, Python's bytecode cache of ematk and the OS file cache), median of ``--repeat``
+   runs; goal <= 3 s wall on a
    quiet 2-core machine.  ``cli_wall_old_s``, ``cli_cpu_old_s``: the same command on the path
    before the speed work of issue 14 item 8 (lmfit's Parameters and ``Minimizer.leastsq`` for
    the polish, scipy.stats for the Sobol points, everything on one core), run alternately
@@ -140,6 +141,10 @@ def _fig4(repeat: int) -> dict:
     import resource
 
     out: dict = {"file": str(_FILE.relative_to(_ROOT))}
+    # warm includes Python's bytecode cache of ematk, as any installed package has it (pip compiles it): ematk is
+    # installed editable here, so the warm-up run writes it even where the caller's environment sets
+    # PYTHONDONTWRITEBYTECODE (then every run compiled ematk's ~100 modules again: 0.35-0.4 s measured)
+    out["caller_dont_write_bytecode"] = bool(env.pop("PYTHONDONTWRITEBYTECODE", ""))
     runs: dict = {"new": {"wall": [], "cpu": [], "load": []}, "old": {"wall": [], "cpu": [], "load": []}}
     records = {}
     subprocess.run([sys.executable, "-c", _CLI, "new", "update", str(_FILE), "--json", "--no-progress"],
@@ -345,6 +350,9 @@ def _report_fig4(out: dict, as_json: bool) -> int:
           f"{len(rn['wall'])}: wall {', '.join(f'{t:.2f}' for t in rn['wall'])}; load "
           f"{', '.join(f'{v:.1f}' for v in rn['load'])}); goal <= 3 s wall on a quiet 2-core machine: "
           f"{'met' if out['cli_wall_s'] <= 3.0 else 'NOT met'} here")
+    if out.get("caller_dont_write_bytecode"):
+        print("  (PYTHONDONTWRITEBYTECODE was set: unset for these runs, so that the warm-up wrote ematk's bytecode "
+              "cache as an installed package has it)")
     print(f"  old (lmfit polish, scipy.stats, one core): wall {out['cli_wall_old_s']:.2f} s, CPU "
           f"{out['cli_cpu_old_s']:.2f} s (wall {', '.join(f'{t:.2f}' for t in ro['wall'])}; load "
           f"{', '.join(f'{v:.1f}' for v in ro['load'])})")
