@@ -82,8 +82,9 @@ def run(args: argparse.Namespace) -> int:
     result, builder = ident.result, ident.builder
     source, mass_source, frac_min = ident.window_source, ident.mass_source, ident.frac_min
     if args.json:
-        json.dump(ident.record, sys.stdout)
-        sys.stdout.write("\n")
+        # one string from json's C encoder (json.dump streams through the pure-Python one: 13 ms against 2 ms
+        # for the 72 kB record of measurements/), the same text
+        sys.stdout.write(json.dumps(ident.record) + "\n")
     else:
         if builder.window_tau is None:
             print(f"exponential window: none ({source}); model FRFs unwindowed")

@@ -246,11 +246,15 @@ class IsolatorResult:
 
 def _json_safe(obj: Any) -> Any:
     """``obj`` with NaN/inf as None, numpy scalars as Python numbers and tuples as lists (for JSON)."""
+    if type(obj) is float:  # the common leaf, first
+        return obj if math.isfinite(obj) else None
     if isinstance(obj, Mapping):
         return {str(k): _json_safe(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
         return [_json_safe(v) for v in obj]
     if isinstance(obj, np.ndarray):
+        if obj.ndim and (obj.dtype.kind in "biu" or (obj.dtype.kind == "f" and bool(np.isfinite(obj).all()))):
+            return obj.tolist()  # Python bools / ints / finite floats already (nested lists for n-d)
         return [_json_safe(v) for v in obj.tolist()]
     if isinstance(obj, bool | np.bool_):
         return bool(obj)
