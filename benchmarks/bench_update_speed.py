@@ -28,6 +28,10 @@ refit, sandwich covariance) on ``measurements/beam_fig4_frf.uff``, measured in o
    cache loaded; member caches cleared before each run), best of two each: the evaluation path.
 3. ``import_cpu_s``: CPU time of importing the CLI's modules, lmfit (which imports scipy.stats
    and pandas), scipy.stats alone and numba, each in a fresh process: the floor of item 1.
+   ``fixed_cost``: the fixed cost of item 1 step by step in one fresh process (median of
+   ``--repeat``): ematk's modules, scipy.optimize (with scipy.linalg), numba, reading the file,
+   the first model FRF of 8 lines (numba's first cache load with its typing registries), a
+   second one, the first modes (the root kernels).
 4. ``solve_ms``: one block solve of the Fig. 4 isolator beam (7 nodes, 6 load cases) at
    460 lines, kernel vs numpy reference, and the ratio.
 
@@ -126,6 +130,42 @@ out["load"] = os.getloadavg()[0]
 print(json.dumps(out))
 """
 
+# The fixed cost of ``ematk update`` in one fresh process, step by step (each step's wall and CPU time after the
+# previous one): ematk's modules of the command, scipy.optimize (the polish; it brings scipy.linalg), numba, the
+# first model FRF (numba loads block_solve_lines from its cache and builds its typing registries), a second one
+# (the evaluation itself, for comparison), the first modes (the root kernels) and reading the file
+_FIXED = """
+import json, os, sys, time
+steps = []
+t, c = time.perf_counter(), time.process_time()
+def step(name):
+    global t, c
+    t1, c1 = time.perf_counter(), time.process_time()
+    steps.append([name, t1 - t, c1 - c])
+    t, c = t1, c1
+import ematk.cli, ematk.commands.update, ematk.campaign.identify, ematk.update.identification, ematk.beam, ematk.io
+step("ematk modules of the command")
+import scipy.optimize
+step("scipy.optimize (with scipy.linalg)")
+import numba
+step("numba")
+import numpy as np
+from ematk.io import read_frf
+frf = read_frf(sys.argv[1])
+step("read the file")
+from ematk.update.isolator import IsolatorBuilder
+b = IsolatorBuilder.from_frf(frf, law="fractional")
+v = {"kbar": 34.0, "d": 3.0, "tau": 5.8e-5, "alpha": 0.45, "R": 5.0, "x1": b.x_supports[0], "x2": b.x_supports[1]}
+f = np.asarray(frf.f)[1:9]
+b(v, f)
+step("first model FRF, 8 lines (numba's first cache load)")
+b(v, f)
+step("second model FRF, 8 lines")
+b.modes(v, 2000.0)
+step("first modes to 2 kHz (the root kernels)")
+print(json.dumps({"steps": steps, "load": os.getloadavg()[0]}))
+"""
+
 
 def _load() -> float:
     try:
@@ -192,6 +232,7 @@ def _fig4(repeat: int) -> dict:
     out["warm_cpu_s"] = {"reference": min(warm["reference"]), "fast": min(warm["fast"]), "load": warm["load"]}
     out["warm_cpu_ratio"] = out["warm_cpu_s"]["reference"] / out["warm_cpu_s"]["fast"]
     out["import_cpu_s"] = _import_costs(env)
+    out["fixed_cost"] = _fixed_costs(env, repeat)
     out.update(_solve_times())
     return out
 
@@ -211,6 +252,21 @@ def _import_costs(env: dict) -> dict:
                            cwd=str(_ROOT))
         out[name] = float(r.stdout.strip().splitlines()[-1])
     return out
+
+
+def _fixed_costs(env: dict, repeat: int) -> dict:
+    """Wall and CPU time [s] of each fixed-cost step of the CLI (:data:`_FIXED`), median of ``repeat`` fresh processes."""
+    import subprocess
+
+    runs = []
+    for _ in range(max(1, repeat)):
+        r = subprocess.run([sys.executable, "-c", _FIXED, str(_FILE)], check=True, capture_output=True, text=True,
+                           env=env, cwd=str(_ROOT))
+        runs.append(json.loads(r.stdout.strip().splitlines()[-1]))
+    names = [s[0] for s in runs[0]["steps"]]
+    out = {n: {"wall_s": float(np.median([r["steps"][i][1] for r in runs])),
+               "cpu_s": float(np.median([r["steps"][i][2] for r in runs]))} for i, n in enumerate(names)}
+    return {"steps": out, "load": [r["load"] for r in runs]}
 
 
 def _solve_times() -> dict:
@@ -372,6 +428,10 @@ def _report_fig4(out: dict, as_json: bool) -> int:
           f"fast {w['fast']:.2f} s, ratio {out['warm_cpu_ratio']:.2f}x (best of 2 each, load {w['load']:.1f})")
     print("  import CPU in a fresh process (fixed cost of every run): "
           + ", ".join(f"{k} {v:.2f} s" for k, v in out["import_cpu_s"].items()))
+    fx = out["fixed_cost"]
+    print(f"  fixed cost step by step (fresh process, median of {len(fx['load'])}; load "
+          f"{', '.join(f'{v:.1f}' for v in fx['load'])}): "
+          + "; ".join(f"{k} {v['wall_s']:.2f} s wall / {v['cpu_s']:.2f} s CPU" for k, v in fx["steps"].items()))
     print(f"  block solve ({out['solve_nodes']} nodes, {out['solve_loads']} loads, {out['solve_lines']} lines): numpy "
           f"{out['solve_numpy_ms']:.2f} ms, kernel {out['solve_kernel_ms']:.2f} ms, {out['solve_ratio']:.1f}x "
           f"(load {out['solve_load_average']:.1f})")
