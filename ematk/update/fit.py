@@ -14,7 +14,6 @@ import copy
 import time
 import warnings
 from collections.abc import Mapping, Sequence
-from concurrent.futures import Executor
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -52,6 +51,8 @@ from .stages import global_stage as run_global_stage
 from .start import apply_start
 
 if TYPE_CHECKING:  # pragma: no cover
+    from concurrent.futures import Executor  # annotations only (concurrent.futures + logging: 6 ms)
+
     import lmfit
 
 __all__ = ["update", "sweep"]

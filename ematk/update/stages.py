@@ -12,7 +12,6 @@ an optional :class:`concurrent.futures.Executor`.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from concurrent.futures import Executor
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -24,6 +23,8 @@ from .parallel import ForkWorker
 from .parameters import is_lmfit_parameters
 
 if TYPE_CHECKING:  # pragma: no cover
+    from concurrent.futures import Executor  # annotations only (concurrent.futures + logging: 6 ms)
+
     import lmfit
 
 __all__ = ["global_stage", "polish", "JACOBIAN_BATCH", "JACOBIAN_WORKERS", "MAP_WORKERS"]
