@@ -11,7 +11,8 @@ Issue 14 item 8 (default).  With the defaults of ``ematk update`` (Timoshenko be
 refit, sandwich covariance) on ``measurements/beam_fig4_frf.uff``, measured in one run:
 
 1. ``cli_wall_s``, ``cli_cpu_s``: wall and CPU time (the process and its forked worker) of
-   ``ematk update FILE --json`` in a fresh process, warm (after one run that fills numba's
+   ``ematk update FILE --json`` as the console script runs it (``ematk.cli.console_main``) in a
+   fresh process, warm (after one run that fills numba's
    on-disk cache, Python's bytecode cache of ematk and the OS file cache), median of ``--repeat``
    runs; goal <= 3 s wall on a
    quiet 2-core machine.  ``cli_wall_old_s``, ``cli_cpu_old_s``: the same command on the path
@@ -106,8 +107,12 @@ if sys.argv[1] == "old":
         return lmfit.Minimizer(fcn, params, nan_policy="raise").minimize(method="leastsq", max_nfev=max_nfev)
 
     st.leastsq_fit = _lmfit_polish
-from ematk.cli import main
-sys.exit(main(sys.argv[2:]))
+    from ematk.cli import main
+    sys.exit(main(sys.argv[2:]))
+# the new path as the `ematk` console script runs it (ematk.cli.console_main: no interpreter teardown)
+from ematk.cli import console_main
+sys.argv[1:] = sys.argv[2:]
+console_main()
 """
 
 _WARM = """
