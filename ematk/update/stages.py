@@ -12,7 +12,6 @@ an optional :class:`concurrent.futures.Executor`.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from concurrent.futures import Executor
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -24,6 +23,8 @@ from .parallel import ForkWorker
 from .parameters import is_lmfit_parameters
 
 if TYPE_CHECKING:  # pragma: no cover
+    from concurrent.futures import Executor  # annotations only (concurrent.futures + logging: 6 ms)
+
     import lmfit
 
 __all__ = ["global_stage", "polish", "JACOBIAN_BATCH", "JACOBIAN_WORKERS", "MAP_WORKERS"]
@@ -134,9 +135,7 @@ def polish(
     counter = {"n": 0}
     bar = None
     if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(desc="update polish", unit="eval", delay=1.0, leave=False)
+        bar = _bar(desc="update polish", unit="eval", delay=1.0, leave=False)
 
     def fcn(p: lmfit.Parameters) -> np.ndarray:
         counter["n"] += 1
@@ -209,7 +208,7 @@ def _multistart(cheap, space, x_start, n_starts, n_local, executor, seed, progre
     if 0 not in order[: max(1, int(n_local))]:
         picks.append(cand[0])  # always refine the data-driven start as well
     local = LocalJob(cheap, space)
-    outs = list(_progress(_map(executor, local, picks), len(picks), "update local", progress))
+    outs = list(_progress(_map(executor, local, picks, tasks=True), len(picks), "update local", progress))
     n_l = sum(o[2] for o in outs)
     best = min(outs, key=lambda o: o[1])
     return best[0], n_g, n_l
@@ -230,12 +229,17 @@ def _de(cheap, space, x_start, de_options, executor, seed):
     return sol.x, int(sol.nfev)
 
 
-def _map(executor: Executor | None, fn, items):
-    """``map(fn, items)`` on ``executor``; without one, on two cores (:class:`~ematk.update.parallel.ForkWorker`)."""
+def _map(executor: Executor | None, fn, items, tasks: bool = False):
+    """``map(fn, items)`` on ``executor``; without one, on two cores (:class:`~ematk.update.parallel.ForkWorker`).
+
+    ``tasks``: the items are whole local fits (hundreds of milliseconds each), forked whenever a core is
+    idle (:func:`~ematk.update.parallel.task_fork_available`); single evaluations only with
+    ``EMATK_WORKERS=2`` (:func:`~ematk.update.parallel.parallel_available`).
+    """
     if executor is None:
         items = list(items)
         if MAP_WORKERS and len(items) > 1:
-            with ForkWorker(fn) as worker:
+            with ForkWorker(fn, tasks=tasks) as worker:
                 return worker.map(items)
         return map(fn, items)
     return executor.map(fn, items)
@@ -244,6 +248,13 @@ def _map(executor: Executor | None, fn, items):
 def _progress(iterable, total: int, desc: str, enabled: bool):
     if not enabled:
         return iterable
+    return _bar(iterable, total=total, desc=desc, delay=1.0, leave=False)
+
+
+def _bar(*args, **kwargs):
+    """A tqdm bar without tqdm's monitor thread (a live thread keeps :class:`~ematk.update.parallel.ForkedCall`
+    from forking; the bars here are updated at every evaluation, the monitor has nothing to do)."""
     from tqdm.auto import tqdm
 
-    return tqdm(iterable, total=total, desc=desc, delay=1.0, leave=False)
+    tqdm.monitor_interval = 0
+    return tqdm(*args, **kwargs)
