@@ -39,9 +39,9 @@ refit, sandwich covariance) on ``measurements/beam_fig4_frf.uff``, measured in o
    law, the fit's 464 lines) when the support moves (``x1`` by 1e-6 m each time: a new system,
    its two members recomputed) and when only the law changes (``kbar``), on the fused kernel
    (:func:`ematk.beam.dsm.fast.nodal_solve_lines`) and on the path before it (numpy member
-   matrices, ``nodal.block_arrays``, the block kernel: ``nodal._FUSED = False``), alternately
-   in one process; CPU time, median per block of evaluations, median over blocks; the ratio and
-   the largest FRF difference (relative to each FRF's largest value).  ``--eval-only`` runs
+   matrices, ``nodal.block_arrays``, the block kernel: ``nodal._FUSED = False``), alternating
+   evaluation by evaluation in one process; CPU time, medians; the ratio and the largest FRF
+   difference (relative to each FRF's largest value).  ``--eval-only`` runs
    only this part.
 
 The machine may be shared: ``load_average`` is printed with every timing, and each ratio is
@@ -316,8 +316,12 @@ def _solve_times() -> dict:
             "solve_numpy_ms": t_np, "solve_kernel_ms": t_k, "solve_ratio": t_np / t_k, "solve_load_average": _load()}
 
 
-def _eval_times(n_eval: int = 40, n_blocks: int = 5) -> dict:
-    """Per-evaluation CPU time [ms] of the update's model, fused kernel vs the block path (item 5)."""
+def _eval_times(n_eval: int = 200) -> dict:
+    """Per-evaluation CPU time [ms] of the update's model, fused kernel vs the block path (item 5).
+
+    The two paths alternate evaluation by evaluation (both see the same machine state); each
+    moves ``x1`` along its own sequence (every evaluation a new system).
+    """
     from ematk.beam.dsm import nodal
     from ematk.io import read_frf
     from ematk.update.isolator import IsolatorBuilder, select_lines
@@ -334,25 +338,23 @@ def _eval_times(n_eval: int = 40, n_blocks: int = 5) -> dict:
         for fused in (True, False):  # warm-up (numba's cache) and the FRFs compared
             nodal._FUSED = fused
             frf_of[fused] = b(dict(base), fl)
-        for blk in range(n_blocks):
-            for fused in (False, True):
-                nodal._FUSED = fused
-                for mode in ("position", "law"):
-                    v = dict(base)
-                    ts = []
-                    for i in range(n_eval):
-                        if mode == "position":  # a new system each time: the two members next to x1 change
-                            v["x1"] = 0.05 + 1e-3 * blk + (5e-4 if fused else 0.0) + 1e-6 * (i + 1)
-                        else:
-                            v["kbar"] = 40.0 + 1e-3 * (i + 1)
-                        c = time.process_time()
-                        b(v, fl)
-                        ts.append(time.process_time() - c)
-                    times.setdefault((fused, mode), []).append(1e3 * float(np.median(ts)))
+        for mode in ("position", "law"):
+            vals = {False: dict(base), True: dict(base)}
+            for i in range(n_eval):
+                for fused in (False, True):
+                    nodal._FUSED = fused
+                    v = vals[fused]
+                    if mode == "position":  # a new system each time: the two members next to x1 change
+                        v["x1"] = 0.05 + (5e-4 if fused else 0.0) + 1e-6 * (i + 1)
+                    else:
+                        v["kbar"] = 40.0 + 1e-3 * (i + 1)
+                    c = time.process_time()
+                    b(v, fl)
+                    times.setdefault((fused, mode), []).append(1e3 * (time.process_time() - c))
     finally:
         nodal._FUSED = True
     ref, new = frf_of[False], frf_of[True]
-    out = {"eval_lines": int(fl.size), "eval_n": n_eval, "eval_blocks": n_blocks, "eval_load_average": _load(),
+    out = {"eval_lines": int(fl.size), "eval_n": n_eval, "eval_load_average": _load(),
            "eval_max_rel_frf_change": float(np.max(np.abs(new - ref) / np.abs(ref).max(axis=0, keepdims=True)))}
     for mode in ("position", "law"):
         old_ms, new_ms = float(np.median(times[(False, mode)])), float(np.median(times[(True, mode)]))
@@ -362,8 +364,8 @@ def _eval_times(n_eval: int = 40, n_blocks: int = 5) -> dict:
 
 
 def _report_eval(out: dict) -> None:
-    print(f"  model evaluation ({out['eval_lines']} lines; CPU, median of {out['eval_blocks']} blocks of "
-          f"{out['eval_n']}; load {out['eval_load_average']:.1f}):")
+    print(f"  model evaluation ({out['eval_lines']} lines; CPU, median of {out['eval_n']} each, the paths "
+          f"alternating; load {out['eval_load_average']:.1f}):")
     for mode, what in (("position", "support moved (x1)"), ("law", "law only (kbar)")):
         print(f"    {what}: block path {out[f'eval_{mode}_old_ms']:.2f} ms, fused kernel "
               f"{out[f'eval_{mode}_new_ms']:.2f} ms, {out[f'eval_{mode}_ratio']:.2f}x")
