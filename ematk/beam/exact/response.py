@@ -227,8 +227,7 @@ def exact_loaded_frf_array(
         a_jj = _frf_lines(system, f, xr, xr, idr, idr, "accelerance", None, diagonal=True)
     else:
         n_in = xf.size
-        R = _frf_lines(system, f, np.concatenate([xf, xr]), xr, np.concatenate([idf, idr]), idr, "receptance",
-                       exp_window_tau, diagonal=False)
+        R = _unique_load_frf(system, f, np.concatenate([xf, xr]), xr, np.concatenate([idf, idr]), idr, exp_window_tau)
         omega = 2 * np.pi * f if exp_window_tau is None else _window_omega(f, exp_window_tau)
         h = _apply_kind(R[:, :, :n_in], omega, kind)
         a_jj = _kind_lines(np.diagonal(R[:, :, n_in:], axis1=1, axis2=2), omega, "accelerance", True)
@@ -241,8 +240,8 @@ def _rigid_mass_frf(system, f, xf, xr, idf, idr, kind, tau, m) -> np.ndarray:
     U = np.full(n, DIRECTIONS["u"])
     W = np.full(n, DIRECTIONS["w"])
     # one solve per line: forces at the inputs and at both directions of every response point
-    R = _frf_lines(system, f, np.concatenate([xf, xr, xr]), np.concatenate([xr, xr]),
-                   np.concatenate([idf, U, W]), np.concatenate([U, W]), "receptance", tau, diagonal=False)
+    R = _unique_load_frf(system, f, np.concatenate([xf, xr, xr]), np.concatenate([xr, xr]),
+                         np.concatenate([idf, U, W]), np.concatenate([U, W]), tau)
     omega = 2 * np.pi * f if tau is None else _window_omega(f, tau)
     A = _apply_kind(R[:, :, n_in:], omega, "accelerance")  # (n_f, 2n, 2n)
     j = np.arange(n)
@@ -254,6 +253,22 @@ def _rigid_mass_frf(system, f, xf, xr, idf, idr, kind, tau, m) -> np.ndarray:
     H0p = np.stack([H0[:, :n, :], H0[:, n:, :]], axis=2)  # (n_f, n, 2, n_in)
     Hp = np.linalg.solve(np.eye(2) + m * App, H0p)
     return np.where((np.asarray(idr) == DIRECTIONS["w"])[None, :, None], Hp[:, :, 1, :], Hp[:, :, 0, :])
+
+
+def _unique_load_frf(system, f, xf, xr, idf, idr, tau) -> np.ndarray:
+    """Receptance (n_f, n_out, n_in) of :func:`_frf_lines` with each distinct load solved once.
+
+    The loaded FRF's inputs repeat a load when a response point is also the force point (the
+    driving point of the roving sensor at the hammer's point): its column is copied.
+    """
+    keys = list(zip(xf.tolist(), np.asarray(idf).tolist()))
+    first: dict = {}
+    cols = [first.setdefault(k, len(first)) for k in keys]
+    if len(first) == len(keys):
+        return _frf_lines(system, f, xf, xr, idf, idr, "receptance", tau, diagonal=False)
+    xu = np.array([k[0] for k in first])
+    du = np.array([k[1] for k in first], dtype=int)
+    return _frf_lines(system, f, xu, xr, du, idr, "receptance", tau, diagonal=False)[:, :, cols]
 
 
 def _check_lines(f) -> np.ndarray:
