@@ -22,7 +22,12 @@ members of a moved support computed) 1.4 ms against 2.9 ms for the numpy members
 ``block_arrays`` (0.6 ms) and ``block_solve_lines`` (1.1 ms); with every member cached 0.9 ms.
 
 Compiled on first use and cached on disk (numba ``cache=True``); nothing is compiled at import,
-and :mod:`.solve` imports this module (and numba) only at the first solve.
+and :mod:`.solve` imports this module (and numba) only at the first solve.  Numba keys the cache
+on this file's content: the member code of :mod:`.eigkernels` compiled into
+:func:`nodal_solve_lines` is refreshed only when this file changes or its cache is cleared.
+Cold compilation (empty cache): about 20 s for :func:`nodal_solve_lines`, 15 s for
+:func:`block_solve_lines` (shared ``_line_solve``); loading the cached kernel at a process's first
+solve: about 0.3-0.4 s including numba's start-up.
 """
 
 from __future__ import annotations
