@@ -657,8 +657,12 @@ def receptance(system: BeamSystem, omega, xf, idf, xr, idr, diagonal: bool = Fal
         return np.diagonal(Y, axis1=1, axis2=2) if diagonal else Y
 
     if pos.any():
-        X = _block_receptance(model, omega[pos], rhs, np.arange(model.n_dof))
-        out[pos] = responses(omega[pos], X)
+        if at_node.all():  # every response at a node: only its rows (no condensation, no masked copies)
+            Y = _block_receptance(model, omega[pos], rhs, _rows_out(model, xr, idr))
+            Y = Y * sc[None, :, None]
+            out[pos] = np.diagonal(Y, axis1=1, axis2=2) if diagonal else Y
+        else:
+            out[pos] = responses(omega[pos], _block_receptance(model, omega[pos], rhs, np.arange(model.n_dof)))
     if n0:
         if kind_at_zero == "accelerance":
             beam = system.beam
