@@ -187,6 +187,19 @@ def _load() -> float:
         return float("nan")
 
 
+#: The host's speed in the same run: a fixed pure-Python loop in a fresh process (CPU seconds, best of 3).
+#: The 2-core machine's speed drifted by 1.5-1.8x within minutes (this loop: 0.70-1.30 s, quiet), so a
+#: wall time is read against it.
+_HOST_LOOP = "import time; t = time.process_time(); s = 0\nfor i in range(6_000_000): s += i * i\nprint(time.process_time() - t)"
+
+
+def _host_reference(env: dict) -> float:
+    import subprocess
+
+    return min(float(subprocess.run([sys.executable, "-c", _HOST_LOOP], check=True, capture_output=True, text=True,
+                                    env=env).stdout) for _ in range(3))
+
+
 def _fig4(repeat: int) -> dict:
     import subprocess
 
@@ -214,6 +227,8 @@ def _fig4(repeat: int) -> dict:
             runs[path]["load"].append(_load())
             records[path] = json.loads(r.stdout)
     out["cli_runs"] = runs
+    out["cli_wall_min_s"] = float(np.min(runs["new"]["wall"]))
+    out["host_reference_s"] = _host_reference(env)
     out["cli_wall_s"] = float(np.median(runs["new"]["wall"]))
     out["cli_wall_old_s"] = float(np.median(runs["old"]["wall"]))
     out["cli_cpu_s"] = float(np.median(runs["new"]["cpu"]))
@@ -483,7 +498,8 @@ def _report_fig4(out: dict, as_json: bool) -> int:
     print(f"  new: wall {out['cli_wall_s']:.2f} s, CPU {out['cli_cpu_s']:.2f} s (process + worker; median of "
           f"{len(rn['wall'])}: wall {', '.join(f'{t:.2f}' for t in rn['wall'])}; load "
           f"{', '.join(f'{v:.1f}' for v in rn['load'])}); goal <= 3 s wall on a quiet 2-core machine: "
-          f"{'met' if out['cli_wall_s'] <= 3.0 else 'NOT met'} here")
+          f"{'met' if out['cli_wall_s'] <= 3.0 else 'NOT met'} here (fastest run {out['cli_wall_min_s']:.2f} s; "
+          f"host reference loop {out['host_reference_s']:.2f} s CPU, 0.70 s in this machine's fast phases)")
     if out.get("caller_dont_write_bytecode"):
         print("  (PYTHONDONTWRITEBYTECODE was set: unset for these runs, so that the warm-up wrote ematk's bytecode "
               "cache as an installed package has it)")

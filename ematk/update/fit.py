@@ -112,6 +112,7 @@ def update(
     lines: Sequence[np.ndarray] | np.ndarray | None = None,
     runaway_reference: Mapping[str, float] | None = None,
     model_frf_lines: str = "all",
+    split_mode_f: Sequence[float] | None = None,
 ) -> UpdateResult:
     """Fit model parameters to measured FRFs.
 
@@ -218,6 +219,9 @@ def update(
     runaway_reference : mapping, optional
         Start values the runaway check compares with (default the start values
         taken here), e.g. the rigid-body start of an earlier stage.
+    split_mode_f : sequence of float, optional
+        Model natural frequencies [Hz] that place the band-split edges (default:
+        the modes of the first builder at the optimum).
 
     Returns
     -------
@@ -397,8 +401,8 @@ def update(
     if adequacy:
         split = None
         if band_split and band_split > 1:
-            mode_f = None
-            if hasattr(builders[0], "modes"):
+            mode_f = None if split_mode_f is None else np.asarray(split_mode_f, dtype=float)
+            if mode_f is None and hasattr(builders[0], "modes"):
                 try:
                     mode_f = np.asarray(builders[0].modes(values, float(max(f[-1] for f in f_l)))[0])
                 except (ImportError, AttributeError, TypeError, ValueError):

@@ -477,6 +477,18 @@ def _law_start(law: str, base: Mapping[str, float], builder: IsolatorBuilder, f1
 REL_STDERR_MAX = 0.5
 
 
+def _split_modes(builder: IsolatorBuilder, values: Mapping[str, float], f_max: float) -> np.ndarray | None:
+    """Natural frequencies [Hz] up to ``f_max`` of ``builder`` at ``values`` (the band-split edges), or None.
+
+    Taken at the candidate's optimum, before the adequacy polish moves it by a fraction of a standard error
+    (the edges are log-equal splits of the span of the modes: a relative shift of the modes of ~1e-6).
+    """
+    try:
+        return np.asarray(builder.modes(values, float(f_max))[0], dtype=float)
+    except (ImportError, AttributeError, TypeError, ValueError):  # as fit.update without them: no mode span
+        return None
+
+
 def _stopped(r: Any) -> bool:
     """Whether the polish of an update result stopped at its evaluation limit (lmfit: aborted, ier -1)."""
     mr = getattr(r, "minimizer_result", None)
@@ -806,10 +818,17 @@ def identify_supports(
         rest = list(enumerate(laws))[1:]
         hw_first = pos_hw
         n_child = len(rest) // 2 if parallel_candidates else 0
+        # the band-split edges of the chosen law come from its modes at the candidate's optimum
+        # (:func:`_split_modes`); this process computes those of its own last candidate while the child may
+        # still be fitting (the child's law is usually the slower one: the wait costs nothing then)
+        split_modes: dict[str, np.ndarray | None] = {}
+        f_top = float(f_b[lines].max())
         theirs: list = []
         if n_child:
             with ForkedCall(lambda: [fit_law(i, law, hw_first) for i, law in rest[:n_child]]) as child:
                 mine = [fit_law(i, law, hw_first) for i, law in rest[n_child:]]
+                if child.forked and adequacy and band_split > 1 and mine:
+                    split_modes[rest[-1][1]] = _split_modes(mine[-1][1], mine[-1][0].values, f_top)
                 theirs = child.result()
         else:
             mine = [fit_law(i, law, hw_first) for i, law in rest]
@@ -838,6 +857,7 @@ def identify_supports(
                                      leakage=bool(common.get("leakage_floor")))
             if loading["chosen"] != "measured":
                 builders = {k: v.with_accelerometer_dofs(loading["chosen"]) for k, v in builders.items()}
+                split_modes.clear()  # (of the other builders: computed again below, as without a second core)
         while True:
             law = best["law"]
             b = builders[law]
@@ -845,15 +865,18 @@ def identify_supports(
             if not adequacy or support_law == "bands":  # (explicit bands: the parametric fit is only its start)
                 break
             p2 = r.params.copy()
+            if band_split > 1 and law not in split_modes:
+                split_modes[law] = _split_modes(b, r.values, f_top)
             r2 = update(frf, b, p2, start=None, global_stage=None, adequacy=True, band_split=band_split,
-                        max_nfev=4 * (len(r.var_names) + 1), runaway_reference=dict(sv), **common)
+                        max_nfev=4 * (len(r.var_names) + 1), runaway_reference=dict(sv),
+                        split_mode_f=split_modes.get(law), **common)
             if _stopped(r2) and not _stopped(r) and bool(getattr(r.minimizer_result, "success", False)):
                 # the candidate converged but the short re-run from its optimum stopped at its small evaluation
                 # limit (tolerance not met again): once more with the candidate's own budget, so that a converged
                 # law is not reported as a failed update (measured: 100-400 Hz of 3Z+ on measurements/, exit 1)
                 r2 = update(frf, b, r2.params.copy(), start=None, global_stage=None, adequacy=True,
                             band_split=band_split, max_nfev=max_nfev_per_param * (len(r.var_names) + 1),
-                            runaway_reference=dict(sv), **common)
+                            runaway_reference=dict(sv), split_mode_f=split_modes.get(law), **common)
             # the polish from the optimum: r2 is the chosen law's result, with the adequacy verdict and the
             # model FRFs at every line
             r2.start_values = dict(r.start_values) or dict(sv)
