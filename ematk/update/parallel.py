@@ -108,6 +108,28 @@ CHILD_WAIT_FACTOR = 10.0
 CHILD_WAIT_MIN_S = 60.0
 
 
+def _reap(pid: int | None, kill: bool) -> None:
+    """Wait for child ``pid`` (None: nothing), ended first with SIGKILL when ``kill``."""
+    if pid is None:
+        return
+    if kill:
+        try:
+            os.kill(pid, 9)
+        except (ProcessLookupError, PermissionError):
+            pass
+    try:
+        os.waitpid(pid, 0)
+    except ChildProcessError:  # pragma: no cover
+        pass
+
+
+def _close_quietly(self) -> None:  # pragma: no cover - a worker's __del__ at interpreter shutdown
+    try:
+        self.close()
+    except Exception:  # noqa: BLE001 - interpreter shutdown
+        pass
+
+
 class ForkedCall:
     """``fn()`` in a forked child while the caller goes on; :meth:`result` waits for it.
 
@@ -209,21 +231,9 @@ class ForkedCall:
         self._conn = self._pid = None
         if conn is not None:
             conn.close()
-        if pid is not None:
-            try:
-                os.kill(pid, 9)
-            except (ProcessLookupError, PermissionError):
-                pass
-            try:
-                os.waitpid(pid, 0)
-            except ChildProcessError:  # pragma: no cover
-                pass
+        _reap(pid, kill=True)
 
-    def __del__(self) -> None:  # pragma: no cover - safety net
-        try:
-            self.close()
-        except Exception:  # noqa: BLE001 - interpreter shutdown
-            pass
+    __del__ = _close_quietly  # safety net
 
 
 def _child_loop(conn, fn) -> None:  # pragma: no cover - runs in the forked child
@@ -348,14 +358,6 @@ class ForkWorker:
             except (BrokenPipeError, OSError):
                 pass
             conn.close()
-        if pid is not None:
-            try:
-                os.waitpid(pid, 0)
-            except ChildProcessError:  # pragma: no cover
-                pass
+        _reap(pid, kill=False)
 
-    def __del__(self) -> None:  # pragma: no cover - safety net
-        try:
-            self.close()
-        except Exception:  # noqa: BLE001 - interpreter shutdown
-            pass
+    __del__ = _close_quietly  # safety net
