@@ -656,8 +656,12 @@ def receptance(system: BeamSystem, omega, xf, idf, xr, idr, diagonal: bool = Fal
         Y *= sc[None, :, None]
         return np.diagonal(Y, axis1=1, axis2=2) if diagonal else Y
 
+    if pos.all() and at_node.all():  # every line, every response at a node: its rows only, no masked copies
+        Y = _block_receptance(model, omega, rhs, _rows_out(model, xr, idr))
+        Y *= sc[None, :, None]
+        return np.diagonal(Y, axis1=1, axis2=2).copy() if diagonal else Y
     if pos.any():
-        if at_node.all():  # every response at a node: only its rows (no condensation, no masked copies)
+        if at_node.all():  # every response at a node: only its rows (no condensation pass)
             Y = _block_receptance(model, omega[pos], rhs, _rows_out(model, xr, idr))
             Y = Y * sc[None, :, None]
             out[pos] = np.diagonal(Y, axis1=1, axis2=2) if diagonal else Y
