@@ -108,6 +108,32 @@ CHILD_WAIT_FACTOR = 10.0
 CHILD_WAIT_MIN_S = 60.0
 
 
+def _fork(body: Callable[[Any], None], duplex: bool) -> tuple[Any, int] | None:
+    """Fork a child that runs ``body(its pipe end)`` and exits; returns ``(the parent's pipe end, pid)``, or None.
+
+    The parent keeps its own end only (the child's is closed here, so a dead child reads as EOF); the child
+    never returns into the caller's code (``os._exit``, 1 on any exception).
+    """
+    import multiprocessing
+
+    try:
+        parent, child = multiprocessing.get_context("fork").Pipe(duplex=duplex)
+        pid = os.fork()
+    except (OSError, ValueError):  # pragma: no cover - no fork possible now
+        return None
+    if pid == 0:  # pragma: no cover - the child
+        code = 0
+        try:
+            parent.close()
+            body(child)
+        except BaseException:  # noqa: BLE001 - the child never returns into the parent's code
+            code = 1
+        finally:
+            os._exit(code)
+    child.close()
+    return parent, pid
+
+
 def _reap(pid: int | None, kill: bool) -> None:
     """Wait for child ``pid`` (None: nothing), ended first with SIGKILL when ``kill``."""
     if pid is None:
@@ -168,34 +194,22 @@ class ForkedCall:
         return self._conn is not None
 
     def _start(self) -> None:
-        import multiprocessing
-
-        try:
-            parent, child = multiprocessing.get_context("fork").Pipe(duplex=False)
-            pid = os.fork()
-        except (OSError, ValueError):  # pragma: no cover - no fork possible now
-            return
-        if pid == 0:  # pragma: no cover - the child
-            code = 0
+        def answer(conn) -> None:  # pragma: no cover - runs in the forked child
+            os.environ["TQDM_DISABLE"] = "1"  # the caller's progress bars only (no two bars on one terminal)
             try:
-                parent.close()
-                os.environ["TQDM_DISABLE"] = "1"  # the caller's progress bars only (no two bars on one terminal)
-                try:
-                    msg = ("ok", self.fn())
-                except Exception as exc:  # noqa: BLE001 - sent back and raised in the parent
-                    msg = ("err", exc)
-                try:
-                    data = pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
-                except Exception:  # noqa: BLE001 - a value or an exception that does not pickle
-                    data = pickle.dumps(("err", RuntimeError(traceback.format_exc())))
-                child.send_bytes(data)
-            except BaseException:  # noqa: BLE001 - the child never returns into the parent's code
-                code = 1
-            finally:
-                os._exit(code)
-        # the parent: its own end of the pipe only (the child's closed here, so a dead child reads as EOF)
-        child.close()
-        self._conn, self._pid = parent, pid
+                msg = ("ok", self.fn())
+            except Exception as exc:  # noqa: BLE001 - sent back and raised in the parent
+                msg = ("err", exc)
+            try:
+                data = pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
+            except Exception:  # noqa: BLE001 - a value or an exception that does not pickle
+                data = pickle.dumps(("err", RuntimeError(traceback.format_exc())))
+            conn.send_bytes(data)
+
+        forked = _fork(answer, duplex=False)
+        if forked is None:  # pragma: no cover - no fork possible now
+            return
+        self._conn, self._pid = forked
         import time
 
         self._t0 = time.monotonic()
@@ -294,25 +308,11 @@ class ForkWorker:
             return False
         if self._conn is not None:
             return True
-        import multiprocessing
-
-        try:
-            parent, child = multiprocessing.get_context("fork").Pipe()
-            pid = os.fork()
-        except (OSError, ValueError):  # pragma: no cover - no fork possible now
+        forked = _fork(lambda conn: _child_loop(conn, self.fn), duplex=True)
+        if forked is None:  # pragma: no cover - no fork possible now
             self._broken = True
             return False
-        if pid == 0:  # pragma: no cover - the child
-            code = 0
-            try:
-                parent.close()
-                _child_loop(child, self.fn)
-            except BaseException:  # noqa: BLE001 - the child never returns into the parent's code
-                code = 1
-            finally:
-                os._exit(code)
-        child.close()
-        self._conn, self._pid = parent, pid
+        self._conn, self._pid = forked
         return True
 
     def map(self, items: Sequence[Any]) -> list[Any]:

@@ -123,15 +123,17 @@ def test_forked_call_hung_child_and_other_threads(monkeypatch):
     def hangs_in_child():
         if os.getpid() != parent:
             time.sleep(60)  # e.g. a lock inherited from another thread
+            return "the child's, after waiting for it"
         return "computed by the caller"
 
     monkeypatch.setattr(parallel, "CHILD_WAIT_MIN_S", 0.5)
     monkeypatch.setattr(parallel, "CHILD_WAIT_FACTOR", 1.0)
-    t0 = time.monotonic()
     with parallel.ForkedCall(hangs_in_child) as call:
         assert call.forked
-        assert call.result() == "computed by the caller"
-    assert time.monotonic() - t0 < 30.0  # not the child's 60 s
+        pid = call._pid
+        assert call.result() == "computed by the caller"  # not waited for: the caller's own value
+    with pytest.raises(ChildProcessError):  # the child was ended and reaped
+        os.waitpid(pid, os.WNOHANG)
     # another Python thread alive: no fork (its locks would stay held in the child)
     stop = threading.Event()
     th = threading.Thread(target=stop.wait)
